@@ -1,0 +1,22 @@
+"""``graspcli analyze``: the whole pipeline per spec."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import typer
+
+from graspcli.cli.common import Debug, Format, FormatOpt, Jobs, Out, Quiet, Seed, Specs, drive
+
+
+def analyze(
+    specs: Specs,
+    out: Out = Path("graspcli-out"),
+    jobs: Jobs = 1,
+    seed: Seed = None,
+    quiet: Quiet = False,
+    debug: Debug = False,
+    format: FormatOpt = Format.json,
+) -> None:
+    """Force closure, quality and force distribution for each spec."""
+    formats = ("json", "csv") if format is Format.both else (format.value,)
+    raise typer.Exit(drive("analyze", specs, out=out, jobs=jobs, seed=seed, quiet=quiet, debug=debug, formats=formats))

@@ -1,0 +1,20 @@
+"""``graspcli optimize``: force distribution only (grasp, legged or cable)."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import typer
+
+from graspcli.cli.common import Debug, Jobs, Out, Quiet, Seed, Specs, drive
+
+
+def optimize(
+    specs: Specs,
+    out: Out = Path("graspcli-out"),
+    jobs: Jobs = 1,
+    seed: Seed = None,
+    quiet: Quiet = False,
+    debug: Debug = False,
+) -> None:
+    """Optimal contact forces, foot forces or cable tensions for each spec."""
+    raise typer.Exit(drive("optimize", specs, out=out, jobs=jobs, seed=seed, quiet=quiet, debug=debug))

@@ -1,0 +1,13 @@
+"""``graspcli validate``: check specs and the files they name; write nothing."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import typer
+
+from graspcli.cli.common import Debug, Jobs, Quiet, Specs, drive
+
+
+def validate(specs: Specs, jobs: Jobs = 1, quiet: Quiet = False, debug: Debug = False) -> None:
+    """Exit 0 when every spec is valid, 2 otherwise (one stderr line per problem)."""
+    raise typer.Exit(drive("validate", specs, out=Path("."), jobs=jobs, seed=None, quiet=quiet, debug=debug))

@@ -1,0 +1,15 @@
+"""Force closure and force feasibility on the exact cones, with certificates."""
+from graspcli.closure.certificates import (
+    verify_farkas_wrench,
+    verify_internal_force,
+    verify_separating_wrench,
+)
+from graspcli.closure.force_closure import ClosureResult, force_closure
+
+__all__ = [
+    "ClosureResult",
+    "force_closure",
+    "verify_internal_force",
+    "verify_separating_wrench",
+    "verify_farkas_wrench",
+]

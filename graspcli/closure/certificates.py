@@ -1,0 +1,139 @@
+"""Independent checks of the certificates graspcli writes.
+
+Each function re-derives its verdict from the wrench system and the
+certificate alone, with the closed-form cone depths of
+:mod:`graspcli.contact.cones`; none calls a solver. A test (or a user) can
+hand any report's certificate to these.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from graspcli.contact.cones import cone_depth, dual_depth
+from graspcli.tol import DUAL_ROUNDING, FARKAS_TOL, INTERNAL_FORCE_RTOL, SEPARATION_TOL
+from graspcli.typed import ArrayLike
+from graspcli.wrench.system import WrenchSystem
+
+
+@dataclass(frozen=True)
+class Check:
+    """Outcome of a certificate check: ``ok`` and the number it rests on."""
+
+    ok: bool
+    value: float
+    residual: float = 0.0
+
+
+def verify_internal_force(system: WrenchSystem, x: ArrayLike) -> Check:
+    """x proves force closure (with rank G = p): G x = 0 and x strictly inside FC.
+
+    ``value`` is the smallest cone depth divided by the mean normal force, so
+    it is the ``closure_margin`` of x; ``residual`` is ‖S G x‖/(‖S G‖‖x‖)
+    with S the λ-row scaling.
+    """
+    x = np.asarray(x, dtype=float)
+    if x.shape != (system.m,) or not np.all(np.isfinite(x)):
+        return Check(False, 0.0, float("inf"))
+    Gr = system.row_scale[:, None] * system.grasp_map
+    scale = np.linalg.norm(Gr, 2) * max(np.linalg.norm(x), 1e-300)
+    residual = float(np.linalg.norm(Gr @ x) / scale)
+    mean_fn = float(np.mean(x[system.normal_indices]))
+    if mean_fn <= 0:
+        return Check(False, 0.0, residual)
+    depth = min(cone_depth(c, xi) for c, xi in zip(system.contacts, system.blocks(x))) / mean_fn
+    return Check(depth > 0.0 and residual <= INTERNAL_FORCE_RTOL, float(depth), residual)
+
+
+def _scaled_direction(system: WrenchSystem, v: ArrayLike) -> np.ndarray:
+    """u = S⁻¹v/‖S⁻¹v‖: the certificate in λ-scaled wrench coordinates."""
+    u = np.asarray(v, dtype=float) / system.row_scale
+    n = np.linalg.norm(u)
+    return u / n if n > 0 else u
+
+
+def verify_separating_wrench(system: WrenchSystem, v: ArrayLike, tol: float = SEPARATION_TOL) -> Check:
+    """v ≠ 0 with v·G_i x_i ≥ 0 for every x_i ∈ FC_i (MLS Property 4 (4)).
+
+    Then the wrench −v cannot be resisted, so the grasp is not force closure.
+    ``value`` is min_i h_i(G_iᵀ u) for the λ-scaled unit direction u of v
+    (h the dual-cone depth); the check passes when it is ≥ −tol.
+    """
+    v = np.asarray(v, dtype=float)
+    if v.shape != (system.p,) or not np.all(np.isfinite(v)) or not np.any(v):
+        return Check(False, -float("inf"))
+    u = _scaled_direction(system, v)
+    Gr = system.row_scale[:, None] * system.grasp_map
+    y = Gr.T @ u
+    depth = min(dual_depth(c, yi) for c, yi in zip(system.contacts, system.blocks(y)))
+    return Check(depth >= -tol, float(depth))
+
+
+def farkas_margin(
+    system: WrenchSystem,
+    y: ArrayLike,
+    fn_min: ArrayLike | None = None,
+    fn_max: ArrayLike | None = None,
+    ineq_A: ArrayLike | None = None,
+    ineq_b: ArrayLike | None = None,
+    nu: ArrayLike | None = None,
+) -> float:
+    """Margin by which (y, ν) proves that no admissible forces balance w_ext [N].
+
+    .. math:: y·w_{ext} − ν·b + \sum_i \min\{g_i·x_i : x_i ∈ FC_i,\;
+              fn^{min}_i ≤ fn_i ≤ fn^{max}_i\},\qquad g = G^T y + A^T ν
+
+    Positive ⇔ certificate: for any admissible x (A x ≤ b, ν ≥ 0),
+    y·G x ≥ y·G x + ν·(A x − b) ≥ Σ_i min_i − ν·b > −y·w_ext, so G x ≠ −w_ext.
+    Without bounds or limits this is the contract's condition: y·G_i x_i ≥ 0
+    on every cone and y·w_ext > 0. Uses min_{fn∈[lo,hi]} fn·h = min(lo·h, hi·h)
+    with h the dual-cone depth.
+    """
+    y = np.asarray(y, dtype=float)
+    k = system.k
+    lo = np.zeros(k) if fn_min is None else np.asarray(fn_min, dtype=float)
+    hi = np.full(k, np.inf) if fn_max is None else np.asarray(fn_max, dtype=float)
+    g = system.grasp_map.T @ y
+    total = float(y @ system.external_wrench)
+    if ineq_A is not None and nu is not None:
+        nu = np.asarray(nu, dtype=float)
+        if np.any(nu < 0):
+            return -float("inf")
+        g = g + np.asarray(ineq_A, dtype=float).T @ nu
+        total -= float(nu @ np.asarray(ineq_b, dtype=float))
+    for i, (c, gi) in enumerate(zip(system.contacts, system.blocks(g))):
+        h = dual_depth(c, gi)
+        if -DUAL_ROUNDING * max(1.0, float(np.linalg.norm(gi))) <= h < 0 and np.isinf(hi[i]):
+            h = 0.0  # on the dual cone's boundary up to rounding
+        if h >= 0:
+            total += lo[i] * h
+        elif np.isinf(hi[i]):
+            return -float("inf")
+        else:
+            total += hi[i] * h
+    return total
+
+
+def verify_farkas_wrench(
+    system: WrenchSystem,
+    y: ArrayLike,
+    fn_min: ArrayLike | None = None,
+    fn_max: ArrayLike | None = None,
+    ineq_A: ArrayLike | None = None,
+    ineq_b: ArrayLike | None = None,
+    nu: ArrayLike | None = None,
+    tol: float = FARKAS_TOL,
+) -> Check:
+    """(y, ν) proves force infeasibility when :func:`farkas_margin` > tol.
+
+    The margin is homogeneous in (y, ν); pass y of unit norm (ν scaled alike)
+    so that ``tol`` is in newtons.
+    """
+    y = np.asarray(y, dtype=float)
+    if y.shape != (system.p,) or not np.all(np.isfinite(y)):
+        return Check(False, -float("inf"))
+    if not np.any(y) and (nu is None or not np.any(nu)):
+        return Check(False, -float("inf"))
+    margin = farkas_margin(system, y, fn_min, fn_max, ineq_A, ineq_b, nu)
+    return Check(margin > tol, margin)

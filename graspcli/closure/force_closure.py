@@ -1,0 +1,169 @@
+"""Force closure on the exact friction cones (MLS §5.2, Property 3).
+
+(G, FC) is force closure iff rank G = p and some internal force lies strictly
+inside FC. Both halves are decided with evidence:
+
+1. rank: SVD of the λ-scaled grasp map; a rank-deficient G is refuted by a
+   left null vector v (Gᵀv = 0, so v·G_i x_i = 0 ≥ 0 on every cone).
+2. interior internal force: the second-order-cone program
+
+   .. math:: t^* = \\max t \\;\\text{s.t.}\\; G x = 0,\\; \\textstyle\\sum_i fn_i = k,
+             \\; x_i - t\\,a_i \\in FC_i
+
+   (a_i the cone axis). For point and soft contacts ``x_i − t a_i ∈ FC_i`` is
+   ``P_i(x_i) ⪰ t I``, MLS Problem 2' on the LMI. t* > 0 gives the internal
+   force certificate and ``closure_margin = t*``: the depth, in units of the
+   mean normal force, that the best internal force keeps inside every cone
+   (0 < t* ≤ 1).
+3. otherwise its dual, ``max s s.t. G_iᵀu − s a_i ∈ FC_i*, Σ_i a_iᵀG_iᵀu = k``,
+   gives s* = −t* ≥ 0 and the separating wrench u (MLS Property 4 (4)).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from graspcli.closure.certificates import verify_internal_force, verify_separating_wrench
+from graspcli.conic import ConicBuilder, solve_conic
+from graspcli.tol import CLOSURE_MARGIN_TOL, RANK_RTOL, chop
+from graspcli.typed import FloatArray
+from graspcli.wrench.cones import add_dual_cone, add_primal_cone
+from graspcli.wrench.system import WrenchSystem
+
+
+@dataclass(frozen=True)
+class ClosureResult:
+    """Verdict of :func:`force_closure` with its evidence.
+
+    Attributes
+    ----------
+    force_closure : bool
+    margin : float
+        ``closure_margin`` ∈ [0, 1]; 0 when not force closure.
+    rank : int
+        Rank of the λ-scaled grasp map.
+    singular_values : (p,) float
+        Of the λ-scaled grasp map [-].
+    internal_force : (m,) float or None
+        Certificate of closure: G x = 0, x strictly inside FC, mean fn = 1.
+    separating_wrench : (p,) float or None
+        Certificate of non-closure (unit norm): v·G_i x_i ≥ 0 on every cone.
+    verified : bool
+        The certificate passed its independent check.
+    message : str
+        Why a verdict is uncertified, or how it was reached.
+    """
+
+    force_closure: bool
+    margin: float
+    rank: int
+    singular_values: FloatArray
+    internal_force: FloatArray | None
+    separating_wrench: FloatArray | None
+    verified: bool
+    message: str = ""
+
+    def certificate(self) -> dict:
+        """The report's ``certificate`` block."""
+        out: dict = {"verified": self.verified, "rank": self.rank}
+        if self.internal_force is not None:
+            out["internal_force"] = chop(self.internal_force).tolist()
+        if self.separating_wrench is not None:
+            out["separating_wrench"] = chop(self.separating_wrench).tolist()
+        if self.message:
+            out["message"] = self.message
+        return out
+
+
+def _margin_program(system: WrenchSystem):
+    """max t s.t. S G x = 0, aᵀx = k, x_i − t a_i ∈ FC_i. Variables (x, t)."""
+    m, k = system.m, system.k
+    b = ConicBuilder()
+    b.add_variables(m + 1)
+    t = m
+    Gr = system.row_scale[:, None] * system.grasp_map
+    b.equal(np.hstack((Gr, np.zeros((system.p, 1)))), np.zeros(system.p))
+    b.equal(np.concatenate((system.axis, [0.0]))[None, :], np.array([float(k)]))
+    for c, o in zip(system.contacts, system.offsets):
+        M = np.zeros((c.dim, m + 1))
+        M[:, o : o + c.dim] = np.eye(c.dim)
+        M[c.normal_index, t] = -1.0
+        add_primal_cone(b, c, M)
+    q = np.zeros(m + 1)
+    q[t] = -1.0
+    return b.build(q=q)
+
+
+def _separation_program(system: WrenchSystem):
+    """max s s.t. (S G_i)ᵀu − s a_i ∈ FC_i*, Σ_i a_iᵀ(S G_i)ᵀu = k. Variables (u, s)."""
+    p, k = system.p, system.k
+    b = ConicBuilder()
+    b.add_variables(p + 1)
+    Gr = system.row_scale[:, None] * system.grasp_map
+    b.equal(np.concatenate((system.axis @ Gr.T, [0.0]))[None, :], np.array([float(k)]))
+    for c, o in zip(system.contacts, system.offsets):
+        M = np.zeros((c.dim, p + 1))
+        M[:, :p] = Gr[:, o : o + c.dim].T
+        M[c.normal_index, p] = -1.0
+        add_dual_cone(b, c, M)
+    q = np.zeros(p + 1)
+    q[p] = -1.0
+    return b.build(q=q)
+
+
+def force_closure(system: WrenchSystem) -> ClosureResult:
+    """Decide force closure of ``system``'s contacts on the exact cones.
+
+    The external wrench plays no part. Never raises on a degenerate grasp: a
+    verdict that cannot be certified comes back with ``verified=False``.
+    """
+    Gs = system.scaled_grasp_map
+    U, sv, _ = np.linalg.svd(Gs, full_matrices=True)
+    sv_full = np.zeros(system.p)
+    sv_full[: sv.size] = sv
+    smax = sv_full[0] if sv_full[0] > 0 else 1.0
+    rank = int(np.sum(sv_full > RANK_RTOL * smax))
+    if rank < system.p:
+        u = U[:, -1]
+        v = system.row_scale * u
+        v = _canonical_sign(v / np.linalg.norm(v))
+        chk = verify_separating_wrench(system, v)
+        msg = "" if chk.ok else f"rank G = {rank} < {system.p}, but the null vector failed verification ({chk.value:.3g})"
+        return ClosureResult(False, 0.0, rank, sv_full, None, v, chk.ok, msg)
+
+    sol = solve_conic(_margin_program(system))
+    if sol.status == "solved" and sol.z is not None and sol.z[-1] > CLOSURE_MARGIN_TOL:
+        x = sol.z[: system.m]
+        chk = verify_internal_force(system, x)
+        if chk.ok and chk.value > CLOSURE_MARGIN_TOL:
+            return ClosureResult(True, float(chk.value), rank, sv_full, x.copy(), None, True)
+        # The solver's point does not survive the independent check: say so.
+        return ClosureResult(
+            False, 0.0, rank, sv_full, None, None, False,
+            f"internal force found by the solver failed verification (depth {chk.value:.3g}, residual {chk.residual:.3g})",
+        )
+    sep = solve_conic(_separation_program(system))
+    if sep.status == "solved" and sep.z is not None:
+        u = sep.z[: system.p]
+        v = system.row_scale * u
+        nv = np.linalg.norm(v)
+        if nv > 0:
+            v = v / nv
+            chk = verify_separating_wrench(system, v)
+            if chk.ok:
+                return ClosureResult(False, 0.0, rank, sv_full, None, v, True)
+            return ClosureResult(
+                False, 0.0, rank, sv_full, None, v, False,
+                f"separating wrench failed verification (dual depth {chk.value:.3g})",
+            )
+    return ClosureResult(
+        False, 0.0, rank, sv_full, None, None, False,
+        f"no certificate either way (margin program {sol.raw_status}, separation program {sep.raw_status})",
+    )
+
+
+def _canonical_sign(v: FloatArray) -> FloatArray:
+    """Null vectors have no sign; fix it (largest entry positive) for stable reports."""
+    i = int(np.argmax(np.abs(v)))
+    return v if v[i] >= 0 else -v

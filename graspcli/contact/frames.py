@@ -1,0 +1,49 @@
+"""Contact frames: the contract's tangent rule, implemented once.
+
+Spatial: z along the inward normal n; ``t1 = normalize(e × n)`` where e is the
+world axis least aligned with n (smallest |e·n|, the first of x, y, z on ties);
+``t2 = n × t1``. Planar: ``t = ẑ × n = (-ny, nx)``.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from graspcli.tol import ZERO_NORMAL
+from graspcli.typed import ArrayLike, FloatArray
+
+
+def unit(v: ArrayLike) -> FloatArray:
+    """``v / ‖v‖``; raises ValueError on a (near-)zero vector."""
+    v = np.asarray(v, dtype=float)
+    n = float(np.linalg.norm(v))
+    if not np.isfinite(n) or n <= ZERO_NORMAL:
+        raise ValueError(f"expected a non-zero vector, got {v.tolist()}")
+    return v / n
+
+
+def contact_frame(normal: ArrayLike) -> FloatArray:
+    """Rotation ``R = [t1 t2 n]`` (3, 3) of a spatial contact frame.
+
+    Parameters
+    ----------
+    normal : (3,) float
+        Inward normal (need not be unit) [-].
+
+    Returns
+    -------
+    (3, 3) float
+        Columns t1, t2, n: a right-handed orthonormal frame with z = n.
+    """
+    n = unit(normal)
+    k = int(np.argmin(np.abs(n)))  # argmin returns the first index on ties
+    e = np.zeros(3)
+    e[k] = 1.0
+    t1 = unit(np.cross(e, n))
+    t2 = np.cross(n, t1)
+    return np.column_stack((t1, t2, n))
+
+
+def planar_contact_frame(normal: ArrayLike) -> FloatArray:
+    """Rotation ``R = [t n]`` (2, 2) of a planar contact frame, ``t = ẑ × n``."""
+    n = unit(normal)
+    return np.array([[-n[1], n[0]], [n[0], n[1]]]).T

@@ -1,0 +1,156 @@
+"""Contact models (MLS §5.2) and the contact record.
+
+Force coordinates ``x_i`` per model (contract §1):
+
+================  =========================  ==========================================
+model             x_i                        friction set FC_i
+================  =========================  ==========================================
+frictionless      [fn]                       fn ≥ 0
+point             [ft1, ft2, fn]             ‖ft‖ ≤ μ fn
+soft              [ft1, ft2, fn, mn]         sqrt(‖ft‖²/μ² + mn²/μt²) ≤ fn  (elliptic)
+soft-linear       [ft1, ft2, fn, mn]         ‖ft‖/μ + |mn|/μt ≤ fn         (linear)
+================  =========================  ==========================================
+
+Planar grasps (p = 3) use ``[fn]`` and ``[ft, fn]``; torsion has no planar meaning.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from enum import Enum
+
+import numpy as np
+
+from graspcli.contact.frames import contact_frame, planar_contact_frame, unit
+from graspcli.typed import ArrayLike, FloatArray, frozen
+
+
+class ContactModel(str, Enum):
+    """The contact models of MLS Table 5.2 (plus the linearised soft finger)."""
+
+    FRICTIONLESS = "frictionless"
+    POINT = "point"
+    SOFT = "soft"
+    SOFT_LINEAR = "soft-linear"
+
+    @property
+    def has_friction(self) -> bool:
+        return self is not ContactModel.FRICTIONLESS
+
+    @property
+    def has_torsion(self) -> bool:
+        return self in (ContactModel.SOFT, ContactModel.SOFT_LINEAR)
+
+    def dim(self, planar: bool = False) -> int:
+        """Number of force coordinates m_i."""
+        if planar:
+            return 1 if self is ContactModel.FRICTIONLESS else 2
+        return {"frictionless": 1, "point": 3, "soft": 4, "soft-linear": 4}[self.value]
+
+    def normal_index(self, planar: bool = False) -> int:
+        """Index of fn within x_i."""
+        if self is ContactModel.FRICTIONLESS:
+            return 0
+        return 1 if planar else 2
+
+
+@dataclass(frozen=True)
+class Contact:
+    """One contact on a body, in the body (object) frame.
+
+    Parameters
+    ----------
+    position : (3,) or (2,) float
+        Contact point [m].
+    normal : (3,) or (2,) float
+        Normal pointing into the body that receives the force; normalised here [-].
+    model : ContactModel
+    mu : float
+        Coulomb friction coefficient [-] (ignored for frictionless).
+    mu_torsion : float
+        Torsional friction coefficient [m] (soft models only).
+    frame : (3, 3) or (2, 2) float, optional
+        Contact frame with columns (t1, t2, n) or (t, n); default from the
+        contract's tangent rule. Its last column must equal the normal.
+    name : str, optional
+    """
+
+    position: FloatArray
+    normal: FloatArray
+    model: ContactModel = ContactModel.POINT
+    mu: float = 0.5
+    mu_torsion: float = 0.0
+    frame: FloatArray | None = None
+    name: str | None = None
+    planar: bool = field(init=False)
+
+    def __post_init__(self) -> None:
+        pos = np.asarray(self.position, dtype=float)
+        if pos.shape not in ((2,), (3,)):
+            raise ValueError(f"position: expected a 2- or 3-vector, got shape {pos.shape}")
+        nrm = np.asarray(self.normal, dtype=float)
+        if nrm.shape != pos.shape:
+            raise ValueError(f"normal: expected a {pos.size}-vector, got shape {nrm.shape}")
+        n = unit(nrm)
+        planar = pos.size == 2
+        model = ContactModel(self.model)
+        if planar and model.has_torsion:
+            raise ValueError(f"model {model.value!r} has no planar meaning (torsion is about an in-plane normal)")
+        if model.has_friction and not (np.isfinite(self.mu) and self.mu > 0):
+            raise ValueError(f"mu: expected a positive number, got {self.mu}")
+        if model.has_torsion and not (np.isfinite(self.mu_torsion) and self.mu_torsion > 0):
+            raise ValueError(f"mu_torsion: expected a positive length for model {model.value!r}, got {self.mu_torsion}")
+        if self.frame is None:
+            frame = planar_contact_frame(n) if planar else contact_frame(n)
+        else:
+            frame = np.asarray(self.frame, dtype=float)
+            d = pos.size
+            if frame.shape != (d, d):
+                raise ValueError(f"frame: expected a ({d}, {d}) rotation, got shape {frame.shape}")
+            if not np.allclose(frame.T @ frame, np.eye(d), atol=1e-9) or np.linalg.det(frame) < 0:
+                raise ValueError("frame: expected a proper rotation matrix")
+            if not np.allclose(frame[:, -1], n, atol=1e-9):
+                raise ValueError("frame: last column must be the unit normal")
+        object.__setattr__(self, "position", frozen(pos))
+        object.__setattr__(self, "normal", frozen(n))
+        object.__setattr__(self, "model", model)
+        object.__setattr__(self, "mu", float(self.mu))
+        object.__setattr__(self, "mu_torsion", float(self.mu_torsion))
+        object.__setattr__(self, "frame", frozen(frame))
+        object.__setattr__(self, "planar", planar)
+
+    @property
+    def dim(self) -> int:
+        return self.model.dim(self.planar)
+
+    @property
+    def normal_index(self) -> int:
+        return self.model.normal_index(self.planar)
+
+    def axis(self) -> FloatArray:
+        """The cone axis a_i (m_i,): the unit-normal, frictionless force."""
+        a = np.zeros(self.dim)
+        a[self.normal_index] = 1.0
+        return a
+
+    def force_basis(self) -> FloatArray:
+        """Map (d, m_i) from x_i to the contact force in the body frame [N per unit]."""
+        R = self.frame
+        if self.model is ContactModel.FRICTIONLESS:
+            return R[:, -1:].copy()
+        d = self.position.size
+        out = np.zeros((d, self.dim))
+        out[:, :d] = R
+        return out
+
+    def moved(self, rotation: ArrayLike, translation: ArrayLike) -> "Contact":
+        """The same contact after a rigid motion ``p ↦ R p + t`` of the body."""
+        R = np.asarray(rotation, dtype=float)
+        return Contact(
+            position=R @ self.position + np.asarray(translation, dtype=float),
+            normal=R @ self.normal,
+            model=self.model,
+            mu=self.mu,
+            mu_torsion=self.mu_torsion,
+            frame=R @ self.frame,
+            name=self.name,
+        )

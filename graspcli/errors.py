@@ -1,0 +1,77 @@
+"""The one exception tree of graspcli.
+
+Every failure a user can cause or meet is one of these; third-party exceptions
+are wrapped (``raise ... from exc``) so none leaks to the command line.
+"""
+from __future__ import annotations
+
+from collections.abc import Iterable, Sequence
+
+
+class GraspcliError(Exception):
+    """Base class of every graspcli error."""
+
+
+class Problem:
+    """One located input problem: ``PATH: field.path: message``."""
+
+    __slots__ = ("path", "field", "message")
+
+    def __init__(self, path: str, field: str, message: str) -> None:
+        self.path = path
+        self.field = field
+        self.message = message
+
+    def line(self) -> str:
+        parts = [p for p in (self.path, self.field) if p]
+        return ": ".join([*parts, self.message])
+
+    def __repr__(self) -> str:  # pragma: no cover - debugging aid
+        return f"Problem({self.line()!r})"
+
+    def __eq__(self, other: object) -> bool:
+        return isinstance(other, Problem) and self.line() == other.line()
+
+    def __hash__(self) -> int:
+        return hash(self.line())
+
+
+class SpecError(GraspcliError):
+    """Invalid input: a spec, hand file or a file they name.
+
+    Carries one or more :class:`Problem` records, each with the file and the
+    field path at fault, so that every problem is reported on its own line.
+    """
+
+    def __init__(self, problems: Problem | Sequence[Problem] | str, *, path: str = "", field: str = "") -> None:
+        if isinstance(problems, str):
+            problems = [Problem(path, field, problems)]
+        elif isinstance(problems, Problem):
+            problems = [problems]
+        self.problems: list[Problem] = list(problems)
+        super().__init__("\n".join(p.line() for p in self.problems))
+
+    def with_path(self, path: str) -> "SpecError":
+        """The same problems, with ``path`` filled in where it is missing."""
+        return SpecError([Problem(p.path or path, p.field, p.message) for p in self.problems])
+
+    @classmethod
+    def collect(cls, problems: Iterable[Problem]) -> "SpecError | None":
+        problems = list(problems)
+        return cls(problems) if problems else None
+
+
+class MeshError(SpecError):
+    """A mesh that is missing, unreadable, empty or unusable.
+
+    A mesh problem is an input problem (exit status 2), so this is a
+    :class:`SpecError` too.
+    """
+
+
+class SolverError(GraspcliError):
+    """A numerical backend failed in a way that is not a result.
+
+    Non-convergence of a force program is *data* (``status: failed``); this is
+    raised only for misuse, such as an unknown solver name.
+    """

@@ -1,0 +1,42 @@
+"""Force-program backends, one module each, behind one signature.
+
+``SOLVERS[name](program) -> ForceSolution``. Backends are imported on first
+use, so a registry lookup costs nothing.
+"""
+from __future__ import annotations
+
+from collections.abc import Callable
+from importlib import import_module
+
+from graspcli.errors import SolverError
+from graspcli.forces.program import ForceProgram
+from graspcli.forces.solution import ForceSolution
+
+#: name → (module, function, objectives it supports)
+SOLVERS: dict[str, tuple[str, str, tuple[str, ...]]] = {
+    "clarabel": ("graspcli.forces.solvers.clarabel_", "solve", ("min_normal_sum", "min_max_normal", "min_norm")),
+}
+
+#: The method used when a spec names none, per objective.
+DEFAULT_METHOD: dict[str, str] = {
+    "min_normal_sum": "clarabel",
+    "min_max_normal": "clarabel",
+    "min_norm": "clarabel",
+}
+
+
+def backend(method: str, objective: str) -> Callable[[ForceProgram], ForceSolution]:
+    """The solve function of ``method``; SolverError names what is available."""
+    try:
+        mod, fn, objectives = SOLVERS[method]
+    except KeyError:
+        raise SolverError(f"unknown force method {method!r}; available: {', '.join(sorted(SOLVERS))}") from None
+    if objective not in objectives:
+        raise SolverError(f"method {method!r} does not solve objective {objective!r} (it solves {', '.join(objectives)})")
+    return getattr(import_module(mod), fn)
+
+
+def solve(program: ForceProgram, method: str | None = None) -> ForceSolution:
+    """Solve ``program`` with ``method`` (default per objective)."""
+    method = method or DEFAULT_METHOD.get(program.objective, "clarabel")
+    return backend(method, program.objective)(program)

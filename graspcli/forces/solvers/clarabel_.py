@@ -1,0 +1,193 @@
+"""clarabel backend for force programs (SOCP / QP on the exact cones).
+
+Optimal points are polished onto ``G x = −w_ext`` by a least-norm step when
+that keeps every cone; infeasible programs get a Farkas certificate from a
+second, bounded SOCP that maximises the certificate margin, verified by
+:func:`graspcli.closure.certificates.verify_farkas_wrench` before it is
+reported.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from graspcli.closure.certificates import verify_farkas_wrench
+from graspcli.conic import ConicBuilder, solve_conic
+from graspcli.contact.cones import cone_depth
+from graspcli.forces.program import ForceProgram
+from graspcli.forces.solution import ForceSolution
+from graspcli.tol import CONE_FEAS_TOL
+from graspcli.wrench.cones import add_dual_cone, add_primal_cone
+
+METHOD = "clarabel"
+
+
+def build_conic(program: ForceProgram):
+    """The clarabel-form conic program of a force program; returns (program, m)."""
+    sysm = program.system
+    m, k = sysm.m, sysm.k
+    b = ConicBuilder()
+    b.add_variables(m)
+    s_col = b.add_variables(1) if program.objective == "min_max_normal" else None
+    Gr = sysm.row_scale[:, None] * sysm.grasp_map
+    b.equal(Gr, sysm.row_scale * program.target)
+    for c, o in zip(sysm.contacts, sysm.offsets):
+        M = np.zeros((c.dim, m))
+        M[:, o : o + c.dim] = np.eye(c.dim)
+        add_primal_cone(b, c, M)
+    idx = sysm.normal_indices
+    finite = np.isfinite(program.fn_max)
+    if np.any(finite):
+        E = np.zeros((int(finite.sum()), m))
+        E[np.arange(E.shape[0]), idx[finite]] = 1.0
+        b.less_equal(E, program.fn_max[finite])
+    low = program.fn_min > 0
+    if np.any(low):
+        E = np.zeros((int(low.sum()), m))
+        E[np.arange(E.shape[0]), idx[low]] = -1.0
+        b.less_equal(E, -program.fn_min[low])
+    if program.ineq_A is not None:
+        b.less_equal(program.ineq_A, program.ineq_b)
+    q = P = None
+    if program.objective == "min_normal_sum":
+        q = sysm.axis
+    elif program.objective == "min_max_normal":
+        E = np.zeros((k, m + 1))
+        E[np.arange(k), idx] = 1.0
+        E[:, s_col] = -1.0
+        b.less_equal(E, np.zeros(k))
+        q = np.zeros(m + 1)
+        q[s_col] = 1.0
+    elif program.objective == "min_norm":
+        P = 2.0 * np.eye(m)
+    else:  # pragma: no cover - guarded by build_force_program
+        raise ValueError(program.objective)
+    return b.build(q=q, P=P)
+
+
+def _min_depth(program: ForceProgram, x: np.ndarray) -> float:
+    sysm = program.system
+    return min(cone_depth(c, xi) for c, xi in zip(sysm.contacts, sysm.blocks(x)))
+
+
+def _admissible(program: ForceProgram, x: np.ndarray, scale: float) -> bool:
+    """x within every cone, bound and limit up to rounding (relative to ``scale`` [N])."""
+    tol = CONE_FEAS_TOL * scale
+    fn = x[program.system.normal_indices]
+    if _min_depth(program, x) < -tol or np.any(fn > program.fn_max + tol) or np.any(fn < program.fn_min - tol):
+        return False
+    if program.ineq_A is not None:
+        viol = program.ineq_A @ x - program.ineq_b
+        if np.any(viol > tol * np.maximum(1.0, np.abs(program.ineq_b))):
+            return False
+    return True
+
+
+def polish(program: ForceProgram, x: np.ndarray) -> np.ndarray:
+    """Least-norm correction onto G x = −w_ext, kept only if x stays admissible."""
+    sysm = program.system
+    Gr = sysm.row_scale[:, None] * sysm.grasp_map
+    r = Gr @ x - sysm.row_scale * program.target
+    dx, *_ = np.linalg.lstsq(Gr, r, rcond=None)
+    x2 = x - dx
+    scale = max(float(np.mean(np.abs(x[sysm.normal_indices]))), 1e-300)
+    if sysm.residual(x2) < sysm.residual(x) and _admissible(program, x2, scale):
+        return x2
+    return x
+
+
+def farkas_certificate(program: ForceProgram):
+    """max (S w)·u − ν·b̂ + Σ c_i over ‖u‖∞ ≤ 1, 0 ≤ ν ≤ 1, with c_i ≤ min(lo_i, hi_i)·r_i,
+    r_i ≤ h_i(g_i), g = (S G)ᵀu + Âᵀν (Â: limit rows scaled to unit norm).
+
+    Returns (y, ν, margin) with y unit-norm, ν for the *unscaled* limit rows,
+    or None when no positive margin is found.
+    """
+    sysm = program.system
+    p, k, m = sysm.p, sysm.k, sysm.m
+    Gr = sysm.row_scale[:, None] * sysm.grasp_map
+    A, bb = program.ineq_A, program.ineq_b
+    r_rows = 0 if A is None else A.shape[0]
+    if r_rows:
+        rn = np.linalg.norm(A, axis=1)
+        rn[rn == 0] = 1.0
+        Ah, bh = A / rn[:, None], bb / rn
+    bld = ConicBuilder()
+    bld.add_variables(p + r_rows + 2 * k)
+    iu, inu, ir, ic = 0, p, p + r_rows, p + r_rows + k
+    n = bld.n
+    eye = np.eye(n)
+    bld.less_equal(np.vstack((eye[iu : iu + p], -eye[iu : iu + p])), np.ones(2 * p))
+    if r_rows:
+        bld.less_equal(np.vstack((eye[inu : inu + r_rows], -eye[inu : inu + r_rows])), np.concatenate((np.ones(r_rows), np.zeros(r_rows))))
+    for i, (c, o) in enumerate(zip(sysm.contacts, sysm.offsets)):
+        M = np.zeros((c.dim, n))
+        M[:, iu : iu + p] = Gr[:, o : o + c.dim].T
+        if r_rows:
+            M[:, inu : inu + r_rows] = Ah[:, o : o + c.dim].T
+        M[c.normal_index, ir + i] = -1.0
+        add_dual_cone(bld, c, M)
+        lo, hi = program.fn_min[i], program.fn_max[i]
+        row = np.zeros(n)
+        row[ic + i] = 1.0
+        row[ir + i] = -lo
+        bld.less_equal(row[None, :], [0.0])  # c_i ≤ lo·r_i
+        if np.isfinite(hi):
+            row = np.zeros(n)
+            row[ic + i] = 1.0
+            row[ir + i] = -hi
+            bld.less_equal(row[None, :], [0.0])  # c_i ≤ hi·r_i
+        else:
+            bld.less_equal(-eye[ir + i][None, :], [0.0])  # r_i ≥ 0
+    q = np.zeros(n)
+    q[iu : iu + p] = -(sysm.row_scale * sysm.external_wrench)
+    if r_rows:
+        q[inu : inu + r_rows] = bh
+    q[ic : ic + k] = -1.0
+    sol = solve_conic(bld.build(q=q))
+    if sol.status != "solved" or sol.z is None:
+        return None
+    y = sysm.row_scale * sol.z[iu : iu + p]
+    nu = sol.z[inu : inu + r_rows] / rn if r_rows else None
+    norm = float(np.linalg.norm(y))
+    if norm == 0.0:
+        norm = float(np.linalg.norm(nu)) if nu is not None else 0.0
+    if norm == 0.0:
+        return None
+    y, nu = y / norm, (None if nu is None else np.maximum(nu / norm, 0.0))
+    chk = verify_farkas_wrench(sysm, y, program.fn_min, program.fn_max, A, bb, nu)
+    return (y, nu, chk.value) if chk.ok else None
+
+
+def solve(program: ForceProgram) -> ForceSolution:
+    """Solve a force program with clarabel; never raises on numerical trouble."""
+    sysm = program.system
+    sol = solve_conic(build_conic(program))
+    if sol.status == "solved" and sol.z is not None:
+        x = polish(program, sol.z[: sysm.m].copy())
+        scale = max(float(np.mean(np.abs(x[sysm.normal_indices]))), 1e-300)
+        if not _admissible(program, x, scale):
+            return ForceSolution(
+                program.objective, METHOD, "failed", iterations=sol.iterations,
+                message=f"clarabel returned a point outside the cones (depth {_min_depth(program, x):.3g} N)",
+            )
+        return ForceSolution(
+            program.objective, METHOD, "optimal", value=program.value(x), x=x,
+            residual=sysm.residual(x), iterations=sol.iterations,
+        )
+    if sol.status == "infeasible":
+        cert = farkas_certificate(program)
+        if cert is not None:
+            y, nu, margin = cert
+            extra = {} if nu is None else {"limit_multipliers": nu.tolist()}
+            return ForceSolution(
+                program.objective, METHOD, "infeasible", certificate=y, certificate_margin=margin,
+                iterations=sol.iterations, extra=extra,
+            )
+        return ForceSolution(
+            program.objective, METHOD, "failed", iterations=sol.iterations,
+            message="clarabel reported infeasibility but no Farkas certificate could be verified",
+        )
+    return ForceSolution(
+        program.objective, METHOD, "failed", iterations=sol.iterations,
+        message=sol.message or f"clarabel stopped with status {sol.raw_status}",
+    )

@@ -1,0 +1,69 @@
+"""CSV out: one row per grasp (or per system), fixed columns.
+
+Columns are fixed up front (every known quality metric has its column, empty
+when not computed) so that rows can be streamed and files from different
+runs line up.
+"""
+from __future__ import annotations
+
+import csv
+import io
+from collections.abc import Iterable
+
+from graspcli.report.jsonfmt import canonical
+
+BASE_COLUMNS = ("spec", "name", "system", "status", "grasp", "force_closure", "closure_margin")
+FORCE_COLUMNS = ("objective", "forces_status", "value", "residual", "message")
+
+
+def metric_columns() -> tuple[str, ...]:
+    from graspcli.quality import METRICS
+
+    return tuple(METRICS)
+
+
+
+def columns() -> tuple[str, ...]:
+    return BASE_COLUMNS + metric_columns() + FORCE_COLUMNS
+
+
+def _cell(v) -> str:
+    v = canonical(v)
+    if v is None:
+        return ""
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    return str(v)
+
+
+def summary_rows(report: dict) -> list[dict]:
+    """The summary rows of one report (one per grasp; one for a system)."""
+    base = {"spec": report.get("spec"), "name": report.get("name"), "system": report.get("system"), "status": report.get("status")}
+    rows = []
+    grasps = report.get("grasps")
+    if grasps is None:  # legged / cable: one row per system
+        f = report.get("forces") or {}
+        rows.append({**base, "objective": f.get("objective"), "forces_status": f.get("status"),
+                     "value": f.get("value"), "residual": f.get("residual"), "message": f.get("message") or report.get("error")})
+        return rows
+    if not grasps:
+        rows.append({**base, "message": report.get("error")})
+    for g in grasps:
+        f = g.get("forces") or {}
+        row = {**base, "grasp": g.get("id"), "force_closure": g.get("force_closure"), "closure_margin": g.get("closure_margin"),
+               "objective": f.get("objective"), "forces_status": f.get("status"), "value": f.get("value"),
+               "residual": f.get("residual"), "message": f.get("message")}
+        row.update(g.get("quality") or {})
+        rows.append(row)
+    return rows
+
+
+def write_csv(rows: Iterable[dict], cols: tuple[str, ...] | None = None) -> str:
+    """CSV text (header + rows) with the given columns; unknown keys dropped."""
+    cols = cols or columns()
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(cols)
+    for r in rows:
+        w.writerow([_cell(r.get(c)) for c in cols])
+    return buf.getvalue()

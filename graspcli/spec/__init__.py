@@ -1,0 +1,44 @@
+"""Specs in: YAML → validated frozen records, every error located.
+
+``load_spec(path)`` reads one spec file and returns the record of its
+``system`` (grasp, legged, cable), or raises :class:`~graspcli.errors.SpecError`
+with one problem per line.
+"""
+from __future__ import annotations
+
+import difflib
+import hashlib
+from importlib import import_module
+from pathlib import Path
+from typing import Any
+
+from graspcli.errors import Problem, SpecError
+from graspcli.spec.yamlio import load_yaml
+
+#: system name → "module:function" taking (raw dict, path, sha256)
+SYSTEMS: dict[str, str] = {
+    "grasp": "graspcli.spec.grasp:load_grasp",
+}
+
+
+def load_spec(path: str | Path) -> Any:
+    """Read and validate one spec file; the record type depends on ``system``."""
+    p = str(path)
+    raw = load_yaml(path)
+    sha = hashlib.sha256(Path(path).read_bytes()).hexdigest()
+    system = raw.get("system", "grasp")
+    if system not in SYSTEMS:
+        msg = f"expected one of {', '.join(repr(s) for s in SYSTEMS)}; got {system!r}"
+        if isinstance(system, str):
+            near = difflib.get_close_matches(system, list(SYSTEMS), n=1)
+            if near:
+                msg += f" (did you mean {near[0]!r}?)"
+        raise SpecError(Problem(p, "system", msg))
+    mod, fn = SYSTEMS[system].split(":")
+    try:
+        return getattr(import_module(mod), fn)(raw, p, sha)
+    except SpecError as exc:
+        raise exc.with_path(p) from None
+
+
+__all__ = ["load_spec", "SYSTEMS"]

@@ -1,0 +1,291 @@
+"""``system: grasp`` specs (contract §2.1): schema and validated records."""
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from pydantic import Field, StrictBool, ValidationError
+
+from graspcli.contact.models import Contact, ContactModel
+from graspcli.errors import MeshError, Problem, SpecError
+from graspcli.geometry.primitives import Box, Cylinder, Ellipsoid, Sphere
+from graspcli.spec.records import ForcesSpec, GraspSpec, SamplingSpec, SpecSource
+from graspcli.spec.schema import (
+    Direction,
+    Integer,
+    Name,
+    NonNegative,
+    Positive,
+    PositiveInt,
+    Strict,
+    String,
+    Vector,
+    Vector23,
+    Vector36,
+    choice,
+    problems_from,
+)
+from graspcli.tol import SURFACE_RTOL
+from graspcli.typed import frozen
+
+MODEL_NAMES = tuple(m.value for m in ContactModel)
+
+
+class ShapeModel(Strict):
+    box: Vector | None = None
+    sphere: Positive | None = None
+    cylinder: Vector | None = None
+    ellipsoid: Vector | None = None
+
+
+class ObjectModel(Strict):
+    mesh: String | None = None
+    shape: ShapeModel | None = None
+    scale: Positive = 1.0
+    mass: Positive | None = None
+    center_of_mass: Vector23 | None = None
+    torque_length: Positive | None = None
+    surface_tolerance: Positive | None = None
+
+
+class DefaultsModel(Strict):
+    model: choice(*MODEL_NAMES) | None = None
+    mu: Positive | None = None
+    mu_torsion: NonNegative | None = None
+
+
+class ContactModelSpec(Strict):
+    position: Vector23
+    normal: Direction
+    model: choice(*MODEL_NAMES) | None = None
+    mu: Positive | None = None
+    mu_torsion: NonNegative | None = None
+    name: Name | None = None
+
+
+class SamplingModel(Strict):
+    method: choice("antipodal", "surface") = "antipodal"
+    fingers: PositiveInt = 2
+    candidates: PositiveInt = 1000
+    keep: PositiveInt = 100
+    seed: Integer = 0
+    finger_radius: NonNegative = 0.008
+
+
+class TaskModel(Strict):
+    gravity: Vector23 | None = None
+    wrench: Vector36 | None = None
+
+
+class AnalysisModel(Strict):
+    quality: list[String] | None = None
+    cone_edges: PositiveInt = 8
+
+
+class ForcesModel(Strict):
+    objective: String = "min_normal_sum"
+    method: String | None = None
+    max_normal_force: Positive | None = None
+
+
+class GraspModel(Strict):
+    system: choice("grasp") = "grasp"
+    name: Name | None = None
+    planar: StrictBool = False
+    object_: ObjectModel = Field(alias="object")
+    defaults: DefaultsModel | None = None
+    contacts: list[ContactModelSpec] | None = None
+    sampling: SamplingModel | None = None
+    task: TaskModel | None = None
+    analysis: AnalysisModel | None = None
+    forces: ForcesModel | None = None
+    hand: String | None = None
+
+
+def _body(obj: ObjectModel, planar: bool, base: Path, path: str, problems: list[Problem]):
+    if (obj.mesh is None) == (obj.shape is None):
+        problems.append(Problem(path, "object", "expected exactly one of 'mesh' or 'shape'"))
+        return None
+    d = 2 if planar else 3
+    if obj.mesh is not None:
+        if planar:
+            problems.append(Problem(path, "object.mesh", "a planar spec takes a primitive shape, not a mesh"))
+            return None
+        from graspcli.spec.meshes import load_mesh
+
+        try:
+            return load_mesh((base / obj.mesh), obj.scale, spec_path=path)
+        except MeshError as exc:
+            problems.extend(exc.problems)
+            return None
+    sh = obj.shape
+    given = [k for k in ("box", "sphere", "cylinder", "ellipsoid") if getattr(sh, k) is not None]
+    if len(given) != 1:
+        problems.append(Problem(path, "object.shape", "expected exactly one of box, sphere, cylinder, ellipsoid"))
+        return None
+    kind = given[0]
+    val = getattr(sh, kind)
+    s = obj.scale
+    where = f"object.shape.{kind}"
+    if kind == "sphere":
+        return Sphere(val * s, dim=d)
+    want = {"box": d, "ellipsoid": d, "cylinder": 2}[kind]
+    if kind == "cylinder" and planar:
+        problems.append(Problem(path, where, "a cylinder has no planar form; use box, sphere or ellipsoid"))
+        return None
+    what = "[r, h]" if kind == "cylinder" else f"a {want}-vector"
+    if len(val) != want:
+        problems.append(Problem(path, where, f"expected {what} of positive numbers, got {len(val)} numbers"))
+        return None
+    if any(v <= 0 for v in val):
+        problems.append(Problem(path, where, f"expected positive sizes, got {list(val)}"))
+        return None
+    val = tuple(v * s for v in val)
+    if kind == "box":
+        return Box(val)
+    if kind == "ellipsoid":
+        return Ellipsoid(val)
+    return Cylinder(val[0], val[1])
+
+
+def _check_dim(vec, d: int, path: str, field: str, problems: list[Problem]) -> bool:
+    if vec is not None and len(vec) != d:
+        kind = "planar" if d == 2 else "spatial"
+        problems.append(Problem(path, field, f"expected a {d}-vector (the spec is {kind}), got {len(vec)} numbers"))
+        return False
+    return True
+
+
+def build_grasp(model: GraspModel, path: str, raw: dict[str, Any], sha: str) -> GraspSpec:
+    """Check what the schema cannot, resolve defaults, and make the record."""
+    from graspcli.forces.program import OBJECTIVES
+    from graspcli.forces.solvers import SOLVERS
+    from graspcli.quality import DEFAULT_METRICS, METRICS
+
+    problems: list[Problem] = []
+    planar = model.planar
+    d, p = (2, 3) if planar else (3, 6)
+    base = Path(path).parent
+    obj = model.object_
+    body = _body(obj, planar, base, path, problems)
+    files: list[tuple[str, str]] = []
+    warnings: list[str] = []
+    if body is not None and obj.mesh is not None:
+        from graspcli.spec.meshes import file_sha256
+
+        files.append((str(base / obj.mesh), file_sha256(base / obj.mesh)))
+        warnings.extend(getattr(body, "warnings", ()))
+
+    _check_dim(obj.center_of_mass, d, path, "object.center_of_mass", problems)
+    task = model.task or TaskModel()
+    _check_dim(task.gravity, d, path, "task.gravity", problems)
+    _check_dim(task.wrench, p, path, "task.wrench", problems)
+
+    defaults = model.defaults or DefaultsModel()
+    contacts: list[Contact] | None = None
+    if model.contacts is not None and model.sampling is not None:
+        problems.append(Problem(path, "contacts", "give either explicit contacts or a sampling section, not both"))
+    elif model.contacts is None and model.sampling is None:
+        problems.append(Problem(path, "contacts", "expected explicit contacts or a sampling section"))
+    elif model.contacts is not None:
+        if not model.contacts:
+            problems.append(Problem(path, "contacts", "expected at least one contact"))
+        contacts = []
+        for i, c in enumerate(model.contacts):
+            where = f"contacts[{i}]"
+            ok = _check_dim(c.position, d, path, f"{where}.position", problems)
+            ok = _check_dim(c.normal, d, path, f"{where}.normal", problems) and ok
+            mdl = ContactModel(c.model or defaults.model or "point")
+            mu = c.mu if c.mu is not None else (defaults.mu if defaults.mu is not None else 0.5)
+            mut = c.mu_torsion if c.mu_torsion is not None else (defaults.mu_torsion or 0.0)
+            if planar and mdl.has_torsion:
+                problems.append(Problem(path, f"{where}.model", f"model {mdl.value!r} has no planar meaning; use 'point' or 'frictionless'"))
+                ok = False
+            if mdl.has_torsion and mut <= 0:
+                problems.append(Problem(path, f"{where}.mu_torsion", f"expected a positive length for model {mdl.value!r}, got {mut:g}"))
+                ok = False
+            if ok:
+                contacts.append(Contact(np.array(c.position), np.array(c.normal), mdl, mu, mut, name=c.name))
+
+    analysis = model.analysis or AnalysisModel()
+    quality = tuple(analysis.quality) if analysis.quality is not None else DEFAULT_METRICS
+    import difflib
+
+    for i, q in enumerate(quality):
+        if q not in METRICS:
+            near = difflib.get_close_matches(q, list(METRICS), n=1)
+            hint = f" (did you mean {near[0]!r}?)" if near else f"; known: {', '.join(METRICS)}"
+            problems.append(Problem(path, f"analysis.quality[{i}]", f"unknown metric {q!r}{hint}"))
+    if analysis.cone_edges < 3:
+        problems.append(Problem(path, "analysis.cone_edges", f"expected at least 3 edges, got {analysis.cone_edges}"))
+
+    forces_m = model.forces or ForcesModel()
+    if forces_m.objective not in OBJECTIVES:
+        near = difflib.get_close_matches(forces_m.objective, list(OBJECTIVES), n=1)
+        hint = f" (did you mean {near[0]!r}?)" if near else ""
+        problems.append(Problem(path, "forces.objective", f"unknown objective {forces_m.objective!r}; expected one of {', '.join(OBJECTIVES)}{hint}"))
+    if forces_m.method is not None:
+        entry = SOLVERS.get(forces_m.method)
+        if entry is None:
+            problems.append(Problem(path, "forces.method", f"unknown method {forces_m.method!r}; available: {', '.join(SOLVERS)}"))
+        elif forces_m.objective in OBJECTIVES and forces_m.objective not in entry[2]:
+            problems.append(Problem(path, "forces.method", f"method {forces_m.method!r} does not solve {forces_m.objective!r}"))
+
+    sampling = None
+    if model.sampling is not None:
+        s = model.sampling
+        sampling = SamplingSpec(s.method, s.fingers, s.candidates, s.keep, s.seed, s.finger_radius)
+
+    hand = None
+    if model.hand is not None:
+        hp = base / model.hand
+        if not hp.exists():
+            problems.append(Problem(path, "hand", f"hand file not found: {hp}"))
+        hand = str(hp)
+
+    com = torque_length = None
+    if body is not None:
+        com = np.array(obj.center_of_mass) if obj.center_of_mass is not None and len(obj.center_of_mass) == d else body.centroid
+        torque_length = obj.torque_length if obj.torque_length is not None else body.max_distance(com)
+        if contacts:
+            tol = (obj.surface_tolerance if obj.surface_tolerance is not None else SURFACE_RTOL * body.diagonal)
+            dist = body.surface_distance(np.array([c.position for c in contacts]))
+            for i, dd in enumerate(dist):
+                if dd > tol:
+                    problems.append(Problem(
+                        path, f"contacts[{i}].position",
+                        f"contact is {dd:.6g} m from the object's surface (tolerance {tol:.3g} m; set object.surface_tolerance to change it)",
+                    ))
+    if problems:
+        raise SpecError(problems)
+
+    name = model.name or Path(path).stem
+    gravity = np.array(task.gravity) if task.gravity is not None else (np.array([0.0, -9.81]) if planar else np.array([0.0, 0.0, -9.81]))
+    wrench = np.array(task.wrench) if task.wrench is not None else np.zeros(p)
+    return GraspSpec(
+        source=SpecSource(path=path, name=name, sha256=sha, files=tuple(files), raw=raw),
+        planar=planar,
+        body=body,
+        mass=obj.mass,
+        center_of_mass=frozen(com),
+        torque_length=float(torque_length),
+        torque_length_given=obj.torque_length is not None,
+        contacts=tuple(contacts) if contacts is not None else None,
+        gravity=frozen(gravity),
+        task_wrench=frozen(wrench),
+        quality=quality,
+        cone_edges=analysis.cone_edges,
+        forces=ForcesSpec(forces_m.objective, forces_m.method, forces_m.max_normal_force),
+        sampling=sampling,
+        hand=hand,
+        warnings=tuple(warnings),
+    )
+
+
+def load_grasp(raw: dict[str, Any], path: str, sha: str) -> GraspSpec:
+    try:
+        model = GraspModel.model_validate(raw)
+    except ValidationError as exc:
+        raise SpecError(problems_from(exc, GraspModel, path)) from None
+    return build_grasp(model, path, raw, sha)

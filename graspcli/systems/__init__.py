@@ -1,0 +1,23 @@
+"""Systems: map a validated spec onto wrench systems and results onto report fields.
+
+``run(spec, command, seed)`` dispatches on the record's ``system``; each
+system module exposes ``run(spec, *, command, seed) -> dict`` returning the
+report body (contract §4) and never touches files.
+"""
+from __future__ import annotations
+
+from importlib import import_module
+from typing import Any
+
+#: system name → module exposing run(spec, *, command, seed)
+RUNNERS: dict[str, str] = {
+    "grasp": "graspcli.systems.grasp",
+}
+
+
+def run(spec: Any, *, command: str = "analyze", seed: int | None = None) -> dict:
+    """The report dict of ``spec`` for ``command`` (``analyze`` or ``optimize``)."""
+    return import_module(RUNNERS[spec.system]).run(spec, command=command, seed=seed)
+
+
+__all__ = ["RUNNERS", "run"]

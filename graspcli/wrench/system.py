@@ -1,0 +1,190 @@
+"""Wrench systems: contacts + reference point + external wrench → grasp map G.
+
+A grasp, a legged stance and a cable robot are all the same object here: a
+set of unilateral force sources (contacts, feet, cables as frictionless
+contacts along the cable) acting on one rigid body, whose wrenches about a
+reference point must balance the external wrench:
+
+.. math::  G x = -w_{ext},\\quad x_i \\in FC_i  \\qquad (\\text{MLS eq. 5.13})
+
+with ``G = [G_1 … G_k]`` and ``G_i = Ad^T_{g_{oc_i}^{-1}} B_i`` (MLS §5.2).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from functools import cached_property
+
+import numpy as np
+
+from graspcli.contact.models import Contact
+from graspcli.typed import ArrayLike, FloatArray, frozen
+
+
+def _cross2(r: FloatArray, f: FloatArray) -> FloatArray:
+    """z-component of r × f for (2,) r and (2, n) f."""
+    return r[0] * f[1] - r[1] * f[0]
+
+
+def skew(v: ArrayLike) -> FloatArray:
+    """The (3, 3) matrix v̂ with v̂ u = v × u."""
+    x, y, z = np.asarray(v, dtype=float)
+    return np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
+
+
+def contact_grasp_map(contact: Contact, reference_point: FloatArray) -> FloatArray:
+    """G_i (p, m_i): wrench on the body about ``reference_point`` per unit x_i."""
+    B = contact.force_basis()  # (d, m_i) force part
+    r = contact.position - reference_point
+    if contact.planar:
+        return np.vstack((B, _cross2(r, B)[None, :]))
+    torque = skew(r) @ B
+    if contact.model.has_torsion:
+        torque[:, 3] = contact.normal  # mn is a moment about n
+    return np.vstack((B, torque))
+
+
+@dataclass(frozen=True)
+class WrenchSystem:
+    """Force sources on one rigid body, in the body frame.
+
+    Parameters
+    ----------
+    contacts : sequence of Contact
+        All planar or all spatial.
+    external_wrench : (p,) float
+        w_ext about ``reference_point``: [f; τ] [N, N·m] (planar [fx, fy, tz]).
+        The contacts must supply ``G x = -w_ext``.
+    reference_point : (d,) float
+        Torque reference point (the body's centre of mass) [m].
+    torque_length : float
+        λ, the length that turns torques into forces for quality metrics [m].
+    """
+
+    contacts: tuple[Contact, ...]
+    external_wrench: FloatArray
+    reference_point: FloatArray
+    torque_length: float = 1.0
+    planar: bool = field(init=False)
+
+    def __post_init__(self) -> None:
+        contacts = tuple(self.contacts)
+        if not contacts:
+            raise ValueError("contacts: expected at least one contact")
+        planar = contacts[0].planar
+        if any(c.planar != planar for c in contacts):
+            raise ValueError("contacts: mixes planar and spatial contacts")
+        d, p = (2, 3) if planar else (3, 6)
+        ref = np.asarray(self.reference_point, dtype=float)
+        if ref.shape != (d,):
+            raise ValueError(f"reference_point: expected a {d}-vector, got shape {ref.shape}")
+        w = np.asarray(self.external_wrench, dtype=float)
+        if w.shape != (p,):
+            raise ValueError(f"external_wrench: expected a {p}-vector, got shape {w.shape}")
+        if not (np.isfinite(self.torque_length) and self.torque_length > 0):
+            raise ValueError(f"torque_length: expected a positive length, got {self.torque_length}")
+        object.__setattr__(self, "contacts", contacts)
+        object.__setattr__(self, "reference_point", frozen(ref))
+        object.__setattr__(self, "external_wrench", frozen(w))
+        object.__setattr__(self, "torque_length", float(self.torque_length))
+        object.__setattr__(self, "planar", planar)
+
+    # -- sizes and layout -------------------------------------------------
+    @property
+    def k(self) -> int:
+        """Number of contacts."""
+        return len(self.contacts)
+
+    @property
+    def p(self) -> int:
+        """Wrench dimension: 6 spatial, 3 planar."""
+        return 3 if self.planar else 6
+
+    @cached_property
+    def offsets(self) -> tuple[int, ...]:
+        """Start of each x_i in the stacked x; ``offsets[-1] == m``."""
+        return tuple(int(v) for v in np.concatenate(([0], np.cumsum([c.dim for c in self.contacts]))))
+
+    @property
+    def m(self) -> int:
+        """Total number of force coordinates."""
+        return self.offsets[-1]
+
+    def blocks(self, x: ArrayLike) -> list[FloatArray]:
+        """Split a stacked (m,) x into the per-contact x_i."""
+        x = np.asarray(x, dtype=float)
+        o = self.offsets
+        return [x[o[i] : o[i + 1]] for i in range(self.k)]
+
+    @cached_property
+    def normal_indices(self) -> FloatArray:
+        """(k,) int: index of each fn in the stacked x."""
+        idx = np.array([o + c.normal_index for o, c in zip(self.offsets, self.contacts)], dtype=np.int64)
+        idx.setflags(write=False)
+        return idx
+
+    @cached_property
+    def axis(self) -> FloatArray:
+        """(m,) stacked cone axes a (1 at each fn, 0 elsewhere)."""
+        a = np.zeros(self.m)
+        a[self.normal_indices] = 1.0
+        return frozen(a)
+
+    # -- grasp maps -------------------------------------------------------
+    @cached_property
+    def grasp_map(self) -> FloatArray:
+        """G (p, m) in the body frame, torques about the reference point."""
+        return frozen(np.hstack([contact_grasp_map(c, self.reference_point) for c in self.contacts]))
+
+    @cached_property
+    def row_scale(self) -> FloatArray:
+        """(p,) 1 on force rows, 1/λ on torque rows."""
+        s = np.ones(self.p)
+        s[self.p // 2 + (1 if self.planar else 0) :] = 1.0 / self.torque_length
+        return frozen(s)
+
+    @cached_property
+    def col_scale(self) -> FloatArray:
+        """(m,) λ on every soft contact's moment coordinate, 1 elsewhere."""
+        s = np.ones(self.m)
+        for o, c in zip(self.offsets, self.contacts):
+            if c.model.has_torsion:
+                s[o + 3] = self.torque_length
+        return frozen(s)
+
+    @cached_property
+    def scaled_grasp_map(self) -> FloatArray:
+        """Dimensionless G: torques divided by λ, soft moments taken as mn/λ [N per N]."""
+        return frozen(self.row_scale[:, None] * self.grasp_map * self.col_scale[None, :])
+
+    def wrench(self, x: ArrayLike) -> FloatArray:
+        """Net contact wrench G x (p,)."""
+        return self.grasp_map @ np.asarray(x, dtype=float)
+
+    def residual(self, x: ArrayLike) -> float:
+        """‖G x + w_ext‖: how far x is from balancing the external wrench."""
+        return float(np.linalg.norm(self.wrench(x) + self.external_wrench))
+
+    def contact_forces(self, x: ArrayLike) -> FloatArray:
+        """(k, d) contact forces in the body frame [N]."""
+        return np.array([c.force_basis() @ xi for c, xi in zip(self.contacts, self.blocks(x))])
+
+    # -- transformations -------------------------------------------------
+    def moved(self, rotation: ArrayLike, translation: ArrayLike) -> "WrenchSystem":
+        """The same system after a rigid motion of the whole body and its contacts."""
+        R = np.asarray(rotation, dtype=float)
+        t = np.asarray(translation, dtype=float)
+        w = self.external_wrench
+        if self.planar:
+            w2 = np.concatenate((R @ w[:2], w[2:]))
+        else:
+            w2 = np.concatenate((R @ w[:3], R @ w[3:]))
+        return WrenchSystem(
+            contacts=tuple(c.moved(R, t) for c in self.contacts),
+            external_wrench=w2,
+            reference_point=R @ self.reference_point + t,
+            torque_length=self.torque_length,
+        )
+
+    def with_contacts(self, contacts: tuple[Contact, ...]) -> "WrenchSystem":
+        """The same body and load with other contacts."""
+        return WrenchSystem(contacts, self.external_wrench, self.reference_point, self.torque_length)
