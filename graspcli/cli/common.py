@@ -45,6 +45,7 @@ def drive(command: str, specs: list[Path], *, out: Path, jobs: int, seed: int | 
     if not quiet:
         c = result.counts()
         tail = f"; summary in {result.summary}" if result.summary else ""
-        print(f"graspcli {command}: {len(result.outcomes)} specs: {c['ok']} ok, {c['invalid']} invalid, "
+        n = len(result.outcomes)
+        print(f"graspcli {command}: {n} spec{'s' if n != 1 else ''}: {c['ok']} ok, {c['invalid']} invalid, "
               f"{c['failed']} failed{tail}", file=sys.stderr, flush=True)
     return result.exit_code

@@ -1,0 +1,57 @@
+"""Shared fixtures and builders for the test suite."""
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from graspcli.contact import Contact
+from graspcli.wrench import WrenchSystem
+
+ROOT = Path(__file__).resolve().parent.parent
+DATA = Path(__file__).resolve().parent / "data"
+SPECS = ROOT / "specs"
+
+
+def random_rotation(rng: np.random.Generator) -> np.ndarray:
+    """A uniformly random proper rotation (QR of a Gaussian matrix)."""
+    q, r = np.linalg.qr(rng.normal(size=(3, 3)))
+    q = q @ np.diag(np.sign(np.diag(r)))
+    if np.linalg.det(q) < 0:
+        q[:, 0] = -q[:, 0]
+    return q
+
+
+def sphere_grasp(rng: np.random.Generator, k: int, model: str = "point", mu: float = 0.5,
+                 mu_torsion: float = 0.01, radius: float = 0.05, mass: float = 0.3) -> WrenchSystem:
+    """k contacts on a sphere, normals inward, under gravity."""
+    pts = rng.normal(size=(k, 3))
+    pts /= np.linalg.norm(pts, axis=1, keepdims=True)
+    contacts = tuple(Contact(radius * p, -p, model, mu, mu_torsion) for p in pts)
+    w = np.array([0.0, 0.0, -9.81 * mass, 0.0, 0.0, 0.0])
+    return WrenchSystem(contacts, w, np.zeros(3), radius)
+
+
+def box_contacts(model: str = "point", mu: float = 0.3, **kw) -> tuple[Contact, ...]:
+    """The four contacts of the reference case r-cube4-point."""
+    return (
+        Contact([0.03, 0.0, 0.01], [-1, 0, 0], model, mu, **kw),
+        Contact([-0.03, 0.0, 0.01], [1, 0, 0], model, mu, **kw),
+        Contact([0.0, 0.03, -0.01], [0, -1, 0], model, mu, **kw),
+        Contact([0.0, -0.03, -0.01], [0, 1, 0], model, mu, **kw),
+    )
+
+
+def load_report(path: Path) -> dict:
+    """Parse a report strictly: NaN/Infinity are errors."""
+    def bad(c):
+        raise ValueError(f"non-strict JSON constant {c}")
+
+    return json.loads(Path(path).read_text(), parse_constant=bad)
+
+
+@pytest.fixture
+def rng() -> np.random.Generator:
+    return np.random.default_rng(20261212)

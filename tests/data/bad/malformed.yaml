@@ -1,0 +1,3 @@
+object: {shape: {box: [0.1, 0.1, 0.1]}
+contacts:
+  - {position: [0, -0.05, 0], normal: [0, 1, 0]

@@ -1,0 +1,4 @@
+object: {shape: {box: [0.1, 0.1, 0.1]}, mass: heavy}
+contacts:
+  - {position: [0, -0.05, 0], normal: [0, 1, 0]}
+  - {position: [0, 0.05, 0], normal: [0, -1, 0]}

@@ -1,0 +1,188 @@
+"""Force closure on exact cones: MLS theorems, Table 5.3, certificates, invariance."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from graspcli.closure import force_closure, verify_internal_force, verify_separating_wrench
+from graspcli.contact import Contact
+from graspcli.wrench import WrenchSystem
+
+from conftest import box_contacts, random_rotation, sphere_grasp
+
+
+def system(contacts, lam=0.05):
+    d = contacts[0].position.size
+    return WrenchSystem(tuple(contacts), np.zeros(3 if d == 2 else 6), np.zeros(d), lam)
+
+
+def check_certificate(s, r):
+    """Every verdict is re-checked from its certificate alone."""
+    assert r.verified
+    if r.force_closure:
+        assert r.rank == s.p
+        chk = verify_internal_force(s, r.internal_force)
+        assert chk.ok and chk.value == pytest.approx(r.margin, rel=1e-9)
+    else:
+        assert r.margin == 0.0
+        v = r.separating_wrench
+        assert verify_separating_wrench(s, v).ok
+        assert np.linalg.norm(v) == pytest.approx(1.0)
+
+
+def _angle(a, b):
+    return np.arccos(np.clip(a @ b / np.linalg.norm(a) / np.linalg.norm(b), -1, 1))
+
+
+def test_planar_antipodal_theorem(rng):
+    """MLS Theorem 5.6: two planar point contacts close iff the segment lies inside both cones."""
+    checked = 0
+    while checked < 150:
+        p1, p2 = rng.uniform(-0.05, 0.05, 2), rng.uniform(-0.05, 0.05, 2)
+        if np.linalg.norm(p2 - p1) < 1e-2:
+            continue
+        mu = rng.uniform(0.2, 1.0)
+        d = p2 - p1
+        n1 = d / np.linalg.norm(d) + rng.normal(size=2) * 0.6
+        n2 = -d / np.linalg.norm(d) + rng.normal(size=2) * 0.6
+        a1, a2 = _angle(d, n1), _angle(-d, n2)
+        half = np.arctan(mu)
+        if min(abs(a1 - half), abs(a2 - half)) < 2e-3:
+            continue  # too near the boundary to be a fair test of a strict inequality
+        s = system([Contact(p1, n1, "point", mu), Contact(p2, n2, "point", mu)])
+        r = force_closure(s)
+        assert r.force_closure == (a1 < half and a2 < half)
+        check_certificate(s, r)
+        checked += 1
+
+
+def test_spatial_antipodal_theorem_with_soft_fingers(rng):
+    """MLS Theorem 5.7: two soft contacts close iff the segment lies inside both cones."""
+    checked = 0
+    while checked < 60:
+        p1, p2 = rng.uniform(-0.05, 0.05, 3), rng.uniform(-0.05, 0.05, 3)
+        if np.linalg.norm(p2 - p1) < 1e-2:
+            continue
+        mu = rng.uniform(0.2, 1.0)
+        d = (p2 - p1) / np.linalg.norm(p2 - p1)
+        n1, n2 = d + rng.normal(size=3) * 0.5, -d + rng.normal(size=3) * 0.5
+        a1, a2, half = _angle(d, n1), _angle(-d, n2), np.arctan(mu)
+        if min(abs(a1 - half), abs(a2 - half)) < 2e-3:
+            continue
+        s = system([Contact(p1, n1, "soft", mu, 0.005), Contact(p2, n2, "soft", mu, 0.005)])
+        r = force_closure(s)
+        assert r.force_closure == (a1 < half and a2 < half)
+        check_certificate(s, r)
+        checked += 1
+
+
+def test_table_5_3_two_point_contacts_never_close(rng):
+    """No torque about the line through two point contacts: rank G ≤ 5."""
+    for _ in range(30):
+        s = sphere_grasp(rng, 2, "point", mu=rng.uniform(0.1, 2.0))
+        r = force_closure(s)
+        assert not r.force_closure and r.rank <= 5
+        check_certificate(s, r)
+        # the certificate is the torque about the contact line (up to the force part)
+        line = s.contacts[1].position - s.contacts[0].position
+        v = r.separating_wrench
+        np.testing.assert_allclose(abs(v[3:] @ line) / np.linalg.norm(line), np.linalg.norm(v[3:]), rtol=1e-6)
+
+
+def test_table_5_3_three_and_six_frictionless_never_close(rng):
+    for k in (3, 6):
+        for _ in range(20):
+            s = sphere_grasp(rng, k, "frictionless")
+            # perturb off the sphere so that torques are not all zero
+            cs = [Contact(c.position * (1 + 0.3 * rng.uniform()), c.normal + 0.3 * rng.normal(size=3), "frictionless")
+                  for c in s.contacts]
+            s = system(cs)
+            r = force_closure(s)
+            assert not r.force_closure
+            check_certificate(s, r)
+
+
+def test_table_5_3_seven_frictionless_close_a_cube():
+    """7 frictionless contacts suffice on a polyhedron (MLS Table 5.3)."""
+    pts = [([0.05, -0.001, -0.031], [-1, 0, 0]), ([-0.05, 0.019, 0.01], [1, 0, 0]),
+           ([0.035, 0.05, -0.006], [0, -1, 0]), ([0.019, -0.05, 0.017], [0, 1, 0]),
+           ([0.007, -0.004, 0.05], [0, 0, -1]), ([0.041, -0.009, -0.05], [0, 0, 1]),
+           ([-0.014, 0.05, 0.043], [0, -1, 0])]
+    s = system([Contact(p, n, "frictionless") for p, n in pts], lam=0.0866)
+    r = force_closure(s)
+    assert r.force_closure
+    check_certificate(s, r)
+    # dropping any one contact breaks closure (7 is the minimum)
+    for i in range(7):
+        s6 = system([Contact(p, n, "frictionless") for j, (p, n) in enumerate(pts) if j != i], lam=0.0866)
+        r6 = force_closure(s6)
+        assert not r6.force_closure
+        check_certificate(s6, r6)
+
+
+def test_table_5_3_positive_cases():
+    """Four point contacts close a cube, two soft contacts a box, three point contacts a disk."""
+    s = system(box_contacts())
+    r = force_closure(s)
+    assert r.force_closure
+    check_certificate(s, r)
+    s = system([Contact([0, -0.05, 0], [0, 1, 0], "soft", 0.6, 0.01), Contact([0, 0.05, 0], [0, -1, 0], "soft", 0.6, 0.01)])
+    assert force_closure(s).force_closure
+    th = 2 * np.pi * np.arange(3) / 3
+    disk = [Contact(0.04 * np.array([np.cos(t), np.sin(t)]), -np.array([np.cos(t), np.sin(t)]), "point", 0.3) for t in th]
+    s = system(disk, lam=0.04)
+    r = force_closure(s)
+    assert r.force_closure
+    check_certificate(s, r)
+    # three frictionless contacts never close a planar grasp (p + 1 = 4 needed)
+    s = system([Contact(c.position, c.normal, "frictionless") for c in disk], lam=0.04)
+    r = force_closure(s)
+    assert not r.force_closure
+    check_certificate(s, r)
+
+
+@pytest.mark.parametrize("model", ["point", "soft", "soft-linear", "frictionless"])
+def test_certificates_verify_on_random_grasps(rng, model):
+    verdicts = set()
+    for _ in range(25):
+        k = int(rng.integers(2, 6)) if model != "frictionless" else int(rng.integers(5, 10))
+        s = sphere_grasp(rng, k, model, mu=rng.uniform(0.1, 1.0))
+        cs = [Contact(c.position, c.normal + 0.2 * rng.normal(size=3), model, c.mu, c.mu_torsion) for c in s.contacts]
+        s = system(cs)
+        r = force_closure(s)
+        check_certificate(s, r)
+        verdicts.add(r.force_closure)
+    if model != "frictionless":
+        assert verdicts == {True, False}  # both branches were exercised
+
+
+def test_rigid_motion_leaves_verdict_and_margin_unchanged(rng):
+    for model in ("point", "soft", "soft-linear"):
+        for _ in range(8):
+            s = sphere_grasp(rng, 3, model, mu=0.6)
+            r = force_closure(s)
+            R, t = random_rotation(rng), rng.normal(size=3)
+            r2 = force_closure(s.moved(R, t))
+            assert r2.force_closure == r.force_closure
+            assert r2.margin == pytest.approx(r.margin, abs=1e-7)
+
+
+def test_length_scaling_leaves_margin_unchanged(rng):
+    for _ in range(8):
+        s = sphere_grasp(rng, 3, "soft", mu=0.5, mu_torsion=0.01)
+        k = 7.0
+        cs = [Contact(k * c.position, c.normal, c.model, c.mu, k * c.mu_torsion) for c in s.contacts]
+        s2 = WrenchSystem(tuple(cs), s.external_wrench, k * s.reference_point, k * s.torque_length)
+        r, r2 = force_closure(s), force_closure(s2)
+        assert r.force_closure == r2.force_closure
+        assert r2.margin == pytest.approx(r.margin, abs=1e-7)
+
+
+def test_boundary_grasp_is_not_called_closed():
+    """Planar antipodal pair with the segment exactly on both cone edges: not strictly inside."""
+    mu = 0.5
+    n = np.array([1.0, mu])  # the segment along x makes angle atan(mu) with n
+    s = system([Contact([-0.05, 0.0], n, "point", mu), Contact([0.05, 0.0], [-1.0, mu], "point", mu)])
+    r = force_closure(s)
+    assert not r.force_closure
+    check_certificate(s, r)

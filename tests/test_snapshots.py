@@ -1,0 +1,47 @@
+"""Snapshots of whole reports of the shipped specs.
+
+Floats are compared after rounding to 9 significant digits, and magnitudes
+below 1e-9 (solver noise such as residuals of 1e-16) are taken as 0, so the
+snapshots pin every key and every number that means something, not the last
+bits of floating point. Update with ``pytest --snapshot-update`` after an
+intended change, and review the diff.
+"""
+from __future__ import annotations
+
+import pytest
+
+from graspcli.batch import RunOptions, run_batch
+
+from conftest import ROOT, SPECS, load_report
+
+SHIPPED = sorted(p.name for p in SPECS.glob("*.yaml"))
+
+
+def normalise(obj):
+    if isinstance(obj, dict):
+        return {k: normalise(v) for k, v in obj.items()}
+    if isinstance(obj, list):
+        return [normalise(v) for v in obj]
+    if isinstance(obj, float):
+        return 0.0 if abs(obj) < 1e-9 else float(f"{obj:.9g}")
+    return obj
+
+
+@pytest.fixture(scope="module")
+def out(tmp_path_factory):
+    import os
+
+    d = tmp_path_factory.mktemp("snap")
+    cwd = os.getcwd()
+    os.chdir(ROOT)
+    try:
+        run_batch([f"specs/{n}" for n in SHIPPED], RunOptions(command="analyze", out_dir=d))
+    finally:
+        os.chdir(cwd)
+    return d
+
+
+@pytest.mark.parametrize("name", SHIPPED)
+def test_report_snapshot(out, name, snapshot):
+    rep = load_report(out / name.replace(".yaml", ".report.json"))
+    assert normalise(rep) == snapshot
