@@ -17,6 +17,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from graspcli import __version__
+from graspcli.batch.units import Shard, WorkUnit, batch_digest, plan
 from graspcli.errors import GraspcliError, Problem, SpecError
 
 EXIT_OK, EXIT_FAILED, EXIT_INVALID = 0, 1, 2
@@ -44,6 +45,14 @@ class RunOptions:
         ``json`` and/or ``csv`` per-spec outputs.
     debug : bool
         Tracebacks in error lines.
+    shard : Shard or None
+        Run only this shard's units (``--shard I/N``).
+    resume : bool
+        Reuse results whose inputs are unchanged (see :mod:`graspcli.batch.resume`).
+    engine, scheduler : str
+        ``local`` or ``dask`` (at ``scheduler``, or a LocalCluster of ``jobs`` workers).
+    window : int
+        Sliding submission window; bounds memory and the summary's reorder buffer.
     """
 
     command: str = "analyze"
@@ -52,6 +61,11 @@ class RunOptions:
     seed: int | None = None
     formats: tuple[str, ...] = ("json",)
     debug: bool = False
+    shard: Shard | None = None
+    resume: bool = False
+    engine: str = "local"  # local (serial / process pool) or dask
+    scheduler: str | None = None  # Dask scheduler address; None: a LocalCluster
+    window: int = 256  # how far ahead of the oldest unfinished unit work may run
 
 
 @dataclass(frozen=True)
@@ -65,6 +79,7 @@ class SpecOutcome:
     rows: tuple[dict, ...] = ()  # summary.csv rows
     files: tuple[str, ...] = ()
     seconds: float = 0.0
+    reused: bool = False  # taken from a previous run (--resume)
 
     @property
     def exit_code(self) -> int:
@@ -96,7 +111,10 @@ def _failed_report(path: str, name: str | None, system: str, message: str) -> di
 def _run_record(spec, options: RunOptions, seconds: float) -> dict:
     import numpy
 
+    from graspcli.batch.resume import inputs_key
+
     return {
+        "inputs": inputs_key(options.command, options.seed, options.formats, spec.source.sha256, spec.source.files),
         "graspcli": __version__,
         "command": options.command,
         "seed": options.seed,
@@ -115,6 +133,10 @@ def process_spec(path: str, options: RunOptions) -> SpecOutcome:
     from graspcli.spec import load_spec
 
     t0 = time.perf_counter()
+    if options.resume and options.command != "validate":
+        reused = _reuse(path, options)
+        if reused is not None:
+            return reused
     try:
         spec = load_spec(path)
     except SpecError as exc:
@@ -161,71 +183,130 @@ def process_spec(path: str, options: RunOptions) -> SpecOutcome:
     return SpecOutcome(path, spec.name, state, lines, rows, tuple(files), seconds)
 
 
-def _stem_name(path: str) -> str | None:
-    """The report name a spec will use, read cheaply (None if unreadable)."""
-    try:
-        from graspcli.spec.yamlio import load_yaml
+def _reuse(path: str, options: RunOptions) -> SpecOutcome | None:
+    from graspcli.batch.resume import reusable
+    from graspcli.batch.units import spec_name
+    from graspcli.report import summary_rows
 
-        raw = load_yaml(path)
-    except SpecError:
+    name = spec_name(path)
+    if name is None:
         return None
-    name = raw.get("name")
-    return name if isinstance(name, str) and name else Path(path).stem
+    out = Path(options.out_dir)
+    report = reusable(path, name, out, options.command, options.seed, options.formats)
+    if report is None:
+        return None
+    files = [str(out / f"{name}.report.json")] if "json" in options.formats else []
+    return SpecOutcome(path, name, "ok", (), tuple(summary_rows(report)), tuple(files), reused=True)
+
+
+class _SummaryStream:
+    """summary.csv written row by row in batch order as results arrive.
+
+    Rows go to ``<file>.partial`` (flushed per unit, so it can be watched) and
+    the file is renamed into place when the batch ends.
+    """
+
+    def __init__(self, path: Path) -> None:
+        from graspcli.report.csvfmt import columns, write_csv
+
+        self.path = path
+        self.partial = path.with_name(path.name + ".partial")
+        self.cols = columns()
+        self._write_csv = write_csv
+        path.parent.mkdir(parents=True, exist_ok=True)
+        self.fh = open(self.partial, "w", encoding="utf-8", newline="")
+        self.fh.write(write_csv([], self.cols))
+        self.fh.flush()
+
+    def write(self, rows: tuple[dict, ...]) -> None:
+        if rows:
+            text = self._write_csv(rows, self.cols)
+            self.fh.write(text.split("\n", 1)[1])
+            self.fh.flush()
+
+    def close(self) -> None:
+        self.fh.flush()
+        os.fsync(self.fh.fileno())
+        self.fh.close()
+        os.replace(self.partial, self.path)
+
+
+def _executor(units: list[WorkUnit], options: RunOptions, client=None):
+    from graspcli.batch import executors
+
+    if options.engine == "dask":
+        return executors.run_dask(process_spec, units, options, scheduler=options.scheduler, jobs=options.jobs,
+                                  window=options.window, client=client)
+    if options.jobs <= 1 or len(units) <= 1:
+        return executors.run_serial(process_spec, units, options)
+    return executors.run_pool(process_spec, units, options, options.jobs, options.window)
 
 
 def run_batch(
     paths: Sequence[str],
     options: RunOptions,
     on_outcome: Callable[[SpecOutcome], None] | None = None,
+    *,
+    client=None,
 ) -> BatchResult:
-    """Run every spec; a bad or failing spec never stops the others.
+    """Run every spec of the batch (or of ``options.shard``); one bad spec never stops the others.
 
-    Specs that would write the same report name as an earlier spec of the run
-    are rejected as invalid (exit 2) rather than silently overwriting it.
+    Outcomes reach ``on_outcome`` as units finish; ``summary.csv`` (with a
+    shard, ``summary.shard-I-of-N.csv`` plus ``manifest.shard-I-of-N.json``) is
+    streamed in batch order. Specs that would write the same report name as an
+    earlier spec of the batch are invalid (exit 2) rather than overwriting it.
+    ``client`` is an existing ``distributed.Client`` for ``engine="dask"``.
     """
     paths = [str(p) for p in paths]
-    seen: dict[str, str] = {}
-    todo: list[int] = []
-    outcomes: list[SpecOutcome | None] = [None] * len(paths)
-    for i, p in enumerate(paths):
-        name = _stem_name(p) if options.command != "validate" else None
-        if name is not None and name in seen:
-            outcomes[i] = SpecOutcome(p, name, "invalid", (Problem(p, "name", f"report name {name!r} is already used by {seen[name]} in this run").line(),))
-        else:
-            if name is not None:
-                seen[name] = p
-            todo.append(i)
+    units, rejected = plan(paths, check_names=options.command != "validate")
+    shard = options.shard
+    mine = [u for u in units if shard is None or shard.owns(u.index)]
+    pos_of = {u.index: k for k, u in enumerate(mine)}
+    outcomes: list[SpecOutcome | None] = [None] * len(mine)
+    writes = options.command != "validate"
+    out = Path(options.out_dir)
+    stream = None
+    if writes:
+        out.mkdir(parents=True, exist_ok=True)
+        stream = _SummaryStream(out / (f"summary.{shard.tag}.csv" if shard else "summary.csv"))
+    emitted = 0
 
-    def done(i: int, o: SpecOutcome) -> None:
-        outcomes[i] = o
+    def finish(u: WorkUnit, o: SpecOutcome) -> None:
+        nonlocal emitted
+        outcomes[pos_of[u.index]] = o
         if on_outcome is not None:
             on_outcome(o)
+        while emitted < len(outcomes) and outcomes[emitted] is not None:  # reorder buffer
+            if stream is not None:
+                stream.write(outcomes[emitted].rows)
+            emitted += 1
 
-    for i, o in enumerate(outcomes):
-        if o is not None and on_outcome is not None:
-            on_outcome(o)
-    if options.jobs <= 1 or len(todo) <= 1:
-        for i in todo:
-            done(i, process_spec(paths[i], options))
-    else:
-        from concurrent.futures import ProcessPoolExecutor
-
-        with ProcessPoolExecutor(max_workers=options.jobs) as pool:
-            futures = [(i, pool.submit(process_spec, paths[i], options)) for i in todo]
-            for i, fut in futures:  # input order: deterministic output whatever finishes first
-                try:
-                    done(i, fut.result())
-                except Exception as exc:  # a worker died (e.g. killed): that spec failed
-                    done(i, SpecOutcome(paths[i], None, "failed", (Problem(paths[i], "", f"worker failed: {exc}").line(),)))
+    try:
+        todo = []
+        for u in mine:
+            if u.index in rejected:
+                finish(u, SpecOutcome(u.path, u.name, "invalid", (rejected[u.index],)))
+            else:
+                todo.append(u)
+        for u, o in _executor(todo, options, client):
+            finish(u, o)
+    finally:
+        if stream is not None:
+            if emitted == len(outcomes):
+                stream.close()
+            else:  # interrupted: keep the partial file, never a truncated summary.csv
+                stream.fh.close()
     final = tuple(o for o in outcomes if o is not None)
-    summary = None
-    if options.command != "validate":
-        from graspcli.report import write_atomic, write_csv
+    if shard is not None and writes:
+        from graspcli.batch.shards import manifest, manifest_name
+        from graspcli.report import dumps_json, write_atomic
 
-        rows = [r for o in final for r in o.rows]
-        summary = str(Path(options.out_dir) / "summary.csv")
-        write_atomic(summary, write_csv(rows))
-    return BatchResult(final, summary)
+        entries = []
+        for u, o in zip(mine, final):
+            report = next((Path(f).name for f in o.files if f.endswith(".report.json")), None)
+            entries.append({"index": u.index, "path": u.path, "name": o.name, "state": o.state, "report": report})
+        write_atomic(out / manifest_name(shard), dumps_json(manifest(shard, options.command, len(paths), batch_digest(paths), entries)))
+    return BatchResult(final, str(stream.path) if stream is not None else None)
 
 
 def stderr_line(text: str) -> None:

@@ -5,7 +5,8 @@ from pathlib import Path
 
 import typer
 
-from graspcli.cli.common import Debug, Format, FormatOpt, Jobs, Out, Quiet, Seed, Specs, drive
+from graspcli.cli.common import (Debug, Engine, EngineOpt, Format, FormatOpt, Jobs, Out, Quiet, Resume, Scheduler,
+                                 Seed, ShardOpt, Specs, drive)
 
 
 def analyze(
@@ -16,7 +17,12 @@ def analyze(
     quiet: Quiet = False,
     debug: Debug = False,
     format: FormatOpt = Format.json,
+    shard: ShardOpt = None,
+    resume: Resume = False,
+    engine: EngineOpt = Engine.local,
+    scheduler: Scheduler = None,
 ) -> None:
     """Force closure, quality and force distribution for each spec."""
     formats = ("json", "csv") if format is Format.both else (format.value,)
-    raise typer.Exit(drive("analyze", specs, out=out, jobs=jobs, seed=seed, quiet=quiet, debug=debug, formats=formats))
+    raise typer.Exit(drive("analyze", specs, out=out, jobs=jobs, seed=seed, quiet=quiet, debug=debug, formats=formats,
+                           shard=shard, resume=resume, engine=engine, scheduler=scheduler))

@@ -5,6 +5,7 @@ import typer
 
 from graspcli import __version__
 from graspcli.cli.analyze import analyze
+from graspcli.cli.merge import merge
 from graspcli.cli.optimize import optimize
 from graspcli.cli.validate import validate
 
@@ -35,6 +36,7 @@ def _root(
 app.command("analyze")(analyze)
 app.command("optimize")(optimize)
 app.command("validate")(validate)
+app.command("merge")(merge)
 
 
 def main() -> None:

@@ -1,7 +1,6 @@
 """Options shared by several commands, defined once, and the run driver."""
 from __future__ import annotations
 
-import sys
 from enum import Enum
 from pathlib import Path
 from typing import Annotated, Optional
@@ -14,6 +13,9 @@ Jobs = Annotated[int, typer.Option("-j", "--jobs", min=1, help="Worker processes
 Seed = Annotated[Optional[int], typer.Option("--seed", help="Override every spec's sampling seed.")]
 Quiet = Annotated[bool, typer.Option("-q", "--quiet", help="Only errors on stderr.")]
 Debug = Annotated[bool, typer.Option("--debug", help="Tracebacks with errors.")]
+ShardOpt = Annotated[Optional[str], typer.Option("--shard", metavar="I/N", help="Run only shard I of N (1-based) of the batch.")]
+Resume = Annotated[bool, typer.Option("--resume", help="Skip specs whose report was made from the same inputs.")]
+Scheduler = Annotated[Optional[str], typer.Option("--scheduler", metavar="ADDRESS", help="Dask scheduler (with --engine dask); default: a local cluster of --jobs workers.")]
 
 
 class Format(str, Enum):
@@ -22,30 +24,52 @@ class Format(str, Enum):
     both = "both"
 
 
+class Engine(str, Enum):
+    local = "local"
+    dask = "dask"
+
+
 FormatOpt = Annotated[Format, typer.Option("--format", help="Per-spec outputs: NAME.report.json, NAME.report.csv, or both.")]
+EngineOpt = Annotated[Engine, typer.Option("--engine", help="local: this machine (serial or a process pool); dask: a Dask cluster.")]
 
 
 def drive(command: str, specs: list[Path], *, out: Path, jobs: int, seed: int | None, quiet: bool,
-          debug: bool, formats: tuple[str, ...] = ("json",)) -> int:
+          debug: bool, formats: tuple[str, ...] = ("json",), shard: str | None = None, resume: bool = False,
+          engine: Engine = Engine.local, scheduler: str | None = None) -> int:
     """Run a batch, print one line per problem to stderr, return the exit status."""
     from graspcli.batch import RunOptions, run_batch
+    from graspcli.batch.progress import progress_for
+    from graspcli.batch.units import parse_shard
 
-    options = RunOptions(command=command, out_dir=out, jobs=jobs, seed=seed, formats=formats, debug=debug)
+    try:
+        shard_ = parse_shard(shard) if shard is not None else None
+    except ValueError as exc:
+        raise typer.BadParameter(str(exc), param_hint="--shard") from None
+    if scheduler and engine is not Engine.dask:
+        raise typer.BadParameter("--scheduler needs --engine dask", param_hint="--scheduler")
+    options = RunOptions(command=command, out_dir=out, jobs=jobs, seed=seed, formats=formats, debug=debug,
+                         shard=shard_, resume=resume, engine=engine.value, scheduler=scheduler)
+    total = len(specs) if shard_ is None else sum(1 for i in range(len(specs)) if shard_.owns(i))
+    with progress_for(total, f"graspcli {command}", quiet=quiet) as prog:
 
-    def report(o) -> None:
-        for line in o.lines:
-            if quiet and ": warning: " in line:
-                continue
-            print(line, file=sys.stderr, flush=True)
-        if not quiet and o.state == "ok":
-            where = f" -> {o.files[0]}" if o.files else ""
-            print(f"{o.path}: ok{where}", file=sys.stderr, flush=True)
+        def report(o) -> None:
+            for line in o.lines:
+                if quiet and ": warning: " in line:
+                    continue
+                prog.line(line)
+            if o.state == "ok":
+                where = f" -> {o.files[0]}" if o.files else ""
+                prog.ok(f"{o.path}: {'reused' if o.reused else 'ok'}{where}")
+            prog.advance(o.state)
 
-    result = run_batch([str(s) for s in specs], options, on_outcome=report)
+        result = run_batch([str(s) for s in specs], options, on_outcome=report)
     if not quiet:
         c = result.counts()
-        tail = f"; summary in {result.summary}" if result.summary else ""
         n = len(result.outcomes)
-        print(f"graspcli {command}: {n} spec{'s' if n != 1 else ''}: {c['ok']} ok, {c['invalid']} invalid, "
-              f"{c['failed']} failed{tail}", file=sys.stderr, flush=True)
+        reused = sum(o.reused for o in result.outcomes)
+        tail = f"; summary in {result.summary}" if result.summary else ""
+        extra = f" ({reused} reused)" if reused else ""
+        where = f" (shard {shard_})" if shard_ else ""
+        prog.line(f"graspcli {command}{where}: {n} spec{'s' if n != 1 else ''}: {c['ok']} ok{extra}, {c['invalid']} invalid, "
+                  f"{c['failed']} failed{tail}")
     return result.exit_code

@@ -5,7 +5,8 @@ from pathlib import Path
 
 import typer
 
-from graspcli.cli.common import Debug, Jobs, Out, Quiet, Seed, Specs, drive
+from graspcli.cli.common import (Debug, Engine, EngineOpt, Jobs, Out, Quiet, Resume, Scheduler, Seed, ShardOpt,
+                                 Specs, drive)
 
 
 def optimize(
@@ -15,6 +16,11 @@ def optimize(
     seed: Seed = None,
     quiet: Quiet = False,
     debug: Debug = False,
+    shard: ShardOpt = None,
+    resume: Resume = False,
+    engine: EngineOpt = Engine.local,
+    scheduler: Scheduler = None,
 ) -> None:
     """Optimal contact forces, foot forces or cable tensions for each spec."""
-    raise typer.Exit(drive("optimize", specs, out=out, jobs=jobs, seed=seed, quiet=quiet, debug=debug))
+    raise typer.Exit(drive("optimize", specs, out=out, jobs=jobs, seed=seed, quiet=quiet, debug=debug,
+                           shard=shard, resume=resume, engine=engine, scheduler=scheduler))

@@ -13,8 +13,13 @@ import yaml
 from graspcli.errors import Problem, SpecError
 
 
-class _UniqueKeyLoader(yaml.SafeLoader):
-    """SafeLoader that refuses duplicate mapping keys (the last would win silently)."""
+# libyaml's parser when present (about ten times faster on batches of small
+# specs); the constructor, and so the safe semantics, are the same.
+_Base = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+
+
+class _UniqueKeyLoader(_Base):  # type: ignore[misc, valid-type]
+    """Safe loader that refuses duplicate mapping keys (the last would win silently)."""
 
 
 def _construct_mapping(loader: _UniqueKeyLoader, node: yaml.MappingNode, deep: bool = False) -> dict:

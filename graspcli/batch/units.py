@@ -1,0 +1,93 @@
+"""Work units and the plan of a batch: names, duplicates, shards.
+
+A unit is one spec at a fixed position of the whole batch. The plan is the
+same on every shard (it depends only on the list of spec paths), so shards of
+one batch never disagree about which unit is whose.
+"""
+from __future__ import annotations
+
+import hashlib
+import re
+from dataclasses import dataclass
+from pathlib import Path
+
+from graspcli.errors import Problem, SpecError
+
+
+@dataclass(frozen=True)
+class WorkUnit:
+    """One spec of the batch. ``index`` is its position in the whole batch."""
+
+    index: int
+    path: str
+    name: str | None
+
+
+@dataclass(frozen=True)
+class Shard:
+    """Shard ``i`` of ``n`` (1-based): the units whose index ≡ i − 1 (mod n)."""
+
+    i: int
+    n: int
+
+    def __str__(self) -> str:
+        return f"{self.i}/{self.n}"
+
+    @property
+    def tag(self) -> str:
+        return f"shard-{self.i}-of-{self.n}"
+
+    def owns(self, index: int) -> bool:
+        return index % self.n == self.i - 1
+
+
+_SHARD = re.compile(r"^\s*(\d+)\s*/\s*(\d+)\s*$")
+
+
+def parse_shard(text: str) -> Shard:
+    """'2/8' → Shard(2, 8); raises ValueError with the expected form."""
+    m = _SHARD.match(text or "")
+    if not m:
+        raise ValueError(f"expected I/N with 1 <= I <= N (e.g. 2/8), got {text!r}")
+    i, n = int(m.group(1)), int(m.group(2))
+    if not (1 <= i <= n):
+        raise ValueError(f"expected I/N with 1 <= I <= N (e.g. 2/8), got {text!r}")
+    return Shard(i, n)
+
+
+def spec_name(path: str) -> str | None:
+    """The report name a spec will use, read cheaply (None if unreadable)."""
+    from graspcli.spec.yamlio import load_yaml
+
+    try:
+        raw = load_yaml(path)
+    except SpecError:
+        return None
+    name = raw.get("name")
+    return name if isinstance(name, str) and name else Path(path).stem
+
+
+def batch_digest(paths: list[str]) -> str:
+    """Identity of a batch: the hash of its ordered list of spec paths."""
+    h = hashlib.sha256()
+    for p in paths:
+        h.update(p.encode("utf-8") + b"\0")
+    return h.hexdigest()
+
+
+def plan(paths: list[str], *, check_names: bool = True) -> tuple[list[WorkUnit], dict[int, str]]:
+    """All units of the batch, and the indices rejected for a duplicate report name.
+
+    Returns the units (every index) and ``{index: error line}`` for specs that
+    would write the same report name as an earlier spec of the batch.
+    """
+    seen: dict[str, str] = {}
+    units, rejected = [], {}
+    for i, p in enumerate(paths):
+        name = spec_name(p) if check_names else None
+        if name is not None and name in seen:
+            rejected[i] = Problem(p, "name", f"report name {name!r} is already used by {seen[name]} in this run").line()
+        elif name is not None:
+            seen[name] = p
+        units.append(WorkUnit(i, p, name))
+    return units, rejected
