@@ -57,6 +57,18 @@ UNLOADED_RTOL = 1e-9
 #: boundary to ~1e-14, and an exact zero cannot be asked of floating point.
 DUAL_ROUNDING = 1e-10
 
+#: A closed-form (pseudo-inverse) tension distribution balances the wrench
+#: when ‖S(G t + w)‖ ≤ BALANCE_RTOL·(‖S w‖ + ‖S G‖·‖t‖) (S: λ-row scaling).
+#: A least-squares solve of a full-rank system is exact to ~1e-15; a residual
+#: of 1e-9 relative means the remaining cables have lost rank (cannot balance).
+BALANCE_RTOL = 1e-9
+
+#: Three support points whose turn (twice the triangle's area) is below this
+#: fraction of the squared extent count as collinear: foot positions typed to
+#: 1e-6 m on a 1 m stance give turns of ~1e-6 m², so 1e-9 only merges points
+#: that are collinear up to rounding.
+COLLINEAR_RTOL = 1e-9
+
 #: Entries below this fraction of a result's largest entry are written as 0:
 #: the solvers resolve forces to ~1e-11 relative, so smaller values are noise
 #: that would differ between BLAS builds and make reports unstable.

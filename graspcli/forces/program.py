@@ -9,6 +9,8 @@ objective           cost
 ``min_normal_sum``  Σ_i fn_i
 ``min_max_normal``  max_i fn_i
 ``min_norm``        Σ_i ‖x_i‖²
+``closed_form``     Σ_i (fn_i − (fn_min_i + fn_max_i)/2)², by Pott's improved
+                    closed form (frictionless sources: cables)
 ==================  ===========================================
 """
 from __future__ import annotations
@@ -24,6 +26,7 @@ OBJECTIVES: dict[str, str] = {
     "min_normal_sum": "Σ fn",
     "min_max_normal": "max fn",
     "min_norm": "Σ ‖x_i‖²",
+    "closed_form": "Σ (fn_i − fn_mid_i)² by Pott's improved closed form",
 }
 
 
@@ -68,6 +71,8 @@ class ForceProgram:
             return float(fn.max())
         if self.objective == "min_norm":
             return float(x @ x)
+        if self.objective == "closed_form":
+            return float(np.sum((fn - 0.5 * (self.fn_min + self.fn_max)) ** 2))
         raise KeyError(self.objective)
 
 

@@ -15,6 +15,7 @@ from graspcli.forces.solution import ForceSolution
 #: name → (module, function, objectives it supports)
 SOLVERS: dict[str, tuple[str, str, tuple[str, ...]]] = {
     "clarabel": ("graspcli.forces.solvers.clarabel_", "solve", ("min_normal_sum", "min_max_normal", "min_norm")),
+    "closed_form": ("graspcli.forces.solvers.closed_form_", "solve", ("closed_form",)),
 }
 
 #: The method used when a spec names none, per objective.
@@ -22,6 +23,7 @@ DEFAULT_METHOD: dict[str, str] = {
     "min_normal_sum": "clarabel",
     "min_max_normal": "clarabel",
     "min_norm": "clarabel",
+    "closed_form": "closed_form",
 }
 
 
