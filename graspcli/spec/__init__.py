@@ -18,6 +18,8 @@ from graspcli.spec.yamlio import load_yaml
 #: system name → "module:function" taking (raw dict, path, sha256)
 SYSTEMS: dict[str, str] = {
     "grasp": "graspcli.spec.grasp:load_grasp",
+    "legged": "graspcli.spec.legged:load_legged",
+    "cable": "graspcli.spec.cable:load_cable",
 }
 
 

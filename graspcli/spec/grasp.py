@@ -157,6 +157,26 @@ def _check_dim(vec, d: int, path: str, field: str, problems: list[Problem]) -> b
     return True
 
 
+def contact_from_spec(
+    c: ContactModelSpec, defaults: DefaultsModel, planar: bool, where: str, path: str,
+    problems: list[Problem], name: str | None = None,
+) -> Contact | None:
+    """The Contact of one spec entry, model and friction from the entry or ``defaults``; None after a problem."""
+    d = 2 if planar else 3
+    ok = _check_dim(c.position, d, path, f"{where}.position", problems)
+    ok = _check_dim(c.normal, d, path, f"{where}.normal", problems) and ok
+    mdl = ContactModel(c.model or defaults.model or "point")
+    mu = c.mu if c.mu is not None else (defaults.mu if defaults.mu is not None else 0.5)
+    mut = c.mu_torsion if c.mu_torsion is not None else (defaults.mu_torsion or 0.0)
+    if planar and mdl.has_torsion:
+        problems.append(Problem(path, f"{where}.model", f"model {mdl.value!r} has no planar meaning; use 'point' or 'frictionless'"))
+        ok = False
+    if mdl.has_torsion and mut <= 0:
+        problems.append(Problem(path, f"{where}.mu_torsion", f"expected a positive length for model {mdl.value!r}, got {mut:g}"))
+        ok = False
+    return Contact(np.array(c.position), np.array(c.normal), mdl, mu, mut, name=c.name if name is None else name) if ok else None
+
+
 def build_grasp(model: GraspModel, path: str, raw: dict[str, Any], sha: str) -> GraspSpec:
     """Check what the schema cannot, resolve defaults, and make the record."""
     from graspcli.forces.program import OBJECTIVES
@@ -193,20 +213,9 @@ def build_grasp(model: GraspModel, path: str, raw: dict[str, Any], sha: str) -> 
             problems.append(Problem(path, "contacts", "expected at least one contact"))
         contacts = []
         for i, c in enumerate(model.contacts):
-            where = f"contacts[{i}]"
-            ok = _check_dim(c.position, d, path, f"{where}.position", problems)
-            ok = _check_dim(c.normal, d, path, f"{where}.normal", problems) and ok
-            mdl = ContactModel(c.model or defaults.model or "point")
-            mu = c.mu if c.mu is not None else (defaults.mu if defaults.mu is not None else 0.5)
-            mut = c.mu_torsion if c.mu_torsion is not None else (defaults.mu_torsion or 0.0)
-            if planar and mdl.has_torsion:
-                problems.append(Problem(path, f"{where}.model", f"model {mdl.value!r} has no planar meaning; use 'point' or 'frictionless'"))
-                ok = False
-            if mdl.has_torsion and mut <= 0:
-                problems.append(Problem(path, f"{where}.mu_torsion", f"expected a positive length for model {mdl.value!r}, got {mut:g}"))
-                ok = False
-            if ok:
-                contacts.append(Contact(np.array(c.position), np.array(c.normal), mdl, mu, mut, name=c.name))
+            contact = contact_from_spec(c, defaults, planar, f"contacts[{i}]", path, problems)
+            if contact is not None:
+                contacts.append(contact)
 
     analysis = model.analysis or AnalysisModel()
     quality = tuple(analysis.quality) if analysis.quality is not None else DEFAULT_METRICS

@@ -12,6 +12,8 @@ from typing import Any
 #: system name → module exposing run(spec, *, command, seed)
 RUNNERS: dict[str, str] = {
     "grasp": "graspcli.systems.grasp",
+    "legged": "graspcli.systems.legged",
+    "cable": "graspcli.systems.cable",
 }
 
 

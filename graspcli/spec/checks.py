@@ -1,0 +1,47 @@
+"""Checks shared by the legged and cable specs (the ``forces:`` section, names)."""
+from __future__ import annotations
+
+import difflib
+from collections.abc import Mapping, Sequence
+
+from graspcli.errors import Problem
+
+
+def check_objective(
+    objective: str,
+    method: str | None,
+    allowed: Sequence[str],
+    path: str,
+    problems: list[Problem],
+    aliases: Mapping[str, str] | None = None,
+) -> None:
+    """``forces.objective`` must be one of ``allowed``; ``forces.method`` must exist and solve it.
+
+    ``aliases`` maps a spec's name of an objective to the force program's
+    (e.g. a cable's ``min_sum`` is ``min_normal_sum``).
+    """
+    from graspcli.forces.solvers import SOLVERS
+
+    if objective not in allowed:
+        near = difflib.get_close_matches(objective, list(allowed), n=1)
+        hint = f" (did you mean {near[0]!r}?)" if near else ""
+        problems.append(Problem(path, "forces.objective", f"unknown objective {objective!r}; expected one of {', '.join(allowed)}{hint}"))
+        return
+    if method is None:
+        return
+    entry = SOLVERS.get(method)
+    program_objective = (aliases or {}).get(objective, objective)
+    if entry is None:
+        problems.append(Problem(path, "forces.method", f"unknown method {method!r}; available: {', '.join(SOLVERS)}"))
+    elif program_objective not in entry[2]:
+        problems.append(Problem(path, "forces.method", f"method {method!r} does not solve {objective!r} (it solves {', '.join(entry[2])})"))
+
+
+def check_unique(names: Sequence[str], where: str, path: str, problems: list[Problem]) -> None:
+    """Each name once: ``where[i].name`` is reported for every repeat."""
+    seen: dict[str, int] = {}
+    for i, n in enumerate(names):
+        if n in seen:
+            problems.append(Problem(path, f"{where}[{i}].name", f"name {n!r} is already used by {where}[{seen[n]}]"))
+        else:
+            seen[n] = i

@@ -1,0 +1,226 @@
+"""``system: legged`` specs (contract §2.2): schema and validated records.
+
+Feet are contacts in the world frame with normals up out of the ground into
+the foot; the torque reference point is the body's centre of mass.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Annotated, Any
+
+import numpy as np
+from pydantic import BeforeValidator, StrictBool, ValidationError
+
+from graspcli.contact.models import Contact
+from graspcli.errors import Problem, SpecError
+from graspcli.spec.checks import check_objective, check_unique
+from graspcli.spec.grasp import ContactModelSpec, DefaultsModel, TaskModel, _check_dim, contact_from_spec
+from graspcli.spec.records import SpecSource
+from graspcli.spec.schema import Name, NonNegative, Positive, Strict, String, Vector, Vector23, choice, problems_from
+from graspcli.typed import FloatArray, frozen
+
+#: Objectives a stance may ask for: all of the force core's except the cable-only closed form.
+CABLE_ONLY_OBJECTIVES = ("closed_form",)
+
+
+def _limit_pair(v: Any) -> tuple[float, float]:
+    """[lo, hi] with null for an unlimited side → (lo, hi) with ±inf."""
+    if not isinstance(v, (list, tuple)) or len(v) != 2:
+        raise ValueError(f"expected a [lo, hi] pair (null for no limit), got {v!r}")
+    out = []
+    for x, inf in zip(v, (-math.inf, math.inf)):
+        if x is None:
+            out.append(inf)
+        elif isinstance(x, bool) or not isinstance(x, (int, float)) or not math.isfinite(float(x)):
+            raise ValueError(f"expected a [lo, hi] pair of finite numbers or null, got {list(v)!r}")
+        else:
+            out.append(float(x))
+    if out[0] > out[1]:
+        raise ValueError(f"expected lo <= hi, got [{out[0]:g}, {out[1]:g}]")
+    return out[0], out[1]
+
+
+LimitPair = Annotated[tuple[float, float], BeforeValidator(_limit_pair)]
+
+
+class BodyModel(Strict):
+    mass: Positive
+    center_of_mass: Vector23
+
+
+class FootModel(ContactModelSpec):
+    jacobian: list[Vector] | None = None
+    torque_limits: list[LimitPair] | None = None
+    joints: list[Name] | None = None
+
+
+class StanceForcesModel(Strict):
+    objective: String = "min_norm"
+    method: String | None = None
+    max_normal_force: Positive | None = None
+    min_normal_force: NonNegative | None = None
+    cone: choice("exact", "pyramid") = "exact"
+
+
+class LeggedModel(Strict):
+    system: choice("legged")
+    name: Name | None = None
+    planar: StrictBool = False
+    body: BodyModel
+    defaults: DefaultsModel | None = None
+    feet: list[FootModel]
+    task: TaskModel | None = None
+    forces: StanceForcesModel | None = None
+
+
+@dataclass(frozen=True)
+class Leg:
+    """A foot's leg: Jacobian, joint names and torque limits (τ = Jᵀ f, :mod:`graspcli.forces.limits`).
+
+    Attributes
+    ----------
+    jacobian : (d or p, n) float
+        World frame; maps joint rates to the body's velocity relative to the
+        stance foot (minus the usual foot Jacobian), so τ = Jᵀ f is the torque
+        the joints exert [m per rad or -].
+    joints : tuple of str
+    torque_limits : (n, 2) float or None
+        [lo, hi] per joint [N·m or N], ±inf for an unlimited side.
+    """
+
+    jacobian: FloatArray
+    joints: tuple[str, ...]
+    torque_limits: FloatArray | None
+
+
+@dataclass(frozen=True)
+class StanceForces:
+    """The ``forces:`` section of a stance."""
+
+    objective: str = "min_norm"
+    method: str | None = None
+    max_normal_force: float | None = None
+    min_normal_force: float | None = None
+    cone: str = "exact"
+
+
+@dataclass(frozen=True)
+class LeggedSpec:
+    """A validated ``system: legged`` spec.
+
+    Attributes
+    ----------
+    feet : tuple of Contact
+        World frame [m]; normals up out of the ground into the foot.
+    legs : tuple of (Leg or None)
+        One per foot.
+    mass : float
+        [kg]
+    center_of_mass : (d,) float
+        World frame; the torque reference point [m].
+    gravity : (d,) float
+        [m/s²]
+    task_wrench : (p,) float
+        About the COM, world frame [N, N·m].
+    """
+
+    source: SpecSource
+    planar: bool
+    feet: tuple[Contact, ...]
+    legs: tuple[Leg | None, ...]
+    mass: float
+    center_of_mass: FloatArray
+    gravity: FloatArray
+    task_wrench: FloatArray
+    forces: StanceForces
+    warnings: tuple[str, ...] = ()
+    system: str = "legged"
+
+    @property
+    def name(self) -> str:
+        return self.source.name
+
+
+def _leg(foot: FootModel, name: str, d: int, p: int, where: str, path: str, problems: list[Problem]) -> Leg | None:
+    if foot.jacobian is None:
+        for key in ("torque_limits", "joints"):
+            if getattr(foot, key) is not None:
+                problems.append(Problem(path, f"{where}.{key}", "needs a jacobian (tau = J^T f)"))
+        return None
+    rows = foot.jacobian
+    n = len(rows[0]) if rows else 0
+    if len(rows) not in (d, p) or n == 0 or any(len(r) != n for r in rows):
+        shape = f"{len(rows)} rows of lengths {sorted({len(r) for r in rows})}" if rows else "no rows"
+        problems.append(Problem(path, f"{where}.jacobian", f"expected a {d} x n or {p} x n matrix (n >= 1 joints), got {shape}"))
+        return None
+    joints = tuple(foot.joints) if foot.joints is not None else tuple(f"{name}.q{j}" for j in range(n))
+    if len(joints) != n:
+        problems.append(Problem(path, f"{where}.joints", f"expected {n} joint names (one per jacobian column), got {len(joints)}"))
+    limits = None
+    if foot.torque_limits is not None:
+        if len(foot.torque_limits) != n:
+            problems.append(Problem(path, f"{where}.torque_limits", f"expected {n} [lo, hi] pairs (one per joint), got {len(foot.torque_limits)}"))
+        else:
+            limits = frozen(foot.torque_limits)
+    return Leg(frozen(rows), joints, limits)
+
+
+def build_legged(model: LeggedModel, path: str, raw: dict[str, Any], sha: str) -> LeggedSpec:
+    """Check what the schema cannot, resolve defaults, and make the record."""
+    from graspcli.forces.program import OBJECTIVES
+
+    problems: list[Problem] = []
+    planar = model.planar
+    d, p = (2, 3) if planar else (3, 6)
+    _check_dim(model.body.center_of_mass, d, path, "body.center_of_mass", problems)
+    task = model.task or TaskModel()
+    _check_dim(task.gravity, d, path, "task.gravity", problems)
+    _check_dim(task.wrench, p, path, "task.wrench", problems)
+    forces = model.forces or StanceForcesModel()
+    allowed = [o for o in OBJECTIVES if o not in CABLE_ONLY_OBJECTIVES]
+    check_objective(forces.objective, forces.method, allowed, path, problems)
+    if forces.min_normal_force is not None and forces.max_normal_force is not None and forces.min_normal_force > forces.max_normal_force:
+        problems.append(Problem(path, "forces.min_normal_force",
+                                f"expected at most max_normal_force ({forces.max_normal_force:g}), got {forces.min_normal_force:g}"))
+
+    defaults = model.defaults or DefaultsModel()
+    if not model.feet:
+        problems.append(Problem(path, "feet", "expected at least one foot"))
+    feet: list[Contact] = []
+    legs: list[Leg | None] = []
+    names = [f.name or f"foot{i}" for i, f in enumerate(model.feet)]
+    check_unique(names, "feet", path, problems)
+    for i, f in enumerate(model.feet):
+        where = f"feet[{i}]"
+        foot = contact_from_spec(f, defaults, planar, where, path, problems, name=names[i])
+        if foot is not None and forces.cone == "pyramid" and foot.model.has_torsion:
+            problems.append(Problem(path, f"{where}.model", f"cone 'pyramid' is defined for point feet, not {foot.model.value!r}"))
+        legs.append(_leg(f, names[i], d, p, where, path, problems))
+        if foot is not None:
+            feet.append(foot)
+    if problems:
+        raise SpecError(problems)
+
+    gravity = np.array(task.gravity) if task.gravity is not None else (np.array([0.0, -9.81]) if planar else np.array([0.0, 0.0, -9.81]))
+    wrench = np.array(task.wrench) if task.wrench is not None else np.zeros(p)
+    return LeggedSpec(
+        source=SpecSource(path=path, name=model.name or Path(path).stem, sha256=sha, raw=raw),
+        planar=planar,
+        feet=tuple(feet),
+        legs=tuple(legs),
+        mass=model.body.mass,
+        center_of_mass=frozen(model.body.center_of_mass),
+        gravity=frozen(gravity),
+        task_wrench=frozen(wrench),
+        forces=StanceForces(forces.objective, forces.method, forces.max_normal_force, forces.min_normal_force, forces.cone),
+    )
+
+
+def load_legged(raw: dict[str, Any], path: str, sha: str) -> LeggedSpec:
+    try:
+        model = LeggedModel.model_validate(raw)
+    except ValidationError as exc:
+        raise SpecError(problems_from(exc, LeggedModel, path)) from None
+    return build_legged(model, path, raw, sha)
