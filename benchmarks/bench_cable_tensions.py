@@ -1,0 +1,60 @@
+"""Tension distribution per pose over a workspace scan: improved closed form vs the exact programs.
+
+Run from the project root:  python benchmarks/bench_cable_tensions.py [spec] [repeats]
+
+Scans the spec's workspace grid (default: specs/eight-cable-crossed.yaml) once per
+objective through the same scan as the cable system, and prints the time per pose
+as a ratio to min_norm (clarabel QP) in the same run, with how many poses each
+objective solved and at how many it failed although bounded tensions exist. Times
+include building each pose's program (shown alone as "build only") and, where a
+pose is infeasible, the exact program's Farkas certificate (the closed form asks
+the exact program whenever it fails).
+"""
+from __future__ import annotations
+
+import dataclasses
+import sys
+import time
+
+from graspcli.forces.workspace import grid_points, scan
+from graspcli.spec import load_spec
+from graspcli.systems.cable import system_at, tension_program
+
+OBJECTIVES = (("min_norm", "min_norm"), ("min_sum", "min_normal_sum"), ("closed_form", "closed_form"))
+
+
+def main(argv: list[str]) -> int:
+    path = argv[1] if len(argv) > 1 else "specs/eight-cable-crossed.yaml"
+    repeats = int(argv[2]) if len(argv) > 2 else 3
+    spec = load_spec(path)
+    if spec.workspace is None:
+        print(f"{path}: no workspace grid to scan")
+        return 1
+    points = grid_points(spec.workspace)
+    rows = []
+    for name, program_objective in OBJECTIVES:
+        s = dataclasses.replace(spec, objective=name, program_objective=program_objective)
+        best = float("inf")
+        for _ in range(repeats):
+            t0 = time.perf_counter()
+            result = scan(points, lambda p, s=s: tension_program(s, system_at(s, p)))
+            best = min(best, time.perf_counter() - t0)
+        solved = sum(pt.status == "optimal" for pt in result)
+        feasible = sum(pt.feasible for pt in result)
+        rows.append((name, best / len(points), solved, feasible - solved))
+    t0 = time.perf_counter()
+    for p in points:
+        tension_program(spec, system_at(spec, p))
+    build = (time.perf_counter() - t0) / len(points)
+    base = rows[0][1]
+    print(f"{path}: {len(points)} poses, best of {repeats}")
+    print(f"{'objective':<12} {'ms/pose':>8} {'ratio':>7} {'solved':>7} {'missed':>7}")
+    for name, per, solved, missed in rows:
+        print(f"{name:<12} {1e3 * per:8.3f} {per / base:7.2f} {solved:7d} {missed:7d}")
+    print(f"{'(build only)':<12} {1e3 * build:8.3f} {build / base:7.2f}")
+    print("missed: poses where bounded tensions exist but the objective's method found none")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv))
