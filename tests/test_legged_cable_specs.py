@@ -84,7 +84,18 @@ CABLE_CASES = {
 }
 
 
-CASES = {**{f"legged-{k}": v for k, v in LEGGED_CASES.items()}, **{f"cable-{k}": v for k, v in CABLE_CASES.items()}}
+#: A grasp cannot take the cable-only objective either.
+GRASP_CLOSED_FORM = {
+    "object": {"shape": {"box": [0.06, 0.06, 0.06]}, "mass": 0.3},
+    "contacts": [{"position": [0.03, 0, 0], "normal": [-1, 0, 0]}, {"position": [-0.03, 0, 0], "normal": [1, 0, 0]}],
+    "forces": {"objective": "closed_form"},
+}
+
+CASES = {
+    **{f"legged-{k}": v for k, v in LEGGED_CASES.items()},
+    **{f"cable-{k}": v for k, v in CABLE_CASES.items()},
+    "grasp-closed-form": (GRASP_CLOSED_FORM, "forces.objective: objective 'closed_form' is for cable robots"),
+}
 
 
 @pytest.fixture(scope="module")

@@ -29,6 +29,9 @@ OBJECTIVES: dict[str, str] = {
     "closed_form": "Σ (fn_i − fn_mid_i)² by Pott's improved closed form",
 }
 
+#: Objectives only for frictionless force sources with upper bounds (cable robots).
+CABLE_ONLY_OBJECTIVES: tuple[str, ...] = ("closed_form",)
+
 
 @dataclass(frozen=True)
 class ForceProgram:

@@ -230,6 +230,7 @@ def build_cable(model: CableModel, path: str, raw: dict[str, Any], sha: str) -> 
     names = [c.name or f"cable{i}" for i, c in enumerate(model.cables)]
     check_unique(names, "cables", path, problems)
     anchors, attachments, lo, hi = [], [], [], []
+    unbounded: list[int] = []
     for i, c in enumerate(model.cables):
         where = f"cables[{i}]"
         ok = _check_dim(c.anchor, d, path, f"{where}.anchor", problems)
@@ -238,14 +239,19 @@ def build_cable(model: CableModel, path: str, raw: dict[str, Any], sha: str) -> 
         t_hi = c.max_tension if c.max_tension is not None else defaults.max_tension
         if t_hi is not None and t_lo > t_hi:
             problems.append(Problem(path, f"{where}.min_tension", f"expected at most max_tension ({t_hi:g} N), got {t_lo:g} N"))
-        if t_hi is None and program_objective == "closed_form":
-            problems.append(Problem(path, f"{where}.max_tension",
-                                    "required by objective 'closed_form' (it starts from the medium tension (min + max)/2)"))
+        if t_hi is None:
+            unbounded.append(i)
         if ok:
             anchors.append(c.anchor)
             attachments.append(c.attachment)
             lo.append(t_lo)
             hi.append(np.inf if t_hi is None else t_hi)
+    if unbounded and program_objective == "closed_form":
+        why = "required by objective 'closed_form' (it starts from the medium tension (min + max)/2)"
+        if len(unbounded) == len(model.cables):
+            problems.append(Problem(path, "defaults.max_tension", why))
+        else:
+            problems.extend(Problem(path, f"cables[{i}].max_tension", why) for i in unbounded)
     dof = (d, 0)
     if not model.cables:
         problems.append(Problem(path, "cables", "expected at least one cable"))

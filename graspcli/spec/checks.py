@@ -14,14 +14,25 @@ def check_objective(
     path: str,
     problems: list[Problem],
     aliases: Mapping[str, str] | None = None,
+    *,
+    cable: bool = True,
 ) -> None:
     """``forces.objective`` must be one of ``allowed``; ``forces.method`` must exist and solve it.
 
     ``aliases`` maps a spec's name of an objective to the force program's
-    (e.g. a cable's ``min_sum`` is ``min_normal_sum``).
+    (e.g. a cable's ``min_sum`` is ``min_normal_sum``); ``cable=False``
+    refuses the cable-only objectives.
     """
+    from graspcli.forces.program import CABLE_ONLY_OBJECTIVES
     from graspcli.forces.solvers import SOLVERS
 
+    if not cable:
+        if objective in CABLE_ONLY_OBJECTIVES:
+            rest = [o for o in allowed if o not in CABLE_ONLY_OBJECTIVES]
+            problems.append(Problem(path, "forces.objective", f"objective {objective!r} is for cable robots "
+                                    f"(frictionless force sources); expected one of {', '.join(rest)}"))
+            return
+        allowed = [o for o in allowed if o not in CABLE_ONLY_OBJECTIVES]
     if objective not in allowed:
         near = difflib.get_close_matches(objective, list(allowed), n=1)
         hint = f" (did you mean {near[0]!r}?)" if near else ""

@@ -179,7 +179,7 @@ def contact_from_spec(
 
 def build_grasp(model: GraspModel, path: str, raw: dict[str, Any], sha: str) -> GraspSpec:
     """Check what the schema cannot, resolve defaults, and make the record."""
-    from graspcli.forces.program import OBJECTIVES
+    from graspcli.forces.program import CABLE_ONLY_OBJECTIVES, OBJECTIVES
     from graspcli.forces.solvers import SOLVERS
     from graspcli.quality import DEFAULT_METRICS, METRICS
 
@@ -230,7 +230,9 @@ def build_grasp(model: GraspModel, path: str, raw: dict[str, Any], sha: str) -> 
         problems.append(Problem(path, "analysis.cone_edges", f"expected at least 3 edges, got {analysis.cone_edges}"))
 
     forces_m = model.forces or ForcesModel()
-    if forces_m.objective not in OBJECTIVES:
+    if forces_m.objective in CABLE_ONLY_OBJECTIVES:
+        problems.append(Problem(path, "forces.objective", f"objective {forces_m.objective!r} is for cable robots (frictionless force sources)"))
+    elif forces_m.objective not in OBJECTIVES:
         near = difflib.get_close_matches(forces_m.objective, list(OBJECTIVES), n=1)
         hint = f" (did you mean {near[0]!r}?)" if near else ""
         problems.append(Problem(path, "forces.objective", f"unknown objective {forces_m.objective!r}; expected one of {', '.join(OBJECTIVES)}{hint}"))

@@ -21,9 +21,6 @@ from graspcli.spec.records import SpecSource
 from graspcli.spec.schema import Name, NonNegative, Positive, Strict, String, Vector, Vector23, choice, problems_from
 from graspcli.typed import FloatArray, frozen
 
-#: Objectives a stance may ask for: all of the force core's except the cable-only closed form.
-CABLE_ONLY_OBJECTIVES = ("closed_form",)
-
 
 def _limit_pair(v: Any) -> tuple[float, float]:
     """[lo, hi] with null for an unlimited side → (lo, hi) with ±inf."""
@@ -179,8 +176,7 @@ def build_legged(model: LeggedModel, path: str, raw: dict[str, Any], sha: str) -
     _check_dim(task.gravity, d, path, "task.gravity", problems)
     _check_dim(task.wrench, p, path, "task.wrench", problems)
     forces = model.forces or StanceForcesModel()
-    allowed = [o for o in OBJECTIVES if o not in CABLE_ONLY_OBJECTIVES]
-    check_objective(forces.objective, forces.method, allowed, path, problems)
+    check_objective(forces.objective, forces.method, list(OBJECTIVES), path, problems, cable=False)
     if forces.min_normal_force is not None and forces.max_normal_force is not None and forces.min_normal_force > forces.max_normal_force:
         problems.append(Problem(path, "forces.min_normal_force",
                                 f"expected at most max_normal_force ({forces.max_normal_force:g}), got {forces.min_normal_force:g}"))

@@ -152,5 +152,5 @@ def run(spec: CableSpec, *, command: str = "optimize", seed: int | None = None) 
     if spec.workspace is not None:
         block, table = workspace_scan(spec)
         report["workspace"] = block
-        report["_tables"] = {"workspace": table}
+        report["_tables"] = {"workspace": table}  # the batch runner's TABLES_KEY: written as NAME.workspace.csv
     return report

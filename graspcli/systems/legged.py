@@ -19,7 +19,7 @@ from graspcli.forces.program import ForceProgram
 from graspcli.forces.pyramid import cone_violation, pyramid_system
 from graspcli.forces.solution import ForceSolution
 from graspcli.geometry.support import support_polygon
-from graspcli.spec.legged import LeggedSpec
+from graspcli.spec.legged import Leg, LeggedSpec
 from graspcli.systems.grasp import contact_record, external_wrench
 from graspcli.tol import chop
 from graspcli.wrench.system import WrenchSystem
@@ -35,7 +35,8 @@ def stance_system(spec: LeggedSpec) -> WrenchSystem:
     return WrenchSystem(spec.feet, external_wrench(spec), spec.center_of_mass, reach if reach > 0 else 1.0)
 
 
-def _legs(spec: LeggedSpec, with_limits: bool) -> dict[int, object]:
+def _legs(spec: LeggedSpec, with_limits: bool) -> dict[int, Leg]:
+    """Feet with a leg (and, with ``with_limits``, torque limits), by foot index."""
     return {i: leg for i, leg in enumerate(spec.legs) if leg is not None and (leg.torque_limits is not None or not with_limits)}
 
 
