@@ -208,3 +208,33 @@ def test_forces_solved_through_the_shared_core(tmp_path):
     direct = solve(legged_system.stance_program(spec, system))
     rep = run(spec, command="optimize")
     np.testing.assert_allclose(rep["forces"]["x"], direct.x, atol=1e-9)
+
+
+def test_torque_convention_matches_leg_statics_with_finite_difference_jacobians(tmp_path):
+    """J = −∂p_foot/∂q (by central differences) gives τ equal to the moment balance of each link."""
+    l1 = l2 = 0.21
+
+    def Ry(a):
+        return np.array([[math.cos(a), 0, math.sin(a)], [0, 1, 0], [-math.sin(a), 0, math.cos(a)]])
+
+    def kinematics(hip, q):
+        knee = hip + Ry(q[0]) @ [0, 0, -l1]
+        return knee, knee + Ry(q[0] + q[1]) @ [0, 0, -l2]
+
+    feet, legs = [], []
+    for i, (x, y) in enumerate(RECT):
+        hip = np.array([x, y, 0.3])
+        q = np.array([0.6, -1.1]) if x > 0 else np.array([-0.5, 1.0])
+        knee, foot = kinematics(hip, q)
+        e = 1e-6
+        J = np.column_stack([(kinematics(hip, q + e * d)[1] - kinematics(hip, q - e * d)[1]) / (2 * e) for d in np.eye(2)])
+        feet.append({"name": f"f{i}", "position": foot.tolist(), "normal": [0, 0, 1], "mu": 0.8, "jacobian": (-J).tolist()})
+        legs.append((hip, knee, foot))
+    spec = stance(tmp_path, feet, com=(0.02, 0.01, 0.3))
+    rep = run(spec, command="optimize")
+    check_solution(spec, rep)
+    for (hip, knee, foot), name, f in zip(legs, ["f0", "f1", "f2", "f3"], rep["forces"]["foot_forces"]):
+        # the joint holds the chain beyond it against the ground force on the foot
+        hip_torque = -np.cross(foot - hip, f)[1]
+        knee_torque = -np.cross(foot - knee, f)[1]
+        np.testing.assert_allclose(rep["forces"]["torques"][name], [hip_torque, knee_torque], rtol=1e-6, atol=1e-8)
