@@ -31,6 +31,16 @@ def main(argv: list[str]) -> int:
         print(f"{path}: no workspace grid to scan")
         return 1
     points = grid_points(spec.workspace)
+    first = scan(points, lambda p: tension_program(spec, system_at(spec, p)))
+    feasible_points = points[[pt.feasible for pt in first]]
+    print(f"{path}: {len(points)} poses ({len(feasible_points)} wrench-feasible), best of {repeats}")
+    for label, pts in (("all poses", points), ("wrench-feasible poses only", feasible_points)):
+        table(spec, pts, repeats, label)
+    print("missed: poses where bounded tensions exist but the objective's method found none")
+    return 0
+
+
+def table(spec, points, repeats: int, label: str) -> None:
     rows = []
     for name, program_objective in OBJECTIVES:
         s = dataclasses.replace(spec, objective=name, program_objective=program_objective)
@@ -47,13 +57,11 @@ def main(argv: list[str]) -> int:
         tension_program(spec, system_at(spec, p))
     build = (time.perf_counter() - t0) / len(points)
     base = rows[0][1]
-    print(f"{path}: {len(points)} poses, best of {repeats}")
+    print(f"-- {label}")
     print(f"{'objective':<12} {'ms/pose':>8} {'ratio':>7} {'solved':>7} {'missed':>7}")
     for name, per, solved, missed in rows:
         print(f"{name:<12} {1e3 * per:8.3f} {per / base:7.2f} {solved:7d} {missed:7d}")
     print(f"{'(build only)':<12} {1e3 * build:8.3f} {build / base:7.2f}")
-    print("missed: poses where bounded tensions exist but the objective's method found none")
-    return 0
 
 
 if __name__ == "__main__":
