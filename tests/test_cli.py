@@ -41,9 +41,12 @@ def test_analyze_shipped_specs(tmp_path, in_root):
         rep = load_report(tmp_path / f"{Path(spec).stem}.report.json")
         assert rep["format"] == "graspcli-report/1"
         assert rep["spec"] == spec and rep["status"] == "ok"
-        g = rep["grasps"][0]
-        assert isinstance(g["force_closure"], bool) and g["certificate"]["verified"] is True
-        assert g["forces"]["status"] in ("optimal", "infeasible")
+        if rep["system"] == "grasp":
+            g = rep["grasps"][0]
+            assert isinstance(g["force_closure"], bool) and g["certificate"]["verified"] is True
+            assert g["forces"]["status"] in ("optimal", "infeasible")
+        else:  # legged and cable systems: one forces block at the top level
+            assert rep["forces"]["status"] in ("optimal", "infeasible")
         assert (tmp_path / f"{Path(spec).stem}.run.json").exists()
     rows = list(csv.DictReader((tmp_path / "summary.csv").open()))
     assert [r["spec"] for r in rows] == SHIPPED  # input order

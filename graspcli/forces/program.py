@@ -9,6 +9,8 @@ objective           cost
 ``min_normal_sum``  Σ_i fn_i
 ``min_max_normal``  max_i fn_i
 ``min_norm``        Σ_i ‖x_i‖²
+``closed_form``     Σ_i (fn_i − (fn_min_i + fn_max_i)/2)², by Pott's improved
+                    closed form (frictionless sources: cables)
 ==================  ===========================================
 """
 from __future__ import annotations
@@ -24,7 +26,11 @@ OBJECTIVES: dict[str, str] = {
     "min_normal_sum": "Σ fn",
     "min_max_normal": "max fn",
     "min_norm": "Σ ‖x_i‖²",
+    "closed_form": "Σ (fn_i − fn_mid_i)² by Pott's improved closed form",
 }
+
+#: Objectives only for frictionless force sources with upper bounds (cable robots).
+CABLE_ONLY_OBJECTIVES: tuple[str, ...] = ("closed_form",)
 
 
 @dataclass(frozen=True)
@@ -68,6 +74,8 @@ class ForceProgram:
             return float(fn.max())
         if self.objective == "min_norm":
             return float(x @ x)
+        if self.objective == "closed_form":
+            return float(np.sum((fn - 0.5 * (self.fn_min + self.fn_max)) ** 2))
         raise KeyError(self.objective)
 
 
