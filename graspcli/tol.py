@@ -63,6 +63,35 @@ DUAL_ROUNDING = 1e-10
 CHOP_RTOL = 1e-13
 
 
+#: Inverse kinematics stops when the fingertip sphere's centre is this close
+#: to its target [m]: six orders below fingertip radii (~1e-2 m), and a
+#: converged damped-least-squares iteration reaches it in a few steps.
+IK_TOL = 1e-10
+
+#: Initial damping λ of the damped-least-squares step [m]: about a tenth of a
+#: finger link, so that far from the target (or near a singularity) steps
+#: stay short; λ adapts from there.
+IK_DAMPING = 1e-2
+
+#: A fingertip counts as on its contact when its sphere centre is within this
+#: distance of where the contact needs it [m]. Hand-typed joint angles carry
+#: ~4 digits (1e-4 rad ≈ 1e-5 m on a 0.1 m finger); a larger gap means the
+#: finger misses the contact.
+PLACEMENT_TOL = 1e-4
+
+#: Hardware limits (joint torques, fingertip force norms) enter the force
+#: program shrunk by this fraction, so that a solution at a limit, accurate
+#: to the solver's ~1e-11, still lies inside the true limit a profile checks
+#: it against. 1e-8 of a limit is far below any actuator's resolution.
+LIMIT_BACKOFF = 1e-8
+
+#: Subspace inclusion R(A) ⊂ R(B) (manipulability) holds when the part of A
+#: outside R(B) is below this fraction of ‖A‖: an included range leaves
+#: ~1e-14 after projection; the rank cut of R(B) is RANK_RTOL, so anything
+#: above 100·RANK_RTOL is a direction the fingers really cannot follow.
+SUBSPACE_RTOL = 1e-7
+
+
 def chop(values, scale: float | None = None, rtol: float = CHOP_RTOL) -> np.ndarray:
     """Copy of ``values`` with entries ≤ rtol·scale set to 0 (scale: largest |entry|)."""
     v = np.array(values, dtype=float)

@@ -141,6 +141,7 @@ def process_spec(path: str, options: RunOptions) -> SpecOutcome:
     out = Path(options.out_dir)
     files = []
     tables = report.pop(TABLES_KEY, None) or {}
+    profile = report.pop(systems.PROFILE_KEY, None)  # a hand's hardware profile: NAME.profile.yaml
     rows = tuple(summary_rows(report))
     if "json" in options.formats or state == "failed":
         f = out / f"{spec.name}.report.json"
@@ -153,6 +154,12 @@ def process_spec(path: str, options: RunOptions) -> SpecOutcome:
     for suffix, table in tables.items():  # e.g. a cable workspace scan: NAME.workspace.csv
         f = out / f"{spec.name}.{suffix}.csv"
         write_atomic(f, write_csv(table["rows"], tuple(table["columns"])))
+        files.append(str(f))
+    if profile is not None:
+        from graspcli.report.profile import write_profile
+
+        f = out / f"{spec.name}.profile.yaml"
+        write_profile(f, profile)
         files.append(str(f))
     seconds = time.perf_counter() - t0
     f = out / f"{spec.name}.run.json"

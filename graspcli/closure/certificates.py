@@ -78,6 +78,8 @@ def farkas_margin(
     ineq_A: ArrayLike | None = None,
     ineq_b: ArrayLike | None = None,
     nu: ArrayLike | None = None,
+    force_max: ArrayLike | None = None,
+    force_split: ArrayLike | None = None,
 ) -> float:
     """Margin by which (y, ν) proves that no admissible forces balance w_ext [N].
 
@@ -89,6 +91,17 @@ def farkas_margin(
     Without bounds or limits this is the contract's condition: y·G_i x_i ≥ 0
     on every cone and y·w_ext > 0. Uses min_{fn∈[lo,hi]} fn·h = min(lo·h, hi·h)
     with h the dual-cone depth.
+
+    Force-norm bounds ‖B_i x_i‖ ≤ F_i (``force_max``, a fingertip's
+    max_force) enter two ways, both lower bounds of the contact's minimum:
+    fn ≤ ‖B_i x_i‖ ≤ F_i caps hi at F_i, and ``force_split`` β_i (k, d) moves
+    B_iᵀβ_i of g_i onto the ball, where min β_i·B_i x_i = −F_i‖β_i‖:
+
+    .. math:: \min g_i·x_i \ge \min\{(g_i − B_i^Tβ_i)·x_i : x_i ∈ FC_i,\;
+              fn_i ∈ [lo_i, \min(hi_i, F_i)]\} − F_i ‖β_i‖
+
+    (the support function of an intersection is at least the sum of the two
+    supports of a split; with β_i free the bound is exact).
     """
     y = np.asarray(y, dtype=float)
     k = system.k
@@ -102,16 +115,25 @@ def farkas_margin(
             return -float("inf")
         g = g + np.asarray(ineq_A, dtype=float).T @ nu
         total -= float(nu @ np.asarray(ineq_b, dtype=float))
+    fmax = None if force_max is None else np.asarray(force_max, dtype=float)
+    split = None if force_split is None else np.asarray(force_split, dtype=float)
     for i, (c, gi) in enumerate(zip(system.contacts, system.blocks(g))):
+        hi_i = hi[i]
+        if fmax is not None and np.isfinite(fmax[i]):
+            hi_i = min(hi_i, fmax[i])
+            if split is not None:
+                beta = split[i][: c.position.size]
+                gi = gi - c.force_basis().T @ beta
+                total -= fmax[i] * float(np.linalg.norm(beta))
         h = dual_depth(c, gi)
-        if -DUAL_ROUNDING * max(1.0, float(np.linalg.norm(gi))) <= h < 0 and np.isinf(hi[i]):
+        if -DUAL_ROUNDING * max(1.0, float(np.linalg.norm(gi))) <= h < 0 and np.isinf(hi_i):
             h = 0.0  # on the dual cone's boundary up to rounding
         if h >= 0:
             total += lo[i] * h
-        elif np.isinf(hi[i]):
+        elif np.isinf(hi_i):
             return -float("inf")
         else:
-            total += hi[i] * h
+            total += hi_i * h
     return total
 
 
@@ -124,6 +146,8 @@ def verify_farkas_wrench(
     ineq_b: ArrayLike | None = None,
     nu: ArrayLike | None = None,
     tol: float = FARKAS_TOL,
+    force_max: ArrayLike | None = None,
+    force_split: ArrayLike | None = None,
 ) -> Check:
     """(y, ν) proves force infeasibility when :func:`farkas_margin` > tol.
 
@@ -135,5 +159,5 @@ def verify_farkas_wrench(
         return Check(False, -float("inf"))
     if not np.any(y) and (nu is None or not np.any(nu)):
         return Check(False, -float("inf"))
-    margin = farkas_margin(system, y, fn_min, fn_max, ineq_A, ineq_b, nu)
+    margin = farkas_margin(system, y, fn_min, fn_max, ineq_A, ineq_b, nu, force_max, force_split)
     return Check(margin > tol, margin)

@@ -163,6 +163,28 @@ def force_closure(system: WrenchSystem) -> ClosureResult:
     )
 
 
+def best_internal_force(system: WrenchSystem) -> tuple[float, FloatArray | None]:
+    """The internal force deepest inside the cones, whatever the rank of G.
+
+    MLS Table 5.4's internal forces N(G) ∩ int(FC) exist for grasps that are
+    not force closure too (two point fingers squeezing a box). Solves the
+    margin program of :func:`force_closure` without its rank test.
+
+    Returns
+    -------
+    (margin, x) : (float, (m,) float)
+        x verified by :func:`verify_internal_force` (G x = 0, mean fn = 1,
+        every cone depth ≥ margin > 0), or ``(0.0, None)`` when none is found.
+    """
+    sol = solve_conic(_margin_program(system))
+    if sol.status == "solved" and sol.z is not None and sol.z[-1] > CLOSURE_MARGIN_TOL:
+        x = sol.z[: system.m].copy()
+        chk = verify_internal_force(system, x)
+        if chk.ok and chk.value > CLOSURE_MARGIN_TOL:
+            return float(chk.value), x
+    return 0.0, None
+
+
 def _canonical_sign(v: FloatArray) -> FloatArray:
     """Null vectors have no sign; fix it (largest entry positive) for stable reports."""
     i = int(np.argmax(np.abs(v)))

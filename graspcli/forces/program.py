@@ -1,7 +1,9 @@
 """Force programs: MLS Problem 3 on a wrench system, before any solver.
 
-Find x with ``G x = -w_ext``, ``x_i ∈ FC_i``, ``fn_min_i ≤ fn_i ≤ fn_max_i`` and
-optional linear limits ``A x ≤ b`` (joint torques τ = Jᵀf), minimising:
+Find x with ``G x = -w_ext``, ``x_i ∈ FC_i``, ``fn_min_i ≤ fn_i ≤ fn_max_i``,
+optional linear limits ``A x ≤ b`` (joint torques τ = Jᵀf) and optional bounds
+``‖f_i‖ ≤ force_max_i`` on each contact force's norm (a fingertip's
+``max_force``: a second-order cone), minimising:
 
 ==================  ===========================================
 objective           cost
@@ -43,6 +45,9 @@ class ForceProgram:
         Extra linear limits ``ineq_A x ≤ ineq_b`` (joint torques and the like).
     ineq_labels : tuple of str
         One name per row of ``ineq_A``, for reports.
+    force_max : (k,) float, optional
+        Bound on the norm of each contact force ‖B_i x_i‖ (the 3-vector f_i,
+        moments excluded) [N]; +inf where a contact has none.
     """
 
     system: WrenchSystem
@@ -52,6 +57,7 @@ class ForceProgram:
     ineq_A: FloatArray | None = None
     ineq_b: FloatArray | None = None
     ineq_labels: tuple[str, ...] = ()
+    force_max: FloatArray | None = None
 
     @property
     def target(self) -> FloatArray:
@@ -80,6 +86,7 @@ def build_force_program(
     ineq_A: ArrayLike | None = None,
     ineq_b: ArrayLike | None = None,
     ineq_labels: tuple[str, ...] = (),
+    force_max: ArrayLike | float | None = None,
 ) -> ForceProgram:
     """Assemble a :class:`ForceProgram`; scalars broadcast to every contact.
 
@@ -102,6 +109,14 @@ def build_force_program(
         raise ValueError("fn_min: normal forces are non-negative")
     if np.any(lo > hi):
         raise ValueError("fn_min exceeds fn_max")
+    fmax = None
+    if force_max is not None:
+        fmax = bound(force_max, np.inf)
+        if np.any(fmax <= 0):
+            raise ValueError("force_max: expected positive bounds on the contact force norms")
+        if np.any(lo > fmax):
+            raise ValueError("fn_min exceeds force_max")
+        fmax = frozen(fmax) if np.any(np.isfinite(fmax)) else None
     A = b = None
     if ineq_A is not None:
         A = np.atleast_2d(np.asarray(ineq_A, dtype=float))
@@ -109,4 +124,4 @@ def build_force_program(
         if A.shape != (b.size, system.m):
             raise ValueError(f"ineq_A: expected shape ({b.size}, {system.m}), got {A.shape}")
         A, b = frozen(A), frozen(b)
-    return ForceProgram(system, objective, frozen(lo), frozen(hi), A, b, tuple(ineq_labels))
+    return ForceProgram(system, objective, frozen(lo), frozen(hi), A, b, tuple(ineq_labels), fmax)

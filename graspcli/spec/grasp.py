@@ -10,6 +10,7 @@ from pydantic import Field, StrictBool, ValidationError
 from graspcli.contact.models import Contact, ContactModel
 from graspcli.errors import MeshError, Problem, SpecError
 from graspcli.geometry.primitives import Box, Cylinder, Ellipsoid, Sphere
+from graspcli.spec.hand import JointValues, PoseModel, finger_fallbacks, hand_for_grasp
 from graspcli.spec.records import ForcesSpec, GraspSpec, SamplingSpec, SpecSource
 from graspcli.spec.schema import (
     Direction,
@@ -62,6 +63,8 @@ class ContactModelSpec(Strict):
     mu: Positive | None = None
     mu_torsion: NonNegative | None = None
     name: Name | None = None
+    finger: Name | None = None
+    joints: JointValues | None = None
 
 
 class SamplingModel(Strict):
@@ -101,6 +104,7 @@ class GraspModel(Strict):
     analysis: AnalysisModel | None = None
     forces: ForcesModel | None = None
     hand: String | None = None
+    object_pose: PoseModel | None = None
 
 
 def _body(obj: ObjectModel, planar: bool, base: Path, path: str, problems: list[Problem]):
@@ -183,6 +187,8 @@ def build_grasp(model: GraspModel, path: str, raw: dict[str, Any], sha: str) -> 
     _check_dim(task.wrench, p, path, "task.wrench", problems)
 
     defaults = model.defaults or DefaultsModel()
+    hand_grasp, hand_files = hand_for_grasp(model, base, path, problems)
+    hand_model = hand_grasp.hand if hand_grasp is not None else None
     contacts: list[Contact] | None = None
     if model.contacts is not None and model.sampling is not None:
         problems.append(Problem(path, "contacts", "give either explicit contacts or a sampling section, not both"))
@@ -196,9 +202,10 @@ def build_grasp(model: GraspModel, path: str, raw: dict[str, Any], sha: str) -> 
             where = f"contacts[{i}]"
             ok = _check_dim(c.position, d, path, f"{where}.position", problems)
             ok = _check_dim(c.normal, d, path, f"{where}.normal", problems) and ok
-            mdl = ContactModel(c.model or defaults.model or "point")
-            mu = c.mu if c.mu is not None else (defaults.mu if defaults.mu is not None else 0.5)
-            mut = c.mu_torsion if c.mu_torsion is not None else (defaults.mu_torsion or 0.0)
+            fb = finger_fallbacks(hand_model, c.finger)  # contact > finger > defaults
+            mdl = ContactModel(c.model or fb.get("model") or defaults.model or "point")
+            mu = c.mu if c.mu is not None else fb.get("mu", defaults.mu if defaults.mu is not None else 0.5)
+            mut = c.mu_torsion if c.mu_torsion is not None else fb.get("mu_torsion", defaults.mu_torsion or 0.0)
             if planar and mdl.has_torsion:
                 problems.append(Problem(path, f"{where}.model", f"model {mdl.value!r} has no planar meaning; use 'point' or 'frictionless'"))
                 ok = False
@@ -239,10 +246,10 @@ def build_grasp(model: GraspModel, path: str, raw: dict[str, Any], sha: str) -> 
 
     hand = None
     if model.hand is not None:
-        hp = base / model.hand
-        if not hp.exists():
-            problems.append(Problem(path, "hand", f"hand file not found: {hp}"))
-        hand = str(hp)
+        from graspcli.spec.meshes import file_sha256
+
+        hand = str(base / model.hand)
+        files.extend((f, file_sha256(f)) for f in ([hand] + hand_files if hand_grasp is not None else []))
 
     com = torque_length = None
     if body is not None:
@@ -280,6 +287,7 @@ def build_grasp(model: GraspModel, path: str, raw: dict[str, Any], sha: str) -> 
         sampling=sampling,
         hand=hand,
         warnings=tuple(warnings),
+        hand_grasp=hand_grasp,
     )
 
 

@@ -48,6 +48,30 @@ class ForcesSpec:
 
 
 @dataclass(frozen=True)
+class HandGraspSpec:
+    """The target hand of a grasp spec (``hand:``, ``object_pose:``, contacts' ``finger:``/``joints:``).
+
+    Attributes
+    ----------
+    path : str
+        The hand file.
+    hand : graspcli.hands.model.Hand
+    object_pose : (4, 4) float
+        g_po, the object frame in the palm frame [m].
+    fingers : tuple of str
+        The finger making each contact, in contact order.
+    joints : tuple of ((n_i,) float or None)
+        Each finger's joint values [rad or m]; None asks for inverse kinematics.
+    """
+
+    path: str
+    hand: Any
+    object_pose: FloatArray
+    fingers: tuple[str, ...]
+    joints: tuple[FloatArray | None, ...]
+
+
+@dataclass(frozen=True)
 class GraspSpec:
     """A validated ``system: grasp`` spec.
 
@@ -75,6 +99,8 @@ class GraspSpec:
     hand : str or None
         Path of the target hand file.
     warnings : tuple of str
+    hand_grasp : HandGraspSpec or None
+        The validated hand, object pose and finger assignment when ``hand`` is set.
     """
 
     source: SpecSource
@@ -94,6 +120,7 @@ class GraspSpec:
     hand: str | None = None
     warnings: tuple[str, ...] = ()
     system: str = "grasp"
+    hand_grasp: HandGraspSpec | None = None
 
     @property
     def name(self) -> str:

@@ -128,6 +128,7 @@ Vector = Annotated[tuple[float, ...], BeforeValidator(_vector)]
 Vector23 = Annotated[tuple[float, ...], BeforeValidator(_vector_n(2, 3))]
 Vector36 = Annotated[tuple[float, ...], BeforeValidator(_vector_n(3, 6))]
 Direction = Annotated[tuple[float, ...], BeforeValidator(_nonzero_vector)]
+Vector3 = Annotated[tuple[float, ...], BeforeValidator(_vector_n(3))]
 Name = Annotated[str, BeforeValidator(_name)]
 String = Annotated[str, BeforeValidator(_string)]
 

@@ -9,6 +9,10 @@ from __future__ import annotations
 from importlib import import_module
 from typing import Any
 
+#: A system returns a hardware profile (a grasp naming a hand) under this key
+#: of its report dict; the batch runner pops it and writes NAME.profile.yaml.
+PROFILE_KEY = "_profile"
+
 #: system name → module exposing run(spec, *, command, seed)
 RUNNERS: dict[str, str] = {
     "grasp": "graspcli.systems.grasp",
@@ -20,4 +24,4 @@ def run(spec: Any, *, command: str = "analyze", seed: int | None = None) -> dict
     return import_module(RUNNERS[spec.system]).run(spec, command=command, seed=seed)
 
 
-__all__ = ["RUNNERS", "run"]
+__all__ = ["RUNNERS", "PROFILE_KEY", "run"]

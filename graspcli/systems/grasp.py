@@ -41,8 +41,13 @@ def contact_record(c: Contact) -> dict:
     return out
 
 
-def analyze_contacts(spec: GraspSpec, system: WrenchSystem, *, command: str, grasp_id: int = 0) -> dict:
-    """One entry of the report's ``grasps`` list."""
+def analyze_contacts(spec: GraspSpec, system: WrenchSystem, *, command: str, grasp_id: int = 0,
+                     limits: dict | None = None) -> dict:
+    """One entry of the report's ``grasps`` list.
+
+    ``limits`` are further keyword arguments of ``build_force_program`` (a
+    hand's joint-torque rows and fingertip force bounds).
+    """
     entry: dict = {"id": grasp_id, "contacts": [contact_record(c) for c in system.contacts]}
     if command == "analyze":
         fc = force_closure(system)
@@ -51,7 +56,7 @@ def analyze_contacts(spec: GraspSpec, system: WrenchSystem, *, command: str, gra
         entry["certificate"] = fc.certificate()
         ctx = QualityContext(system, spec.cone_edges, fc.force_closure)
         entry["quality"] = evaluate(spec.quality, ctx)
-    program = build_force_program(system, spec.forces.objective, fn_max=spec.forces.max_normal_force)
+    program = build_force_program(system, spec.forces.objective, fn_max=spec.forces.max_normal_force, **(limits or {}))
     entry["forces"] = forces_block(system, solve(program, spec.forces.method))
     return entry
 
@@ -65,6 +70,12 @@ def run(spec: GraspSpec, *, command: str = "analyze", seed: int | None = None) -
             field="sampling",
         )
     system = wrench_system(spec, spec.contacts)
+    hand = None
+    if spec.hand_grasp is not None:
+        from graspcli.systems import hand_grasp
+
+        hand = hand_grasp.place_hand(spec.hand_grasp, system, seed)
+    entry = analyze_contacts(spec, system, command=command, limits=hand.force_limits() if hand else None)
     report = {
         "format": REPORT_FORMAT,
         "name": spec.name,
@@ -78,10 +89,12 @@ def run(spec: GraspSpec, *, command: str = "analyze", seed: int | None = None) -
         "center_of_mass": spec.center_of_mass.tolist(),
         "torque_length": spec.torque_length,
         "external_wrench": system.external_wrench.tolist(),
-        "grasps": [analyze_contacts(spec, system, command=command)],
+        "grasps": [entry],
         "warnings": list(spec.warnings),
     }
     if command == "analyze":
         report["quality_metrics"] = list(spec.quality)
         report["cone_edges"] = spec.cone_edges
+    if hand is not None:
+        hand_grasp.attach_hand(report, entry, hand, command)
     return report

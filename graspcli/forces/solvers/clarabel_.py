@@ -47,6 +47,12 @@ def build_conic(program: ForceProgram):
         b.less_equal(E, -program.fn_min[low])
     if program.ineq_A is not None:
         b.less_equal(program.ineq_A, program.ineq_b)
+    for i, F in _force_bounds(program):  # ‖B_i x_i‖ ≤ F_i: (F_i, B_i x_i) ∈ SOC
+        c, o = sysm.contacts[i], sysm.offsets[i]
+        B = c.force_basis()
+        M = np.zeros((1 + B.shape[0], m))
+        M[1:, o : o + c.dim] = B
+        b.in_soc(M, np.concatenate(([F], np.zeros(B.shape[0]))))
     q = P = None
     if program.objective == "min_normal_sum":
         q = sysm.axis
@@ -64,6 +70,13 @@ def build_conic(program: ForceProgram):
     return b.build(q=q, P=P)
 
 
+def _force_bounds(program: ForceProgram) -> list[tuple[int, float]]:
+    """(contact, F_i) for every finite contact-force norm bound."""
+    if program.force_max is None:
+        return []
+    return [(i, float(F)) for i, F in enumerate(program.force_max) if np.isfinite(F)]
+
+
 def _min_depth(program: ForceProgram, x: np.ndarray) -> float:
     sysm = program.system
     return min(cone_depth(c, xi) for c, xi in zip(sysm.contacts, sysm.blocks(x)))
@@ -78,6 +91,11 @@ def _admissible(program: ForceProgram, x: np.ndarray, scale: float) -> bool:
     if program.ineq_A is not None:
         viol = program.ineq_A @ x - program.ineq_b
         if np.any(viol > tol * np.maximum(1.0, np.abs(program.ineq_b))):
+            return False
+    bounds = _force_bounds(program)
+    if bounds:
+        norms = np.linalg.norm(program.system.contact_forces(x), axis=1)
+        if any(norms[i] > F + tol * max(1.0, F) for i, F in bounds):
             return False
     return True
 
@@ -96,11 +114,15 @@ def polish(program: ForceProgram, x: np.ndarray) -> np.ndarray:
 
 
 def farkas_certificate(program: ForceProgram):
-    """max (S w)·u − ν·b̂ + Σ c_i over ‖u‖∞ ≤ 1, 0 ≤ ν ≤ 1, with c_i ≤ min(lo_i, hi_i)·r_i,
-    r_i ≤ h_i(g_i), g = (S G)ᵀu + Âᵀν (Â: limit rows scaled to unit norm).
+    """max (S w)·u − ν·b̂ + Σ c_i − Σ F_i s_i over ‖u‖∞ ≤ 1, 0 ≤ ν ≤ 1, with
+    c_i ≤ min(lo_i, hi_i)·r_i, r_i ≤ h_i(g_i − B_iᵀβ_i), ‖β_i‖ ≤ s_i,
+    g = (S G)ᵀu + Âᵀν (Â: limit rows scaled to unit norm; β_i, s_i and
+    hi_i ≤ F_i only on contacts with a force-norm bound F_i, see
+    :func:`graspcli.closure.certificates.farkas_margin`).
 
-    Returns (y, ν, margin) with y unit-norm, ν for the *unscaled* limit rows,
-    or None when no positive margin is found.
+    Returns (y, ν, β, margin) with y unit-norm, ν for the *unscaled* limit
+    rows, β (k, d) the force-norm split (None without bounds), or None when
+    no positive margin is found.
     """
     sysm = program.system
     p, k, m = sysm.p, sysm.k, sysm.m
@@ -111,9 +133,12 @@ def farkas_certificate(program: ForceProgram):
         rn = np.linalg.norm(A, axis=1)
         rn[rn == 0] = 1.0
         Ah, bh = A / rn[:, None], bb / rn
+    bounds = dict(_force_bounds(program))
+    d = sysm.contacts[0].position.size
     bld = ConicBuilder()
     bld.add_variables(p + r_rows + 2 * k)
     iu, inu, ir, ic = 0, p, p + r_rows, p + r_rows + k
+    ib = {i: bld.add_variables(d + 1) for i in sorted(bounds)}  # (s_i, β_i)
     n = bld.n
     eye = np.eye(n)
     bld.less_equal(np.vstack((eye[iu : iu + p], -eye[iu : iu + p])), np.ones(2 * p))
@@ -125,8 +150,12 @@ def farkas_certificate(program: ForceProgram):
         if r_rows:
             M[:, inu : inu + r_rows] = Ah[:, o : o + c.dim].T
         M[c.normal_index, ir + i] = -1.0
-        add_dual_cone(bld, c, M)
         lo, hi = program.fn_min[i], program.fn_max[i]
+        if i in bounds:
+            M[:, ib[i] + 1 : ib[i] + 1 + d] = -c.force_basis().T
+            bld.in_soc(eye[ib[i] : ib[i] + 1 + d], np.zeros(d + 1))  # ‖β_i‖ ≤ s_i
+            hi = min(hi, bounds[i])
+        add_dual_cone(bld, c, M)
         row = np.zeros(n)
         row[ic + i] = 1.0
         row[ir + i] = -lo
@@ -143,6 +172,8 @@ def farkas_certificate(program: ForceProgram):
     if r_rows:
         q[inu : inu + r_rows] = bh
     q[ic : ic + k] = -1.0
+    for i, j in ib.items():
+        q[j] = bounds[i]
     sol = solve_conic(bld.build(q=q))
     if sol.status != "solved" or sol.z is None:
         return None
@@ -154,8 +185,14 @@ def farkas_certificate(program: ForceProgram):
     if norm == 0.0:
         return None
     y, nu = y / norm, (None if nu is None else np.maximum(nu / norm, 0.0))
-    chk = verify_farkas_wrench(sysm, y, program.fn_min, program.fn_max, A, bb, nu)
-    return (y, nu, chk.value) if chk.ok else None
+    split = None
+    if bounds:
+        split = np.zeros((k, d))
+        for i, j in ib.items():
+            split[i] = sol.z[j + 1 : j + 1 + d] / norm
+    chk = verify_farkas_wrench(sysm, y, program.fn_min, program.fn_max, A, bb, nu,
+                               force_max=program.force_max, force_split=split)
+    return (y, nu, split, chk.value) if chk.ok else None
 
 
 def solve(program: ForceProgram) -> ForceSolution:
@@ -177,8 +214,10 @@ def solve(program: ForceProgram) -> ForceSolution:
     if sol.status == "infeasible":
         cert = farkas_certificate(program)
         if cert is not None:
-            y, nu, margin = cert
+            y, nu, split, margin = cert
             extra = {} if nu is None else {"limit_multipliers": nu.tolist()}
+            if split is not None:
+                extra["force_split"] = split.tolist()
             return ForceSolution(
                 program.objective, METHOD, "infeasible", certificate=y, certificate_margin=margin,
                 iterations=sol.iterations, extra=extra,

@@ -1,0 +1,162 @@
+"""Inverse kinematics of a fingertip sphere: damped least squares within joint limits.
+
+The task is the position of the fingertip sphere's centre (the sphere has no
+preferred orientation): find θ with ``p(θ) = p*`` and ``lower ≤ θ ≤ upper``.
+Each step is the damped-least-squares (Levenberg–Marquardt) step
+
+.. math:: \\Delta\\theta = J^T (J J^T + \\lambda^2 I)^{-1} e, \\qquad e = p^* - p(\\theta)
+
+(Wampler 1986; Nakamura & Hanafusa 1986) on the joints that are free to move:
+a joint at a limit whose step would push it further out is frozen for that
+step, and the new θ is clipped to the limits. λ adapts: halved after a step
+that reduces ‖e‖, quadrupled (and the step retried) after one that does not.
+Starts are the mid-range configuration and seeded draws inside the limits;
+the best converged start (largest normalised joint-limit margin) wins.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from graspcli.hands.chain import Chain, JointType
+from graspcli.hands.model import home_positions
+from graspcli.tol import IK_DAMPING, IK_TOL
+from graspcli.typed import ArrayLike, FloatArray, frozen
+
+#: Where a joint has no limit, starting values are drawn from ±this [rad] or
+#: ±this/10 [m]: one turn covers every revolute configuration.
+_FREE_RANGE = np.pi
+
+
+@dataclass(frozen=True)
+class IKResult:
+    """Outcome of :func:`reach`.
+
+    Attributes
+    ----------
+    theta : (n,) float
+        Best joint vector found, within the limits [rad or m].
+    residual : float
+        ‖p(θ) − p*‖ [m].
+    converged : bool
+        residual ≤ the tolerance asked for.
+    iterations : int
+        Steps taken, over all starts.
+    starts : int
+        Starts tried.
+    """
+
+    theta: FloatArray
+    residual: float
+    converged: bool
+    iterations: int
+    starts: int
+
+
+def limit_margin(chain: Chain, theta: ArrayLike) -> FloatArray:
+    """(n,) distance of each joint to its nearer position limit [rad or m] (inf when unlimited)."""
+    th = np.asarray(theta, dtype=float)
+    lim = chain.limits
+    return np.minimum(th - lim[:, 0], lim[:, 1] - th)
+
+
+def _normalised_margin(chain: Chain, theta: FloatArray) -> float:
+    lim = chain.limits
+    span = lim[:, 1] - lim[:, 0]
+    m = limit_margin(chain, theta)
+    finite = np.isfinite(span) & (span > 0)
+    return float(np.min(m[finite] / span[finite])) if np.any(finite) else np.inf
+
+
+def _starts(chain: Chain, count: int, seed: int, first: FloatArray | None) -> list[FloatArray]:
+    lim = chain.limits.copy()
+    free = np.array([_FREE_RANGE if j.kind is JointType.REVOLUTE else _FREE_RANGE / 10 for j in chain.joints])
+    lo = np.where(np.isfinite(lim[:, 0]), lim[:, 0], np.where(np.isfinite(lim[:, 1]), lim[:, 1] - 2 * free, -free))
+    hi = np.where(np.isfinite(lim[:, 1]), lim[:, 1], lo + 2 * free)
+    out = [np.clip(first, chain.limits[:, 0], chain.limits[:, 1])] if first is not None else []
+    out.append(home_positions(chain))
+    rng = np.random.default_rng(seed)
+    while len(out) < count:
+        out.append(rng.uniform(lo, hi))
+    return out[:count]
+
+
+def _descend(chain: Chain, target: FloatArray, theta: FloatArray, tol: float, max_iter: int,
+             damping: float) -> tuple[FloatArray, float, int]:
+    lo, hi = chain.limits[:, 0], chain.limits[:, 1]
+    lam = damping
+    err = target - chain.forward(theta)[:3, 3]
+    res = float(np.linalg.norm(err))
+    it = 0
+    while it < max_iter and res > tol:
+        it += 1
+        J = chain.tip_jacobian(theta)
+        accepted = False
+        for _ in range(12):  # λ grows ×4 per retry: 12 retries span 7 decades
+            step = _dls_step(J, err, lam)
+            frozen_cols = ((theta <= lo) & (step < 0)) | ((theta >= hi) & (step > 0))
+            if np.any(frozen_cols):
+                Jf = J.copy()
+                Jf[:, frozen_cols] = 0.0
+                step = _dls_step(Jf, err, lam)
+            new = np.clip(theta + step, lo, hi)
+            new_err = target - chain.forward(new)[:3, 3]
+            new_res = float(np.linalg.norm(new_err))
+            if new_res < res:
+                theta, err, res = new, new_err, new_res
+                lam = max(lam / 2.0, damping * 1e-6)
+                accepted = True
+                break
+            lam *= 4.0
+        if not accepted:
+            break  # a local minimum of ‖e‖ within the limits
+    return theta, res, it
+
+
+def _dls_step(J: FloatArray, err: FloatArray, lam: float) -> FloatArray:
+    A = J @ J.T + (lam * lam) * np.eye(J.shape[0])
+    return J.T @ np.linalg.solve(A, err)
+
+
+def reach(
+    chain: Chain,
+    target: ArrayLike,
+    *,
+    start: ArrayLike | None = None,
+    starts: int = 8,
+    seed: int = 0,
+    tol: float = IK_TOL,
+    max_iter: int = 100,
+    damping: float = IK_DAMPING,
+) -> IKResult:
+    """Joint values putting the fingertip sphere's centre at ``target`` (3,) [m], palm frame.
+
+    Parameters
+    ----------
+    start : (n,) float, optional
+        Tried first (clipped to the limits).
+    starts : int
+        Number of starts (the mid-range configuration, then seeded draws).
+    seed : int
+        Seed of the draws: the same call always gives the same answer.
+    tol : float
+        Convergence tolerance on the residual [m].
+    damping : float
+        Initial λ [m].
+    """
+    target = np.asarray(target, dtype=float)
+    first = None if start is None else np.asarray(start, dtype=float)
+    best: tuple | None = None
+    total = 0
+    tried = 0
+    for th0 in _starts(chain, max(starts, 1), seed, first):
+        tried += 1
+        th, res, it = _descend(chain, target, th0.astype(float), tol, max_iter, damping)
+        total += it
+        conv = res <= tol
+        key = (conv, _normalised_margin(chain, th) if conv else -res)
+        if best is None or key > best[0]:
+            best = (key, th, res, conv)
+    _, th, res, conv = best
+    return IKResult(frozen(th), float(res), bool(conv), total, tried)

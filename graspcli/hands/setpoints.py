@@ -1,0 +1,105 @@
+"""Hardware set-points of a grasp and their margins to every limit of the hand.
+
+For finger i on contact i with contact coordinates x_i: the force f_i and
+moment m_i it applies to the object (object frame, moment about the contact
+point: mn·n for soft contacts), the same in the fingertip frame, the joint
+torques τ_i = J_iᵀ[f_i; m_i] (:func:`graspcli.forces.limits.joint_torques`,
+the formulation the force program limits), and the margins
+
+* torque: max_torque − |τ_ij| per joint [N·m or N],
+* force: max_force − ‖f_i‖ [N],
+* friction: the cone depth of x_i [N] (how much the load may grow before slip),
+* joint position: distance of θ_ij to its nearer limit [rad or m] (None: unlimited).
+
+A set-point is within the hand's limits when no margin is negative; the
+friction margin is allowed the force solver's rounding (CONE_FEAS_TOL of
+the mean normal force), the others are not, since the force program enforces
+them with a LIMIT_BACKOFF safety margin.
+"""
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from graspcli.contact.cones import cone_depth, friction_use
+from graspcli.forces.limits import joint_torques
+from graspcli.hands.placement import Placement
+from graspcli.tol import CONE_FEAS_TOL, UNLOADED_RTOL
+from graspcli.typed import ArrayLike, FloatArray
+from graspcli.wrench.system import WrenchSystem
+
+
+@dataclass(frozen=True)
+class FingerSetpoint:
+    """What one finger must do, and how far that is from each of its limits."""
+
+    finger: str
+    contact: int
+    joint_names: tuple[str, ...]
+    joint_positions: FloatArray
+    joint_torques: FloatArray
+    force_object: FloatArray
+    moment_object: FloatArray
+    force_fingertip: FloatArray
+    moment_fingertip: FloatArray
+    torque_margin: FloatArray
+    force_norm: float
+    force_margin: float
+    friction_margin: float
+    friction_use: float
+    position_margin: FloatArray
+
+    def violations(self, friction_tol: float) -> list[str]:
+        """One line per limit this set-point breaks (empty when within every limit)."""
+        out = []
+        for name, tau, mg in zip(self.joint_names, self.joint_torques, self.torque_margin):
+            if mg < 0:
+                out.append(f"joint {name!r} needs torque {tau:.6g}, beyond its limit by {-mg:.3g}")
+        if self.force_margin < 0:
+            out.append(f"finger {self.finger!r} needs a force of {self.force_norm:.6g} N, beyond max_force by {-self.force_margin:.3g} N")
+        if self.friction_margin < -friction_tol:
+            out.append(f"finger {self.finger!r} slips: its force is {-self.friction_margin:.3g} N outside the friction cone")
+        for name, th, mg in zip(self.joint_names, self.joint_positions, self.position_margin):
+            if mg < 0:
+                out.append(f"joint {name!r} at {th:.6g} is outside its position limits by {-mg:.3g}")
+        return out
+
+
+def finger_setpoints(system: WrenchSystem, placements: Sequence[Placement], jacobians: Mapping[int, FloatArray],
+                     object_pose: FloatArray, x: ArrayLike) -> list[FingerSetpoint]:
+    """Set-points of every placed finger for the stacked contact coordinates ``x`` (m,)."""
+    x = np.asarray(x, dtype=float)
+    taus = joint_torques(system, jacobians, x)
+    forces = system.contact_forces(x)
+    blocks = system.blocks(x)
+    fn = x[system.normal_indices]
+    unloaded = UNLOADED_RTOL * max(float(np.max(fn, initial=0.0)), 1e-300)
+    R_po = object_pose[:3, :3]
+    out = []
+    for pl in placements:
+        i = pl.contact
+        c = system.contacts[i]
+        f = forces[i]
+        mom = (blocks[i][3] * c.normal) if c.model.has_torsion else np.zeros(3)
+        R_pt = pl.finger.chain.forward(pl.theta)[:3, :3]
+        R_to = R_pt.T @ R_po  # object frame → fingertip frame
+        tau = taus[i]
+        norm = float(np.linalg.norm(f))
+        out.append(FingerSetpoint(
+            finger=pl.finger.name, contact=i, joint_names=pl.finger.joint_names,
+            joint_positions=np.asarray(pl.theta, dtype=float), joint_torques=tau,
+            force_object=f, moment_object=mom, force_fingertip=R_to @ f, moment_fingertip=R_to @ mom,
+            torque_margin=pl.finger.chain.max_torques - np.abs(tau),
+            force_norm=norm, force_margin=pl.finger.max_force - norm,
+            friction_margin=cone_depth(c, blocks[i]), friction_use=friction_use(c, blocks[i], unloaded),
+            position_margin=pl.position_margin,
+        ))
+    return out
+
+
+def friction_tolerance(system: WrenchSystem, x: ArrayLike) -> float:
+    """The cone-depth rounding a force solution is allowed [N] (as the solvers accept it)."""
+    fn = np.asarray(x, dtype=float)[system.normal_indices]
+    return CONE_FEAS_TOL * max(float(np.mean(np.abs(fn))), 1e-300)
