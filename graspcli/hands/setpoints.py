@@ -11,10 +11,13 @@ the formulation the force program limits), and the margins
 * friction: the cone depth of x_i [N] (how much the load may grow before slip),
 * joint position: distance of θ_ij to its nearer limit [rad or m] (None: unlimited).
 
-A set-point is within the hand's limits when no margin is negative; the
-friction margin is allowed the force solver's rounding (CONE_FEAS_TOL of
-the mean normal force), the others are not, since the force program enforces
-them with a LIMIT_BACKOFF safety margin.
+A set-point is within the hand's limits when no margin is negative. Torque
+and force limits enter the force program shrunk by LIMIT_BACKOFF, so a
+solution at one of them keeps a margin ≥ 0. The friction cone is the
+foundation's exact cone, met to the solver's accuracy: a cone depth within
+CONE_FEAS_TOL of the mean normal force below 0 is the boundary itself (the
+solvers accept exactly these points as ``optimal``) and is written as a
+margin of 0; anything deeper outside is a slip.
 """
 from __future__ import annotations
 
@@ -51,7 +54,7 @@ class FingerSetpoint:
     friction_use: float
     position_margin: FloatArray
 
-    def violations(self, friction_tol: float) -> list[str]:
+    def violations(self) -> list[str]:
         """One line per limit this set-point breaks (empty when within every limit)."""
         out = []
         for name, tau, mg in zip(self.joint_names, self.joint_torques, self.torque_margin):
@@ -59,7 +62,7 @@ class FingerSetpoint:
                 out.append(f"joint {name!r} needs torque {tau:.6g}, beyond its limit by {-mg:.3g}")
         if self.force_margin < 0:
             out.append(f"finger {self.finger!r} needs a force of {self.force_norm:.6g} N, beyond max_force by {-self.force_margin:.3g} N")
-        if self.friction_margin < -friction_tol:
+        if self.friction_margin < 0:
             out.append(f"finger {self.finger!r} slips: its force is {-self.friction_margin:.3g} N outside the friction cone")
         for name, th, mg in zip(self.joint_names, self.joint_positions, self.position_margin):
             if mg < 0:
@@ -76,6 +79,7 @@ def finger_setpoints(system: WrenchSystem, placements: Sequence[Placement], jaco
     blocks = system.blocks(x)
     fn = x[system.normal_indices]
     unloaded = UNLOADED_RTOL * max(float(np.max(fn, initial=0.0)), 1e-300)
+    at_boundary = friction_tolerance(system, x)
     R_po = object_pose[:3, :3]
     out = []
     for pl in placements:
@@ -87,13 +91,16 @@ def finger_setpoints(system: WrenchSystem, placements: Sequence[Placement], jaco
         R_to = R_pt.T @ R_po  # object frame → fingertip frame
         tau = taus[i]
         norm = float(np.linalg.norm(f))
+        depth = cone_depth(c, blocks[i])
+        if -at_boundary <= depth < 0:
+            depth = 0.0  # on the cone's boundary, to the solver's accuracy
         out.append(FingerSetpoint(
             finger=pl.finger.name, contact=i, joint_names=pl.finger.joint_names,
             joint_positions=np.asarray(pl.theta, dtype=float), joint_torques=tau,
             force_object=f, moment_object=mom, force_fingertip=R_to @ f, moment_fingertip=R_to @ mom,
             torque_margin=pl.finger.chain.max_torques - np.abs(tau),
             force_norm=norm, force_margin=pl.finger.max_force - norm,
-            friction_margin=cone_depth(c, blocks[i]), friction_use=friction_use(c, blocks[i], unloaded),
+            friction_margin=depth, friction_use=friction_use(c, blocks[i], unloaded),
             position_margin=pl.position_margin,
         ))
     return out

@@ -19,7 +19,7 @@ from graspcli.hands.jacobian import contact_jacobian, hand_jacobian
 from graspcli.hands.placement import Placement, place
 from graspcli.hands.properties import grasp_properties
 from graspcli.hands.se3 import rpy_from_matrix
-from graspcli.hands.setpoints import FingerSetpoint, finger_setpoints, friction_tolerance
+from graspcli.hands.setpoints import FingerSetpoint, finger_setpoints
 from graspcli.spec.records import HandGraspSpec
 from graspcli.systems import PROFILE_KEY
 from graspcli.tol import LIMIT_BACKOFF, PLACEMENT_TOL, chop
@@ -126,7 +126,7 @@ def attach_hand(report: dict, entry: dict, hg: HandGrasp, command: str) -> None:
     elif forces.get("status") == "optimal":
         x = np.asarray(forces["x"], dtype=float)
         setpoints = hg.setpoints(x)
-        viol = [v for sp in setpoints for v in sp.violations(friction_tolerance(hg.system, x))]
+        viol = [v for sp in setpoints for v in sp.violations()]
         status = "feasible" if not viol else "limit_exceeded"
         if viol:
             block["message"] = "; ".join(viol)
