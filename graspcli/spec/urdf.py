@@ -128,9 +128,9 @@ def _chain(urdf, path: Path, hand_path: str, palm: str, f: UrdfFinger, problems:
     if to_base is None:
         bad("base_link", f"link {base!r} is not below the palm link {palm!r} in {path}")
         return None
-    moving = [j.name for j in to_base if j.type != "fixed"]
+    moving = [j for j in to_base if j.type != "fixed"]
     if moving:
-        bad("base_link", f"joints between the palm link {palm!r} and {base!r} must be fixed; {moving[0]!r} is {to_base[0].type}")
+        bad("base_link", f"joints between the palm link {palm!r} and {base!r} must be fixed; {moving[0].name!r} is {moving[0].type}")
         return None
     finger = _path(urdf, base, f.tip_link)
     if finger is None:
