@@ -171,7 +171,7 @@ def profile(report: dict, entry: dict, hg: HandGrasp, setpoints: list[FingerSetp
         by_joint = {}
         fingers = []
         for sp in setpoints:
-            for n, th, tau in zip(sp.joint_names, sp.joint_positions, sp.joint_torques):
+            for n, th, tau in zip(sp.joint_names, chop(sp.joint_positions), chop(sp.joint_torques)):
                 by_joint[n] = (th, tau)
             fingers.append({
                 "finger": sp.finger,
