@@ -135,3 +135,23 @@ def test_a_grasp_the_hand_cannot_reach_gets_no_set_points(tmp_path):
     rep = json.loads((tmp_path / "o" / "three-finger-cylinder.report.json").read_text())
     fingers = rep["grasps"][0]["hand"]["fingers"]
     assert all(not f["reached"] and f["placement_residual"] > 0.01 for f in fingers)
+
+
+def test_given_joints_outside_their_limits_exceed_the_hand(tmp_path):
+    hand = yaml.safe_load((ROOT / "hands" / "parallel-jaw.yaml").read_text())
+    for f in hand["fingers"]:
+        f["joints"][0]["limits"] = [0.0, 0.02]  # the box needs the jaws closed by 0.022 m
+    (tmp_path / "h.yaml").write_text(yaml.safe_dump(hand))
+    spec = yaml.safe_load((ROOT / "specs" / "parallel-jaw-box.yaml").read_text())
+    spec["hand"] = "h.yaml"
+    for c in spec["contacts"]:
+        c["joints"] = [0.022]
+    (tmp_path / "s.yaml").write_text(yaml.safe_dump(spec))
+    r = runner.invoke(app, ["analyze", str(tmp_path / "s.yaml"), "-o", str(tmp_path / "o"), "-q"])
+    assert r.exit_code == 0, r.output
+    rep = json.loads((tmp_path / "o" / "parallel-jaw-box.report.json").read_text())
+    h = rep["grasps"][0]["hand"]
+    assert h["status"] == "limit_exceeded" and all(f["reached"] and f["source"] == "given" for f in h["fingers"])
+    assert "joint 'left_jaw' at 0.022 is outside its position limits by 0.002" in h["message"]
+    g = yaml.safe_load((tmp_path / "o" / "parallel-jaw-box.profile.yaml").read_text())["grasps"][0]
+    assert g["feasible"] is False and "fingers" not in g

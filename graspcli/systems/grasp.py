@@ -74,7 +74,7 @@ def run(spec: GraspSpec, *, command: str = "analyze", seed: int | None = None) -
     if spec.hand_grasp is not None:
         from graspcli.systems import hand_grasp
 
-        hand = hand_grasp.place_hand(spec.hand_grasp, system, seed)
+        hand = hand_grasp.place_hand(spec.hand_grasp, system)
     entry = analyze_contacts(spec, system, command=command, limits=hand.force_limits() if hand else None)
     report = {
         "format": REPORT_FORMAT,

@@ -78,12 +78,16 @@ class HandGrasp:
         return finger_setpoints(self.system, self.placements, self.jacobians, self.spec.object_pose, x)
 
 
-def place_hand(spec: HandGraspSpec, system: WrenchSystem, seed: int | None = None) -> HandGrasp:
-    """Put each finger on its contact (given joints or IK) and take its contact Jacobian."""
+def place_hand(spec: HandGraspSpec, system: WrenchSystem) -> HandGrasp:
+    """Put each finger on its contact (given joints or IK) and take its contact Jacobian.
+
+    IK starts are seeded by the contact's index only, so a hand's joints never
+    change with the run's sampling ``--seed``.
+    """
     placements, jacobians = [], {}
     hand = spec.hand
     for i, (c, fname, q) in enumerate(zip(system.contacts, spec.fingers, spec.joints)):
-        pl = place(i, c, hand.finger(fname), spec.object_pose, q, seed=(seed or 0) + i)
+        pl = place(i, c, hand.finger(fname), spec.object_pose, q, seed=i)
         placements.append(pl)
         jacobians[i] = contact_jacobian(pl, c, spec.object_pose)
     return HandGrasp(spec, system, tuple(placements), jacobians)
@@ -118,8 +122,6 @@ def attach_hand(report: dict, entry: dict, hg: HandGrasp, command: str) -> None:
     forces = entry.get("forces") or {}
     setpoints: list[FingerSetpoint] = []
     problems = hg.problems
-    problems += [f"joint {n!r} of finger {pl.finger.name!r} is outside its position limits"
-                 for pl in hg.placements for n, mg in zip(pl.finger.joint_names, pl.position_margin) if mg < 0]
     if problems:
         status = "unreachable"
         block["message"] = "; ".join(problems) + " (forces ignore the hand's limits)"
