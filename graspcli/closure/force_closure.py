@@ -177,7 +177,8 @@ def best_internal_force(system: WrenchSystem) -> tuple[float, FloatArray | None]
         every cone depth ≥ margin > 0), or ``(0.0, None)`` when none is found.
     """
     sol = solve_conic(_margin_program(system))
-    if sol.status == "solved" and sol.z is not None and sol.z[-1] > CLOSURE_MARGIN_TOL:
+    # variable m is t (soft-linear cones append auxiliaries after it)
+    if sol.status == "solved" and sol.z is not None and sol.z[system.m] > CLOSURE_MARGIN_TOL:
         x = sol.z[: system.m].copy()
         chk = verify_internal_force(system, x)
         if chk.ok and chk.value > CLOSURE_MARGIN_TOL:
