@@ -69,3 +69,26 @@ def chop(values, scale: float | None = None, rtol: float = CHOP_RTOL) -> np.ndar
     s = float(np.max(np.abs(v), initial=0.0)) if scale is None else float(scale)
     v[np.abs(v) <= rtol * s] = 0.0
     return v
+
+#: Antipodal rays start this far inside the surface, relative to the object's
+#: bounding-box diagonal: embree traverses in float32 (~6e-8 relative), so
+#: 1e-5 keeps a ray from re-hitting its own face yet misses no wall thicker
+#: than a hundred-thousandth of the object.
+RAY_OFFSET_RTOL = 1e-5
+
+#: A fingertip sphere touches the surface at its contact; it collides when it
+#: penetrates the object (or another fingertip) deeper than this fraction of
+#: its radius. Tangency itself must pass, and float32 ray hits and mesh
+#: faceting leave ~1e-6 of the radius; 1e-3 is far below any real overlap.
+FINGER_CLEARANCE_RTOL = 1e-3
+
+#: Two-contact closure screen: the internal force along the line between the
+#: contacts must stay this deep inside both cones (in units of the mean normal
+#: force) to be accepted without the conic program: ten times
+#: CLOSURE_MARGIN_TOL, so that the exact test always agrees.
+SCREEN_MARGIN = 1e-6
+
+#: Grasp synthesis stops when ψ (dimensionless) falls below this: ψ = 1e-12
+#: leaves a net normal wrench of 1e-6 per unit normal force, far inside any
+#: friction cone, so the unit normal forces are an internal force.
+PSI_TOL = 1e-12

@@ -1,12 +1,102 @@
-"""Mesh bodies backed by trimesh (imported only when a mesh is used)."""
+"""Mesh bodies backed by trimesh (imported only when a mesh is used).
+
+Besides the body protocol, a :class:`MeshBody` answers what contact sampling
+needs: area-weighted surface samples, inward normals (per face, or smoothed by
+barycentric interpolation of the vertex normals), first hits of rays (embree
+through ``embreex`` when installed, trimesh's own intersector otherwise),
+closest points and per-vertex curvature. :func:`diagnose` says what a mesh's
+defects mean for the numbers computed from it.
+"""
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import cached_property
 from typing import Any
 
 import numpy as np
 
-from graspcli.typed import ArrayLike, FloatArray
+from graspcli.typed import ArrayLike, FloatArray, IntArray
+
+#: Ray engines: ``embree`` (embreex, float32 BVH traversal, exact float64 hit
+#: points on the hit face's plane) and ``triangle`` (trimesh's pure-numpy
+#: fallback); ``auto`` takes embree when it can be imported.
+RAY_ENGINES = ("auto", "embree", "triangle")
+
+#: Faces with less area than this fraction of the mean face area are
+#: degenerate (slivers from CAD export); they carry no normal.
+DEGENERATE_AREA_RTOL = 1e-12
+
+
+@dataclass(frozen=True)
+class MeshDiagnosis:
+    """What a mesh's defects mean for the quantities derived from it.
+
+    Attributes
+    ----------
+    watertight : bool
+        Every edge is shared by exactly two faces, consistently wound.
+    volume_trusted, com_trusted : bool
+        The enclosed volume and the uniform-density centre of mass are exact
+        for this triangulation (watertight, outward winding, positive volume).
+    degenerate_faces : int
+        Faces with (near-)zero area, dropped when the mesh was loaded.
+    components : int
+        Connected parts (all treated as one rigid body).
+    warnings : tuple of str
+    """
+
+    watertight: bool
+    volume_trusted: bool
+    com_trusted: bool
+    degenerate_faces: int
+    components: int
+    warnings: tuple[str, ...]
+
+
+def diagnose(mesh: Any, *, label: str = "mesh", degenerate_faces: int = 0, flipped: bool = False) -> MeshDiagnosis:
+    """Check a (scaled, cleaned) trimesh and word its defects for users.
+
+    ``degenerate_faces`` and ``flipped`` say what :func:`clean_mesh` changed.
+    """
+    warnings: list[str] = []
+    watertight = bool(mesh.is_watertight)
+    volume_ok = watertight and float(mesh.volume) > 0
+    if degenerate_faces:
+        warnings.append(f"{label}: dropped {degenerate_faces} degenerate (zero-area) faces")
+    if flipped:
+        warnings.append(f"{label}: faces were wound inward (negative volume); the winding was flipped so normals point out")
+    if not watertight:
+        warnings.append(
+            f"{label} is not watertight: its volume and centre of mass cannot be trusted (the area centroid is used); "
+            "set object.center_of_mass and check sampled contacts near holes"
+        )
+    elif not volume_ok:
+        warnings.append(f"{label} encloses no volume: its volume and centre of mass cannot be trusted")
+    try:
+        parts = int(len(mesh.split(only_watertight=False)))
+    except Exception:  # pragma: no cover - graph libraries missing: not worth failing a load
+        parts = 1
+    if parts > 1:
+        warnings.append(f"{label} has {parts} disconnected parts, treated as one rigid body")
+    return MeshDiagnosis(watertight, volume_ok, volume_ok, degenerate_faces, parts, tuple(warnings))
+
+
+def clean_mesh(mesh: Any) -> tuple[Any, int, bool]:
+    """Drop degenerate faces and flip an inward-wound closed mesh, in place.
+
+    Returns ``(mesh, dropped_faces, flipped)``.
+    """
+    area = np.asarray(mesh.area_faces)
+    keep = mesh.nondegenerate_faces() & (area > DEGENERATE_AREA_RTOL * max(float(area.mean()) if area.size else 0.0, 1e-300))
+    dropped = int(np.count_nonzero(~keep))
+    if dropped and np.any(keep):
+        mesh.update_faces(keep)
+        mesh.remove_unreferenced_vertices()
+    flipped = False
+    if mesh.is_watertight and float(mesh.volume) < 0:
+        mesh.invert()
+        flipped = True
+    return mesh, dropped, flipped
 
 
 @dataclass(frozen=True)
@@ -69,3 +159,116 @@ class MeshBody:
             "faces": int(len(self.mesh.faces)),
             "watertight": self.watertight,
         }
+
+    # -- contact sampling --------------------------------------------------
+    @cached_property
+    def inward_face_normals(self) -> FloatArray:
+        """(n_f, 3) unit normals of the faces pointing into the body."""
+        n = -np.asarray(self.mesh.face_normals, dtype=float)
+        n.setflags(write=False)
+        return n
+
+    @cached_property
+    def shape_operators(self) -> FloatArray:
+        """Per-vertex shape operators (n_v, 3, 3) [1/m]; see :func:`~graspcli.geometry.surface.vertex_shape_operators`."""
+        from graspcli.geometry.surface import vertex_shape_operators
+
+        m = self.mesh
+        S = vertex_shape_operators(m.vertices, m.faces, m.vertex_normals, m.face_normals)
+        S.setflags(write=False)
+        return S
+
+    def sample_surface(self, rng: np.random.Generator, n: int) -> tuple[FloatArray, IntArray]:
+        """``n`` points uniform by area: ((n, 3) points [m], (n,) face indices).
+
+        Faces are drawn with probability proportional to area and points
+        uniformly inside them (the square-root trick), from ``rng`` alone, so
+        the same generator state gives the same points on every machine.
+        """
+        m = self.mesh
+        cdf = np.cumsum(np.asarray(m.area_faces, dtype=float))
+        face = np.minimum(np.searchsorted(cdf, rng.random(n) * cdf[-1], side="right"), len(cdf) - 1)
+        r1, r2 = rng.random(n), rng.random(n)
+        s = np.sqrt(r1)
+        w = np.stack((1.0 - s, s * (1.0 - r2), s * r2), axis=1)
+        tri = np.asarray(m.triangles, dtype=float)[face]
+        return np.einsum("nj,nji->ni", w, tri), face.astype(np.int64)
+
+    def inward_normals(self, face: ArrayLike, points: ArrayLike | None = None, *, smooth: bool = False) -> FloatArray:
+        """Inward unit normals at points on faces ``face`` (n,).
+
+        ``smooth`` interpolates the (angle-weighted) vertex normals with the
+        points' barycentric coordinates, which suits tessellated curved
+        surfaces; otherwise each point takes its face's normal.
+        """
+        face = np.asarray(face, dtype=np.int64)
+        if not smooth:
+            return self.inward_face_normals[face]
+        if points is None:
+            raise ValueError("smoothed normals need the points as well as the faces")
+        from graspcli.geometry.surface import barycentric
+
+        m = self.mesh
+        F = np.asarray(m.faces)[face]
+        w = barycentric(np.asarray(m.vertices, dtype=float)[F], np.atleast_2d(np.asarray(points, dtype=float)))
+        n = -np.einsum("nj,nji->ni", w, np.asarray(m.vertex_normals, dtype=float)[F])
+        return n / np.linalg.norm(n, axis=1, keepdims=True)
+
+    def intersector(self, engine: str = "auto") -> Any:
+        """trimesh's ray intersector for ``engine`` (see :data:`RAY_ENGINES`), built once."""
+        if engine not in RAY_ENGINES:
+            raise ValueError(f"unknown ray engine {engine!r}; expected one of {', '.join(RAY_ENGINES)}")
+        cache = self.__dict__.setdefault("_intersectors", {})
+        if engine == "auto":
+            try:
+                import embreex  # noqa: F401
+            except ImportError:
+                engine = "triangle"
+            else:
+                engine = "embree"
+        if engine not in cache:
+            if engine == "embree":
+                from trimesh.ray.ray_pyembree import RayMeshIntersector
+            else:
+                from trimesh.ray.ray_triangle import RayMeshIntersector
+            cache[engine] = RayMeshIntersector(self.mesh)
+        return cache[engine]
+
+    def first_hits(
+        self, origins: ArrayLike, directions: ArrayLike, *, engine: str = "auto"
+    ) -> tuple[np.ndarray, FloatArray, IntArray]:
+        """First surface hit of each ray.
+
+        Returns ``(hit (n,) bool, points (n, 3) [m], faces (n,) int)``; rows
+        without a hit hold NaN points and face −1. Hit points are computed in
+        float64 on the plane of the hit face, so they lie on the surface.
+        """
+        o = np.atleast_2d(np.asarray(origins, dtype=float))
+        d = np.atleast_2d(np.asarray(directions, dtype=float))
+        n = o.shape[0]
+        pts = np.full((n, 3), np.nan)
+        faces = np.full(n, -1, dtype=np.int64)
+        if n == 0:
+            return np.zeros(0, dtype=bool), pts, faces
+        tri, ray, loc = self.intersector(engine).intersects_id(o, d, multiple_hits=False, return_locations=True)
+        tri, ray, loc = np.asarray(tri, dtype=np.int64), np.asarray(ray, dtype=np.int64), np.asarray(loc, dtype=float)
+        if ray.size:
+            # one hit per ray is asked for; a backend that returns more keeps the nearest
+            t = np.einsum("ij,ij->i", loc - o[ray], d[ray])
+            order = np.lexsort((t, ray))
+            first = order[np.r_[True, ray[order][1:] != ray[order][:-1]]]
+            pts[ray[first]] = loc[first]
+            faces[ray[first]] = tri[first]
+        return faces >= 0, pts, faces
+
+    def closest_points(self, points: ArrayLike) -> tuple[FloatArray, FloatArray, IntArray]:
+        """Nearest surface points: ((n, 3) points [m], (n,) distances [m], (n,) faces)."""
+        import trimesh
+
+        p = np.atleast_2d(np.asarray(points, dtype=float))
+        q, dist, face = trimesh.proximity.closest_point(self.mesh, p)
+        return np.asarray(q, dtype=float), np.asarray(dist, dtype=float), np.asarray(face, dtype=np.int64)
+
+    def contains(self, points: ArrayLike) -> np.ndarray:
+        """(n,) bool: inside the closed surface (meaningful for watertight meshes only)."""
+        return np.asarray(self.mesh.contains(np.atleast_2d(np.asarray(points, dtype=float))), dtype=bool)

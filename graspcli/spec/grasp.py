@@ -10,7 +10,7 @@ from pydantic import Field, StrictBool, ValidationError
 from graspcli.contact.models import Contact, ContactModel
 from graspcli.errors import MeshError, Problem, SpecError
 from graspcli.geometry.primitives import Box, Cylinder, Ellipsoid, Sphere
-from graspcli.spec.records import ForcesSpec, GraspSpec, SamplingSpec, SpecSource
+from graspcli.spec.records import ContactDefaults, ForcesSpec, GraspSpec, SamplingSpec, SpecSource, SynthesisSpec
 from graspcli.spec.schema import (
     Direction,
     Integer,
@@ -71,6 +71,14 @@ class SamplingModel(Strict):
     keep: PositiveInt = 100
     seed: Integer = 0
     finger_radius: NonNegative = 0.008
+    smooth_normals: StrictBool = False
+    max_draws: PositiveInt | None = None
+
+
+class SynthesisModel(Strict):
+    start: list[Vector23]
+    max_iterations: PositiveInt = 200
+    tolerance: Positive = 1e-12
 
 
 class TaskModel(Strict):
@@ -97,6 +105,7 @@ class GraspModel(Strict):
     defaults: DefaultsModel | None = None
     contacts: list[ContactModelSpec] | None = None
     sampling: SamplingModel | None = None
+    synthesis: SynthesisModel | None = None
     task: TaskModel | None = None
     analysis: AnalysisModel | None = None
     forces: ForcesModel | None = None
@@ -157,6 +166,34 @@ def _check_dim(vec, d: int, path: str, field: str, problems: list[Problem]) -> b
     return True
 
 
+def _check_surface_contacts(model: GraspModel, defaults: ContactDefaults, planar: bool, path: str,
+                            problems: list[Problem]) -> None:
+    """What sampled or synthesised contacts need of the spec (their model comes from ``defaults``)."""
+    section = "sampling" if model.sampling is not None else "synthesis"
+    if planar:
+        problems.append(Problem(path, section, "contact sampling and synthesis are spatial; a planar spec takes explicit contacts"))
+    mdl = ContactModel(defaults.model)
+    if mdl.has_torsion and defaults.mu_torsion <= 0:
+        problems.append(Problem(path, "defaults.mu_torsion", f"expected a positive length for model {mdl.value!r} of {section} contacts, got {defaults.mu_torsion:g}"))
+    s = model.sampling
+    if s is not None and s.method == "antipodal":
+        if s.fingers < 2:
+            problems.append(Problem(path, "sampling.fingers", f"antipodal sampling places two contacts first; expected fingers >= 2, got {s.fingers}"))
+        if not mdl.has_friction:
+            problems.append(Problem(path, "defaults.model", "antipodal sampling tests friction cones; use a model with friction or method 'surface'"))
+    y = model.synthesis
+    if y is not None:
+        if len(y.start) < 1:
+            problems.append(Problem(path, "synthesis.start", "expected one start per finger, got none"))
+        if model.object_.shape is not None and model.object_.shape.box is not None:
+            problems.append(Problem(path, "object.shape", "synthesis moves contacts along a smooth chart: use a sphere, ellipsoid, cylinder or a mesh"))
+        dims = {len(v) for v in y.start}
+        if len(dims) > 1:
+            problems.append(Problem(path, "synthesis.start", "expected all starts as surface coordinates [u, v] or all as points [x, y, z], not a mix"))
+        elif dims == {2} and model.object_.mesh is not None:
+            problems.append(Problem(path, "synthesis.start", "a mesh has no global chart: give start points as [x, y, z]"))
+
+
 def build_grasp(model: GraspModel, path: str, raw: dict[str, Any], sha: str) -> GraspSpec:
     """Check what the schema cannot, resolve defaults, and make the record."""
     from graspcli.forces.program import OBJECTIVES
@@ -184,10 +221,11 @@ def build_grasp(model: GraspModel, path: str, raw: dict[str, Any], sha: str) -> 
 
     defaults = model.defaults or DefaultsModel()
     contacts: list[Contact] | None = None
-    if model.contacts is not None and model.sampling is not None:
-        problems.append(Problem(path, "contacts", "give either explicit contacts or a sampling section, not both"))
-    elif model.contacts is None and model.sampling is None:
-        problems.append(Problem(path, "contacts", "expected explicit contacts or a sampling section"))
+    sources = [k for k in ("contacts", "sampling", "synthesis") if getattr(model, k) is not None]
+    if len(sources) > 1:
+        problems.append(Problem(path, sources[1], f"give one of explicit contacts, a sampling section or a synthesis section, not {' and '.join(sources)}"))
+    elif not sources:
+        problems.append(Problem(path, "contacts", "expected explicit contacts, a sampling section or a synthesis section"))
     elif model.contacts is not None:
         if not model.contacts:
             problems.append(Problem(path, "contacts", "expected at least one contact"))
@@ -232,10 +270,22 @@ def build_grasp(model: GraspModel, path: str, raw: dict[str, Any], sha: str) -> 
         elif forces_m.objective in OBJECTIVES and forces_m.objective not in entry[2]:
             problems.append(Problem(path, "forces.method", f"method {forces_m.method!r} does not solve {forces_m.objective!r}"))
 
+    contact_defaults = ContactDefaults(
+        defaults.model or "point",
+        defaults.mu if defaults.mu is not None else 0.5,
+        defaults.mu_torsion or 0.0,
+    )
     sampling = None
     if model.sampling is not None:
         s = model.sampling
-        sampling = SamplingSpec(s.method, s.fingers, s.candidates, s.keep, s.seed, s.finger_radius)
+        sampling = SamplingSpec(s.method, s.fingers, s.candidates, s.keep, s.seed, s.finger_radius,
+                                smooth_normals=s.smooth_normals, max_draws=s.max_draws)
+    synthesis = None
+    if model.synthesis is not None:
+        y = model.synthesis
+        synthesis = SynthesisSpec(tuple(tuple(v) for v in y.start), y.max_iterations, y.tolerance)
+    if sampling is not None or synthesis is not None:
+        _check_surface_contacts(model, contact_defaults, planar, path, problems)
 
     hand = None
     if model.hand is not None:
@@ -280,6 +330,8 @@ def build_grasp(model: GraspModel, path: str, raw: dict[str, Any], sha: str) -> 
         sampling=sampling,
         hand=hand,
         warnings=tuple(warnings),
+        synthesis=synthesis,
+        defaults=contact_defaults,
     )
 
 

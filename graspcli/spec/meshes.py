@@ -23,6 +23,10 @@ def load_mesh(path: Path, scale: float, *, spec_path: str = "", field: str = "ob
     ------
     MeshError
         Missing, unreadable or empty file, or a mesh with no area.
+
+    Degenerate faces are dropped and an inward-wound closed mesh is flipped;
+    each such change, and every defect that makes the volume or centre of
+    mass untrustworthy, becomes one of the body's ``warnings``.
     """
     def fail(msg: str) -> MeshError:
         return MeshError(Problem(spec_path, field, msg))
@@ -45,12 +49,10 @@ def load_mesh(path: Path, scale: float, *, spec_path: str = "", field: str = "ob
         mesh.apply_scale(scale)
     if not (mesh.area > 0):
         raise fail(f"mesh {path} has zero surface area")
-    warnings = []
-    if not mesh.is_watertight:
-        warnings.append(
-            f"mesh {path} is not watertight: its volume and centre of mass are estimates "
-            "(area centroid); set object.center_of_mass if they matter"
-        )
-    elif mesh.volume <= 0:
-        warnings.append(f"mesh {path} has inverted faces (negative volume); normals were taken as given")
+    from graspcli.geometry.mesh import clean_mesh, diagnose
+
+    mesh, dropped, flipped = clean_mesh(mesh)
+    if len(mesh.faces) == 0 or not (mesh.area > 0):
+        raise fail(f"mesh {path} has only degenerate (zero-area) faces")
+    warnings = list(diagnose(mesh, label=f"mesh {path}", degenerate_faces=dropped, flipped=flipped).warnings)
     return MeshBody(mesh=mesh, source=str(path), warnings=tuple(warnings))

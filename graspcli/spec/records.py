@@ -35,6 +35,30 @@ class SamplingSpec:
     seed: int
     finger_radius: float
     options: dict[str, Any] = field(default_factory=dict, compare=False, hash=False)
+    smooth_normals: bool = False  # mesh contacts take interpolated vertex normals
+    max_draws: int | None = None  # antipodal: first contacts drawn at most (default 20·candidates)
+
+
+@dataclass(frozen=True)
+class SynthesisSpec:
+    """The ``synthesis:`` section (MLS §5.5 grasp synthesis by minimising ψ).
+
+    ``start`` holds one entry per finger: surface coordinates (u, v) of the
+    object's chart, or a point (x, y, z) [m] taken to the nearest surface point.
+    """
+
+    start: tuple[tuple[float, ...], ...]
+    max_iterations: int = 200
+    tolerance: float = 1e-12
+
+
+@dataclass(frozen=True)
+class ContactDefaults:
+    """The ``defaults:`` section, resolved: the model of contacts the spec does not list."""
+
+    model: str = "point"
+    mu: float = 0.5
+    mu_torsion: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -72,6 +96,9 @@ class GraspSpec:
     cone_edges : int
     forces : ForcesSpec
     sampling : SamplingSpec or None
+    synthesis : SynthesisSpec or None
+    defaults : ContactDefaults
+        Model, mu, mu_torsion of sampled or synthesised contacts.
     hand : str or None
         Path of the target hand file.
     warnings : tuple of str
@@ -94,6 +121,8 @@ class GraspSpec:
     hand: str | None = None
     warnings: tuple[str, ...] = ()
     system: str = "grasp"
+    synthesis: SynthesisSpec | None = None
+    defaults: ContactDefaults = field(default_factory=ContactDefaults)
 
     @property
     def name(self) -> str:

@@ -6,7 +6,6 @@ import numpy as np
 from graspcli import REPORT_FORMAT
 from graspcli.closure import force_closure
 from graspcli.contact.models import Contact
-from graspcli.errors import SpecError
 from graspcli.forces import build_force_program, forces_block, solve
 from graspcli.quality import QualityContext, evaluate
 from graspcli.spec.records import GraspSpec
@@ -58,12 +57,10 @@ def analyze_contacts(spec: GraspSpec, system: WrenchSystem, *, command: str, gra
 
 def run(spec: GraspSpec, *, command: str = "analyze", seed: int | None = None) -> dict:
     """The report body of a grasp spec (contract §4)."""
-    if spec.contacts is None:
-        raise SpecError(
-            "contact sampling on the object's surface is not available in this version; give explicit contacts",
-            path=spec.source.path,
-            field="sampling",
-        )
+    if spec.contacts is None:  # contacts come from the surface: sampled or synthesised
+        from graspcli.systems import sampled
+
+        return sampled.run(spec, command=command, seed=seed)
     system = wrench_system(spec, spec.contacts)
     report = {
         "format": REPORT_FORMAT,

@@ -1,0 +1,165 @@
+"""Candidate pipeline: sample → collision-free → force closure → score → keep the best.
+
+:func:`select_grasps` is the numerical core of ``analyze`` on a ``sampling:``
+spec. It knows nothing of specs or reports: it takes a surface, the contact
+model and a scoring function, and returns the kept grasps with the counts that
+explain them. The same arguments (and seed) always give the same selection.
+"""
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from graspcli.closure import force_closure
+from graspcli.contact.models import Contact, ContactModel
+from graspcli.sampling.collision import FingertipChecker
+from graspcli.sampling.samplers import METHODS, CandidateSet, antipodal_candidates, surface_candidates
+from graspcli.sampling.screen import closure_screen
+from graspcli.sampling.surfaces import SamplingSurface
+from graspcli.typed import FloatArray
+from graspcli.wrench.system import WrenchSystem
+
+
+@dataclass(frozen=True)
+class ContactSpec:
+    """The contact model every sampled contact gets (from the spec's ``defaults``)."""
+
+    model: ContactModel = ContactModel.POINT
+    mu: float = 0.5
+    mu_torsion: float = 0.0
+
+
+@dataclass(frozen=True)
+class SamplingRequest:
+    """What to sample (the ``sampling:`` section, resolved).
+
+    Attributes
+    ----------
+    method : str
+        ``antipodal`` or ``surface``.
+    fingers : int
+        Contacts per grasp k.
+    candidates : int
+        Grasps to try n.
+    keep : int
+        Best grasps to keep.
+    seed : int
+    finger_radius : float
+        Fingertip sphere radius r [m]; 0 for point fingers.
+    max_draws : int or None
+        Antipodal: first contacts to draw at most (default 20 n).
+    """
+
+    method: str
+    fingers: int
+    candidates: int
+    keep: int
+    seed: int
+    finger_radius: float
+    max_draws: int | None = None
+
+
+@dataclass(frozen=True)
+class Selection:
+    """The grasps kept, best first, and how the candidates fared.
+
+    Attributes
+    ----------
+    candidates : CandidateSet
+    kept : tuple of int
+        Candidate indices, best first (ties by candidate index).
+    scores : tuple of float
+        The ranking metric of each kept grasp.
+    contacts : tuple of tuple of Contact
+        The kept grasps' contacts.
+    counts : dict
+        ``tried`` (candidates sampled), ``rejected_collision``,
+        ``not_force_closure``, ``force_closure``, ``kept``; for antipodal
+        sampling also ``draws`` and ``rejected_antipodal``. ``screened`` says
+        how many closure verdicts came from :func:`closure_screen`.
+    """
+
+    candidates: CandidateSet
+    kept: tuple[int, ...]
+    scores: tuple[float, ...]
+    contacts: tuple[tuple[Contact, ...], ...]
+    counts: dict = field(default_factory=dict)
+
+
+def sample_candidates(surface: SamplingSurface, request: SamplingRequest, contact: ContactSpec, seed: int | None = None) -> CandidateSet:
+    """Run the requested sampler with ``seed`` (default: the request's)."""
+    if request.method not in METHODS:
+        raise ValueError(f"unknown sampling method {request.method!r}; expected one of {', '.join(METHODS)}")
+    rng = np.random.default_rng(request.seed if seed is None else seed)
+    if request.method == "surface":
+        return surface_candidates(surface, rng, request.candidates, request.fingers)
+    return antipodal_candidates(surface, rng, request.candidates, request.fingers, contact.mu, request.max_draws)
+
+
+def make_contacts(points: FloatArray, normals: FloatArray, contact: ContactSpec) -> tuple[Contact, ...]:
+    """One grasp's (k, 3) points and inward normals as contacts of the given model."""
+    return tuple(Contact(p, n, contact.model, contact.mu, contact.mu_torsion) for p, n in zip(points, normals))
+
+
+def select_grasps(
+    surface: SamplingSurface,
+    request: SamplingRequest,
+    contact: ContactSpec,
+    system_of: Callable[[tuple[Contact, ...]], WrenchSystem],
+    score: Callable[[WrenchSystem], float],
+    higher_is_better: bool,
+    *,
+    seed: int | None = None,
+) -> Selection:
+    """Sample, drop colliding grasps, decide force closure, rank by ``score``, keep the best.
+
+    Parameters
+    ----------
+    system_of
+        Builds a grasp's wrench system (reference point, λ, load) from its contacts.
+    score
+        The ranking metric of a force-closure grasp (the spec's first quality metric).
+    higher_is_better
+        Ranking direction of ``score``.
+    seed
+        Overrides ``request.seed`` (the command line's ``--seed``).
+    """
+    cands = sample_candidates(surface, request, contact, seed)
+    checker = FingertipChecker(surface.collision_geometry(), request.finger_radius)
+    free = checker.collision_free(cands.points, cands.normals)
+    closed, scores, screened = [], [], 0
+    for i in np.flatnonzero(free):
+        contacts = make_contacts(cands.points[i], cands.normals[i], contact)
+        system = system_of(contacts)
+        verdict = closure_screen(system)
+        if verdict is None:
+            verdict = force_closure(system).force_closure
+        else:
+            screened += 1
+        if verdict:
+            closed.append(int(i))
+            scores.append(float(score(system)))
+    sign = -1.0 if higher_is_better else 1.0
+    order = sorted(range(len(closed)), key=lambda j: (sign * scores[j], closed[j]))[: request.keep]
+    kept = tuple(closed[j] for j in order)
+    n_free = int(np.count_nonzero(free))
+    counts = {
+        "tried": cands.n,
+        "rejected_collision": cands.n - n_free,
+        "not_force_closure": n_free - len(closed),
+        "force_closure": len(closed),
+        "kept": len(kept),
+        "screened": screened,
+    }
+    if cands.method == "antipodal":
+        counts["draws"] = cands.draws
+        counts["rejected_antipodal"] = cands.rejected_antipodal
+    return Selection(
+        candidates=cands,
+        kept=kept,
+        scores=tuple(scores[j] for j in order),
+        contacts=tuple(make_contacts(cands.points[i], cands.normals[i], contact) for i in kept),
+        counts=counts,
+    )
