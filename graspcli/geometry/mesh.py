@@ -214,18 +214,23 @@ class MeshBody:
         n = -np.einsum("nj,nji->ni", w, np.asarray(m.vertex_normals, dtype=float)[F])
         return n / np.linalg.norm(n, axis=1, keepdims=True)
 
-    def intersector(self, engine: str = "auto") -> Any:
-        """trimesh's ray intersector for ``engine`` (see :data:`RAY_ENGINES`), built once."""
+    @staticmethod
+    def ray_engine(engine: str = "auto") -> str:
+        """The engine ``engine`` stands for: ``auto`` is ``embree`` when embreex imports."""
         if engine not in RAY_ENGINES:
             raise ValueError(f"unknown ray engine {engine!r}; expected one of {', '.join(RAY_ENGINES)}")
+        if engine != "auto":
+            return engine
+        try:
+            import embreex  # noqa: F401
+        except ImportError:
+            return "triangle"
+        return "embree"
+
+    def intersector(self, engine: str = "auto") -> Any:
+        """trimesh's ray intersector for ``engine`` (see :data:`RAY_ENGINES`), built once."""
+        engine = self.ray_engine(engine)
         cache = self.__dict__.setdefault("_intersectors", {})
-        if engine == "auto":
-            try:
-                import embreex  # noqa: F401
-            except ImportError:
-                engine = "triangle"
-            else:
-                engine = "embree"
         if engine not in cache:
             if engine == "embree":
                 from trimesh.ray.ray_pyembree import RayMeshIntersector
@@ -237,24 +242,31 @@ class MeshBody:
     def first_hits(
         self, origins: ArrayLike, directions: ArrayLike, *, engine: str = "auto"
     ) -> tuple[np.ndarray, FloatArray, IntArray]:
-        """First surface hit of each ray.
+        """First surface hit ahead of each ray's origin (t > 0).
 
         Returns ``(hit (n,) bool, points (n, 3) [m], faces (n,) int)``; rows
         without a hit hold NaN points and face −1. Hit points are computed in
         float64 on the plane of the hit face, so they lie on the surface.
+        trimesh's fallback intersector also reports hits up to 1e-6 m *behind*
+        an origin, so it is asked for every hit and the first ahead is kept.
         """
         o = np.atleast_2d(np.asarray(origins, dtype=float))
         d = np.atleast_2d(np.asarray(directions, dtype=float))
+        d = d / np.linalg.norm(d, axis=1, keepdims=True)
         n = o.shape[0]
         pts = np.full((n, 3), np.nan)
         faces = np.full(n, -1, dtype=np.int64)
         if n == 0:
             return np.zeros(0, dtype=bool), pts, faces
-        tri, ray, loc = self.intersector(engine).intersects_id(o, d, multiple_hits=False, return_locations=True)
+        engine = self.ray_engine(engine)
+        tri, ray, loc = self.intersector(engine).intersects_id(
+            o, d, multiple_hits=engine != "embree", return_locations=True)
         tri, ray, loc = np.asarray(tri, dtype=np.int64), np.asarray(ray, dtype=np.int64), np.asarray(loc, dtype=float)
         if ray.size:
-            # one hit per ray is asked for; a backend that returns more keeps the nearest
             t = np.einsum("ij,ij->i", loc - o[ray], d[ray])
+            ahead = t > 0
+            tri, ray, loc, t = tri[ahead], ray[ahead], loc[ahead], t[ahead]
+        if ray.size:
             order = np.lexsort((t, ray))
             first = order[np.r_[True, ray[order][1:] != ray[order][:-1]]]
             pts[ray[first]] = loc[first]
