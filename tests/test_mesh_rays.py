@@ -65,3 +65,17 @@ def test_first_hits_without_hits_are_nan():
     body = load_mesh(MESHES / "box.stl", 1.0)
     hit, q, f = body.first_hits([[1.0, 1.0, 1.0]], [[1.0, 0.0, 0.0]])
     assert not hit[0] and f[0] == -1 and np.isnan(q).all()
+
+
+def test_smoothed_normals_follow_the_true_cylinder_and_keep_the_rims_sharp():
+    body = load_mesh(MESHES / "cylinder.obj", 1.0)
+    p, f = body.sample_surface(np.random.default_rng(6), 2000)
+    smooth = body.inward_normals(f, p, smooth=True)
+    flat = body.inward_normals(f)
+    side = np.abs(flat[:, 2]) < 0.5
+    true = -np.c_[p[side, :2], np.zeros(side.sum())]
+    true /= np.linalg.norm(true, axis=1, keepdims=True)
+    err_smooth = np.arccos(np.clip(np.einsum("ij,ij->i", smooth[side], true), -1, 1))
+    err_flat = np.arccos(np.clip(np.einsum("ij,ij->i", flat[side], true), -1, 1))
+    assert err_smooth.max() < 0.2 * err_flat.max()  # 64 sides: faces are off by up to 2.8°
+    np.testing.assert_allclose(np.abs(smooth[~side, 2]), 1.0, atol=1e-12)  # caps untouched by the rim

@@ -33,7 +33,7 @@ def test_verdicts_agree_with_an_independent_distance_query(bracket):
     surf = sampling_surface(bracket)
     cands = surface_candidates(surf, np.random.default_rng(0), 400, 1)
     checker = FingertipChecker(surf.collision_geometry(), r)
-    free = checker.collision_free(cands.points, cands.normals)
+    free = checker.collision_free(cands.points, cands.tip_normals)
     clear = _clearance(bracket, fingertip_centres(cands.points, cands.normals, r).reshape(-1, 3))
     band = 2 * FINGER_CLEARANCE_RTOL * r
     assert np.all(clear[free] >= r - band)  # kept fingertips are clear of the object
@@ -54,7 +54,7 @@ def test_convex_object_never_blocks_a_tangent_fingertip():
     surf = sampling_surface(Ellipsoid((0.03, 0.05, 0.08)))
     cands = surface_candidates(surf, np.random.default_rng(2), 200, 1)
     checker = FingertipChecker(surf.collision_geometry(), 0.01)
-    assert checker.collision_free(cands.points, cands.normals).all()
+    assert checker.collision_free(cands.points, cands.tip_normals).all()
     # a fingertip pushed into the object collides
     inside = fingertip_centres(cands.points[:, 0], cands.normals[:, 0], -0.002)
     assert checker.hits_object(inside).all()

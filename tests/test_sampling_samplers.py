@@ -93,7 +93,7 @@ def test_antipodal_test_boundary_is_strict():
 def test_sphere_samples_are_uniform_by_area():
     """Archimedes: z is uniform on [−r, r] for points uniform on a sphere."""
     s = sampling_surface(Sphere(1.0))
-    p, _ = s.sample(np.random.default_rng(5), 20000)
+    p, _, _ = s.sample(np.random.default_rng(5), 20000)
     counts, _ = np.histogram(p[:, 2], bins=10, range=(-1, 1))
     assert np.all(np.abs(counts - 2000) < 4 * np.sqrt(2000))
 
@@ -105,11 +105,11 @@ def test_ellipsoid_and_box_samples_follow_area():
     mesh = trimesh.creation.icosphere(6)
     mesh.vertices *= axes
     cap = mesh.area_faces[mesh.triangles_center[:, 2] > 0.04].sum() / mesh.area
-    p, _ = sampling_surface(Ellipsoid(axes)).sample(np.random.default_rng(6), 20000)
+    p, _, _ = sampling_surface(Ellipsoid(axes)).sample(np.random.default_rng(6), 20000)
     got = np.mean(p[:, 2] > 0.04)
     assert abs(got - cap) < 4 * np.sqrt(cap * (1 - cap) / 20000) + 2e-3
     h = np.array([0.05, 0.03, 0.02])
-    p, n = sampling_surface(Box(tuple(2 * h))).sample(np.random.default_rng(7), 30000)
+    p, n, _ = sampling_surface(Box(tuple(2 * h))).sample(np.random.default_rng(7), 30000)
     area = np.array([h[1] * h[2], h[0] * h[2], h[0] * h[1]])
     frac = area / area.sum()
     got = np.array([np.mean(np.abs(n[:, k]) == 1) for k in range(3)])
@@ -118,7 +118,7 @@ def test_ellipsoid_and_box_samples_follow_area():
 
 def test_cylinder_caps_and_side_follow_area():
     r, h = 0.03, 0.12
-    p, n = sampling_surface(Cylinder(r, h)).sample(np.random.default_rng(8), 30000)
+    p, n, _ = sampling_surface(Cylinder(r, h)).sample(np.random.default_rng(8), 30000)
     side = 2 * np.pi * r * h / (2 * np.pi * r * h + 2 * np.pi * r * r)
     got = np.mean(np.abs(n[:, 2]) < 0.5)
     assert abs(got - side) < 4 * np.sqrt(side * (1 - side) / 30000)

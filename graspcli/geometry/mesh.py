@@ -22,6 +22,12 @@ from graspcli.typed import ArrayLike, FloatArray, IntArray
 #: fallback); ``auto`` takes embree when it can be imported.
 RAY_ENGINES = ("auto", "embree", "triangle")
 
+#: Smoothed normals average across edges whose faces meet at less than this
+#: angle [rad]: a 64-gon cylinder's sides (5.6°) are smoothed, a box edge or a
+#: cylinder's rim (90°) stays a feature edge. 30° is the usual crease angle of
+#: mesh normal smoothing in graphics and CAD viewers.
+CREASE_ANGLE = np.deg2rad(30.0)
+
 #: Faces with less area than this fraction of the mean face area are
 #: degenerate (slivers from CAD export); they carry no normal.
 DEGENERATE_AREA_RTOL = 1e-12
@@ -194,10 +200,36 @@ class MeshBody:
         tri = np.asarray(m.triangles, dtype=float)[face]
         return np.einsum("nj,nji->ni", w, tri), face.astype(np.int64)
 
+    @cached_property
+    def corner_normals(self) -> FloatArray:
+        """(n_f, 3, 3) outward normals at each face's corners, smoothed up to feature edges.
+
+        The normal at corner (f, v) is the mean of the normals of the faces
+        around v that meet f at less than :data:`CREASE_ANGLE`, weighted by
+        their angle at v (Thürmer & Wüthrich's weights, exact for a prism's
+        sides however they are split), so a tessellated curve is smoothed and
+        a box edge or a cylinder rim stays sharp.
+        """
+        m = self.mesh
+        F = np.asarray(m.faces, dtype=np.int64)
+        fn = np.asarray(m.face_normals, dtype=float)
+        nbr = np.asarray(m.vertex_faces, dtype=np.int64)[F]  # (n_f, 3, degree), −1 padded
+        valid = nbr >= 0
+        g = np.where(valid, nbr, 0)
+        nb = fn[g]
+        close = np.einsum("fcdi,fi->fcd", nb, fn) >= np.cos(CREASE_ANGLE)
+        at_v = F[g] == F[:, :, None, None]  # which corner of the neighbour is this vertex
+        angle = np.sum(np.asarray(m.face_angles, dtype=float)[g] * at_v, axis=3)
+        w = np.where(valid & close, angle, 0.0)
+        out = np.einsum("fcd,fcdi->fci", w, nb)
+        out /= np.linalg.norm(out, axis=2, keepdims=True)
+        out.setflags(write=False)
+        return out
+
     def inward_normals(self, face: ArrayLike, points: ArrayLike | None = None, *, smooth: bool = False) -> FloatArray:
         """Inward unit normals at points on faces ``face`` (n,).
 
-        ``smooth`` interpolates the (angle-weighted) vertex normals with the
+        ``smooth`` interpolates the face's :attr:`corner_normals` with the
         points' barycentric coordinates, which suits tessellated curved
         surfaces; otherwise each point takes its face's normal.
         """
@@ -211,7 +243,7 @@ class MeshBody:
         m = self.mesh
         F = np.asarray(m.faces)[face]
         w = barycentric(np.asarray(m.vertices, dtype=float)[F], np.atleast_2d(np.asarray(points, dtype=float)))
-        n = -np.einsum("nj,nji->ni", w, np.asarray(m.vertex_normals, dtype=float)[F])
+        n = -np.einsum("nj,nji->ni", w, self.corner_normals[face])
         return n / np.linalg.norm(n, axis=1, keepdims=True)
 
     @staticmethod

@@ -128,7 +128,7 @@ def select_grasps(
     """
     cands = sample_candidates(surface, request, contact, seed)
     checker = FingertipChecker(surface.collision_geometry(), request.finger_radius)
-    free = checker.collision_free(cands.points, cands.normals)
+    free = checker.collision_free(cands.points, cands.tip_normals)
     closed, scores, screened = [], [], 0
     for i in np.flatnonzero(free):
         contacts = make_contacts(cands.points[i], cands.normals[i], contact)

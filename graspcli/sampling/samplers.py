@@ -38,6 +38,8 @@ class CandidateSet:
         Contact positions on the surface [m].
     normals : (n, k, 3) float
         Inward unit normals [-].
+    tip_normals : (n, k, 3) float
+        Normals along which fingertips are placed (see :mod:`graspcli.sampling.surfaces`).
     method : str
     draws : int
         First contacts drawn (antipodal) or candidates drawn (surface).
@@ -47,6 +49,7 @@ class CandidateSet:
 
     points: FloatArray
     normals: FloatArray
+    tip_normals: FloatArray
     method: str
     draws: int
     rejected_antipodal: int = 0
@@ -73,8 +76,9 @@ def surface_candidates(surface: SamplingSurface, rng: np.random.Generator, n: in
     """``n`` grasps of ``fingers`` contacts, each uniform by area."""
     if fingers < 1 or n < 0:
         raise ValueError(f"expected fingers ≥ 1 and n ≥ 0, got fingers={fingers}, n={n}")
-    pts, nrm = surface.sample(rng, n * fingers)
-    return CandidateSet(frozen(pts.reshape(n, fingers, 3)), frozen(nrm.reshape(n, fingers, 3)), "surface", n)
+    pts, nrm, tip = surface.sample(rng, n * fingers)
+    shape = (n, fingers, 3)
+    return CandidateSet(frozen(pts.reshape(shape)), frozen(nrm.reshape(shape)), frozen(tip.reshape(shape)), "surface", n)
 
 
 def antipodal_candidates(
@@ -100,24 +104,23 @@ def antipodal_candidates(
     have = draws = 0
     while have < n and draws < max_draws:
         m = min(max(256, 2 * (n - have)), max_draws - draws)
-        p1, n1 = surface.sample(rng, m)
-        hit, p2, n2 = surface.exit_hits(p1 + offset * n1, n1)
+        p1, n1, t1 = surface.sample(rng, m)
+        hit, p2, n2, t2 = surface.exit_hits(p1 + offset * n1, n1)
         ok = hit.copy()
         ok[hit] = antipodal_test(p1[hit], n1[hit], p2[hit], n2[hit], mu)
         # a ray that came back within the start offset hit its own face: no far side
         ok[ok] &= np.linalg.norm(p2[ok] - p1[ok], axis=1) > 2.0 * offset
         idx = np.flatnonzero(ok)[: n - have]
-        firsts.append(np.stack((p1[idx], n1[idx]), axis=1))
-        seconds.append(np.stack((p2[idx], n2[idx]), axis=1))
+        firsts.append(np.stack((p1[idx], n1[idx], t1[idx]), axis=1))
+        seconds.append(np.stack((p2[idx], n2[idx], t2[idx]), axis=1))
         have += idx.size
         # draws are counted up to the last one used, so the count does not depend on batch sizes
         draws += m if have < n else int(np.flatnonzero(ok)[idx.size - 1]) + 1
-    a = np.concatenate(firsts) if firsts else np.zeros((0, 2, 3))
-    b = np.concatenate(seconds) if seconds else np.zeros((0, 2, 3))
-    pts = np.stack((a[:, 0], b[:, 0]), axis=1)
-    nrm = np.stack((a[:, 1], b[:, 1]), axis=1)
+    a = np.concatenate(firsts) if firsts else np.zeros((0, 3, 3))
+    b = np.concatenate(seconds) if seconds else np.zeros((0, 3, 3))
+    arrays = [np.stack((a[:, j], b[:, j]), axis=1) for j in range(3)]  # points, normals, tip normals
     if fingers > 2:
-        ep, en = surface.sample(rng, have * (fingers - 2))
-        pts = np.concatenate((pts, ep.reshape(have, fingers - 2, 3)), axis=1)
-        nrm = np.concatenate((nrm, en.reshape(have, fingers - 2, 3)), axis=1)
-    return CandidateSet(frozen(pts), frozen(nrm), "antipodal", draws, draws - have)
+        extra = surface.sample(rng, have * (fingers - 2))
+        arrays = [np.concatenate((arr, e.reshape(have, fingers - 2, 3)), axis=1) for arr, e in zip(arrays, extra)]
+    pts, nrm, tip = arrays
+    return CandidateSet(frozen(pts), frozen(nrm), frozen(tip), "antipodal", draws, draws - have)

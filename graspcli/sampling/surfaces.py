@@ -7,7 +7,11 @@ hits lie on the exact surface with its exact inward normal; meshes go through
 smoothed normals).
 
 Every method takes and returns arrays in the body frame [m]; normals are unit
-vectors pointing **into** the body (the contract's finger normal).
+vectors pointing **into** the body (the contract's finger normal). Besides the
+contact normals, samples and hits carry *tip normals*: the normal of the
+surface as it is modelled (a mesh's face), along which a fingertip sphere is
+placed so that it is tangent to that surface. They differ from the contact
+normals only for meshes with smoothed normals.
 """
 from __future__ import annotations
 
@@ -28,14 +32,14 @@ class SamplingSurface(Protocol):
     def diagonal(self) -> float:
         """Bounding-box diagonal [m] (the object's size for tolerances)."""
 
-    def sample(self, rng: np.random.Generator, n: int) -> tuple[FloatArray, FloatArray]:
-        """``n`` points uniform by area and their inward normals, both (n, 3)."""
+    def sample(self, rng: np.random.Generator, n: int) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """``n`` points uniform by area, their inward normals and tip normals, each (n, 3)."""
 
-    def exit_hits(self, origins: FloatArray, directions: FloatArray) -> tuple[np.ndarray, FloatArray, FloatArray]:
+    def exit_hits(self, origins: FloatArray, directions: FloatArray) -> tuple[np.ndarray, FloatArray, FloatArray, FloatArray]:
         """Where rays from just inside the surface leave the body.
 
-        Returns (hit (n,) bool, points (n, 3), inward normals (n, 3)); rows
-        without a hit are NaN.
+        Returns (hit (n,) bool, points (n, 3), inward normals (n, 3), tip
+        normals (n, 3)); rows without a hit are NaN.
         """
 
     def collision_geometry(self) -> Any:
@@ -64,13 +68,14 @@ class MeshSurface:
     def diagonal(self) -> float:
         return self.body.diagonal
 
-    def sample(self, rng: np.random.Generator, n: int) -> tuple[FloatArray, FloatArray]:
+    def sample(self, rng: np.random.Generator, n: int) -> tuple[FloatArray, FloatArray, FloatArray]:
         pts, face = self.body.sample_surface(rng, n)
-        return pts, self.body.inward_normals(face, pts, smooth=self.smooth_normals)
+        tips = self.body.inward_face_normals[face]
+        return pts, self.body.inward_normals(face, pts, smooth=True) if self.smooth_normals else tips, tips
 
-    def exit_hits(self, origins: FloatArray, directions: FloatArray) -> tuple[np.ndarray, FloatArray, FloatArray]:
+    def exit_hits(self, origins: FloatArray, directions: FloatArray) -> tuple[np.ndarray, FloatArray, FloatArray, FloatArray]:
         hit, pts, face = self.body.first_hits(origins, directions, engine=self.ray_engine)
-        normals = _nan_rows(len(hit))
+        normals, tips = _nan_rows(len(hit)), _nan_rows(len(hit))
         if np.any(hit):
             # leaving the body means crossing a face whose inward normal faces back along the ray
             inward = self.body.inward_face_normals[face[hit]]
@@ -80,8 +85,9 @@ class MeshSurface:
             ok = idx[leaving]
             if ok.size:
                 normals[ok] = self.body.inward_normals(face[ok], pts[ok], smooth=self.smooth_normals)
+                tips[ok] = self.body.inward_face_normals[face[ok]]
         pts[~hit] = np.nan
-        return hit, pts, normals
+        return hit, pts, normals, tips
 
     def collision_geometry(self) -> Any:
         import fcl
@@ -106,7 +112,7 @@ class BoxSurface:
     def diagonal(self) -> float:
         return float(2.0 * np.linalg.norm(self.half))
 
-    def sample(self, rng: np.random.Generator, n: int) -> tuple[FloatArray, FloatArray]:
+    def sample(self, rng: np.random.Generator, n: int) -> tuple[FloatArray, FloatArray, FloatArray]:
         h = np.asarray(self.half, dtype=float)
         area = np.array([h[1] * h[2], h[0] * h[2], h[0] * h[1]])  # of the faces normal to x, y, z
         cdf = np.cumsum(np.repeat(area, 2))
@@ -117,9 +123,9 @@ class BoxSurface:
         pts[rows, axis] = sign * h[axis]
         normals = np.zeros((n, 3))
         normals[rows, axis] = -sign
-        return pts, normals
+        return pts, normals, normals
 
-    def exit_hits(self, origins: FloatArray, directions: FloatArray) -> tuple[np.ndarray, FloatArray, FloatArray]:
+    def exit_hits(self, origins: FloatArray, directions: FloatArray) -> tuple[np.ndarray, FloatArray, FloatArray, FloatArray]:
         h = np.asarray(self.half, dtype=float)
         d = directions
         with np.errstate(divide="ignore", invalid="ignore"):
@@ -134,7 +140,7 @@ class BoxSurface:
         normals = np.zeros_like(pts)
         normals[rows, axis] = -sign
         pts[~hit], normals[~hit] = np.nan, np.nan
-        return hit, pts, normals
+        return hit, pts, normals, normals
 
     def collision_geometry(self) -> Any:
         import fcl
@@ -161,7 +167,7 @@ class EllipsoidSurface:
         a = np.asarray(self.axes, dtype=float)
         return points / np.linalg.norm(points / a, axis=1, keepdims=True)
 
-    def sample(self, rng: np.random.Generator, n: int) -> tuple[FloatArray, FloatArray]:
+    def sample(self, rng: np.random.Generator, n: int) -> tuple[FloatArray, FloatArray, FloatArray]:
         # x = a ⊙ s with s uniform on the unit sphere has area density ∝ ‖s / a‖
         # (abc‖s/a‖ is the Jacobian of the map); rejection against its maximum.
         a = np.asarray(self.axes, dtype=float)
@@ -175,9 +181,10 @@ class EllipsoidSurface:
             out.append(s[keep])
             have += int(keep.sum())
         pts = self.on_surface(np.vstack(out)[:n] * a)
-        return pts, self.inward_normals(pts)
+        normals = self.inward_normals(pts)
+        return pts, normals, normals
 
-    def exit_hits(self, origins: FloatArray, directions: FloatArray) -> tuple[np.ndarray, FloatArray, FloatArray]:
+    def exit_hits(self, origins: FloatArray, directions: FloatArray) -> tuple[np.ndarray, FloatArray, FloatArray, FloatArray]:
         a = np.asarray(self.axes, dtype=float)
         o, d = origins / a, directions / a
         A = np.einsum("ij,ij->i", d, d)
@@ -190,7 +197,7 @@ class EllipsoidSurface:
         pts = self.on_surface(origins + t[:, None] * directions)
         normals = self.inward_normals(pts)
         pts[~hit], normals[~hit] = np.nan, np.nan
-        return hit, pts, normals
+        return hit, pts, normals, normals
 
     def collision_geometry(self) -> Any:
         import fcl
@@ -210,7 +217,7 @@ class CylinderSurface:
     def diagonal(self) -> float:
         return float(np.sqrt(8.0 * self.radius**2 + self.height**2))
 
-    def sample(self, rng: np.random.Generator, n: int) -> tuple[FloatArray, FloatArray]:
+    def sample(self, rng: np.random.Generator, n: int) -> tuple[FloatArray, FloatArray, FloatArray]:
         r, h = self.radius, self.height
         side, cap = 2.0 * np.pi * r * h, np.pi * r * r
         part = np.searchsorted(np.cumsum([side, cap, cap]), rng.random(n) * (side + 2 * cap), side="right")
@@ -223,9 +230,9 @@ class CylinderSurface:
         normals[part == 0, :2] = -pts[part == 0, :2] / r
         normals[part == 1, 2] = -1.0
         normals[part == 2, 2] = 1.0
-        return pts, normals
+        return pts, normals, normals
 
-    def exit_hits(self, origins: FloatArray, directions: FloatArray) -> tuple[np.ndarray, FloatArray, FloatArray]:
+    def exit_hits(self, origins: FloatArray, directions: FloatArray) -> tuple[np.ndarray, FloatArray, FloatArray, FloatArray]:
         r, hh = self.radius, 0.5 * self.height
         o, d = origins, directions
         A = d[:, 0] ** 2 + d[:, 1] ** 2
@@ -247,7 +254,7 @@ class CylinderSurface:
         pts[c, 2] = np.sign(d[c, 2]) * hh  # exactly on the cap
         normals[c, 2] = -np.sign(d[c, 2])
         pts[~hit], normals[~hit] = np.nan, np.nan
-        return hit, pts, normals
+        return hit, pts, normals, normals
 
     def collision_geometry(self) -> Any:
         import fcl
