@@ -167,3 +167,22 @@ def test_planar_sampling_is_rejected(tmp_path):
                                     "sampling": {"method": "surface"}}))
     res = CliRunner().invoke(app, ["validate", str(spec)])
     assert res.exit_code == 2 and "sampling: contact sampling and synthesis are spatial" in res.output
+
+
+def test_shipped_sampling_specs(tmp_path):
+    specs = sorted((ROOT / "specs" / "sampling").glob("*.yaml"))
+    assert len(specs) >= 6
+    res = _analyze(*specs, "-o", tmp_path, "-q")
+    assert res.exit_code == 0, res.output
+    for spec in specs:
+        r = json.loads((tmp_path / f"{spec.stem}.report.json").read_text())
+        assert r["status"] == "ok" and r["grasps"], spec.name
+        assert all(g["certificate"]["verified"] for g in r["grasps"])
+        if "sampling" in r:
+            assert all(g["force_closure"] for g in r["grasps"]), spec.name
+            c = r["sampling"]["counts"]
+            assert c["kept"] == len(r["grasps"]) == min(r["sampling"]["keep"], c["force_closure"])
+        else:
+            assert [g["role"] for g in r["grasps"]] == ["start", "synthesized"]
+            assert r["grasps"][1]["force_closure"] and r["synthesis"]["psi"] < r["synthesis"]["psi_start"]
+        assert r["warnings"] == [], (spec.name, r["warnings"])

@@ -115,7 +115,7 @@ def test_mesh_gradient_matches_finite_differences_of_psi_in_the_tangent_plane():
 
 
 def test_cli_runs_the_shipped_ellipsoid_example(tmp_path):
-    res = CliRunner().invoke(app, ["analyze", str(ROOT / "specs" / "ellipsoid-synthesis.yaml"), "-o", str(tmp_path), "-q"])
+    res = CliRunner().invoke(app, ["analyze", str(ROOT / "specs" / "sampling" / "ellipsoid-synthesis.yaml"), "-o", str(tmp_path), "-q"])
     assert res.exit_code == 0, res.output
     r = json.loads((tmp_path / "ellipsoid-synthesis.report.json").read_text())
     s = r["synthesis"]

@@ -79,7 +79,7 @@ def farkas_margin(
     ineq_b: ArrayLike | None = None,
     nu: ArrayLike | None = None,
 ) -> float:
-    """Margin by which (y, ν) proves that no admissible forces balance w_ext [N].
+    r"""Margin by which (y, ν) proves that no admissible forces balance w_ext [N].
 
     .. math:: y·w_{ext} − ν·b + \sum_i \min\{g_i·x_i : x_i ∈ FC_i,\;
               fn^{min}_i ≤ fn_i ≤ fn^{max}_i\},\qquad g = G^T y + A^T ν

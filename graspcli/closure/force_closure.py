@@ -133,7 +133,8 @@ def force_closure(system: WrenchSystem) -> ClosureResult:
         return ClosureResult(False, 0.0, rank, sv_full, None, v, chk.ok, msg)
 
     sol = solve_conic(_margin_program(system))
-    if sol.status == "solved" and sol.z is not None and sol.z[-1] > CLOSURE_MARGIN_TOL:
+    # variable m is t (soft-linear cones append auxiliaries after it)
+    if sol.status == "solved" and sol.z is not None and sol.z[system.m] > CLOSURE_MARGIN_TOL:
         x = sol.z[: system.m]
         chk = verify_internal_force(system, x)
         if chk.ok and chk.value > CLOSURE_MARGIN_TOL:

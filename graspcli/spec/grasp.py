@@ -225,7 +225,7 @@ def build_grasp(model: GraspModel, path: str, raw: dict[str, Any], sha: str) -> 
     if len(sources) > 1:
         problems.append(Problem(path, sources[1], f"give one of explicit contacts, a sampling section or a synthesis section, not {' and '.join(sources)}"))
     elif not sources:
-        problems.append(Problem(path, "contacts", "expected explicit contacts, a sampling section or a synthesis section"))
+        problems.append(Problem(path, "contacts", "expected explicit contacts or a sampling section (or a synthesis section)"))
     elif model.contacts is not None:
         if not model.contacts:
             problems.append(Problem(path, "contacts", "expected at least one contact"))

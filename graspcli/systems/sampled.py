@@ -97,4 +97,7 @@ def run(spec: GraspSpec, *, command: str = "analyze", seed: int | None = None) -
         )
     if not grasps:
         report["warnings"].append(f"no force-closure grasp among {sel.counts['tried']} candidates")
+    doubtful = [g["id"] for g in grasps if g.get("force_closure") is False]
+    if doubtful:  # the exact test with certificates overrules the ranking stage; say so
+        report["warnings"].append(f"grasps {doubtful} were ranked as force closure but the certified test says not")
     return report

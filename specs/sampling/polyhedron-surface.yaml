@@ -2,7 +2,7 @@
 # ranked by epsilon_l1.
 name: polyhedron-surface
 object:
-  mesh: ../meshes/polyhedron.glb
+  mesh: ../../meshes/polyhedron.glb
   mass: 0.2
 defaults: {model: point, mu: 0.6}
 sampling: {method: surface, fingers: 4, candidates: 150, keep: 10, seed: 0, finger_radius: 0.006}

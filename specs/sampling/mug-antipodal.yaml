@@ -2,7 +2,7 @@
 # the 20 best force-closure grasps by epsilon_l1.
 name: mug-antipodal
 object:
-  mesh: ../meshes/mug.ply
+  mesh: ../../meshes/mug.ply
   mass: 0.35
 defaults: {model: soft, mu: 0.6, mu_torsion: 0.004}
 sampling:

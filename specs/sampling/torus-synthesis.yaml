@@ -2,7 +2,7 @@
 # along the surface (projected gradient with estimated curvature) to minimise psi.
 name: torus-synthesis
 object:
-  mesh: ../meshes/torus.off
+  mesh: ../../meshes/torus.off
   mass: 0.1
 defaults: {model: point, mu: 0.5}
 synthesis:

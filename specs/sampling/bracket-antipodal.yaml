@@ -2,7 +2,7 @@
 # would sink into the inner corner or the holes are rejected by collision.
 name: bracket-antipodal
 object:
-  mesh: ../meshes/bracket_mm.stl
+  mesh: ../../meshes/bracket_mm.stl
   scale: 0.001
   mass: 0.14
 defaults: {model: soft-linear, mu: 0.5, mu_torsion: 0.003}

@@ -1,6 +1,6 @@
 name: box-mesh-antipodal
 object:
-  mesh: ../meshes/box.stl
+  mesh: ../../meshes/box.stl
   mass: 0.5
 defaults: {model: soft, mu: 0.5, mu_torsion: 0.005}
 sampling: {method: antipodal, fingers: 2, candidates: 200, keep: 10, seed: 0, finger_radius: 0.008}
