@@ -97,7 +97,7 @@ def main() -> None:
     print(f"{'triangle':<10} {args.fallback_draws:>8} {n_tri:>8} {r_tri:>14.1f} {1.0:>8.1f}")
     print(f"{'embree':<10} {20000:>8} {n_emb:>8} {r_emb:>14.1f} {r_emb / r_tri:>8.1f}")
     print()
-    print(f"2. pipeline: two soft fingers, antipodal, 8 mm fingertips, keep 100")
+    print("2. pipeline: two soft fingers, antipodal, 8 mm fingertips, keep 100")
     print(f"{'metric':<13} {'candidates':>10} {'sample s':>9} {'collide s':>10} {'closure+score s':>16} {'total s':>8} "
           f"{'cand/s':>8} {'closed':>7} {'peak MiB':>9}")
     for metric, n in (("min_singular", args.candidates), ("epsilon_l1", max(1, args.candidates // 10))):

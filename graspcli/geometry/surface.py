@@ -65,8 +65,29 @@ def _dot(a: FloatArray, b: FloatArray) -> FloatArray:
     return np.einsum("...i,...i->...", a, b)
 
 
+class _FramedPoints:
+    """Accessors shared by records that carry ``frame`` (n, 3, 3): columns x, y, N."""
+
+    frame: FloatArray
+
+    @property
+    def normal(self) -> FloatArray:
+        """Outward unit normals N (n, 3)."""
+        return self.frame[:, :, 2]
+
+    @property
+    def inward_normal(self) -> FloatArray:
+        """Unit normals into the body (n, 3): the contact normals of fingers."""
+        return -self.frame[:, :, 2]
+
+    @property
+    def tangents(self) -> FloatArray:
+        """(n, 3, 2) columns x, y."""
+        return self.frame[:, :, :2]
+
+
 @dataclass(frozen=True)
-class SurfaceGeometry:
+class SurfaceGeometry(_FramedPoints):
     """Geometric parameters at n surface points (MLS §5.3).
 
     Attributes
@@ -88,21 +109,6 @@ class SurfaceGeometry:
     metric: FloatArray
     curvature: FloatArray
     torsion: FloatArray
-
-    @property
-    def normal(self) -> FloatArray:
-        """Outward unit normals N (n, 3)."""
-        return self.frame[:, :, 2]
-
-    @property
-    def inward_normal(self) -> FloatArray:
-        """Unit normals into the body (n, 3): the contact normals of fingers."""
-        return -self.frame[:, :, 2]
-
-    @property
-    def tangents(self) -> FloatArray:
-        """(n, 3, 2) columns x, y."""
-        return self.frame[:, :, :2]
 
     def point_jacobian(self) -> FloatArray:
         """∂c/∂α = [x y] M (n, 3, 2) [m]."""
@@ -413,7 +419,7 @@ def vertex_shape_operators(
 
 
 @dataclass(frozen=True)
-class MeshSurfaceGeometry:
+class MeshSurfaceGeometry(_FramedPoints):
     """Geometric parameters at n points of a mesh in its local tangent chart.
 
     Attributes
@@ -432,18 +438,6 @@ class MeshSurfaceGeometry:
     frame: FloatArray
     shape: FloatArray
     curvature: FloatArray
-
-    @property
-    def normal(self) -> FloatArray:
-        return self.frame[:, :, 2]
-
-    @property
-    def inward_normal(self) -> FloatArray:
-        return -self.frame[:, :, 2]
-
-    @property
-    def tangents(self) -> FloatArray:
-        return self.frame[:, :, :2]
 
     @property
     def metric(self) -> FloatArray:

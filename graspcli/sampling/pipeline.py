@@ -142,7 +142,9 @@ def select_grasps(
             closed.append(int(i))
             scores.append(float(score(system)))
     sign = -1.0 if higher_is_better else 1.0
-    order = sorted(range(len(closed)), key=lambda j: (sign * scores[j], closed[j]))[: request.keep]
+    # a metric that cannot be evaluated (NaN) ranks last, never at random
+    order = sorted(range(len(closed)), key=lambda j: (np.isnan(scores[j]), sign * np.nan_to_num(scores[j]), closed[j]))
+    order = order[: request.keep]
     kept = tuple(closed[j] for j in order)
     n_free = int(np.count_nonzero(free))
     counts = {
