@@ -13,14 +13,7 @@ from pathlib import Path
 from typing import Any
 
 from graspcli import __version__
-
-
-def file_digest(path: str | Path) -> str:
-    h = hashlib.sha256()
-    with open(path, "rb") as fh:
-        for chunk in iter(lambda: fh.read(1 << 20), b""):
-            h.update(chunk)
-    return h.hexdigest()
+from graspcli.spec.meshes import file_sha256 as file_digest
 
 
 def inputs_key(command: str, seed: int | None, formats: tuple[str, ...], spec_sha: str,

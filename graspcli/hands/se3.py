@@ -10,35 +10,9 @@ import math
 
 import numpy as np
 
+from graspcli.geometry.euler import rpy_from_matrix, rpy_matrix  # noqa: F401 - one rpy convention, re-exported
 from graspcli.typed import ArrayLike, FloatArray
 from graspcli.wrench.system import skew
-
-
-def rpy_matrix(rpy: ArrayLike) -> FloatArray:
-    """Rotation of roll-pitch-yaw angles about fixed x, y, z: ``Rz(y) Ry(p) Rx(r)`` (3, 3).
-
-    The convention of the contract (``rpy`` in rad, XYZ fixed axes) and of URDF.
-    """
-    r, p, y = (float(a) for a in rpy)
-    cr, sr, cp, sp, cy, sy = math.cos(r), math.sin(r), math.cos(p), math.sin(p), math.cos(y), math.sin(y)
-    return np.array([
-        [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
-        [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
-        [-sp, cp * sr, cp * cr],
-    ])
-
-
-def rpy_from_matrix(R: ArrayLike) -> FloatArray:
-    """Roll, pitch, yaw (3,) [rad] of a rotation, inverse of :func:`rpy_matrix`.
-
-    Pitch is in [−π/2, π/2]; at gimbal lock (pitch = ±π/2) roll is taken as 0.
-    """
-    R = np.asarray(R, dtype=float)
-    sp = -float(np.clip(R[2, 0], -1.0, 1.0))
-    p = math.asin(sp)
-    if abs(sp) > 1.0 - 1e-12:
-        return np.array([0.0, p, math.atan2(-R[0, 1], R[1, 1])])
-    return np.array([math.atan2(R[2, 1], R[2, 2]), p, math.atan2(R[1, 0], R[0, 0])])
 
 
 def pose(rotation: ArrayLike | None = None, position: ArrayLike | None = None) -> FloatArray:

@@ -60,6 +60,29 @@ def analyze_contacts(spec: GraspSpec, system: WrenchSystem, *, command: str, gra
     return entry
 
 
+def report_head(spec: GraspSpec, command: str) -> dict:
+    """The report fields every grasp report shares (contract §4), before its grasps."""
+    report = {
+        "format": REPORT_FORMAT,
+        "name": spec.name,
+        "spec": spec.source.path,
+        "system": "grasp",
+        "command": command,
+        "status": "ok",
+        "planar": spec.planar,
+        "object": spec.body.describe(),
+        "mass": spec.mass,
+        "center_of_mass": spec.center_of_mass.tolist(),
+        "torque_length": spec.torque_length,
+        "external_wrench": external_wrench(spec).tolist(),
+        "warnings": list(spec.warnings),
+    }
+    if command == "analyze":
+        report["quality_metrics"] = list(spec.quality)
+        report["cone_edges"] = spec.cone_edges
+    return report
+
+
 def run(spec: GraspSpec, *, command: str = "analyze", seed: int | None = None) -> dict:
     """The report body of a grasp spec (contract §4)."""
     if spec.contacts is None:  # contacts come from the surface: sampled or synthesised
@@ -73,25 +96,8 @@ def run(spec: GraspSpec, *, command: str = "analyze", seed: int | None = None) -
 
         hand = hand_grasp.place_hand(spec.hand_grasp, system)
     entry = analyze_contacts(spec, system, command=command, limits=hand.force_limits() if hand else None)
-    report = {
-        "format": REPORT_FORMAT,
-        "name": spec.name,
-        "spec": spec.source.path,
-        "system": "grasp",
-        "command": command,
-        "status": "ok",
-        "planar": spec.planar,
-        "object": spec.body.describe(),
-        "mass": spec.mass,
-        "center_of_mass": spec.center_of_mass.tolist(),
-        "torque_length": spec.torque_length,
-        "external_wrench": system.external_wrench.tolist(),
-        "grasps": [entry],
-        "warnings": list(spec.warnings),
-    }
-    if command == "analyze":
-        report["quality_metrics"] = list(spec.quality)
-        report["cone_edges"] = spec.cone_edges
+    report = report_head(spec, command)
+    report["grasps"] = [entry]
     if hand is not None:
         hand_grasp.attach_hand(report, entry, hand, command)
     return report

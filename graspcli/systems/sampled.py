@@ -9,44 +9,18 @@ certificate, every quality metric, forces). A ``synthesis:`` spec goes to
 """
 from __future__ import annotations
 
-from graspcli import REPORT_FORMAT
 from graspcli.contact.models import ContactModel
 from graspcli.quality import HIGHER_IS_BETTER, METRICS, QualityContext
 from graspcli.sampling.pipeline import ContactSpec, SamplingRequest, select_grasps
 from graspcli.sampling.surfaces import sampling_surface
 from graspcli.spec.records import GraspSpec
-from graspcli.systems.grasp import analyze_contacts, wrench_system
+from graspcli.systems.grasp import analyze_contacts, report_head, wrench_system
 
 
 def contact_spec(spec: GraspSpec) -> ContactSpec:
     """The contact model of surface contacts, from the spec's ``defaults``."""
     d = spec.defaults
     return ContactSpec(ContactModel(d.model), d.mu, d.mu_torsion)
-
-
-def report_head(spec: GraspSpec, command: str) -> dict:
-    """The report fields every grasp report shares (contract §4), before its grasps."""
-    from graspcli.systems.grasp import external_wrench
-
-    report = {
-        "format": REPORT_FORMAT,
-        "name": spec.name,
-        "spec": spec.source.path,
-        "system": "grasp",
-        "command": command,
-        "status": "ok",
-        "planar": spec.planar,
-        "object": spec.body.describe(),
-        "mass": spec.mass,
-        "center_of_mass": spec.center_of_mass.tolist(),
-        "torque_length": spec.torque_length,
-        "external_wrench": external_wrench(spec).tolist(),
-        "warnings": list(spec.warnings),
-    }
-    if command == "analyze":
-        report["quality_metrics"] = list(spec.quality)
-        report["cone_edges"] = spec.cone_edges
-    return report
 
 
 def run(spec: GraspSpec, *, command: str = "analyze", seed: int | None = None) -> dict:

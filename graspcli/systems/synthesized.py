@@ -19,7 +19,7 @@ from graspcli.quality.algebraic import psi
 from graspcli.spec.records import GraspSpec
 from graspcli.synthesis import synthesize_on_chart, synthesize_on_mesh
 from graspcli.systems.grasp import analyze_contacts, wrench_system
-from graspcli.systems.sampled import report_head
+from graspcli.systems.grasp import report_head
 
 
 def body_chart(body) -> tuple[str, ParametricSurface] | None:
