@@ -12,8 +12,8 @@ from pathlib import Path
 import pytest
 
 from graspcli.batch import RunOptions, run_batch
-from graspcli.batch.executors import _Window
-from graspcli.batch.units import Shard, WorkUnit, parse_shard
+from graspcli.batch.executors import Window
+from graspcli.batch.units import Shard, chunk_ranges, parse_shard
 
 from conftest import SPECS
 
@@ -178,19 +178,27 @@ def test_summary_is_streamed_in_batch_order(tmp_path):
 
 
 def test_sliding_window_bounds_work_in_flight():
-    units = [WorkUnit(i, f"s{i}", None) for i in range(20)]
-    w = _Window(units, in_flight=3, window=5)
+    w = Window(20, in_flight=3, window=5)
     started = []
-    while w.may_submit():
-        started.append(w.submit()[0])
-    assert started == [0, 1, 2]
-    w.finish(1)
-    w.finish(2)  # the oldest (0) still runs: nothing beyond position 4 may start
-    while w.may_submit():
-        started.append(w.submit()[0])
-    assert started == [0, 1, 2, 3, 4]
-    w.finish(0)
-    assert w.base == 3 and w.may_submit()
+    for pos in range(20):
+        if not w.may_start(pos):
+            break
+        w.started()
+        started.append(pos)
+    assert started == [0, 1, 2]  # in-flight limit
+    for pos in (1, 2):
+        w.task_done()
+        w.unit_done(pos)
+    # the oldest (0) still runs: nothing beyond position 4 may start
+    assert [p for p in range(3, 8) if w.may_start(p)] == [3, 4]
+    w.task_done()
+    w.unit_done(0)
+    assert w.base == 3 and w.may_start(7) and not w.may_start(8)
+
+
+def test_chunk_ranges():
+    assert chunk_ranges(2500, 1000) == [(0, 1000), (1000, 2000), (2000, 2500)]
+    assert chunk_ranges(1000, 1000) == [(0, 1000)]
 
 
 @pytest.fixture(scope="module")
@@ -256,3 +264,37 @@ def test_progress_bar_renders(capsys, tmp_path):
             p.advance(s)
     err = capsys.readouterr().err
     assert "3/3" in err and "1 failed" in err and "warning" in err
+
+
+SAMPLED = [str(SPECS / "sampling" / f) for f in ("box-antipodal.yaml", "cylinder-antipodal.yaml", "polyhedron-surface.yaml")]
+
+
+@pytest.fixture(scope="module")
+def sampled_ref(tmp_path_factory):
+    out = tmp_path_factory.mktemp("sampled-ref")
+    assert run_batch(SAMPLED, RunOptions(out_dir=out, chunk_candidates=0)).exit_code == 0
+    return out
+
+
+@pytest.mark.parametrize("jobs,chunk", [(1, 37), (2, 37), (2, None)])
+def test_candidate_chunks_give_the_unsplit_reports(sampled_ref, tmp_path, jobs, chunk):
+    out = tmp_path / "out"
+    res = run_batch(SAMPLED, RunOptions(out_dir=out, jobs=jobs, chunk_candidates=chunk))
+    assert res.exit_code == 0
+    assert outputs(out) == outputs(sampled_ref)
+
+
+def test_candidate_chunks_on_dask(sampled_ref, tmp_path, local_cluster):
+    out = tmp_path / "out"
+    res = run_batch(SAMPLED, RunOptions(out_dir=out, engine="dask", chunk_candidates=64), client=local_cluster)
+    assert res.exit_code == 0
+    assert outputs(out) == outputs(sampled_ref)
+
+
+def test_an_invalid_chunked_spec_is_one_invalid_outcome(tmp_path):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(Path(SAMPLED[0]).read_text().replace("mass: 0.5", "mass: -0.5"))
+    res = run_batch([str(bad), SAMPLED[1]], RunOptions(out_dir=tmp_path / "out", chunk_candidates=50))
+    assert [o.state for o in res.outcomes] == ["invalid", "ok"]
+    assert res.outcomes[0].lines == (f"{bad}: object.mass: expected a positive number, got -0.5",)
+    assert not (tmp_path / "out" / "box-antipodal.report.json").exists()

@@ -1,120 +1,148 @@
-"""Executors: run work units serially, in a process pool, or on a Dask cluster.
+"""Executors: where tasks run — this process, a process pool, or a Dask cluster.
 
-All three take the same unit function and yield ``(unit, outcome)`` as units
-finish. Submission is a sliding window over the batch order: at most
-``in_flight`` units run at once and none more than ``window`` positions ahead
-of the oldest unfinished one, so memory is bounded by the work in flight and
-results can be written in input order as they arrive.
+All three have one small interface, ``submit(fn, *args) -> handle`` and
+``wait() -> [(handle, result, error)]`` (at least one finished task), so the
+batch scheduler in :mod:`graspcli.batch.runner` is the same for all of them.
+Tasks are plain top-level functions of picklable arguments.
 """
 from __future__ import annotations
 
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Callable
 from typing import Any
 
-from graspcli.batch.units import WorkUnit
-from graspcli.errors import Problem
 
-UnitFn = Callable[[str, Any], Any]
+class SerialExecutor:
+    """Runs each task when it is submitted, in this process."""
+
+    workers = 1
+
+    def __init__(self) -> None:
+        self._done: list = []
+        self._n = 0
+
+    def submit(self, fn: Callable, *args: Any) -> int:
+        self._n += 1
+        try:
+            self._done.append((self._n, fn(*args), None))
+        except Exception as exc:  # the unit functions catch their own errors; this is a last resort
+            self._done.append((self._n, None, exc))
+        return self._n
+
+    def wait(self) -> list:
+        done, self._done = self._done, []
+        return done
+
+    def close(self) -> None:
+        pass
 
 
-class _Window:
-    """Which unit may be submitted next under the sliding-window rule."""
+class PoolExecutor:
+    """A pool of worker processes (``--jobs N``)."""
 
-    def __init__(self, units: Sequence[WorkUnit], in_flight: int, window: int) -> None:
-        self.units = list(units)
+    def __init__(self, jobs: int) -> None:
+        from concurrent.futures import ProcessPoolExecutor
+
+        self.workers = jobs
+        self._pool = ProcessPoolExecutor(max_workers=jobs)
+        self._pending: set = set()
+
+    def submit(self, fn: Callable, *args: Any):
+        fut = self._pool.submit(fn, *args)
+        self._pending.add(fut)
+        return fut
+
+    def wait(self) -> list:
+        from concurrent.futures import FIRST_COMPLETED, wait
+
+        done, _ = wait(self._pending, return_when=FIRST_COMPLETED)
+        out = []
+        for fut in done:
+            self._pending.discard(fut)
+            try:
+                out.append((fut, fut.result(), None))
+            except Exception as exc:  # a worker died (killed, out of memory)
+                out.append((fut, None, exc))
+        return out
+
+    def close(self) -> None:
+        self._pool.shutdown(wait=True, cancel_futures=True)
+
+
+class DaskExecutor:
+    """Tasks on a Dask cluster: at ``scheduler``, a given client, or a LocalCluster of ``jobs``
+    single-threaded worker processes on 127.0.0.1."""
+
+    def __init__(self, *, scheduler: str | None = None, jobs: int = 1, client: Any = None) -> None:
+        from distributed import Client, LocalCluster
+
+        self._own_cluster = self._own_client = None
+        if client is None:
+            if scheduler:
+                client = self._own_client = Client(scheduler)
+            else:
+                self._own_cluster = LocalCluster(n_workers=jobs, threads_per_worker=1, processes=True,
+                                                 host="127.0.0.1", dashboard_address=None, silence_logs=40)
+                client = self._own_client = Client(self._own_cluster)
+        self.client = client
+        self.workers = max(1, len(client.scheduler_info().get("workers", {})) or jobs)
+        self._pending: set = set()
+        self._n = 0
+
+    def submit(self, fn: Callable, *args: Any):
+        self._n += 1
+        # pure=False: every task runs, even two whose arguments hash alike
+        fut = self.client.submit(fn, *args, pure=False, key=f"graspcli-{self._n}")
+        self._pending.add(fut)
+        return fut
+
+    def wait(self) -> list:
+        from distributed import wait
+
+        done = wait(list(self._pending), return_when="FIRST_COMPLETED").done
+        out = []
+        for fut in done:
+            self._pending.discard(fut)
+            try:
+                out.append((fut, fut.result(), None))
+            except Exception as exc:  # a task error or a lost worker
+                out.append((fut, None, exc))
+            fut.release()
+        return out
+
+    def close(self) -> None:
+        if self._own_client is not None:
+            self._own_client.close()
+        if self._own_cluster is not None:
+            self._own_cluster.close()
+
+
+class Window:
+    """The sliding-window rule over batch positions.
+
+    At most ``in_flight`` tasks run at once, and no task of a unit more than
+    ``window`` positions ahead of the oldest unfinished unit starts, so memory
+    (running work and finished results waiting to be written in order) is
+    bounded whatever the batch size.
+    """
+
+    def __init__(self, count: int, in_flight: int, window: int) -> None:
+        self.count = count
         self.in_flight = max(1, in_flight)
-        self.window = max(self.in_flight, window)
-        self.done = [False] * len(self.units)
+        self.window = max(1, window)
+        self.done = [False] * count
         self.base = 0  # first position not finished
-        self.next = 0  # next position to submit
         self.running = 0
 
-    def may_submit(self) -> bool:
-        return self.next < len(self.units) and self.running < self.in_flight and self.next < self.base + self.window
+    def may_start(self, position: int) -> bool:
+        return self.running < self.in_flight and position < self.base + self.window
 
-    def submit(self) -> tuple[int, WorkUnit]:
-        pos = self.next
-        self.next += 1
+    def started(self) -> None:
         self.running += 1
-        return pos, self.units[pos]
 
-    def finish(self, pos: int) -> None:
+    def task_done(self) -> None:
         self.running -= 1
-        self.done[pos] = True
-        while self.base < len(self.done) and self.done[self.base]:
+
+    def unit_done(self, position: int) -> None:
+        self.done[position] = True
+        while self.base < self.count and self.done[self.base]:
             self.base += 1
-
-
-def _failed(unit: WorkUnit, exc: BaseException):
-    from graspcli.batch.runner import SpecOutcome
-
-    return SpecOutcome(unit.path, unit.name, "failed", (Problem(unit.path, "", f"worker failed: {type(exc).__name__}: {exc}").line(),))
-
-
-def run_serial(fn: UnitFn, units: Sequence[WorkUnit], options: Any) -> Iterator[tuple[WorkUnit, Any]]:
-    for u in units:
-        yield u, fn(u.path, options)
-
-
-def run_pool(fn: UnitFn, units: Sequence[WorkUnit], options: Any, jobs: int, window: int) -> Iterator[tuple[WorkUnit, Any]]:
-    from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
-
-    win = _Window(units, 2 * jobs, window)
-    with ProcessPoolExecutor(max_workers=jobs) as pool:
-        pending: dict = {}
-        while True:
-            while win.may_submit():
-                pos, u = win.submit()
-                pending[pool.submit(fn, u.path, options)] = (pos, u)
-            if not pending:
-                return
-            finished, _ = wait(pending, return_when=FIRST_COMPLETED)
-            for fut in sorted(finished, key=lambda f: pending[f][0]):
-                pos, u = pending.pop(fut)
-                try:
-                    out = fut.result()
-                except Exception as exc:  # the worker died (killed, out of memory): this unit failed
-                    out = _failed(u, exc)
-                win.finish(pos)
-                yield u, out
-
-
-def run_dask(fn: UnitFn, units: Sequence[WorkUnit], options: Any, *, scheduler: str | None, jobs: int,
-             window: int, client: Any = None) -> Iterator[tuple[WorkUnit, Any]]:
-    """On a Dask cluster: ``scheduler`` address, or a LocalCluster of ``jobs`` processes on 127.0.0.1."""
-    from distributed import Client, LocalCluster, wait
-
-    own_cluster = own_client = None
-    if client is None:
-        if scheduler:
-            client = own_client = Client(scheduler)
-        else:
-            own_cluster = LocalCluster(n_workers=jobs, threads_per_worker=1, processes=True, host="127.0.0.1",
-                                       dashboard_address=None, silence_logs=40)
-            client = own_client = Client(own_cluster)
-    try:
-        workers = max(1, len(client.scheduler_info().get("workers", {})) or jobs)
-        win = _Window(units, 2 * workers, window)
-        pending: dict = {}
-        while True:
-            while win.may_submit():
-                pos, u = win.submit()
-                # pure=False: every unit runs even when two specs hash alike
-                pending[client.submit(fn, u.path, options, pure=False, key=f"graspcli-{pos}-{u.index}")] = (pos, u)
-            if not pending:
-                return
-            finished = wait(list(pending), return_when="FIRST_COMPLETED").done
-            for fut in sorted(finished, key=lambda f: pending[f][0]):
-                pos, u = pending.pop(fut)
-                try:
-                    out = fut.result()
-                except Exception as exc:  # a task error or a lost worker: this unit failed
-                    out = _failed(u, exc)
-                fut.release()
-                win.finish(pos)
-                yield u, out
-    finally:
-        if own_client is not None:
-            own_client.close()
-        if own_cluster is not None:
-            own_cluster.close()

@@ -13,7 +13,7 @@ import sys
 import time
 import traceback
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 
 from graspcli import __version__
@@ -22,6 +22,12 @@ from graspcli.errors import GraspcliError, Problem, SpecError
 
 EXIT_OK, EXIT_FAILED, EXIT_INVALID = 0, 1, 2
 COMMANDS = ("analyze", "optimize", "validate")
+
+#: Candidates per chunk of a sampled spec when the run has several workers:
+#: large enough that a chunk's setup (loading the spec, sampling all
+#: candidates) is small next to evaluating it, small enough to share 10k
+#: candidates among many workers.
+DEFAULT_CHUNK = 1000
 
 #: A system may return side tables under this key: {suffix: {"columns": [...],
 #: "rows": [{...}, ...]}}; each is written as NAME.<suffix>.csv beside the report.
@@ -53,7 +59,17 @@ class RunOptions:
         ``local`` or ``dask`` (at ``scheduler``, or a LocalCluster of ``jobs`` workers).
     window : int
         Sliding submission window; bounds memory and the summary's reorder buffer.
+    chunk_candidates : int or None
+        Sampled specs with more candidates than this are evaluated in chunks
+        of this many candidates on the workers, then ranked together (the
+        report is the same as unsplit). None: 1000 when there is more than one
+        worker, else no split; 0: never split.
     """
+
+    def chunk_size(self) -> int:
+        if self.chunk_candidates is not None:
+            return max(0, int(self.chunk_candidates))
+        return DEFAULT_CHUNK if (self.jobs > 1 or self.engine == "dask") else 0
 
     command: str = "analyze"
     out_dir: Path = Path("graspcli-out")
@@ -66,6 +82,7 @@ class RunOptions:
     engine: str = "local"  # local (serial / process pool) or dask
     scheduler: str | None = None  # Dask scheduler address; None: a LocalCluster
     window: int = 256  # how far ahead of the oldest unfinished unit work may run
+    chunk_candidates: int | None = None  # candidates per chunk of a sampled spec; None: automatic, 0: never split
 
 
 @dataclass(frozen=True)
@@ -128,8 +145,12 @@ def _run_record(spec, options: RunOptions, seconds: float) -> dict:
     }
 
 
-def process_spec(path: str, options: RunOptions) -> SpecOutcome:
-    """Validate one spec and, unless validating, compute and write its outputs."""
+def process_spec(path: str, options: RunOptions, evaluations: list | None = None) -> SpecOutcome:
+    """Validate one spec and, unless validating, compute and write its outputs.
+
+    ``evaluations`` are the candidate chunks of a split sampled spec
+    (:func:`process_chunk`); this call then only ranks and reports.
+    """
     from graspcli.spec import load_spec
 
     t0 = time.perf_counter()
@@ -150,7 +171,8 @@ def process_spec(path: str, options: RunOptions) -> SpecOutcome:
 
     state = "ok"
     try:
-        report = systems.run(spec, command=options.command, seed=options.seed)
+        extra = {"evaluations": evaluations} if evaluations is not None else {}
+        report = systems.run(spec, command=options.command, seed=options.seed, **extra)
     except SpecError as exc:  # an input problem only found while running
         return SpecOutcome(path, spec.name, "invalid", lines + tuple(p.line() for p in exc.with_path(path).problems),
                            seconds=time.perf_counter() - t0)
@@ -188,6 +210,32 @@ def process_spec(path: str, options: RunOptions) -> SpecOutcome:
     write_atomic(f, dumps_json(_run_record(spec, options, seconds)))
     files.append(str(f))
     return SpecOutcome(path, spec.name, state, lines, rows, tuple(files), seconds)
+
+
+@dataclass(frozen=True)
+class ChunkOutcome:
+    """One candidate chunk of a sampled spec: its evaluation, or why there is none."""
+
+    state: str  # ok | invalid | failed
+    lines: tuple[str, ...] = ()
+    evaluation: object = None
+
+
+def process_chunk(path: str, options: RunOptions, lo: int, hi: int) -> ChunkOutcome:
+    """Evaluate candidates lo ≤ i < hi of a sampled spec (a task of a split run)."""
+    from graspcli.spec import load_spec
+    from graspcli.systems.sampled import evaluate_chunk
+
+    try:
+        spec = load_spec(path)
+    except SpecError as exc:
+        return ChunkOutcome("invalid", tuple(p.line() for p in exc.problems))
+    if getattr(spec, "sampling", None) is None:
+        return ChunkOutcome("failed", (Problem(path, "", "not a sampled spec: cannot be split into candidate chunks").line(),))
+    try:
+        return ChunkOutcome("ok", (), evaluate_chunk(spec, lo, hi, seed=options.seed))
+    except Exception as exc:  # reported by the unsplit rerun that follows
+        return ChunkOutcome("failed", (f"{type(exc).__name__}: {exc}",))
 
 
 def _reuse(path: str, options: RunOptions) -> SpecOutcome | None:
@@ -238,15 +286,81 @@ class _SummaryStream:
         os.replace(self.partial, self.path)
 
 
-def _executor(units: list[WorkUnit], options: RunOptions, client=None):
+def _executor(options: RunOptions, client=None, units: int = 2):
     from graspcli.batch import executors
 
     if options.engine == "dask":
-        return executors.run_dask(process_spec, units, options, scheduler=options.scheduler, jobs=options.jobs,
-                                  window=options.window, client=client)
-    if options.jobs <= 1 or len(units) <= 1:
-        return executors.run_serial(process_spec, units, options)
-    return executors.run_pool(process_spec, units, options, options.jobs, options.window)
+        return executors.DaskExecutor(scheduler=options.scheduler, jobs=options.jobs, client=client)
+    if options.jobs <= 1 or units <= 1:
+        return executors.SerialExecutor()
+    return executors.PoolExecutor(options.jobs)
+
+
+def _schedule(todo: list[tuple[int, WorkUnit]], options: RunOptions, finish, client=None) -> None:
+    """Run the units' tasks under the sliding window; ``finish(position, outcome)`` as units end.
+
+    A unit is one task (``process_spec``), or, for a sampled spec with more
+    candidates than the chunk size, one ``process_chunk`` task per chunk and
+    then a ranking ``process_spec`` task with their evaluations. Chunks are
+    judged independently, so the report is the one of an unsplit run.
+    """
+    from collections import deque
+
+    from graspcli.batch.executors import Window
+    from graspcli.batch.units import chunk_ranges
+
+    size = options.chunk_size()
+    queue: deque = deque()  # (position, unit, kind, args), in batch order
+    chunks: dict[int, dict] = {}
+    for pos, u in todo:
+        if size and u.candidates > size and not (options.resume and _reuse(u.path, options) is not None):
+            ranges = chunk_ranges(u.candidates, size)
+            chunks[pos] = {"left": len(ranges), "evaluations": [], "failed": None}
+            queue.extend((pos, u, "chunk", r) for r in ranges)
+        else:
+            queue.append((pos, u, "spec", None))
+    ex = _executor(options, client, units=len(queue))
+    positions = sorted({pos for pos, *_ in queue})
+    rank_of = {p: k for k, p in enumerate(positions)}
+    win = Window(len(positions), 2 * ex.workers, options.window)
+    handles: dict = {}
+    try:
+        while queue or handles:
+            while queue and win.may_start(rank_of[queue[0][0]]):
+                pos, u, kind, args = queue.popleft()
+                if kind == "chunk":
+                    h = ex.submit(process_chunk, u.path, options, *args)
+                else:
+                    h = ex.submit(process_spec, u.path, options, *(() if args is None else (args,)))
+                handles[h] = (pos, u, kind)
+                win.started()
+            for h, result, error in ex.wait():
+                pos, u, kind = handles.pop(h)
+                win.task_done()
+                if kind == "spec":
+                    if error is not None:
+                        result = SpecOutcome(u.path, u.name, "failed", (Problem(u.path, "", f"worker failed: {type(error).__name__}: {error}").line(),))
+                    win.unit_done(rank_of[pos])
+                    finish(pos, result)
+                    continue
+                c = chunks[pos]
+                c["left"] -= 1
+                if error is not None or result.state != "ok":
+                    c["failed"] = c["failed"] or (error, result)
+                else:
+                    c["evaluations"].append(result.evaluation)
+                if c["left"] == 0:
+                    bad = c["failed"]
+                    if bad is not None and bad[1] is not None and bad[1].state == "invalid":
+                        win.unit_done(rank_of[pos])
+                        finish(pos, SpecOutcome(u.path, u.name, "invalid", bad[1].lines))
+                    else:
+                        # rank the chunks; after a failed chunk, rerun the spec unsplit so that its
+                        # failure (or success) is reported exactly as in a run without chunks
+                        ev = None if bad is not None else sorted(c["evaluations"], key=lambda e: e.lo)
+                        queue.appendleft((pos, u, "spec", ev))
+    finally:
+        ex.close()
 
 
 def run_batch(
@@ -294,9 +408,8 @@ def run_batch(
             if u.index in rejected:
                 finish(u, SpecOutcome(u.path, u.name, "invalid", (rejected[u.index],)))
             else:
-                todo.append(u)
-        for u, o in _executor(todo, options, client):
-            finish(u, o)
+                todo.append((pos_of[u.index], u))
+        _schedule(todo, options, lambda pos, o: finish(mine[pos], o), client)
     finally:
         if stream is not None:
             if emitted == len(outcomes):

@@ -16,11 +16,17 @@ from graspcli.errors import Problem, SpecError
 
 @dataclass(frozen=True)
 class WorkUnit:
-    """One spec of the batch. ``index`` is its position in the whole batch."""
+    """One spec of the batch. ``index`` is its position in the whole batch.
+
+    ``candidates`` is the number of sampling candidates the spec asks for
+    (0 for specs that do not sample): large sampled specs are split into
+    candidate chunks when the run has workers to share them.
+    """
 
     index: int
     path: str
     name: str | None
+    candidates: int = 0
 
 
 @dataclass(frozen=True)
@@ -55,16 +61,32 @@ def parse_shard(text: str) -> Shard:
     return Shard(i, n)
 
 
-def spec_name(path: str) -> str | None:
-    """The report name a spec will use, read cheaply (None if unreadable)."""
+def _peek(path: str) -> tuple[str | None, int]:
+    """(report name, sampling candidates) read cheaply from the YAML, unvalidated."""
     from graspcli.spec.yamlio import load_yaml
 
     try:
         raw = load_yaml(path)
     except SpecError:
-        return None
+        return None, 0
     name = raw.get("name")
-    return name if isinstance(name, str) and name else Path(path).stem
+    name = name if isinstance(name, str) and name else Path(path).stem
+    sampling = raw.get("sampling")
+    cand = 0
+    if isinstance(sampling, dict):
+        c = sampling.get("candidates", 1000)  # the schema's default
+        cand = c if isinstance(c, int) and not isinstance(c, bool) and c > 0 else 0
+    return name, cand
+
+
+def spec_name(path: str) -> str | None:
+    """The report name a spec will use, read cheaply (None if unreadable)."""
+    return _peek(path)[0]
+
+
+def chunk_ranges(candidates: int, size: int) -> list[tuple[int, int]]:
+    """Split candidates [0, n) into consecutive ranges of ``size`` (the last may be shorter)."""
+    return [(lo, min(lo + size, candidates)) for lo in range(0, candidates, size)]
 
 
 def batch_digest(paths: list[str]) -> str:
@@ -84,10 +106,10 @@ def plan(paths: list[str], *, check_names: bool = True) -> tuple[list[WorkUnit],
     seen: dict[str, str] = {}
     units, rejected = [], {}
     for i, p in enumerate(paths):
-        name = spec_name(p) if check_names else None
+        name, cand = _peek(p) if check_names else (None, 0)
         if name is not None and name in seen:
             rejected[i] = Problem(p, "name", f"report name {name!r} is already used by {seen[name]} in this run").line()
         elif name is not None:
             seen[name] = p
-        units.append(WorkUnit(i, p, name))
+        units.append(WorkUnit(i, p, name, cand))
     return units, rejected

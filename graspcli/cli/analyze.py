@@ -5,7 +5,7 @@ from pathlib import Path
 
 import typer
 
-from graspcli.cli.common import (Debug, Engine, EngineOpt, Format, FormatOpt, Jobs, Out, Quiet, Resume, Scheduler,
+from graspcli.cli.common import (Chunk, Debug, Engine, EngineOpt, Format, FormatOpt, Jobs, Out, Quiet, Resume, Scheduler,
                                  Seed, ShardOpt, Specs, drive)
 
 
@@ -21,8 +21,9 @@ def analyze(
     resume: Resume = False,
     engine: EngineOpt = Engine.local,
     scheduler: Scheduler = None,
+    chunk_candidates: Chunk = None,
 ) -> None:
     """Force closure, quality and force distribution for each spec."""
     formats = ("json", "csv") if format is Format.both else (format.value,)
     raise typer.Exit(drive("analyze", specs, out=out, jobs=jobs, seed=seed, quiet=quiet, debug=debug, formats=formats,
-                           shard=shard, resume=resume, engine=engine, scheduler=scheduler))
+                           shard=shard, resume=resume, engine=engine, scheduler=scheduler, chunk=chunk_candidates))

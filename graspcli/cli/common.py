@@ -15,6 +15,9 @@ Quiet = Annotated[bool, typer.Option("-q", "--quiet", help="Only errors on stder
 Debug = Annotated[bool, typer.Option("--debug", help="Tracebacks with errors.")]
 ShardOpt = Annotated[Optional[str], typer.Option("--shard", metavar="I/N", help="Run only shard I of N (1-based) of the batch.")]
 Resume = Annotated[bool, typer.Option("--resume", help="Skip specs whose report was made from the same inputs.")]
+Chunk = Annotated[Optional[int], typer.Option("--chunk-candidates", metavar="N", min=0,
+                 help="Split sampled specs into chunks of N candidates across the workers (default: 1000 when "
+                      "there is more than one worker; 0: never). Reports are the same.")]
 Scheduler = Annotated[Optional[str], typer.Option("--scheduler", metavar="ADDRESS", help="Dask scheduler (with --engine dask); default: a local cluster of --jobs workers.")]
 
 
@@ -35,7 +38,7 @@ EngineOpt = Annotated[Engine, typer.Option("--engine", help="local: this machine
 
 def drive(command: str, specs: list[Path], *, out: Path, jobs: int, seed: int | None, quiet: bool,
           debug: bool, formats: tuple[str, ...] = ("json",), shard: str | None = None, resume: bool = False,
-          engine: Engine = Engine.local, scheduler: str | None = None) -> int:
+          engine: Engine = Engine.local, scheduler: str | None = None, chunk: int | None = None) -> int:
     """Run a batch, print one line per problem to stderr, return the exit status."""
     from graspcli.batch import RunOptions, run_batch
     from graspcli.batch.progress import progress_for
@@ -48,7 +51,8 @@ def drive(command: str, specs: list[Path], *, out: Path, jobs: int, seed: int | 
     if scheduler and engine is not Engine.dask:
         raise typer.BadParameter("--scheduler needs --engine dask", param_hint="--scheduler")
     options = RunOptions(command=command, out_dir=out, jobs=jobs, seed=seed, formats=formats, debug=debug,
-                         shard=shard_, resume=resume, engine=engine.value, scheduler=scheduler)
+                         shard=shard_, resume=resume, engine=engine.value, scheduler=scheduler,
+                         chunk_candidates=chunk)
     total = len(specs) if shard_ is None else sum(1 for i in range(len(specs)) if shard_.owns(i))
     with progress_for(total, f"graspcli {command}", quiet=quiet) as prog:
 

@@ -5,7 +5,7 @@ from pathlib import Path
 
 import typer
 
-from graspcli.cli.common import (Debug, Engine, EngineOpt, Jobs, Out, Quiet, Resume, Scheduler, Seed, ShardOpt,
+from graspcli.cli.common import (Chunk, Debug, Engine, EngineOpt, Jobs, Out, Quiet, Resume, Scheduler, Seed, ShardOpt,
                                  Specs, drive)
 
 
@@ -20,7 +20,8 @@ def optimize(
     resume: Resume = False,
     engine: EngineOpt = Engine.local,
     scheduler: Scheduler = None,
+    chunk_candidates: Chunk = None,
 ) -> None:
     """Optimal contact forces, foot forces or cable tensions for each spec."""
     raise typer.Exit(drive("optimize", specs, out=out, jobs=jobs, seed=seed, quiet=quiet, debug=debug,
-                           shard=shard, resume=resume, engine=engine, scheduler=scheduler))
+                           shard=shard, resume=resume, engine=engine, scheduler=scheduler, chunk=chunk_candidates))

@@ -103,6 +103,117 @@ def make_contacts(points: FloatArray, normals: FloatArray, contact: ContactSpec)
     return tuple(Contact(p, n, contact.model, contact.mu, contact.mu_torsion) for p, n in zip(points, normals))
 
 
+@dataclass(frozen=True)
+class Evaluation:
+    """How candidates ``lo ≤ i < hi`` fared: the unit of work of a chunked run.
+
+    Attributes
+    ----------
+    lo, hi : int
+        The candidate range evaluated.
+    free : int
+        Collision-free candidates in the range.
+    closed : tuple of int
+        Force-closure candidates (indices into the whole candidate set).
+    scores : tuple of float
+        The ranking metric of each of ``closed``.
+    screened : int
+        Verdicts the fast screen decided.
+    """
+
+    lo: int
+    hi: int
+    free: int
+    closed: tuple[int, ...]
+    scores: tuple[float, ...]
+    screened: int
+
+
+def evaluate_candidates(
+    cands: CandidateSet,
+    request: SamplingRequest,
+    contact: ContactSpec,
+    system_of: Callable[[tuple[Contact, ...]], WrenchSystem],
+    score: Callable[[WrenchSystem], float],
+    checker: FingertipChecker,
+    lo: int = 0,
+    hi: int | None = None,
+) -> Evaluation:
+    """Collision check, force closure and score of candidates ``lo ≤ i < hi``.
+
+    Each candidate is judged on its own, so evaluating the candidates in any
+    split and concatenating the :class:`Evaluation` records gives exactly
+    what one pass gives.
+    """
+    hi = cands.n if hi is None else min(int(hi), cands.n)
+    lo = min(max(int(lo), 0), hi)
+    free = checker.collision_free(cands.points[lo:hi], cands.tip_normals[lo:hi])
+    closed, scores, screened = [], [], 0
+    for j in np.flatnonzero(free):
+        i = lo + int(j)
+        contacts = make_contacts(cands.points[i], cands.normals[i], contact)
+        system = system_of(contacts)
+        verdict = closure_screen(system)
+        if verdict is None:
+            verdict = force_closure(system).force_closure
+        else:
+            screened += 1
+        if verdict:
+            closed.append(i)
+            scores.append(float(score(system)))
+    return Evaluation(lo, hi, int(np.count_nonzero(free)), tuple(closed), tuple(scores), screened)
+
+
+def rank(
+    cands: CandidateSet,
+    evaluations: list[Evaluation] | tuple[Evaluation, ...],
+    request: SamplingRequest,
+    contact: ContactSpec,
+    higher_is_better: bool,
+) -> Selection:
+    """Keep the best ``request.keep`` force-closure grasps of all evaluations.
+
+    Raises
+    ------
+    ValueError
+        If the evaluations do not cover every candidate exactly once.
+    """
+    evs = sorted(evaluations, key=lambda e: e.lo)
+    covered = 0
+    for e in evs:
+        if e.lo != covered:
+            raise ValueError(f"candidate evaluations leave a gap or overlap at {covered} (next starts at {e.lo})")
+        covered = e.hi
+    if covered != cands.n:
+        raise ValueError(f"candidate evaluations cover {covered} of {cands.n} candidates")
+    closed = [i for e in evs for i in e.closed]
+    scores = [v for e in evs for v in e.scores]
+    n_free = sum(e.free for e in evs)
+    sign = -1.0 if higher_is_better else 1.0
+    # a metric that cannot be evaluated (NaN) ranks last, never at random
+    order = sorted(range(len(closed)), key=lambda j: (np.isnan(scores[j]), sign * np.nan_to_num(scores[j]), closed[j]))
+    order = order[: request.keep]
+    kept = tuple(closed[j] for j in order)
+    counts = {
+        "tried": cands.n,
+        "rejected_collision": cands.n - n_free,
+        "not_force_closure": n_free - len(closed),
+        "force_closure": len(closed),
+        "kept": len(kept),
+        "screened": sum(e.screened for e in evs),
+    }
+    if cands.method == "antipodal":
+        counts["draws"] = cands.draws
+        counts["rejected_antipodal"] = cands.rejected_antipodal
+    return Selection(
+        candidates=cands,
+        kept=kept,
+        scores=tuple(scores[j] for j in order),
+        contacts=tuple(make_contacts(cands.points[i], cands.normals[i], contact) for i in kept),
+        counts=counts,
+    )
+
+
 def select_grasps(
     surface: SamplingSurface,
     request: SamplingRequest,
@@ -128,40 +239,5 @@ def select_grasps(
     """
     cands = sample_candidates(surface, request, contact, seed)
     checker = FingertipChecker(surface.collision_geometry(), request.finger_radius)
-    free = checker.collision_free(cands.points, cands.tip_normals)
-    closed, scores, screened = [], [], 0
-    for i in np.flatnonzero(free):
-        contacts = make_contacts(cands.points[i], cands.normals[i], contact)
-        system = system_of(contacts)
-        verdict = closure_screen(system)
-        if verdict is None:
-            verdict = force_closure(system).force_closure
-        else:
-            screened += 1
-        if verdict:
-            closed.append(int(i))
-            scores.append(float(score(system)))
-    sign = -1.0 if higher_is_better else 1.0
-    # a metric that cannot be evaluated (NaN) ranks last, never at random
-    order = sorted(range(len(closed)), key=lambda j: (np.isnan(scores[j]), sign * np.nan_to_num(scores[j]), closed[j]))
-    order = order[: request.keep]
-    kept = tuple(closed[j] for j in order)
-    n_free = int(np.count_nonzero(free))
-    counts = {
-        "tried": cands.n,
-        "rejected_collision": cands.n - n_free,
-        "not_force_closure": n_free - len(closed),
-        "force_closure": len(closed),
-        "kept": len(kept),
-        "screened": screened,
-    }
-    if cands.method == "antipodal":
-        counts["draws"] = cands.draws
-        counts["rejected_antipodal"] = cands.rejected_antipodal
-    return Selection(
-        candidates=cands,
-        kept=kept,
-        scores=tuple(scores[j] for j in order),
-        contacts=tuple(make_contacts(cands.points[i], cands.normals[i], contact) for i in kept),
-        counts=counts,
-    )
+    ev = evaluate_candidates(cands, request, contact, system_of, score, checker)
+    return rank(cands, [ev], request, contact, higher_is_better)

@@ -21,9 +21,13 @@ RUNNERS: dict[str, str] = {
 }
 
 
-def run(spec: Any, *, command: str = "analyze", seed: int | None = None) -> dict:
-    """The report dict of ``spec`` for ``command`` (``analyze`` or ``optimize``)."""
-    return import_module(RUNNERS[spec.system]).run(spec, command=command, seed=seed)
+def run(spec: Any, *, command: str = "analyze", seed: int | None = None, **extra: Any) -> dict:
+    """The report dict of ``spec`` for ``command`` (``analyze`` or ``optimize``).
+
+    ``extra`` carries system-specific inputs of a split run (e.g. the
+    candidate ``evaluations`` of a sampled grasp spec).
+    """
+    return import_module(RUNNERS[spec.system]).run(spec, command=command, seed=seed, **extra)
 
 
 __all__ = ["RUNNERS", "PROFILE_KEY", "run"]

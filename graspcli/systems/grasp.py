@@ -83,12 +83,15 @@ def report_head(spec: GraspSpec, command: str) -> dict:
     return report
 
 
-def run(spec: GraspSpec, *, command: str = "analyze", seed: int | None = None) -> dict:
-    """The report body of a grasp spec (contract §4)."""
+def run(spec: GraspSpec, *, command: str = "analyze", seed: int | None = None, evaluations=None) -> dict:
+    """The report body of a grasp spec (contract §4).
+
+    ``evaluations``: candidate chunks already evaluated (a split sampled spec).
+    """
     if spec.contacts is None:  # contacts come from the surface: sampled or synthesised
         from graspcli.systems import sampled
 
-        return sampled.run(spec, command=command, seed=seed)
+        return sampled.run(spec, command=command, seed=seed, evaluations=evaluations)
     system = wrench_system(spec, spec.contacts)
     hand = None
     if spec.hand_grasp is not None:

@@ -11,7 +11,8 @@ from __future__ import annotations
 
 from graspcli.contact.models import ContactModel
 from graspcli.quality import HIGHER_IS_BETTER, METRICS, QualityContext
-from graspcli.sampling.pipeline import ContactSpec, SamplingRequest, select_grasps
+from graspcli.sampling.collision import FingertipChecker
+from graspcli.sampling.pipeline import ContactSpec, Evaluation, SamplingRequest, evaluate_candidates, rank, sample_candidates
 from graspcli.sampling.surfaces import sampling_surface
 from graspcli.spec.records import GraspSpec
 from graspcli.systems.grasp import analyze_contacts, report_head, wrench_system
@@ -23,30 +24,59 @@ def contact_spec(spec: GraspSpec) -> ContactSpec:
     return ContactSpec(ContactModel(d.model), d.mu, d.mu_torsion)
 
 
-def run(spec: GraspSpec, *, command: str = "analyze", seed: int | None = None) -> dict:
-    """The report body of a ``sampling:`` or ``synthesis:`` grasp spec."""
+class _Setup:
+    """Everything candidate evaluation needs, built the same way by every chunk."""
+
+    def __init__(self, spec: GraspSpec, seed: int) -> None:
+        s = spec.sampling
+        self.spec = spec
+        self.request = SamplingRequest(s.method, s.fingers, s.candidates, s.keep, seed, s.finger_radius, s.max_draws)
+        self.surface = sampling_surface(spec.body, smooth_normals=s.smooth_normals)
+        self.contact = contact_spec(spec)
+        self.rank_by = spec.quality[0]
+        self.metric = METRICS[self.rank_by]
+        self.higher_is_better = HIGHER_IS_BETTER.get(self.rank_by, True)
+        self.cands = sample_candidates(self.surface, self.request, self.contact)
+        self.checker = FingertipChecker(self.surface.collision_geometry(), s.finger_radius)
+
+    def evaluate(self, lo: int, hi: int) -> Evaluation:
+        spec = self.spec
+        return evaluate_candidates(
+            self.cands, self.request, self.contact,
+            lambda contacts: wrench_system(spec, contacts),
+            lambda system: self.metric(QualityContext(system, spec.cone_edges, True)),
+            self.checker, lo, hi,
+        )
+
+
+def evaluate_chunk(spec: GraspSpec, lo: int, hi: int, *, seed: int | None = None) -> Evaluation:
+    """Evaluate candidates ``lo ≤ i < hi`` of a sampled spec (one chunk of a split run)."""
+    s = spec.sampling
+    return _Setup(spec, s.seed if seed is None else int(seed)).evaluate(lo, hi)
+
+
+def run(spec: GraspSpec, *, command: str = "analyze", seed: int | None = None,
+        evaluations: list[Evaluation] | None = None) -> dict:
+    """The report body of a ``sampling:`` or ``synthesis:`` grasp spec.
+
+    ``evaluations`` are the results of :func:`evaluate_chunk` over a split of
+    the candidates (in any order); without them every candidate is evaluated
+    here. Either way the report is the same.
+    """
     if spec.sampling is None:
         from graspcli.systems import synthesized
 
         return synthesized.run(spec, command=command, seed=seed)
     s = spec.sampling
     used_seed = s.seed if seed is None else int(seed)
-    request = SamplingRequest(s.method, s.fingers, s.candidates, s.keep, used_seed, s.finger_radius, s.max_draws)
-    surface = sampling_surface(spec.body, smooth_normals=s.smooth_normals)
-    rank_by = spec.quality[0]
-    metric = METRICS[rank_by]
-
-    def system_of(contacts):
-        return wrench_system(spec, contacts)
-
-    def score(system) -> float:
-        return metric(QualityContext(system, spec.cone_edges, True))
-
-    sel = select_grasps(surface, request, contact_spec(spec), system_of, score, HIGHER_IS_BETTER.get(rank_by, True))
+    setup = _Setup(spec, used_seed)
+    if evaluations is None:
+        evaluations = [setup.evaluate(0, setup.cands.n)]
+    sel = rank(setup.cands, evaluations, setup.request, setup.contact, setup.higher_is_better)
     report = report_head(spec, command)
     grasps = []
-    for rank, (cand, contacts, value) in enumerate(zip(sel.kept, sel.contacts, sel.scores)):
-        entry = analyze_contacts(spec, wrench_system(spec, contacts), command=command, grasp_id=rank)
+    for position, (cand, contacts, value) in enumerate(zip(sel.kept, sel.contacts, sel.scores)):
+        entry = analyze_contacts(spec, wrench_system(spec, contacts), command=command, grasp_id=position)
         entry["candidate"] = cand
         entry["rank_score"] = value
         grasps.append(entry)
@@ -60,8 +90,8 @@ def run(spec: GraspSpec, *, command: str = "analyze", seed: int | None = None) -
         "finger_radius": s.finger_radius,
         "smooth_normals": s.smooth_normals,
         "contact": {"model": spec.defaults.model, "mu": spec.defaults.mu, "mu_torsion": spec.defaults.mu_torsion},
-        "rank_metric": rank_by,
-        "rank_order": "descending" if HIGHER_IS_BETTER.get(rank_by, True) else "ascending",
+        "rank_metric": setup.rank_by,
+        "rank_order": "descending" if setup.higher_is_better else "ascending",
         "counts": dict(sel.counts),
     }
     if sel.candidates.n < s.candidates:
