@@ -1,0 +1,280 @@
+"""Drawing geometry in closed form: primitive surfaces, true friction cones, shading.
+
+Pure numpy (no matplotlib, no files), so every shape a picture shows can be
+checked against its definition: a cone vertex satisfies ‖f_t‖ = mu·f_n
+exactly, a sphere vertex lies at its radius, a box face on its plane.
+
+Polygons are returned as ``(k, m, 3)`` float arrays of k polygons with m
+vertices each, in the body frame [m].
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from graspcli.contact.frames import contact_frame, unit
+from graspcli.typed import ArrayLike, FloatArray
+
+#: Direction *towards* the light, world frame: from the upper front left, as in
+#: most CAD viewers, so top faces are brightest and no face of a box is black.
+LIGHT = unit([-0.45, -0.6, 0.85])
+#: Share of a face's colour that does not depend on the light.
+AMBIENT = 0.42
+
+
+def _grid_quads(x: FloatArray, y: FloatArray, z: FloatArray) -> FloatArray:
+    """Quads ``(k, 4, 3)`` of a parametric grid of points (each (nu, nv))."""
+    p = np.stack((x, y, z), axis=-1)
+    q = np.stack((p[:-1, :-1], p[1:, :-1], p[1:, 1:], p[:-1, 1:]), axis=2)
+    return q.reshape(-1, 4, 3)
+
+
+def box_faces(extents: ArrayLike) -> FloatArray:
+    """The six faces ``(6, 4, 3)`` of an axis-aligned box of full ``extents`` (3,) [m]."""
+    h = 0.5 * np.asarray(extents, dtype=float)
+    faces = []
+    for axis in range(3):
+        a, b = [i for i in range(3) if i != axis]
+        for side in (-1.0, 1.0):
+            quad = np.zeros((4, 3))
+            quad[:, axis] = side * h[axis]
+            quad[:, a] = [-h[a], h[a], h[a], -h[a]]
+            quad[:, b] = [-h[b], -h[b], h[b], h[b]]
+            faces.append(quad)
+    return np.array(faces)
+
+
+def ellipsoid_quads(axes: ArrayLike, n_u: int = 36, n_v: int = 18) -> FloatArray:
+    """Quads of the ellipsoid ``Σ x_i²/a_i² = 1`` with semi-axes ``axes`` (3,) [m].
+
+    Vertices lie on the surface exactly: x = (a cos u sin v, b sin u sin v, c cos v).
+    """
+    a, b, c = np.asarray(axes, dtype=float)
+    u = np.linspace(0.0, 2.0 * np.pi, n_u + 1)
+    v = np.linspace(0.0, np.pi, n_v + 1)
+    uu, vv = np.meshgrid(u, v, indexing="ij")
+    return _grid_quads(a * np.cos(uu) * np.sin(vv), b * np.sin(uu) * np.sin(vv), c * np.cos(vv))
+
+
+def sphere_quads(center: ArrayLike, radius: float, n_u: int = 24, n_v: int = 12) -> FloatArray:
+    """Quads of the sphere of ``radius`` [m] about ``center`` (3,) [m]."""
+    return ellipsoid_quads((radius, radius, radius), n_u, n_v) + np.asarray(center, dtype=float)
+
+
+def cylinder_quads(radius: float, height: float, n: int = 48) -> FloatArray:
+    """Side quads and cap sectors (as degenerate quads) of a cylinder about z, centred at 0 [m]."""
+    t = np.linspace(0.0, 2.0 * np.pi, n + 1)
+    z = np.array([-0.5 * height, 0.5 * height])
+    tt, zz = np.meshgrid(t, z, indexing="ij")
+    side = _grid_quads(radius * np.cos(tt), radius * np.sin(tt), zz)
+    caps = []
+    for zc in z:
+        ring = np.column_stack((radius * np.cos(t), radius * np.sin(t), np.full_like(t, zc)))
+        centre = np.array([0.0, 0.0, zc])
+        for k in range(n):  # a sector as a quad with a repeated centre keeps one array shape
+            caps.append([centre, ring[k], ring[k + 1], centre])
+    return np.concatenate((side, np.array(caps)))
+
+
+def primitive_polygons(shape: dict) -> FloatArray:
+    """Surface polygons of a spatial primitive from its report description.
+
+    ``shape`` is ``{"box": [a, b, c]}``, ``{"sphere": r}``, ``{"cylinder": [r, h]}``
+    or ``{"ellipsoid": [a, b, c]}`` (contract §2.1; full extents for a box) [m].
+
+    Raises
+    ------
+    ValueError
+        For any other description.
+    """
+    if "box" in shape:
+        return box_faces(shape["box"])
+    if "sphere" in shape:
+        return sphere_quads(np.zeros(3), float(shape["sphere"]))
+    if "cylinder" in shape:
+        r, h = shape["cylinder"]
+        return cylinder_quads(float(r), float(h))
+    if "ellipsoid" in shape:
+        return ellipsoid_quads(shape["ellipsoid"])
+    raise ValueError(f"expected a box, sphere, cylinder or ellipsoid, got {sorted(shape)}")
+
+
+def cluster_mesh(vertices: ArrayLike, faces: ArrayLike, cell: float) -> tuple[FloatArray, np.ndarray]:
+    """A coarser triangle mesh for drawing, by vertex clustering (Rossignac & Borrel, 1993).
+
+    Vertices are merged per cube of side ``cell`` [m] into their mean; faces
+    that collapse to an edge or a point, and repeated faces, are dropped.
+    Winding (hence the side a face's normal points to) is kept.
+
+    Returns
+    -------
+    vertices : (n', 3) float
+    faces : (k', 3) int
+    """
+    v = np.asarray(vertices, dtype=float)
+    f = np.asarray(faces, dtype=np.int64)
+    keys = np.floor((v - v.min(axis=0)) / cell).astype(np.int64)
+    _, inverse, counts = np.unique(keys, axis=0, return_inverse=True, return_counts=True)
+    inverse = inverse.reshape(-1)
+    merged = np.zeros((len(counts), 3))
+    np.add.at(merged, inverse, v)
+    merged /= counts[:, None]
+    g = inverse[f]
+    g = g[(g[:, 0] != g[:, 1]) & (g[:, 1] != g[:, 2]) & (g[:, 0] != g[:, 2])]
+    _, first = np.unique(np.sort(g, axis=1), axis=0, return_index=True)
+    return merged, g[np.sort(first)]
+
+
+def drawable_mesh(vertices: ArrayLike, faces: ArrayLike, max_faces: int) -> tuple[FloatArray, np.ndarray]:
+    """The mesh itself when it has at most ``max_faces`` faces, else a clustered copy with at most that many.
+
+    The cell starts at 1/200 of the bounding-box diagonal and grows until the
+    face count fits (a surface's face count falls with the square of the cell).
+    """
+    v = np.asarray(vertices, dtype=float)
+    f = np.asarray(faces, dtype=np.int64)
+    if len(f) <= max_faces:
+        return v, f
+    diagonal = float(np.linalg.norm(v.max(axis=0) - v.min(axis=0)))
+    cell = diagonal / 200.0
+    while True:
+        cv, cf = cluster_mesh(v, f, cell)
+        if len(cf) <= max_faces:
+            return cv, cf
+        cell *= max(1.1, math.sqrt(len(cf) / max_faces))
+
+
+def cone_polygons(apex: ArrayLike, axis: ArrayLike, mu: float, height: float, n: int = 32) -> FloatArray:
+    """The true (circular) friction cone ``‖f_t‖ ≤ mu·f_n`` as triangles ``(n, 3, 3)``.
+
+    The cone has its apex at ``apex`` [m] and opens along ``axis`` (need not
+    be unit) to ``height`` [m] along the axis; the rim has radius mu·height.
+    Every vertex v satisfies ‖(v − apex)_t‖ = mu·(v − apex)·axis: the
+    surface drawn is the boundary of the exact cone of contract §1, not a
+    linearised pyramid.
+    """
+    R = contact_frame(axis)
+    t = np.linspace(0.0, 2.0 * np.pi, n + 1)
+    rim = height * (R[:, 2][None, :] + mu * (np.cos(t)[:, None] * R[:, 0] + np.sin(t)[:, None] * R[:, 1]))
+    apex = np.asarray(apex, dtype=float)
+    return np.stack((np.broadcast_to(apex, (n, 3)), apex + rim[:-1], apex + rim[1:]), axis=1)
+
+
+def planar_wedge(apex: ArrayLike, axis: ArrayLike, mu: float, height: float) -> FloatArray:
+    """The planar friction cone ``|f_t| ≤ mu·f_n`` as a triangle (3, 2) [m]."""
+    n = unit(axis)
+    t = np.array([-n[1], n[0]])
+    apex = np.asarray(apex, dtype=float)
+    return np.array([apex, apex + height * (n + mu * t), apex + height * (n - mu * t)])
+
+
+def polygon_normals(polys: FloatArray) -> FloatArray:
+    """Unit normals ``(k, 3)`` of planar polygons from the cross product of their diagonals.
+
+    Degenerate polygons (zero area) get a zero normal.
+    """
+    d1 = polys[:, 2] - polys[:, 0]
+    d2 = polys[:, 3] - polys[:, 1] if polys.shape[1] > 3 else polys[:, 2] - polys[:, 1]
+    n = np.cross(d1, d2) if polys.shape[1] > 3 else np.cross(polys[:, 1] - polys[:, 0], polys[:, 2] - polys[:, 0])
+    norm = np.linalg.norm(n, axis=1, keepdims=True)
+    return np.divide(n, norm, out=np.zeros_like(n), where=norm > 0)
+
+
+def shade(normals: FloatArray, rgb: ArrayLike, alpha: float = 1.0, light: ArrayLike = LIGHT) -> FloatArray:
+    """Lambert face colours ``(k, 4)`` RGBA for faces with unit ``normals`` (k, 3).
+
+    Two-sided (|n·l|), so the shading does not depend on a mesh's winding.
+    """
+    rgb = np.asarray(rgb, dtype=float)[:3]
+    lit = AMBIENT + (1.0 - AMBIENT) * np.abs(normals @ np.asarray(light, dtype=float))
+    out = np.empty((len(normals), 4))
+    out[:, :3] = np.clip(lit[:, None] * rgb[None, :], 0.0, 1.0)
+    out[:, 3] = alpha
+    return out
+
+
+def force_scale(magnitudes: ArrayLike, length: float) -> tuple[float, float]:
+    """A force-arrow scale: ``(metres per newton, newtons of the scale bar)``.
+
+    The scale bar is the smallest of 1, 2, 5 × 10^k newtons not below the
+    largest force and is drawn ``length`` [m] long, so every arrow is at most
+    that long and arrows of different contacts compare by length. No forces
+    (or all zero) give 1 N per ``length``.
+    """
+    m = np.asarray(magnitudes, dtype=float)
+    fmax = float(np.max(m)) if m.size else 0.0
+    if not (fmax > 0 and math.isfinite(fmax)):
+        return length, 1.0
+    decade = 10.0 ** math.floor(math.log10(fmax))
+    bar = next(k * decade for k in (1.0, 2.0, 5.0, 10.0) if k * decade >= fmax * (1.0 - 1e-12))
+    return length / bar, bar
+
+
+def ground_basis(gravity: ArrayLike) -> FloatArray:
+    """Two orthonormal axes ``(2, 3)`` spanning the plane perpendicular to ``gravity``.
+
+    For gravity along ±z they are the world x and y axes (so a top view reads
+    like a map); otherwise x (or y) with its component along gravity removed.
+    """
+    g = unit(gravity)
+    if abs(g[2]) > 1.0 - 1e-9:
+        return np.array([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
+    e = np.array([1.0, 0.0, 0.0]) if abs(g[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
+    u = unit(e - (e @ g) * g)
+    return np.array([u, np.cross(-g, u)])
+
+
+def rpy_matrix(rpy: ArrayLike) -> FloatArray:
+    """Rotation (3, 3) of roll–pitch–yaw about fixed X, Y, Z axes: R = Rz(yaw) Ry(pitch) Rx(roll) [rad]."""
+    r, p, y = (float(a) for a in rpy)
+    cr, sr, cp, sp, cy, sy = math.cos(r), math.sin(r), math.cos(p), math.sin(p), math.cos(y), math.sin(y)
+    rx = np.array([[1, 0, 0], [0, cr, -sr], [0, sr, cr]])
+    ry = np.array([[cp, 0, sp], [0, 1, 0], [-sp, 0, cp]])
+    rz = np.array([[cy, -sy, 0], [sy, cy, 0], [0, 0, 1]])
+    return rz @ ry @ rx
+
+
+def convex_hull_2d(points: ArrayLike) -> np.ndarray:
+    """Indices of the convex hull of (n, 2) points, counter-clockwise.
+
+    Points that span no area (one point, or all on a line) give the two
+    extreme points along the line (or the one point).
+    """
+    from scipy.spatial import ConvexHull, QhullError
+
+    p = np.asarray(points, dtype=float)
+    if len(p) >= 3:
+        try:
+            return np.asarray(ConvexHull(p).vertices, dtype=int)  # CCW for 2-D input
+        except QhullError:
+            pass
+    if len(p) == 0:
+        return np.zeros(0, dtype=int)
+    d = p - p.mean(axis=0)
+    direction = np.linalg.svd(d, full_matrices=False)[2][0] if np.any(d) else np.array([1.0, 0.0])
+    s = d @ direction
+    lo, hi = int(np.argmin(s)), int(np.argmax(s))
+    return np.array([lo] if lo == hi else [lo, hi], dtype=int)
+
+
+def polygon_margin(polygon: ArrayLike, point: ArrayLike) -> float:
+    """Signed distance [m] from ``point`` (2,) to the boundary of a convex CCW ``polygon`` (k, 2).
+
+    Positive inside, negative outside. A polygon of one or two vertices has no
+    inside: the result is minus the distance to the point or segment.
+    """
+    P = np.asarray(polygon, dtype=float)
+    q = np.asarray(point, dtype=float)
+    edges = [(P[i], P[(i + 1) % len(P)]) for i in range(len(P) if len(P) >= 3 else 1)]
+    if len(P) == 2:
+        edges = [(P[0], P[1])]
+    dist = np.inf
+    inside = len(P) >= 3
+    for a, b in edges:
+        ab, aq = b - a, q - a
+        L2 = float(ab @ ab)
+        s = 0.0 if L2 == 0.0 else float(np.clip(aq @ ab / L2, 0.0, 1.0))
+        dist = min(dist, float(np.linalg.norm(aq - s * ab)))
+        inside = inside and float(ab[0] * aq[1] - ab[1] * aq[0]) >= 0.0  # left of every CCW edge
+    return dist if inside else -dist

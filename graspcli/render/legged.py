@@ -1,0 +1,297 @@
+"""The legged-stance picture: support polygon, centre-of-mass projection, foot forces.
+
+Drawn from a legged report (contract §4: a top-level ``forces`` block with
+``foot_forces`` in the world frame) and, for the stance's geometry when the
+report leaves it out, the spec (contract §2.2: ``feet``, ``body``, ``task``).
+Report keys used when present: ``feet`` (contact records), ``center_of_mass``,
+``gravity``, ``support_polygon`` (names of the vertices, in order) and
+``stability_margin``; otherwise the polygon is the convex hull of the feet
+projected along gravity and the margin the signed distance of the projected
+centre of mass to its boundary.
+
+Left: an isometric view with each foot's exact friction cone (opening along
+its normal, the side the ground's force comes from), the foot forces to scale,
+the centre of mass with the weight, and its projection along gravity onto the
+support plane. Right: the support plane seen along gravity, with the polygon,
+the projected centre of mass, the largest circle about it inside the polygon
+(radius = stability margin), and the tangential part of each foot force.
+Planar stances (positions [x, y], gravity in the plane) show the support
+interval on the ground line instead.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from graspcli.render import draw
+from graspcli.render import geometry as geo
+from graspcli.render.scene import ReportContext, members, spec_section
+from graspcli.typed import FloatArray
+
+WIDTH, HEIGHT = 1200, 700  # [px]
+FORCE_LENGTH, CONE_HEIGHT = 0.45, 0.12  # fractions of the stance's size
+
+
+@dataclass(frozen=True)
+class Stance:
+    """A legged stance for drawing, world frame [m] (d = 2 or 3).
+
+    Attributes
+    ----------
+    names : tuple of str
+    positions, normals : (k, d) float
+    mu : (k,) float
+    forces : (k, d) float or None
+        Foot forces on the robot [N].
+    com : (d,) float
+    gravity : (d,) float
+        [m/s²]
+    mass : float or None
+        [kg]
+    hull : (h,) int
+        Indices of the support polygon's vertices, counter-clockwise in the ground basis.
+    basis : (d−1, d) float
+        Orthonormal axes of the plane (line) perpendicular to gravity.
+    """
+
+    names: tuple[str, ...]
+    positions: FloatArray
+    normals: FloatArray
+    mu: FloatArray
+    forces: FloatArray | None
+    com: FloatArray
+    gravity: FloatArray
+    mass: float | None
+    hull: np.ndarray
+    basis: FloatArray
+
+    @property
+    def dim(self) -> int:
+        return int(self.positions.shape[1])
+
+    @property
+    def size(self) -> float:
+        pts = np.vstack((self.positions, self.com))
+        s = float(np.linalg.norm(pts.max(axis=0) - pts.min(axis=0)))
+        return s if s > 0 else 1.0
+
+    def ground(self, x: FloatArray) -> FloatArray:
+        """Coordinates (…, d−1) of points in the ground basis."""
+        return np.asarray(x, dtype=float) @ self.basis.T
+
+    def com_projection(self) -> FloatArray:
+        """The centre of mass moved along gravity onto the feet's mean height (d,) [m]."""
+        g = geo.unit(self.gravity)
+        p0 = self.positions.mean(axis=0)
+        return self.com - ((self.com - p0) @ g) * g
+
+    def margin(self) -> float:
+        """Signed distance [m] of the projected centre of mass to the support boundary (> 0 inside)."""
+        q = self.ground(self.com_projection())
+        poly = self.ground(self.positions[self.hull])
+        if self.dim == 2:
+            lo, hi = float(np.min(self.ground(self.positions))), float(np.max(self.ground(self.positions)))
+            return float(min(q[0] - lo, hi - q[0]))
+        return geo.polygon_margin(poly, q)
+
+
+def _vec(x, d: int) -> FloatArray:
+    v = np.asarray(x, dtype=float).reshape(-1)
+    if v.size != d:
+        raise ValueError(f"expected a {d}-vector, got {v.tolist()}")
+    return v
+
+
+def stance(ctx: ReportContext) -> Stance:
+    """The stance of a legged report, completed from its spec where the report is silent.
+
+    Raises
+    ------
+    ValueError
+        No feet in the report or spec, or vectors of the wrong dimension.
+    """
+    r = ctx.report
+    d, feet, defaults, names = members(ctx, "feet")
+    P = np.array([_vec(f["position"], d) for f in feet])
+    up = [0.0, 1.0] if d == 2 else [0.0, 0.0, 1.0]
+    N = np.array([geo.unit(_vec(f.get("normal", up), d)) for f in feet])
+    mu = np.array([float(f.get("mu", defaults.get("mu", 0.5))) for f in feet])
+    body = spec_section(ctx, "body") or {}
+    com = _vec(r.get("center_of_mass", body.get("center_of_mass")), d)
+    task = spec_section(ctx, "task") or {}
+    g = r.get("gravity", task.get("gravity"))
+    gravity = _vec(g, d) if g is not None else np.array([0.0, -9.81] if d == 2 else [0.0, 0.0, -9.81])
+    mass = r.get("mass", body.get("mass"))
+    f = r.get("forces") or {}
+    forces = None
+    if f.get("status") == "optimal":
+        ff = f.get("foot_forces", f.get("contact_forces"))
+        forces = np.array([_vec(v, d) for v in ff]) if ff is not None else None
+    if d == 3:
+        basis = geo.ground_basis(gravity)
+    else:
+        gu = geo.unit(gravity)
+        basis = np.array([[-gu[1], gu[0]]]) if gu[1] <= 0 else np.array([[gu[1], -gu[0]]])
+    ground = P @ basis.T
+    given = r.get("support_polygon")
+    if d == 3 and isinstance(given, list) and given and all(n in names for n in given):
+        hull = np.array([names.index(n) for n in given], dtype=int)
+        if _signed_area(ground[hull]) < 0:  # keep the counter-clockwise convention of polygon_margin
+            hull = hull[::-1]
+    elif d == 3:
+        hull = geo.convex_hull_2d(ground)
+    else:
+        hull = np.array([int(np.argmin(ground[:, 0])), int(np.argmax(ground[:, 0]))])
+    return Stance(names, P, N, mu, forces, com, gravity, None if mass is None else float(mass), hull, basis)
+
+
+def _signed_area(poly: FloatArray) -> float:
+    x, y = poly[:, 0], poly[:, 1]
+    return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1)))
+
+
+def _scale(st: Stance) -> tuple[float, float]:
+    mags = [] if st.forces is None else list(np.linalg.norm(st.forces, axis=1))
+    if st.mass is not None:
+        mags.append(st.mass * float(np.linalg.norm(st.gravity)))
+    return geo.force_scale(mags, FORCE_LENGTH * st.size)
+
+
+def _draw_side(ax, st: Stance, per_newton: float) -> None:
+    """The stance in its own space (3-D isometric, or the plane for planar stances)."""
+    h = CONE_HEIGHT * st.size
+    proj = st.com_projection()
+    weight = None if st.mass is None else st.mass * st.gravity
+    pts = [st.positions, st.com[None, :], proj[None, :]]
+    if st.dim == 3:
+        cones = [geo.cone_polygons(p, n, mu, h) for p, n, mu in zip(st.positions, st.normals, st.mu)]
+        polys = [tri for cone in cones for tri in cone]
+        faces = [geo.shade(geo.polygon_normals(c), draw.COLORS["cone"], 0.3) for c in cones]
+        ground = st.positions[st.hull]
+        if len(ground) >= 3:
+            polys.append(ground)
+            faces.append(np.array([[*draw.COLORS["support"], 0.25]]))
+        draw.polygons3d(ax, polys, np.concatenate(faces))
+        pts += [c.reshape(-1, 3) for c in cones]
+    else:
+        from matplotlib.patches import Polygon
+
+        for p, n, mu in zip(st.positions, st.normals, st.mu):
+            wedge = geo.planar_wedge(p, n, mu, h)
+            ax.add_patch(Polygon(wedge, facecolor=(*draw.COLORS["cone"], 0.3), edgecolor="none"))
+            pts.append(wedge)
+        lo, hi = st.positions[st.hull[0]], st.positions[st.hull[1]]
+        ax.plot([lo[0], hi[0]], [lo[1], hi[1]], color=draw.COLORS["support"], lw=5, alpha=0.5, solid_capstyle="butt")
+    if st.forces is not None:
+        draw.arrows(ax, st.positions, per_newton * st.forces, draw.COLORS["force"], size=st.size, width=2.2)
+    if weight is not None:
+        draw.arrows(ax, st.com[None, :], per_newton * weight[None, :], draw.COLORS["external"], size=st.size, width=2.0)
+    line = np.vstack((st.com, proj))
+    if st.dim == 3:
+        ax.plot(line[:, 0], line[:, 1], line[:, 2], color=draw.COLORS["com"], lw=1.0, ls=":", zorder=3)
+    else:
+        ax.plot(line[:, 0], line[:, 1], color=draw.COLORS["com"], lw=1.0, ls=":", zorder=3)
+    draw.points(ax, st.positions, draw.COLORS["contact"], s=20)
+    draw.points(ax, st.com[None, :], draw.COLORS["com"], marker="*", s=120)
+    draw.points(ax, proj[None, :], draw.COLORS["com"], marker="x", s=50)
+    draw.label_points(ax, st.positions, st.names, offset=np.tile(-0.04 * st.size * geo.unit(st.gravity), (len(st.names), 1)))
+    if st.forces is not None:
+        pts.append(st.positions + per_newton * st.forces)
+    if weight is not None:
+        pts.append(st.com[None, :] + per_newton * weight[None, :])
+    allp = np.vstack(pts)
+    draw.cube_limits(ax, np.array([allp.min(axis=0) - 0.02 * st.size, allp.max(axis=0) + 0.02 * st.size]))
+    if st.dim == 2:
+        ax.grid(True, lw=0.3, alpha=0.5)
+
+
+def _draw_support(ax, st: Stance, per_newton: float, margin: float) -> None:
+    """The support plane seen along gravity (3-D stances)."""
+    from matplotlib.patches import Circle, Polygon
+
+    feet = st.ground(st.positions)
+    q = st.ground(st.com_projection())
+    poly = feet[st.hull]
+    if len(poly) >= 3:
+        ax.add_patch(Polygon(poly, closed=True, facecolor=(*draw.COLORS["support"], 0.18),
+                             edgecolor=draw.COLORS["support"], lw=1.5))
+    else:
+        ax.plot(poly[:, 0], poly[:, 1], color=draw.COLORS["support"], lw=1.5)
+    if margin > 0:
+        ax.add_patch(Circle(tuple(q), margin, facecolor="none", edgecolor=draw.COLORS["com"], lw=1.0, ls="--"))
+    if st.forces is not None:
+        tangential = st.ground(st.forces)
+        draw.arrows(ax, feet, per_newton * tangential, draw.COLORS["force"], size=st.size, width=2.0)
+        g = geo.unit(st.gravity)
+        for p, f, name in zip(feet, st.forces, st.names):
+            ax.annotate(f"{name}: f_n {float(-(f @ g)):.3g} N", tuple(p), textcoords="offset points", xytext=(4, -11),
+                        fontsize=7)
+    ax.scatter(feet[:, 0], feet[:, 1], color=draw.COLORS["contact"], s=20, zorder=5)
+    ax.scatter([q[0]], [q[1]], color=draw.COLORS["com"], marker="x", s=60, zorder=6)
+    allp = np.vstack((feet, q[None, :], q[None, :] + abs(margin), q[None, :] - abs(margin)))
+    pad = 0.2 * float(np.max(allp.max(axis=0) - allp.min(axis=0)) or 1.0)  # room for the labels
+    draw.cube_limits(ax, np.array([allp.min(axis=0) - pad, allp.max(axis=0) + pad]), pad=0.0)
+    ax.grid(True, lw=0.3, alpha=0.5)
+    ax.set_xlabel("ground axis u [m]" if not _z_up(st) else "x [m]")
+    ax.set_ylabel("ground axis v [m]" if not _z_up(st) else "y [m]")
+
+
+def _z_up(st: Stance) -> bool:
+    return abs(geo.unit(st.gravity)[-1]) > 1.0 - 1e-9
+
+
+def legged_caption(report: dict, st: Stance, margin: float, per_newton: float, bar: float) -> list[str]:
+    from graspcli.render.grasp import forces_text
+
+    lines = [f"{report.get('name', '')} · legged stance, {len(st.names)} feet · {report.get('command', '')}".rstrip(" ·")]
+    stable = "statically stable" if margin > 0 else "not statically stable (COM projection outside the support)"
+    lines.append(f"{stable}: stability margin {draw.fmt(margin)} m · {forces_text(report.get('forces') or {})}")
+    closure = report.get("closure") or {}
+    extra = []
+    if closure.get("force_closure") is not None:
+        extra.append("stance force closure: " + ("yes" if closure["force_closure"] else "no"))
+    fu = (report.get("forces") or {}).get("friction_use")
+    if fu:
+        extra.append(f"largest friction use {draw.fmt(max(fu))}")
+    if extra:
+        lines.append(" · ".join(extra))
+    lines.append(f"force arrows to scale: {FORCE_LENGTH * st.size:.3g} m = {draw.fmt(bar)} N · "
+                 "cones: exact friction cones at the feet, height not to scale · x: COM projected along gravity")
+    return lines
+
+
+def legged_picture(ctx: ReportContext) -> bytes:
+    """The PNG of a legged report."""
+    from graspcli.render.figure import figure, png_bytes
+
+    st = stance(ctx)
+    given = ctx.report.get("stability_margin")
+    margin = float(given) if isinstance(given, (int, float)) and not isinstance(given, bool) else st.margin()
+    per_newton, bar = _scale(st)
+    with figure(WIDTH, HEIGHT) as fig:
+        caption_h = 0.15
+        gs = fig.add_gridspec(1, 2, left=0.04, right=0.98, bottom=caption_h + 0.05, top=0.90, width_ratios=(1.15, 1.0),
+                              wspace=0.12)
+        if st.dim == 3:
+            ax = draw.add_axes3d(fig, gs[0, 0], elev=22.0, azim=-60.0, title="stance (isometric, world frame)")
+            _draw_side(ax, st, per_newton)
+            ax2 = fig.add_subplot(gs[0, 1])
+            ax2.set_title("support polygon, seen along gravity", pad=3)
+            _draw_support(ax2, st, per_newton, margin)
+        else:
+            ax = fig.add_subplot(gs[0, :])
+            ax.set_title("stance (plane)", pad=3)
+            _draw_side(ax, st, per_newton)
+        draw.legend(fig, [("o", "foot", draw.COLORS["contact"]), ("patch", "friction cone", draw.COLORS["cone"]),
+                          ("line", "foot force", draw.COLORS["force"]), ("line", "weight", draw.COLORS["external"]),
+                          ("*", "centre of mass", draw.COLORS["com"]), ("x", "COM projection", draw.COLORS["com"]),
+                          ("patch", "support polygon", draw.COLORS["support"])],
+                    loc="upper center", ncol=7, anchor=(0.5, 0.995))
+        draw.caption(fig, legged_caption(ctx.report, st, margin, per_newton, bar), height=caption_h)
+        return png_bytes(fig)
+
+
+def pictures(ctx: ReportContext) -> dict[str, bytes]:
+    """``legged``: the stance picture (nothing when the report failed)."""
+    return {"legged": legged_picture(ctx)}

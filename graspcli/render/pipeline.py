@@ -1,0 +1,192 @@
+"""Render reports: pictures beside each report, ``index.html`` per folder.
+
+``render_paths([...])`` takes output folders (every ``*.report.json`` in
+them) and report files, draws each report's pictures with the picture
+function of its ``system`` (the ``PICTURES`` registry), writes them beside
+the report as ``NAME.<kind>.png`` (atomically), removes pictures of that
+report that no longer apply, and writes ``index.html`` in every folder
+touched. One bad report never stops the others: its outcome says why.
+"""
+from __future__ import annotations
+
+import traceback
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from importlib import import_module
+from pathlib import Path
+
+from graspcli.errors import Problem, SpecError
+from graspcli.render.html import PICTURE_SUFFIXES, index_html, report_paths
+from graspcli.render.scene import REPORT_SUFFIX, open_context
+
+#: system → "module:function" taking a ReportContext and returning {kind: PNG bytes}
+PICTURES: dict[str, str] = {
+    "grasp": "graspcli.render.grasp:pictures",
+    "legged": "graspcli.render.legged:pictures",
+    "cable": "graspcli.render.cable:pictures",
+}
+
+STATES = {"ok": 0, "failed": 1, "invalid": 2}
+
+
+@dataclass(frozen=True)
+class RenderOptions:
+    """Options of a render run.
+
+    Attributes
+    ----------
+    max_grasps : int
+        Small multiples show at most this many grasps (the best first).
+    index : bool
+        Write ``index.html`` in each folder.
+    debug : bool
+        Tracebacks in error lines.
+    jobs : int
+        Worker processes (pictures are the same for every value).
+    """
+
+    max_grasps: int = 12
+    index: bool = True
+    debug: bool = False
+    jobs: int = 1
+
+
+@dataclass(frozen=True)
+class RenderOutcome:
+    """What became of one report: ``ok``, ``invalid`` (not a readable report) or ``failed`` (drawing failed)."""
+
+    path: str
+    state: str
+    files: tuple[str, ...] = ()
+    lines: tuple[str, ...] = ()
+
+    @property
+    def exit_code(self) -> int:
+        return STATES[self.state]
+
+
+@dataclass(frozen=True)
+class RenderResult:
+    outcomes: tuple[RenderOutcome, ...]
+    indexes: tuple[str, ...] = ()
+
+    @property
+    def exit_code(self) -> int:
+        return max((o.exit_code for o in self.outcomes), default=0)
+
+
+def render_report(path: str | Path, options: RenderOptions = RenderOptions()) -> RenderOutcome:
+    """Draw one report's pictures and write them beside it."""
+    from graspcli.report import write_atomic
+
+    p = Path(path)
+    try:
+        ctx = open_context(p, max_grasps=options.max_grasps)
+    except SpecError as exc:
+        return RenderOutcome(str(p), "invalid", lines=tuple(pr.line() for pr in exc.problems))
+    report = ctx.report
+    system = report.get("system")
+    made: dict[str, bytes] = {}
+    if report.get("status") != "ok":
+        ctx.note(f"report status is {report.get('status')!r}: no picture")
+    elif system not in PICTURES:
+        ctx.note(f"no picture for system {system!r} (drawn: {', '.join(PICTURES)})")
+    else:
+        mod, fn = PICTURES[system].split(":")
+        try:
+            made = getattr(import_module(mod), fn)(ctx)
+        except Exception as exc:  # a report the drawing code cannot place: this one fails, the others go on
+            detail = ("\n" + traceback.format_exc().rstrip()) if options.debug else ""
+            msg = f"cannot draw: {type(exc).__name__}: {exc}{detail}"
+            return RenderOutcome(str(p), "failed", lines=(*ctx.notes, Problem(str(p), "", msg).line()))
+    files = []
+    for kind, png in made.items():
+        f = ctx.folder / f"{ctx.stem}.{kind}.png"
+        write_atomic(f, png)
+        files.append(str(f))
+    for kind in PICTURE_SUFFIXES:  # a picture the report no longer has (e.g. now one grasp) would mislead
+        stale = ctx.folder / f"{ctx.stem}.{kind}.png"
+        if kind not in made and stale.is_file():
+            stale.unlink()
+    return RenderOutcome(str(p), "ok", tuple(files), tuple(ctx.notes))
+
+
+def _render_one(args: tuple[str, RenderOptions]) -> RenderOutcome:
+    return render_report(*args)
+
+
+def collect(paths: Sequence[str | Path]) -> tuple[list[Path], list[Path], list[RenderOutcome]]:
+    """(report files, their folders, outcomes for arguments that are neither), in argument order.
+
+    A folder contributes every ``*.report.json`` in it (not recursively).
+    """
+    reports: list[Path] = []
+    folders: list[Path] = []
+    bad: list[RenderOutcome] = []
+
+    def add_folder(f: Path) -> None:
+        if f.resolve() not in [x.resolve() for x in folders]:
+            folders.append(f)
+
+    for raw in paths:
+        p = Path(raw)
+        if p.is_dir():
+            found = report_paths(p)
+            if not found:
+                bad.append(RenderOutcome(str(p), "invalid", lines=(Problem(str(p), "", f"no *{REPORT_SUFFIX} in this folder").line(),)))
+                continue
+            reports.extend(f for f in found if f.resolve() not in [r.resolve() for r in reports])
+            add_folder(p)
+        elif p.is_file():
+            if p.resolve() not in [r.resolve() for r in reports]:
+                reports.append(p)
+            add_folder(p.parent)
+        else:
+            bad.append(RenderOutcome(str(p), "invalid", lines=(Problem(str(p), "", "no such file or folder").line(),)))
+    return reports, folders, bad
+
+
+def render_paths(paths: Sequence[str | Path], options: RenderOptions = RenderOptions(),
+                 on_outcome: Callable[[RenderOutcome], None] | None = None) -> RenderResult:
+    """Render every report named by ``paths`` (folders or report files); write each folder's ``index.html``.
+
+    Outcomes reach ``on_outcome`` in input order.
+
+    Raises
+    ------
+    GraspcliError
+        matplotlib is not installed.
+    """
+    from graspcli.render.figure import require_matplotlib
+    from graspcli.report import write_atomic
+
+    require_matplotlib()
+    reports, folders, bad = collect(paths)
+    outcomes: list[RenderOutcome] = []
+    for o in bad:
+        outcomes.append(o)
+        if on_outcome:
+            on_outcome(o)
+    work = [(str(r), options) for r in reports]
+    if options.jobs > 1 and len(work) > 1:
+        from concurrent.futures import ProcessPoolExecutor
+
+        with ProcessPoolExecutor(max_workers=options.jobs) as pool:
+            results = pool.map(_render_one, work, chunksize=1)
+            for o in results:
+                outcomes.append(o)
+                if on_outcome:
+                    on_outcome(o)
+    else:
+        for w in work:
+            o = _render_one(w)
+            outcomes.append(o)
+            if on_outcome:
+                on_outcome(o)
+    indexes = []
+    if options.index:
+        for f in folders:
+            target = f / "index.html"
+            write_atomic(target, index_html(f))
+            indexes.append(str(target))
+    return RenderResult(tuple(outcomes), tuple(indexes))
