@@ -5,8 +5,8 @@ from pathlib import Path
 
 import typer
 
-from graspcli.cli.common import (Debug, Engine, EngineOpt, Format, FormatOpt, Jobs, Out, Quiet, Resume, Scheduler,
-                                 Seed, ShardOpt, Specs, drive)
+from graspcli.cli.common import (Debug, Engine, EngineOpt, Format, FormatOpt, Jobs, Out, Quiet, RenderOpt, Resume,
+                                 Scheduler, Seed, ShardOpt, Specs, drive)
 
 
 def analyze(
@@ -21,8 +21,9 @@ def analyze(
     resume: Resume = False,
     engine: EngineOpt = Engine.local,
     scheduler: Scheduler = None,
+    render: RenderOpt = False,
 ) -> None:
     """Force closure, quality and force distribution for each spec."""
     formats = ("json", "csv") if format is Format.both else (format.value,)
     raise typer.Exit(drive("analyze", specs, out=out, jobs=jobs, seed=seed, quiet=quiet, debug=debug, formats=formats,
-                           shard=shard, resume=resume, engine=engine, scheduler=scheduler))
+                           shard=shard, resume=resume, engine=engine, scheduler=scheduler, render=render))

@@ -7,6 +7,7 @@ from graspcli import __version__
 from graspcli.cli.analyze import analyze
 from graspcli.cli.merge import merge
 from graspcli.cli.optimize import optimize
+from graspcli.cli.render import render
 from graspcli.cli.validate import validate
 
 app = typer.Typer(
@@ -37,6 +38,7 @@ app.command("analyze")(analyze)
 app.command("optimize")(optimize)
 app.command("validate")(validate)
 app.command("merge")(merge)
+app.command("render")(render)
 
 
 def main() -> None:

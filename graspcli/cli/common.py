@@ -1,6 +1,7 @@
 """Options shared by several commands, defined once, and the run driver."""
 from __future__ import annotations
 
+import sys
 from enum import Enum
 from pathlib import Path
 from typing import Annotated, Optional
@@ -15,6 +16,7 @@ Quiet = Annotated[bool, typer.Option("-q", "--quiet", help="Only errors on stder
 Debug = Annotated[bool, typer.Option("--debug", help="Tracebacks with errors.")]
 ShardOpt = Annotated[Optional[str], typer.Option("--shard", metavar="I/N", help="Run only shard I of N (1-based) of the batch.")]
 Resume = Annotated[bool, typer.Option("--resume", help="Skip specs whose report was made from the same inputs.")]
+RenderOpt = Annotated[bool, typer.Option("--render", help="Then draw each report's pictures and the folder's index.html (graspcli render).")]
 Scheduler = Annotated[Optional[str], typer.Option("--scheduler", metavar="ADDRESS", help="Dask scheduler (with --engine dask); default: a local cluster of --jobs workers.")]
 
 
@@ -35,7 +37,7 @@ EngineOpt = Annotated[Engine, typer.Option("--engine", help="local: this machine
 
 def drive(command: str, specs: list[Path], *, out: Path, jobs: int, seed: int | None, quiet: bool,
           debug: bool, formats: tuple[str, ...] = ("json",), shard: str | None = None, resume: bool = False,
-          engine: Engine = Engine.local, scheduler: str | None = None) -> int:
+          engine: Engine = Engine.local, scheduler: str | None = None, render: bool = False) -> int:
     """Run a batch, print one line per problem to stderr, return the exit status."""
     from graspcli.batch import RunOptions, run_batch
     from graspcli.batch.progress import progress_for
@@ -72,4 +74,18 @@ def drive(command: str, specs: list[Path], *, out: Path, jobs: int, seed: int | 
         where = f" (shard {shard_})" if shard_ else ""
         prog.line(f"graspcli {command}{where}: {n} spec{'s' if n != 1 else ''}: {c['ok']} ok{extra}, {c['invalid']} invalid, "
                   f"{c['failed']} failed{tail}")
+    if render:
+        return max(result.exit_code, _render_after(result, out, jobs=jobs, quiet=quiet, debug=debug, formats=formats))
     return result.exit_code
+
+
+def _render_after(result, out: Path, *, jobs: int, quiet: bool, debug: bool, formats: tuple[str, ...]) -> int:
+    """``--render``: draw the reports this run wrote (or reused) and the folder's page."""
+    from graspcli.cli.render import run_render
+
+    reports = [Path(f) for o in result.outcomes for f in o.files if f.endswith(".report.json")]
+    if not reports:
+        if "json" not in formats:
+            print("graspcli: --render draws from JSON reports; use --format json or both", file=sys.stderr)
+        return 0
+    return run_render(reports, jobs=jobs, quiet=quiet, debug=debug)

@@ -5,8 +5,8 @@ from pathlib import Path
 
 import typer
 
-from graspcli.cli.common import (Debug, Engine, EngineOpt, Jobs, Out, Quiet, Resume, Scheduler, Seed, ShardOpt,
-                                 Specs, drive)
+from graspcli.cli.common import (Debug, Engine, EngineOpt, Jobs, Out, Quiet, RenderOpt, Resume, Scheduler, Seed,
+                                 ShardOpt, Specs, drive)
 
 
 def optimize(
@@ -20,7 +20,8 @@ def optimize(
     resume: Resume = False,
     engine: EngineOpt = Engine.local,
     scheduler: Scheduler = None,
+    render: RenderOpt = False,
 ) -> None:
     """Optimal contact forces, foot forces or cable tensions for each spec."""
     raise typer.Exit(drive("optimize", specs, out=out, jobs=jobs, seed=seed, quiet=quiet, debug=debug,
-                           shard=shard, resume=resume, engine=engine, scheduler=scheduler))
+                           shard=shard, resume=resume, engine=engine, scheduler=scheduler, render=render))
