@@ -388,7 +388,7 @@ def grasp_picture(ctx: ReportContext, obj: ObjectGeometry, index: int = 0) -> by
     with figure(WIDTH, HEIGHT) as fig:
         caption_h = 0.13
         gs = fig.add_gridspec(2, 3, left=0.03, right=0.985, bottom=caption_h + 0.04, top=0.92,
-                              width_ratios=(1.0, 1.0, 0.62), wspace=0.18, hspace=0.16)
+                              width_ratios=(1.0, 1.0, 0.62), wspace=0.18, hspace=0.24)
         if gg.dim == 3:
             slots = (gs[0, 0], gs[0, 1], gs[1, 0], gs[1, 1])
             for slot, (title, elev, azim) in zip(slots, VIEWS):
