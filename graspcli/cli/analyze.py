@@ -5,8 +5,8 @@ from pathlib import Path
 
 import typer
 
-from graspcli.cli.common import (Chunk, Debug, Engine, EngineOpt, Format, FormatOpt, Jobs, Out, Quiet, Resume, Scheduler,
-                                 Seed, ShardOpt, Specs, drive)
+from graspcli.cli.common import (Chunk, Debug, Engine, EngineOpt, Format, FormatOpt, Jobs, Out, Quiet, RenderOpt,
+                                 Resume, Scheduler, Seed, ShardOpt, Specs, drive)
 
 
 def analyze(
@@ -22,8 +22,10 @@ def analyze(
     engine: EngineOpt = Engine.local,
     scheduler: Scheduler = None,
     chunk_candidates: Chunk = None,
+    render: RenderOpt = False,
 ) -> None:
     """Force closure, quality and force distribution for each spec."""
     formats = ("json", "csv") if format is Format.both else (format.value,)
     raise typer.Exit(drive("analyze", specs, out=out, jobs=jobs, seed=seed, quiet=quiet, debug=debug, formats=formats,
-                           shard=shard, resume=resume, engine=engine, scheduler=scheduler, chunk=chunk_candidates))
+                           shard=shard, resume=resume, engine=engine, scheduler=scheduler, chunk=chunk_candidates,
+                           render=render))
