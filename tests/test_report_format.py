@@ -56,3 +56,14 @@ def test_csv_cells():
 def test_canonical_refuses_unknown_types():
     with pytest.raises(TypeError):
         canonical({"x": object()})
+
+
+def test_written_files_have_the_usual_permissions(tmp_path):
+    import os
+    import stat
+
+    f = tmp_path / "x.json"
+    write_atomic(f, "{}\n")
+    mask = os.umask(0)
+    os.umask(mask)
+    assert stat.S_IMODE(f.stat().st_mode) == 0o666 & ~mask

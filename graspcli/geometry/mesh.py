@@ -121,6 +121,7 @@ class MeshBody:
 
     mesh: Any
     source: str = ""
+    scale: float = 1.0  # file units → metres, already applied to ``mesh``
     warnings: tuple[str, ...] = field(default=())
     dim: int = 3
 
@@ -162,6 +163,7 @@ class MeshBody:
     def describe(self) -> dict:
         return {
             "mesh": self.source,
+            "scale": self.scale,
             "faces": int(len(self.mesh.faces)),
             "watertight": self.watertight,
         }

@@ -195,24 +195,6 @@ class Ellipsoid:
         x = a**2 * ya / (a**2 + t)
         x = x / np.sqrt(np.sum((x / a) ** 2))  # back onto the surface exactly
         return x * s
-        lo = -float(np.min(a[ya > 0] ** 2)) + 1e-300
-        hi = float(np.max(a) * np.linalg.norm(ya))
-        F = lambda t: float(np.sum((a * ya / (a**2 + t)) ** 2) - 1.0)
-        # near-zero coordinates make F blow up only at t → −a_i² where y_i ≠ 0
-        if F(lo) < 0:  # degenerate axis case: the nearest point is off the singular axis
-            lo = -float(np.min(a) ** 2)
-        for _ in range(200):
-            mid = 0.5 * (lo + hi)
-            if F(mid) > 0:
-                lo = mid
-            else:
-                hi = mid
-            if hi - lo <= 1e-16 * max(1.0, abs(hi)):
-                break
-        t = 0.5 * (lo + hi)
-        x = a**2 * ya / (a**2 + t)
-        x = x / np.sqrt(np.sum((x / a) ** 2))  # back onto the surface exactly
-        return x * s
 
     def surface_distance(self, points: ArrayLike) -> FloatArray:
         p = _points(points, self.dim)

@@ -6,6 +6,17 @@ import tempfile
 from pathlib import Path
 
 
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
+#: mkstemp creates files readable by their owner only; reports are shared
+#: (cluster folders, web servers), so they get the usual 0666 & ~umask.
+_MODE = 0o666 & ~_umask()
+
+
 def write_atomic(path: str | Path, text: str | bytes) -> None:
     """Write ``text`` (UTF-8; or ``bytes`` as they are) to ``path`` via a temporary file in the same folder and rename.
 
@@ -21,6 +32,7 @@ def write_atomic(path: str | Path, text: str | bytes) -> None:
             fh.write(text)
             fh.flush()
             os.fsync(fh.fileno())
+        os.chmod(tmp, _MODE)
         os.replace(tmp, path)
     except BaseException:
         try:

@@ -55,4 +55,4 @@ def load_mesh(path: Path, scale: float, *, spec_path: str = "", field: str = "ob
     if len(mesh.faces) == 0 or not (mesh.area > 0):
         raise fail(f"mesh {path} has only degenerate (zero-area) faces")
     warnings = list(diagnose(mesh, label=f"mesh {path}", degenerate_faces=dropped, flipped=flipped).warnings)
-    return MeshBody(mesh=mesh, source=str(path), warnings=tuple(warnings))
+    return MeshBody(mesh=mesh, source=str(path), scale=float(scale), warnings=tuple(warnings))
