@@ -69,3 +69,26 @@ def chop(values, scale: float | None = None, rtol: float = CHOP_RTOL) -> np.ndar
     s = float(np.max(np.abs(v), initial=0.0)) if scale is None else float(scale)
     v[np.abs(v) <= rtol * s] = 0.0
     return v
+
+#: Newton-type LMI methods (newton, interior_point, batched) stop when half the
+#: squared Newton decrement, which bounds f − f* for a self-concordant f near
+#: the optimum, is below GFO_TOL·(1 + |f|): 1e-12 leaves four orders of margin
+#: under the 1e-8 relative agreement promised between methods, and Newton's
+#: quadratic convergence makes the last digits cost one iteration.
+GFO_TOL = 1e-12
+
+#: The first-order methods (dikin, gradient_flow) test the same bound every
+#: few steps at 1e-11: they converge linearly, and 1e-11 still keeps three
+#: orders under the 1e-8 agreement.
+GFO_FIRST_ORDER_TOL = 1e-11
+
+#: The batched interior-point method for min_normal_sum and min_norm stops when
+#: the barrier's duality gap ν/t is below this fraction of the objective: a
+#: certified 1e-9, two orders under the promised 1e-7 agreement with clarabel
+#: (whose own default tolerance is 1e-8).
+GFO_GAP_RTOL = 1e-9
+
+#: Iteration caps: Newton-type methods take 5–30 steps on well-posed grasps;
+#: first-order methods are linear and may need thousands on ill-conditioned ones.
+GFO_MAXIT = 200
+GFO_FIRST_ORDER_MAXIT = 20000

@@ -9,7 +9,16 @@ objective           cost
 ``min_normal_sum``  Σ_i fn_i
 ``min_max_normal``  max_i fn_i
 ``min_norm``        Σ_i ‖x_i‖²
+``analytic_center`` tr(C·P(x)) − log det P(x)  (MLS Problem 3(a))
+``barrier``         tr(Wp·P(x) + Wb·P(x)⁻¹)   (Lippiello et al.)
+``internal_scaling`` λ in x = G⁺(−w_ext) + λ·x_N  (seed 004)
 ==================  ===========================================
+
+P(x) is the block-diagonal LMI of :mod:`graspcli.forces.lmi`: one block per
+contact (1×1 frictionless, 2×2 point or soft) and one 1×1 slack block per
+bound and linear limit. The weights C, Wp, Wb are symmetric matrices over
+P's rows (contacts' blocks in order, then the rows of ``ineq_A``); only their
+diagonal blocks act on a block-diagonal P, so other entries must be zero.
 """
 from __future__ import annotations
 
@@ -24,7 +33,13 @@ OBJECTIVES: dict[str, str] = {
     "min_normal_sum": "Σ fn",
     "min_max_normal": "max fn",
     "min_norm": "Σ ‖x_i‖²",
+    "analytic_center": "tr(C P) − log det P",
+    "barrier": "tr(Wp P + Wb P⁻¹)",
+    "internal_scaling": "λ: x = G⁺(−w_ext) + λ x_N",
 }
+
+#: Objectives whose cost is defined on the LMI P(x) and its weights.
+LMI_OBJECTIVES = ("analytic_center", "barrier")
 
 
 @dataclass(frozen=True)
@@ -43,6 +58,13 @@ class ForceProgram:
         Extra linear limits ``ineq_A x ≤ ineq_b`` (joint torques and the like).
     ineq_labels : tuple of str
         One name per row of ``ineq_A``, for reports.
+    C, Wp, Wb : (p̄, p̄) float, optional
+        Weights of ``analytic_center`` (C) and ``barrier`` (Wp, Wb) over the
+        rows of P (identity when None); p̄ = Σ_i (1 or 2) + rows of ``ineq_A``.
+    ineq_band : (r,) float, optional
+        Activation band of each linear-limit row in the LMI objectives [the
+        row's unit]: the row's barrier acts only while its slack is below
+        the band (inf or None: always, as CONTRACT §4 defines the barrier).
     """
 
     system: WrenchSystem
@@ -52,6 +74,10 @@ class ForceProgram:
     ineq_A: FloatArray | None = None
     ineq_b: FloatArray | None = None
     ineq_labels: tuple[str, ...] = ()
+    C: FloatArray | None = None
+    Wp: FloatArray | None = None
+    Wb: FloatArray | None = None
+    ineq_band: FloatArray | None = None
 
     @property
     def target(self) -> FloatArray:
@@ -68,7 +94,28 @@ class ForceProgram:
             return float(fn.max())
         if self.objective == "min_norm":
             return float(x @ x)
+        if self.objective in LMI_OBJECTIVES:
+            from graspcli.forces.lmi import build_lmi_model, lmi_objective
+
+            return lmi_objective(build_lmi_model(self), x, "log" if self.objective == "analytic_center" else "inv")
+        if self.objective == "internal_scaling":
+            # x − G⁺(−w_ext) = λ x_N with mean fn(x_N) = 1, so λ is the mean added normal force [N]
+            return float(np.mean((x - self.particular_solution())[self.system.normal_indices]))
         raise KeyError(self.objective)
+
+    def particular_solution(self) -> FloatArray:
+        """x₀ = G⁺(−w_ext), the least-norm contact coordinates balancing w_ext (seed 004)."""
+        sysm = self.system
+        Gr = sysm.row_scale[:, None] * sysm.grasp_map
+        x0, *_ = np.linalg.lstsq(Gr, sysm.row_scale * self.target, rcond=None)
+        return x0
+
+    @property
+    def p_rows(self) -> int:
+        """p̄, the number of rows of P (the size of the weight matrices)."""
+        from graspcli.forces.lmi import p_sizes
+
+        return sum(p_sizes(self.system.contacts)) + (0 if self.ineq_A is None else self.ineq_A.shape[0])
 
 
 def build_force_program(
@@ -80,13 +127,22 @@ def build_force_program(
     ineq_A: ArrayLike | None = None,
     ineq_b: ArrayLike | None = None,
     ineq_labels: tuple[str, ...] = (),
+    C: ArrayLike | float | None = None,
+    Wp: ArrayLike | float | None = None,
+    Wb: ArrayLike | float | None = None,
+    ineq_band: ArrayLike | float | None = None,
 ) -> ForceProgram:
     """Assemble a :class:`ForceProgram`; scalars broadcast to every contact.
+
+    Weights C, Wp, Wb are each a positive scalar (times I), a positive
+    diagonal, or a symmetric matrix whose diagonal blocks are positive
+    definite, over P's rows; the contacts' part alone may be given, and the
+    limit rows then get weight 1.
 
     Raises
     ------
     ValueError
-        Unknown objective, or bounds of the wrong shape or order.
+        Unknown objective, or bounds or weights of the wrong shape, order or sign.
     """
     if objective not in OBJECTIVES:
         raise ValueError(f"unknown objective {objective!r}; expected one of {', '.join(OBJECTIVES)}")
@@ -109,4 +165,52 @@ def build_force_program(
         if A.shape != (b.size, system.m):
             raise ValueError(f"ineq_A: expected shape ({b.size}, {system.m}), got {A.shape}")
         A, b = frozen(A), frozen(b)
-    return ForceProgram(system, objective, frozen(lo), frozen(hi), A, b, tuple(ineq_labels))
+    r = 0 if A is None else A.shape[0]
+    band = None
+    if ineq_band is not None:
+        band = np.broadcast_to(np.asarray(ineq_band, dtype=float), (r,)).copy()
+        if np.any(~(band > 0)):
+            raise ValueError("ineq_band: expected positive bands (inf for none)")
+        band = frozen(band)
+    from graspcli.forces.lmi import p_sizes
+
+    sizes = p_sizes(system.contacts) + (1,) * r
+    weights = {name: weight_matrix(name, v, sizes, r) for name, v in (("C", C), ("Wp", Wp), ("Wb", Wb))}
+    return ForceProgram(system, objective, frozen(lo), frozen(hi), A, b, tuple(ineq_labels), ineq_band=band, **weights)
+
+
+def weight_matrix(name: str, value: ArrayLike | float | None, sizes: tuple[int, ...], limit_rows: int = 0) -> FloatArray | None:
+    """A weight over P's rows as a checked (p̄, p̄) matrix (None stays None: identity).
+
+    ``sizes`` are the block sizes of P, the last ``limit_rows`` of them the
+    linear-limit rows; a weight over the contacts' rows alone is extended by
+    1 on those rows.
+    """
+    if value is None:
+        return None
+    n = sum(sizes)
+    nc = n - limit_rows
+    W = np.asarray(value, dtype=float)
+    M = None
+    if W.ndim == 0:
+        M = float(W) * np.eye(n)
+    elif W.ndim == 1 and W.size in (n, nc):
+        M = np.diag(np.concatenate((W, np.ones(n - W.size))))
+    elif W.ndim == 2 and W.shape[0] == W.shape[1] and W.shape[0] in (n, nc):
+        M = np.eye(n)
+        M[: W.shape[0], : W.shape[0]] = W
+    if M is None:
+        want = f"{n}" if n == nc else f"{nc} or {n}"
+        raise ValueError(f"{name}: expected a scalar, {want} diagonal entries or a square matrix of that size over the rows of P, got shape {W.shape}")
+    if not np.all(np.isfinite(M)) or not np.allclose(M, M.T, rtol=0, atol=1e-12 * max(1.0, float(np.max(np.abs(M))))):
+        raise ValueError(f"{name}: expected a finite symmetric matrix")
+    mask = np.zeros((n, n), dtype=bool)
+    r = 0
+    for d in sizes:
+        mask[r : r + d, r : r + d] = True
+        if np.min(np.linalg.eigvalsh(M[r : r + d, r : r + d])) <= 0:
+            raise ValueError(f"{name}: the block of rows {r}..{r + d - 1} is not positive definite")
+        r += d
+    if np.any(M[~mask] != 0):
+        raise ValueError(f"{name}: entries outside P's diagonal blocks have no effect on a block-diagonal P; set them to 0")
+    return frozen(M)

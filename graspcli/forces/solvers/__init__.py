@@ -15,6 +15,12 @@ from graspcli.forces.solution import ForceSolution
 #: name → (module, function, objectives it supports)
 SOLVERS: dict[str, tuple[str, str, tuple[str, ...]]] = {
     "clarabel": ("graspcli.forces.solvers.clarabel_", "solve", ("min_normal_sum", "min_max_normal", "min_norm")),
+    "newton": ("graspcli.forces.solvers.newton_", "solve", ("analytic_center", "barrier")),
+    "interior_point": ("graspcli.forces.solvers.interior_point_", "solve", ("analytic_center", "barrier")),
+    "dikin": ("graspcli.forces.solvers.dikin_", "solve", ("analytic_center", "barrier")),
+    "gradient_flow": ("graspcli.forces.solvers.gradient_flow_", "solve", ("analytic_center", "barrier")),
+    "batched": ("graspcli.forces.solvers.batched_", "solve", ("min_normal_sum", "min_norm", "analytic_center", "barrier")),
+    "generalized_inverse": ("graspcli.forces.solvers.generalized_inverse_", "solve", ("internal_scaling",)),
 }
 
 #: The method used when a spec names none, per objective.
@@ -22,6 +28,9 @@ DEFAULT_METHOD: dict[str, str] = {
     "min_normal_sum": "clarabel",
     "min_max_normal": "clarabel",
     "min_norm": "clarabel",
+    "analytic_center": "newton",
+    "barrier": "newton",
+    "internal_scaling": "generalized_inverse",
 }
 
 

@@ -1,0 +1,297 @@
+"""Many force programs of one shape, reduced and solved together.
+
+``solve_batch(programs, method)`` groups the programs by shape (contact
+models, limit rows, objective), stacks each group, eliminates G x = −w_ext
+(x = x₀ + V y, V an orthonormal basis of ker G, all problems in one batched
+SVD), finds an interior point by HTL00's phase I, runs the method's compiled
+kernel over the group, and returns one checked :class:`ForceSolution` per
+program, in input order. A single ``solve(program, "newton")`` is a batch of
+one. Infeasible programs get a Farkas certificate from the clarabel backend.
+"""
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+from importlib import import_module
+
+import numpy as np
+
+from graspcli.errors import SolverError
+from graspcli.forces.lmi import LORENTZ_J, build_lmi_model
+from graspcli.forces.program import LMI_OBJECTIVES, ForceProgram
+from graspcli.forces.solution import ForceSolution
+from graspcli.tol import GFO_MAXIT, RANK_RTOL
+
+#: Methods of this module's pipeline → their kernel module (exposing ``run``).
+KERNEL_MODULES: dict[str, str] = {
+    "newton": "graspcli.forces.solvers.newton_",
+    "interior_point": "graspcli.forces.solvers.interior_point_",
+    "dikin": "graspcli.forces.solvers.dikin_",
+    "gradient_flow": "graspcli.forces.solvers.gradient_flow_",
+    "batched": "graspcli.forces.solvers.batched_",
+}
+
+
+@dataclass
+class Reduced:
+    """A stacked group of B programs in reduced coordinates (arrays lead with B).
+
+    ``D`` is the kernels' data tuple (see :mod:`graspcli.forces.lmi_kernels`);
+    the objective is t·(c·y + κ/2‖y‖²) + const plus the LMI terms.
+    """
+
+    programs: list[ForceProgram]
+    x0: np.ndarray  # (B, m)
+    V: np.ndarray  # (B, m, n)
+    D: tuple
+    c: np.ndarray  # (B, n)
+    kappa: float
+    const: np.ndarray  # (B,)
+    nu: float
+    consistent: np.ndarray  # (B,) bool: G x = −w_ext solvable
+    labels: tuple[str, ...]
+    limit_row: np.ndarray
+    index: np.ndarray  # (B,) positions of the programs in the list given to reduce_batch
+
+    @property
+    def size(self) -> int:
+        return self.x0.shape[0]
+
+    @property
+    def n(self) -> int:
+        return self.V.shape[2]
+
+
+def shape_key(program: ForceProgram) -> tuple:
+    """Programs with equal keys stack into one batch."""
+    sysm = program.system
+    r = 0 if program.ineq_A is None else program.ineq_A.shape[0]
+    return (
+        program.objective,
+        sysm.planar,
+        tuple(c.model.value for c in sysm.contacts),
+        tuple(np.isfinite(program.fn_max)),
+        tuple(program.fn_min > 0),
+        r,
+    )
+
+
+def reduce_batch(programs: Sequence[ForceProgram]) -> list[Reduced]:
+    """Stack programs of one shape key and eliminate the equality; one Reduced per rank."""
+    models = [build_lmi_model(p) for p in programs]
+    G = np.stack([p.system.row_scale[:, None] * p.system.grasp_map for p in programs])
+    tgt = np.stack([p.system.row_scale * p.target for p in programs])
+    TL = np.stack([mdl.TL for mdl in models])
+    AR = np.stack([mdl.AR for mdl in models])
+    BR = np.stack([mdl.BR for mdl in models])
+    U, S, Vt = np.linalg.svd(G, full_matrices=True)
+    rank = np.sum(S > RANK_RTOL * S[:, :1], axis=1)
+    out = []
+    for r in np.unique(rank):
+        idx = np.flatnonzero(rank == r)
+        Ur, Sr, Vr = U[idx][:, :, :r], S[idx][:, :r], Vt[idx]
+        coef = np.einsum("bpr,bp->br", Ur, tgt[idx]) / Sr
+        x0 = np.einsum("brm,br->bm", Vr[:, :r, :], coef)
+        V = np.transpose(Vr[:, r:, :], (0, 2, 1)).copy()
+        res = np.linalg.norm(np.einsum("bpm,bm->bp", G[idx], x0) - tgt[idx], axis=1)
+        scale = np.linalg.norm(tgt[idx], axis=1) + Sr[:, 0] * np.linalg.norm(x0, axis=1)
+        consistent = res <= 1e-9 * np.maximum(scale, 1e-300)
+        out.append(_reduced([programs[i] for i in idx], [models[i] for i in idx], TL[idx], AR[idx], BR[idx], x0, V,
+                            consistent, idx))
+    return out
+
+
+def _reduced(programs, models, TL, AR, BR, x0, V, consistent, index) -> Reduced:
+    objective = programs[0].objective
+    Z0 = np.einsum("bkam,bm->bka", TL, x0)
+    NL = np.einsum("bkam,bmn->bkan", TL, V)
+    LL = np.stack([mdl.LL for mdl in models])
+    WL = np.stack([mdl.WL for mdl in models])
+    WR = np.stack([mdl.WR for mdl in models])
+    LR = np.stack([mdl.LR for mdl in models])
+    band = np.stack([mdl.band for mdl in models])
+    KL = np.einsum("bkai,a,bkaj->bkij", NL, np.diag(LORENTZ_J), NL)
+    EL = np.einsum("bkai,bka->bki", NL, LL)
+    S0 = BR - np.einsum("brm,bm->br", AR, x0)
+    NR = -np.einsum("brm,bmn->brn", AR, V)
+    kappa = 0.0
+    if objective in LMI_OBJECTIVES:
+        c = np.einsum("bkan,bka->bn", NL, WL) + np.einsum("brn,br->bn", NR, WR)
+        const = np.einsum("bka,bka->b", WL, Z0) + np.einsum("br,br->b", WR, S0)
+    elif objective == "min_normal_sum":
+        a = np.stack([p.system.axis for p in programs])
+        c = np.einsum("bmn,bm->bn", V, a)
+        const = np.einsum("bm,bm->b", a, x0)
+    elif objective == "min_norm":
+        c = 2.0 * np.einsum("bmn,bm->bn", V, x0)
+        kappa = 2.0
+        const = np.einsum("bm,bm->b", x0, x0)
+    else:
+        raise SolverError(f"objective {objective!r} has no reduced LMI form")
+    D = tuple(np.ascontiguousarray(a, dtype=float) for a in (Z0, NL, KL, EL, LL, S0, NR, LR, band))
+    return Reduced(list(programs), x0, V, D, np.ascontiguousarray(c), kappa, const, models[0].nu, consistent,
+                   models[0].labels, models[0].limit_row, index)
+
+
+def lambda_min(R: Reduced) -> np.ndarray:
+    """(B,) λmin(P(x₀)) over blocks and rows."""
+    Z0, S0 = R.D[0], R.D[5]
+    lam = Z0[:, :, 0] - np.linalg.norm(Z0[:, :, 1:], axis=2)
+    return np.min(np.concatenate((lam, S0), axis=1), axis=1, initial=np.inf)
+
+
+def phase_one(R: Reduced, maxit: int = GFO_MAXIT) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """HTL00 initial points: (Y (B, n), status (B,), iterations (B,)).
+
+    Problems whose x₀ = G⁺(−w_ext) is already strictly admissible start at
+    y = 0 with no iteration. The others solve min σ s.t. P(y) + σI ⪰ 0 from
+    y = 0, σ₀ = −λmin(P(x₀)) + β, with one extra row bounding Σ u_b + Σ s_r
+    (P's trace, up to the factor 2 on 2×2 blocks) so that the problem stays
+    bounded on force-closure grasps, whose admissible set is a cone.
+    """
+    from graspcli.forces import lmi_kernels as K
+
+    B, n = R.size, R.n
+    Y = np.zeros((B, n))
+    status = np.where(R.consistent, K.OK, K.INFEASIBLE)
+    iters = np.zeros(B, dtype=np.int64)
+    lam = lambda_min(R)
+    todo = R.consistent & ~(lam > 0)
+    if not np.any(todo):
+        return Y, status, iters
+    Z0, NL, KL, EL, LL, S0, NR, LR, band = R.D
+    nl, nr = Z0.shape[1], S0.shape[1]
+    e0 = np.zeros((B, nl, 4, 1))
+    e0[:, :, 0, 0] = 1.0
+    NLa = np.concatenate((NL, e0), axis=3)
+    size = 1.0 + np.sum(np.abs(Z0), axis=(1, 2)) + np.sum(np.abs(S0), axis=1)
+    bound = 10.0 * size
+    trace_row = -(np.sum(NL[:, :, 0, :], axis=1) + np.sum(NR, axis=1))
+    NRa = np.concatenate((
+        np.concatenate((NR, np.ones((B, nr, 1))), axis=2),
+        np.concatenate((trace_row, np.zeros((B, 1))), axis=1)[:, None, :],
+    ), axis=1)
+    S0a = np.concatenate((S0, (bound - np.sum(Z0[:, :, 0], axis=1) - np.sum(S0, axis=1))[:, None]), axis=1)
+    KLa = np.einsum("bkai,a,bkaj->bkij", NLa, np.diag(LORENTZ_J), NLa)
+    zeros_e = np.zeros((B, nl, n + 1))
+    Da = tuple(np.ascontiguousarray(a, dtype=float) for a in (
+        Z0, NLa, KLa, zeros_e, np.zeros_like(LL), S0a, NRa, np.zeros((B, nr + 1)),
+        np.concatenate((np.full((B, nr), np.inf), np.full((B, 1), np.inf)), axis=1),
+    ))
+    Ya = np.zeros((B, n + 1))
+    Ya[:, n] = np.maximum(-lam, 0.0) + 0.1 * size / max(nl + nr, 1)
+    st = np.zeros(B, dtype=np.int64)
+    it = np.zeros(B, dtype=np.int64)
+    K.initial_points(Ya, Da, todo, R.nu + 1.0, maxit, st, it)
+    Y[todo] = Ya[todo, :n]
+    status[todo] = st[todo]
+    iters[todo] = it[todo]
+    return Y, status, iters
+
+
+def _failed(program: ForceProgram, method: str, message: str, iterations: int = 0) -> ForceSolution:
+    return ForceSolution(program.objective, method, "failed", iterations=iterations, message=message)
+
+
+def infeasible_solution(program: ForceProgram, method: str, iterations: int = 0, why: str = "") -> ForceSolution:
+    """``infeasible`` with a verified Farkas certificate, or ``failed`` when none is found."""
+    from graspcli.forces.solvers.clarabel_ import farkas_certificate
+
+    cert = farkas_certificate(program)
+    if cert is None:
+        return _failed(program, method, why or "no interior point was found and no Farkas certificate of infeasibility either", iterations)
+    y, nu, margin = cert
+    extra = {} if nu is None else {"limit_multipliers": nu.tolist()}
+    return ForceSolution(program.objective, method, "infeasible", certificate=y, certificate_margin=margin,
+                         iterations=iterations, extra=extra)
+
+
+_WHY = {2: "reached the iteration limit", 3: "stalled (no further decrease possible in floating point)"}
+
+
+def solution_from(R: Reduced, b: int, method: str, y: np.ndarray, status: int, iterations: int, info: np.ndarray,
+                  phase_iterations: int) -> ForceSolution:
+    """The checked ForceSolution of problem b of a solved group."""
+    program = R.programs[b]
+    x = R.x0[b] + R.V[b] @ y
+    model = build_lmi_model(program)
+    lam = model.min_eigenvalue(x)
+    extra = {"initial_point_iterations": int(phase_iterations), "min_eigenvalue": float(lam)}
+    if program.objective in LMI_OBJECTIVES:
+        extra["newton_decrement"] = float(np.sqrt(max(info[1], 0.0))) if np.isfinite(info[1]) else None
+    else:
+        extra["duality_gap"] = float(info[1])
+    z, s = model.blocks(x)
+    band_rows = [j for j in range(len(s)) if model.limit_row[j] and np.isfinite(model.band[j])]
+    if band_rows:
+        extra["active_limits"] = [model.labels[j] for j in band_rows if s[j] < model.band[j]]
+    if status != 0:
+        return _failed(program, method, f"{method} {_WHY.get(status, 'failed')} after {iterations} iterations", iterations)
+    if not lam > 0:
+        return _failed(program, method, f"{method} left the interior of the cones (λmin(P) = {lam:.3g})", iterations)
+    value = program.value(x)
+    return ForceSolution(program.objective, method, "optimal", value=value, x=x, residual=program.system.residual(x),
+                         iterations=int(iterations), extra=extra)
+
+
+def solve_reduced(R: Reduced, method: str) -> list[ForceSolution]:
+    """Phase I, then the method's kernel, over one reduced group."""
+    Y, status, phase_its = phase_one(R)
+    ok = status == 0
+    kernel = import_module(KERNEL_MODULES[method])
+    st = np.full(R.size, -1, dtype=np.int64)
+    its = np.zeros(R.size, dtype=np.int64)
+    info = np.zeros((R.size, 3))
+    if np.any(ok):
+        kernel.run(R, Y, ok, st, its, info)
+    out = []
+    for b in range(R.size):
+        if not ok[b]:
+            why = "" if R.consistent[b] else "G x = −w_ext has no solution (the load is outside the range of the grasp map)"
+            out.append(infeasible_solution(R.programs[b], method, int(phase_its[b]), why))
+        else:
+            out.append(solution_from(R, b, method, Y[b], int(st[b]), int(its[b]), info[b], int(phase_its[b])))
+    return out
+
+
+def solve_batch(programs: Sequence[ForceProgram], method: str | None = None) -> list[ForceSolution]:
+    """Solve many force programs; one ForceSolution per program, in input order.
+
+    Programs may differ in shape (they are grouped); each group is solved by
+    one call of the method's compiled kernel. ``method`` defaults to
+    ``batched`` (min_normal_sum, min_norm, analytic_center, barrier).
+
+    Raises
+    ------
+    SolverError
+        Unknown method, or an objective the method does not solve.
+    """
+    from graspcli.forces.solvers import SOLVERS
+
+    method = method or "batched"
+    if method not in KERNEL_MODULES:
+        raise SolverError(f"method {method!r} has no batched kernel; available: {', '.join(KERNEL_MODULES)}")
+    programs = list(programs)
+    groups: dict[tuple, list[int]] = {}
+    for i, p in enumerate(programs):
+        if p.objective not in SOLVERS[method][2]:
+            raise SolverError(f"method {method!r} does not solve objective {p.objective!r} (it solves {', '.join(SOLVERS[method][2])})")
+        groups.setdefault(shape_key(p), []).append(i)
+    results: list[ForceSolution | None] = [None] * len(programs)
+    for idx in groups.values():
+        group = [programs[i] for i in idx]
+        try:
+            reduced = reduce_batch(group)
+        except ValueError as exc:  # e.g. a soft-linear contact in an LMI objective
+            for i in idx:
+                results[i] = _failed(programs[i], method, str(exc))
+            continue
+        for R in reduced:
+            for j, sol in zip(R.index, solve_reduced(R, method)):
+                results[idx[j]] = sol
+    return results  # type: ignore[return-value]
+
+
+def solve_one(program: ForceProgram, method: str) -> ForceSolution:
+    """One program through the batched pipeline (what every LMI method's ``solve`` is)."""
+    return solve_batch([program], method)[0]
