@@ -31,6 +31,8 @@ def solve(program: ConicProgram, *, tol: float = SOLVER_TOL, max_iter: int = 200
             cones.append(clarabel.ZeroConeT(d))
         elif kind == "nonneg":
             cones.append(clarabel.NonnegativeConeT(d))
+        elif kind == "exp":
+            cones.append(clarabel.ExponentialConeT())
         else:
             cones.append(clarabel.SecondOrderConeT(d))
     settings = clarabel.DefaultSettings()

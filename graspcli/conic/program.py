@@ -2,8 +2,9 @@
 
 .. math::  \\min_z \\tfrac12 z^T P z + q^T z \\quad\\text{s.t.}\\quad s = b - A z \\in K
 
-with K a product of zero, non-negative and second-order cones (in that
-vocabulary: ``zero``, ``nonneg``, ``soc``). Programs are built row block by
+with K a product of zero, non-negative, second-order and exponential cones
+(in that vocabulary: ``zero``, ``nonneg``, ``soc``, ``exp``; the exponential
+cone is clarabel's closure of {(x, y, z) : y > 0, y·exp(x/y) ≤ z}). Programs are built row block by
 row block with :class:`ConicBuilder`; variables may be added at any time.
 """
 from __future__ import annotations
@@ -14,7 +15,7 @@ import numpy as np
 
 from graspcli.typed import FloatArray
 
-CONE_KINDS = ("zero", "nonneg", "soc")
+CONE_KINDS = ("zero", "nonneg", "soc", "exp")
 
 
 @dataclass(frozen=True)
@@ -53,6 +54,9 @@ class ConicProgram:
                 worst = max(worst, float(np.max(np.abs(blk))) if d else 0.0)
             elif kind == "nonneg":
                 worst = max(worst, float(np.max(-blk, initial=0.0)))
+            elif kind == "exp":
+                x, y, z = blk
+                worst = max(worst, float(y * np.exp(x / y) - z) if y > 0 else float(max(x, -z, 0.0)))
             else:
                 worst = max(worst, float(np.linalg.norm(blk[1:]) - blk[0]))
             r += d
@@ -99,6 +103,8 @@ class ConicBuilder:
         b = np.atleast_1d(np.asarray(b, dtype=float))
         if A.shape[0] != b.size:
             raise ValueError("A and b disagree on the number of rows")
+        if kind == "exp" and b.size != 3:
+            raise ValueError("an exponential cone has exactly 3 rows")
         if kind == "soc" and b.size < 2:
             raise ValueError("a second-order cone needs at least 2 rows")
         if A.shape[0] == 0:
@@ -117,6 +123,10 @@ class ConicBuilder:
     def in_soc(self, M: FloatArray, c: FloatArray) -> None:
         """``M z + c`` in the second-order cone {(t, u) : ‖u‖ ≤ t}."""
         self.add("soc", -np.asarray(M, dtype=float), np.asarray(c, dtype=float))
+
+    def in_exp(self, M: FloatArray, c: FloatArray) -> None:
+        """``M z + c`` (3 rows) in the exponential cone."""
+        self.add("exp", -np.asarray(M, dtype=float), np.asarray(c, dtype=float))
 
     def nonneg(self, M: FloatArray, c: FloatArray) -> None:
         """``M z + c ≥ 0``."""

@@ -14,6 +14,8 @@ from graspcli.spec.records import ForcesSpec, GraspSpec, SamplingSpec, SpecSourc
 from graspcli.spec.schema import (
     Direction,
     Integer,
+    LimitPairs,
+    Matrix,
     Name,
     NonNegative,
     Positive,
@@ -23,6 +25,7 @@ from graspcli.spec.schema import (
     Vector,
     Vector23,
     Vector36,
+    Weight,
     choice,
     problems_from,
 )
@@ -62,6 +65,8 @@ class ContactModelSpec(Strict):
     mu: Positive | None = None
     mu_torsion: NonNegative | None = None
     name: Name | None = None
+    jacobian: Matrix | None = None
+    torque_limits: LimitPairs | None = None
 
 
 class SamplingModel(Strict):
@@ -87,6 +92,10 @@ class ForcesModel(Strict):
     objective: String = "min_normal_sum"
     method: String | None = None
     max_normal_force: Positive | None = None
+    C: Weight | None = None
+    Wp: Weight | None = None
+    Wb: Weight | None = None
+    torque_band: Positive | None = None
 
 
 class GraspModel(Strict):
@@ -157,6 +166,45 @@ def _check_dim(vec, d: int, path: str, field: str, problems: list[Problem]) -> b
     return True
 
 
+def _joint_limits(c: ContactModelSpec, index: int | None, d: int, p: int, where: str, path: str,
+                  problems: list[Problem], jacobians: dict, torque_limits: dict) -> None:
+    """Check a contact's ``jacobian`` (d or p rows) and ``torque_limits`` (one [lo, hi] per column)."""
+    if c.torque_limits is not None and c.jacobian is None:
+        problems.append(Problem(path, f"{where}.torque_limits", "torque limits need the contact's 'jacobian' (tau = J^T f)"))
+        return
+    if c.jacobian is None:
+        return
+    J = np.array(c.jacobian, dtype=float)
+    if J.shape[0] not in (d, p):
+        problems.append(Problem(path, f"{where}.jacobian", f"expected {d} rows (tip velocity) or {p} rows (tip twist), got {J.shape[0]}"))
+        return
+    if c.torque_limits is not None and len(c.torque_limits) != J.shape[1]:
+        problems.append(Problem(path, f"{where}.torque_limits", f"expected {J.shape[1]} [lo, hi] pairs (one per jacobian column), got {len(c.torque_limits)}"))
+        return
+    if index is None:
+        return
+    jacobians[index] = J
+    if c.torque_limits is not None:
+        torque_limits[index] = np.array(c.torque_limits, dtype=float)
+
+
+def _check_weights(forces_m: ForcesModel, contacts: list[Contact], torque_limits: dict, path: str, problems: list[Problem]) -> None:
+    """The LMI weights must fit P's rows (contacts' blocks, then the finite torque-limit sides)."""
+    from graspcli.forces.lmi import p_sizes
+    from graspcli.forces.program import weight_matrix
+
+    rows = int(sum(np.isfinite(L).sum() for L in torque_limits.values()))
+    sizes = p_sizes(contacts) + (1,) * rows
+    for name in ("C", "Wp", "Wb"):
+        value = getattr(forces_m, name)
+        if value is None:
+            continue
+        try:
+            weight_matrix(name, np.array(value, dtype=float), sizes, rows)
+        except ValueError as exc:
+            problems.append(Problem(path, f"forces.{name}", str(exc).removeprefix(f"{name}: ")))
+
+
 def build_grasp(model: GraspModel, path: str, raw: dict[str, Any], sha: str) -> GraspSpec:
     """Check what the schema cannot, resolve defaults, and make the record."""
     from graspcli.forces.program import OBJECTIVES
@@ -184,6 +232,8 @@ def build_grasp(model: GraspModel, path: str, raw: dict[str, Any], sha: str) -> 
 
     defaults = model.defaults or DefaultsModel()
     contacts: list[Contact] | None = None
+    jacobians: dict[int, np.ndarray] = {}
+    torque_limits: dict[int, np.ndarray] = {}
     if model.contacts is not None and model.sampling is not None:
         problems.append(Problem(path, "contacts", "give either explicit contacts or a sampling section, not both"))
     elif model.contacts is None and model.sampling is None:
@@ -207,6 +257,7 @@ def build_grasp(model: GraspModel, path: str, raw: dict[str, Any], sha: str) -> 
                 ok = False
             if ok:
                 contacts.append(Contact(np.array(c.position), np.array(c.normal), mdl, mu, mut, name=c.name))
+            _joint_limits(c, len(contacts) - 1 if ok else None, d, p, where, path, problems, jacobians, torque_limits)
 
     analysis = model.analysis or AnalysisModel()
     quality = tuple(analysis.quality) if analysis.quality is not None else DEFAULT_METRICS
@@ -231,6 +282,9 @@ def build_grasp(model: GraspModel, path: str, raw: dict[str, Any], sha: str) -> 
             problems.append(Problem(path, "forces.method", f"unknown method {forces_m.method!r}; available: {', '.join(SOLVERS)}"))
         elif forces_m.objective in OBJECTIVES and forces_m.objective not in entry[2]:
             problems.append(Problem(path, "forces.method", f"method {forces_m.method!r} does not solve {forces_m.objective!r}"))
+
+    if contacts is not None and not problems:
+        _check_weights(forces_m, contacts, torque_limits, path, problems)
 
     sampling = None
     if model.sampling is not None:
@@ -276,10 +330,13 @@ def build_grasp(model: GraspModel, path: str, raw: dict[str, Any], sha: str) -> 
         task_wrench=frozen(wrench),
         quality=quality,
         cone_edges=analysis.cone_edges,
-        forces=ForcesSpec(forces_m.objective, forces_m.method, forces_m.max_normal_force),
+        forces=ForcesSpec(forces_m.objective, forces_m.method, forces_m.max_normal_force,
+                          C=forces_m.C, Wp=forces_m.Wp, Wb=forces_m.Wb, torque_band=forces_m.torque_band),
         sampling=sampling,
         hand=hand,
         warnings=tuple(warnings),
+        jacobians={i: frozen(J) for i, J in jacobians.items()},
+        torque_limits={i: frozen(L) for i, L in torque_limits.items()},
     )
 
 

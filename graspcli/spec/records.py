@@ -45,6 +45,12 @@ class ForcesSpec:
     method: str | None = None
     max_normal_force: float | None = None
     options: dict[str, Any] = field(default_factory=dict, compare=False, hash=False)
+    #: LMI weights (analytic_center: C; barrier: Wp, Wb): None, a scalar, a diagonal or a matrix over P's rows
+    C: Any = None
+    Wp: Any = None
+    Wb: Any = None
+    #: activation band of the joint-torque rows, as a fraction of each joint's range (None: always active)
+    torque_band: float | None = None
 
 
 @dataclass(frozen=True)
@@ -94,6 +100,9 @@ class GraspSpec:
     hand: str | None = None
     warnings: tuple[str, ...] = ()
     system: str = "grasp"
+    #: {contact index: (d or p, n) Jacobian} and {contact index: (n, 2) [lo, hi] torque limits}
+    jacobians: dict[int, FloatArray] = field(default_factory=dict, compare=False, hash=False)
+    torque_limits: dict[int, FloatArray] = field(default_factory=dict, compare=False, hash=False)
 
     @property
     def name(self) -> str:

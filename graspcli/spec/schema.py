@@ -119,6 +119,42 @@ def _string(v: Any) -> str:
     return v
 
 
+def _matrix(v: Any) -> tuple[tuple[float, ...], ...]:
+    if not isinstance(v, (list, tuple)) or not v or not all(isinstance(r, (list, tuple)) for r in v):
+        raise ValueError(f"expected a matrix (a list of rows of numbers), got {_fmt(v)}")
+    rows = tuple(_vector(r) for r in v)
+    if len({len(r) for r in rows}) != 1 or not rows[0]:
+        raise ValueError(f"expected rows of one common, non-zero length, got lengths {[len(r) for r in rows]}")
+    return rows
+
+
+def _limit_pairs(v: Any) -> tuple[tuple[float, float], ...]:
+    """[[lo, hi], ...]; null for an unlimited side (−inf / +inf)."""
+    if not isinstance(v, (list, tuple)) or not v:
+        raise ValueError(f"expected a list of [lo, hi] pairs, got {_fmt(v)}")
+    out = []
+    for pair in v:
+        if not isinstance(pair, (list, tuple)) or len(pair) != 2:
+            raise ValueError(f"expected [lo, hi] pairs (null for no limit), got {_fmt(pair)}")
+        lo = -math.inf if pair[0] is None else _number(pair[0])
+        hi = math.inf if pair[1] is None else _number(pair[1])
+        if lo > hi:
+            raise ValueError(f"expected lo <= hi, got {_fmt(list(pair))}")
+        out.append((lo, hi))
+    return tuple(out)
+
+
+def _weight(v: Any) -> float | tuple:
+    """A weight: a positive number, a diagonal (list of numbers) or a matrix (list of rows)."""
+    if isinstance(v, (list, tuple)) and v and all(isinstance(r, (list, tuple)) for r in v):
+        return _matrix(v)
+    if isinstance(v, (list, tuple)):
+        return _vector(v)
+    if isinstance(v, bool) or not isinstance(v, (int, float)):
+        raise ValueError(f"expected a positive number, a list of numbers (a diagonal) or a list of rows (a matrix), got {_fmt(v)}")
+    return _positive(v)
+
+
 Number = Annotated[float, BeforeValidator(_number)]
 Positive = Annotated[float, BeforeValidator(_positive)]
 NonNegative = Annotated[float, BeforeValidator(_nonnegative)]
@@ -130,6 +166,9 @@ Vector36 = Annotated[tuple[float, ...], BeforeValidator(_vector_n(3, 6))]
 Direction = Annotated[tuple[float, ...], BeforeValidator(_nonzero_vector)]
 Name = Annotated[str, BeforeValidator(_name)]
 String = Annotated[str, BeforeValidator(_string)]
+Matrix = Annotated[tuple[tuple[float, ...], ...], BeforeValidator(_matrix)]
+LimitPairs = Annotated[tuple[tuple[float, float], ...], BeforeValidator(_limit_pairs)]
+Weight = Annotated[Any, BeforeValidator(_weight)]
 
 
 def choice(*allowed: str):

@@ -8,6 +8,7 @@ from graspcli.closure import force_closure
 from graspcli.contact.models import Contact
 from graspcli.errors import SpecError
 from graspcli.forces import build_force_program, forces_block, solve
+from graspcli.forces.limits import joint_torque_limits, joint_torques
 from graspcli.quality import QualityContext, evaluate
 from graspcli.spec.records import GraspSpec
 from graspcli.wrench.system import WrenchSystem
@@ -51,9 +52,44 @@ def analyze_contacts(spec: GraspSpec, system: WrenchSystem, *, command: str, gra
         entry["certificate"] = fc.certificate()
         ctx = QualityContext(system, spec.cone_edges, fc.force_closure)
         entry["quality"] = evaluate(spec.quality, ctx)
-    program = build_force_program(system, spec.forces.objective, fn_max=spec.forces.max_normal_force)
-    entry["forces"] = forces_block(system, solve(program, spec.forces.method))
+    program = force_program(spec, system)
+    sol = solve(program, spec.forces.method)
+    entry["forces"] = forces_block(system, sol)
+    if spec.jacobians and sol.x is not None and sol.status == "optimal":
+        torques = joint_torques(system, spec.jacobians, sol.x)
+        entry["forces"]["joint_torques"] = [torques[i].tolist() if i in torques else None for i in range(system.k)]
     return entry
+
+
+def torque_bands(spec: GraspSpec) -> list[float]:
+    """Absolute activation band of every torque-limit row, in the row order of joint_torque_limits.
+
+    ``forces.torque_band`` is a fraction of the joint's range (hi − lo); a
+    one-sided limit uses |limit| instead, and a zero one-sided limit is
+    always active.
+    """
+    frac = spec.forces.torque_band
+    out = []
+    for i in sorted(spec.torque_limits):
+        for lo, hi in spec.torque_limits[i]:
+            span = hi - lo if np.isfinite(lo) and np.isfinite(hi) else None
+            for side in (hi, lo):
+                if np.isfinite(side):
+                    ref = span if span is not None else abs(side)
+                    out.append(frac * ref if frac is not None and ref > 0 else np.inf)
+    return out
+
+
+def force_program(spec: GraspSpec, system: WrenchSystem):
+    """The grasp's force program: objective, bounds, joint-torque limits (tau = J^T f) and LMI weights."""
+    limits = {}
+    if spec.torque_limits:
+        A, b, labels = joint_torque_limits(system, spec.jacobians, spec.torque_limits)
+        if A.shape[0]:
+            limits = {"ineq_A": A, "ineq_b": b, "ineq_labels": labels, "ineq_band": torque_bands(spec)}
+    f = spec.forces
+    weights = {k: (None if getattr(f, k) is None else np.array(getattr(f, k), dtype=float)) for k in ("C", "Wp", "Wb")}
+    return build_force_program(system, f.objective, fn_max=f.max_normal_force, **limits, **weights)
 
 
 def run(spec: GraspSpec, *, command: str = "analyze", seed: int | None = None) -> dict:

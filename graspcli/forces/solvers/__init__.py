@@ -14,7 +14,7 @@ from graspcli.forces.solution import ForceSolution
 
 #: name → (module, function, objectives it supports)
 SOLVERS: dict[str, tuple[str, str, tuple[str, ...]]] = {
-    "clarabel": ("graspcli.forces.solvers.clarabel_", "solve", ("min_normal_sum", "min_max_normal", "min_norm")),
+    "clarabel": ("graspcli.forces.solvers.clarabel_", "solve", ("min_normal_sum", "min_max_normal", "min_norm", "analytic_center")),
     "newton": ("graspcli.forces.solvers.newton_", "solve", ("analytic_center", "barrier")),
     "interior_point": ("graspcli.forces.solvers.interior_point_", "solve", ("analytic_center", "barrier")),
     "dikin": ("graspcli.forces.solvers.dikin_", "solve", ("analytic_center", "barrier")),

@@ -1,5 +1,9 @@
 """clarabel backend for force programs (SOCP / QP on the exact cones).
 
+``analytic_center`` is solved here too, independently of the LMI kernels:
+log det P_i = 2 log r_i with ‖(s_i, r_i)‖ ≤ u_i (a second-order cone, since
+det P_i = u_i² − ‖s_i‖²) and τ ≤ log r as an exponential cone.
+
 Optimal points are polished onto ``G x = −w_ext`` by a least-norm step when
 that keeps every cone; infeasible programs get a Farkas certificate from a
 second, bounded SOCP that maximises the certificate margin, verified by
@@ -62,6 +66,49 @@ def build_conic(program: ForceProgram):
     else:  # pragma: no cover - guarded by build_force_program
         raise ValueError(program.objective)
     return b.build(q=q, P=P)
+
+
+def build_logdet_conic(program: ForceProgram):
+    """min tr(C P) − log det P as a conic program over (x, r, τ_blocks, τ_rows).
+
+    Raises
+    ------
+    ValueError
+        For limit rows with a finite activation band (not conic-representable here).
+    """
+    from graspcli.forces.lmi import build_lmi_model
+
+    sysm = program.system
+    mdl = build_lmi_model(program)
+    if np.any(np.isfinite(mdl.band)):
+        raise ValueError("clarabel solves analytic_center without activation bands only")
+    m, nl, nr = sysm.m, mdl.TL.shape[0], mdl.AR.shape[0]
+    b = ConicBuilder()
+    b.add_variables(m)
+    ir = b.add_variables(nl)
+    it = b.add_variables(nl + nr)
+    n = b.n
+    Gr = sysm.row_scale[:, None] * sysm.grasp_map
+    b.equal(np.hstack((Gr, np.zeros((sysm.p, n - m)))), sysm.row_scale * program.target)
+    for j in range(nl):
+        M = np.zeros((5, n))
+        M[:4, :m] = mdl.TL[j]
+        M[4, ir + j] = 1.0
+        b.in_soc(M, np.zeros(5))  # ‖(s, r)‖ ≤ u
+        E = np.zeros((3, n))
+        E[0, it + j] = 1.0
+        E[2, ir + j] = 1.0
+        b.in_exp(E, np.array([0.0, 1.0, 0.0]))  # τ ≤ log r
+    for j in range(nr):
+        E = np.zeros((3, n))
+        E[0, it + nl + j] = 1.0
+        E[2, :m] = -mdl.AR[j]
+        b.in_exp(E, np.array([0.0, 1.0, mdl.BR[j]]))  # τ ≤ log s
+    q = np.zeros(n)
+    q[:m] = np.einsum("ka,kam->m", mdl.WL, mdl.TL) - mdl.WR @ mdl.AR
+    q[it : it + nl] = -2.0
+    q[it + nl :] = -1.0
+    return b.build(q=q)
 
 
 def _min_depth(program: ForceProgram, x: np.ndarray) -> float:
@@ -161,7 +208,11 @@ def farkas_certificate(program: ForceProgram):
 def solve(program: ForceProgram) -> ForceSolution:
     """Solve a force program with clarabel; never raises on numerical trouble."""
     sysm = program.system
-    sol = solve_conic(build_conic(program))
+    try:
+        conic = build_logdet_conic(program) if program.objective == "analytic_center" else build_conic(program)
+    except ValueError as exc:  # a soft-linear contact or a banded limit in an LMI objective
+        return ForceSolution(program.objective, METHOD, "failed", message=str(exc))
+    sol = solve_conic(conic)
     if sol.status == "solved" and sol.z is not None:
         x = polish(program, sol.z[: sysm.m].copy())
         scale = max(float(np.mean(np.abs(x[sysm.normal_indices]))), 1e-300)
