@@ -140,6 +140,10 @@ def lambda_min(R: Reduced) -> np.ndarray:
     return np.min(np.concatenate((lam, S0), axis=1), axis=1, initial=np.inf)
 
 
+#: Bounds tried for the phase-I trace row, in units of ‖P(x₀)‖ (see phase_one).
+PHASE_ONE_BOUNDS = (10.0, 1e3, 1e5)
+
+
 def phase_one(R: Reduced, maxit: int = GFO_MAXIT) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """HTL00 initial points: (Y (B, n), status (B,), iterations (B,)).
 
@@ -147,7 +151,10 @@ def phase_one(R: Reduced, maxit: int = GFO_MAXIT) -> tuple[np.ndarray, np.ndarra
     y = 0 with no iteration. The others solve min σ s.t. P(y) + σI ⪰ 0 from
     y = 0, σ₀ = −λmin(P(x₀)) + β, with one extra row bounding Σ u_b + Σ s_r
     (P's trace, up to the factor 2 on 2×2 blocks) so that the problem stays
-    bounded on force-closure grasps, whose admissible set is a cone.
+    bounded on force-closure grasps, whose admissible set is a cone. A small
+    bound keeps the start near the load's scale; problems that are infeasible
+    under it are retried with larger ones (PHASE_ONE_BOUNDS), and a final
+    ``infeasible`` still has to be proven by a Farkas certificate.
     """
     from graspcli.forces import lmi_kernels as K
 
@@ -165,27 +172,29 @@ def phase_one(R: Reduced, maxit: int = GFO_MAXIT) -> tuple[np.ndarray, np.ndarra
     e0[:, :, 0, 0] = 1.0
     NLa = np.concatenate((NL, e0), axis=3)
     size = 1.0 + np.sum(np.abs(Z0), axis=(1, 2)) + np.sum(np.abs(S0), axis=1)
-    bound = 10.0 * size
     trace_row = -(np.sum(NL[:, :, 0, :], axis=1) + np.sum(NR, axis=1))
     NRa = np.concatenate((
         np.concatenate((NR, np.ones((B, nr, 1))), axis=2),
         np.concatenate((trace_row, np.zeros((B, 1))), axis=1)[:, None, :],
     ), axis=1)
-    S0a = np.concatenate((S0, (bound - np.sum(Z0[:, :, 0], axis=1) - np.sum(S0, axis=1))[:, None]), axis=1)
     KLa = np.einsum("bkai,a,bkaj->bkij", NLa, np.diag(LORENTZ_J), NLa)
     zeros_e = np.zeros((B, nl, n + 1))
-    Da = tuple(np.ascontiguousarray(a, dtype=float) for a in (
-        Z0, NLa, KLa, zeros_e, np.zeros_like(LL), S0a, NRa, np.zeros((B, nr + 1)),
-        np.concatenate((np.full((B, nr), np.inf), np.full((B, 1), np.inf)), axis=1),
-    ))
-    Ya = np.zeros((B, n + 1))
-    Ya[:, n] = np.maximum(-lam, 0.0) + 0.1 * size / max(nl + nr, 1)
-    st = np.zeros(B, dtype=np.int64)
-    it = np.zeros(B, dtype=np.int64)
-    K.initial_points(Ya, Da, todo, R.nu + 1.0, maxit, st, it)
-    Y[todo] = Ya[todo, :n]
-    status[todo] = st[todo]
-    iters[todo] = it[todo]
+    for factor in PHASE_ONE_BOUNDS:
+        S0a = np.concatenate((S0, (factor * size - np.sum(Z0[:, :, 0], axis=1) - np.sum(S0, axis=1))[:, None]), axis=1)
+        Da = tuple(np.ascontiguousarray(a, dtype=float) for a in (
+            Z0, NLa, KLa, zeros_e, np.zeros_like(LL), S0a, NRa, np.zeros((B, nr + 1)), np.full((B, nr + 1), np.inf),
+        ))
+        Ya = np.zeros((B, n + 1))
+        Ya[:, n] = np.maximum(-lam, 0.0) + 0.1 * size / max(nl + nr, 1)
+        st = np.zeros(B, dtype=np.int64)
+        it = np.zeros(B, dtype=np.int64)
+        K.initial_points(Ya, Da, todo, R.nu + 1.0, maxit, st, it)
+        Y[todo] = Ya[todo, :n]
+        status[todo] = st[todo]
+        iters[todo] += it[todo]
+        todo = todo & (st != K.OK)
+        if not np.any(todo):
+            break
     return Y, status, iters
 
 

@@ -10,8 +10,12 @@ and A ξ = b are the grasp and torque equilibrium equations. In the reduced
 coordinates x = x₀ + V y the projection Q becomes the fixed metric
 M = I + Σ_limits n_r n_rᵀ (V is orthonormal; the slacks move with NR y), so
 the flow is ẏ = −M⁻¹∇f. It is integrated by explicit Euler steps whose
-length adapts (doubled after an accepted step, halved until the step stays
-inside P ≻ 0 and decreases Φ enough), and it serves the analytic centre as
+length follows the flow's local stiffness: the Barzilai–Borwein estimate
+h = sᵀMs / sᵀ(g_k − g_{k−1}) from the last step s, halved until the step stays
+inside P ≻ 0 and decreases Φ below the maximum of the last ten values (a
+non-monotone Armijo test, Grippo et al. 1986). Fixed or merely doubled steps
+creep along the stiff torsion directions of soft contacts (mn/μt with μt of
+millimetres); the spectral step does not. It serves the analytic centre as
 well. First order and linearly convergent, like the continuous flow; the
 Newton decrement is evaluated every few steps only as the stopping test.
 """
@@ -29,6 +33,8 @@ from graspcli.tol import GFO_FIRST_ORDER_MAXIT, GFO_FIRST_ORDER_TOL
 
 METHOD = "gradient_flow"
 CHECK_EVERY = 10
+#: Values remembered by the non-monotone step test.
+HISTORY = 10
 
 
 @njit(cache=True)
@@ -51,37 +57,53 @@ def gradient_flow(y, D, c, kappa, beta, gamma, limit_row, tol, maxit, out):
     d = np.empty(n)
     w = np.empty(n)
     yt = np.empty(n)
-    h = -1.0
+    h = 1.0
+    gp = np.empty(n)
+    yp = np.empty(n)
+    hist = np.full(HISTORY, -np.inf)
     for it in range(maxit):
         f, active = K.metric_gradient(y, D, c, kappa, 1.0, beta, gamma, Lm, g, H, d)
         if it % CHECK_EVERY == 0:
-            lam2 = K.newton_decrement(y, D, c, kappa, 1.0, beta, gamma, g, H, L, w)
+            lam2 = K.newton_decrement(y, D, c, kappa, 1.0, beta, gamma, gp, H, L, w)
             out[0], out[1], out[2] = f, lam2, active
             if lam2 <= 2.0 * tol * (1.0 + abs(f)):
                 return K.OK, it
+        if it > 0:  # Barzilai–Borwein step from the last move s = y − yp, r = g − gp
+            sms = 0.0
+            sr = 0.0
+            for i in range(n):
+                si = y[i] - yp[i]
+                acc = 0.0
+                for j in range(n):
+                    acc += M[i, j] * (y[j] - yp[j])
+                sms += si * acc
+                sr += si * (g[i] - gp[i])
+            if sr > 0.0 and sms > 0.0:
+                h = sms / sr
+        hist[it % HISTORY] = f
+        fref = hist.max()
         slope = 0.0
         for i in range(n):
             slope += g[i] * d[i]
         if not slope < 0.0:
             return K.STALLED, it
-        if h < 0.0:
-            h = 1.0
         accepted = False
         for _ in range(80):
             for i in range(n):
                 yt[i] = y[i] + h * d[i]
-            ft, _a = K.evaluate(yt, D, c, kappa, 1.0, beta, gamma, 0, g, H)
-            if ft <= f + 0.25 * h * slope:
+            ft, _a = K.evaluate(yt, D, c, kappa, 1.0, beta, gamma, 0, gp, H)
+            if ft <= fref + 1e-4 * h * slope:
                 accepted = True
                 break
             h *= 0.5
         if not accepted:
-            lam2 = K.newton_decrement(y, D, c, kappa, 1.0, beta, gamma, g, H, L, w)
+            lam2 = K.newton_decrement(y, D, c, kappa, 1.0, beta, gamma, gp, H, L, w)
             out[0], out[1], out[2] = f, lam2, active
             return (K.OK if lam2 <= 2.0 * tol * (1.0 + abs(f)) else K.STALLED), it
         for i in range(n):
+            yp[i] = y[i]
+            gp[i] = g[i]
             y[i] = yt[i]
-        h *= 2.0
     return K.MAXITER, maxit
 
 
