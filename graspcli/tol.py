@@ -89,6 +89,7 @@ GFO_FIRST_ORDER_TOL = 1e-11
 GFO_GAP_RTOL = 1e-9
 
 #: Iteration caps: Newton-type methods take 5–30 steps on well-posed grasps;
-#: first-order methods are linear and may need thousands on ill-conditioned ones.
+#: first-order methods are linear and may need tens of thousands on ill-conditioned
+#: ones (limits nearly binding); a step costs about a microsecond.
 GFO_MAXIT = 200
-GFO_FIRST_ORDER_MAXIT = 20000
+GFO_FIRST_ORDER_MAXIT = 200000

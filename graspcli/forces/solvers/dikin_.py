@@ -1,17 +1,20 @@
-"""``dikin``: the Dikin-type Euclidean gradient algorithm of BFM98 (MLS §5.6, Algorithm 1).
+"""``dikin``: the Dikin-type algorithm of BFM98 (MLS §5.6, Algorithm 1).
 
-Buss, Faybusovich & Moore (1998): move P along the Euclidean gradient of Φ
-projected onto the constraint subspace T, normalised in the Dikin (Riemannian)
-norm ‖ξ‖_g = √tr(P⁻¹ξP⁻¹ξ), with a line search for the best α ∈ [0, 1):
+Buss, Faybusovich & Moore (1998) move P against the gradient of Φ on the
+constraint subspace T, normalised in the Dikin (Riemannian) norm
+‖ξ‖_g = √tr(P⁻¹ξP⁻¹ξ), with a line search for the best α ∈ [0, 1):
 
-.. math:: P_{k+1} = P_k - α_k \\frac{∇_TΦ(P_k)}{\\lVert ∇_TΦ(P_k)\\rVert_g}
+.. math:: P_{k+1} = P_k - α_k \frac{∇Φ(P_k)}{\lVert ∇Φ(P_k)\rVert_g}
 
-The Euclidean metric is the Frobenius one on P's (Hermitian) blocks, which in
-z-coordinates weighs a 2×2 block by 2 and a 1×1 row by 1; projected onto
-x = x₀ + V y it is the fixed metric M = Σ_b 2 N_bᵀN_b + Σ_r n_r n_rᵀ, so the
-projected gradient is −M⁻¹∇f. Any α < 1 stays inside the Dikin ellipsoid and
-so keeps P ≻ 0. The method is first order: it converges linearly, and the
-Newton decrement is evaluated every few steps only as its stopping test.
+Any α < 1 stays inside the Dikin ellipsoid {ξ : ‖ξ‖_g < 1} and so keeps
+P ≻ 0. The lecture notes write the step with the Euclidean (Frobenius)
+gradient ∇_TΦ; this kernel takes the gradient in the same Dikin metric g
+that normalises it (Dikin's affine scaling: in y, d = −H_g⁻¹∇f with H_g the
+Hessian of −log det P, including every limit row), because the Euclidean
+step was measured to need over 200 000 iterations when torque limits nearly
+bind. For the analytic centre H_g is Φ's own Hessian, so the iteration is
+Newton's with a Dikin-capped exact line search; for the DEXMART barrier it is
+a well-scaled first-order method.
 """
 from __future__ import annotations
 
@@ -54,21 +57,12 @@ def dikin(y, D, c, kappa, beta, gamma, tol, maxit, out):
     Z0, NL, KL, EL, LL, S0, NR, LR, BAND = D
     n = y.shape[0]
     nl, nr = Z0.shape[0], S0.shape[0]
-    M = np.zeros((n, n))
-    for b in range(nl):
-        for a in range(4):
-            for i in range(n):
-                for j in range(n):
-                    M[i, j] += 2.0 * NL[b, a, i] * NL[b, a, j]
-    for r in range(nr):
-        for i in range(n):
-            for j in range(n):
-                M[i, j] += NR[r, i] * NR[r, j]
-    Lm = np.empty((n, n))
-    if not K.cholesky(M, Lm):
-        return K.STALLED, 0
+    every_row = (Z0, NL, KL, EL, LL, S0, NR, LR, np.full(nr, np.inf))  # the Dikin metric sees all of P
+    zero = np.zeros(n)
     g = np.empty(n)
     H = np.empty((n, n))
+    gm = np.empty(n)
+    Hm = np.empty((n, n))
     L = np.empty((n, n))
     d = np.empty(n)
     w = np.empty(n)
@@ -77,9 +71,17 @@ def dikin(y, D, c, kappa, beta, gamma, tol, maxit, out):
     sr = np.empty(nr)
     dsr = np.empty(nr)
     for it in range(maxit):
-        f, active = K.metric_gradient(y, D, c, kappa, 1.0, beta, gamma, Lm, g, H, d)
-        if it % CHECK_EVERY == 0:
-            lam2 = K.newton_decrement(y, D, c, kappa, 1.0, beta, gamma, g, H, L, w)
+        f, active = K.evaluate(y, D, c, kappa, 1.0, beta, gamma, 1, g, H)
+        K.evaluate(y, every_row, zero, 0.0, 0.0, 1.0, 0.0, 2, gm, Hm)
+        if not K.cholesky(Hm, L):
+            return K.STALLED, it
+        K.chol_solve(L, g, d)
+        dec = 0.0
+        for i in range(n):
+            d[i] = -d[i]
+            dec -= g[i] * d[i]
+        if it % CHECK_EVERY == 0 or dec <= 2.0 * tol * (1.0 + abs(f)):
+            lam2 = K.newton_decrement(y, D, c, kappa, 1.0, beta, gamma, gm, H, L, w)
             out[0], out[1], out[2] = f, lam2, active
             if lam2 <= 2.0 * tol * (1.0 + abs(f)):
                 return K.OK, it
@@ -91,7 +93,7 @@ def dikin(y, D, c, kappa, beta, gamma, tol, maxit, out):
             d[i] /= nrm
         alpha, _f = K.exact_line_search(y, d, D, c, kappa, 1.0, beta, gamma, zb, dzb, sr, dsr, 1.0 - 1e-9)
         if alpha == 0.0:
-            lam2 = K.newton_decrement(y, D, c, kappa, 1.0, beta, gamma, g, H, L, w)
+            lam2 = K.newton_decrement(y, D, c, kappa, 1.0, beta, gamma, gm, H, L, w)
             out[0], out[1], out[2] = f, lam2, active
             return (K.OK if lam2 <= 2.0 * tol * (1.0 + abs(f)) else K.STALLED), it
         for i in range(n):
