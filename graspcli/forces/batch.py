@@ -144,7 +144,7 @@ def lambda_min(R: Reduced) -> np.ndarray:
 PHASE_ONE_BOUNDS = (10.0, 1e3, 1e5)
 
 
-def phase_one(R: Reduced, maxit: int = GFO_MAXIT) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def phase_one(R: Reduced, maxit: int = GFO_MAXIT, todo: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """HTL00 initial points: (Y (B, n), status (B,), iterations (B,)).
 
     Problems whose x₀ = G⁺(−w_ext) is already strictly admissible start at
@@ -163,7 +163,7 @@ def phase_one(R: Reduced, maxit: int = GFO_MAXIT) -> tuple[np.ndarray, np.ndarra
     status = np.where(R.consistent, K.OK, K.INFEASIBLE)
     iters = np.zeros(B, dtype=np.int64)
     lam = lambda_min(R)
-    todo = R.consistent & ~(lam > 0)
+    todo = R.consistent & ~(lam > 0) & (True if todo is None else todo)
     if not np.any(todo):
         return Y, status, iters
     Z0, NL, KL, EL, LL, S0, NR, LR, band = R.D
@@ -196,6 +196,40 @@ def phase_one(R: Reduced, maxit: int = GFO_MAXIT) -> tuple[np.ndarray, np.ndarra
         if not np.any(todo):
             break
     return Y, status, iters
+
+
+def squeeze_start(R: Reduced) -> tuple[np.ndarray, np.ndarray]:
+    """A cheap interior point: x₀ + λ·Π a, Π the projection on ker G and a the cone axes.
+
+    Π a is the internal force closest to "every contact pushes along its
+    normal"; on most force-closure grasps it lies strictly inside every cone,
+    and then each 2×2 block admits λ > λ_b (the larger root of
+    q(z₀ + λ z_N) = 0) and each row an interval of λ, all in closed form,
+    vectorised over the batch. Returns (Y (B, n), ok (B,)); problems where
+    it does not apply (ok false) need HTL00's phase I.
+    """
+    Z0, NL, KL, EL, LL, S0, NR, LR, band = R.D
+    a = np.stack([p.system.axis for p in R.programs])
+    yN = np.einsum("bmn,bm->bn", R.V, a)
+    zN = np.einsum("bkan,bn->bka", NL, yN)
+    sN = np.einsum("brn,bn->br", NR, yN)
+    inside = np.all(zN[:, :, 0] > np.linalg.norm(zN[:, :, 1:], axis=2), axis=1)
+    J = np.diag(LORENTZ_J)
+    qa = np.einsum("bka,a,bka->bk", zN, J, zN)
+    qb = np.einsum("bka,a,bka->bk", Z0, J, zN)
+    qc = np.einsum("bka,a,bka->bk", Z0, J, Z0)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        disc = qb * qb - qa * qc
+        # q(λ) = qa λ² + 2 qb λ + qc with qa > 0: inside for λ beyond the larger root, everywhere without one
+        lam_b = np.where(disc < 0, -np.inf, (-qb + np.sqrt(np.maximum(disc, 0.0))) / qa)
+        lo = np.max(np.concatenate((lam_b, np.where(sN > 0, -S0 / sN, -np.inf)), axis=1), axis=1, initial=-np.inf)
+        hi = np.min(np.where(sN < 0, -S0 / sN, np.inf), axis=1, initial=np.inf)
+    scale = np.maximum(np.max(np.abs(Z0), axis=(1, 2), initial=0.0), 1e-12)
+    step = np.maximum(np.abs(lo), scale)
+    lam = np.where(np.isfinite(hi), np.minimum(lo + step, 0.5 * (lo + hi)), lo + step)
+    ok = inside & np.isfinite(lo) & (lo < hi) & R.consistent
+    Y = np.where(ok[:, None], lam[:, None] * yN, 0.0)
+    return Y, ok
 
 
 def _failed(program: ForceProgram, method: str, message: str, iterations: int = 0) -> ForceSolution:
@@ -244,8 +278,13 @@ def solution_from(R: Reduced, b: int, method: str, y: np.ndarray, status: int, i
 
 
 def solve_reduced(R: Reduced, method: str) -> list[ForceSolution]:
-    """Phase I, then the method's kernel, over one reduced group."""
-    Y, status, phase_its = phase_one(R)
+    """An interior point (HTL00's phase I; the batched method tries :func:`squeeze_start` first), then the method's kernel."""
+    if method == "batched":
+        Y, quick = squeeze_start(R)
+        Y1, status, phase_its = phase_one(R, todo=~quick)
+        Y[~quick] = Y1[~quick]
+    else:
+        Y, status, phase_its = phase_one(R)
     ok = status == 0
     kernel = import_module(KERNEL_MODULES[method])
     st = np.full(R.size, -1, dtype=np.int64)

@@ -44,7 +44,7 @@ OK, INFEASIBLE, MAXITER, STALLED = 0, 1, 2, 3
 _INF = math.inf
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def row_terms(s, delta):
     """(ψlog, ψlog', ψlog'', ψinv, ψinv', ψinv'') of a row slack s with band δ."""
     if delta == _INF:
@@ -59,7 +59,7 @@ def row_terms(s, delta):
     return pl, pl1, pl2, pi, pi1, pi2
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def evaluate(y, D, c, kappa, t, beta, gamma, order, g, H):
     """f(y); with order ≥ 1 fills g = ∇f, with order 2 also H = ∇²f. inf outside P ≻ 0.
 
@@ -109,16 +109,26 @@ def evaluate(y, D, c, kappa, t, beta, gamma, order, g, H):
                 v[i] = NL[b, 0, i] * jz[0] + NL[b, 1, i] * jz[1] + NL[b, 2, i] * jz[2] + NL[b, 3, i] * jz[3]
             # coefficients of ∇ = gv·v + ge·e and ∇² = hk·K + hv·v vᵀ + he·(e vᵀ + v eᵀ)
             gv = -2.0 * beta / q - 2.0 * gamma * h / (q * q)
-            ge = gamma / q
-            for i in range(n):
-                g[i] += gv * v[i] + ge * EL[b, i]
+            if gamma != 0.0:
+                ge = gamma / q
+                for i in range(n):
+                    g[i] += gv * v[i] + ge * EL[b, i]
+            else:
+                for i in range(n):
+                    g[i] += gv * v[i]
             if order >= 2:
                 hk = -2.0 * beta / q - 2.0 * gamma * h / (q * q)
                 hv = 4.0 * beta / (q * q) + 8.0 * gamma * h / (q * q * q)
-                he = -2.0 * gamma / (q * q)
-                for i in range(n):
-                    for j in range(i, n):
-                        H[i, j] += hk * KL[b, i, j] + hv * v[i] * v[j] + he * (EL[b, i] * v[j] + v[i] * EL[b, j])
+                if gamma != 0.0:
+                    he = -2.0 * gamma / (q * q)
+                    for i in range(n):
+                        for j in range(i, n):
+                            H[i, j] += hk * KL[b, i, j] + hv * v[i] * v[j] + he * (EL[b, i] * v[j] + v[i] * EL[b, j])
+                else:
+                    for i in range(n):
+                        vi = hv * v[i]
+                        for j in range(i, n):
+                            H[i, j] += hk * KL[b, i, j] + vi * v[j]
     active = 0
     for r in range(nr):
         s = S0[r]
@@ -147,7 +157,7 @@ def evaluate(y, D, c, kappa, t, beta, gamma, order, g, H):
     return f, active
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def cholesky(H, L):
     """Lower Cholesky factor of H into L; False when H is not numerically positive definite."""
     n = H.shape[0]
@@ -169,7 +179,7 @@ def cholesky(H, L):
     return True
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def chol_solve(L, b, x):
     """x = (L Lᵀ)⁻¹ b."""
     n = b.shape[0]
@@ -185,7 +195,7 @@ def chol_solve(L, b, x):
         x[i] = acc / L[i, i]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def line_setup(y, d, D, zb, dzb, sr, dsr):
     """z, dz of every block and s, ds of every row along y + α d."""
     Z0, NL, KL, EL, LL, S0, NR, LR, BAND = D
@@ -209,7 +219,7 @@ def line_setup(y, d, D, zb, dzb, sr, dsr):
         dsr[r] = dacc
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def max_step(zb, dzb, sr, dsr):
     """Largest α with P(y + α d) ≻ 0 (inf when the ray stays inside)."""
     amax = _INF
@@ -237,7 +247,7 @@ def max_step(zb, dzb, sr, dsr):
     return amax
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def line_eval(alpha, zb, dzb, sr, dsr, D, lin, quad, t, beta, gamma):
     """(φ, φ', φ'') of φ(α) = f(y + α d) from :func:`line_setup` data.
 
@@ -282,7 +292,7 @@ def line_eval(alpha, zb, dzb, sr, dsr, D, lin, quad, t, beta, gamma):
     return phi, d1, d2
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def exact_line_search(y, d, D, c, kappa, t, beta, gamma, zb, dzb, sr, dsr, acap):
     """argmin over α ∈ (0, min(αmax, acap)) of f(y + α d) by safeguarded Newton on the convex φ(α).
 
@@ -324,13 +334,13 @@ def exact_line_search(y, d, D, c, kappa, t, beta, gamma, zb, dzb, sr, dsr, acap)
             nxt = -1.0
         if not (lo < nxt < hi):
             nxt = 2.0 * alpha if hi == _INF else 0.5 * (lo + hi)
-        if abs(nxt - alpha) <= 1e-13 * alpha:
-            break
+        if abs(nxt - alpha) <= 1e-9 * alpha or abs(d1) <= 1e-12 * abs(g0):
+            break  # Newton on φ converges quadratically: 1e-9 in α is ~1e-18 in φ
         alpha = nxt
     return best_a, best_phi
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def newton(y, D, c, kappa, t, beta, gamma, atol, rtol, maxit, exact, out):
     """Damped Newton on f from a strictly admissible y (updated in place).
 
@@ -399,7 +409,7 @@ def newton(y, D, c, kappa, t, beta, gamma, atol, rtol, maxit, exact, out):
     return MAXITER, maxit
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def path_following(y, D, c, kappa, const, nu, rtol, maxit, stop_index, out):
     """Barrier path following for min c·y + κ/2‖y‖² over P(y) ≻ 0 (Boyd & Vandenberghe §11.3).
 
@@ -476,7 +486,7 @@ def path_following(y, D, c, kappa, const, nu, rtol, maxit, stop_index, out):
     return MAXITER, total
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def metric_gradient(y, D, c, kappa, t, beta, gamma, Lm, g, H, d):
     """d = −M⁻¹∇f for the metric M = Lm Lmᵀ; returns (f, active rows)."""
     f, active = evaluate(y, D, c, kappa, t, beta, gamma, 1, g, H)
@@ -486,7 +496,7 @@ def metric_gradient(y, D, c, kappa, t, beta, gamma, Lm, g, H, d):
     return f, active
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def newton_decrement(y, D, c, kappa, t, beta, gamma, g, H, L, d):
     """λ² = ∇fᵀ H⁻¹ ∇f at y: the first-order methods' stopping test (f − f* ≈ λ²/2)."""
     evaluate(y, D, c, kappa, t, beta, gamma, 2, g, H)
@@ -499,13 +509,13 @@ def newton_decrement(y, D, c, kappa, t, beta, gamma, g, H, L, d):
     return lam2
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def problem(DS, b):
     """The data tuple D of problem b of a stacked batch DS."""
     return (DS[0][b], DS[1][b], DS[2][b], DS[3][b], DS[4][b], DS[5][b], DS[6][b], DS[7][b], DS[8][b])
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def initial_points(Y, DS, todo, nu, maxit, status, iters):
     """HTL00 Problem 5 for every problem b with todo[b]: min σ s.t. P(y) + σI ⪰ 0.
 
@@ -525,7 +535,7 @@ def initial_points(Y, DS, todo, nu, maxit, status, iters):
         iters[b] = it
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def newton_all(Y, DS, C, kappa, beta, gamma, atol, rtol, maxit, exact, todo, status, iters, info):
     """:func:`newton` over every problem b with todo[b] (Y updated in place)."""
     for b in range(Y.shape[0]):
@@ -535,7 +545,7 @@ def newton_all(Y, DS, C, kappa, beta, gamma, atol, rtol, maxit, exact, todo, sta
             iters[b] = it
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def path_following_all(Y, DS, C, kappa, CONST, nu, rtol, maxit, todo, status, iters, info):
     """:func:`path_following` over every problem b with todo[b]."""
     for b in range(Y.shape[0]):

@@ -5,7 +5,9 @@ blocks; they are solved by barrier path following in the reduced coordinates
 (:func:`graspcli.forces.lmi_kernels.path_following`: Newton centring with the
 HHM02 step, a tangent predictor, t × 20 per stage), stopped with a certified
 duality gap ν/t ≤ GFO_GAP_RTOL·f. ``analytic_center`` and ``barrier`` are
-solved by Newton's method. Use :func:`graspcli.forces.batch.solve_batch` for
+solved by Newton's method with an exact line search. The start is the
+closed-form :func:`graspcli.forces.batch.squeeze_start` where it applies
+(HTL00's phase I otherwise). Use :func:`graspcli.forces.batch.solve_batch` for
 many programs at once; ``solve`` here is a batch of one.
 """
 from __future__ import annotations
@@ -22,7 +24,7 @@ METHOD = "batched"
 def run(R, Y, todo, status, iters, info) -> None:
     """Solve every problem of R with todo[b] from Y[b] (in place)."""
     if R.programs[0].objective in LMI_OBJECTIVES:
-        newton_.run(R, Y, todo, status, iters, info)
+        newton_.run(R, Y, todo, status, iters, info, exact=1)
         return
     from graspcli.forces.lmi_kernels import path_following_all
 

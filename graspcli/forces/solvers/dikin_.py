@@ -36,7 +36,7 @@ METHOD = "dikin"
 CHECK_EVERY = 10
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def dikin_norm2(zb, dzb, sr, dsr):
     """tr(P⁻¹ΔP P⁻¹ΔP) for ΔP along dz, ds: the Hessian of −log det P (all rows)."""
     acc = 0.0
@@ -51,7 +51,7 @@ def dikin_norm2(zb, dzb, sr, dsr):
     return acc
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def dikin(y, D, c, kappa, beta, gamma, tol, maxit, out):
     """BFM98 from a strictly admissible y (in place); returns (status, iterations)."""
     Z0, NL, KL, EL, LL, S0, NR, LR, BAND = D
@@ -101,7 +101,7 @@ def dikin(y, D, c, kappa, beta, gamma, tol, maxit, out):
     return K.MAXITER, maxit
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def dikin_all(Y, DS, C, kappa, beta, gamma, tol, maxit, todo, status, iters, info):
     for b in range(Y.shape[0]):
         if todo[b]:

@@ -37,7 +37,7 @@ CHECK_EVERY = 10
 HISTORY = 10
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def gradient_flow(y, D, c, kappa, beta, gamma, limit_row, tol, maxit, out):
     """Euler steps of the projected flow from a strictly admissible y (in place)."""
     Z0, NL, KL, EL, LL, S0, NR, LR, BAND = D
@@ -107,7 +107,7 @@ def gradient_flow(y, D, c, kappa, beta, gamma, limit_row, tol, maxit, out):
     return K.MAXITER, maxit
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def gradient_flow_all(Y, DS, C, kappa, beta, gamma, limit_row, tol, maxit, todo, status, iters, info):
     for b in range(Y.shape[0]):
         if todo[b]:

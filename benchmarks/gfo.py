@@ -1,0 +1,194 @@
+"""Grasp-force optimisation speed: cvxpy + clarabel, clarabel direct, the seeds' methods, the batched solver.
+
+Run:  python benchmarks/gfo.py [--batch 10000] [--single 200]
+
+For k = 3, 4, 5 point and soft contacts on random force-closure grasps of a
+5 cm sphere (seeded), it prints the median time per solve [µs] of
+
+* cvxpy + clarabel, constructing and solving min Σ fn (if cvxpy is installed:
+  ``pip install -e ".[bench]"``);
+* clarabel direct: clarabel's own solver called on prebuilt matrices of the
+  same SOCP (default tolerances, one thread), and on the exponential-cone
+  analytic centre;
+* each seed method (newton, interior_point, dikin, gradient_flow) on the
+  analytic centre, per solve of a stacked batch of ``--single`` problems
+  (phase I + kernel; the kernels are compiled and cached beforehand);
+* the batched solver over ``--batch`` problems for min_normal_sum, min_norm
+  and analytic_center (reduction by batched SVD + phase I + kernel), and
+  end to end from ForcePrograms to checked ForceSolutions;
+
+with the ratios to clarabel direct, and the largest relative difference of
+the batched optimum from clarabel's on ``--single`` problems.
+"""
+from __future__ import annotations
+
+import argparse
+import statistics
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+
+from gfo_problems import random_closure_grasp  # noqa: E402
+
+from graspcli.forces import build_force_program, solve  # noqa: E402
+from graspcli.forces.batch import phase_one, reduce_batch, solve_batch  # noqa: E402
+
+SEEDS_MS = 2.0  # the seeds' SUN Ultra 60 time per solve [ms] (MLS §5.6 table)
+
+
+def clarabel_data(program):
+    """Prebuilt clarabel inputs (P, q, A, b, cones) of a program."""
+    import clarabel
+    import scipy.sparse as sp
+
+    from graspcli.forces.solvers.clarabel_ import build_conic, build_logdet_conic
+
+    cp = build_logdet_conic(program) if program.objective == "analytic_center" else build_conic(program)
+    kinds = {"zero": clarabel.ZeroConeT, "nonneg": clarabel.NonnegativeConeT, "soc": clarabel.SecondOrderConeT}
+    cones = [clarabel.ExponentialConeT() if k == "exp" else kinds[k](d) for k, d in cp.cones]
+    return sp.triu(sp.csc_matrix(cp.P), format="csc"), cp.q, sp.csc_matrix(cp.A), cp.b, cones
+
+
+def time_clarabel(programs):
+    import clarabel
+
+    settings = clarabel.DefaultSettings()
+    settings.verbose = False
+    settings.max_threads = 1
+    data = [clarabel_data(p) for p in programs]
+    times, values = [], []
+    for P, q, A, b, cones in data:
+        t = time.perf_counter()
+        sol = clarabel.DefaultSolver(P, q, A, b, cones, settings).solve()
+        times.append(time.perf_counter() - t)
+        values.append(sol.obj_val)
+    return 1e6 * statistics.median(times), values
+
+
+def time_cvxpy(systems):
+    try:
+        import cvxpy as cp
+    except ImportError:
+        return None
+    times = []
+    for sysm in systems:
+        t = time.perf_counter()
+        x = cp.Variable(sysm.m)
+        cons = [sysm.grasp_map @ x == -sysm.external_wrench]
+        for c, o in zip(sysm.contacts, sysm.offsets):
+            xi = x[o : o + c.dim]
+            if c.model.value == "point":
+                cons.append(cp.SOC(c.mu * xi[2], xi[:2]))
+            else:
+                cons.append(cp.SOC(xi[2], cp.hstack([xi[0] / c.mu, xi[1] / c.mu, xi[3] / c.mu_torsion])))
+        cp.Problem(cp.Minimize(cp.sum(x[sysm.normal_indices])), cons).solve(solver=cp.CLARABEL)
+        times.append(time.perf_counter() - t)
+    return 1e6 * statistics.median(times)
+
+
+def time_kernel(programs, method):
+    """µs per solve of phase I + the method's kernel over one stacked batch (reduction excluded)."""
+    from importlib import import_module
+
+    from graspcli.forces.batch import KERNEL_MODULES
+
+    (R,) = reduce_batch(programs)
+    t = time.perf_counter()
+    Y, status, _ = phase_one(R)
+    ok = status == 0
+    st = np.zeros(R.size, dtype=np.int64)
+    its = np.zeros(R.size, dtype=np.int64)
+    info = np.zeros((R.size, 3))
+    import_module(KERNEL_MODULES[method]).run(R, Y, ok, st, its, info)
+    dt = time.perf_counter() - t
+    failed = int(np.sum(st[ok] != 0))
+    if failed:
+        print(f"{method}: {failed} of {R.size} problems did not converge", file=sys.stderr)
+    return 1e6 * dt / R.size, float(np.median(its))
+
+
+def time_batched(programs):
+    """(µs per solve: batched SVD + phase I + kernel; µs per solve end to end from ForcePrograms)."""
+    from graspcli.forces.solvers import batched_
+
+    (R,) = reduce_batch(programs)
+    G = np.stack([p.system.row_scale[:, None] * p.system.grasp_map for p in programs])
+    t0 = time.perf_counter()
+    np.linalg.svd(G, full_matrices=True)  # the numerical part of the reduction
+    t1 = time.perf_counter()
+    Y, status, _ = phase_one(R)
+    st = np.zeros(R.size, dtype=np.int64)
+    its = np.zeros(R.size, dtype=np.int64)
+    info = np.zeros((R.size, 3))
+    batched_.run(R, Y, status == 0, st, its, info)
+    t2 = time.perf_counter()
+    sols = solve_batch(programs)
+    t3 = time.perf_counter()
+    assert all(s.ok for s in sols)
+    n = len(programs)
+    return 1e6 * (t2 - t0) / n, 1e6 * (t3 - t2) / n
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--batch", type=int, default=10000)
+    ap.add_argument("--single", type=int, default=200)
+    args = ap.parse_args()
+    rng = np.random.default_rng(2024)
+    solve(build_force_program(random_closure_grasp(rng, 4), "analytic_center"), "newton")  # load the compiled kernels
+    rows = []
+    for model in ("point", "soft"):
+        for k in (3, 4, 5):
+            systems = [random_closure_grasp(rng, k, model) for _ in range(args.batch)]
+            few = systems[: args.single]
+            row = {"k": k, "model": model}
+            row["cvxpy"] = time_cvxpy(few[:50])
+            sums = [build_force_program(s, "min_normal_sum") for s in few]
+            row["clarabel"], ref = time_clarabel(sums)
+            acs = [build_force_program(s, "analytic_center") for s in few]
+            row["clarabel_ac"], ref_ac = time_clarabel(acs)
+            for m in ("newton", "interior_point", "dikin", "gradient_flow"):
+                row[m], row[m + "_its"] = time_kernel(acs, m)
+            for obj in ("min_normal_sum", "min_norm", "analytic_center"):
+                progs = [build_force_program(s, obj) for s in systems]
+                row["b_" + obj], row["e_" + obj] = time_batched(progs)
+            got = solve_batch(sums)
+            row["err_sum"] = max(abs(s.value - r) / abs(r) for s, r in zip(got, ref))
+            got = solve_batch(acs)
+            vals = [p.value(s.x) for p, s in zip(acs, got)]
+            ref_ac = [solve(p, "clarabel").value for p in acs]
+            row["err_ac"] = max(abs(v - r) / max(1.0, abs(r)) for v, r in zip(vals, ref_ac))
+            rows.append(row)
+            print(f"done k={k} {model}", file=sys.stderr, flush=True)
+    print_table(rows, args)
+
+
+def fmt(v, w=8, d=1):
+    return f"{'-':>{w}}" if v is None else f"{v:>{w}.{d}f}"
+
+
+def print_table(rows, args) -> None:
+    print(f"Median time per solve [µs]; batched over {args.batch} problems, seed methods over {args.single} (analytic centre).")
+    print("ratio = clarabel direct (min Σfn) / batched (min Σfn); seeds = 2000 µs / method.")
+    hdr = (f"{'k':>2} {'model':>6} {'cvxpy':>8} {'clarabel':>8} {'cl. AC':>8} | {'newton':>7} {'int.pt':>7} {'dikin':>7} {'g.flow':>7}"
+           f" | {'b.Σfn':>6} {'b.‖x‖²':>6} {'b.AC':>6} | {'e2e Σfn':>7} | {'ratio':>5} {'seeds×':>7} | {'err Σfn':>8} {'err AC':>8}")
+    print(hdr)
+    print("-" * len(hdr))
+    for r in rows:
+        slowest = max(r["newton"], r["interior_point"], r["dikin"], r["gradient_flow"])
+        print(f"{r['k']:>2} {r['model']:>6} {fmt(r['cvxpy'])} {fmt(r['clarabel'])} {fmt(r['clarabel_ac'])} |"
+              f" {fmt(r['newton'], 7)} {fmt(r['interior_point'], 7)} {fmt(r['dikin'], 7)} {fmt(r['gradient_flow'], 7)} |"
+              f" {fmt(r['b_min_normal_sum'], 6, 2)} {fmt(r['b_min_norm'], 6, 2)} {fmt(r['b_analytic_center'], 6, 2)} |"
+              f" {fmt(r['e_min_normal_sum'], 7)} | {r['clarabel'] / r['b_min_normal_sum']:>5.1f} {SEEDS_MS * 1000 / slowest:>7.0f} |"
+              f" {r['err_sum']:>8.1e} {r['err_ac']:>8.1e}")
+    print("median iterations (analytic centre): " + ", ".join(
+        f"k={r['k']} {r['model']}: newton {r['newton_its']:.0f}, int.pt {r['interior_point_its']:.0f}, dikin {r['dikin_its']:.0f}, "
+        f"g.flow {r['gradient_flow_its']:.0f}" for r in rows))
+
+
+if __name__ == "__main__":
+    main()
