@@ -20,7 +20,7 @@ from graspcli.errors import SolverError
 from graspcli.forces.lmi import LORENTZ_J, build_lmi_model
 from graspcli.forces.program import LMI_OBJECTIVES, ForceProgram
 from graspcli.forces.solution import ForceSolution
-from graspcli.tol import GFO_MAXIT, RANK_RTOL
+from graspcli.tol import CONE_FEAS_TOL, GFO_MAXIT, RANK_RTOL
 
 #: Methods of this module's pipeline → their kernel module (exposing ``run``).
 KERNEL_MODULES: dict[str, str] = {
@@ -264,14 +264,17 @@ def solution_from(R: Reduced, b: int, method: str, y: np.ndarray, status: int, i
         extra["newton_decrement"] = float(np.sqrt(max(info[1], 0.0))) if np.isfinite(info[1]) else None
     else:
         extra["duality_gap"] = float(info[1])
+        extra["dual_residual"] = float(info[2])
     z, s = model.blocks(x)
     band_rows = [j for j in range(len(s)) if model.limit_row[j] and np.isfinite(model.band[j])]
     if band_rows:
         extra["active_limits"] = [model.labels[j] for j in band_rows if s[j] < model.band[j]]
     if status != 0:
         return _failed(program, method, f"{method} {_WHY.get(status, 'failed')} after {iterations} iterations", iterations)
-    if not lam > 0:
-        return _failed(program, method, f"{method} left the interior of the cones (λmin(P) = {lam:.3g})", iterations)
+    # LMI objectives are finite only strictly inside; SOCP optima lie on the boundary, up to rounding
+    floor = 0.0 if program.objective in LMI_OBJECTIVES else -CONE_FEAS_TOL * max(float(np.mean(np.abs(x[program.system.normal_indices]))), 1e-300)
+    if not lam > floor:
+        return _failed(program, method, f"{method} left the cones (λmin(P) = {lam:.3g})", iterations)
     value = program.value(x)
     return ForceSolution(program.objective, method, "optimal", value=value, x=x, residual=program.system.residual(x),
                          iterations=int(iterations), extra=extra)
@@ -279,7 +282,12 @@ def solution_from(R: Reduced, b: int, method: str, y: np.ndarray, status: int, i
 
 def solve_reduced(R: Reduced, method: str) -> list[ForceSolution]:
     """An interior point (HTL00's phase I; the batched method tries :func:`squeeze_start` first), then the method's kernel."""
-    if method == "batched":
+    if method == "batched" and R.programs[0].objective not in LMI_OBJECTIVES:
+        # the primal–dual method starts at y = 0 (x = x₀) outside the cones if need be
+        Y = np.zeros((R.size, R.n))
+        status = np.where(R.consistent, 0, 1)
+        phase_its = np.zeros(R.size, dtype=np.int64)
+    elif method == "batched":
         Y, quick = squeeze_start(R)
         Y1, status, phase_its = phase_one(R, todo=~quick)
         Y[~quick] = Y1[~quick]

@@ -341,6 +341,21 @@ def exact_line_search(y, d, D, c, kappa, t, beta, gamma, zb, dzb, sr, dsr, acap)
 
 
 @njit(cache=True, error_model="numpy")
+def rescale(y, D, c, kappa, t, beta, gamma, zb, dzb, sr, dsr, d):
+    """One exact line search from y towards y = 0 (x = x₀): y ← (1 − α) y.
+
+    An interior point found far out along an internal force (HTL00's phase I
+    on a force-closure grasp, whose admissible set is a cone) is pulled back
+    to the scale of the load, where Newton's method converges fast.
+    """
+    for i in range(y.shape[0]):
+        d[i] = -y[i]
+    alpha, _f = exact_line_search(y, d, D, c, kappa, t, beta, gamma, zb, dzb, sr, dsr, 1.0)
+    for i in range(y.shape[0]):
+        y[i] += alpha * d[i]
+
+
+@njit(cache=True, error_model="numpy")
 def newton(y, D, c, kappa, t, beta, gamma, atol, rtol, maxit, exact, out):
     """Damped Newton on f from a strictly admissible y (updated in place).
 
@@ -366,9 +381,11 @@ def newton(y, D, c, kappa, t, beta, gamma, atol, rtol, maxit, exact, out):
     dzb = np.empty((nl, 4))
     sr = np.empty(nr)
     dsr = np.empty(nr)
-    f, active = evaluate(y, D, c, kappa, t, beta, gamma, 2, g, H)
+    f, active = evaluate(y, D, c, kappa, t, beta, gamma, 0, g, H)
     if f == _INF:
         return INFEASIBLE, 0
+    rescale(y, D, c, kappa, t, beta, gamma, zb, dzb, sr, dsr, d)
+    f, active = evaluate(y, D, c, kappa, t, beta, gamma, 2, g, H)
     for it in range(maxit):
         if not cholesky(H, L):
             out[0], out[1], out[2] = f, _INF, active

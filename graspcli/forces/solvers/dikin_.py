@@ -70,6 +70,7 @@ def dikin(y, D, c, kappa, beta, gamma, tol, maxit, out):
     dzb = np.empty((nl, 4))
     sr = np.empty(nr)
     dsr = np.empty(nr)
+    K.rescale(y, D, c, kappa, 1.0, beta, gamma, zb, dzb, sr, dsr, d)
     for it in range(maxit):
         f, active = K.evaluate(y, D, c, kappa, 1.0, beta, gamma, 1, g, H)
         K.evaluate(y, every_row, zero, 0.0, 0.0, 1.0, 0.0, 2, gm, Hm)
