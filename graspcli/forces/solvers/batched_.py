@@ -54,7 +54,11 @@ GFO_TOL_K = 1e-10
 DUAL_TOL = 1e-7
 
 #: Iterative-refinement steps per solve of the reduced KKT system.
-REFINEMENT_STEPS = 2
+REFINEMENT_STEPS = 1
+
+#: Refinement starts once the gap is below this fraction of |f|: before that
+#: W⁻² is mild and the plain Cholesky solve is accurate enough.
+REFINE_BELOW = 1e-5
 
 #: Relative static regularisation of the reduced KKT matrix (keeps the
 #: Cholesky factorisation defined as W⁻² grows without bound).
@@ -260,9 +264,12 @@ def pd_socp(y, D, c, kappa, const, rtol, maxit, out):
                 gw[i] = NL[b, 0, i] * wbar[b, 0] + NL[b, 1, i] * wbar[b, 1] + NL[b, 2, i] * wbar[b, 2] + NL[b, 3, i] * wbar[b, 3]
             ib2 = 1.0 / (beta[b] * beta[b])
             for i in range(n):
+                a4 = 4.0 * uu * gu[i]
+                n0 = 2.0 * NL[b, 0, i]
                 for j in range(i, n):
-                    nn = NL[b, 0, i] * NL[b, 0, j] + NL[b, 1, i] * NL[b, 1, j] + NL[b, 2, i] * NL[b, 2, j] + NL[b, 3, i] * NL[b, 3, j]
-                    H[i, j] += ib2 * (4.0 * uu * gu[i] * gu[j] - 2.0 * (gu[i] * gw[j] + gw[i] * gu[j]) + nn)
+                    # NLᵀNL = 2 n₀n₀ᵀ − NLᵀJNL (KL is precomputed)
+                    nn = n0 * NL[b, 0, j] - KL[b, i, j]
+                    H[i, j] += ib2 * (a4 * gu[j] - 2.0 * (gu[i] * gw[j] + gw[i] * gu[j]) + nn)
         for r in range(nr):
             wr[r] = math.sqrt(sr[r] / zr[r])
             lamr[r] = math.sqrt(sr[r] * zr[r])
@@ -284,6 +291,7 @@ def pd_socp(y, D, c, kappa, const, rtol, maxit, out):
             return (K.OK if primal_done else K.STALLED), it
         mu = gap / deg
         sigma = 0.0
+        refine = sig * gap <= REFINE_BELOW * fabs
         for phase in range(2):
             # right-hand side d_s of λ ∘ (W Δz + W⁻¹ Δs) = d_s; then t = rz + W(λ⧵d_s)
             for b in range(nl):
@@ -324,7 +332,7 @@ def pd_socp(y, D, c, kappa, const, rtol, maxit, out):
                 for i in range(n):
                     rhs[i] += NR[r, i] * dzr[r]
             K.chol_solve(L, rhs, dy)
-            for _ in range(REFINEMENT_STEPS):  # iterative refinement against the unregularised H
+            for _ in range(REFINEMENT_STEPS if refine else 0):  # iterative refinement, once H is ill-conditioned
                 for i in range(n):
                     acc = rhs[i]
                     for j in range(n):
