@@ -35,7 +35,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 from gfo_problems import random_closure_grasp  # noqa: E402
 
 from graspcli.forces import build_force_program, solve  # noqa: E402
-from graspcli.forces.batch import phase_one, reduce_batch, solve_batch  # noqa: E402
+from graspcli.forces.batch import KERNEL_MODULES, reduce_batch, solve_batch, start_points  # noqa: E402
 
 SEEDS_MS = 2.0  # the seeds' SUN Ultra 60 time per solve [ms] (MLS §5.6 table)
 
@@ -91,14 +91,15 @@ def time_cvxpy(systems):
 
 
 def time_kernel(programs, method):
-    """µs per solve of phase I + the method's kernel over one stacked batch (reduction excluded)."""
-    from importlib import import_module
+    """(µs per solve, median iterations) of start points + the method's kernel over one stacked batch.
 
-    from graspcli.forces.batch import KERNEL_MODULES
+    The reduction (batched SVD of G and the stacking of the programs) is excluded here.
+    """
+    from importlib import import_module
 
     (R,) = reduce_batch(programs)
     t = time.perf_counter()
-    Y, status, _ = phase_one(R)
+    Y, status, _ = start_points(R, method)
     ok = status == 0
     st = np.zeros(R.size, dtype=np.int64)
     its = np.zeros(R.size, dtype=np.int64)
@@ -112,25 +113,18 @@ def time_kernel(programs, method):
 
 
 def time_batched(programs):
-    """(µs per solve: batched SVD + phase I + kernel; µs per solve end to end from ForcePrograms)."""
-    from graspcli.forces.solvers import batched_
-
-    (R,) = reduce_batch(programs)
+    """(µs per solve: batched SVD + start + kernel; µs per solve end to end from ForcePrograms to ForceSolutions)."""
     G = np.stack([p.system.row_scale[:, None] * p.system.grasp_map for p in programs])
     t0 = time.perf_counter()
     np.linalg.svd(G, full_matrices=True)  # the numerical part of the reduction
     t1 = time.perf_counter()
-    Y, status, _ = phase_one(R)
-    st = np.zeros(R.size, dtype=np.int64)
-    its = np.zeros(R.size, dtype=np.int64)
-    info = np.zeros((R.size, 3))
-    batched_.run(R, Y, status == 0, st, its, info)
+    kernel, _ = time_kernel(programs, "batched")
     t2 = time.perf_counter()
     sols = solve_batch(programs)
     t3 = time.perf_counter()
-    assert all(s.ok for s in sols)
+    assert all(s.ok for s in sols), [s.message for s in sols if not s.ok][:3]
     n = len(programs)
-    return 1e6 * (t2 - t0) / n, 1e6 * (t3 - t2) / n
+    return 1e6 * (t1 - t0) / n + kernel, 1e6 * (t3 - t2) / n
 
 
 def main() -> None:

@@ -280,19 +280,27 @@ def solution_from(R: Reduced, b: int, method: str, y: np.ndarray, status: int, i
                          iterations=int(iterations), extra=extra)
 
 
-def solve_reduced(R: Reduced, method: str) -> list[ForceSolution]:
-    """An interior point (HTL00's phase I; the batched method tries :func:`squeeze_start` first), then the method's kernel."""
+def start_points(R: Reduced, method: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(Y, status, phase-I iterations): where each problem's method starts.
+
+    The seeds' methods start at HTL00's initial point; the batched method
+    starts its primal–dual SOCP iterations at y = 0 (x = x₀, infeasible
+    starts are part of that method) and its Newton iterations at
+    :func:`squeeze_start` where that applies, at HTL00's point otherwise.
+    """
     if method == "batched" and R.programs[0].objective not in LMI_OBJECTIVES:
-        # the primal–dual method starts at y = 0 (x = x₀) outside the cones if need be
-        Y = np.zeros((R.size, R.n))
-        status = np.where(R.consistent, 0, 1)
-        phase_its = np.zeros(R.size, dtype=np.int64)
-    elif method == "batched":
+        return np.zeros((R.size, R.n)), np.where(R.consistent, 0, 1), np.zeros(R.size, dtype=np.int64)
+    if method == "batched":
         Y, quick = squeeze_start(R)
         Y1, status, phase_its = phase_one(R, todo=~quick)
         Y[~quick] = Y1[~quick]
-    else:
-        Y, status, phase_its = phase_one(R)
+        return Y, status, phase_its
+    return phase_one(R)
+
+
+def solve_reduced(R: Reduced, method: str) -> list[ForceSolution]:
+    """Start points, then the method's kernel, over one reduced group."""
+    Y, status, phase_its = start_points(R, method)
     ok = status == 0
     kernel = import_module(KERNEL_MODULES[method])
     st = np.full(R.size, -1, dtype=np.int64)
@@ -300,6 +308,15 @@ def solve_reduced(R: Reduced, method: str) -> list[ForceSolution]:
     info = np.zeros((R.size, 3))
     if np.any(ok):
         kernel.run(R, Y, ok, st, its, info)
+        if method == "batched" and R.programs[0].objective in LMI_OBJECTIVES:
+            # a squeeze start can sit where Newton crawls; those problems restart from HTL00's point
+            again = ok & (st != 0)
+            if np.any(again):
+                Y2, status2, its2 = phase_one(R, todo=again)
+                again &= status2 == 0
+                phase_its[again] += its2[again]
+                Y[again] = Y2[again]
+                kernel.run(R, Y, again, st, its, info)
     out = []
     for b in range(R.size):
         if not ok[b]:
