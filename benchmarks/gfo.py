@@ -122,9 +122,8 @@ def time_batched(programs):
     t2 = time.perf_counter()
     sols = solve_batch(programs)
     t3 = time.perf_counter()
-    assert all(s.ok for s in sols), [s.message for s in sols if not s.ok][:3]
     n = len(programs)
-    return 1e6 * (t1 - t0) / n + kernel, 1e6 * (t3 - t2) / n
+    return 1e6 * (t1 - t0) / n + kernel, 1e6 * (t3 - t2) / n, sum(not s.ok for s in sols)
 
 
 def main() -> None:
@@ -133,7 +132,13 @@ def main() -> None:
     ap.add_argument("--single", type=int, default=200)
     args = ap.parse_args()
     rng = np.random.default_rng(2024)
-    solve(build_force_program(random_closure_grasp(rng, 4), "analytic_center"), "newton")  # load the compiled kernels
+    # load (or compile) every kernel once before timing
+    warm = [random_closure_grasp(rng, 4, m) for m in ("point", "soft")]
+    for sysm in warm:
+        for m in ("newton", "interior_point", "dikin", "gradient_flow", "batched"):
+            solve(build_force_program(sysm, "analytic_center"), m)
+        for obj in ("min_normal_sum", "min_norm"):
+            solve(build_force_program(sysm, obj), "batched")
     rows = []
     for model in ("point", "soft"):
         for k in (3, 4, 5):
@@ -149,13 +154,12 @@ def main() -> None:
                 row[m], row[m + "_its"] = time_kernel(acs, m)
             for obj in ("min_normal_sum", "min_norm", "analytic_center"):
                 progs = [build_force_program(s, obj) for s in systems]
-                row["b_" + obj], row["e_" + obj] = time_batched(progs)
+                row["b_" + obj], row["e_" + obj], row["f_" + obj] = time_batched(progs)
             got = solve_batch(sums)
-            row["err_sum"] = max(abs(s.value - r) / abs(r) for s, r in zip(got, ref))
+            row["err_sum"] = max((abs(s.value - r) / abs(r) for s, r in zip(got, ref) if s.ok), default=0.0)
             got = solve_batch(acs)
-            vals = [p.value(s.x) for p, s in zip(acs, got)]
             ref_ac = [solve(p, "clarabel").value for p in acs]
-            row["err_ac"] = max(abs(v - r) / max(1.0, abs(r)) for v, r in zip(vals, ref_ac))
+            row["err_ac"] = max((abs(s.value - r) / max(1.0, abs(r)) for s, r in zip(got, ref_ac) if s.ok and r is not None), default=0.0)
             rows.append(row)
             print(f"done k={k} {model}", file=sys.stderr, flush=True)
     print_table(rows, args)
@@ -167,9 +171,11 @@ def fmt(v, w=8, d=1):
 
 def print_table(rows, args) -> None:
     print(f"Median time per solve [µs]; batched over {args.batch} problems, seed methods over {args.single} (analytic centre).")
-    print("ratio = clarabel direct (min Σfn) / batched (min Σfn); seeds = 2000 µs / method.")
+    print("ratio = clarabel direct (min Σfn) / batched (min Σfn); seeds× = 2000 µs / slowest seed method;")
+    print("fails = batched problems reported failed (Σfn / ‖x‖² / AC) out of the batch; err = max relative")
+    print("difference from clarabel's objective over the single-solve sample.")
     hdr = (f"{'k':>2} {'model':>6} {'cvxpy':>8} {'clarabel':>8} {'cl. AC':>8} | {'newton':>7} {'int.pt':>7} {'dikin':>7} {'g.flow':>7}"
-           f" | {'b.Σfn':>6} {'b.‖x‖²':>6} {'b.AC':>6} | {'e2e Σfn':>7} | {'ratio':>5} {'seeds×':>7} | {'err Σfn':>8} {'err AC':>8}")
+           f" | {'b.Σfn':>6} {'b.‖x‖²':>6} {'b.AC':>6} | {'e2e Σfn':>7} | {'ratio':>5} {'seeds×':>7} | {'err Σfn':>8} {'err AC':>8} | fails")
     print(hdr)
     print("-" * len(hdr))
     for r in rows:
@@ -178,7 +184,7 @@ def print_table(rows, args) -> None:
               f" {fmt(r['newton'], 7)} {fmt(r['interior_point'], 7)} {fmt(r['dikin'], 7)} {fmt(r['gradient_flow'], 7)} |"
               f" {fmt(r['b_min_normal_sum'], 6, 2)} {fmt(r['b_min_norm'], 6, 2)} {fmt(r['b_analytic_center'], 6, 2)} |"
               f" {fmt(r['e_min_normal_sum'], 7)} | {r['clarabel'] / r['b_min_normal_sum']:>5.1f} {SEEDS_MS * 1000 / slowest:>7.0f} |"
-              f" {r['err_sum']:>8.1e} {r['err_ac']:>8.1e}")
+              f" {r['err_sum']:>8.1e} {r['err_ac']:>8.1e} | {r['f_min_normal_sum']}/{r['f_min_norm']}/{r['f_analytic_center']}")
     print("median iterations (analytic centre): " + ", ".join(
         f"k={r['k']} {r['model']}: newton {r['newton_its']:.0f}, int.pt {r['interior_point_its']:.0f}, dikin {r['dikin_its']:.0f}, "
         f"g.flow {r['gradient_flow_its']:.0f}" for r in rows))
