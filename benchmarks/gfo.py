@@ -14,8 +14,9 @@ For k = 3, 4, 5 point and soft contacts on random force-closure grasps of a
   analytic centre, per solve of a stacked batch of ``--single`` problems
   (phase I + kernel; the kernels are compiled and cached beforehand);
 * the batched solver over ``--batch`` problems for min_normal_sum, min_norm
-  and analytic_center (reduction by batched SVD + phase I + kernel), and
-  end to end from ForcePrograms to checked ForceSolutions;
+  and analytic_center (compiled QR elimination of the equality + batched
+  assembly + start points + kernel), and end to end from ForcePrograms to
+  checked ForceSolutions;
 
 with the ratios to clarabel direct, and the largest relative difference of
 the batched optimum from clarabel's on ``--single`` problems.
@@ -113,17 +114,35 @@ def time_kernel(programs, method):
 
 
 def time_batched(programs):
-    """(µs per solve: batched SVD + start + kernel; µs per solve end to end from ForcePrograms to ForceSolutions)."""
-    G = np.stack([p.system.row_scale[:, None] * p.system.grasp_map for p in programs])
+    """(µs per solve of the numerical pipeline, µs per solve end to end, failures).
+
+    The numerical pipeline is everything after the programs' arrays are stacked: the
+    compiled QR elimination of G x = −w_ext, the batched assembly of the reduced
+    blocks, the start points and the kernel. End to end is ``solve_batch`` from
+    ForcePrograms to checked ForceSolutions (Python per program on both sides).
+    """
+    from graspcli.forces import batch as B
+    from graspcli.forces.lmi_kernels import eliminate_equality
+    from graspcli.forces.solvers import batched_
+
+    models = [B.build_lmi_model(p) for p in programs]
+    G = np.ascontiguousarray(np.stack([p.system.row_scale[:, None] * p.system.grasp_map for p in programs]))
+    tgt = np.ascontiguousarray(np.stack([p.system.row_scale * p.target for p in programs]))
+    TL, AR, BR = (np.stack([getattr(mdl, k) for mdl in models]) for k in ("TL", "AR", "BR"))
+    n, (_, pp, m) = len(programs), G.shape
     t0 = time.perf_counter()
-    np.linalg.svd(G, full_matrices=True)  # the numerical part of the reduction
+    X0, V, ratio = np.empty((n, m)), np.empty((n, m, m - pp)), np.empty(n)
+    eliminate_equality(G, tgt, X0, V, ratio)
+    R = B._reduced(programs, models, TL, AR, BR, X0, V, np.ones(n, dtype=bool), np.arange(n))
+    Y, status, _ = B.start_points(R, "batched")
+    st = np.zeros(n, dtype=np.int64)
+    its = np.zeros(n, dtype=np.int64)
+    info = np.zeros((n, 3))
+    batched_.run(R, Y, status == 0, st, its, info)
     t1 = time.perf_counter()
-    kernel, _ = time_kernel(programs, "batched")
-    t2 = time.perf_counter()
     sols = solve_batch(programs)
-    t3 = time.perf_counter()
-    n = len(programs)
-    return 1e6 * (t1 - t0) / n + kernel, 1e6 * (t3 - t2) / n, sum(not s.ok for s in sols)
+    t2 = time.perf_counter()
+    return 1e6 * (t1 - t0) / n, 1e6 * (t2 - t1) / n, sum(not s.ok for s in sols)
 
 
 def main() -> None:

@@ -22,6 +22,11 @@ from graspcli.forces.program import LMI_OBJECTIVES, ForceProgram
 from graspcli.forces.solution import ForceSolution
 from graspcli.tol import CONE_FEAS_TOL, GFO_MAXIT, RANK_RTOL
 
+#: Householder QR of Gᵀ is trusted when min |R_jj| / max |R_jj| exceeds this;
+#: below it (near rank deficiency, where unpivoted QR can misjudge the rank)
+#: the SVD with RANK_RTOL decides. 1e-6 keeps every well-posed grasp on QR.
+QR_RANK_RATIO = 1e-6
+
 #: Methods of this module's pipeline → their kernel module (exposing ``run``).
 KERNEL_MODULES: dict[str, str] = {
     "newton": "graspcli.forces.solvers.newton_",
@@ -84,9 +89,31 @@ def reduce_batch(programs: Sequence[ForceProgram]) -> list[Reduced]:
     TL = np.stack([mdl.TL for mdl in models])
     AR = np.stack([mdl.AR for mdl in models])
     BR = np.stack([mdl.BR for mdl in models])
-    U, S, Vt = np.linalg.svd(G, full_matrices=True)
-    rank = np.sum(S > RANK_RTOL * S[:, :1], axis=1)
     out = []
+    B, p, m = G.shape
+    if m > p:  # the usual case: one compiled Householder QR per problem, SVD only where G looks rank-deficient
+        from graspcli.forces.lmi_kernels import eliminate_equality
+
+        X0, Vq, ratio = np.empty((B, m)), np.empty((B, m, m - p)), np.empty(B)
+        eliminate_equality(np.ascontiguousarray(G), np.ascontiguousarray(tgt), X0, Vq, ratio)
+        full = ratio > QR_RANK_RATIO
+        if np.any(full):
+            idx = np.flatnonzero(full)
+            res = np.linalg.norm(np.einsum("bpm,bm->bp", G[idx], X0[idx]) - tgt[idx], axis=1)
+            consistent = res <= 1e-9 * np.maximum(np.linalg.norm(tgt[idx], axis=1), 1e-300)
+            out.append(_reduced([programs[i] for i in idx], [models[i] for i in idx], TL[idx], AR[idx], BR[idx],
+                                X0[idx], Vq[idx], consistent, idx))
+        rest = np.flatnonzero(~full)
+    else:
+        rest = np.arange(B)
+    if rest.size == 0:
+        return out
+    U, S, Vt = np.linalg.svd(G[rest], full_matrices=True)
+    rank = np.sum(S > RANK_RTOL * S[:, :1], axis=1)
+    sub = rest
+    G, tgt, TL, AR, BR = G[rest], tgt[rest], TL[rest], AR[rest], BR[rest]
+    models = [models[i] for i in rest]
+    programs_sub = [programs[i] for i in rest]
     for r in np.unique(rank):
         idx = np.flatnonzero(rank == r)
         Ur, Sr, Vr = U[idx][:, :, :r], S[idx][:, :r], Vt[idx]
@@ -96,24 +123,24 @@ def reduce_batch(programs: Sequence[ForceProgram]) -> list[Reduced]:
         res = np.linalg.norm(np.einsum("bpm,bm->bp", G[idx], x0) - tgt[idx], axis=1)
         scale = np.linalg.norm(tgt[idx], axis=1) + Sr[:, 0] * np.linalg.norm(x0, axis=1)
         consistent = res <= 1e-9 * np.maximum(scale, 1e-300)
-        out.append(_reduced([programs[i] for i in idx], [models[i] for i in idx], TL[idx], AR[idx], BR[idx], x0, V,
-                            consistent, idx))
+        out.append(_reduced([programs_sub[i] for i in idx], [models[i] for i in idx], TL[idx], AR[idx], BR[idx], x0, V,
+                            consistent, sub[idx]))
     return out
 
 
 def _reduced(programs, models, TL, AR, BR, x0, V, consistent, index) -> Reduced:
+    from graspcli.forces.lmi_kernels import assemble
+
     objective = programs[0].objective
-    Z0 = np.einsum("bkam,bm->bka", TL, x0)
-    NL = np.einsum("bkam,bmn->bkan", TL, V)
     LL = np.stack([mdl.LL for mdl in models])
     WL = np.stack([mdl.WL for mdl in models])
     WR = np.stack([mdl.WR for mdl in models])
     LR = np.stack([mdl.LR for mdl in models])
     band = np.stack([mdl.band for mdl in models])
-    KL = np.einsum("bkai,a,bkaj->bkij", NL, np.diag(LORENTZ_J), NL)
-    EL = np.einsum("bkai,bka->bki", NL, LL)
-    S0 = BR - np.einsum("brm,bm->br", AR, x0)
-    NR = -np.einsum("brm,bmn->brn", AR, V)
+    B, nl, nr, n = x0.shape[0], TL.shape[1], AR.shape[1], V.shape[2]
+    Z0, NL, KL = np.empty((B, nl, 4)), np.empty((B, nl, 4, n)), np.empty((B, nl, n, n))
+    EL, S0, NR = np.empty((B, nl, n)), np.empty((B, nr)), np.empty((B, nr, n))
+    assemble(*(np.ascontiguousarray(a, dtype=float) for a in (TL, AR, BR, LL, x0, V)), Z0, NL, KL, EL, S0, NR)
     kappa = 0.0
     if objective in LMI_OBJECTIVES:
         c = np.einsum("bkan,bka->bn", NL, WL) + np.einsum("brn,br->bn", NR, WR)
@@ -225,9 +252,11 @@ def squeeze_start(R: Reduced) -> tuple[np.ndarray, np.ndarray]:
         lo = np.max(np.concatenate((lam_b, np.where(sN > 0, -S0 / sN, -np.inf)), axis=1), axis=1, initial=-np.inf)
         hi = np.min(np.where(sN < 0, -S0 / sN, np.inf), axis=1, initial=np.inf)
     scale = np.maximum(np.max(np.abs(Z0), axis=(1, 2), initial=0.0), 1e-12)
+    ok = inside & np.isfinite(lo) & (lo < hi) & R.consistent
+    lo = np.where(ok, lo, 0.0)
+    hi = np.where(ok, hi, np.inf)
     step = np.maximum(np.abs(lo), scale)
     lam = np.where(np.isfinite(hi), np.minimum(lo + step, 0.5 * (lo + hi)), lo + step)
-    ok = inside & np.isfinite(lo) & (lo < hi) & R.consistent
     Y = np.where(ok[:, None], lam[:, None] * yN, 0.0)
     return Y, ok
 

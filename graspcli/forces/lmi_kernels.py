@@ -196,6 +196,12 @@ def chol_solve(L, b, x):
 
 
 @njit(cache=True, error_model="numpy")
+def line_workspace(nl, nr):
+    """Arrays (z, dz, s, ds) for :func:`line_setup` on nl blocks and nr rows."""
+    return np.empty((nl, 4)), np.empty((nl, 4)), np.empty(nr), np.empty(nr)
+
+
+@njit(cache=True, error_model="numpy")
 def line_setup(y, d, D, zb, dzb, sr, dsr):
     """z, dz of every block and s, ds of every row along y + α d."""
     Z0, NL, KL, EL, LL, S0, NR, LR, BAND = D
@@ -377,10 +383,7 @@ def newton(y, D, c, kappa, t, beta, gamma, atol, rtol, maxit, exact, out):
     L = np.empty((n, n))
     d = np.empty(n)
     yt = np.empty(n)
-    zb = np.empty((nl, 4))
-    dzb = np.empty((nl, 4))
-    sr = np.empty(nr)
-    dsr = np.empty(nr)
+    zb, dzb, sr, dsr = line_workspace(nl, nr)
     f, active = evaluate(y, D, c, kappa, t, beta, gamma, 0, g, H)
     if f == _INF:
         return INFEASIBLE, 0
@@ -448,10 +451,7 @@ def path_following(y, D, c, kappa, const, nu, rtol, maxit, stop_index, out):
     g0 = np.empty(n)
     nl = D[0].shape[0]
     nr = D[5].shape[0]
-    zb = np.empty((nl, 4))
-    dzb = np.empty((nl, 4))
-    sr = np.empty(nr)
-    dsr = np.empty(nr)
+    zb, dzb, sr, dsr = line_workspace(nl, nr)
     info = np.zeros(3)
     f0 = const
     for i in range(n):
@@ -570,3 +570,112 @@ def path_following_all(Y, DS, C, kappa, CONST, nu, rtol, maxit, todo, status, it
             st, it = path_following(Y[b], problem(DS, b), C[b], kappa, CONST[b], nu, rtol, maxit, -1, info[b])
             status[b] = st
             iters[b] = it
+
+
+@njit(cache=True, error_model="numpy")
+def eliminate_equality(G, tgt, X0, V, ratio):
+    """For every b: x₀ = G⁺t and an orthonormal basis V of ker G, by Householder QR of Gᵀ.
+
+    Gᵀ = [Q₁ Q₂] [R; 0] gives x₀ = Q₁ R⁻ᵀ t (in range Gᵀ, so least-norm) and
+    V = Q₂. ``ratio[b]`` = min |R_jj| / max |R_jj|: callers treat small
+    ratios (rank deficiency, which unpivoted QR does not resolve reliably)
+    with an SVD instead.
+    """
+    B, p, m = G.shape
+    A = np.empty((m, p))
+    Q = np.empty((m, m))
+    w = np.empty(m)
+    u = np.empty(p)
+    for b in range(B):
+        for i in range(m):
+            for j in range(p):
+                A[i, j] = G[b, j, i]
+            for j in range(m):
+                Q[i, j] = 0.0
+            Q[i, i] = 1.0
+        for j in range(p):
+            nrm = 0.0
+            for i in range(j, m):
+                nrm += A[i, j] * A[i, j]
+            nrm = math.sqrt(nrm)
+            alpha = -nrm if A[j, j] >= 0.0 else nrm
+            for i in range(m):
+                w[i] = 0.0
+            for i in range(j, m):
+                w[i] = A[i, j]
+            w[j] -= alpha
+            wn = 0.0
+            for i in range(j, m):
+                wn += w[i] * w[i]
+            if wn > 0.0:
+                for k in range(j, p):  # A ← (I − 2wwᵀ/wᵀw) A
+                    acc = 0.0
+                    for i in range(j, m):
+                        acc += w[i] * A[i, k]
+                    acc *= 2.0 / wn
+                    for i in range(j, m):
+                        A[i, k] -= acc * w[i]
+                for r in range(m):  # Q ← Q (I − 2wwᵀ/wᵀw)
+                    acc = 0.0
+                    for i in range(j, m):
+                        acc += Q[r, i] * w[i]
+                    acc *= 2.0 / wn
+                    for i in range(j, m):
+                        Q[r, i] -= acc * w[i]
+        rmax = 0.0
+        rmin = _INF
+        for j in range(p):
+            rmax = max(rmax, abs(A[j, j]))
+            rmin = min(rmin, abs(A[j, j]))
+        ratio[b] = rmin / rmax if rmax > 0.0 else 0.0
+        for j in range(p):  # u = R⁻ᵀ t (forward substitution with Rᵀ)
+            acc = tgt[b, j]
+            for k in range(j):
+                acc -= A[k, j] * u[k]
+            u[j] = acc / A[j, j] if A[j, j] != 0.0 else 0.0
+        for i in range(m):
+            acc = 0.0
+            for j in range(p):
+                acc += Q[i, j] * u[j]
+            X0[b, i] = acc
+            for k in range(m - p):
+                V[b, i, k] = Q[i, p + k]
+
+
+@njit(cache=True, error_model="numpy")
+def assemble(TL, AR, BR, LL, X0, V, Z0, NL, KL, EL, S0, NR):
+    """The reduced blocks of every problem: Z0 = TL x₀, NL = TL V, KL = NLᵀJNL, EL = NLᵀℓ,
+    S0 = BR − AR x₀, NR = −AR V (TL is sparse, one entry per z coordinate; zeros are skipped)."""
+    B, nl, _, m = TL.shape
+    nr = AR.shape[1]
+    n = V.shape[2]
+    for b in range(B):
+        for k in range(nl):
+            for a in range(4):
+                z = 0.0
+                for i in range(n):
+                    NL[b, k, a, i] = 0.0
+                for j in range(m):
+                    t = TL[b, k, a, j]
+                    if t != 0.0:
+                        z += t * X0[b, j]
+                        for i in range(n):
+                            NL[b, k, a, i] += t * V[b, j, i]
+                Z0[b, k, a] = z
+            for i in range(n):
+                EL[b, k, i] = NL[b, k, 0, i] * LL[b, k, 0] + NL[b, k, 1, i] * LL[b, k, 1] + NL[b, k, 2, i] * LL[b, k, 2] + NL[b, k, 3, i] * LL[b, k, 3]
+                for j in range(i, n):
+                    v = NL[b, k, 0, i] * NL[b, k, 0, j] - NL[b, k, 1, i] * NL[b, k, 1, j] - NL[b, k, 2, i] * NL[b, k, 2, j] - NL[b, k, 3, i] * NL[b, k, 3, j]
+                    KL[b, k, i, j] = v
+                    KL[b, k, j, i] = v
+        for r in range(nr):
+            s = BR[b, r]
+            for i in range(n):
+                NR[b, r, i] = 0.0
+            for j in range(m):
+                t = AR[b, r, j]
+                if t != 0.0:
+                    s -= t * X0[b, j]
+                    for i in range(n):
+                        NR[b, r, i] -= t * V[b, j, i]
+            S0[b, r] = s

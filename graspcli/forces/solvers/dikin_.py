@@ -66,10 +66,7 @@ def dikin(y, D, c, kappa, beta, gamma, tol, maxit, out):
     L = np.empty((n, n))
     d = np.empty(n)
     w = np.empty(n)
-    zb = np.empty((nl, 4))
-    dzb = np.empty((nl, 4))
-    sr = np.empty(nr)
-    dsr = np.empty(nr)
+    zb, dzb, sr, dsr = K.line_workspace(nl, nr)
     K.rescale(y, D, c, kappa, 1.0, beta, gamma, zb, dzb, sr, dsr, d)
     for it in range(maxit):
         f, active = K.evaluate(y, D, c, kappa, 1.0, beta, gamma, 1, g, H)

@@ -62,7 +62,8 @@ def gradient_flow(y, D, c, kappa, beta, gamma, limit_row, tol, maxit, out):
     yp = np.empty(n)
     hist = np.full(HISTORY, -np.inf)
     nl, nr = Z0.shape[0], S0.shape[0]
-    K.rescale(y, D, c, kappa, 1.0, beta, gamma, np.empty((nl, 4)), np.empty((nl, 4)), np.empty(nr), np.empty(nr), d)
+    zb, dzb, sr, dsr = K.line_workspace(nl, nr)
+    K.rescale(y, D, c, kappa, 1.0, beta, gamma, zb, dzb, sr, dsr, d)
     for it in range(maxit):
         f, active = K.metric_gradient(y, D, c, kappa, 1.0, beta, gamma, Lm, g, H, d)
         if it % CHECK_EVERY == 0:
