@@ -66,3 +66,20 @@ def test_unknown_method_and_unsupported_objective_raise():
         solve_batch([prog])
     with pytest.raises(SolverError):
         solve_batch([build_force_program(cube_four_point(), "min_norm")], method="no-such-method")
+
+
+def test_a_problem_the_kernel_cannot_finish_falls_back_to_clarabel(monkeypatch):
+    from graspcli.forces.solvers import batched_
+
+    real = batched_.run
+
+    def stalling(R, Y, todo, status, iters, info):
+        real(R, Y, todo, status, iters, info)
+        status[0] = 3  # pretend the first problem stalled
+
+    monkeypatch.setattr(batched_, "run", stalling)
+    programs = [build_force_program(s, "min_normal_sum") for s in grasps(9, 3, 4, "point")]
+    sols = solve_batch(programs)
+    assert [s.status for s in sols] == ["optimal"] * 3
+    assert "clarabel" in sols[0].extra["fallback"] and "fallback" not in sols[1].extra
+    assert relative_gap(sols[0].value, solve(programs[0], "clarabel").value) < 1e-12

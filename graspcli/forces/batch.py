@@ -327,6 +327,22 @@ def start_points(R: Reduced, method: str) -> tuple[np.ndarray, np.ndarray, np.nd
     return phase_one(R)
 
 
+def _clarabel_fallback(program: ForceProgram, status: int, iterations: int) -> ForceSolution | None:
+    """clarabel's solution of a program the batched kernel did not finish (None if clarabel cannot take it)."""
+    from graspcli.forces.solvers import SOLVERS
+
+    if program.objective not in SOLVERS["clarabel"][2]:
+        return None
+    from graspcli.forces.solvers.clarabel_ import solve as clarabel_solve
+
+    sol = clarabel_solve(program)
+    if not sol.ok:
+        return None
+    extra = dict(sol.extra, fallback=f"clarabel (the batched kernel {_WHY.get(status, 'failed')} after {iterations} iterations)")
+    return ForceSolution(sol.objective, "batched", sol.status, value=sol.value, x=sol.x, residual=sol.residual,
+                         iterations=sol.iterations, extra=extra)
+
+
 def solve_reduced(R: Reduced, method: str) -> list[ForceSolution]:
     """Start points, then the method's kernel, over one reduced group."""
     Y, status, phase_its = start_points(R, method)
@@ -348,6 +364,12 @@ def solve_reduced(R: Reduced, method: str) -> list[ForceSolution]:
                 kernel.run(R, Y, again, st, its, info)
     out = []
     for b in range(R.size):
+        if ok[b] and st[b] != 0 and method == "batched":
+            # a batched problem its kernel could not finish is handed to clarabel, and says so
+            sol = _clarabel_fallback(R.programs[b], int(st[b]), int(its[b]))
+            if sol is not None:
+                out.append(sol)
+                continue
         if not ok[b]:
             why = "" if R.consistent[b] else "G x = −w_ext has no solution (the load is outside the range of the grasp map)"
             out.append(infeasible_solution(R.programs[b], method, int(phase_its[b]), why))

@@ -431,7 +431,7 @@ def newton(y, D, c, kappa, t, beta, gamma, atol, rtol, maxit, exact, out):
 
 @njit(cache=True, error_model="numpy")
 def path_following(y, D, c, kappa, const, nu, rtol, maxit, stop_index, out):
-    """Barrier path following for min c·y + κ/2‖y‖² over P(y) ≻ 0 (Boyd & Vandenberghe §11.3).
+    """Barrier path following for min c·y + κ/2‖y‖² over P(y) ≻ 0 (Boyd & Vandenberghe §11.3); HTL00's phase I.
 
     Centres t·f₀ − log det P with :func:`newton` for t growing by a factor 20,
     predicting each new centre along the central path's tangent
@@ -558,16 +558,6 @@ def newton_all(Y, DS, C, kappa, beta, gamma, atol, rtol, maxit, exact, todo, sta
     for b in range(Y.shape[0]):
         if todo[b]:
             st, it = newton(Y[b], problem(DS, b), C[b], kappa, 1.0, beta, gamma, atol, rtol, maxit, exact, info[b])
-            status[b] = st
-            iters[b] = it
-
-
-@njit(cache=True, error_model="numpy")
-def path_following_all(Y, DS, C, kappa, CONST, nu, rtol, maxit, todo, status, iters, info):
-    """:func:`path_following` over every problem b with todo[b]."""
-    for b in range(Y.shape[0]):
-        if todo[b]:
-            st, it = path_following(Y[b], problem(DS, b), C[b], kappa, CONST[b], nu, rtol, maxit, -1, info[b])
             status[b] = st
             iters[b] = it
 
