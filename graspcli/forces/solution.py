@@ -70,7 +70,7 @@ def forces_block(system: WrenchSystem, sol: ForceSolution) -> dict:
         out["residual"] = sol.residual
     if sol.status == "infeasible" and sol.certificate is not None:
         out["certificate"] = {"wrench": chop(sol.certificate).tolist(), "margin": sol.certificate_margin}
-    if sol.iterations:
+    if sol.iterations or sol.status == "optimal":  # 0 is data too: an optimal start, a closed form
         out["iterations"] = sol.iterations
     if sol.message:
         out["message"] = sol.message
