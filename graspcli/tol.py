@@ -133,3 +133,26 @@ SCREEN_MARGIN = 1e-6
 #: leaves a net normal wrench of 1e-6 per unit normal force, far inside any
 #: friction cone, so the unit normal forces are an internal force.
 PSI_TOL = 1e-12
+#: Newton-type LMI methods (newton, interior_point, batched) stop when half the
+#: squared Newton decrement, which bounds f − f* for a self-concordant f near
+#: the optimum, is below GFO_TOL·(1 + |f|): 1e-12 leaves four orders of margin
+#: under the 1e-8 relative agreement promised between methods, and Newton's
+#: quadratic convergence makes the last digits cost one iteration.
+GFO_TOL = 1e-12
+
+#: The first-order methods (dikin, gradient_flow) test the same bound every
+#: few steps at 1e-11: they converge linearly, and 1e-11 still keeps three
+#: orders under the 1e-8 agreement.
+GFO_FIRST_ORDER_TOL = 1e-11
+
+#: The batched interior-point method for min_normal_sum and min_norm stops when
+#: the barrier's duality gap ν/t is below this fraction of the objective: a
+#: certified 1e-9, two orders under the promised 1e-7 agreement with clarabel
+#: (whose own default tolerance is 1e-8).
+GFO_GAP_RTOL = 1e-9
+
+#: Iteration caps: Newton-type methods take 5–30 steps on well-posed grasps;
+#: first-order methods are linear and may need tens of thousands on ill-conditioned
+#: ones (limits nearly binding); a step costs about a microsecond.
+GFO_MAXIT = 200
+GFO_FIRST_ORDER_MAXIT = 200000

@@ -13,7 +13,16 @@ objective           cost
 ``min_norm``        Σ_i ‖x_i‖²
 ``closed_form``     Σ_i (fn_i − (fn_min_i + fn_max_i)/2)², by Pott's improved
                     closed form (frictionless sources: cables)
+``analytic_center`` tr(C·P(x)) − log det P(x)  (MLS Problem 3(a))
+``barrier``         tr(Wp·P(x) + Wb·P(x)⁻¹)   (Lippiello et al.)
+``internal_scaling`` λ in x = G⁺(−w_ext) + λ·x_N  (seed 004)
 ==================  ===========================================
+
+P(x) is the block-diagonal LMI of :mod:`graspcli.forces.lmi`: one block per
+contact (1×1 frictionless, 2×2 point or soft) and one 1×1 slack block per
+bound and linear limit. The weights C, Wp, Wb are symmetric matrices over
+P's rows (contacts' blocks in order, then the rows of ``ineq_A``); only their
+diagonal blocks act on a block-diagonal P, so other entries must be zero.
 """
 from __future__ import annotations
 
@@ -29,10 +38,16 @@ OBJECTIVES: dict[str, str] = {
     "min_max_normal": "max fn",
     "min_norm": "Σ ‖x_i‖²",
     "closed_form": "Σ (fn_i − fn_mid_i)² by Pott's improved closed form",
+    "analytic_center": "tr(C P) − log det P",
+    "barrier": "tr(Wp P + Wb P⁻¹)",
+    "internal_scaling": "λ: x = G⁺(−w_ext) + λ x_N",
 }
 
 #: Objectives only for frictionless force sources with upper bounds (cable robots).
 CABLE_ONLY_OBJECTIVES: tuple[str, ...] = ("closed_form",)
+
+#: Objectives whose cost is defined on the LMI P(x) and its weights.
+LMI_OBJECTIVES = ("analytic_center", "barrier")
 
 
 @dataclass(frozen=True)
@@ -54,6 +69,13 @@ class ForceProgram:
     force_max : (k,) float, optional
         Bound on the norm of each contact force ‖B_i x_i‖ (the 3-vector f_i,
         moments excluded) [N]; +inf where a contact has none.
+    C, Wp, Wb : (p̄, p̄) float, optional
+        Weights of ``analytic_center`` (C) and ``barrier`` (Wp, Wb) over the
+        rows of P (identity when None); p̄ = Σ_i (1 or 2) + rows of ``ineq_A``.
+    ineq_band : (r,) float, optional
+        Activation band of each linear-limit row in the LMI objectives [the
+        row's unit]: the row's barrier acts only while its slack is below
+        the band (inf or None: always, as CONTRACT §4 defines the barrier).
     """
 
     system: WrenchSystem
@@ -64,6 +86,10 @@ class ForceProgram:
     ineq_b: FloatArray | None = None
     ineq_labels: tuple[str, ...] = ()
     force_max: FloatArray | None = None
+    C: FloatArray | None = None
+    Wp: FloatArray | None = None
+    Wb: FloatArray | None = None
+    ineq_band: FloatArray | None = None
 
     @property
     def target(self) -> FloatArray:
@@ -82,7 +108,28 @@ class ForceProgram:
             return float(x @ x)
         if self.objective == "closed_form":
             return float(np.sum((fn - 0.5 * (self.fn_min + self.fn_max)) ** 2))
+        if self.objective in LMI_OBJECTIVES:
+            from graspcli.forces.lmi import build_lmi_model, lmi_objective
+
+            return lmi_objective(build_lmi_model(self), x, "log" if self.objective == "analytic_center" else "inv")
+        if self.objective == "internal_scaling":
+            # x − G⁺(−w_ext) = λ x_N with mean fn(x_N) = 1, so λ is the mean added normal force [N]
+            return float(np.mean((x - self.particular_solution())[self.system.normal_indices]))
         raise KeyError(self.objective)
+
+    def particular_solution(self) -> FloatArray:
+        """x₀ = G⁺(−w_ext), the least-norm contact coordinates balancing w_ext (seed 004)."""
+        sysm = self.system
+        Gr = sysm.row_scale[:, None] * sysm.grasp_map
+        x0, *_ = np.linalg.lstsq(Gr, sysm.row_scale * self.target, rcond=None)
+        return x0
+
+    @property
+    def p_rows(self) -> int:
+        """p̄, the number of rows of P (the size of the weight matrices)."""
+        from graspcli.forces.lmi import p_sizes
+
+        return sum(p_sizes(self.system.contacts)) + (0 if self.ineq_A is None else self.ineq_A.shape[0])
 
 
 def build_force_program(
@@ -95,13 +142,22 @@ def build_force_program(
     ineq_b: ArrayLike | None = None,
     ineq_labels: tuple[str, ...] = (),
     force_max: ArrayLike | float | None = None,
+    C: ArrayLike | float | None = None,
+    Wp: ArrayLike | float | None = None,
+    Wb: ArrayLike | float | None = None,
+    ineq_band: ArrayLike | float | None = None,
 ) -> ForceProgram:
     """Assemble a :class:`ForceProgram`; scalars broadcast to every contact.
+
+    Weights C, Wp, Wb are each a positive scalar (times I), a positive
+    diagonal, or a symmetric matrix whose diagonal blocks are positive
+    definite, over P's rows; the contacts' part alone may be given, and the
+    limit rows then get weight 1.
 
     Raises
     ------
     ValueError
-        Unknown objective, or bounds of the wrong shape or order.
+        Unknown objective, or bounds or weights of the wrong shape, order or sign.
     """
     if objective not in OBJECTIVES:
         raise ValueError(f"unknown objective {objective!r}; expected one of {', '.join(OBJECTIVES)}")
@@ -132,4 +188,52 @@ def build_force_program(
         if A.shape != (b.size, system.m):
             raise ValueError(f"ineq_A: expected shape ({b.size}, {system.m}), got {A.shape}")
         A, b = frozen(A), frozen(b)
-    return ForceProgram(system, objective, frozen(lo), frozen(hi), A, b, tuple(ineq_labels), fmax)
+    r = 0 if A is None else A.shape[0]
+    band = None
+    if ineq_band is not None:
+        band = np.broadcast_to(np.asarray(ineq_band, dtype=float), (r,)).copy()
+        if np.any(~(band > 0)):
+            raise ValueError("ineq_band: expected positive bands (inf for none)")
+        band = frozen(band)
+    from graspcli.forces.lmi import p_sizes
+
+    sizes = p_sizes(system.contacts) + (1,) * r
+    weights = {name: weight_matrix(name, v, sizes, r) for name, v in (("C", C), ("Wp", Wp), ("Wb", Wb))}
+    return ForceProgram(system, objective, frozen(lo), frozen(hi), A, b, tuple(ineq_labels), fmax, ineq_band=band, **weights)
+
+
+def weight_matrix(name: str, value: ArrayLike | float | None, sizes: tuple[int, ...], limit_rows: int = 0) -> FloatArray | None:
+    """A weight over P's rows as a checked (p̄, p̄) matrix (None stays None: identity).
+
+    ``sizes`` are the block sizes of P, the last ``limit_rows`` of them the
+    linear-limit rows; a weight over the contacts' rows alone is extended by
+    1 on those rows.
+    """
+    if value is None:
+        return None
+    n = sum(sizes)
+    nc = n - limit_rows
+    W = np.asarray(value, dtype=float)
+    M = None
+    if W.ndim == 0:
+        M = float(W) * np.eye(n)
+    elif W.ndim == 1 and W.size in (n, nc):
+        M = np.diag(np.concatenate((W, np.ones(n - W.size))))
+    elif W.ndim == 2 and W.shape[0] == W.shape[1] and W.shape[0] in (n, nc):
+        M = np.eye(n)
+        M[: W.shape[0], : W.shape[0]] = W
+    if M is None:
+        want = f"{n}" if n == nc else f"{nc} or {n}"
+        raise ValueError(f"{name}: expected a scalar, {want} diagonal entries or a square matrix of that size over the rows of P, got shape {W.shape}")
+    if not np.all(np.isfinite(M)) or not np.allclose(M, M.T, rtol=0, atol=1e-12 * max(1.0, float(np.max(np.abs(M))))):
+        raise ValueError(f"{name}: expected a finite symmetric matrix")
+    mask = np.zeros((n, n), dtype=bool)
+    r = 0
+    for d in sizes:
+        mask[r : r + d, r : r + d] = True
+        if np.min(np.linalg.eigvalsh(M[r : r + d, r : r + d])) <= 0:
+            raise ValueError(f"{name}: the block of rows {r}..{r + d - 1} is not positive definite")
+        r += d
+    if np.any(M[~mask] != 0):
+        raise ValueError(f"{name}: entries outside P's diagonal blocks have no effect on a block-diagonal P; set them to 0")
+    return frozen(M)

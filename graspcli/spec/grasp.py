@@ -15,6 +15,8 @@ from graspcli.spec.records import ContactDefaults, ForcesSpec, GraspSpec, Sampli
 from graspcli.spec.schema import (
     Direction,
     Integer,
+    LimitPairs,
+    Matrix,
     Name,
     NonNegative,
     Positive,
@@ -24,6 +26,7 @@ from graspcli.spec.schema import (
     Vector,
     Vector23,
     Vector36,
+    Weight,
     choice,
     problems_from,
 )
@@ -65,6 +68,8 @@ class ContactModelSpec(Strict):
     name: Name | None = None
     finger: Name | None = None
     joints: JointValues | None = None
+    jacobian: Matrix | None = None
+    torque_limits: LimitPairs | None = None
 
 
 class SamplingModel(Strict):
@@ -98,6 +103,10 @@ class ForcesModel(Strict):
     objective: String = "min_normal_sum"
     method: String | None = None
     max_normal_force: Positive | None = None
+    C: Weight | None = None
+    Wp: Weight | None = None
+    Wb: Weight | None = None
+    torque_band: Positive | None = None
 
 
 class GraspModel(Strict):
@@ -219,6 +228,43 @@ def _check_surface_contacts(model: GraspModel, defaults: ContactDefaults, planar
             problems.append(Problem(path, "synthesis.start", "expected all starts as surface coordinates [u, v] or all as points [x, y, z], not a mix"))
         elif dims == {2} and model.object_.mesh is not None:
             problems.append(Problem(path, "synthesis.start", "a mesh has no global chart: give start points as [x, y, z]"))
+def _joint_limits(c: ContactModelSpec, index: int | None, d: int, p: int, where: str, path: str,
+                  problems: list[Problem], jacobians: dict, torque_limits: dict) -> None:
+    """Check a contact's ``jacobian`` (d or p rows) and ``torque_limits`` (one [lo, hi] per column)."""
+    if c.torque_limits is not None and c.jacobian is None:
+        problems.append(Problem(path, f"{where}.torque_limits", "torque limits need the contact's 'jacobian' (tau = J^T f)"))
+        return
+    if c.jacobian is None:
+        return
+    J = np.array(c.jacobian, dtype=float)
+    if J.shape[0] not in (d, p):
+        problems.append(Problem(path, f"{where}.jacobian", f"expected {d} rows (tip velocity) or {p} rows (tip twist), got {J.shape[0]}"))
+        return
+    if c.torque_limits is not None and len(c.torque_limits) != J.shape[1]:
+        problems.append(Problem(path, f"{where}.torque_limits", f"expected {J.shape[1]} [lo, hi] pairs (one per jacobian column), got {len(c.torque_limits)}"))
+        return
+    if index is None:
+        return
+    jacobians[index] = J
+    if c.torque_limits is not None:
+        torque_limits[index] = np.array(c.torque_limits, dtype=float)
+
+
+def _check_weights(forces_m: ForcesModel, contacts: list[Contact], torque_limits: dict, path: str, problems: list[Problem]) -> None:
+    """The LMI weights must fit P's rows (contacts' blocks, then the finite torque-limit sides)."""
+    from graspcli.forces.lmi import p_sizes
+    from graspcli.forces.program import weight_matrix
+
+    rows = int(sum(np.isfinite(L).sum() for L in torque_limits.values()))
+    sizes = p_sizes(contacts) + (1,) * rows
+    for name in ("C", "Wp", "Wb"):
+        value = getattr(forces_m, name)
+        if value is None:
+            continue
+        try:
+            weight_matrix(name, np.array(value, dtype=float), sizes, rows)
+        except ValueError as exc:
+            problems.append(Problem(path, f"forces.{name}", str(exc).removeprefix(f"{name}: ")))
 
 
 def build_grasp(model: GraspModel, path: str, raw: dict[str, Any], sha: str) -> GraspSpec:
@@ -250,6 +296,8 @@ def build_grasp(model: GraspModel, path: str, raw: dict[str, Any], sha: str) -> 
     hand_grasp, hand_files = hand_for_grasp(model, base, path, problems)
     hand_model = hand_grasp.hand if hand_grasp is not None else None
     contacts: list[Contact] | None = None
+    jacobians: dict[int, np.ndarray] = {}
+    torque_limits: dict[int, np.ndarray] = {}
     sources = [k for k in ("contacts", "sampling", "synthesis") if getattr(model, k) is not None]
     if len(sources) > 1:
         problems.append(Problem(path, sources[1], f"give one of explicit contacts, a sampling section or a synthesis section, not {' and '.join(sources)}"))
@@ -264,6 +312,8 @@ def build_grasp(model: GraspModel, path: str, raw: dict[str, Any], sha: str) -> 
             contact = contact_from_spec(c, defaults, planar, f"contacts[{i}]", path, problems, fallbacks=fb)
             if contact is not None:
                 contacts.append(contact)
+            _joint_limits(c, len(contacts) - 1 if contact is not None else None, d, p, f"contacts[{i}]", path,
+                          problems, jacobians, torque_limits)
 
     analysis = model.analysis or AnalysisModel()
     quality = tuple(analysis.quality) if analysis.quality is not None else DEFAULT_METRICS
@@ -296,6 +346,9 @@ def build_grasp(model: GraspModel, path: str, raw: dict[str, Any], sha: str) -> 
         defaults.mu if defaults.mu is not None else 0.5,
         defaults.mu_torsion or 0.0,
     )
+    if contacts is not None and not problems:
+        _check_weights(forces_m, contacts, torque_limits, path, problems)
+
     sampling = None
     if model.sampling is not None:
         s = model.sampling
@@ -347,13 +400,16 @@ def build_grasp(model: GraspModel, path: str, raw: dict[str, Any], sha: str) -> 
         task_wrench=frozen(wrench),
         quality=quality,
         cone_edges=analysis.cone_edges,
-        forces=ForcesSpec(forces_m.objective, forces_m.method, forces_m.max_normal_force),
+        forces=ForcesSpec(forces_m.objective, forces_m.method, forces_m.max_normal_force,
+                          C=forces_m.C, Wp=forces_m.Wp, Wb=forces_m.Wb, torque_band=forces_m.torque_band),
         sampling=sampling,
         hand=hand,
         warnings=tuple(warnings),
         hand_grasp=hand_grasp,
         synthesis=synthesis,
         defaults=contact_defaults,
+        jacobians={i: frozen(J) for i, J in jacobians.items()},
+        torque_limits={i: frozen(L) for i, L in torque_limits.items()},
     )
 
 

@@ -14,7 +14,13 @@ from graspcli.forces.solution import ForceSolution
 
 #: name → (module, function, objectives it supports)
 SOLVERS: dict[str, tuple[str, str, tuple[str, ...]]] = {
-    "clarabel": ("graspcli.forces.solvers.clarabel_", "solve", ("min_normal_sum", "min_max_normal", "min_norm")),
+    "clarabel": ("graspcli.forces.solvers.clarabel_", "solve", ("min_normal_sum", "min_max_normal", "min_norm", "analytic_center")),
+    "newton": ("graspcli.forces.solvers.newton_", "solve", ("analytic_center", "barrier")),
+    "interior_point": ("graspcli.forces.solvers.interior_point_", "solve", ("analytic_center", "barrier")),
+    "dikin": ("graspcli.forces.solvers.dikin_", "solve", ("analytic_center", "barrier")),
+    "gradient_flow": ("graspcli.forces.solvers.gradient_flow_", "solve", ("analytic_center", "barrier")),
+    "batched": ("graspcli.forces.solvers.batched_", "solve", ("min_normal_sum", "min_norm", "analytic_center", "barrier")),
+    "generalized_inverse": ("graspcli.forces.solvers.generalized_inverse_", "solve", ("internal_scaling",)),
     "closed_form": ("graspcli.forces.solvers.closed_form_", "solve", ("closed_form",)),
 }
 
@@ -24,6 +30,9 @@ DEFAULT_METHOD: dict[str, str] = {
     "min_max_normal": "clarabel",
     "min_norm": "clarabel",
     "closed_form": "closed_form",
+    "analytic_center": "newton",
+    "barrier": "newton",
+    "internal_scaling": "generalized_inverse",
 }
 
 
