@@ -52,6 +52,17 @@ def load_report(path: Path) -> dict:
     return json.loads(Path(path).read_text(), parse_constant=bad)
 
 
+def normalise(obj):
+    """Floats to 9 significant digits, |x| < 1e-9 as 0: what a snapshot pins is what means something."""
+    if isinstance(obj, dict):
+        return {k: normalise(v) for k, v in obj.items()}
+    if isinstance(obj, list):
+        return [normalise(v) for v in obj]
+    if isinstance(obj, float):
+        return 0.0 if abs(obj) < 1e-9 else float(f"{obj:.9g}")
+    return obj
+
+
 @pytest.fixture
 def rng() -> np.random.Generator:
     return np.random.default_rng(20261212)

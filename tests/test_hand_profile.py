@@ -7,6 +7,8 @@ import os
 
 import numpy as np
 import pytest
+
+from conftest import normalise
 import yaml
 from typer.testing import CliRunner
 
@@ -103,15 +105,6 @@ def test_profiles_are_deterministic_across_jobs(out, tmp_path):
         assert (again / f"{name}.profile.yaml").read_bytes() == (out / f"{name}.profile.yaml").read_bytes()
 
 
-def normalise(obj):
-    """Floats to 9 significant digits, |x| < 1e-9 as 0: the snapshot pins what means something."""
-    if isinstance(obj, dict):
-        return {k: normalise(v) for k, v in obj.items()}
-    if isinstance(obj, list):
-        return [normalise(v) for v in obj]
-    if isinstance(obj, float):
-        return 0.0 if abs(obj) < 1e-9 else float(f"{obj:.9g}")
-    return obj
 
 
 @pytest.mark.parametrize("name", NAMES)

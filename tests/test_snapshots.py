@@ -12,19 +12,11 @@ import pytest
 
 from graspcli.batch import RunOptions, run_batch
 
-from conftest import ROOT, SPECS, load_report
+from conftest import ROOT, SPECS, load_report, normalise
 
 SHIPPED = sorted(p.name for p in SPECS.glob("*.yaml"))
 
 
-def normalise(obj):
-    if isinstance(obj, dict):
-        return {k: normalise(v) for k, v in obj.items()}
-    if isinstance(obj, list):
-        return [normalise(v) for v in obj]
-    if isinstance(obj, float):
-        return 0.0 if abs(obj) < 1e-9 else float(f"{obj:.9g}")
-    return obj
 
 
 @pytest.fixture(scope="module")
