@@ -7,10 +7,10 @@ import os
 
 import numpy as np
 import pytest
-
-from conftest import normalise
 import yaml
 from typer.testing import CliRunner
+
+from conftest import normalise
 
 from graspcli.cli.app import app
 from graspcli.hands.se3 import pose, rpy_matrix
