@@ -48,9 +48,10 @@ def test_workspace_rows_equal_point_by_point_solves(name):
         assert row["status"] == f["status"]
         assert row["feasible"] == (f["status"] == "optimal" or f.get("feasible", False))
         if f["status"] == "optimal":
-            assert row["tension_margin"] == pytest.approx(f["tension_margin"], abs=1e-9)
-            assert row["lowest_tension"] == pytest.approx(min(f["tensions"]), abs=1e-9)
-            assert row["highest_tension"] == pytest.approx(max(f["tensions"]), abs=1e-9)
+            # scans use the batched solver, which matches the point solve's optimum to 1e-7 relative
+            assert row["tension_margin"] == pytest.approx(f["tension_margin"], rel=1e-7, abs=1e-7)
+            assert row["lowest_tension"] == pytest.approx(min(f["tensions"]), rel=1e-7, abs=1e-7)
+            assert row["highest_tension"] == pytest.approx(max(f["tensions"]), rel=1e-7, abs=1e-7)
         else:
             assert row["tension_margin"] is None
 

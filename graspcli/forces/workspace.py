@@ -31,7 +31,26 @@ def grid_points(axes: Sequence[tuple[float, float, int]]) -> FloatArray:
 
 
 def solve_all(programs: Sequence[ForceProgram], method: str | None = None) -> list[ForceSolution]:
-    """Solve a list of force programs with one method, in order."""
+    """Solve a list of force programs with one method, in order.
+
+    Without a named method, programs the batched solver handles (its
+    objectives, no contact-force norm bounds) are solved together by it
+    (:func:`graspcli.forces.solve_batch`, same optimum as clarabel to 1e-7
+    relative, clarabel as its fallback); the others one by one.
+    """
+    from graspcli.forces.batch import solve_batch
+    from graspcli.forces.solvers import SOLVERS
+
+    programs = list(programs)
+    if method is None and programs:
+        batchable = [i for i, p in enumerate(programs)
+                     if p.objective in SOLVERS["batched"][2] and p.force_max is None]
+        if len(batchable) > 1:
+            out: list = [None] * len(programs)
+            for i, sol in zip(batchable, solve_batch([programs[i] for i in batchable], "batched")):
+                out[i] = sol
+            # a problem the batched kernel leaves unresolved is decided by the default method
+            return [sol if sol is not None and sol.status != "failed" else solve(p) for sol, p in zip(out, programs)]
     return [solve(p, method) for p in programs]
 
 
