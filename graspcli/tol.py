@@ -133,3 +133,11 @@ SCREEN_MARGIN = 1e-6
 #: leaves a net normal wrench of 1e-6 per unit normal force, far inside any
 #: friction cone, so the unit normal forces are an internal force.
 PSI_TOL = 1e-12
+
+#: A two-finger hand's closing axis is the line between its open fingertip
+#: centres, and its approach axis the part of the palm → grasp-centre (or the
+#: given approach) direction orthogonal to it. Tips closer than this [m], or an
+#: approach whose orthogonal part is shorter than this (in m for the derived
+#: direction, relative for a given unit vector), define no axis: hand files
+#: carry positions to ~1e-6 m, so anything shorter is a coincidence.
+GRIPPER_DEGENERATE = 1e-6

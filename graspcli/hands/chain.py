@@ -123,6 +123,16 @@ class Chain:
             out.append(out[-1] @ twist_exp(j.twist, t))
         return out
 
+    def link_motion(self, theta: ArrayLike, j: int) -> FloatArray:
+        """e^{ξ̂₁θ₁} ⋯ e^{ξ̂ⱼθⱼ} (4, 4): how the link after joint j has moved from θ = 0.
+
+        A point fixed to that link at x (palm frame, θ = 0) is at
+        ``link_motion(θ, j) @ x``; j = 0 is the palm itself (the identity).
+        """
+        if not 0 <= int(j) <= self.n:
+            raise ValueError(f"link index {j} outside 0..{self.n}")
+        return self._products(theta)[int(j)]
+
     def forward(self, theta: ArrayLike) -> FloatArray:
         """Fingertip frame g(θ) (4, 4) in the palm frame."""
         return self._products(theta)[-1] @ self.home

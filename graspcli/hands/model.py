@@ -6,8 +6,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from graspcli.contact.models import ContactModel
+from graspcli.hands.bodies import CollisionBody
 from graspcli.hands.chain import Chain
-from graspcli.typed import FloatArray
+from graspcli.typed import FloatArray, frozen
 
 
 @dataclass(frozen=True)
@@ -28,6 +29,12 @@ class Finger:
         Coulomb friction coefficient [-].
     mu_torsion : float
         Torsional friction coefficient [m].
+    bodies : tuple of CollisionBody
+        The finger's collision geometry; each body's ``link`` counts this
+        finger's joints (0: fixed to the palm).
+    open_joints : (n,) float or None
+        The pre-grasp opening [rad or m], within the limits; None: the lower
+        limits (see :meth:`pregrasp`).
     """
 
     name: str
@@ -37,6 +44,8 @@ class Finger:
     model: ContactModel = ContactModel.POINT
     mu: float = 0.5
     mu_torsion: float = 0.0
+    bodies: tuple[CollisionBody, ...] = ()
+    open_joints: FloatArray | None = None
 
     def __post_init__(self) -> None:
         if not (np.isfinite(self.radius) and self.radius >= 0):
@@ -44,6 +53,36 @@ class Finger:
         if not self.max_force > 0:
             raise ValueError(f"finger {self.name!r}: max_force must be positive, got {self.max_force:g}")
         object.__setattr__(self, "model", ContactModel(self.model))
+        bodies = tuple(self.bodies)
+        for b in bodies:
+            if b.link > self.chain.n:
+                raise ValueError(f"finger {self.name!r}: body {b.name!r} is fixed after joint {b.link}, but the finger has {self.chain.n}")
+        object.__setattr__(self, "bodies", bodies)
+        if self.open_joints is not None:
+            q = np.asarray(self.open_joints, dtype=float)
+            lim = self.chain.limits
+            if q.shape != (self.chain.n,) or np.any(q < lim[:, 0]) or np.any(q > lim[:, 1]):
+                raise ValueError(f"finger {self.name!r}: the opening needs {self.chain.n} joint values within the limits, got {q.tolist()}")
+            object.__setattr__(self, "open_joints", frozen(q))
+
+    def pregrasp(self) -> FloatArray:
+        """Joint values of the open finger before it closes on a grasp [rad or m].
+
+        The given opening, else the lower joint limits (a parallel jaw is open
+        at its lower limits).
+
+        Raises
+        ------
+        ValueError
+            When a joint has no lower limit and no opening is given.
+        """
+        if self.open_joints is not None:
+            return np.array(self.open_joints)
+        lo = self.chain.limits[:, 0]
+        if not np.all(np.isfinite(lo)):
+            free = [j.name for j, v in zip(self.chain.joints, lo) if not np.isfinite(v)]
+            raise ValueError(f"finger {self.name!r}: joints {free} have no lower limit, so the open finger is undefined")
+        return lo.copy()
 
     @property
     def joint_names(self) -> tuple[str, ...]:
@@ -56,10 +95,15 @@ class Hand:
 
     ``joint_names`` is the hand's joint order (fingers in order, joints from
     the palm outwards): the order of every joint vector the profile writes.
+    ``bodies`` are the palm's collision bodies; ``approach`` the palm-frame
+    direction in which the hand moves towards an object (None: derived from
+    the fingers, see :mod:`graspcli.hands.gripper`).
     """
 
     name: str
     fingers: tuple[Finger, ...]
+    bodies: tuple[CollisionBody, ...] = ()
+    approach: FloatArray | None = None
 
     def __post_init__(self) -> None:
         fingers = tuple(self.fingers)
@@ -72,6 +116,16 @@ class Hand:
         if len(set(joints)) != len(joints):
             raise ValueError("joint names must be unique across the hand")
         object.__setattr__(self, "fingers", fingers)
+        bodies = tuple(self.bodies)
+        if any(b.link != 0 for b in bodies):
+            raise ValueError("palm bodies are fixed to the palm (link 0)")
+        object.__setattr__(self, "bodies", bodies)
+        if self.approach is not None:
+            a = np.asarray(self.approach, dtype=float)
+            na = float(np.linalg.norm(a))
+            if a.shape != (3,) or not na > 0:
+                raise ValueError("approach must be a non-zero 3-vector")
+            object.__setattr__(self, "approach", frozen(a / na))
 
     def finger(self, name: str) -> Finger:
         for f in self.fingers:

@@ -70,12 +70,15 @@ def sphere_target(contact: Contact, radius: float, object_pose: FloatArray) -> F
 
 
 def place(index: int, contact: Contact, finger: Finger, object_pose: FloatArray,
-          joints: ArrayLike | None = None, *, seed: int = 0) -> Placement:
-    """Put ``finger``'s tip on ``contact``: check given ``joints``, or solve for them."""
+          joints: ArrayLike | None = None, *, seed: int = 0, starts: int = 8) -> Placement:
+    """Put ``finger``'s tip on ``contact``: check given ``joints``, or solve for them.
+
+    ``starts`` is the number of inverse-kinematics starts (see :func:`reach`).
+    """
     target = sphere_target(contact, finger.radius, object_pose)
     if joints is not None:
         th = np.asarray(joints, dtype=float)
         res = float(np.linalg.norm(finger.chain.forward(th)[:3, 3] - target))
         return Placement(index, finger, frozen(th), frozen(target), res, "given")
-    sol = reach(finger.chain, target, seed=seed)
+    sol = reach(finger.chain, target, seed=seed, starts=starts)
     return Placement(index, finger, sol.theta, frozen(target), sol.residual, "ik", sol.iterations)

@@ -1,0 +1,103 @@
+"""Collision bodies of a hand: boxes, capsules and spheres fixed to the palm or to a finger link.
+
+A body is given by its pose in the palm frame at zero joint values and the
+link it is fixed to: the palm (link 0) or the link after joint j of one
+finger. At joint values θ it has moved with that link, by the product of
+exponentials of the finger's first j joints (MLS eq. 3.3 without the tool
+frame):
+
+.. math:: g_b(θ) = e^{\\hat\\xi_1θ_1} \\cdots e^{\\hat\\xi_jθ_j}\\, g_b(0)
+
+so a body on the distal link of a finger moves rigidly with its fingertip,
+and a body on a proximal link ignores the joints beyond it.
+"""
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+
+import numpy as np
+
+from graspcli.typed import ArrayLike, FloatArray, frozen
+
+#: Shapes a body may have, with the meaning of ``size``.
+SHAPES = {
+    "box": "full extents [x, y, z] along the body's axes [m]",
+    "capsule": "[radius, length] of a capsule along the body's z axis; length between its end-cap centres [m]",
+    "sphere": "[radius] [m]",
+}
+
+
+@dataclass(frozen=True)
+class CollisionBody:
+    """One convex piece of a hand's collision geometry.
+
+    Attributes
+    ----------
+    name : str
+        For messages and reports (e.g. ``palm.bodies[0]``).
+    shape : str
+        ``box``, ``capsule`` or ``sphere``.
+    size : tuple of float
+        See :data:`SHAPES` [m].
+    pose : (4, 4) float
+        The body's frame in the palm frame at zero joint values (its centre
+        and axes).
+    link : int
+        Joints of its finger it moves with (0: fixed to the palm).
+    """
+
+    name: str
+    shape: str
+    size: tuple[float, ...]
+    pose: FloatArray
+    link: int = 0
+
+    def __post_init__(self) -> None:
+        want = {"box": 3, "capsule": 2, "sphere": 1}.get(self.shape)
+        if want is None:
+            raise ValueError(f"body {self.name!r}: unknown shape {self.shape!r}; expected one of {', '.join(SHAPES)}")
+        size = tuple(float(v) for v in self.size)
+        if len(size) != want or not all(np.isfinite(v) and v > 0 for v in size):
+            raise ValueError(f"body {self.name!r}: a {self.shape} needs {SHAPES[self.shape]}, positive, got {list(size)}")
+        g = np.asarray(self.pose, dtype=float)
+        if g.shape != (4, 4) or not np.allclose(g[:3, :3].T @ g[:3, :3], np.eye(3), atol=1e-9):
+            raise ValueError(f"body {self.name!r}: pose must be a (4, 4) rigid transform")
+        if int(self.link) < 0:
+            raise ValueError(f"body {self.name!r}: link must be >= 0, got {self.link}")
+        object.__setattr__(self, "size", size)
+        object.__setattr__(self, "pose", frozen(g))
+        object.__setattr__(self, "link", int(self.link))
+
+    @property
+    def bounding_radius(self) -> float:
+        """Radius of the smallest sphere about the body's centre that holds it [m]."""
+        if self.shape == "box":
+            return 0.5 * float(np.linalg.norm(self.size))
+        if self.shape == "capsule":
+            return self.size[0] + 0.5 * self.size[1]
+        return self.size[0]
+
+
+def body_pose(body: CollisionBody, chain, theta: ArrayLike | None) -> FloatArray:
+    """The body's pose (4, 4) in the palm frame at the finger's joint values ``theta``.
+
+    ``chain`` is the finger's :class:`~graspcli.hands.chain.Chain` (None for a palm body).
+    """
+    if body.link == 0:
+        return np.array(body.pose)
+    if chain is None or theta is None:
+        raise ValueError(f"body {body.name!r} moves with joint {body.link} of a finger: give its chain and joint values")
+    return chain.link_motion(theta, body.link) @ body.pose
+
+
+def hand_bodies(hand, thetas: Mapping[str, ArrayLike]) -> list[tuple[CollisionBody, FloatArray]]:
+    """Every body of ``hand`` with its palm-frame pose, fingers at ``thetas`` (finger name → θ).
+
+    Palm bodies first, then each finger's in the hand's finger order.
+    """
+    out = [(b, np.array(b.pose)) for b in hand.bodies]
+    for f in hand.fingers:
+        for b in f.bodies:
+            out.append((b, body_pose(b, f.chain, thetas.get(f.name))))
+    return out
