@@ -1,4 +1,4 @@
-"""Candidate pipeline: sample → collision-free → force closure → score → keep the best.
+"""Candidate pipeline: sample → collision-free → (gripper approach) → force closure → score → keep the best.
 
 :func:`select_grasps` is the numerical core of ``analyze`` on a ``sampling:``
 spec. It knows nothing of specs or reports: it takes a surface, the contact
@@ -14,6 +14,7 @@ import numpy as np
 
 from graspcli.closure import force_closure
 from graspcli.contact.models import Contact, ContactModel
+from graspcli.sampling.approach import BLOCKED, UNREACHED, ApproachChecker
 from graspcli.sampling.collision import FingertipChecker
 from graspcli.sampling.samplers import METHODS, CandidateSet, antipodal_candidates, surface_candidates
 from graspcli.sampling.screen import closure_screen
@@ -77,8 +78,11 @@ class Selection:
     counts : dict
         ``tried`` (candidates sampled), ``rejected_collision``,
         ``not_force_closure``, ``force_closure``, ``kept``; for antipodal
-        sampling also ``draws`` and ``rejected_antipodal``. ``screened`` says
+        sampling also ``draws`` and ``rejected_antipodal``; with a gripper
+        also ``rejected_reach`` and ``rejected_approach``. ``screened`` says
         how many closure verdicts came from :func:`closure_screen`.
+    approaches : tuple of int or None
+        With a gripper: the approach angle index of each kept grasp.
     """
 
     candidates: CandidateSet
@@ -86,6 +90,7 @@ class Selection:
     scores: tuple[float, ...]
     contacts: tuple[tuple[Contact, ...], ...]
     counts: dict = field(default_factory=dict)
+    approaches: tuple[int, ...] | None = None
 
 
 def sample_candidates(surface: SamplingSurface, request: SamplingRequest, contact: ContactSpec, seed: int | None = None) -> CandidateSet:
@@ -119,6 +124,12 @@ class Evaluation:
         The ranking metric of each of ``closed``.
     screened : int
         Verdicts the fast screen decided.
+    unreached, blocked : int
+        With a gripper: collision-free candidates whose fingertips the jaws
+        cannot reach, and reached ones whose every approach angle collides.
+    approaches : tuple of int or None
+        With a gripper: the approach angle index of each of ``closed``; None
+        when no approach was checked.
     """
 
     lo: int
@@ -127,6 +138,9 @@ class Evaluation:
     closed: tuple[int, ...]
     scores: tuple[float, ...]
     screened: int
+    unreached: int = 0
+    blocked: int = 0
+    approaches: tuple[int, ...] | None = None
 
 
 def evaluate_candidates(
@@ -138,20 +152,33 @@ def evaluate_candidates(
     checker: FingertipChecker,
     lo: int = 0,
     hi: int | None = None,
+    approach: ApproachChecker | None = None,
 ) -> Evaluation:
-    """Collision check, force closure and score of candidates ``lo ≤ i < hi``.
+    """Collision check, gripper approach, force closure and score of candidates ``lo ≤ i < hi``.
 
     Each candidate is judged on its own, so evaluating the candidates in any
     split and concatenating the :class:`Evaluation` records gives exactly
-    what one pass gives.
+    what one pass gives. With ``approach`` (a two-finger hand), a
+    collision-free pair must also be reached by the jaws and have a
+    collision-free approach angle (:mod:`graspcli.sampling.approach`).
     """
     hi = cands.n if hi is None else min(int(hi), cands.n)
     lo = min(max(int(lo), 0), hi)
     free = checker.collision_free(cands.points[lo:hi], cands.tip_normals[lo:hi])
     closed, scores, screened = [], [], 0
+    angles: list[int] = []
+    unreached = blocked = 0
     for j in np.flatnonzero(free):
         i = lo + int(j)
         contacts = make_contacts(cands.points[i], cands.normals[i], contact)
+        if approach is not None:
+            verdict_a = approach.check(contacts)
+            if verdict_a.status == UNREACHED:
+                unreached += 1
+                continue
+            if verdict_a.status == BLOCKED:
+                blocked += 1
+                continue
         system = system_of(contacts)
         verdict = closure_screen(system)
         if verdict is None:
@@ -161,7 +188,10 @@ def evaluate_candidates(
         if verdict:
             closed.append(i)
             scores.append(float(score(system)))
-    return Evaluation(lo, hi, int(np.count_nonzero(free)), tuple(closed), tuple(scores), screened)
+            if approach is not None:
+                angles.append(int(verdict_a.angle_index))
+    return Evaluation(lo, hi, int(np.count_nonzero(free)), tuple(closed), tuple(scores), screened,
+                      unreached, blocked, tuple(angles) if approach is not None else None)
 
 
 def rank(
@@ -188,7 +218,10 @@ def rank(
         raise ValueError(f"candidate evaluations cover {covered} of {cands.n} candidates")
     closed = [i for e in evs for i in e.closed]
     scores = [v for e in evs for v in e.scores]
+    gripper = bool(evs) and all(e.approaches is not None for e in evs)
+    angles = [k for e in evs for k in e.approaches] if gripper else []
     n_free = sum(e.free for e in evs)
+    n_unreached, n_blocked = sum(e.unreached for e in evs), sum(e.blocked for e in evs)
     sign = -1.0 if higher_is_better else 1.0
     # a metric that cannot be evaluated (NaN) ranks last, never at random
     order = sorted(range(len(closed)), key=lambda j: (np.isnan(scores[j]), sign * np.nan_to_num(scores[j]), closed[j]))
@@ -197,7 +230,7 @@ def rank(
     counts = {
         "tried": cands.n,
         "rejected_collision": cands.n - n_free,
-        "not_force_closure": n_free - len(closed),
+        "not_force_closure": n_free - n_unreached - n_blocked - len(closed),
         "force_closure": len(closed),
         "kept": len(kept),
         "screened": sum(e.screened for e in evs),
@@ -205,12 +238,16 @@ def rank(
     if cands.method == "antipodal":
         counts["draws"] = cands.draws
         counts["rejected_antipodal"] = cands.rejected_antipodal
+    if gripper:
+        counts["rejected_reach"] = n_unreached
+        counts["rejected_approach"] = n_blocked
     return Selection(
         candidates=cands,
         kept=kept,
         scores=tuple(scores[j] for j in order),
         contacts=tuple(make_contacts(cands.points[i], cands.normals[i], contact) for i in kept),
         counts=counts,
+        approaches=tuple(angles[j] for j in order) if gripper else None,
     )
 
 
@@ -223,6 +260,7 @@ def select_grasps(
     higher_is_better: bool,
     *,
     seed: int | None = None,
+    approach: ApproachChecker | None = None,
 ) -> Selection:
     """Sample, drop colliding grasps, decide force closure, rank by ``score``, keep the best.
 
@@ -236,8 +274,10 @@ def select_grasps(
         Ranking direction of ``score``.
     seed
         Overrides ``request.seed`` (the command line's ``--seed``).
+    approach
+        A two-finger hand's approach check (built on ``surface``'s collision geometry).
     """
     cands = sample_candidates(surface, request, contact, seed)
     checker = FingertipChecker(surface.collision_geometry(), request.finger_radius)
-    ev = evaluate_candidates(cands, request, contact, system_of, score, checker)
+    ev = evaluate_candidates(cands, request, contact, system_of, score, checker, approach=approach)
     return rank(cands, [ev], request, contact, higher_is_better)
