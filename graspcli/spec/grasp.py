@@ -76,6 +76,9 @@ class SamplingModel(Strict):
     finger_radius: NonNegative = 0.008
     smooth_normals: StrictBool = False
     max_draws: PositiveInt | None = None
+    approaches: PositiveInt = 8
+    approach_distance: NonNegative = 0.05
+    approach_steps: PositiveInt = 5
 
 
 class SynthesisModel(Strict):
@@ -299,8 +302,23 @@ def build_grasp(model: GraspModel, path: str, raw: dict[str, Any], sha: str) -> 
     sampling = None
     if model.sampling is not None:
         s = model.sampling
-        sampling = SamplingSpec(s.method, s.fingers, s.candidates, s.keep, s.seed, s.finger_radius,
-                                smooth_normals=s.smooth_normals, max_draws=s.max_draws)
+        radius = s.finger_radius
+        if hand_grasp is not None:  # a gripper: its fingertips and their contact model
+            f = hand_grasp.hand.fingers[0]
+            radius = f.radius
+            contact_defaults, shadowed = ContactDefaults(f.model.value, f.mu, f.mu_torsion), contact_defaults
+            differ = [k for k in ("model", "mu", "mu_torsion")
+                      if getattr(defaults, k) is not None and getattr(shadowed, k) != getattr(contact_defaults, k)]
+            if differ:
+                warnings.append(f"defaults.{', defaults.'.join(differ)}: sampled contacts take the model of hand "
+                                f"{hand_grasp.hand.name!r}'s fingertips ({f.model.value}, mu {f.mu:g}, mu_torsion {f.mu_torsion:g})")
+        elif model.hand is None:
+            for key in ("approaches", "approach_distance", "approach_steps"):
+                if key in s.model_fields_set:
+                    problems.append(Problem(path, f"sampling.{key}", "the approach check needs a two-finger hand (set 'hand:')"))
+        sampling = SamplingSpec(s.method, s.fingers, s.candidates, s.keep, s.seed, radius,
+                                smooth_normals=s.smooth_normals, max_draws=s.max_draws, approaches=s.approaches,
+                                approach_distance=s.approach_distance, approach_steps=s.approach_steps)
     synthesis = None
     if model.synthesis is not None:
         y = model.synthesis

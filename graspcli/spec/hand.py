@@ -21,12 +21,14 @@ from pydantic import BeforeValidator, ValidationError
 
 from graspcli.contact.models import ContactModel
 from graspcli.errors import Problem, SpecError
+from graspcli.hands.bodies import CollisionBody
 from graspcli.hands.chain import Chain, Joint, JointType
 from graspcli.hands.model import Finger, Hand
 from graspcli.hands.se3 import pose, prismatic_twist, revolute_twist, rpy_matrix
 from graspcli.spec.records import HandGraspSpec
-from graspcli.spec.schema import Name, NonNegative, Positive, Strict, String, Vector, Vector3, choice, problems_from
+from graspcli.spec.schema import Integer, Name, NonNegative, Positive, Strict, String, Vector, Vector3, choice, problems_from
 from graspcli.spec.yamlio import load_yaml
+from graspcli.tol import ZERO_NORMAL
 from graspcli.typed import frozen
 
 MODEL_NAMES = tuple(m.value for m in ContactModel)
@@ -63,6 +65,21 @@ class JointModel(Strict):
     max_torque: Positive
 
 
+class BodyModel(Strict):
+    name: Name | None = None
+    box: Vector | None = None
+    capsule: Vector | None = None
+    sphere: Positive | None = None
+    position: Vector3 = (0.0, 0.0, 0.0)
+    rpy: Vector3 = (0.0, 0.0, 0.0)
+    link: Integer | None = None
+
+
+class PalmModel(Strict):
+    bodies: list[BodyModel] | None = None
+    approach: Vector3 | None = None
+
+
 class FingerModel(Strict):
     name: Name
     joints: list[JointModel] | None = None
@@ -76,12 +93,15 @@ class FingerModel(Strict):
     model: choice(*MODEL_NAMES) = "point"
     mu: Positive = 0.5
     mu_torsion: NonNegative = 0.0
+    bodies: list[BodyModel] | None = None
+    open: Vector | None = None
 
 
 class HandModel(Strict):
     name: Name | None = None
     urdf: String | None = None
     palm_link: String | None = None
+    palm: PalmModel | None = None
     fingers: list[FingerModel]
 
 
@@ -142,6 +162,69 @@ def _poe_chain(f: FingerModel, where: str, path: str, problems: list[Problem]) -
     return Chain(tuple(joints), pose_matrix(f.tip))
 
 
+_SHAPE_SIZES = {"box": (3, "full extents [x, y, z] [m]"), "capsule": (2, "[radius, length] [m]")}
+
+
+def _bodies(models: list[BodyModel] | None, where: str, path: str, problems: list[Problem],
+            owner: str, joints: int | None, named: dict[str, str]) -> tuple[CollisionBody, ...]:
+    """The collision bodies of the palm (``joints`` None) or of a finger with ``joints`` joints.
+
+    ``named`` maps the body names already used in the hand to where; a body's
+    default name is ``OWNER.bodies[j]``.
+    """
+    out = []
+    for j, b in enumerate(models or []):
+        w = f"{where}[{j}]"
+        given = [k for k in ("box", "capsule", "sphere") if getattr(b, k) is not None]
+        if len(given) != 1:
+            found = "none" if not given else " and ".join(given)
+            problems.append(Problem(path, w, f"expected exactly one shape of box, capsule, sphere; got {found}"))
+            continue
+        kind = given[0]
+        size = getattr(b, kind)
+        size = (size,) if kind == "sphere" else tuple(size)
+        if kind in _SHAPE_SIZES:
+            want, what = _SHAPE_SIZES[kind]
+            if len(size) != want or any(v <= 0 for v in size):
+                problems.append(Problem(path, f"{w}.{kind}", f"expected {what}: {want} positive numbers, got {list(size)}"))
+                continue
+        if joints is None:
+            if b.link is not None:
+                problems.append(Problem(path, f"{w}.link", "palm bodies are fixed to the palm; 'link' is for a finger's bodies"))
+                continue
+            link = 0
+        else:
+            link = joints if b.link is None else b.link
+            if not 0 <= link <= joints:
+                problems.append(Problem(path, f"{w}.link", f"finger {owner!r} has {joints} joint{'s' if joints != 1 else ''}; "
+                                        f"expected 0 (the palm) to {joints} (after its last joint), got {link}"))
+                continue
+        name = b.name or f"{owner}.bodies[{j}]"
+        if name in named:
+            problems.append(Problem(path, f"{w}.name", f"body name {name!r} is already used by {named[name]}"))
+            continue
+        named[name] = w
+        g = pose(rpy_matrix(b.rpy), b.position)
+        out.append(CollisionBody(name, kind, size, g, link))
+    return tuple(out)
+
+
+def _opening(f: FingerModel, chain: Chain, where: str, path: str, problems: list[Problem]):
+    """A finger's pre-grasp opening (``open:``), checked against its chain; None when not given."""
+    if f.open is None:
+        return None
+    q = np.array(f.open)
+    if q.size != chain.n:
+        problems.append(Problem(path, f"{where}.open", f"finger {f.name!r} has {chain.n} joints ({', '.join(chain.names)}), got {q.size} values"))
+        return None
+    lim = chain.limits
+    out = [n for n, v, (lo, hi) in zip(chain.names, q, lim) if not lo <= v <= hi]
+    if out:
+        problems.append(Problem(path, f"{where}.open", f"expected values within the joint limits; {', '.join(map(repr, out))} outside {lim.tolist()}"))
+        return None
+    return frozen(q)
+
+
 def build_hand(model: HandModel, path: str) -> tuple[Hand, list[str]]:
     """The Hand record of a validated hand model, and the files it depends on."""
     problems: list[Problem] = []
@@ -173,6 +256,9 @@ def build_hand(model: HandModel, path: str) -> tuple[Hand, list[str]]:
             problems.append(Problem(path, "palm_link", "a palm link is named only when the hand has a 'urdf'"))
         chains = [_poe_chain(f, f"fingers[{i}]", path, problems) for i, f in enumerate(model.fingers)]
 
+    palm = model.palm or PalmModel()
+    named: dict[str, str] = {}  # body name → where it is defined
+    palm_bodies = _bodies(palm.bodies, "palm.bodies", path, problems, "palm", None, named)
     seen: dict[str, str] = {}
     fingers: list[Finger] = []
     for i, (f, chain) in enumerate(zip(model.fingers, chains)):
@@ -185,7 +271,9 @@ def build_hand(model: HandModel, path: str) -> tuple[Hand, list[str]]:
             problems.append(Problem(path, f"{where}.mu_torsion", f"expected a positive length for model {mdl.value!r}, got {f.mu_torsion:g}"))
             continue
         if chain is not None:
-            fingers.append(Finger(f.name, chain, f.radius, f.max_force, mdl, f.mu, f.mu_torsion))
+            bodies = _bodies(f.bodies, f"{where}.bodies", path, problems, f.name, chain.n, named)
+            opening = _opening(f, chain, where, path, problems)
+            fingers.append(Finger(f.name, chain, f.radius, f.max_force, mdl, f.mu, f.mu_torsion, bodies, opening))
     if not problems:
         owner: dict[str, str] = {}
         for f in fingers:
@@ -193,11 +281,17 @@ def build_hand(model: HandModel, path: str) -> tuple[Hand, list[str]]:
                 if j in owner:
                     problems.append(Problem(path, "fingers", f"joint name {j!r} is used by fingers {owner[j]!r} and {f.name!r}"))
                 owner.setdefault(j, f.name)
+    approach = None
+    if palm.approach is not None:
+        if np.linalg.norm(palm.approach) <= ZERO_NORMAL:
+            problems.append(Problem(path, "palm.approach", f"expected a non-zero 3-vector, got {list(palm.approach)}"))
+        else:
+            approach = frozen(np.array(palm.approach))
     if not model.fingers:
         problems.append(Problem(path, "fingers", "expected at least one finger"))
     if problems:
         raise SpecError(problems)
-    return Hand(model.name or Path(path).stem, tuple(fingers)), files
+    return Hand(model.name or Path(path).stem, tuple(fingers), palm_bodies, approach), files
 
 
 def load_hand(path: str | Path) -> tuple[Hand, list[str]]:
@@ -252,8 +346,15 @@ def hand_for_grasp(model: Any, base: Path, path: str, problems: list[Problem]) -
     n0 = len(problems)
     if model.planar:
         problems.append(Problem(path, "hand", "a hand needs a spatial spec (planar: false)"))
+    if model.sampling is not None and model.contacts is None:
+        _check_gripper(model, hand, str(hp), path, problems)
+        if len(problems) > n0:
+            return None, files
+        fingers = hand.finger_names
+        return HandGraspSpec(str(hp), hand, frozen(np.eye(4)), fingers, (None,) * len(fingers)), files
     if model.contacts is None:
-        problems.append(Problem(path, "hand", "a hand needs explicit contacts, each with 'finger:' (sampling with a hand is not supported)"))
+        problems.append(Problem(path, "hand", "a hand needs explicit contacts, each with 'finger:', or a 'sampling:' section "
+                                "(synthesis with a hand is not supported)"))
     used: dict[str, int] = {}
     fingers, joints = [], []
     for i, c in enumerate(contacts):
@@ -281,3 +382,39 @@ def hand_for_grasp(model: Any, base: Path, path: str, problems: list[Problem]) -
         return None, files
     g_po = pose_matrix(model.object_pose)
     return HandGraspSpec(str(hp), hand, frozen(g_po), tuple(fingers), tuple(joints)), files
+
+
+def _check_gripper(model: Any, hand: Hand, hand_path: str, path: str, problems: list[Problem]) -> None:
+    """What sampling with a hand needs: a two-finger hand with alike fingertips and a defined opening."""
+    from graspcli.hands.gripper import GripperError, gripper
+
+    n = len(hand.fingers)
+    if n != 2:
+        problems.append(Problem(path, "hand", f"sampling with a hand supports two-finger hands (grippers) only; hand {hand.name!r} has "
+                                f"{n} finger{'s' if n != 1 else ''} ({', '.join(hand.finger_names)}): give explicit contacts with 'finger:' instead"))
+        return
+    s = model.sampling
+    if s.fingers != 2:
+        problems.append(Problem(path, "sampling.fingers", f"a two-finger hand makes 2 contacts; got {s.fingers}"))
+    if model.object_pose is not None:
+        problems.append(Problem(path, "object_pose", "with sampling, the object's pose in the palm frame comes from each sampled grasp: remove object_pose"))
+    f0, f1 = hand.fingers
+    alike = (f0.radius, f0.model, f0.mu, f0.mu_torsion) == (f1.radius, f1.model, f1.mu, f1.mu_torsion)
+    if not alike:
+        problems.append(Problem(path, "hand", f"sampling with hand {hand.name!r} needs both fingers alike (radius, model, mu, "
+                                f"mu_torsion); {f0.name!r} has ({f0.radius:g}, {f0.model.value}, {f0.mu:g}, {f0.mu_torsion:g}), "
+                                f"{f1.name!r} ({f1.radius:g}, {f1.model.value}, {f1.mu:g}, {f1.mu_torsion:g})"))
+    elif "finger_radius" in s.model_fields_set and s.finger_radius != f0.radius:
+        problems.append(Problem(path, "sampling.finger_radius", f"the fingertip radius comes from hand {hand.name!r} "
+                                f"({f0.radius:g} m); got {s.finger_radius:g}: remove finger_radius"))
+    n0 = len(problems)
+    for i, f in enumerate(hand.fingers):
+        try:
+            f.pregrasp()
+        except ValueError as exc:
+            problems.append(Problem(hand_path, f"fingers[{i}].open", f"sampling needs the open finger: {exc}; give open: [joint values]"))
+    if len(problems) == n0:
+        try:
+            gripper(hand)
+        except GripperError as exc:
+            problems.append(Problem(hand_path, exc.field, str(exc)))

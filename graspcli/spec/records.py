@@ -37,6 +37,9 @@ class SamplingSpec:
     options: dict[str, Any] = field(default_factory=dict, compare=False, hash=False)
     smooth_normals: bool = False  # mesh contacts take interpolated vertex normals
     max_draws: int | None = None  # antipodal: first contacts drawn at most (default 20·candidates)
+    approaches: int = 8  # with a two-finger hand: approach angles tried about the contact line
+    approach_distance: float = 0.05  # with a hand: how far the open gripper is backed off [m]
+    approach_steps: int = 5  # with a hand: backed-off poses checked up to approach_distance
 
 
 @dataclass(frozen=True)

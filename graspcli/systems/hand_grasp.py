@@ -78,18 +78,18 @@ class HandGrasp:
         return finger_setpoints(self.system, self.placements, self.jacobians, self.spec.object_pose, x)
 
 
-def place_hand(spec: HandGraspSpec, system: WrenchSystem) -> HandGrasp:
+def place_hand(spec: HandGraspSpec, system: WrenchSystem, placements: tuple[Placement, ...] | None = None) -> HandGrasp:
     """Put each finger on its contact (given joints or IK) and take its contact Jacobian.
 
     IK starts are seeded by the contact's index only, so a hand's joints never
-    change with the run's sampling ``--seed``.
+    change with the run's sampling ``--seed``. ``placements`` already made
+    (e.g. by a sampled grasp's approach check) are taken as they are.
     """
-    placements, jacobians = [], {}
-    hand = spec.hand
-    for i, (c, fname, q) in enumerate(zip(system.contacts, spec.fingers, spec.joints)):
-        pl = place(i, c, hand.finger(fname), spec.object_pose, q, seed=i)
-        placements.append(pl)
-        jacobians[i] = contact_jacobian(pl, c, spec.object_pose)
+    if placements is None:
+        hand = spec.hand
+        placements = tuple(place(i, c, hand.finger(fname), spec.object_pose, q, seed=i)
+                           for i, (c, fname, q) in enumerate(zip(system.contacts, spec.fingers, spec.joints)))
+    jacobians = {pl.contact: contact_jacobian(pl, system.contacts[pl.contact], spec.object_pose) for pl in placements}
     return HandGrasp(spec, system, tuple(placements), jacobians)
 
 
@@ -116,6 +116,15 @@ def _finite(v: float) -> float | None:
 
 def attach_hand(report: dict, entry: dict, hg: HandGrasp, command: str) -> None:
     """Add the ``hand`` (and under analyze ``grasp_properties``) block and the profile."""
+    setpoints = describe_hand(entry, hg, command)
+    report[PROFILE_KEY] = profile(report, entry, hg, setpoints)
+
+
+def describe_hand(entry: dict, hg: HandGrasp, command: str) -> list[FingerSetpoint] | None:
+    """Add the ``hand`` (and under analyze ``grasp_properties``) block to a grasp entry.
+
+    Returns the set-points when the grasp is within every limit of the hand, else None.
+    """
     spec = hg.spec
     block: dict = {"name": spec.hand.name, "file": spec.path, "dof": spec.hand.dof,
                    "fingers": [_finger_record(pl) for pl in hg.placements]}
@@ -156,17 +165,40 @@ def attach_hand(report: dict, entry: dict, hg: HandGrasp, command: str) -> None:
         joints = tuple(n for pl in hg.placements for n in pl.finger.joint_names)
         props = grasp_properties(hg.system, Jh, best_internal_force(hg.system))
         entry["grasp_properties"] = props.report(joints, entry.get("force_closure"))
-    report[PROFILE_KEY] = profile(report, entry, hg, setpoints if status == "feasible" else None)
+    return setpoints if status == "feasible" else None
 
 
-def _pose_record(g: FloatArray) -> dict:
+def pose_record(g: FloatArray) -> dict:
+    """``{position, rpy}`` of a (4, 4) pose [m, rad]."""
     return {"position": chop(g[:3, 3]).tolist(), "rpy": chop(rpy_from_matrix(g[:3, :3])).tolist()}
 
 
 def profile(report: dict, entry: dict, hg: HandGrasp, setpoints: list[FingerSetpoint] | None) -> dict:
-    """The hardware profile (contract §5); set-points only for a grasp within every limit."""
+    """The hardware profile (contract §5) of one grasp; set-points only for a grasp within every limit."""
+    return profile_document(report, hg.spec, hg.spec.object_pose, [profile_grasp(entry, hg, setpoints)])
+
+
+def profile_document(report: dict, spec: HandGraspSpec, object_pose: FloatArray | None, grasps: list[dict]) -> dict:
+    """The profile around its grasp records (:func:`profile_grasp`), ``object_pose`` that of the first."""
+    hand = spec.hand
+    return {
+        "format": PROFILE_FORMAT,
+        "name": report.get("name"),
+        "spec": report.get("spec"),
+        "hand": {"name": hand.name, "file": spec.path},
+        "object_pose": None if object_pose is None else pose_record(object_pose),
+        "joint_order": list(hand.joint_names),
+        "units": {"length": "m", "angle": "rad", "force": "N", "moment": "N m",
+                  "torque": "N m (N for prismatic joints)"},
+        "grasps": grasps,
+    }
+
+
+def profile_grasp(entry: dict, hg: HandGrasp, setpoints: list[FingerSetpoint] | None, extra: dict | None = None) -> dict:
+    """One grasp of the profile; ``extra`` keys (e.g. a sampled grasp's pose) follow its status."""
     hand = hg.spec.hand
     grasp: dict = {"id": entry.get("id", 0), "feasible": setpoints is not None, "status": entry["hand"]["status"]}
+    grasp.update(extra or {})
     if setpoints is None:
         grasp["reason"] = entry["hand"].get("message", "")
     else:
@@ -197,14 +229,4 @@ def profile(report: dict, entry: dict, hg: HandGrasp, setpoints: list[FingerSetp
         grasp["idle_fingers"] = idle
         grasp["joint_positions"] = [float(by_joint[n][0]) if n in by_joint else None for n in hand.joint_names]
         grasp["joint_torques"] = [float(by_joint[n][1]) if n in by_joint else 0.0 for n in hand.joint_names]
-    return {
-        "format": PROFILE_FORMAT,
-        "name": report.get("name"),
-        "spec": report.get("spec"),
-        "hand": {"name": hand.name, "file": hg.spec.path},
-        "object_pose": _pose_record(hg.spec.object_pose),
-        "joint_order": list(hand.joint_names),
-        "units": {"length": "m", "angle": "rad", "force": "N", "moment": "N m",
-                  "torque": "N m (N for prismatic joints)"},
-        "grasps": [grasp],
-    }
+    return grasp

@@ -9,13 +9,22 @@ certificate, every quality metric, forces). A ``synthesis:`` spec goes to
 """
 from __future__ import annotations
 
+from dataclasses import replace
+
+import numpy as np
+
 from graspcli.contact.models import ContactModel
+from graspcli.hands.gripper import gripper
 from graspcli.quality import HIGHER_IS_BETTER, METRICS, QualityContext
+from graspcli.sampling.approach import ApproachChecker, GraspPose
 from graspcli.sampling.collision import FingertipChecker
 from graspcli.sampling.pipeline import ContactSpec, Evaluation, SamplingRequest, evaluate_candidates, rank, sample_candidates
 from graspcli.sampling.surfaces import sampling_surface
 from graspcli.spec.records import GraspSpec
+from graspcli.systems import PROFILE_KEY
 from graspcli.systems.grasp import analyze_contacts, report_head, wrench_system
+from graspcli.systems.hand_grasp import describe_hand, place_hand, pose_record, profile_document, profile_grasp
+from graspcli.tol import chop
 
 
 def contact_spec(spec: GraspSpec) -> ContactSpec:
@@ -37,7 +46,12 @@ class _Setup:
         self.metric = METRICS[self.rank_by]
         self.higher_is_better = HIGHER_IS_BETTER.get(self.rank_by, True)
         self.cands = sample_candidates(self.surface, self.request, self.contact)
-        self.checker = FingertipChecker(self.surface.collision_geometry(), s.finger_radius)
+        geometry = self.surface.collision_geometry()
+        self.checker = FingertipChecker(geometry, s.finger_radius)
+        self.approach = None
+        if spec.hand_grasp is not None:  # a two-finger hand: its bodies along the approach
+            self.approach = ApproachChecker(gripper(spec.hand_grasp.hand), geometry, s.approaches,
+                                            s.approach_distance, s.approach_steps)
 
     def evaluate(self, lo: int, hi: int) -> Evaluation:
         spec = self.spec
@@ -45,7 +59,7 @@ class _Setup:
             self.cands, self.request, self.contact,
             lambda contacts: wrench_system(spec, contacts),
             lambda system: self.metric(QualityContext(system, spec.cone_edges, True)),
-            self.checker, lo, hi,
+            self.checker, lo, hi, approach=self.approach,
         )
 
 
@@ -75,8 +89,14 @@ def run(spec: GraspSpec, *, command: str = "analyze", seed: int | None = None,
     sel = rank(setup.cands, evaluations, setup.request, setup.contact, setup.higher_is_better)
     report = report_head(spec, command)
     grasps = []
+    held = []  # with a hand: each kept grasp's profile record and object pose
     for position, (cand, contacts, value) in enumerate(zip(sel.kept, sel.contacts, sel.scores)):
-        entry = analyze_contacts(spec, wrench_system(spec, contacts), command=command, grasp_id=position)
+        system = wrench_system(spec, contacts)
+        if setup.approach is None:
+            entry = analyze_contacts(spec, system, command=command, grasp_id=position)
+        else:
+            entry, record, object_pose = _hand_grasp(spec, setup.approach, system, sel.approaches[position], command, position)
+            held.append((record, object_pose))
         entry["candidate"] = cand
         entry["rank_score"] = value
         grasps.append(entry)
@@ -94,6 +114,20 @@ def run(spec: GraspSpec, *, command: str = "analyze", seed: int | None = None,
         "rank_order": "descending" if setup.higher_is_better else "ascending",
         "counts": dict(sel.counts),
     }
+    if setup.approach is not None:
+        g = setup.approach.gripper
+        report["sampling"]["gripper"] = {
+            "hand": spec.hand_grasp.hand.name,
+            "approaches": s.approaches,
+            "approach_distance": s.approach_distance,
+            "approach_steps": s.approach_steps,
+            "open_joints": [chop(q).tolist() for q in g.open_joints],
+            "opening": g.opening,
+            "closing_axis": chop(g.closing).tolist(),
+            "approach_axis": chop(g.approach).tolist(),
+            "centre": chop(g.centre).tolist(),
+        }
+        report[PROFILE_KEY] = profile_document(report, spec.hand_grasp, held[0][1] if held else None, [r for r, _ in held])
     if sel.candidates.n < s.candidates:
         report["warnings"].append(
             f"antipodal sampling found {sel.candidates.n} of {s.candidates} candidates in {sel.candidates.draws} draws "
@@ -105,3 +139,40 @@ def run(spec: GraspSpec, *, command: str = "analyze", seed: int | None = None,
     if doubtful:  # the exact test with certificates overrules the ranking stage; say so
         report["warnings"].append(f"grasps {doubtful} were ranked as force closure but the certified test says not")
     return report
+
+
+def _hand_grasp(spec: GraspSpec, approach: ApproachChecker, system, angle_index: int, command: str,
+                grasp_id: int) -> tuple[dict, dict, object]:
+    """A kept grasp taken by the gripper: the hand path of explicit contacts at the chosen pose.
+
+    Returns the report entry (with its ``hand``, ``grasp_properties`` and
+    ``approach`` blocks), the grasp's profile record and its object pose g_po.
+    """
+    pose = approach.pose(system.contacts, angle_index)
+    hg = place_hand(replace(spec.hand_grasp, object_pose=pose.object_pose), system, pose.placements)
+    entry = analyze_contacts(spec, system, command=command, grasp_id=grasp_id, limits=hg.force_limits())
+    setpoints = describe_hand(entry, hg, command)
+    block = approach_record(pose, approach)
+    entry["approach"] = block
+    record = profile_grasp(entry, hg, setpoints, {"object_pose": block["object_pose"], "approach": {
+        "angle": block["angle"], "direction": block["direction"], "distance": block["distance"]}})
+    return entry, record, pose.object_pose
+
+
+def approach_record(pose: GraspPose, approach: ApproachChecker) -> dict:
+    """The report's ``approach`` block of a sampled grasp with a hand."""
+    return {
+        "angle": pose.angle,
+        "index": pose.angle_index,
+        "direction": chop(pose.direction).tolist(),
+        "closing_axis": chop(pose.closing).tolist(),
+        "object_pose": pose_record(pose.object_pose),
+        "palm_pose": pose_record(pose.palm_pose),
+        "distance": float(approach.offsets[-1]),
+        "steps": len(approach.offsets) - 1,
+        "clearance": {"distance": pose.clearance if np.isfinite(pose.clearance) else None,
+                      "body": pose.clearance_body or None, "fingers": pose.clearance_at or None,
+                      "offset": pose.clearance_offset},
+        "blocked": [{"index": b.angle_index, "angle": float(approach.angles[b.angle_index]), "body": b.body,
+                     "fingers": b.fingers, "offset": b.offset} for b in pose.blocked],
+    }
