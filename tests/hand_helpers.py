@@ -48,3 +48,22 @@ def fd_point_motion(chain, theta: np.ndarray, point: np.ndarray, h: float = 1e-6
         dR = (gp[:3, :3] - gm[:3, :3]) / (2 * h) @ g0[:3, :3].T
         W[:, j] = [dR[2, 1], dR[0, 2], dR[1, 0]]
     return V, W
+
+
+def gripper_spec(tmp_path: Path, name: str, hand: str = "parallel-jaw", **over) -> Path:
+    """specs/sampling/mug-parallel-jaw.yaml written to ``tmp_path`` as ``name``, with ``hand`` and sections merged from ``over``.
+
+    A mapping merges into the section (a None value removes that key); anything else replaces it.
+    """
+    doc = yaml.safe_load((SPECS / "sampling" / "mug-parallel-jaw.yaml").read_text())
+    doc["name"] = name
+    doc["object"]["mesh"] = str(ROOT / "meshes" / "mug.ply")
+    doc["hand"] = str(HANDS / f"{hand}.yaml")
+    for key, val in over.items():
+        if isinstance(val, dict) and isinstance(doc.get(key), dict):
+            doc[key] = {k: v for k, v in {**doc[key], **val}.items() if v is not None}
+        else:
+            doc[key] = val
+    path = tmp_path / f"{name}.yaml"
+    path.write_text(yaml.safe_dump(doc))
+    return path
