@@ -14,6 +14,11 @@
    allocations and the process's maximum resident set). The ranking metric is
    ``min_singular`` (goal: 10,000 in under 10 s); ``epsilon_l1`` (a 6-D qhull per
    grasp) is timed on a tenth of the candidates for comparison.
+3. The same pipeline with the parallel-jaw gripper (hands/parallel-jaw.yaml):
+   candidates per second without and with the approach check (jaw inverse
+   kinematics, then the housing, jaw plates and open pads checked with
+   python-fcl at up to 8 approach angles, at the grasp pose and 5 poses backed
+   off 5 cm), and their ratio, in the same run.
 """
 from __future__ import annotations
 
@@ -30,15 +35,19 @@ from pathlib import Path  # noqa: E402
 
 import numpy as np  # noqa: E402
 
+from graspcli.hands.gripper import gripper  # noqa: E402
 from graspcli.quality import METRICS, QualityContext  # noqa: E402
+from graspcli.sampling.approach import ApproachChecker  # noqa: E402
 from graspcli.sampling.collision import FingertipChecker  # noqa: E402
 from graspcli.sampling.pipeline import ContactSpec, SamplingRequest, sample_candidates, select_grasps  # noqa: E402
 from graspcli.sampling.samplers import antipodal_candidates  # noqa: E402
 from graspcli.sampling.surfaces import MeshSurface  # noqa: E402
+from graspcli.spec.hand import load_hand  # noqa: E402
 from graspcli.spec.meshes import load_mesh  # noqa: E402
 from graspcli.wrench.system import WrenchSystem  # noqa: E402
 
 MUG = Path(__file__).resolve().parent.parent / "meshes" / "mug.ply"
+HAND = Path(__file__).resolve().parent.parent / "hands" / "parallel-jaw.yaml"
 
 
 def rate(surface, draws: int, seed: int = 0) -> tuple[float, int]:
@@ -82,10 +91,27 @@ def pipeline(body, n: int, metric: str, keep: int = 100) -> dict:
     return {"times": times, "counts": sel.counts, "peak_mib": peak / 2**20}
 
 
+def gripper_pipeline(body, n: int, with_approach: bool) -> dict:
+    """The pipeline for the parallel-jaw gripper's pads, with or without its approach check."""
+    hand, _ = load_hand(HAND)
+    f = hand.fingers[0]
+    surface = MeshSurface(body)
+    request = SamplingRequest("antipodal", 2, n, 100, 0, f.radius)
+    contact = ContactSpec(f.model, f.mu, f.mu_torsion)
+    com, lam = body.centroid, body.max_distance(body.centroid)
+    w = np.array([0, 0, -0.35 * 9.81, 0, 0, 0])
+    approach = ApproachChecker(gripper(hand), surface.collision_geometry()) if with_approach else None
+    t0 = time.perf_counter()
+    sel = select_grasps(surface, request, contact, lambda cs: WrenchSystem(cs, w, com, lam),
+                        lambda system: METRICS["min_singular"](QualityContext(system, 8, True)), True, approach=approach)
+    return {"seconds": time.perf_counter() - t0, "counts": sel.counts}
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--candidates", type=int, default=10000)
     ap.add_argument("--fallback-draws", type=int, default=2000)
+    ap.add_argument("--approach-candidates", type=int, default=2000)
     args = ap.parse_args()
     body = load_mesh(MUG, 1.0)
     print(f"mesh: {MUG.name}, {len(body.mesh.faces)} faces; one thread per BLAS")
@@ -105,6 +131,17 @@ def main() -> None:
         t = r["times"]
         print(f"{metric:<13} {n:>10} {t['sample']:>9.3f} {t['collision']:>10.3f} {t['closure+score']:>16.3f} "
               f"{t['total']:>8.3f} {n / t['total']:>8.0f} {r['counts']['force_closure']:>7} {r['peak_mib']:>9.1f}")
+    print()
+    n = args.approach_candidates
+    print(f"3. parallel-jaw gripper, {n} antipodal candidates, min_singular, keep 100")
+    print(f"{'approach check':<16} {'total s':>8} {'cand/s':>8} {'reach rej':>10} {'approach rej':>13} {'closed':>7} {'ratio':>6}")
+    base = None
+    for label, r in (("without", gripper_pipeline(body, n, False)), ("with", gripper_pipeline(body, n, True))):
+        rate_ = n / r["seconds"]
+        base = base or rate_
+        c = r["counts"]
+        print(f"{label:<16} {r['seconds']:>8.3f} {rate_:>8.0f} {c.get('rejected_reach', 0):>10} {c.get('rejected_approach', 0):>13} "
+              f"{c['force_closure']:>7} {rate_ / base:>6.2f}")
     print()
     print(f"process max resident set: {resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024:.0f} MiB")
 

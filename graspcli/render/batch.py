@@ -2,7 +2,7 @@
 
 ``NAME.quality.png``: one histogram per quality metric over the report's
 grasps, the best (first) grasp marked, and where the report has sampling
-counts, the candidate funnel (tried → collision-free → force closure → kept).
+counts, the candidate funnel (tried → collision-free → (with a gripper) approach-free → force closure → kept).
 ``NAME.grasps.png``: the kept grasps, best first, as small multiples in the
 isometric view (planar grasps in the plane), at most ``max_grasps`` of them.
 
@@ -47,7 +47,11 @@ def funnel(report: dict) -> list[tuple[str, int]]:
     counts = (report.get("sampling") or {}).get("counts") or {}
     out = [(label, int(counts[key])) for key, label in FUNNEL if isinstance(counts.get(key), (int, float))]
     if isinstance(counts.get("tried"), (int, float)) and isinstance(counts.get("rejected_collision"), (int, float)):
-        out.insert(1, ("collision-free", int(counts["tried"] - counts["rejected_collision"])))
+        free = int(counts["tried"] - counts["rejected_collision"])
+        out.insert(1, ("collision-free", free))
+        gripper = [counts.get(k) for k in ("rejected_reach", "rejected_approach")]
+        if all(isinstance(v, (int, float)) for v in gripper):  # sampled with a gripper: reached, free approach
+            out.insert(2, ("approach-free", free - int(sum(gripper))))
     return out
 
 

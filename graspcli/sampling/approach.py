@@ -98,8 +98,9 @@ class GraspPose:
     object_pose : (4, 4) float
         g_po = g_op⁻¹, the object frame in the palm frame [m].
     clearance : float
-        The smallest distance between any body (and open fingertip) and the
-        object over every checked pose of this angle [m], by fcl's distance query.
+        The smallest distance between any body (and open fingertip, at its
+        full radius) and the object over every checked pose of this angle [m],
+        by fcl's distance query.
     clearance_body : str
         The body where it occurs, ``clearance_at`` its pose (``closed`` or ``open``)
         and ``clearance_offset`` its back-off [m].
@@ -166,10 +167,12 @@ class ApproachChecker:
         self._bodies = {b.name: fcl.CollisionObject(fcl_geometry(b), fcl.Transform()) for b, _ in hand_bodies(hand, opening)}
         # open fingertips: spheres shrunk as in the fingertip check, so that tangency passes
         tips = []
+        self._shrink: dict[str, float] = {}  # how much smaller than the real body its fcl shape is [m]
         for f, p in zip(hand.fingers, gripper.open_tips):
             if f.radius > 0:
                 obj = fcl.CollisionObject(fcl.Sphere(f.radius * (1.0 - FINGER_CLEARANCE_RTOL)), fcl.Transform())
                 tips.append((f"{f.name}.fingertip", obj, _translation(p)))
+                self._shrink[f"{f.name}.fingertip"] = f.radius * FINGER_CLEARANCE_RTOL
         self._open = self._posed(opening) + tips
 
     def _posed(self, thetas: dict) -> list[tuple[str, Any, FloatArray]]:
@@ -255,6 +258,7 @@ class ApproachChecker:
                 h = g @ gb
                 obj.setTransform(fcl.Transform(h[:3, :3], h[:3, 3]))
                 dist = float(fcl.distance(obj, self._object, fcl.DistanceRequest(), fcl.DistanceResult()))
+                dist -= self._shrink.get(name, 0.0)
                 if dist < best[0]:
                     best = (dist, name, fingers, off)
         palm = palms[k]

@@ -215,7 +215,8 @@ def _opening(f: FingerModel, chain: Chain, where: str, path: str, problems: list
         return None
     q = np.array(f.open)
     if q.size != chain.n:
-        problems.append(Problem(path, f"{where}.open", f"finger {f.name!r} has {chain.n} joints ({', '.join(chain.names)}), got {q.size} values"))
+        problems.append(Problem(path, f"{where}.open", f"finger {f.name!r} has {chain.n} joint{'s' if chain.n != 1 else ''} "
+                                f"({', '.join(chain.names)}), got {q.size} values"))
         return None
     lim = chain.limits
     out = [n for n, v, (lo, hi) in zip(chain.names, q, lim) if not lo <= v <= hi]

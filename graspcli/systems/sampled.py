@@ -4,8 +4,12 @@
 ``sampling:`` spec it samples candidates, keeps the collision-free, force-closure
 ones ranked by the first quality metric, and reports the best ``keep`` of them
 with the same per-grasp entries as explicit contacts (force closure with its
-certificate, every quality metric, forces). A ``synthesis:`` spec goes to
-:mod:`graspcli.systems.synthesized`.
+certificate, every quality metric, forces). With a two-finger hand, every
+candidate must also be reached by the jaws and have a collision-free approach
+(:mod:`graspcli.sampling.approach`), and kept grasps go down the hand path of
+explicit contacts at their chosen gripper pose (:mod:`graspcli.systems.hand_grasp`),
+with one profile for the report holding every kept grasp. A ``synthesis:``
+spec goes to :mod:`graspcli.systems.synthesized`.
 """
 from __future__ import annotations
 
