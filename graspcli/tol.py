@@ -156,3 +156,12 @@ GFO_GAP_RTOL = 1e-9
 #: ones (limits nearly binding); a step costs about a microsecond.
 GFO_MAXIT = 200
 GFO_FIRST_ORDER_MAXIT = 200000
+
+
+#: A two-finger hand's closing axis is the line between its open fingertip
+#: centres, and its approach axis the part of the palm → grasp-centre (or the
+#: given approach) direction orthogonal to it. Tips closer than this [m], or an
+#: approach whose orthogonal part is shorter than this (in m for the derived
+#: direction, relative for a given unit vector), define no axis: hand files
+#: carry positions to ~1e-6 m, so anything shorter is a coincidence.
+GRIPPER_DEGENERATE = 1e-6
