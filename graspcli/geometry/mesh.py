@@ -59,6 +59,14 @@ class MeshBody:
         _, dist, _ = trimesh.proximity.closest_point(self.mesh, p)
         return np.asarray(dist, dtype=float)
 
+    def closest_points(self, points: ArrayLike) -> tuple[FloatArray, FloatArray]:
+        """Nearest surface points (n, 3) [m] and the outward unit normals of their faces (n, 3)."""
+        import trimesh
+
+        p = np.atleast_2d(np.asarray(points, dtype=float))
+        q, _, tri = trimesh.proximity.closest_point(self.mesh, p)
+        return np.asarray(q, dtype=float), np.asarray(self.mesh.face_normals[tri], dtype=float)
+
     def max_distance(self, point: ArrayLike) -> float:
         # the farthest point of a triangle mesh from any point is a vertex
         return float(np.max(np.linalg.norm(self.mesh.vertices - np.asarray(point, dtype=float), axis=1)))

@@ -61,6 +61,30 @@ class Box:
         c = np.asarray(point, dtype=float)
         return float(np.linalg.norm(np.abs(c) + self.half))  # farthest corner
 
+    def closest_points(self, points: ArrayLike) -> tuple[FloatArray, FloatArray]:
+        """Nearest surface points (n, d) [m] and outward unit normals there (n, d).
+
+        Outside: the clamp onto the box (normal along the offset, so edges and
+        corners get the bisecting direction). Inside: the nearest face.
+        """
+        p = _points(points, self.dim)
+        h = self.half
+        q = np.clip(p, -h, h)
+        off = p - q
+        dist = np.linalg.norm(off, axis=1)
+        normals = np.zeros_like(p)
+        out = dist > 0
+        normals[out] = off[out] / dist[out, None]
+        inside = ~out
+        if np.any(inside):
+            gap = h - np.abs(p[inside])  # distance to the face on each axis
+            axis = np.argmin(gap, axis=1)
+            rows = np.flatnonzero(inside)
+            sign = np.where(p[rows, axis] >= 0, 1.0, -1.0)
+            q[rows, axis] = sign * h[axis]
+            normals[rows, axis] = sign
+        return q, normals
+
     def describe(self) -> dict:
         return {"box": list(self.extents)}
 
@@ -94,6 +118,16 @@ class Sphere:
 
     def max_distance(self, point: ArrayLike) -> float:
         return float(self.radius + np.linalg.norm(point))
+
+    def closest_points(self, points: ArrayLike) -> tuple[FloatArray, FloatArray]:
+        """Nearest surface points (n, d) [m] and outward unit normals (n, d); the centre maps to +x."""
+        p = _points(points, self.dim)
+        r = np.linalg.norm(p, axis=1)
+        normals = np.zeros_like(p)
+        normals[:, 0] = 1.0
+        ok = r > 0
+        normals[ok] = p[ok] / r[ok, None]
+        return self.radius * normals, normals
 
     def describe(self) -> dict:
         return {"sphere": self.radius}
@@ -136,6 +170,32 @@ class Cylinder:
         c = np.asarray(point, dtype=float)
         rho = self.radius + float(np.linalg.norm(c[:2]))  # across the rim
         return float(max(np.hypot(rho, 0.5 * self.height + c[2]), np.hypot(rho, 0.5 * self.height - c[2])))
+
+    def closest_points(self, points: ArrayLike) -> tuple[FloatArray, FloatArray]:
+        """Nearest surface points (n, 3) [m] and outward unit normals (n, 3).
+
+        The nearest of the side (radial projection, z clamped) and the two
+        caps (radius clamped); points on the axis take the +x side direction.
+        """
+        p = _points(points, 3)
+        hz = 0.5 * self.height
+        rho = np.linalg.norm(p[:, :2], axis=1)
+        radial = np.zeros((p.shape[0], 2))
+        radial[:, 0] = 1.0
+        ok = rho > 0
+        radial[ok] = p[ok, :2] / rho[ok, None]
+        side = np.column_stack((self.radius * radial, np.clip(p[:, 2], -hz, hz)))
+        capxy = radial * np.minimum(rho, self.radius)[:, None]
+        top = np.column_stack((capxy, np.full(p.shape[0], hz)))
+        bottom = np.column_stack((capxy, np.full(p.shape[0], -hz)))
+        cands = np.stack((side, top, bottom))  # (3, n, 3)
+        which = np.argmin(np.linalg.norm(cands - p[None], axis=2), axis=0)
+        q = cands[which, np.arange(p.shape[0])]
+        normals = np.zeros_like(p)
+        normals[which == 0, :2] = radial[which == 0]
+        normals[which == 1, 2] = 1.0
+        normals[which == 2, 2] = -1.0
+        return q, normals
 
     def describe(self) -> dict:
         return {"cylinder": [self.radius, self.height]}
@@ -217,6 +277,14 @@ class Ellipsoid:
     def surface_distance(self, points: ArrayLike) -> FloatArray:
         p = _points(points, self.dim)
         return np.array([float(np.linalg.norm(self.closest_point(q) - q)) for q in p])
+
+    def closest_points(self, points: ArrayLike) -> tuple[FloatArray, FloatArray]:
+        """Nearest surface points (n, d) [m] and outward unit normals ∝ x/a² there (n, d)."""
+        p = _points(points, self.dim)
+        a2 = np.asarray(self.axes, dtype=float) ** 2
+        q = np.array([self.closest_point(y) for y in p]).reshape(p.shape)
+        g = q / a2
+        return q, g / np.linalg.norm(g, axis=1)[:, None]
 
     def max_distance(self, point: ArrayLike) -> float:
         """Farthest surface point: dense parametric scan, then local refinement."""

@@ -1,68 +1,148 @@
 """Grasp quality metrics: one function per metric, one registry of names.
 
 Every metric takes a :class:`QualityContext` (the wrench system plus the
-analysis options) and returns a float. ``METRICS`` maps the contract's names
-(``analysis.quality``) to them; ``analyze`` ranks grasps by the first one.
+analysis options) and returns a float, or ``None`` where the metric is
+undefined for that grasp (written as null). ``METRICS`` maps the
+contract's names (``analysis.quality``) to them, ``HIGHER_IS_BETTER`` gives
+each one's sense, and :func:`rank` orders grasps by one of them (``analyze``
+ranks by the first listed). Families, one module each: ``wrench_space``,
+``algebraic``, ``task``, ``geometric``, ``robust``. Every base metric ``X``
+also has ``robust_X``, its mean over perturbed grasps.
 """
 from __future__ import annotations
 
-from collections.abc import Callable
-from dataclasses import dataclass
+from collections.abc import Callable, Sequence
 
-from graspcli.quality import algebraic, wrench_space
+from graspcli.quality import algebraic, geometric, robust, task, wrench_space
+from graspcli.quality.context import QualityContext, RobustSettings
 from graspcli.wrench.system import WrenchSystem
 
-
-@dataclass(frozen=True)
-class QualityContext:
-    """What a metric may look at.
-
-    Attributes
-    ----------
-    system : WrenchSystem
-    cone_edges : int
-        Edges E of the linearised cones (contract §4).
-    force_closure : bool or None
-        The exact-cone verdict, when already known.
-    """
-
-    system: WrenchSystem
-    cone_edges: int = 8
-    force_closure: bool | None = None
+Metric = Callable[[QualityContext], "float | None"]
 
 
-Metric = Callable[[QualityContext], float]
+def _epsilon_l1_exact(ctx: QualityContext) -> float:
+    closed, x = ctx.closure()
+    br = wrench_space.epsilon_l1_exact_bracket(ctx.system, x if closed else None)
+    ctx.evidence()["epsilon_l1_exact"] = {
+        "lower": br.lower,
+        "upper": br.upper,
+        "converged": br.converged,
+        "tolerance": wrench_space.EXACT_GAP_TOL,
+        "points": br.points,
+    }
+    return br.lower if br.lower > wrench_space.HULL_INTERIOR_TOL else 0.0
 
-METRICS: dict[str, Metric] = {
-    "epsilon_l1": lambda ctx: wrench_space.epsilon_l1(ctx.system, ctx.cone_edges),
-    "volume_l1": lambda ctx: wrench_space.volume_l1(ctx.system, ctx.cone_edges),
-    "min_singular": lambda ctx: algebraic.min_singular(ctx.system),
-    "isotropy": lambda ctx: algebraic.isotropy(ctx.system),
-    "psi": lambda ctx: algebraic.psi(ctx.system),
+
+def _analytic_center(ctx: QualityContext) -> float | None:
+    closed, x = ctx.closure()
+    return algebraic.analytic_center_lb(ctx.system, x if closed else None, ctx.task_matrix, ctx.seed)
+
+
+def _task(norm: str) -> Metric:
+    return lambda ctx: task.task_scale(ctx.system, ctx.cone_edges, norm, ctx.task_matrix, ctx.task_wrenches)
+
+
+def _external(norm: str) -> Metric:
+    return lambda ctx: task.external_margin(ctx.system, ctx.cone_edges, norm)
+
+
+#: name → (metric, higher is better)
+_BASE: dict[str, tuple[Metric, bool]] = {
+    # wrench space (linearised cones unless named exact)
+    "epsilon_l1": (lambda ctx: wrench_space.epsilon_l1(ctx.system, ctx.cone_edges), True),
+    "epsilon_linf": (lambda ctx: wrench_space.epsilon_linf(ctx.system, ctx.cone_edges), True),
+    "volume_l1": (lambda ctx: wrench_space.volume_l1(ctx.system, ctx.cone_edges), True),
+    "volume_linf": (lambda ctx: wrench_space.volume_linf(ctx.system, ctx.cone_edges), True),
+    "epsilon_l1_exact": (_epsilon_l1_exact, True),
+    # algebraic
+    "min_singular": (lambda ctx: algebraic.min_singular(ctx.system), True),
+    "isotropy": (lambda ctx: algebraic.isotropy(ctx.system), True),
+    "ellipsoid_volume": (lambda ctx: algebraic.ellipsoid_volume(ctx.system), True),
+    "psi": (lambda ctx: algebraic.psi(ctx.system), False),
+    "analytic_center_lb": (_analytic_center, False),
+    # task oriented
+    "task_l1": (_task("l1"), True),
+    "task_linf": (_task("linf"), True),
+    "external_margin_l1": (_external("l1"), True),
+    "external_margin_linf": (_external("linf"), True),
+    # geometric
+    "contact_area": (lambda ctx: geometric.contact_area(ctx.system), True),
+    "centroid_distance": (lambda ctx: geometric.centroid_distance(ctx.system), False),
+    "max_normal_angle": (lambda ctx: geometric.max_normal_angle(ctx.system), False),
 }
 
-#: Metrics where larger is better (used for ranking); the others rank ascending.
-HIGHER_IS_BETTER: dict[str, bool] = {
-    "epsilon_l1": True,
-    "volume_l1": True,
-    "min_singular": True,
-    "isotropy": True,
-    "psi": False,
-}
+#: Base metrics that need the external wrench to be non-zero.
+NEEDS_EXTERNAL_WRENCH: frozenset[str] = frozenset({"external_margin_l1", "external_margin_linf"})
+
+#: Base metrics defined only through the contacts' LMI blocks (no soft-linear).
+NEEDS_LMI: frozenset[str] = frozenset({"analytic_center_lb"})
+
+
+def _robust(name: str) -> Metric:
+    return lambda ctx: robust.robust_metric(ctx, name)["mean"]
+
+
+METRICS: dict[str, Metric] = {name: fn for name, (fn, _) in _BASE.items()}
+HIGHER_IS_BETTER: dict[str, bool] = {name: hib for name, (_, hib) in _BASE.items()}
+BASE_METRICS: tuple[str, ...] = tuple(_BASE)
+for _name in BASE_METRICS:
+    METRICS[f"robust_{_name}"] = _robust(_name)
+    HIGHER_IS_BETTER[f"robust_{_name}"] = HIGHER_IS_BETTER[_name]
+METRICS["p_force_closure"] = robust.p_force_closure
+HIGHER_IS_BETTER["p_force_closure"] = True
 
 DEFAULT_METRICS: tuple[str, ...] = ("epsilon_l1", "min_singular", "isotropy", "volume_l1")
 
 
-def evaluate(names: tuple[str, ...] | list[str], ctx: QualityContext) -> dict[str, float]:
+def base_metric(name: str) -> str:
+    """The base metric behind ``name`` (``robust_X`` → ``X``)."""
+    return name[len("robust_"):] if name.startswith("robust_") else name
+
+
+def is_robust(name: str) -> bool:
+    """Whether ``name`` is evaluated over perturbed grasps."""
+    return name.startswith("robust_") or name == "p_force_closure"
+
+
+def evaluate(names: Sequence[str], ctx: QualityContext) -> dict[str, float | None]:
     """Evaluate the named metrics; unknown names raise KeyError with the known list."""
-    out: dict[str, float] = {}
+    out: dict[str, float | None] = {}
     for name in names:
         try:
             fn = METRICS[name]
         except KeyError:
             raise KeyError(f"unknown quality metric {name!r}; known: {', '.join(sorted(METRICS))}") from None
-        out[name] = float(fn(ctx))
+        v = fn(ctx)
+        out[name] = None if v is None else float(v)
     return out
 
 
-__all__ = ["METRICS", "HIGHER_IS_BETTER", "DEFAULT_METRICS", "QualityContext", "evaluate", "WrenchSystem"]
+def rank(qualities: Sequence[dict], metric: str) -> list[int]:
+    """Indices of ``qualities`` (one quality dict per grasp), best first by ``metric``.
+
+    Undefined values (missing or None) come last; ties keep the input order.
+    """
+    sign = -1.0 if HIGHER_IS_BETTER[metric] else 1.0
+
+    def key(i: int):
+        v = qualities[i].get(metric)
+        return (1, 0.0, i) if v is None else (0, sign * float(v), i)
+
+    return sorted(range(len(qualities)), key=key)
+
+
+__all__ = [
+    "METRICS",
+    "HIGHER_IS_BETTER",
+    "BASE_METRICS",
+    "DEFAULT_METRICS",
+    "NEEDS_EXTERNAL_WRENCH",
+    "NEEDS_LMI",
+    "QualityContext",
+    "RobustSettings",
+    "base_metric",
+    "evaluate",
+    "is_robust",
+    "rank",
+    "WrenchSystem",
+]

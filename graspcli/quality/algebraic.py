@@ -1,12 +1,42 @@
-"""Algebraic measures of the λ-scaled grasp map (MLS §5.5; Roa & Suárez 2015)."""
+"""Algebraic measures of the λ-scaled grasp map (MLS §5.5; Roa & Suárez 2015).
+
+The singular values σ_1 ≥ … ≥ σ_p of the scaled grasp map S G C (torques
+divided by λ, soft moments taken as mn/λ) are the semi-axes of the wrench
+ellipsoid {G x : ‖x‖ ≤ 1}; the measures below are functions of them, of
+the normal directions (ψ), or of the friction cones' LMI blocks (the
+analytic-centre quality of MLS §5.5).
+"""
 from __future__ import annotations
 
 import numpy as np
 
+from graspcli.contact.models import ContactModel
+from graspcli.typed import FloatArray
 from graspcli.wrench.system import WrenchSystem
 
+#: Newton's method on the analytic-centre problem stops when half the squared
+#: Newton decrement (the predicted decrease of a self-concordant barrier) is
+#: below this: the value is then within ~1e-12 of the minimum.
+NEWTON_DECREMENT_TOL = 1e-12
 
-def _singular_values(system: WrenchSystem) -> np.ndarray:
+#: Newton iterations allowed on one analytic-centre problem: self-concordant
+#: barriers need ~5 damped steps plus a handful of quadratic ones from the
+#: starting points used here.
+NEWTON_MAX_ITER = 100
+
+#: Outer ascent over the task ellipsoid stops when a step gains less than this
+#: (relative to |g|), after at most ``ASCENT_MAX_ITER`` steps per start.
+ASCENT_RTOL = 1e-9
+ASCENT_MAX_ITER = 60
+
+#: Directions scanned on the task ellipsoid before local ascent: the ±axes of
+#: A plus this many seeded random ones; the best few are refined.
+ASCENT_RANDOM_STARTS = 48
+ASCENT_REFINED = 4
+
+
+def singular_values(system: WrenchSystem) -> FloatArray:
+    """(p,) singular values of the scaled grasp map, largest first [N per N]."""
     sv = np.linalg.svd(system.scaled_grasp_map, compute_uv=False)
     full = np.zeros(system.p)
     full[: sv.size] = sv
@@ -15,13 +45,22 @@ def _singular_values(system: WrenchSystem) -> np.ndarray:
 
 def min_singular(system: WrenchSystem) -> float:
     """σmin of the scaled grasp map [N per N]: the weakest wrench direction."""
-    return float(_singular_values(system)[-1])
+    return float(singular_values(system)[-1])
 
 
 def isotropy(system: WrenchSystem) -> float:
     """σmin/σmax of the scaled grasp map ∈ [0, 1] [-]: 1 for a uniform grasp."""
-    sv = _singular_values(system)
+    sv = singular_values(system)
     return float(sv[-1] / sv[0]) if sv[0] > 0 else 0.0
+
+
+def ellipsoid_volume(system: WrenchSystem) -> float:
+    """Π σ_i = sqrt(det(S G C (S G C)ᵀ)) [(N per N)^p]: the wrench ellipsoid's volume
+    up to the unit ball's volume (Li & Sastry 1988; Roa & Suárez Q_B3).
+
+    0 when G has rank < p.
+    """
+    return float(np.prod(singular_values(system)))
 
 
 def psi(system: WrenchSystem) -> float:
@@ -32,3 +71,189 @@ def psi(system: WrenchSystem) -> float:
     Gr = system.row_scale[:, None] * system.grasp_map
     s = Gr @ system.axis
     return float(s @ s)
+
+
+# -- the analytic-centre quality ---------------------------------------------
+
+def _barrier_terms(system: WrenchSystem) -> tuple[FloatArray, FloatArray, list[tuple[int, int, int, bool]]]:
+    """Layout of f(x) = Σ_i tr P_i − log det P_i.
+
+    Returns the trace weight per coordinate, the 1/s² weights of the
+    quadratic part of det P_i = fn² − Σ_j (x_j/s_j)², and per contact
+    (start, stop, normal index) in the stacked x.
+    """
+    trace = np.zeros(system.m)
+    inv_s2 = np.zeros(system.m)
+    layout = []
+    for o, c in zip(system.offsets, system.contacts):
+        ni = o + c.normal_index
+        if c.model is ContactModel.SOFT_LINEAR:
+            raise ValueError("analytic_center_lb: soft-linear contacts have no LMI block P_i (use 'soft')")
+        if c.model is ContactModel.FRICTIONLESS:
+            trace[ni] = 1.0
+        else:
+            trace[ni] = 2.0
+            for j in range(c.dim):
+                if o + j != ni:
+                    s = c.mu_torsion if (c.model.has_torsion and j == 3) else c.mu
+                    inv_s2[o + j] = 1.0 / s**2
+        layout.append((o, o + c.dim, ni, c.model is ContactModel.FRICTIONLESS))
+    return trace, inv_s2, layout
+
+
+def _barrier(x: FloatArray, trace, inv_s2, layout, want_derivatives: bool):
+    """f(x) = Σ_i tr P_i(x_i) − log det P_i(x_i) (Hermitian soft block), or None outside."""
+    val = float(trace @ x)
+    g = trace.copy() if want_derivatives else None
+    H = np.zeros((x.size, x.size)) if want_derivatives else None
+    for a, b, ni, frictionless in layout:
+        fn = x[ni]
+        if frictionless:
+            if fn <= 0:
+                return None
+            val -= np.log(fn)
+            if want_derivatives:
+                g[ni] -= 1.0 / fn
+                H[ni, ni] += 1.0 / fn**2
+            continue
+        w = inv_s2[a:b]
+        xi = x[a:b]
+        d = fn**2 - float(w @ xi**2)
+        if fn <= 0 or d <= 0:
+            return None
+        val -= np.log(d)
+        if want_derivatives:
+            gd = -2.0 * w * xi
+            gd[ni - a] = 2.0 * fn
+            hd = -2.0 * w
+            hd[ni - a] = 2.0
+            g[a:b] -= gd / d
+            H[a:b, a:b] += -np.diag(hd) / d + np.outer(gd, gd) / d**2
+    return (val, g, H) if want_derivatives else val
+
+
+def analytic_center_value(
+    system: WrenchSystem, wrench: FloatArray, internal_force: FloatArray
+) -> tuple[float, FloatArray, FloatArray]:
+    """φ(F) = min{tr P(x) − log det P(x) : S G x = F, P(x) ≻ 0} and ∂φ/∂F.
+
+    MLS §5.5's inner problem, with the trace term of MLS Problem 3(a) (C = I,
+    the contract's ``analytic_center`` force objective) that keeps it bounded:
+    without it, adding internal force drives log det P⁻¹ to −∞ on every
+    force-closure grasp. Solved by Newton's method with equality constraints
+    (Boyd & Vandenberghe §10.2) from a feasible start: the least-norm
+    solution plus enough of the internal force to enter every cone.
+
+    Parameters
+    ----------
+    wrench : (p,) float
+        F, λ-scaled (torques / λ) [N].
+    internal_force : (m,) float
+        Strictly inside every cone with G x = 0 (the closure certificate).
+
+    Returns
+    -------
+    (φ [-], x (m,) minimiser [N], ν (p,) = ∂φ/∂F)
+    """
+    A = system.row_scale[:, None] * system.grasp_map
+    F = np.asarray(wrench, dtype=float)
+    trace, inv_s2, layout = _barrier_terms(system)
+    x = np.linalg.lstsq(A, F, rcond=None)[0]
+    xn = np.asarray(internal_force, dtype=float)
+    t = 1.0
+    while _barrier(x + t * xn, trace, inv_s2, layout, False) is None:
+        t *= 2.0
+        if t > 1e12:
+            raise ValueError("analytic_center_lb: no feasible start (is the internal force strictly inside?)")
+    x = x + t * xn
+    p, m = A.shape
+    K = np.zeros((m + p, m + p))
+    K[:m, m:] = A.T
+    K[m:, :m] = A
+    w = np.zeros(p)
+    for _ in range(NEWTON_MAX_ITER):
+        val, g, H = _barrier(x, trace, inv_s2, layout, True)
+        K[:m, :m] = H
+        sol = np.linalg.solve(K, np.concatenate((-g, np.zeros(p))))
+        dx, w = sol[:m], sol[m:]
+        dec = float(-g @ dx)
+        if dec / 2.0 <= NEWTON_DECREMENT_TOL:
+            break
+        step = 1.0
+        while True:  # backtracking: stay in the domain, Armijo decrease
+            trial = _barrier(x + step * dx, trace, inv_s2, layout, False)
+            if trial is not None and trial <= val - 0.25 * step * dec:
+                break
+            step *= 0.5
+            if step < 1e-12:
+                break
+        x = x + step * dx
+    val = _barrier(x, trace, inv_s2, layout, False)
+    return float(val), x, -w
+
+
+def _sqrt_inv(A: FloatArray) -> FloatArray:
+    lam, V = np.linalg.eigh(A)
+    return (V / np.sqrt(lam)) @ V.T
+
+
+def analytic_center_lb(
+    system: WrenchSystem,
+    internal_force: FloatArray | None,
+    task_matrix: FloatArray | None = None,
+    seed: int = 0,
+) -> float | None:
+    """A lower bound on the MLS §5.5 analytic-centre quality g(α) [-] (lower is better).
+
+    .. math:: g = \\max_{F^T A F = 1} \\; \\min_{S G x = F,\\; P(x) \\succ 0}
+              \\operatorname{tr} P(x) - \\log\\det P(x)
+
+    The inner minimum φ(F) is solved exactly (:func:`analytic_center_value`).
+    φ is convex in F, so the outer problem maximises a convex function over
+    an ellipsoid: not a convex program, and in general not solvable to a
+    certificate. The value returned is the best local maximum found by
+    projected gradient ascent (∂φ/∂F is the multiplier of S G x = F) from
+    the ±axes of A and seeded random directions on the ellipsoid: an
+    attained F, hence a lower bound on g, the worst-case task wrench's
+    analytic-centre cost. ``None`` when the grasp is not force closure
+    (some F cannot be resisted at all: g = +∞).
+    """
+    if internal_force is None:
+        return None
+    p = system.p
+    A = np.eye(p) if task_matrix is None else np.asarray(task_matrix, dtype=float)
+    T = _sqrt_inv(A)  # F = T v with ‖v‖ = 1 sweeps FᵀAF = 1
+    rng = np.random.default_rng(seed)
+    starts = np.vstack((np.eye(p), -np.eye(p), rng.normal(size=(ASCENT_RANDOM_STARTS, p))))
+    starts /= np.linalg.norm(starts, axis=1)[:, None]
+
+    def value(v):
+        phi, _, nu = analytic_center_value(system, T @ v, internal_force)
+        return phi, T.T @ nu
+
+    scored = sorted(((value(v)[0], i) for i, v in enumerate(starts)), reverse=True)
+    best = scored[0][0]
+    for _, i in scored[:ASCENT_REFINED]:
+        v = starts[i]
+        phi, grad = value(v)
+        step = 1.0
+        for _ in range(ASCENT_MAX_ITER):
+            gt = grad - (grad @ v) * v  # tangent to the sphere
+            if np.linalg.norm(gt) == 0:
+                break
+            while step > 1e-10:
+                trial = v + step * gt
+                trial /= np.linalg.norm(trial)
+                phi_t, grad_t = value(trial)
+                if phi_t > phi:
+                    break
+                step *= 0.5
+            else:
+                break
+            gain = phi_t - phi
+            v, phi, grad = trial, phi_t, grad_t
+            step *= 2.0
+            if gain <= ASCENT_RTOL * max(1.0, abs(phi)):
+                break
+        best = max(best, phi)
+    return float(best)

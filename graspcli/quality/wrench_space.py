@@ -1,34 +1,85 @@
-"""Wrench-space measures on linearised cones (Ferrari & Canny 1992).
+"""Wrench-space measures (Ferrari & Canny 1992): ε and volume, L1 and L∞, linearised and exact.
 
-The L1 grasp wrench space is the convex hull of the primitive wrenches: for
-every contact, the wrench of each unit-normal cone edge (tips on the true
-cone boundary) plus, for soft contacts, the pure-torsion primitives
-(contract §4). Torques are divided by λ, so every wrench is in N per N.
+Grasp wrench spaces, all λ-scaled (torques divided by λ, so every wrench is
+in N per N of normal force):
+
+* L1, linearised: ``W_1 = conv(∪_i P_i)`` with P_i the contact's primitive
+  wrenches — each unit-normal cone edge (tips on the true cone boundary) and,
+  for soft contacts, the two pure-torsion primitives (contract §4). It is the
+  set of wrenches the contacts can apply with Σ fn ≤ 1 (once 0 is inside).
+* L∞, linearised: ``W_∞ = ⊕_i conv({0} ∪ P_i)``, the Minkowski sum: every
+  fn_i ≤ 1. ``W_1 ⊂ W_∞ ⊂ k·W_1``, so both hold the origin in their interior
+  together and ``ε_∞ ≥ ε_1``.
+* L1, exact: ``conv(∪_i S G_i (FC_i ∩ {fn = 1}))`` on the true cones, whose
+  support function is in closed form (:func:`slice_support`).
+
+ε is the distance from the origin to the boundary (0 when the origin is not
+strictly inside), computed by the expanding-polytope search of
+:mod:`graspcli.quality.expanding_polytope`; the volumes use qhull.
+
+An optional ``transform`` T (p, p) measures the set T·W instead (the task
+ellipsoid {F : FᵀAF ≤ 1} becomes the unit ball under T = A^{1/2}).
 """
 from __future__ import annotations
 
 import numpy as np
 
 from graspcli.contact.cones import primitive_forces
+from graspcli.contact.models import Contact, ContactModel
+from graspcli.quality.expanding_polytope import DistanceBracket, Support, boundary_distance, finite_support
 from graspcli.typed import FloatArray
 from graspcli.wrench.system import WrenchSystem, contact_grasp_map
 
 #: An origin closer than this to a hull facet (N per N) is on the boundary:
-#: qhull's facet offsets are accurate to ~1e-13 for unit-scale points.
+#: qhull's facet offsets and the search's bracket are accurate to ~1e-13 for
+#: unit-scale points.
 HULL_INTERIOR_TOL = 1e-12
 
+#: Bracket width at which the linearised searches stop, relative to the
+#: points' scale: two orders above double rounding of a 6-term dot product,
+#: and three below the 1e-9 agreement promised with a full convex hull.
+LINEAR_GAP_RTOL = 1e-12
 
-def primitive_wrenches(system: WrenchSystem, edges: int) -> FloatArray:
-    """(N, p) λ-scaled primitive wrenches of all contacts, contact by contact."""
+#: ``epsilon_l1_exact`` is refined until its bracket [lower, upper] is this
+#: narrow [N per N]. The exact wrench space is curved, so the inner polytope
+#: grows without end; 1e-9 costs a few hundred support points in 6-D and
+#: is far below any linearisation error that matters (E = 64 edges are off
+#: by ~1e-3·ε).
+EXACT_GAP_TOL = 1e-9
+
+#: The exact search gives up beyond this many inner-polytope vertices and
+#: reports its certified lower bound (``converged`` false in the bracket).
+EXACT_MAX_POINTS = 4000
+
+
+def _scaled_contact_maps(system: WrenchSystem) -> list[FloatArray]:
+    """λ-row-scaled G_i (p, m_i) of every contact (physical x_i)."""
+    return [system.row_scale[:, None] * contact_grasp_map(c, system.reference_point) for c in system.contacts]
+
+
+def contact_primitives(system: WrenchSystem, edges: int, transform: FloatArray | None = None) -> list[FloatArray]:
+    """Per contact, its (E_i, p) λ-scaled primitive wrenches (times Tᵀ when given)."""
     out = []
-    for c in system.contacts:
-        Gi = system.row_scale[:, None] * contact_grasp_map(c, system.reference_point)
-        out.append(primitive_forces(c, edges) @ Gi.T)
-    return np.vstack(out)
+    for c, Gi in zip(system.contacts, _scaled_contact_maps(system)):
+        Pi = primitive_forces(c, edges) @ Gi.T
+        out.append(Pi if transform is None else Pi @ np.asarray(transform, dtype=float).T)
+    return out
+
+
+def primitive_wrenches(system: WrenchSystem, edges: int, transform: FloatArray | None = None) -> FloatArray:
+    """(N, p) λ-scaled primitive wrenches of all contacts, contact by contact."""
+    return np.vstack(contact_primitives(system, edges, transform))
 
 
 def _hull(points: FloatArray):
-    """qhull's convex hull, or None when the points do not span the space."""
+    """qhull's convex hull, or None when the points do not span the space.
+
+    Exactly symmetric grasps make highly degenerate point sets (many
+    coplanar points) on which qhull's merging can fail; those are retried
+    with joggled input ('QJ': points moved by ~1e-11 of their scale), which
+    always gives a simplicial hull whose volume and facet offsets are off by
+    that much only.
+    """
     from scipy.spatial import ConvexHull, QhullError
 
     if points.shape[0] <= points.shape[1]:
@@ -39,27 +90,219 @@ def _hull(points: FloatArray):
     try:
         return ConvexHull(points)
     except QhullError:
-        return None
+        try:
+            return ConvexHull(points, qhull_options="QJ")
+        except QhullError:
+            return None
 
 
-def epsilon_l1(system: WrenchSystem, edges: int = 8) -> float:
-    """Ferrari–Canny ε over the L1 wrench space [N per N].
-
-    .. math:: \\varepsilon = \\min_{\\text{facets } f} d(0, f) \\text{ if } 0 \\in
-              \\operatorname{int} \\operatorname{conv}(W), \\text{ else } 0
-
-    The largest ball around the origin inside the hull: the smallest wrench
-    (λ-scaled) that can break the grasp per unit total normal force.
-    """
-    hull = _hull(primitive_wrenches(system, edges))
+def hull_epsilon(points: FloatArray) -> float:
+    """ε of conv(points) from a full qhull hull: the reference the fast search must match."""
+    hull = _hull(points)
     if hull is None:
         return 0.0
-    dist = -hull.equations[:, -1]  # unit facet normals: offset = −distance
-    d = float(dist.min())
+    d = float((-hull.equations[:, -1]).min())  # unit facet normals: offset = −distance
     return d if d > HULL_INTERIOR_TOL else 0.0
 
 
+def _epsilon(bracket: DistanceBracket) -> float:
+    return bracket.lower if bracket.lower > HULL_INTERIOR_TOL else 0.0
+
+
+def _linear_epsilon(support: Support, seeds: FloatArray) -> float | None:
+    """ε by the search on a polytope; None if the search lost its way (caller falls back)."""
+    scale = float(np.max(np.abs(seeds)))
+    br = boundary_distance(support, seeds, tol=LINEAR_GAP_RTOL * scale)
+    return _epsilon(br) if br.converged else None
+
+
+def epsilon_l1(system: WrenchSystem, edges: int = 8, transform: FloatArray | None = None) -> float:
+    """Ferrari–Canny ε of the linearised L1 wrench space [N per N].
+
+    .. math:: \\varepsilon_1 = \\min_{\\|u\\|=1} \\max_j u \\cdot w_j \\text{ if } 0 \\in
+              \\operatorname{int} \\operatorname{conv}\\{w_j\\}, \\text{ else } 0
+
+    The radius of the largest origin-centred ball inside the hull of the
+    primitive wrenches: the smallest (λ-scaled) disturbance that breaks the
+    grasp per unit total normal force. Equal to the smallest facet distance
+    of the full hull (:func:`hull_epsilon`) to ~1e-15, at a fraction of its
+    cost; the full hull is the fallback should the search meet a
+    degenerate configuration it cannot resolve.
+    """
+    W = primitive_wrenches(system, edges, transform)
+    eps = _linear_epsilon(finite_support(W), W)
+    return hull_epsilon(W) if eps is None else eps
+
+
+def minkowski_support(blocks: list[FloatArray]) -> Support:
+    """Support oracle of ⊕_i conv({0} ∪ blocks[i]) (each (E_i, p))."""
+    stacked = np.vstack(blocks)
+    bounds = np.cumsum([0] + [b.shape[0] for b in blocks])
+    p = stacked.shape[1]
+
+    def support(u: FloatArray) -> tuple[float, FloatArray]:
+        s = stacked @ u
+        total, point = 0.0, np.zeros(p)
+        for a, b in zip(bounds[:-1], bounds[1:]):
+            j = a + int(np.argmax(s[a:b]))
+            if s[j] > 0.0:  # else the contact's best is to push nothing (the 0 vertex)
+                total += float(s[j])
+                point = point + stacked[j]
+        return total, point
+
+    return support
+
+
+def epsilon_linf(system: WrenchSystem, edges: int = 8, transform: FloatArray | None = None) -> float:
+    """ε of the linearised L∞ wrench space ⊕_i conv({0} ∪ P_i) [N per N].
+
+    The largest disturbance (λ-scaled) resisted in every direction with every
+    normal force ≤ 1. The Minkowski sum's support is the sum of the contacts'
+    supports, so its vertices are never enumerated. ``ε_∞ ≥ ε_1``.
+    """
+    blocks = contact_primitives(system, edges, transform)
+    W = np.vstack(blocks)
+    # W_1 ⊂ W_∞ and the origin is interior to one iff to the other: the
+    # primitives are the seeds.
+    br = boundary_distance(minkowski_support(blocks), W, tol=LINEAR_GAP_RTOL * float(np.max(np.abs(W))) * len(blocks))
+    if not br.converged:
+        return hull_epsilon(minkowski_vertices(blocks))
+    return _epsilon(br)
+
+
+def minkowski_vertices(blocks: list[FloatArray]) -> FloatArray:
+    """Vertices of ⊕_i conv({0} ∪ blocks[i]), adding one contact at a time.
+
+    Each partial sum is pruned to its hull vertices before the next contact
+    is added, so the candidate count stays near (vertices so far) × (E + 1)
+    rather than Π(E_i + 1).
+    """
+    p = blocks[0].shape[1]
+    current = np.zeros((1, p))
+    for b in blocks:
+        cand = (current[:, None, :] + np.vstack((np.zeros((1, p)), b))[None, :, :]).reshape(-1, p)
+        cand = np.unique(np.round(cand, 14), axis=0)
+        hull = _hull(cand)
+        current = cand if hull is None else cand[hull.vertices]
+    return current
+
+
 def volume_l1(system: WrenchSystem, edges: int = 8) -> float:
-    """Volume of the L1 grasp wrench space [(N per N)^p]; 0 when it is flat."""
+    """Volume of the linearised L1 wrench space [(N per N)^p]; 0 when it is flat."""
     hull = _hull(primitive_wrenches(system, edges))
     return 0.0 if hull is None else float(hull.volume)
+
+
+def volume_linf(system: WrenchSystem, edges: int = 8) -> float:
+    """Volume of the linearised L∞ wrench space ⊕_i conv({0} ∪ P_i) [(N per N)^p]."""
+    hull = _hull(minkowski_vertices(contact_primitives(system, edges)))
+    return 0.0 if hull is None else float(hull.volume)
+
+
+# -- the exact cones ----------------------------------------------------------
+
+def slice_support(contact: Contact, y: FloatArray) -> tuple[float, FloatArray]:
+    """max{y·x : x ∈ FC_i, fn = 1} and a maximiser x (m_i,), in closed form.
+
+    The value equals ``-dual_depth(contact, -y)``; the maximiser puts the
+    tangential (and torsional) part on the slice's boundary along y.
+    """
+    m = contact.model
+    x = np.zeros(contact.dim)
+    x[contact.normal_index] = 1.0
+    if m is ContactModel.FRICTIONLESS:
+        return float(y[0]), x
+    mu = contact.mu
+    if contact.planar:
+        s = 1.0 if y[0] >= 0 else -1.0
+        x[0] = s * mu
+        return float(y[1] + mu * abs(y[0])), x
+    yt = y[:2]
+    yn = float(y[2])
+    nt = float(np.linalg.norm(yt))
+    if m is ContactModel.POINT:
+        if nt > 0:
+            x[:2] = mu * yt / nt
+        return yn + mu * nt, x
+    mt = contact.mu_torsion
+    if m is ContactModel.SOFT:  # (ft/μ, mn/μt) in the unit disc
+        z = np.array([mu * yt[0], mu * yt[1], mt * y[3]])
+        nz = float(np.linalg.norm(z))
+        if nz > 0:
+            x[0], x[1], x[3] = mu * z[0] / nz, mu * z[1] / nz, mt * z[2] / nz
+        return yn + nz, x
+    # soft-linear: ‖ft‖/μ + |mn|/μt ≤ 1, a double cone: the best is a vertex
+    if mu * nt >= mt * abs(y[3]):
+        if nt > 0:
+            x[:2] = mu * yt / nt
+        return yn + mu * nt, x
+    x[3] = mt * np.sign(y[3])
+    return yn + mt * abs(float(y[3])), x
+
+
+def exact_support(system: WrenchSystem, transform: FloatArray | None = None) -> Support:
+    """Support oracle of the exact L1 wrench space conv(∪_i S G_i (FC_i ∩ {fn = 1}))."""
+    maps = _scaled_contact_maps(system)
+    if transform is not None:
+        T = np.asarray(transform, dtype=float)
+        maps = [T @ Gi for Gi in maps]
+
+    def support(u: FloatArray) -> tuple[float, FloatArray]:
+        best, point = -np.inf, None
+        for c, Gi in zip(system.contacts, maps):
+            v, x = slice_support(c, Gi.T @ u)
+            if v > best:
+                best, point = v, Gi @ x
+        return float(best), point
+
+    return support
+
+
+def exact_seeds(system: WrenchSystem, internal_force: FloatArray | None, transform: FloatArray | None = None) -> FloatArray:
+    """Points of the exact wrench space whose hull holds the origin when the grasp is closed.
+
+    The 8-edge primitives, plus S G_i x_i/fn_i for an internal force x: those
+    k points carry the origin as the convex combination with weights fn_i.
+    """
+    seeds = [primitive_wrenches(system, 8, transform)]
+    if internal_force is not None:
+        maps = _scaled_contact_maps(system)
+        T = None if transform is None else np.asarray(transform, dtype=float)
+        for c, Gi, xi in zip(system.contacts, maps, system.blocks(internal_force)):
+            fn = float(xi[c.normal_index])
+            if fn > 0:
+                w = Gi @ (xi / fn)
+                seeds.append((w if T is None else T @ w)[None, :])
+    return np.vstack(seeds)
+
+
+def epsilon_l1_exact_bracket(
+    system: WrenchSystem,
+    internal_force: FloatArray | None,
+    *,
+    tol: float = EXACT_GAP_TOL,
+    transform: FloatArray | None = None,
+) -> DistanceBracket:
+    """The bracket [lower, upper] ∋ ε of the exact L1 wrench space.
+
+    ``internal_force`` is the closure certificate (None when the grasp is not
+    force closure: then ε = 0 and the bracket is [0, 0]).
+    """
+    if internal_force is None:
+        return DistanceBracket(0.0, 0.0, None, 0, True)
+    seeds = exact_seeds(system, internal_force, transform)
+    return boundary_distance(exact_support(system, transform), seeds, tol=tol, max_points=EXACT_MAX_POINTS)
+
+
+def epsilon_l1_exact(system: WrenchSystem, internal_force: FloatArray | None, tol: float = EXACT_GAP_TOL) -> float:
+    """Ferrari–Canny ε on the exact friction cones [N per N], to within ``tol``.
+
+    The certified lower end of a bracket [lower, upper] ∋ ε whose width is at
+    most ``tol`` (:data:`EXACT_GAP_TOL`): the inner polytope of support
+    points of the true wrench space has every facet at least ``lower`` from
+    the origin, and the support in its closest facet's normal is ``upper``.
+    Linearised cones are inscribed, so every ``epsilon_l1`` at any
+    ``cone_edges`` is ≤ upper, and they converge to it as the edges grow.
+    Exactly 0 when the grasp is not force closure on the exact cones.
+    """
+    return _epsilon(epsilon_l1_exact_bracket(system, internal_force, tol=tol))

@@ -78,9 +78,21 @@ class TaskModel(Strict):
     wrench: Vector36 | None = None
 
 
+class RobustModel(Strict):
+    samples: PositiveInt = 100
+    mu_sigma: NonNegative = 0.0
+    position_sigma: NonNegative = 0.0
+    normal_sigma: NonNegative = 0.0
+    quantile: Positive = 0.05
+    seed: Integer = 0
+
+
 class AnalysisModel(Strict):
     quality: list[String] | None = None
     cone_edges: PositiveInt = 8
+    task_matrix: list[Vector] | None = None
+    task_wrenches: list[Vector36] | None = None
+    robust: RobustModel | None = None
 
 
 class ForcesModel(Strict):
@@ -157,6 +169,60 @@ def _check_dim(vec, d: int, path: str, field: str, problems: list[Problem]) -> b
     return True
 
 
+def _analysis_extras(analysis: AnalysisModel, quality: tuple[str, ...], p: int, path: str, problems: list[Problem]):
+    """``analysis.task_matrix``, ``analysis.task_wrenches`` and ``analysis.robust`` as arrays and records."""
+    from graspcli.quality import RobustSettings
+
+    task_matrix = task_wrenches = None
+    if analysis.task_matrix is not None and analysis.task_wrenches is not None:
+        problems.append(Problem(path, "analysis.task_wrenches", "give either task_matrix (an ellipsoid) or task_wrenches (a polytope), not both"))
+    if analysis.task_matrix is not None:
+        rows = analysis.task_matrix
+        if len(rows) != p or any(len(r) != p for r in rows):
+            problems.append(Problem(path, "analysis.task_matrix", f"expected a {p}x{p} matrix (the wrench dimension), got {len(rows)} rows of lengths {[len(r) for r in rows]}"))
+        else:
+            A = np.array(rows, dtype=float)
+            if not np.allclose(A, A.T, rtol=1e-9, atol=1e-12 * np.abs(A).max()):
+                problems.append(Problem(path, "analysis.task_matrix", "expected a symmetric matrix"))
+            elif np.linalg.eigvalsh(A).min() <= 0:
+                problems.append(Problem(path, "analysis.task_matrix", f"expected a positive definite matrix, got smallest eigenvalue {np.linalg.eigvalsh(A).min():.3g}"))
+            else:
+                task_matrix = frozen(0.5 * (A + A.T))
+    if analysis.task_wrenches is not None:
+        ws = analysis.task_wrenches
+        bad = [i for i, w in enumerate(ws) if len(w) != p]
+        for i in bad:
+            problems.append(Problem(path, f"analysis.task_wrenches[{i}]", f"expected a {p}-vector (the wrench dimension), got {len(ws[i])} numbers"))
+        if not ws:
+            problems.append(Problem(path, "analysis.task_wrenches", "expected at least one wrench"))
+        elif not bad:
+            W = np.array(ws, dtype=float)
+            for i in np.flatnonzero(~np.any(W != 0, axis=1)):
+                problems.append(Problem(path, f"analysis.task_wrenches[{i}]", "expected a non-zero wrench"))
+            task_wrenches = frozen(W)
+    robust = None
+    if analysis.robust is not None:
+        r = analysis.robust
+        if not r.quantile <= 0.5:
+            problems.append(Problem(path, "analysis.robust.quantile", f"expected a number in (0, 0.5], got {r.quantile:g}"))
+        else:
+            robust = RobustSettings(r.samples, r.mu_sigma, r.position_sigma, r.normal_sigma, r.quantile, r.seed)
+    return task_matrix, task_wrenches, robust
+
+
+def _check_metric_needs(quality, contacts, mass, task, p: int, path: str, problems: list[Problem]) -> None:
+    """Metrics that need something of the spec: a load, or contacts with LMI blocks."""
+    from graspcli.quality import NEEDS_EXTERNAL_WRENCH, NEEDS_LMI, base_metric
+
+    loaded = (mass is not None and (task.gravity is None or any(task.gravity))) or (task.wrench is not None and any(task.wrench))
+    for i, q in enumerate(quality):
+        b = base_metric(q)
+        if b in NEEDS_EXTERNAL_WRENCH and not loaded:
+            problems.append(Problem(path, f"analysis.quality[{i}]", f"{q} measures along the external wrench, which is zero here (give object.mass or task.wrench)"))
+        if b in NEEDS_LMI and contacts and any(c.model is ContactModel.SOFT_LINEAR for c in contacts):
+            problems.append(Problem(path, f"analysis.quality[{i}]", f"{q} needs the contacts' LMI blocks; soft-linear contacts have none (use 'soft')"))
+
+
 def build_grasp(model: GraspModel, path: str, raw: dict[str, Any], sha: str) -> GraspSpec:
     """Check what the schema cannot, resolve defaults, and make the record."""
     from graspcli.forces.program import OBJECTIVES
@@ -219,6 +285,7 @@ def build_grasp(model: GraspModel, path: str, raw: dict[str, Any], sha: str) -> 
             problems.append(Problem(path, f"analysis.quality[{i}]", f"unknown metric {q!r}{hint}"))
     if analysis.cone_edges < 3:
         problems.append(Problem(path, "analysis.cone_edges", f"expected at least 3 edges, got {analysis.cone_edges}"))
+    task_matrix, task_wrenches, robust = _analysis_extras(analysis, quality, p, path, problems)
 
     forces_m = model.forces or ForcesModel()
     if forces_m.objective not in OBJECTIVES:
@@ -257,6 +324,7 @@ def build_grasp(model: GraspModel, path: str, raw: dict[str, Any], sha: str) -> 
                         path, f"contacts[{i}].position",
                         f"contact is {dd:.6g} m from the object's surface (tolerance {tol:.3g} m; set object.surface_tolerance to change it)",
                     ))
+    _check_metric_needs(quality, contacts, obj.mass, task, p, path, problems)
     if problems:
         raise SpecError(problems)
 
@@ -276,6 +344,9 @@ def build_grasp(model: GraspModel, path: str, raw: dict[str, Any], sha: str) -> 
         task_wrench=frozen(wrench),
         quality=quality,
         cone_edges=analysis.cone_edges,
+        task_matrix=task_matrix,
+        task_wrenches=task_wrenches,
+        robust=robust,
         forces=ForcesSpec(forces_m.objective, forces_m.method, forces_m.max_normal_force),
         sampling=sampling,
         hand=hand,

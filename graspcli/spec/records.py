@@ -71,6 +71,12 @@ class GraspSpec:
     quality : tuple of str
     cone_edges : int
     forces : ForcesSpec
+    task_matrix : (p, p) float or None
+        ``analysis.task_matrix``: A of the task ellipsoid FᵀAF ≤ 1 (λ-scaled wrenches).
+    task_wrenches : (q, p) float or None
+        ``analysis.task_wrenches``: task disturbances [N, N·m].
+    robust : RobustSettings or None
+        ``analysis.robust``: the uncertainty model of the robust metrics.
     sampling : SamplingSpec or None
     hand : str or None
         Path of the target hand file.
@@ -94,6 +100,9 @@ class GraspSpec:
     hand: str | None = None
     warnings: tuple[str, ...] = ()
     system: str = "grasp"
+    task_matrix: FloatArray | None = None
+    task_wrenches: FloatArray | None = None
+    robust: Any = None  # graspcli.quality.RobustSettings
 
     @property
     def name(self) -> str:

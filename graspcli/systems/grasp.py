@@ -3,12 +3,14 @@ from __future__ import annotations
 
 import numpy as np
 
+from dataclasses import replace
+
 from graspcli import REPORT_FORMAT
 from graspcli.closure import force_closure
 from graspcli.contact.models import Contact
 from graspcli.errors import SpecError
 from graspcli.forces import build_force_program, forces_block, solve
-from graspcli.quality import QualityContext, evaluate
+from graspcli.quality import QualityContext, RobustSettings, evaluate, rank
 from graspcli.spec.records import GraspSpec
 from graspcli.wrench.system import WrenchSystem
 
@@ -41,7 +43,25 @@ def contact_record(c: Contact) -> dict:
     return out
 
 
-def analyze_contacts(spec: GraspSpec, system: WrenchSystem, *, command: str, grasp_id: int = 0) -> dict:
+def quality_context(spec: GraspSpec, system: WrenchSystem, fc=None, seed: int | None = None) -> QualityContext:
+    """The analysis options of ``spec`` for ``system``; ``seed`` (``--seed``) overrides the spec's."""
+    robust = spec.robust or RobustSettings()
+    if seed is not None:
+        robust = replace(robust, seed=int(seed))
+    return QualityContext(
+        system,
+        spec.cone_edges,
+        None if fc is None else fc.force_closure,
+        None if fc is None else fc.internal_force,
+        task_matrix=spec.task_matrix,
+        task_wrenches=spec.task_wrenches,
+        robust=robust,
+        body=spec.body,
+        seed=robust.seed,
+    )
+
+
+def analyze_contacts(spec: GraspSpec, system: WrenchSystem, *, command: str, grasp_id: int = 0, seed: int | None = None) -> dict:
     """One entry of the report's ``grasps`` list."""
     entry: dict = {"id": grasp_id, "contacts": [contact_record(c) for c in system.contacts]}
     if command == "analyze":
@@ -49,8 +69,10 @@ def analyze_contacts(spec: GraspSpec, system: WrenchSystem, *, command: str, gra
         entry["force_closure"] = fc.force_closure
         entry["closure_margin"] = fc.margin
         entry["certificate"] = fc.certificate()
-        ctx = QualityContext(system, spec.cone_edges, fc.force_closure)
+        ctx = quality_context(spec, system, fc, seed)
         entry["quality"] = evaluate(spec.quality, ctx)
+        if ctx.evidence():
+            entry["quality_details"] = ctx.evidence()
     program = build_force_program(system, spec.forces.objective, fn_max=spec.forces.max_normal_force)
     entry["forces"] = forces_block(system, solve(program, spec.forces.method))
     return entry
@@ -78,10 +100,13 @@ def run(spec: GraspSpec, *, command: str = "analyze", seed: int | None = None) -
         "center_of_mass": spec.center_of_mass.tolist(),
         "torque_length": spec.torque_length,
         "external_wrench": system.external_wrench.tolist(),
-        "grasps": [analyze_contacts(spec, system, command=command)],
+        "grasps": [analyze_contacts(spec, system, command=command, seed=seed)],
         "warnings": list(spec.warnings),
     }
     if command == "analyze":
         report["quality_metrics"] = list(spec.quality)
         report["cone_edges"] = spec.cone_edges
+        if spec.quality:  # best first by the first listed metric
+            report["ranked_by"] = spec.quality[0]
+            report["grasps"] = [report["grasps"][i] for i in rank([g["quality"] for g in report["grasps"]], spec.quality[0])]
     return report

@@ -1,0 +1,262 @@
+"""Distance from the origin to the boundary of a convex set, by an expanding polytope.
+
+The Ferrari–Canny ε of a grasp wrench space W (and every measure that is ε
+after a linear change of coordinates) is
+
+.. math:: \\varepsilon = \\min_{\\|u\\| = 1} h_W(u), \\qquad h_W(u) = \\max_{w \\in W} u \\cdot w,
+
+when the origin is inside W. A full convex hull answers this by building
+every facet (a 6-D hull of 32 wrenches has ~10³ of them). The expanding
+polytope algorithm (EPA, van den Bergen 2001, the penetration-depth step of
+GJK) builds only the facets near the origin:
+
+1. an inner polytope Q ⊂ W with the origin inside: a simplex of points of W
+   whose hull holds the origin (a non-negative least-squares solution of
+   Σ c_j w_j = 0, Σ c_j = 1 picks affinely independent points);
+2. take the facet of Q closest to the origin (distance d, outward normal n)
+   and ask W for its support point s in direction n;
+3. ``d ≤ ε ≤ h_W(n)`` always (Q ⊂ W, and n is a unit direction): stop when
+   ``h_W(n) − d ≤ tol``; otherwise add s to Q, replace the facets s sees by
+   the cone from s over their horizon, and repeat.
+
+Only a support oracle ``u ↦ (h_W(u), s)`` is needed, so the same search
+serves the linearised L1 wrench space (the hull of the primitive wrenches),
+the L∞ one (a Minkowski sum, whose support is the sum of the contacts'
+supports: its ~9ᵏ vertices are never listed) and the exact-cone wrench
+space (closed-form supports of ellipses: there the bracket [d, h] is
+refined until it is narrower than the tolerance asked for).
+"""
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from graspcli.typed import FloatArray
+
+#: ``u ↦ (h(u), s(u))``: support value and a support point of the set.
+Support = Callable[[FloatArray], tuple[float, FloatArray]]
+
+#: The origin is taken to be in the hull of the seed points when the
+#: non-negative least-squares residual of Σ c_j w_j = 0, Σ c_j = 1 is below
+#: this fraction of the points' scale: Lawson–Hanson is exact up to a few
+#: ulps of the entries, so an origin on the hull's boundary passes (and then
+#: gives ε = 0 through the search) while one outside by more than 1e-12 fails.
+ORIGIN_RTOL = 1e-12
+
+#: Seed points that all lie within this fraction of their scale of a
+#: hyperplane do not span the space: the set is flat and ε = 0. Matches the
+#: rank tolerance used for grasp maps (``graspcli.tol.RANK_RTOL``).
+FLAT_RTOL = 1e-9
+
+#: A point sees a facet when it lies beyond the facet's hyperplane by more
+#: than this fraction of the scale. Points closer than that are coplanar and
+#: are not added (they cannot move the answer by more than this much).
+VISIBLE_RTOL = 1e-13
+
+#: Largest number of points in the inner polytope: ridge keys are packed
+#: into int64 in base 4096 (5 vertex ids per ridge in 6-D), and no search
+#: on the sets graspcli builds comes near it.
+MAX_POINTS = 4096
+
+#: Every vertex of the inner polytope must lie within this fraction of the
+#: scale inside each new facet (or ten visibility tolerances, if larger): a
+#: sound update is convex to rounding (~1e-15); a failed one is off by far more.
+CONVEX_RTOL = 1e-12
+
+
+@dataclass(frozen=True)
+class DistanceBracket:
+    """Outcome of :func:`boundary_distance`.
+
+    Attributes
+    ----------
+    lower : float
+        Distance from the origin to the boundary of the inner polytope: a
+        guaranteed lower bound on ε (0 when the origin is not inside).
+    upper : float
+        ``h(n)`` in the final direction: a guaranteed upper bound on ε.
+    direction : (p,) float or None
+        Unit outward normal of the closest facet (the weakest direction).
+    points : int
+        Vertices of the inner polytope at the end.
+    converged : bool
+        ``upper − lower ≤ tol`` was reached.
+    """
+
+    lower: float
+    upper: float
+    direction: FloatArray | None
+    points: int
+    converged: bool
+
+    @property
+    def gap(self) -> float:
+        return self.upper - self.lower
+
+
+def finite_support(points: FloatArray) -> Support:
+    """The support oracle of conv(points), (N, p)."""
+    pts = np.asarray(points, dtype=float)
+
+    def support(u: FloatArray) -> tuple[float, FloatArray]:
+        s = pts @ u
+        j = int(np.argmax(s))
+        return float(s[j]), pts[j]
+
+    return support
+
+
+def initial_simplex(seeds: FloatArray) -> FloatArray | None:
+    """p + 1 affinely independent seed points whose hull holds the origin.
+
+    Returns None when the origin is not in conv(seeds) or the seeds do not
+    span the space (in both cases the origin is not an interior point).
+    """
+    from scipy.optimize import nnls
+
+    seeds = np.asarray(seeds, dtype=float)
+    n, p = seeds.shape
+    scale = float(np.max(np.abs(seeds), initial=0.0))
+    if n <= p or scale == 0.0:
+        return None
+    A = np.vstack((seeds.T, np.full((1, n), scale)))
+    b = np.zeros(p + 1)
+    b[-1] = scale
+    try:
+        c, residual = nnls(A, b)
+    except RuntimeError:  # iteration limit: an ill-posed, degenerate set
+        return None
+    if residual > ORIGIN_RTOL * scale * np.sqrt(n):
+        return None
+    # NNLS keeps linearly independent columns (w_j; 1) in its passive set:
+    # those points are affinely independent.
+    chosen = [int(j) for j in np.flatnonzero(c > 0)]
+    if not chosen:
+        return None
+    while len(chosen) < p + 1:
+        base = seeds[chosen[0]]
+        rel = seeds - base
+        if len(chosen) > 1:
+            Qb, _ = np.linalg.qr((seeds[chosen[1:]] - base).T)
+            rel = rel - (rel @ Qb) @ Qb.T
+        d = np.linalg.norm(rel, axis=1)
+        j = int(np.argmax(d))
+        if d[j] <= FLAT_RTOL * scale:
+            return None
+        chosen.append(j)
+    return seeds[chosen].copy()
+
+
+def _facet_planes(pts: FloatArray, ids: np.ndarray, centre: FloatArray) -> tuple[FloatArray, FloatArray] | None:
+    """Unit outward normals (F, p) and origin offsets (F,) of simplicial facets.
+
+    Solving (v_j − c)·y = 1 for the facet's p vertices gives y ∝ the outward
+    normal for any c strictly inside; the offset from c is 1/‖y‖.
+    """
+    V = pts[ids] - centre  # (F, p, p)
+    try:
+        y = np.linalg.solve(V, np.ones(V.shape[:2] + (1,)))[..., 0]
+    except np.linalg.LinAlgError:
+        return None
+    norm = np.linalg.norm(y, axis=1)
+    if not np.all(np.isfinite(norm)) or np.any(norm == 0):
+        return None
+    normals = y / norm[:, None]
+    return normals, 1.0 / norm + normals @ centre
+
+
+def boundary_distance(
+    support: Support,
+    seeds: FloatArray,
+    *,
+    tol: float,
+    max_points: int = MAX_POINTS,
+    visible_rtol: float = VISIBLE_RTOL,
+) -> DistanceBracket:
+    """Bracket the distance from the origin to the boundary of a convex set.
+
+    Parameters
+    ----------
+    support : Support
+        Support oracle of the set W.
+    seeds : (N, p) float
+        Points of W. The answer is 0 (exactly) when the origin is not in the
+        interior of conv(seeds): callers pass seeds whose hull is W itself,
+        or holds the origin whenever W does.
+    tol : float
+        Stop when ``upper − lower ≤ tol`` (same units as the points).
+    max_points : int
+        Give up refining (``converged=False``) beyond this many vertices.
+    visible_rtol : float
+        Visibility tolerance relative to the points' scale (see
+        :data:`VISIBLE_RTOL`); curved sets with flat pieces want a larger one.
+
+    Every step is checked: the new facets must leave every vertex of the
+    inner polytope on their inner side (to a few times the visibility
+    tolerance). A step that fails — a degenerate configuration the
+    simplicial update cannot represent — is undone and the search stops
+    with ``converged=False`` and the last certified ``lower``; ``upper`` is
+    the smallest support value met, which is always an upper bound.
+    """
+    seeds = np.asarray(seeds, dtype=float)
+    p = seeds.shape[1]
+    simplex = initial_simplex(seeds)
+    if simplex is None:
+        return DistanceBracket(0.0, 0.0, None, 0, True)
+    scale = float(np.max(np.abs(seeds)))
+    visible_tol = visible_rtol * scale
+    convex_tol = max(10.0 * visible_tol, CONVEX_RTOL * scale)
+    max_points = min(int(max_points), MAX_POINTS)
+    pts = np.zeros((max_points + 1, p))
+    pts[: p + 1] = simplex
+    count = p + 1
+    centre = simplex.mean(axis=0)
+    ids = np.array([[j for j in range(p + 1) if j != r] for r in range(p + 1)], dtype=np.int64)
+    planes = _facet_planes(pts, ids, centre)
+    if planes is None:
+        return DistanceBracket(0.0, 0.0, None, count, False)
+    normals, offsets = planes
+    drop = np.array([[c for c in range(p) if c != r] for r in range(p)], dtype=np.int64)  # ridge columns
+    weights = 4096 ** np.arange(p - 1, dtype=np.int64)
+    best_upper, best_dir = np.inf, None
+    while True:
+        f = int(np.argmin(offsets))
+        n = normals[f]
+        lower = max(float(offsets[f]), 0.0)
+        h, s = support(n)
+        if h < best_upper:
+            best_upper, best_dir = float(h), n.copy()
+        if best_upper - lower <= tol:
+            return DistanceBracket(lower, max(best_upper, lower), best_dir, count, True)
+        if count >= max_points:
+            break
+        pts[count] = s
+        seen = normals @ s - offsets > visible_tol
+        seen[f] = True
+        ridges = ids[seen][:, drop].reshape(-1, p - 1)  # every ridge of every visible facet
+        keys = ridges @ weights
+        order = np.argsort(keys, kind="stable")
+        k = keys[order]
+        single = np.ones(k.size, dtype=bool)  # the horizon: ridges of exactly one visible facet
+        dup = k[1:] == k[:-1]
+        single[1:] &= ~dup
+        single[:-1] &= ~dup
+        horizon = ridges[order[single]]
+        if horizon.shape[0] == 0:
+            break
+        new_ids = np.concatenate((horizon, np.full((horizon.shape[0], 1), count, dtype=np.int64)), axis=1)  # count > every id: rows stay sorted
+        planes = _facet_planes(pts, new_ids, centre)
+        if planes is None:
+            break
+        new_normals, new_offsets = planes
+        if float(np.max(new_normals @ pts[: count + 1].T - new_offsets[:, None])) > convex_tol:
+            break  # the update would make the inner polytope non-convex: undo it
+        count += 1
+        keep = ~seen
+        ids = np.concatenate((ids[keep], new_ids))
+        normals = np.concatenate((normals[keep], new_normals))
+        offsets = np.concatenate((offsets[keep], new_offsets))
+    f = int(np.argmin(offsets))
+    return DistanceBracket(max(float(offsets[f]), 0.0), best_upper, best_dir, count, False)
