@@ -29,10 +29,14 @@ NEWTON_MAX_ITER = 100
 ASCENT_RTOL = 1e-9
 ASCENT_MAX_ITER = 60
 
-#: Directions scanned on the task ellipsoid before local ascent: the ±axes of
-#: A plus this many seeded random ones; the best few are refined.
-ASCENT_RANDOM_STARTS = 48
-ASCENT_REFINED = 4
+#: Starts of the local ascent that are kept after the scan of candidate
+#: directions (the best by φ); each is refined to a local maximum.
+ASCENT_REFINED = 6
+
+#: Seeded random directions added to the grasp's own candidate directions.
+#: Random directions do not move with the grasp, so they are off by default
+#: (the value is then invariant under rigid motions of the whole grasp).
+ASCENT_RANDOM_STARTS = 0
 
 
 def singular_values(system: WrenchSystem) -> FloatArray:
@@ -223,9 +227,15 @@ def analytic_center_lb(
     p = system.p
     A = np.eye(p) if task_matrix is None else np.asarray(task_matrix, dtype=float)
     T = _sqrt_inv(A)  # F = T v with ‖v‖ = 1 sweeps FᵀAF = 1
-    rng = np.random.default_rng(seed)
-    starts = np.vstack((np.eye(p), -np.eye(p), rng.normal(size=(ASCENT_RANDOM_STARTS, p))))
-    starts /= np.linalg.norm(starts, axis=1)[:, None]
+    Gs = system.row_scale[:, None] * system.grasp_map
+    U = np.linalg.svd(Gs)[0]
+    cand = np.vstack((U.T, Gs.T, (Gs @ system.axis)[None, :]))
+    if ASCENT_RANDOM_STARTS:
+        cand = np.vstack((cand, np.random.default_rng(seed).normal(size=(ASCENT_RANDOM_STARTS, p))))
+    cand = cand @ np.linalg.inv(T).T  # directions F ↦ v = T⁻¹F
+    cand = cand[np.linalg.norm(cand, axis=1) > 0]
+    cand /= np.linalg.norm(cand, axis=1)[:, None]
+    starts = np.vstack((cand, -cand))
 
     def value(v):
         phi, _, nu = analytic_center_value(system, T @ v, internal_force)

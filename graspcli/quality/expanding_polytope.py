@@ -60,6 +60,15 @@ VISIBLE_RTOL = 1e-13
 #: on the sets graspcli builds comes near it.
 MAX_POINTS = 4096
 
+#: The search stops after this many consecutive support points that could
+#: not be added convexly: the facets left are those it cannot resolve.
+MAX_FAILED_STEPS = 8
+
+#: ... or after this many refused updates in all: each costs a pass over
+#: every facet, and searches that meet this many are stuck on a degenerate
+#: (symmetric) patch that more points only subdivide.
+MAX_REFUSED_STEPS = 24
+
 #: Every vertex of the inner polytope must lie within this fraction of the
 #: scale inside each new facet (or ten visibility tolerances, if larger): a
 #: sound update is convex to rounding (~1e-15); a failed one is off by far more.
@@ -167,6 +176,44 @@ def _facet_planes(pts: FloatArray, ids: np.ndarray, centre: FloatArray) -> tuple
     return normals, 1.0 / norm + normals @ centre
 
 
+def _add_point(pts, count, ids, normals, offsets, f, threshold, convex_tol, centre, drop, weights):
+    """Replace the facets that ``pts[count]`` sees by the cone over their horizon.
+
+    Returns the new (ids, normals, offsets) and the mask of old facets kept, or None when the update is not
+    a convex polytope to within ``convex_tol`` (or is degenerate).
+    """
+    s = pts[count]
+    p = pts.shape[1]
+    seen = normals @ s - offsets > threshold
+    seen[f] = True
+    ridges = ids[seen][:, drop].reshape(-1, p - 1)  # every ridge of every visible facet
+    keys = ridges @ weights
+    order = np.argsort(keys, kind="stable")
+    k = keys[order]
+    single = np.ones(k.size, dtype=bool)  # the horizon: ridges of exactly one visible facet
+    dup = k[1:] == k[:-1]
+    single[1:] &= ~dup
+    single[:-1] &= ~dup
+    horizon = ridges[order[single]]
+    if horizon.shape[0] == 0:
+        return None
+    # count exceeds every id, so the rows stay sorted
+    new_ids = np.concatenate((horizon, np.full((horizon.shape[0], 1), count, dtype=np.int64)), axis=1)
+    planes = _facet_planes(pts, new_ids, centre)
+    if planes is None:
+        return None
+    new_normals, new_offsets = planes
+    if float(np.max(new_normals @ pts[: count + 1].T - new_offsets[:, None])) > convex_tol:
+        return None
+    keep = ~seen
+    return (
+        np.concatenate((ids[keep], new_ids)),
+        np.concatenate((normals[keep], new_normals)),
+        np.concatenate((offsets[keep], new_offsets)),
+        keep,
+    )
+
+
 def boundary_distance(
     support: Support,
     seeds: FloatArray,
@@ -174,6 +221,7 @@ def boundary_distance(
     tol: float,
     max_points: int = MAX_POINTS,
     visible_rtol: float = VISIBLE_RTOL,
+    convex_tol: float | None = None,
 ) -> DistanceBracket:
     """Bracket the distance from the origin to the boundary of a convex set.
 
@@ -192,6 +240,11 @@ def boundary_distance(
     visible_rtol : float
         Visibility tolerance relative to the points' scale (see
         :data:`VISIBLE_RTOL`); curved sets with flat pieces want a larger one.
+    convex_tol : float, optional
+        How far (absolute) a vertex may lie outside a new facet before the
+        step is refused; default ten visibility tolerances or
+        :data:`CONVEX_RTOL` of the scale, whichever is larger. The lower end
+        of the bracket is certified to within this much.
 
     Every step is checked: the new facets must leave every vertex of the
     inner polytope on their inner side (to a few times the visibility
@@ -207,7 +260,8 @@ def boundary_distance(
         return DistanceBracket(0.0, 0.0, None, 0, True)
     scale = float(np.max(np.abs(seeds)))
     visible_tol = visible_rtol * scale
-    convex_tol = max(10.0 * visible_tol, CONVEX_RTOL * scale)
+    if convex_tol is None:
+        convex_tol = max(10.0 * visible_tol, CONVEX_RTOL * scale)
     max_points = min(int(max_points), MAX_POINTS)
     pts = np.zeros((max_points + 1, p))
     pts[: p + 1] = simplex
@@ -221,42 +275,42 @@ def boundary_distance(
     drop = np.array([[c for c in range(p) if c != r] for r in range(p)], dtype=np.int64)  # ridge columns
     weights = 4096 ** np.arange(p - 1, dtype=np.int64)
     best_upper, best_dir = np.inf, None
+    stuck = np.zeros(offsets.size, dtype=bool)  # facets whose support point could not be added
+    failures = refused = 0  # consecutive and total refused updates
     while True:
-        f = int(np.argmin(offsets))
+        lower = max(float(offsets.min()), 0.0)
+        if best_upper - lower <= tol:
+            return DistanceBracket(lower, max(best_upper, lower), best_dir, count, True)
+        free = np.flatnonzero(~stuck)
+        if free.size == 0 or count >= max_points:
+            break
+        f = int(free[np.argmin(offsets[free])])
+        if failures >= MAX_FAILED_STEPS or refused >= MAX_REFUSED_STEPS:
+            break
         n = normals[f]
-        lower = max(float(offsets[f]), 0.0)
         h, s = support(n)
         if h < best_upper:
             best_upper, best_dir = float(h), n.copy()
-        if best_upper - lower <= tol:
-            return DistanceBracket(lower, max(best_upper, lower), best_dir, count, True)
-        if count >= max_points:
-            break
+        if h - offsets[f] <= tol:
+            # f lies on W's boundary (to tol): ε ≤ its offset, and if it is the
+            # closest facet the bracket has closed above
+            stuck[f] = True
+            continue
         pts[count] = s
-        seen = normals @ s - offsets > visible_tol
-        seen[f] = True
-        ridges = ids[seen][:, drop].reshape(-1, p - 1)  # every ridge of every visible facet
-        keys = ridges @ weights
-        order = np.argsort(keys, kind="stable")
-        k = keys[order]
-        single = np.ones(k.size, dtype=bool)  # the horizon: ridges of exactly one visible facet
-        dup = k[1:] == k[:-1]
-        single[1:] &= ~dup
-        single[:-1] &= ~dup
-        horizon = ridges[order[single]]
-        if horizon.shape[0] == 0:
-            break
-        new_ids = np.concatenate((horizon, np.full((horizon.shape[0], 1), count, dtype=np.int64)), axis=1)  # count > every id: rows stay sorted
-        planes = _facet_planes(pts, new_ids, centre)
-        if planes is None:
-            break
-        new_normals, new_offsets = planes
-        if float(np.max(new_normals @ pts[: count + 1].T - new_offsets[:, None])) > convex_tol:
-            break  # the update would make the inner polytope non-convex: undo it
+        step = None
+        # Points nearly coplanar with facets are the hard case: try treating
+        # them as not seen, then as seen, then by the plain sign.
+        for threshold in (visible_tol, -visible_tol, 0.0):
+            step = _add_point(pts, count, ids, normals, offsets, f, threshold, convex_tol, centre, drop, weights)
+            if step is not None:
+                break
+        if step is None:
+            stuck[f] = True  # leave it; other facets' points may still clear it away
+            failures += 1
+            refused += 1
+            continue
+        failures = 0
+        ids, normals, offsets, keep = step
+        stuck = np.concatenate((stuck[keep], np.zeros(offsets.size - int(keep.sum()), dtype=bool)))
         count += 1
-        keep = ~seen
-        ids = np.concatenate((ids[keep], new_ids))
-        normals = np.concatenate((normals[keep], new_normals))
-        offsets = np.concatenate((offsets[keep], new_offsets))
-    f = int(np.argmin(offsets))
-    return DistanceBracket(max(float(offsets[f]), 0.0), best_upper, best_dir, count, False)
+    return DistanceBracket(max(float(offsets.min()), 0.0), best_upper, best_dir, count, False)

@@ -42,14 +42,23 @@ LINEAR_GAP_RTOL = 1e-12
 
 #: ``epsilon_l1_exact`` is refined until its bracket [lower, upper] is this
 #: narrow [N per N]. The exact wrench space is curved, so the inner polytope
-#: grows without end; 1e-9 costs a few hundred support points in 6-D and
-#: is far below any linearisation error that matters (E = 64 edges are off
-#: by ~1e-3·ε).
-EXACT_GAP_TOL = 1e-9
+#: grows without end, and its facets near the answer become slivers whose
+#: normals carry rounding amplified by their thinness: below ~1e-9 the
+#: updates can no longer be certified convex. 1e-8 is reached in a few
+#: dozen support points and is far below any linearisation error that
+#: matters (E = 64 edges are off by ~1e-4·ε).
+EXACT_GAP_TOL = 1e-8
 
-#: The exact search gives up beyond this many inner-polytope vertices and
+#: Visibility tolerance of the exact search (relative to the points' scale):
+#: support points of a curved set crowd together near the answer, and a
+#: point that sees a facet by less than this is treated as coplanar with it.
+EXACT_VISIBLE_RTOL = 1e-10
+
+#: The exact search gives up beyond this many inner-polytope vertices (generic
+#: grasps converge with fewer than 100; symmetric ones pile up coplanar facets
+#: whose cost grows quickly) and
 #: reports its certified lower bound (``converged`` false in the bracket).
-EXACT_MAX_POINTS = 4000
+EXACT_MAX_POINTS = 200
 
 
 def _scaled_contact_maps(system: WrenchSystem) -> list[FloatArray]:
@@ -291,7 +300,10 @@ def epsilon_l1_exact_bracket(
     if internal_force is None:
         return DistanceBracket(0.0, 0.0, None, 0, True)
     seeds = exact_seeds(system, internal_force, transform)
-    return boundary_distance(exact_support(system, transform), seeds, tol=tol, max_points=EXACT_MAX_POINTS)
+    return boundary_distance(
+        exact_support(system, transform), seeds, tol=tol, max_points=EXACT_MAX_POINTS,
+        visible_rtol=EXACT_VISIBLE_RTOL, convex_tol=0.1 * tol,
+    )
 
 
 def epsilon_l1_exact(system: WrenchSystem, internal_force: FloatArray | None, tol: float = EXACT_GAP_TOL) -> float:

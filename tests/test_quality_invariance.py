@@ -1,0 +1,51 @@
+"""Every metric is invariant under a rigid motion of the whole grasp (contacts, frames, COM)."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from quality_cases import cube4, planar_antipodal, random_closed, random_rotation, soft_box
+
+from graspcli.quality import BASE_METRICS, QualityContext, evaluate
+
+#: Every base metric but the slow L∞ volume (its vertex enumeration is checked elsewhere).
+NAMES = [n for n in BASE_METRICS if n != "volume_linf"]
+
+
+@pytest.mark.parametrize("case", ["cube", "soft", "random"])
+def test_rigid_motion_invariance(case):
+    rng = np.random.default_rng(17)
+    s = {"cube": cube4, "soft": soft_box, "random": lambda: random_closed(rng, 4, "point").with_contacts(random_closed(rng, 4, "point").contacts)}[case]()
+    if case == "random":
+        s = type(s)(s.contacts, np.array([0.0, 0, -2.0, 0.01, 0, 0]), s.reference_point, s.torque_length)
+    R, t = random_rotation(rng), rng.normal(size=3)
+    ca, cb = QualityContext(s, 8), QualityContext(s.moved(R, t), 8)
+    a, b = evaluate(NAMES, ca), evaluate(NAMES, cb)
+    for n in NAMES:
+        if a[n] is None:
+            assert b[n] is None
+            continue
+        tol = 1e-9
+        if n == "epsilon_l1_exact":  # a certified bracket: equal to within its width
+            ea, eb = ca.evidence()[n], cb.evidence()[n]
+            tol = max(ea["upper"] - ea["lower"], eb["upper"] - eb["lower"]) + 1e-9
+        elif n == "analytic_center_lb":  # local ascent to ~1e-9 of |g| from the same starts
+            tol = 1e-6
+        assert b[n] == pytest.approx(a[n], rel=tol, abs=tol), n
+
+
+def test_planar_rotation_invariance():
+    rng = np.random.default_rng(2)
+    s = planar_antipodal(0.4)
+    th = 0.7
+    R = np.array([[np.cos(th), -np.sin(th)], [np.sin(th), np.cos(th)]])
+    names = [n for n in NAMES if n != "volume_linf"]
+    # the planar frame rule (t = ẑ × n) turns with the normal: rebuild the contacts moved
+    from graspcli.contact.models import Contact
+
+    t = rng.normal(size=2)
+    moved = tuple(Contact(R @ c.position + t, R @ c.normal, c.model, c.mu) for c in s.contacts)
+    s2 = type(s)(moved, np.concatenate((R @ s.external_wrench[:2], s.external_wrench[2:])), R @ s.reference_point + t, s.torque_length)
+    a = evaluate(names, QualityContext(s, 8))
+    b = evaluate(names, QualityContext(s2, 8))
+    for n in names:
+        assert b[n] == pytest.approx(a[n], rel=1e-7, abs=1e-9), n
