@@ -111,9 +111,10 @@ def finite_support(points: FloatArray) -> Support:
 
     def support(u: FloatArray) -> tuple[float, FloatArray]:
         s = pts @ u
-        j = int(np.argmax(s))
+        j = int(s.argmax())
         return float(s[j]), pts[j]
 
+    support.size = pts.shape[0]  # type: ignore[attr-defined]  # no search needs more vertices
     return support
 
 
@@ -176,42 +177,48 @@ def _facet_planes(pts: FloatArray, ids: np.ndarray, centre: FloatArray) -> tuple
     return normals, 1.0 / norm + normals @ centre
 
 
-def _add_point(pts, count, ids, normals, offsets, f, threshold, convex_tol, centre, drop, weights):
+def _add_point(pts, count, state, f, threshold, convex_tol, centre, drop, weights):
     """Replace the facets that ``pts[count]`` sees by the cone over their horizon.
 
-    Returns the new (ids, normals, offsets) and the mask of old facets kept, or None when the update is not
-    a convex polytope to within ``convex_tol`` (or is degenerate).
+    ``state`` is (ids (F, p) sorted vertex ids, normals (F, p), offsets (F,),
+    ridge keys (F, p): the key of the ridge without column r). Returns the
+    new state and the mask of old facets kept, or None when the update is
+    not a convex polytope to within ``convex_tol`` (or is degenerate).
     """
+    ids, normals, offsets, rkeys = state
     s = pts[count]
     p = pts.shape[1]
     seen = normals @ s - offsets > threshold
     seen[f] = True
-    ridges = ids[seen][:, drop].reshape(-1, p - 1)  # every ridge of every visible facet
-    keys = ridges @ weights
+    vis = np.flatnonzero(seen)
+    keys = rkeys[vis].ravel()  # every ridge of every visible facet
     order = np.argsort(keys, kind="stable")
     k = keys[order]
     single = np.ones(k.size, dtype=bool)  # the horizon: ridges of exactly one visible facet
     dup = k[1:] == k[:-1]
     single[1:] &= ~dup
     single[:-1] &= ~dup
-    horizon = ridges[order[single]]
-    if horizon.shape[0] == 0:
+    where = order[single]
+    if where.size == 0:
         return None
+    rows, cols = vis[where // p], where % p
+    horizon = ids[rows[:, None], drop[cols]]
     # count exceeds every id, so the rows stay sorted
     new_ids = np.concatenate((horizon, np.full((horizon.shape[0], 1), count, dtype=np.int64)), axis=1)
     planes = _facet_planes(pts, new_ids, centre)
     if planes is None:
         return None
     new_normals, new_offsets = planes
-    if float(np.max(new_normals @ pts[: count + 1].T - new_offsets[:, None])) > convex_tol:
+    if float((new_normals @ pts[: count + 1].T - new_offsets[:, None]).max()) > convex_tol:
         return None
     keep = ~seen
+    new_keys = new_ids[:, drop] @ weights
     return (
         np.concatenate((ids[keep], new_ids)),
         np.concatenate((normals[keep], new_normals)),
         np.concatenate((offsets[keep], new_offsets)),
-        keep,
-    )
+        np.concatenate((rkeys[keep], new_keys)),
+    ), keep
 
 
 def boundary_distance(
@@ -262,7 +269,7 @@ def boundary_distance(
     visible_tol = visible_rtol * scale
     if convex_tol is None:
         convex_tol = max(10.0 * visible_tol, CONVEX_RTOL * scale)
-    max_points = min(int(max_points), MAX_POINTS)
+    max_points = min(int(max_points), MAX_POINTS, getattr(support, "size", MAX_POINTS) + p + 1)
     pts = np.zeros((max_points + 1, p))
     pts[: p + 1] = simplex
     count = p + 1
@@ -274,6 +281,7 @@ def boundary_distance(
     normals, offsets = planes
     drop = np.array([[c for c in range(p) if c != r] for r in range(p)], dtype=np.int64)  # ridge columns
     weights = 4096 ** np.arange(p - 1, dtype=np.int64)
+    state = (ids, normals, offsets, ids[:, drop] @ weights)
     best_upper, best_dir = np.inf, None
     stuck = np.zeros(offsets.size, dtype=bool)  # facets whose support point could not be added
     failures = refused = 0  # consecutive and total refused updates
@@ -281,10 +289,12 @@ def boundary_distance(
         lower = max(float(offsets.min()), 0.0)
         if best_upper - lower <= tol:
             return DistanceBracket(lower, max(best_upper, lower), best_dir, count, True)
-        free = np.flatnonzero(~stuck)
-        if free.size == 0 or count >= max_points:
+        if count >= max_points:
             break
-        f = int(free[np.argmin(offsets[free])])
+        masked = np.where(stuck, np.inf, offsets)
+        f = int(np.argmin(masked))
+        if masked[f] == np.inf:
+            break
         if failures >= MAX_FAILED_STEPS or refused >= MAX_REFUSED_STEPS:
             break
         n = normals[f]
@@ -301,7 +311,7 @@ def boundary_distance(
         # Points nearly coplanar with facets are the hard case: try treating
         # them as not seen, then as seen, then by the plain sign.
         for threshold in (visible_tol, -visible_tol, 0.0):
-            step = _add_point(pts, count, ids, normals, offsets, f, threshold, convex_tol, centre, drop, weights)
+            step = _add_point(pts, count, state, f, threshold, convex_tol, centre, drop, weights)
             if step is not None:
                 break
         if step is None:
@@ -310,7 +320,8 @@ def boundary_distance(
             refused += 1
             continue
         failures = 0
-        ids, normals, offsets, keep = step
+        state, keep = step
+        ids, normals, offsets, _ = state
         stuck = np.concatenate((stuck[keep], np.zeros(offsets.size - int(keep.sum()), dtype=bool)))
         count += 1
     return DistanceBracket(max(float(offsets.min()), 0.0), best_upper, best_dir, count, False)

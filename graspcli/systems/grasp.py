@@ -1,16 +1,16 @@
 """Grasps: spec → wrench system → closure, quality, forces → report fields."""
 from __future__ import annotations
 
-import numpy as np
-
 from dataclasses import replace
+
+import numpy as np
 
 from graspcli import REPORT_FORMAT
 from graspcli.closure import force_closure
 from graspcli.contact.models import Contact
 from graspcli.errors import SpecError
 from graspcli.forces import build_force_program, forces_block, solve
-from graspcli.quality import QualityContext, RobustSettings, evaluate, rank
+from graspcli.quality import QualityContext, RobustSettings, evaluate
 from graspcli.spec.records import GraspSpec
 from graspcli.wrench.system import WrenchSystem
 
@@ -106,7 +106,4 @@ def run(spec: GraspSpec, *, command: str = "analyze", seed: int | None = None) -
     if command == "analyze":
         report["quality_metrics"] = list(spec.quality)
         report["cone_edges"] = spec.cone_edges
-        if spec.quality:  # best first by the first listed metric
-            report["ranked_by"] = spec.quality[0]
-            report["grasps"] = [report["grasps"][i] for i in rank([g["quality"] for g in report["grasps"]], spec.quality[0])]
     return report

@@ -1,0 +1,160 @@
+"""Quality metrics: median time per grasp against a straightforward baseline, in one run.
+
+    python benchmarks/quality.py                 # 1000 grasps per case for ε, 40 for the rest
+    python benchmarks/quality.py --grasps 200 --slow-grasps 20
+
+Random force-closure grasps of a unit sphere (contacts at random points,
+normals tilted off the radius, μ ∈ [0.3, 0.8], λ = 1), k = 3, 4, 5 contacts,
+point and soft. For each metric the table gives our median time per grasp,
+the baseline's, their ratio (baseline / ours, > 1 means we are faster) and
+the largest difference of the values where both compute the same number.
+
+Baselines:
+
+* ``epsilon_l1``: scipy ``ConvexHull`` over the primitive wrenches, the
+  smallest facet offset (GraspIt!'s and Dex-Net's method without its per-facet QP).
+* ``epsilon_linf``: ``ConvexHull`` over the Minkowski sum's vertices
+  (built contact by contact, pruned to hull vertices at each step).
+* ``task_l1`` (random SPD task matrix): the full hull's facets, min b_f/√(n_fᵀA⁻¹n_f).
+* ``epsilon_l1_exact``: ``ConvexHull`` ε of a 32-edge linearisation (not
+  the same number: the column "diff" is its error against the exact bracket).
+* ``robust_epsilon_l1`` (32 samples, σ_μ = 0.05, σ_p = 0.005, σ_n = 0.05):
+  a ``ConvexHull`` ε per perturbed grasp, the structure of Dex-Net's robust ε.
+* the rest have no competitor here; their own time is shown.
+"""
+from __future__ import annotations
+
+import argparse
+import statistics
+import time
+
+import numpy as np
+
+from graspcli.closure import force_closure
+from graspcli.contact.models import Contact
+from graspcli.geometry import Sphere
+from graspcli.quality import METRICS, QualityContext, RobustSettings, evaluate
+from graspcli.quality import wrench_space as ws
+from graspcli.quality.robust import perturbed_systems
+from graspcli.wrench.system import WrenchSystem
+
+
+def random_grasps(rng, count, k, model):
+    out = []
+    while len(out) < count:
+        p = rng.normal(size=(k, 3))
+        p /= np.linalg.norm(p, axis=1)[:, None]
+        cs = [Contact(q, -q + 0.4 * rng.normal(size=3), model, rng.uniform(0.3, 0.8), 0.02 if model == "soft" else 0.0) for q in p]
+        s = WrenchSystem(cs, np.array([0, 0, -1.0, 0, 0, 0]), np.zeros(3), 1.0)
+        fc = force_closure(s)
+        if fc.force_closure:
+            out.append((s, fc))
+    return out
+
+
+def timed(fn):
+    t = time.perf_counter()
+    v = fn()
+    return time.perf_counter() - t, v
+
+
+def hull_taskscale(s, A):
+    from scipy.spatial import ConvexHull
+
+    H = ConvexHull(ws.primitive_wrenches(s, 8))
+    n, b = H.equations[:, :-1], -H.equations[:, -1]
+    return float(np.min(b / np.sqrt(np.einsum("fi,ij,fj->f", n, np.linalg.inv(A), n))))
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--grasps", type=int, default=1000, help="grasps per case for epsilon_l1")
+    ap.add_argument("--slow-grasps", type=int, default=40, help="grasps per case for the other metrics")
+    ap.add_argument("--seed", type=int, default=0)
+    args = ap.parse_args()
+    rng = np.random.default_rng(args.seed)
+    robust_settings = RobustSettings(samples=32, mu_sigma=0.05, position_sigma=0.005, normal_sigma=0.05, seed=1)
+    L = rng.normal(size=(6, 6))
+    A = L @ L.T + 0.5 * np.eye(6)
+    print(f"{'metric':32s} {'model':6s} {'k':>2s} {'n':>5s} {'ours ms':>10s} {'base ms':>10s} {'ratio':>7s} {'max diff':>10s}", flush=True)
+
+    def emit(row):
+        name, model, k, n, ours, base, diff = row
+        mo = 1e3 * statistics.median(ours)
+        if base is None:
+            print(f"{name:32s} {model:6s} {k:2d} {n:5d} {mo:10.3f} {'':>10s} {'':>7s} {'':>10s}", flush=True)
+        else:
+            mb = 1e3 * statistics.median(base)
+            print(f"{name:32s} {model:6s} {k:2d} {n:5d} {mo:10.3f} {mb:10.3f} {mb / mo:7.1f} {diff:10.2e}", flush=True)
+
+    for model in ("point", "soft"):
+        for k in (3, 4, 5):
+            grasps = random_grasps(rng, max(args.grasps, args.slow_grasps), k, model)
+            # -- epsilon_l1 against a full hull
+            ours, base, diff = [], [], 0.0
+            for s, _ in grasps[: args.grasps]:
+                W = ws.primitive_wrenches(s, 8)
+                tb, vb = timed(lambda: ws.hull_epsilon(W))
+                to, vo = timed(lambda: ws.epsilon_l1(s, 8))
+                ours.append(to), base.append(tb)
+                diff = max(diff, abs(vo - vb))
+            emit(("epsilon_l1", model, k, len(ours), ours, base, diff))
+            few = grasps[: args.slow_grasps]
+            # -- epsilon_linf against the hull of the Minkowski vertices
+            ours, base, diff = [], [], 0.0
+            # (k = 5, or soft k = 4: the baseline hull of the Minkowski vertices takes minutes per grasp)
+            linf_few = (few if k == 3 else few[:2]) if (k == 3 or (k == 4 and model == "point")) else []
+            for s, _ in linf_few:
+                blocks = ws.contact_primitives(s, 8)
+                tb, vb = timed(lambda: ws.hull_epsilon(ws.minkowski_vertices(blocks)))
+                to, vo = timed(lambda: ws.epsilon_linf(s, 8))
+                ours.append(to), base.append(tb)
+                diff = max(diff, abs(vo - vb))
+            if ours:
+                emit(("epsilon_linf", model, k, len(ours), ours, base, diff))
+            # -- ellipsoid task measure against the facet formula
+            ours, base, diff = [], [], 0.0
+            for s, _ in few:
+                tb, vb = timed(lambda: hull_taskscale(s, A))
+                to, vo = timed(lambda: METRICS["task_l1"](QualityContext(s, 8, task_matrix=A)))
+                ours.append(to), base.append(tb)
+                diff = max(diff, abs(vo - vb))
+            emit(("task_l1", model, k, len(ours), ours, base, diff))
+            # -- exact-cone ε against a dense linearisation
+            ours, base, diff = [], [], 0.0
+            for s, fc in few[:3]:
+                W = ws.primitive_wrenches(s, 32)
+                tb, vb = timed(lambda: ws.hull_epsilon(W))
+                to, br = timed(lambda: ws.epsilon_l1_exact_bracket(s, fc.internal_force))
+                ours.append(to), base.append(tb)
+                diff = max(diff, br.upper - vb)
+            emit(("epsilon_l1_exact (vs E=32)", model, k, len(ours), ours, base, diff))
+            # -- robust ε against a hull per perturbed grasp
+            ours, base, diff = [], [], 0.0
+            for s, _ in few[: max(5, args.slow_grasps // 4)]:
+                def baseline():
+                    vals = [ws.hull_epsilon(ws.primitive_wrenches(p, 8)) for p in perturbed_systems(s, robust_settings, Sphere(1.0))]
+                    return float(np.mean(vals))
+
+                tb, vb = timed(baseline)
+                to, vo = timed(lambda: evaluate(["robust_epsilon_l1"], QualityContext(s, 8, robust=robust_settings, body=Sphere(1.0)))["robust_epsilon_l1"])
+                ours.append(to), base.append(tb)
+                diff = max(diff, abs(vo - vb))
+            emit(("robust_epsilon_l1 (32 samples)", model, k, len(ours), ours, base, diff))
+            # -- the others: own time only
+            for name in ("volume_l1", "volume_linf", "min_singular", "ellipsoid_volume", "analytic_center_lb", "external_margin_l1", "contact_area"):
+                ours = []
+                subset = few[: max(2, args.slow_grasps // 10)] if name == "analytic_center_lb" else few
+                if name == "volume_linf":
+                    if k == 5 or (k == 4 and model == "soft"):
+                        continue  # minutes per grasp at E = 8 (see README)
+                    subset = few[: 2 if k == 3 else 1]
+                for s, fc in subset:
+                    ctx = QualityContext(s, 8, fc.force_closure, fc.internal_force)
+                    to, _ = timed(lambda: METRICS[name](ctx))
+                    ours.append(to)
+                emit((name, model, k, len(ours), ours, None, None))
+
+
+if __name__ == "__main__":
+    main()
