@@ -63,7 +63,7 @@ def hull_taskscale(s, A):
 
     H = ConvexHull(ws.primitive_wrenches(s, 8))
     n, b = H.equations[:, :-1], -H.equations[:, -1]
-    return float(np.min(b / np.sqrt(np.einsum("fi,ij,fj->f", n, np.linalg.inv(A), n))))
+    return max(float(np.min(b / np.sqrt(np.einsum("fi,ij,fj->f", n, np.linalg.inv(A), n)))), 0.0)  # origin outside: 0
 
 
 def main() -> None:

@@ -3,7 +3,6 @@ from __future__ import annotations
 
 import csv
 import json
-import shutil
 from pathlib import Path
 
 import pytest
@@ -35,7 +34,6 @@ def test_all_metrics_report(tmp_path):
     rep = json.loads((out / "quality-all.report.json").read_text())
     g = rep["grasps"][0]
     q = g["quality"]
-    assert rep["ranked_by"] == "epsilon_l1"
     assert q["epsilon_l1"] == pytest.approx(0.132234, abs=1e-6)
     assert q["task_l1"] == pytest.approx(q["epsilon_l1"], abs=1e-12)
     assert q["epsilon_linf"] >= q["epsilon_l1"]

@@ -7,6 +7,7 @@ from quality_cases import antipodal_point, cube4, planar_antipodal, random_close
 
 from graspcli.closure import force_closure
 from graspcli.contact.cones import dual_depth
+from graspcli.contact.cones import primitive_forces
 from graspcli.quality import wrench_space as ws
 from graspcli.quality.expanding_polytope import boundary_distance, finite_support, initial_simplex
 
@@ -204,3 +205,43 @@ def test_transform_identity_is_epsilon():
     s = cube4()
     assert ws.epsilon_l1(s, 8, transform=np.eye(6)) == pytest.approx(ws.epsilon_l1(s, 8), abs=1e-15)
     assert ws.epsilon_l1(s, 8, transform=2 * np.eye(6)) == pytest.approx(2 * ws.epsilon_l1(s, 8), abs=1e-12)
+
+
+# -- the L∞ volume by coherent tiling -------------------------------------------
+
+def test_pyramid_faces():
+    from graspcli.quality.minkowski import polytope_faces
+
+    s = cube4()
+    V = np.vstack((np.zeros((1, 3)), primitive_forces(s.contacts[0], 8)))
+    counts = np.bincount([f.dim for f in polytope_faces(V)])
+    assert counts.tolist() == [9, 16, 9, 1]  # apex + octagon: f-vector of a pyramid
+    assert counts[0] - counts[1] + counts[2] == 2  # Euler
+    base = [f for f in polytope_faces(V) if f.dim == 2 and 0 not in f.vertices][0]
+    # the octagon's area in the basis of two of its edges: area / |det| of the basis
+    B = base.basis
+    gram = np.sqrt(np.linalg.det(B.T @ B))
+    assert base.volume * gram == pytest.approx(2 * np.sqrt(2) * 0.3**2, rel=1e-12)  # regular octagon, circumradius μ
+
+
+@pytest.mark.parametrize("case", ["planar", "point3", "soft2", "frictionless"])
+def test_tiling_volume_matches_hull(case):
+    rng = np.random.default_rng(30)
+    s = {
+        "planar": lambda: random_closed(rng, 3, "point", planar=True),
+        "point3": lambda: random_closed(rng, 3, "point"),
+        "soft2": lambda: random_closed(rng, 2, "soft"),
+        "frictionless": lambda: random_closed(rng, 4, "point", planar=True).with_contacts(
+            tuple(type(c)(c.position, c.normal, "frictionless") for c in random_closed(rng, 4, "point", planar=True).contacts)
+        ),
+    }[case]()
+    E = 6
+    want = ws._hull(ws.minkowski_vertices(ws.contact_primitives(s, E)))
+    want = 0.0 if want is None else want.volume
+    assert ws.volume_linf(s, E) == pytest.approx(want, rel=1e-9, abs=1e-15)
+
+
+def test_tiling_volume_symmetric_and_flat():
+    assert ws.volume_linf(cube4(), 8) == pytest.approx(1.2699420603199, rel=1e-9)  # qhull (joggled) agrees to 1e-11
+    assert ws.volume_linf(soft_box(), 8) == pytest.approx(0.64512, rel=1e-12)
+    assert ws.volume_linf(antipodal_point(), 8) == 0.0  # rank 5: flat

@@ -177,7 +177,38 @@ def _facet_planes(pts: FloatArray, ids: np.ndarray, centre: FloatArray) -> tuple
     return normals, 1.0 / norm + normals @ centre
 
 
-def _add_point(pts, count, state, f, threshold, convex_tol, centre, drop, weights):
+def _pencil_planes(state, seen, rows, keys, s):
+    """Planes of the new facets from the two old facets at each horizon ridge.
+
+    Every hyperplane through a ridge is a combination of the planes of its
+    two facets, A (seen) and B (not seen). With α = n_A·s − b_A > 0 and
+    β = n_B·s − b_B ≤ 0, the plane (α n_B − β n_A)·x = α b_B − β b_A holds the
+    ridge and s, and as a non-negative combination of the two half-spaces it
+    faces outwards: no linear solve. None if a ridge's B is not found.
+    """
+    ids, normals, offsets, rkeys = state
+    inv = np.flatnonzero(~seen)
+    ikeys = rkeys[inv].ravel()
+    order = np.argsort(ikeys)
+    pos = np.searchsorted(ikeys[order], keys)
+    if np.any(pos >= order.size):
+        return None
+    hit = order[pos]
+    if np.any(ikeys[hit] != keys):
+        return None
+    b_rows = inv[hit // rkeys.shape[1]]
+    nA, bA = normals[rows], offsets[rows]
+    nB, bB = normals[b_rows], offsets[b_rows]
+    alpha = nA @ s - bA
+    beta = np.minimum(nB @ s - bB, 0.0)
+    n = alpha[:, None] * nB - beta[:, None] * nA
+    norm = np.sqrt(np.einsum("ij,ij->i", n, n))
+    if np.any(norm <= 1e-300):
+        return None
+    return n / norm[:, None], (alpha * bB - beta * bA) / norm
+
+
+def _add_point(pts, count, state, f, threshold, convex_tol, centre, drop, weights, pencil=True):
     """Replace the facets that ``pts[count]`` sees by the cone over their horizon.
 
     ``state`` is (ids (F, p) sorted vertex ids, normals (F, p), offsets (F,),
@@ -198,16 +229,18 @@ def _add_point(pts, count, state, f, threshold, convex_tol, centre, drop, weight
     dup = k[1:] == k[:-1]
     single[1:] &= ~dup
     single[:-1] &= ~dup
-    where = order[single]
+    where = order[single]  # k[single] are the horizon ridges' keys, in the same order
     if where.size == 0:
         return None
     rows, cols = vis[where // p], where % p
     horizon = ids[rows[:, None], drop[cols]]
     # count exceeds every id, so the rows stay sorted
     new_ids = np.concatenate((horizon, np.full((horizon.shape[0], 1), count, dtype=np.int64)), axis=1)
-    planes = _facet_planes(pts, new_ids, centre)
+    planes = _pencil_planes(state, seen, rows, k[single], s) if pencil else None
     if planes is None:
-        return None
+        planes = _facet_planes(pts, new_ids, centre)
+        if planes is None:
+            return None
     new_normals, new_offsets = planes
     if float((new_normals @ pts[: count + 1].T - new_offsets[:, None]).max()) > convex_tol:
         return None
@@ -310,8 +343,8 @@ def boundary_distance(
         step = None
         # Points nearly coplanar with facets are the hard case: try treating
         # them as not seen, then as seen, then by the plain sign.
-        for threshold in (visible_tol, -visible_tol, 0.0):
-            step = _add_point(pts, count, state, f, threshold, convex_tol, centre, drop, weights)
+        for threshold, pencil in ((visible_tol, True), (visible_tol, False), (-visible_tol, False), (0.0, False)):
+            step = _add_point(pts, count, state, f, threshold, convex_tol, centre, drop, weights, pencil)
             if step is not None:
                 break
         if step is None:

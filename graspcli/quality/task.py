@@ -41,13 +41,14 @@ def ellipsoid_scale(system: WrenchSystem, task_matrix: FloatArray, edges: int, n
     return wrench_space.epsilon_linf(system, edges, transform=T)
 
 
-def polytope_scale(system: WrenchSystem, wrenches: FloatArray, edges: int, norm: str) -> float:
+def polytope_scale(system: WrenchSystem, wrenches: FloatArray, edges: int, norm: str) -> float | None:
     """Largest t such that every −t·w_j is a contact wrench with unit-bounded forces [1/N].
 
     The linear program ``max t s.t. Σ_e c_je P_e = −t S w_j, c_j ≥ 0`` with
     Σ c_j ≤ 1 (L1) or Σ_{e ∈ contact i} c_je ≤ 1 for every i (L∞), one copy
     of c per task wrench (the set is convex and holds 0, so resisting every
-    vertex resists the polytope). ``wrenches`` (q, p) in [N, N·m].
+    vertex resists the polytope). ``wrenches`` (q, p) in [N, N·m]. None when
+    the LP solver fails (a result, not an error: the metric is then null).
     """
     W = np.asarray(wrenches, dtype=float) * system.row_scale[None, :]
     blocks = wrench_space.contact_primitives(system, edges)
@@ -80,7 +81,7 @@ def polytope_scale(system: WrenchSystem, wrenches: FloatArray, edges: int, norm:
     cost[t] = -1.0
     sol = solve_conic(b.build(q=cost))
     if sol.status != "solved" or sol.z is None:
-        raise ArithmeticError(f"task scale LP did not solve: {sol.raw_status} {sol.message}".strip())
+        return None
     return max(float(sol.z[t]), 0.0)
 
 
@@ -90,7 +91,7 @@ def task_scale(
     norm: str,
     task_matrix: FloatArray | None = None,
     task_wrenches: FloatArray | None = None,
-) -> float:
+) -> float | None:
     """The task measure: polytope when ``task_wrenches`` are given, else the ellipsoid (A = I by default)."""
     if task_wrenches is not None:
         return polytope_scale(system, task_wrenches, edges, norm)
@@ -98,7 +99,7 @@ def task_scale(
     return ellipsoid_scale(system, A, edges, norm)
 
 
-def external_margin(system: WrenchSystem, edges: int, norm: str) -> float:
+def external_margin(system: WrenchSystem, edges: int, norm: str) -> float | None:
     """Largest disturbance along the spec's own load that the grasp resists per unit force [N per N].
 
     t = max{t : −t·ŵ ∈ W}, ŵ = S w_ext/‖S w_ext‖ the λ-scaled direction of the

@@ -68,11 +68,11 @@ def _scaled_contact_maps(system: WrenchSystem) -> list[FloatArray]:
 
 def contact_primitives(system: WrenchSystem, edges: int, transform: FloatArray | None = None) -> list[FloatArray]:
     """Per contact, its (E_i, p) λ-scaled primitive wrenches (times Tᵀ when given)."""
-    out = []
-    for c, Gi in zip(system.contacts, _scaled_contact_maps(system)):
-        Pi = primitive_forces(c, edges) @ Gi.T
-        out.append(Pi if transform is None else Pi @ np.asarray(transform, dtype=float).T)
-    return out
+    Gr = system.row_scale[:, None] * system.grasp_map  # the system's cached grasp map, λ-row-scaled
+    if transform is not None:
+        Gr = np.asarray(transform, dtype=float) @ Gr
+    o = system.offsets
+    return [primitive_forces(c, edges) @ Gr[:, o[i] : o[i + 1]].T for i, c in enumerate(system.contacts)]
 
 
 def primitive_wrenches(system: WrenchSystem, edges: int, transform: FloatArray | None = None) -> FloatArray:
@@ -203,9 +203,17 @@ def volume_l1(system: WrenchSystem, edges: int = 8) -> float:
 
 
 def volume_linf(system: WrenchSystem, edges: int = 8) -> float:
-    """Volume of the linearised L∞ wrench space ⊕_i conv({0} ∪ P_i) [(N per N)^p]."""
-    hull = _hull(minkowski_vertices(contact_primitives(system, edges)))
-    return 0.0 if hull is None else float(hull.volume)
+    """Volume of the linearised L∞ wrench space ⊕_i conv({0} ∪ P_i) [(N per N)^p].
+
+    By the coherent tiling of :mod:`graspcli.quality.minkowski` (no facets,
+    exact up to rounding): W∞ = Σ_i S G_i C_i with C_i = conv({0} ∪
+    primitive forces) in the contact's force coordinates. 0 when flat.
+    """
+    from graspcli.quality.minkowski import minkowski_volume
+
+    maps = _scaled_contact_maps(system)
+    polytopes = [np.vstack((np.zeros((1, c.dim)), primitive_forces(c, edges))) for c in system.contacts]
+    return minkowski_volume(maps, polytopes)
 
 
 # -- the exact cones ----------------------------------------------------------
