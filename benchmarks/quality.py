@@ -18,6 +18,9 @@ Baselines:
 * ``task_l1`` (random SPD task matrix): the full hull's facets, min b_f/√(n_fᵀA⁻¹n_f).
 * ``epsilon_l1_exact``: ``ConvexHull`` ε of a 32-edge linearisation (not
   the same number: the column "diff" is its error against the exact bracket).
+* ``volume_linf``: qhull's volume (joggled: the Minkowski vertices of
+  symmetric grasps are degenerate) of the Minkowski sum's vertices, built
+  contact by contact and pruned to hull vertices at each step.
 * ``robust_epsilon_l1`` (32 samples, σ_μ = 0.05, σ_p = 0.005, σ_n = 0.05):
   a ``ConvexHull`` ε per perturbed grasp, the structure of Dex-Net's robust ε.
 * the rest have no competitor here; their own time is shown.
@@ -29,6 +32,7 @@ import statistics
 import time
 
 import numpy as np
+from scipy.spatial import ConvexHull
 
 from graspcli.closure import force_closure
 from graspcli.contact.models import Contact
@@ -141,14 +145,24 @@ def main() -> None:
                 ours.append(to), base.append(tb)
                 diff = max(diff, abs(vo - vb))
             emit(("robust_epsilon_l1 (32 samples)", model, k, len(ours), ours, base, diff))
+            # -- L∞ volume (coherent tiling) against qhull's volume of the Minkowski vertices
+            ours, base, diff = [], [], 0.0
+            vol_few = few[:2] if k == 3 else (few[:1] if (k == 4 and model == "point") else [])
+            for s, _ in vol_few:
+                blocks = ws.contact_primitives(s, 8)
+                tb, vb = timed(lambda: ConvexHull(ws.minkowski_vertices(blocks), qhull_options="QJ").volume)
+                to, vo = timed(lambda: ws.volume_linf(s, 8))
+                ours.append(to), base.append(tb)
+                diff = max(diff, abs(vo - vb) / vb)
+            if ours:
+                emit(("volume_linf (rel diff)", model, k, len(ours), ours, base, diff))
+            if (k == 5 and model == "point") or (k == 4 and model == "soft"):  # no baseline in reasonable time: ours alone
+                to, _ = timed(lambda: ws.volume_linf(few[0][0], 8))
+                emit(("volume_linf", model, k, 1, [to], None, None))
             # -- the others: own time only
-            for name in ("volume_l1", "volume_linf", "min_singular", "ellipsoid_volume", "analytic_center_lb", "external_margin_l1", "contact_area"):
+            for name in ("volume_l1", "min_singular", "ellipsoid_volume", "analytic_center_lb", "external_margin_l1", "contact_area"):
                 ours = []
                 subset = few[: max(2, args.slow_grasps // 10)] if name == "analytic_center_lb" else few
-                if name == "volume_linf":
-                    if k == 5 or (k == 4 and model == "soft"):
-                        continue  # minutes per grasp at E = 8 (see README)
-                    subset = few[: 2 if k == 3 else 1]
                 for s, fc in subset:
                     ctx = QualityContext(s, 8, fc.force_closure, fc.internal_force)
                     to, _ = timed(lambda: METRICS[name](ctx))

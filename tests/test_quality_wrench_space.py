@@ -245,3 +245,14 @@ def test_tiling_volume_symmetric_and_flat():
     assert ws.volume_linf(cube4(), 8) == pytest.approx(1.2699420603199, rel=1e-9)  # qhull (joggled) agrees to 1e-11
     assert ws.volume_linf(soft_box(), 8) == pytest.approx(0.64512, rel=1e-12)
     assert ws.volume_linf(antipodal_point(), 8) == 0.0  # rank 5: flat
+
+
+def test_tiling_volume_declines_above_its_budget():
+    from graspcli.quality import QualityContext, evaluate
+
+    assert ws.volume_linf(cube4(), 8, max_tuples=10) is None
+    rng = np.random.default_rng(0)
+    ctx = QualityContext(random_closed(rng, 5, "soft"), 8)
+    assert evaluate(["volume_linf"], ctx) == {"volume_linf": None}  # 10⁹ tuples: declined at once
+    ev = ctx.evidence()["volume_linf"]
+    assert ev["status"] == "declined" and ev["face_tuples"] > ev["limit"]

@@ -33,6 +33,20 @@ def _epsilon_l1_exact(ctx: QualityContext) -> float:
     return br.lower if br.lower > wrench_space.HULL_INTERIOR_TOL else 0.0
 
 
+def _volume_linf(ctx: QualityContext) -> float | None:
+    v = wrench_space.volume_linf(ctx.system, ctx.cone_edges)
+    if v is None:
+        from graspcli.quality.minkowski import tile_count
+
+        polytopes = wrench_space.linf_polytopes(ctx.system, ctx.cone_edges)
+        ctx.evidence()["volume_linf"] = {
+            "status": "declined",
+            "face_tuples": tile_count(polytopes, ctx.system.p),
+            "limit": wrench_space.VOLUME_LINF_MAX_TUPLES,
+        }
+    return v
+
+
 def _analytic_center(ctx: QualityContext) -> float | None:
     closed, x = ctx.closure()
     return algebraic.analytic_center_lb(ctx.system, x if closed else None, ctx.task_matrix, ctx.seed)
@@ -52,7 +66,7 @@ _BASE: dict[str, tuple[Metric, bool]] = {
     "epsilon_l1": (lambda ctx: wrench_space.epsilon_l1(ctx.system, ctx.cone_edges), True),
     "epsilon_linf": (lambda ctx: wrench_space.epsilon_linf(ctx.system, ctx.cone_edges), True),
     "volume_l1": (lambda ctx: wrench_space.volume_l1(ctx.system, ctx.cone_edges), True),
-    "volume_linf": (lambda ctx: wrench_space.volume_linf(ctx.system, ctx.cone_edges), True),
+    "volume_linf": (_volume_linf, True),
     "epsilon_l1_exact": (_epsilon_l1_exact, True),
     # algebraic
     "min_singular": (lambda ctx: algebraic.min_singular(ctx.system), True),

@@ -60,7 +60,7 @@ def isotropy(system: WrenchSystem) -> float:
 
 def ellipsoid_volume(system: WrenchSystem) -> float:
     """Π σ_i = sqrt(det(S G C (S G C)ᵀ)) [(N per N)^p]: the wrench ellipsoid's volume
-    up to the unit ball's volume (Li & Sastry 1988; Roa & Suárez Q_B3).
+    up to the unit ball's volume (Li & Sastry 1988).
 
     0 when G has rank < p.
     """

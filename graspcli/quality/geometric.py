@@ -30,7 +30,7 @@ def _polygon_area_2d(q: FloatArray) -> float:
 
 
 def contact_area(system: WrenchSystem) -> float:
-    """Area of the contact polygon [m²] (Roa & Suárez Q_G2; larger is better).
+    """Area of the contact polygon [m²] (Roa & Suárez 2015; larger is better).
 
     Three contacts: the triangle's area ½‖(p2 − p1) × (p3 − p1)‖. More: the
     area of the convex hull of the contacts projected onto their best-fit
@@ -53,7 +53,7 @@ def contact_area(system: WrenchSystem) -> float:
 def centroid_distance(system: WrenchSystem) -> float:
     """Distance from the contacts' centroid to the torque reference point (the COM) [m].
 
-    Roa & Suárez Q_G3: a grasp centred on the mass suffers less from gravity
+    Roa & Suárez 2015: a grasp centred on the mass suffers less from gravity
     and inertial torques (smaller is better).
     """
     return float(np.linalg.norm(_positions(system).mean(axis=0) - system.reference_point))

@@ -2,7 +2,7 @@
 
 A task is a set of disturbance wrenches the grasp must resist (the contacts
 supply −w for each w): an ellipsoid {F : Fᵀ A F ≤ 1} or the polytope spanned
-by a list of wrenches (Li & Sastry 1988; Roa & Suárez 2015, Q_W4 "task
+by a list of wrenches (Li & Sastry 1988; Roa & Suárez 2015, "task
 wrench space"). The measure is the largest scale t such that the whole set
 t·T is resisted with unit-bounded contact forces on the linearised cones
 (``cone_edges``, as for ε): Σ fn ≤ 1 (L1) or every fn ≤ 1 (L∞). 1/t is the

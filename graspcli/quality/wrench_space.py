@@ -24,11 +24,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from graspcli.contact.cones import primitive_forces
+from graspcli.contact.cones import cone_depth, primitive_forces
 from graspcli.contact.models import Contact, ContactModel
 from graspcli.quality.expanding_polytope import DistanceBracket, Support, boundary_distance, finite_support
 from graspcli.typed import FloatArray
-from graspcli.wrench.system import WrenchSystem, contact_grasp_map
+from graspcli.wrench.system import WrenchSystem
 
 #: An origin closer than this to a hull facet (N per N) is on the boundary:
 #: qhull's facet offsets and the search's bracket are accurate to ~1e-13 for
@@ -43,9 +43,10 @@ LINEAR_GAP_RTOL = 1e-12
 #: ``epsilon_l1_exact`` is refined until its bracket [lower, upper] is this
 #: narrow [N per N]. The exact wrench space is curved, so the inner polytope
 #: grows without end, and its facets near the answer become slivers whose
-#: normals carry rounding amplified by their thinness: below ~1e-9 the
-#: updates can no longer be certified convex. 1e-8 is reached in a few
-#: dozen support points and is far below any linearisation error that
+#: planes carry rounding amplified by their thinness: at 1e-9 about one
+#: search in ten can no longer certify its updates convex. 1e-8 was reached
+#: by every one of 240 random grasps (point, soft, soft-linear; k = 3–5) in
+#: 24–75 support points, and is far below any linearisation error that
 #: matters (E = 64 edges are off by ~1e-4·ε).
 EXACT_GAP_TOL = 1e-8
 
@@ -54,25 +55,35 @@ EXACT_GAP_TOL = 1e-8
 #: point that sees a facet by less than this is treated as coplanar with it.
 EXACT_VISIBLE_RTOL = 1e-10
 
-#: The exact search gives up beyond this many inner-polytope vertices (generic
-#: grasps converge with fewer than 100; symmetric ones pile up coplanar facets
-#: whose cost grows quickly) and
-#: reports its certified lower bound (``converged`` false in the bracket).
+#: The exact search stops beyond this many inner-polytope vertices and
+#: reports its certified bracket (``converged`` false). Generic grasps
+#: converge with fewer than 80; exactly symmetric ones pile up coplanar
+#: facets whose cost grows quickly.
 EXACT_MAX_POINTS = 200
 
 
-def _scaled_contact_maps(system: WrenchSystem) -> list[FloatArray]:
-    """λ-row-scaled G_i (p, m_i) of every contact (physical x_i)."""
-    return [system.row_scale[:, None] * contact_grasp_map(c, system.reference_point) for c in system.contacts]
+#: ``volume_linf`` declines (null) above this many face tuples, about three
+#: minutes of work: four point contacts at E = 8 need 2·10⁵, five need 10⁷,
+#: four soft contacts 2.3·10⁷; five soft contacts would take hours.
+VOLUME_LINF_MAX_TUPLES = 30_000_000
+
+
+def _scaled_contact_maps(system: WrenchSystem, transform: FloatArray | None = None) -> list[FloatArray]:
+    """λ-row-scaled G_i (p, m_i) of every contact (physical x_i), times T when given.
+
+    Slices of the system's cached grasp map: no contact map is rebuilt.
+    """
+    Gr = system.row_scale[:, None] * system.grasp_map
+    if transform is not None:
+        Gr = np.asarray(transform, dtype=float) @ Gr
+    o = system.offsets
+    return [Gr[:, o[i] : o[i + 1]] for i in range(system.k)]
 
 
 def contact_primitives(system: WrenchSystem, edges: int, transform: FloatArray | None = None) -> list[FloatArray]:
     """Per contact, its (E_i, p) λ-scaled primitive wrenches (times Tᵀ when given)."""
-    Gr = system.row_scale[:, None] * system.grasp_map  # the system's cached grasp map, λ-row-scaled
-    if transform is not None:
-        Gr = np.asarray(transform, dtype=float) @ Gr
-    o = system.offsets
-    return [primitive_forces(c, edges) @ Gr[:, o[i] : o[i + 1]].T for i, c in enumerate(system.contacts)]
+    maps = _scaled_contact_maps(system, transform)
+    return [primitive_forces(c, edges) @ Gi.T for c, Gi in zip(system.contacts, maps)]
 
 
 def primitive_wrenches(system: WrenchSystem, edges: int, transform: FloatArray | None = None) -> FloatArray:
@@ -202,17 +213,26 @@ def volume_l1(system: WrenchSystem, edges: int = 8) -> float:
     return 0.0 if hull is None else float(hull.volume)
 
 
-def volume_linf(system: WrenchSystem, edges: int = 8) -> float:
+def linf_polytopes(system: WrenchSystem, edges: int) -> list[FloatArray]:
+    """Per contact, the vertices of C_i = conv({0} ∪ primitive forces) (E_i + 1, m_i)."""
+    return [np.vstack((np.zeros((1, c.dim)), primitive_forces(c, edges))) for c in system.contacts]
+
+
+def volume_linf(system: WrenchSystem, edges: int = 8, max_tuples: int = VOLUME_LINF_MAX_TUPLES) -> float | None:
     """Volume of the linearised L∞ wrench space ⊕_i conv({0} ∪ P_i) [(N per N)^p].
 
     By the coherent tiling of :mod:`graspcli.quality.minkowski` (no facets,
     exact up to rounding): W∞ = Σ_i S G_i C_i with C_i = conv({0} ∪
     primitive forces) in the contact's force coordinates. 0 when flat.
+    None when the tiling would solve more than ``max_tuples`` face tuples
+    (its cost, ~5 µs each; see :data:`VOLUME_LINF_MAX_TUPLES`).
     """
-    from graspcli.quality.minkowski import minkowski_volume
+    from graspcli.quality.minkowski import minkowski_volume, tile_count
 
     maps = _scaled_contact_maps(system)
-    polytopes = [np.vstack((np.zeros((1, c.dim)), primitive_forces(c, edges))) for c in system.contacts]
+    polytopes = linf_polytopes(system, edges)
+    if tile_count(polytopes, system.p) > max_tuples:
+        return None
     return minkowski_volume(maps, polytopes)
 
 
@@ -259,10 +279,7 @@ def slice_support(contact: Contact, y: FloatArray) -> tuple[float, FloatArray]:
 
 def exact_support(system: WrenchSystem, transform: FloatArray | None = None) -> Support:
     """Support oracle of the exact L1 wrench space conv(∪_i S G_i (FC_i ∩ {fn = 1}))."""
-    maps = _scaled_contact_maps(system)
-    if transform is not None:
-        T = np.asarray(transform, dtype=float)
-        maps = [T @ Gi for Gi in maps]
+    maps = _scaled_contact_maps(system, transform)
 
     def support(u: FloatArray) -> tuple[float, FloatArray]:
         best, point = -np.inf, None
@@ -283,13 +300,11 @@ def exact_seeds(system: WrenchSystem, internal_force: FloatArray | None, transfo
     """
     seeds = [primitive_wrenches(system, 8, transform)]
     if internal_force is not None:
-        maps = _scaled_contact_maps(system)
-        T = None if transform is None else np.asarray(transform, dtype=float)
+        maps = _scaled_contact_maps(system, transform)
         for c, Gi, xi in zip(system.contacts, maps, system.blocks(internal_force)):
             fn = float(xi[c.normal_index])
-            if fn > 0:
-                w = Gi @ (xi / fn)
-                seeds.append((w if T is None else T @ w)[None, :])
+            if fn > 0 and cone_depth(c, xi) >= 0:  # a point of the slice, so of W: keeps the bound certified
+                seeds.append((Gi @ (xi / fn))[None, :])
     return np.vstack(seeds)
 
 
