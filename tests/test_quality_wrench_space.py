@@ -256,3 +256,13 @@ def test_tiling_volume_declines_above_its_budget():
     assert evaluate(["volume_linf"], ctx) == {"volume_linf": None}  # 10⁹ tuples: declined at once
     ev = ctx.evidence()["volume_linf"]
     assert ev["status"] == "declined" and ev["face_tuples"] > ev["limit"]
+
+
+def test_soft_box_exact_epsilon_is_the_torsion_limit():
+    # the torque about the line through the two contacts is held by torsion alone:
+    # |τ|/λ ≤ Σ μt fn/λ ≤ μt/λ = 0.2 per unit total normal force, and every other
+    # direction is stronger, so ε = μt/λ exactly
+    br = exact(soft_box())
+    assert br.upper == pytest.approx(0.01 / 0.05, abs=1e-12)
+    assert 0.2 - 1e-4 <= br.lower <= 0.2
+    assert ws.epsilon_l1(soft_box(), 8) < br.lower  # the linearised one is weaker elsewhere
