@@ -24,6 +24,7 @@ def _epsilon_l1_exact(ctx: QualityContext) -> float:
     closed, x = ctx.closure()
     br = wrench_space.epsilon_l1_exact_bracket(ctx.system, x if closed else None)
     ctx.evidence()["epsilon_l1_exact"] = {
+        "force_closure": bool(closed),
         "lower": br.lower,
         "upper": br.upper,
         "converged": br.converged,

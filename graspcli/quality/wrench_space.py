@@ -317,11 +317,12 @@ def epsilon_l1_exact_bracket(
 ) -> DistanceBracket:
     """The bracket [lower, upper] ∋ ε of the exact L1 wrench space.
 
-    ``internal_force`` is the closure certificate (None when the grasp is not
-    force closure: then ε = 0 and the bracket is [0, 0]).
+    ``internal_force`` is the closure certificate, when there is one (its
+    points let the search start on grasps too weak for the 8-edge cones).
+    Without it the search starts from the 8-edge primitives alone: a grasp
+    that is not force closure cannot have them around the origin (they lie
+    in the exact wrench space), so its bracket is [0, 0].
     """
-    if internal_force is None:
-        return DistanceBracket(0.0, 0.0, None, 0, True)
     seeds = exact_seeds(system, internal_force, transform)
     return boundary_distance(
         exact_support(system, transform), seeds, tol=tol, max_points=EXACT_MAX_POINTS,
