@@ -262,6 +262,7 @@ def boundary_distance(
     max_points: int = MAX_POINTS,
     visible_rtol: float = VISIBLE_RTOL,
     convex_tol: float | None = None,
+    pencil: bool = False,
 ) -> DistanceBracket:
     """Bracket the distance from the origin to the boundary of a convex set.
 
@@ -341,10 +342,10 @@ def boundary_distance(
             continue
         pts[count] = s
         step = None
-        # Points nearly coplanar with facets are the hard case: try treating
-        # them as not seen, then as seen, then by the plain sign.
-        for threshold, pencil in ((visible_tol, True), (visible_tol, False), (-visible_tol, False), (0.0, False)):
-            step = _add_point(pts, count, state, f, threshold, convex_tol, centre, drop, weights, pencil)
+        # Points nearly coplanar with facets are the hard case: try the other
+        # way to the planes, then treating them as seen, then the plain sign.
+        for threshold, use_pencil in ((visible_tol, pencil), (visible_tol, not pencil), (-visible_tol, False), (0.0, False)):
+            step = _add_point(pts, count, state, f, threshold, convex_tol, centre, drop, weights, use_pencil)
             if step is not None:
                 break
         if step is None:

@@ -326,7 +326,7 @@ def epsilon_l1_exact_bracket(
     seeds = exact_seeds(system, internal_force, transform)
     return boundary_distance(
         exact_support(system, transform), seeds, tol=tol, max_points=EXACT_MAX_POINTS,
-        visible_rtol=EXACT_VISIBLE_RTOL, convex_tol=0.1 * tol,
+        visible_rtol=EXACT_VISIBLE_RTOL, convex_tol=0.1 * tol, pencil=True,
     )
 
 
