@@ -286,13 +286,22 @@ def boundary_distance(
         step is refused; default ten visibility tolerances or
         :data:`CONVEX_RTOL` of the scale, whichever is larger. The lower end
         of the bracket is certified to within this much.
+    pencil : bool
+        Take new facets' planes from the two old planes at their ridge
+        (:func:`_pencil_planes`) rather than solving for the plane through
+        their vertices: more accurate on the slivers of curved sets, a little
+        slower on polytopes. Either way the other is the first fallback.
 
     Every step is checked: the new facets must leave every vertex of the
-    inner polytope on their inner side (to a few times the visibility
-    tolerance). A step that fails — a degenerate configuration the
-    simplicial update cannot represent — is undone and the search stops
-    with ``converged=False`` and the last certified ``lower``; ``upper`` is
-    the smallest support value met, which is always an upper bound.
+    inner polytope on their inner side (to ``convex_tol``). A step that fails
+    — a degenerate configuration the simplicial update cannot represent — is
+    retried (the other plane computation, then nearly coplanar facets counted
+    as seen, then the plain sign) and otherwise not taken: that facet is set
+    aside and the search goes on with the next closest, stopping after
+    :data:`MAX_FAILED_STEPS` refusals in a row or :data:`MAX_REFUSED_STEPS`
+    in all (``converged=False``). ``lower`` is always the inner polytope's
+    certified distance and ``upper`` the smallest support value met, so the
+    bracket holds ε whether or not it converged.
     """
     seeds = np.asarray(seeds, dtype=float)
     p = seeds.shape[1]
