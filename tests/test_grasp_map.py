@@ -84,3 +84,12 @@ def test_shapes_and_validation():
         WrenchSystem((Contact([0, 0, 0], [0, 0, 1]),), np.zeros(6), np.zeros(3), 0.0)
     with pytest.raises(ValueError, match="planar meaning"):
         Contact([0, 0], [0, 1], "soft", 0.5, 0.01)
+
+
+def test_planar_contacts_survive_rigid_motions():
+    th = 0.7
+    R = np.array([[np.cos(th), -np.sin(th)], [np.sin(th), np.cos(th)]])
+    c = Contact([0.1, 0.0], [-1.0, 0.0], "point", 0.5)
+    m = c.moved(R, [0.2, -0.1])
+    np.testing.assert_allclose(m.normal, R @ c.normal)
+    np.testing.assert_allclose(m.frame, R @ c.frame)

@@ -18,7 +18,7 @@ def mug():
 
 def test_samples_lie_on_the_surface_and_are_reproducible(mug):
     p, f = mug.sample_surface(np.random.default_rng(1), 500)
-    q, d, face = mug.closest_points(p)
+    q, d, face = mug.nearest_faces(p)
     assert d.max() <= 1e-9 * mug.diagonal
     p2, f2 = mug.sample_surface(np.random.default_rng(1), 500)
     np.testing.assert_array_equal(p, p2)

@@ -51,7 +51,7 @@ def _check_on_surface(body, P, N):
     assert np.all(body.surface_distance(P) <= 1e-6 * body.diagonal)
     np.testing.assert_allclose(np.linalg.norm(N, axis=1), 1.0, atol=1e-12)
     if body.kind == "mesh":
-        _, _, face = body.closest_points(P)
+        _, _, face = body.nearest_faces(P)
         cos = np.einsum("ij,ij->i", N, body.inward_face_normals[face])
         # a point on an edge may be matched to the neighbouring face: all but a few agree exactly
         assert np.mean(cos > 1 - 1e-9) > 0.99

@@ -91,7 +91,7 @@ def test_mesh_synthesis_lowers_psi_and_stays_on_the_surface():
     sys_final = _system(res.final.points, res.normals, lam)
     assert force_closure(sys_final).force_closure
     # the reported normals are the smoothed surface normals at the final points
-    _, _, face = body.closest_points(res.final.points)
+    _, _, face = body.nearest_faces(res.final.points)
     m = body.mesh
     g = mesh_surface_geometry(m.vertices, m.faces, m.vertex_normals, body.shape_operators, face, res.final.points)
     np.testing.assert_allclose(res.normals, g.inward_normal, atol=1e-9)
@@ -102,12 +102,12 @@ def test_mesh_gradient_matches_finite_differences_of_psi_in_the_tangent_plane():
     body = load_mesh(ROOT / "meshes" / "torus.off", 1.0)
     m = body.mesh
     pts = np.array([[0.052, 0.0, 0.0], [-0.03, 0.03, 0.01], [0.0, -0.05, -0.005]])
-    q, _, face = body.closest_points(pts)
+    q, _, face = body.nearest_faces(pts)
     g = mesh_surface_geometry(m.vertices, m.faces, m.vertex_normals, body.shape_operators, face, q)
     psi, grad = psi_and_gradient(g.point, g.inward_normal, g.tangents, -(g.shape @ g.tangents), body.centroid, 0.052)
     d = -grad / np.linalg.norm(grad)
     t = 2e-4
-    q2, _, f2 = body.closest_points(q + t * np.einsum("kij,kj->ki", g.tangents, d))
+    q2, _, f2 = body.nearest_faces(q + t * np.einsum("kij,kj->ki", g.tangents, d))
     g2 = mesh_surface_geometry(m.vertices, m.faces, m.vertex_normals, body.shape_operators, f2, q2)
     actual = psi_value(g2.point, g2.inward_normal, body.centroid, 0.052) - psi
     predicted = t * float(np.sum(grad * d))

@@ -106,8 +106,12 @@ class Contact:
             d = pos.size
             if frame.shape != (d, d):
                 raise ValueError(f"frame: expected a ({d}, {d}) rotation, got shape {frame.shape}")
-            if not np.allclose(frame.T @ frame, np.eye(d), atol=1e-9) or np.linalg.det(frame) < 0:
-                raise ValueError("frame: expected a proper rotation matrix")
+            if not np.allclose(frame.T @ frame, np.eye(d), atol=1e-9):
+                raise ValueError("frame: expected an orthonormal matrix")
+            # spatial frames are right-handed; the planar rule t = ẑ × n gives det [t n] = −1
+            # (the in-plane part of the spatial frame [ẑ×n, ẑ, n]), so planar frames are not checked for it
+            if d == 3 and np.linalg.det(frame) < 0:
+                raise ValueError("frame: expected a proper rotation matrix (right-handed)")
             if not np.allclose(frame[:, -1], n, atol=1e-9):
                 raise ValueError("frame: last column must be the unit normal")
         object.__setattr__(self, "position", frozen(pos))

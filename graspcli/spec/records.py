@@ -128,6 +128,12 @@ class GraspSpec:
     quality : tuple of str
     cone_edges : int
     forces : ForcesSpec
+    task_matrix : (p, p) float or None
+        ``analysis.task_matrix``: A of the task ellipsoid FᵀAF ≤ 1 (λ-scaled wrenches).
+    task_wrenches : (q, p) float or None
+        ``analysis.task_wrenches``: task disturbances [N, N·m].
+    robust : RobustSettings or None
+        ``analysis.robust``: the uncertainty model of the robust metrics.
     sampling : SamplingSpec or None
     synthesis : SynthesisSpec or None
     defaults : ContactDefaults
@@ -162,6 +168,9 @@ class GraspSpec:
     #: {contact index: (d or p, n) Jacobian} and {contact index: (n, 2) [lo, hi] torque limits}
     jacobians: dict[int, FloatArray] = field(default_factory=dict, compare=False, hash=False)
     torque_limits: dict[int, FloatArray] = field(default_factory=dict, compare=False, hash=False)
+    task_matrix: FloatArray | None = None
+    task_wrenches: FloatArray | None = None
+    robust: Any = None  # graspcli.quality.RobustSettings
 
     @property
     def name(self) -> str:

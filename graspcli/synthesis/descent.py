@@ -214,9 +214,9 @@ def synthesize_on_mesh(
         return _Evaluation(psi, np.einsum("kij,kj->ki", X, d), float(np.sum(grad * d)), speed, g.point, g.inward_normal)
 
     def retract(state: tuple[FloatArray, FloatArray], ev: _Evaluation, t: float) -> tuple[FloatArray, FloatArray]:
-        q, _, face = body.closest_points(state[0] + t * ev.direction)
+        q, _, face = body.nearest_faces(state[0] + t * ev.direction)
         return q, face
 
-    q0, _, f0 = body.closest_points(np.asarray(start, dtype=float))
+    q0, _, f0 = body.nearest_faces(np.asarray(start, dtype=float))
     return _descend(evaluate, retract, lambda s: None, (q0, f0), length=torque_length,
                     max_iterations=max_iterations, tolerance=tolerance)

@@ -1,6 +1,8 @@
 """Grasps: spec → wrench system → closure, quality, forces → report fields."""
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 
 from graspcli import REPORT_FORMAT
@@ -8,7 +10,7 @@ from graspcli.closure import force_closure
 from graspcli.contact.models import Contact
 from graspcli.forces import build_force_program, forces_block, solve
 from graspcli.forces.limits import joint_torque_limits, joint_torques
-from graspcli.quality import QualityContext, evaluate
+from graspcli.quality import QualityContext, RobustSettings, evaluate
 from graspcli.spec.records import GraspSpec
 from graspcli.wrench.system import WrenchSystem
 
@@ -41,12 +43,31 @@ def contact_record(c: Contact) -> dict:
     return out
 
 
+def quality_context(spec: GraspSpec, system: WrenchSystem, fc=None, seed: int | None = None) -> QualityContext:
+    """The analysis options of ``spec`` for ``system``; ``seed`` (``--seed``) overrides the spec's."""
+    robust = spec.robust or RobustSettings()
+    if seed is not None:
+        robust = replace(robust, seed=int(seed))
+    return QualityContext(
+        system,
+        spec.cone_edges,
+        None if fc is None else fc.force_closure,
+        None if fc is None else fc.internal_force,
+        task_matrix=spec.task_matrix,
+        task_wrenches=spec.task_wrenches,
+        robust=robust,
+        body=spec.body,
+        seed=robust.seed,
+    )
+
+
 def analyze_contacts(spec: GraspSpec, system: WrenchSystem, *, command: str, grasp_id: int = 0,
-                     limits: dict | None = None) -> dict:
+                     limits: dict | None = None, seed: int | None = None) -> dict:
     """One entry of the report's ``grasps`` list.
 
     ``limits`` are further keyword arguments of ``build_force_program`` (a
-    hand's joint-torque rows and fingertip force bounds).
+    hand's joint-torque rows and fingertip force bounds); ``seed`` is the
+    command line's ``--seed`` (robust metrics).
     """
     entry: dict = {"id": grasp_id, "contacts": [contact_record(c) for c in system.contacts]}
     if command == "analyze":
@@ -54,8 +75,10 @@ def analyze_contacts(spec: GraspSpec, system: WrenchSystem, *, command: str, gra
         entry["force_closure"] = fc.force_closure
         entry["closure_margin"] = fc.margin
         entry["certificate"] = fc.certificate()
-        ctx = QualityContext(system, spec.cone_edges, fc.force_closure)
+        ctx = quality_context(spec, system, fc, seed)
         entry["quality"] = evaluate(spec.quality, ctx)
+        if ctx.evidence():
+            entry["quality_details"] = ctx.evidence()
     program = force_program(spec, system, limits)
     sol = solve(program, spec.forces.method)
     entry["forces"] = forces_block(system, sol)
@@ -149,7 +172,7 @@ def run(spec: GraspSpec, *, command: str = "analyze", seed: int | None = None, e
         from graspcli.systems import hand_grasp
 
         hand = hand_grasp.place_hand(spec.hand_grasp, system)
-    entry = analyze_contacts(spec, system, command=command, limits=hand.force_limits() if hand else None)
+    entry = analyze_contacts(spec, system, command=command, limits=hand.force_limits() if hand else None, seed=seed)
     report = report_head(spec, command)
     report["grasps"] = [entry]
     if hand is not None:

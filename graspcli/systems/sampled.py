@@ -19,14 +19,14 @@ import numpy as np
 
 from graspcli.contact.models import ContactModel
 from graspcli.hands.gripper import gripper
-from graspcli.quality import HIGHER_IS_BETTER, METRICS, QualityContext
+from graspcli.quality import HIGHER_IS_BETTER, METRICS
 from graspcli.sampling.approach import ApproachChecker, GraspPose
 from graspcli.sampling.collision import FingertipChecker
 from graspcli.sampling.pipeline import ContactSpec, Evaluation, SamplingRequest, evaluate_candidates, rank, sample_candidates
 from graspcli.sampling.surfaces import sampling_surface
 from graspcli.spec.records import GraspSpec
 from graspcli.systems import PROFILE_KEY
-from graspcli.systems.grasp import analyze_contacts, report_head, wrench_system
+from graspcli.systems.grasp import analyze_contacts, quality_context, report_head, wrench_system
 from graspcli.systems.hand_grasp import describe_hand, place_hand, pose_record, profile_document, profile_grasp
 from graspcli.tol import chop
 
@@ -40,9 +40,10 @@ def contact_spec(spec: GraspSpec) -> ContactSpec:
 class _Setup:
     """Everything candidate evaluation needs, built the same way by every chunk."""
 
-    def __init__(self, spec: GraspSpec, seed: int) -> None:
+    def __init__(self, spec: GraspSpec, seed: int, cli_seed: int | None = None) -> None:
         s = spec.sampling
         self.spec = spec
+        self.cli_seed = cli_seed  # --seed: also overrides robust metrics' seed
         self.request = SamplingRequest(s.method, s.fingers, s.candidates, s.keep, seed, s.finger_radius, s.max_draws)
         self.surface = sampling_surface(spec.body, smooth_normals=s.smooth_normals)
         self.contact = contact_spec(spec)
@@ -62,15 +63,22 @@ class _Setup:
         return evaluate_candidates(
             self.cands, self.request, self.contact,
             lambda contacts: wrench_system(spec, contacts),
-            lambda system: self.metric(QualityContext(system, spec.cone_edges, True)),
+            self.score,
             self.checker, lo, hi, approach=self.approach,
         )
+
+
+    def score(self, system) -> float:
+        """The ranking metric of a force-closure candidate; NaN (ranked last) where it has no value."""
+        ctx = replace(quality_context(self.spec, system, None, self.cli_seed), force_closure=True)
+        value = self.metric(ctx)
+        return float("nan") if value is None else float(value)
 
 
 def evaluate_chunk(spec: GraspSpec, lo: int, hi: int, *, seed: int | None = None) -> Evaluation:
     """Evaluate candidates ``lo ≤ i < hi`` of a sampled spec (one chunk of a split run)."""
     s = spec.sampling
-    return _Setup(spec, s.seed if seed is None else int(seed)).evaluate(lo, hi)
+    return _Setup(spec, s.seed if seed is None else int(seed), seed).evaluate(lo, hi)
 
 
 def run(spec: GraspSpec, *, command: str = "analyze", seed: int | None = None,
@@ -87,7 +95,7 @@ def run(spec: GraspSpec, *, command: str = "analyze", seed: int | None = None,
         return synthesized.run(spec, command=command, seed=seed)
     s = spec.sampling
     used_seed = s.seed if seed is None else int(seed)
-    setup = _Setup(spec, used_seed)
+    setup = _Setup(spec, used_seed, seed)
     if evaluations is None:
         evaluations = [setup.evaluate(0, setup.cands.n)]
     sel = rank(setup.cands, evaluations, setup.request, setup.contact, setup.higher_is_better)
@@ -97,9 +105,9 @@ def run(spec: GraspSpec, *, command: str = "analyze", seed: int | None = None,
     for position, (cand, contacts, value) in enumerate(zip(sel.kept, sel.contacts, sel.scores)):
         system = wrench_system(spec, contacts)
         if setup.approach is None:
-            entry = analyze_contacts(spec, system, command=command, grasp_id=position)
+            entry = analyze_contacts(spec, system, command=command, grasp_id=position, seed=seed)
         else:
-            entry, record, object_pose = _hand_grasp(spec, setup.approach, system, sel.approaches[position], command, position)
+            entry, record, object_pose = _hand_grasp(spec, setup.approach, system, sel.approaches[position], command, position, seed)
             held.append((record, object_pose))
         entry["candidate"] = cand
         entry["rank_score"] = value
@@ -146,7 +154,7 @@ def run(spec: GraspSpec, *, command: str = "analyze", seed: int | None = None,
 
 
 def _hand_grasp(spec: GraspSpec, approach: ApproachChecker, system, angle_index: int, command: str,
-                grasp_id: int) -> tuple[dict, dict, object]:
+                grasp_id: int, seed: int | None = None) -> tuple[dict, dict, object]:
     """A kept grasp taken by the gripper: the hand path of explicit contacts at the chosen pose.
 
     Returns the report entry (with its ``hand``, ``grasp_properties`` and
@@ -154,7 +162,7 @@ def _hand_grasp(spec: GraspSpec, approach: ApproachChecker, system, angle_index:
     """
     pose = approach.pose(system.contacts, angle_index)
     hg = place_hand(replace(spec.hand_grasp, object_pose=pose.object_pose), system, pose.placements)
-    entry = analyze_contacts(spec, system, command=command, grasp_id=grasp_id, limits=hg.force_limits())
+    entry = analyze_contacts(spec, system, command=command, grasp_id=grasp_id, limits=hg.force_limits(), seed=seed)
     setpoints = describe_hand(entry, hg, command)
     block = approach_record(pose, approach)
     entry["approach"] = block

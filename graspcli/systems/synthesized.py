@@ -65,7 +65,7 @@ def run(spec: GraspSpec, *, command: str = "analyze", seed: int | None = None) -
         result = synthesize_on_mesh(body, start, ref, lam, max_iterations=y.max_iterations, tolerance=y.tolerance)
         from graspcli.geometry.surface import mesh_surface_geometry
 
-        q0, _, f0 = body.closest_points(start)
+        q0, _, f0 = body.nearest_faces(start)
         m = body.mesh
         g0 = mesh_surface_geometry(m.vertices, m.faces, m.vertex_normals, body.shape_operators, f0, q0)
         start_points, start_normals = g0.point, g0.inward_normal
@@ -81,7 +81,7 @@ def run(spec: GraspSpec, *, command: str = "analyze", seed: int | None = None) -
     grasps = []
     for gid, (role, pts, nrm) in enumerate((("start", start_points, start_normals), ("synthesized", final_points, final_normals))):
         system = wrench_system(spec, contacts(pts, nrm))
-        entry = analyze_contacts(spec, system, command=command, grasp_id=gid)
+        entry = analyze_contacts(spec, system, command=command, grasp_id=gid, seed=seed)
         entry["role"] = role
         entry["psi"] = psi(system)
         grasps.append(entry)
