@@ -3,8 +3,10 @@
 Run:  python benchmarks/batch.py [--specs 200] [--separate 30] [--memory-specs 10000]
 
 Prints, in one run (ratios against baselines measured in the same run):
-- grasps per second for a batch of ``--specs`` specs at --jobs 1, --jobs 2,
-  and on a 2-worker Dask LocalCluster (127.0.0.1), and the ratios;
+- wall time of a batch of ``--specs`` specs at --jobs 1, --jobs 2 and on a
+  2-worker Dask LocalCluster (127.0.0.1), and the steady-state throughput
+  (grasps per second) from the difference of an N- and a 2N-spec run, so that
+  start-up (imports, pool or cluster start) cancels out; the ratios;
 - the per-spec cost of one ``graspcli analyze`` call over 1,000 tiny specs
   against separate ``graspcli analyze`` calls (measured on ``--separate``
   calls and scaled), and the ratio;
@@ -64,14 +66,26 @@ def main() -> None:
     a = ap.parse_args()
     with tempfile.TemporaryDirectory() as tmp:
         d = Path(tmp)
-        specs = write(d / "specs", a.specs, SPEC)
-        t1 = timed(["analyze", *specs, "-o", str(d / "j1"), "-q", "--jobs", "1"])
-        t2 = timed(["analyze", *specs, "-o", str(d / "j2"), "-q", "--jobs", "2"])
-        td = timed(["analyze", *specs, "-o", str(d / "dask"), "-q", "--engine", "dask", "--jobs", "2"])
-        print(f"{a.specs} specs (one grasp each)      seconds   grasps/s   ratio")
-        print(f"  --jobs 1                      {t1:8.2f} {a.specs / t1:10.1f}    1.00")
-        print(f"  --jobs 2                      {t2:8.2f} {a.specs / t2:10.1f}    {t1 / t2:.2f}  (vs --jobs 1)")
-        print(f"  --engine dask, 2 workers      {td:8.2f} {a.specs / td:10.1f}    {t2 / td:.2f}  (vs --jobs 2, cluster start included)")
+        specs = write(d / "specs", 2 * a.specs, SPEC)
+        half = specs[: a.specs]
+        runs = {
+            "--jobs 1": ["--jobs", "1"],
+            "--jobs 2": ["--jobs", "2"],
+            "--engine dask, 2 workers": ["--engine", "dask", "--jobs", "2"],
+        }
+        res = {}
+        for label, extra in runs.items():
+            t_n = timed(["analyze", *half, "-o", str(d / "a"), "-q", *extra])
+            t_2n = timed(["analyze", *specs, "-o", str(d / "b"), "-q", *extra])
+            rate = a.specs / max(t_2n - t_n, 1e-9)  # marginal: start-up cancels out
+            res[label] = (t_n, rate, t_n - a.specs / rate)
+        base = res["--jobs 1"][1]
+        print(f"{a.specs}-spec batch (one grasp each): wall time, and steady-state throughput from the")
+        print(f"difference of a {a.specs}- and a {2 * a.specs}-spec run (start-up cancels out)")
+        print(f"  {'':28s} {'wall [s]':>9s} {'grasps/s':>9s} {'start-up [s]':>12s} {'throughput ratio':>17s}")
+        for label, (t_n, rate, start) in res.items():
+            print(f"  {label:28s} {t_n:9.2f} {rate:9.1f} {start:12.2f} {rate / base:12.2f} (vs --jobs 1)")
+        print(f"  dask vs process pool: {res['--engine dask, 2 workers'][1] / res['--jobs 2'][1]:.2f} of its throughput")
 
         tiny = write(d / "tiny", 1000, TINY)
         one = timed(["analyze", *tiny, "-o", str(d / "one"), "-q"])

@@ -39,11 +39,11 @@ class SerialExecutor:
 class PoolExecutor:
     """A pool of worker processes (``--jobs N``)."""
 
-    def __init__(self, jobs: int) -> None:
+    def __init__(self, jobs: int, initializer: Callable | None = None) -> None:
         from concurrent.futures import ProcessPoolExecutor
 
         self.workers = jobs
-        self._pool = ProcessPoolExecutor(max_workers=jobs)
+        self._pool = ProcessPoolExecutor(max_workers=jobs, initializer=initializer)
         self._pending: set = set()
 
     def submit(self, fn: Callable, *args: Any):

@@ -286,6 +286,19 @@ class _SummaryStream:
         os.replace(self.partial, self.path)
 
 
+def warm_up() -> None:
+    """Import the compute stack (numpy, scipy, clarabel, the core) in a fresh worker.
+
+    Run as the process pool's initializer, so that workers load it while the
+    parent is still reading the batch, not on their first unit.
+    """
+    import graspcli.closure  # noqa: F401
+    import graspcli.forces.solvers.clarabel_  # noqa: F401
+    import graspcli.quality.wrench_space  # noqa: F401
+    import graspcli.spec  # noqa: F401
+    import graspcli.systems.grasp  # noqa: F401
+
+
 def _executor(options: RunOptions, client=None, units: int = 2):
     from graspcli.batch import executors
 
@@ -293,10 +306,10 @@ def _executor(options: RunOptions, client=None, units: int = 2):
         return executors.DaskExecutor(scheduler=options.scheduler, jobs=options.jobs, client=client)
     if options.jobs <= 1 or units <= 1:
         return executors.SerialExecutor()
-    return executors.PoolExecutor(options.jobs)
+    return executors.PoolExecutor(options.jobs, initializer=warm_up)
 
 
-def _schedule(todo: list[tuple[int, WorkUnit]], options: RunOptions, finish, client=None) -> None:
+def _schedule(todo: list[tuple[int, WorkUnit]], options: RunOptions, finish, client=None, ex=None) -> None:
     """Run the units' tasks under the sliding window; ``finish(position, outcome)`` as units end.
 
     A unit is one task (``process_spec``), or, for a sampled spec with more
@@ -319,7 +332,8 @@ def _schedule(todo: list[tuple[int, WorkUnit]], options: RunOptions, finish, cli
             queue.extend((pos, u, "chunk", r) for r in ranges)
         else:
             queue.append((pos, u, "spec", None))
-    ex = _executor(options, client, units=len(queue))
+    if ex is None:
+        ex = _executor(options, client, units=len(queue))
     positions = sorted({pos for pos, *_ in queue})
     rank_of = {p: k for k, p in enumerate(positions)}
     win = Window(len(positions), 2 * ex.workers, options.window)
@@ -379,6 +393,8 @@ def run_batch(
     ``client`` is an existing ``distributed.Client`` for ``engine="dask"``.
     """
     paths = [str(p) for p in paths]
+    # start workers first: they import the compute stack while the batch is read
+    early = _executor(options, client, units=len(paths)) if options.engine == "local" and options.jobs > 1 and len(paths) > 1 else None
     units, rejected = plan(paths, check_names=options.command != "validate")
     shard = options.shard
     mine = [u for u in units if shard is None or shard.owns(u.index)]
@@ -409,7 +425,7 @@ def run_batch(
                 finish(u, SpecOutcome(u.path, u.name, "invalid", (rejected[u.index],)))
             else:
                 todo.append((pos_of[u.index], u))
-        _schedule(todo, options, lambda pos, o: finish(mine[pos], o), client)
+        _schedule(todo, options, lambda pos, o: finish(mine[pos], o), client, early)
     finally:
         if stream is not None:
             if emitted == len(outcomes):
