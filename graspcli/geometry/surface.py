@@ -48,6 +48,11 @@ __all__ = [
     "CylinderChart",
     "TorusChart",
     "PlaneChart",
+    "MirroredChart",
+    "PlacedChart",
+    "right_handed",
+    "box_face_chart",
+    "body_chart",
     "surface_geometry",
     "vertex_shape_operators",
     "MeshSurfaceGeometry",
@@ -63,6 +68,15 @@ def _unit_rows(v: FloatArray) -> tuple[FloatArray, FloatArray]:
 
 def _dot(a: FloatArray, b: FloatArray) -> FloatArray:
     return np.einsum("...i,...i->...", a, b)
+
+
+def _cross(a: FloatArray, b: FloatArray) -> FloatArray:
+    """Row-wise a × b for (n, 3) arrays (np.cross's axis handling costs more than the product here)."""
+    out = np.empty_like(a)
+    out[:, 0] = a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1]
+    out[:, 1] = a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2]
+    out[:, 2] = a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
+    return out
 
 
 class _FramedPoints:
@@ -179,6 +193,23 @@ class ParametricSurface:
         """(M, K, T) and the Gauss frame at α; see :func:`surface_geometry`."""
         return surface_geometry(self, uv)
 
+    def coordinates(self, points: ArrayLike) -> FloatArray:
+        """Chart coordinates α (n, 2) of points (n, 3) [m] on (or projected onto) the surface.
+
+        The inverse of :meth:`point` on the chart's box; a point off the
+        surface is first projected onto it (how is said by each chart).
+        """
+        raise NotImplementedError
+
+    def inside(self, uv: ArrayLike) -> FloatArray:
+        """(n,) bool: α lies in the chart's box on its non-periodic coordinates."""
+        a = self._uv(uv)
+        ok = np.ones(a.shape[0], dtype=bool)
+        for j in range(2):
+            if not self.periodic[j]:
+                ok &= (a[:, j] >= self.lower[j]) & (a[:, j] <= self.upper[j])
+        return ok
+
 
 def surface_geometry(chart: ParametricSurface, uv: ArrayLike) -> SurfaceGeometry:
     """MLS §5.3 geometric parameters of ``chart`` at (n, 2) parameters α.
@@ -200,23 +231,24 @@ def surface_geometry(chart: ParametricSurface, uv: ArrayLike) -> SurfaceGeometry
     if np.any(lu <= tol) or np.any(lw <= tol):
         bad = a[(lu <= tol) | (lw <= tol)][0].tolist()
         raise ValueError(f"the chart is singular at (u, v) = {bad}: M is not invertible there")
-    N = chart.orientation * _unit_rows(np.cross(cu, cv))[0]
+    N = chart.orientation * _unit_rows(_cross(cu, cv))[0]
     n = a.shape[0]
+    m01, m11 = _dot(x, cv), _dot(y, cv)
     M = np.zeros((n, 2, 2))
-    M[:, 0, 0] = lu
-    M[:, 0, 1] = _dot(x, cv)
-    M[:, 1, 1] = _dot(y, cv)
-    II = -np.stack(
-        (np.stack((_dot(cuu, N), _dot(cuv, N)), axis=1), np.stack((_dot(cuv, N), _dot(cvv, N)), axis=1)),
-        axis=1,
-    )
-    Minv = np.linalg.inv(M)
-    K = np.swapaxes(Minv, 1, 2) @ II @ Minv
-    K = 0.5 * (K + np.swapaxes(K, 1, 2))  # symmetric in exact arithmetic
-    # x_α = (c_uα − x (x·c_uα))/‖c_u‖, the derivative of the unit vector c_u/‖c_u‖
-    xu = (cuu - _dot(x, cuu)[:, None] * x) / lu[:, None]
-    xv = (cuv - _dot(x, cuv)[:, None] * x) / lu[:, None]
-    T = np.einsum("nj,njk->nk", np.stack((_dot(y, xu), _dot(y, xv)), axis=1), Minv)
+    M[:, 0, 0], M[:, 0, 1], M[:, 1, 1] = lu, m01, m11
+    # M is upper triangular: M⁻¹ = [[p, q], [0, r]] in closed form, and
+    # K = M⁻ᵀ II M⁻¹ with II = [[e, f], [f, g]] is exactly symmetric written out
+    p, r = 1.0 / lu, 1.0 / m11
+    q = -m01 * p * r
+    e, f, g = -_dot(cuu, N), -_dot(cuv, N), -_dot(cvv, N)
+    K = np.empty((n, 2, 2))
+    K[:, 0, 0] = p * p * e
+    K[:, 0, 1] = K[:, 1, 0] = p * (q * e + r * f)
+    K[:, 1, 1] = q * q * e + 2.0 * q * r * f + r * r * g
+    # x_α = (c_uα − x (x·c_uα))/‖c_u‖, the derivative of the unit vector c_u/‖c_u‖;
+    # y·x = 0, so y·x_α = y·c_uα / ‖c_u‖
+    t0, t1 = _dot(y, cuu) * p, _dot(y, cuv) * p
+    T = np.stack((t0 * p, t0 * q + t1 * r), axis=1)
     frame = np.stack((x, y, N), axis=2)
     return SurfaceGeometry(frozen(c), frozen(frame), frozen(M), frozen(K), frozen(T))
 
@@ -255,6 +287,12 @@ class EllipsoidChart(ParametricSurface):
         puv = np.stack((a * su * sv, -b * su * cv_, z), axis=1)
         pvv = np.stack((-a * cu_ * cv_, -b * cu_ * sv, z), axis=1)
         return p, pu, pv, puu, puv, pvv
+
+    def coordinates(self, points: ArrayLike) -> FloatArray:
+        """α of points projected radially (in the coordinates scaled by the semi-axes)."""
+        s = np.atleast_2d(np.asarray(points, dtype=float)) / np.array([self.a, self.b, self.c])
+        s, _ = _unit_rows(s)
+        return np.stack((np.arcsin(np.clip(s[:, 2], -1.0, 1.0)), np.arctan2(s[:, 1], s[:, 0])), axis=1)
 
 
 class SphereChart(EllipsoidChart):
@@ -299,6 +337,11 @@ class CylinderChart(ParametricSurface):
         zero = np.zeros_like(p)
         return p, pu, pv, puu, zero, zero
 
+    def coordinates(self, points: ArrayLike) -> FloatArray:
+        """α of points projected radially onto the side (along the outward normal)."""
+        q = np.atleast_2d(np.asarray(points, dtype=float))
+        return np.stack((np.arctan2(q[:, 1], q[:, 0]), q[:, 2]), axis=1)
+
 
 @dataclass(frozen=True)
 class TorusChart(ParametricSurface):
@@ -332,6 +375,12 @@ class TorusChart(ParametricSurface):
         pvv = np.stack((-rho * cv_, -rho * sv, z), axis=1)
         return p, pu, pv, puu, puv, pvv
 
+    def coordinates(self, points: ArrayLike) -> FloatArray:
+        """α of points projected onto the tube along its normal (towards the core circle)."""
+        q = np.atleast_2d(np.asarray(points, dtype=float))
+        v = np.arctan2(q[:, 1], q[:, 0])
+        return np.stack((np.arctan2(q[:, 2], np.hypot(q[:, 0], q[:, 1]) - self.major), v), axis=1)
+
 
 @dataclass(frozen=True)
 class PlaneChart(ParametricSurface):
@@ -340,10 +389,18 @@ class PlaneChart(ParametricSurface):
     origin: tuple[float, float, float] = (0.0, 0.0, 0.0)
     e1: tuple[float, float, float] = (1.0, 0.0, 0.0)
     e2: tuple[float, float, float] = (0.0, 1.0, 0.0)
+    lower: tuple[float, float] = (-np.inf, -np.inf)
+    upper: tuple[float, float] = (np.inf, np.inf)
 
     @property
     def size(self) -> float:
         return float(max(np.linalg.norm(self.e1), np.linalg.norm(self.e2)))
+
+    def coordinates(self, points: ArrayLike) -> FloatArray:
+        """α of points projected orthogonally onto the plane."""
+        q = np.atleast_2d(np.asarray(points, dtype=float)) - np.asarray(self.origin, dtype=float)
+        E = np.column_stack((self.e1, self.e2)).astype(float)
+        return np.linalg.lstsq(E, q.T, rcond=None)[0].T
 
     def derivatives(self, uv: FloatArray) -> tuple[FloatArray, ...]:
         o, e1, e2 = (np.asarray(t, dtype=float) for t in (self.origin, self.e1, self.e2))
@@ -351,6 +408,139 @@ class PlaneChart(ParametricSurface):
         p = o + uv[:, :1] * e1 + uv[:, 1:] * e2
         zero = np.zeros((n, 3))
         return p, np.tile(e1, (n, 1)), np.tile(e2, (n, 1)), zero, zero, zero
+
+
+@dataclass(frozen=True)
+class MirroredChart(ParametricSurface):
+    """``c'(u, v) = c(u, −v)``: the same surface with the opposite orientation of its chart.
+
+    M, K and T are unchanged at corresponding points for charts that are
+    symmetric in v (sphere, ellipsoid, torus), and the Gauss frame (x, y, N)
+    changes hand: MLS's sphere chart, whose frame is left-handed, becomes
+    ``ρ(cos u cos v, −cos u sin v, sin u)`` with a right-handed frame, the
+    chart in which MLS's rolling equations (5.39) hold as printed.
+    """
+
+    base: ParametricSurface
+
+    @property
+    def orientation(self) -> float:  # type: ignore[override]
+        return -self.base.orientation
+
+    @property
+    def lower(self) -> tuple[float, float]:  # type: ignore[override]
+        return (self.base.lower[0], -self.base.upper[1])
+
+    @property
+    def upper(self) -> tuple[float, float]:  # type: ignore[override]
+        return (self.base.upper[0], -self.base.lower[1])
+
+    @property
+    def periodic(self) -> tuple[bool, bool]:  # type: ignore[override]
+        return self.base.periodic
+
+    @property
+    def size(self) -> float:
+        return self.base.size
+
+    def derivatives(self, uv: FloatArray) -> tuple[FloatArray, ...]:
+        c, cu, cv, cuu, cuv, cvv = self.base.derivatives(uv * np.array([1.0, -1.0]))
+        return c, cu, -cv, cuu, -cuv, cvv
+
+    def coordinates(self, points: ArrayLike) -> FloatArray:
+        return self.base.coordinates(points) * np.array([1.0, -1.0])
+
+
+@dataclass(frozen=True, eq=False)
+class PlacedChart(ParametricSurface):
+    """A chart moved rigidly: ``c'(α) = R c(α) + t`` (R a proper rotation).
+
+    M, K, T and the chart's orientation are unchanged; points and frames are
+    rotated. Used to put a chart's regular region where a contact is (a
+    fingertip sphere's chart turned so that the contact is at α = 0, far
+    from the poles).
+    """
+
+    base: ParametricSurface
+    rotation: FloatArray
+    translation: tuple[float, float, float] | FloatArray = (0.0, 0.0, 0.0)
+
+    def __post_init__(self) -> None:
+        R = np.asarray(self.rotation, dtype=float)
+        if R.shape != (3, 3) or not np.allclose(R.T @ R, np.eye(3), atol=1e-9) or np.linalg.det(R) < 0:
+            raise ValueError("PlacedChart: expected a proper (3, 3) rotation")
+        object.__setattr__(self, "rotation", frozen(R))
+        object.__setattr__(self, "translation", frozen(np.asarray(self.translation, dtype=float).reshape(3)))
+
+    @property
+    def orientation(self) -> float:  # type: ignore[override]
+        return self.base.orientation
+
+    @property
+    def lower(self) -> tuple[float, float]:  # type: ignore[override]
+        return self.base.lower
+
+    @property
+    def upper(self) -> tuple[float, float]:  # type: ignore[override]
+        return self.base.upper
+
+    @property
+    def periodic(self) -> tuple[bool, bool]:  # type: ignore[override]
+        return self.base.periodic
+
+    @property
+    def size(self) -> float:
+        return self.base.size
+
+    def derivatives(self, uv: FloatArray) -> tuple[FloatArray, ...]:
+        out = [d @ self.rotation.T for d in self.base.derivatives(uv)]
+        out[0] = out[0] + self.translation
+        return tuple(out)
+
+    def coordinates(self, points: ArrayLike) -> FloatArray:
+        q = np.atleast_2d(np.asarray(points, dtype=float))
+        return self.base.coordinates((q - self.translation) @ self.rotation)
+
+
+def right_handed(chart: ParametricSurface) -> ParametricSurface:
+    """``chart`` itself when its Gauss frame (x, y, N) is right-handed, else its mirror ``c(u, −v)``."""
+    return chart if chart.orientation > 0 else MirroredChart(chart)
+
+
+def box_face_chart(extents: ArrayLike, point: ArrayLike) -> PlaneChart:
+    """The plane chart of the face of a centred box (full ``extents`` [m]) that ``point`` is on.
+
+    The face is the one the point is nearest to, relative to the half
+    extents; its chart is in arclength (M = I), centred on the face, with
+    ``e1 × e2`` the outward normal, bounded by the face's edges.
+    """
+    half = 0.5 * np.asarray(extents, dtype=float)
+    q = np.asarray(point, dtype=float).reshape(3)
+    axis = int(np.argmax(np.abs(q) / half))
+    sign = 1.0 if q[axis] >= 0 else -1.0
+    i, j = (axis + 1) % 3, (axis + 2) % 3  # e_i × e_j = e_axis
+    e1, e2 = np.zeros(3), np.zeros(3)
+    e1[i], e2[j] = 1.0, sign
+    origin = np.zeros(3)
+    origin[axis] = sign * half[axis]
+    return PlaneChart(tuple(origin), tuple(e1), tuple(e2), (-half[i], -half[j]), (half[i], half[j]))
+
+
+def body_chart(body) -> tuple[str, ParametricSurface] | None:
+    """The chart of a smooth primitive body, or None (boxes, meshes).
+
+    Sphere and ellipsoid: MLS's ``(a cos u cos v, b cos u sin v, c sin u)``;
+    cylinder: its side, ``(r cos u, r sin u, v)``.
+    """
+    from graspcli.geometry.primitives import Cylinder, Ellipsoid, Sphere
+
+    if isinstance(body, Sphere):
+        return "sphere", SphereChart(float(body.radius))
+    if isinstance(body, Ellipsoid):
+        return "ellipsoid", EllipsoidChart(*(float(a) for a in body.axes))
+    if isinstance(body, Cylinder):
+        return "cylinder side", CylinderChart(float(body.radius), float(body.height))
+    return None
 
 
 # -- meshes --------------------------------------------------------------------------

@@ -13,36 +13,12 @@ import numpy as np
 from graspcli.contact.models import Contact, ContactModel
 from graspcli.errors import SpecError
 from graspcli.geometry.mesh import MeshBody
-from graspcli.geometry.primitives import Cylinder, Ellipsoid, Sphere
-from graspcli.geometry.surface import CylinderChart, EllipsoidChart, ParametricSurface, SphereChart
+from graspcli.geometry.surface import body_chart
 from graspcli.quality.algebraic import psi
 from graspcli.spec.records import GraspSpec
 from graspcli.synthesis import synthesize_on_chart, synthesize_on_mesh
 from graspcli.systems.grasp import analyze_contacts, wrench_system
 from graspcli.systems.grasp import report_head
-
-
-def body_chart(body) -> tuple[str, ParametricSurface] | None:
-    """The chart synthesis uses on a primitive body, or None (meshes)."""
-    if isinstance(body, Sphere):
-        return "sphere", SphereChart(float(body.radius))
-    if isinstance(body, Ellipsoid):
-        return "ellipsoid", EllipsoidChart(*(float(a) for a in body.axes))
-    if isinstance(body, Cylinder):
-        return "cylinder side", CylinderChart(float(body.radius), float(body.height))
-    return None
-
-
-def chart_coordinates(chart: ParametricSurface, points: np.ndarray) -> np.ndarray:
-    """(k, 2) chart coordinates of points (k, 3), projected onto the surface first."""
-    if isinstance(chart, EllipsoidChart):
-        a = np.array([chart.a, chart.b, chart.c])
-        s = points / a
-        s = s / np.linalg.norm(s, axis=1, keepdims=True)  # radially onto the surface
-        return np.stack((np.arcsin(np.clip(s[:, 2], -1.0, 1.0)), np.arctan2(s[:, 1], s[:, 0])), axis=1)
-    if isinstance(chart, CylinderChart):
-        return np.stack((np.arctan2(points[:, 1], points[:, 0]), points[:, 2]), axis=1)
-    raise ValueError(f"no inverse for chart {type(chart).__name__}")
 
 
 def run(spec: GraspSpec, *, command: str = "analyze", seed: int | None = None) -> dict:
@@ -56,7 +32,7 @@ def run(spec: GraspSpec, *, command: str = "analyze", seed: int | None = None) -
     found = body_chart(body)
     if found is not None:
         chart_name, chart = found
-        uv0 = start if start.shape[1] == 2 else chart_coordinates(chart, start)
+        uv0 = start if start.shape[1] == 2 else chart.coordinates(start)
         result = synthesize_on_chart(chart, uv0, ref, lam, max_iterations=y.max_iterations, tolerance=y.tolerance)
         start_g = chart.geometry(result.start.coordinates)
         start_points, start_normals = start_g.point, start_g.inward_normal
