@@ -21,7 +21,7 @@ from graspcli.batch.units import Shard, WorkUnit, batch_digest, plan
 from graspcli.errors import GraspcliError, Problem, SpecError
 
 EXIT_OK, EXIT_FAILED, EXIT_INVALID = 0, 1, 2
-COMMANDS = ("analyze", "optimize", "validate")
+COMMANDS = ("analyze", "optimize", "validate", "kinematics")
 
 #: A system may return side tables under this key: {suffix: {"columns": [...],
 #: "rows": [{...}, ...]}}; each is written as NAME.<suffix>.csv beside the report.
@@ -35,7 +35,7 @@ class RunOptions:
     Attributes
     ----------
     command : str
-        ``analyze``, ``optimize`` or ``validate`` (writes nothing).
+        ``analyze``, ``optimize``, ``kinematics`` or ``validate`` (writes nothing).
     out_dir : Path
     jobs : int
         Worker processes (1: in this process).

@@ -5,6 +5,7 @@ import typer
 
 from graspcli import __version__
 from graspcli.cli.analyze import analyze
+from graspcli.cli.kinematics import kinematics
 from graspcli.cli.merge import merge
 from graspcli.cli.optimize import optimize
 from graspcli.cli.validate import validate
@@ -12,7 +13,7 @@ from graspcli.cli.validate import validate
 app = typer.Typer(
     name="graspcli",
     help="Statics of robotic grasping: force closure, grasp quality and optimal contact forces, "
-    "for grasps, legged robots and cable-driven parallel robots.",
+    "for grasps, legged robots and cable-driven parallel robots; contact kinematics and coordinated manipulation.",
     add_completion=False,
     no_args_is_help=True,
     pretty_exceptions_enable=False,
@@ -36,6 +37,7 @@ def _root(
 app.command("analyze")(analyze)
 app.command("optimize")(optimize)
 app.command("validate")(validate)
+app.command("kinematics")(kinematics)
 app.command("merge")(merge)
 
 

@@ -263,7 +263,7 @@ def instant(grasp: RollingGrasp, state: GraspState, twist: ArrayLike, *, max_sca
     motion = coordinated_motion(system, Jh, V, grasp.speed_limits, max_scale=max_scale)
     ref = grasp.reference_point
     rel, rates = np.zeros((grasp.k, 6)), np.zeros((grasp.k, 5))
-    for i, (rf, th_dot) in enumerate(zip(grasp.fingers, grasp.thetas(motion.joint_rates))):
+    for i, th_dot in enumerate(grasp.thetas(motion.joint_rates)):
         p = system.contacts[i].position
         tip = jac[i] @ th_dot  # the finger's point at the contact and ω, object axes
         obj = np.concatenate((V[:3] + np.cross(V[3:], p - ref), V[3:]))

@@ -1,7 +1,7 @@
 """Specs in: YAML → validated frozen records, every error located.
 
 ``load_spec(path)`` reads one spec file and returns the record of its
-``system`` (grasp, legged, cable), or raises :class:`~graspcli.errors.SpecError`
+``system`` (grasp, legged, cable, kinematics), or raises :class:`~graspcli.errors.SpecError`
 with one problem per line.
 """
 from __future__ import annotations
@@ -20,6 +20,7 @@ SYSTEMS: dict[str, str] = {
     "grasp": "graspcli.spec.grasp:load_grasp",
     "legged": "graspcli.spec.legged:load_legged",
     "cable": "graspcli.spec.cable:load_cable",
+    "kinematics": "graspcli.spec.kinematics:load_kinematics",
 }
 
 

@@ -1,0 +1,598 @@
+"""``system: kinematics`` specs: rolling contacts, coordinated manipulation, postural synergies.
+
+A kinematics spec has one or more of three sections, run by ``graspcli kinematics``:
+
+* ``rolling`` — two surfaces in contact moved by a relative-velocity profile
+  (Montana's equations);
+* ``manipulation`` — the target hand (``hand:``) moves the object
+  (``object:``, ``object_pose:``) it holds at ``contacts:`` along an object
+  twist profile, fingertips rolling on it;
+* ``synergies`` — eigenpostures of a posture set (CSV) of the hand, and
+  grasps projected onto the first few.
+
+Surfaces, records and every check of what the schema cannot say are here;
+nothing is computed beyond what validation needs.
+"""
+from __future__ import annotations
+
+import csv
+import difflib
+import io
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Annotated, Any
+
+import numpy as np
+from pydantic import BeforeValidator, Field, StrictBool, ValidationError
+
+from graspcli.contact.models import ContactModel
+from graspcli.errors import Problem, SpecError
+from graspcli.geometry.surface import (CylinderChart, EllipsoidChart, ParametricSurface, PlaneChart, SphereChart,
+                                       TorusChart, body_chart, box_face_chart, right_handed)
+from graspcli.kinematics.integrate import INTERPOLATIONS, METHODS, Profile, step_counts
+from graspcli.kinematics.montana import SurfacePair, contact_rates
+from graspcli.spec.grasp import MODEL_NAMES, ObjectModel, _body
+from graspcli.spec.hand import JointValues, PoseModel, finger_fallbacks, load_hand, pose_matrix
+from graspcli.spec.meshes import file_sha256
+from graspcli.spec.records import SpecSource
+from graspcli.spec.schema import (Name, NonNegative, Number, Positive, PositiveInt, Strict, String, Vector, Vector3,
+                                  _vector_n, choice, problems_from)
+from graspcli.tol import SURFACE_RTOL
+from graspcli.typed import FloatArray, frozen
+
+Vector2 = Annotated[tuple[float, ...], BeforeValidator(_vector_n(2))]
+TWIST_FRAMES = ("object", "palm")
+SURFACE_KINDS = ("sphere", "ellipsoid", "cylinder", "torus", "plane")
+
+
+# -- schema -----------------------------------------------------------------
+
+class SurfaceModel(Strict):
+    sphere: Positive | None = None
+    ellipsoid: Vector | None = None
+    cylinder: Positive | None = None
+    torus: Vector | None = None
+    plane: StrictBool | None = None
+
+
+class RollingKnotModel(Strict):
+    time: Number
+    sliding: Vector2 = (0.0, 0.0)
+    rolling: Vector2 = (0.0, 0.0)
+    spin: Number = 0.0
+
+
+class TwistKnotModel(Strict):
+    time: Number
+    linear: Vector3 = (0.0, 0.0, 0.0)
+    angular: Vector3 = (0.0, 0.0, 0.0)
+
+
+class RollingProfileModel(Strict):
+    interpolation: choice(*INTERPOLATIONS) = "linear"
+    knots: list[RollingKnotModel]
+
+
+class TwistProfileModel(Strict):
+    interpolation: choice(*INTERPOLATIONS) = "linear"
+    knots: list[TwistKnotModel]
+
+
+class StartModel(Strict):
+    finger: Vector2
+    object: Vector2
+    psi: Number = 0.0
+
+
+class RollingModel(Strict):
+    finger: SurfaceModel
+    object: SurfaceModel
+    start: StartModel
+    profile: RollingProfileModel
+    step: Positive
+    integrator: choice(*METHODS) = "rk4"
+    error_estimate: StrictBool = True
+
+
+class ManipulationModel(Strict):
+    twist_frame: choice(*TWIST_FRAMES) = "object"
+    profile: TwistProfileModel
+    step: Positive
+    integrator: choice(*METHODS) = "rk4"
+    joint_speed_limit: Positive | dict[String, Positive] | None = None
+    error_estimate: StrictBool = True
+
+
+class KinematicContactModel(Strict):
+    finger: Name
+    position: Vector3 | None = None
+    coordinates: Vector2 | None = None
+    joints: JointValues | None = None
+    model: choice(*MODEL_NAMES) | None = None
+    mu: Positive | None = None
+    mu_torsion: NonNegative | None = None
+    name: Name | None = None
+
+
+class ProjectionModel(Strict):
+    posture: String | None = None
+    name: Name | None = None
+    joints: Vector | None = None
+
+
+class SynergiesModel(Strict):
+    postures: String
+    components: PositiveInt = 3
+    project: list[ProjectionModel] = []
+
+
+class KinematicsModel(Strict):
+    system: choice("kinematics")
+    name: Name | None = None
+    hand: String | None = None
+    object_: ObjectModel | None = Field(default=None, alias="object")
+    object_pose: PoseModel | None = None
+    contacts: list[KinematicContactModel] | None = None
+    rolling: RollingModel | None = None
+    manipulation: ManipulationModel | None = None
+    synergies: SynergiesModel | None = None
+
+
+# -- records ----------------------------------------------------------------
+
+@dataclass(frozen=True)
+class RollingSpec:
+    """The ``rolling:`` section: two surfaces, where they touch, how they move.
+
+    ``finger`` and ``object`` are charts with right-handed Gauss frames
+    (:func:`graspcli.geometry.surface.right_handed`); ``shapes`` are their spec
+    entries; ``start`` is η₀ = (u_f, v_f, u_o, v_o, ψ); ``profile`` knots hold
+    [vx, vy, vz = 0, ωx, ωy, ωz].
+    """
+
+    finger: ParametricSurface
+    object: ParametricSurface
+    shapes: tuple[dict, dict]
+    start: FloatArray
+    profile: Profile
+    step: float
+    integrator: str
+    error_estimate: bool
+
+
+@dataclass(frozen=True)
+class KinematicContactSpec:
+    """One contact of a ``manipulation``: the finger, where it touches, its model.
+
+    ``coordinates`` are the object chart's ``(u, v)`` at the contact; ``joints``
+    None asks for inverse kinematics.
+    """
+
+    finger: str
+    coordinates: FloatArray
+    chart: ParametricSurface
+    surface: str
+    joints: FloatArray | None
+    model: str
+    mu: float
+    mu_torsion: float
+    name: str | None = None
+
+
+@dataclass(frozen=True)
+class ManipulationSpec:
+    """The ``manipulation:`` section with the hand, the object and the contacts it needs."""
+
+    hand: Any
+    hand_path: str
+    body: Any
+    object_pose: FloatArray
+    center_of_mass: FloatArray
+    torque_length: float
+    contacts: tuple[KinematicContactSpec, ...]
+    profile: Profile
+    twist_frame: str
+    step: float
+    integrator: str
+    speed_limits: FloatArray | None  # per joint of the contacts' fingers, in contact order
+    error_estimate: bool
+
+
+@dataclass(frozen=True)
+class SynergiesSpec:
+    """The ``synergies:`` section: the hand, its posture set (N, n) and the grasps to project."""
+
+    hand: Any
+    hand_path: str
+    postures_path: str
+    names: tuple[str, ...]
+    postures: FloatArray
+    components: int
+    projections: tuple[tuple[str, FloatArray], ...]
+
+
+@dataclass(frozen=True)
+class KinematicsSpec:
+    """A validated ``system: kinematics`` spec."""
+
+    source: SpecSource
+    rolling: RollingSpec | None = None
+    manipulation: ManipulationSpec | None = None
+    synergies: SynergiesSpec | None = None
+    warnings: tuple[str, ...] = ()
+    system: str = field(default="kinematics")
+
+    @property
+    def name(self) -> str:
+        return self.source.name
+
+
+# -- surfaces and profiles ------------------------------------------------------
+
+def surface_chart(s: SurfaceModel, where: str, path: str, problems: list[Problem]) -> tuple[ParametricSurface, dict] | None:
+    """The right-handed chart of a ``{sphere: r}``-style surface entry, and the entry."""
+    given = [k for k in SURFACE_KINDS if getattr(s, k) is not None]
+    if len(given) != 1:
+        problems.append(Problem(path, where, f"expected exactly one of {', '.join(SURFACE_KINDS)}"
+                                + (f", got {' and '.join(given)}" if given else "")))
+        return None
+    kind = given[0]
+    val = getattr(s, kind)
+    at = f"{where}.{kind}"
+    if kind == "sphere":
+        chart: ParametricSurface = SphereChart(val)
+    elif kind == "cylinder":
+        chart = CylinderChart(val)
+    elif kind == "plane":
+        if val is not True:
+            problems.append(Problem(path, at, "write 'plane: true' for the plane z = 0 (outward normal +z)"))
+            return None
+        chart = PlaneChart()
+    else:
+        want = 3 if kind == "ellipsoid" else 2
+        what = "[a, b, c] semi-axes" if kind == "ellipsoid" else "[R, r] (major and minor radius)"
+        if len(val) != want or any(v <= 0 for v in val):
+            problems.append(Problem(path, at, f"expected {what} of positive lengths [m], got {list(val)}"))
+            return None
+        if kind == "torus" and not val[0] > val[1]:
+            problems.append(Problem(path, at, f"expected R > r for a ring torus, got R = {val[0]:g}, r = {val[1]:g}"))
+            return None
+        chart = EllipsoidChart(*val) if kind == "ellipsoid" else TorusChart(*val)
+    return right_handed(chart), {kind: list(val) if isinstance(val, tuple) else val}
+
+
+def _times(knots, where: str, path: str, problems: list[Problem]) -> bool:
+    ok = True
+    if not knots:
+        problems.append(Problem(path, where, "expected at least one knot {time: ...}"))
+        return False
+    for i in range(1, len(knots)):
+        if not knots[i].time > knots[i - 1].time:
+            problems.append(Problem(path, f"{where}[{i}].time", f"expected a time after knots[{i - 1}] "
+                                    f"({knots[i - 1].time:g} s), got {knots[i].time:g} s"))
+            ok = False
+    return ok
+
+
+def _profile(model, values: list[list[float]], step: float, where: str, path: str,
+             problems: list[Problem]) -> Profile | None:
+    if not _times(model.knots, f"{where}.profile.knots", path, problems):
+        return None
+    prof = Profile(np.array([k.time for k in model.knots]), np.array(values), model.interpolation)
+    try:
+        step_counts(prof, step)
+    except ValueError as exc:
+        problems.append(Problem(path, f"{where}.step", str(exc)))
+        return None
+    return prof
+
+
+def _rolling(m: RollingModel, path: str, problems: list[Problem]) -> RollingSpec | None:
+    n0 = len(problems)
+    f = surface_chart(m.finger, "rolling.finger", path, problems)
+    o = surface_chart(m.object, "rolling.object", path, problems)
+    values = [[*k.sliding, 0.0, *k.rolling, k.spin] for k in m.profile.knots]
+    prof = _profile(m.profile, values, m.step, "rolling", path, problems)
+    if len(problems) > n0 or f is None or o is None or prof is None:
+        return None
+    start = np.array([*m.start.finger, *m.start.object, m.start.psi])
+    for name, chart, uv in (("finger", f[0], start[0:2]), ("object", o[0], start[2:4])):
+        if not chart.inside(uv)[0]:
+            problems.append(Problem(path, f"rolling.start.{name}", f"expected coordinates in the chart's box "
+                                    f"{[list(chart.lower), list(chart.upper)]}, got {uv.tolist()}"))
+    if len(problems) > n0:
+        return None
+    try:
+        contact_rates(SurfacePair(f[0], o[0]), start, prof.values[0])
+    except ValueError as exc:
+        problems.append(Problem(path, "rolling.start", f"cannot start there: {exc}"))
+        return None
+    return RollingSpec(f[0], o[0], (f[1], o[1]), frozen(start), prof, float(m.step), m.integrator, m.error_estimate)
+
+
+# -- the hand, the object and its contacts ------------------------------------
+
+def _hand(model: KinematicsModel, base: Path, path: str, problems: list[Problem], files: list[str]):
+    if model.hand is None:
+        return None, None
+    hp = Path(os.path.normpath(base / model.hand))
+    if not hp.is_file():
+        problems.append(Problem(path, "hand", f"hand file not found: {hp}"))
+        return None, None
+    try:
+        hand, hfiles = load_hand(hp)
+    except SpecError as exc:
+        problems.extend(exc.with_path(str(hp)).problems)
+        return None, None
+    files.extend([str(hp), *hfiles])
+    return hand, str(hp)
+
+
+def _object_chart(body, c: KinematicContactModel, where: str, path: str, problems: list[Problem]):
+    """(surface name, chart, (u, v)) of a contact on the object."""
+    found = body_chart(body)
+    if found is None:  # a box: the face the contact's position is on
+        if c.position is None:
+            problems.append(Problem(path, f"{where}.coordinates", "a box has one chart per face: give the contact's 'position'"))
+            return None
+        chart = box_face_chart(body.extents, c.position)
+        name = "box face"
+    else:
+        name, chart = found[0], right_handed(found[1])
+    uv = chart.coordinates(c.position)[0] if c.position is not None else np.array(c.coordinates)
+    if not chart.inside(uv)[0]:
+        problems.append(Problem(path, f"{where}.coordinates", f"expected coordinates in the {name}'s chart box "
+                                f"{[list(chart.lower), list(chart.upper)]}, got {np.round(uv, 12).tolist()}"))
+        return None
+    try:
+        chart.geometry(uv)
+    except ValueError as exc:
+        problems.append(Problem(path, f"{where}.{'position' if c.position is not None else 'coordinates'}", str(exc)))
+        return None
+    return name, chart, uv
+
+
+def _speed_limits(limit, joints: list[str], path: str, problems: list[Problem]) -> FloatArray | None:
+    if limit is None:
+        return None
+    if not isinstance(limit, dict):
+        return frozen(np.full(len(joints), float(limit)))
+    default = limit.get("default", np.inf)
+    for key in limit:
+        if key != "default" and key not in joints:
+            near = difflib.get_close_matches(key, joints, n=1)
+            hint = f" (did you mean {near[0]!r}?)" if near else f"; the contacts' fingers have {', '.join(joints)}"
+            problems.append(Problem(path, f"manipulation.joint_speed_limit.{key}", f"no joint {key!r} moves in this manipulation{hint}"))
+    return frozen(np.array([float(limit.get(j, default)) for j in joints]))
+
+
+def _manipulation(model: KinematicsModel, hand, hand_path, base: Path, path: str,
+                  problems: list[Problem]) -> ManipulationSpec | None:
+    m = model.manipulation
+    n0 = len(problems)
+    for key in ("hand", "contacts"):
+        if getattr(model, key) is None:
+            problems.append(Problem(path, key, "required by the manipulation section"))
+    if model.object_ is None:
+        problems.append(Problem(path, "object", "required by the manipulation section"))
+    values = [[*k.linear, *k.angular] for k in m.profile.knots]
+    prof = _profile(m.profile, values, m.step, "manipulation", path, problems)
+    if len(problems) > n0 or hand is None:
+        return None
+    obj = model.object_
+    if obj.mesh is not None:
+        problems.append(Problem(path, "object.mesh", "rolling contacts move on a chart of the surface: give the object as a "
+                                "shape (sphere, ellipsoid, cylinder or box)"))
+        return None
+    body = _body(obj, False, base, path, problems)
+    if body is None:
+        return None
+    com = np.array(obj.center_of_mass) if obj.center_of_mass is not None else body.centroid
+    if com.size != 3:
+        problems.append(Problem(path, "object.center_of_mass", f"expected a 3-vector, got {com.size} numbers"))
+        return None
+    lam = obj.torque_length if obj.torque_length is not None else body.max_distance(com)
+    tol = obj.surface_tolerance if obj.surface_tolerance is not None else SURFACE_RTOL * body.diagonal
+    contacts, used, joints = [], {}, []
+    if not model.contacts:
+        problems.append(Problem(path, "contacts", "expected at least one contact"))
+    for i, c in enumerate(model.contacts or []):
+        where = f"contacts[{i}]"
+        if c.finger not in hand.finger_names:
+            near = difflib.get_close_matches(c.finger, hand.finger_names, n=1)
+            hint = f" (did you mean {near[0]!r}?)" if near else f"; the hand has {', '.join(map(repr, hand.finger_names))}"
+            problems.append(Problem(path, f"{where}.finger", f"hand {hand.name!r} has no finger {c.finger!r}{hint}"))
+            continue
+        if c.finger in used:
+            problems.append(Problem(path, f"{where}.finger", f"finger {c.finger!r} already makes contacts[{used[c.finger]}]; a finger makes one contact"))
+            continue
+        used[c.finger] = i
+        finger = hand.finger(c.finger)
+        if not finger.radius > 0:
+            problems.append(Problem(path, f"{where}.finger", f"finger {c.finger!r} has a point fingertip (radius 0): it cannot roll"))
+            continue
+        if (c.position is None) == (c.coordinates is None):
+            problems.append(Problem(path, where, "expected exactly one of 'position' (object frame [m]) or 'coordinates' (the surface's [u, v])"))
+            continue
+        if c.position is not None:
+            dist = float(body.surface_distance(np.array([c.position]))[0])
+            if dist > tol:
+                problems.append(Problem(path, f"{where}.position", f"contact is {dist:.6g} m from the object's surface "
+                                        f"(tolerance {tol:.3g} m; set object.surface_tolerance to change it)"))
+                continue
+        found = _object_chart(body, c, where, path, problems)
+        if found is None:
+            continue
+        q = c.joints
+        if q is not None and q != "ik" and len(q) != finger.chain.n:
+            problems.append(Problem(path, f"{where}.joints", f"finger {finger.name!r} has {finger.chain.n} joints "
+                                    f"({', '.join(finger.joint_names)}), got {len(q)} values"))
+            continue
+        fb = finger_fallbacks(hand, c.finger)
+        mdl = ContactModel(c.model or fb["model"])
+        mut = c.mu_torsion if c.mu_torsion is not None else fb["mu_torsion"]
+        if mdl.has_torsion and not mut > 0:
+            problems.append(Problem(path, f"{where}.mu_torsion", f"expected a positive length for model {mdl.value!r}, got {mut:g}"))
+            continue
+        name, chart, uv = found
+        contacts.append(KinematicContactSpec(
+            c.finger, frozen(uv), chart, name, None if q is None or q == "ik" else frozen(np.array(q)), mdl.value,
+            c.mu if c.mu is not None else fb["mu"], mut, c.name))
+        joints.extend(finger.joint_names)
+    limits = _speed_limits(m.joint_speed_limit, joints, path, problems)
+    if len(problems) > n0:
+        return None
+    return ManipulationSpec(hand, hand_path, body, frozen(pose_matrix(model.object_pose)), frozen(com), float(lam),
+                            tuple(contacts), prof, m.twist_frame, float(m.step), m.integrator, limits, m.error_estimate)
+
+
+# -- postures ---------------------------------------------------------------
+
+def read_postures(path: Path, joint_names: tuple[str, ...]) -> tuple[tuple[str, ...], FloatArray]:
+    """Postures from a CSV: a header with the hand's joint names (any order; an optional first
+    column ``posture`` names the rows), one posture per row [rad or m].
+
+    Returns names and the (N, n) postures in the hand's joint order.
+
+    Raises
+    ------
+    SpecError
+        Located at the CSV file and line.
+    """
+    p = str(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise SpecError(Problem(p, "", f"cannot read posture file: {exc}")) from None
+    rows = [r for r in csv.reader(io.StringIO(text)) if r and any(cell.strip() for cell in r)]
+    if not rows:
+        raise SpecError(Problem(p, "", "expected a header of joint names and at least two postures, got an empty file"))
+    header = [h.strip() for h in rows[0]]
+    named = bool(header) and header[0] == "posture"
+    cols = header[1:] if named else header
+    problems = []
+    for j, h in enumerate(cols):
+        if h not in joint_names:
+            near = difflib.get_close_matches(h, joint_names, n=1)
+            hint = f" (did you mean {near[0]!r}?)" if near else ""
+            problems.append(Problem(p, "line 1", f"column {h!r} is not a joint of the hand{hint}"))
+        elif cols.index(h) != j:
+            problems.append(Problem(p, "line 1", f"joint {h!r} has two columns"))
+    missing = [j for j in joint_names if j not in cols]
+    if missing:
+        problems.append(Problem(p, "line 1", f"missing columns for joints {', '.join(missing)} (one column per joint of the hand)"))
+    if problems:
+        raise SpecError(problems)
+    order = [cols.index(j) for j in joint_names]
+    names, data = [], []
+    for ln, r in enumerate(rows[1:], start=2):
+        cells = [c.strip() for c in r]
+        name = cells[0] if named else f"posture-{ln - 1}"
+        vals = cells[1:] if named else cells
+        if len(vals) != len(cols):
+            problems.append(Problem(p, f"line {ln}", f"expected {len(cols) + named} values, got {len(cells)}"))
+            continue
+        try:
+            nums = [float(v) for v in vals]
+        except ValueError:
+            bad = next(v for v in vals if not _is_number(v))
+            problems.append(Problem(p, f"line {ln}", f"expected joint values [rad or m], got {bad!r}"))
+            continue
+        if not all(np.isfinite(nums)):
+            problems.append(Problem(p, f"line {ln}", "expected finite joint values"))
+            continue
+        if name in names:
+            problems.append(Problem(p, f"line {ln}", f"posture name {name!r} is used twice"))
+            continue
+        names.append(name)
+        data.append([nums[k] for k in order])
+    if problems:
+        raise SpecError(problems)
+    if len(data) < 2:
+        raise SpecError(Problem(p, "", f"expected at least two postures, got {len(data)}"))
+    return tuple(names), frozen(np.array(data))
+
+
+def _is_number(v: str) -> bool:
+    try:
+        float(v)
+    except ValueError:
+        return False
+    return True
+
+
+def _synergies(model: KinematicsModel, hand, hand_path, base: Path, path: str, problems: list[Problem],
+               files: list[str]) -> SynergiesSpec | None:
+    s = model.synergies
+    if hand is None:
+        if model.hand is None:
+            problems.append(Problem(path, "hand", "required by the synergies section (the postures' hand)"))
+        return None
+    pp = Path(os.path.normpath(base / s.postures))
+    if not pp.is_file():
+        problems.append(Problem(path, "synergies.postures", f"posture file not found: {pp}"))
+        return None
+    try:
+        names, postures = read_postures(pp, hand.joint_names)
+    except SpecError as exc:
+        problems.extend(exc.problems)
+        return None
+    files.append(str(pp))
+    N, n = postures.shape
+    r = min(N - 1, n)
+    n0 = len(problems)
+    if s.components > r:
+        problems.append(Problem(path, "synergies.components", f"{N} postures of {n} joints have at most {r} principal "
+                                f"components, got {s.components}"))
+    projections = []
+    for i, pr in enumerate(s.project):
+        where = f"synergies.project[{i}]"
+        if (pr.posture is None) == (pr.joints is None):
+            problems.append(Problem(path, where, "expected exactly one of 'posture' (a name in the posture file) or 'joints'"))
+            continue
+        if pr.posture is not None:
+            if pr.posture not in names:
+                near = difflib.get_close_matches(pr.posture, names, n=1)
+                hint = f" (did you mean {near[0]!r}?)" if near else ""
+                problems.append(Problem(path, f"{where}.posture", f"no posture {pr.posture!r} in {pp.name}{hint}"))
+                continue
+            projections.append((pr.name or pr.posture, postures[names.index(pr.posture)]))
+        else:
+            if len(pr.joints) != n:
+                problems.append(Problem(path, f"{where}.joints", f"expected {n} joint values in the hand's order "
+                                        f"({', '.join(hand.joint_names)}), got {len(pr.joints)}"))
+                continue
+            projections.append((pr.name or f"grasp-{i}", frozen(np.array(pr.joints))))
+    if len(problems) > n0:
+        return None
+    return SynergiesSpec(hand, hand_path, str(pp), names, postures, s.components, tuple(projections))
+
+
+def load_kinematics(raw: dict[str, Any], path: str, sha: str) -> KinematicsSpec:
+    """Validate a ``system: kinematics`` spec into its record."""
+    try:
+        model = KinematicsModel.model_validate(raw)
+    except ValidationError as exc:
+        raise SpecError(problems_from(exc, KinematicsModel, path)) from None
+    problems: list[Problem] = []
+    base = Path(path).parent
+    if model.rolling is None and model.manipulation is None and model.synergies is None:
+        problems.append(Problem(path, "", "expected at least one of the sections rolling, manipulation, synergies"))
+    if model.manipulation is None:
+        for key in ("object", "object_pose", "contacts"):
+            if getattr(model, "object_" if key == "object" else key) is not None:
+                problems.append(Problem(path, key, "is used by a manipulation section only; add one or remove this key"))
+    if model.hand is not None and model.manipulation is None and model.synergies is None:
+        problems.append(Problem(path, "hand", "is used by the manipulation and synergies sections only; add one or remove this key"))
+    files: list[str] = []
+    hand, hand_path = _hand(model, base, path, problems, files)
+    rolling = _rolling(model.rolling, path, problems) if model.rolling is not None else None
+    manipulation = (_manipulation(model, hand, hand_path, base, path, problems)
+                    if model.manipulation is not None else None)
+    synergies = _synergies(model, hand, hand_path, base, path, problems, files) if model.synergies is not None else None
+    if problems:
+        raise SpecError(problems)
+    name = model.name or Path(path).stem
+    source = SpecSource(path=path, name=name, sha256=sha, files=tuple((f, file_sha256(f)) for f in files), raw=raw)
+    return KinematicsSpec(source, rolling, manipulation, synergies)
