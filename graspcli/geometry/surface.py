@@ -414,11 +414,13 @@ class PlaneChart(ParametricSurface):
 class MirroredChart(ParametricSurface):
     """``c'(u, v) = c(u, −v)``: the same surface with the opposite orientation of its chart.
 
-    M, K and T are unchanged at corresponding points for charts that are
-    symmetric in v (sphere, ellipsoid, torus), and the Gauss frame (x, y, N)
-    changes hand: MLS's sphere chart, whose frame is left-handed, becomes
-    ``ρ(cos u cos v, −cos u sin v, sin u)`` with a right-handed frame, the
-    chart in which MLS's rolling equations (5.39) hold as printed.
+    The Gauss frame (x, y, N) changes hand (y' = −y) and, with
+    S = diag(1, −1), ``M' = S M S``, ``K' = S K S``, ``T' = −T S`` at
+    corresponding points: unchanged on the orthogonal sphere and torus
+    charts. MLS's sphere chart, whose frame is left-handed, becomes
+    ``ρ(cos u cos v, −cos u sin v, sin u)`` with a right-handed frame and the
+    same M, K, T: the chart in which MLS's rolling equations (5.39) hold as
+    printed.
     """
 
     base: ParametricSurface

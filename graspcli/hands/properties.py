@@ -52,6 +52,19 @@ def canonical_basis(B: FloatArray) -> FloatArray:
     return chop(out, 1.0)
 
 
+def column_normalizer(J: FloatArray) -> FloatArray:
+    """(n,) factors that give J's columns unit norm, 1 for a column that is zero up to rounding.
+
+    A column below RANK_RTOL of the largest (a joint that moves no constrained
+    direction, e.g. a spread joint against a frictionless contact) is left as
+    it is: normalised, its rounding noise would become a unit column and add
+    a spurious direction to R(J).
+    """
+    cn = np.linalg.norm(J, axis=0)
+    live = cn > RANK_RTOL * float(np.max(cn, initial=0.0))
+    return np.where(live, 1.0 / np.where(live, cn, 1.0), 1.0)
+
+
 def _rel(num: float, den: float) -> float:
     return float(num / den) if den > 0 else 0.0
 
@@ -161,8 +174,7 @@ def grasp_properties(system: WrenchSystem, hand_jacobian: FloatArray,
     cs, rs = system.col_scale, system.row_scale
     Gs = system.scaled_grasp_map  # (p, m)
     Js = cs[:, None] * Jh  # rows in m/s
-    cn = np.linalg.norm(Js, axis=0)
-    D = np.where(cn > 0, 1.0 / np.where(cn > 0, cn, 1.0), 1.0)
+    D = column_normalizer(Js)
     JsD = Js * D[None, :]
 
     j_rank, j_sv, j_range, j_null = _svd_split(JsD)

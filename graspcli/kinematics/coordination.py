@@ -34,6 +34,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from graspcli.hands.properties import column_normalizer
 from graspcli.tol import RANK_RTOL, SUBSPACE_RTOL
 from graspcli.typed import ArrayLike, FloatArray, frozen
 from graspcli.wrench.system import WrenchSystem
@@ -145,8 +146,7 @@ def coordinated_motion(system: WrenchSystem, hand_jacobian: ArrayLike, twist: Ar
     required = system.grasp_map.T @ V
     b = cs * required  # Ĝᵀ V̂, every row in m/s
     Js = cs[:, None] * Jh
-    cn = np.linalg.norm(Js, axis=0)
-    D = np.where(cn > 0, 1.0 / np.where(cn > 0, cn, 1.0), 1.0)
+    D = column_normalizer(Js)  # the columns of the Table 5.4 test
     A = Js * D[None, :]
     norm = float(np.linalg.norm(system.scaled_grasp_map, 2)) * float(np.linalg.norm(V / rs))
     rel = (lambda r: r / norm if norm > 0 else 0.0)  # noqa: E731

@@ -52,6 +52,12 @@ from graspcli.wrench.system import skew
 #: falls below this; 1e-10 leaves four digits of α̇ at double precision.
 RELATIVE_CURVATURE_RCOND = 1e-10
 
+#: A contact is too near a singular point of its chart (a sphere chart's pole)
+#: once cond(M) exceeds this: at 1e8 α̇ still has eight good digits, and a
+#: trajectory stops there instead of stepping across the pole, where the
+#: chart's frame turns over and the pole becomes a false fixed point.
+CHART_CONDITION_LIMIT = 1e8
+
 #: Names of the six relative-velocity components, in order.
 RELATIVE_VELOCITY = ("vx", "vy", "vz", "wx", "wy", "wz")
 
@@ -126,6 +132,22 @@ def local_contact(pair: SurfacePair, eta: ArrayLike) -> LocalContact:
     c, s = np.cos(e[4]), np.sin(e[4])
     F = go.frame[0] @ np.array([[c, sigma * s, 0.0], [-s, sigma * c, 0.0], [0.0, 0.0, -1.0]])
     return LocalContact(e, gf, go, sf, so, tangent_map(e[4], sigma), F)
+
+
+def chart_edge(pair: SurfacePair, eta: ArrayLike, local: LocalContact | None = None) -> str | None:
+    """Why η cannot be used (outside a chart's box, or near a singular point), or None."""
+    e = np.asarray(eta, dtype=float)
+    for name, chart, uv in (("finger", pair.finger, e[0:2]), ("object", pair.object, e[2:4])):
+        if not chart.inside(uv)[0]:
+            return f"the contact leaves the {name}'s chart (coordinates {np.round(uv, 9).tolist()} outside its box)"
+    try:
+        loc = local if local is not None else local_contact(pair, e)
+    except ValueError as exc:
+        return str(exc)
+    for name, g in (("finger", loc.finger), ("object", loc.object)):
+        if np.linalg.cond(g.metric[0]) > CHART_CONDITION_LIMIT:
+            return f"the contact reaches a singular point of the {name}'s chart (coordinates {np.round(loc.eta, 9).tolist()})"
+    return None
 
 
 def contact_pose(pair: SurfacePair, eta: ArrayLike) -> FloatArray:

@@ -24,8 +24,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from graspcli.kinematics.integrate import Integration, Profile, TrajectoryStop, integrate, richardson_error
-from graspcli.kinematics.montana import (SurfacePair, body_twist, contact_pose, contact_rates, local_contact, montana_rates,
-                                         orthonormalize, rigid_rate, rotation_angle)
+from graspcli.kinematics.montana import (SurfacePair, body_twist, chart_edge, contact_pose, contact_rates, local_contact,
+                                         montana_rates, orthonormalize, rigid_rate, rotation_angle)
 from graspcli.typed import ArrayLike, FloatArray, frozen
 
 # state layout: η (5), s_f, s_o, R_of (9, row-major), p_of (3)
@@ -96,6 +96,12 @@ def _integrate(pair: SurfacePair, eta0: FloatArray, profile: Profile, step: floa
     def rate(t: float, y: FloatArray, rel: FloatArray) -> FloatArray:
         try:
             loc = local_contact(pair, y[_ETA])
+        except ValueError as exc:
+            raise TrajectoryStop(f"at t = {t:.6g} s: {exc}") from None
+        edge = chart_edge(pair, y[_ETA], loc)  # every stage: a step must not cross a chart's edge or pole
+        if edge is not None:
+            raise TrajectoryStop(f"at t = {t:.6g} s {edge}")
+        try:
             de = montana_rates(loc, rel)
         except ValueError as exc:
             raise TrajectoryStop(f"at t = {t:.6g} s: {exc}") from None
@@ -109,14 +115,7 @@ def _integrate(pair: SurfacePair, eta0: FloatArray, profile: Profile, step: floa
         y[_ROT] = orthonormalize(y[_ROT].reshape(3, 3)).ravel()
         return y
 
-    def check(t: float, y: FloatArray) -> None:
-        for name, chart, uv in (("finger", pair.finger, y[0:2]), ("object", pair.object, y[2:4])):
-            if not chart.inside(uv)[0]:
-                raise TrajectoryStop(f"at t = {t:.6g} s the contact leaves the {name}'s chart "
-                                     f"(coordinates {np.round(uv, 9).tolist()} outside its box)")
-
-    return integrate(rate, _pack(eta0, contact_pose(pair, eta0)), profile, step, method,
-                     refine=refine, project=project, check=check)
+    return integrate(rate, _pack(eta0, contact_pose(pair, eta0)), profile, step, method, refine=refine, project=project)
 
 
 def rolling_trajectory(pair: SurfacePair, eta0: ArrayLike, profile: Profile, step: float, method: str = "rk4",

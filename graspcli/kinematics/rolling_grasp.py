@@ -39,8 +39,8 @@ from graspcli.hands.properties import GraspProperties, grasp_properties
 from graspcli.hands.se3 import inverse
 from graspcli.kinematics.coordination import CoordinatedMotion, coordinated_motion
 from graspcli.kinematics.integrate import Integration, Profile, TrajectoryStop, integrate, richardson_error
-from graspcli.kinematics.montana import (LocalContact, SurfacePair, contact_coordinates, local_contact, montana_rates,
-                                         orthonormalize)
+from graspcli.kinematics.montana import (LocalContact, SurfacePair, chart_edge, contact_coordinates, local_contact,
+                                         montana_rates, orthonormalize)
 from graspcli.typed import ArrayLike, FloatArray, frozen
 from graspcli.wrench.system import WrenchSystem, skew
 
@@ -249,8 +249,11 @@ class Instant:
     pose_rate: FloatArray
 
 
-def instant(grasp: RollingGrasp, state: GraspState, twist: ArrayLike, *, max_scale: bool = True) -> Instant:
+def instant(grasp: RollingGrasp, state: GraspState, twist: ArrayLike, *, max_scale: bool = True,
+            local: list[LocalContact] | None = None) -> Instant:
     """Coordinated motion (MLS Problem 6) and the contacts' rates for body twist ``twist`` (6,).
+
+    ``local`` are the contacts' local geometries at ``state`` when already known.
 
     Raises
     ------
@@ -258,7 +261,7 @@ def instant(grasp: RollingGrasp, state: GraspState, twist: ArrayLike, *, max_sca
         At a singular point of a chart or of a relative curvature.
     """
     V = np.asarray(twist, dtype=float)
-    local = local_contacts(grasp, state)
+    local = local if local is not None else local_contacts(grasp, state)
     system, jac, Jh = grasp_at(grasp, state, local)
     motion = coordinated_motion(system, Jh, V, grasp.speed_limits, max_scale=max_scale)
     ref = grasp.reference_point
@@ -359,14 +362,19 @@ def _limits_problem(grasp: RollingGrasp, state: GraspState) -> str | None:
         for name, t, (lo, hi) in zip(rf.finger.joint_names, th, lim):
             if t < lo or t > hi:
                 return f"joint {name!r} leaves its limits [{lo:g}, {hi:g}] (θ = {t:.6g})"
+    return _edges(grasp, state)
+
+
+def _edges(grasp: RollingGrasp, state: GraspState, local: list[LocalContact] | None = None) -> str | None:
     for i, (rf, eta) in enumerate(zip(grasp.fingers, state.eta)):
-        for what, chart, uv in (("fingertip", rf.surfaces.finger, eta[0:2]), ("object", rf.surfaces.object, eta[2:4])):
-            if not chart.inside(uv)[0]:
-                return f"contact {i} leaves the {what}'s chart (coordinates {np.round(uv, 9).tolist()})"
+        edge = chart_edge(rf.surfaces, eta, None if local is None else local[i])
+        if edge is not None:
+            return f"contact {i}: {edge}"
     return None
 
 
-def _motion_problem(grasp: RollingGrasp, motion: CoordinatedMotion) -> str | None:
+def motion_problem(grasp: RollingGrasp, motion: CoordinatedMotion) -> str | None:
+    """Why the hand cannot follow the twist of ``motion`` (one line), or None when it can."""
     if motion.feasible:
         return None
     if not motion.direction_feasible:
@@ -385,9 +393,14 @@ def _run(grasp: RollingGrasp, state0: GraspState, profile: Profile, step: float,
     def rate(t: float, y: FloatArray, u: FloatArray) -> FloatArray:
         s = GraspState.unpack(y, n, k)
         try:
-            ins = instant(grasp, s, body_twist_of(u, frame, s.object_pose), max_scale=False)
+            local = local_contacts(grasp, s)
+            edge = _edges(grasp, s, local)  # every stage: a step must not cross a chart's edge or pole
+            if edge is None:
+                ins = instant(grasp, s, body_twist_of(u, frame, s.object_pose), max_scale=False, local=local)
         except ValueError as exc:
-            raise TrajectoryStop(f"at t = {t:.6g} s: {exc}") from None
+            edge = str(exc)
+        if edge is not None:
+            raise TrajectoryStop(f"at t = {t:.6g} s: {edge}")
         return np.concatenate((ins.pose_rate[:3, 3], ins.pose_rate[:3, :3].ravel(), ins.motion.joint_rates,
                                ins.eta_rates.ravel()))
 
@@ -411,7 +424,7 @@ def _run(grasp: RollingGrasp, state0: GraspState, profile: Profile, step: float,
             except ValueError as exc:
                 problem = str(exc)
             else:
-                problem = _motion_problem(grasp, motion)
+                problem = motion_problem(grasp, motion)
         if problem is not None:
             raise TrajectoryStop(f"at t = {t:.6g} s: {problem}")
 

@@ -17,7 +17,8 @@ from graspcli.hands.placement import place
 from graspcli.hands.se3 import rpy_from_matrix
 from graspcli.kinematics.montana import RELATIVE_VELOCITY, SurfacePair, relative_curvature
 from graspcli.kinematics.rolling import RollingTrajectory, rolling_trajectory
-from graspcli.kinematics.rolling_grasp import GraspTrajectory, RollingGrasp, Snapshot, move_object, snapshot, start_state
+from graspcli.kinematics.rolling_grasp import (GraspTrajectory, RollingGrasp, Snapshot, body_twist_of, motion_problem,
+                                               move_object, snapshot, start_state)
 from graspcli.kinematics.synergies import fingertip_errors, principal_synergies
 from graspcli.spec.kinematics import KinematicsSpec, ManipulationSpec, RollingSpec, SynergiesSpec
 from graspcli.tol import chop
@@ -213,11 +214,11 @@ def manipulation_block(spec: ManipulationSpec, name: str) -> tuple[dict, dict | 
         speed_limits=spec.speed_limits)
     block["joints"] = list(grasp.joint_names)
     if spec.profile.segments == 0:  # one knot: the coordinated motion at one instant
-        from graspcli.kinematics.rolling_grasp import body_twist_of
-
         snap = snapshot(grasp, state0, body_twist_of(spec.profile.values[0], spec.twist_frame, spec.object_pose),
                         spec.profile.start)
-        tr = GraspTrajectory((snap,), spec.integrator, 0, spec.step, 0, None, None)
+        problem = motion_problem(grasp, snap.instant.motion)
+        stopped = None if problem is None else f"at t = {snap.time:.6g} s: {problem}"
+        tr = GraspTrajectory((snap,), spec.integrator, 0, spec.step, 0, None, stopped)
     else:
         tr = move_object(grasp, state0, spec.profile, spec.step, spec.integrator, twist_frame=spec.twist_frame,
                          estimate_error=spec.error_estimate)
