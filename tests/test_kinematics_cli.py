@@ -163,9 +163,9 @@ BAD = {
                     "manipulation.joint_speed_limit.F1_distl: no joint 'F1_distl' moves in this manipulation (did you mean 'F1_distal'?)"),
     "contacts-without-section": (BASE_ROLL + "contacts: [{finger: F1, position: [0, 0, 0]}]\n",
                                  "contacts: is used by a manipulation section only"),
-    "synergies-components": (f"system: kinematics\nhand: {{hands}}/anthropomorphic.yaml\nsynergies: {{{{postures: {{hands}}/anthropomorphic-postures.csv, components: 40}}}}\n",
+    "synergies-components": ("system: kinematics\nhand: {hands}/anthropomorphic.yaml\nsynergies: {{postures: {hands}/anthropomorphic-postures.csv, components: 40}}\n",
                              "synergies.components: 32 postures of 16 joints have at most 16 principal components, got 40"),
-    "synergies-posture": (f"system: kinematics\nhand: {{hands}}/anthropomorphic.yaml\nsynergies: {{{{postures: {{hands}}/anthropomorphic-postures.csv, project: [{{{{posture: pinch-9}}}}]}}}}\n",
+    "synergies-posture": ("system: kinematics\nhand: {hands}/anthropomorphic.yaml\nsynergies: {{postures: {hands}/anthropomorphic-postures.csv, project: [{{posture: pinch-9}}]}}\n",
                           "synergies.project[0].posture: no posture 'pinch-9' in anthropomorphic-postures.csv (did you mean 'pinch-5'?)"),
 }
 

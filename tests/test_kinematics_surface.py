@@ -11,8 +11,6 @@ import pytest
 
 from graspcli.geometry.primitives import Box, Cylinder, Ellipsoid, Sphere
 from graspcli.geometry.surface import (
-    CylinderChart,
-    EllipsoidChart,
     MirroredChart,
     PlacedChart,
     PlaneChart,
@@ -23,23 +21,9 @@ from graspcli.geometry.surface import (
     right_handed,
 )
 from conftest import random_rotation
+from test_surface_charts import CHARTS, _params
 
 RNG = np.random.default_rng(7)
-
-CHARTS = {
-    "sphere": SphereChart(0.8),
-    "ellipsoid": EllipsoidChart(0.7, 1.1, 2.3),
-    "cylinder": CylinderChart(0.4, 2.0),
-    "torus": TorusChart(1.5, 0.4),
-    "plane": PlaneChart((0.1, 0.2, 0.3), (1.0, 0.5, 0.0), (0.0, 0.3, 2.0)),
-}
-
-
-def _params(chart, n=10):
-    lo = np.array([max(a, -3.0) for a in chart.lower])
-    hi = np.array([min(b, 3.0) for b in chart.upper])
-    pad = 0.1 * (hi - lo)
-    return lo + pad + (hi - lo - 2 * pad) * RNG.random((n, 2))
 
 
 def _fd_frame_derivatives(chart, uv, h=1e-5):

@@ -410,8 +410,34 @@ class PlaneChart(ParametricSurface):
         return p, np.tile(e1, (n, 1)), np.tile(e2, (n, 1)), zero, zero, zero
 
 
+class _DerivedChart(ParametricSurface):
+    """A chart made from another (``base``): its box, orientation and size unless overridden."""
+
+    base: ParametricSurface
+
+    @property
+    def orientation(self) -> float:  # type: ignore[override]
+        return self.base.orientation
+
+    @property
+    def lower(self) -> tuple[float, float]:  # type: ignore[override]
+        return self.base.lower
+
+    @property
+    def upper(self) -> tuple[float, float]:  # type: ignore[override]
+        return self.base.upper
+
+    @property
+    def periodic(self) -> tuple[bool, bool]:  # type: ignore[override]
+        return self.base.periodic
+
+    @property
+    def size(self) -> float:
+        return self.base.size
+
+
 @dataclass(frozen=True)
-class MirroredChart(ParametricSurface):
+class MirroredChart(_DerivedChart):
     """``c'(u, v) = c(u, −v)``: the same surface with the opposite orientation of its chart.
 
     The Gauss frame (x, y, N) changes hand (y' = −y) and, with
@@ -437,14 +463,6 @@ class MirroredChart(ParametricSurface):
     def upper(self) -> tuple[float, float]:  # type: ignore[override]
         return (self.base.upper[0], -self.base.lower[1])
 
-    @property
-    def periodic(self) -> tuple[bool, bool]:  # type: ignore[override]
-        return self.base.periodic
-
-    @property
-    def size(self) -> float:
-        return self.base.size
-
     def derivatives(self, uv: FloatArray) -> tuple[FloatArray, ...]:
         c, cu, cv, cuu, cuv, cvv = self.base.derivatives(uv * np.array([1.0, -1.0]))
         return c, cu, -cv, cuu, -cuv, cvv
@@ -454,7 +472,7 @@ class MirroredChart(ParametricSurface):
 
 
 @dataclass(frozen=True, eq=False)
-class PlacedChart(ParametricSurface):
+class PlacedChart(_DerivedChart):
     """A chart moved rigidly: ``c'(α) = R c(α) + t`` (R a proper rotation).
 
     M, K, T and the chart's orientation are unchanged; points and frames are
@@ -473,26 +491,6 @@ class PlacedChart(ParametricSurface):
             raise ValueError("PlacedChart: expected a proper (3, 3) rotation")
         object.__setattr__(self, "rotation", frozen(R))
         object.__setattr__(self, "translation", frozen(np.asarray(self.translation, dtype=float).reshape(3)))
-
-    @property
-    def orientation(self) -> float:  # type: ignore[override]
-        return self.base.orientation
-
-    @property
-    def lower(self) -> tuple[float, float]:  # type: ignore[override]
-        return self.base.lower
-
-    @property
-    def upper(self) -> tuple[float, float]:  # type: ignore[override]
-        return self.base.upper
-
-    @property
-    def periodic(self) -> tuple[bool, bool]:  # type: ignore[override]
-        return self.base.periodic
-
-    @property
-    def size(self) -> float:
-        return self.base.size
 
     def derivatives(self, uv: FloatArray) -> tuple[FloatArray, ...]:
         out = [d @ self.rotation.T for d in self.base.derivatives(uv)]

@@ -225,6 +225,26 @@ def finger_fallbacks(hand: Hand | None, finger: str | None) -> dict:
     return {"model": f.model.value, "mu": f.mu, "mu_torsion": f.mu_torsion}
 
 
+def contact_finger(hand: Hand, name: str, index: int, used: dict[str, int], path: str,
+                   problems: list[Problem]) -> Finger | None:
+    """The finger ``contacts[index].finger`` names, or None after a problem.
+
+    ``used`` maps the fingers already given a contact to its index: a finger
+    makes one contact.
+    """
+    where = f"contacts[{index}].finger"
+    if name not in hand.finger_names:
+        near = difflib.get_close_matches(name, hand.finger_names, n=1)
+        hint = f" (did you mean {near[0]!r}?)" if near else f"; the hand has {', '.join(map(repr, hand.finger_names))}"
+        problems.append(Problem(path, where, f"hand {hand.name!r} has no finger {name!r}{hint}"))
+        return None
+    if name in used:
+        problems.append(Problem(path, where, f"finger {name!r} already makes contacts[{used[name]}]; a finger makes one contact"))
+        return None
+    used[name] = index
+    return hand.finger(name)
+
+
 def hand_for_grasp(model: Any, base: Path, path: str, problems: list[Problem]) -> tuple[HandGraspSpec | None, list[str]]:
     """Check the hand side of a grasp spec; returns the record (None on problems) and files.
 
@@ -261,16 +281,9 @@ def hand_for_grasp(model: Any, base: Path, path: str, problems: list[Problem]) -
         if c.finger is None:
             problems.append(Problem(path, f"{where}.finger", f"required when the spec names a hand; one of {', '.join(map(repr, hand.finger_names))}"))
             continue
-        if c.finger not in hand.finger_names:
-            near = difflib.get_close_matches(c.finger, hand.finger_names, n=1)
-            hint = f" (did you mean {near[0]!r}?)" if near else f"; the hand has {', '.join(map(repr, hand.finger_names))}"
-            problems.append(Problem(path, f"{where}.finger", f"hand {hand.name!r} has no finger {c.finger!r}{hint}"))
+        f = contact_finger(hand, c.finger, i, used, path, problems)
+        if f is None:
             continue
-        if c.finger in used:
-            problems.append(Problem(path, f"{where}.finger", f"finger {c.finger!r} already makes contacts[{used[c.finger]}]; a finger makes one contact"))
-            continue
-        used[c.finger] = i
-        f = hand.finger(c.finger)
         q = c.joints if c.joints is not None else IK
         if q != IK and len(q) != f.chain.n:
             problems.append(Problem(path, f"{where}.joints", f"finger {f.name!r} has {f.chain.n} joints ({', '.join(f.joint_names)}), got {len(q)} values"))

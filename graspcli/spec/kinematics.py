@@ -33,7 +33,7 @@ from graspcli.geometry.surface import (CylinderChart, EllipsoidChart, Parametric
 from graspcli.kinematics.integrate import INTERPOLATIONS, METHODS, Profile, step_counts
 from graspcli.kinematics.montana import SurfacePair, contact_rates
 from graspcli.spec.grasp import MODEL_NAMES, ObjectModel, _body
-from graspcli.spec.hand import JointValues, PoseModel, finger_fallbacks, load_hand, pose_matrix
+from graspcli.spec.hand import JointValues, PoseModel, contact_finger, finger_fallbacks, load_hand, pose_matrix
 from graspcli.spec.meshes import file_sha256
 from graspcli.spec.records import SpecSource
 from graspcli.spec.schema import (Name, NonNegative, Number, Positive, PositiveInt, Strict, String, Vector, Vector3,
@@ -399,16 +399,9 @@ def _manipulation(model: KinematicsModel, hand, hand_path, base: Path, path: str
         problems.append(Problem(path, "contacts", "expected at least one contact"))
     for i, c in enumerate(model.contacts or []):
         where = f"contacts[{i}]"
-        if c.finger not in hand.finger_names:
-            near = difflib.get_close_matches(c.finger, hand.finger_names, n=1)
-            hint = f" (did you mean {near[0]!r}?)" if near else f"; the hand has {', '.join(map(repr, hand.finger_names))}"
-            problems.append(Problem(path, f"{where}.finger", f"hand {hand.name!r} has no finger {c.finger!r}{hint}"))
+        finger = contact_finger(hand, c.finger, i, used, path, problems)
+        if finger is None:
             continue
-        if c.finger in used:
-            problems.append(Problem(path, f"{where}.finger", f"finger {c.finger!r} already makes contacts[{used[c.finger]}]; a finger makes one contact"))
-            continue
-        used[c.finger] = i
-        finger = hand.finger(c.finger)
         if not finger.radius > 0:
             problems.append(Problem(path, f"{where}.finger", f"finger {c.finger!r} has a point fingertip (radius 0): it cannot roll"))
             continue
