@@ -117,6 +117,15 @@ class LocalContact:
     frame: FloatArray
 
 
+    def pose(self) -> FloatArray:
+        """g_of (4, 4) that puts the surfaces in contact at η (see :func:`contact_pose`)."""
+        R = self.frame @ self.finger.frame[0].T
+        g = np.eye(4)
+        g[:3, :3] = R
+        g[:3, 3] = self.object.point[0] - R @ self.finger.point[0]
+        return g
+
+
 def local_contact(pair: SurfacePair, eta: ArrayLike) -> LocalContact:
     """Both surfaces' geometry at η and the finger's frame in object axes.
 
@@ -156,12 +165,7 @@ def contact_pose(pair: SurfacePair, eta: ArrayLike) -> FloatArray:
     ``R_of = F E_fᵀ`` (F: the finger's Gauss frame placed by η, E_f: the same
     frame in finger coordinates), ``p_of = c_o(α_o) − R_of c_f(α_f)``.
     """
-    loc = local_contact(pair, eta)
-    R = loc.frame @ loc.finger.frame[0].T
-    g = np.eye(4)
-    g[:3, :3] = R
-    g[:3, 3] = loc.object.point[0] - R @ loc.finger.point[0]
-    return g
+    return local_contact(pair, eta).pose()
 
 
 @dataclass(frozen=True)

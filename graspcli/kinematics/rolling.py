@@ -143,14 +143,13 @@ def rolling_trajectory(pair: SurfacePair, eta0: ArrayLike, profile: Profile, ste
     fp, op = np.zeros((n, 3)), np.zeros((n, 3))
     perr = np.zeros((n, 2))
     for i, y in enumerate(Y):
-        eta = y[_ETA]
+        loc = local_contact(pair, y[_ETA])  # every grid point was a valid stage start
         try:
-            rates[i] = contact_rates(pair, eta, rel[i])
+            rates[i] = montana_rates(loc, rel[i])
         except ValueError:
             rates[i] = np.nan  # the singular point the trajectory stopped at
-        gf, go = pair.geometry(eta)
-        fp[i], op[i] = gf.point[0], go.point[0]
-        g_eta, g_int = contact_pose(pair, eta), _pose(y)
+        fp[i], op[i] = loc.finger.point[0], loc.object.point[0]
+        g_eta, g_int = loc.pose(), _pose(y)
         perr[i] = (np.linalg.norm(g_eta[:3, 3] - g_int[:3, 3]), rotation_angle(g_eta[:3, :3].T @ g_int[:3, :3]))
     return RollingTrajectory(
         times=run.times, eta=frozen(Y[:, _ETA]), rates=frozen(rates), relative=frozen(rel), arc_length=frozen(Y[:, _ARC]),

@@ -307,13 +307,15 @@ class Snapshot:
     misalignment: FloatArray
 
 
-def contact_check(grasp: RollingGrasp, state: GraspState) -> tuple[FloatArray, FloatArray]:
+def contact_check(grasp: RollingGrasp, state: GraspState,
+                  local: list[LocalContact] | None = None) -> tuple[FloatArray, FloatArray]:
     """(gap [m], misalignment [rad]) per contact: do the fingertips still touch the object at η?"""
     gaps, angles = np.zeros(grasp.k), np.zeros(grasp.k)
     g_po = state.object_pose
-    for i, (rf, th, eta) in enumerate(zip(grasp.fingers, grasp.thetas(state.theta), state.eta)):
+    local = local if local is not None else local_contacts(grasp, state)
+    for i, (rf, th, loc) in enumerate(zip(grasp.fingers, grasp.thetas(state.theta), local)):
         g_pf = rf.finger.chain.forward(th)
-        gf, go = rf.surfaces.geometry(eta)
+        gf, go = loc.finger, loc.object
         pf = g_pf[:3, :3] @ gf.point[0] + g_pf[:3, 3]
         po = g_po[:3, :3] @ go.point[0] + g_po[:3, 3]
         gaps[i] = np.linalg.norm(pf - po)
@@ -324,10 +326,11 @@ def contact_check(grasp: RollingGrasp, state: GraspState) -> tuple[FloatArray, F
 
 def snapshot(grasp: RollingGrasp, state: GraspState, twist: ArrayLike, time: float = 0.0) -> Snapshot:
     """Everything reported at one grid time: coordination, force closure, Table 5.4, the contact check."""
-    ins = instant(grasp, state, twist)
+    local = local_contacts(grasp, state)
+    ins = instant(grasp, state, twist, local=local)
     fc = force_closure(ins.system)
     props = grasp_properties(ins.system, ins.hand_jacobian, (fc.margin, fc.internal_force))
-    gap, mis = contact_check(grasp, state)
+    gap, mis = contact_check(grasp, state, local)
     return Snapshot(float(time), state, ins, fc, props, gap, mis)
 
 
