@@ -133,3 +133,23 @@ SCREEN_MARGIN = 1e-6
 #: leaves a net normal wrench of 1e-6 per unit normal force, far inside any
 #: friction cone, so the unit normal forces are an internal force.
 PSI_TOL = 1e-12
+
+
+# -- contact kinematics ---------------------------------------------------------
+
+#: The relative curvature K_f + K̃_o is singular (MLS Proposition 5.12: η is
+#: then not a smooth function of the relative pose, e.g. a cylinder lying on a
+#: plane) when its reciprocal condition number falls below this; 1e-10 still
+#: leaves four to six digits of α̇ at double precision.
+RELATIVE_CURVATURE_RCOND = 1e-10
+
+#: A contact is too near a singular point of its chart (a sphere chart's pole)
+#: once cond(M) exceeds this: at 1e8 α̇ still has eight good digits, and a
+#: trajectory stops there instead of stepping across the pole, where the
+#: chart's frame turns over and the pole becomes a false fixed point.
+CHART_CONDITION_LIMIT = 1e8
+
+#: A joint rate within this fraction of its speed bound is reported as at its
+#: limit: bounded least squares puts active variables exactly on their bounds,
+#: and undoing the column normalisation moves them by a rounding error at most.
+AT_LIMIT_RTOL = 1e-12

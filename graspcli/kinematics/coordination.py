@@ -35,14 +35,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from graspcli.hands.properties import column_normalizer
-from graspcli.tol import RANK_RTOL, SUBSPACE_RTOL
+from graspcli.tol import AT_LIMIT_RTOL, RANK_RTOL, SUBSPACE_RTOL
 from graspcli.typed import ArrayLike, FloatArray, frozen
 from graspcli.wrench.system import WrenchSystem
 
-#: A joint rate within this fraction of its bound is reported as at its limit:
-#: BVLS puts active variables exactly on their bounds, and the column
-#: normalisation rescales them by a rounding error at most.
-AT_LIMIT_RTOL = 1e-12
 
 
 @dataclass(frozen=True)

@@ -43,20 +43,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from graspcli.geometry.surface import ParametricSurface, SurfaceGeometry
+from graspcli.tol import CHART_CONDITION_LIMIT, RELATIVE_CURVATURE_RCOND
 from graspcli.typed import ArrayLike, FloatArray
 from graspcli.wrench.system import skew
-
-#: The relative curvature K_f + K̃_o is singular (MLS Proposition 5.12: η is
-#: then not a smooth function of the relative pose, e.g. a cylinder rolling
-#: inside a hole of its own radius) when its reciprocal condition number
-#: falls below this; 1e-10 leaves four digits of α̇ at double precision.
-RELATIVE_CURVATURE_RCOND = 1e-10
-
-#: A contact is too near a singular point of its chart (a sphere chart's pole)
-#: once cond(M) exceeds this: at 1e8 α̇ still has eight good digits, and a
-#: trajectory stops there instead of stepping across the pole, where the
-#: chart's frame turns over and the pole becomes a false fixed point.
-CHART_CONDITION_LIMIT = 1e8
 
 #: Names of the six relative-velocity components, in order.
 RELATIVE_VELOCITY = ("vx", "vy", "vz", "wx", "wy", "wz")
