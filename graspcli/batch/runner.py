@@ -21,7 +21,7 @@ from graspcli.batch.units import Shard, WorkUnit, batch_digest, plan
 from graspcli.errors import GraspcliError, Problem, SpecError
 
 EXIT_OK, EXIT_FAILED, EXIT_INVALID = 0, 1, 2
-COMMANDS = ("analyze", "optimize", "validate")
+COMMANDS = ("analyze", "optimize", "validate", "kinematics")
 
 #: Candidates per chunk of a sampled spec when the run has several workers:
 #: large enough that a chunk's setup (loading the spec, sampling all
@@ -41,7 +41,7 @@ class RunOptions:
     Attributes
     ----------
     command : str
-        ``analyze``, ``optimize`` or ``validate`` (writes nothing).
+        ``analyze``, ``optimize``, ``kinematics`` or ``validate`` (writes nothing).
     out_dir : Path
     jobs : int
         Worker processes (1: in this process).
