@@ -5,7 +5,7 @@ Run:  python benchmarks/batch.py [--specs 200] [--separate 30] [--memory-specs 1
 Prints, in one run (ratios against baselines measured in the same run):
 - wall time of a batch of ``--specs`` specs at --jobs 1, --jobs 2 and on a
   2-worker Dask LocalCluster (127.0.0.1), and the steady-state throughput
-  (grasps per second) from the difference of an N- and a 2N-spec run, so that
+  (grasps per second) from the difference of an N- and a 4N-spec run, so that
   start-up (imports, pool or cluster start) cancels out; the ratios;
 - the per-spec cost of one ``graspcli analyze`` call over 1,000 tiny specs
   against separate ``graspcli analyze`` calls (measured on ``--separate``
@@ -50,12 +50,16 @@ def write(folder: Path, n: int, template: str) -> list[str]:
     return out
 
 
-def timed(args: list[str]) -> float:
-    t0 = time.perf_counter()
-    r = subprocess.run([sys.executable, "-m", "graspcli", *args], capture_output=True, text=True)
-    if r.returncode != 0:
-        raise SystemExit(r.stderr)
-    return time.perf_counter() - t0
+def timed(args: list[str], repeat: int = 1) -> float:
+    """Best wall time of ``repeat`` runs of ``graspcli ARGS`` [s] (the least disturbed)."""
+    best = float("inf")
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        r = subprocess.run([sys.executable, "-m", "graspcli", *args], capture_output=True, text=True)
+        if r.returncode != 0:
+            raise SystemExit(r.stderr)
+        best = min(best, time.perf_counter() - t0)
+    return best
 
 
 def main() -> None:
@@ -63,10 +67,11 @@ def main() -> None:
     ap.add_argument("--specs", type=int, default=200)
     ap.add_argument("--separate", type=int, default=30)
     ap.add_argument("--memory-specs", type=int, default=10000)
+    ap.add_argument("--repeat", type=int, default=3, help="best of this many runs per timing")
     a = ap.parse_args()
     with tempfile.TemporaryDirectory() as tmp:
         d = Path(tmp)
-        specs = write(d / "specs", 2 * a.specs, SPEC)
+        specs = write(d / "specs", 4 * a.specs, SPEC)
         half = specs[: a.specs]
         runs = {
             "--jobs 1": ["--jobs", "1"],
@@ -75,13 +80,13 @@ def main() -> None:
         }
         res = {}
         for label, extra in runs.items():
-            t_n = timed(["analyze", *half, "-o", str(d / "a"), "-q", *extra])
-            t_2n = timed(["analyze", *specs, "-o", str(d / "b"), "-q", *extra])
-            rate = a.specs / max(t_2n - t_n, 1e-9)  # marginal: start-up cancels out
+            t_n = timed(["analyze", *half, "-o", str(d / "a"), "-q", *extra], a.repeat)
+            t_2n = timed(["analyze", *specs, "-o", str(d / "b"), "-q", *extra], a.repeat)
+            rate = 3 * a.specs / max(t_2n - t_n, 1e-9)  # marginal: start-up cancels out
             res[label] = (t_n, rate, t_n - a.specs / rate)
         base = res["--jobs 1"][1]
         print(f"{a.specs}-spec batch (one grasp each): wall time, and steady-state throughput from the")
-        print(f"difference of a {a.specs}- and a {2 * a.specs}-spec run (start-up cancels out)")
+        print(f"difference of a {a.specs}- and a {4 * a.specs}-spec run (start-up cancels out)")
         print(f"  {'':28s} {'wall [s]':>9s} {'grasps/s':>9s} {'start-up [s]':>12s} {'throughput ratio':>17s}")
         for label, (t_n, rate, start) in res.items():
             print(f"  {label:28s} {t_n:9.2f} {rate:9.1f} {start:12.2f} {rate / base:12.2f} (vs --jobs 1)")

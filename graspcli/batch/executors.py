@@ -11,10 +11,15 @@ from collections.abc import Callable
 from typing import Any
 
 
+def _noop() -> None:
+    """A task that only makes the pool start a worker."""
+
+
 class SerialExecutor:
     """Runs each task when it is submitted, in this process."""
 
     workers = 1
+    in_flight = 2
 
     def __init__(self) -> None:
         self._done: list = []
@@ -43,8 +48,13 @@ class PoolExecutor:
         from concurrent.futures import ProcessPoolExecutor
 
         self.workers = jobs
+        self.in_flight = 2 * jobs  # one running and one queued per worker
         self._pool = ProcessPoolExecutor(max_workers=jobs, initializer=initializer)
         self._pending: set = set()
+        # workers are spawned on submission: start them now, so that they warm up
+        # (initializer) while the parent is still reading the batch
+        for _ in range(jobs):
+            self._pool.submit(_noop)
 
     def submit(self, fn: Callable, *args: Any):
         fut = self._pool.submit(fn, *args)
@@ -80,11 +90,18 @@ class DaskExecutor:
             if scheduler:
                 client = self._own_client = Client(scheduler)
             else:
+                # CRITICAL: a task's own errors come back through its future; what
+                # the cluster logs at shutdown (heartbeats to a closed scheduler) is noise
                 self._own_cluster = LocalCluster(n_workers=jobs, threads_per_worker=1, processes=True,
-                                                 host="127.0.0.1", dashboard_address=None, silence_logs=40)
+                                                 host="127.0.0.1", dashboard_address=None, silence_logs=50)
                 client = self._own_client = Client(self._own_cluster)
         self.client = client
         self.workers = max(1, len(client.scheduler_info().get("workers", {})) or jobs)
+        # a task costs the scheduler a round trip (~1 ms): keep enough queued
+        # that workers never wait for it
+        self.in_flight = 4 * self.workers
+        # ... and amortise it over several small specs per task (results are per spec, as ever)
+        self.units_per_task = 8
         self._pending: set = set()
         self._n = 0
 

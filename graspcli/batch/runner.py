@@ -19,6 +19,7 @@ from pathlib import Path
 from graspcli import __version__
 from graspcli.batch.units import Shard, WorkUnit, batch_digest, plan
 from graspcli.errors import GraspcliError, Problem, SpecError
+from graspcli.report.atomic import FSYNC
 
 EXIT_OK, EXIT_FAILED, EXIT_INVALID = 0, 1, 2
 COMMANDS = ("analyze", "optimize", "validate", "kinematics")
@@ -221,6 +222,11 @@ class ChunkOutcome:
     evaluation: object = None
 
 
+def process_specs(paths: list[str], options: RunOptions) -> list[SpecOutcome]:
+    """Several whole specs in one task (executors where each task costs a round trip)."""
+    return [process_spec(p, options) for p in paths]
+
+
 def process_chunk(path: str, options: RunOptions, lo: int, hi: int) -> ChunkOutcome:
     """Evaluate candidates lo ≤ i < hi of a sampled spec (a task of a split run)."""
     from graspcli.spec import load_spec
@@ -281,7 +287,8 @@ class _SummaryStream:
 
     def close(self) -> None:
         self.fh.flush()
-        os.fsync(self.fh.fileno())
+        if FSYNC:
+            os.fsync(self.fh.fileno())
         self.fh.close()
         os.replace(self.partial, self.path)
 
@@ -292,11 +299,11 @@ def warm_up() -> None:
     Run as the process pool's initializer, so that workers load it while the
     parent is still reading the batch, not on their first unit.
     """
-    import graspcli.closure  # noqa: F401
-    import graspcli.forces.solvers.clarabel_  # noqa: F401
-    import graspcli.quality.wrench_space  # noqa: F401
-    import graspcli.spec  # noqa: F401
-    import graspcli.systems.grasp  # noqa: F401
+    from importlib import import_module
+
+    for name in ("graspcli.spec", "graspcli.systems.grasp", "graspcli.closure", "graspcli.quality.wrench_space",
+                 "graspcli.forces.solvers.clarabel_", "scipy.spatial"):
+        import_module(name)
 
 
 def _executor(options: RunOptions, client=None, units: int = 2):
@@ -336,27 +343,42 @@ def _schedule(todo: list[tuple[int, WorkUnit]], options: RunOptions, finish, cli
         ex = _executor(options, client, units=len(queue))
     positions = sorted({pos for pos, *_ in queue})
     rank_of = {p: k for k, p in enumerate(positions)}
-    win = Window(len(positions), 2 * ex.workers, options.window)
+    win = Window(len(positions), ex.in_flight, options.window)
     handles: dict = {}
+    group = max(1, getattr(ex, "units_per_task", 1))
     try:
         while queue or handles:
             while queue and win.may_start(rank_of[queue[0][0]]):
                 pos, u, kind, args = queue.popleft()
                 if kind == "chunk":
                     h = ex.submit(process_chunk, u.path, options, *args)
-                else:
-                    h = ex.submit(process_spec, u.path, options, *(() if args is None else (args,)))
-                handles[h] = (pos, u, kind)
+                    handles[h] = ("chunk", [(pos, u)])
+                elif args is not None:  # the ranking task of a chunked spec
+                    h = ex.submit(process_spec, u.path, options, args)
+                    handles[h] = ("spec", [(pos, u)])
+                else:  # whole specs; on executors with a per-task cost, several per task
+                    members = [(pos, u)]
+                    while (len(members) < group and queue and queue[0][2] == "spec" and queue[0][3] is None
+                           and rank_of[queue[0][0]] < win.base + win.window):
+                        members.append(queue.popleft()[:2])
+                    if len(members) == 1:
+                        h = ex.submit(process_spec, u.path, options)
+                    else:
+                        h = ex.submit(process_specs, [m[1].path for m in members], options)
+                    handles[h] = ("spec" if len(members) == 1 else "specs", members)
                 win.started()
             for h, result, error in ex.wait():
-                pos, u, kind = handles.pop(h)
+                kind, members = handles.pop(h)
                 win.task_done()
-                if kind == "spec":
-                    if error is not None:
-                        result = SpecOutcome(u.path, u.name, "failed", (Problem(u.path, "", f"worker failed: {type(error).__name__}: {error}").line(),))
-                    win.unit_done(rank_of[pos])
-                    finish(pos, result)
+                if kind in ("spec", "specs"):
+                    results = [result] if kind == "spec" else (result or [None] * len(members))
+                    for (pos, u), res in zip(members, results):
+                        if error is not None or res is None:
+                            res = SpecOutcome(u.path, u.name, "failed", (Problem(u.path, "", f"worker failed: {type(error).__name__}: {error}").line(),))
+                        win.unit_done(rank_of[pos])
+                        finish(pos, res)
                     continue
+                pos, u = members[0]
                 c = chunks[pos]
                 c["left"] -= 1
                 if error is not None or result.state != "ok":

@@ -16,12 +16,20 @@ def _umask() -> int:
 #: (cluster folders, web servers), so they get the usual 0666 & ~umask.
 _MODE = 0o666 & ~_umask()
 
+#: fsync every file before its rename (GRASPCLI_FSYNC=1). Rename alone already
+#: makes writes atomic for readers and against the death of the process (even
+#: SIGKILL: the page cache survives it); fsync adds durability against power
+#: loss or an OS crash, at ~2 ms a file — 40 % of a small spec's run time.
+FSYNC = os.environ.get("GRASPCLI_FSYNC", "") not in ("", "0")
+
 
 def write_atomic(path: str | Path, text: str | bytes) -> None:
     """Write ``text`` (UTF-8; or ``bytes`` as they are) to ``path`` via a temporary file in the same folder and rename.
 
-    The data is flushed and fsync'ed before the rename, so a crash (even
-    SIGKILL) leaves either no file, the previous file, or the complete new one.
+    The rename is atomic, so an interrupted process (even by SIGKILL)
+    leaves either no file, the previous file, or the complete new one; with
+    ``GRASPCLI_FSYNC=1`` the data is also fsync'ed first (durable across a
+    power loss).
     """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -31,7 +39,8 @@ def write_atomic(path: str | Path, text: str | bytes) -> None:
         with (os.fdopen(fd, "wb") if binary else os.fdopen(fd, "w", encoding="utf-8", newline="")) as fh:
             fh.write(text)
             fh.flush()
-            os.fsync(fh.fileno())
+            if FSYNC:
+                os.fsync(fh.fileno())
         os.chmod(tmp, _MODE)
         os.replace(tmp, path)
     except BaseException:
