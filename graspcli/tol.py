@@ -186,3 +186,99 @@ CHART_CONDITION_LIMIT = 1e8
 #: limit: bounded least squares puts active variables exactly on their bounds,
 #: and undoing the column normalisation moves them by a rounding error at most.
 AT_LIMIT_RTOL = 1e-12
+
+
+# -- graspcli.quality.wrench_space -----------------------------------------
+
+#: An origin closer than this to a hull facet (N per N) is on the boundary:
+#: qhull's facet offsets and the search's bracket are accurate to ~1e-13 for
+#: unit-scale points.
+HULL_INTERIOR_TOL = 1e-12
+
+#: Bracket width at which the linearised searches stop, relative to the
+#: points' scale: two orders above double rounding of a 6-term dot product,
+#: and three below the 1e-9 agreement promised with a full convex hull.
+LINEAR_GAP_RTOL = 1e-12
+
+#: ``epsilon_l1_exact`` is refined until its bracket [lower, upper] is this
+#: narrow [N per N]. The exact wrench space is curved, so the inner polytope
+#: grows without end, and its facets near the answer become slivers whose
+#: planes carry rounding amplified by their thinness: at 1e-9 about one
+#: search in ten can no longer certify its updates convex. 1e-8 was reached
+#: by every one of 240 random grasps (point, soft, soft-linear; k = 3–5) in
+#: 24–75 support points, and is far below any linearisation error that
+#: matters (E = 64 edges are off by ~1e-4·ε).
+EXACT_GAP_TOL = 1e-8
+
+#: Visibility tolerance of the exact search (relative to the points' scale):
+#: support points of a curved set crowd together near the answer, and a
+#: point that sees a facet by less than this is treated as coplanar with it.
+EXACT_VISIBLE_RTOL = 1e-10
+
+# -- graspcli.quality.algebraic --------------------------------------------
+
+#: Newton's method on the analytic-centre problem stops when half the squared
+#: Newton decrement (the predicted decrease of a self-concordant barrier) is
+#: below this: the value is then within ~1e-12 of the minimum.
+NEWTON_DECREMENT_TOL = 1e-12
+
+#: Outer ascent over the task ellipsoid stops when a step gains less than this
+#: (relative to |g|), after at most ``ASCENT_MAX_ITER`` steps per start.
+ASCENT_RTOL = 1e-9
+
+# -- graspcli.quality.expanding_polytope -----------------------------------
+
+#: The origin is taken to be in the hull of the seed points when the
+#: non-negative least-squares residual of Σ c_j w_j = 0, Σ c_j = 1 is below
+#: this fraction of the points' scale: Lawson–Hanson is exact up to a few
+#: ulps of the entries, so an origin on the hull's boundary passes (and then
+#: gives ε = 0 through the search) while one outside by more than 1e-12 fails.
+ORIGIN_RTOL = 1e-12
+
+#: Seed points that all lie within this fraction of their scale of a
+#: hyperplane do not span the space: the set is flat and ε = 0. Matches the
+#: rank tolerance used for grasp maps (``graspcli.tol.RANK_RTOL``).
+FLAT_RTOL = 1e-9
+
+#: A point sees a facet when it lies beyond the facet's hyperplane by more
+#: than this fraction of the scale. Points closer than that are coplanar and
+#: are not added (they cannot move the answer by more than this much).
+VISIBLE_RTOL = 1e-13
+
+#: Every vertex of the inner polytope must lie within this fraction of the
+#: scale inside each new facet (or ten visibility tolerances, if larger): a
+#: sound update is convex to rounding (~1e-15); a failed one is off by far more.
+CONVEX_RTOL = 1e-12
+
+# -- graspcli.quality.minkowski --------------------------------------------
+
+#: A vertex outside a face must score at least this much (relative to the
+#: lifted scores' scale) below the face for the face to be c_i's maximiser:
+#: the lifting is random, so genuine ties do not occur and near-ties are
+#: rounding of the solve (~1e-13).
+TIE_RTOL = 1e-10
+
+# -- graspcli.forces.solvers.batched_ --------------------------------------
+
+#: Primal and dual residual tolerance of the primal–dual method, relative to
+#: ‖h‖ and ‖c‖ of the scaled problem: the slacks are then within 1e-10 of
+#: the true ones, far inside the cone tolerance of the report.
+GFO_TOL_K = 1e-10
+
+#: Dual residual tolerance: the dual point only certifies the gap (which is
+#: also required to be ≤ GFO_GAP_RTOL between the primal and dual objectives),
+#: and near the optimum W⁻² makes the reduced KKT matrix so ill-conditioned
+#: that the dual residual stalls around 1e-8 while the gap keeps falling.
+DUAL_TOL = 1e-7
+
+# -- graspcli.geometry.mesh ------------------------------------------------
+
+#: Faces with less area than this fraction of the mean face area are
+#: degenerate (slivers from CAD export); they carry no normal.
+DEGENERATE_AREA_RTOL = 1e-12
+
+# -- graspcli.geometry.surface ---------------------------------------------
+
+#: Chart points where ‖c_u‖ or ‖c_u × c_v‖ fall below this (relative to the
+#: chart's size) are singular (a pole of a sphere chart): M is not invertible.
+CHART_SINGULAR_RTOL = 1e-12

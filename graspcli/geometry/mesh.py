@@ -16,6 +16,7 @@ from typing import Any
 import numpy as np
 
 from graspcli.typed import ArrayLike, FloatArray, IntArray
+from graspcli.tol import DEGENERATE_AREA_RTOL
 
 #: Ray engines: ``embree`` (embreex, float32 BVH traversal, exact float64 hit
 #: points on the hit face's plane) and ``triangle`` (trimesh's pure-numpy
@@ -27,10 +28,6 @@ RAY_ENGINES = ("auto", "embree", "triangle")
 #: cylinder's rim (90°) stays a feature edge. 30° is the usual crease angle of
 #: mesh normal smoothing in graphics and CAD viewers.
 CREASE_ANGLE = np.deg2rad(30.0)
-
-#: Faces with less area than this fraction of the mean face area are
-#: degenerate (slivers from CAD export); they carry no normal.
-DEGENERATE_AREA_RTOL = 1e-12
 
 
 @dataclass(frozen=True)

@@ -35,10 +35,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from graspcli.typed import ArrayLike, FloatArray, frozen
+from graspcli.tol import CHART_SINGULAR_RTOL
 
-#: Chart points where ‖c_u‖ or ‖c_u × c_v‖ fall below this (relative to the
-#: chart's size) are singular (a pole of a sphere chart): M is not invertible.
-CHART_SINGULAR_RTOL = 1e-12
 
 __all__ = [
     "SurfaceGeometry",

@@ -13,20 +13,14 @@ import numpy as np
 from graspcli.contact.models import ContactModel
 from graspcli.typed import FloatArray
 from graspcli.wrench.system import WrenchSystem
+from graspcli.tol import NEWTON_DECREMENT_TOL, ASCENT_RTOL
 
-#: Newton's method on the analytic-centre problem stops when half the squared
-#: Newton decrement (the predicted decrease of a self-concordant barrier) is
-#: below this: the value is then within ~1e-12 of the minimum.
-NEWTON_DECREMENT_TOL = 1e-12
 
 #: Newton iterations allowed on one analytic-centre problem: self-concordant
 #: barriers need ~5 damped steps plus a handful of quadratic ones from the
 #: starting points used here.
 NEWTON_MAX_ITER = 100
 
-#: Outer ascent over the task ellipsoid stops when a step gains less than this
-#: (relative to |g|), after at most ``ASCENT_MAX_ITER`` steps per start.
-ASCENT_RTOL = 1e-9
 ASCENT_MAX_ITER = 60
 
 #: Starts of the local ascent that are kept after the scan of candidate

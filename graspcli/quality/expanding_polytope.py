@@ -34,26 +34,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from graspcli.typed import FloatArray
+from graspcli.tol import ORIGIN_RTOL, FLAT_RTOL, VISIBLE_RTOL, CONVEX_RTOL
 
 #: ``u ↦ (h(u), s(u))``: support value and a support point of the set.
 Support = Callable[[FloatArray], tuple[float, FloatArray]]
 
-#: The origin is taken to be in the hull of the seed points when the
-#: non-negative least-squares residual of Σ c_j w_j = 0, Σ c_j = 1 is below
-#: this fraction of the points' scale: Lawson–Hanson is exact up to a few
-#: ulps of the entries, so an origin on the hull's boundary passes (and then
-#: gives ε = 0 through the search) while one outside by more than 1e-12 fails.
-ORIGIN_RTOL = 1e-12
-
-#: Seed points that all lie within this fraction of their scale of a
-#: hyperplane do not span the space: the set is flat and ε = 0. Matches the
-#: rank tolerance used for grasp maps (``graspcli.tol.RANK_RTOL``).
-FLAT_RTOL = 1e-9
-
-#: A point sees a facet when it lies beyond the facet's hyperplane by more
-#: than this fraction of the scale. Points closer than that are coplanar and
-#: are not added (they cannot move the answer by more than this much).
-VISIBLE_RTOL = 1e-13
 
 #: Largest number of points in the inner polytope: ridge keys are packed
 #: into int64 in base 4096 (5 vertex ids per ridge in 6-D), and no search
@@ -68,11 +53,6 @@ MAX_FAILED_STEPS = 8
 #: every facet, and searches that meet this many are stuck on a degenerate
 #: (symmetric) patch that more points only subdivide.
 MAX_REFUSED_STEPS = 24
-
-#: Every vertex of the inner polytope must lie within this fraction of the
-#: scale inside each new facet (or ten visibility tolerances, if larger): a
-#: sound update is convex to rounding (~1e-15); a failed one is off by far more.
-CONVEX_RTOL = 1e-12
 
 
 @dataclass(frozen=True)

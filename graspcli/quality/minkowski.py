@@ -29,15 +29,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from graspcli.typed import FloatArray
+from graspcli.tol import TIE_RTOL
 
 #: Face tuples solved per batch (bounds memory at ~40 MB of 6×6 systems).
 BATCH = 150_000
 
-#: A vertex outside a face must score at least this much (relative to the
-#: lifted scores' scale) below the face for the face to be c_i's maximiser:
-#: the lifting is random, so genuine ties do not occur and near-ties are
-#: rounding of the solve (~1e-13).
-TIE_RTOL = 1e-10
 
 #: The random lifting is drawn from this seed: the result does not depend on
 #: it (any generic lifting tiles the same set), but reports must be

@@ -29,31 +29,8 @@ from graspcli.contact.models import Contact, ContactModel
 from graspcli.quality.expanding_polytope import DistanceBracket, Support, boundary_distance, finite_support
 from graspcli.typed import FloatArray
 from graspcli.wrench.system import WrenchSystem
+from graspcli.tol import HULL_INTERIOR_TOL, LINEAR_GAP_RTOL, EXACT_GAP_TOL, EXACT_VISIBLE_RTOL
 
-#: An origin closer than this to a hull facet (N per N) is on the boundary:
-#: qhull's facet offsets and the search's bracket are accurate to ~1e-13 for
-#: unit-scale points.
-HULL_INTERIOR_TOL = 1e-12
-
-#: Bracket width at which the linearised searches stop, relative to the
-#: points' scale: two orders above double rounding of a 6-term dot product,
-#: and three below the 1e-9 agreement promised with a full convex hull.
-LINEAR_GAP_RTOL = 1e-12
-
-#: ``epsilon_l1_exact`` is refined until its bracket [lower, upper] is this
-#: narrow [N per N]. The exact wrench space is curved, so the inner polytope
-#: grows without end, and its facets near the answer become slivers whose
-#: planes carry rounding amplified by their thinness: at 1e-9 about one
-#: search in ten can no longer certify its updates convex. 1e-8 was reached
-#: by every one of 240 random grasps (point, soft, soft-linear; k = 3–5) in
-#: 24–75 support points, and is far below any linearisation error that
-#: matters (E = 64 edges are off by ~1e-4·ε).
-EXACT_GAP_TOL = 1e-8
-
-#: Visibility tolerance of the exact search (relative to the points' scale):
-#: support points of a curved set crowd together near the answer, and a
-#: point that sees a facet by less than this is treated as coplanar with it.
-EXACT_VISIBLE_RTOL = 1e-10
 
 #: The exact search stops beyond this many inner-polytope vertices and
 #: reports its certified bracket (``converged`` false). Generic grasps

@@ -35,23 +35,13 @@ from graspcli.forces.batch import solve_one
 from graspcli.forces.program import LMI_OBJECTIVES, ForceProgram
 from graspcli.forces.solution import ForceSolution
 from graspcli.forces.solvers import newton_
-from graspcli.tol import GFO_GAP_RTOL, GFO_MAXIT, GFO_TOL
+from graspcli.tol import DUAL_TOL, GFO_GAP_RTOL, GFO_MAXIT, GFO_TOL_K
 
 METHOD = "batched"
 
 #: Fraction of the step to the cone boundary taken by the primal–dual method.
 STEP_FRACTION = 0.99
 
-#: Primal and dual residual tolerance of the primal–dual method, relative to
-#: ‖h‖ and ‖c‖ of the scaled problem: the slacks are then within 1e-10 of
-#: the true ones, far inside the cone tolerance of the report.
-GFO_TOL_K = 1e-10
-
-#: Dual residual tolerance: the dual point only certifies the gap (which is
-#: also required to be ≤ GFO_GAP_RTOL between the primal and dual objectives),
-#: and near the optimum W⁻² makes the reduced KKT matrix so ill-conditioned
-#: that the dual residual stalls around 1e-8 while the gap keeps falling.
-DUAL_TOL = 1e-7
 
 #: Iterative-refinement steps per solve of the reduced KKT system.
 REFINEMENT_STEPS = 1
