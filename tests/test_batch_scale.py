@@ -245,7 +245,7 @@ def test_a_failing_unit_on_dask_is_reported_and_the_rest_complete(tmp_path, monk
 
     monkeypatch.setattr(grasp, "analyze_contacts", flaky)
     # threads, not processes, so that the patched function is the one the workers run
-    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=False, dashboard_address=None,
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=False, dashboard_address="127.0.0.1:0",
                                   silence_logs=40) as cluster, distributed.Client(cluster) as client:
         res = run_batch(paths, RunOptions(out_dir=tmp_path / "out", engine="dask"), client=client)
     states = [o.state for o in res.outcomes]

@@ -1,4 +1,4 @@
-"""``dikin``: the Dikin-type algorithm of BFM98 (MLS §5.6, Algorithm 1).
+r"""``dikin``: the Dikin-type algorithm of BFM98 (MLS §5.6, Algorithm 1).
 
 Buss, Faybusovich & Moore (1998) move P against the gradient of Φ on the
 constraint subspace T, normalised in the Dikin (Riemannian) norm
