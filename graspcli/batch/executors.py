@@ -49,6 +49,9 @@ class PoolExecutor:
 
         self.workers = jobs
         self.in_flight = 2 * jobs  # one running and one queued per worker
+        # a few small specs per task: fewer round trips through the pool's queues
+        # and the parent's wake-ups, which otherwise take a core's share from the workers
+        self.units_per_task = 4
         self._pool = ProcessPoolExecutor(max_workers=jobs, initializer=initializer)
         self._pending: set = set()
         # workers are spawned on submission: start them now, so that they warm up
