@@ -116,24 +116,19 @@ def time_kernel(programs, method):
 def time_batched(programs):
     """(µs per solve of the numerical pipeline, µs per solve end to end, failures).
 
-    The numerical pipeline is everything after the programs' arrays are stacked: the
-    compiled QR elimination of G x = −w_ext, the batched assembly of the reduced
-    blocks, the start points and the kernel. End to end is ``solve_batch`` from
+    The numerical pipeline is everything after the programs' arrays are stacked
+    (:func:`graspcli.forces.batch.stack_models`): the compiled QR elimination of
+    G x = −w_ext, the batched assembly of the reduced blocks, the start points
+    and the kernel. End to end is ``solve_batch`` from
     ForcePrograms to checked ForceSolutions (Python per program on both sides).
     """
     from graspcli.forces import batch as B
-    from graspcli.forces.lmi_kernels import eliminate_equality
     from graspcli.forces.solvers import batched_
 
-    models = [B.build_lmi_model(p) for p in programs]
-    G = np.ascontiguousarray(np.stack([p.system.row_scale[:, None] * p.system.grasp_map for p in programs]))
-    tgt = np.ascontiguousarray(np.stack([p.system.row_scale * p.target for p in programs]))
-    TL, AR, BR = (np.stack([getattr(mdl, k) for mdl in models]) for k in ("TL", "AR", "BR"))
-    n, (_, pp, m) = len(programs), G.shape
+    arrays, model = B.stack_models(programs)
+    n = len(programs)
     t0 = time.perf_counter()
-    X0, V, ratio = np.empty((n, m)), np.empty((n, m, m - pp)), np.empty(n)
-    eliminate_equality(G, tgt, X0, V, ratio)
-    R = B._reduced(programs, models, TL, AR, BR, X0, V, np.ones(n, dtype=bool), np.arange(n))
+    (R,) = B.reduce_stacked(programs, arrays, model)
     Y, status, _ = B.start_points(R, "batched")
     st = np.zeros(n, dtype=np.int64)
     its = np.zeros(n, dtype=np.int64)

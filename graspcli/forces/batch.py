@@ -58,6 +58,7 @@ class Reduced:
     labels: tuple[str, ...]
     limit_row: np.ndarray
     index: np.ndarray  # (B,) positions of the programs in the list given to reduce_batch
+    axis: np.ndarray  # (B, m) the cone axes (normal-force directions) in x
 
     @property
     def size(self) -> int:
@@ -82,28 +83,51 @@ def shape_key(program: ForceProgram) -> tuple:
     )
 
 
+#: The per-program arrays of an LMI model stacked for the reduction.
+MODEL_ARRAYS = ("TL", "AR", "BR", "LL", "WL", "WR", "LR", "band")
+
+
+def stack_models(programs: Sequence[ForceProgram]) -> tuple[dict[str, np.ndarray], object]:
+    """The arrays of every program's LMI model stacked (leading axis B), and the first model.
+
+    This is the Python part of a batch (one model per program); what follows
+    it, :func:`reduce_stacked`, is compiled or vectorised over the batch.
+    """
+    models = [build_lmi_model(p) for p in programs]
+    arrays = {k: np.stack([getattr(mdl, k) for mdl in models]) for k in MODEL_ARRAYS}
+    arrays["G"] = np.ascontiguousarray(np.stack([p.system.row_scale[:, None] * p.system.grasp_map for p in programs]))
+    arrays["tgt"] = np.ascontiguousarray(np.stack([p.system.row_scale * p.target for p in programs]))
+    arrays["axis"] = np.stack([p.system.axis for p in programs])
+    return arrays, models[0]
+
+
 def reduce_batch(programs: Sequence[ForceProgram]) -> list[Reduced]:
     """Stack programs of one shape key and eliminate the equality; one Reduced per rank."""
-    models = [build_lmi_model(p) for p in programs]
-    G = np.stack([p.system.row_scale[:, None] * p.system.grasp_map for p in programs])
-    tgt = np.stack([p.system.row_scale * p.target for p in programs])
-    TL = np.stack([mdl.TL for mdl in models])
-    AR = np.stack([mdl.AR for mdl in models])
-    BR = np.stack([mdl.BR for mdl in models])
+    programs = list(programs)
+    arrays, model = stack_models(programs)
+    return reduce_stacked(programs, arrays, model)
+
+
+def reduce_stacked(programs: list[ForceProgram], arrays: dict[str, np.ndarray], model) -> list[Reduced]:
+    """:func:`reduce_batch` from the stacked arrays of :func:`stack_models`."""
+    G, tgt = arrays["G"], arrays["tgt"]
     out = []
     B, p, m = G.shape
     if m > p:  # the usual case: one compiled Householder QR per problem, SVD only where G looks rank-deficient
         from graspcli.forces.lmi_kernels import eliminate_equality
 
         X0, Vq, ratio = np.empty((B, m)), np.empty((B, m, m - p)), np.empty(B)
-        eliminate_equality(np.ascontiguousarray(G), np.ascontiguousarray(tgt), X0, Vq, ratio)
+        eliminate_equality(G, tgt, X0, Vq, ratio)
         full = ratio > QR_RANK_RATIO
+        if np.all(full):  # no copies on the usual path
+            res = np.linalg.norm(np.einsum("bpm,bm->bp", G, X0) - tgt, axis=1)
+            consistent = res <= 1e-9 * np.maximum(np.linalg.norm(tgt, axis=1), 1e-300)
+            return [_reduced(programs, arrays, model, X0, Vq, consistent, np.arange(B))]
         if np.any(full):
             idx = np.flatnonzero(full)
             res = np.linalg.norm(np.einsum("bpm,bm->bp", G[idx], X0[idx]) - tgt[idx], axis=1)
             consistent = res <= 1e-9 * np.maximum(np.linalg.norm(tgt[idx], axis=1), 1e-300)
-            out.append(_reduced([programs[i] for i in idx], [models[i] for i in idx], TL[idx], AR[idx], BR[idx],
-                                X0[idx], Vq[idx], consistent, idx))
+            out.append(_reduced([programs[i] for i in idx], _take(arrays, idx), model, X0[idx], Vq[idx], consistent, idx))
         rest = np.flatnonzero(~full)
     else:
         rest = np.arange(B)
@@ -111,33 +135,29 @@ def reduce_batch(programs: Sequence[ForceProgram]) -> list[Reduced]:
         return out
     U, S, Vt = np.linalg.svd(G[rest], full_matrices=True)
     rank = np.sum(S > RANK_RTOL * S[:, :1], axis=1)
-    sub = rest
-    G, tgt, TL, AR, BR = G[rest], tgt[rest], TL[rest], AR[rest], BR[rest]
-    models = [models[i] for i in rest]
-    programs_sub = [programs[i] for i in rest]
     for r in np.unique(rank):
-        idx = np.flatnonzero(rank == r)
-        Ur, Sr, Vr = U[idx][:, :, :r], S[idx][:, :r], Vt[idx]
+        sel = np.flatnonzero(rank == r)
+        idx = rest[sel]
+        Ur, Sr, Vr = U[sel][:, :, :r], S[sel][:, :r], Vt[sel]
         coef = np.einsum("bpr,bp->br", Ur, tgt[idx]) / Sr
         x0 = np.einsum("brm,br->bm", Vr[:, :r, :], coef)
         V = np.transpose(Vr[:, r:, :], (0, 2, 1)).copy()
         res = np.linalg.norm(np.einsum("bpm,bm->bp", G[idx], x0) - tgt[idx], axis=1)
         scale = np.linalg.norm(tgt[idx], axis=1) + Sr[:, 0] * np.linalg.norm(x0, axis=1)
         consistent = res <= 1e-9 * np.maximum(scale, 1e-300)
-        out.append(_reduced([programs_sub[i] for i in idx], [models[i] for i in idx], TL[idx], AR[idx], BR[idx], x0, V,
-                            consistent, sub[idx]))
+        out.append(_reduced([programs[i] for i in idx], _take(arrays, idx), model, x0, V, consistent, idx))
     return out
 
 
-def _reduced(programs, models, TL, AR, BR, x0, V, consistent, index) -> Reduced:
+def _take(arrays: dict[str, np.ndarray], idx: np.ndarray) -> dict[str, np.ndarray]:
+    return {k: a[idx] for k, a in arrays.items()}
+
+
+def _reduced(programs, arrays, model, x0, V, consistent, index) -> Reduced:
     from graspcli.forces.lmi_kernels import assemble
 
     objective = programs[0].objective
-    LL = np.stack([mdl.LL for mdl in models])
-    WL = np.stack([mdl.WL for mdl in models])
-    WR = np.stack([mdl.WR for mdl in models])
-    LR = np.stack([mdl.LR for mdl in models])
-    band = np.stack([mdl.band for mdl in models])
+    TL, AR, BR, LL, WL, WR, LR, band = (arrays[k] for k in MODEL_ARRAYS)
     B, nl, nr, n = x0.shape[0], TL.shape[1], AR.shape[1], V.shape[2]
     Z0, NL, KL = np.empty((B, nl, 4)), np.empty((B, nl, 4, n)), np.empty((B, nl, n, n))
     EL, S0, NR = np.empty((B, nl, n)), np.empty((B, nr)), np.empty((B, nr, n))
@@ -147,7 +167,7 @@ def _reduced(programs, models, TL, AR, BR, x0, V, consistent, index) -> Reduced:
         c = np.einsum("bkan,bka->bn", NL, WL) + np.einsum("brn,br->bn", NR, WR)
         const = np.einsum("bka,bka->b", WL, Z0) + np.einsum("br,br->b", WR, S0)
     elif objective == "min_normal_sum":
-        a = np.stack([p.system.axis for p in programs])
+        a = arrays["axis"]
         c = np.einsum("bmn,bm->bn", V, a)
         const = np.einsum("bm,bm->b", a, x0)
     elif objective == "min_norm":
@@ -157,8 +177,8 @@ def _reduced(programs, models, TL, AR, BR, x0, V, consistent, index) -> Reduced:
     else:
         raise SolverError(f"objective {objective!r} has no reduced LMI form")
     D = tuple(np.ascontiguousarray(a, dtype=float) for a in (Z0, NL, KL, EL, LL, S0, NR, LR, band))
-    return Reduced(list(programs), x0, V, D, np.ascontiguousarray(c), kappa, const, models[0].nu, consistent,
-                   models[0].labels, models[0].limit_row, index)
+    return Reduced(list(programs), x0, V, D, np.ascontiguousarray(c), kappa, const, model.nu, consistent,
+                   model.labels, model.limit_row, index, arrays["axis"])
 
 
 def lambda_min(R: Reduced) -> np.ndarray:
@@ -205,7 +225,12 @@ def phase_one(R: Reduced, maxit: int = GFO_MAXIT, todo: np.ndarray | None = None
         np.concatenate((NR, np.ones((B, nr, 1))), axis=2),
         np.concatenate((trace_row, np.zeros((B, 1))), axis=1)[:, None, :],
     ), axis=1)
-    KLa = np.einsum("bkai,a,bkaj->bkij", NLa, np.diag(LORENTZ_J), NLa)
+    # NLaᵀ J NLa with NLa = [NL, e₀]: KL bordered by J e₀ = e₀
+    KLa = np.empty((B, nl, n + 1, n + 1))
+    KLa[:, :, :n, :n] = KL
+    KLa[:, :, :n, n] = NL[:, :, 0, :]
+    KLa[:, :, n, :n] = NL[:, :, 0, :]
+    KLa[:, :, n, n] = 1.0
     zeros_e = np.zeros((B, nl, n + 1))
     for factor in PHASE_ONE_BOUNDS:
         S0a = np.concatenate((S0, (factor * size - np.sum(Z0[:, :, 0], axis=1) - np.sum(S0, axis=1))[:, None]), axis=1)
@@ -237,8 +262,7 @@ def squeeze_start(R: Reduced) -> tuple[np.ndarray, np.ndarray]:
     it does not apply (ok false) need HTL00's phase I.
     """
     Z0, NL, KL, EL, LL, S0, NR, LR, band = R.D
-    a = np.stack([p.system.axis for p in R.programs])
-    yN = np.einsum("bmn,bm->bn", R.V, a)
+    yN = np.einsum("bmn,bm->bn", R.V, R.axis)
     zN = np.einsum("bkan,bn->bka", NL, yN)
     sN = np.einsum("brn,bn->br", NR, yN)
     inside = np.all(zN[:, :, 0] > np.linalg.norm(zN[:, :, 1:], axis=2), axis=1)

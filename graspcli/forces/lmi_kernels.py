@@ -44,7 +44,7 @@ OK, INFEASIBLE, MAXITER, STALLED = 0, 1, 2, 3
 _INF = math.inf
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def row_terms(s, delta):
     """(ψlog, ψlog', ψlog'', ψinv, ψinv', ψinv'') of a row slack s with band δ."""
     if delta == _INF:
@@ -83,30 +83,29 @@ def evaluate(y, D, c, kappa, t, beta, gamma, order, g, H):
             for j in range(n):
                 H[i, j] = 0.0
             H[i, i] = t * kappa
-    z = np.empty(4)
-    jz = np.empty(4)
-    v = np.empty(n)
+    # f alone (line searches, backtracking) needs no scratch vector
+    v = np.empty(n if order >= 1 else 0)
     for b in range(nl):
-        for a in range(4):
-            acc = Z0[b, a]
-            for i in range(n):
-                acc += NL[b, a, i] * y[i]
-            z[a] = acc
-        q = z[0] * z[0] - z[1] * z[1] - z[2] * z[2] - z[3] * z[3]
-        if z[0] <= 0.0 or q <= 0.0:
+        z0 = Z0[b, 0]
+        z1 = Z0[b, 1]
+        z2 = Z0[b, 2]
+        z3 = Z0[b, 3]
+        for i in range(n):
+            z0 += NL[b, 0, i] * y[i]
+            z1 += NL[b, 1, i] * y[i]
+            z2 += NL[b, 2, i] * y[i]
+            z3 += NL[b, 3, i] * y[i]
+        q = z0 * z0 - z1 * z1 - z2 * z2 - z3 * z3
+        if z0 <= 0.0 or q <= 0.0:
             return _INF, 0
-        jz[0] = z[0]
-        jz[1] = -z[1]
-        jz[2] = -z[2]
-        jz[3] = -z[3]
-        h = LL[b, 0] * z[0] + LL[b, 1] * z[1] + LL[b, 2] * z[2] + LL[b, 3] * z[3]
+        h = LL[b, 0] * z0 + LL[b, 1] * z1 + LL[b, 2] * z2 + LL[b, 3] * z3
         if beta != 0.0:
             f -= beta * math.log(q)
         if gamma != 0.0:
             f += gamma * h / q
         if order >= 1:
-            for i in range(n):
-                v[i] = NL[b, 0, i] * jz[0] + NL[b, 1, i] * jz[1] + NL[b, 2, i] * jz[2] + NL[b, 3, i] * jz[3]
+            for i in range(n):  # v = NLᵀ J z
+                v[i] = NL[b, 0, i] * z0 - NL[b, 1, i] * z1 - NL[b, 2, i] * z2 - NL[b, 3, i] * z3
             # coefficients of ∇ = gv·v + ge·e and ∇² = hk·K + hv·v vᵀ + he·(e vᵀ + v eᵀ)
             gv = -2.0 * beta / q - 2.0 * gamma * h / (q * q)
             if gamma != 0.0:
@@ -157,7 +156,7 @@ def evaluate(y, D, c, kappa, t, beta, gamma, order, g, H):
     return f, active
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def cholesky(H, L):
     """Lower Cholesky factor of H into L; False when H is not numerically positive definite."""
     n = H.shape[0]
@@ -180,6 +179,34 @@ def cholesky(H, L):
 
 
 @njit(cache=True, error_model="numpy")
+def safe_cholesky(H, L):
+    """:func:`cholesky`, retried on H + δI (δ from 1e-14 up to 1e-6 of max diag H) when rounding breaks it.
+
+    The Hessians of log det near the cone boundaries reach condition numbers
+    of 1e18, where the plain factorisation can meet a non-positive pivot; a
+    tiny shift keeps the Newton direction a descent direction. H is modified
+    in place. False when even the largest shift fails (H is then not
+    positive semidefinite).
+    """
+    if cholesky(H, L):
+        return True
+    n = H.shape[0]
+    hmax = 0.0
+    for i in range(n):
+        hmax = max(hmax, abs(H[i, i]))
+    shift = 1e-14 * hmax
+    applied = 0.0
+    while shift <= 1e-6 * hmax:
+        for i in range(n):
+            H[i, i] += shift - applied
+        applied = shift
+        if cholesky(H, L):
+            return True
+        shift *= 10.0
+    return False
+
+
+@njit(cache=True, error_model="numpy", inline="always")
 def chol_solve(L, b, x):
     """x = (L Lᵀ)⁻¹ b."""
     n = b.shape[0]
@@ -201,7 +228,7 @@ def line_workspace(nl, nr):
     return np.empty((nl, 4)), np.empty((nl, 4)), np.empty(nr), np.empty(nr)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def line_setup(y, d, D, zb, dzb, sr, dsr):
     """z, dz of every block and s, ds of every row along y + α d."""
     Z0, NL, KL, EL, LL, S0, NR, LR, BAND = D
@@ -225,7 +252,7 @@ def line_setup(y, d, D, zb, dzb, sr, dsr):
         dsr[r] = dacc
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def max_step(zb, dzb, sr, dsr):
     """Largest α with P(y + α d) ≻ 0 (inf when the ray stays inside)."""
     amax = _INF
@@ -253,13 +280,16 @@ def max_step(zb, dzb, sr, dsr):
     return amax
 
 
-@njit(cache=True, error_model="numpy")
-def line_eval(alpha, zb, dzb, sr, dsr, D, lin, quad, t, beta, gamma):
+@njit(cache=True, error_model="numpy", inline="always")
+def line_eval(alpha, zb, dzb, sr, dsr, LL, LR, BAND, lin, quad, t, beta, gamma, value=True):
     """(φ, φ', φ'') of φ(α) = f(y + α d) from :func:`line_setup` data.
 
-    ``lin`` = (c·y, c·d), ``quad`` = (κ, y·y, y·d, d·d).
+    ``lin`` = (c·y, c·d), ``quad`` = (κ, y·y, y·d, d·d). With ``value`` false φ
+    is not computed (0 is returned for it): the logarithms are most of the
+    cost, and the line search steers by φ' and φ'' alone. Only the arrays it
+    reads are passed (not the whole data tuple D): the call is in the inner
+    loop, and each array argument costs.
     """
-    Z0, NL, KL, EL, LL, S0, NR, LR, BAND = D
     kappa, yy, yd, dd = quad
     phi = t * (lin[0] + alpha * lin[1] + 0.5 * kappa * (yy + 2.0 * alpha * yd + alpha * alpha * dd))
     d1 = t * (lin[1] + kappa * (yd + alpha * dd))
@@ -271,11 +301,12 @@ def line_eval(alpha, zb, dzb, sr, dsr, D, lin, quad, t, beta, gamma):
         z3 = zb[b, 3] + alpha * dzb[b, 3]
         q = z0 * z0 - z1 * z1 - z2 * z2 - z3 * z3
         if z0 <= 0.0 or q <= 0.0:
-            return _INF, 0.0, 0.0
+            return _INF, _INF, 0.0  # φ′ = +∞ marks "beyond the boundary" for the line search
         q1 = 2.0 * (z0 * dzb[b, 0] - z1 * dzb[b, 1] - z2 * dzb[b, 2] - z3 * dzb[b, 3])
         q2 = 2.0 * (dzb[b, 0] * dzb[b, 0] - dzb[b, 1] * dzb[b, 1] - dzb[b, 2] * dzb[b, 2] - dzb[b, 3] * dzb[b, 3])
         if beta != 0.0:
-            phi -= beta * math.log(q)
+            if value:
+                phi -= beta * math.log(q)
             d1 -= beta * q1 / q
             d2 -= beta * (q2 / q - q1 * q1 / (q * q))
         if gamma != 0.0:
@@ -287,7 +318,7 @@ def line_eval(alpha, zb, dzb, sr, dsr, D, lin, quad, t, beta, gamma):
     for r in range(sr.shape[0]):
         s = sr[r] + alpha * dsr[r]
         if s <= 0.0:
-            return _INF, 0.0, 0.0
+            return _INF, _INF, 0.0  # φ′ = +∞ marks "beyond the boundary" for the line search
         if s >= BAND[r]:
             continue
         pl, pl1, pl2, pi, pi1, pi2 = row_terms(s, BAND[r])
@@ -302,9 +333,10 @@ def line_eval(alpha, zb, dzb, sr, dsr, D, lin, quad, t, beta, gamma):
 def exact_line_search(y, d, D, c, kappa, t, beta, gamma, zb, dzb, sr, dsr, acap):
     """argmin over α ∈ (0, min(αmax, acap)) of f(y + α d) by safeguarded Newton on the convex φ(α).
 
-    Returns (α, φ(α)); α = 0 when no decrease is possible.
+    Returns α; α = 0 when no decrease is possible in floating point.
     """
     line_setup(y, d, D, zb, dzb, sr, dsr)
+    LL, LR, BAND = D[4], D[7], D[8]
     n = y.shape[0]
     cy = 0.0
     cd = 0.0
@@ -320,30 +352,39 @@ def exact_line_search(y, d, D, c, kappa, t, beta, gamma, zb, dzb, sr, dsr, acap)
     lin = (cy, cd)
     quad = (kappa, yy, yd, dd)
     amax = min(max_step(zb, dzb, sr, dsr), acap)
-    phi0, g0, _ = line_eval(0.0, zb, dzb, sr, dsr, D, lin, quad, t, beta, gamma)
+    _p, g0, _ = line_eval(0.0, zb, dzb, sr, dsr, LL, LR, BAND, lin, quad, t, beta, gamma, False)
     if not g0 < 0.0:
-        return 0.0, phi0
+        return 0.0
     lo, hi = 0.0, amax
     alpha = 1.0 if amax > 1.0 else 0.5 * amax
-    best_a, best_phi = 0.0, phi0
+    converged = False
     for _ in range(60):
-        phi, d1, d2 = line_eval(alpha, zb, dzb, sr, dsr, D, lin, quad, t, beta, gamma)
-        if phi < best_phi:
-            best_a, best_phi = alpha, phi
-        if d1 > 0.0:
+        _p, d1, d2 = line_eval(alpha, zb, dzb, sr, dsr, LL, LR, BAND, lin, quad, t, beta, gamma, False)
+        if d1 == _INF or d1 > 0.0:  # beyond the minimiser (or outside P ≻ 0)
             hi = alpha
         else:
             lo = alpha
-        if d2 > 0.0:
+        if d2 > 0.0 and d2 < _INF:
             nxt = alpha - d1 / d2
         else:
             nxt = -1.0
         if not (lo < nxt < hi):
             nxt = 2.0 * alpha if hi == _INF else 0.5 * (lo + hi)
         if abs(nxt - alpha) <= 1e-9 * alpha or abs(d1) <= 1e-12 * abs(g0):
-            break  # Newton on φ converges quadratically: 1e-9 in α is ~1e-18 in φ
+            converged = True  # Newton on φ converges quadratically: 1e-9 in α is ~1e-18 in φ
+            break
         alpha = nxt
-    return best_a, best_phi
+    # accept only a step that decreases f in floating point (else the caller stalls)
+    phi0, _a, _b = line_eval(0.0, zb, dzb, sr, dsr, LL, LR, BAND, lin, quad, t, beta, gamma)
+    if converged:
+        phi, _a, _b = line_eval(alpha, zb, dzb, sr, dsr, LL, LR, BAND, lin, quad, t, beta, gamma)
+        if phi < phi0:
+            return alpha
+    if lo > 0.0:  # φ' ≤ 0 on [0, lo]: descent, by convexity
+        phi, _a, _b = line_eval(lo, zb, dzb, sr, dsr, LL, LR, BAND, lin, quad, t, beta, gamma)
+        if phi < phi0:
+            return lo
+    return 0.0
 
 
 @njit(cache=True, error_model="numpy")
@@ -356,13 +397,13 @@ def rescale(y, D, c, kappa, t, beta, gamma, zb, dzb, sr, dsr, d):
     """
     for i in range(y.shape[0]):
         d[i] = -y[i]
-    alpha, _f = exact_line_search(y, d, D, c, kappa, t, beta, gamma, zb, dzb, sr, dsr, 1.0)
+    alpha = exact_line_search(y, d, D, c, kappa, t, beta, gamma, zb, dzb, sr, dsr, 1.0)
     for i in range(y.shape[0]):
         y[i] += alpha * d[i]
 
 
 @njit(cache=True, error_model="numpy")
-def newton(y, D, c, kappa, t, beta, gamma, atol, rtol, maxit, exact, out):
+def newton(y, D, c, kappa, t, beta, gamma, atol, rtol, maxit, exact, out, stop_index=-1):
     """Damped Newton on f from a strictly admissible y (updated in place).
 
     ``exact`` = 0: the step of HHM02, α = 2 / (1 + 2λ + √(1 + 4λ)) (the
@@ -371,7 +412,9 @@ def newton(y, D, c, kappa, t, beta, gamma, atol, rtol, maxit, exact, out):
     and a backtracking safeguard covers the barrier objective, which is not.
     ``exact`` = 1: exact line search along the Newton direction (HTL00's
     interior-point centring). Stops when λ²/2 ≤ atol + rtol·|f|, which bounds
-    f − f* for a self-concordant f.
+    f − f* for a self-concordant f, or, with ``stop_index`` ≥ 0, as soon as
+    y[stop_index] < 0 (HTL00's phase I needs a strictly interior point, not
+    a centred one).
 
     ``out`` receives (f, λ², active rows). Returns (status, iterations).
     """
@@ -387,10 +430,13 @@ def newton(y, D, c, kappa, t, beta, gamma, atol, rtol, maxit, exact, out):
     f, active = evaluate(y, D, c, kappa, t, beta, gamma, 0, g, H)
     if f == _INF:
         return INFEASIBLE, 0
-    rescale(y, D, c, kappa, t, beta, gamma, zb, dzb, sr, dsr, d)
+    if exact == 1:
+        # HHM02's damped step handles a far start by itself (measured: fewer
+        # iterations without this); the exact search is better off near the load's scale
+        rescale(y, D, c, kappa, t, beta, gamma, zb, dzb, sr, dsr, d)
     f, active = evaluate(y, D, c, kappa, t, beta, gamma, 2, g, H)
     for it in range(maxit):
-        if not cholesky(H, L):
+        if not safe_cholesky(H, L):
             out[0], out[1], out[2] = f, _INF, active
             return STALLED, it
         chol_solve(L, g, d)
@@ -402,7 +448,7 @@ def newton(y, D, c, kappa, t, beta, gamma, atol, rtol, maxit, exact, out):
         if lam2 <= 2.0 * (atol + rtol * abs(f)):
             return OK, it
         if exact == 1:
-            alpha, fn = exact_line_search(y, d, D, c, kappa, t, beta, gamma, zb, dzb, sr, dsr, _INF)
+            alpha = exact_line_search(y, d, D, c, kappa, t, beta, gamma, zb, dzb, sr, dsr, _INF)
             if alpha == 0.0:
                 return STALLED, it
             for i in range(n):
@@ -424,6 +470,10 @@ def newton(y, D, c, kappa, t, beta, gamma, atol, rtol, maxit, exact, out):
                 return STALLED, it
             for i in range(n):
                 y[i] = yt[i]
+        if stop_index >= 0 and y[stop_index] < 0.0:
+            f, active = evaluate(y, D, c, kappa, t, beta, gamma, 0, g, H)
+            out[0], out[1], out[2] = f, lam2, active
+            return OK, it + 1
         f, active = evaluate(y, D, c, kappa, t, beta, gamma, 2, g, H)
     out[0], out[1], out[2] = f, lam2, active
     return MAXITER, maxit
@@ -459,7 +509,7 @@ def path_following(y, D, c, kappa, const, nu, rtol, maxit, stop_index, out):
     t = nu / max(abs(f0), 1e-12)
     total = 0
     for outer in range(200):
-        status, its = newton(y, D, c, kappa, t, 1.0, 0.0, 1e-10, 0.0, maxit, 1, info)
+        status, its = newton(y, D, c, kappa, t, 1.0, 0.0, 1e-10, 0.0, maxit, 1, info, stop_index)
         total += its
         if status == INFEASIBLE:
             return INFEASIBLE, total
@@ -517,7 +567,7 @@ def metric_gradient(y, D, c, kappa, t, beta, gamma, Lm, g, H, d):
 def newton_decrement(y, D, c, kappa, t, beta, gamma, g, H, L, d):
     """λ² = ∇fᵀ H⁻¹ ∇f at y: the first-order methods' stopping test (f − f* ≈ λ²/2)."""
     evaluate(y, D, c, kappa, t, beta, gamma, 2, g, H)
-    if not cholesky(H, L):
+    if not safe_cholesky(H, L):
         return _INF
     chol_solve(L, g, d)
     lam2 = 0.0
@@ -526,7 +576,7 @@ def newton_decrement(y, D, c, kappa, t, beta, gamma, g, H, L, d):
     return lam2
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def problem(DS, b):
     """The data tuple D of problem b of a stacked batch DS."""
     return (DS[0][b], DS[1][b], DS[2][b], DS[3][b], DS[4][b], DS[5][b], DS[6][b], DS[7][b], DS[8][b])

@@ -14,7 +14,11 @@ solves per iteration, 8–15 iterations. It stops when the primal and dual
 residuals are below GFO_TOL relative and the duality gap sᵀz is below
 GFO_GAP_RTOL·|f|: a certified relative accuracy of the optimum. The 2×2
 blocks are Lorentz cones padded to 4 coordinates; a padded coordinate stays
-exactly 0 in s, z and every step.
+exactly 0 in s, z and every step. The kernel runs LANES problems side by
+side, the problem index being the innermost (contiguous) axis of every
+array, so that the compiler turns each loop into SIMD instructions; a lane
+that finishes takes the next problem at once (measured in benchmarks/gfo.py:
+2.2× the throughput of one problem per call at k = 4 point contacts).
 
 ``analytic_center`` and ``barrier`` are solved by Newton's method with an
 exact line search, from the closed-form :func:`graspcli.forces.batch.squeeze_start`
@@ -55,330 +59,553 @@ REFINE_BELOW = 1e-5
 REGULARIZATION = 1e-13
 
 
-@njit(cache=True, error_model="numpy")
-def nt_scaling(s, z, v):
-    """Nesterov–Todd scaling of one Lorentz block: fills v (4,), returns β.
-
-    With s̄ = s/√(sᵀJs), z̄ = z/√(zᵀJz), γ = √((1 + s̄ᵀz̄)/2), w̄ = (s̄ + J z̄)/(2γ)
-    and v = (w̄ + e)/√(2(w̄₀ + 1)) (so vᵀJv = 1), W = β(2 v vᵀ − J) with
-    β = √(√(sᵀJs)/√(zᵀJz)) satisfies W z = W⁻¹ s (= λ); W⁻¹ = (2 J v vᵀ J − J)/β.
-    """
-    sn = math.sqrt(s[0] * s[0] - s[1] * s[1] - s[2] * s[2] - s[3] * s[3])
-    zn = math.sqrt(z[0] * z[0] - z[1] * z[1] - z[2] * z[2] - z[3] * z[3])
-    dot = (s[0] * z[0] + s[1] * z[1] + s[2] * z[2] + s[3] * z[3]) / (sn * zn)
-    gam = math.sqrt(0.5 * (1.0 + dot))
-    w0 = (s[0] / sn + z[0] / zn) / (2.0 * gam)
-    k = 1.0 / math.sqrt(2.0 * (w0 + 1.0))
-    v[0] = (w0 + 1.0) * k
-    for a in range(1, 4):
-        v[a] = (s[a] / sn - z[a] / zn) / (2.0 * gam) * k
-    return math.sqrt(sn / zn)
+#: Problems solved in lockstep by :func:`pd_socp_lanes` (the SIMD width the
+#: compiler vectorises the inner loops over; 8 doubles = one AVX-512 register,
+#: two AVX2 ones). Measured in benchmarks/gfo.py against one problem per call.
+LANES = 32
 
 
-@njit(cache=True, error_model="numpy")
-def apply_w(wbar, beta, v, out, inverse):
-    """out = W v (inverse=False) or W⁻¹ v, for W = β(2 w̄ w̄ᵀ − J)."""
-    if not inverse:
-        t = 2.0 * (wbar[0] * v[0] + wbar[1] * v[1] + wbar[2] * v[2] + wbar[3] * v[3])
-        out[0] = beta * (t * wbar[0] - v[0])
-        for a in range(1, 4):
-            out[a] = beta * (t * wbar[a] + v[a])
-    else:
-        # J w̄ = (w̄0, −w̄1, −w̄2, −w̄3)
-        t = 2.0 * (wbar[0] * v[0] - wbar[1] * v[1] - wbar[2] * v[2] - wbar[3] * v[3])
-        out[0] = (t * wbar[0] - v[0]) / beta
-        for a in range(1, 4):
-            out[a] = (-t * wbar[a] + v[a]) / beta
+@njit(cache=True, error_model="numpy", inline="always")
+def _lanes_w(wb, beta, v, out):
+    """out = W v for every lane (wb, v, out: (4, W); beta: (W,)); W = β(2 w̄ w̄ᵀ − J)."""
+    for q in range(beta.shape[0]):
+        t = 2.0 * (wb[0, q] * v[0, q] + wb[1, q] * v[1, q] + wb[2, q] * v[2, q] + wb[3, q] * v[3, q])
+        out[0, q] = beta[q] * (t * wb[0, q] - v[0, q])
+        out[1, q] = beta[q] * (t * wb[1, q] + v[1, q])
+        out[2, q] = beta[q] * (t * wb[2, q] + v[2, q])
+        out[3, q] = beta[q] * (t * wb[3, q] + v[3, q])
 
 
-@njit(cache=True, error_model="numpy")
-def jordan_divide(lam, d, out):
-    """out = λ⧵d, the x with λ ∘ x = d (x∘y = (xᵀy, x0 y1 + y0 x1))."""
-    det = lam[0] * lam[0] - lam[1] * lam[1] - lam[2] * lam[2] - lam[3] * lam[3]
-    x0 = (lam[0] * d[0] - lam[1] * d[1] - lam[2] * d[2] - lam[3] * d[3]) / det
-    out[0] = x0
-    for a in range(1, 4):
-        out[a] = (d[a] - x0 * lam[a]) / lam[0]
+@njit(cache=True, error_model="numpy", inline="always")
+def _lanes_winv(wb, beta, v, out):
+    """out = W⁻¹ v for every lane; W⁻¹ = (2 J w̄ w̄ᵀ J − J)/β."""
+    for q in range(beta.shape[0]):
+        t = 2.0 * (wb[0, q] * v[0, q] - wb[1, q] * v[1, q] - wb[2, q] * v[2, q] - wb[3, q] * v[3, q])
+        out[0, q] = (t * wb[0, q] - v[0, q]) / beta[q]
+        out[1, q] = (v[1, q] - t * wb[1, q]) / beta[q]
+        out[2, q] = (v[2, q] - t * wb[2, q]) / beta[q]
+        out[3, q] = (v[3, q] - t * wb[3, q]) / beta[q]
 
 
-@njit(cache=True, error_model="numpy")
-def pd_socp(y, D, c, kappa, const, rtol, maxit, out):
-    """Primal–dual IPM for min c·y + κ/2‖y‖² s.t. Z0 + NL y ∈ L, S0 + NR y ≥ 0 (y updated in place).
+@njit(cache=True, error_model="numpy", inline="always")
+def _lanes_max_step(s, ds, sr, dsr, amax):
+    """amax[q] = largest α with s + α ds in the cones (inf when the ray stays inside)."""
+    for q in range(amax.shape[0]):
+        amax[q] = math.inf
+    for b in range(s.shape[0]):
+        for q in range(amax.shape[0]):
+            q0 = s[b, 0, q] * s[b, 0, q] - s[b, 1, q] * s[b, 1, q] - s[b, 2, q] * s[b, 2, q] - s[b, 3, q] * s[b, 3, q]
+            bb = s[b, 0, q] * ds[b, 0, q] - s[b, 1, q] * ds[b, 1, q] - s[b, 2, q] * ds[b, 2, q] - s[b, 3, q] * ds[b, 3, q]
+            aa = ds[b, 0, q] * ds[b, 0, q] - ds[b, 1, q] * ds[b, 1, q] - ds[b, 2, q] * ds[b, 2, q] - ds[b, 3, q] * ds[b, 3, q]
+            disc = bb * bb - aa * q0
+            root = math.inf
+            if aa < 0.0:
+                root = (-bb - math.sqrt(disc)) / aa
+            elif aa > 0.0:
+                if bb < 0.0 and disc >= 0.0:
+                    root = q0 / (-bb + math.sqrt(disc))
+            elif bb < 0.0:
+                root = -q0 / (2.0 * bb)
+            amax[q] = min(amax[q], root)
+    for r in range(sr.shape[0]):
+        for q in range(amax.shape[0]):
+            if dsr[r, q] < 0.0:
+                amax[q] = min(amax[q], -sr[r, q] / dsr[r, q])
 
-    ``out`` receives (primal objective + const, complementarity gap sᵀz, relative
-    dual residual).
-    Returns (status, iterations).
-    """
-    Z0, NL, KL, EL, LL, S0, NR, LR, BAND = D
-    n = y.shape[0]
-    nl, nr = Z0.shape[0], S0.shape[0]
-    # scale the slacks to O(1): y = σ y', h = σ h'; κ' = σ κ
-    sig = 1.0
-    for b in range(nl):
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _lanes_chol_solve(L, b, x, tmp):
+    """x = (L Lᵀ)⁻¹ b for every lane (L: (n, n, W); b, x: (n, W))."""
+    n = b.shape[0]
+    W = b.shape[1]
+    for i in range(n):
+        for q in range(W):
+            tmp[q] = b[i, q]
+        for k in range(i):
+            for q in range(W):
+                tmp[q] -= L[i, k, q] * x[k, q]
+        for q in range(W):
+            x[i, q] = tmp[q] / L[i, i, q]
+    for i in range(n - 1, -1, -1):
+        for q in range(W):
+            tmp[q] = x[i, q]
+        for k in range(i + 1, n):
+            for q in range(W):
+                tmp[q] -= L[k, i, q] * x[k, q]
+        for q in range(W):
+            x[i, q] = tmp[q] / L[i, i, q]
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _load_lane(q, b, Z0a, NLa, KLa, S0a, NRa, C, CONST, kappa, Z0, NL, KL, S0, NR, c, sig, kap, const, cnorm, hnorm,
+               yp, s, z, sr, zr, lane):
+    """Problem b into lane q of :func:`pd_socp_lanes`: its data, scaling and starting point."""
+    nl, n, nr = Z0.shape[0], NL.shape[2], S0.shape[0]
+    lane[q] = b
+    sg = 1.0  # scale the slacks to O(1): y = σ y', h = σ h'; κ' = σ κ
+    for k in range(nl):
         for a in range(4):
-            sig = max(sig, abs(Z0[b, a]))
+            Z0[k, a, q] = Z0a[b, k, a]
+            sg = max(sg, abs(Z0a[b, k, a]))
+            for i in range(n):
+                NL[k, a, i, q] = NLa[b, k, a, i]
+        for i in range(n):
+            for j in range(n):
+                KL[k, i, j, q] = KLa[b, k, i, j]
     for r in range(nr):
-        sig = max(sig, abs(S0[r]))
-    kap = sig * kappa
-    deg = nl + nr
-    s = np.empty((nl, 4))
-    z = np.empty((nl, 4))
-    sr = np.empty(nr)
-    zr = np.empty(nr)
-    ds = np.empty((nl, 4))
-    dz = np.empty((nl, 4))
-    dsr = np.empty(nr)
-    dzr = np.empty(nr)
-    rz = np.empty((nl, 4))
-    rzr = np.empty(nr)
-    rx = np.empty(n)
-    wbar = np.empty((nl, 4))
-    beta = np.empty(nl)
-    lam = np.empty((nl, 4))
-    lamr = np.empty(nr)
-    wr = np.empty(nr)
-    H = np.empty((n, n))
-    L = np.empty((n, n))
-    Hraw = np.empty((n, n))
-    res = np.empty(n)
-    ddy = np.empty(n)
-    dy = np.empty(n)
-    rhs = np.empty(n)
-    t = np.empty((nl, 4))
-    tr = np.empty(nr)
-    u = np.empty(4)
-    v = np.empty(4)
-    gw = np.empty(n)
-    gu = np.empty(n)
-    dsa = np.empty((nl, 4))
-    dza = np.empty((nl, 4))
-    dsra = np.empty(nr)
-    dzra = np.empty(nr)
-    dd = np.empty(4)
-    yp = np.zeros(n)  # y' = y/σ; starts at 0 (x = x₀)
+        S0[r, q] = S0a[b, r]
+        sg = max(sg, abs(S0a[b, r]))
+        for i in range(n):
+            NR[r, i, q] = NRa[b, r, i]
+    sig[q] = sg
+    kap[q] = sg * kappa
+    const[q] = CONST[b]
+    cn = 0.0
+    for i in range(n):
+        c[i, q] = C[b, i]
+        cn += C[b, i] * C[b, i]
+        yp[i, q] = 0.0  # y' = y/σ starts at 0 (x = x₀)
+    cnorm[q] = max(1.0, math.sqrt(cn))
     # start: s = h shifted into the cone, z = e (CVXOPT's shift rule, on the scaled data)
     alpha_p = -1e300
-    for b in range(nl):
+    hn = 0.0
+    for k in range(nl):
         for a in range(4):
-            s[b, a] = Z0[b, a] / sig
-        alpha_p = max(alpha_p, -(s[b, 0] - math.sqrt(s[b, 1] ** 2 + s[b, 2] ** 2 + s[b, 3] ** 2)))
+            s[k, a, q] = Z0[k, a, q] / sg
+            hn += s[k, a, q] * s[k, a, q]
+        alpha_p = max(alpha_p, -(s[k, 0, q] - math.sqrt(s[k, 1, q] ** 2 + s[k, 2, q] ** 2 + s[k, 3, q] ** 2)))
     for r in range(nr):
-        sr[r] = S0[r] / sig
-        alpha_p = max(alpha_p, -sr[r])
+        sr[r, q] = S0[r, q] / sg
+        hn += sr[r, q] * sr[r, q]
+        alpha_p = max(alpha_p, -sr[r, q])
+    hnorm[q] = max(1.0, math.sqrt(hn))
     if alpha_p >= -1e-8:
-        for b in range(nl):
-            s[b, 0] += 1.0 + alpha_p
+        for k in range(nl):
+            s[k, 0, q] += 1.0 + alpha_p
         for r in range(nr):
-            sr[r] += 1.0 + alpha_p
-    for b in range(nl):
-        z[b, 0] = 1.0
-        z[b, 1] = 0.0
-        z[b, 2] = 0.0
-        z[b, 3] = 0.0
+            sr[r, q] += 1.0 + alpha_p
+    for k in range(nl):
+        z[k, 0, q] = 1.0
+        z[k, 1, q] = 0.0
+        z[k, 2, q] = 0.0
+        z[k, 3, q] = 0.0
     for r in range(nr):
-        zr[r] = 1.0
-    cnorm = 0.0
-    for i in range(n):
-        cnorm += c[i] * c[i]
-    cnorm = max(1.0, math.sqrt(cnorm))
-    hnorm = 0.0
-    for b in range(nl):
-        for a in range(4):
-            hnorm += (Z0[b, a] / sig) ** 2
-    for r in range(nr):
-        hnorm += (S0[r] / sig) ** 2
-    hnorm = max(1.0, math.sqrt(hnorm))
-    for it in range(maxit + 1):
+        zr[r, q] = 1.0
+
+
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
+def pd_socp_lanes(Y, DS, C, kappa, CONST, rtol, maxit, todo, status, iters, info, width):
+    """Primal–dual IPM for min c·y + κ/2‖y‖² s.t. Z0 + NL y ∈ L, S0 + NR y ≥ 0, for every b with todo[b].
+
+    ``width`` problems are iterated together, each array carrying the lane
+    (problem) as its last, contiguous axis, so that every inner loop runs over
+    lanes and compiles to SIMD instructions. A lane whose problem has
+    converged stores its result and takes the next problem, so no lane idles
+    while a slow problem finishes (only the last ``width`` problems of a batch
+    run with idle lanes, which keep computing on their last state and are
+    never read). The arithmetic of each lane is that of one problem: CVXOPT's coneqp
+    with Nesterov–Todd scaling and Mehrotra's predictor–corrector (see the
+    module docstring). ``Y[b]`` receives the solution, ``info[b]`` (primal
+    objective + const, complementarity gap sᵀz, relative dual residual),
+    ``status[b]`` and ``iters[b]`` the outcome.
+    """
+    Z0a, NLa, KLa, ELa, LLa, S0a, NRa, LRa, BANDa = DS
+    n = Y.shape[1]
+    nl = Z0a.shape[1]
+    nr = S0a.shape[1]
+    deg = nl + nr
+    order = np.nonzero(todo)[0]
+    count = order.shape[0]
+    if count == 0:
+        return
+    W = max(1, min(width, count))
+    Z0 = np.empty((nl, 4, W))
+    NL = np.empty((nl, 4, n, W))
+    KL = np.empty((nl, n, n, W))
+    S0 = np.empty((nr, W))
+    NR = np.empty((nr, n, W))
+    c = np.empty((n, W))
+    sig = np.empty(W)
+    kap = np.empty(W)
+    const = np.empty(W)
+    cnorm = np.empty(W)
+    hnorm = np.empty(W)
+    active = np.empty(W, dtype=np.bool_)
+    fresh = np.zeros(W, dtype=np.bool_)  # loaded this pass: takes no step yet
+    lit = np.zeros(W, dtype=np.int64)  # iterations of each lane's problem
+    lane = np.empty(W, dtype=np.int64)
+    s = np.empty((nl, 4, W))
+    z = np.empty((nl, 4, W))
+    ds = np.empty((nl, 4, W))
+    dz = np.empty((nl, 4, W))
+    dsa = np.empty((nl, 4, W))
+    dza = np.empty((nl, 4, W))
+    rz = np.empty((nl, 4, W))
+    t = np.empty((nl, 4, W))
+    wbar = np.empty((nl, 4, W))
+    lam = np.empty((nl, 4, W))
+    beta = np.empty((nl, W))
+    sr = np.empty((nr, W))
+    zr = np.empty((nr, W))
+    dsr = np.empty((nr, W))
+    dzr = np.empty((nr, W))
+    dsra = np.empty((nr, W))
+    dzra = np.empty((nr, W))
+    rzr = np.empty((nr, W))
+    tr = np.empty((nr, W))
+    wr = np.empty((nr, W))
+    lamr = np.empty((nr, W))
+    yp = np.empty((n, W))
+    rx = np.empty((n, W))
+    rhs = np.empty((n, W))
+    dy = np.empty((n, W))
+    res = np.empty((n, W))
+    ddy = np.empty((n, W))
+    gu = np.empty((n, W))
+    gw = np.empty((n, W))
+    H = np.empty((n, n, W))
+    Hraw = np.empty((n, n, W))
+    L = np.empty((n, n, W))
+    u = np.empty((4, W))
+    v = np.empty((4, W))
+    dd = np.empty((4, W))
+    pcost = np.empty(W)
+    gap = np.empty(W)
+    pres = np.empty(W)
+    dres = np.empty(W)
+    fabs = np.empty(W)
+    pdone = np.empty(W, dtype=np.bool_)
+    factored = np.empty(W, dtype=np.bool_)
+    refine = np.empty(W)
+    mu = np.empty(W)
+    sigma = np.empty(W)
+    ap = np.empty(W)
+    ap2 = np.empty(W)
+    step = np.empty(W)
+    acc = np.empty(W)
+    uu = np.empty(W)
+    ib2 = np.empty(W)
+    hmax = np.empty(W)
+    nxt = 0  # position in `order` of the next problem to load
+    for q in range(W):
+        _load_lane(q, order[nxt], Z0a, NLa, KLa, S0a, NRa, C, CONST, kappa, Z0, NL, KL, S0, NR, c, sig, kap, const,
+                   cnorm, hnorm, yp, s, z, sr, zr, lane)
+        nxt += 1
+        active[q] = True
+        lit[q] = 0
+    while True:
         # residuals: rx = P y' + c + Gᵀz with G = −N; rz = s + G y' − h = s − (h + N y')
-        pcost = 0.0
+        for q in range(W):
+            pcost[q] = 0.0
+            gap[q] = 0.0
+            pres[q] = 0.0
+            dres[q] = 0.0
         for i in range(n):
-            rx[i] = c[i] + kap * yp[i]
-            pcost += c[i] * yp[i] + 0.5 * kap * yp[i] * yp[i]
-        gap = 0.0
-        hz = 0.0
-        for b in range(nl):
+            for q in range(W):
+                rx[i, q] = c[i, q] + kap[q] * yp[i, q]
+                pcost[q] += c[i, q] * yp[i, q] + 0.5 * kap[q] * yp[i, q] * yp[i, q]
+        for k in range(nl):
             for a in range(4):
-                acc = Z0[b, a] / sig
+                for q in range(W):
+                    acc[q] = Z0[k, a, q] / sig[q]
                 for i in range(n):
-                    acc += NL[b, a, i] * yp[i]
-                rz[b, a] = s[b, a] - acc
-                gap += s[b, a] * z[b, a]
-                hz += Z0[b, a] / sig * z[b, a]
-            for i in range(n):
-                rx[i] -= NL[b, 0, i] * z[b, 0] + NL[b, 1, i] * z[b, 1] + NL[b, 2, i] * z[b, 2] + NL[b, 3, i] * z[b, 3]
+                    for q in range(W):
+                        acc[q] += NL[k, a, i, q] * yp[i, q]
+                for q in range(W):
+                    rz[k, a, q] = s[k, a, q] - acc[q]
+                    gap[q] += s[k, a, q] * z[k, a, q]
+                    pres[q] += rz[k, a, q] * rz[k, a, q]
+                for i in range(n):
+                    for q in range(W):
+                        rx[i, q] -= NL[k, a, i, q] * z[k, a, q]
         for r in range(nr):
-            acc = S0[r] / sig
+            for q in range(W):
+                acc[q] = S0[r, q] / sig[q]
             for i in range(n):
-                acc += NR[r, i] * yp[i]
-                rx[i] -= NR[r, i] * zr[r]
-            rzr[r] = sr[r] - acc
-            gap += sr[r] * zr[r]
-            hz += S0[r] / sig * zr[r]
-        pres = 0.0
-        for b in range(nl):
-            for a in range(4):
-                pres += rz[b, a] * rz[b, a]
-        for r in range(nr):
-            pres += rzr[r] * rzr[r]
-        pres = math.sqrt(pres) / hnorm
-        dres = 0.0
+                for q in range(W):
+                    acc[q] += NR[r, i, q] * yp[i, q]
+                    rx[i, q] -= NR[r, i, q] * zr[r, q]
+            for q in range(W):
+                rzr[r, q] = sr[r, q] - acc[q]
+                gap[q] += sr[r, q] * zr[r, q]
+                pres[q] += rzr[r, q] * rzr[r, q]
         for i in range(n):
-            dres += rx[i] * rx[i]
-        dres = math.sqrt(dres) / cnorm
-        out[0] = sig * pcost + const
-        out[1] = sig * gap
-        out[2] = dres
-        for i in range(n):
-            y[i] = sig * yp[i]
-        fabs = max(abs(sig * pcost + const), 1e-300)
-        primal_done = pres <= GFO_TOL_K and sig * gap <= rtol * fabs
-        if primal_done and dres <= DUAL_TOL:
-            return K.OK, it
-        if it == maxit:
+            for q in range(W):
+                dres[q] += rx[i, q] * rx[i, q]
+        left = 0
+        for q in range(W):
+            fresh[q] = False
+            if not active[q]:
+                continue
+            it = lit[q]
+            pr = math.sqrt(pres[q]) / hnorm[q]
+            dr = math.sqrt(dres[q]) / cnorm[q]
+            f = sig[q] * pcost[q] + const[q]
+            fabs[q] = max(abs(f), 1e-300)
+            pdone[q] = pr <= GFO_TOL_K and sig[q] * gap[q] <= rtol * fabs[q]
+            refine[q] = 1.0 if sig[q] * gap[q] <= REFINE_BELOW * fabs[q] else 0.0
+            if (pdone[q] and dr <= DUAL_TOL) or it == maxit:
+                b = lane[q]
+                status[b] = K.OK if pdone[q] and dr <= DUAL_TOL else K.MAXITER
+                iters[b] = it
+                info[b, 0] = f
+                info[b, 1] = sig[q] * gap[q]
+                info[b, 2] = dr
+                for i in range(n):
+                    Y[b, i] = sig[q] * yp[i, q]
+                active[q] = False
+                if nxt < count:  # the lane takes the next problem; it iterates from the next pass on
+                    _load_lane(q, order[nxt], Z0a, NLa, KLa, S0a, NRa, C, CONST, kappa, Z0, NL, KL, S0, NR, c, sig,
+                               kap, const, cnorm, hnorm, yp, s, z, sr, zr, lane)
+                    nxt += 1
+                    active[q] = True
+                    fresh[q] = True
+                    lit[q] = 0
+                    left += 1
+            else:
+                left += 1
+        if left == 0:
             break
         # Nesterov–Todd scaling and the reduced KKT matrix H = P + Gᵀ W⁻² G
         for i in range(n):
             for j in range(n):
-                H[i, j] = 0.0
-            H[i, i] = kap
-        for b in range(nl):
-            beta[b] = nt_scaling(s[b], z[b], wbar[b])
-            apply_w(wbar[b], beta[b], z[b], lam[b], False)
+                for q in range(W):
+                    H[i, j, q] = 0.0
+            for q in range(W):
+                H[i, i, q] = kap[q]
+        for k in range(nl):
+            for q in range(W):
+                sn = math.sqrt(s[k, 0, q] ** 2 - s[k, 1, q] ** 2 - s[k, 2, q] ** 2 - s[k, 3, q] ** 2)
+                zn = math.sqrt(z[k, 0, q] ** 2 - z[k, 1, q] ** 2 - z[k, 2, q] ** 2 - z[k, 3, q] ** 2)
+                dot = (s[k, 0, q] * z[k, 0, q] + s[k, 1, q] * z[k, 1, q] + s[k, 2, q] * z[k, 2, q]
+                       + s[k, 3, q] * z[k, 3, q]) / (sn * zn)
+                gam = math.sqrt(0.5 * (1.0 + dot))
+                w0 = (s[k, 0, q] / sn + z[k, 0, q] / zn) / (2.0 * gam)
+                kk = 1.0 / math.sqrt(2.0 * (w0 + 1.0))
+                wbar[k, 0, q] = (w0 + 1.0) * kk
+                wbar[k, 1, q] = (s[k, 1, q] / sn - z[k, 1, q] / zn) / (2.0 * gam) * kk
+                wbar[k, 2, q] = (s[k, 2, q] / sn - z[k, 2, q] / zn) / (2.0 * gam) * kk
+                wbar[k, 3, q] = (s[k, 3, q] / sn - z[k, 3, q] / zn) / (2.0 * gam) * kk
+                beta[k, q] = math.sqrt(sn / zn)
+                ib2[q] = 1.0 / (beta[k, q] * beta[k, q])
+            _lanes_w(wbar[k], beta[k], z[k], lam[k])
             # W⁻² = (4(uᵀu) u uᵀ − 2(u w̄ᵀ + w̄ uᵀ) + I)/β² with u = J w̄
-            u[0] = wbar[b, 0]
-            for a in range(1, 4):
-                u[a] = -wbar[b, a]
-            uu = u[0] * u[0] + u[1] * u[1] + u[2] * u[2] + u[3] * u[3]
+            for q in range(W):
+                uu[q] = wbar[k, 0, q] ** 2 + wbar[k, 1, q] ** 2 + wbar[k, 2, q] ** 2 + wbar[k, 3, q] ** 2
             for i in range(n):
-                gu[i] = NL[b, 0, i] * u[0] + NL[b, 1, i] * u[1] + NL[b, 2, i] * u[2] + NL[b, 3, i] * u[3]
-                gw[i] = NL[b, 0, i] * wbar[b, 0] + NL[b, 1, i] * wbar[b, 1] + NL[b, 2, i] * wbar[b, 2] + NL[b, 3, i] * wbar[b, 3]
-            ib2 = 1.0 / (beta[b] * beta[b])
+                for q in range(W):
+                    gu[i, q] = (NL[k, 0, i, q] * wbar[k, 0, q] - NL[k, 1, i, q] * wbar[k, 1, q]
+                                - NL[k, 2, i, q] * wbar[k, 2, q] - NL[k, 3, i, q] * wbar[k, 3, q])
+                    gw[i, q] = (NL[k, 0, i, q] * wbar[k, 0, q] + NL[k, 1, i, q] * wbar[k, 1, q]
+                                + NL[k, 2, i, q] * wbar[k, 2, q] + NL[k, 3, i, q] * wbar[k, 3, q])
             for i in range(n):
-                a4 = 4.0 * uu * gu[i]
-                n0 = 2.0 * NL[b, 0, i]
                 for j in range(i, n):
-                    # NLᵀNL = 2 n₀n₀ᵀ − NLᵀJNL (KL is precomputed)
-                    nn = n0 * NL[b, 0, j] - KL[b, i, j]
-                    H[i, j] += ib2 * (a4 * gu[j] - 2.0 * (gu[i] * gw[j] + gw[i] * gu[j]) + nn)
+                    for q in range(W):
+                        # NLᵀNL = 2 n₀n₀ᵀ − NLᵀJNL (KL is precomputed)
+                        H[i, j, q] += ib2[q] * (4.0 * uu[q] * gu[i, q] * gu[j, q]
+                                                - 2.0 * (gu[i, q] * gw[j, q] + gw[i, q] * gu[j, q])
+                                                + 2.0 * NL[k, 0, i, q] * NL[k, 0, j, q] - KL[k, i, j, q])
         for r in range(nr):
-            wr[r] = math.sqrt(sr[r] / zr[r])
-            lamr[r] = math.sqrt(sr[r] * zr[r])
-            f = zr[r] / sr[r]
+            for q in range(W):
+                wr[r, q] = math.sqrt(sr[r, q] / zr[r, q])
+                lamr[r, q] = math.sqrt(sr[r, q] * zr[r, q])
+                acc[q] = zr[r, q] / sr[r, q]
             for i in range(n):
                 for j in range(i, n):
-                    H[i, j] += f * NR[r, i] * NR[r, j]
-        hmax = 0.0
+                    for q in range(W):
+                        H[i, j, q] += acc[q] * NR[r, i, q] * NR[r, j, q]
+        for q in range(W):
+            hmax[q] = 0.0
         for i in range(n):
-            hmax = max(hmax, H[i, i])
+            for q in range(W):
+                hmax[q] = max(hmax[q], H[i, i, q])
             for j in range(i):
-                H[i, j] = H[j, i]
+                for q in range(W):
+                    H[i, j, q] = H[j, i, q]
         for i in range(n):
             for j in range(n):
-                Hraw[i, j] = H[i, j]
-            H[i, i] += REGULARIZATION * hmax  # static regularisation, as clarabel's
-        if not K.cholesky(H, L):
-            # W⁻² outgrew double precision: the primal point is done if its residual and gap are
-            return (K.OK if primal_done else K.STALLED), it
-        mu = gap / deg
-        sigma = 0.0
-        refine = sig * gap <= REFINE_BELOW * fabs
+                for q in range(W):
+                    Hraw[i, j, q] = H[i, j, q]
+            for q in range(W):
+                H[i, i, q] += REGULARIZATION * hmax[q]  # static regularisation, as clarabel's
+        # lane-wise Cholesky H = L Lᵀ; a failed pivot is replaced by 1 to keep the lane finite
+        for q in range(W):
+            factored[q] = True
+        for j in range(n):
+            for q in range(W):
+                acc[q] = H[j, j, q]
+            for kq in range(j):
+                for q in range(W):
+                    acc[q] -= L[j, kq, q] * L[j, kq, q]
+            for q in range(W):
+                if not acc[q] > 1e-300:
+                    factored[q] = False
+                    acc[q] = 1.0
+                L[j, j, q] = math.sqrt(acc[q])
+            for i in range(j + 1, n):
+                for q in range(W):
+                    acc[q] = H[i, j, q]
+                for kq in range(j):
+                    for q in range(W):
+                        acc[q] -= L[i, kq, q] * L[j, kq, q]
+                for q in range(W):
+                    L[i, j, q] = acc[q] / L[j, j, q]
+        for q in range(W):
+            if active[q] and not fresh[q] and not factored[q]:
+                # W⁻² outgrew double precision: the primal point is done if its residual and gap are
+                b = lane[q]
+                status[b] = K.OK if pdone[q] else K.STALLED
+                iters[b] = lit[q]
+                info[b, 0] = sig[q] * pcost[q] + const[q]
+                info[b, 1] = sig[q] * gap[q]
+                info[b, 2] = math.sqrt(dres[q]) / cnorm[q]
+                for i in range(n):
+                    Y[b, i] = sig[q] * yp[i, q]
+                active[q] = False
+                if nxt < count:
+                    _load_lane(q, order[nxt], Z0a, NLa, KLa, S0a, NRa, C, CONST, kappa, Z0, NL, KL, S0, NR, c, sig,
+                               kap, const, cnorm, hnorm, yp, s, z, sr, zr, lane)
+                    nxt += 1
+                    active[q] = True
+                    fresh[q] = True
+                    lit[q] = 0
+            mu[q] = gap[q] / deg
+            sigma[q] = 0.0
         for phase in range(2):
             # right-hand side d_s of λ ∘ (W Δz + W⁻¹ Δs) = d_s; then t = rz + W(λ⧵d_s)
-            for b in range(nl):
+            for k in range(nl):
                 if phase == 0:
                     # d_s = −λ∘λ, so W(λ⧵d_s) = −W λ = −s
                     for a in range(4):
-                        t[b, a] = rz[b, a] - s[b, a]
+                        for q in range(W):
+                            t[k, a, q] = rz[k, a, q] - s[k, a, q]
                 else:
-                    apply_w(wbar[b], beta[b], dsa[b], u, True)  # W⁻¹Δs_aff
-                    apply_w(wbar[b], beta[b], dza[b], v, False)  # W Δz_aff
-                    lamsq0 = lam[b, 0] ** 2 + lam[b, 1] ** 2 + lam[b, 2] ** 2 + lam[b, 3] ** 2
-                    uv0 = u[0] * v[0] + u[1] * v[1] + u[2] * v[2] + u[3] * v[3]
-                    dd[0] = -lamsq0 - uv0 + sigma * mu
-                    for a in range(1, 4):
-                        dd[a] = -2.0 * lam[b, 0] * lam[b, a] - (u[0] * v[a] + v[0] * u[a])
-                    jordan_divide(lam[b], dd, v)
-                    apply_w(wbar[b], beta[b], v, u, False)
+                    _lanes_winv(wbar[k], beta[k], dsa[k], u)  # W⁻¹Δs_aff
+                    _lanes_w(wbar[k], beta[k], dza[k], v)  # W Δz_aff
+                    for q in range(W):
+                        l0 = lam[k, 0, q]
+                        l1 = lam[k, 1, q]
+                        l2 = lam[k, 2, q]
+                        l3 = lam[k, 3, q]
+                        d0 = (-(l0 * l0 + l1 * l1 + l2 * l2 + l3 * l3)
+                              - (u[0, q] * v[0, q] + u[1, q] * v[1, q] + u[2, q] * v[2, q] + u[3, q] * v[3, q])
+                              + sigma[q] * mu[q])
+                        d1 = -2.0 * l0 * l1 - (u[0, q] * v[1, q] + v[0, q] * u[1, q])
+                        d2 = -2.0 * l0 * l2 - (u[0, q] * v[2, q] + v[0, q] * u[2, q])
+                        d3 = -2.0 * l0 * l3 - (u[0, q] * v[3, q] + v[0, q] * u[3, q])
+                        # λ⧵d: the x with λ ∘ x = d (x∘y = (xᵀy, x0 y1 + y0 x1))
+                        x0 = (l0 * d0 - l1 * d1 - l2 * d2 - l3 * d3) / (l0 * l0 - l1 * l1 - l2 * l2 - l3 * l3)
+                        dd[0, q] = x0
+                        dd[1, q] = (d1 - x0 * l1) / l0
+                        dd[2, q] = (d2 - x0 * l2) / l0
+                        dd[3, q] = (d3 - x0 * l3) / l0
+                    _lanes_w(wbar[k], beta[k], dd, u)
                     for a in range(4):
-                        t[b, a] = rz[b, a] + u[a]
+                        for q in range(W):
+                            t[k, a, q] = rz[k, a, q] + u[a, q]
             for r in range(nr):
-                if phase == 0:
-                    tr[r] = rzr[r] - sr[r]
-                else:
-                    dd0 = -lamr[r] * lamr[r] - (dsra[r] / wr[r]) * (dzra[r] * wr[r]) + sigma * mu
-                    tr[r] = rzr[r] + wr[r] * dd0 / lamr[r]
+                for q in range(W):
+                    if phase == 0:
+                        tr[r, q] = rzr[r, q] - sr[r, q]
+                    else:
+                        d0 = -lamr[r, q] * lamr[r, q] - (dsra[r, q] / wr[r, q]) * (dzra[r, q] * wr[r, q]) + sigma[q] * mu[q]
+                        tr[r, q] = rzr[r, q] + wr[r, q] * d0 / lamr[r, q]
             # Δy = H⁻¹(−rx − Gᵀ W⁻² t); with G = −N: −Gᵀ W⁻² t = Nᵀ W⁻² t
             for i in range(n):
-                rhs[i] = -rx[i]
-            for b in range(nl):
-                apply_w(wbar[b], beta[b], t[b], u, True)
-                apply_w(wbar[b], beta[b], u, v, True)  # W⁻² t
-                for a in range(4):
-                    dz[b, a] = v[a]
+                for q in range(W):
+                    rhs[i, q] = -rx[i, q]
+            for k in range(nl):
+                _lanes_winv(wbar[k], beta[k], t[k], u)
+                _lanes_winv(wbar[k], beta[k], u, dz[k])  # W⁻² t
                 for i in range(n):
-                    rhs[i] += NL[b, 0, i] * v[0] + NL[b, 1, i] * v[1] + NL[b, 2, i] * v[2] + NL[b, 3, i] * v[3]
+                    for q in range(W):
+                        rhs[i, q] += (NL[k, 0, i, q] * dz[k, 0, q] + NL[k, 1, i, q] * dz[k, 1, q]
+                                      + NL[k, 2, i, q] * dz[k, 2, q] + NL[k, 3, i, q] * dz[k, 3, q])
             for r in range(nr):
-                dzr[r] = tr[r] * zr[r] / sr[r]
+                for q in range(W):
+                    dzr[r, q] = tr[r, q] * zr[r, q] / sr[r, q]
                 for i in range(n):
-                    rhs[i] += NR[r, i] * dzr[r]
-            K.chol_solve(L, rhs, dy)
-            for _ in range(REFINEMENT_STEPS if refine else 0):  # iterative refinement, once H is ill-conditioned
+                    for q in range(W):
+                        rhs[i, q] += NR[r, i, q] * dzr[r, q]
+            _lanes_chol_solve(L, rhs, dy, acc)
+            for _ in range(REFINEMENT_STEPS):  # iterative refinement, once H is ill-conditioned
                 for i in range(n):
-                    acc = rhs[i]
+                    for q in range(W):
+                        res[i, q] = rhs[i, q]
                     for j in range(n):
-                        acc -= Hraw[i, j] * dy[j]
-                    res[i] = acc
-                K.chol_solve(L, res, ddy)
+                        for q in range(W):
+                            res[i, q] -= Hraw[i, j, q] * dy[j, q]
+                _lanes_chol_solve(L, res, ddy, acc)
                 for i in range(n):
-                    dy[i] += ddy[i]
+                    for q in range(W):
+                        if refine[q] != 0.0:
+                            dy[i, q] += ddy[i, q]
             # Δz = W⁻²(G Δy + t) = W⁻²(t − N Δy); Δs from the linear equation, Δs = N Δy − rz,
             # which keeps the primal residual exactly (1 − α)·rz (W² Δz loses digits near the optimum)
-            for b in range(nl):
+            for k in range(nl):
                 for a in range(4):
-                    acc = 0.0
+                    for q in range(W):
+                        acc[q] = 0.0
                     for i in range(n):
-                        acc += NL[b, a, i] * dy[i]
-                    v[a] = -acc
-                    ds[b, a] = acc - rz[b, a]
-                apply_w(wbar[b], beta[b], v, u, True)
-                apply_w(wbar[b], beta[b], u, v, True)
+                        for q in range(W):
+                            acc[q] += NL[k, a, i, q] * dy[i, q]
+                    for q in range(W):
+                        v[a, q] = -acc[q]
+                        ds[k, a, q] = acc[q] - rz[k, a, q]
+                _lanes_winv(wbar[k], beta[k], v, u)
+                _lanes_winv(wbar[k], beta[k], u, v)
                 for a in range(4):
-                    dz[b, a] += v[a]
+                    for q in range(W):
+                        dz[k, a, q] += v[a, q]
             for r in range(nr):
-                acc = 0.0
+                for q in range(W):
+                    acc[q] = 0.0
                 for i in range(n):
-                    acc += NR[r, i] * dy[i]
-                dzr[r] += -acc * zr[r] / sr[r]
-                dsr[r] = acc - rzr[r]
-            ap = min(K.max_step(s, ds, sr, dsr), K.max_step(z, dz, zr, dzr))
+                    for q in range(W):
+                        acc[q] += NR[r, i, q] * dy[i, q]
+                for q in range(W):
+                    dzr[r, q] += -acc[q] * zr[r, q] / sr[r, q]
+                    dsr[r, q] = acc[q] - rzr[r, q]
+            _lanes_max_step(s, ds, sr, dsr, ap)
+            _lanes_max_step(z, dz, zr, dzr, ap2)
+            for q in range(W):
+                ap[q] = min(ap[q], ap2[q])
             if phase == 0:
-                a_aff = min(1.0, ap)
-                sigma = (1.0 - a_aff) ** 3
-                for b in range(nl):
+                for q in range(W):
+                    a_aff = min(1.0, ap[q])
+                    sigma[q] = (1.0 - a_aff) ** 3
+                for k in range(nl):
                     for a in range(4):
-                        dsa[b, a] = ds[b, a]
-                        dza[b, a] = dz[b, a]
+                        for q in range(W):
+                            dsa[k, a, q] = ds[k, a, q]
+                            dza[k, a, q] = dz[k, a, q]
                 for r in range(nr):
-                    dsra[r] = dsr[r]
-                    dzra[r] = dzr[r]
-        step = min(1.0, STEP_FRACTION * ap)
+                    for q in range(W):
+                        dsra[r, q] = dsr[r, q]
+                        dzra[r, q] = dzr[r, q]
+        for q in range(W):
+            if active[q] and not fresh[q]:
+                step[q] = min(1.0, STEP_FRACTION * ap[q])
+                lit[q] += 1
+            else:
+                step[q] = 0.0
+        # a lane that takes no step is left exactly as it is: its direction may be
+        # inf or nan (computed from a finished problem's residuals), and 0·nan is nan
         for i in range(n):
-            yp[i] += step * dy[i]
-        for b in range(nl):
+            for q in range(W):
+                if step[q] != 0.0:
+                    yp[i, q] += step[q] * dy[i, q]
+        for k in range(nl):
             for a in range(4):
-                s[b, a] += step * ds[b, a]
-                z[b, a] += step * dz[b, a]
+                for q in range(W):
+                    if step[q] != 0.0:
+                        s[k, a, q] += step[q] * ds[k, a, q]
+                        z[k, a, q] += step[q] * dz[k, a, q]
         for r in range(nr):
-            sr[r] += step * dsr[r]
-            zr[r] += step * dzr[r]
-    return K.MAXITER, maxit
-
-
-@njit(cache=True, error_model="numpy")
-def pd_socp_all(Y, DS, C, kappa, CONST, rtol, maxit, todo, status, iters, info):
-    for b in range(Y.shape[0]):
-        if todo[b]:
-            status[b], iters[b] = pd_socp(Y[b], K.problem(DS, b), C[b], kappa, CONST[b], rtol, maxit, info[b])
+            for q in range(W):
+                if step[q] != 0.0:
+                    sr[r, q] += step[q] * dsr[r, q]
+                    zr[r, q] += step[q] * dzr[r, q]
 
 
 def run(R, Y, todo, status, iters, info) -> None:
@@ -386,7 +613,7 @@ def run(R, Y, todo, status, iters, info) -> None:
     if R.programs[0].objective in LMI_OBJECTIVES:
         newton_.run(R, Y, todo, status, iters, info, exact=1)
         return
-    pd_socp_all(Y, R.D, R.c, R.kappa, R.const, GFO_GAP_RTOL, GFO_MAXIT, todo, status, iters, info)
+    pd_socp_lanes(Y, R.D, R.c, R.kappa, R.const, GFO_GAP_RTOL, GFO_MAXIT, todo, status, iters, info, LANES)
 
 
 #: the SOCPs need no interior start (the primal–dual method starts infeasible)

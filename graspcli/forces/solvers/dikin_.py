@@ -71,7 +71,7 @@ def dikin(y, D, c, kappa, beta, gamma, tol, maxit, out):
     for it in range(maxit):
         f, active = K.evaluate(y, D, c, kappa, 1.0, beta, gamma, 1, g, H)
         K.evaluate(y, every_row, zero, 0.0, 0.0, 1.0, 0.0, 2, gm, Hm)
-        if not K.cholesky(Hm, L):
+        if not K.safe_cholesky(Hm, L):
             return K.STALLED, it
         K.chol_solve(L, g, d)
         dec = 0.0
@@ -89,7 +89,7 @@ def dikin(y, D, c, kappa, beta, gamma, tol, maxit, out):
             return K.STALLED, it
         for i in range(n):
             d[i] /= nrm
-        alpha, _f = K.exact_line_search(y, d, D, c, kappa, 1.0, beta, gamma, zb, dzb, sr, dsr, 1.0 - 1e-9)
+        alpha = K.exact_line_search(y, d, D, c, kappa, 1.0, beta, gamma, zb, dzb, sr, dsr, 1.0 - 1e-9)
         if alpha == 0.0:
             lam2 = K.newton_decrement(y, D, c, kappa, 1.0, beta, gamma, gm, H, L, w)
             out[0], out[1], out[2] = f, lam2, active
