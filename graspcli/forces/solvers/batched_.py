@@ -54,15 +54,18 @@ REFINEMENT_STEPS = 1
 #: W⁻² is mild and the plain Cholesky solve is accurate enough.
 REFINE_BELOW = 1e-5
 
+#: With the primal point done, a dual residual that has not fallen below this
+#: fraction of its best value for DUAL_STALL_ITERATIONS iterations has stalled.
+DUAL_STALL_FACTOR = 0.9
+DUAL_STALL_ITERATIONS = 5
+
 #: Relative static regularisation of the reduced KKT matrix (keeps the
 #: Cholesky factorisation defined as W⁻² grows without bound).
 REGULARIZATION = 1e-13
 
 
-#: Problems solved in lockstep by :func:`pd_socp_lanes` (the SIMD width the
-#: compiler vectorises the inner loops over; 8 doubles = one AVX-512 register,
-#: two AVX2 ones). Measured in benchmarks/gfo.py against one problem per call.
-LANES = 32
+#: Problems solved side by side by :func:`pd_socp_lanes`.
+LANES = K.LANES
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -137,7 +140,7 @@ def _lanes_chol_solve(L, b, x, tmp):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _load_lane(q, b, Z0a, NLa, KLa, S0a, NRa, C, CONST, kappa, Z0, NL, KL, S0, NR, c, sig, kap, const, cnorm, hnorm,
+def _load_lane(q, b, Z0a, NLa, S0a, NRa, C, CONST, kappa, Z0, NL, S0, NR, c, sig, kap, const, cnorm, hnorm,
                yp, s, z, sr, zr, lane):
     """Problem b into lane q of :func:`pd_socp_lanes`: its data, scaling and starting point."""
     nl, n, nr = Z0.shape[0], NL.shape[2], S0.shape[0]
@@ -149,9 +152,6 @@ def _load_lane(q, b, Z0a, NLa, KLa, S0a, NRa, C, CONST, kappa, Z0, NL, KL, S0, N
             sg = max(sg, abs(Z0a[b, k, a]))
             for i in range(n):
                 NL[k, a, i, q] = NLa[b, k, a, i]
-        for i in range(n):
-            for j in range(n):
-                KL[k, i, j, q] = KLa[b, k, i, j]
     for r in range(nr):
         S0[r, q] = S0a[b, r]
         sg = max(sg, abs(S0a[b, r]))
@@ -209,7 +209,7 @@ def pd_socp_lanes(Y, DS, C, kappa, CONST, rtol, maxit, todo, status, iters, info
     objective + const, complementarity gap sᵀz, relative dual residual),
     ``status[b]`` and ``iters[b]`` the outcome.
     """
-    Z0a, NLa, KLa, ELa, LLa, S0a, NRa, LRa, BANDa = DS
+    Z0a, NLa, _KL, _EL, _LL, S0a, NRa, _LR, _BAND = DS
     n = Y.shape[1]
     nl = Z0a.shape[1]
     nr = S0a.shape[1]
@@ -221,7 +221,7 @@ def pd_socp_lanes(Y, DS, C, kappa, CONST, rtol, maxit, todo, status, iters, info
     W = max(1, min(width, count))
     Z0 = np.empty((nl, 4, W))
     NL = np.empty((nl, 4, n, W))
-    KL = np.empty((nl, n, n, W))
+    M = np.empty((4, n, W))
     S0 = np.empty((nr, W))
     NR = np.empty((nr, n, W))
     c = np.empty((n, W))
@@ -233,6 +233,8 @@ def pd_socp_lanes(Y, DS, C, kappa, CONST, rtol, maxit, todo, status, iters, info
     active = np.empty(W, dtype=np.bool_)
     fresh = np.zeros(W, dtype=np.bool_)  # loaded this pass: takes no step yet
     lit = np.zeros(W, dtype=np.int64)  # iterations of each lane's problem
+    stalls = np.zeros(W, dtype=np.int64)  # iterations since the dual residual last fell
+    dbest = np.empty(W)
     lane = np.empty(W, dtype=np.int64)
     s = np.empty((nl, 4, W))
     z = np.empty((nl, 4, W))
@@ -261,8 +263,6 @@ def pd_socp_lanes(Y, DS, C, kappa, CONST, rtol, maxit, todo, status, iters, info
     dy = np.empty((n, W))
     res = np.empty((n, W))
     ddy = np.empty((n, W))
-    gu = np.empty((n, W))
-    gw = np.empty((n, W))
     H = np.empty((n, n, W))
     Hraw = np.empty((n, n, W))
     L = np.empty((n, n, W))
@@ -283,16 +283,16 @@ def pd_socp_lanes(Y, DS, C, kappa, CONST, rtol, maxit, todo, status, iters, info
     ap2 = np.empty(W)
     step = np.empty(W)
     acc = np.empty(W)
-    uu = np.empty(W)
-    ib2 = np.empty(W)
     hmax = np.empty(W)
     nxt = 0  # position in `order` of the next problem to load
     for q in range(W):
-        _load_lane(q, order[nxt], Z0a, NLa, KLa, S0a, NRa, C, CONST, kappa, Z0, NL, KL, S0, NR, c, sig, kap, const,
+        _load_lane(q, order[nxt], Z0a, NLa, S0a, NRa, C, CONST, kappa, Z0, NL, S0, NR, c, sig, kap, const,
                    cnorm, hnorm, yp, s, z, sr, zr, lane)
         nxt += 1
         active[q] = True
         lit[q] = 0
+        stalls[q] = 0
+        dbest[q] = math.inf
     while True:
         # residuals: rx = P y' + c + Gᵀz with G = −N; rz = s + G y' − h = s − (h + N y')
         for q in range(W):
@@ -344,9 +344,18 @@ def pd_socp_lanes(Y, DS, C, kappa, CONST, rtol, maxit, todo, status, iters, info
             fabs[q] = max(abs(f), 1e-300)
             pdone[q] = pr <= GFO_TOL_K and sig[q] * gap[q] <= rtol * fabs[q]
             refine[q] = 1.0 if sig[q] * gap[q] <= REFINE_BELOW * fabs[q] else 0.0
-            if (pdone[q] and dr <= DUAL_TOL) or it == maxit:
+            if pdone[q]:
+                # W⁻² grows without bound at the optimum; once the dual residual stops
+                # falling, the primal point (residual and gap certified) is the answer
+                if dr < DUAL_STALL_FACTOR * dbest[q]:
+                    dbest[q] = dr
+                    stalls[q] = 0
+                else:
+                    stalls[q] += 1
+            done = pdone[q] and (dr <= DUAL_TOL or stalls[q] >= DUAL_STALL_ITERATIONS)
+            if done or it == maxit:
                 b = lane[q]
-                status[b] = K.OK if pdone[q] and dr <= DUAL_TOL else K.MAXITER
+                status[b] = K.OK if done else K.MAXITER
                 iters[b] = it
                 info[b, 0] = f
                 info[b, 1] = sig[q] * gap[q]
@@ -355,12 +364,14 @@ def pd_socp_lanes(Y, DS, C, kappa, CONST, rtol, maxit, todo, status, iters, info
                     Y[b, i] = sig[q] * yp[i, q]
                 active[q] = False
                 if nxt < count:  # the lane takes the next problem; it iterates from the next pass on
-                    _load_lane(q, order[nxt], Z0a, NLa, KLa, S0a, NRa, C, CONST, kappa, Z0, NL, KL, S0, NR, c, sig,
+                    _load_lane(q, order[nxt], Z0a, NLa, S0a, NRa, C, CONST, kappa, Z0, NL, S0, NR, c, sig,
                                kap, const, cnorm, hnorm, yp, s, z, sr, zr, lane)
                     nxt += 1
                     active[q] = True
                     fresh[q] = True
                     lit[q] = 0
+                    stalls[q] = 0
+                    dbest[q] = math.inf
                     left += 1
             else:
                 left += 1
@@ -387,24 +398,22 @@ def pd_socp_lanes(Y, DS, C, kappa, CONST, rtol, maxit, todo, status, iters, info
                 wbar[k, 2, q] = (s[k, 2, q] / sn - z[k, 2, q] / zn) / (2.0 * gam) * kk
                 wbar[k, 3, q] = (s[k, 3, q] / sn - z[k, 3, q] / zn) / (2.0 * gam) * kk
                 beta[k, q] = math.sqrt(sn / zn)
-                ib2[q] = 1.0 / (beta[k, q] * beta[k, q])
             _lanes_w(wbar[k], beta[k], z[k], lam[k])
-            # W⁻² = (4(uᵀu) u uᵀ − 2(u w̄ᵀ + w̄ uᵀ) + I)/β² with u = J w̄
-            for q in range(W):
-                uu[q] = wbar[k, 0, q] ** 2 + wbar[k, 1, q] ** 2 + wbar[k, 2, q] ** 2 + wbar[k, 3, q] ** 2
+            # the block's NLᵀ W⁻² NL = MᵀM with M = W⁻¹ NL: positive semidefinite by construction
             for i in range(n):
                 for q in range(W):
-                    gu[i, q] = (NL[k, 0, i, q] * wbar[k, 0, q] - NL[k, 1, i, q] * wbar[k, 1, q]
-                                - NL[k, 2, i, q] * wbar[k, 2, q] - NL[k, 3, i, q] * wbar[k, 3, q])
-                    gw[i, q] = (NL[k, 0, i, q] * wbar[k, 0, q] + NL[k, 1, i, q] * wbar[k, 1, q]
-                                + NL[k, 2, i, q] * wbar[k, 2, q] + NL[k, 3, i, q] * wbar[k, 3, q])
+                    tq = 2.0 * (wbar[k, 0, q] * NL[k, 0, i, q] - wbar[k, 1, q] * NL[k, 1, i, q]
+                                - wbar[k, 2, q] * NL[k, 2, i, q] - wbar[k, 3, q] * NL[k, 3, i, q])
+                    ib = 1.0 / beta[k, q]
+                    M[0, i, q] = (tq * wbar[k, 0, q] - NL[k, 0, i, q]) * ib
+                    M[1, i, q] = (NL[k, 1, i, q] - tq * wbar[k, 1, q]) * ib
+                    M[2, i, q] = (NL[k, 2, i, q] - tq * wbar[k, 2, q]) * ib
+                    M[3, i, q] = (NL[k, 3, i, q] - tq * wbar[k, 3, q]) * ib
             for i in range(n):
                 for j in range(i, n):
                     for q in range(W):
-                        # NLᵀNL = 2 n₀n₀ᵀ − NLᵀJNL (KL is precomputed)
-                        H[i, j, q] += ib2[q] * (4.0 * uu[q] * gu[i, q] * gu[j, q]
-                                                - 2.0 * (gu[i, q] * gw[j, q] + gw[i, q] * gu[j, q])
-                                                + 2.0 * NL[k, 0, i, q] * NL[k, 0, j, q] - KL[k, i, j, q])
+                        H[i, j, q] += (M[0, i, q] * M[0, j, q] + M[1, i, q] * M[1, j, q]
+                                       + M[2, i, q] * M[2, j, q] + M[3, i, q] * M[3, j, q])
         for r in range(nr):
             for q in range(W):
                 wr[r, q] = math.sqrt(sr[r, q] / zr[r, q])
@@ -463,12 +472,14 @@ def pd_socp_lanes(Y, DS, C, kappa, CONST, rtol, maxit, todo, status, iters, info
                     Y[b, i] = sig[q] * yp[i, q]
                 active[q] = False
                 if nxt < count:
-                    _load_lane(q, order[nxt], Z0a, NLa, KLa, S0a, NRa, C, CONST, kappa, Z0, NL, KL, S0, NR, c, sig,
+                    _load_lane(q, order[nxt], Z0a, NLa, S0a, NRa, C, CONST, kappa, Z0, NL, S0, NR, c, sig,
                                kap, const, cnorm, hnorm, yp, s, z, sr, zr, lane)
                     nxt += 1
                     active[q] = True
                     fresh[q] = True
                     lit[q] = 0
+                    stalls[q] = 0
+                    dbest[q] = math.inf
             mu[q] = gap[q] / deg
             sigma[q] = 0.0
         for phase in range(2):
