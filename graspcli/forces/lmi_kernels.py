@@ -427,14 +427,14 @@ def newton(y, D, c, kappa, t, beta, gamma, atol, rtol, maxit, exact, out, stop_i
     d = np.empty(n)
     yt = np.empty(n)
     zb, dzb, sr, dsr = line_workspace(nl, nr)
-    f, active = evaluate(y, D, c, kappa, t, beta, gamma, 0, g, H)
+    f, active = evaluate(y, D, c, kappa, t, beta, gamma, 2, g, H)
     if f == _INF:
         return INFEASIBLE, 0
     if exact == 1:
         # HHM02's damped step handles a far start by itself (measured: fewer
         # iterations without this); the exact search is better off near the load's scale
         rescale(y, D, c, kappa, t, beta, gamma, zb, dzb, sr, dsr, d)
-    f, active = evaluate(y, D, c, kappa, t, beta, gamma, 2, g, H)
+        f, active = evaluate(y, D, c, kappa, t, beta, gamma, 2, g, H)
     for it in range(maxit):
         if not safe_cholesky(H, L):
             out[0], out[1], out[2] = f, _INF, active
@@ -460,7 +460,8 @@ def newton(y, D, c, kappa, t, beta, gamma, atol, rtol, maxit, exact, out, stop_i
             for _ in range(60):
                 for i in range(n):
                     yt[i] = y[i] + alpha * d[i]
-                fn, _a = evaluate(yt, D, c, kappa, t, beta, gamma, 0, g, H)
+                # g and H at the trial point: the step is almost always accepted, and then they are the next ones
+                fn, act = evaluate(yt, D, c, kappa, t, beta, gamma, 2, g, H)
                 # Armijo, or a rounding-level step once λ² is tiny
                 if fn <= f - 0.25 * alpha * lam2 or (lam2 < 1e-6 and fn <= f + 4e-16 * abs(f)):
                     accepted = True
@@ -470,11 +471,14 @@ def newton(y, D, c, kappa, t, beta, gamma, atol, rtol, maxit, exact, out, stop_i
                 return STALLED, it
             for i in range(n):
                 y[i] = yt[i]
+            f, active = fn, act
         if stop_index >= 0 and y[stop_index] < 0.0:
-            f, active = evaluate(y, D, c, kappa, t, beta, gamma, 0, g, H)
+            if exact == 1:
+                f, active = evaluate(y, D, c, kappa, t, beta, gamma, 0, g, H)
             out[0], out[1], out[2] = f, lam2, active
             return OK, it + 1
-        f, active = evaluate(y, D, c, kappa, t, beta, gamma, 2, g, H)
+        if exact == 1:
+            f, active = evaluate(y, D, c, kappa, t, beta, gamma, 2, g, H)
     out[0], out[1], out[2] = f, lam2, active
     return MAXITER, maxit
 

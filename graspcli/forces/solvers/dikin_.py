@@ -67,10 +67,18 @@ def dikin(y, D, c, kappa, beta, gamma, tol, maxit, out):
     d = np.empty(n)
     w = np.empty(n)
     zb, dzb, sr, dsr = K.line_workspace(nl, nr)
+    # for the analytic centre with every row always active, f's own Hessian is the metric
+    own_metric = beta == 1.0 and gamma == 0.0 and kappa == 0.0
+    for r in range(nr):
+        if BAND[r] != np.inf:
+            own_metric = False
     K.rescale(y, D, c, kappa, 1.0, beta, gamma, zb, dzb, sr, dsr, d)
     for it in range(maxit):
-        f, active = K.evaluate(y, D, c, kappa, 1.0, beta, gamma, 1, g, H)
-        K.evaluate(y, every_row, zero, 0.0, 0.0, 1.0, 0.0, 2, gm, Hm)
+        if own_metric:
+            f, active = K.evaluate(y, D, c, kappa, 1.0, beta, gamma, 2, g, Hm)
+        else:
+            f, active = K.evaluate(y, D, c, kappa, 1.0, beta, gamma, 1, g, H)
+            K.evaluate(y, every_row, zero, 0.0, 0.0, 1.0, 0.0, 2, gm, Hm)
         if not K.safe_cholesky(Hm, L):
             return K.STALLED, it
         K.chol_solve(L, g, d)
@@ -79,19 +87,22 @@ def dikin(y, D, c, kappa, beta, gamma, tol, maxit, out):
             d[i] = -d[i]
             dec -= g[i] * d[i]
         if it % CHECK_EVERY == 0 or dec <= 2.0 * tol * (1.0 + abs(f)):
-            lam2 = K.newton_decrement(y, D, c, kappa, 1.0, beta, gamma, gm, H, L, w)
+            lam2 = dec if own_metric else K.newton_decrement(y, D, c, kappa, 1.0, beta, gamma, gm, H, L, w)
             out[0], out[1], out[2] = f, lam2, active
             if lam2 <= 2.0 * tol * (1.0 + abs(f)):
                 return K.OK, it
-        K.line_setup(y, d, D, zb, dzb, sr, dsr)
-        nrm = math.sqrt(dikin_norm2(zb, dzb, sr, dsr))
+        if own_metric:  # ‖d‖²_g = dᵀ H d = gᵀH⁻¹g
+            nrm = math.sqrt(dec)
+        else:
+            K.line_setup(y, d, D, zb, dzb, sr, dsr)
+            nrm = math.sqrt(dikin_norm2(zb, dzb, sr, dsr))
         if not nrm > 0.0:
             return K.STALLED, it
         for i in range(n):
             d[i] /= nrm
         alpha = K.exact_line_search(y, d, D, c, kappa, 1.0, beta, gamma, zb, dzb, sr, dsr, 1.0 - 1e-9)
         if alpha == 0.0:
-            lam2 = K.newton_decrement(y, D, c, kappa, 1.0, beta, gamma, gm, H, L, w)
+            lam2 = dec if own_metric else K.newton_decrement(y, D, c, kappa, 1.0, beta, gamma, gm, H, L, w)
             out[0], out[1], out[2] = f, lam2, active
             return (K.OK if lam2 <= 2.0 * tol * (1.0 + abs(f)) else K.STALLED), it
         for i in range(n):
