@@ -61,12 +61,14 @@ def time_clarabel(programs):
     settings.verbose = False
     settings.max_threads = 1
     data = [clarabel_data(p) for p in programs]
-    times, values = [], []
-    for P, q, A, b, cones in data:
-        t = time.perf_counter()
-        sol = clarabel.DefaultSolver(P, q, A, b, cones, settings).solve()
-        times.append(time.perf_counter() - t)
-        values.append(sol.obj_val)
+    times, values = [np.inf] * len(data), []
+    for rep in range(3):  # each problem's best of 3 solves, then the median over problems
+        for i, (P, q, A, b, cones) in enumerate(data):
+            t = time.perf_counter()
+            sol = clarabel.DefaultSolver(P, q, A, b, cones, settings).solve()
+            times[i] = min(times[i], time.perf_counter() - t)
+            if rep == 0:
+                values.append(sol.obj_val)
     return 1e6 * statistics.median(times), values
 
 
@@ -91,29 +93,32 @@ def time_cvxpy(systems):
     return 1e6 * statistics.median(times)
 
 
-def time_kernel(programs, method):
+def time_kernel(programs, method, repeat=3):
     """(µs per solve, median iterations) of start points + the method's kernel over one stacked batch.
 
     The reduction (batched SVD of G and the stacking of the programs) is excluded here.
+    Best of ``repeat`` runs: the machine's noise only ever adds time.
     """
     from importlib import import_module
 
     (R,) = reduce_batch(programs)
-    t = time.perf_counter()
-    Y, status, _ = start_points(R, method)
-    ok = status == 0
-    st = np.zeros(R.size, dtype=np.int64)
-    its = np.zeros(R.size, dtype=np.int64)
-    info = np.zeros((R.size, 3))
-    import_module(KERNEL_MODULES[method]).run(R, Y, ok, st, its, info)
-    dt = time.perf_counter() - t
+    best = np.inf
+    for _ in range(repeat):
+        t = time.perf_counter()
+        Y, status, _ = start_points(R, method)
+        ok = status == 0
+        st = np.zeros(R.size, dtype=np.int64)
+        its = np.zeros(R.size, dtype=np.int64)
+        info = np.zeros((R.size, 3))
+        import_module(KERNEL_MODULES[method]).run(R, Y, ok, st, its, info)
+        best = min(best, time.perf_counter() - t)
     failed = int(np.sum(st[ok] != 0))
     if failed:
         print(f"{method}: {failed} of {R.size} problems did not converge", file=sys.stderr)
-    return 1e6 * dt / R.size, float(np.median(its))
+    return 1e6 * best / R.size, float(np.median(its))
 
 
-def time_batched(programs):
+def time_batched(programs, repeat=3):
     """(µs per solve of the numerical pipeline, µs per solve end to end, failures).
 
     The numerical pipeline is everything after the programs' arrays are stacked
@@ -127,17 +132,20 @@ def time_batched(programs):
 
     arrays, model = B.stack_models(programs)
     n = len(programs)
-    t0 = time.perf_counter()
-    (R,) = B.reduce_stacked(programs, arrays, model)
-    Y, status, _ = B.start_points(R, "batched")
-    st = np.zeros(n, dtype=np.int64)
-    its = np.zeros(n, dtype=np.int64)
-    info = np.zeros((n, 3))
-    batched_.run(R, Y, status == 0, st, its, info)
+    best = np.inf
+    for _ in range(repeat):  # best of repeat: the machine's noise only ever adds time
+        t0 = time.perf_counter()
+        (R,) = B.reduce_stacked(programs, arrays, model)
+        Y, status, _ = B.start_points(R, "batched")
+        st = np.zeros(n, dtype=np.int64)
+        its = np.zeros(n, dtype=np.int64)
+        info = np.zeros((n, 3))
+        batched_.run(R, Y, status == 0, st, its, info)
+        best = min(best, time.perf_counter() - t0)
     t1 = time.perf_counter()
     sols = solve_batch(programs)
     t2 = time.perf_counter()
-    return 1e6 * (t1 - t0) / n, 1e6 * (t2 - t1) / n, sum(not s.ok for s in sols)
+    return 1e6 * best / n, 1e6 * (t2 - t1) / n, sum(not s.ok for s in sols)
 
 
 def main() -> None:
@@ -184,20 +192,23 @@ def fmt(v, w=8, d=1):
 
 
 def print_table(rows, args) -> None:
-    print(f"Median time per solve [µs]; batched over {args.batch} problems, seed methods over {args.single} (analytic centre).")
-    print("ratio = clarabel direct (min Σfn) / batched (min Σfn); seeds× = 2000 µs / slowest seed method;")
+    print(f"Time per solve [µs]: cvxpy and clarabel the median over problems of each one's best of 3 solves; the seed methods (over {args.single}")
+    print(f"problems, analytic centre) and the batched solver (over {args.batch}) the best of 3 runs over the batch.")
+    print("ratio = clarabel direct (min Σfn) / batched (min Σfn); seeds× = 2000 µs / slowest of the three methods")
+    print("timed in the seeds' table (newton HHM02, int.pt HTL00, dikin BFM98); g.fl× = 2000 µs / gradient_flow")
+    print("(DEXMART's first-order flow, not in that table);")
     print("fails = batched problems reported failed (Σfn / ‖x‖² / AC) out of the batch; err = max relative")
     print("difference from clarabel's objective over the single-solve sample.")
     hdr = (f"{'k':>2} {'model':>6} {'cvxpy':>8} {'clarabel':>8} {'cl. AC':>8} | {'newton':>7} {'int.pt':>7} {'dikin':>7} {'g.flow':>7}"
-           f" | {'b.Σfn':>6} {'b.‖x‖²':>6} {'b.AC':>6} | {'e2e Σfn':>7} | {'ratio':>5} {'seeds×':>7} | {'err Σfn':>8} {'err AC':>8} | fails")
+           f" | {'b.Σfn':>6} {'b.‖x‖²':>6} {'b.AC':>6} | {'e2e Σfn':>7} | {'ratio':>5} {'seeds×':>7} {'g.fl×':>5} | {'err Σfn':>8} {'err AC':>8} | fails")
     print(hdr)
     print("-" * len(hdr))
     for r in rows:
-        slowest = max(r["newton"], r["interior_point"], r["dikin"], r["gradient_flow"])
+        slowest = max(r["newton"], r["interior_point"], r["dikin"])
         print(f"{r['k']:>2} {r['model']:>6} {fmt(r['cvxpy'])} {fmt(r['clarabel'])} {fmt(r['clarabel_ac'])} |"
               f" {fmt(r['newton'], 7)} {fmt(r['interior_point'], 7)} {fmt(r['dikin'], 7)} {fmt(r['gradient_flow'], 7)} |"
               f" {fmt(r['b_min_normal_sum'], 6, 2)} {fmt(r['b_min_norm'], 6, 2)} {fmt(r['b_analytic_center'], 6, 2)} |"
-              f" {fmt(r['e_min_normal_sum'], 7)} | {r['clarabel'] / r['b_min_normal_sum']:>5.1f} {SEEDS_MS * 1000 / slowest:>7.0f} |"
+              f" {fmt(r['e_min_normal_sum'], 7)} | {r['clarabel'] / r['b_min_normal_sum']:>5.1f} {SEEDS_MS * 1000 / slowest:>7.0f} {SEEDS_MS * 1000 / r['gradient_flow']:>5.1f} |"
               f" {r['err_sum']:>8.1e} {r['err_ac']:>8.1e} | {r['f_min_normal_sum']}/{r['f_min_norm']}/{r['f_analytic_center']}")
     print("median iterations (analytic centre): " + ", ".join(
         f"k={r['k']} {r['model']}: newton {r['newton_its']:.0f}, int.pt {r['interior_point_its']:.0f}, dikin {r['dikin_its']:.0f}, "
