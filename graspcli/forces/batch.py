@@ -2,8 +2,9 @@
 
 ``solve_batch(programs, method)`` groups the programs by shape (contact
 models, limit rows, objective), stacks each group, eliminates G x = −w_ext
-(x = x₀ + V y, V an orthonormal basis of ker G, all problems in one batched
-SVD), finds an interior point by HTL00's phase I, runs the method's compiled
+(x = x₀ + V y, V an orthonormal basis of ker G, by a compiled Householder
+QR over the batch in SIMD lanes, an SVD where G looks rank-deficient),
+finds an interior point by HTL00's phase I, runs the method's compiled
 kernel over the group, and returns one checked :class:`ForceSolution` per
 program, in input order. A single ``solve(program, "newton")`` is a batch of
 one. Infeasible programs get a Farkas certificate from the clarabel backend.

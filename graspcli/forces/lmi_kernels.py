@@ -492,7 +492,8 @@ def path_following(y, D, c, kappa, const, nu, rtol, maxit, stop_index, out):
     dy/dt = −H⁻¹∇f₀. The centred point at t is ν/t-suboptimal, so the loop
     stops when ν/t ≤ rtol·|f₀ + const|. With ``stop_index`` ≥ 0 (the HTL00
     phase-I problem, whose variable y[stop_index] is the shift σ of
-    P + σI ⪰ 0) it stops as soon as σ < 0 (y is then strictly interior) and
+    P + σI ⪰ 0) it stops as soon as σ < 0 (y is then strictly interior),
+    checked after every Newton step rather than after each centring, and
     reports infeasibility once σ − ν/t > 0 (a lower bound on σ*).
 
     ``out`` receives (f₀ + const, ν/t). Returns (status, Newton iterations).
