@@ -62,19 +62,26 @@ def parse_shard(text: str) -> Shard:
 
 
 def _peek(path: str) -> tuple[str | None, int]:
-    """(report name, sampling candidates) read cheaply from the YAML, unvalidated."""
-    from graspcli.spec.yamlio import load_yaml
+    """(report name, sampling candidates) read cheaply from the YAML, unvalidated.
+
+    The parent of a batch reads every spec this way before any work starts, so
+    only the node tree is built (libyaml) and only the two scalars are
+    constructed: a full load was measured at ~1 ms per small spec, serial.
+    The worker validates the whole spec.
+    """
+    from graspcli.spec.yamlio import peek_scalars
 
     try:
-        raw = load_yaml(path)
+        top = peek_scalars(path, ("name",), ("sampling", "candidates"))
     except SpecError:
         return None, 0
-    name = raw.get("name")
+    if top is None:
+        return None, 0
+    name = top.get(("name",))
     name = name if isinstance(name, str) and name else Path(path).stem
-    sampling = raw.get("sampling")
     cand = 0
-    if isinstance(sampling, dict):
-        c = sampling.get("candidates", 1000)  # the schema's default
+    if top.get(("sampling",)) is not None:
+        c = top.get(("sampling", "candidates"), 1000)  # the schema's default
         cand = c if isinstance(c, int) and not isinstance(c, bool) and c > 0 else 0
     return name, cand
 

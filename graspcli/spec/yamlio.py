@@ -81,3 +81,53 @@ def load_yaml(path: str | Path) -> dict[str, Any]:
     if not isinstance(data, dict):
         raise SpecError(Problem(p, "", f"expected a mapping of spec keys at the top level, got {type(data).__name__}"))
     return data
+
+
+def peek_scalars(path: str | Path, *keys: tuple[str, ...]) -> dict[tuple[str, ...], Any] | None:
+    """Values of a few scalar keys (paths of mapping keys) without loading the whole file.
+
+    Builds the node tree only and constructs just the scalars asked for (safe
+    semantics). For each path, every mapping on the way is recorded under its
+    prefix as ``True``; a missing key (or one under a non-mapping) is absent
+    from the result. None when the
+    top level is not a mapping.
+
+    Raises
+    ------
+    SpecError
+        File missing or unreadable, or malformed YAML.
+    """
+    p = str(path)
+    try:
+        text = Path(path).read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise SpecError(Problem(p, "", f"cannot read file: {exc}")) from None
+    loader = _UniqueKeyLoader(text)
+    try:
+        root = loader.get_single_node()
+        if not isinstance(root, yaml.MappingNode):
+            return None
+        out: dict[tuple[str, ...], Any] = {}
+        for path_keys in keys:
+            node = root
+            for depth, key in enumerate(path_keys):
+                if not isinstance(node, yaml.MappingNode):
+                    break
+                found = next((v for k, v in node.value if isinstance(k, yaml.ScalarNode) and k.value == key), None)
+                if found is None:
+                    break
+                node = found
+                prefix = path_keys[: depth + 1]
+                if depth + 1 < len(path_keys):
+                    if isinstance(node, yaml.MappingNode):
+                        out[prefix] = True
+                elif isinstance(node, yaml.ScalarNode):
+                    out[prefix] = loader.construct_object(node)
+                else:
+                    out[prefix] = True
+        return out
+    except yaml.YAMLError as exc:
+        problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
+        raise SpecError(Problem(p, "yaml", f"{_mark(exc)}{problem}")) from None
+    finally:
+        loader.dispose()
