@@ -193,6 +193,19 @@ def _load_lane(q, b, Z0a, NLa, S0a, NRa, C, CONST, kappa, Z0, NL, S0, NR, c, sig
         zr[r, q] = 1.0
 
 
+@njit(cache=True, error_model="numpy", inline="always")
+def _retire_lane(q, code, it, f, gap, dres, Y, status, iters, info, lane, sig, yp):
+    """Store the result of lane q's problem: status, iterations, (f, gap, dual residual) and y = σ y'."""
+    b = lane[q]
+    status[b] = code
+    iters[b] = it
+    info[b, 0] = f
+    info[b, 1] = gap
+    info[b, 2] = dres
+    for i in range(yp.shape[0]):
+        Y[b, i] = sig[q] * yp[i, q]
+
+
 @njit(cache=True, error_model="numpy", fastmath={"contract"})
 def pd_socp_lanes(Y, DS, C, kappa, CONST, rtol, maxit, todo, status, iters, info, width):
     """Primal–dual IPM for min c·y + κ/2‖y‖² s.t. Z0 + NL y ∈ L, S0 + NR y ≥ 0, for every b with todo[b].
@@ -235,6 +248,7 @@ def pd_socp_lanes(Y, DS, C, kappa, CONST, rtol, maxit, todo, status, iters, info
     lit = np.zeros(W, dtype=np.int64)  # iterations of each lane's problem
     stalls = np.zeros(W, dtype=np.int64)  # iterations since the dual residual last fell
     dbest = np.empty(W)
+    singular = np.empty(W, dtype=np.bool_)  # the KKT matrix could not be factored
     lane = np.empty(W, dtype=np.int64)
     s = np.empty((nl, 4, W))
     z = np.empty((nl, 4, W))
@@ -284,15 +298,16 @@ def pd_socp_lanes(Y, DS, C, kappa, CONST, rtol, maxit, todo, status, iters, info
     step = np.empty(W)
     acc = np.empty(W)
     hmax = np.empty(W)
-    nxt = 0  # position in `order` of the next problem to load
     for q in range(W):
-        _load_lane(q, order[nxt], Z0a, NLa, S0a, NRa, C, CONST, kappa, Z0, NL, S0, NR, c, sig, kap, const,
-                   cnorm, hnorm, yp, s, z, sr, zr, lane)
-        nxt += 1
-        active[q] = True
-        lit[q] = 0
-        stalls[q] = 0
-        dbest[q] = math.inf
+        _load_lane(q, order[q], Z0a, NLa, S0a, NRa, C, CONST, kappa, Z0, NL, S0, NR, c, sig, kap, const, cnorm, hnorm,
+                   yp, s, z, sr, zr, lane)
+    nxt = W  # position in `order` of the next problem to load
+    active[:] = True
+    fresh[:] = False
+    lit[:] = 0
+    stalls[:] = 0
+    dbest[:] = math.inf
+    singular[:] = False
     while True:
         # residuals: rx = P y' + c + Gᵀz with G = −N; rz = s + G y' − h = s − (h + N y')
         for q in range(W):
@@ -353,27 +368,28 @@ def pd_socp_lanes(Y, DS, C, kappa, CONST, rtol, maxit, todo, status, iters, info
                 else:
                     stalls[q] += 1
             done = pdone[q] and (dr <= DUAL_TOL or stalls[q] >= DUAL_STALL_ITERATIONS)
-            if done or it == maxit:
-                b = lane[q]
-                status[b] = K.OK if done else K.MAXITER
-                iters[b] = it
-                info[b, 0] = f
-                info[b, 1] = sig[q] * gap[q]
-                info[b, 2] = dr
-                for i in range(n):
-                    Y[b, i] = sig[q] * yp[i, q]
+            code = -1
+            if done:
+                code = K.OK
+            elif singular[q]:
+                # W⁻² outgrew double precision: the primal point is done if its residual and gap are
+                code = K.OK if pdone[q] else K.STALLED
+            elif it == maxit:
+                code = K.MAXITER
+            if code >= 0:
+                _retire_lane(q, code, it, f, sig[q] * gap[q], dr, Y, status, iters, info, lane, sig, yp)
                 active[q] = False
-                if nxt < count:  # the lane takes the next problem; it iterates from the next pass on
-                    _load_lane(q, order[nxt], Z0a, NLa, S0a, NRa, C, CONST, kappa, Z0, NL, S0, NR, c, sig,
-                               kap, const, cnorm, hnorm, yp, s, z, sr, zr, lane)
+                if nxt < count:  # the lane takes the next problem at once; it iterates from the next pass on
+                    _load_lane(q, order[nxt], Z0a, NLa, S0a, NRa, C, CONST, kappa, Z0, NL, S0, NR, c, sig, kap, const,
+                               cnorm, hnorm, yp, s, z, sr, zr, lane)
                     nxt += 1
                     active[q] = True
                     fresh[q] = True
                     lit[q] = 0
                     stalls[q] = 0
                     dbest[q] = math.inf
-                    left += 1
-            else:
+                    singular[q] = False
+            if active[q]:
                 left += 1
         if left == 0:
             break
@@ -461,25 +477,7 @@ def pd_socp_lanes(Y, DS, C, kappa, CONST, rtol, maxit, todo, status, iters, info
                     L[i, j, q] = acc[q] / L[j, j, q]
         for q in range(W):
             if active[q] and not fresh[q] and not factored[q]:
-                # W⁻² outgrew double precision: the primal point is done if its residual and gap are
-                b = lane[q]
-                status[b] = K.OK if pdone[q] else K.STALLED
-                iters[b] = lit[q]
-                info[b, 0] = sig[q] * pcost[q] + const[q]
-                info[b, 1] = sig[q] * gap[q]
-                info[b, 2] = math.sqrt(dres[q]) / cnorm[q]
-                for i in range(n):
-                    Y[b, i] = sig[q] * yp[i, q]
-                active[q] = False
-                if nxt < count:
-                    _load_lane(q, order[nxt], Z0a, NLa, S0a, NRa, C, CONST, kappa, Z0, NL, S0, NR, c, sig,
-                               kap, const, cnorm, hnorm, yp, s, z, sr, zr, lane)
-                    nxt += 1
-                    active[q] = True
-                    fresh[q] = True
-                    lit[q] = 0
-                    stalls[q] = 0
-                    dbest[q] = math.inf
+                singular[q] = True  # retired at the next pass, its state unchanged by this one
             mu[q] = gap[q] / deg
             sigma[q] = 0.0
         for phase in range(2):
@@ -595,7 +593,7 @@ def pd_socp_lanes(Y, DS, C, kappa, CONST, rtol, maxit, todo, status, iters, info
                         dsra[r, q] = dsr[r, q]
                         dzra[r, q] = dzr[r, q]
         for q in range(W):
-            if active[q] and not fresh[q]:
+            if active[q] and not fresh[q] and not singular[q]:
                 step[q] = min(1.0, STEP_FRACTION * ap[q])
                 lit[q] += 1
             else:
