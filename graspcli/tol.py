@@ -265,11 +265,26 @@ TIE_RTOL = 1e-10
 #: the true ones, far inside the cone tolerance of the report.
 GFO_TOL_K = 1e-10
 
+#: Shifts tried on a Newton Hessian whose Cholesky factorisation meets a
+#: non-positive pivot (graspcli.forces.lmi_kernels.safe_cholesky), relative to
+#: its largest diagonal entry: from rounding level up to a shift that still
+#: leaves the direction within ~1e-6 of Newton's. Hessians of log det near
+#: the cone boundaries reach condition numbers of 1e18.
+HESSIAN_SHIFT_MIN = 1e-14
+HESSIAN_SHIFT_MAX = 1e-6
+
 #: Dual residual tolerance: the dual point only certifies the gap (which is
 #: also required to be ≤ GFO_GAP_RTOL between the primal and dual objectives),
 #: and near the optimum W⁻² makes the reduced KKT matrix so ill-conditioned
 #: that the dual residual stalls around 1e-8 while the gap keeps falling.
 DUAL_TOL = 1e-7
+
+#: With the primal point done (residual and gap certified), a dual residual
+#: that has not fallen below DUAL_STALL_FACTOR of its best value for
+#: DUAL_STALL_ITERATIONS iterations has stalled, and the primal point is the
+#: answer (W⁻² grows without bound at the optimum).
+DUAL_STALL_FACTOR = 0.9
+DUAL_STALL_ITERATIONS = 5
 
 # -- graspcli.geometry.mesh ------------------------------------------------
 

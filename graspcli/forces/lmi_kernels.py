@@ -38,6 +38,8 @@ import math
 import numpy as np
 from numba import njit
 
+from graspcli.tol import HESSIAN_SHIFT_MAX, HESSIAN_SHIFT_MIN
+
 # status codes shared with the Python drivers
 OK, INFEASIBLE, MAXITER, STALLED = 0, 1, 2, 3
 
@@ -180,7 +182,7 @@ def cholesky(H, L):
 
 @njit(cache=True, error_model="numpy")
 def safe_cholesky(H, L):
-    """:func:`cholesky`, retried on H + δI (δ from 1e-14 up to 1e-6 of max diag H) when rounding breaks it.
+    """:func:`cholesky`, retried on H + δI (δ from HESSIAN_SHIFT_MIN up to HESSIAN_SHIFT_MAX of max diag H).
 
     The Hessians of log det near the cone boundaries reach condition numbers
     of 1e18, where the plain factorisation can meet a non-positive pivot; a
@@ -194,9 +196,9 @@ def safe_cholesky(H, L):
     hmax = 0.0
     for i in range(n):
         hmax = max(hmax, abs(H[i, i]))
-    shift = 1e-14 * hmax
+    shift = HESSIAN_SHIFT_MIN * hmax
     applied = 0.0
-    while shift <= 1e-6 * hmax:
+    while shift <= HESSIAN_SHIFT_MAX * hmax:
         for i in range(n):
             H[i, i] += shift - applied
         applied = shift

@@ -39,7 +39,7 @@ from graspcli.forces.batch import solve_one
 from graspcli.forces.program import LMI_OBJECTIVES, ForceProgram
 from graspcli.forces.solution import ForceSolution
 from graspcli.forces.solvers import newton_
-from graspcli.tol import DUAL_TOL, GFO_GAP_RTOL, GFO_MAXIT, GFO_TOL_K
+from graspcli.tol import DUAL_STALL_FACTOR, DUAL_STALL_ITERATIONS, DUAL_TOL, GFO_GAP_RTOL, GFO_MAXIT, GFO_TOL_K
 
 METHOD = "batched"
 
@@ -53,11 +53,6 @@ REFINEMENT_STEPS = 1
 #: Refinement starts once the gap is below this fraction of |f|: before that
 #: W⁻² is mild and the plain Cholesky solve is accurate enough.
 REFINE_BELOW = 1e-5
-
-#: With the primal point done, a dual residual that has not fallen below this
-#: fraction of its best value for DUAL_STALL_ITERATIONS iterations has stalled.
-DUAL_STALL_FACTOR = 0.9
-DUAL_STALL_ITERATIONS = 5
 
 #: Relative static regularisation of the reduced KKT matrix (keeps the
 #: Cholesky factorisation defined as W⁻² grows without bound).
