@@ -297,3 +297,13 @@ DEGENERATE_AREA_RTOL = 1e-12
 #: Chart points where ‖c_u‖ or ‖c_u × c_v‖ fall below this (relative to the
 #: chart's size) are singular (a pole of a sphere chart): M is not invertible.
 CHART_SINGULAR_RTOL = 1e-12
+
+# -- seams: batch runs (workers, signals, output folders) -------------------
+
+# -- seams: spec limits (sizes, aliases, counts) -----------------------------
+
+# -- seams: numbers (cone checks scaled to the problem, size guards) ---------
+
+# -- seams: meshes (units, pieces, inward normals) ---------------------------
+
+# -- seams: grippers (mimic joints, opening, approach) -----------------------
