@@ -302,6 +302,100 @@ CHART_SINGULAR_RTOL = 1e-12
 
 # -- seams: spec limits (sizes, aliases, counts) -----------------------------
 
+#: Largest spec or hand file read [bytes]: the biggest shipped file is 3 kB;
+#: 16 MiB leaves room for long generated lists and stops /dev/zero-like inputs
+#: before they cost memory.
+MAX_SPEC_BYTES = 16 * 1024 * 1024
+
+#: Files up to this size without an alias ('*') are composed directly: they
+#: cannot nest deeper than their byte count, which libyaml's recursive
+#: composer handles (it crashes the process near 60,000 levels), nor hold
+#: more nodes. Larger files, or any with an alias, are first counted on the
+#: event stream (about 0.5 ms for a small spec).
+YAML_FAST_BYTES = 4096
+
+#: Most YAML nodes a spec may expand to, aliases counted at their full
+#: expansion (an alias bomb of 600 bytes expands to 10⁹): the largest shipped
+#: file has 367 nodes, and the list limits below need at most ~10⁵. Building
+#: 2.5·10⁵ nodes takes ~1 s and ~80 MB.
+MAX_YAML_NODES = 250_000
+
+#: Deepest nesting of YAML collections (aliases expanded): specs need 7
+#: levels; Python's recursion limit (~1000) must never be the one that stops
+#: a deep document.
+MAX_YAML_DEPTH = 32
+
+#: Characters of an offending value shown in an error message: enough to
+#: recognise it, and a huge value never makes a huge line.
+MAX_SHOWN_CHARS = 200
+
+#: Longest report name [UTF-8 bytes]: a file name holds 255 bytes, and the
+#: longest suffix written beside a report (".workspace.csv.partial" and the
+#: like) needs the rest.
+MAX_NAME_BYTES = 200
+
+#: Largest |x| of any number in a spec: no SI quantity of a grasp, a robot
+#: or its load comes near 10¹²; products of a few such numbers stay finite
+#: and far inside float64's range (a mass of 10³⁰⁸ times g is inf).
+MAX_ABS_NUMBER = 1e12
+
+#: Largest coordinate, length or size [m] (positions, anchors, shapes after
+#: scale, centres of mass): 1000 km, beyond any robot or object; beyond it a
+#: value is a unit slip and squares of it reach the solvers' scale limits.
+MAX_LENGTH = 1e6
+
+#: Largest mass [kg]: a 1000 t load (the largest cable robots carry ~30 t).
+MAX_MASS = 1e6
+
+#: Largest friction coefficient μ [-]: at μ = 100 the cone's half-angle is
+#: 89.4°; beyond it the cone is numerically a half-space (its edges
+#: n + μ t are tangent to working precision) and the exact-cone programs lose
+#: their interior (μ = 1e300 makes the solvers fail).
+MAX_MU = 100.0
+
+#: Largest count of contacts, feet or cables in one spec: force programs
+#: grow like its square; 1024 is two orders above any hand or robot.
+MAX_CONTACTS = 1024
+
+#: Largest sampling.candidates: memory grows ~750 B per candidate
+#: (10⁷ reached 7.5 GB); 10⁶ is ~1 GB at most and an hour of one core.
+MAX_CANDIDATES = 1_000_000
+
+#: Largest sampling.max_draws (first contacts drawn): 20 per candidate, the
+#: default's ratio, at the largest candidate count.
+MAX_DRAWS = 20 * MAX_CANDIDATES
+
+#: Largest sampling.approaches / sampling.approach_steps (poses checked per
+#: grasp with a gripper): one per degree, 360.
+MAX_APPROACHES = 360
+
+#: Largest analysis.task_wrenches count: the task polytope's hull in 6-D
+#: costs ~n log n; 10⁴ wrenches is far beyond any task description.
+MAX_TASK_WRENCHES = 10_000
+
+#: Largest analysis.robust.samples: each perturbed grasp costs a full
+#: metric evaluation (ms); Dex-Net uses tens to hundreds.
+MAX_ROBUST_SAMPLES = 10_000
+
+#: Largest analysis.cone_edges: the linearised metrics' cost grows like
+#: edges^k over k contacts; at 256 edges the linearisation error is 8e-5.
+MAX_CONE_EDGES = 256
+
+#: Largest synthesis.max_iterations.
+MAX_SYNTHESIS_ITERATIONS = 100_000
+
+#: Largest cable workspace grid (positions): a typo (1000 per axis) would
+#: otherwise mean 10⁹ force programs.
+MAX_WORKSPACE_POINTS = 1_000_000
+
+#: Default σ's of the robust metrics when analysis.robust leaves them out:
+#: Dex-Net-like uncertainty (Mahler et al. 2016) — μ ± 0.05, positions
+#: ± 2 mm per axis, normals tilted by 0.05 rad (3°). Zero perturbation would
+#: make 100 identical samples.
+ROBUST_MU_SIGMA = 0.05
+ROBUST_POSITION_SIGMA = 0.002
+ROBUST_NORMAL_SIGMA = 0.05
+
 # -- seams: numbers (cone checks scaled to the problem, size guards) ---------
 
 # -- seams: meshes (units, pieces, inward normals) ---------------------------

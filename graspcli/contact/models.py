@@ -53,6 +53,25 @@ class ContactModel(str, Enum):
         return 1 if planar else 2
 
 
+#: The literature's names of the contact models (MLS Table 5.2; Salisbury's
+#: "hard finger" and "soft finger"; the PCWF / SFC / FPC abbreviations of
+#: Mason & Salisbury), each to the canonical model name reports use.
+MODEL_ALIASES: dict[str, str] = {
+    "hard finger": "point",
+    "hard point": "point",
+    "point contact with friction": "point",
+    "PCWF": "point",
+    "soft finger": "soft",
+    "soft finger contact": "soft",
+    "SFC": "soft",
+    "linear soft finger": "soft-linear",
+    "frictionless point": "frictionless",
+    "frictionless point contact": "frictionless",
+    "point contact without friction": "frictionless",
+    "FPC": "frictionless",
+}
+
+
 @dataclass(frozen=True)
 class Contact:
     """One contact on a body, in the body (object) frame.

@@ -7,13 +7,12 @@ with one problem per line.
 from __future__ import annotations
 
 import difflib
-import hashlib
 from importlib import import_module
 from pathlib import Path
 from typing import Any
 
 from graspcli.errors import Problem, SpecError
-from graspcli.spec.yamlio import load_yaml
+from graspcli.spec.yamlio import load_yaml_digest, read_spec_bytes
 
 #: system name → "module:function" taking (raw dict, path, sha256)
 SYSTEMS: dict[str, str] = {
@@ -27,8 +26,14 @@ SYSTEMS: dict[str, str] = {
 def load_spec(path: str | Path) -> Any:
     """Read and validate one spec file; the record type depends on ``system``."""
     p = str(path)
-    raw = load_yaml(path)
-    sha = hashlib.sha256(Path(path).read_bytes()).hexdigest()
+    raw, sha = load_yaml_digest(path)
+    if raw.get("name") is None:  # the report name is the file's stem: it must fit the output files' names
+        from graspcli.spec.schema import check_name_length
+
+        try:
+            check_name_length(Path(p).stem)
+        except ValueError as exc:
+            raise SpecError(Problem(p, "name", f"the file's stem is too long for a report name; set 'name:' ({exc})")) from None
     system = raw.get("system", "grasp")
     if system not in SYSTEMS:
         msg = f"expected one of {', '.join(repr(s) for s in SYSTEMS)}; got {system!r}"
@@ -42,6 +47,9 @@ def load_spec(path: str | Path) -> Any:
         return getattr(import_module(mod), fn)(raw, p, sha)
     except SpecError as exc:
         raise exc.with_path(p) from None
+    except (OverflowError, RecursionError, FloatingPointError) as exc:
+        # numbers beyond what the checks bound; the limits should catch them first
+        raise SpecError(Problem(p, "", f"a value is out of range: {type(exc).__name__}: {str(exc)[:200]}")) from None
 
 
-__all__ = ["load_spec", "SYSTEMS"]
+__all__ = ["load_spec", "read_spec_bytes", "SYSTEMS"]

@@ -5,7 +5,9 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from pydantic import Field, StrictBool, ValidationError
+from typing import Annotated
+
+from pydantic import BeforeValidator, Field, StrictBool, ValidationError
 
 from graspcli.contact.models import Contact, ContactModel
 from graspcli.errors import MeshError, Problem, SpecError
@@ -14,57 +16,95 @@ from graspcli.spec.hand import JointValues, PoseModel, finger_fallbacks, hand_fo
 from graspcli.spec.records import ContactDefaults, ForcesSpec, GraspSpec, SamplingSpec, SpecSource, SynthesisSpec
 from graspcli.spec.schema import (
     Direction,
-    Integer,
+    Length,
     LimitPairs,
+    Mass,
     Matrix,
+    ModelName,
+    Mu,
     Name,
     NonNegative,
+    Point23,
     Positive,
-    PositiveInt,
     Strict,
     String,
     Vector,
     Vector23,
     Vector36,
     Weight,
+    _fmt,
+    _nonnegative,
+    bounded_int,
     choice,
     problems_from,
 )
-from graspcli.tol import SURFACE_RTOL
+from graspcli.tol import (MAX_APPROACHES, MAX_CANDIDATES, MAX_CONE_EDGES, MAX_CONTACTS, MAX_DRAWS, MAX_LENGTH,
+                          MAX_ROBUST_SAMPLES, MAX_SYNTHESIS_ITERATIONS, MAX_TASK_WRENCHES, ROBUST_MU_SIGMA,
+                          ROBUST_NORMAL_SIGMA, ROBUST_POSITION_SIGMA, SURFACE_RTOL)
 from graspcli.typed import frozen
 
 MODEL_NAMES = tuple(m.value for m in ContactModel)
 
+#: Seeds of numpy's generators: non-negative, within 64 bits.
+Seed = bounded_int(0, 2**63 - 1, "(a seed is a non-negative 64-bit integer)")
+Count = bounded_int(1, MAX_CONTACTS, f"(the limit of {MAX_CONTACTS} contacts per spec)")
+
+
+def _nonnegative_length(v) -> float:
+    f = _nonnegative(v)  # (bounded by MAX_ABS_NUMBER first, then by the length limit)
+    if f > MAX_LENGTH:
+        raise ValueError(f"expected a length of at most {MAX_LENGTH:g} m, got {_fmt(v)}")
+    return f
+
+
+NonNegativeLength = Annotated[float, BeforeValidator(_nonnegative_length)]
+
+#: shape name → (planar only, spatial only, what it takes)
+SHAPES = {
+    "box": (False, False, "full extents [a, b, c] (planar: [a, b])"),
+    "sphere": (False, False, "a radius r"),
+    "cylinder": (False, True, "[r, h], axis z"),
+    "ellipsoid": (False, False, "semi-axes [a, b, c] (planar: [a, b])"),
+    "rectangle": (True, False, "full extents [a, b]"),
+    "disk": (True, False, "a radius r"),
+    "ellipse": (True, False, "semi-axes [a, b]"),
+}
+#: planar names of the primitives they are (box, sphere, ellipsoid with d = 2)
+PLANAR_SHAPES = {"rectangle": "box", "disk": "sphere", "ellipse": "ellipsoid"}
+
 
 class ShapeModel(Strict):
     box: Vector | None = None
-    sphere: Positive | None = None
+    sphere: Length | None = None
     cylinder: Vector | None = None
     ellipsoid: Vector | None = None
+    rectangle: Vector | None = None
+    disk: Length | None = None
+    ellipse: Vector | None = None
 
 
 class ObjectModel(Strict):
     mesh: String | None = None
     shape: ShapeModel | None = None
-    scale: Positive = 1.0
-    mass: Positive | None = None
-    center_of_mass: Vector23 | None = None
-    torque_length: Positive | None = None
-    surface_tolerance: Positive | None = None
+    scale: Length = 1.0
+    mass: Mass | None = None
+    center_of_mass: Point23 | None = None
+    torque_length: Length | None = None
+    surface_tolerance: Length | None = None
 
 
 class DefaultsModel(Strict):
-    model: choice(*MODEL_NAMES) | None = None
-    mu: Positive | None = None
-    mu_torsion: NonNegative | None = None
+    model: ModelName | None = None
+    mu: Mu | None = None
+    mu_torsion: NonNegativeLength | None = None
 
 
 class ContactModelSpec(Strict):
-    position: Vector23
+    position: Point23
     normal: Direction
-    model: choice(*MODEL_NAMES) | None = None
-    mu: Positive | None = None
-    mu_torsion: NonNegative | None = None
+    model: ModelName | None = None
+    mu: Mu | None = None
+    mu_torsion: NonNegativeLength | None = None
     name: Name | None = None
     finger: Name | None = None
     joints: JointValues | None = None
@@ -74,43 +114,43 @@ class ContactModelSpec(Strict):
 
 class SamplingModel(Strict):
     method: choice("antipodal", "surface") = "antipodal"
-    fingers: PositiveInt = 2
-    candidates: PositiveInt = 1000
-    keep: PositiveInt = 100
-    seed: Integer = 0
-    finger_radius: NonNegative = 0.008
+    fingers: Count = 2
+    candidates: bounded_int(1, MAX_CANDIDATES, "candidates (the limit of one spec; memory grows with it)") = 1000
+    keep: bounded_int(1, MAX_CANDIDATES, "grasps kept (the limit of candidates)") = 100
+    seed: Seed = 0
+    finger_radius: NonNegativeLength = 0.008
     smooth_normals: StrictBool = False
-    max_draws: PositiveInt | None = None
-    approaches: PositiveInt = 8
-    approach_distance: NonNegative = 0.05
-    approach_steps: PositiveInt = 5
+    max_draws: bounded_int(1, MAX_DRAWS, "draws (20 per candidate at the candidate limit)") | None = None
+    approaches: bounded_int(1, MAX_APPROACHES, "approach angles (one per degree)") = 8
+    approach_distance: NonNegativeLength = 0.05
+    approach_steps: bounded_int(1, MAX_APPROACHES, "approach steps") = 5
 
 
 class SynthesisModel(Strict):
-    start: list[Vector23]
-    max_iterations: PositiveInt = 200
+    start: Annotated[list[Vector23], Field(max_length=MAX_CONTACTS)]
+    max_iterations: bounded_int(1, MAX_SYNTHESIS_ITERATIONS, "iterations") = 200
     tolerance: Positive = 1e-12
 
 
 class TaskModel(Strict):
-    gravity: Vector23 | None = None
+    gravity: Point23 | None = None
     wrench: Vector36 | None = None
 
 
 class RobustModel(Strict):
-    samples: PositiveInt = 100
-    mu_sigma: NonNegative = 0.0
-    position_sigma: NonNegative = 0.0
-    normal_sigma: NonNegative = 0.0
+    samples: bounded_int(1, MAX_ROBUST_SAMPLES, "samples (each is a full metric evaluation)") = 100
+    mu_sigma: NonNegative = ROBUST_MU_SIGMA
+    position_sigma: NonNegativeLength = ROBUST_POSITION_SIGMA
+    normal_sigma: NonNegative = ROBUST_NORMAL_SIGMA
     quantile: Positive = 0.05
-    seed: Integer = 0
+    seed: Seed = 0
 
 
 class AnalysisModel(Strict):
-    quality: list[String] | None = None
-    cone_edges: PositiveInt = 8
-    task_matrix: list[Vector] | None = None
-    task_wrenches: list[Vector36] | None = None
+    quality: Annotated[list[String], Field(max_length=256)] | None = None
+    cone_edges: bounded_int(1, MAX_CONE_EDGES, "edges per cone") = 8
+    task_matrix: Annotated[list[Vector], Field(max_length=6)] | None = None
+    task_wrenches: Annotated[list[Vector36], Field(max_length=MAX_TASK_WRENCHES)] | None = None
     robust: RobustModel | None = None
 
 
@@ -130,7 +170,7 @@ class GraspModel(Strict):
     planar: StrictBool = False
     object_: ObjectModel = Field(alias="object")
     defaults: DefaultsModel | None = None
-    contacts: list[ContactModelSpec] | None = None
+    contacts: Annotated[list[ContactModelSpec], Field(max_length=MAX_CONTACTS)] | None = None
     sampling: SamplingModel | None = None
     synthesis: SynthesisModel | None = None
     task: TaskModel | None = None
@@ -157,21 +197,31 @@ def _body(obj: ObjectModel, planar: bool, base: Path, path: str, problems: list[
             problems.extend(exc.problems)
             return None
     sh = obj.shape
-    given = [k for k in ("box", "sphere", "cylinder", "ellipsoid") if getattr(sh, k) is not None]
+    given = [k for k in SHAPES if getattr(sh, k) is not None]
     if len(given) != 1:
-        problems.append(Problem(path, "object.shape", "expected exactly one of box, sphere, cylinder, ellipsoid"))
+        names = [k for k, (p_only, s_only, _) in SHAPES.items() if not (s_only if planar else p_only)]
+        problems.append(Problem(path, "object.shape", f"expected exactly one of {', '.join(names)}"
+                                + (f", got {', '.join(given)}" if given else "")))
         return None
     kind = given[0]
     val = getattr(sh, kind)
     s = obj.scale
     where = f"object.shape.{kind}"
+    planar_only, spatial_only, what = SHAPES[kind]
+    if planar_only and not planar:
+        problems.append(Problem(path, where, f"{kind!r} is a planar shape (set 'planar: true'); a spatial spec takes "
+                                             f"{ {'rectangle': 'box', 'disk': 'sphere', 'ellipse': 'ellipsoid'}[kind]!r}"))
+        return None
+    if spatial_only and planar:
+        problems.append(Problem(path, where, "a cylinder has no planar form; use rectangle, disk or ellipse"))
+        return None
+    kind = PLANAR_SHAPES.get(kind, kind)
     if kind == "sphere":
+        if val * s > MAX_LENGTH:
+            problems.append(Problem(path, where, f"expected a size of at most {MAX_LENGTH:g} m after scale, got {val * s:g} m"))
+            return None
         return Sphere(val * s, dim=d)
     want = {"box": d, "ellipsoid": d, "cylinder": 2}[kind]
-    if kind == "cylinder" and planar:
-        problems.append(Problem(path, where, "a cylinder has no planar form; use box, sphere or ellipsoid"))
-        return None
-    what = "[r, h]" if kind == "cylinder" else f"a {want}-vector"
     if len(val) != want:
         problems.append(Problem(path, where, f"expected {what} of positive numbers, got {len(val)} numbers"))
         return None
@@ -179,6 +229,9 @@ def _body(obj: ObjectModel, planar: bool, base: Path, path: str, problems: list[
         problems.append(Problem(path, where, f"expected positive sizes, got {list(val)}"))
         return None
     val = tuple(v * s for v in val)
+    if max(val) > MAX_LENGTH:
+        problems.append(Problem(path, where, f"expected sizes of at most {MAX_LENGTH:g} m after scale, got {max(val):g} m"))
+        return None
     if kind == "box":
         return Box(val)
     if kind == "ellipsoid":
@@ -207,16 +260,41 @@ def contact_from_spec(
     d = 2 if planar else 3
     ok = _check_dim(c.position, d, path, f"{where}.position", problems)
     ok = _check_dim(c.normal, d, path, f"{where}.normal", problems) and ok
+    # where each value comes from, so that a problem names the key that holds it
+    model_from = f"{where}.model" if c.model else (None if fb.get("model") else "defaults.model")
     mdl = ContactModel(c.model or fb.get("model") or defaults.model or "point")
     mu = c.mu if c.mu is not None else fb.get("mu", defaults.mu if defaults.mu is not None else 0.5)
-    mut = c.mu_torsion if c.mu_torsion is not None else fb.get("mu_torsion", defaults.mu_torsion or 0.0)
+    if c.mu_torsion is not None:
+        mut, mut_from = c.mu_torsion, f"{where}.mu_torsion"
+    elif "mu_torsion" in fb:
+        mut, mut_from = fb["mu_torsion"], f"{where}.finger"
+    else:
+        mut = defaults.mu_torsion or 0.0
+        mut_from = "defaults.mu_torsion" if (defaults.mu_torsion is not None or model_from == "defaults.model") else f"{where}.mu_torsion"
     if planar and mdl.has_torsion:
-        problems.append(Problem(path, f"{where}.model", f"model {mdl.value!r} has no planar meaning; use 'point' or 'frictionless'"))
+        _add_once(problems, Problem(path, model_from or f"{where}.finger",
+                                    f"model {mdl.value!r} has no planar meaning; use 'point' or 'frictionless'"))
         ok = False
-    if mdl.has_torsion and mut <= 0:
-        problems.append(Problem(path, f"{where}.mu_torsion", f"expected a positive length for model {mdl.value!r}, got {mut:g}"))
+    elif mdl.has_torsion and mut <= 0:
+        if mut_from == f"{where}.mu_torsion" and c.mu_torsion is None:
+            msg = f"required: a positive length for model {mdl.value!r} [m] (give mu_torsion here or in defaults)"
+        elif mut_from == f"{where}.finger":
+            msg = f"expected a positive length for model {mdl.value!r}; the finger's mu_torsion is {mut:g}"
+        elif mut_from == "defaults.mu_torsion" and defaults.mu_torsion is None:
+            msg = f"required: a positive length for model {mdl.value!r} of defaults.model [m]"
+        else:
+            msg = f"expected a positive length for model {mdl.value!r}, got {mut:g}"
+        _add_once(problems, Problem(path, mut_from, msg))
         ok = False
     return Contact(np.array(c.position), np.array(c.normal), mdl, mu, mut, name=c.name if name is None else name) if ok else None
+
+
+def _add_once(problems: list[Problem], problem: Problem) -> None:
+    """A problem of a shared key (``defaults.*``) is reported once, not once per contact."""
+    if problem not in problems:
+        problems.append(problem)
+
+
 def _check_surface_contacts(model: GraspModel, defaults: ContactDefaults, planar: bool, path: str,
                             problems: list[Problem]) -> None:
     """What sampled or synthesised contacts need of the spec (their model comes from ``defaults``)."""
@@ -314,12 +392,11 @@ def _analysis_extras(analysis: AnalysisModel, quality: tuple[str, ...], p: int, 
                 problems.append(Problem(path, f"analysis.task_wrenches[{i}]", "expected a non-zero wrench"))
             task_wrenches = frozen(W)
     robust = None
-    if analysis.robust is not None:
-        r = analysis.robust
-        if not r.quantile <= 0.5:
-            problems.append(Problem(path, "analysis.robust.quantile", f"expected a number in (0, 0.5], got {r.quantile:g}"))
-        else:
-            robust = RobustSettings(r.samples, r.mu_sigma, r.position_sigma, r.normal_sigma, r.quantile, r.seed)
+    r = analysis.robust if analysis.robust is not None else RobustModel()  # stated non-zero σ's by default
+    if not r.quantile <= 0.5:
+        problems.append(Problem(path, "analysis.robust.quantile", f"expected a number in (0, 0.5], got {r.quantile:g}"))
+    else:
+        robust = RobustSettings(r.samples, r.mu_sigma, r.position_sigma, r.normal_sigma, r.quantile, r.seed)
     return task_matrix, task_wrenches, robust
 
 

@@ -8,13 +8,17 @@ from __future__ import annotations
 
 import difflib
 import math
+import re
 import types
+import unicodedata
 import typing
 from typing import Annotated, Any
 
 from pydantic import BaseModel, BeforeValidator, ConfigDict, ValidationError
 
 from graspcli.errors import Problem
+from graspcli.tol import (MAX_ABS_NUMBER, MAX_LENGTH, MAX_MASS, MAX_MU, MAX_NAME_BYTES, MAX_SHOWN_CHARS,
+                          MAX_YAML_DEPTH)
 
 
 class Strict(BaseModel):
@@ -25,27 +29,83 @@ class Strict(BaseModel):
 
 # -- scalar and vector types ------------------------------------------------
 
-def _fmt(v: Any) -> str:
-    if isinstance(v, str):
-        return repr(v)
-    if isinstance(v, float) and v.is_integer() and abs(v) < 1e15:
-        return str(int(v))
-    if isinstance(v, (list, tuple)):
-        return "[" + ", ".join(_fmt(x) for x in v) + "]"
-    return repr(v)
+def shorten(text: str, limit: int = MAX_SHOWN_CHARS) -> str:
+    """``text`` cut to ``limit`` characters (with how much was left out)."""
+    if len(text) <= limit:
+        return text
+    return f"{text[:limit]}... ({len(text) - limit} more characters)"
 
 
-def _number(v: Any) -> float:
-    if isinstance(v, bool) or not isinstance(v, (int, float)):
-        raise ValueError(f"expected a number, got {_fmt(v)}")
-    f = float(v)
-    if not math.isfinite(f):
-        raise ValueError(f"expected a finite number, got {_fmt(v)}")
+def _fmt(v: Any, limit: int = MAX_SHOWN_CHARS) -> str:
+    """A value as an error message shows it: at most ``limit`` characters, whatever its size.
+
+    Lists are written element by element until the budget is spent, so an
+    aliased list that expands to 10⁹ entries costs no more than a short one.
+    """
+    parts: list[str] = []
+    budget = [limit + 1]
+
+    def emit(text: str) -> bool:
+        parts.append(text[: budget[0]])
+        budget[0] -= len(text)
+        return budget[0] > 0
+
+    def walk(x: Any, depth: int) -> bool:
+        if isinstance(x, (list, tuple)):
+            if depth > MAX_YAML_DEPTH:
+                return emit("[...]")
+            if not emit("["):
+                return False
+            for i, y in enumerate(x):
+                if (i and not emit(", ")) or not walk(y, depth + 1):
+                    return False
+            return emit("]")
+        if isinstance(x, dict):
+            return emit("{...}" if x else "{}")
+        if isinstance(x, str):
+            return emit(repr(x[: limit + 1]))
+        if isinstance(x, bool) or x is None:
+            return emit(repr(x))
+        if isinstance(x, int):
+            if abs(x) >= 10 ** 30:
+                return emit(f"<an integer of {len(str(abs(x))) if x.bit_length() < 14000 else 'over 4000'} digits>")
+            return emit(repr(x))
+        if isinstance(x, float):
+            return emit(str(int(x)) if x.is_integer() and abs(x) < 1e15 else repr(x))
+        return emit(f"<{type(x).__name__}>")
+
+    if not walk(v, 0):
+        return "".join(parts)[:limit] + "..."
+    return "".join(parts)
+
+
+_NUMERIC = re.compile(r"^[-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$")
+
+
+def _bounded(f: float, v: Any, bound: float) -> float:
+    if abs(f) > bound:
+        raise ValueError(f"expected a number of magnitude at most {bound:g}, got {_fmt(v)}")
     return f
 
 
-def _positive(v: Any) -> float:
-    f = _number(v)
+def _number(v: Any, bound: float = MAX_ABS_NUMBER) -> float:
+    if isinstance(v, bool) or not isinstance(v, (int, float)):
+        msg = f"expected a number, got {_fmt(v)}"
+        if isinstance(v, str) and _NUMERIC.match(v.strip()):
+            msg += " (a string: YAML reads 1e3 as text; write 1.0e+3)"
+        raise ValueError(msg)
+    try:
+        f = float(v)
+    except OverflowError:
+        limit = f" of magnitude at most {bound:g}" if math.isfinite(bound) else ""
+        raise ValueError(f"expected a finite number{limit}, got {_fmt(v)} (too large for a float)") from None
+    if not math.isfinite(f):
+        raise ValueError(f"expected a finite number, got {_fmt(v)}")
+    return _bounded(f, v, bound)
+
+
+def _positive(v: Any, bound: float = MAX_ABS_NUMBER) -> float:
+    f = _number(v, bound)
     if f <= 0:
         raise ValueError(f"expected a positive number, got {_fmt(v)}")
     return f
@@ -73,26 +133,36 @@ def _positive_int(v: Any) -> int:
     return i
 
 
-def _vector(v: Any) -> tuple[float, ...]:
+def _vector(v: Any, bound: float = MAX_ABS_NUMBER, max_length: int | None = None) -> tuple[float, ...]:
     if not isinstance(v, (list, tuple)):
         raise ValueError(f"expected a vector (a list of numbers), got {_fmt(v)}")
+    if max_length is not None and len(v) > max_length:
+        raise ValueError(f"expected at most {max_length} numbers, got {len(v)}")
     out = []
     for x in v:
         if isinstance(x, bool) or not isinstance(x, (int, float)):
-            raise ValueError(f"expected a vector of numbers, got {_fmt(list(v))}")
-        if not math.isfinite(float(x)):
-            raise ValueError(f"expected finite numbers, got {_fmt(list(v))}")
-        out.append(float(x))
+            raise ValueError(f"expected a vector of numbers, got {_fmt(v)}")
+        try:
+            f = float(x)
+        except OverflowError:
+            raise ValueError(f"expected numbers of magnitude at most {bound:g}, got {_fmt(v)}") from None
+        if not math.isfinite(f):
+            raise ValueError(f"expected finite numbers, got {_fmt(v)}")
+        if abs(f) > bound:
+            raise ValueError(f"expected numbers of magnitude at most {bound:g}, got {_fmt(v)}")
+        out.append(f)
     return tuple(out)
 
 
-def _vector_n(*lengths: int):
+def _vector_n(*lengths: int, bound: float = MAX_ABS_NUMBER):
     names = " or ".join(f"{n}-vector" for n in lengths)
 
     def check(v: Any) -> tuple[float, ...]:
-        out = _vector(v)
+        if isinstance(v, (list, tuple)) and len(v) > max(lengths):
+            raise ValueError(f"expected a {names}, got {len(v)} entries")
+        out = _vector(v, bound)
         if len(out) not in lengths:
-            raise ValueError(f"expected a {names}, got {_fmt(list(v)) if isinstance(v, (list, tuple)) else _fmt(v)}")
+            raise ValueError(f"expected a {names}, got {_fmt(v)}")
         return out
 
     return check
@@ -101,7 +171,7 @@ def _vector_n(*lengths: int):
 def _nonzero_vector(v: Any) -> tuple[float, ...]:
     out = _vector_n(2, 3)(v)
     if math.sqrt(sum(x * x for x in out)) <= 1e-12:
-        raise ValueError(f"expected a non-zero {len(out)}-vector, got {_fmt(list(v))}")
+        raise ValueError(f"expected a non-zero {len(out)}-vector, got {_fmt(v)}")
     return out
 
 
@@ -110,6 +180,17 @@ def _name(v: Any) -> str:
         raise ValueError(f"expected a non-empty name, got {_fmt(v)}")
     if any(c in v for c in "/\\\0") or v in (".", ".."):
         raise ValueError(f"expected a name usable as a file name (no '/', '\\\\'), got {_fmt(v)}")
+    check_name_length(v)
+    if any(unicodedata.category(c) in ("Cc", "Cf", "Zl", "Zp") for c in v):
+        raise ValueError(f"expected a name without control characters (line breaks, tabs...), got {_fmt(v)}")
+    return v
+
+
+def check_name_length(v: str) -> str:
+    """A report name fits a file name with its suffixes: at most MAX_NAME_BYTES UTF-8 bytes."""
+    n = len(v.encode("utf-8", "surrogatepass"))
+    if n > MAX_NAME_BYTES:
+        raise ValueError(f"expected a name of at most {MAX_NAME_BYTES} bytes (it names the output files), got {n} bytes: {_fmt(v, 60)}")
     return v
 
 
@@ -155,6 +236,42 @@ def _weight(v: Any) -> float | tuple:
     return _positive(v)
 
 
+def _mass(v: Any) -> float:
+    f = _positive(v, math.inf)
+    if f > MAX_MASS:
+        raise ValueError(f"expected a mass of at most {MAX_MASS:g} kg, got {_fmt(v)}")
+    return f
+
+
+def _mu(v: Any) -> float:
+    f = _positive(v, math.inf)
+    if f > MAX_MU:
+        raise ValueError(f"expected a friction coefficient of at most {MAX_MU:g} (beyond it the cone is "
+                         f"numerically a half-space), got {_fmt(v)}")
+    return f
+
+
+def _length(v: Any) -> float:
+    f = _positive(v, math.inf)
+    if f > MAX_LENGTH:
+        raise ValueError(f"expected a length of at most {MAX_LENGTH:g} m, got {_fmt(v)}")
+    return f
+
+
+def bounded_int(low: int, high: int, what: str = ""):
+    """A whole number in [low, high]; the message names the limit (and ``what`` it protects)."""
+
+    def check(v: Any) -> int:
+        i = _integer(v)
+        if i < low:
+            raise ValueError(f"expected a whole number >= {low}, got {_fmt(v)}")
+        if i > high:
+            raise ValueError(f"expected at most {high}{(' ' + what) if what else ''}, got {_fmt(v)}")
+        return i
+
+    return Annotated[int, BeforeValidator(check)]
+
+
 Number = Annotated[float, BeforeValidator(_number)]
 Positive = Annotated[float, BeforeValidator(_positive)]
 NonNegative = Annotated[float, BeforeValidator(_nonnegative)]
@@ -162,6 +279,11 @@ Integer = Annotated[int, BeforeValidator(_integer)]
 PositiveInt = Annotated[int, BeforeValidator(_positive_int)]
 Vector = Annotated[tuple[float, ...], BeforeValidator(_vector)]
 Vector23 = Annotated[tuple[float, ...], BeforeValidator(_vector_n(2, 3))]
+#: positions, anchors, centres of mass [m]: each coordinate within ±MAX_LENGTH
+Point23 = Annotated[tuple[float, ...], BeforeValidator(_vector_n(2, 3, bound=MAX_LENGTH))]
+Mass = Annotated[float, BeforeValidator(_mass)]
+Mu = Annotated[float, BeforeValidator(_mu)]
+Length = Annotated[float, BeforeValidator(_length)]
 Vector36 = Annotated[tuple[float, ...], BeforeValidator(_vector_n(3, 6))]
 Direction = Annotated[tuple[float, ...], BeforeValidator(_nonzero_vector)]
 Vector3 = Annotated[tuple[float, ...], BeforeValidator(_vector_n(3))]
@@ -172,20 +294,55 @@ LimitPairs = Annotated[tuple[tuple[float, float], ...], BeforeValidator(_limit_p
 Weight = Annotated[Any, BeforeValidator(_weight)]
 
 
-def choice(*allowed: str):
-    """A string restricted to ``allowed``, with a did-you-mean on a near miss."""
+def choice(*allowed: str, aliases: dict[str, str] | None = None, normalize=None):
+    """A string restricted to ``allowed``, with a did-you-mean on a near miss.
+
+    ``aliases`` maps other accepted names (after ``normalize``, e.g. case
+    folding) to their canonical one, which is what the record holds.
+    """
+    aliases = aliases or {}
+    norm = normalize or (lambda x: x)
 
     def check(v: Any) -> str:
         if isinstance(v, str) and v in allowed:
             return v
+        if isinstance(v, str) and aliases:
+            key = norm(v)
+            if key in aliases:
+                return aliases[key]
         msg = f"expected one of {', '.join(repr(a) for a in allowed)}; got {_fmt(v)}"
         if isinstance(v, str):
-            near = difflib.get_close_matches(v, allowed, n=1)
+            names = list(allowed) + list(aliases)
+            near = difflib.get_close_matches(norm(v) if aliases else v, names, n=1)
             if near:
-                msg += f" (did you mean {near[0]!r}?)"
+                msg += f" (did you mean {aliases.get(near[0], near[0])!r}?)"
         raise ValueError(msg)
 
     return Annotated[str, BeforeValidator(check)]
+
+
+def _model_key(name: str) -> str:
+    return re.sub(r"[\s_\-]+", "_", name.strip().lower())
+
+
+def _model_aliases() -> dict[str, str]:
+    from graspcli.contact.models import MODEL_ALIASES, ContactModel
+
+    out = {_model_key(m.value): m.value for m in ContactModel}
+    out.update({_model_key(a): c for a, c in MODEL_ALIASES.items()})
+    return out
+
+
+def _model_names() -> tuple[str, ...]:
+    from graspcli.contact.models import ContactModel
+
+    return tuple(m.value for m in ContactModel)
+
+
+#: A contact model: the canonical names, or the literature's (hard finger,
+#: PCWF, soft finger, SFC, frictionless point, FPC; any case, spaces,
+#: hyphens or underscores), always held as the canonical name.
+ModelName = choice(*_model_names(), aliases=_model_aliases(), normalize=_model_key)
 
 
 # -- errors -----------------------------------------------------------------
@@ -221,7 +378,8 @@ def _model_at(root: type[BaseModel], loc: tuple[Any, ...]) -> type[BaseModel] | 
     for part in loc:
         if isinstance(part, int) or model is None:
             continue
-        field = model.model_fields.get(part)
+        field = model.model_fields.get(part) or next(
+            (f for f in model.model_fields.values() if f.alias == part), None)
         if field is None:
             # pydantic puts union member names in loc; match a candidate class
             return model
@@ -239,9 +397,9 @@ def problems_from(exc: ValidationError, root: type[BaseModel], path: str, prefix
         if kind == "extra_forbidden" and loc:
             key = loc[-1]
             model = _model_at(root, loc[:-1])
-            allowed = sorted(model.model_fields) if model is not None else []
-            msg = f"unknown key {key!r}"
-            near = difflib.get_close_matches(str(key), allowed, n=1)
+            allowed = sorted(f.alias or n for n, f in model.model_fields.items()) if model is not None else []
+            msg = f"unknown key {_fmt(key, 60)}"
+            near = difflib.get_close_matches(str(key)[:100], allowed, n=1)
             if near:
                 msg += f"; did you mean {near[0]!r}?"
             elif allowed:
@@ -250,9 +408,12 @@ def problems_from(exc: ValidationError, root: type[BaseModel], path: str, prefix
             continue
         if kind == "missing":
             msg = "required key is missing"
+        elif kind == "too_long":
+            ctx = err.get("ctx") or {}
+            msg = f"expected at most {ctx.get('max_length')} entries, got {ctx.get('actual_length')}"
         elif kind == "value_error":
             ctx = err.get("ctx") or {}
-            msg = str(ctx.get("error", err.get("msg", "")))
+            msg = shorten(str(ctx.get("error", err.get("msg", ""))))
         elif kind in ("model_type", "model_attributes_type", "dict_type"):
             msg = f"expected a mapping, got {_fmt(err.get('input'))}"
         elif kind in ("list_type", "tuple_type"):
@@ -262,6 +423,6 @@ def problems_from(exc: ValidationError, root: type[BaseModel], path: str, prefix
         elif kind in ("string_type",):
             msg = f"expected a string, got {_fmt(err.get('input'))}"
         else:
-            msg = str(err.get("msg", kind))
+            msg = shorten(str(err.get("msg", kind)))
         out.append(Problem(path, field_path(prefix + loc), msg))
     return out

@@ -1,21 +1,36 @@
-"""Plain YAML in: ``yaml.safe_load`` semantics, duplicate keys rejected.
+"""Plain YAML in: ``yaml.safe_load`` semantics, duplicate keys rejected, bounded.
 
 No tag beyond YAML's core schema is ever constructed, so a ``!!python/...``
 tag is an input error and is never executed.
+
+Every read is bounded before it costs anything (limits in
+:mod:`graspcli.tol`): only regular files are opened (a FIFO would block, a
+device such as ``/dev/zero`` never ends; symlinks are followed and the
+target checked), at most ``MAX_SPEC_BYTES`` are read, and the document may
+expand to at most ``MAX_YAML_NODES`` nodes (aliases counted at their full
+expansion, so an alias bomb is refused while it is counted) nested at most
+``MAX_YAML_DEPTH`` deep. Each breach is one :class:`~graspcli.errors.SpecError`.
 """
 from __future__ import annotations
 
+import errno
+import hashlib
+import os
+import stat
 from pathlib import Path
 from typing import Any
 
 import yaml
 
 from graspcli.errors import Problem, SpecError
-
+from graspcli.tol import MAX_SPEC_BYTES, MAX_YAML_DEPTH, MAX_YAML_NODES, YAML_FAST_BYTES
 
 # libyaml's parser when present (about ten times faster on batches of small
 # specs); the constructor, and so the safe semantics, are the same.
 _Base = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+
+_MERGE_TAG = "tag:yaml.org,2002:merge"
+_STR_TAG = "tag:yaml.org,2002:str"
 
 
 class _UniqueKeyLoader(_Base):  # type: ignore[misc, valid-type]
@@ -49,62 +64,295 @@ def _mark(exc: yaml.YAMLError) -> str:
     return f"line {mark.line + 1}, column {mark.column + 1}: " if mark is not None else ""
 
 
+def _event_mark(event: Any) -> str:
+    mark = getattr(event, "start_mark", None)
+    return f"line {mark.line + 1}, column {mark.column + 1}: " if mark is not None else ""
+
+
+# -- reading ----------------------------------------------------------------
+
+def _kind(mode: int) -> str:
+    if stat.S_ISDIR(mode):
+        return "a directory"
+    if stat.S_ISFIFO(mode):
+        return "a FIFO (named pipe)"
+    if stat.S_ISCHR(mode):
+        return "a character device"
+    if stat.S_ISBLK(mode):
+        return "a block device"
+    if stat.S_ISSOCK(mode):
+        return "a socket"
+    return "not a regular file"
+
+
+def read_spec_bytes(path: str | Path, *, limit: int = MAX_SPEC_BYTES) -> bytes:
+    """The bytes of a spec-like input file, read only if it is a bounded regular file.
+
+    The file (or a symlink's target) must be a regular file of at most
+    ``limit`` bytes: FIFOs, devices (``/dev/zero``), sockets and directories
+    are refused before they are opened, and the open file is checked again
+    (``fstat``), so a file swapped for a FIFO after the check cannot block
+    the read either. This is the one function to read a spec, a hand file or
+    a ``run.json`` with.
+
+    Raises
+    ------
+    SpecError
+        Missing, not a regular file, larger than ``limit``, or unreadable;
+        the field is empty and the message one line.
+    """
+    p = str(path)
+    try:
+        st = os.stat(p)
+    except FileNotFoundError:
+        raise SpecError(Problem(p, "", "file not found")) from None
+    except OSError as exc:
+        raise SpecError(Problem(p, "", f"cannot read file: {exc.strerror or exc}")) from None
+    if not stat.S_ISREG(st.st_mode):
+        raise SpecError(Problem(p, "", f"expected a regular file, got {_kind(st.st_mode)}"))
+    if st.st_size > limit:
+        raise SpecError(Problem(p, "", f"file of {st.st_size} bytes exceeds the limit of {limit} bytes for a spec file"))
+    try:
+        fd = os.open(p, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_CLOEXEC", 0))
+    except OSError as exc:
+        raise SpecError(Problem(p, "", f"cannot read file: {exc.strerror or exc}")) from None
+    try:
+        st = os.fstat(fd)
+        if not stat.S_ISREG(st.st_mode):
+            raise SpecError(Problem(p, "", f"expected a regular file, got {_kind(st.st_mode)}"))
+        chunks, total = [], 0
+        while True:
+            chunk = os.read(fd, min(1 << 20, limit + 1 - total))
+            if not chunk:
+                break
+            chunks.append(chunk)
+            total += len(chunk)
+            if total > limit:
+                raise SpecError(Problem(p, "", f"file exceeds the limit of {limit} bytes for a spec file"))
+    except OSError as exc:
+        if exc.errno == errno.EAGAIN:  # pragma: no cover - a regular file never blocks
+            raise SpecError(Problem(p, "", "cannot read file: it would block")) from None
+        raise SpecError(Problem(p, "", f"cannot read file: {exc.strerror or exc}")) from None
+    finally:
+        os.close(fd)
+    return b"".join(chunks)
+
+
+def _decode(data: bytes, p: str) -> str:
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        line = data.count(b"\n", 0, exc.start) + 1
+        raise SpecError(Problem(p, "", f"cannot read file: not UTF-8 text (byte 0x{data[exc.start]:02x} "
+                                       f"at offset {exc.start}, line {line})")) from None
+
+
+# -- bounded composition -----------------------------------------------------
+
+class _Frame:
+    __slots__ = ("anchor", "count", "depth")
+
+    def __init__(self, anchor: str | None) -> None:
+        self.anchor = anchor
+        self.count = 1  # the collection node itself
+        self.depth = 1  # of the subtree below and including it
+
+
+def _count_events(text: str) -> None:
+    """Check the expanded node count and depth on the event stream, before any node is built.
+
+    Each anchor's expansion (nodes and depth) is recorded when its node
+    ends; an alias adds that expansion to its parent. An alias to a
+    collection still open (a recursive document) is refused.
+
+    Raises
+    ------
+    yaml.YAMLError
+        A parse error (the caller locates it), or ``_LimitError`` for a
+        breached limit.
+    """
+    loader = _Base(text)
+    sizes: dict[str, tuple[int, int]] = {}
+    stack: list[_Frame] = [_Frame(None)]
+    stack[0].count = 0
+    total = 0
+    try:
+        while loader.check_event():
+            ev = loader.get_event()
+            if isinstance(ev, (yaml.SequenceStartEvent, yaml.MappingStartEvent)):
+                if len(stack) > MAX_YAML_DEPTH:
+                    raise _LimitError(f"{_event_mark(ev)}nesting deeper than {MAX_YAML_DEPTH} levels")
+                stack.append(_Frame(ev.anchor))
+                total += 1
+            elif isinstance(ev, (yaml.SequenceEndEvent, yaml.MappingEndEvent)):
+                f = stack.pop()
+                if f.anchor is not None:
+                    sizes[f.anchor] = (f.count, f.depth)
+                top = stack[-1]
+                top.count += f.count
+                top.depth = max(top.depth, f.depth + 1)
+            elif isinstance(ev, yaml.ScalarEvent):
+                if ev.anchor is not None:
+                    sizes[ev.anchor] = (1, 0)
+                stack[-1].count += 1
+                total += 1
+            elif isinstance(ev, yaml.AliasEvent):
+                if ev.anchor not in sizes:
+                    if any(f.anchor == ev.anchor for f in stack):
+                        raise _LimitError(f"{_event_mark(ev)}recursive alias *{ev.anchor} (a collection containing itself)")
+                    continue  # undefined: the composer reports it with its place
+                n, dep = sizes[ev.anchor]
+                if len(stack) - 1 + dep > MAX_YAML_DEPTH:
+                    raise _LimitError(f"{_event_mark(ev)}alias *{ev.anchor} nests deeper than {MAX_YAML_DEPTH} levels")
+                stack[-1].count += n
+                top = stack[-1]
+                top.depth = max(top.depth, dep + 1)
+                total += n
+            else:
+                continue
+            if total > MAX_YAML_NODES:
+                raise _LimitError(f"{_event_mark(ev)}the document expands to more than {MAX_YAML_NODES} nodes "
+                                  "(aliases counted at their full expansion)")
+    finally:
+        loader.dispose()
+
+
+class _LimitError(yaml.YAMLError):
+    """A YAML document beyond the stated size limits."""
+
+
+def _tree_depth(root: yaml.Node) -> int:
+    """Collection levels of an alias-free node tree (iterative: never recursion-limited)."""
+    best = 0
+    todo: list[tuple[yaml.Node, int]] = [(root, 1)]
+    while todo:
+        node, d = todo.pop()
+        if isinstance(node, yaml.CollectionNode):
+            best = max(best, d)
+        if isinstance(node, yaml.SequenceNode):
+            todo.extend((c, d + 1) for c in node.value)
+        elif isinstance(node, yaml.MappingNode):
+            todo.extend((c, d + 1) for kv in node.value for c in kv)
+    return best
+
+
+def _compose(text: str, loader: _UniqueKeyLoader) -> yaml.Node | None:
+    """The root node of ``text`` with the limits checked first (see the module's docstring)."""
+    if len(text) > YAML_FAST_BYTES or "*" in text:
+        _count_events(text)
+        return loader.get_single_node()
+    root = loader.get_single_node()
+    if root is not None and _tree_depth(root) > MAX_YAML_DEPTH:
+        raise _LimitError(f"nesting deeper than {MAX_YAML_DEPTH} levels")
+    return root
+
+
+def _yaml_problem(p: str, exc: yaml.YAMLError) -> SpecError:
+    if isinstance(exc, _LimitError):
+        return SpecError(Problem(p, "yaml", str(exc)))
+    if isinstance(exc, yaml.constructor.ConstructorError):
+        problem = str(exc.problem or exc)
+        if "could not determine a constructor for the tag" in problem:
+            tag = problem.split("tag", 1)[1].strip().strip("'")
+            problem = f"unsupported YAML tag {tag!r} (plain YAML only; tags are never executed)"
+        return SpecError(Problem(p, "yaml", f"{_mark(exc)}{_one_line(problem)}"))
+    problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
+    return SpecError(Problem(p, "yaml", f"{_mark(exc)}{_one_line(problem)}"))
+
+
+def _one_line(text: str) -> str:
+    from graspcli.spec.schema import shorten
+
+    return shorten(" ".join(str(text).split()))
+
+
+def parse_yaml(text: str, path: str = "") -> Any:
+    """The document of ``text`` (bounded, safe, duplicate keys refused).
+
+    Raises
+    ------
+    SpecError
+        Malformed YAML, a non-core tag, duplicate keys, a breached limit, or
+        a scalar that cannot be built (an integer of more than 4300 digits).
+    """
+    loader = _UniqueKeyLoader(text)
+    try:
+        root = _compose(text, loader)
+        return None if root is None else loader.construct_document(root)
+    except yaml.YAMLError as exc:
+        raise _yaml_problem(path, exc) from None
+    except (ValueError, OverflowError, RecursionError) as exc:  # e.g. int('9' * 5000)
+        raise SpecError(Problem(path, "yaml", f"cannot build a value: {_one_line(str(exc))}")) from None
+    finally:
+        loader.dispose()
+
+
+def load_yaml_digest(path: str | Path) -> tuple[dict[str, Any], str]:
+    """Read a YAML mapping from ``path`` and the sha256 of the bytes read (one read).
+
+    Raises
+    ------
+    SpecError
+        See :func:`read_spec_bytes` and :func:`parse_yaml`; also an empty
+        file or a top level that is not a mapping.
+    """
+    p = str(path)
+    data = read_spec_bytes(path)
+    sha = hashlib.sha256(data).hexdigest()
+    doc = parse_yaml(_decode(data, p), p)
+    if doc is None:
+        raise SpecError(Problem(p, "", "expected a mapping of spec keys, got an empty file"))
+    if not isinstance(doc, dict):
+        raise SpecError(Problem(p, "", f"expected a mapping of spec keys at the top level, got {type(doc).__name__}"))
+    return doc, sha
+
+
 def load_yaml(path: str | Path) -> dict[str, Any]:
     """Read a YAML mapping from ``path``.
 
     Raises
     ------
     SpecError
-        File missing or unreadable, malformed YAML, a non-core tag, duplicate
-        keys, or a top level that is not a mapping.
+        File missing, not a regular file, too large or unreadable, malformed
+        YAML, a non-core tag, duplicate keys, a breached size limit, or a top
+        level that is not a mapping.
     """
-    p = str(path)
-    try:
-        text = Path(path).read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise SpecError(Problem(p, "", "file not found")) from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise SpecError(Problem(p, "", f"cannot read file: {exc}")) from None
-    try:
-        data = yaml.load(text, Loader=_UniqueKeyLoader)  # noqa: S506 - SafeLoader subclass
-    except yaml.constructor.ConstructorError as exc:
-        problem = str(exc.problem or exc)
-        if "could not determine a constructor for the tag" in problem:
-            tag = problem.split("tag", 1)[1].strip().strip("'")
-            problem = f"unsupported YAML tag {tag!r} (plain YAML only; tags are never executed)"
-        raise SpecError(Problem(p, "yaml", f"{_mark(exc)}{problem}")) from None
-    except yaml.YAMLError as exc:
-        problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
-        raise SpecError(Problem(p, "yaml", f"{_mark(exc)}{problem}")) from None
-    if data is None:
-        raise SpecError(Problem(p, "", "expected a mapping of spec keys, got an empty file"))
-    if not isinstance(data, dict):
-        raise SpecError(Problem(p, "", f"expected a mapping of spec keys at the top level, got {type(data).__name__}"))
-    return data
+    return load_yaml_digest(path)[0]
+
+
+def _find(loader: _UniqueKeyLoader, node: yaml.MappingNode, key: str) -> yaml.Node | None:
+    """The value node of ``key`` as the full load sees it: merge keys applied, duplicates refused."""
+    loader.flatten_mapping(node)  # what the full load does first (``<<`` merged in, in place)
+    found = None
+    for k, v in node.value:
+        if isinstance(k, yaml.ScalarNode) and k.tag == _STR_TAG and k.value == key:
+            if found is not None:
+                raise yaml.constructor.ConstructorError(None, None, f"duplicate key {key!r}", k.start_mark)
+            found = v
+    return found
 
 
 def peek_scalars(path: str | Path, *keys: tuple[str, ...]) -> dict[tuple[str, ...], Any] | None:
     """Values of a few scalar keys (paths of mapping keys) without loading the whole file.
 
-    Builds the node tree only and constructs just the scalars asked for (safe
-    semantics). For each path, every mapping on the way is recorded under its
+    Builds the node tree only (with the same limits as the full load) and
+    constructs just the scalars asked for (safe semantics), resolving merge
+    keys (``<<``) as the full load does, so a peeked value is the loaded
+    one. For each path, every mapping on the way is recorded under its
     prefix as ``True``; a missing key (or one under a non-mapping) is absent
-    from the result. None when the
-    top level is not a mapping.
+    from the result. None when the top level is not a mapping.
 
     Raises
     ------
     SpecError
-        File missing or unreadable, or malformed YAML.
+        File missing or unreadable, malformed YAML, a breached limit, or a
+        key on a peeked path given twice (the full load refuses it too).
     """
     p = str(path)
-    try:
-        text = Path(path).read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise SpecError(Problem(p, "", f"cannot read file: {exc}")) from None
+    text = _decode(read_spec_bytes(path), p)
     loader = _UniqueKeyLoader(text)
     try:
-        root = loader.get_single_node()
+        root = _compose(text, loader)
         if not isinstance(root, yaml.MappingNode):
             return None
         out: dict[tuple[str, ...], Any] = {}
@@ -113,7 +361,7 @@ def peek_scalars(path: str | Path, *keys: tuple[str, ...]) -> dict[tuple[str, ..
             for depth, key in enumerate(path_keys):
                 if not isinstance(node, yaml.MappingNode):
                     break
-                found = next((v for k, v in node.value if isinstance(k, yaml.ScalarNode) and k.value == key), None)
+                found = _find(loader, node, key)
                 if found is None:
                     break
                 node = found
@@ -127,7 +375,8 @@ def peek_scalars(path: str | Path, *keys: tuple[str, ...]) -> dict[tuple[str, ..
                     out[prefix] = True
         return out
     except yaml.YAMLError as exc:
-        problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
-        raise SpecError(Problem(p, "yaml", f"{_mark(exc)}{problem}")) from None
+        raise _yaml_problem(p, exc) from None
+    except (ValueError, OverflowError, RecursionError) as exc:
+        raise SpecError(Problem(p, "yaml", f"cannot build a value: {_one_line(str(exc))}")) from None
     finally:
         loader.dispose()
