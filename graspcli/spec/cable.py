@@ -12,34 +12,33 @@ from pathlib import Path
 from typing import Annotated, Any
 
 import numpy as np
-from pydantic import BeforeValidator, StrictBool, ValidationError
+from pydantic import BeforeValidator, Field, StrictBool, ValidationError
 
 from graspcli.errors import Problem, SpecError
 from graspcli.spec.checks import check_objective, check_unique
 from graspcli.spec.grasp import TaskModel, _check_dim
 from graspcli.spec.records import SpecSource
-from graspcli.spec.schema import Name, NonNegative, Number, Positive, Strict, String, Vector, Vector23, _integer, _number, choice, problems_from
+from graspcli.spec.schema import (Length, Mass, Name, NonNegative, Number, Point23, Positive, Strict, String, Vector,
+                                  _fmt, _integer, _number, choice, problems_from)
+from graspcli.tol import MAX_CONTACTS, MAX_LENGTH, MAX_WORKSPACE_POINTS
 from graspcli.typed import FloatArray, frozen
 
 #: Objective names a cable spec may use for those of the force core: Σ t is Σ fn.
 OBJECTIVE_ALIASES = {"min_sum": "min_normal_sum"}
 
-#: Largest workspace grid one spec may ask for: a typo (1000 per axis) would
-#: otherwise mean 10⁹ programs.
-MAX_WORKSPACE_POINTS = 1_000_000
-
-
 def _axis_range(v: Any) -> tuple[float, float, int]:
     """[lo, hi, count] of a workspace grid axis."""
     if not isinstance(v, (list, tuple)) or len(v) != 3:
-        raise ValueError(f"expected [lo, hi, count], got {v!r}")
-    lo, hi = _number(v[0]), _number(v[1])
+        raise ValueError(f"expected [lo, hi, count], got {_fmt(v)}")
+    lo, hi = _number(v[0], MAX_LENGTH), _number(v[1], MAX_LENGTH)
     try:
         n = _integer(v[2])
     except ValueError:
-        raise ValueError(f"expected [lo, hi, count] with a whole count, got {list(v)!r}") from None
+        raise ValueError(f"expected [lo, hi, count] with a whole count, got {_fmt(v)}") from None
     if n < 1:
         raise ValueError(f"expected a count of at least 1, got {n}")
+    if n > MAX_WORKSPACE_POINTS:
+        raise ValueError(f"expected a count of at most {MAX_WORKSPACE_POINTS} (the workspace grid's limit), got {_fmt(v[2])}")
     if lo > hi:
         raise ValueError(f"expected lo <= hi, got [{lo:g}, {hi:g}, {n}]")
     if n == 1 and lo != hi:
@@ -51,13 +50,13 @@ AxisRange = Annotated[tuple[float, float, int], BeforeValidator(_axis_range)]
 
 
 class PlatformModel(Strict):
-    mass: Positive | None = None
-    center_of_mass: Vector23 | None = None
-    torque_length: Positive | None = None
+    mass: Mass | None = None
+    center_of_mass: Point23 | None = None
+    torque_length: Length | None = None
 
 
 class PoseModel(Strict):
-    position: Vector23
+    position: Point23
     rpy: Vector | None = None
     angle: Number | None = None
 
@@ -69,8 +68,8 @@ class TensionDefaultsModel(Strict):
 
 class CableEntryModel(Strict):
     name: Name | None = None
-    anchor: Vector23
-    attachment: Vector23
+    anchor: Point23
+    attachment: Point23
     min_tension: NonNegative | None = None
     max_tension: Positive | None = None
 
@@ -97,7 +96,7 @@ class CableModel(Strict):
     platform: PlatformModel | None = None
     pose: PoseModel
     defaults: TensionDefaultsModel | None = None
-    cables: list[CableEntryModel]
+    cables: Annotated[list[CableEntryModel], Field(max_length=MAX_CONTACTS)]
     task: TaskModel | None = None
     forces: CableForcesModel | None = None
     workspace: WorkspaceModel | None = None

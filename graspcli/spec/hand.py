@@ -26,7 +26,8 @@ from graspcli.hands.chain import Chain, Joint, JointType
 from graspcli.hands.model import Finger, Hand
 from graspcli.hands.se3 import pose, prismatic_twist, revolute_twist, rpy_matrix
 from graspcli.spec.records import HandGraspSpec
-from graspcli.spec.schema import Integer, Name, NonNegative, Positive, Strict, String, Vector, Vector3, choice, problems_from
+from graspcli.spec.schema import (Integer, ModelName, Mu, Name, NonNegative, Positive, Strict, String, Vector, Vector3,
+                                  choice, problems_from)
 from graspcli.spec.yamlio import load_yaml
 from graspcli.tol import ZERO_NORMAL
 from graspcli.typed import frozen
@@ -90,8 +91,8 @@ class FingerModel(Strict):
     max_torque: Positive | dict[String, Positive] | None = None
     radius: NonNegative
     max_force: Positive
-    model: choice(*MODEL_NAMES) = "point"
-    mu: Positive = 0.5
+    model: ModelName = "point"
+    mu: Mu = 0.5
     mu_torsion: NonNegative = 0.0
     bodies: list[BodyModel] | None = None
     open: Vector | None = None

@@ -32,12 +32,12 @@ from graspcli.geometry.surface import (CylinderChart, EllipsoidChart, Parametric
                                        TorusChart, body_chart, box_face_chart, right_handed)
 from graspcli.kinematics.integrate import INTERPOLATIONS, METHODS, Profile, step_counts
 from graspcli.kinematics.montana import SurfacePair, contact_rates
-from graspcli.spec.grasp import MODEL_NAMES, ObjectModel, _body
+from graspcli.spec.grasp import ObjectModel, _body
 from graspcli.spec.hand import JointValues, PoseModel, contact_finger, finger_fallbacks, load_hand, pose_matrix
 from graspcli.spec.meshes import file_sha256
 from graspcli.spec.records import SpecSource
-from graspcli.spec.schema import (Name, NonNegative, Number, Positive, PositiveInt, Strict, String, Vector, Vector3,
-                                  _vector_n, choice, problems_from)
+from graspcli.spec.schema import (ModelName, Mu, Name, NonNegative, Number, Positive, PositiveInt, Strict, String, Vector,
+                                  Vector3, _vector_n, choice, problems_from)
 from graspcli.tol import SURFACE_RTOL
 from graspcli.typed import FloatArray, frozen
 
@@ -109,8 +109,8 @@ class KinematicContactModel(Strict):
     position: Vector3 | None = None
     coordinates: Vector2 | None = None
     joints: JointValues | None = None
-    model: choice(*MODEL_NAMES) | None = None
-    mu: Positive | None = None
+    model: ModelName | None = None
+    mu: Mu | None = None
     mu_torsion: NonNegative | None = None
     name: Name | None = None
 

@@ -11,27 +11,29 @@ from pathlib import Path
 from typing import Annotated, Any
 
 import numpy as np
-from pydantic import BeforeValidator, StrictBool, ValidationError
+from pydantic import BeforeValidator, Field, StrictBool, ValidationError
 
 from graspcli.contact.models import Contact
 from graspcli.errors import Problem, SpecError
 from graspcli.spec.checks import check_objective, check_unique
 from graspcli.spec.grasp import ContactModelSpec, DefaultsModel, TaskModel, _check_dim, contact_from_spec
 from graspcli.spec.records import SpecSource
-from graspcli.spec.schema import Name, NonNegative, Positive, Strict, String, Vector, Vector23, choice, problems_from
+from graspcli.spec.schema import (Mass, Name, NonNegative, Point23, Positive, Strict, String, Vector, _fmt, choice,
+                                  problems_from)
+from graspcli.tol import MAX_ABS_NUMBER, MAX_CONTACTS
 from graspcli.typed import FloatArray, frozen
 
 
 def _limit_pair(v: Any) -> tuple[float, float]:
     """[lo, hi] with null for an unlimited side → (lo, hi) with ±inf."""
     if not isinstance(v, (list, tuple)) or len(v) != 2:
-        raise ValueError(f"expected a [lo, hi] pair (null for no limit), got {v!r}")
+        raise ValueError(f"expected a [lo, hi] pair (null for no limit), got {_fmt(v)}")
     out = []
     for x, inf in zip(v, (-math.inf, math.inf)):
         if x is None:
             out.append(inf)
-        elif isinstance(x, bool) or not isinstance(x, (int, float)) or not math.isfinite(float(x)):
-            raise ValueError(f"expected a [lo, hi] pair of finite numbers or null, got {list(v)!r}")
+        elif isinstance(x, bool) or not isinstance(x, (int, float)) or not _finite(x):
+            raise ValueError(f"expected a [lo, hi] pair of finite numbers (|x| <= {MAX_ABS_NUMBER:g}) or null, got {_fmt(v)}")
         else:
             out.append(float(x))
     if out[0] > out[1]:
@@ -39,12 +41,19 @@ def _limit_pair(v: Any) -> tuple[float, float]:
     return out[0], out[1]
 
 
+def _finite(x: int | float) -> bool:
+    try:
+        return math.isfinite(float(x)) and abs(float(x)) <= MAX_ABS_NUMBER
+    except OverflowError:
+        return False
+
+
 LimitPair = Annotated[tuple[float, float], BeforeValidator(_limit_pair)]
 
 
 class BodyModel(Strict):
-    mass: Positive
-    center_of_mass: Vector23
+    mass: Mass
+    center_of_mass: Point23
 
 
 class FootModel(ContactModelSpec):
@@ -67,7 +76,7 @@ class LeggedModel(Strict):
     planar: StrictBool = False
     body: BodyModel
     defaults: DefaultsModel | None = None
-    feet: list[FootModel]
+    feet: Annotated[list[FootModel], Field(max_length=MAX_CONTACTS)]
     task: TaskModel | None = None
     forces: StanceForcesModel | None = None
 

@@ -313,7 +313,7 @@ def choice(*allowed: str, aliases: dict[str, str] | None = None, normalize=None)
         msg = f"expected one of {', '.join(repr(a) for a in allowed)}; got {_fmt(v)}"
         if isinstance(v, str):
             names = list(allowed) + list(aliases)
-            near = difflib.get_close_matches(norm(v) if aliases else v, names, n=1)
+            near = difflib.get_close_matches((norm(v) if aliases else v)[:100], names, n=1)
             if near:
                 msg += f" (did you mean {aliases.get(near[0], near[0])!r}?)"
         raise ValueError(msg)
