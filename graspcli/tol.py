@@ -329,6 +329,10 @@ MAX_YAML_DEPTH = 32
 #: recognise it, and a huge value never makes a huge line.
 MAX_SHOWN_CHARS = 200
 
+#: Longest string value of a spec (paths, metric and method names): a path
+#: holds at most 4096 bytes (PATH_MAX).
+MAX_STRING_CHARS = 4096
+
 #: Longest report name [UTF-8 bytes]: a file name holds 255 bytes, and the
 #: longest suffix written beside a report (".workspace.csv.partial" and the
 #: like) needs the rest.

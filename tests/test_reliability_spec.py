@@ -291,6 +291,11 @@ def test_huge_values_give_short_lines(tmp_path):
     assert len(line) < 400
     line = one(write(tmp_path, grasp(c0=", model: " + "q" * 100_000), "b.yaml"), "contacts[0].model", "expected one of")
     assert len(line) < 400
+    line = one(write(tmp_path, grasp(tail="analysis: {quality: [" + "q" * 3000 + "]}\n"), "c.yaml"),
+               "analysis.quality[0]", "unknown metric")
+    assert len(line) < 600
+    one(write(tmp_path, grasp(tail="forces: {method: " + "m" * 5000 + "}\n"), "d.yaml"), "forces.method",
+        "at most 4096 characters")
 
 
 def test_fmt_is_bounded_on_shared_structure():

@@ -35,8 +35,10 @@ def load_spec(path: str | Path) -> Any:
         except ValueError as exc:
             raise SpecError(Problem(p, "name", f"the file's stem is too long for a report name; set 'name:' ({exc})")) from None
     system = raw.get("system", "grasp")
-    if system not in SYSTEMS:
-        msg = f"expected one of {', '.join(repr(s) for s in SYSTEMS)}; got {system!r}"
+    if not isinstance(system, str) or system not in SYSTEMS:
+        from graspcli.spec.schema import _fmt
+
+        msg = f"expected one of {', '.join(repr(s) for s in SYSTEMS)}; got {_fmt(system)}"
         if isinstance(system, str):
             near = difflib.get_close_matches(system, list(SYSTEMS), n=1)
             if near:

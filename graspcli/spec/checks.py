@@ -5,6 +5,7 @@ import difflib
 from collections.abc import Mapping, Sequence
 
 from graspcli.errors import Problem
+from graspcli.spec.schema import _fmt
 
 
 def check_objective(
@@ -36,14 +37,14 @@ def check_objective(
     if objective not in allowed:
         near = difflib.get_close_matches(objective, list(allowed), n=1)
         hint = f" (did you mean {near[0]!r}?)" if near else ""
-        problems.append(Problem(path, "forces.objective", f"unknown objective {objective!r}; expected one of {', '.join(allowed)}{hint}"))
+        problems.append(Problem(path, "forces.objective", f"unknown objective {_fmt(objective, 80)}; expected one of {', '.join(allowed)}{hint}"))
         return
     if method is None:
         return
     entry = SOLVERS.get(method)
     program_objective = (aliases or {}).get(objective, objective)
     if entry is None:
-        problems.append(Problem(path, "forces.method", f"unknown method {method!r}; available: {', '.join(SOLVERS)}"))
+        problems.append(Problem(path, "forces.method", f"unknown method {_fmt(method, 80)}; available: {', '.join(SOLVERS)}"))
     elif program_objective not in entry[2]:
         problems.append(Problem(path, "forces.method", f"method {method!r} does not solve {objective!r} (it solves {', '.join(entry[2])})"))
 

@@ -467,9 +467,10 @@ def build_grasp(model: GraspModel, path: str, raw: dict[str, Any], sha: str) -> 
 
     for i, q in enumerate(quality):
         if q not in METRICS:
-            near = difflib.get_close_matches(q, list(METRICS), n=1)
-            hint = f" (did you mean {near[0]!r}?)" if near else f"; known: {', '.join(METRICS)}"
-            problems.append(Problem(path, f"analysis.quality[{i}]", f"unknown metric {q!r}{hint}"))
+            near = difflib.get_close_matches(q[:100], list(METRICS), n=1)
+            base = [m for m in METRICS if not m.startswith("robust_")]
+            hint = f" (did you mean {near[0]!r}?)" if near else f"; known: {', '.join(base)}, and robust_X for most X"
+            problems.append(Problem(path, f"analysis.quality[{i}]", f"unknown metric {_fmt(q, 80)}{hint}"))
     if analysis.cone_edges < 3:
         problems.append(Problem(path, "analysis.cone_edges", f"expected at least 3 edges, got {analysis.cone_edges}"))
     task_matrix, task_wrenches, robust = _analysis_extras(analysis, quality, p, path, problems)
@@ -480,11 +481,11 @@ def build_grasp(model: GraspModel, path: str, raw: dict[str, Any], sha: str) -> 
     elif forces_m.objective not in OBJECTIVES:
         near = difflib.get_close_matches(forces_m.objective, list(OBJECTIVES), n=1)
         hint = f" (did you mean {near[0]!r}?)" if near else ""
-        problems.append(Problem(path, "forces.objective", f"unknown objective {forces_m.objective!r}; expected one of {', '.join(OBJECTIVES)}{hint}"))
+        problems.append(Problem(path, "forces.objective", f"unknown objective {_fmt(forces_m.objective, 80)}; expected one of {', '.join(OBJECTIVES)}{hint}"))
     if forces_m.method is not None:
         entry = SOLVERS.get(forces_m.method)
         if entry is None:
-            problems.append(Problem(path, "forces.method", f"unknown method {forces_m.method!r}; available: {', '.join(SOLVERS)}"))
+            problems.append(Problem(path, "forces.method", f"unknown method {_fmt(forces_m.method, 80)}; available: {', '.join(SOLVERS)}"))
         elif forces_m.objective in OBJECTIVES and forces_m.objective not in entry[2]:
             problems.append(Problem(path, "forces.method", f"method {forces_m.method!r} does not solve {forces_m.objective!r}"))
 

@@ -18,7 +18,7 @@ from pydantic import BaseModel, BeforeValidator, ConfigDict, ValidationError
 
 from graspcli.errors import Problem
 from graspcli.tol import (MAX_ABS_NUMBER, MAX_LENGTH, MAX_MASS, MAX_MU, MAX_NAME_BYTES, MAX_SHOWN_CHARS,
-                          MAX_YAML_DEPTH)
+                          MAX_STRING_CHARS, MAX_YAML_DEPTH)
 
 
 class Strict(BaseModel):
@@ -197,6 +197,8 @@ def check_name_length(v: str) -> str:
 def _string(v: Any) -> str:
     if not isinstance(v, str) or not v:
         raise ValueError(f"expected a non-empty string, got {_fmt(v)}")
+    if len(v) > MAX_STRING_CHARS:
+        raise ValueError(f"expected a string of at most {MAX_STRING_CHARS} characters, got {len(v)}: {_fmt(v, 60)}")
     return v
 
 
@@ -264,7 +266,8 @@ def bounded_int(low: int, high: int, what: str = ""):
     def check(v: Any) -> int:
         i = _integer(v)
         if i < low:
-            raise ValueError(f"expected a whole number >= {low}, got {_fmt(v)}")
+            what_low = "a positive whole number" if low == 1 else f"a whole number >= {low}"
+            raise ValueError(f"expected {what_low}, got {_fmt(v)}")
         if i > high:
             raise ValueError(f"expected at most {high}{(' ' + what) if what else ''}, got {_fmt(v)}")
         return i
