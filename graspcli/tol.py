@@ -357,6 +357,16 @@ MAX_MASS = 1e6
 #: their interior (μ = 1e300 makes the solvers fail).
 MAX_MU = 100.0
 
+#: Smallest friction coefficient μ [-]: measured on a four-contact cube, ε
+#: follows μ down to 1e-6 and is lost to rounding below 1e-9 (μ = 1e-300
+#: makes clarabel stop without progress); below 1e-6 the cone is a ray for
+#: every purpose: use model 'frictionless'.
+MIN_MU = 1e-6
+
+#: Smallest positive mu_torsion of a soft model [m]: a nanometre; 1e-300
+#: makes clarabel stop without progress; below it use model 'point'.
+MIN_MU_TORSION = 1e-9
+
 #: Largest count of contacts, feet or cables in one spec: force programs
 #: grow like its square; 1024 is two orders above any hand or robot.
 MAX_CONTACTS = 1024

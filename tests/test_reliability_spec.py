@@ -163,6 +163,9 @@ def test_absurd_magnitudes(tmp_path):
     one(write(tmp_path, grasp(obj=", torque_length: 1.0e+9"), "t.yaml"), "object.torque_length", "at most 1e+06 m")
     one(write(tmp_path, grasp(obj=", scale: 1.0e+8"), "sc.yaml"), "object.scale", "at most 1e+06")
     one(write(tmp_path, grasp(c0=", mu: 1e300"), "s.yaml"), "contacts[0].mu", "write 1.0e+3")  # YAML 1.1: a string
+    one(write(tmp_path, grasp(c0=", mu: 1.0e-300"), "lo.yaml"), "contacts[0].mu", "use model 'frictionless'")
+    one(write(tmp_path, grasp(c0=", model: soft, mu_torsion: 1.0e-300"), "mt.yaml"), "contacts[0].mu_torsion",
+        "use model 'point'")
     text = grasp().replace("[0, -0.05, 0]", "[1.0e+7, 0, 0]")
     one(write(tmp_path, text, "p.yaml"), "contacts[0].position", "magnitude at most 1e+06")
 
@@ -170,6 +173,8 @@ def test_absurd_magnitudes(tmp_path):
 def test_sane_magnitudes_pass(tmp_path):
     spec = load_spec(write(tmp_path, grasp(obj=", mass: 1000.0", c0=", mu: 100")))
     assert spec.mass == 1000.0 and spec.contacts[0].mu == 100.0
+    spec = load_spec(write(tmp_path, grasp(c0=f", mu: {tol.MIN_MU:.1e}, model: soft, mu_torsion: {tol.MIN_MU_TORSION:.1e}"), "b.yaml"))
+    assert spec.contacts[0].mu == tol.MIN_MU and spec.contacts[0].mu_torsion == tol.MIN_MU_TORSION
 
 
 # -- files that are not regular files ---------------------------------------

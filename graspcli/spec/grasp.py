@@ -39,7 +39,7 @@ from graspcli.spec.schema import (
     problems_from,
 )
 from graspcli.tol import (MAX_APPROACHES, MAX_CANDIDATES, MAX_CONE_EDGES, MAX_CONTACTS, MAX_DRAWS, MAX_LENGTH,
-                          MAX_ROBUST_SAMPLES, MAX_SYNTHESIS_ITERATIONS, MAX_TASK_WRENCHES, ROBUST_MU_SIGMA,
+                          MAX_ROBUST_SAMPLES, MAX_SYNTHESIS_ITERATIONS, MAX_TASK_WRENCHES, MIN_MU_TORSION, ROBUST_MU_SIGMA,
                           ROBUST_NORMAL_SIGMA, ROBUST_POSITION_SIGMA, SURFACE_RTOL)
 from graspcli.typed import frozen
 
@@ -286,6 +286,10 @@ def contact_from_spec(
             msg = f"expected a positive length for model {mdl.value!r}, got {mut:g}"
         _add_once(problems, Problem(path, mut_from, msg))
         ok = False
+    elif mdl.has_torsion and mut < MIN_MU_TORSION:
+        _add_once(problems, Problem(path, mut_from, f"expected mu_torsion of at least {MIN_MU_TORSION:g} m for model "
+                                                    f"{mdl.value!r} (below it, use model 'point'), got {mut:g}"))
+        ok = False
     return Contact(np.array(c.position), np.array(c.normal), mdl, mu, mut, name=c.name if name is None else name) if ok else None
 
 
@@ -304,6 +308,9 @@ def _check_surface_contacts(model: GraspModel, defaults: ContactDefaults, planar
     mdl = ContactModel(defaults.model)
     if mdl.has_torsion and defaults.mu_torsion <= 0:
         problems.append(Problem(path, "defaults.mu_torsion", f"expected a positive length for model {mdl.value!r} of {section} contacts, got {defaults.mu_torsion:g}"))
+    elif mdl.has_torsion and defaults.mu_torsion < MIN_MU_TORSION:
+        problems.append(Problem(path, "defaults.mu_torsion", f"expected mu_torsion of at least {MIN_MU_TORSION:g} m for model "
+                                                             f"{mdl.value!r} (below it, use model 'point'), got {defaults.mu_torsion:g}"))
     s = model.sampling
     if s is not None and s.method == "antipodal":
         if s.fingers < 2:

@@ -18,7 +18,7 @@ from pydantic import BaseModel, BeforeValidator, ConfigDict, ValidationError
 
 from graspcli.errors import Problem
 from graspcli.tol import (MAX_ABS_NUMBER, MAX_LENGTH, MAX_MASS, MAX_MU, MAX_NAME_BYTES, MAX_SHOWN_CHARS,
-                          MAX_STRING_CHARS, MAX_YAML_DEPTH)
+                          MAX_STRING_CHARS, MAX_YAML_DEPTH, MIN_MU)
 
 
 class Strict(BaseModel):
@@ -247,6 +247,9 @@ def _mass(v: Any) -> float:
 
 def _mu(v: Any) -> float:
     f = _positive(v, math.inf)
+    if f < MIN_MU:
+        raise ValueError(f"expected a friction coefficient of at least {MIN_MU:g} (below it the cone is numerically "
+                         f"a ray: use model 'frictionless'), got {_fmt(v)}")
     if f > MAX_MU:
         raise ValueError(f"expected a friction coefficient of at most {MAX_MU:g} (beyond it the cone is "
                          f"numerically a half-space), got {_fmt(v)}")
