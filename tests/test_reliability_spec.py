@@ -387,6 +387,14 @@ def test_defaults_are_blamed_on_defaults(tmp_path):
     assert len(lines) == 1 and ": defaults.model: " in lines[0], lines
 
 
+def test_unknown_metric_with_a_hand(tmp_path):
+    """An unknown metric in a spec with a hand is still one line (its hint once broke the hand's path)."""
+    text = (SPECS / "sampling" / "mug-parallel-jaw.yaml").read_text()
+    assert "quality: [epsilon_l1," in text and "../../" in text
+    text = text.replace("../../", f"{ROOT}/").replace("quality: [epsilon_l1,", "quality: [eBsilon_l1,")
+    one(write(tmp_path, text), "analysis.quality[0]", "did you mean 'epsilon_l1'?")
+
+
 def test_unknown_keys_name_the_spec_keys_not_internal_ones(tmp_path):
     line = one(write(tmp_path, "object: {shape: {cube: 0.1}}\ncontacts: []\n"), "object.shape.cube", "unknown key")
     assert "sphere" in line and "rectangle" in line and "contacts" not in line and "object_" not in line

@@ -475,8 +475,8 @@ def build_grasp(model: GraspModel, path: str, raw: dict[str, Any], sha: str) -> 
     for i, q in enumerate(quality):
         if q not in METRICS:
             near = difflib.get_close_matches(q[:100], list(METRICS), n=1)
-            base = [m for m in METRICS if not m.startswith("robust_")]
-            hint = f" (did you mean {near[0]!r}?)" if near else f"; known: {', '.join(base)}, and robust_X for most X"
+            plain = [m for m in METRICS if not m.startswith("robust_")]
+            hint = f" (did you mean {near[0]!r}?)" if near else f"; known: {', '.join(plain)}, and robust_X for most X"
             problems.append(Problem(path, f"analysis.quality[{i}]", f"unknown metric {_fmt(q, 80)}{hint}"))
     if analysis.cone_edges < 3:
         problems.append(Problem(path, "analysis.cone_edges", f"expected at least 3 edges, got {analysis.cone_edges}"))

@@ -38,7 +38,7 @@ from graspcli.spec.meshes import file_sha256
 from graspcli.spec.records import SpecSource
 from graspcli.spec.schema import (ModelName, Mu, Name, NonNegative, Number, Positive, PositiveInt, Strict, String, Vector,
                                   Vector3, _vector_n, choice, problems_from)
-from graspcli.tol import SURFACE_RTOL
+from graspcli.tol import MAX_CONTACTS, SURFACE_RTOL
 from graspcli.typed import FloatArray, frozen
 
 Vector2 = Annotated[tuple[float, ...], BeforeValidator(_vector_n(2))]
@@ -133,7 +133,7 @@ class KinematicsModel(Strict):
     hand: String | None = None
     object_: ObjectModel | None = Field(default=None, alias="object")
     object_pose: PoseModel | None = None
-    contacts: list[KinematicContactModel] | None = None
+    contacts: Annotated[list[KinematicContactModel], Field(max_length=MAX_CONTACTS)] | None = None
     rolling: RollingModel | None = None
     manipulation: ManipulationModel | None = None
     synergies: SynergiesModel | None = None
