@@ -348,6 +348,12 @@ MAX_ABS_NUMBER = 1e12
 #: value is a unit slip and squares of it reach the solvers' scale limits.
 MAX_LENGTH = 1e6
 
+#: Smallest size of a primitive object after scale [m]: 0.1 µm. Measured on
+#: a soft four-contact box: 60 nm still gives the 6 cm box's ε and forces,
+#: 60 pm loses force closure and stalls clarabel (absolute tolerances of the
+#: solvers are not scaled below it).
+MIN_SIZE = 1e-7
+
 #: Largest mass [kg]: a 1000 t load (the largest cable robots carry ~30 t).
 MAX_MASS = 1e6
 

@@ -164,6 +164,7 @@ def test_absurd_magnitudes(tmp_path):
     one(write(tmp_path, grasp(obj=", scale: 1.0e+8"), "sc.yaml"), "object.scale", "at most 1e+06")
     one(write(tmp_path, grasp(c0=", mu: 1e300"), "s.yaml"), "contacts[0].mu", "write 1.0e+3")  # YAML 1.1: a string
     one(write(tmp_path, grasp(c0=", mu: 1.0e-300"), "lo.yaml"), "contacts[0].mu", "use model 'frictionless'")
+    one(write(tmp_path, grasp(obj=", scale: 1.0e-9"), "tiny.yaml"), "object.shape.sphere", "after scale, got 5e-11 m")
     one(write(tmp_path, grasp(c0=", model: soft, mu_torsion: 1.0e-300"), "mt.yaml"), "contacts[0].mu_torsion",
         "use model 'point'")
     text = grasp().replace("[0, -0.05, 0]", "[1.0e+7, 0, 0]")

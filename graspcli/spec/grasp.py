@@ -39,7 +39,7 @@ from graspcli.spec.schema import (
     problems_from,
 )
 from graspcli.tol import (MAX_APPROACHES, MAX_CANDIDATES, MAX_CONE_EDGES, MAX_CONTACTS, MAX_DRAWS, MAX_LENGTH,
-                          MAX_ROBUST_SAMPLES, MAX_SYNTHESIS_ITERATIONS, MAX_TASK_WRENCHES, MIN_MU_TORSION, ROBUST_MU_SIGMA,
+                          MAX_ROBUST_SAMPLES, MAX_SYNTHESIS_ITERATIONS, MAX_TASK_WRENCHES, MIN_MU_TORSION, MIN_SIZE, ROBUST_MU_SIGMA,
                           ROBUST_NORMAL_SIGMA, ROBUST_POSITION_SIGMA, SURFACE_RTOL)
 from graspcli.typed import frozen
 
@@ -217,8 +217,8 @@ def _body(obj: ObjectModel, planar: bool, base: Path, path: str, problems: list[
         return None
     kind = PLANAR_SHAPES.get(kind, kind)
     if kind == "sphere":
-        if val * s > MAX_LENGTH:
-            problems.append(Problem(path, where, f"expected a size of at most {MAX_LENGTH:g} m after scale, got {val * s:g} m"))
+        if not MIN_SIZE <= val * s <= MAX_LENGTH:
+            problems.append(Problem(path, where, f"expected a size in [{MIN_SIZE:g}, {MAX_LENGTH:g}] m after scale, got {val * s:g} m"))
             return None
         return Sphere(val * s, dim=d)
     want = {"box": d, "ellipsoid": d, "cylinder": 2}[kind]
@@ -229,8 +229,9 @@ def _body(obj: ObjectModel, planar: bool, base: Path, path: str, problems: list[
         problems.append(Problem(path, where, f"expected positive sizes, got {list(val)}"))
         return None
     val = tuple(v * s for v in val)
-    if max(val) > MAX_LENGTH:
-        problems.append(Problem(path, where, f"expected sizes of at most {MAX_LENGTH:g} m after scale, got {max(val):g} m"))
+    if max(val) > MAX_LENGTH or min(val) < MIN_SIZE:
+        problems.append(Problem(path, where, f"expected sizes in [{MIN_SIZE:g}, {MAX_LENGTH:g}] m after scale, "
+                                             f"got {', '.join(f'{v:g}' for v in val)} m"))
         return None
     if kind == "box":
         return Box(val)
