@@ -2,11 +2,9 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any
+from typing import Annotated, Any
 
 import numpy as np
-from typing import Annotated
-
 from pydantic import BeforeValidator, Field, StrictBool, ValidationError
 
 from graspcli.contact.models import Contact, ContactModel
@@ -39,8 +37,8 @@ from graspcli.spec.schema import (
     problems_from,
 )
 from graspcli.tol import (MAX_APPROACHES, MAX_CANDIDATES, MAX_CONE_EDGES, MAX_CONTACTS, MAX_DRAWS, MAX_LENGTH,
-                          MAX_ROBUST_SAMPLES, MAX_SYNTHESIS_ITERATIONS, MAX_TASK_WRENCHES, MIN_MU_TORSION, MIN_SIZE, ROBUST_MU_SIGMA,
-                          ROBUST_NORMAL_SIGMA, ROBUST_POSITION_SIGMA, SURFACE_RTOL)
+                          MAX_ROBUST_SAMPLES, MAX_SYNTHESIS_ITERATIONS, MAX_TASK_WRENCHES, MIN_MU_TORSION, MIN_SIZE,
+                          ROBUST_MU_SIGMA, ROBUST_NORMAL_SIGMA, ROBUST_POSITION_SIGMA, SURFACE_RTOL)
 from graspcli.typed import frozen
 
 MODEL_NAMES = tuple(m.value for m in ContactModel)
@@ -48,6 +46,14 @@ MODEL_NAMES = tuple(m.value for m in ContactModel)
 #: Seeds of numpy's generators: non-negative, within 64 bits.
 Seed = bounded_int(0, 2**63 - 1, "(a seed is a non-negative 64-bit integer)")
 Count = bounded_int(1, MAX_CONTACTS, f"(the limit of {MAX_CONTACTS} contacts per spec)")
+Candidates = bounded_int(1, MAX_CANDIDATES, "candidates (the limit of one spec; memory grows with it)")
+Keep = bounded_int(1, MAX_CANDIDATES, "grasps kept (the limit of candidates)")
+Draws = bounded_int(1, MAX_DRAWS, "draws (20 per candidate at the candidate limit)")
+Approaches = bounded_int(1, MAX_APPROACHES, "approach angles (one per degree)")
+ApproachSteps = bounded_int(1, MAX_APPROACHES, "approach steps")
+Iterations = bounded_int(1, MAX_SYNTHESIS_ITERATIONS, "iterations")
+RobustSamples = bounded_int(1, MAX_ROBUST_SAMPLES, "samples (each is a full metric evaluation)")
+ConeEdges = bounded_int(1, MAX_CONE_EDGES, "edges per cone")
 
 
 def _nonnegative_length(v) -> float:
@@ -115,20 +121,20 @@ class ContactModelSpec(Strict):
 class SamplingModel(Strict):
     method: choice("antipodal", "surface") = "antipodal"
     fingers: Count = 2
-    candidates: bounded_int(1, MAX_CANDIDATES, "candidates (the limit of one spec; memory grows with it)") = 1000
-    keep: bounded_int(1, MAX_CANDIDATES, "grasps kept (the limit of candidates)") = 100
+    candidates: Candidates = 1000
+    keep: Keep = 100
     seed: Seed = 0
     finger_radius: NonNegativeLength = 0.008
     smooth_normals: StrictBool = False
-    max_draws: bounded_int(1, MAX_DRAWS, "draws (20 per candidate at the candidate limit)") | None = None
-    approaches: bounded_int(1, MAX_APPROACHES, "approach angles (one per degree)") = 8
+    max_draws: Draws | None = None
+    approaches: Approaches = 8
     approach_distance: NonNegativeLength = 0.05
-    approach_steps: bounded_int(1, MAX_APPROACHES, "approach steps") = 5
+    approach_steps: ApproachSteps = 5
 
 
 class SynthesisModel(Strict):
     start: Annotated[list[Vector23], Field(max_length=MAX_CONTACTS)]
-    max_iterations: bounded_int(1, MAX_SYNTHESIS_ITERATIONS, "iterations") = 200
+    max_iterations: Iterations = 200
     tolerance: Positive = 1e-12
 
 
@@ -138,7 +144,7 @@ class TaskModel(Strict):
 
 
 class RobustModel(Strict):
-    samples: bounded_int(1, MAX_ROBUST_SAMPLES, "samples (each is a full metric evaluation)") = 100
+    samples: RobustSamples = 100
     mu_sigma: NonNegative = ROBUST_MU_SIGMA
     position_sigma: NonNegativeLength = ROBUST_POSITION_SIGMA
     normal_sigma: NonNegative = ROBUST_NORMAL_SIGMA
@@ -148,7 +154,7 @@ class RobustModel(Strict):
 
 class AnalysisModel(Strict):
     quality: Annotated[list[String], Field(max_length=256)] | None = None
-    cone_edges: bounded_int(1, MAX_CONE_EDGES, "edges per cone") = 8
+    cone_edges: ConeEdges = 8
     task_matrix: Annotated[list[Vector], Field(max_length=6)] | None = None
     task_wrenches: Annotated[list[Vector36], Field(max_length=MAX_TASK_WRENCHES)] | None = None
     robust: RobustModel | None = None
