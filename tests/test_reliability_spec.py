@@ -234,7 +234,14 @@ ADVERSARIAL = [
     "!!str name: tagged\n",
     "? name\n: complex-key\n",
     "name: &n alias-name\nother: *n\n",
-    "<<: {name: merged}\nname: explicit\n",  # a duplicate once merged: both refuse it
+    "<<: {name: merged}\nname: explicit\n",  # YAML: the written key overrides the merged one
+    "name: explicit\n<<: {name: merged}\n",
+    "<<: [{name: first}, {name: second}]\n",  # of several merged mappings the first wins
+    "b: &b {<<: {name: inner}, name: outer}\n<<: *b\nx: *b\n",  # a flattened node shared twice
+    "name: a\nname: b\n",  # a duplicate: both refuse it
+    "<<: {name: a, name: b}\n",  # a duplicate inside a merged mapping
+    "sampling: {candidates: 5, <<: {candidates: 6}}\n",
+    "<<: 5\n",  # not a mapping to merge
     "name: [not, a, scalar]\n",
     "name: 12\n",
 ]
@@ -270,6 +277,14 @@ def test_peek_equals_full_load(tmp_path, doc):
             peek_scalars(p, *keys)
         return
     assert peek_scalars(p, *keys) == _walk(raw, keys)
+
+
+def test_merge_keys_follow_yaml(tmp_path):
+    assert load_yaml(write(tmp_path, "<<: {name: merged, planar: true}\nname: explicit\n"))["name"] == "explicit"
+    assert load_yaml(write(tmp_path, "<<: [{name: first}, {name: second}]\n"))["name"] == "first"
+    for doc in ("name: a\nname: b\n", "<<: {name: a, name: b}\n"):
+        with pytest.raises(SpecError, match="duplicate key 'name'"):
+            load_yaml(write(tmp_path, doc))
 
 
 def test_merge_key_name_cannot_overwrite_a_neighbour(tmp_path):

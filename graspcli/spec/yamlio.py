@@ -34,13 +34,39 @@ _STR_TAG = "tag:yaml.org,2002:str"
 
 
 class _UniqueKeyLoader(_Base):  # type: ignore[misc, valid-type]
-    """Safe loader that refuses duplicate mapping keys (the last would win silently)."""
+    """Safe loader that refuses duplicate mapping keys (the last would win silently).
+
+    Merge keys (``<<: *base``) follow YAML's rule: a key written in the
+    mapping overrides a merged one, and of several merged mappings the first
+    listed wins; only a key written twice in one mapping is a duplicate.
+    """
+
+    def flatten_mapping(self, node: yaml.MappingNode) -> None:
+        """Merge ``<<`` keys in place; record how many leading pairs were merged in (``node.merged_pairs``)."""
+        if hasattr(node, "merged_pairs"):  # already flattened (a node shared through an alias)
+            return
+        explicit = [k for k, _ in node.value if k.tag != _MERGE_TAG]
+        seen: set[tuple[str, str]] = set()
+        for k in explicit:
+            if isinstance(k, yaml.ScalarNode):
+                if (k.tag, k.value) in seen:
+                    raise yaml.constructor.ConstructorError(None, None, f"duplicate key {_shown(k.value)}", k.start_mark)
+                seen.add((k.tag, k.value))
+        super().flatten_mapping(node)
+        node.merged_pairs = len(node.value) - len(explicit)
+
+
+def _shown(key: Any) -> str:
+    text = repr(key)
+    return text if len(text) <= 80 else text[:80] + "..."
 
 
 def _construct_mapping(loader: _UniqueKeyLoader, node: yaml.MappingNode, deep: bool = False) -> dict:
     loader.flatten_mapping(node)
+    merged = getattr(node, "merged_pairs", 0)
     out: dict = {}
-    for key_node, value_node in node.value:
+    written: set = set()
+    for i, (key_node, value_node) in enumerate(node.value):
         key = loader.construct_object(key_node, deep=deep)
         try:
             hash(key)
@@ -48,10 +74,12 @@ def _construct_mapping(loader: _UniqueKeyLoader, node: yaml.MappingNode, deep: b
             raise yaml.constructor.ConstructorError(
                 None, None, "found an unhashable mapping key", key_node.start_mark
             ) from None
-        if key in out:
-            raise yaml.constructor.ConstructorError(
-                None, None, f"duplicate key {key!r}", key_node.start_mark
-            )
+        if i >= merged:  # written in this mapping: once only, and over any merged value
+            if key in written:
+                raise yaml.constructor.ConstructorError(
+                    None, None, f"duplicate key {_shown(key)}", key_node.start_mark
+                )
+            written.add(key)
         out[key] = loader.construct_object(value_node, deep=deep)
     return out
 
@@ -321,13 +349,15 @@ def load_yaml(path: str | Path) -> dict[str, Any]:
 
 
 def _find(loader: _UniqueKeyLoader, node: yaml.MappingNode, key: str) -> yaml.Node | None:
-    """The value node of ``key`` as the full load sees it: merge keys applied, duplicates refused."""
-    loader.flatten_mapping(node)  # what the full load does first (``<<`` merged in, in place)
+    """The value node of ``key`` as the full load sees it: merge keys applied, duplicates refused.
+
+    After flattening (what the full load does first), the full load assigns
+    the pairs in order, so the last pair with the key is its value.
+    """
+    loader.flatten_mapping(node)
     found = None
     for k, v in node.value:
         if isinstance(k, yaml.ScalarNode) and k.tag == _STR_TAG and k.value == key:
-            if found is not None:
-                raise yaml.constructor.ConstructorError(None, None, f"duplicate key {key!r}", k.start_mark)
             found = v
     return found
 
