@@ -17,7 +17,6 @@ from contextlib import contextmanager
 from pathlib import Path
 
 import pytest
-import yaml
 
 from graspcli import tol
 from graspcli.errors import SpecError
@@ -478,7 +477,8 @@ def test_robust_metrics_perturb_by_default(tmp_path):
 
 # -- the command line: one line per problem, exit 2 --------------------------
 
-def test_cli_load_failures_are_invalid_not_failed(tmp_path):
+@pytest.mark.parametrize("command", ["validate", "analyze"])
+def test_cli_load_failures_are_invalid_not_failed(tmp_path, command):
     bad = [
         write(tmp_path, grasp(obj=", mass: " + "9" * 400), "bigint.yaml"),
         write(tmp_path, grasp(obj=", mass: 1.0e+308"), "hugemass.yaml"),
@@ -490,7 +490,8 @@ def test_cli_load_failures_are_invalid_not_failed(tmp_path):
     os.mkfifo(fifo)
     bad.append(fifo)
     env = dict(os.environ, PYTHONPATH=str(ROOT))
-    r = subprocess.run([sys.executable, "-m", "graspcli", "validate", *map(str, bad)], capture_output=True,
+    out = ["-o", str(tmp_path / "out")] if command == "analyze" else []
+    r = subprocess.run([sys.executable, "-m", "graspcli", command, *map(str, bad), *out], capture_output=True,
                        text=True, timeout=60, env=env, cwd=tmp_path)
     assert r.returncode == 2, r.stderr
     assert "Traceback" not in r.stderr
@@ -499,4 +500,5 @@ def test_cli_load_failures_are_invalid_not_failed(tmp_path):
         mine = [ln for ln in lines if ln.startswith(f"{p}: ")]
         assert len(mine) == 1, (p, lines)
     assert all(any(ln.startswith(f"{p}: ") for p in bad) for ln in lines), lines
-    assert yaml is not None
+    if command == "analyze":  # invalid input writes no report
+        assert not list((tmp_path / "out").glob("*.report.json"))
