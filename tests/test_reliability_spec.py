@@ -378,7 +378,11 @@ def test_legged_and_cable_bounds(tmp_path):
     one(write(tmp_path, text), "body.mass", "at most")
 
 
-@pytest.mark.parametrize("path", sorted(SPECS.rglob("*.yaml")), ids=lambda p: p.name)
+DATA = Path(__file__).parent / "data"
+GOOD = sorted(SPECS.rglob("*.yaml")) + sorted(DATA.glob("*.yaml")) + sorted((DATA / "reference").glob("*.yaml"))
+
+
+@pytest.mark.parametrize("path", GOOD, ids=lambda p: p.name)
 def test_every_shipped_spec_is_within_the_limits(path):
     load_spec(path)
 
