@@ -32,13 +32,13 @@ from graspcli.geometry.surface import (CylinderChart, EllipsoidChart, Parametric
                                        TorusChart, body_chart, box_face_chart, right_handed)
 from graspcli.kinematics.integrate import INTERPOLATIONS, METHODS, Profile, step_counts
 from graspcli.kinematics.montana import SurfacePair, contact_rates
-from graspcli.spec.grasp import MODEL_NAMES, ObjectModel, _body
+from graspcli.spec.grasp import ObjectModel, _body
 from graspcli.spec.hand import JointValues, PoseModel, contact_finger, finger_fallbacks, load_hand, pose_matrix
 from graspcli.spec.meshes import file_sha256
 from graspcli.spec.records import SpecSource
-from graspcli.spec.schema import (Name, NonNegative, Number, Positive, PositiveInt, Strict, String, Vector, Vector3,
-                                  _vector_n, choice, problems_from)
-from graspcli.tol import SURFACE_RTOL
+from graspcli.spec.schema import (ModelName, Mu, Name, NonNegative, Number, Positive, PositiveInt, Strict, String, Vector,
+                                  Vector3, _vector_n, choice, problems_from)
+from graspcli.tol import MAX_CONTACTS, SURFACE_RTOL
 from graspcli.typed import FloatArray, frozen
 
 Vector2 = Annotated[tuple[float, ...], BeforeValidator(_vector_n(2))]
@@ -109,8 +109,8 @@ class KinematicContactModel(Strict):
     position: Vector3 | None = None
     coordinates: Vector2 | None = None
     joints: JointValues | None = None
-    model: choice(*MODEL_NAMES) | None = None
-    mu: Positive | None = None
+    model: ModelName | None = None
+    mu: Mu | None = None
     mu_torsion: NonNegative | None = None
     name: Name | None = None
 
@@ -133,7 +133,7 @@ class KinematicsModel(Strict):
     hand: String | None = None
     object_: ObjectModel | None = Field(default=None, alias="object")
     object_pose: PoseModel | None = None
-    contacts: list[KinematicContactModel] | None = None
+    contacts: Annotated[list[KinematicContactModel], Field(max_length=MAX_CONTACTS)] | None = None
     rolling: RollingModel | None = None
     manipulation: ManipulationModel | None = None
     synergies: SynergiesModel | None = None
