@@ -306,4 +306,38 @@ CHART_SINGULAR_RTOL = 1e-12
 
 # -- seams: meshes (units, pieces, inward normals) ---------------------------
 
+#: Explicit contact normals may differ from the surface's inward normal at the
+#: nearest surface point by this angle [deg] (``object.normal_tolerance``).
+#: Hand-typed normals on faceted or rounded objects are off by a few degrees;
+#: an outward normal is 180° off. 30° also admits a normal within 30° of a
+#: box edge's faces or their bisector, and it is the mesh crease angle.
+NORMAL_TOLERANCE_DEG = 30.0
+
+#: Largest extent of a mesh object [m] outside [MIN, MAX] draws a units
+#: warning: 1 mm is below any fingertip, 2 m above any object a hand holds;
+#: a millimetre file loaded as metres is 1000x too big, so it lands outside.
+MESH_EXTENT_MIN = 1e-3
+MESH_EXTENT_MAX = 2.0
+
+#: Mass over enclosed volume [kg/m^3] outside [MIN, MAX] draws a units warning:
+#: expanded polystyrene is ~15 kg/m^3, osmium 22,590 kg/m^3; a millimetre file
+#: read as metres makes a 0.3 kg object 1e-9 of water's density.
+DENSITY_MIN = 10.0
+DENSITY_MAX = 25000.0
+
+#: Pieces of a multi-piece mesh touch or overlap when their bounding boxes do,
+#: grown by this fraction of the object's diagonal (coplanar touching faces
+#: must count; float rounding of exported vertices is ~1e-7 relative).
+PIECE_TOUCH_RTOL = 1e-6
+
+#: A piece's face is internal (inside the union) when a point this far outside
+#: it, relative to the object's diagonal, lies inside another piece: off the
+#: face's plane, so a coplanar touching face of a neighbour counts as covering
+#: it, yet far below any real feature.
+PIECE_OFFSET_RTOL = 1e-6
+
+#: Generalised winding number above which a point is inside a closed surface
+#: (1 inside, 0 outside; halfway is the surface itself).
+WINDING_INSIDE = 0.5
+
 # -- seams: grippers (mimic joints, opening, approach) -----------------------

@@ -121,6 +121,10 @@ class MeshBody:
     scale: float = 1.0  # file units → metres, already applied to ``mesh``
     warnings: tuple[str, ...] = field(default=())
     dim: int = 3
+    pieces: dict | None = None  # the ``pieces`` record of a merged multi-piece mesh (:mod:`.pieces`)
+    solid: Any = None  # closed pieces deciding containment when the surface kept is not closed
+    origin: dict | None = None  # where the mesh came from, when not a plain file (e.g. a URDF link)
+    files: tuple[str, ...] = ()  # every file read (URDF and meshes), for the report's hashes
 
     @property
     def kind(self) -> str:
@@ -166,12 +170,23 @@ class MeshBody:
         return float(np.max(np.linalg.norm(self.mesh.vertices - np.asarray(point, dtype=float), axis=1)))
 
     def describe(self) -> dict:
-        return {
+        out = {
             "mesh": self.source,
             "scale": self.scale,
             "faces": int(len(self.mesh.faces)),
             "watertight": self.watertight,
         }
+        if self.origin is not None:
+            out.update(self.origin)
+        if self.pieces is not None:
+            out["pieces"] = dict(self.pieces)
+        return out
+
+    def solid_contains(self, points: ArrayLike) -> np.ndarray | None:
+        """(n,) bool: inside the solid (the union of a multi-piece mesh); None when the surface bounds none."""
+        from graspcli.geometry.pieces import solid_contains
+
+        return solid_contains(self.mesh, points, self.solid)
 
     # -- contact sampling --------------------------------------------------
     @cached_property

@@ -51,6 +51,8 @@ class ObjectModel(Strict):
     center_of_mass: Vector23 | None = None
     torque_length: Positive | None = None
     surface_tolerance: Positive | None = None
+    urdf: String | None = None
+    normal_tolerance: Positive | None = None
 
 
 class DefaultsModel(Strict):
@@ -141,18 +143,21 @@ class GraspModel(Strict):
 
 
 def _body(obj: ObjectModel, planar: bool, base: Path, path: str, problems: list[Problem]):
-    if (obj.mesh is None) == (obj.shape is None):
-        problems.append(Problem(path, "object", "expected exactly one of 'mesh' or 'shape'"))
+    if sum(x is not None for x in (obj.mesh, obj.shape, obj.urdf)) != 1:
+        problems.append(Problem(path, "object", "expected exactly one of 'mesh' or 'shape' (or 'urdf')"))
         return None
     d = 2 if planar else 3
-    if obj.mesh is not None:
+    if obj.mesh is not None or obj.urdf is not None:
+        key = "mesh" if obj.mesh is not None else "urdf"
         if planar:
-            problems.append(Problem(path, "object.mesh", "a planar spec takes a primitive shape, not a mesh"))
+            problems.append(Problem(path, f"object.{key}", f"a planar spec takes a primitive shape, not a {key}"))
             return None
-        from graspcli.spec.meshes import load_mesh
+        from graspcli.spec.meshes import load_mesh, load_urdf_object
 
         try:
-            return load_mesh((base / obj.mesh), obj.scale, spec_path=path)
+            if key == "urdf":
+                return load_urdf_object((base / obj.urdf), obj.scale, spec_path=path, mass=obj.mass)
+            return load_mesh((base / obj.mesh), obj.scale, spec_path=path, mass=obj.mass)
         except MeshError as exc:
             problems.extend(exc.problems)
             return None
@@ -350,10 +355,11 @@ def build_grasp(model: GraspModel, path: str, raw: dict[str, Any], sha: str) -> 
     body = _body(obj, planar, base, path, problems)
     files: list[tuple[str, str]] = []
     warnings: list[str] = []
-    if body is not None and obj.mesh is not None:
+    if body is not None and (obj.mesh is not None or obj.urdf is not None):
         from graspcli.spec.meshes import file_sha256
 
-        files.append((str(base / obj.mesh), file_sha256(base / obj.mesh)))
+        for f in (getattr(body, "files", ()) or (str(base / obj.mesh),)):
+            files.append((f, file_sha256(f)))
         warnings.extend(getattr(body, "warnings", ()))
 
     _check_dim(obj.center_of_mass, d, path, "object.center_of_mass", problems)
@@ -466,6 +472,10 @@ def build_grasp(model: GraspModel, path: str, raw: dict[str, Any], sha: str) -> 
                         path, f"contacts[{i}].position",
                         f"contact is {dd:.6g} m from the object's surface (tolerance {tol:.3g} m; set object.surface_tolerance to change it)",
                     ))
+            if not problems:  # normals point into the object (graspcli.spec.meshes)
+                from graspcli.spec.meshes import contact_normal_problems
+
+                problems.extend(contact_normal_problems(body, contacts, tol, obj.normal_tolerance, path))
     _check_metric_needs(quality, contacts, obj.mass, task, p, path, problems)
     if problems:
         raise SpecError(problems)

@@ -1,11 +1,22 @@
-"""Mesh files → :class:`~graspcli.geometry.mesh.MeshBody`, with input errors."""
+"""Mesh and URDF object files → :class:`~graspcli.geometry.mesh.MeshBody`, with input errors.
+
+Also the checks that tie a spec's numbers to its object: sizes and densities
+plausible for a graspable object (warnings), contact normals that point into
+the object and feet whose normals hold the body up against gravity (errors).
+"""
 from __future__ import annotations
 
 import hashlib
+import math
+import xml.etree.ElementTree as ET
 from pathlib import Path
+from typing import Any
+
+import numpy as np
 
 from graspcli.errors import MeshError, Problem
 from graspcli.geometry.mesh import MeshBody
+from graspcli.tol import DENSITY_MAX, DENSITY_MIN, MESH_EXTENT_MAX, MESH_EXTENT_MIN, NORMAL_TOLERANCE_DEG
 
 
 def file_sha256(path: str | Path) -> str:
@@ -16,21 +27,19 @@ def file_sha256(path: str | Path) -> str:
     return h.hexdigest()
 
 
-def load_mesh(path: Path, scale: float, *, spec_path: str = "", field: str = "object.mesh") -> MeshBody:
-    """Read a mesh with trimesh (any format it reads) and scale it to metres.
+def _first_line(exc: BaseException) -> str:
+    text = str(exc).strip()
+    return text.splitlines()[0] if text else type(exc).__name__
 
-    Raises
-    ------
-    MeshError
-        Missing, unreadable or empty file, or a mesh with no area.
 
-    Degenerate faces are dropped and an inward-wound closed mesh is flipped;
-    each such change, and every defect that makes the volume or centre of
-    mass untrustworthy, becomes one of the body's ``warnings``.
+def read_trimesh(path: Path, fail) -> Any:
+    """Read ``path`` with trimesh (any format it reads), refusing non-finite vertices.
+
+    ``fail(message)`` makes the exception to raise. trimesh's processing
+    would drop vertices with NaN or infinite coordinates (and the faces
+    using them) without a word, so the file is read raw, checked, then
+    processed exactly as ``trimesh.load(..., process=True)`` does.
     """
-    def fail(msg: str) -> MeshError:
-        return MeshError(Problem(spec_path, field, msg))
-
     if not path.exists():
         raise fail(f"mesh file not found: {path}")
     if not path.is_file():
@@ -40,19 +49,322 @@ def load_mesh(path: Path, scale: float, *, spec_path: str = "", field: str = "ob
     import trimesh
 
     try:
-        mesh = trimesh.load(str(path), force="mesh", process=True)
+        mesh = trimesh.load(str(path), force="mesh", process=False)
     except Exception as exc:  # trimesh raises many kinds on bad input
-        raise fail(f"cannot read mesh {path}: {str(exc).splitlines()[0] if str(exc) else type(exc).__name__}") from exc
+        raise fail(f"cannot read mesh {path}: {_first_line(exc)}") from exc
     if not isinstance(mesh, trimesh.Trimesh) or len(getattr(mesh, "faces", ())) == 0:
         raise fail(f"mesh {path} has no triangles (unreadable or empty)")
+    V = np.asarray(mesh.vertices, dtype=float)
+    bad = np.flatnonzero(~np.all(np.isfinite(V), axis=1))
+    if bad.size:
+        raise fail(f"mesh {path} has {bad.size} vertices with NaN or infinite coordinates "
+                   f"(first: vertex {int(bad[0])}, {V[bad[0]].tolist()}); fix the file")
+    try:
+        mesh.process()
+    except Exception as exc:  # pragma: no cover - trimesh's processing of a readable mesh
+        raise fail(f"cannot read mesh {path}: {_first_line(exc)}") from exc
+    return mesh
+
+
+def plausibility_warnings(mesh: Any, label: str, mass: float | None, volume_trusted: bool) -> list[str]:
+    """Units warnings for an object mesh in metres: its size, and its density when ``mass`` [kg] is given."""
+    out = []
+    size = float(np.max(mesh.extents))
+    if not MESH_EXTENT_MIN <= size <= MESH_EXTENT_MAX:
+        hint = ""
+        for factor, unit in ((1e-3, "millimetres"), (1e-2, "centimetres"), (0.0254, "inches")):
+            if size > MESH_EXTENT_MAX and MESH_EXTENT_MIN <= size * factor <= MESH_EXTENT_MAX:
+                hint = f"; if the file is in {unit}, set object.scale: {factor:g}"
+                break
+        out.append(f"{label} is {size:.4g} m across (largest extent), outside the {MESH_EXTENT_MIN:g}–{MESH_EXTENT_MAX:g} m "
+                   f"of a graspable object: check its units{hint}")
+    if mass is not None and volume_trusted and float(mesh.volume) > 0:
+        rho = mass / float(mesh.volume)
+        if not DENSITY_MIN <= rho <= DENSITY_MAX:
+            out.append(f"{label}: object.mass {mass:g} kg over its volume {float(mesh.volume):.4g} m^3 is a density of "
+                       f"{rho:.4g} kg/m^3, outside the {DENSITY_MIN:g}–{DENSITY_MAX:g} kg/m^3 of real materials: "
+                       "check the mesh's units (object.scale) and the mass")
+    return out
+
+
+def body_from_trimesh(mesh: Any, path: Path, scale: float, fail, *, mass: float | None = None,
+                      origin: dict | None = None, files: tuple[str, ...] = (), label: str | None = None) -> MeshBody:
+    """A scaled trimesh → cleaned, merged (multi-piece) and diagnosed :class:`MeshBody`."""
+    from graspcli.geometry.mesh import clean_mesh, diagnose
+    from graspcli.geometry.pieces import union_of_pieces
+
+    label = label or f"mesh {path}"
     if scale != 1.0:
         mesh.apply_scale(scale)
     if not (mesh.area > 0):
         raise fail(f"mesh {path} has zero surface area")
-    from graspcli.geometry.mesh import clean_mesh, diagnose
-
     mesh, dropped, flipped = clean_mesh(mesh)
     if len(mesh.faces) == 0 or not (mesh.area > 0):
         raise fail(f"mesh {path} has only degenerate (zero-area) faces")
-    warnings = list(diagnose(mesh, label=f"mesh {path}", degenerate_faces=dropped, flipped=flipped).warnings)
-    return MeshBody(mesh=mesh, source=str(path), scale=float(scale), warnings=tuple(warnings))
+    merged = union_of_pieces(mesh)
+    warnings: list[str] = []
+    if merged.merged:
+        mesh = merged.mesh
+        r = merged.record()
+        how = ("its surface is their union (manifold3d)" if merged.engine == "manifold3d" else
+               "faces inside another piece were dropped (install manifold3d, pip install \"graspcli[meshes]\", "
+               "for the exact union)")
+        warnings.append(f"{label} is {merged.pieces} touching or overlapping pieces: {how}; {merged.internal_faces} of "
+                        f"{merged.faces_in} faces ({100 * r['internal_area_fraction']:.3g} % of the area) lay inside the solid")
+    diag = diagnose(mesh, label=label, degenerate_faces=dropped, flipped=flipped)
+    warnings.extend(diag.warnings)
+    warnings.extend(plausibility_warnings(mesh, label, mass, diag.volume_trusted))
+    return MeshBody(mesh=mesh, source=str(path), scale=float(scale), warnings=tuple(warnings),
+                    pieces=merged.record() if merged.merged else None, solid=merged.solid,
+                    origin=origin, files=files)
+
+
+def load_mesh(path: Path, scale: float, *, spec_path: str = "", field: str = "object.mesh",
+              mass: float | None = None) -> MeshBody:
+    """Read a mesh with trimesh (any format it reads) and scale it to metres.
+
+    Raises
+    ------
+    MeshError
+        Missing, unreadable or empty file, vertices with NaN or infinite
+        coordinates, or a mesh with no area.
+
+    Degenerate faces are dropped and an inward-wound closed mesh is flipped;
+    a mesh of touching or overlapping closed pieces becomes the surface of
+    their union (:func:`graspcli.geometry.pieces.union_of_pieces`). Each such
+    change, every defect that makes the volume or centre of mass
+    untrustworthy, and a size or density (with ``mass`` [kg]) implausible for
+    a graspable object becomes one of the body's ``warnings``.
+    """
+    def fail(msg: str) -> MeshError:
+        return MeshError(Problem(spec_path, field, msg))
+
+    mesh = read_trimesh(path, fail)
+    return body_from_trimesh(mesh, path, scale, fail, mass=mass)
+
+
+# -- URDF objects ---------------------------------------------------------------------
+
+def _floats(text: str | None, n: int, default: tuple[float, ...]) -> tuple[float, ...] | None:
+    if text is None:
+        return default
+    try:
+        vals = tuple(float(x) for x in text.split())
+    except ValueError:
+        return None
+    if n == 3 and len(vals) == 1:
+        vals = vals * 3
+    return vals if len(vals) == n and all(math.isfinite(v) for v in vals) else None
+
+
+def _origin(elem: ET.Element | None, where: str, fail) -> np.ndarray:
+    """The 4×4 transform of a URDF ``<origin xyz rpy>`` (rpy: fixed-axis X, Y, Z) [m, rad]."""
+    from graspcli.geometry.euler import rpy_matrix
+
+    T = np.eye(4)
+    if elem is None:
+        return T
+    xyz = _floats(elem.get("xyz"), 3, (0.0, 0.0, 0.0))
+    rpy = _floats(elem.get("rpy"), 3, (0.0, 0.0, 0.0))
+    if xyz is None or rpy is None:
+        raise fail(f"{where}: expected <origin xyz=\"x y z\" rpy=\"r p y\"> with three finite numbers each, "
+                   f"got xyz={elem.get('xyz')!r} rpy={elem.get('rpy')!r}")
+    T[:3, :3] = rpy_matrix(rpy)
+    T[:3, 3] = xyz
+    return T
+
+
+def _resolve(filename: str, urdf: Path) -> tuple[Path, list[Path]]:
+    """A URDF mesh filename (relative, ``file://`` or ``package://``) → a path, and the paths tried."""
+    name = filename
+    for prefix in ("file://",):
+        if name.startswith(prefix):
+            name = name[len(prefix):]
+    tried = []
+    if name.startswith("package://"):
+        rest = Path(name[len("package://"):])
+        for base in [urdf.parent, *urdf.parent.parents][:4]:
+            for cand in (base / rest, base / Path(*rest.parts[1:]) if len(rest.parts) > 1 else base / rest):
+                tried.append(cand)
+                if cand.is_file():
+                    return cand, tried
+        return tried[0], tried
+    p = Path(name)
+    cand = p if p.is_absolute() else urdf.parent / p
+    return cand, [cand]
+
+
+def _geometry(geom: ET.Element, urdf: Path, where: str, fail) -> tuple[Any, dict, Path | None]:
+    """One URDF ``<geometry>`` as a trimesh (in its element's frame), its record and the mesh file read."""
+    import trimesh
+
+    mesh_el = geom.find("mesh")
+    if mesh_el is not None:
+        fn = mesh_el.get("filename")
+        if not fn:
+            raise fail(f"{where}.mesh: expected a filename attribute")
+        scale = _floats(mesh_el.get("scale"), 3, (1.0, 1.0, 1.0))
+        if scale is None or not all(s > 0 for s in scale):
+            raise fail(f"{where}.mesh: expected scale=\"sx sy sz\" with positive numbers, got {mesh_el.get('scale')!r}")
+        path, tried = _resolve(fn, urdf)
+        if not path.is_file():
+            raise fail(f"{where}.mesh: mesh file {fn!r} not found (tried {', '.join(str(t) for t in tried)})")
+
+        def wrap(msg: str) -> MeshError:
+            return fail(f"{where}.mesh: {msg}")
+
+        m = read_trimesh(path, wrap)
+        if scale != (1.0, 1.0, 1.0):
+            m.apply_transform(np.diag([*scale, 1.0]))
+        return m, {"mesh": str(path), "mesh_scale": list(scale)}, path
+    for kind in ("box", "cylinder", "sphere"):
+        el = geom.find(kind)
+        if el is None:
+            continue
+        if kind == "box":
+            size = _floats(el.get("size"), 3, ())
+            if not size or not all(s > 0 for s in size):
+                raise fail(f"{where}.box: expected size=\"x y z\" with positive numbers, got {el.get('size')!r}")
+            return trimesh.creation.box(extents=size), {"box": list(size)}, None
+        r = _floats(el.get("radius"), 1, ())
+        if not r or not r[0] > 0:
+            raise fail(f"{where}.{kind}: expected a positive radius, got {el.get('radius')!r}")
+        if kind == "sphere":
+            return trimesh.creation.icosphere(subdivisions=4, radius=r[0]), {"sphere": r[0]}, None
+        h = _floats(el.get("length"), 1, ())
+        if not h or not h[0] > 0:
+            raise fail(f"{where}.cylinder: expected a positive length, got {el.get('length')!r}")
+        return trimesh.creation.cylinder(radius=r[0], height=h[0], sections=64), {"cylinder": [r[0], h[0]]}, None
+    raise fail(f"{where}: expected a <mesh>, <box>, <cylinder> or <sphere> geometry")
+
+
+def load_urdf_object(path: Path, scale: float, *, spec_path: str = "", field: str = "object.urdf",
+                     mass: float | None = None) -> MeshBody:
+    """An object described by a URDF: the collision (else visual) geometry of its root link.
+
+    The root link and every link fixed to it (fixed joints, their origins
+    composed) contribute their ``<collision>`` elements, or their
+    ``<visual>`` ones when no link has a collision element; each element's
+    ``<origin>`` and ``<mesh scale>`` are applied, then ``scale`` (the spec's
+    ``object.scale``). Several elements, or a mesh of several pieces, become
+    the surface of their union (:func:`load_mesh`'s rules).
+
+    Raises
+    ------
+    MeshError
+        A missing or malformed URDF, no usable geometry, a mesh file it names
+        that is missing or unreadable.
+    """
+    import trimesh
+
+    def fail(msg: str) -> MeshError:
+        return MeshError(Problem(spec_path, field, msg))
+
+    if not path.exists():
+        raise fail(f"URDF file not found: {path}")
+    if not path.is_file():
+        raise fail(f"URDF path is not a file: {path}")
+    try:
+        root = ET.parse(path).getroot()
+    except ET.ParseError as exc:
+        line, col = exc.position
+        raise fail(f"URDF {path} does not parse: line {line}, column {col + 1}") from None
+    if root.tag != "robot":
+        raise fail(f"URDF {path}: the root element is <{root.tag}>, expected <robot>")
+    links = {lk.get("name"): lk for lk in root.findall("link")}
+    if not links:
+        raise fail(f"URDF {path} has no <link>")
+    joints = root.findall("joint")
+    children = {j.find("child").get("link") for j in joints if j.find("child") is not None}
+    roots = [n for n in links if n not in children]
+    base = roots[0] if roots else next(iter(links))
+    # the root link and the links fixed to it, with their poses in the root's frame
+    poses = {base: np.eye(4)}
+    frontier = [base]
+    while frontier:
+        parent = frontier.pop(0)
+        for j in joints:
+            p, c = j.find("parent"), j.find("child")
+            if p is None or c is None or p.get("link") != parent or j.get("type") != "fixed":
+                continue
+            child = c.get("link")
+            if child in links and child not in poses:
+                poses[child] = poses[parent] @ _origin(j.find("origin"), f"joint {j.get('name')!r}", fail)
+                frontier.append(child)
+    kind = "collision" if any(links[n].find("collision") is not None for n in poses) else "visual"
+    parts, records, files = [], [], [str(path)]
+    for name, T in poses.items():
+        for k, el in enumerate(links[name].findall(kind)):
+            where = f"URDF {path}: link {name!r} {kind}[{k}]"
+            geom = el.find("geometry")
+            if geom is None:
+                raise fail(f"{where}: expected a <geometry>")
+            m, rec, mesh_path = _geometry(geom, path, where, fail)
+            m.apply_transform(T @ _origin(el.find("origin"), where, fail))
+            parts.append(m)
+            records.append({"link": name, **rec})
+            if mesh_path is not None and str(mesh_path) not in files:
+                files.append(str(mesh_path))
+    if not parts:
+        raise fail(f"URDF {path}: link {base!r} (and the links fixed to it) has no <collision> or <visual> geometry")
+    mesh = parts[0] if len(parts) == 1 else trimesh.util.concatenate(parts)  # pieces stay apart: merged below
+    origin = {"urdf": str(path), "link": base, "geometry": kind, "elements": records}
+    return body_from_trimesh(mesh, path, scale, fail, mass=mass, origin=origin, files=tuple(files),
+                             label=f"URDF object {path}")
+
+
+# -- normals that point the right way -------------------------------------------------
+
+def contact_normal_problems(body: Any, contacts, feature_tol: float, tolerance_deg: float | None,
+                            path: str, where: str = "contacts") -> list[Problem]:
+    """One problem per contact whose normal is more than the tolerance [deg] from the inward normal.
+
+    ``feature_tol`` [m] is the spec's surface tolerance (faces that close to
+    a contact count as meeting there); ``tolerance_deg`` defaults to
+    :data:`~graspcli.tol.NORMAL_TOLERANCE_DEG` (``object.normal_tolerance``).
+    """
+    from graspcli.geometry.normals import inward_normal_deviation
+
+    if not contacts:
+        return []
+    tol = NORMAL_TOLERANCE_DEG if tolerance_deg is None else float(tolerance_deg)
+    found = inward_normal_deviation(body, np.array([c.position for c in contacts]),
+                                    np.array([c.normal for c in contacts]), feature_tol)
+    if found is None:
+        return []
+    angles, nearest = found
+    out = []
+    for i, (a, n) in enumerate(zip(np.degrees(angles), nearest)):
+        if a > tol:
+            given = [float(f"{x:.4g}") + 0.0 for x in contacts[i].normal]
+            inward = [float(f"{x:.4g}") + 0.0 for x in n]
+            out.append(Problem(path, f"{where}[{i}].normal",
+                               f"normal {given} is {a:.3g}° from the surface's inward normal {inward} at the contact "
+                               f"(tolerance {tol:g}°): a contact normal points into the object; "
+                               "set object.normal_tolerance to change it"))
+    return out
+
+
+def foot_normal_problems(feet, gravity, path: str, where: str = "feet") -> list[Problem]:
+    """One problem per foot whose normal does not point up against gravity (n·(−g) ≤ 0).
+
+    A foot's normal points up out of the ground into the foot; a normal at
+    or past horizontal cannot carry the body's weight by pressing on the
+    ground. No check without gravity (a zero vector).
+    """
+    g = np.asarray(gravity, dtype=float)
+    norm = float(np.linalg.norm(g))
+    if not norm > 0:
+        return []
+    up = -g / norm
+    out = []
+    for i, f in enumerate(feet):
+        n = np.asarray(f.normal, dtype=float)
+        n = n / np.linalg.norm(n)
+        s = float(n @ up)
+        if s <= 0:
+            out.append(Problem(path, f"{where}[{i}].normal",
+                               f"normal {[float(f'{x:.4g}') + 0.0 for x in n]} makes {math.degrees(math.acos(max(-1.0, min(1.0, s)))):.3g}° "
+                               f"with the support direction {[float(f'{x:.4g}') + 0.0 for x in up]} (against gravity): "
+                               "a foot's normal points up out of the ground into the foot (n·(−g) > 0)"))
+    return out

@@ -1,0 +1,137 @@
+"""How far a given contact normal is from the surface's inward normal.
+
+A contact normal points **into** the object (contract §1). At a point of a
+smooth surface the inward normal is unique; at an edge or a corner (a box's,
+a cylinder's rim, a mesh's feature edge) every direction between the faces'
+inward normals is one. :func:`inward_normal_deviation` measures each given
+normal against the *candidate* inward normals at the surface point nearest
+its contact: the inward normals of the faces within ``feature_tol`` of it and,
+when there are several, their normalised mean (the bisector at an edge, the
+diagonal at a box corner, the pseudo-normal of a mesh vertex). The deviation
+is the smallest angle to a candidate; an outward normal on a face is π off.
+
+Primitives are answered in closed form, meshes from the faces near the point
+(trimesh's proximity queries). Arrays in, arrays out, all in the body frame.
+"""
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from graspcli.geometry.mesh import MeshBody
+from graspcli.geometry.primitives import Box, Cylinder, Ellipsoid, Sphere
+from graspcli.typed import ArrayLike, FloatArray
+
+
+def _unit(v: FloatArray) -> FloatArray:
+    n = np.linalg.norm(v, axis=-1, keepdims=True)
+    return v / np.where(n > 0, n, 1.0)
+
+
+def _closest_candidate(normal: FloatArray, candidates: list[FloatArray]) -> tuple[float, FloatArray]:
+    """Smallest angle [rad] from the unit ``normal`` to the unit candidates and their mean, and that candidate."""
+    C = np.unique(np.round(np.asarray(candidates, dtype=float), 12), axis=0)
+    if C.shape[0] > 1:
+        mean = C.sum(axis=0)
+        if np.linalg.norm(mean) > 0:
+            C = np.vstack((C, _unit(mean)))
+    cos = np.clip(C @ normal, -1.0, 1.0)
+    j = int(np.argmax(cos))
+    return float(np.arccos(cos[j])), C[j]
+
+
+def _box_candidates(box: Box, p: FloatArray, tol: float) -> list[FloatArray]:
+    h = box.half
+    active = np.flatnonzero(np.abs(np.abs(p) - h) <= tol)
+    if active.size == 0:  # no face within tol: the nearest one
+        _, out = box.closest_points(p[None])
+        return [-out[0]]
+    out = []
+    for a in active:
+        n = np.zeros(box.dim)
+        n[a] = -1.0 if p[a] >= 0 else 1.0
+        out.append(n)
+    return out
+
+
+def _cylinder_candidates(cyl: Cylinder, p: FloatArray, tol: float) -> list[FloatArray]:
+    r, hz = cyl.radius, 0.5 * cyl.height
+    rho = float(np.hypot(p[0], p[1]))
+    out = []
+    if abs(rho - r) <= tol and abs(p[2]) <= hz + tol and rho > 0:
+        out.append(np.array([-p[0] / rho, -p[1] / rho, 0.0]))
+    if rho <= r + tol:
+        if abs(p[2] - hz) <= tol:
+            out.append(np.array([0.0, 0.0, -1.0]))
+        if abs(p[2] + hz) <= tol:
+            out.append(np.array([0.0, 0.0, 1.0]))
+    if not out:
+        _, n = cyl.closest_points(p[None])
+        out.append(-n[0])
+    return out
+
+
+def _mesh_candidates(body: MeshBody, points: FloatArray, tol: float) -> list[list[FloatArray]]:
+    import trimesh
+
+    m = body.mesh
+    inward = body.inward_face_normals
+    _, dist, face = trimesh.proximity.closest_point(m, points)
+    near = trimesh.proximity.nearby_faces(m, points)
+    tris = np.asarray(m.triangles, dtype=float)
+    out = []
+    for i, p in enumerate(points):
+        cand = np.unique(np.append(np.asarray(near[i], dtype=np.int64), face[i]))
+        q = trimesh.triangles.closest_point(tris[cand], np.repeat(p[None], cand.size, axis=0))
+        d = np.linalg.norm(q - p, axis=1)
+        keep = cand[d <= dist[i] + tol]
+        out.append([inward[f] for f in keep if np.linalg.norm(inward[f]) > 0] or [inward[face[i]]])
+    return out
+
+
+def inward_normal_candidates(body: Any, points: ArrayLike, feature_tol: float) -> list[list[FloatArray]] | None:
+    """Per point, the inward unit normals of the surface features within ``feature_tol`` [m] of it.
+
+    None for a body this module does not know (no check is made then).
+    """
+    P = np.atleast_2d(np.asarray(points, dtype=float))
+    if isinstance(body, MeshBody):
+        return _mesh_candidates(body, P, feature_tol)
+    if isinstance(body, Box):
+        return [_box_candidates(body, p, feature_tol) for p in P]
+    if isinstance(body, Cylinder):
+        return [_cylinder_candidates(body, p, feature_tol) for p in P]
+    if isinstance(body, (Sphere, Ellipsoid)):
+        _, out = body.closest_points(P)
+        return [[-n] for n in out]
+    return None
+
+
+def inward_normal_deviation(body: Any, points: ArrayLike, normals: ArrayLike, feature_tol: float) -> tuple[FloatArray, FloatArray] | None:
+    """Angle [rad] between each contact normal and the surface's inward normal near its point.
+
+    Parameters
+    ----------
+    points : (n, d) float
+        Contact positions, on (or within ``feature_tol`` of) the surface [m].
+    normals : (n, d) float
+        Contact normals (normalised here) [-].
+    feature_tol : float
+        Faces this close to a point count as meeting there [m] (the spec's
+        surface tolerance): a point on an edge has both faces' normals.
+
+    Returns
+    -------
+    (angles (n,) [rad], nearest (n, d) inward normals), or None for an unknown body.
+    ``nearest`` is the candidate closest to each given normal (for messages).
+    """
+    cands = inward_normal_candidates(body, points, feature_tol)
+    if cands is None:
+        return None
+    N = _unit(np.atleast_2d(np.asarray(normals, dtype=float)))
+    angles = np.empty(len(cands))
+    nearest = np.empty_like(N)
+    for i, (n, c) in enumerate(zip(N, cands)):
+        angles[i], nearest[i] = _closest_candidate(n, c)
+    return angles, nearest
