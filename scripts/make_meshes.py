@@ -19,7 +19,16 @@ mug.ply            PLY     mug with handle (non-convex, genus 1), ~10k faces
 torus.off          OFF     torus R = 0.04 m, r = 0.012 m
 polyhedron.glb     GLB     convex polyhedron: hull of 40 seeded points on an ellipsoid
 bracket_mm.stl     STL     L-bracket 60 × 40 × 50 mm, 4 mm thick, two holes (non-convex)
+pieces_mm.obj      OBJ     three overlapping convex pieces, NOT merged (a convex
+                           decomposition as robotics datasets ship them), in mm
+pieces.urdf        URDF    an object whose collision mesh is pieces_mm.obj at
+                           ``<mesh scale="0.001 0.001 0.001">``
 =================  ======  =====================================================
+
+``pieces_mm.obj`` is two boxes and a 64-sided cylinder written as one file
+without a boolean union, so part of its triangle area lies inside the solid:
+:func:`pieces_internal_area_mm2` is that area in closed form (the tests check
+the loader's union against it).
 """
 from __future__ import annotations
 
@@ -84,6 +93,68 @@ def bracket_mm() -> trimesh.Trimesh:
     return solid
 
 
+#: The pieces of ``pieces_mm.obj`` [mm]: (kind, size, centre).
+PIECES = (
+    ("box", (80.0, 40.0, 40.0), (0.0, 0.0, 0.0)),     # x ∈ [−40, 40], y ∈ [−20, 20], z ∈ [−20, 20]
+    ("box", (30.0, 80.0, 30.0), (20.0, 0.0, 0.0)),    # x ∈ [5, 35], y ∈ [−40, 40], z ∈ [−15, 15]
+    ("cylinder", (10.0, 50.0), (-25.0, 0.0, 15.0)),   # r 10, z ∈ [−10, 40], crosses the first box's top
+)
+PIECE_SECTIONS = 64
+
+
+def pieces_parts() -> list[trimesh.Trimesh]:
+    """The closed convex pieces of ``pieces_mm.obj`` [mm], each on its own vertices."""
+    out = []
+    for kind, size, centre in PIECES:
+        m = (trimesh.creation.box(extents=size) if kind == "box"
+             else trimesh.creation.cylinder(radius=size[0], height=size[1], sections=PIECE_SECTIONS))
+        m.apply_translation(centre)
+        out.append(m)
+    return out
+
+
+def pieces_mm() -> trimesh.Trimesh:
+    """The pieces concatenated, not merged: every piece's faces, internal ones included."""
+    return trimesh.util.concatenate(pieces_parts())
+
+
+def pieces_internal_area_mm2() -> float:
+    """Triangle area of ``pieces_mm.obj`` inside the solid [mm²], in closed form.
+
+    The second box and the cylinder are apart; each meets the first box only.
+    First box inside the second: its y = ±20 faces over x ∈ [5, 35], z ∈ [−15, 15].
+    Second box inside the first: its x = 5, 35 faces over |y| ≤ 20, |z| ≤ 15 and its
+    z = ±15 faces over x ∈ [5, 35], |y| ≤ 20. First box's top (z = 20) inside the
+    cylinder: one polygon; the cylinder inside the first box: its bottom polygon
+    (z = −10) and its side from z = −10 to 20.
+    """
+    n, r = PIECE_SECTIONS, 10.0
+    polygon = 0.5 * n * r * r * np.sin(2.0 * np.pi / n)
+    perimeter = 2.0 * n * r * np.sin(np.pi / n)
+    first_in_second = 2 * 30.0 * 30.0
+    second_in_first = 2 * 40.0 * 30.0 + 2 * 30.0 * 40.0
+    return float(first_in_second + second_in_first + 2.0 * polygon + perimeter * 30.0)
+
+
+URDF_OBJECT = """<?xml version="1.0"?>
+<robot name="pieces">
+  <link name="base_link">
+    <inertial>
+      <mass value="0.2"/>
+      <inertia ixx="1e-4" ixy="0" ixz="0" iyy="1e-4" iyz="0" izz="1e-4"/>
+    </inertial>
+    <visual>
+      <geometry><mesh filename="pieces_mm.obj" scale="0.001 0.001 0.001"/></geometry>
+    </visual>
+    <collision>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><mesh filename="pieces_mm.obj" scale="0.001 0.001 0.001"/></geometry>
+    </collision>
+  </link>
+</robot>
+"""
+
+
 OBJECTS = {
     "box.stl": box,
     "cylinder.obj": cylinder,
@@ -91,6 +162,7 @@ OBJECTS = {
     "torus.off": torus,
     "polyhedron.glb": polyhedron,
     "bracket_mm.stl": bracket_mm,
+    "pieces_mm.obj": pieces_mm,
 }
 
 
@@ -104,6 +176,7 @@ def build(out: Path) -> dict[str, trimesh.Trimesh]:
             raise RuntimeError(f"{name}: generated mesh is not a closed outward-wound solid")
         mesh.export(out / name)
         made[name] = mesh
+    (out / "pieces.urdf").write_text(URDF_OBJECT)
     return made
 
 

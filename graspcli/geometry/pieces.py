@@ -143,6 +143,26 @@ def internal_face_mask(pieces: list[Any], offset: float) -> np.ndarray:
     return np.concatenate(masks) if masks else np.zeros(0, dtype=bool)
 
 
+def manifold_union(parts: list[Any]) -> Any:
+    """The union of closed trimesh ``parts`` by manifold3d, in float64 where it can.
+
+    trimesh's own manifold engine passes float32 vertices; manifold3d's
+    ``Mesh64`` keeps the input's float64 coordinates, so faces of the union
+    lie exactly on the pieces' planes.
+    """
+    import manifold3d as m3
+    import trimesh
+
+    mesh64 = getattr(m3, "Mesh64", None)
+    if mesh64 is None:  # pragma: no cover - manifold3d before Mesh64
+        return trimesh.boolean.union(parts, engine="manifold")
+    solids = [m3.Manifold(mesh64(vert_properties=np.asarray(p.vertices, dtype=np.float64),
+                                 tri_verts=np.asarray(p.faces, dtype=np.uint64))) for p in parts]
+    out = m3.Manifold.batch_boolean(solids, m3.OpType.Add).to_mesh64()
+    V = np.asarray(out.vert_properties, dtype=float)[:, :3]
+    return trimesh.Trimesh(V, np.asarray(out.tri_verts, dtype=np.int64), process=False)
+
+
 def manifold_available() -> bool:
     try:
         import manifold3d  # noqa: F401
@@ -193,7 +213,7 @@ def union_of_pieces(mesh: Any, *, engine: str = "auto") -> PieceUnion:
     if use == "auto":
         use = "manifold3d" if closed and manifold_available() else "face-filter"
     if use == "manifold3d":
-        union = trimesh.boolean.union(parts, engine="manifold")
+        union = manifold_union(parts)
         lost = max(area_in - float(union.area), 0.0)
         if not internal.any() and lost <= PIECE_OFFSET_RTOL * area_in:
             return keep  # the boxes overlap but the pieces do not: nothing is inside

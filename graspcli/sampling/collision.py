@@ -8,12 +8,16 @@ It is in collision when it penetrates the object (fcl: the sphere shrunk by
 exact in closed form and vectorised, so it is done with numpy).
 
 Against a triangle mesh, fcl tests the sphere against the triangles: a
-sphere wholly inside the material meets none, but a fingertip centre can only
-get there by crossing the surface within r of its own contact, which the
-shrunk sphere does meet, so the test is complete.
+sphere wholly inside the material meets none. On a closed surface a fingertip
+touching its contact from outside cannot get there, but on a mesh whose
+pieces overlap it can (a contact on a buried face), so the centres of
+fingertips that meet no triangle are also tested against the solid itself
+(``inside``: the mesh's containment test, or the winding number of its
+pieces); a centre inside the solid is a collision.
 """
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
@@ -38,10 +42,15 @@ class FingertipChecker:
         The object, in its own frame (from ``SamplingSurface.collision_geometry``).
     radius : float
         Fingertip radius r [m]; 0 means point fingers (nothing to collide).
+    inside : callable or None
+        ``inside(points (n, 3)) -> (n,) bool or None``: the points lie inside
+        the solid (meshes: ``SamplingSurface.solid_contains``); None when the
+        fcl geometry is itself a solid (primitives).
     """
 
     geometry: Any
     radius: float
+    inside: Callable[[FloatArray], Any] | None = None
 
     def __post_init__(self) -> None:
         import fcl
@@ -62,6 +71,11 @@ class FingertipChecker:
         for i, ci in enumerate(c):
             self._tip.setTranslation(ci)
             out[i] = fcl.collide(self._tip, self._object, self._request, fcl.CollisionResult()) > 0
+        if self.inside is not None and not out.all():
+            rest = np.flatnonzero(~out)  # met no triangle: wholly outside, or wholly inside the solid
+            within = self.inside(c[rest])
+            if within is not None:
+                out[rest[np.asarray(within, dtype=bool)]] = True
         return out
 
     def collision_free(self, points: FloatArray, normals: FloatArray) -> np.ndarray:

@@ -278,6 +278,7 @@ def select_grasps(
         A two-finger hand's approach check (built on ``surface``'s collision geometry).
     """
     cands = sample_candidates(surface, request, contact, seed)
-    checker = FingertipChecker(surface.collision_geometry(), request.finger_radius)
+    checker = FingertipChecker(surface.collision_geometry(), request.finger_radius,
+                               inside=getattr(surface, "solid_contains", None))
     ev = evaluate_candidates(cands, request, contact, system_of, score, checker, approach=approach)
     return rank(cands, [ev], request, contact, higher_is_better)

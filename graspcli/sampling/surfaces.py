@@ -45,6 +45,9 @@ class SamplingSurface(Protocol):
     def collision_geometry(self) -> Any:
         """The body as a python-fcl collision geometry."""
 
+    # A surface may also offer ``solid_contains(points) -> (n,) bool or None`` (meshes: the
+    # solid behind the triangles, which fcl's mesh geometry does not see).
+
 
 def _unit(v: FloatArray) -> FloatArray:
     return v / np.linalg.norm(v, axis=-1, keepdims=True)
@@ -88,6 +91,10 @@ class MeshSurface:
                 tips[ok] = self.body.inward_face_normals[face[ok]]
         pts[~hit] = np.nan
         return hit, pts, normals, tips
+
+    def solid_contains(self, points: FloatArray) -> np.ndarray | None:
+        """(n,) bool: the points lie inside the solid (None when the mesh bounds none)."""
+        return self.body.solid_contains(points)
 
     def collision_geometry(self) -> Any:
         import fcl

@@ -52,7 +52,7 @@ class _Setup:
         self.higher_is_better = HIGHER_IS_BETTER.get(self.rank_by, True)
         self.cands = sample_candidates(self.surface, self.request, self.contact)
         geometry = self.surface.collision_geometry()
-        self.checker = FingertipChecker(geometry, s.finger_radius)
+        self.checker = FingertipChecker(geometry, s.finger_radius, inside=getattr(self.surface, "solid_contains", None))
         self.approach = None
         if spec.hand_grasp is not None:  # a two-finger hand: its bodies along the approach
             self.approach = ApproachChecker(gripper(spec.hand_grasp.hand), geometry, s.approaches,
