@@ -36,9 +36,11 @@ def _closest_candidate(normal: FloatArray, candidates: list[FloatArray]) -> tupl
         mean = C.sum(axis=0)
         if np.linalg.norm(mean) > 0:
             C = np.vstack((C, _unit(mean)))
-    cos = np.clip(C @ normal, -1.0, 1.0)
+    cos = C @ normal
     j = int(np.argmax(cos))
-    return float(np.arccos(cos[j])), C[j]
+    c = C[j]
+    sin = abs(c[0] * normal[1] - c[1] * normal[0]) if c.size == 2 else np.linalg.norm(np.cross(c, normal))
+    return float(np.arctan2(sin, cos[j])), c  # atan2: exact near 0° and 180°, where arccos loses digits
 
 
 def _box_candidates(box: Box, p: FloatArray, tol: float) -> list[FloatArray]:
