@@ -162,6 +162,10 @@ OBJECTS = {
     "torus.off": torus,
     "polyhedron.glb": polyhedron,
     "bracket_mm.stl": bracket_mm,
+}
+
+#: Test fixtures of real-style input (not single closed bodies), written beside the objects.
+FIXTURES = {
     "pieces_mm.obj": pieces_mm,
 }
 
@@ -176,13 +180,24 @@ def build(out: Path) -> dict[str, trimesh.Trimesh]:
             raise RuntimeError(f"{name}: generated mesh is not a closed outward-wound solid")
         mesh.export(out / name)
         made[name] = mesh
+    return made
+
+
+def build_fixtures(out: Path) -> dict[str, trimesh.Trimesh]:
+    """Write the multi-piece fixture and its URDF to ``out``; return the meshes by file name."""
+    out.mkdir(parents=True, exist_ok=True)
+    made = {}
+    for name, make in FIXTURES.items():
+        mesh = make()
+        mesh.export(out / name)
+        made[name] = mesh
     (out / "pieces.urdf").write_text(URDF_OBJECT)
     return made
 
 
 def main(argv: list[str]) -> int:
     out = Path(argv[1]) if len(argv) > 1 else Path(__file__).resolve().parent.parent / "meshes"
-    for name, mesh in build(out).items():
+    for name, mesh in {**build(out), **build_fixtures(out)}.items():
         print(f"{out / name}: {len(mesh.faces)} faces, volume {mesh.volume:.6g}, watertight {mesh.is_watertight}")
     return 0
 
