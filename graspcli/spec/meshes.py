@@ -106,9 +106,11 @@ def body_from_trimesh(mesh: Any, path: Path, scale: float, fail, *, mass: float 
     if merged.merged:
         mesh = merged.mesh
         r = merged.record()
+        from graspcli.geometry.pieces import manifold_available
+
+        why = "a piece is not closed" if manifold_available() else "pip install manifold3d for the exact union"
         how = ("its surface is their union (manifold3d)" if merged.engine == "manifold3d" else
-               "faces inside another piece were dropped (install manifold3d, pip install \"graspcli[meshes]\", "
-               "for the exact union)")
+               f"faces inside another piece were dropped, whole ({why})")
         warnings.append(f"{label} is {merged.pieces} touching or overlapping pieces: {how}; {merged.internal_faces} of "
                         f"{merged.faces_in} faces ({100 * r['internal_area_fraction']:.3g} % of the area) lay inside the solid")
     diag = diagnose(mesh, label=label, degenerate_faces=dropped, flipped=flipped)
