@@ -177,6 +177,7 @@ def test_urdf_object_end_to_end(tmp_path, pieces_solid):
     r = json.loads((tmp_path / "out" / "pieces.report.json").read_text())
     obj = r["object"]
     assert obj["urdf"] == str(URDF) and obj["geometry"] == "collision" and obj["link"] == "base_link"
+    assert obj["mesh"] == str(PIECES)  # the one mesh the URDF names
     assert obj["elements"][0]["mesh_scale"] == [0.001, 0.001, 0.001]
     assert obj["pieces"]["internal_faces"] == 138
     assert [w for w in r["warnings"] if "overlapping pieces" in w]

@@ -88,7 +88,8 @@ def plausibility_warnings(mesh: Any, label: str, mass: float | None, volume_trus
 
 
 def body_from_trimesh(mesh: Any, path: Path, scale: float, fail, *, mass: float | None = None,
-                      origin: dict | None = None, files: tuple[str, ...] = (), label: str | None = None) -> MeshBody:
+                      origin: dict | None = None, files: tuple[str, ...] = (), label: str | None = None,
+                      source: str | None = None) -> MeshBody:
     """A scaled trimesh → cleaned, merged (multi-piece) and diagnosed :class:`MeshBody`."""
     from graspcli.geometry.mesh import clean_mesh, diagnose
     from graspcli.geometry.pieces import union_of_pieces
@@ -116,7 +117,7 @@ def body_from_trimesh(mesh: Any, path: Path, scale: float, fail, *, mass: float 
     diag = diagnose(mesh, label=label, degenerate_faces=dropped, flipped=flipped)
     warnings.extend(diag.warnings)
     warnings.extend(plausibility_warnings(mesh, label, mass, diag.volume_trusted))
-    return MeshBody(mesh=mesh, source=str(path), scale=float(scale), warnings=tuple(warnings),
+    return MeshBody(mesh=mesh, source=str(path) if source is None else source, scale=float(scale), warnings=tuple(warnings),
                     pieces=merged.record() if merged.merged else None, solid=merged.solid,
                     origin=origin, files=files)
 
@@ -311,8 +312,9 @@ def load_urdf_object(path: Path, scale: float, *, spec_path: str = "", field: st
         raise fail(f"URDF {path}: link {base!r} (and the links fixed to it) has no <collision> or <visual> geometry")
     mesh = parts[0] if len(parts) == 1 else trimesh.util.concatenate(parts)  # pieces stay apart: merged below
     origin = {"urdf": str(path), "link": base, "geometry": kind, "elements": records}
+    meshes = [r["mesh"] for r in records if "mesh" in r]
     return body_from_trimesh(mesh, path, scale, fail, mass=mass, origin=origin, files=tuple(files),
-                             label=f"URDF object {path}")
+                             label=f"URDF object {path}", source=meshes[0] if len(records) == 1 and meshes else str(path))
 
 
 # -- normals that point the right way -------------------------------------------------
