@@ -112,6 +112,17 @@ def test_mesh_normals_from_faces_edges_and_vertices():
     assert np.degrees(a).max() < 2.9
 
 
+def test_normal_problems_come_with_other_problems(tmp_path):
+    doc = _box_grasp([0, 1, 0])
+    doc["analysis"] = {"quality": ["epsilon_l3"]}
+    doc["contacts"].append({"position": [0, 0, 0.5], "normal": [0, 0, 1]})  # off the surface: no normal verdict
+    res = _run("validate", _write(tmp_path, doc))
+    assert res.exit_code == 2
+    assert len(_problem_lines(res.output, "contacts[1].normal")) == 1
+    assert len(_problem_lines(res.output, "contacts[2].position")) == 1 and not _problem_lines(res.output, "contacts[2].normal")
+    assert len(_problem_lines(res.output, "analysis.quality[0]")) == 1
+
+
 def test_mesh_contact_pointing_out_is_refused(tmp_path):
     doc = {"object": {"mesh": str(MESHES / "box-100x60x40mm.stl"), "scale": 0.001, "mass": 0.25},
            "defaults": {"model": "point", "mu": 0.5},

@@ -472,10 +472,11 @@ def build_grasp(model: GraspModel, path: str, raw: dict[str, Any], sha: str) -> 
                         path, f"contacts[{i}].position",
                         f"contact is {dd:.6g} m from the object's surface (tolerance {tol:.3g} m; set object.surface_tolerance to change it)",
                     ))
-            if not problems:  # normals point into the object (graspcli.spec.meshes)
+            if len(contacts) == len(model.contacts):  # normals point into the object (graspcli.spec.meshes)
                 from graspcli.spec.meshes import contact_normal_problems
 
-                problems.extend(contact_normal_problems(body, contacts, tol, obj.normal_tolerance, path))
+                on = [i for i, dd in enumerate(dist) if dd <= tol]
+                problems.extend(contact_normal_problems(body, contacts, tol, obj.normal_tolerance, path, indices=on))
     _check_metric_needs(quality, contacts, obj.mass, task, p, path, problems)
     if problems:
         raise SpecError(problems)

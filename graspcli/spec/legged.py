@@ -196,7 +196,7 @@ def build_legged(model: LeggedModel, path: str, raw: dict[str, Any], sha: str) -
         legs.append(_leg(f, names[i], d, p, where, path, problems))
         if foot is not None:
             feet.append(foot)
-    if not problems:  # feet hold the body up against gravity (graspcli.spec.meshes)
+    if len(feet) == len(model.feet):  # feet hold the body up against gravity (graspcli.spec.meshes)
         from graspcli.spec.meshes import foot_normal_problems
 
         g = task.gravity if task.gravity is not None else ([0.0, -9.81] if planar else [0.0, 0.0, -9.81])

@@ -320,25 +320,27 @@ def load_urdf_object(path: Path, scale: float, *, spec_path: str = "", field: st
 # -- normals that point the right way -------------------------------------------------
 
 def contact_normal_problems(body: Any, contacts, feature_tol: float, tolerance_deg: float | None,
-                            path: str, where: str = "contacts") -> list[Problem]:
+                            path: str, where: str = "contacts", indices: list[int] | None = None) -> list[Problem]:
     """One problem per contact whose normal is more than the tolerance [deg] from the inward normal.
 
     ``feature_tol`` [m] is the spec's surface tolerance (faces that close to
     a contact count as meeting there); ``tolerance_deg`` defaults to
     :data:`~graspcli.tol.NORMAL_TOLERANCE_DEG` (``object.normal_tolerance``).
+    ``indices`` limits the check to those contacts (e.g. the ones on the surface).
     """
     from graspcli.geometry.normals import inward_normal_deviation
 
-    if not contacts:
+    idx = list(range(len(contacts))) if indices is None else list(indices)
+    if not idx:
         return []
     tol = NORMAL_TOLERANCE_DEG if tolerance_deg is None else float(tolerance_deg)
-    found = inward_normal_deviation(body, np.array([c.position for c in contacts]),
-                                    np.array([c.normal for c in contacts]), feature_tol)
+    found = inward_normal_deviation(body, np.array([contacts[i].position for i in idx]),
+                                    np.array([contacts[i].normal for i in idx]), feature_tol)
     if found is None:
         return []
     angles, nearest = found
     out = []
-    for i, (a, n) in enumerate(zip(np.degrees(angles), nearest)):
+    for i, a, n in zip(idx, np.degrees(angles), nearest):
         if a > tol:
             given = [float(f"{x:.4g}") + 0.0 for x in contacts[i].normal]
             inward = [float(f"{x:.4g}") + 0.0 for x in n]
