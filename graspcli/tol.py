@@ -313,6 +313,11 @@ CHART_SINGULAR_RTOL = 1e-12
 #: box edge's faces or their bisector, and it is the mesh crease angle.
 NORMAL_TOLERANCE_DEG = 30.0
 
+#: Inward normals equal to this many decimals are one direction when the
+#: candidates at an edge or corner are averaged: the triangles of one planar
+#: face agree to ~1e-15, two distinct faces differ by far more than 1e-12.
+NORMAL_DECIMALS = 12
+
 #: Largest extent of a mesh object [m] outside [MIN, MAX] draws a units
 #: warning: 1 mm is below any fingertip, 2 m above any object a hand holds;
 #: a millimetre file loaded as metres is 1000x too big, so it lands outside.
@@ -335,6 +340,11 @@ PIECE_TOUCH_RTOL = 1e-6
 #: face's plane, so a coplanar touching face of a neighbour counts as covering
 #: it, yet far below any real feature.
 PIECE_OFFSET_RTOL = 1e-6
+
+#: Pieces whose bounding boxes overlap but whose union loses less than this
+#: fraction of their area do not overlap (the union's area is theirs to
+#: rounding, ~1e-15 relative in float64): the mesh is left as read.
+PIECE_AREA_RTOL = 1e-9
 
 #: Generalised winding number above which a point is inside a closed surface
 #: (1 inside, 0 outside; halfway is the surface itself).

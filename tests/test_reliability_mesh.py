@@ -161,6 +161,8 @@ def test_feet_follow_the_gravity_they_are_given(tmp_path):
     res = _run("validate", _write(tmp_path, _stance([[1, 0, 0]] * 4)))  # a wall: carries no weight by pressing
     assert res.exit_code == 2 and "makes 90°" in res.output
     assert _run("validate", _write(tmp_path, _stance([[0, 0, -1]] * 4, gravity=[0, 0, 0]))).exit_code == 0
+    res = _run("validate", _write(tmp_path, _stance([[0, 0, 1]] * 4, gravity=[0, -9.81])))  # wrong length: one line
+    assert res.exit_code == 2 and len(_problem_lines(res.output, "task.gravity")) == 1, res.output
 
 
 # -- units --------------------------------------------------------------------------------

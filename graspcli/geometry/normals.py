@@ -21,6 +21,7 @@ import numpy as np
 
 from graspcli.geometry.mesh import MeshBody
 from graspcli.geometry.primitives import Box, Cylinder, Ellipsoid, Sphere
+from graspcli.tol import NORMAL_DECIMALS
 from graspcli.typed import ArrayLike, FloatArray
 
 
@@ -31,7 +32,7 @@ def _unit(v: FloatArray) -> FloatArray:
 
 def _closest_candidate(normal: FloatArray, candidates: list[FloatArray]) -> tuple[float, FloatArray]:
     """Smallest angle [rad] from the unit ``normal`` to the unit candidates and their mean, and that candidate."""
-    C = np.unique(np.round(np.asarray(candidates, dtype=float), 12), axis=0)
+    C = np.unique(np.round(np.asarray(candidates, dtype=float), NORMAL_DECIMALS), axis=0)
     if C.shape[0] > 1:
         mean = C.sum(axis=0)
         if np.linalg.norm(mean) > 0:

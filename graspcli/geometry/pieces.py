@@ -31,7 +31,7 @@ from typing import Any
 
 import numpy as np
 
-from graspcli.tol import PIECE_OFFSET_RTOL, PIECE_TOUCH_RTOL, WINDING_INSIDE
+from graspcli.tol import PIECE_AREA_RTOL, PIECE_OFFSET_RTOL, PIECE_TOUCH_RTOL, WINDING_INSIDE
 from graspcli.typed import ArrayLike, FloatArray
 
 #: Triangle–point pairs evaluated at once by :func:`winding_numbers` (memory ≈ 100 B each).
@@ -212,10 +212,17 @@ def union_of_pieces(mesh: Any, *, engine: str = "auto") -> PieceUnion:
     use = engine
     if use == "auto":
         use = "manifold3d" if closed and manifold_available() else "face-filter"
+    union = None
     if use == "manifold3d":
-        union = manifold_union(parts)
+        try:
+            union = manifold_union(parts)
+        except Exception:  # manifold3d refuses input it cannot make a manifold of: filter faces instead
+            union = None
+        if union is not None and not (union.is_watertight and len(union.faces)):
+            union = None
+    if union is not None:
         lost = max(area_in - float(union.area), 0.0)
-        if not internal.any() and lost <= PIECE_OFFSET_RTOL * area_in:
+        if not internal.any() and lost <= PIECE_AREA_RTOL * area_in:
             return keep  # the boxes overlap but the pieces do not: nothing is inside
         return PieceUnion(union, len(parts), "manifold3d", faces_in, int(internal.sum()), lost, area_in)
     if not internal.any():

@@ -200,7 +200,8 @@ def build_legged(model: LeggedModel, path: str, raw: dict[str, Any], sha: str) -
         from graspcli.spec.meshes import foot_normal_problems
 
         g = task.gravity if task.gravity is not None else ([0.0, -9.81] if planar else [0.0, 0.0, -9.81])
-        problems.extend(foot_normal_problems(feet, g, path))
+        if len(g) == d:
+            problems.extend(foot_normal_problems(feet, g, path))
     if problems:
         raise SpecError(problems)
 

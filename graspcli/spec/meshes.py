@@ -109,7 +109,8 @@ def body_from_trimesh(mesh: Any, path: Path, scale: float, fail, *, mass: float 
         r = merged.record()
         from graspcli.geometry.pieces import manifold_available
 
-        why = "a piece is not closed" if manifold_available() else "pip install manifold3d for the exact union"
+        why = ("a piece is not closed, or manifold3d refused the pieces" if manifold_available()
+               else "pip install manifold3d for the exact union")
         how = ("its surface is their union (manifold3d)" if merged.engine == "manifold3d" else
                f"faces inside another piece were dropped, whole ({why})")
         warnings.append(f"{label} is {merged.pieces} touching or overlapping pieces: {how}; {merged.internal_faces} of "
