@@ -232,3 +232,26 @@ def test_urdf_and_mesh_together_is_refused(tmp_path):
     spec = _spec(tmp_path, {"urdf": str(URDF), "mesh": str(PIECES)})
     res = CliRunner().invoke(app, ["validate", str(spec)])
     assert res.exit_code == 2 and "object: expected exactly one of 'mesh' or 'shape' (or 'urdf')" in res.output
+
+
+def test_pieces_sharing_vertices_are_kept_apart(tmp_path):
+    """Two unit-cube hulls meeting on a cut plane (shared vertices), as one OBJ of two objects."""
+    a = trimesh.creation.box(extents=(1, 1, 1))
+    b = trimesh.creation.box(extents=(1, 1, 1))
+    b.apply_translation((1, 0, 0))
+    lines, off = [], 0
+    for i, m in enumerate((a, b)):
+        lines.append(f"o hull{i}")
+        lines += [f"v {x:.17g} {y:.17g} {z:.17g}" for x, y, z in m.vertices]
+        lines += [f"f {f[0] + 1 + off} {f[1] + 1 + off} {f[2] + 1 + off}" for f in m.faces]
+        off += len(m.vertices)
+    path = tmp_path / "hulls.obj"
+    path.write_text("\n".join(lines) + "\n")
+    merged = trimesh.load(path, force="mesh", process=True)
+    assert not merged.is_watertight  # what trimesh alone makes of it: one non-manifold part
+    body = load_mesh(path, 0.01)
+    rec = body.describe()["pieces"]
+    assert rec["count"] == 2 and rec["union"] == "manifold3d" and rec["internal_faces"] == 4
+    assert rec["internal_area"] == pytest.approx(2 * 0.01**2, rel=1e-12)  # the shared face, once per hull
+    assert body.watertight and body.volume == pytest.approx(2e-6, rel=1e-12)
+    assert np.allclose(body.mesh.bounds, [[-0.005, -0.005, -0.005], [0.015, 0.005, 0.005]])

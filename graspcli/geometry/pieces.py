@@ -143,6 +143,39 @@ def internal_face_mask(pieces: list[Any], offset: float) -> np.ndarray:
     return np.concatenate(masks) if masks else np.zeros(0, dtype=bool)
 
 
+def separate_pieces(raw: Any) -> Any:
+    """The closed pieces of an unprocessed mesh, by the file's own vertex indices; None if it has none.
+
+    trimesh merges coincident vertices when it processes a mesh, so pieces
+    that touch at shared vertices (the hulls of a convex decomposition meet
+    on their cut planes) join into one non-manifold part. Files that index
+    each piece's vertices apart (OBJ, PLY, OFF, GLB) still tell them apart:
+    each connected component of the raw faces is processed on its own, and
+    if every one is then closed, their concatenation (vertices kept apart) is
+    returned. A triangle soup (STL: no shared indices) has no such pieces.
+    """
+    import trimesh
+
+    F = np.asarray(raw.faces)
+    if len(F) < 8 or len(raw.vertices) >= 3 * len(F):  # a soup, or too small for two closed pieces
+        return None
+    labels = trimesh.graph.connected_component_labels(raw.face_adjacency, node_count=len(F))
+    count = int(labels.max()) + 1 if labels.size else 0
+    if count < 2 or count > len(F) // 4:  # a closed triangle mesh has at least 4 faces
+        return None
+    pieces = []
+    for k in range(count):
+        sub = F[labels == k]
+        used = np.unique(sub)
+        remap = np.full(len(raw.vertices), -1, dtype=np.int64)
+        remap[used] = np.arange(used.size)
+        piece = trimesh.Trimesh(np.asarray(raw.vertices)[used], remap[sub], process=True)
+        if not piece.is_watertight:
+            return None
+        pieces.append(piece)
+    return trimesh.util.concatenate(pieces)
+
+
 def manifold_union(parts: list[Any]) -> Any:
     """The union of closed trimesh ``parts`` by manifold3d, in float64 where it can.
 

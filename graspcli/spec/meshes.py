@@ -59,10 +59,17 @@ def read_trimesh(path: Path, fail) -> Any:
     if bad.size:
         raise fail(f"mesh {path} has {bad.size} vertices with NaN or infinite coordinates "
                    f"(first: vertex {int(bad[0])}, {V[bad[0]].tolist()}); fix the file")
+    raw = mesh.copy()
     try:
         mesh.process()
     except Exception as exc:  # pragma: no cover - trimesh's processing of a readable mesh
         raise fail(f"cannot read mesh {path}: {_first_line(exc)}") from exc
+    if not mesh.is_watertight:  # closed pieces joined at shared vertices: keep them apart
+        from graspcli.geometry.pieces import separate_pieces
+
+        pieces = separate_pieces(raw)
+        if pieces is not None:
+            return pieces
     return mesh
 
 
