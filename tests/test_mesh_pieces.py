@@ -136,6 +136,20 @@ def test_no_sampled_contact_is_buried_and_every_normal_points_in(method, body, p
     assert not buried.any() and not outward.any()
 
 
+@pytest.mark.parametrize("name, scale", [("pieces_mm.obj", SCALE), ("bracket_mm.stl", SCALE), ("torus.off", 1.0)])
+@pytest.mark.parametrize("smooth", [False, True])
+def test_every_sampled_normal_points_into_the_solid(name, scale, smooth):
+    body = load_mesh(MESHES / name, scale)
+    surface = sampling_surface(body, smooth_normals=smooth)
+    c = sample_candidates(surface, SamplingRequest("antipodal", 2, 60, 10, 0, 0.0), ContactSpec(mu=0.8))
+    P, N = c.points.reshape(-1, 3), c.normals.reshape(-1, 3)
+    m = body.mesh
+    delta = 1e-6 * body.diagonal
+    w_in = winding_numbers(m.vertices, m.faces, P + delta * N)
+    w_out = winding_numbers(m.vertices, m.faces, P - delta * N)
+    assert np.all(w_in > 0.5) and np.all(w_out < 0.5), (name, smooth)
+
+
 def test_the_raw_pieces_would_bury_contacts(pieces_solid):
     """The same test catches the bug: sampling the pieces' own triangles buries ~29 % of the contacts."""
     raw = MeshBody(pieces_solid)
