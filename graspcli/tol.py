@@ -307,3 +307,15 @@ CHART_SINGULAR_RTOL = 1e-12
 # -- seams: meshes (units, pieces, inward normals) ---------------------------
 
 # -- seams: grippers (mimic joints, opening, approach) -----------------------
+#: A gripper keeps its lower joint limits as its opening unless another
+#: configuration puts the fingertips farther apart by more than this fraction
+#: of the width: well above the golden-section search's rounding (~1e-9 of a
+#: limit span after 40 steps), so a jaw open at its lower limits keeps them
+#: bit for bit, and far below any opening that matters.
+OPENING_RTOL = 1e-6
+#: Seeded draws inside the limit box that start the widest-opening search of
+#: a gripper whose fingers have more than two free variables (a one- or
+#: two-variable gripper is searched on a 33-point grid per variable): with the
+#: box's corners and three golden-section sweeps this finds the widest
+#: opening of serial fingers of a few joints; a spec may always give `open:`.
+OPENING_SEARCH_DRAWS = 256

@@ -197,6 +197,8 @@ def test_an_unlimited_jaw_needs_an_opening(tmp_path):
 
 def test_coinciding_open_fingertips_are_refused(tmp_path):
     hand = _edited(["fingers", 1, "tip", "position"], [0, -0.05, 0.12])
+    for f in hand["fingers"]:  # an opening given where they coincide (the widest opening would part them)
+        f["open"] = [0.0]
     line = _one_error_line(tmp_path, _sampling_spec(tmp_path, hand))
     assert line.startswith(f"{tmp_path / 'h.yaml'}: fingers: the open fingertips of hand 'jaw' coincide"), line
 

@@ -75,6 +75,12 @@ def test_seed_changes_the_candidates_not_the_hand(tmp_path):
     ("mls-scara", {}, "palm.approach", "the palm origin lies on the closing axis"),
 ])
 def test_unsupported_combinations_are_one_line(tmp_path, hand, over, field, words):
+    if hand == "mls-scara":  # opened at its lower limits, as given: its widest opening has an approach axis
+        doc = yaml.safe_load((ROOT / "hands" / "mls-scara.yaml").read_text())
+        for f in doc["fingers"]:
+            f["open"] = [j["limits"][0] for j in f["joints"]]
+        (tmp_path / "mls-scara.yaml").write_text(yaml.safe_dump(doc))
+        hand = str(tmp_path / "mls-scara")
     spec = gripper_spec(tmp_path, "bad", hand=hand, **over)
     out = tmp_path / "out"
     r = runner.invoke(app, ["analyze", str(spec), "-o", str(out), "-q"])

@@ -1,4 +1,4 @@
-"""Collision bodies of a hand: boxes, capsules and spheres fixed to the palm or to a finger link.
+"""Collision bodies of a hand: boxes, capsules, spheres, cylinders and meshes fixed to the palm or to a finger link.
 
 A body is given by its pose in the palm frame at zero joint values and the
 link it is fixed to: the palm (link 0) or the link after joint j of one
@@ -25,7 +25,10 @@ SHAPES = {
     "box": "full extents [x, y, z] along the body's axes [m]",
     "capsule": "[radius, length] of a capsule along the body's z axis; length between its end-cap centres [m]",
     "sphere": "[radius] [m]",
+    "cylinder": "[radius, length] of a cylinder along the body's z axis [m]",
+    "mesh": "extents [x, y, z] of the triangle mesh's bounding box in the body's frame [m]",
 }
+_SIZES = {"box": 3, "capsule": 2, "sphere": 1, "cylinder": 2, "mesh": 3}
 
 
 @dataclass(frozen=True)
@@ -37,7 +40,8 @@ class CollisionBody:
     name : str
         For messages and reports (e.g. ``palm.bodies[0]``).
     shape : str
-        ``box``, ``capsule`` or ``sphere``.
+        ``box``, ``capsule``, ``sphere``, ``cylinder`` or ``mesh`` (the
+        last two from URDF ``<collision>`` elements).
     size : tuple of float
         See :data:`SHAPES` [m].
     pose : (4, 4) float
@@ -45,6 +49,16 @@ class CollisionBody:
         and axes).
     link : int
         Joints of its finger it moves with (0: fixed to the palm).
+    pad : bool
+        The body carries the fingertip (it moves with the fingertip link):
+        it touches the object at the contact by design, so the approach
+        check skips it at the closed grasp pose and checks it open.
+    vertices : (k, 3) float or None
+        A mesh body's vertices in its frame [m] (scale applied).
+    faces : (f, 3) int or None
+        A mesh body's triangles.
+    source : str
+        ``hand`` (given in the hand file) or ``urdf`` (a ``<collision>`` element).
     """
 
     name: str
@@ -52,9 +66,13 @@ class CollisionBody:
     size: tuple[float, ...]
     pose: FloatArray
     link: int = 0
+    pad: bool = False
+    vertices: FloatArray | None = None
+    faces: np.ndarray | None = None
+    source: str = "hand"
 
     def __post_init__(self) -> None:
-        want = {"box": 3, "capsule": 2, "sphere": 1}.get(self.shape)
+        want = _SIZES.get(self.shape)
         if want is None:
             raise ValueError(f"body {self.name!r}: unknown shape {self.shape!r}; expected one of {', '.join(SHAPES)}")
         size = tuple(float(v) for v in self.size)
@@ -68,6 +86,16 @@ class CollisionBody:
         object.__setattr__(self, "size", size)
         object.__setattr__(self, "pose", frozen(g))
         object.__setattr__(self, "link", int(self.link))
+        if self.shape == "mesh":
+            v = np.asarray(self.vertices, dtype=float) if self.vertices is not None else np.zeros((0, 3))
+            f = np.asarray(self.faces, dtype=np.int64) if self.faces is not None else np.zeros((0, 3), dtype=np.int64)
+            if v.ndim != 2 or v.shape[1] != 3 or len(v) < 3 or f.ndim != 2 or f.shape[1] != 3 or len(f) < 1:
+                raise ValueError(f"body {self.name!r}: a mesh needs (k, 3) vertices and (f, 3) triangles")
+            if f.min() < 0 or f.max() >= len(v):
+                raise ValueError(f"body {self.name!r}: a mesh's triangles index vertices 0..{len(v) - 1}")
+            object.__setattr__(self, "vertices", frozen(v))
+            f.setflags(write=False)
+            object.__setattr__(self, "faces", f)
 
     @property
     def bounding_radius(self) -> float:
@@ -76,6 +104,10 @@ class CollisionBody:
             return 0.5 * float(np.linalg.norm(self.size))
         if self.shape == "capsule":
             return self.size[0] + 0.5 * self.size[1]
+        if self.shape == "cylinder":
+            return float(np.hypot(self.size[0], 0.5 * self.size[1]))
+        if self.shape == "mesh":
+            return float(np.max(np.linalg.norm(self.vertices, axis=1)))
         return self.size[0]
 
 

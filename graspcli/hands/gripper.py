@@ -6,6 +6,14 @@ grippers: a grasp is a contact pair plus the angle of the approach about the
 line between the contacts. In the palm frame, with both fingers at their
 pre-grasp opening (:meth:`graspcli.hands.model.Finger.pregrasp`):
 
+The pre-grasp opening of a finger is its ``open`` joint values when the hand
+file gives them; otherwise it is found from the limits and kinematics
+(:func:`widest_opening`): the joint values within the limits (coupled joints
+through their map) that put the two fingertip centres farthest apart, the
+lower limits when no other configuration is wider. So a Panda-style jaw,
+closed at its lower limit, opens at its upper one, and a revolute finger
+opens where its tip swings widest.
+
 * the **closing axis** a is the unit vector from finger 0's fingertip centre
   to finger 1's;
 * the **grasp centre** m is the midpoint of the two fingertip centres;
@@ -28,7 +36,7 @@ import numpy as np
 
 from graspcli.contact.frames import contact_frame
 from graspcli.hands.model import Finger, Hand
-from graspcli.tol import GRIPPER_DEGENERATE
+from graspcli.tol import GRIPPER_DEGENERATE, OPENING_RTOL, OPENING_SEARCH_DRAWS
 from graspcli.typed import ArrayLike, FloatArray, frozen
 
 
@@ -122,7 +130,7 @@ def gripper(hand: Hand) -> Gripper:
     if len(hand.fingers) != 2:
         names = ", ".join(hand.finger_names)
         raise GripperError(f"a gripper has two fingers; hand {hand.name!r} has {len(hand.fingers)} ({names})", "fingers")
-    opens = tuple(frozen(f.pregrasp()) for f in hand.fingers)
+    opens = widest_opening(hand)
     tips = np.array([f.chain.forward(q)[:3, 3] for f, q in zip(hand.fingers, opens)])
     gap = tips[1] - tips[0]
     width = float(np.linalg.norm(gap))
@@ -140,3 +148,123 @@ def gripper(hand: Hand) -> Gripper:
         raise GripperError(f"{what} the closing axis {a.tolist()} of hand {hand.name!r}: no approach axis"
                            + ("" if given else " (set palm.approach)"), "palm.approach")
     return Gripper(hand, opens, frozen(tips), frozen(a), frozen(z / nz), frozen(m))
+
+
+def _opening_width(hand: Hand, expand, x: FloatArray) -> float:
+    th0, th1 = expand(x)
+    f0, f1 = hand.fingers
+    return float(np.linalg.norm(f1.chain.forward(th1)[:3, 3] - f0.chain.forward(th0)[:3, 3]))
+
+
+def widest_opening(hand: Hand) -> tuple[FloatArray, FloatArray]:
+    """Each finger's pre-grasp joint values: given (``open``), else the widest opening.
+
+    The free variables are the actuated joints the fingers without ``open``
+    move (every joint of those fingers for a hand without couplings), within
+    :meth:`Hand.actuated_limits`; a given ``open`` fixes the actuated joints
+    of its finger. The width w = ‖p₁ − p₀‖ of the fingertip centres is
+    evaluated at the lower limits, at every corner of the limit box (up to
+    2⁸ of them), on a grid (one or two variables) or at seeded draws, and the
+    best point is refined by golden-section search along each variable in
+    turn. The lower limits are kept unless a configuration is wider by more
+    than OPENING_RTOL of the width, so a parallel jaw that is open at its
+    lower limits keeps them exactly.
+
+    Raises
+    ------
+    ValueError
+        For a finger without ``open`` with a joint lacking a lower limit (as
+        :meth:`Finger.pregrasp`) or an upper limit.
+    """
+    fingers = hand.fingers
+    names = hand.actuated_names
+    maps = [hand.coupling_map(f) for f in fingers]
+    fixed: dict[str, float] = {}
+    for f, (E, o) in zip(fingers, maps):
+        if f.open_joints is not None:
+            for name, v in zip(f.joint_names, f.open_joints):
+                c = hand.coupling(name)
+                if c is None:
+                    fixed.setdefault(name, float(v))
+                elif c.multiplier != 0.0:
+                    fixed.setdefault(c.master, (float(v) - c.offset) / c.multiplier)
+    for f in fingers:
+        if f.open_joints is None:
+            f.pregrasp()  # raises for a joint without a lower limit
+    if all(f.open_joints is not None for f in fingers):
+        return tuple(frozen(f.pregrasp()) for f in fingers)  # type: ignore[return-value]
+    used = np.zeros(len(names), dtype=bool)
+    for f, (E, _) in zip(fingers, maps):
+        if f.open_joints is None:
+            used |= np.any(E != 0.0, axis=0)
+    free = used & np.array([n not in fixed for n in names])
+    lim = hand.actuated_limits()
+    lo, hi = lim[free, 0], lim[free, 1]
+    if not np.all(np.isfinite(hi)):
+        bad = [n for n, v in zip(np.array(names)[free], hi) if not np.isfinite(v)]
+        raise ValueError(f"joints {bad} have no upper limit, so the widest opening is undefined")
+    base = np.where(np.isfinite(lim[:, 0]), lim[:, 0], 0.0)
+    for n, v in fixed.items():
+        base[names.index(n)] = v
+
+    def expand(x: FloatArray) -> tuple[FloatArray, FloatArray]:
+        q = base.copy()
+        q[free] = x
+        out = []
+        for f, (E, o) in zip(fingers, maps):
+            out.append(np.array(f.open_joints) if f.open_joints is not None else E @ q + o)
+        return out[0], out[1]
+
+    def width(x: FloatArray) -> float:
+        return _opening_width(hand, expand, x)
+
+    n = int(lo.size)
+    if n == 0:
+        return tuple(frozen(t) for t in expand(np.zeros(0)))  # type: ignore[return-value]
+    start = lo.copy()
+    w0 = width(start)
+    points = [start]
+    if n <= 8:
+        corners = np.array(np.meshgrid(*[[a, b] for a, b in zip(lo, hi)], indexing="ij")).reshape(n, -1).T
+        points.extend(corners)
+    if n <= 2:
+        axes = [np.linspace(a, b, 33) for a, b in zip(lo, hi)]
+        points.extend(np.array(np.meshgrid(*axes, indexing="ij")).reshape(n, -1).T)
+    else:
+        rng = np.random.default_rng(0)
+        points.extend(rng.uniform(lo, hi, size=(OPENING_SEARCH_DRAWS, n)))
+    widths = [width(p) for p in points]
+    best = int(np.argmax(widths))
+    x, w = np.array(points[best], dtype=float), widths[best]
+    for _ in range(3):  # golden-section sweeps, one variable at a time
+        for j in range(n):
+            x, w = _golden(width, x, w, j, lo[j], hi[j])
+    if not w > w0 * (1.0 + OPENING_RTOL):
+        x = start
+    return tuple(frozen(t) for t in expand(x))  # type: ignore[return-value]
+
+
+def _golden(width, x: FloatArray, w: float, j: int, a: float, b: float, iterations: int = 40) -> tuple[FloatArray, float]:
+    """Maximise ``width`` along variable j on [a, b] by golden-section search; keep x if nothing is wider."""
+    if not b > a:
+        return x, w
+    r = (np.sqrt(5.0) - 1.0) / 2.0
+
+    def at(v: float) -> tuple[FloatArray, float]:
+        y = x.copy()
+        y[j] = v
+        return y, width(y)
+
+    c, d = b - r * (b - a), a + r * (b - a)
+    (yc, wc), (yd, wd) = at(c), at(d)
+    for _ in range(iterations):
+        if wc >= wd:
+            b, d, yd, wd = d, c, yc, wc
+            c = b - r * (b - a)
+            yc, wc = at(c)
+        else:
+            a, c, yc, wc = c, d, yd, wd
+            d = a + r * (b - a)
+            yd, wd = at(d)
+    y, wy = (yc, wc) if wc >= wd else (yd, wd)
+    return (y, wy) if wy > w else (x, w)

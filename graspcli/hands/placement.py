@@ -13,8 +13,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from graspcli.contact.models import Contact
-from graspcli.hands.ik import limit_margin, reach
-from graspcli.hands.model import Finger
+from graspcli.hands.ik import limit_margin, reach, reach_coupled
+from graspcli.hands.model import Finger, Hand
 from graspcli.tol import PLACEMENT_TOL
 from graspcli.typed import ArrayLike, FloatArray, frozen
 
@@ -82,3 +82,52 @@ def place(index: int, contact: Contact, finger: Finger, object_pose: FloatArray,
         return Placement(index, finger, frozen(th), frozen(target), res, "given")
     sol = reach(finger.chain, target, seed=seed, starts=starts)
     return Placement(index, finger, sol.theta, frozen(target), sol.residual, "ik", sol.iterations)
+
+
+def place_coupled(hand: Hand, contacts, fingers, object_pose: FloatArray, joints=None, *, seed: int = 0,
+                  starts: int = 8, free_axis: ArrayLike | None = None) -> tuple[tuple[Placement, ...], float]:
+    """Put several fingers of a hand with coupled (mimic) joints on their contacts at once.
+
+    Contact i is made by ``fingers[i]``; ``joints[i]`` are its given joint
+    values or None (inverse kinematics). Given fingers fix the actuated joints
+    they hold (a given coupled joint fixes its master through the map when its
+    multiplier is non-zero); the fingers without joints are solved together
+    by :func:`graspcli.hands.ik.reach_coupled` over the remaining actuated
+    joints, so a jaw that mimics another is placed with it. With
+    ``free_axis`` z (palm frame) the palm may slide by t along it; the
+    placements are then those of the moved palm (targets at p* − t z).
+
+    Returns the placements in contact order and t [m].
+    """
+    joints = list(joints) if joints is not None else [None] * len(fingers)
+    targets = [sphere_target(c, f.radius, object_pose) for c, f in zip(contacts, fingers)]
+    fixed: dict[str, float] = {}
+    for f, q in zip(fingers, joints):
+        if q is None:
+            continue
+        for name, v in zip(f.joint_names, np.asarray(q, dtype=float)):
+            c = hand.coupling(name)
+            if c is None:
+                fixed.setdefault(name, float(v))
+            elif c.multiplier != 0.0:
+                fixed.setdefault(c.master, (float(v) - c.offset) / c.multiplier)
+    solve = [i for i, q in enumerate(joints) if q is None]
+    t = 0.0
+    sol = None
+    if solve:
+        sol = reach_coupled(hand, [fingers[i] for i in solve], [targets[i] for i in solve], free_axis=free_axis,
+                            fixed=fixed, seed=seed, starts=starts)
+        t = sol.offset
+    shift = 0.0 if free_axis is None else t * np.asarray(free_axis, dtype=float)
+    out = []
+    for i, (c, f, q) in enumerate(zip(contacts, fingers, joints)):
+        target = targets[i] - shift
+        if q is not None:
+            th = np.asarray(q, dtype=float)
+            res = float(np.linalg.norm(f.chain.forward(th)[:3, 3] - target))
+            out.append(Placement(i, f, frozen(th), frozen(target), res, "given"))
+        else:
+            th = sol.thetas[f.name]
+            res = float(np.linalg.norm(f.chain.forward(th)[:3, 3] - target))
+            out.append(Placement(i, f, frozen(np.array(th)), frozen(target), res, "ik", sol.iterations))
+    return tuple(out), float(t)

@@ -11,6 +11,14 @@ the formulation the force program limits), and the margins
 * friction: the cone depth of x_i [N] (how much the load may grow before slip),
 * joint position: distance of θ_ij to its nearer limit [rad or m] (None: unlimited).
 
+For a hand with coupled (mimic) joints the set-points are those of the
+actuated joints only: θ = E q + o per finger (:meth:`Hand.coupling_map`),
+so the torque on actuated joint a is the folded τ_a = Σ_i (E_iᵀ τ_i)_a over
+every finger its coupled joints drive, and each actuated joint is listed
+by the finger it is on when that finger makes a contact, else by the
+first finger making a contact that moves with it. The coupled joints'
+positions are listed with their coupling (``coupled``), derived.
+
 A set-point is within the hand's limits when no margin is negative. Torque
 and force limits enter the force program shrunk by LIMIT_BACKOFF, so a
 solution at one of them keeps a margin ≥ 0. The friction cone is the
@@ -53,6 +61,7 @@ class FingerSetpoint:
     friction_margin: float
     friction_use: float
     position_margin: FloatArray
+    coupled: tuple[tuple[str, str, float, float, float], ...] = ()
 
     def violations(self) -> list[str]:
         """One line per limit this set-point breaks (empty when within every limit)."""
@@ -70,11 +79,51 @@ class FingerSetpoint:
         return out
 
 
+def actuated_torques(hand, placements: Sequence[Placement], taus: Mapping[int, FloatArray]) -> FloatArray:
+    """τ_a = Σ_i E_iᵀ τ_i (n_a,): the torques on the hand's actuated joints [N·m or N]."""
+    out = np.zeros(hand.dof)
+    for pl in placements:
+        E, _ = hand.coupling_map(pl.finger)
+        out += E.T @ np.asarray(taus[pl.contact], dtype=float)
+    return out
+
+
+def actuated_listing(hand, placements: Sequence[Placement]) -> dict[str, tuple[int, float]]:
+    """Actuated joint → (index of the placement that lists it, its value [rad or m]).
+
+    The finger the joint is on, when placed; else the first placed finger
+    with a coupled joint of non-zero multiplier on it (the value then
+    derived through the inverse map).
+    """
+    out: dict[str, tuple[int, float]] = {}
+    for k, pl in enumerate(placements):
+        for name, v in zip(pl.finger.joint_names, pl.theta):
+            if hand.coupling(name) is None:
+                out[name] = (k, float(v))
+    for k, pl in enumerate(placements):
+        for name, v in zip(pl.finger.joint_names, pl.theta):
+            c = hand.coupling(name)
+            if c is not None and c.master not in out and c.multiplier != 0.0:
+                out[c.master] = (k, (float(v) - c.offset) / c.multiplier)
+    return out
+
+
 def finger_setpoints(system: WrenchSystem, placements: Sequence[Placement], jacobians: Mapping[int, FloatArray],
-                     object_pose: FloatArray, x: ArrayLike) -> list[FingerSetpoint]:
-    """Set-points of every placed finger for the stacked contact coordinates ``x`` (m,)."""
+                     object_pose: FloatArray, x: ArrayLike, hand=None) -> list[FingerSetpoint]:
+    """Set-points of every placed finger for the stacked contact coordinates ``x`` (m,).
+
+    With a ``hand`` that has coupled joints, each finger's joint set-points
+    are those of the actuated joints it lists (see the module docstring).
+    """
     x = np.asarray(x, dtype=float)
     taus = joint_torques(system, jacobians, x)
+    coupled = hand is not None and bool(hand.couplings)
+    if coupled:
+        tau_a = actuated_torques(hand, placements, taus)
+        listing = actuated_listing(hand, placements)
+        act = {n: k for k, n in enumerate(hand.actuated_names)}
+        lim_a = hand.actuated_limits()
+        max_t = {j.name: j.max_torque for f in hand.fingers for j in f.chain.joints}
     forces = system.contact_forces(x)
     blocks = system.blocks(x)
     fn = x[system.normal_indices]
@@ -94,14 +143,27 @@ def finger_setpoints(system: WrenchSystem, placements: Sequence[Placement], jaco
         depth = cone_depth(c, blocks[i])
         if -at_boundary <= depth < 0:
             depth = 0.0  # on the cone's boundary, to the solver's accuracy
+        names, theta, margin_t, margin_p, links = pl.finger.joint_names, np.asarray(pl.theta, dtype=float), None, pl.position_margin, ()
+        if coupled:
+            k = placements.index(pl)
+            names = tuple(n for n in hand.actuated_names if listing.get(n, (-1,))[0] == k)
+            theta = np.array([listing[n][1] for n in names])
+            tau = np.array([tau_a[act[n]] for n in names])
+            margin_t = np.array([max_t[n] for n in names]) - np.abs(tau)
+            lim = lim_a[[act[n] for n in names]].reshape(-1, 2)
+            margin_p = np.minimum(theta - lim[:, 0], lim[:, 1] - theta)
+            links = tuple((n, cp.master, cp.multiplier, cp.offset, float(v)) for n, v in zip(pl.finger.joint_names, pl.theta)
+                          if (cp := hand.coupling(n)) is not None)
+        else:
+            margin_t = pl.finger.chain.max_torques - np.abs(tau)
         out.append(FingerSetpoint(
-            finger=pl.finger.name, contact=i, joint_names=pl.finger.joint_names,
-            joint_positions=np.asarray(pl.theta, dtype=float), joint_torques=tau,
+            finger=pl.finger.name, contact=i, joint_names=names,
+            joint_positions=theta, joint_torques=tau,
             force_object=f, moment_object=mom, force_fingertip=R_to @ f, moment_fingertip=R_to @ mom,
-            torque_margin=pl.finger.chain.max_torques - np.abs(tau),
+            torque_margin=margin_t,
             force_norm=norm, force_margin=pl.finger.max_force - norm,
             friction_margin=depth, friction_use=friction_use(c, blocks[i], unloaded),
-            position_margin=pl.position_margin,
+            position_margin=margin_p, coupled=links,
         ))
     return out
 

@@ -8,11 +8,18 @@ contact 1:
    ``p_i − r n_i`` are solved by :func:`graspcli.hands.placement.place`
    (damped least squares within the joint limits) with the palm placed by
    :meth:`graspcli.hands.gripper.Gripper.palm_pose`; they do not depend on the
-   approach angle. A finger that cannot reach rejects the pair.
+   approach angle. When that misses (a revolute finger's pad moves along the
+   approach as it closes), or when the hand has coupled (mimic) joints, both
+   fingers are solved together over the hand's actuated joints with the palm
+   free to slide by t along its approach axis
+   (:func:`graspcli.hands.placement.place_coupled`); every pose of the pair
+   is then moved by t·u(φ). A pair no solution reaches is rejected.
 2. **Approach.** For the angles φ_k = 2πk/K, k = 0, 1, …, K − 1 in this order,
    the gripper at φ_k is free when no body of the hand meets the object
 
-   * at the grasp pose with the fingers closed on the contacts, and
+   * at the grasp pose with the fingers closed on the contacts (except the
+     ``pad`` bodies, which carry the fingertips and touch the object there
+     by design), and
    * with the fingers open (their pre-grasp opening) at the grasp pose and
      backed off by s_j = D·j/J, j = 1…J, along the approach (the palm moved by
      −s_j·u(φ_k)); the open fingertip spheres are checked there too.
@@ -41,7 +48,7 @@ import numpy as np
 from graspcli.contact.models import Contact
 from graspcli.hands.bodies import CollisionBody, hand_bodies
 from graspcli.hands.gripper import Gripper
-from graspcli.hands.placement import Placement, place
+from graspcli.hands.placement import Placement, place, place_coupled
 from graspcli.hands.se3 import inverse
 from graspcli.tol import FINGER_CLEARANCE_RTOL
 from graspcli.typed import FloatArray, frozen
@@ -108,6 +115,10 @@ class GraspPose:
         The two fingers on their contacts (the joints the check used).
     blocked : tuple of Blocked
         The angles tried before this one, each with the body that blocked it.
+    palm_offset : float
+        t, how far the palm was moved along the approach from the grasp
+        centre's nominal place so that the fingertips reach [m] (0 unless
+        the fingers needed it).
     """
 
     angle_index: int
@@ -122,16 +133,29 @@ class GraspPose:
     clearance_offset: float
     placements: tuple[Placement, ...] = ()
     blocked: tuple[Blocked, ...] = field(default=())
+    palm_offset: float = 0.0
 
 
 def fcl_geometry(body: CollisionBody) -> Any:
-    """The python-fcl shape of a body, centred on its frame (capsule along z)."""
+    """The python-fcl shape of a body, centred on its frame (capsule and cylinder along z).
+
+    A mesh body becomes a BVH of its triangles (like a mesh object, tested
+    surface against surface).
+    """
     import fcl
 
     if body.shape == "box":
         return fcl.Box(*body.size)
     if body.shape == "capsule":
         return fcl.Capsule(body.size[0], body.size[1])
+    if body.shape == "cylinder":
+        return fcl.Cylinder(body.size[0], body.size[1])
+    if body.shape == "mesh":
+        m = fcl.BVHModel()
+        m.beginModel(len(body.vertices), len(body.faces))
+        m.addSubModel(np.asarray(body.vertices, dtype=float), np.asarray(body.faces, dtype=np.int32))
+        m.endModel()
+        return m
     return fcl.Sphere(body.size[0])
 
 
@@ -149,9 +173,13 @@ class ApproachChecker:
         D, how far the open gripper is backed off along the approach [m].
     steps : int
         J, backed-off poses between the grasp pose and D.
+    palm_free : bool
+        Let the palm slide along the approach axis when the fingers cannot
+        reach with it at the nominal place (default); False pins it there.
     """
 
-    def __init__(self, gripper: Gripper, geometry: Any, approaches: int = 8, distance: float = 0.05, steps: int = 5) -> None:
+    def __init__(self, gripper: Gripper, geometry: Any, approaches: int = 8, distance: float = 0.05, steps: int = 5,
+                 palm_free: bool = True) -> None:
         import fcl
 
         if approaches < 1 or steps < 1 or not distance >= 0:
@@ -174,6 +202,9 @@ class ApproachChecker:
                 tips.append((f"{f.name}.fingertip", obj, _translation(p)))
                 self._shrink[f"{f.name}.fingertip"] = f.radius * FINGER_CLEARANCE_RTOL
         self._open = self._posed(opening) + tips
+        self._pads = {b.name for b, _ in hand_bodies(hand, opening) if b.pad}
+        self.palm_free = bool(palm_free)
+        self._last: tuple | None = None  # (key, solution) of the last pair solved
 
     def _posed(self, thetas: dict) -> list[tuple[str, Any, FloatArray]]:
         """(name, fcl object, palm-frame pose) of every body at joint values ``thetas``."""
@@ -186,7 +217,7 @@ class ApproachChecker:
 
     def _schedule(self, palm: FloatArray, u: FloatArray, closed: list):
         """(fingers, offset, palm pose, posed bodies) of every pose one angle is checked at, in order."""
-        yield "closed", 0.0, palm, closed
+        yield "closed", 0.0, palm, [b for b in closed if b[0] not in self._pads]
         for s in self.offsets:
             g = palm.copy()
             g[:3, 3] -= s * u
@@ -207,25 +238,76 @@ class ApproachChecker:
                 contacts[1].position - f1.radius * contacts[1].normal)
 
     def palms(self, contacts: Sequence[Contact]) -> tuple[FloatArray, FloatArray]:
-        """g_op (K, 4, 4) and u (K, 3) of every approach angle of a pair (object frame)."""
+        """g_op (K, 4, 4) and u (K, 3) of every approach angle of a pair (object frame).
+
+        The palm poses are moved along u by the pair's palm offset t
+        (:meth:`solve`; 0 for a gripper that reaches with the palm at its
+        nominal place).
+        """
+        return self.solve(contacts)[:2]
+
+    def _nominal(self, contacts: Sequence[Contact]) -> tuple[FloatArray, FloatArray]:
         return self.gripper.palm_poses(*self.targets(contacts), self.angles)
 
+    def solve(self, contacts: Sequence[Contact]) -> tuple[FloatArray, FloatArray, tuple[Placement, ...], float]:
+        """(g_op (K, 4, 4), u (K, 3), the two placements, palm offset t [m]) of a pair.
+
+        First the fingers one by one with the palm at its nominal place (a
+        hand without couplings; IK seeded by the contact index, as for
+        explicit contacts, one start for a one-joint finger, whose solution
+        is unique); if a finger misses, or the hand has coupled joints, both
+        fingers together over the actuated joints with the palm free along
+        its approach axis (:func:`place_coupled`; pinned when ``palm_free``
+        is False). The last pair's answer is kept, so the check and the
+        chosen pose's record use the same joints.
+        """
+        key = tuple(np.concatenate([np.r_[c.position, c.normal] for c in contacts]).tolist())
+        if self._last is not None and self._last[0] == key:
+            return self._last[1]
+        palms, us = self._nominal(contacts)
+        g_po = inverse(palms[0])
+        hand = self.gripper.hand
+        placements: tuple[Placement, ...] = ()
+        t = 0.0
+        if not hand.couplings:
+            placements = tuple(place(i, contacts[i], f, g_po, None, seed=i, starts=1 if f.chain.n == 1 else 8)
+                               for i, f in enumerate(self.gripper.fingers))
+        if not placements or (not all(pl.reached for pl in placements) and self.palm_free):
+            axis = self.gripper.approach if self.palm_free else None
+            joint, t = place_coupled(hand, contacts[:2], self.gripper.fingers, g_po, None, seed=0,
+                                     starts=1 if hand.dof == 1 else 8, free_axis=axis)
+            if placements and not all(pl.reached for pl in joint):
+                t = 0.0  # neither reaches: report the fingers one by one, as without the palm search
+            else:
+                placements = joint
+        if t != 0.0:
+            palms = palms.copy()
+            palms[:, :3, 3] += t * us
+        out = (palms, us, placements, float(t))
+        self._last = (key, out)
+        return out
+
     def reach(self, contacts: Sequence[Contact], palm: FloatArray | None = None) -> tuple[Placement, ...]:
-        """Both fingers on their contacts, the palm at ``palm`` (default: the first angle's pose).
+        """Both fingers on their contacts: :meth:`solve`'s, or with the palm fixed at ``palm``.
 
         IK is seeded by the contact index, as for explicit contacts. A finger
         with one joint has a unique solution and takes one start (the
         mid-range); others take the usual seeded starts, so that the
         solution with the largest joint-limit margin is kept.
         """
-        g_po = inverse(self.palms(contacts)[0][0] if palm is None else palm)
+        if palm is None:
+            return self.solve(contacts)[2]
+        g_po = inverse(palm)
+        hand = self.gripper.hand
+        if hand.couplings:
+            return place_coupled(hand, contacts[:2], self.gripper.fingers, g_po, None, seed=0,
+                                 starts=1 if hand.dof == 1 else 8)[0]
         return tuple(place(i, contacts[i], f, g_po, None, seed=i, starts=1 if f.chain.n == 1 else 8)
                      for i, f in enumerate(self.gripper.fingers))
 
     def check(self, contacts: Sequence[Contact]) -> ApproachResult:
         """Reach, then the first collision-free approach angle of a contact pair."""
-        palms, us = self.palms(contacts)
-        placements = self.reach(contacts, palms[0])
+        palms, us, placements, _ = self.solve(contacts)
         if not all(pl.reached for pl in placements):
             return ApproachResult(UNREACHED, None, placements)
         closed = self._posed({pl.finger.name: pl.theta for pl in placements})
@@ -236,15 +318,14 @@ class ApproachChecker:
 
     def colliding(self, contacts: Sequence[Contact], k: int) -> list[tuple[str, str, float]]:
         """Every (body, fingers, offset) that meets the object at angle k (for diagnosis and tests)."""
-        palms, us = self.palms(contacts)
-        closed = self._posed({pl.finger.name: pl.theta for pl in self.reach(contacts, palms[0])})
+        palms, us, placements, _ = self.solve(contacts)
+        closed = self._posed({pl.finger.name: pl.theta for pl in placements})
         return [(name, fingers, off) for fingers, off, g, posed in self._schedule(palms[k], us[k], closed)
                 for name, obj, gb in posed if self._collides(obj, g @ gb)]
 
     def pose(self, contacts: Sequence[Contact], k: int) -> GraspPose:
         """The gripper pose of angle k for a pair, with its clearance and the angles refused before it."""
-        palms, us = self.palms(contacts)
-        placements = self.reach(contacts, palms[0])
+        palms, us, placements, t = self.solve(contacts)
         closed = self._posed({pl.finger.name: pl.theta for pl in placements})
         blocked = []
         for j in range(k):
@@ -266,7 +347,7 @@ class ApproachChecker:
             angle_index=k, angle=float(self.angles[k]), direction=frozen(us[k]), closing=frozen(palm[:3, :3] @ self.gripper.closing),
             palm_pose=frozen(palm), object_pose=frozen(inverse(palm)), placements=placements,
             clearance=best[0], clearance_body=best[1], clearance_at=best[2], clearance_offset=best[3],
-            blocked=tuple(blocked),
+            blocked=tuple(blocked), palm_offset=t,
         )
 
 

@@ -232,8 +232,12 @@ def build_hand(model: HandModel, path: str) -> tuple[Hand, list[str]]:
     files: list[str] = []
     base = Path(path).parent
     chains: list[Chain | None]
+    couplings: tuple = ()
+    urdf_palm: tuple[CollisionBody, ...] | None = None  # bodies from the URDF's <collision>, where the hand file gives none
+    urdf_fingers: list = [None] * len(model.fingers)
+    palm = model.palm or PalmModel()
     if model.urdf is not None:
-        from graspcli.spec.urdf import UrdfFinger, read_urdf, urdf_chains
+        from graspcli.spec.urdf import UrdfFinger, read_urdf, urdf_bodies, urdf_chains, urdf_couplings
 
         upath = base / model.urdf
         urdf, problems_u = read_urdf(upath, path)
@@ -252,14 +256,24 @@ def build_hand(model: HandModel, path: str) -> tuple[Hand, list[str]]:
         if urdf is not None and not problems:
             chains, problems_c = urdf_chains(urdf, upath, path, model.palm_link, wanted)
             problems.extend(problems_c)
+            wheres = [w.where for w in wanted]
+            if not problems:
+                couplings = urdf_couplings(urdf, upath, path, chains, wheres, problems)
+            if not problems:
+                use_fingers = [f.bodies is None for f in model.fingers]
+                pb, fb = urdf_bodies(urdf, upath, path, model.palm_link, chains, wheres, problems,
+                                     use_palm=palm.bodies is None, use_fingers=use_fingers)
+                urdf_palm = pb if palm.bodies is None else None
+                urdf_fingers = [b if u else None for b, u in zip(fb, use_fingers)]
     else:
         if model.palm_link is not None:
             problems.append(Problem(path, "palm_link", "a palm link is named only when the hand has a 'urdf'"))
         chains = [_poe_chain(f, f"fingers[{i}]", path, problems) for i, f in enumerate(model.fingers)]
 
-    palm = model.palm or PalmModel()
     named: dict[str, str] = {}  # body name → where it is defined
     palm_bodies = _bodies(palm.bodies, "palm.bodies", path, problems, "palm", None, named)
+    if urdf_palm is not None:  # the hand file's bodies win where given
+        palm_bodies = urdf_palm
     seen: dict[str, str] = {}
     fingers: list[Finger] = []
     for i, (f, chain) in enumerate(zip(model.fingers, chains)):
@@ -273,6 +287,8 @@ def build_hand(model: HandModel, path: str) -> tuple[Hand, list[str]]:
             continue
         if chain is not None:
             bodies = _bodies(f.bodies, f"{where}.bodies", path, problems, f.name, chain.n, named)
+            if urdf_fingers[i] is not None:
+                bodies = urdf_fingers[i]
             opening = _opening(f, chain, where, path, problems)
             fingers.append(Finger(f.name, chain, f.radius, f.max_force, mdl, f.mu, f.mu_torsion, bodies, opening))
     if not problems:
@@ -292,7 +308,11 @@ def build_hand(model: HandModel, path: str) -> tuple[Hand, list[str]]:
         problems.append(Problem(path, "fingers", "expected at least one finger"))
     if problems:
         raise SpecError(problems)
-    return Hand(model.name or Path(path).stem, tuple(fingers), palm_bodies, approach), files
+    try:
+        hand = Hand(model.name or Path(path).stem, tuple(fingers), palm_bodies, approach, couplings)
+    except ValueError as exc:  # coupled joints whose limits leave their master no value
+        raise SpecError([Problem(path, "fingers", str(exc))]) from None
+    return hand, files
 
 
 def load_hand(path: str | Path) -> tuple[Hand, list[str]]:

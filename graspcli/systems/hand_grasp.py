@@ -14,9 +14,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from graspcli.closure import best_internal_force
-from graspcli.forces.limits import joint_torque_limits
+from graspcli.forces.limits import joint_torque_limits, torque_map
 from graspcli.hands.jacobian import contact_jacobian, hand_jacobian
-from graspcli.hands.placement import Placement, place
+from graspcli.hands.placement import Placement, place, place_coupled
 from graspcli.hands.properties import grasp_properties
 from graspcli.hands.se3 import rpy_from_matrix
 from graspcli.hands.setpoints import FingerSetpoint, finger_setpoints
@@ -62,6 +62,10 @@ class HandGrasp:
         if not self.reached:
             return None
         shrink = 1.0 - LIMIT_BACKOFF
+        if self.spec.hand.couplings:
+            A, b, labels = self._actuated_torque_rows(shrink)
+            fmax = np.array([self.finger_of(i).max_force for i in range(self.system.k)]) * shrink
+            return {"ineq_A": A, "ineq_b": b, "ineq_labels": labels, "force_max": fmax}
         limits, names = {}, {}
         for pl in self.placements:
             t = pl.finger.chain.max_torques * shrink
@@ -71,11 +75,52 @@ class HandGrasp:
         fmax = np.array([self.finger_of(i).max_force for i in range(self.system.k)]) * shrink
         return {"ineq_A": A, "ineq_b": b, "ineq_labels": labels, "force_max": fmax}
 
+    def _actuated_torque_rows(self, shrink: float):
+        """Rows ``A x ≤ b`` for |τ_a| ≤ max_torque on every actuated joint the placed fingers move.
+
+        τ_a = Σ_i E_iᵀ T_i x (T_i the contact's torque map over its finger's
+        joints, :func:`graspcli.forces.limits.torque_map`): a coupled joint's
+        torque is carried by its master, times the multiplier.
+        """
+        hand = self.spec.hand
+        T = np.zeros((hand.dof, self.system.m))
+        moved = np.zeros(hand.dof, dtype=bool)
+        for pl in self.placements:
+            E, _ = hand.coupling_map(pl.finger)
+            T += E.T @ torque_map(self.system, pl.contact, self.jacobians[pl.contact])
+            moved |= np.any(E != 0.0, axis=0)
+        max_t = {j.name: j.max_torque for f in hand.fingers for j in f.chain.joints}
+        rows, rhs, labels = [], [], []
+        for a, name in enumerate(hand.actuated_names):
+            if not moved[a] or not np.isfinite(max_t[name]):
+                continue
+            t = max_t[name] * shrink
+            rows += [T[a], -T[a]]
+            rhs += [t, t]
+            labels += [f"{name} <= {t:g}", f"{name} >= {-t:g}"]
+        if not rows:
+            return np.zeros((0, self.system.m)), np.zeros(0), ()
+        return np.array(rows), np.array(rhs), tuple(labels)
+
+    def actuated_jacobian(self) -> tuple[FloatArray, tuple[str, ...]]:
+        """J_h E (m × n_a) and its column names: the hand Jacobian over the actuated joints moved.
+
+        Without couplings this is J_h itself over the placed fingers' joints.
+        """
+        Jh = hand_jacobian(self.system, self.jacobians)
+        hand = self.spec.hand
+        joints = tuple(n for pl in self.placements for n in pl.finger.joint_names)
+        if not hand.couplings:
+            return Jh, joints
+        E = np.vstack([hand.coupling_map(pl.finger)[0] for pl in self.placements])
+        moved = np.any(E != 0.0, axis=0)
+        return Jh @ E[:, moved], tuple(n for n, u in zip(hand.actuated_names, moved) if u)
+
     def finger_of(self, contact: int):
         return self.placements[contact].finger
 
     def setpoints(self, x) -> list[FingerSetpoint]:
-        return finger_setpoints(self.system, self.placements, self.jacobians, self.spec.object_pose, x)
+        return finger_setpoints(self.system, self.placements, self.jacobians, self.spec.object_pose, x, self.spec.hand)
 
 
 def place_hand(spec: HandGraspSpec, system: WrenchSystem, placements: tuple[Placement, ...] | None = None) -> HandGrasp:
@@ -85,7 +130,11 @@ def place_hand(spec: HandGraspSpec, system: WrenchSystem, placements: tuple[Plac
     change with the run's sampling ``--seed``. ``placements`` already made
     (e.g. by a sampled grasp's approach check) are taken as they are.
     """
-    if placements is None:
+    if placements is None and spec.hand.couplings:
+        hand = spec.hand
+        placements, _ = place_coupled(hand, system.contacts, [hand.finger(n) for n in spec.fingers], spec.object_pose,
+                                      spec.joints, seed=0)
+    elif placements is None:
         hand = spec.hand
         placements = tuple(place(i, c, hand.finger(fname), spec.object_pose, q, seed=i)
                            for i, (c, fname, q) in enumerate(zip(system.contacts, spec.fingers, spec.joints)))
@@ -93,10 +142,14 @@ def place_hand(spec: HandGraspSpec, system: WrenchSystem, placements: tuple[Plac
     return HandGrasp(spec, system, tuple(placements), jacobians)
 
 
-def _finger_record(pl: Placement) -> dict:
+def _finger_record(pl: Placement, hand=None) -> dict:
     lim = pl.finger.chain.limits
     margin = pl.position_margin
-    return {
+    extra = {}
+    if hand is not None and hand.couplings:
+        extra["coupled"] = [{"joint": c.joint, "mimics": c.master, "multiplier": c.multiplier, "offset": c.offset}
+                            for n in pl.finger.joint_names if (c := hand.coupling(n)) is not None]
+    return extra | {
         "finger": pl.finger.name,
         "contact": pl.contact,
         "joints": list(pl.finger.joint_names),
@@ -127,7 +180,7 @@ def describe_hand(entry: dict, hg: HandGrasp, command: str) -> list[FingerSetpoi
     """
     spec = hg.spec
     block: dict = {"name": spec.hand.name, "file": spec.path, "dof": spec.hand.dof,
-                   "fingers": [_finger_record(pl) for pl in hg.placements]}
+                   "fingers": [_finger_record(pl, spec.hand) for pl in hg.placements]}
     forces = entry.get("forces") or {}
     setpoints: list[FingerSetpoint] = []
     problems = hg.problems
@@ -152,6 +205,8 @@ def describe_hand(entry: dict, hg: HandGrasp, command: str) -> list[FingerSetpoi
     block["status"] = status
     block["feasible"] = status == "feasible"
     for rec, sp in zip(block["fingers"], setpoints):
+        if spec.hand.couplings:
+            rec["actuated_joints"] = list(sp.joint_names)
         rec.update({
             "joint_torques": chop(sp.joint_torques).tolist(),
             "torque_margin": sp.torque_margin.tolist(),
@@ -161,8 +216,7 @@ def describe_hand(entry: dict, hg: HandGrasp, command: str) -> list[FingerSetpoi
         })
     entry["hand"] = block
     if command == "analyze" and hg.reached:
-        Jh = hand_jacobian(hg.system, hg.jacobians)
-        joints = tuple(n for pl in hg.placements for n in pl.finger.joint_names)
+        Jh, joints = hg.actuated_jacobian()
         props = grasp_properties(hg.system, Jh, best_internal_force(hg.system))
         entry["grasp_properties"] = props.report(joints, entry.get("force_closure"))
     return setpoints if status == "feasible" else None
@@ -181,17 +235,20 @@ def profile(report: dict, entry: dict, hg: HandGrasp, setpoints: list[FingerSetp
 def profile_document(report: dict, spec: HandGraspSpec, object_pose: FloatArray | None, grasps: list[dict]) -> dict:
     """The profile around its grasp records (:func:`profile_grasp`), ``object_pose`` that of the first."""
     hand = spec.hand
-    return {
+    doc = {
         "format": PROFILE_FORMAT,
         "name": report.get("name"),
         "spec": report.get("spec"),
         "hand": {"name": hand.name, "file": spec.path},
         "object_pose": None if object_pose is None else pose_record(object_pose),
-        "joint_order": list(hand.joint_names),
-        "units": {"length": "m", "angle": "rad", "force": "N", "moment": "N m",
-                  "torque": "N m (N for prismatic joints)"},
-        "grasps": grasps,
+        "joint_order": list(hand.actuated_names),
     }
+    if hand.couplings:  # not commanded: each follows its master, θ = multiplier·θ_master + offset
+        doc["coupled_joints"] = [{"joint": c.joint, "mimics": c.master, "multiplier": c.multiplier, "offset": c.offset}
+                                 for c in hand.couplings]
+    doc["units"] = {"length": "m", "angle": "rad", "force": "N", "moment": "N m", "torque": "N m (N for prismatic joints)"}
+    doc["grasps"] = grasps
+    return doc
 
 
 def profile_grasp(entry: dict, hg: HandGrasp, setpoints: list[FingerSetpoint] | None, extra: dict | None = None) -> dict:
@@ -207,7 +264,7 @@ def profile_grasp(entry: dict, hg: HandGrasp, setpoints: list[FingerSetpoint] | 
         for sp in setpoints:
             for n, th, tau in zip(sp.joint_names, chop(sp.joint_positions), chop(sp.joint_torques)):
                 by_joint[n] = (th, tau)
-            fingers.append({
+            rec = {
                 "finger": sp.finger,
                 "contact": sp.contact,
                 "contact_name": hg.system.contacts[sp.contact].name,
@@ -223,10 +280,14 @@ def profile_grasp(entry: dict, hg: HandGrasp, setpoints: list[FingerSetpoint] | 
                     "friction_use": sp.friction_use,
                     "joint_position": [_finite(v) for v in sp.position_margin],
                 },
-            })
+            }
+            if hand.couplings:
+                rec["coupled"] = [{"joint": n, "mimics": m, "position": float(chop(np.array([v]))[0])}
+                                  for n, m, _, _, v in sp.coupled]
+            fingers.append(rec)
         grasp["fingers"] = fingers
         idle = [f.name for f in hand.fingers if f.name not in hg.spec.fingers]
         grasp["idle_fingers"] = idle
-        grasp["joint_positions"] = [float(by_joint[n][0]) if n in by_joint else None for n in hand.joint_names]
-        grasp["joint_torques"] = [float(by_joint[n][1]) if n in by_joint else 0.0 for n in hand.joint_names]
+        grasp["joint_positions"] = [float(by_joint[n][0]) if n in by_joint else None for n in hand.actuated_names]
+        grasp["joint_torques"] = [float(by_joint[n][1]) if n in by_joint else 0.0 for n in hand.actuated_names]
     return grasp

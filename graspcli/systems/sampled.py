@@ -173,7 +173,7 @@ def _hand_grasp(spec: GraspSpec, approach: ApproachChecker, system, angle_index:
 
 def approach_record(pose: GraspPose, approach: ApproachChecker) -> dict:
     """The report's ``approach`` block of a sampled grasp with a hand."""
-    return {
+    block = {
         "angle": pose.angle,
         "index": pose.angle_index,
         "direction": chop(pose.direction).tolist(),
@@ -188,3 +188,6 @@ def approach_record(pose: GraspPose, approach: ApproachChecker) -> dict:
         "blocked": [{"index": b.angle_index, "angle": float(approach.angles[b.angle_index]), "body": b.body,
                      "fingers": b.fingers, "offset": b.offset} for b in pose.blocked],
     }
+    if pose.palm_offset != 0.0:  # the palm moved along the approach so that the fingertips reach
+        block["palm_offset"] = pose.palm_offset
+    return block
