@@ -319,3 +319,8 @@ OPENING_RTOL = 1e-6
 #: box's corners and three golden-section sweeps this finds the widest
 #: opening of serial fingers of a few joints; a spec may always give `open:`.
 OPENING_SEARCH_DRAWS = 256
+#: Given joint values of a coupled (mimic) joint and its master must satisfy
+#: θ = m·θ_master + o to this [rad or m]: a tenth of PLACEMENT_TOL, so that a
+#: consistent set of values written to 6 significant digits passes and the
+#: fingertip error a mismatch could cause stays below the placement check.
+COUPLING_TOL = 1e-5

@@ -169,3 +169,25 @@ def test_profile_commands_the_actuated_joint_with_both_jaws_torques_folded(tmp_p
     # Table 5.4 over the one actuated joint: J_h has one column
     jh = rep["grasps"][0]["grasp_properties"]["hand_jacobian"]
     assert jh["joints"] == ["finger_joint1"] and jh["shape"][1] == 1
+
+
+def test_given_joints_off_the_coupling_are_one_line(tmp_path):
+    spec = {
+        "name": "jaw-off", "object": {"shape": {"box": [0.04, 0.05, 0.04]}},
+        "hand": str(HANDS / "mimic-jaw.yaml"), "object_pose": {"position": [0, 0, 0.1034]},
+        "contacts": [{"position": [0, 0.025, 0], "normal": [0, -1, 0], "finger": "left", "joints": [0.025]},
+                     {"position": [0, -0.025, 0], "normal": [0, 1, 0], "finger": "right", "joints": [0.03]}],
+    }
+    path = tmp_path / "jaw-off.yaml"
+    path.write_text(yaml.safe_dump(spec))
+    r = runner.invoke(app, ["validate", str(path), "-q"])
+    assert r.exit_code == 2
+    lines = [ln for ln in r.output.splitlines() if ln.strip()]
+    assert lines == [f"{path}: contacts[1].joints: joint 'finger_joint2' mimics 'finger_joint1' "
+                     "(finger_joint2 = 1·finger_joint1 + 0): expected 0.025, got 0.03"]
+    spec["contacts"][1]["joints"] = "ik"  # the right jaw then follows the given left one
+    path.write_text(yaml.safe_dump(spec))
+    assert runner.invoke(app, ["analyze", str(path), "-o", str(tmp_path / "out"), "-q"]).exit_code == 0
+    rep = json.loads((tmp_path / "out" / "jaw-off.report.json").read_text())
+    right = rep["grasps"][0]["hand"]["fingers"][1]
+    assert right["reached"] and np.isclose(right["joint_positions"][0], 0.025)

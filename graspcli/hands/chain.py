@@ -157,3 +157,16 @@ class Chain:
         J = self.spatial_jacobian(theta)
         p = self.forward(theta)[:3, 3]
         return J[:3] + np.cross(J[3:].T, p).T
+
+    def tip_and_jacobian(self, theta: ArrayLike) -> tuple[FloatArray, FloatArray]:
+        """(p (3,), :meth:`tip_jacobian` (3, n)) from one pass over the joints."""
+        prods = self._products(theta)
+        p = (prods[-1] @ self.home)[:3, 3]
+        J = np.zeros((3, self.n))
+        for j, joint in enumerate(self.joints):
+            g = prods[j]
+            R = g[:3, :3]
+            w = R @ joint.twist[3:]
+            v = R @ joint.twist[:3] + np.cross(g[:3, 3], w)
+            J[:, j] = v + np.cross(w, p)
+        return p, J

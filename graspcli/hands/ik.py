@@ -292,7 +292,7 @@ def reach_coupled(
         q, _ = split(x)
         rows = []
         for f, th, (E, _) in zip(fingers, thetas(q), maps):
-            Jf = f.chain.tip_jacobian(th) @ E[:, free]
+            Jf = f.chain.tip_and_jacobian(th)[1] @ E[:, free]
             rows.append(Jf if z is None else np.column_stack((Jf, z)))
         return np.vstack(rows) if rows else np.zeros((0, nx))
 

@@ -58,7 +58,8 @@ def twist_exp(xi: FloatArray, theta: float) -> FloatArray:
     if not np.any(w):
         return pose(None, v * theta)
     R = rotation_exp(w, theta)
-    p = (np.eye(3) - R) @ np.cross(w, v) + w * float(w @ v) * theta
+    wxv = np.array([w[1] * v[2] - w[2] * v[1], w[2] * v[0] - w[0] * v[2], w[0] * v[1] - w[1] * v[0]])  # ω × v (np.cross is slow on 3-vectors)
+    p = (np.eye(3) - R) @ wxv + w * float(w @ v) * theta
     return pose(R, p)
 
 

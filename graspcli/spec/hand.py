@@ -28,7 +28,7 @@ from graspcli.hands.se3 import pose, prismatic_twist, revolute_twist, rpy_matrix
 from graspcli.spec.records import HandGraspSpec
 from graspcli.spec.schema import Integer, Name, NonNegative, Positive, Strict, String, Vector, Vector3, choice, problems_from
 from graspcli.spec.yamlio import load_yaml
-from graspcli.tol import ZERO_NORMAL
+from graspcli.tol import COUPLING_TOL, ZERO_NORMAL
 from graspcli.typed import frozen
 
 MODEL_NAMES = tuple(m.value for m in ContactModel)
@@ -412,6 +412,13 @@ def hand_for_grasp(model: Any, base: Path, path: str, problems: list[Problem]) -
             continue
         fingers.append(c.finger)
         joints.append(None if q == IK else frozen(np.array(q)))
+    if len(problems) == n0 and hand.couplings:
+        given = {}
+        for i, (fname, q) in enumerate(zip(fingers, joints)):
+            if q is not None:
+                for n, v in zip(hand.finger(fname).joint_names, q):
+                    given[n] = (i, float(v))
+        _check_couplings(hand, given, lambda i: f"contacts[{i}].joints", path, problems)
     if len(problems) > n0:
         return None, files
     g_po = pose_matrix(model.object_pose)
@@ -442,6 +449,10 @@ def _check_gripper(model: Any, hand: Hand, hand_path: str, path: str, problems: 
         problems.append(Problem(path, "sampling.finger_radius", f"the fingertip radius comes from hand {hand.name!r} "
                                 f"({f0.radius:g} m); got {s.finger_radius:g}: remove finger_radius"))
     n0 = len(problems)
+    if hand.couplings:
+        given = {n: (i, float(v)) for i, f in enumerate(hand.fingers) if f.open_joints is not None
+                 for n, v in zip(f.joint_names, f.open_joints)}
+        _check_couplings(hand, given, lambda i: f"fingers[{i}].open", hand_path, problems)
     for i, f in enumerate(hand.fingers):
         try:
             f.pregrasp()
@@ -452,3 +463,18 @@ def _check_gripper(model: Any, hand: Hand, hand_path: str, path: str, problems: 
             gripper(hand)
         except GripperError as exc:
             problems.append(Problem(hand_path, exc.field, str(exc)))
+
+
+def _check_couplings(hand: Hand, given: dict[str, tuple[int, float]], where, path: str, problems: list[Problem]) -> None:
+    """Given joint values (name → (index, value)) must keep every coupled joint on its map.
+
+    Checked where both a coupled joint and its master are given; ``where(i)``
+    is the field path of the values with index i.
+    """
+    for c in hand.couplings:
+        if c.joint in given and c.master in given:
+            i, v = given[c.joint]
+            want = c.multiplier * given[c.master][1] + c.offset
+            if abs(v - want) > COUPLING_TOL:
+                problems.append(Problem(path, where(i), f"joint {c.joint!r} mimics {c.master!r} "
+                                        f"({c.joint} = {c.multiplier:g}·{c.master} + {c.offset:g}): expected {want:.6g}, got {v:.6g}"))

@@ -373,7 +373,7 @@ def urdf_bodies(urdf, path: Path, hand_path: str, palm_link: str | None, chains:
                     body, why = _geometry_body(col.geometry, name, g, nj, nj == chains[i].n, path)
                     where = wheres[i]
                 if body is None:
-                    problems.append(Problem(hand_path, f"{where}.bodies", f"link {link!r} collision[{k}] in {path} {why}; "
+                    problems.append(Problem(hand_path, f"{where}.bodies", f"link {link!r} collision[{k}] in {path}: {why}; "
                                             "give the bodies in the hand file instead"))
                     continue
                 used.add(name)
