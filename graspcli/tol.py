@@ -324,3 +324,8 @@ OPENING_SEARCH_DRAWS = 256
 #: consistent set of values written to 6 significant digits passes and the
 #: fingertip error a mismatch could cause stays below the placement check.
 COUPLING_TOL = 1e-5
+#: A palm offset along the approach this small [m] is the rounding of a
+#: joint solve that did not need the palm to move (a prismatic jaw closes
+#: across the approach, so its offset column is orthogonal to the residual):
+#: it is written as 0, six decades below PLACEMENT_TOL.
+PALM_OFFSET_TOL = 1e-10

@@ -225,3 +225,20 @@ def test_the_revolute_gripper_end_to_end(tmp_path):
             want = np.array(contact["position"]) - f.radius * np.array(contact["normal"])
             assert np.linalg.norm(centre - want) <= PLACEMENT_TOL
     assert moved > 0
+
+
+def test_a_jaw_without_an_upper_limit_needs_an_opening():
+    """A free joint with no upper limit has no widest opening: a GripperError naming it (one line under validate)."""
+    from graspcli.hands.chain import Chain, Joint, JointType
+    from graspcli.hands.gripper import GripperError
+    from graspcli.hands.model import Finger, Hand
+    from graspcli.hands.se3 import pose, prismatic_twist
+
+    fingers = [Finger(n, Chain((Joint(f"j{n}", JointType.PRISMATIC, prismatic_twist([0, s, 0]), 0.0, hi, 10.0),),
+                               pose(None, [0, -s * 0.05, 0.1])), 0.005, 10.0)
+               for n, s, hi in (("a", 1.0, 0.04), ("b", -1.0, np.inf))]
+    with pytest.raises(GripperError, match=r"joints \['jb'\] have no upper limit") as exc:
+        gripper(Hand("h", tuple(fingers)))
+    assert exc.value.field == "fingers"
+    fingers[1] = replace(fingers[1], open_joints=np.array([0.0]))
+    assert gripper(Hand("h", tuple(fingers))).open_joints[1].tolist() == [0.0]

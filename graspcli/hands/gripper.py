@@ -174,7 +174,9 @@ def widest_opening(hand: Hand) -> tuple[FloatArray, FloatArray]:
     ------
     ValueError
         For a finger without ``open`` with a joint lacking a lower limit (as
-        :meth:`Finger.pregrasp`) or an upper limit.
+        :meth:`Finger.pregrasp`).
+    GripperError
+        For a free joint without an upper limit.
     """
     fingers = hand.fingers
     names = hand.actuated_names
@@ -201,8 +203,9 @@ def widest_opening(hand: Hand) -> tuple[FloatArray, FloatArray]:
     lim = hand.actuated_limits()
     lo, hi = lim[free, 0], lim[free, 1]
     if not np.all(np.isfinite(hi)):
-        bad = [n for n, v in zip(np.array(names)[free], hi) if not np.isfinite(v)]
-        raise ValueError(f"joints {bad} have no upper limit, so the widest opening is undefined")
+        bad = [str(n) for n, v in zip(np.array(names)[free], hi) if not np.isfinite(v)]
+        raise GripperError(f"joints {bad} have no upper limit, so the widest opening of hand {hand.name!r} is undefined; "
+                           "give the fingers' open: [joint values]", "fingers")
     base = np.where(np.isfinite(lim[:, 0]), lim[:, 0], 0.0)
     for n, v in fixed.items():
         base[names.index(n)] = v

@@ -50,7 +50,7 @@ from graspcli.hands.bodies import CollisionBody, hand_bodies
 from graspcli.hands.gripper import Gripper
 from graspcli.hands.placement import Placement, place, place_coupled
 from graspcli.hands.se3 import inverse
-from graspcli.tol import FINGER_CLEARANCE_RTOL
+from graspcli.tol import FINGER_CLEARANCE_RTOL, PALM_OFFSET_TOL
 from graspcli.typed import FloatArray, frozen
 
 FREE, UNREACHED, BLOCKED = "free", "unreached", "blocked"
@@ -280,6 +280,8 @@ class ApproachChecker:
                 t = 0.0  # neither reaches: report the fingers one by one, as without the palm search
             else:
                 placements = joint
+        if abs(t) <= PALM_OFFSET_TOL:
+            t = 0.0  # rounding of a solve that did not need the palm to move
         if t != 0.0:
             palms = palms.copy()
             palms[:, :3, 3] += t * us

@@ -17,7 +17,7 @@ from pathlib import Path
 from typing import Annotated, Any
 
 import numpy as np
-from pydantic import BeforeValidator, ValidationError
+from pydantic import BeforeValidator, StrictBool, ValidationError
 
 from graspcli.contact.models import ContactModel
 from graspcli.errors import Problem, SpecError
@@ -73,6 +73,7 @@ class BodyModel(Strict):
     position: Vector3 = (0.0, 0.0, 0.0)
     rpy: Vector3 = (0.0, 0.0, 0.0)
     link: Integer | None = None
+    pad: StrictBool = False
 
 
 class PalmModel(Strict):
@@ -192,6 +193,9 @@ def _bodies(models: list[BodyModel] | None, where: str, path: str, problems: lis
             if b.link is not None:
                 problems.append(Problem(path, f"{w}.link", "palm bodies are fixed to the palm; 'link' is for a finger's bodies"))
                 continue
+            if b.pad:
+                problems.append(Problem(path, f"{w}.pad", "a pad carries a fingertip: it is a finger's body, not the palm's"))
+                continue
             link = 0
         else:
             link = joints if b.link is None else b.link
@@ -205,7 +209,7 @@ def _bodies(models: list[BodyModel] | None, where: str, path: str, problems: lis
             continue
         named[name] = w
         g = pose(rpy_matrix(b.rpy), b.position)
-        out.append(CollisionBody(name, kind, size, g, link))
+        out.append(CollisionBody(name, kind, size, g, link, bool(b.pad)))
     return tuple(out)
 
 
