@@ -191,3 +191,18 @@ def test_given_joints_off_the_coupling_are_one_line(tmp_path):
     rep = json.loads((tmp_path / "out" / "jaw-off.report.json").read_text())
     right = rep["grasps"][0]["hand"]["fingers"][1]
     assert right["reached"] and np.isclose(right["joint_positions"][0], 0.025)
+
+
+@pytest.mark.parametrize("old, new, words", [
+    ('<mimic joint="finger_joint1" multiplier="1" offset="0"/>', '<mimic joint="finger_joint1" multiplier="0" offset="0.1"/>',
+     "joint 'finger_joint2' is held at 0.1 by its mimic multiplier 0, outside its limits [0, 0.04]"),
+    ('<mimic joint="finger_joint1" multiplier="1" offset="0"/>', '<mimic joint="finger_joint2" multiplier="1" offset="0"/>',
+     "joint 'finger_joint2': its mimic joints form a loop through 'finger_joint2'"),
+])
+def test_bad_mimic_joints_are_one_line(tmp_path, old, new, words):
+    (tmp_path / "mimic-jaw.urdf").write_text((HANDS / "mimic-jaw.urdf").read_text().replace(old, new))
+    (tmp_path / "h.yaml").write_text((HANDS / "mimic-jaw.yaml").read_text())
+    with pytest.raises(SpecError) as exc:
+        load_hand(tmp_path / "h.yaml")
+    (p,) = exc.value.problems
+    assert p.field == "fingers[1].tip_link" and words in p.message, p.message

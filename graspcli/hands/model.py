@@ -33,8 +33,9 @@ class Finger:
         The finger's collision geometry; each body's ``link`` counts this
         finger's joints (0: fixed to the palm).
     open_joints : (n,) float or None
-        The pre-grasp opening [rad or m], within the limits; None: the lower
-        limits (see :meth:`pregrasp`).
+        The pre-grasp opening [rad or m], within the limits; None: found
+        from the limits and kinematics when the finger is part of a gripper
+        (:func:`graspcli.hands.gripper.widest_opening`).
     """
 
     name: str
@@ -68,8 +69,10 @@ class Finger:
     def pregrasp(self) -> FloatArray:
         """Joint values of the open finger before it closes on a grasp [rad or m].
 
-        The given opening, else the lower joint limits (a parallel jaw is open
-        at its lower limits).
+        The given opening, else the lower joint limits: where the widest
+        opening search of :func:`graspcli.hands.gripper.widest_opening` starts
+        (and what it keeps unless something is wider); calling it checks that
+        the finger's joints have lower limits.
 
         Raises
         ------

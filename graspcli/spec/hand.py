@@ -2,7 +2,10 @@
 
 Fingers are serial chains given either as product-of-exponentials joints in
 the hand file (palm frame, θ = 0) or by a URDF that the hand file names
-(``urdf:``), each finger then naming its ``base_link`` and ``tip_link``.
+(``urdf:``), each finger then naming its ``base_link`` and ``tip_link``. A
+URDF hand's ``<mimic>`` joints become couplings and its ``<collision>``
+elements its bodies, except where the hand file gives ``palm.bodies`` or a
+finger's ``bodies`` (those win, and the URDF's are not read for that owner).
 Every problem comes back as one ``PATH: field.path: message`` line, the PATH
 being the hand file's.
 
