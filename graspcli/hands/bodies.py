@@ -76,7 +76,8 @@ class CollisionBody:
         if want is None:
             raise ValueError(f"body {self.name!r}: unknown shape {self.shape!r}; expected one of {', '.join(SHAPES)}")
         size = tuple(float(v) for v in self.size)
-        if len(size) != want or not all(np.isfinite(v) and v > 0 for v in size):
+        flat_ok = self.shape == "mesh"  # a mesh's extents may be 0 (a flat piece); the others' sizes are positive
+        if len(size) != want or not all(np.isfinite(v) and (v > 0 or (flat_ok and v == 0)) for v in size):
             raise ValueError(f"body {self.name!r}: a {self.shape} needs {SHAPES[self.shape]}, positive, got {list(size)}")
         g = np.asarray(self.pose, dtype=float)
         if g.shape != (4, 4) or not np.allclose(g[:3, :3].T @ g[:3, :3], np.eye(3), atol=1e-9):

@@ -304,7 +304,6 @@ def _geometry_body(geom, name: str, g: np.ndarray, link: int, pad: bool, urdf_pa
         if len(faces) == 0:
             return None, f"mesh {str(found)!r} has no triangles"
         ext = np.ptp(v, axis=0)
-        ext = np.where(ext > 0, ext, 1e-12)  # a flat mesh has a zero extent; size is descriptive only
         return CollisionBody(name, "mesh", tuple(ext), g, link, pad, v, faces, source="urdf"), None
     return None, "has an empty geometry"
 
