@@ -133,17 +133,28 @@ def test_a_urdf_collision_box_rejects_a_pair_the_spheres_pass(tmp_path):
     assert ApproachChecker(gripper(bare), slab).check(contacts).status == FREE
 
 
-def test_pads_touch_at_the_closed_pose_and_are_checked_open():
-    """The jaws' pad boxes meet the slab when closed on it (skipped there), and the open pads at the grasp pose are checked."""
-    hand, _ = load_hand(HANDS / "mimic-jaw.yaml")
+@pytest.mark.parametrize("pad, status", [(False, BLOCKED), (True, FREE)])
+def test_pads_are_skipped_at_the_closed_pose_and_checked_open(tmp_path, pad, status):
+    """Finger boxes whose inner faces reach 1 mm past the pads (as a finger mesh's surface does): as pads they may
+    touch the object when closed on it, and are still checked with the fingers open."""
+    doc = yaml.safe_load((HANDS / "mimic-jaw.yaml").read_text())
+    doc["urdf"] = str(HANDS / "mimic-jaw.urdf")
+    for f, sign in zip(doc["fingers"], (1, -1)):
+        f["bodies"] = [{"box": [0.02, 0.012, 0.054], "position": [0, sign * 0.005, 0.0584 + 0.027], "pad": pad}]
+    (tmp_path / "h.yaml").write_text(yaml.safe_dump(doc))
+    hand, _ = load_hand(tmp_path / "h.yaml")
     thin = fcl.Box(0.01, 0.05, 0.01)  # small enough that the housing stays clear
     ap = ApproachChecker(gripper(hand), thin)
     contacts = _slab_pair()
-    assert ap.check(contacts).status == FREE
-    assert ap.colliding(contacts, 0) == []
-    wide = fcl.Box(0.01, 0.09, 0.01)  # wider than the opening: the open pads at the grasp pose meet it
-    contacts = make_contacts(np.array([[0, 0.045, 0], [0, -0.045, 0]]), np.array([[0, -1.0, 0], [0, 1.0, 0]]), SOFT)
-    assert ApproachChecker(gripper(hand), wide).check(contacts).status == UNREACHED  # 90 mm > 80 mm: beyond the jaws
+    assert ap.check(contacts).status == status
+    hits = ap.colliding(contacts, 0)
+    assert {(b, fingers) for b, fingers, _ in hits} == (set() if pad else {("left.bodies[0]", "closed"), ("right.bodies[0]", "closed")})
+    # open, the same boxes meet an object wider than the opening between them: checked whatever pad says
+    wide = fcl.Box(0.01, 0.079, 0.01)  # faces 1.5 mm inside the open boxes' inner faces (0.04 - 0.001 each side)
+    blocked = ApproachChecker(gripper(hand), wide)
+    inner = make_contacts(np.array([[0, 0.0395, 0], [0, -0.0395, 0]]), np.array([[0, -1.0, 0], [0, 1.0, 0]]), SOFT)
+    assert blocked.check(inner).status == BLOCKED
+    assert ("left.bodies[0]", "open", 0.0) in blocked.colliding(inner, 0)
 
 
 def test_the_panda_style_jaw_opens_at_its_upper_limit_without_open():
