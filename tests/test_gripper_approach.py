@@ -253,3 +253,33 @@ def test_a_jaw_without_an_upper_limit_needs_an_opening():
     assert exc.value.field == "fingers"
     fingers[1] = replace(fingers[1], open_joints=np.array([0.0]))
     assert gripper(Hand("h", tuple(fingers))).open_joints[1].tolist() == [0.0]
+
+
+def test_sampled_grasps_rejected_by_urdf_boxes_that_spheres_alone_pass(tmp_path):
+    """Antipodal sampling on a 200 x 50 x 200 mm slab: the pairs the URDF gripper loses to its boxes are kept by the same
+    gripper with fingertip spheres only, and the body that blocks them is one of the URDF's."""
+    doc = yaml.safe_load((HANDS / "mimic-jaw.yaml").read_text())
+    doc["urdf"] = str(HANDS / "mimic-jaw.urdf")
+    doc["palm"] = {"bodies": []}
+    for f in doc["fingers"]:
+        f["bodies"] = []
+    (tmp_path / "bare.yaml").write_text(yaml.safe_dump(doc))
+    evs, setups = [], []
+    for hand in (HANDS / "mimic-jaw.yaml", tmp_path / "bare.yaml"):
+        spec = {"name": "slab", "object": {"shape": {"box": [0.2, 0.05, 0.2]}, "mass": 0.2}, "hand": str(hand),
+                "sampling": {"method": "antipodal", "candidates": 24, "keep": 5, "seed": 1}}
+        (tmp_path / "slab.yaml").write_text(yaml.safe_dump(spec))
+        s = load_spec(str(tmp_path / "slab.yaml"))
+        setup = _Setup(s, 1)
+        setups.append(setup)
+        evs.append(setup.evaluate(0, setup.cands.n))
+    urdf, bare = evs
+    assert urdf.free == bare.free  # the same fingertip-sphere verdicts
+    lost = sorted(set(bare.closed) - set(urdf.closed))
+    assert urdf.blocked > 0 and lost and bare.blocked == 0
+    ap = setups[0].approach
+    bodies = {b.name: b for b in ap.gripper.hand.bodies} | {b.name: b for f in ap.gripper.hand.fingers for b in f.bodies}
+    for i in lost:
+        contacts = make_contacts(setups[0].cands.points[i], setups[0].cands.normals[i], setups[0].contact)
+        hits = ap.colliding(contacts, 0)
+        assert hits and all(bodies[b].source == "urdf" for b, _, _ in hits if b in bodies)
