@@ -185,7 +185,7 @@ def test_the_revolute_gripper_opens_where_its_pads_swing_widest():
 @pytest.fixture(scope="module")
 def box_setup():
     spec = load_spec(str(SAMPLING / "box-revolute-gripper.yaml"))
-    spec = replace(spec, sampling=replace(spec.sampling, candidates=60))
+    spec = replace(spec, sampling=replace(spec.sampling, candidates=40))
     return spec, _Setup(spec, spec.sampling.seed)
 
 

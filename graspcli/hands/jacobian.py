@@ -14,6 +14,11 @@ grasp map is built from, so ``J_h`` uses the same contact frames as ``G`` and
 ``τ = J_hᵀ x`` for the stacked contact coordinates x. That product is
 :func:`graspcli.forces.limits.torque_map`, the one formulation the
 joint-torque limits of the force program also use.
+
+With coupled (mimic) joints every finger's joints are θ_f = E_f q + o_f in
+the hand's actuated joints q (:meth:`graspcli.hands.model.Hand.coupling_map`),
+so ``J_h θ̇ = J_h E q̇``: :func:`fold_couplings` returns J_h E, each coupled
+joint's column added to its master's times the multiplier.
 """
 from __future__ import annotations
 
@@ -53,3 +58,18 @@ def hand_jacobian(system: WrenchSystem, jacobians: Mapping[int, FloatArray]) -> 
     if sorted(jacobians) != list(range(system.k)):
         raise ValueError("hand_jacobian: expected one Jacobian per contact")
     return np.vstack([torque_map(system, i, jacobians[i]) for i in range(system.k)]).T
+
+
+def fold_couplings(hand, fingers, jacobian: FloatArray) -> tuple[FloatArray, tuple[str, ...]]:
+    """(J E, actuated joint names): a Jacobian over the stacked joints of ``fingers`` folded onto the actuated joints.
+
+    ``jacobian`` (r, Σ n_f) has the fingers' joints as columns, in order;
+    the result keeps the actuated joints these fingers move, in the hand's
+    actuated order. Without couplings it is ``jacobian`` and the fingers'
+    joint names.
+    """
+    if not hand.couplings:
+        return jacobian, tuple(n for f in fingers for n in f.joint_names)
+    E = np.vstack([hand.coupling_map(f)[0] for f in fingers])
+    moved = np.any(E != 0.0, axis=0)
+    return jacobian @ E[:, moved], tuple(n for n, u in zip(hand.actuated_names, moved) if u)

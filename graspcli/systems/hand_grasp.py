@@ -15,7 +15,7 @@ import numpy as np
 
 from graspcli.closure import best_internal_force
 from graspcli.forces.limits import joint_torque_limits, torque_map
-from graspcli.hands.jacobian import contact_jacobian, hand_jacobian
+from graspcli.hands.jacobian import contact_jacobian, fold_couplings, hand_jacobian
 from graspcli.hands.placement import Placement, place, place_coupled
 from graspcli.hands.properties import grasp_properties
 from graspcli.hands.se3 import rpy_from_matrix
@@ -108,13 +108,7 @@ class HandGrasp:
         Without couplings this is J_h itself over the placed fingers' joints.
         """
         Jh = hand_jacobian(self.system, self.jacobians)
-        hand = self.spec.hand
-        joints = tuple(n for pl in self.placements for n in pl.finger.joint_names)
-        if not hand.couplings:
-            return Jh, joints
-        E = np.vstack([hand.coupling_map(pl.finger)[0] for pl in self.placements])
-        moved = np.any(E != 0.0, axis=0)
-        return Jh @ E[:, moved], tuple(n for n, u in zip(hand.actuated_names, moved) if u)
+        return fold_couplings(self.spec.hand, [pl.finger for pl in self.placements], Jh)
 
     def finger_of(self, contact: int):
         return self.placements[contact].finger
