@@ -167,6 +167,10 @@ class Chain:
             g = prods[j]
             R = g[:3, :3]
             w = R @ joint.twist[3:]
-            v = R @ joint.twist[:3] + np.cross(g[:3, 3], w)
-            J[:, j] = v + np.cross(w, p)
+            J[:, j] = R @ joint.twist[:3] + _cross(g[:3, 3], w) + _cross(w, p)
         return p, J
+
+
+def _cross(a: FloatArray, b: FloatArray) -> FloatArray:
+    """a × b of two 3-vectors (np.cross costs microseconds of axis handling per call)."""
+    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
