@@ -206,3 +206,15 @@ def test_bad_mimic_joints_are_one_line(tmp_path, old, new, words):
         load_hand(tmp_path / "h.yaml")
     (p,) = exc.value.problems
     assert p.field == "fingers[1].tip_link" and words in p.message, p.message
+
+
+def test_kinematics_refuses_a_hand_with_mimic_joints(tmp_path):
+    """`graspcli kinematics` moves every joint freely, so a coupled hand is an input error there, not a silent decoupling."""
+    doc = yaml.safe_load((ROOT / "specs" / "kinematics" / "three-finger-sphere-turn.yaml").read_text())
+    doc["hand"] = str(HANDS / "mimic-jaw.yaml")
+    path = tmp_path / "k.yaml"
+    path.write_text(yaml.safe_dump(doc))
+    r = runner.invoke(app, ["validate", str(path), "-q"])
+    lines = [ln for ln in r.output.splitlines() if ln.strip()]
+    assert r.exit_code == 2 and lines == [f"{path}: hand: hand 'mimic-jaw' has coupled (mimic) joints (finger_joint2); "
+                                          "`graspcli kinematics` takes hands without them"], lines

@@ -325,6 +325,10 @@ def _hand(model: KinematicsModel, base: Path, path: str, problems: list[Problem]
     except SpecError as exc:
         problems.extend(exc.with_path(str(hp)).problems)
         return None, None
+    if hand.couplings:  # the kinematics take every joint as free: a mimic joint would move on its own
+        problems.append(Problem(path, "hand", f"hand {hand.name!r} has coupled (mimic) joints "
+                                f"({', '.join(c.joint for c in hand.couplings)}); `graspcli kinematics` takes hands without them"))
+        return None, None
     files.extend([str(hp), *hfiles])
     return hand, str(hp)
 
