@@ -218,3 +218,18 @@ def test_kinematics_refuses_a_hand_with_mimic_joints(tmp_path):
     lines = [ln for ln in r.output.splitlines() if ln.strip()]
     assert r.exit_code == 2 and lines == [f"{path}: hand: hand 'mimic-jaw' has coupled (mimic) joints (finger_joint2); "
                                           "`graspcli kinematics` takes hands without them"], lines
+
+
+def test_hand_file_joints_may_mimic(tmp_path):
+    """A product-of-exponentials hand file couples its joints with `mimic:` as a URDF does."""
+    doc = yaml.safe_load((HANDS / "parallel-jaw.yaml").read_text())
+    doc["fingers"][1]["joints"][0]["mimic"] = {"joint": "left_jaw", "multiplier": 1.0}
+    (tmp_path / "h.yaml").write_text(yaml.safe_dump(doc))
+    hand, _ = load_hand(tmp_path / "h.yaml")
+    assert hand.actuated_names == ("left_jaw",) and hand.couplings == (Coupling("right_jaw", "left_jaw", 1.0, 0.0),)
+    doc["fingers"][1]["joints"][0]["mimic"] = {"joint": "nowhere"}
+    (tmp_path / "h.yaml").write_text(yaml.safe_dump(doc))
+    with pytest.raises(SpecError) as exc:
+        load_hand(tmp_path / "h.yaml")
+    (p,) = exc.value.problems
+    assert p.field == "fingers[1].joints[0].mimic.joint" and "mimics 'nowhere', which is on no finger of the hand" in p.message

@@ -26,10 +26,10 @@ from graspcli.contact.models import ContactModel
 from graspcli.errors import Problem, SpecError
 from graspcli.hands.bodies import CollisionBody
 from graspcli.hands.chain import Chain, Joint, JointType
-from graspcli.hands.model import Finger, Hand
+from graspcli.hands.model import Coupling, Finger, Hand
 from graspcli.hands.se3 import pose, prismatic_twist, revolute_twist, rpy_matrix
 from graspcli.spec.records import HandGraspSpec
-from graspcli.spec.schema import Integer, Name, NonNegative, Positive, Strict, String, Vector, Vector3, choice, problems_from
+from graspcli.spec.schema import Integer, Name, NonNegative, Number, Positive, Strict, String, Vector, Vector3, choice, problems_from
 from graspcli.spec.yamlio import load_yaml
 from graspcli.tol import COUPLING_TOL, ZERO_NORMAL
 from graspcli.typed import frozen
@@ -59,6 +59,12 @@ class PoseModel(Strict):
     rpy: Vector3 = (0.0, 0.0, 0.0)
 
 
+class MimicModel(Strict):
+    joint: Name
+    multiplier: Number = 1.0
+    offset: Number = 0.0
+
+
 class JointModel(Strict):
     name: Name
     type: choice("revolute", "prismatic")
@@ -66,6 +72,7 @@ class JointModel(Strict):
     point: Vector3 | None = None
     limits: Vector | None = None
     max_torque: Positive
+    mimic: MimicModel | None = None
 
 
 class BodyModel(Strict):
@@ -276,6 +283,8 @@ def build_hand(model: HandModel, path: str) -> tuple[Hand, list[str]]:
         if model.palm_link is not None:
             problems.append(Problem(path, "palm_link", "a palm link is named only when the hand has a 'urdf'"))
         chains = [_poe_chain(f, f"fingers[{i}]", path, problems) for i, f in enumerate(model.fingers)]
+        if not problems:
+            couplings = _poe_couplings(model, chains, path, problems)
 
     named: dict[str, str] = {}  # body name → where it is defined
     palm_bodies = _bodies(palm.bodies, "palm.bodies", path, problems, "palm", None, named)
@@ -485,3 +494,40 @@ def _check_couplings(hand: Hand, given: dict[str, tuple[int, float]], where, pat
             if abs(v - want) > COUPLING_TOL:
                 problems.append(Problem(path, where(i), f"joint {c.joint!r} mimics {c.master!r} "
                                         f"({c.joint} = {c.multiplier:g}·{c.master} + {c.offset:g}): expected {want:.6g}, got {v:.6g}"))
+
+
+def _poe_couplings(model: HandModel, chains: list[Chain | None], path: str, problems: list[Problem]) -> tuple[Coupling, ...]:
+    """Couplings of the hand file's ``joints[j].mimic``, chains resolved to the actuated joint (as for URDF)."""
+    mimic: dict[str, tuple[str, MimicModel]] = {}
+    limits: dict[str, tuple[float, float]] = {}
+    for i, (f, chain) in enumerate(zip(model.fingers, chains)):
+        for j, jm in enumerate(f.joints or []):
+            if jm.mimic is not None:
+                mimic[jm.name] = (f"fingers[{i}].joints[{j}].mimic", jm.mimic)
+        if chain is not None:
+            limits.update({jt.name: (jt.lower, jt.upper) for jt in chain.joints})
+    out = []
+    for name, (where, mm) in mimic.items():
+        m, o, cur, seen = 1.0, 0.0, name, {name}
+        ok = True
+        while cur in mimic:
+            nxt = mimic[cur][1]
+            m, o = m * nxt.multiplier, m * nxt.offset + o
+            if nxt.joint not in limits:
+                problems.append(Problem(path, f"{where}.joint", f"joint {cur!r} mimics {nxt.joint!r}, which is on no finger of the hand"))
+                ok = False
+                break
+            if nxt.joint in seen:
+                problems.append(Problem(path, f"{where}.joint", f"joint {name!r}: its mimic joints form a loop through {nxt.joint!r}"))
+                ok = False
+                break
+            seen.add(nxt.joint)
+            cur = nxt.joint
+        if not ok:
+            continue
+        if m == 0.0 and not limits[name][0] <= o <= limits[name][1]:
+            problems.append(Problem(path, f"{where}.multiplier", f"joint {name!r} is held at {o:g} by its mimic multiplier 0, "
+                                    f"outside its limits [{limits[name][0]:g}, {limits[name][1]:g}]"))
+            continue
+        out.append(Coupling(name, cur, m, o))
+    return tuple(out)
