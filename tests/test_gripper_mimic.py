@@ -233,3 +233,20 @@ def test_hand_file_joints_may_mimic(tmp_path):
         load_hand(tmp_path / "h.yaml")
     (p,) = exc.value.problems
     assert p.field == "fingers[1].joints[0].mimic.joint" and "mimics 'nowhere', which is on no finger of the hand" in p.message
+
+
+def test_an_opening_off_the_coupling_is_one_line_in_the_hand_file(tmp_path):
+    doc = yaml.safe_load((HANDS / "mimic-jaw.yaml").read_text())
+    doc["urdf"] = str(HANDS / "mimic-jaw.urdf")
+    doc["fingers"][0]["open"] = [0.02]
+    doc["fingers"][1]["open"] = [0.03]
+    (tmp_path / "h.yaml").write_text(yaml.safe_dump(doc))
+    spec = {"object": {"shape": {"box": [0.05, 0.04, 0.05]}}, "hand": "h.yaml", "sampling": {"candidates": 5, "keep": 1}}
+    (tmp_path / "s.yaml").write_text(yaml.safe_dump(spec))
+    r = runner.invoke(app, ["validate", str(tmp_path / "s.yaml"), "-q"])
+    lines = [ln for ln in r.output.splitlines() if ln.strip()]
+    assert r.exit_code == 2 and lines == [f"{tmp_path / 'h.yaml'}: fingers[1].open: joint 'finger_joint2' mimics 'finger_joint1' "
+                                          "(finger_joint2 = 1·finger_joint1 + 0): expected 0.02, got 0.03"], lines
+    doc["fingers"][1].pop("open")  # one jaw's opening sets the other's through the coupling
+    (tmp_path / "h.yaml").write_text(yaml.safe_dump(doc))
+    assert [q.tolist() for q in gripper(load_hand(tmp_path / "h.yaml")[0]).open_joints] == [[0.02], [0.02]]
