@@ -465,3 +465,25 @@ PIECE_AREA_RTOL = 1e-9
 WINDING_INSIDE = 0.5
 
 # -- seams: grippers (mimic joints, opening, approach) -----------------------
+#: A gripper keeps its lower joint limits as its opening unless another
+#: configuration puts the fingertips farther apart by more than this fraction
+#: of the width: well above the golden-section search's rounding (~1e-9 of a
+#: limit span after 40 steps), so a jaw open at its lower limits keeps them
+#: bit for bit, and far below any opening that matters.
+OPENING_RTOL = 1e-6
+#: Seeded draws inside the limit box that start the widest-opening search of
+#: a gripper whose fingers have more than two free variables (a one- or
+#: two-variable gripper is searched on a 33-point grid per variable): with the
+#: box's corners and three golden-section sweeps this finds the widest
+#: opening of serial fingers of a few joints; a spec may always give `open:`.
+OPENING_SEARCH_DRAWS = 256
+#: Given joint values of a coupled (mimic) joint and its master must satisfy
+#: θ = m·θ_master + o to this [rad or m]: a tenth of PLACEMENT_TOL, so that a
+#: consistent set of values written to 6 significant digits passes and the
+#: fingertip error a mismatch could cause stays below the placement check.
+COUPLING_TOL = 1e-5
+#: A palm offset along the approach this small [m] is the rounding of a
+#: joint solve that did not need the palm to move (a prismatic jaw closes
+#: across the approach, so its offset column is orthogonal to the residual):
+#: it is written as 0, six decades below PLACEMENT_TOL.
+PALM_OFFSET_TOL = 1e-10

@@ -157,3 +157,20 @@ class Chain:
         J = self.spatial_jacobian(theta)
         p = self.forward(theta)[:3, 3]
         return J[:3] + np.cross(J[3:].T, p).T
+
+    def tip_and_jacobian(self, theta: ArrayLike) -> tuple[FloatArray, FloatArray]:
+        """(p (3,), :meth:`tip_jacobian` (3, n)) from one pass over the joints."""
+        prods = self._products(theta)
+        p = (prods[-1] @ self.home)[:3, 3]
+        J = np.zeros((3, self.n))
+        for j, joint in enumerate(self.joints):
+            g = prods[j]
+            R = g[:3, :3]
+            w = R @ joint.twist[3:]
+            J[:, j] = R @ joint.twist[:3] + _cross(g[:3, 3], w) + _cross(w, p)
+        return p, J
+
+
+def _cross(a: FloatArray, b: FloatArray) -> FloatArray:
+    """a × b of two 3-vectors (np.cross costs microseconds of axis handling per call)."""
+    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])

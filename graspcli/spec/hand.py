@@ -2,7 +2,10 @@
 
 Fingers are serial chains given either as product-of-exponentials joints in
 the hand file (palm frame, θ = 0) or by a URDF that the hand file names
-(``urdf:``), each finger then naming its ``base_link`` and ``tip_link``.
+(``urdf:``), each finger then naming its ``base_link`` and ``tip_link``. A
+URDF hand's ``<mimic>`` joints become couplings and its ``<collision>``
+elements its bodies, except where the hand file gives ``palm.bodies`` or a
+finger's ``bodies`` (those win, and the URDF's are not read for that owner).
 Every problem comes back as one ``PATH: field.path: message`` line, the PATH
 being the hand file's.
 
@@ -17,19 +20,19 @@ from pathlib import Path
 from typing import Annotated, Any
 
 import numpy as np
-from pydantic import BeforeValidator, ValidationError
+from pydantic import BeforeValidator, StrictBool, ValidationError
 
 from graspcli.contact.models import ContactModel
 from graspcli.errors import Problem, SpecError
 from graspcli.hands.bodies import CollisionBody
 from graspcli.hands.chain import Chain, Joint, JointType
-from graspcli.hands.model import Finger, Hand
+from graspcli.hands.model import Coupling, Finger, Hand
 from graspcli.hands.se3 import pose, prismatic_twist, revolute_twist, rpy_matrix
 from graspcli.spec.records import HandGraspSpec
-from graspcli.spec.schema import (Integer, ModelName, Mu, Name, NonNegative, Positive, Strict, String, Vector, Vector3,
-                                  choice, problems_from)
+from graspcli.spec.schema import (Integer, ModelName, Mu, Name, NonNegative, Number, Positive, Strict, String, Vector,
+                                  Vector3, choice, problems_from)
 from graspcli.spec.yamlio import load_yaml
-from graspcli.tol import ZERO_NORMAL
+from graspcli.tol import COUPLING_TOL, ZERO_NORMAL
 from graspcli.typed import frozen
 
 MODEL_NAMES = tuple(m.value for m in ContactModel)
@@ -57,6 +60,12 @@ class PoseModel(Strict):
     rpy: Vector3 = (0.0, 0.0, 0.0)
 
 
+class MimicModel(Strict):
+    joint: Name
+    multiplier: Number = 1.0
+    offset: Number = 0.0
+
+
 class JointModel(Strict):
     name: Name
     type: choice("revolute", "prismatic")
@@ -64,6 +73,7 @@ class JointModel(Strict):
     point: Vector3 | None = None
     limits: Vector | None = None
     max_torque: Positive
+    mimic: MimicModel | None = None
 
 
 class BodyModel(Strict):
@@ -74,6 +84,7 @@ class BodyModel(Strict):
     position: Vector3 = (0.0, 0.0, 0.0)
     rpy: Vector3 = (0.0, 0.0, 0.0)
     link: Integer | None = None
+    pad: StrictBool = False
 
 
 class PalmModel(Strict):
@@ -193,6 +204,9 @@ def _bodies(models: list[BodyModel] | None, where: str, path: str, problems: lis
             if b.link is not None:
                 problems.append(Problem(path, f"{w}.link", "palm bodies are fixed to the palm; 'link' is for a finger's bodies"))
                 continue
+            if b.pad:
+                problems.append(Problem(path, f"{w}.pad", "a pad carries a fingertip: it is a finger's body, not the palm's"))
+                continue
             link = 0
         else:
             link = joints if b.link is None else b.link
@@ -206,7 +220,7 @@ def _bodies(models: list[BodyModel] | None, where: str, path: str, problems: lis
             continue
         named[name] = w
         g = pose(rpy_matrix(b.rpy), b.position)
-        out.append(CollisionBody(name, kind, size, g, link))
+        out.append(CollisionBody(name, kind, size, g, link, bool(b.pad)))
     return tuple(out)
 
 
@@ -233,8 +247,12 @@ def build_hand(model: HandModel, path: str) -> tuple[Hand, list[str]]:
     files: list[str] = []
     base = Path(path).parent
     chains: list[Chain | None]
+    couplings: tuple = ()
+    urdf_palm: tuple[CollisionBody, ...] | None = None  # bodies from the URDF's <collision>, where the hand file gives none
+    urdf_fingers: list = [None] * len(model.fingers)
+    palm = model.palm or PalmModel()
     if model.urdf is not None:
-        from graspcli.spec.urdf import UrdfFinger, read_urdf, urdf_chains
+        from graspcli.spec.urdf import UrdfFinger, read_urdf, urdf_bodies, urdf_chains, urdf_couplings
 
         upath = base / model.urdf
         urdf, problems_u = read_urdf(upath, path)
@@ -253,14 +271,26 @@ def build_hand(model: HandModel, path: str) -> tuple[Hand, list[str]]:
         if urdf is not None and not problems:
             chains, problems_c = urdf_chains(urdf, upath, path, model.palm_link, wanted)
             problems.extend(problems_c)
+            wheres = [w.where for w in wanted]
+            if not problems:
+                couplings = urdf_couplings(urdf, upath, path, chains, wheres, problems)
+            if not problems:
+                use_fingers = [f.bodies is None for f in model.fingers]
+                pb, fb = urdf_bodies(urdf, upath, path, model.palm_link, chains, wheres, problems,
+                                     use_palm=palm.bodies is None, use_fingers=use_fingers)
+                urdf_palm = pb if palm.bodies is None else None
+                urdf_fingers = [b if u else None for b, u in zip(fb, use_fingers)]
     else:
         if model.palm_link is not None:
             problems.append(Problem(path, "palm_link", "a palm link is named only when the hand has a 'urdf'"))
         chains = [_poe_chain(f, f"fingers[{i}]", path, problems) for i, f in enumerate(model.fingers)]
+        if not problems:
+            couplings = _poe_couplings(model, chains, path, problems)
 
-    palm = model.palm or PalmModel()
     named: dict[str, str] = {}  # body name → where it is defined
     palm_bodies = _bodies(palm.bodies, "palm.bodies", path, problems, "palm", None, named)
+    if urdf_palm is not None:  # the hand file's bodies win where given
+        palm_bodies = urdf_palm
     seen: dict[str, str] = {}
     fingers: list[Finger] = []
     for i, (f, chain) in enumerate(zip(model.fingers, chains)):
@@ -274,6 +304,8 @@ def build_hand(model: HandModel, path: str) -> tuple[Hand, list[str]]:
             continue
         if chain is not None:
             bodies = _bodies(f.bodies, f"{where}.bodies", path, problems, f.name, chain.n, named)
+            if urdf_fingers[i] is not None:
+                bodies = urdf_fingers[i]
             opening = _opening(f, chain, where, path, problems)
             fingers.append(Finger(f.name, chain, f.radius, f.max_force, mdl, f.mu, f.mu_torsion, bodies, opening))
     if not problems:
@@ -293,7 +325,11 @@ def build_hand(model: HandModel, path: str) -> tuple[Hand, list[str]]:
         problems.append(Problem(path, "fingers", "expected at least one finger"))
     if problems:
         raise SpecError(problems)
-    return Hand(model.name or Path(path).stem, tuple(fingers), palm_bodies, approach), files
+    try:
+        hand = Hand(model.name or Path(path).stem, tuple(fingers), palm_bodies, approach, couplings)
+    except ValueError as exc:  # coupled joints whose limits leave their master no value
+        raise SpecError([Problem(path, "fingers", str(exc))]) from None
+    return hand, files
 
 
 def load_hand(path: str | Path) -> tuple[Hand, list[str]]:
@@ -393,6 +429,13 @@ def hand_for_grasp(model: Any, base: Path, path: str, problems: list[Problem]) -
             continue
         fingers.append(c.finger)
         joints.append(None if q == IK else frozen(np.array(q)))
+    if len(problems) == n0 and hand.couplings:
+        given = {}
+        for i, (fname, q) in enumerate(zip(fingers, joints)):
+            if q is not None:
+                for n, v in zip(hand.finger(fname).joint_names, q):
+                    given[n] = (i, float(v))
+        _check_couplings(hand, given, lambda i: f"contacts[{i}].joints", path, problems)
     if len(problems) > n0:
         return None, files
     g_po = pose_matrix(model.object_pose)
@@ -423,6 +466,10 @@ def _check_gripper(model: Any, hand: Hand, hand_path: str, path: str, problems: 
         problems.append(Problem(path, "sampling.finger_radius", f"the fingertip radius comes from hand {hand.name!r} "
                                 f"({f0.radius:g} m); got {s.finger_radius:g}: remove finger_radius"))
     n0 = len(problems)
+    if hand.couplings:
+        given = {n: (i, float(v)) for i, f in enumerate(hand.fingers) if f.open_joints is not None
+                 for n, v in zip(f.joint_names, f.open_joints)}
+        _check_couplings(hand, given, lambda i: f"fingers[{i}].open", hand_path, problems)
     for i, f in enumerate(hand.fingers):
         try:
             f.pregrasp()
@@ -433,3 +480,55 @@ def _check_gripper(model: Any, hand: Hand, hand_path: str, path: str, problems: 
             gripper(hand)
         except GripperError as exc:
             problems.append(Problem(hand_path, exc.field, str(exc)))
+
+
+def _check_couplings(hand: Hand, given: dict[str, tuple[int, float]], where, path: str, problems: list[Problem]) -> None:
+    """Given joint values (name → (index, value)) must keep every coupled joint on its map.
+
+    Checked where both a coupled joint and its master are given; ``where(i)``
+    is the field path of the values with index i.
+    """
+    for c in hand.couplings:
+        if c.joint in given and c.master in given:
+            i, v = given[c.joint]
+            want = c.multiplier * given[c.master][1] + c.offset
+            if abs(v - want) > COUPLING_TOL:
+                problems.append(Problem(path, where(i), f"joint {c.joint!r} mimics {c.master!r} "
+                                        f"({c.joint} = {c.multiplier:g}·{c.master} + {c.offset:g}): expected {want:.6g}, got {v:.6g}"))
+
+
+def _poe_couplings(model: HandModel, chains: list[Chain | None], path: str, problems: list[Problem]) -> tuple[Coupling, ...]:
+    """Couplings of the hand file's ``joints[j].mimic``, chains resolved to the actuated joint (as for URDF)."""
+    mimic: dict[str, tuple[str, MimicModel]] = {}
+    limits: dict[str, tuple[float, float]] = {}
+    for i, (f, chain) in enumerate(zip(model.fingers, chains)):
+        for j, jm in enumerate(f.joints or []):
+            if jm.mimic is not None:
+                mimic[jm.name] = (f"fingers[{i}].joints[{j}].mimic", jm.mimic)
+        if chain is not None:
+            limits.update({jt.name: (jt.lower, jt.upper) for jt in chain.joints})
+    out = []
+    for name, (where, mm) in mimic.items():
+        m, o, cur, seen = 1.0, 0.0, name, {name}
+        ok = True
+        while cur in mimic:
+            nxt = mimic[cur][1]
+            m, o = m * nxt.multiplier, m * nxt.offset + o
+            if nxt.joint not in limits:
+                problems.append(Problem(path, f"{where}.joint", f"joint {cur!r} mimics {nxt.joint!r}, which is on no finger of the hand"))
+                ok = False
+                break
+            if nxt.joint in seen:
+                problems.append(Problem(path, f"{where}.joint", f"joint {name!r}: its mimic joints form a loop through {nxt.joint!r}"))
+                ok = False
+                break
+            seen.add(nxt.joint)
+            cur = nxt.joint
+        if not ok:
+            continue
+        if m == 0.0 and not limits[name][0] <= o <= limits[name][1]:
+            problems.append(Problem(path, f"{where}.multiplier", f"joint {name!r} is held at {o:g} by its mimic multiplier 0, "
+                                    f"outside its limits [{limits[name][0]:g}, {limits[name][1]:g}]"))
+            continue
+        out.append(Coupling(name, cur, m, o))
+    return tuple(out)
