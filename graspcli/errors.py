@@ -75,3 +75,16 @@ class SolverError(GraspcliError):
     Non-convergence of a force program is *data* (``status: failed``); this is
     raised only for misuse, such as an unknown solver name.
     """
+
+
+class RunError(GraspcliError):
+    """A run that cannot start or finish as asked, though every spec may be fine.
+
+    The output folder is a file, read-only or in use by another run; an
+    optional extra is not installed; a scheduler is unreachable. Each is one
+    line on stderr and exit status 2 (invalid input: the command line).
+    """
+
+    def __init__(self, lines: str | Sequence[str]) -> None:
+        self.lines: tuple[str, ...] = (lines,) if isinstance(lines, str) else tuple(lines)
+        super().__init__("\n".join(self.lines))

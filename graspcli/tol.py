@@ -300,6 +300,40 @@ CHART_SINGULAR_RTOL = 1e-12
 
 # -- seams: batch runs (workers, signals, output folders) -------------------
 
+#: Longest message of one problem on stderr [characters]: an exception's
+#: text can hold a whole input (a 600-byte alias bomb, a 1 MB scalar); past
+#: this it is cut and ends in "...". 500 keeps a path, a field and a
+#: sentence of explanation whole.
+ERROR_MESSAGE_CHARS = 500
+
+#: Bytes of a file name kept free for what graspcli appends to a report
+#: name (".workspace.csv" is the longest today, 14 bytes; the rest is room
+#: for new tables). A name longer than the folder's NAME_MAX minus this is
+#: an input error, found before any work.
+NAME_SUFFIX_BYTES = 32
+
+#: How often a pool worker checks that its parent is still alive [s] (the
+#: portable fallback to Linux's parent-death signal): a worker outlives a
+#: killed parent by at most this plus STOP_GRACE_SECONDS.
+WATCHDOG_SECONDS = 0.5
+
+#: Time a worker gets to stop after SIGTERM (finish or remove the file it
+#: is writing) before it is killed [s]. A write takes milliseconds; a long
+#: numerical call (a solver in C) returns to Python within a few 100 ms.
+STOP_GRACE_SECONDS = 2.0
+
+#: Times a unit whose worker was lost (killed by a signal, the out-of-memory
+#: killer) is retried, alone, in a fresh worker before it is reported failed.
+WORKER_RETRIES = 1
+
+#: TCP connect timeout of the check that a --scheduler is reachable [s]. A
+#: scheduler on the same network answers in milliseconds; Dask's own
+#: default waits 30 s before a traceback.
+SCHEDULER_CONNECT_SECONDS = 3.0
+
+#: Timeout of the Dask client's handshake once the port answers [s].
+SCHEDULER_HANDSHAKE_SECONDS = 10.0
+
 # -- seams: spec limits (sizes, aliases, counts) -----------------------------
 
 # -- seams: numbers (cone checks scaled to the problem, size guards) ---------

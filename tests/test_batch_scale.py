@@ -169,12 +169,13 @@ def test_summary_is_streamed_in_batch_order(tmp_path):
     seen = []
 
     def watch(o):
-        seen.append((out / "summary.csv.partial").read_text().count("\n") - 1)
+        (partial,) = out.glob("summary.csv.*.partial")  # a unique temporary name per run
+        seen.append(partial.read_text().count("\n") - 1)
 
     run_batch(paths, RunOptions(out_dir=out), on_outcome=watch)
     assert seen == [0, 1, 2, 3, 4]  # rows land as units finish (after the callback)
     assert (out / "summary.csv").read_text().count("\n") == 6
-    assert not (out / "summary.csv.partial").exists()
+    assert not list(out.glob("summary.csv*.partial"))
 
 
 def test_sliding_window_bounds_work_in_flight():

@@ -7,12 +7,105 @@ Tasks are plain top-level functions of picklable arguments.
 """
 from __future__ import annotations
 
+import os
+import signal
+import sys
+import threading
+import time
 from collections.abc import Callable
 from typing import Any
 
 
 def _noop() -> None:
     """A task that only makes the pool start a worker."""
+
+
+# -- pool workers: die with the parent, stop cleanly on SIGTERM ------------------------------------
+
+_IN_TASK = False  # True while this worker runs a task
+
+
+class _Stop(BaseException):
+    """Raised in a worker's task by SIGTERM: unwinds it, so that a file being written is removed."""
+
+
+def _on_sigterm(signum: int, frame: Any) -> None:
+    if _IN_TASK:
+        raise _Stop()
+    os._exit(128 + signum)
+
+
+def _set_parent_death_signal(sig: int) -> bool:
+    """Linux: have the kernel send ``sig`` to this process when its parent dies (prctl PR_SET_PDEATHSIG)."""
+    if not sys.platform.startswith("linux"):
+        return False
+    try:
+        import ctypes
+
+        libc = ctypes.CDLL(None, use_errno=True)
+        PR_SET_PDEATHSIG = 1
+        return libc.prctl(PR_SET_PDEATHSIG, int(sig), 0, 0, 0) == 0
+    except (OSError, AttributeError):
+        return False
+
+
+def _parent_gone(parent: int, ppid: int) -> bool:
+    if os.getppid() != ppid:
+        return True
+    try:
+        os.kill(parent, 0)
+    except ProcessLookupError:
+        return True
+    except OSError:
+        pass
+    return False
+
+
+def _watchdog(parent: int, ppid: int) -> None:
+    """The portable fallback: poll for the parent; once it is gone, stop (SIGTERM to self), then exit."""
+    from graspcli.tol import STOP_GRACE_SECONDS, WATCHDOG_SECONDS
+
+    while not _parent_gone(parent, ppid):
+        time.sleep(WATCHDOG_SECONDS)
+    os.kill(os.getpid(), signal.SIGTERM)
+    time.sleep(STOP_GRACE_SECONDS)
+    os._exit(128 + signal.SIGKILL)
+
+
+def worker_init(parent: int, warm: Callable | None = None) -> None:
+    """Initializer of every pool worker.
+
+    The worker dies with its parent, whichever way the parent goes (SIGKILL
+    included): on Linux the kernel's parent-death signal, elsewhere (and
+    besides) a watchdog thread polling ``os.getppid()``. SIGTERM stops it
+    cleanly (the file being written is removed); SIGINT is left to the
+    parent, which stops the workers itself. Then ``warm`` runs.
+    """
+    ppid = os.getppid()
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, _on_sigterm)
+    _set_parent_death_signal(signal.SIGTERM)
+    if _parent_gone(parent, ppid):  # the parent died before the death signal was armed
+        os._exit(128 + signal.SIGTERM)
+    threading.Thread(target=_watchdog, args=(parent, ppid), name="graspcli-watchdog", daemon=True).start()
+    if warm is not None:
+        warm()
+
+
+def run_task(fn: Callable, *args: Any) -> Any:
+    """Run one task in a pool worker; a SIGTERM meanwhile ends the worker once the task has unwound."""
+    global _IN_TASK
+    _IN_TASK = True
+    try:
+        return fn(*args)
+    except _Stop:
+        os._exit(128 + signal.SIGTERM)
+    finally:
+        _IN_TASK = False
+
+
+class WorkerLost(Exception):
+    """A task's worker died (killed by a signal, the out-of-memory killer) before returning."""
 
 
 class SerialExecutor:
@@ -40,32 +133,47 @@ class SerialExecutor:
     def close(self) -> None:
         pass
 
+    def abort(self) -> None:
+        pass
+
 
 class PoolExecutor:
-    """A pool of worker processes (``--jobs N``)."""
+    """A pool of worker processes (``--jobs N``).
+
+    When a worker dies the pool breaks (every task in it fails with
+    :class:`WorkerLost`); it is replaced by a fresh pool at once, so that the
+    scheduler can retry those tasks.
+    """
 
     def __init__(self, jobs: int, initializer: Callable | None = None) -> None:
-        from concurrent.futures import ProcessPoolExecutor
-
         self.workers = jobs
         self.in_flight = 2 * jobs  # one running and one queued per worker
         # a few small specs per task: fewer round trips through the pool's queues
         # and the parent's wake-ups, which otherwise take a core's share from the workers
         self.units_per_task = 4
-        self._pool = ProcessPoolExecutor(max_workers=jobs, initializer=initializer)
+        self._warm = initializer
         self._pending: set = set()
+        self._pool = self._new_pool()
+
+    def _new_pool(self):
+        from concurrent.futures import ProcessPoolExecutor
+
+        pool = ProcessPoolExecutor(max_workers=self.workers, initializer=worker_init,
+                                   initargs=(os.getpid(), self._warm))
         # workers are spawned on submission: start them now, so that they warm up
         # (initializer) while the parent is still reading the batch
-        for _ in range(jobs):
-            self._pool.submit(_noop)
+        for _ in range(self.workers):
+            pool.submit(_noop)
+        return pool
 
     def submit(self, fn: Callable, *args: Any):
-        fut = self._pool.submit(fn, *args)
+        fut = self._pool.submit(run_task, fn, *args)
         self._pending.add(fut)
         return fut
 
     def wait(self) -> list:
         from concurrent.futures import FIRST_COMPLETED, wait
+        from concurrent.futures.process import BrokenProcessPool
 
         done, _ = wait(self._pending, return_when=FIRST_COMPLETED)
         out = []
@@ -73,12 +181,36 @@ class PoolExecutor:
             self._pending.discard(fut)
             try:
                 out.append((fut, fut.result(), None))
-            except Exception as exc:  # a worker died (killed, out of memory)
+            except BrokenProcessPool:
+                out.append((fut, None, WorkerLost("a worker process died before returning")))
+                if getattr(self._pool, "_broken", False):
+                    self._pool.shutdown(wait=False, cancel_futures=True)
+                    self._pool = self._new_pool()
+            except Exception as exc:  # a result that could not be sent back, say
                 out.append((fut, None, exc))
         return out
 
     def close(self) -> None:
         self._pool.shutdown(wait=True, cancel_futures=True)
+
+    def abort(self) -> None:
+        """Stop every worker now: SIGTERM (each removes the file it is writing), SIGKILL after a grace."""
+        from graspcli.tol import STOP_GRACE_SECONDS
+
+        procs = list((getattr(self._pool, "_processes", None) or {}).values())
+        for p in procs:
+            try:
+                p.terminate()
+            except (OSError, AttributeError):
+                pass
+        deadline = time.monotonic() + STOP_GRACE_SECONDS
+        for p in procs:
+            p.join(max(0.0, deadline - time.monotonic()))
+        for p in procs:
+            if p.is_alive():
+                p.kill()
+                p.join(1.0)
+        self._pool.shutdown(wait=False, cancel_futures=True)
 
 
 class DaskExecutor:
@@ -88,10 +220,17 @@ class DaskExecutor:
     def __init__(self, *, scheduler: str | None = None, jobs: int = 1, client: Any = None) -> None:
         from distributed import Client, LocalCluster
 
+        from graspcli.errors import RunError
+        from graspcli.tol import SCHEDULER_HANDSHAKE_SECONDS
+
         self._own_cluster = self._own_client = None
         if client is None:
             if scheduler:
-                client = self._own_client = Client(scheduler)
+                try:
+                    client = self._own_client = Client(scheduler, timeout=SCHEDULER_HANDSHAKE_SECONDS)
+                except (OSError, TimeoutError, ValueError) as exc:
+                    raise RunError(f"graspcli: --scheduler {scheduler}: cannot connect to a Dask scheduler: "
+                                   f"{type(exc).__name__}: {exc}".rstrip(": ")) from None
             else:
                 # CRITICAL: a task's own errors come back through its future; what
                 # the cluster logs at shutdown (heartbeats to a closed scheduler) is noise
@@ -134,6 +273,11 @@ class DaskExecutor:
             self._own_client.close()
         if self._own_cluster is not None:
             self._own_cluster.close()
+
+    def abort(self) -> None:
+        for fut in list(self._pending):
+            fut.cancel()
+        self.close()
 
 
 class Window:

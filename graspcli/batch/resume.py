@@ -1,19 +1,30 @@
-"""Resume: what makes a previous result reusable.
+"""Resume: what makes a previous result reusable, and what a previous run left behind.
 
-A report is reused when ``NAME.run.json`` records the same *inputs key*: the
+A result is reused when ``NAME.run.json`` records the same *inputs key*: the
 hash of the graspcli version, the command and the options that change the
 output (seed, formats), the spec file's bytes and the bytes of every file it
 named (meshes, hand files). Anything else is recomputed.
+
+Only regular files are ever opened here: a run record that names a device,
+a FIFO or a folder (``/dev/zero``, a named pipe) makes its result not
+reusable instead of hanging or filling memory.
 """
 from __future__ import annotations
 
+import csv
 import hashlib
 import json
+import os
+import stat
 from pathlib import Path
 from typing import Any
 
 from graspcli import __version__
 from graspcli.spec.meshes import file_sha256 as file_digest
+
+#: Suffixes (after ``NAME``) of the files a run writes for one spec, for run
+#: records older than the ``outputs`` list.
+OUTPUT_SUFFIXES = (".report.json", ".report.csv", ".profile.yaml", ".workspace.csv", ".run.json")
 
 
 def inputs_key(command: str, seed: int | None, formats: tuple[str, ...], spec_sha: str,
@@ -30,27 +41,118 @@ def inputs_key(command: str, seed: int | None, formats: tuple[str, ...], spec_sh
     return hashlib.sha256(json.dumps(doc, sort_keys=True).encode()).hexdigest()
 
 
-def reusable(path: str, name: str, out_dir: Path, command: str, seed: int | None, formats: tuple[str, ...]) -> dict[str, Any] | None:
-    """The previous report of this spec if it can be reused, else None.
+def is_regular(path: str | Path) -> bool:
+    """True for an existing regular file (symlinks followed); never opens it."""
+    try:
+        return stat.S_ISREG(os.stat(path).st_mode)
+    except (OSError, ValueError):
+        return False
 
-    Only a complete, successful previous result counts: its report and run
-    record exist, the report's status is ``ok``, and the inputs key matches
-    what the spec and the files it named hash to now.
-    """
-    run_file = out_dir / f"{name}.run.json"
-    report_file = out_dir / f"{name}.report.json"
-    if not (run_file.exists() and report_file.exists()):
+
+def _read_text(path: Path) -> str | None:
+    """The text of a regular file, or None (missing, not regular, unreadable)."""
+    if not is_regular(path):
         return None
     try:
-        rec = json.loads(run_file.read_text())
-        report = json.loads(report_file.read_text())
-        files = [(f["path"], file_digest(f["path"])) for f in rec.get("files", [])]
+        # O_NONBLOCK: should the file be swapped for a FIFO after the check, open never blocks
+        fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))
+        with os.fdopen(fd, "rb") as fh:
+            if not stat.S_ISREG(os.fstat(fh.fileno()).st_mode):
+                return None
+            return fh.read().decode("utf-8")
+    except (OSError, UnicodeDecodeError):
+        return None
+
+
+def run_record(out_dir: Path, name: str) -> dict[str, Any] | None:
+    """``NAME.run.json`` of a previous run, when it is a regular file holding a run record."""
+    text = _read_text(out_dir / f"{name}.run.json")
+    if text is None:
+        return None
+    try:
+        rec = json.loads(text)
+    except ValueError:
+        return None
+    return rec if isinstance(rec, dict) and "inputs" in rec else None
+
+
+def _rows_from_csv(text: str) -> list[dict[str, Any]]:
+    return list(csv.DictReader(text.splitlines()))
+
+
+def reusable(path: str, name: str, out_dir: Path, command: str, seed: int | None,
+             formats: tuple[str, ...]) -> list[dict[str, Any]] | None:
+    """The summary rows of this spec's previous result if it can be reused, else None.
+
+    Only a complete, successful previous result counts: its run record and
+    every output of the asked formats exist as regular files, the result's
+    status is ``ok``, it was made from this spec path, and the inputs key
+    matches what the spec and the files it named hash to now. The rows come
+    from ``NAME.report.json`` (``--format json|both``) or, for ``--format
+    csv``, from ``NAME.report.csv``, which holds exactly the summary rows.
+    """
+    from graspcli.report import summary_rows
+
+    rec = run_record(out_dir, name)
+    if rec is None or rec.get("spec") != path or not is_regular(path):
+        return None
+    try:
+        files = []
+        for f in rec.get("files", []):
+            if not is_regular(f["path"]):
+                return None
+            files.append((f["path"], file_digest(f["path"])))
         key = inputs_key(command, seed, formats, file_digest(path), files)
     except (OSError, ValueError, KeyError, TypeError):
         return None
-    if rec.get("inputs") != key or report.get("status") != "ok" or report.get("spec") != path:
+    if rec.get("inputs") != key:
         return None
+    texts = {}
     for fmt, suffix in (("json", ".report.json"), ("csv", ".report.csv")):
-        if fmt in formats and not (out_dir / f"{name}{suffix}").exists():
-            return None
-    return report
+        if fmt in formats:
+            texts[fmt] = _read_text(out_dir / f"{name}{suffix}")
+            if texts[fmt] is None:
+                return None
+    try:
+        if "json" in texts:
+            report = json.loads(texts["json"])
+            if not isinstance(report, dict) or report.get("status") != "ok" or report.get("spec") != path:
+                return None
+            return summary_rows(report)
+        rows = _rows_from_csv(texts["csv"])
+    except (ValueError, TypeError, AttributeError, csv.Error):
+        return None
+    if not rows or any(r.get("status") != "ok" or r.get("spec") != path for r in rows):
+        return None
+    return rows
+
+
+def remove_stale(path: str, name: str, out_dir: Path) -> list[str]:
+    """Remove what a previous run wrote for this spec; return the file names removed.
+
+    Used when a spec fails validation: its last report would otherwise stay
+    beside the new run's results and be read (rendered, snapshot-tested) as
+    current. Only files graspcli wrote for this very spec go: the run record
+    ``NAME.run.json`` must exist and name this spec path, and only the files
+    it lists (or, for older records, ``NAME`` with one of
+    :data:`OUTPUT_SUFFIXES`) are removed, the run record last.
+    """
+    rec = run_record(out_dir, name)
+    if rec is None or rec.get("spec") != path:
+        return []
+    listed = rec.get("outputs")
+    if not isinstance(listed, list):
+        listed = [name + s for s in OUTPUT_SUFFIXES]
+    own = f"{name}.run.json"
+    removed = []
+    for base in [b for b in listed if b != own] + [own]:
+        if not (isinstance(base, str) and base.startswith(name + ".") and os.sep not in base and "/" not in base):
+            continue
+        f = out_dir / base
+        try:
+            if f.is_symlink() or f.is_file():
+                f.unlink()
+                removed.append(base)
+        except OSError:
+            pass
+    return removed

@@ -38,14 +38,43 @@ FormatOpt = Annotated[Format, typer.Option("--format", help="Per-spec outputs: N
 EngineOpt = Annotated[Engine, typer.Option("--engine", help="local: this machine (serial or a process pool); dask: a Dask cluster.")]
 
 
+class Interrupted(KeyboardInterrupt):
+    """SIGTERM, raised in the main thread so that it unwinds like Ctrl-C (SIGINT)."""
+
+    def __init__(self, signum: int) -> None:
+        super().__init__(signum)
+        self.signum = signum
+
+
+def _raise_interrupted(signum: int, frame) -> None:
+    raise Interrupted(signum)
+
+
+def _err(line: str) -> None:
+    print(line, file=sys.stderr, flush=True)
+
+
 def drive(command: str, specs: list[Path], *, out: Path, jobs: int, seed: int | None, quiet: bool,
           debug: bool, formats: tuple[str, ...] = ("json",), shard: str | None = None, resume: bool = False,
           engine: Engine = Engine.local, scheduler: str | None = None, chunk: int | None = None,
           render: bool = False) -> int:
-    """Run a batch, print one line per problem to stderr, return the exit status."""
+    """Run a batch, print one line per problem to stderr, return the exit status.
+
+    Before any spec is read: the output folder, the extras the options need
+    and the scheduler are checked (:mod:`graspcli.batch.preflight`), and the
+    folder's lock is taken (:mod:`graspcli.batch.lock`); each problem is one
+    line and exit 2. SIGINT and SIGTERM stop the workers, keep every file
+    already written, print one line and exit 128 + the signal (130, 143);
+    ``--resume`` then does exactly the rest.
+    """
+    import signal
+    import threading
+
     from graspcli.batch import RunOptions, run_batch
+    from graspcli.batch.preflight import check_run
     from graspcli.batch.progress import progress_for
     from graspcli.batch.units import parse_shard
+    from graspcli.errors import RunError
 
     try:
         shard_ = parse_shard(shard) if shard is not None else None
@@ -53,23 +82,50 @@ def drive(command: str, specs: list[Path], *, out: Path, jobs: int, seed: int | 
         raise typer.BadParameter(str(exc), param_hint="--shard") from None
     if scheduler and engine is not Engine.dask:
         raise typer.BadParameter("--scheduler needs --engine dask", param_hint="--scheduler")
+    writes = command != "validate"
+    problems = check_run(out=out if writes else None, engine=engine.value, scheduler=scheduler, render=render)
+    for line in problems:
+        _err(line)
+    if problems:
+        return 2
     options = RunOptions(command=command, out_dir=out, jobs=jobs, seed=seed, formats=formats, debug=debug,
                          shard=shard_, resume=resume, engine=engine.value, scheduler=scheduler,
                          chunk_candidates=chunk)
     total = len(specs) if shard_ is None else sum(1 for i in range(len(specs)) if shard_.owns(i))
-    with progress_for(total, f"graspcli {command}", quiet=quiet) as prog:
+    done = 0
+    main = threading.current_thread() is threading.main_thread()
+    previous = signal.signal(signal.SIGTERM, _raise_interrupted) if main else None
+    try:
+        with progress_for(total, f"graspcli {command}", quiet=quiet) as prog:
 
-        def report(o) -> None:
-            for line in o.lines:
-                if quiet and ": warning: " in line:
-                    continue
-                prog.line(line)
-            if o.state == "ok":
-                where = f" -> {o.files[0]}" if o.files else ""
-                prog.ok(f"{o.path}: {'reused' if o.reused else 'ok'}{where}")
-            prog.advance(o.state)
+            def report(o) -> None:
+                nonlocal done
+                done += 1
+                for line in o.lines:
+                    if quiet and ": warning: " in line:
+                        continue
+                    prog.line(line)
+                if o.state == "ok":
+                    where = f" -> {o.files[0]}" if o.files else ""
+                    prog.ok(f"{o.path}: {'reused' if o.reused else 'ok'}{where}")
+                prog.advance(o.state)
 
-        result = run_batch([str(s) for s in specs], options, on_outcome=report)
+            result = run_batch([str(s) for s in specs], options, on_outcome=report)
+    except RunError as exc:
+        for line in exc.lines:
+            _err(line)
+        return 2
+    except KeyboardInterrupt as exc:
+        signum = getattr(exc, "signum", signal.SIGINT)
+        again = " rerun with --resume to do the rest" if writes else ""
+        _err(f"graspcli {command}: interrupted by {signal.Signals(signum).name} after {done} of {total} "
+             f"spec{'s' if total != 1 else ''}; every file written is complete;{again}".rstrip(";"))
+        return 128 + int(signum)
+    finally:
+        if main:
+            signal.signal(signal.SIGTERM, previous)
+    for line in result.problems:
+        _err(line)
     if not quiet:
         c = result.counts()
         n = len(result.outcomes)
@@ -77,8 +133,8 @@ def drive(command: str, specs: list[Path], *, out: Path, jobs: int, seed: int | 
         tail = f"; summary in {result.summary}" if result.summary else ""
         extra = f" ({reused} reused)" if reused else ""
         where = f" (shard {shard_})" if shard_ else ""
-        prog.line(f"graspcli {command}{where}: {n} spec{'s' if n != 1 else ''}: {c['ok']} ok{extra}, {c['invalid']} invalid, "
-                  f"{c['failed']} failed{tail}")
+        _err(f"graspcli {command}{where}: {n} spec{'s' if n != 1 else ''}: {c['ok']} ok{extra}, {c['invalid']} invalid, "
+             f"{c['failed']} failed{tail}")
     if render:
         return max(result.exit_code, _render_after(result, out, jobs=jobs, quiet=quiet, debug=debug, formats=formats))
     return result.exit_code

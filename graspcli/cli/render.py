@@ -1,6 +1,7 @@
 """``graspcli render``: pictures of reports and an ``index.html`` per output folder."""
 from __future__ import annotations
 
+import sys
 from pathlib import Path
 from typing import Annotated
 
@@ -16,8 +17,15 @@ MaxGrasps = Annotated[int, typer.Option("--max-grasps", min=1, help="Small multi
 def run_render(paths: list[Path], *, jobs: int = 1, max_grasps: int = 12, quiet: bool = False, debug: bool = False,
                label: str = "graspcli render") -> int:
     """Render, print one line per report (problems always, the rest unless quiet), return the exit status."""
+    from graspcli.batch.preflight import check_extra
     from graspcli.batch.progress import progress_for
     from graspcli.errors import GraspcliError
+
+    missing = check_extra("render", label)
+    for line in missing:
+        print(line, file=sys.stderr, flush=True)
+    if missing:
+        return 2
     from graspcli.render import RenderOptions, render_paths
     from graspcli.render.pipeline import collect
 

@@ -14,13 +14,28 @@ def _umask() -> int:
 
 #: mkstemp creates files readable by their owner only; reports are shared
 #: (cluster folders, web servers), so they get the usual 0666 & ~umask.
-_MODE = 0o666 & ~_umask()
+MODE = 0o666 & ~_umask()
 
 #: fsync every file before its rename (GRASPCLI_FSYNC=1). Rename alone already
 #: makes writes atomic for readers and against the death of the process (even
 #: SIGKILL: the page cache survives it); fsync adds durability against power
 #: loss or an OS crash, at ~2 ms a file — 40 % of a small spec's run time.
 FSYNC = os.environ.get("GRASPCLI_FSYNC", "") not in ("", "0")
+
+
+#: Bytes mkstemp adds to a prefix: 8 random characters and ".tmp".
+_TEMP_TAIL = 12
+#: The usual NAME_MAX (ext4, xfs, btrfs, APFS, NTFS): the longest file name.
+NAME_MAX = 255
+
+
+def temp_prefix(name: str) -> str:
+    """``.NAME.`` for a temporary file beside ``NAME``, cut so that the whole temporary name fits NAME_MAX."""
+    room = NAME_MAX - _TEMP_TAIL - 2
+    raw = name.encode("utf-8", "surrogateescape")
+    if len(raw) > room:
+        name = raw[:room].decode("utf-8", "ignore")
+    return f".{name}."
 
 
 def write_atomic(path: str | Path, text: str | bytes) -> None:
@@ -33,7 +48,7 @@ def write_atomic(path: str | Path, text: str | bytes) -> None:
     """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    fd, tmp = tempfile.mkstemp(prefix=temp_prefix(path.name), suffix=".tmp", dir=path.parent)
     try:
         binary = isinstance(text, bytes)
         with (os.fdopen(fd, "wb") if binary else os.fdopen(fd, "w", encoding="utf-8", newline="")) as fh:
@@ -41,7 +56,7 @@ def write_atomic(path: str | Path, text: str | bytes) -> None:
             fh.flush()
             if FSYNC:
                 os.fsync(fh.fileno())
-        os.chmod(tmp, _MODE)
+        os.chmod(tmp, MODE)
         os.replace(tmp, path)
     except BaseException:
         try:
