@@ -10,7 +10,9 @@ folder: each holds the folder's lock *shared* and its own shard lock
 while a whole run, or the same shard twice, is refused.
 
 The lock dies with its process (the kernel drops it, even after SIGKILL), so
-there is never a stale lock to remove by hand. On NFS, Linux emulates
+there is never a stale lock to remove by hand; an exclusive holder removes its
+lock file when it ends (a taker checks that the file it locked is still the
+one at that path), the shared folder lock of shards stays. On NFS, Linux emulates
 ``flock`` with POSIX byte-range locks, which NFSv4 servers honour across
 machines; where ``fcntl`` is missing (Windows) runs are not locked.
 """
@@ -35,19 +37,37 @@ def lock_names(shard: Shard | None) -> list[tuple[str, bool]]:
 
 
 def _take(path: Path, shared: bool, what: str) -> int:
+    """Open and flock ``path``; retried when the file was removed (by its last holder) meanwhile."""
     import fcntl
 
-    fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o666)
-    try:
-        fcntl.flock(fd, (fcntl.LOCK_SH if shared else fcntl.LOCK_EX) | fcntl.LOCK_NB)
-    except BlockingIOError:
-        os.close(fd)
-        raise RunError(f"{path.parent}: another graspcli run is writing to this folder ({what}); "
-                       "wait for it to end or choose another -o") from None
-    except OSError:
-        os.close(fd)
-        raise
-    return fd
+    while True:
+        fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o666)
+        try:
+            fcntl.flock(fd, (fcntl.LOCK_SH if shared else fcntl.LOCK_EX) | fcntl.LOCK_NB)
+        except BlockingIOError:
+            os.close(fd)
+            raise RunError(f"{path.parent}: another graspcli run is writing to this folder ({what}); "
+                           "wait for it to end or choose another -o") from None
+        except OSError:
+            os.close(fd)
+            raise
+        try:
+            same = os.path.samestat(os.fstat(fd), os.stat(path))
+        except FileNotFoundError:
+            same = False
+        if same:
+            return fd
+        os.close(fd)  # we locked a file its holder had just removed: take the new one
+
+
+def _release(path: Path, fd: int, shared: bool) -> None:
+    """Drop the lock; an exclusive holder removes the file first (while still holding it), leaving no trace."""
+    if not shared:
+        try:
+            os.unlink(path)
+        except OSError:
+            pass
+    os.close(fd)  # closing the last descriptor drops the flock
 
 
 @contextmanager
@@ -63,15 +83,15 @@ def output_lock(out: str | Path, shard: Shard | None = None) -> Iterator[None]:
         out.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
         raise RunError(f"{out}: -o: cannot create the output folder: {exc.strerror or exc}") from None
-    fds: list[int] = []
+    held: list[tuple[Path, int, bool]] = []
     try:
         for name, shared in lock_names(shard):
             what = f"shard {shard}" if (shard is not None and not shared) else ("a whole run or a shard" if shard is None else "a whole run")
             try:
-                fds.append(_take(out / name, shared, what))
+                held.append((out / name, _take(out / name, shared, what), shared))
             except OSError as exc:  # a read-only folder, say: the lock file cannot be created
                 raise RunError(f"{out}: -o: folder is not writable: {exc.strerror or exc}") from None
         yield
     finally:
-        for fd in reversed(fds):
-            os.close(fd)  # closing the last descriptor drops the flock
+        for path, fd, shared in reversed(held):
+            _release(path, fd, shared)

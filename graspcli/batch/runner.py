@@ -520,6 +520,15 @@ class _SummaryStream:
             pass
 
 
+def _remove_leftovers(summary: Path) -> None:
+    """Remove the temporaries of this summary left by a killed run (this run holds the folder's lock for it)."""
+    for f in summary.parent.glob(f"{summary.name}.*.partial"):
+        try:
+            f.unlink()
+        except OSError:
+            pass
+
+
 def warm_up() -> None:
     """Import the compute stack (numpy, scipy, clarabel, the core) in a fresh worker.
 
@@ -708,7 +717,9 @@ def _run_batch(paths: list[str], options: RunOptions, on_outcome, client) -> Bat
         pos_of = {u.index: k for k, u in enumerate(mine)}
         outcomes: list[SpecOutcome | None] = [None] * len(mine)
         if writes:
-            stream = _SummaryStream(out / (f"summary.{shard.tag}.csv" if shard else "summary.csv"))
+            target = out / (f"summary.{shard.tag}.csv" if shard else "summary.csv")
+            _remove_leftovers(target)
+            stream = _SummaryStream(target)
         emitted = 0
 
         def finish(u: WorkUnit, o: SpecOutcome) -> None:
