@@ -194,8 +194,8 @@ def _with_warnings(outcome: SpecOutcome, texts: list[str]) -> SpecOutcome:
     return replace(outcome, lines=outcome.lines + (line,))
 
 
-def _load(path: str) -> tuple[object, tuple[str, ...]]:
-    """(spec, ()) or (None, problem lines): every failure to load is an input problem of this spec."""
+def _load(path: str, debug: bool = False) -> tuple[object, tuple[str, ...]]:
+    """(spec, ()) or (None, problem lines): every failure to load is an input problem of this spec (exit 2)."""
     from graspcli.spec import load_spec
 
     try:
@@ -203,7 +203,8 @@ def _load(path: str) -> tuple[object, tuple[str, ...]]:
     except SpecError as exc:
         return None, tuple(_bound(p.line()) for p in exc.problems)
     except Exception as exc:  # RecursionError, OverflowError, ...: the input is what could not be read
-        return None, (Problem(path, "", f"cannot load the spec: {_exc_text(exc)}").line(),)
+        tail = ("\n" + traceback.format_exc().rstrip()) if debug else ""
+        return None, (Problem(path, "", f"cannot load the spec: {_exc_text(exc)}{tail}").line(),)
 
 
 def _name_max(out: Path) -> int:
@@ -282,7 +283,7 @@ def _process_spec(path: str, options: RunOptions, evaluations: list | None, t0: 
         reused = _reuse(path, options)
         if reused is not None:
             return reused
-    spec, problems = _load(path)
+    spec, problems = _load(path, options.debug)
     if spec is None:
         return _invalid(path, None, problems, options, t0)
     lines = tuple(_bound(f"{path}: warning: {w}") for w in getattr(spec, "warnings", ()))
