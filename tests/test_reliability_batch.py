@@ -557,3 +557,20 @@ def test_resume_reuses_for_every_format(tmp_path, fmt):
     assert r.exit_code == 0, r.output
     assert r.output.count(": reused") == 3, r.output
     assert (out / "summary.csv").read_bytes() == before
+
+
+def test_outputs_a_run_no_longer_writes_are_removed(tmp_path):
+    (p,) = good(tmp_path / "specs", 1)
+    out = tmp_path / "out"
+    assert run_batch([p], RunOptions(out_dir=out)).exit_code == 0
+    rec = json.loads((out / "g000.run.json").read_text())
+    assert sorted(rec["outputs"]) == ["g000.report.json", "g000.run.json"]
+    # as if the last run had written a table that this one does not (a workspace scan since removed)
+    (out / "g000.workspace.csv").write_text("x\n")
+    rec["outputs"].append("g000.workspace.csv")
+    (out / "g000.run.json").write_text(json.dumps(rec))
+    (out / "g000.notes.csv").write_text("the user's\n")
+    assert run_batch([p], RunOptions(out_dir=out, formats=("csv",))).exit_code == 0
+    assert not (out / "g000.workspace.csv").exists()
+    assert (out / "g000.notes.csv").exists()
+    assert (out / "g000.report.json").exists() and (out / "g000.report.csv").exists()  # either format's report stays

@@ -127,26 +127,32 @@ def reusable(path: str, name: str, out_dir: Path, command: str, seed: int | None
     return rows
 
 
-def remove_stale(path: str, name: str, out_dir: Path) -> list[str]:
-    """Remove what a previous run wrote for this spec; return the file names removed.
+def remove_stale(path: str, name: str, out_dir: Path, rec: dict[str, Any] | None = None,
+                 keep: frozenset[str] = frozenset()) -> list[str]:
+    """Remove what a previous run wrote for this spec (but ``keep``); return the file names removed.
 
     Used when a spec fails validation: its last report would otherwise stay
     beside the new run's results and be read (rendered, snapshot-tested) as
-    current. Only files graspcli wrote for this very spec go: the run record
-    ``NAME.run.json`` must exist and name this spec path, and only the files
-    it lists (or, for older records, ``NAME`` with one of
-    :data:`OUTPUT_SUFFIXES`) are removed, the run record last.
+    current; and after a run, for the files the previous run wrote that this
+    one did not (a workspace table of a spec that now fails). Only files
+    graspcli wrote for this very spec go: the run record ``NAME.run.json``
+    (``rec``, read now when not given) must name this spec path, and only the
+    files it lists and ``NAME`` with one of :data:`OUTPUT_SUFFIXES` are
+    removed, the run record last.
     """
-    rec = run_record(out_dir, name)
+    if rec is None:
+        rec = run_record(out_dir, name)
     if rec is None or rec.get("spec") != path:
         return []
     listed = rec.get("outputs")
-    if not isinstance(listed, list):
-        listed = [name + s for s in OUTPUT_SUFFIXES]
+    listed = list(listed) if isinstance(listed, list) else []
+    listed += [name + s for s in OUTPUT_SUFFIXES if name + s not in listed]
     own = f"{name}.run.json"
     removed = []
     for base in [b for b in listed if b != own] + [own]:
         if not (isinstance(base, str) and base.startswith(name + ".") and os.sep not in base and "/" not in base):
+            continue
+        if base in keep:
             continue
         f = out_dir / base
         try:

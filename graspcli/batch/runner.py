@@ -317,7 +317,11 @@ def _process_spec(path: str, options: RunOptions, evaluations: list | None, t0: 
         state = "failed"
         rows, texts = _outputs(_failed_report(path, spec.name, spec.system, f"cannot write the report: {msg}"),
                                {}, None, spec.name, out, options.formats, state)
+    from graspcli.batch.resume import remove_stale, run_record
+
+    previous = run_record(out, spec.name)  # what the last run wrote for this spec
     files: list[str] = []
+    write_target = out / f"{spec.name}.run.json"
     try:
         for f, text in texts:
             write_target = f
@@ -327,6 +331,10 @@ def _process_spec(path: str, options: RunOptions, evaluations: list | None, t0: 
         outputs = [Path(f).name for f in files] + [write_target.name]
         _write(write_target, _dumps(_run_record(spec, options, time.perf_counter() - t0, outputs)))
         files.append(str(write_target))
+        if previous is not None:  # the last run's files this run did not write would pass for this run's
+            # (a report of the other --format stays: it may have been asked for in a run of its own)
+            keep = {*outputs, f"{spec.name}.report.json", f"{spec.name}.report.csv"}
+            remove_stale(path, spec.name, out, previous, keep=frozenset(keep))
     except Exception as exc:  # no space, file too large, read-only, ...: this spec fails, the rest go on
         msg = _exc_text(exc)
         lines = lines + (Problem(path, "", f"failed while writing {write_target.name}: {msg}").line(),)
