@@ -574,3 +574,39 @@ def test_outputs_a_run_no_longer_writes_are_removed(tmp_path):
     assert not (out / "g000.workspace.csv").exists()
     assert (out / "g000.notes.csv").exists()
     assert (out / "g000.report.json").exists() and (out / "g000.report.csv").exists()  # either format's report stays
+
+
+def test_outcomes_hold_no_rows_once_they_are_in_the_summary(tmp_path):
+    """Memory is bounded by the work in flight: a streamed outcome drops its summary rows."""
+    paths = good(tmp_path / "specs", 3)
+    res = run_batch(paths, RunOptions(out_dir=tmp_path / "out"))
+    assert res.exit_code == 0 and all(o.rows == () for o in res.outcomes)
+    assert len(summary(tmp_path / "out")) == 3
+
+
+def test_validate_a_spec_that_cannot_be_loaded_is_exit_2_one_line(tmp_path):
+    p = hostile(tmp_path / "specs")[0]
+    r = cli("validate", p)
+    assert r.returncode == 2 and "Traceback" not in r.stderr
+    (line,) = [ln for ln in r.stderr.splitlines() if ln.startswith(p)]
+    assert "cannot load the spec" in line or "mass" in line
+
+
+def test_a_summary_that_cannot_even_be_created_is_one_line(tmp_path, monkeypatch):
+    import tempfile
+
+    real = tempfile.mkstemp
+
+    def full(*a, prefix=None, **kw):
+        if prefix and prefix.startswith("summary.csv"):
+            raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
+        return real(*a, prefix=prefix, **kw)
+
+    monkeypatch.setattr(tempfile, "mkstemp", full)
+    paths = good(tmp_path / "specs", 2)
+    out = tmp_path / "out"
+    r = runner.invoke(app, ["analyze", *paths, "-o", str(out), "-q"])
+    assert r.exit_code == 1 and "Traceback" not in r.output
+    (line,) = r.output.strip().splitlines()
+    assert "summary.csv" in line and "No space left" in line
+    assert len(list(out.glob("*.report.json"))) == 2

@@ -462,6 +462,10 @@ def _reuse(path: str, options: RunOptions) -> SpecOutcome | None:
     return SpecOutcome(path, name, "ok", (), tuple(rows), tuple(files), reused=True)
 
 
+def _raise(exc: BaseException) -> None:
+    raise exc
+
+
 class _SummaryStream:
     """summary.csv written row by row in batch order as results arrive.
 
@@ -484,8 +488,13 @@ class _SummaryStream:
         self.cols = columns()
         self._write_csv = write_csv
         self.fh = None
-        path.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(prefix=f"{path.name}.", suffix=".partial", dir=path.parent)
+        self.partial: Path | None = None
+        try:
+            path.parent.mkdir(parents=True, exist_ok=True)
+            fd, tmp = tempfile.mkstemp(prefix=f"{path.name}.", suffix=".partial", dir=path.parent)
+        except OSError as exc:
+            self._guard(lambda: _raise(exc))
+            return
         self.partial = Path(tmp)
         self.fh = os.fdopen(fd, "w", encoding="utf-8", newline="")
         self._guard(lambda: os.chmod(tmp, MODE))
@@ -523,10 +532,11 @@ class _SummaryStream:
                 self.fh.close()
             except OSError:
                 pass
-        try:
-            os.unlink(self.partial)
-        except OSError:
-            pass
+        if self.partial is not None:
+            try:
+                os.unlink(self.partial)
+            except OSError:
+                pass
 
 
 def _remove_leftovers(summary: Path) -> None:
