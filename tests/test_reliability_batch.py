@@ -251,6 +251,8 @@ def test_a_killed_worker_costs_no_result(tmp_path):
     assert "Traceback" not in err and "BrokenProcessPool" not in err, err
     assert proc.returncode == 0, err
     assert [r["name"] for r in summary(out)] == [f"g{i:03d}" for i in range(60)]
+    pids = {json.loads(f.read_text())["pid"] for f in out.glob("*.run.json")}
+    assert pids - workers, "no spec ran in a fresh pool: the kill came too late to test anything"
 
 
 def test_a_unit_lost_twice_is_failed_and_the_rest_complete(tmp_path, monkeypatch):
@@ -307,17 +309,18 @@ def test_workers_die_with_their_parent(tmp_path, sig):
 
 
 @linux_only
-def test_sigterm_is_exit_143_clean_and_resumable(tmp_path):
+@pytest.mark.parametrize("sig,code", [(signal.SIGTERM, 143), (signal.SIGINT, 130)])
+def test_sigterm_is_exit_143_clean_and_resumable(tmp_path, sig, code):
     paths = good(tmp_path / "specs", 200)
     out = tmp_path / "out"
     proc = popen("analyze", *paths, "-o", out, "-j", "2", "-q")
     try:
         assert wait_for(lambda: len(list(out.glob("*.report.json"))) >= 5, 60)
-        proc.send_signal(signal.SIGTERM)
+        proc.send_signal(sig)
         _, err = proc.communicate(timeout=30)
     finally:
         proc.kill()
-    assert proc.returncode == 143, err
+    assert proc.returncode == code, err
     assert "Traceback" not in err and len(err.strip().splitlines()) == 1 and "--resume" in err, err
     assert not (out / "summary.csv").exists()
     assert not list(out.glob(".*.tmp"))  # workers stopped cleanly: no temporary files left

@@ -52,6 +52,8 @@ def _set_parent_death_signal(sig: int) -> bool:
 def _parent_gone(parent: int, ppid: int) -> bool:
     if os.getppid() != ppid:
         return True
+    if os.name == "nt":  # os.kill would terminate the process there, not probe it
+        return False
     try:
         os.kill(parent, 0)
     except ProcessLookupError:
@@ -69,7 +71,7 @@ def _watchdog(parent: int, ppid: int) -> None:
         time.sleep(WATCHDOG_SECONDS)
     os.kill(os.getpid(), signal.SIGTERM)
     time.sleep(STOP_GRACE_SECONDS)
-    os._exit(128 + signal.SIGKILL)
+    os._exit(137)  # as if killed (128 + SIGKILL)
 
 
 def worker_init(parent: int, warm: Callable | None = None) -> None:
