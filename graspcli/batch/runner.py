@@ -448,6 +448,10 @@ def _reuse(path: str, options: RunOptions) -> SpecOutcome | None:
     from graspcli.batch.resume import reusable
     from graspcli.batch.units import spec_name
 
+    from graspcli.batch.resume import is_regular
+
+    if not is_regular(path):  # a FIFO or a device: never opened here (loading says what is wrong)
+        return None
     try:
         name = spec_name(path)
         if name is None:
