@@ -306,6 +306,10 @@ CHART_SINGULAR_RTOL = 1e-12
 #: sentence of explanation whole.
 ERROR_MESSAGE_CHARS = 500
 
+#: The longest file name [bytes] where the file system does not say
+#: (pathconf PC_NAME_MAX): 255 on ext4, xfs, btrfs, APFS, NTFS.
+FILE_NAME_BYTES = 255
+
 #: Bytes of a file name kept free for what graspcli appends to a report
 #: name (".workspace.csv" is the longest today, 14 bytes; the rest is room
 #: for new tables). A name longer than the folder's NAME_MAX minus this is

@@ -119,6 +119,9 @@ def mixed(tmp_path_factory):
     return d, paths
 
 
+_REFERENCE: list = []  # the serial run's outcomes, for the other engines to match
+
+
 def _states(res) -> list[tuple[str, str]]:
     return [(Path(o.path).name, o.state) for o in res.outcomes]
 
@@ -142,9 +145,13 @@ def test_a_bad_spec_never_fails_its_neighbours(mixed, engine, jobs):
         assert not any("worker failed" in line for line in o.lines), o.lines
     rows = summary(out)
     assert {r["name"] for r in rows} >= {f"g{i:03d}" for i in range(3)} | {f"h{i:03d}" for i in range(4)}
-    # identical for every engine (the serial run is the reference)
+    # identical for every engine (the serial run is the reference): states, lines, summary
+    seen = [(Path(o.path).name, o.state, o.lines) for o in res.outcomes]
     ref = d / "out-local-1"
-    if out != ref and ref.exists():
+    if out == ref:
+        _REFERENCE[:] = seen
+    elif _REFERENCE:
+        assert seen == [(n, s, tuple(ln.replace(str(ref), str(out)) for ln in lines)) for n, s, lines in _REFERENCE]
         assert (out / "summary.csv").read_bytes() == (ref / "summary.csv").read_bytes()
 
 
@@ -613,3 +620,11 @@ def test_a_summary_that_cannot_even_be_created_is_one_line(tmp_path, monkeypatch
     (line,) = r.output.strip().splitlines()
     assert "summary.csv" in line and "No space left" in line
     assert len(list(out.glob("*.report.json"))) == 2
+
+
+def test_atomic_writes_to_the_longest_file_names(tmp_path):
+    from graspcli.report import write_atomic
+
+    target = tmp_path / ("n" * 250 + ".json")  # 255 bytes: its temporary name must be cut, not fail
+    write_atomic(target, "{}\n")
+    assert target.read_text() == "{}\n" and [p.name for p in tmp_path.iterdir()] == [target.name]

@@ -161,6 +161,10 @@ def _exc_text(exc: BaseException) -> str:
     """``Type: message`` of an unexpected exception (a graspcli error: its message only), one bounded line."""
     if isinstance(exc, GraspcliError):
         return _bound(str(exc))
+    if isinstance(exc, RecursionError):  # its text names wherever the stack ran out: the same words every time
+        return "RecursionError: nested too deeply (Python's recursion limit)"
+    if isinstance(exc, MemoryError):
+        return "MemoryError: out of memory"
     if isinstance(exc, OSError) and exc.strerror:
         where = f": {Path(exc.filename).name}" if exc.filename else ""
         return _bound(f"{type(exc).__name__}: [Errno {exc.errno}] {exc.strerror}{where}")
@@ -209,7 +213,7 @@ def _load(path: str, debug: bool = False) -> tuple[object, tuple[str, ...]]:
 
 def _name_max(out: Path) -> int:
     """The longest file name (bytes) in the output folder (or the nearest existing parent)."""
-    from graspcli.report.atomic import NAME_MAX
+    from graspcli.tol import FILE_NAME_BYTES
 
     for d in (out, *out.parents):
         try:
@@ -217,7 +221,7 @@ def _name_max(out: Path) -> int:
         except (OSError, ValueError, AttributeError):
             if d.exists():
                 break
-    return NAME_MAX
+    return FILE_NAME_BYTES
 
 
 def _name_problem(path: str, name: str, out: Path) -> str | None:

@@ -25,13 +25,13 @@ FSYNC = os.environ.get("GRASPCLI_FSYNC", "") not in ("", "0")
 
 #: Bytes mkstemp adds to a prefix: 8 random characters and ".tmp".
 _TEMP_TAIL = 12
-#: The usual NAME_MAX (ext4, xfs, btrfs, APFS, NTFS): the longest file name.
-NAME_MAX = 255
 
 
 def temp_prefix(name: str) -> str:
-    """``.NAME.`` for a temporary file beside ``NAME``, cut so that the whole temporary name fits NAME_MAX."""
-    room = NAME_MAX - _TEMP_TAIL - 2
+    """``.NAME.`` for a temporary file beside ``NAME``, cut so that the whole temporary name fits a file name."""
+    from graspcli.tol import FILE_NAME_BYTES
+
+    room = FILE_NAME_BYTES - _TEMP_TAIL - 2
     raw = name.encode("utf-8", "surrogateescape")
     if len(raw) > room:
         name = raw[:room].decode("utf-8", "ignore")
