@@ -300,6 +300,11 @@ CHART_SINGULAR_RTOL = 1e-12
 
 # -- seams: batch runs (workers, signals, output folders) -------------------
 
+#: Largest run record or previous report that ``--resume`` reads back [bytes]:
+#: far above any report graspcli writes (a 10,000-grasp report is ~50 MB), low
+#: enough that a record swapped for a huge file cannot exhaust memory.
+MAX_RECORD_BYTES = 1 << 30
+
 #: Longest message of one problem on stderr [characters]: an exception's
 #: text can hold a whole input (a 600-byte alias bomb, a 1 MB scalar); past
 #: this it is cut and ends in "...". 500 keeps a path, a field and a

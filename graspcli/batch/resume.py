@@ -20,7 +20,10 @@ from pathlib import Path
 from typing import Any
 
 from graspcli import __version__
+from graspcli.errors import SpecError
 from graspcli.spec.meshes import file_sha256 as file_digest
+from graspcli.spec.yamlio import read_spec_bytes
+from graspcli.tol import MAX_RECORD_BYTES
 
 #: Suffixes (after ``NAME``) of the files a run writes for one spec, for run
 #: records older than the ``outputs`` list.
@@ -50,17 +53,10 @@ def is_regular(path: str | Path) -> bool:
 
 
 def _read_text(path: Path) -> str | None:
-    """The text of a regular file, or None (missing, not regular, unreadable)."""
-    if not is_regular(path):
-        return None
+    """The text of a regular file, or None (missing, not regular, too large, unreadable)."""
     try:
-        # O_NONBLOCK: should the file be swapped for a FIFO after the check, open never blocks
-        fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))
-        with os.fdopen(fd, "rb") as fh:
-            if not stat.S_ISREG(os.fstat(fh.fileno()).st_mode):
-                return None
-            return fh.read().decode("utf-8")
-    except (OSError, UnicodeDecodeError):
+        return read_spec_bytes(path, limit=MAX_RECORD_BYTES).decode("utf-8")
+    except (SpecError, UnicodeDecodeError):
         return None
 
 
