@@ -304,6 +304,18 @@ CHART_SINGULAR_RTOL = 1e-12
 
 # -- seams: numbers (cone checks scaled to the problem, size guards) ---------
 
+#: Absolute floor of a force-feasibility tolerance [N]. A cone, bound or
+#: balance check of a force solution accepts excursions up to
+#: max(FORCE_ABS_FLOOR, CONE_FEAS_TOL · force scale), the force scale being
+#: the largest of |w_ext| (torques over λ), the finite force bounds and |x|
+#: (``ForceProgram.feasibility_tolerance``). clarabel's residuals are
+#: bounded by SOLVER_TOL·max(1, ‖data‖), so on a problem whose data are all
+#: below 1 N (a zero load above all) its errors are absolute, ~1e-11 N;
+#: 1e-9 N keeps a factor 100 above that and is far below any force a grasp
+#: resolves. A tolerance relative to the solution alone collapses to 0 at
+#: zero load and calls rounding (depth −1.5e-24 N) a failure.
+FORCE_ABS_FLOOR = 1e-9
+
 # -- seams: meshes (units, pieces, inward normals) ---------------------------
 
 # -- seams: grippers (mimic joints, opening, approach) -----------------------

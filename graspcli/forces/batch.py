@@ -20,9 +20,9 @@ import numpy as np
 from graspcli.errors import SolverError
 from graspcli.forces.lmi import LORENTZ_J, build_lmi_model
 from graspcli.forces.program import LMI_OBJECTIVES, ForceProgram
-from graspcli.forces.solution import ForceSolution
+from graspcli.forces.solution import ForceSolution, zero_solution
 from graspcli.forces.solvers.clarabel_ import infeasible_solution
-from graspcli.tol import CONE_FEAS_TOL, GFO_MAXIT, RANK_RTOL
+from graspcli.tol import GFO_MAXIT, RANK_RTOL
 
 #: Householder QR of Gᵀ is trusted when min |R_jj| / max |R_jj| exceeds this;
 #: below it (near rank deficiency, where unpivoted QR can misjudge the rank)
@@ -314,7 +314,7 @@ def solution_from(R: Reduced, b: int, method: str, y: np.ndarray, status: int, i
     if status != 0:
         return _failed(program, method, f"{method} {_WHY.get(status, 'failed')} after {iterations} iterations", iterations)
     # LMI objectives are finite only strictly inside; SOCP optima lie on the boundary, up to rounding
-    floor = 0.0 if program.objective in LMI_OBJECTIVES else -CONE_FEAS_TOL * max(float(np.mean(np.abs(x[program.system.normal_indices]))), 1e-300)
+    floor = 0.0 if program.objective in LMI_OBJECTIVES else -program.feasibility_tolerance(x)
     if not lam > floor:
         return _failed(program, method, f"{method} left the cones (λmin(P) = {lam:.3g})", iterations)
     value = program.value(x)
@@ -410,11 +410,14 @@ def solve_batch(programs: Sequence[ForceProgram], method: str | None = None) -> 
         raise SolverError(f"method {method!r} has no batched kernel; available: {', '.join(KERNEL_MODULES)}")
     programs = list(programs)
     groups: dict[tuple, list[int]] = {}
+    results: list[ForceSolution | None] = [None] * len(programs)
     for i, p in enumerate(programs):
         if p.objective not in SOLVERS[method][2]:
             raise SolverError(f"method {method!r} does not solve objective {p.objective!r} (it solves {', '.join(SOLVERS[method][2])})")
+        if p.zero_is_optimal():  # no load: x = 0 exactly (an interior-point method only approaches it)
+            results[i] = zero_solution(p, method)
+            continue
         groups.setdefault(shape_key(p), []).append(i)
-    results: list[ForceSolution | None] = [None] * len(programs)
     for idx in groups.values():
         group = [programs[i] for i in idx]
         try:

@@ -124,6 +124,42 @@ class ForceProgram:
         x0, *_ = np.linalg.lstsq(Gr, sysm.row_scale * self.target, rcond=None)
         return x0
 
+    def force_scale(self, x: ArrayLike | None = None) -> float:
+        """The problem's force scale [N]: the largest of |w_ext| (torques over λ),
+        the finite normal-force and force-norm bounds and, when given, |x|
+        (moments over λ). 0 for an unloaded, unbounded problem at x = 0.
+        """
+        sysm = self.system
+        parts = [np.abs(sysm.row_scale * sysm.external_wrench), self.fn_min, self.fn_max[np.isfinite(self.fn_max)]]
+        if self.force_max is not None:
+            parts.append(self.force_max[np.isfinite(self.force_max)])
+        if x is not None:
+            parts.append(np.abs(np.asarray(x, dtype=float) / sysm.col_scale))
+        return float(max((float(np.max(p, initial=0.0)) for p in parts), default=0.0))
+
+    def feasibility_tolerance(self, x: ArrayLike | None = None) -> float:
+        """How far [N] a solution may stray outside a cone or bound and still count as on it.
+
+        ``max(FORCE_ABS_FLOOR, CONE_FEAS_TOL · force_scale(x))``: relative to
+        the problem's forces, with an absolute floor at the solvers' accuracy
+        so that a zero load (whose exact answer is x = 0) is not judged by a
+        tolerance of 0.
+        """
+        from graspcli.tol import CONE_FEAS_TOL, FORCE_ABS_FLOOR
+
+        return max(FORCE_ABS_FLOOR, CONE_FEAS_TOL * self.force_scale(x))
+
+    def zero_is_optimal(self) -> bool:
+        """True when x = 0 is admissible and optimal: no load, no lower bound on any
+        normal force, every linear limit satisfied at 0, and an objective that
+        is ≥ 0 with value 0 there (Σ fn, max fn, Σ‖x_i‖²).
+        """
+        if self.objective not in ("min_normal_sum", "min_max_normal", "min_norm"):
+            return False
+        if np.any(self.system.external_wrench != 0.0) or np.any(self.fn_min != 0.0):
+            return False
+        return self.ineq_b is None or bool(np.all(self.ineq_b >= 0.0))
+
     @property
     def p_rows(self) -> int:
         """p̄, the number of rows of P (the size of the weight matrices)."""

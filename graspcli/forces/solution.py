@@ -53,6 +53,12 @@ class ForceSolution:
         return self.status == "optimal"
 
 
+def zero_solution(program, method: str) -> ForceSolution:
+    """The exact optimum x = 0 of a program with ``program.zero_is_optimal()`` (no load, no lower bounds)."""
+    x = np.zeros(program.system.m)
+    return ForceSolution(program.objective, method, "optimal", value=program.value(x), x=x, residual=0.0)
+
+
 def forces_block(system: WrenchSystem, sol: ForceSolution) -> dict:
     """The report's ``forces`` block (contract §4) for one solution."""
     out: dict = {"objective": sol.objective, "method": sol.method, "status": sol.status, "value": sol.value}

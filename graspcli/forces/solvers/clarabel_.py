@@ -18,8 +18,7 @@ from graspcli.closure.certificates import verify_farkas_wrench
 from graspcli.conic import ConicBuilder, solve_conic
 from graspcli.contact.cones import cone_depth
 from graspcli.forces.program import ForceProgram
-from graspcli.forces.solution import ForceSolution
-from graspcli.tol import CONE_FEAS_TOL
+from graspcli.forces.solution import ForceSolution, zero_solution
 from graspcli.wrench.cones import add_dual_cone, add_primal_cone
 
 METHOD = "clarabel"
@@ -127,9 +126,9 @@ def _min_depth(program: ForceProgram, x: np.ndarray) -> float:
     return min(cone_depth(c, xi) for c, xi in zip(sysm.contacts, sysm.blocks(x)))
 
 
-def _admissible(program: ForceProgram, x: np.ndarray, scale: float) -> bool:
-    """x within every cone, bound and limit up to rounding (relative to ``scale`` [N])."""
-    tol = CONE_FEAS_TOL * scale
+def _admissible(program: ForceProgram, x: np.ndarray) -> bool:
+    """x within every cone, bound and limit up to rounding (``program.feasibility_tolerance(x)``)."""
+    tol = program.feasibility_tolerance(x)
     fn = x[program.system.normal_indices]
     if _min_depth(program, x) < -tol or np.any(fn > program.fn_max + tol) or np.any(fn < program.fn_min - tol):
         return False
@@ -152,8 +151,7 @@ def polish(program: ForceProgram, x: np.ndarray) -> np.ndarray:
     r = Gr @ x - sysm.row_scale * program.target
     dx, *_ = np.linalg.lstsq(Gr, r, rcond=None)
     x2 = x - dx
-    scale = max(float(np.mean(np.abs(x[sysm.normal_indices]))), 1e-300)
-    if sysm.residual(x2) < sysm.residual(x) and _admissible(program, x2, scale):
+    if sysm.residual(x2) < sysm.residual(x) and _admissible(program, x2):
         return x2
     return x
 
@@ -261,6 +259,8 @@ def infeasible_solution(program: ForceProgram, method: str, iterations: int = 0,
 def solve(program: ForceProgram) -> ForceSolution:
     """Solve a force program with clarabel; never raises on numerical trouble."""
     sysm = program.system
+    if program.zero_is_optimal():  # no load: x = 0 is admissible and the objective's minimum, exactly
+        return zero_solution(program, METHOD)
     try:
         conic = build_logdet_conic(program) if program.objective == "analytic_center" else build_conic(program)
     except ValueError as exc:  # a soft-linear contact or a banded limit in an LMI objective
@@ -268,11 +268,11 @@ def solve(program: ForceProgram) -> ForceSolution:
     sol = solve_conic(conic)
     if sol.status == "solved" and sol.z is not None:
         x = polish(program, sol.z[: sysm.m].copy())
-        scale = max(float(np.mean(np.abs(x[sysm.normal_indices]))), 1e-300)
-        if not _admissible(program, x, scale):
+        if not _admissible(program, x):
             return ForceSolution(
                 program.objective, METHOD, "failed", iterations=sol.iterations,
-                message=f"clarabel returned a point outside the cones (depth {_min_depth(program, x):.3g} N)",
+                message=f"clarabel returned a point outside the cones (depth {_min_depth(program, x):.3g} N, "
+                        f"tolerance {program.feasibility_tolerance(x):.3g} N)",
             )
         return ForceSolution(
             program.objective, METHOD, "optimal", value=program.value(x), x=x,

@@ -33,7 +33,7 @@ from graspcli.contact.models import ContactModel
 from graspcli.errors import SolverError
 from graspcli.forces.program import ForceProgram
 from graspcli.forces.solution import ForceSolution
-from graspcli.tol import BALANCE_RTOL, CONE_FEAS_TOL, RANK_RTOL
+from graspcli.tol import BALANCE_RTOL, CONE_FEAS_TOL, FORCE_ABS_FLOOR, RANK_RTOL
 from graspcli.typed import ArrayLike, FloatArray, frozen
 
 METHOD = "closed_form"
@@ -107,7 +107,7 @@ def closed_form_tensions(
     sv = np.linalg.svd(Gr, compute_uv=False)
     rank = int(np.sum(sv > RANK_RTOL * sv[0])) if sv.size and sv[0] > 0 else 0
     tm = 0.5 * (lo + hi)
-    tol = CONE_FEAS_TOL * max(float(np.mean(np.abs(tm))), 1e-300)
+    tol = max(FORCE_ABS_FLOOR, CONE_FEAS_TOL * float(np.mean(np.abs(tm))))  # zero bounds: the solvers' absolute accuracy
     norm_G = float(sv[0]) if sv.size else 0.0
 
     t = tm.copy()

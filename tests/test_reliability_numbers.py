@@ -1,0 +1,92 @@
+"""Numbers at the seams: tolerances scaled to the problem, size guards, certified optima."""
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from graspcli.contact import Contact
+from graspcli.forces import build_force_program, forces_block, solve
+from graspcli.forces.solvers.clarabel_ import _admissible
+from graspcli.tol import CONE_FEAS_TOL, FORCE_ABS_FLOOR
+from graspcli.wrench import WrenchSystem
+
+from conftest import ROOT, box_contacts
+
+
+def _box(load) -> WrenchSystem:
+    return WrenchSystem(box_contacts(), np.asarray(load, dtype=float), np.zeros(3), 0.05)
+
+
+# -- zero load (issue item 14) ------------------------------------------------
+
+@pytest.mark.parametrize("objective", ["min_normal_sum", "min_max_normal", "min_norm"])
+@pytest.mark.parametrize("closed", [True, False])
+def test_zero_load_is_optimal_with_zero_forces(objective, closed):
+    contacts = box_contacts() if closed else box_contacts()[:2]  # two opposed point contacts: not force closure
+    sysm = WrenchSystem(contacts, np.zeros(6), np.zeros(3), 0.05)
+    sol = solve(build_force_program(sysm, objective))
+    assert sol.status == "optimal", sol.message
+    assert sol.value == 0.0 and sol.residual == 0.0
+    block = forces_block(sysm, sol)
+    assert block["normal_forces"] == [0.0] * len(contacts)
+    assert block["friction_use"] == [0.0] * len(contacts)
+
+
+def test_zero_load_with_a_lower_bound_is_solved_not_shortcut():
+    sysm = _box(np.zeros(6))
+    sol = solve(build_force_program(sysm, "min_normal_sum", fn_min=1.0))
+    assert sol.status == "optimal" and sol.iterations > 0
+    assert np.all(sol.x[sysm.normal_indices] >= 1.0 - 1e-7)
+
+
+def test_cone_tolerance_has_an_absolute_floor_and_scales_with_the_problem():
+    unloaded = build_force_program(_box(np.zeros(6)), "min_normal_sum")
+    assert unloaded.feasibility_tolerance(np.zeros(12)) == FORCE_ABS_FLOOR
+    heavy = build_force_program(_box([0, 0, -1e4, 0, 0, 0]), "min_normal_sum")
+    assert heavy.feasibility_tolerance() == pytest.approx(CONE_FEAS_TOL * 1e4)
+    bounded = build_force_program(_box(np.zeros(6)), "min_normal_sum", fn_max=200.0)
+    assert bounded.feasibility_tolerance() == pytest.approx(CONE_FEAS_TOL * 200.0)
+    # rounding-level excursion at zero load (the depth clarabel returned: -1.54e-24 N) is on the cone
+    x = np.zeros(12)
+    x[0] = 1.54e-24  # tangential force with fn = 0 on contact 0
+    assert _admissible(unloaded, x)
+    # a real excursion is not, at any scale
+    x[0] = 1e-3
+    assert not _admissible(unloaded, x)
+    y = np.zeros(12)
+    y[0], y[2] = 1.0, 1.0  # |ft| = 1 > mu fn = 0.3: depth -0.7 N
+    assert not _admissible(heavy, y * 1e4) and not _admissible(heavy, y)
+
+
+def test_tiny_load_is_solved_to_a_tolerance_above_zero():
+    """A load of 1e-14 N: clarabel's absolute accuracy (1e-11 N) is above the load itself."""
+    sysm = _box([0, 0, -1e-14, 0, 0, 0])
+    sol = solve(build_force_program(sysm, "min_normal_sum"))
+    assert sol.status == "optimal", sol.message
+    assert abs(sol.value) < 1e-9
+
+
+def test_ellipsoid_synthesis_spec_reports_optimal_zero_forces(tmp_path):
+    out = tmp_path / "out"
+    run = subprocess.run([sys.executable, "-m", "graspcli", "analyze", str(ROOT / "specs/sampling/ellipsoid-synthesis.yaml"),
+                          "-o", str(out), "-q"], capture_output=True, text=True, cwd=ROOT)
+    assert run.returncode == 0, run.stderr
+    report = json.loads((out / "ellipsoid-synthesis.report.json").read_text())
+    for g in report["grasps"]:
+        assert g["forces"]["status"] == "optimal"
+        assert g["forces"]["value"] == 0.0
+        assert g["forces"]["normal_forces"] == [0.0, 0.0, 0.0]
+
+
+def test_batched_zero_load_is_exactly_zero():
+    from graspcli.forces.batch import solve_batch
+
+    sysm = _box(np.zeros(6))
+    loaded = _box([0, 0, -2.943, 0, 0, 0])
+    sols = solve_batch([build_force_program(sysm, "min_norm"), build_force_program(loaded, "min_norm")])
+    assert sols[0].status == "optimal" and sols[0].value == 0.0 and not sols[0].extra
+    assert sols[1].status == "optimal" and sols[1].value > 0.0
