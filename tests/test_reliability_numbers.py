@@ -90,3 +90,60 @@ def test_batched_zero_load_is_exactly_zero():
     sols = solve_batch([build_force_program(sysm, "min_norm"), build_force_program(loaded, "min_norm")])
     assert sols[0].status == "optimal" and sols[0].value == 0.0 and not sols[0].extra
     assert sols[1].status == "optimal" and sols[1].value > 0.0
+
+
+# -- size guards in Python integers (issue item 10) -----------------------------
+
+def _many_contacts(k: int, model: str = "point", seed: int = 1) -> WrenchSystem:
+    rng = np.random.default_rng(seed)
+    d = rng.normal(size=(k, 3))
+    d /= np.linalg.norm(d, axis=1, keepdims=True)
+    cs = tuple(Contact(0.05 * x, -x, model, 0.5, 0.01) for x in d)
+    return WrenchSystem(cs, np.zeros(6), np.zeros(3), 0.05)
+
+
+def test_tile_count_is_exact_beyond_int64():
+    from graspcli.quality.minkowski import face_counts, tile_count
+    from graspcli.quality.wrench_space import linf_polytopes
+
+    sysm = _many_contacts(30)
+    polys = linf_polytopes(sysm, 8)
+    counts = face_counts(polys[0])
+    assert counts == [9, 16, 9, 1]  # a pyramid over an octagon: vertices, edges, facets, itself
+    # every contact is the same pyramid: coefficient of z^6 in (9 + 16 z + 9 z² + z³)^30, by brute force
+    coeffs = [1]
+    for _ in range(30):
+        coeffs = [sum(coeffs[i] * [9, 16, 9, 1][j - i] for i in range(len(coeffs)) if 0 <= j - i <= 3) for j in range(len(coeffs) + 3)]
+    expected = coeffs[6]
+    assert expected > 2**63 and tile_count(polys, 6) == expected
+
+
+@pytest.mark.parametrize("k, model", [(30, "point"), (200, "point"), (30, "soft")])
+def test_volume_linf_declines_quickly_on_many_contacts(k, model):
+    import time
+
+    from graspcli.quality import evaluate
+    from graspcli.quality.context import QualityContext
+
+    sysm = _many_contacts(k, model)
+    t0 = time.perf_counter()
+    ctx = QualityContext(sysm, cone_edges=8)
+    values = evaluate(["volume_linf"], ctx)
+    assert values["volume_linf"] is None
+    assert time.perf_counter() - t0 < 10.0
+    ev = ctx.evidence()["volume_linf"]
+    assert ev["status"] == "declined" and ev["face_tuples"] > ev["limit"]
+    json.dumps(ev, allow_nan=False)  # a JSON number, however large the count
+
+
+def test_workspace_grid_guard_does_not_wrap(tmp_path):
+    spec = (ROOT / "specs/planar-four-cable.yaml").read_text()
+    import yaml
+
+    raw = yaml.safe_load(spec)
+    raw["workspace"] = {"grid": {"x": [-0.1, 0.1, 2**31], "y": [-0.1, 0.1, 2**33]}}  # 2^64 positions: 0 in int64
+    p = tmp_path / "huge-grid.yaml"
+    p.write_text(yaml.safe_dump(raw))
+    run = subprocess.run([sys.executable, "-m", "graspcli", "validate", str(p)], capture_output=True, text=True, cwd=ROOT)
+    assert run.returncode == 2, run.stderr
+    assert "workspace.grid" in run.stderr and "exceed the limit" in run.stderr

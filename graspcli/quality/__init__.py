@@ -40,9 +40,11 @@ def _volume_linf(ctx: QualityContext) -> float | None:
         from graspcli.quality.minkowski import tile_count
 
         polytopes = wrench_space.linf_polytopes(ctx.system, ctx.cone_edges)
+        count = tile_count(polytopes, ctx.system.p)  # exact Python integer, any size
         ctx.evidence()["volume_linf"] = {
             "status": "declined",
-            "face_tuples": tile_count(polytopes, ctx.system.p),
+            # beyond 2^53 a JSON number is a float anyway; beyond 1e300 it is reported as 1e300 (a lower bound)
+            "face_tuples": count if count < 2**53 else float(min(count, 10**300)),
             "limit": wrench_space.VOLUME_LINF_MAX_TUPLES,
         }
     return v

@@ -24,6 +24,7 @@ same matrix decides solvability and gives the volume.
 from __future__ import annotations
 
 import itertools
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -151,13 +152,32 @@ def _tables(G: FloatArray, V: FloatArray, psi: FloatArray) -> dict[int, _FaceTab
     return out
 
 
+def face_counts(V: FloatArray) -> list[int]:
+    """Number of faces of conv(V) of each dimension 0 … m (V (n, m) full-dimensional)."""
+    faces = polytope_faces_cache(V)
+    return [sum(1 for f in faces if f.dim == d) for d in range(V.shape[1] + 1)]
+
+
 def tile_count(polytopes: list[FloatArray], p: int) -> int:
-    """How many face tuples :func:`minkowski_volume` solves (its cost is ~5 µs each)."""
-    counts = []
+    """How many face tuples :func:`minkowski_volume` solves (its cost is ~5 µs each).
+
+    The count is Σ over compositions d_1 + … + d_k = p of Π_i (faces of C_i of
+    dimension d_i): the coefficient of z^p in Π_i Σ_d faces_i(d)·z^d. It is
+    multiplied out as polynomials truncated at degree p, in Python integers
+    (O(k·p²) operations, exact at any size: 30 point contacts give ~10¹³
+    tuples, far beyond int64 products of a per-composition sum, and 200
+    contacts ~10¹⁸ compositions to enumerate).
+    """
+    poly = [1] + [0] * p
     for V in polytopes:
-        faces = polytope_faces_cache(V)
-        counts.append([sum(1 for f in faces if f.dim == d) for d in range(V.shape[1] + 1)])
-    return int(sum(np.prod([c[d] for c, d in zip(counts, comp)]) for comp in _compositions(p, [V.shape[1] for V in polytopes])))
+        counts = face_counts(V)
+        out = [0] * (p + 1)
+        for i, a in enumerate(poly):
+            if a:
+                for d, c in enumerate(counts[: p + 1 - i]):
+                    out[i + d] += a * c
+        poly = out
+    return int(poly[p])
 
 
 def minkowski_volume(maps: list[FloatArray], polytopes: list[FloatArray]) -> float:
@@ -173,8 +193,8 @@ def minkowski_volume(maps: list[FloatArray], polytopes: list[FloatArray]) -> flo
     for comp in _compositions(p, [V.shape[1] for V in polytopes]):
         if any(d not in t for t, d in zip(tables, comp)):
             continue
-        sizes = [t[d].volume.size for t, d in zip(tables, comp)]
-        count = int(np.prod(sizes))
+        sizes = [int(t[d].volume.size) for t, d in zip(tables, comp)]
+        count = math.prod(sizes)  # Python integers: no int64 overflow
         for start in range(0, count, BATCH):
             chunk = np.array(np.unravel_index(np.arange(start, min(start + BATCH, count)), sizes)).T  # (T, k)
             total += _tiles_volume(maps, polytopes, lifts, [t[d] for t, d in zip(tables, comp)], comp, chunk)

@@ -7,6 +7,7 @@ world frame.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Annotated, Any
@@ -199,7 +200,7 @@ def _workspace(ws: WorkspaceModel | None, planar: bool, position, path: str, pro
         problems.append(Problem(path, "workspace.grid", f"expected at least one axis of {', '.join(axes)}"))
         return None
     out = tuple(g if g is not None else (float(position[i]), float(position[i]), 1) for i, g in enumerate(given))
-    total = int(np.prod([n for _, _, n in out]))
+    total = math.prod(int(n) for _, _, n in out)  # Python integers: an int64 product wraps (2^21·2^21·2^22 → 0)
     if total > MAX_WORKSPACE_POINTS:
         problems.append(Problem(path, "workspace.grid", f"{total} positions exceed the limit of {MAX_WORKSPACE_POINTS}"))
         return None
