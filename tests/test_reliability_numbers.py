@@ -70,16 +70,51 @@ def test_tiny_load_is_solved_to_a_tolerance_above_zero():
     assert abs(sol.value) < 1e-9
 
 
-def test_ellipsoid_synthesis_spec_reports_optimal_zero_forces(tmp_path):
-    out = tmp_path / "out"
+@pytest.fixture(scope="module")
+def synthesis_out(tmp_path_factory):
+    """specs/sampling/ellipsoid-synthesis.yaml analysed (no mass: zero load) and rendered."""
+    out = tmp_path_factory.mktemp("synthesis")
     run = subprocess.run([sys.executable, "-m", "graspcli", "analyze", str(ROOT / "specs/sampling/ellipsoid-synthesis.yaml"),
                           "-o", str(out), "-q"], capture_output=True, text=True, cwd=ROOT)
     assert run.returncode == 0, run.stderr
-    report = json.loads((out / "ellipsoid-synthesis.report.json").read_text())
+    return out
+
+
+def test_ellipsoid_synthesis_spec_reports_optimal_zero_forces(synthesis_out):
+    report = json.loads((synthesis_out / "ellipsoid-synthesis.report.json").read_text())
     for g in report["grasps"]:
         assert g["forces"]["status"] == "optimal"
         assert g["forces"]["value"] == 0.0
         assert g["forces"]["normal_forces"] == [0.0, 0.0, 0.0]
+
+
+def test_synthesis_pictures_and_page_show_the_synthesized_grasp_as_the_result(synthesis_out):
+    pytest.importorskip("matplotlib")
+    import re
+
+    from graspcli.render import RenderOptions, render_paths
+    from graspcli.render.batch import grasp_title
+    from graspcli.render.grasp import grasp_caption, grasp_geometry
+    from graspcli.render.html import index_html
+    from graspcli.render.scene import open_context, object_geometry, result_index
+
+    path = synthesis_out / "ellipsoid-synthesis.report.json"
+    report = json.loads(path.read_text())
+    assert [g["role"] for g in report["grasps"]] == ["start", "synthesized"]
+    assert result_index(report) == 1
+    ctx = open_context(path)
+    g1 = report["grasps"][1]
+    lines = grasp_caption(report, g1, grasp_geometry(report, g1, object_geometry(ctx), [None] * 3), 2)
+    assert "grasp 1 (synthesized, from the start grasp 0)" in lines[0] and "best" not in lines[0]
+    assert lines[1].startswith("force closure")
+    assert grasp_title(report, report["grasps"][0], 0).startswith("start id 0")
+    assert grasp_title(report, g1, 1).startswith("synthesized id 1")
+    render_paths([synthesis_out], RenderOptions())
+    page = re.sub(r"<[^>]+>", " ", index_html(synthesis_out))
+    assert "best of" not in page
+    row = page[page.index("ellipsoid-synthesis"):]
+    # the result's verdict (force closure, margin ≈ 1) leads the row; the start is named as the start
+    assert re.search(r"force closure\s+\(margin 1\)\s+synthesized from a start grasp that is not force closure", row)
 
 
 def test_batched_zero_load_is_exactly_zero():

@@ -41,8 +41,111 @@ class MergeResult:
     exit_code: int
 
 
+STATES = ("ok", "invalid", "failed")
+_SHA256 = re.compile(r"^[0-9a-f]{64}$")
+
+
+def _is_int(v) -> bool:
+    return isinstance(v, int) and not isinstance(v, bool)
+
+
+def _kind(v) -> str:
+    return "null" if v is None else {dict: "a mapping", list: "a list", str: "a string", bool: "a boolean"}.get(type(v), type(v).__name__)
+
+
+def validate_manifest(path: Path, doc, key: tuple[int, int]) -> list[str]:
+    """Every problem of one manifest, one ``PATH: field.path: message`` line each (empty when sound).
+
+    Checked: the format, ``shard`` against the file name, ``batch`` (count,
+    sha256), and per unit its index (an integer in [0, count)), path, name,
+    state and report. A unit that ran (state ok or failed) must name its own
+    report: a plain file name ``NAME.report.json`` in the manifest's folder
+    (no folder part, no ``..``, not a link out of the folder), a regular
+    file, named after the unit and not claimed by another unit.
+    """
+    out: list[str] = []
+
+    def bad(field: str, msg: str) -> None:
+        out.append(f"{path}: {field}: {msg}")
+
+    if not isinstance(doc, dict):
+        return [f"{path}: expected a manifest (a JSON object), got {_kind(doc)}"]
+    if doc.get("format") != MANIFEST_FORMAT:
+        bad("format", f"expected {MANIFEST_FORMAT!r}, got {doc.get('format')!r}")
+    shard = doc.get("shard")
+    if not (isinstance(shard, list) and len(shard) == 2 and all(_is_int(v) for v in shard)):
+        bad("shard", f"expected [I, N] (two integers), got {shard!r}"[:200])
+    elif tuple(shard) != key:
+        bad("shard", f"{shard} disagrees with the file name (shard {key[0]}-of-{key[1]})")
+    batch = doc.get("batch")
+    count = None
+    if not isinstance(batch, dict):
+        bad("batch", f"expected a mapping with count and sha256, got {_kind(batch)}")
+    else:
+        if not (_is_int(batch.get("count")) and batch["count"] >= 0):
+            bad("batch.count", f"expected a non-negative integer, got {_kind(batch.get('count'))}")
+        else:
+            count = batch["count"]
+        if not (isinstance(batch.get("sha256"), str) and _SHA256.match(batch["sha256"])):
+            bad("batch.sha256", "expected 64 lowercase hexadecimal digits")
+    units = doc.get("units")
+    if not isinstance(units, list):
+        bad("units", f"expected a list of units, got {_kind(units)}")
+        return out
+    folder = path.parent.resolve()
+    claimed: dict[str, int] = {}
+    for j, e in enumerate(units):
+        f = f"units[{j}]"
+        if not isinstance(e, dict):
+            bad(f, f"expected a mapping, got {_kind(e)}")
+            continue
+        idx = e.get("index")
+        if not _is_int(idx):
+            bad(f + ".index", f"expected an integer, got {_kind(idx)}")
+        elif count is not None and not 0 <= idx < count:
+            bad(f + ".index", f"{idx} is outside the batch's 0..{count - 1}")
+        for name in ("path", "name"):
+            if not (isinstance(e.get(name), str) and e[name]):
+                bad(f"{f}.{name}", f"expected a non-empty string, got {_kind(e.get(name))}")
+        state = e.get("state")
+        if state not in STATES:
+            bad(f + ".state", f"expected one of {', '.join(STATES)}, got {state!r}"[:200])
+        report = e.get("report")
+        if report is None:
+            if state in ("ok", "failed"):
+                bad(f + ".report", f"null for a spec that ran (state {state}): its summary row would be lost "
+                                   "(merge reads each unit's NAME.report.json)")
+            continue
+        if not isinstance(report, str):
+            bad(f + ".report", f"expected a file name or null, got {_kind(report)}")
+            continue
+        if state == "invalid":
+            bad(f + ".report", "an invalid spec has no report")
+            continue
+        if Path(report).name != report or report in (".", "..") or "\\" in report:
+            bad(f + ".report", f"{report!r}: expected a file name in the manifest's folder, not a path")
+            continue
+        if isinstance(e.get("name"), str) and report != f"{e['name']}.report.json":
+            bad(f + ".report", f"{report!r} is not this unit's report (expected {e['name'] + '.report.json'!r})")
+            continue
+        if report in claimed:
+            bad(f + ".report", f"{report!r} is also the report of units[{claimed[report]}]")
+            continue
+        claimed[report] = j
+        rp = path.parent / report
+        if rp.is_symlink() or rp.resolve().parent != folder:
+            bad(f + ".report", f"{report!r} leads out of the manifest's folder")
+        elif not rp.is_file():
+            bad(f + ".report", f"{report!r}: no such regular file beside the manifest")
+    return out
+
+
 def merge(dirs: list[Path]) -> MergeResult:
-    """Combine the shard outputs found in ``dirs`` (see the module docstring)."""
+    """Combine the shard outputs found in ``dirs`` (see the module docstring).
+
+    Every manifest is validated first (:func:`validate_manifest`); any problem
+    ends the merge with exit 2 and one located line per problem.
+    """
     from graspcli.report import summary_rows
 
     problems: list[str] = []
@@ -55,18 +158,28 @@ def merge(dirs: list[Path]) -> MergeResult:
             m = _NAME.match(f.name)
             if not m:
                 continue
+            key = (int(m.group(1)), int(m.group(2)))
+            if not f.is_file():
+                problems.append(f"{f}: not a regular file")
+                continue
             try:
                 doc = json.loads(f.read_text())
-            except (OSError, ValueError) as exc:
-                problems.append(f"{f}: unreadable manifest: {exc}")
+            except (OSError, ValueError, RecursionError) as exc:
+                problems.append(f"{f}: unreadable manifest: {str(exc)[:200]}")
                 continue
-            key = (int(m.group(1)), int(m.group(2)))
+            bad = validate_manifest(f, doc, key)
+            if bad:
+                problems.extend(bad)
+                continue
             if key in found:
                 problems.append(f"{f}: shard {key[0]}/{key[1]} also in {found[key][0].parent}")
                 continue
             found[key] = (f, doc)
     if not found:
-        problems.append("no shard manifests (manifest.shard-I-of-N.json) in " + ", ".join(map(str, dirs)))
+        if not problems:
+            problems.append("no shard manifests (manifest.shard-I-of-N.json) in " + ", ".join(map(str, dirs)))
+        return MergeResult(tuple(problems), (), {}, 2)
+    if problems:
         return MergeResult(tuple(problems), (), {}, 2)
     ns = {n for _, n in found}
     batches = {(doc["batch"]["count"], doc["batch"]["sha256"]) for _, doc in found.values()}
@@ -78,27 +191,34 @@ def merge(dirs: list[Path]) -> MergeResult:
     for i in range(1, n + 1):
         if (i, n) not in found:
             problems.append(f"shard {i}/{n} is missing (no manifest.shard-{i}-of-{n}.json)")
-    units: dict[int, tuple[Path, dict]] = {}
+    units: dict[int, tuple[Path, dict, int]] = {}
     for (i, _), (f, doc) in sorted(found.items()):
-        for e in doc["units"]:
-            idx = int(e["index"])
+        for j, e in enumerate(doc["units"]):
+            idx = e["index"]
             if idx in units:
-                problems.append(f"unit {idx} ({e['path']}) appears in {units[idx][0].name} and {f.name}")
-            units[idx] = (f, e)
+                problems.append(f"{f}: units[{j}].index: unit {idx} ({e['path']}) also appears in {units[idx][0].name}")
+            units[idx] = (f, e, j)
     missing = [i for i in range(count) if i not in units]
     if missing and not any("is missing" in p for p in problems):
         problems.append(f"{len(missing)} specs were run by no shard (first: index {missing[0]})")
     rows: list[dict] = []
     counts = {"ok": 0, "invalid": 0, "failed": 0}
     for idx in sorted(units):
-        f, e = units[idx]
-        counts[e["state"]] = counts.get(e["state"], 0) + 1
-        if e.get("report"):
-            rp = (f.parent / e["report"])
-            try:
-                rows.extend(summary_rows(json.loads(rp.read_text())))
-            except (OSError, ValueError) as exc:
-                problems.append(f"{rp}: unreadable report: {exc}")
+        f, e, j = units[idx]
+        counts[e["state"]] += 1
+        if e["report"] is None:
+            continue
+        rp = f.parent / e["report"]
+        try:
+            report = json.loads(rp.read_text())
+        except (OSError, ValueError, RecursionError) as exc:
+            problems.append(f"{f}: units[{j}].report: {rp} is unreadable: {str(exc)[:200]}")
+            continue
+        if not isinstance(report, dict) or report.get("name") != e["name"]:
+            got = report.get("name") if isinstance(report, dict) else _kind(report)
+            problems.append(f"{f}: units[{j}].report: {rp} is not the report of {e['name']!r} (it names {got!r})")
+            continue
+        rows.extend(summary_rows(report))
     if problems:
         return MergeResult(tuple(problems), tuple(rows), counts, 2)
     code = 2 if counts.get("invalid") else (1 if counts.get("failed") else 0)

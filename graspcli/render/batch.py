@@ -1,9 +1,10 @@
 """Pictures of reports with several grasps (sampled specs): metric distributions, small multiples.
 
 ``NAME.quality.png``: one histogram per quality metric over the report's
-grasps, the best (first) grasp marked, and where the report has sampling
+grasps, the result marked (the best, first, grasp; the synthesized grasp of a
+synthesis report), and where the report has sampling
 counts, the candidate funnel (tried → collision-free → (with a gripper) approach-free → force closure → kept).
-``NAME.grasps.png``: the kept grasps, best first, as small multiples in the
+``NAME.grasps.png``: the kept grasps, best first (or a synthesis's start and result), as small multiples in the
 isometric view (planar grasps in the plane), at most ``max_grasps`` of them.
 
 Sizes: 1200 px wide; 330 px per row of three histograms (quality) or of four
@@ -16,7 +17,7 @@ import math
 import numpy as np
 
 from graspcli.render import draw
-from graspcli.render.scene import ObjectGeometry, ReportContext, finger_radii
+from graspcli.render.scene import ObjectGeometry, ReportContext, finger_radii, is_synthesis, result_index
 
 WIDTH = 1200  # [px]
 ROW_QUALITY, ROW_GRASPS, HEAD = 330, 300, 70  # [px]
@@ -58,6 +59,9 @@ def funnel(report: dict) -> list[tuple[str, int]]:
 def _title(report: dict) -> str:
     grasps = report.get("grasps") or []
     s = report.get("sampling") or {}
+    if is_synthesis(report):
+        roles = " and ".join(str(g.get("role")) for g in grasps if g.get("role"))
+        return f"{report.get('name', '')}: {len(grasps)} grasps ({roles}), synthesized by minimising psi"
     head = f"{report.get('name', '')}: {len(grasps)} grasps"
     if s.get("candidates") is not None:
         head += f" kept of {s['candidates']} candidates"
@@ -76,7 +80,9 @@ def quality_picture(ctx: ReportContext) -> bytes:
     panels = len(names) + (1 if stages else 0)
     rows = max(1, math.ceil(panels / QUALITY_COLS))
     height = HEAD + ROW_QUALITY * rows
-    best = (report.get("grasps") or [{}])[0].get("quality") or {}
+    grasps = report.get("grasps") or [{}]
+    best = grasps[result_index(report)].get("quality") or {}
+    best_label = "synthesized grasp" if is_synthesis(report) else "best grasp"
     rank_metric = (report.get("sampling") or {}).get("rank_metric")
     with figure(WIDTH, height) as fig:
         fig.suptitle(_title(report), x=0.012, ha="left", y=1 - 18 / height, fontsize=11, fontweight="bold")
@@ -92,7 +98,7 @@ def quality_picture(ctx: ReportContext) -> bytes:
                 continue
             ax.hist(vals, bins=min(20, max(5, vals.size // 3)), color=draw.COLORS["object"], edgecolor="0.3", lw=0.5)
             if name in best:
-                ax.axvline(float(best[name]), color=draw.COLORS["force"], lw=1.4, label="best grasp")
+                ax.axvline(float(best[name]), color=draw.COLORS["force"], lw=1.4, label=best_label)
             ax.axvline(float(np.median(vals)), color="0.2", lw=1.0, ls="--", label="median")
             ax.set_xlabel(f"n = {vals.size} · min {draw.fmt(vals.min())} · median {draw.fmt(np.median(vals))} · "
                           f"max {draw.fmt(vals.max())}")
@@ -115,7 +121,8 @@ def quality_picture(ctx: ReportContext) -> bytes:
 def grasp_title(report: dict, grasp: dict, rank: int) -> str:
     """'#1 · id 17 · epsilon_l1 0.12 · FC' for a small-multiple panel."""
     metric = (report.get("sampling") or {}).get("rank_metric") or (metric_names(report) or [None])[0]
-    parts = [f"#{rank + 1} id {grasp.get('id', rank)}"]
+    role = grasp.get("role")
+    parts = [f"{role} id {grasp.get('id', rank)}" if role else f"#{rank + 1} id {grasp.get('id', rank)}"]
     q = grasp.get("quality") or {}
     if metric in q:
         parts.append(f"{metric} {draw.fmt(q[metric])}")
@@ -145,7 +152,8 @@ def small_multiples(ctx: ReportContext, obj: ObjectGeometry) -> bytes:
     rows = max(1, math.ceil(len(grasps) / GRASP_COLS))
     height = HEAD + ROW_GRASPS * rows
     with figure(WIDTH, height) as fig:
-        fig.suptitle(_title(report) + f"; the best {len(grasps)} shown", x=0.012, ha="left", y=1 - 18 / height,
+        shown = "" if is_synthesis(report) else f"; the best {len(grasps)} shown"
+        fig.suptitle(_title(report) + shown, x=0.012, ha="left", y=1 - 18 / height,
                      fontsize=11, fontweight="bold")
         fig.text(0.012, 1 - 44 / height, f"one scale for all: force arrows {FORCE_LENGTH * ggs[0].size * 1e3:.3g} mm = "
                  f"{draw.fmt(ggs[0].bar_newtons)} N · isometric views, same limits · ★ torque reference (COM)",

@@ -28,7 +28,7 @@ import numpy as np
 
 from graspcli.render import draw
 from graspcli.render import geometry as geo
-from graspcli.render.scene import ObjectGeometry, ReportContext, finger_radii, object_geometry
+from graspcli.render.scene import ObjectGeometry, ReportContext, finger_radii, grasp_label, object_geometry, result_index
 from graspcli.typed import FloatArray
 
 WIDTH, HEIGHT = 1200, 900  # [px]
@@ -328,8 +328,14 @@ def grasp_caption(report: dict, grasp: dict, gg: GraspGeometry, n_grasps: int,
                   mesh_faces: tuple[int, int] | None = None) -> list[str]:
     """The caption's lines: name and grasp, verdict, forces, quality, scales."""
     head = f"{report.get('name', '')} · grasp {grasp.get('id', 0)}"
-    if n_grasps > 1:
-        head += f" (best of {n_grasps} kept)"
+    grasps = report.get("grasps") or []
+    index = next((i for i, g in enumerate(grasps) if g is grasp), 0)
+    label = grasp_label(report, index) if n_grasps > 1 or grasp.get("role") else ""
+    if label == "synthesized":
+        start = next((g for g in grasps if g.get("role") == "start"), None)
+        label += "" if start is None else f", from the start grasp {start.get('id', 0)}"
+    if label:
+        head += f" ({label})"
     head += f" · {report.get('command', '')}".rstrip(" ·")
     verdict = verdict_text(grasp)
     lines = [head, " · ".join(t for t in (verdict, forces_text(grasp.get("forces") or {})) if t)]
@@ -413,15 +419,16 @@ def grasp_picture(ctx: ReportContext, obj: ObjectGeometry, index: int = 0) -> by
 
 
 def pictures(ctx: ReportContext) -> dict[str, bytes]:
-    """Every picture of a grasp report: ``grasp`` (the first, best, grasp), and for
-    reports with several grasps ``quality`` (metric distributions) and ``grasps``
-    (the kept grasps as small multiples)."""
+    """Every picture of a grasp report: ``grasp`` (the result: the first, best, grasp,
+    or the synthesized one of a synthesis report), and for reports with several
+    grasps ``quality`` (metric distributions) and ``grasps`` (the kept grasps, or
+    the start and the synthesized grasp, as small multiples)."""
     grasps = ctx.report.get("grasps") or []
     if not grasps:
         ctx.note("the report has no grasp to draw")
         return {}
     obj = object_geometry(ctx)
-    out = {"grasp": grasp_picture(ctx, obj, 0)}
+    out = {"grasp": grasp_picture(ctx, obj, result_index(ctx.report))}
     if len(grasps) > 1:
         from graspcli.render.batch import quality_picture, small_multiples
 

@@ -16,7 +16,7 @@ from pathlib import Path
 from urllib.parse import quote
 
 from graspcli.errors import SpecError
-from graspcli.render.scene import REPORT_SUFFIX, read_report, report_stem
+from graspcli.render.scene import REPORT_SUFFIX, is_synthesis, read_report, report_stem, result_index
 
 #: Picture suffixes, in the order a row shows them (NAME.<suffix>.png).
 PICTURE_SUFFIXES = ("grasp", "grasps", "quality", "legged", "cable", "workspace")
@@ -57,8 +57,9 @@ def _num(x: object) -> str:
 
 
 def _first_grasp(report: dict) -> dict:
+    """The grasp that is the report's result: the first (best), or a synthesis's synthesized grasp."""
     grasps = report.get("grasps") or []
-    return grasps[0] if grasps else {}
+    return grasps[result_index(report)] if grasps else {}
 
 
 def verdict_cell(report: dict) -> str:
@@ -76,7 +77,12 @@ def verdict_cell(report: dict) -> str:
             parts.append(f'<span class="ok">force closure</span> (margin {_num(g.get("closure_margin"))})')
         elif fc is False:
             parts.append('<span class="bad">not force closure</span>')
-        if len(grasps) > 1:
+        if is_synthesis(report):
+            start = next((s for s in grasps if s.get("role") == "start"), {})
+            fc0 = start.get("force_closure")
+            parts.append("synthesized from a start grasp" + ("" if fc0 is None else
+                         (" that is force closure" if fc0 else " that is not force closure")))
+        elif len(grasps) > 1:
             parts.append(f"best of {len(grasps)} grasps")
         elif not grasps:
             parts.append('<span class="muted">no grasp</span>')

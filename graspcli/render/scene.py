@@ -55,6 +55,31 @@ def read_report(path: Path) -> dict:
     return data
 
 
+def result_index(report: dict) -> int:
+    """Index of the grasp that is the report's result: the synthesized grasp of a
+    synthesis report (whose first grasp is the start), else the first (best) one."""
+    for i, g in enumerate(report.get("grasps") or []):
+        if isinstance(g, dict) and g.get("role") == "synthesized":
+            return i
+    return 0
+
+
+def is_synthesis(report: dict) -> bool:
+    """True for a report whose grasps carry roles (a start and a synthesized grasp)."""
+    return any(isinstance(g, dict) and g.get("role") for g in report.get("grasps") or [])
+
+
+def grasp_label(report: dict, index: int) -> str:
+    """How a grasp is named in captions: 'start', 'synthesized', 'best of N kept', or ''."""
+    grasps = report.get("grasps") or []
+    role = grasps[index].get("role") if 0 <= index < len(grasps) and isinstance(grasps[index], dict) else None
+    if role:
+        return str(role)
+    if len(grasps) > 1:
+        return f"best of {len(grasps)} kept" if index == 0 else f"#{index + 1} of {len(grasps)} kept"
+    return ""
+
+
 def find_spec(report: dict, report_path: Path) -> Path | None:
     """The spec file a report names, if it can be found (see the module docstring)."""
     spec = report.get("spec")
