@@ -62,12 +62,15 @@ def test_improved_equals_plain_where_the_plain_form_fits():
 
 def test_improved_form_is_consistent_with_the_exact_program():
     outcomes = {"optimal": 0, "infeasible": 0, "failed": 0}
+    multi = {"ok": 0, "not ok": 0}  # feasible problems the plain form misses: the improved form's own work
     for s in random_robots(200, seed=2):
         program = build_force_program(s, "closed_form", fn_min=LO, fn_max=HI)
         sol = solve(program)
         exact = solve(build_force_program(s, "min_norm", fn_min=LO, fn_max=HI))
         outcomes[sol.status] += 1
         assert sol.extra["passes"] <= 8 - 6 + 1
+        if sol.extra["passes"] > 1 and exact.ok:
+            multi["ok" if sol.ok else "not ok"] += 1
         if sol.ok:
             t = sol.x
             assert exact.ok  # a closed-form answer is a feasible point
@@ -82,6 +85,10 @@ def test_improved_form_is_consistent_with_the_exact_program():
         else:
             assert exact.ok and sol.extra["feasible"] is True
     assert outcomes["optimal"] >= 20 and outcomes["infeasible"] >= 20
+    # of the 31 feasible problems needing more than one pass, the improved form solves 30 (one is the
+    # known failure of test_it_says_when_it_fails_where_tensions_exist's kind): single-pass successes
+    # alone cannot pass this
+    assert multi["ok"] >= 28 and multi["not ok"] <= 2, multi
 
 
 def test_it_says_when_it_fails_where_tensions_exist():

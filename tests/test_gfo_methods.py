@@ -9,10 +9,24 @@ from scipy.optimize import minimize
 from graspcli.contact.cones import lmi_block
 from graspcli.forces import build_force_program, solve
 from graspcli.forces.lmi import build_lmi_model, lmi_matrix
+from graspcli.tol import GFO_FIRST_ORDER_MAXIT, GFO_FIRST_ORDER_TOL, GFO_MAXIT, GFO_TOL
 
 from gfo_problems import cube_four_point, grasps, relative_gap
 
 METHODS = ("newton", "interior_point", "dikin", "gradient_flow", "batched")
+
+#: Each method's stated iteration cap (graspcli.tol): Newton-type and first-order methods.
+ITERATION_CAP = {"newton": GFO_MAXIT, "interior_point": GFO_MAXIT, "batched": GFO_MAXIT,
+                 "dikin": GFO_FIRST_ORDER_MAXIT, "gradient_flow": GFO_FIRST_ORDER_MAXIT}
+#: Each method's stopping tolerance on half the squared Newton decrement, relative to 1 + |f|.
+STOP_TOL = {"newton": GFO_TOL, "interior_point": GFO_TOL, "batched": GFO_TOL,
+            "dikin": GFO_FIRST_ORDER_TOL, "gradient_flow": GFO_FIRST_ORDER_TOL}
+
+
+def certified(sol) -> bool:
+    """The reported Newton decrement λ certifies the stop: λ²/2 ≤ tol·(1 + |f|) (a bound on f − f*)."""
+    lam = sol.extra["newton_decrement"]
+    return lam is not None and 0.5 * lam ** 2 <= STOP_TOL[sol.method] * (1 + abs(sol.value))
 
 
 def explicit_objective(sysm, objective, x, Wp=None, Wb=None):
@@ -57,8 +71,12 @@ def test_every_method_reaches_the_same_optimum(objective, model, k):
         sols = {m: solve(prog, m) for m in METHODS}
         for m, s in sols.items():
             assert s.status == "optimal", (m, s.message)
-            assert s.iterations >= 0 and s.residual < 1e-9 * max(1, np.linalg.norm(sysm.external_wrench))
+            assert s.residual < 1e-9 * max(1, np.linalg.norm(sysm.external_wrench))
             assert s.extra["min_eigenvalue"] > 0
+            # a generic start is not optimal: every method iterates, within its stated cap, and stops
+            # on its certificate (half the squared Newton decrement under its tolerance, graspcli.tol)
+            assert 0 < s.iterations <= ITERATION_CAP[m], (m, s.iterations)
+            assert certified(s), (m, s.extra["newton_decrement"], s.value)
         ref = sols["newton"].value
         for m, s in sols.items():
             assert relative_gap(s.value, ref) < 1e-8, (m, s.value, ref)
@@ -96,10 +114,20 @@ def test_weighted_barrier_is_optimal_for_its_weights():
 
 
 def test_methods_report_iterations_and_the_newton_methods_converge_fast():
+    # the symmetric cube: the start (HTL00's phase I, or the batched squeeze) may already be the optimum
     prog = build_force_program(cube_four_point(), "analytic_center")
+    sols = {m: solve(prog, m) for m in METHODS}
+    ref = sols["newton"].value
+    for m, s in sols.items():
+        assert s.status == "optimal" and 0 <= s.iterations <= ITERATION_CAP[m], (m, s.iterations)
+        assert certified(s), (m, s.extra["newton_decrement"])  # zero iterations only on a certified start
+        assert relative_gap(s.value, ref) < 1e-8, (m, s.value, ref)
+    assert sols["newton"].iterations <= 50 and sols["interior_point"].iterations <= 50
+    # a generic grasp: every method takes steps, the Newton-type ones few
+    prog = build_force_program(grasps(7, 1, 4, "point")[0], "analytic_center")
     its = {m: solve(prog, m).iterations for m in METHODS}
-    assert all(i >= 0 for i in its.values())
-    assert its["newton"] <= 50 and its["interior_point"] <= 50
+    assert all(i > 0 for i in its.values()), its
+    assert max(its[m] for m in ("newton", "interior_point", "batched")) <= 50, its
 
 
 def test_soft_linear_contacts_fail_with_a_reason():

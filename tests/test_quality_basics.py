@@ -41,15 +41,21 @@ def test_epsilon_is_the_distance_to_the_nearest_facet_by_brute_force():
 
 
 def test_epsilon_zero_iff_not_force_closure(rng):
+    branches = {True: 0, False: 0}
     for model in ("point", "soft"):
         for _ in range(15):
             s = sphere_grasp(rng, int(rng.integers(2, 5)), model, mu=0.5)
-            fc = force_closure(s).force_closure
+            r = force_closure(s)
             eps = epsilon_l1(s, 16)
-            if not fc:
+            branches[r.force_closure] += 1
+            if not r.force_closure:
                 assert eps == 0.0  # the inscribed pyramid lies inside the exact cone
             else:
-                assert eps >= 0.0
+                # closed with room to spare (the 16-edge pyramid loses 1 − cos(π/16) ≈ 2 % of μ):
+                # the linearised wrench space holds a ball about the origin
+                assert r.margin > 0.05
+                assert eps > 0.0, (model, s.k, r.margin)
+    assert branches[True] >= 5 and branches[False] >= 5  # both sides of the iff are exercised
 
 
 def test_doubling_cone_edges_never_decreases_epsilon(rng):
