@@ -186,3 +186,37 @@ def test_boundary_grasp_is_not_called_closed():
     r = force_closure(s)
     assert not r.force_closure
     check_certificate(s, r)
+
+
+# -- closure_margin in closed form (README: the depth min_i (fn_i − ‖ft_i‖/μ) of the best internal
+#    force with mean normal force 1; 1 when an internal force needs no friction) -----------------
+
+def test_margin_is_one_for_opposed_normals():
+    soft = [Contact([0, -0.05, 0], [0, 1, 0], "soft", 0.6, 0.01), Contact([0, 0.05, 0], [0, -1, 0], "soft", 0.6, 0.01)]
+    planar = [Contact([-0.05, 0.0], [1.0, 0.0], "point", 0.3), Contact([0.05, 0.0], [-1.0, 0.0], "point", 0.3)]
+    for s in (system(soft), system(box_contacts(), lam=0.05196152422706632), system(planar)):
+        r = force_closure(s)
+        assert r.force_closure
+        assert r.margin == pytest.approx(1.0, abs=1e-7)
+        check_certificate(s, r)
+
+
+@pytest.mark.parametrize("theta1, theta2, mu", [(0.2, 0.2, 0.5), (0.3, 0.1, 0.6), (0.05, 0.4, 0.9), (0.0, 0.35, 0.4)])
+def test_margin_of_a_tilted_planar_pair_has_its_closed_form(theta1, theta2, mu):
+    """Two planar point contacts: the only internal force is a squeeze f along the segment, so
+    fn_i = f cos θ_i, |ft_i| = f sin θ_i, Σ fn = 2 fixes f = 2/(cos θ1 + cos θ2), and the margin is
+    min_i f (cos θ_i − sin θ_i/μ) (θ_i: angle between normal i and the segment)."""
+    p1, p2 = np.array([-0.04, 0.01]), np.array([0.04, 0.01])
+    n1 = np.array([np.cos(theta1), np.sin(theta1)])  # tilted up from +x (the segment from p1 to p2)
+    n2 = np.array([-np.cos(theta2), -np.sin(theta2)])  # tilted down from −x: the pair is not a rotation of opposed normals
+    s = system([Contact(p1, n1, "point", mu), Contact(p2, n2, "point", mu)])
+    f = 2.0 / (np.cos(theta1) + np.cos(theta2))
+    expected = min(f * (np.cos(t) - np.sin(t) / mu) for t in (theta1, theta2))
+    assert expected < 1.0 - 1e-3
+    r = force_closure(s)
+    assert r.force_closure and r.margin == pytest.approx(expected, abs=1e-7)
+    check_certificate(s, r)
+    # the certificate is that squeeze: equal and opposite forces of size f along the segment
+    forces = np.asarray(s.contact_forces(r.internal_force))[:, :2]
+    np.testing.assert_allclose(forces[0], -forces[1], atol=1e-7)
+    np.testing.assert_allclose(forces[0], f * (p2 - p1) / np.linalg.norm(p2 - p1), rtol=1e-6, atol=1e-7)
