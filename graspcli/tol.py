@@ -316,6 +316,26 @@ CHART_SINGULAR_RTOL = 1e-12
 #: zero load and calls rounding (depth −1.5e-24 N) a failure.
 FORCE_ABS_FLOOR = 1e-9
 
+#: A batched SOCP optimum (min_normal_sum, min_norm) is accepted only with a
+#: certified bound f(y) − f* ≤ GFO_CERT_RTOL·|f| from a dual point z ∈ K
+#: (weak duality, ``graspcli.forces.batch.certify_socp``); otherwise clarabel
+#: solves that problem (and the solution says so). The README promises 1e-7
+#: relative agreement with clarabel; half of it is certified here, the other
+#: half left for clarabel's own error (~1e-11) and rounding. The dual residual alone is no
+#: certificate: a stalled dual (residuals 1e-6 … 5e-2) bounds f − f* only to
+#: about the residual times |f|, and 2 in 10,000 random soft problems were
+#: accepted 1.8e-7 and 5.6e-7 away from the optimum that way.
+GFO_CERT_RTOL = 5e-8
+
+#: Active-set classification of the certificate's dual point: a Lorentz block
+#: whose slack s_k has depth s0 − ‖s_v‖ below ACTIVE_RTOL·(force scale) is on
+#: its cone's boundary (z_k along the reflected s_k), one with ‖s_k‖ below it
+#: at the apex (z_k free in the cone), any other strictly inside (z_k = 0).
+#: The kernel's slacks are accurate to ~1e-10 of the scale (GFO_TOL_K); 1e-8
+#: keeps a factor 100, and a wrong guess only costs a fallback, never a
+#: false certificate (the bound is computed for whatever z results).
+ACTIVE_RTOL = 1e-8
+
 # -- seams: meshes (units, pieces, inward normals) ---------------------------
 
 # -- seams: grippers (mimic joints, opening, approach) -----------------------

@@ -22,7 +22,7 @@ from graspcli.forces.lmi import LORENTZ_J, build_lmi_model
 from graspcli.forces.program import LMI_OBJECTIVES, ForceProgram
 from graspcli.forces.solution import ForceSolution, zero_solution
 from graspcli.forces.solvers.clarabel_ import infeasible_solution
-from graspcli.tol import GFO_MAXIT, RANK_RTOL
+from graspcli.tol import ACTIVE_RTOL, GFO_CERT_RTOL, GFO_MAXIT, RANK_RTOL
 
 #: Householder QR of Gᵀ is trusted when min |R_jj| / max |R_jj| exceeds this;
 #: below it (near rank deficiency, where unpivoted QR can misjudge the rank)
@@ -287,6 +287,98 @@ def squeeze_start(R: Reduced) -> tuple[np.ndarray, np.ndarray]:
     return Y, ok
 
 
+def kernel_dual_gaps(R: Reduced, Y: np.ndarray, duals: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(bound, f) of :func:`certify_socp`'s first candidate (the kernel's own z) for every problem at once."""
+    Z0, NL, S0, NR = R.D[0], R.D[1], R.D[5], R.D[6]
+    B, nl, nr, n = Y.shape[0], Z0.shape[1], S0.shape[1], Y.shape[1]
+    N = np.concatenate((NL.reshape(B, 4 * nl, n), NR), axis=1)
+    h = np.concatenate((Z0.reshape(B, 4 * nl), S0), axis=1)
+    kappa = float(R.kappa)
+    f = R.const + np.einsum("bn,bn->b", R.c, Y) + 0.5 * kappa * np.einsum("bn,bn->b", Y, Y)
+    zl = duals[:, : 4 * nl].reshape(B, nl, 4)
+    inside = np.all(zl[..., 0] >= np.linalg.norm(zl[..., 1:], axis=2), axis=1) & np.all(duals[:, 4 * nl:] >= 0.0, axis=1)
+    r = R.c - np.einsum("bmn,bm->bn", N, duals)
+    zh = np.einsum("bm,bm->b", duals, h)
+    if kappa > 0.0:
+        gap = f - (R.const - zh - np.einsum("bn,bn->b", r, r) / (2.0 * kappa))
+    else:
+        gap = f - (R.const - zh) + np.linalg.norm(r, axis=1) * np.linalg.norm(Y, axis=1)
+    return np.where(inside, gap, np.inf), f
+
+
+def certify_socp(R: Reduced, b: int, y: np.ndarray, zd: np.ndarray) -> tuple[float, float]:
+    """A certified bound on f(y) − f* for SOCP problem b of a batched group: (bound, f(y)).
+
+    The problem is min f(y) = c·y + κ/2‖y‖² + const s.t. s = h + N y ∈ K
+    (K: Lorentz blocks of 4 coordinates, then non-negative rows). For any
+    z ∈ K weak duality gives f* ≥ g(z) = const − z·h − ‖c − Nᵀz‖²/(2κ)
+    (κ > 0), or f* ≥ const − z·h when Nᵀz = c (κ = 0). The kernel's own dual
+    point ``zd`` is the first candidate; the second is polished on the
+    primal slacks' active set (see :data:`graspcli.tol.ACTIVE_RTOL`):
+    z_k = λ_k (s0, −s_v) on blocks on the cone boundary, z_k free on blocks
+    at the apex, zr_j ≥ 0 on active rows, 0 elsewhere, starting from the
+    kernel's z there and moved least (in norm) to satisfy Nᵀz = c + κ y. The smaller
+    certified gap f(y) − g(z) of the two is returned (+inf when neither
+    candidate is a dual point, e.g. a negative λ); for κ = 0 the remaining
+    rounding residual r = c − Nᵀz is charged as ‖r‖·‖y‖.
+    """
+    Z0, NL, S0, NR = R.D[0][b], R.D[1][b], R.D[5][b], R.D[6][b]
+    nl, nr, n = Z0.shape[0], S0.shape[0], y.size
+    N = np.vstack((NL.reshape(4 * nl, n), NR))
+    h = np.concatenate((Z0.ravel(), S0))
+    c, kappa, const = R.c[b], float(R.kappa), float(R.const[b])
+    f = const + float(c @ y) + 0.5 * kappa * float(y @ y)
+    s = h + N @ y
+
+    def in_cone(z: np.ndarray) -> bool:
+        zl = z[: 4 * nl].reshape(nl, 4)
+        return bool(np.all(zl[:, 0] >= np.linalg.norm(zl[:, 1:], axis=1)) and np.all(z[4 * nl:] >= 0.0))
+
+    def bound(z: np.ndarray) -> float:
+        if not in_cone(z):
+            return np.inf
+        r = c - N.T @ z
+        if kappa > 0.0:
+            return f - (const - float(z @ h) - float(r @ r) / (2.0 * kappa))
+        return f - (const - float(z @ h)) + float(np.linalg.norm(r) * np.linalg.norm(y))
+
+    zd = np.asarray(zd, dtype=float)
+    best = bound(zd)
+    sl = s[: 4 * nl].reshape(nl, 4)
+    norms = np.linalg.norm(sl, axis=1)
+    scale = max(float(np.max(norms, initial=0.0)), float(np.max(np.abs(s[4 * nl:]), initial=0.0)), 1e-300)
+    tol = ACTIVE_RTOL * scale
+    cols, kinds = [], []  # columns of E (z = E u) and what each unknown must satisfy
+    for k in range(nl):
+        if norms[k] <= tol:  # at the apex: z_k anywhere in the cone
+            for a in range(4):
+                e = np.zeros(N.shape[0])
+                e[4 * k + a] = 1.0
+                cols.append(e)
+                kinds.append(("apex", k))
+        elif sl[k, 0] - np.linalg.norm(sl[k, 1:]) <= tol:  # on the boundary: z_k ∝ (s0, −s_v)
+            e = np.zeros(N.shape[0])
+            e[4 * k : 4 * k + 4] = np.concatenate(([sl[k, 0]], -sl[k, 1:])) / norms[k]
+            cols.append(e)
+            kinds.append(("ray", k))
+    for j in range(nr):
+        if s[4 * nl + j] <= tol:
+            e = np.zeros(N.shape[0])
+            e[4 * nl + j] = 1.0
+            cols.append(e)
+            kinds.append(("ray", -1))
+    if cols:
+        E = np.array(cols).T
+        A = N.T @ E
+        u0 = E.T @ zd  # the kernel's dual on the active set (E's columns are orthonormal)
+        du, *_ = np.linalg.lstsq(A, c + kappa * y - A @ u0, rcond=None)  # least change that restores Nᵀz = c + κy
+        u = u0 + du
+        rays = np.array([kd == "ray" for kd, _ in kinds])
+        u[rays & (u < 0.0) & (u > -1e-14 * max(1.0, float(np.max(np.abs(u)))))] = 0.0  # rounding below zero
+        best = min(best, bound(E @ u))
+    return best, f
+
+
 def _failed(program: ForceProgram, method: str, message: str, iterations: int = 0) -> ForceSolution:
     return ForceSolution(program.objective, method, "failed", iterations=iterations, message=message)
 
@@ -340,8 +432,8 @@ def start_points(R: Reduced, method: str) -> tuple[np.ndarray, np.ndarray, np.nd
     return phase_one(R)
 
 
-def _clarabel_fallback(program: ForceProgram, status: int, iterations: int) -> ForceSolution | None:
-    """clarabel's solution of a program the batched kernel did not finish (None if clarabel cannot take it)."""
+def _clarabel_fallback(program: ForceProgram, status: int, iterations: int, why: str = "") -> ForceSolution | None:
+    """clarabel's solution of a program the batched kernel did not finish or certify (None if clarabel cannot take it)."""
     from graspcli.forces.solvers import SOLVERS
 
     if program.objective not in SOLVERS["clarabel"][2]:
@@ -351,7 +443,7 @@ def _clarabel_fallback(program: ForceProgram, status: int, iterations: int) -> F
     sol = clarabel_solve(program)
     if not sol.ok:
         return None
-    extra = dict(sol.extra, fallback=f"clarabel (the batched kernel {_WHY.get(status, 'failed')} after {iterations} iterations)")
+    extra = dict(sol.extra, fallback=why or f"clarabel (the batched kernel {_WHY.get(status, 'failed')} after {iterations} iterations)")
     return ForceSolution(sol.objective, "batched", sol.status, value=sol.value, x=sol.x, residual=sol.residual,
                          iterations=sol.iterations, extra=extra)
 
@@ -364,8 +456,13 @@ def solve_reduced(R: Reduced, method: str) -> list[ForceSolution]:
     st = np.full(R.size, -1, dtype=np.int64)
     its = np.zeros(R.size, dtype=np.int64)
     info = np.zeros((R.size, 3))
+    socp = method == "batched" and R.programs[0].objective not in LMI_OBJECTIVES
+    duals = np.zeros((R.size, kernel.dual_size(R))) if socp else None
     if np.any(ok):
-        kernel.run(R, Y, ok, st, its, info)
+        if socp:
+            kernel.run(R, Y, ok, st, its, info, duals)
+        else:
+            kernel.run(R, Y, ok, st, its, info)
         if method == "batched" and R.programs[0].objective in LMI_OBJECTIVES:
             # a squeeze start can sit where Newton crawls; those problems restart from HTL00's point
             again = ok & (st != 0)
@@ -376,7 +473,24 @@ def solve_reduced(R: Reduced, method: str) -> list[ForceSolution]:
                 Y[again] = Y2[again]
                 kernel.run(R, Y, again, st, its, info)
     out = []
+    if socp:
+        gaps, fs = kernel_dual_gaps(R, Y, duals)
     for b in range(R.size):
+        if socp and ok[b] and st[b] == 0:
+            # accept only a certified optimum: f(y) − f* ≤ GFO_CERT_RTOL·|f| by weak duality
+            gap, f = gaps[b], fs[b]
+            if not -GFO_CERT_RTOL * abs(f) <= gap <= GFO_CERT_RTOL * abs(f):
+                gap, f = certify_socp(R, b, Y[b], duals[b])
+            if not -GFO_CERT_RTOL * abs(f) <= gap <= GFO_CERT_RTOL * abs(f):
+                why = (f"batched kernel stalled (dual residual {info[b, 2]:.2g}, certified gap "
+                       f"{gap / max(abs(f), 1e-300):.2g} of |f|); solved by clarabel")
+                sol = _clarabel_fallback(R.programs[b], int(st[b]), int(its[b]), why)
+                if sol is not None:
+                    out.append(sol)
+                    continue
+                out.append(_failed(R.programs[b], method, why.replace("; solved by clarabel", "") +
+                                   "; clarabel could not solve it either", int(its[b])))
+                continue
         if ok[b] and st[b] != 0 and method == "batched":
             # a batched problem its kernel could not finish is handed to clarabel, and says so
             sol = _clarabel_fallback(R.programs[b], int(st[b]), int(its[b]))

@@ -47,8 +47,15 @@ METHOD = "batched"
 STEP_FRACTION = 0.99
 
 
-#: Iterative-refinement steps per solve of the reduced KKT system.
-REFINEMENT_STEPS = 1
+#: Iterative-refinement steps per solve of the reduced KKT system. Near the
+#: optimum cond(H) outgrows 1/REGULARIZATION and each step gains only a
+#: fraction of a digit; the dual residual is what suffers (the primal
+#: residual is kept exactly). On 3,000 random four-soft-contact
+#: min_normal_sum problems the median final dual residual was 1.6e-6 with 1
+#: step, 5.8e-9 with 3 and 6.3e-10 with 8, and the share whose optimum the
+#: dual point certifies to 1e-8 rose from 25 % to 74 % (the kernel's time
+#: hardly changes: 0.07 ms a problem).
+REFINEMENT_STEPS = 8
 
 #: Refinement starts once the gap is below this fraction of |f|: before that
 #: W⁻² is mild and the plain Cholesky solve is accurate enough.
@@ -189,9 +196,16 @@ def _load_lane(q, b, Z0a, NLa, S0a, NRa, C, CONST, kappa, Z0, NL, S0, NR, c, sig
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _retire_lane(q, code, it, f, gap, dres, Y, status, iters, info, lane, sig, yp):
-    """Store the result of lane q's problem: status, iterations, (f, gap, dual residual) and y = σ y'."""
+def _retire_lane(q, code, it, f, gap, dres, Y, status, iters, info, lane, sig, yp, ZD, z, zr):
+    """Store the result of lane q's problem: status, iterations, (f, gap, dual residual), y = σ y'
+    and the dual point z of the scaled problem (Lorentz blocks, then linear rows) in ``ZD[b]``."""
     b = lane[q]
+    nl = z.shape[0]
+    for k in range(nl):
+        for a in range(4):
+            ZD[b, 4 * k + a] = z[k, a, q]
+    for r in range(zr.shape[0]):
+        ZD[b, 4 * nl + r] = zr[r, q]
     status[b] = code
     iters[b] = it
     info[b, 0] = f
@@ -202,7 +216,7 @@ def _retire_lane(q, code, it, f, gap, dres, Y, status, iters, info, lane, sig, y
 
 
 @njit(cache=True, error_model="numpy", fastmath={"contract"})
-def pd_socp_lanes(Y, DS, C, kappa, CONST, rtol, maxit, todo, status, iters, info, width):
+def pd_socp_lanes(Y, DS, C, kappa, CONST, rtol, maxit, todo, status, iters, info, width, ZD):
     """Primal–dual IPM for min c·y + κ/2‖y‖² s.t. Z0 + NL y ∈ L, S0 + NR y ≥ 0, for every b with todo[b].
 
     ``width`` problems are iterated together, each array carrying the lane
@@ -215,7 +229,8 @@ def pd_socp_lanes(Y, DS, C, kappa, CONST, rtol, maxit, todo, status, iters, info
     with Nesterov–Todd scaling and Mehrotra's predictor–corrector (see the
     module docstring). ``Y[b]`` receives the solution, ``info[b]`` (primal
     objective + const, complementarity gap sᵀz, relative dual residual),
-    ``status[b]`` and ``iters[b]`` the outcome.
+    ``status[b]`` and ``iters[b]`` the outcome, ``ZD[b]`` the dual point (for
+    :func:`graspcli.forces.batch.certify_socp`).
     """
     Z0a, NLa, _KL, _EL, _LL, S0a, NRa, _LR, _BAND = DS
     n = Y.shape[1]
@@ -372,7 +387,7 @@ def pd_socp_lanes(Y, DS, C, kappa, CONST, rtol, maxit, todo, status, iters, info
             elif it == maxit:
                 code = K.MAXITER
             if code >= 0:
-                _retire_lane(q, code, it, f, sig[q] * gap[q], dr, Y, status, iters, info, lane, sig, yp)
+                _retire_lane(q, code, it, f, sig[q] * gap[q], dr, Y, status, iters, info, lane, sig, yp, ZD, z, zr)
                 active[q] = False
                 if nxt < count:  # the lane takes the next problem at once; it iterates from the next pass on
                     _load_lane(q, order[nxt], Z0a, NLa, S0a, NRa, C, CONST, kappa, Z0, NL, S0, NR, c, sig, kap, const,
@@ -612,12 +627,21 @@ def pd_socp_lanes(Y, DS, C, kappa, CONST, rtol, maxit, todo, status, iters, info
                     zr[r, q] += step[q] * dzr[r, q]
 
 
-def run(R, Y, todo, status, iters, info) -> None:
-    """Solve every problem of R with todo[b] (Y[b]: the start for LMI objectives; the SOCPs start at y = 0)."""
+def dual_size(R) -> int:
+    """Length of one SOCP dual point: 4 per Lorentz block, 1 per linear row."""
+    return 4 * R.D[0].shape[1] + R.D[5].shape[1]
+
+
+def run(R, Y, todo, status, iters, info, duals=None) -> None:
+    """Solve every problem of R with todo[b] (Y[b]: the start for LMI objectives; the SOCPs start at y = 0).
+
+    ``duals`` (B, :func:`dual_size`), when given, receives each SOCP's final dual point.
+    """
     if R.programs[0].objective in LMI_OBJECTIVES:
         newton_.run(R, Y, todo, status, iters, info, exact=1)
         return
-    pd_socp_lanes(Y, R.D, R.c, R.kappa, R.const, GFO_GAP_RTOL, GFO_MAXIT, todo, status, iters, info, LANES)
+    ZD = np.zeros((R.size, dual_size(R))) if duals is None else duals
+    pd_socp_lanes(Y, R.D, R.c, R.kappa, R.const, GFO_GAP_RTOL, GFO_MAXIT, todo, status, iters, info, LANES, ZD)
 
 
 #: the SOCPs need no interior start (the primal–dual method starts infeasible)
