@@ -182,3 +182,97 @@ def test_workspace_grid_guard_does_not_wrap(tmp_path):
     run = subprocess.run([sys.executable, "-m", "graspcli", "validate", str(p)], capture_output=True, text=True, cwd=ROOT)
     assert run.returncode == 2, run.stderr
     assert "workspace.grid" in run.stderr and "exceed the limit" in run.stderr
+
+
+# -- batched SOCP optima are certified, else clarabel's (issue item 15) ---------------------------
+
+def _random_soft_programs(seed: int, count: int, objective: str):
+    """Four soft contacts on a 5 cm sphere with a random load (no closure filter: some are infeasible)."""
+    rng = np.random.default_rng(seed)
+    out = []
+    for _ in range(count):
+        d = rng.normal(size=(4, 3))
+        d /= np.linalg.norm(d, axis=1, keepdims=True)
+        cs = tuple(Contact(0.05 * x, -x, "soft", float(rng.uniform(0.4, 0.9)), float(rng.uniform(0.002, 0.01))) for x in d)
+        w = np.concatenate((rng.normal(size=3), 0.02 * rng.normal(size=3)))
+        out.append(build_force_program(WrenchSystem(cs, w, np.zeros(3), 0.05), objective))
+    return out
+
+
+@pytest.mark.parametrize("objective", ["min_normal_sum", "min_norm"])
+def test_batched_optima_agree_with_clarabel_to_1e7(objective):
+    from graspcli.forces.batch import solve_batch
+    from graspcli.forces.solvers.clarabel_ import solve as clarabel
+
+    programs = _random_soft_programs(7, 1000, objective)
+    sols = solve_batch(programs)
+    fallbacks = 0
+    for p, s in zip(programs, sols):
+        ref = clarabel(p)
+        assert s.status == ref.status, (s.status, ref.status, s.message)
+        if s.ok:
+            assert abs(s.value - ref.value) <= 1e-7 * max(1e-300, abs(ref.value)), (s.value, ref.value, s.extra)
+            if "fallback" in s.extra:
+                fallbacks += 1
+                assert s.extra["fallback"].endswith("solved by clarabel") or s.extra["fallback"].startswith("clarabel")
+    assert fallbacks < 0.5 * len(programs)  # the kernel certifies most of them itself
+
+
+def _pinned_min_norm():
+    """A min_norm problem on which clarabel at 1e-11 stopped 'AlmostSolved' 3.7e-7 above the optimum."""
+    pos = [[0.03804900305692765, -0.03057766456993194, 0.010829579669712004],
+           [-0.047860237382949464, -0.010677976160714022, 0.009766191824808158],
+           [-0.047936741475870986, -0.01417419580870604, -0.0010774923906789447],
+           [0.02096639938922731, -0.019265378634568578, 0.04110055088095678]]
+    nrm = [[-0.760980061138553, 0.6115532913986389, -0.21659159339424008],
+           [0.9572047476589893, 0.21355952321428046, -0.19532383649616317],
+           [0.9587348295174196, 0.2834839161741208, 0.021549847813578892],
+           [-0.4193279877845462, 0.3853075726913716, -0.8220110176191356]]
+    mus = [(0.8404300665408297, 0.007942777228410122), (0.625212580034432, 0.003729209534344016),
+           (0.6316328489840817, 0.005569086860121789), (0.8051263148614809, 0.005387038208744076)]
+    w = [-0.8771942035385734, 0.5123311265162803, 0.972676066885736, 0.03629711807015939,
+         0.006292963119792946, 0.004477447996655935]
+    cs = tuple(Contact(p, n, "soft", mu, mt) for p, n, (mu, mt) in zip(pos, nrm, mus))
+    return build_force_program(WrenchSystem(cs, np.array(w), np.zeros(3), 0.05), "min_norm")
+
+
+def test_clarabel_early_stop_is_retried_to_a_certified_optimum():
+    from graspcli.forces.batch import solve_batch
+    from graspcli.forces.solvers.clarabel_ import solve as clarabel
+
+    program = _pinned_min_norm()
+    ref, batched = clarabel(program), solve_batch([program])[0]
+    assert ref.ok and batched.ok
+    assert batched.value == pytest.approx(58.877286102, rel=1e-10)  # the certified optimum
+    assert abs(ref.value - batched.value) <= 1e-9 * batched.value  # was 3.7e-7 above it
+
+
+def test_certificate_bounds_the_true_error_and_rejects_a_non_optimal_point():
+    from graspcli.forces import batch as B
+    from graspcli.forces.solvers import batched_ as kernel
+    from graspcli.forces.solvers.clarabel_ import solve as clarabel
+
+    programs = [p for p in _random_soft_programs(11, 60, "min_normal_sum")]
+    (R,) = B.reduce_batch(programs)
+    Y, status, _ = B.start_points(R, "batched")
+    ok = status == 0
+    st = np.full(R.size, -1, dtype=np.int64)
+    its = np.zeros(R.size, dtype=np.int64)
+    info = np.zeros((R.size, 3))
+    duals = np.zeros((R.size, kernel.dual_size(R)))
+    kernel.run(R, Y, ok, st, its, info, duals)
+    checked = rejected = 0
+    for b in np.flatnonzero(ok & (st == 0)):
+        ref = clarabel(R.programs[b])
+        gap, f = B.certify_socp(R, b, Y[b], duals[b])
+        if np.isfinite(gap):
+            # weak duality: the bound is never below the true error (up to clarabel's own accuracy)
+            assert gap >= (f - ref.value) - 1e-9 * abs(ref.value)
+            checked += 1
+        if B.certified(gap, f):
+            # the same dual does not certify a worse point: move y along ker G by 1e-6 of |f| in value
+            y2 = Y[b] + 1e-6 * abs(f) * R.c[b] / float(R.c[b] @ R.c[b])
+            gap2, f2 = B.certify_socp(R, b, y2, duals[b])
+            assert f2 > f and not B.certified(gap2, f2)
+            rejected += 1
+    assert checked >= 20 and rejected >= 10

@@ -287,6 +287,11 @@ def squeeze_start(R: Reduced) -> tuple[np.ndarray, np.ndarray]:
     return Y, ok
 
 
+def certified(gap: float, f: float) -> bool:
+    """A certified gap f(y) − g(z) within GFO_CERT_RTOL·|f| (a gap below −tol means y is infeasible)."""
+    return bool(-GFO_CERT_RTOL * abs(f) <= gap <= GFO_CERT_RTOL * abs(f))
+
+
 def kernel_dual_gaps(R: Reduced, Y: np.ndarray, duals: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """(bound, f) of :func:`certify_socp`'s first candidate (the kernel's own z) for every problem at once."""
     Z0, NL, S0, NR = R.D[0], R.D[1], R.D[5], R.D[6]
@@ -441,11 +446,13 @@ def _clarabel_fallback(program: ForceProgram, status: int, iterations: int, why:
     from graspcli.forces.solvers.clarabel_ import solve as clarabel_solve
 
     sol = clarabel_solve(program)
-    if not sol.ok:
+    if sol.status not in ("optimal", "infeasible"):
         return None
     extra = dict(sol.extra, fallback=why or f"clarabel (the batched kernel {_WHY.get(status, 'failed')} after {iterations} iterations)")
+    # an infeasible problem the infeasible-start kernel cannot recognise gets clarabel's Farkas certificate
     return ForceSolution(sol.objective, "batched", sol.status, value=sol.value, x=sol.x, residual=sol.residual,
-                         iterations=sol.iterations, extra=extra)
+                         certificate=sol.certificate, certificate_margin=sol.certificate_margin,
+                         iterations=sol.iterations, message=sol.message, extra=extra)
 
 
 def solve_reduced(R: Reduced, method: str) -> list[ForceSolution]:
@@ -474,14 +481,15 @@ def solve_reduced(R: Reduced, method: str) -> list[ForceSolution]:
                 kernel.run(R, Y, again, st, its, info)
     out = []
     if socp:
-        gaps, fs = kernel_dual_gaps(R, Y, duals)
+        with np.errstate(over="ignore", invalid="ignore"):  # unfinished lanes may hold huge values
+            gaps, fs = kernel_dual_gaps(R, Y, duals)
     for b in range(R.size):
         if socp and ok[b] and st[b] == 0:
             # accept only a certified optimum: f(y) − f* ≤ GFO_CERT_RTOL·|f| by weak duality
             gap, f = gaps[b], fs[b]
-            if not -GFO_CERT_RTOL * abs(f) <= gap <= GFO_CERT_RTOL * abs(f):
+            if not certified(gap, f):
                 gap, f = certify_socp(R, b, Y[b], duals[b])
-            if not -GFO_CERT_RTOL * abs(f) <= gap <= GFO_CERT_RTOL * abs(f):
+            if not certified(gap, f):
                 why = (f"batched kernel stalled (dual residual {info[b, 2]:.2g}, certified gap "
                        f"{gap / max(abs(f), 1e-300):.2g} of |f|); solved by clarabel")
                 sol = _clarabel_fallback(R.programs[b], int(st[b]), int(its[b]), why)

@@ -19,6 +19,7 @@ from graspcli.conic import ConicBuilder, solve_conic
 from graspcli.contact.cones import cone_depth
 from graspcli.forces.program import ForceProgram
 from graspcli.forces.solution import ForceSolution, zero_solution
+from graspcli.tol import SOLVER_RETRY_TOLS
 from graspcli.wrench.cones import add_dual_cone, add_primal_cone
 
 METHOD = "clarabel"
@@ -266,6 +267,12 @@ def solve(program: ForceProgram) -> ForceSolution:
     except ValueError as exc:  # a soft-linear contact or a banded limit in an LMI objective
         return ForceSolution(program.objective, METHOD, "failed", message=str(exc))
     sol = solve_conic(conic)
+    for tol in SOLVER_RETRY_TOLS:  # an early stop at reduced accuracy is not an optimum: ask less, get it certified
+        if sol.raw_status != "AlmostSolved":
+            break
+        again = solve_conic(conic, tol=tol)
+        if again.raw_status == "Solved":
+            sol = again
     if sol.status == "solved" and sol.z is not None:
         x = polish(program, sol.z[: sysm.m].copy())
         if not _admissible(program, x):
