@@ -73,8 +73,8 @@ def test_a_problem_the_kernel_cannot_finish_falls_back_to_clarabel(monkeypatch):
 
     real = batched_.run
 
-    def stalling(R, Y, todo, status, iters, info):
-        real(R, Y, todo, status, iters, info)
+    def stalling(R, Y, todo, status, iters, info, *duals):
+        real(R, Y, todo, status, iters, info, *duals)
         status[0] = 3  # pretend the first problem stalled
 
     monkeypatch.setattr(batched_, "run", stalling)
