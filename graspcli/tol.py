@@ -337,11 +337,11 @@ GFO_CERT_RTOL = 5e-8
 ACTIVE_RTOL = 1e-8
 
 #: clarabel asked for SOLVER_TOL (1e-11) on a force program sometimes stops
-#: early with ``AlmostSolved`` (its reduced tolerances, ~1e-5): on 4 of
-#: 10,000 random four-soft-contact min_norm problems that point was 6e-8 to
-#: 3.7e-7 above the certified optimum, strictly inside the cones. Such a solve
-#: is repeated at these tolerances, the first ``Solved`` kept (1e-10 solved all
-#: four to 1e-10 of the optimum).
+#: early with ``AlmostSolved`` (its reduced tolerances, ~1e-5): on 8 of
+#: 10,000 random four-soft-contact min_norm problems that point was 5.7e-8
+#: to 3.7e-7 above the certified optimum, strictly inside the cones. Such a solve
+#: is repeated at these tolerances, the first ``Solved`` kept (1e-10 solved
+#: those tried to 1e-10 of the optimum).
 SOLVER_RETRY_TOLS = (1e-10, 1e-9)
 
 # -- seams: meshes (units, pieces, inward normals) ---------------------------

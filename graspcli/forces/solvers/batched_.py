@@ -47,15 +47,18 @@ METHOD = "batched"
 STEP_FRACTION = 0.99
 
 
-#: Iterative-refinement steps per solve of the reduced KKT system. Near the
-#: optimum cond(H) outgrows 1/REGULARIZATION and each step gains only a
-#: fraction of a digit; the dual residual is what suffers (the primal
-#: residual is kept exactly). On 3,000 random four-soft-contact
-#: min_normal_sum problems the median final dual residual was 1.6e-6 with 1
-#: step, 5.8e-9 with 3 and 6.3e-10 with 8, and the share whose optimum the
-#: dual point certifies to 1e-8 rose from 25 % to 74 % (the kernel's time
-#: hardly changes: 0.07 ms a problem).
-REFINEMENT_STEPS = 8
+#: Iterative-refinement steps per solve of the reduced KKT system, once the
+#: gap is below REFINE_BELOW. Near the optimum cond(H) outgrows
+#: 1/REGULARIZATION and each step gains only a fraction of a digit; the dual
+#: residual is what suffers (the primal residual is kept exactly), and an
+#: optimum is accepted only when its dual point certifies it
+#: (:func:`graspcli.forces.batch.certify_socp`). On 3,000 random
+#: four-soft-contact min_normal_sum problems, steps → median final dual
+#: residual, share not certified to 5e-8 (each one then solved by clarabel,
+#: ~3 ms), kernel time per problem: 1 → 1.6e-6, ~65 %, 0.07 ms;
+#: 8 → 6.3e-10, ~19 %, 0.07 ms; 20 → 4.6e-10, ~9 %, 0.08 ms;
+#: 50 → 4.6e-10, ~5 %, 0.19 ms.
+REFINEMENT_STEPS = 50
 
 #: Refinement starts once the gap is below this fraction of |f|: before that
 #: W⁻² is mild and the plain Cholesky solve is accurate enough.
