@@ -100,7 +100,7 @@ def test_symlinked_report_leading_out(copy, tmp_path):
     shutil.move(a / u0["report"], target)
     (a / u0["report"]).symlink_to(target)
     (p,) = _problems(a, b, doc)
-    assert "units[0].report" in p and "leads out of the manifest's folder" in p
+    assert p.startswith(f"{a / MANIFEST}: units[0].report: ") and "is a symbolic link" in p
 
 
 def test_null_report_of_a_spec_that_ran_is_an_error(copy):

@@ -133,7 +133,9 @@ def validate_manifest(path: Path, doc, key: tuple[int, int]) -> list[str]:
             continue
         claimed[report] = j
         rp = path.parent / report
-        if rp.is_symlink() or rp.resolve().parent != folder:
+        if rp.is_symlink():
+            bad(f + ".report", f"{report!r} is a symbolic link (a report is a regular file beside its manifest)")
+        elif rp.resolve().parent != folder:
             bad(f + ".report", f"{report!r} leads out of the manifest's folder")
         elif not rp.is_file():
             bad(f + ".report", f"{report!r}: no such regular file beside the manifest")
