@@ -461,6 +461,46 @@ ROBUST_NORMAL_SIGMA = 0.05
 
 # -- seams: numbers (cone checks scaled to the problem, size guards) ---------
 
+#: Absolute floor of a force-feasibility tolerance [N]. A cone, bound or
+#: balance check of a force solution accepts excursions up to
+#: max(FORCE_ABS_FLOOR, CONE_FEAS_TOL · force scale), the force scale being
+#: the largest of |w_ext| (torques over λ), the finite force bounds and |x|
+#: (``ForceProgram.feasibility_tolerance``). clarabel's residuals are
+#: bounded by SOLVER_TOL·max(1, ‖data‖), so on a problem whose data are all
+#: below 1 N (a zero load above all) its errors are absolute, ~1e-11 N;
+#: 1e-9 N keeps a factor 100 above that and is far below any force a grasp
+#: resolves. A tolerance relative to the solution alone collapses to 0 at
+#: zero load and calls rounding (depth −1.5e-24 N) a failure.
+FORCE_ABS_FLOOR = 1e-9
+
+#: A batched SOCP optimum (min_normal_sum, min_norm) is accepted only with a
+#: certified bound f(y) − f* ≤ GFO_CERT_RTOL·|f| from a dual point z ∈ K
+#: (weak duality, ``graspcli.forces.batch.certify_socp``); otherwise clarabel
+#: solves that problem (and the solution says so). The README promises 1e-7
+#: relative agreement with clarabel; half of it is certified here, the other
+#: half left for clarabel's own error (~1e-11) and rounding. The dual residual alone is no
+#: certificate: a stalled dual (residuals 1e-6 … 5e-2) bounds f − f* only to
+#: about the residual times |f|, and 2 in 10,000 random soft problems were
+#: accepted 1.8e-7 and 5.6e-7 away from the optimum that way.
+GFO_CERT_RTOL = 5e-8
+
+#: Active-set classification of the certificate's dual point: a Lorentz block
+#: whose slack s_k has depth s0 − ‖s_v‖ below ACTIVE_RTOL·(force scale) is on
+#: its cone's boundary (z_k along the reflected s_k), one with ‖s_k‖ below it
+#: at the apex (z_k free in the cone), any other strictly inside (z_k = 0).
+#: The kernel's slacks are accurate to ~1e-10 of the scale (GFO_TOL_K); 1e-8
+#: keeps a factor 100, and a wrong guess only costs a fallback, never a
+#: false certificate (the bound is computed for whatever z results).
+ACTIVE_RTOL = 1e-8
+
+#: clarabel asked for SOLVER_TOL (1e-11) on a force program sometimes stops
+#: early with ``AlmostSolved`` (its reduced tolerances, ~1e-5): on 8 of
+#: 10,000 random four-soft-contact min_norm problems that point was 5.7e-8
+#: to 3.7e-7 above the certified optimum, strictly inside the cones. Such a solve
+#: is repeated at these tolerances, the first ``Solved`` kept (1e-10 solved
+#: those tried to 1e-10 of the optimum).
+SOLVER_RETRY_TOLS = (1e-10, 1e-9)
+
 # -- seams: meshes (units, pieces, inward normals) ---------------------------
 
 #: Explicit contact normals may differ from the surface's inward normal at the
