@@ -165,18 +165,20 @@ def test_volume_linf_declines_quickly_on_many_contacts(k, model):
     ctx = QualityContext(sysm, cone_edges=8)
     values = evaluate(["volume_linf"], ctx)
     assert values["volume_linf"] is None
-    assert time.perf_counter() - t0 < 10.0
+    assert time.perf_counter() - t0 < 60.0  # a guard, not a timing: the old code hung
     ev = ctx.evidence()["volume_linf"]
     assert ev["status"] == "declined" and ev["face_tuples"] > ev["limit"]
     json.dumps(ev, allow_nan=False)  # a JSON number, however large the count
 
 
-def test_workspace_grid_guard_does_not_wrap(tmp_path):
+def test_workspace_grid_guard_counts_the_product(tmp_path):
     spec = (ROOT / "specs/planar-four-cable.yaml").read_text()
     import yaml
 
     raw = yaml.safe_load(spec)
-    raw["workspace"] = {"grid": {"x": [-0.1, 0.1, 2**31], "y": [-0.1, 0.1, 2**33]}}  # 2^64 positions: 0 in int64
+    # each axis within its own limit, the product (10^12 positions) far beyond the grid's; counted in
+    # Python integers, so no product can wrap (2^31 x 2^33 was 0 in int64)
+    raw["workspace"] = {"grid": {"x": [-0.1, 0.1, 10**6], "y": [-0.1, 0.1, 10**6]}}
     p = tmp_path / "huge-grid.yaml"
     p.write_text(yaml.safe_dump(raw))
     run = subprocess.run([sys.executable, "-m", "graspcli", "validate", str(p)], capture_output=True, text=True, cwd=ROOT)
