@@ -570,3 +570,38 @@ COUPLING_TOL = 1e-5
 #: across the approach, so its offset column is orthogonal to the residual):
 #: it is written as 0, six decades below PLACEMENT_TOL.
 PALM_OFFSET_TOL = 1e-10
+
+
+# -- core (redesign) ----------------------------------------------------------
+# graspcli.contact.models
+#: A given contact frame must be orthonormal, and its last column the unit
+#: normal, to this absolute tolerance [-]: frames written to ~10 significant
+#: digits pass, a frame off by a rounding that matters (or a mistyped entry)
+#: does not.
+FRAME_TOL = 1e-9
+# graspcli.conic.clarabel_
+#: clarabel's κ/τ ratio below which it declares infeasibility or
+#: unboundedness (its own default): well above SOLVER_TOL, because the ratio
+#: of a certificate shrinks more slowly than the residuals of an optimum.
+CLARABEL_KTRATIO_TOL = 1e-8
+# graspcli.quality.wrench_space
+#: Primitive wrenches whose centred matrix has rank below p at this fraction
+#: of their largest coordinate span a flat set: qhull is not called on them
+#: (it would fail or return a sliver of rounding-sized volume).
+HULL_RANK_RTOL = 1e-10
+# graspcli.quality.algebraic
+#: The analytic-centre Newton line search gives up halving below this step
+#: [-]: the direction no longer decreases the barrier to double precision.
+NEWTON_MIN_STEP = 1e-12
+#: The ascent over the task ellipsoid stops halving its step below this
+#: [-]: the sphere is then resolved far beyond the value's rounding.
+ASCENT_MIN_STEP = 1e-10
+# graspcli.quality.minkowski
+#: Vertices within this fraction of the polytope's scale (at least 1) of a
+#: facet's plane lie on it; the same tolerance decides a face's affine
+#: dimension. Coordinates are cone primitives of size ~μ, exact to ~1e-16.
+FACE_RTOL = 1e-9
+#: A tile whose p×p system has |det| below this fraction of its largest
+#: entry to the p-th power is degenerate (a lower-dimensional face tuple)
+#: and has no volume.
+TILE_SINGULAR_RTOL = 1e-12

@@ -6,7 +6,7 @@ import pytest
 from quality_cases import antipodal_point, cube4, planar_antipodal, random_closed, soft_box
 
 from graspcli.closure import force_closure
-from graspcli.contact.cones import dual_depth
+from graspcli.contact.cones import dual_depth, slice_support
 from graspcli.contact.cones import primitive_forces
 from graspcli.quality import wrench_space as ws
 from graspcli.quality.expanding_polytope import boundary_distance, finite_support, initial_simplex
@@ -195,7 +195,7 @@ def test_slice_support_matches_dual_depth():
         for c in s.contacts:
             for _ in range(10):
                 y = rng.normal(size=c.dim)
-                v, x = ws.slice_support(c, y)
+                v, x = slice_support(c, y)
                 assert v == pytest.approx(-dual_depth(c, -y), abs=1e-12)
                 assert float(y @ x) == pytest.approx(v, abs=1e-12)
                 assert x[c.normal_index] == 1.0

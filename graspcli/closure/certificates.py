@@ -36,7 +36,7 @@ def verify_internal_force(system: WrenchSystem, x: ArrayLike) -> Check:
     x = np.asarray(x, dtype=float)
     if x.shape != (system.m,) or not np.all(np.isfinite(x)):
         return Check(False, 0.0, float("inf"))
-    Gr = system.row_scale[:, None] * system.grasp_map
+    Gr = system.torque_scaled_grasp_map
     scale = np.linalg.norm(Gr, 2) * max(np.linalg.norm(x), 1e-300)
     residual = float(np.linalg.norm(Gr @ x) / scale)
     mean_fn = float(np.mean(x[system.normal_indices]))
@@ -64,7 +64,7 @@ def verify_separating_wrench(system: WrenchSystem, v: ArrayLike, tol: float = SE
     if v.shape != (system.p,) or not np.all(np.isfinite(v)) or not np.any(v):
         return Check(False, -float("inf"))
     u = _scaled_direction(system, v)
-    Gr = system.row_scale[:, None] * system.grasp_map
+    Gr = system.torque_scaled_grasp_map
     y = Gr.T @ u
     depth = min(dual_depth(c, yi) for c, yi in zip(system.contacts, system.blocks(y)))
     return Check(depth >= -tol, float(depth))

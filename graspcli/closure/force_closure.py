@@ -28,7 +28,7 @@ from graspcli.closure.certificates import verify_internal_force, verify_separati
 from graspcli.conic import ConicBuilder, solve_conic
 from graspcli.tol import CLOSURE_MARGIN_TOL, RANK_RTOL, chop
 from graspcli.typed import FloatArray
-from graspcli.wrench.cones import add_dual_cone, add_primal_cone
+from graspcli.contact.cones import add_dual_cone, add_primal_cone
 from graspcli.wrench.system import WrenchSystem
 
 
@@ -82,7 +82,7 @@ def _margin_program(system: WrenchSystem):
     b = ConicBuilder()
     b.add_variables(m + 1)
     t = m
-    Gr = system.row_scale[:, None] * system.grasp_map
+    Gr = system.torque_scaled_grasp_map
     b.equal(np.hstack((Gr, np.zeros((system.p, 1)))), np.zeros(system.p))
     b.equal(np.concatenate((system.axis, [0.0]))[None, :], np.array([float(k)]))
     for c, o in zip(system.contacts, system.offsets):
@@ -100,7 +100,7 @@ def _separation_program(system: WrenchSystem):
     p, k = system.p, system.k
     b = ConicBuilder()
     b.add_variables(p + 1)
-    Gr = system.row_scale[:, None] * system.grasp_map
+    Gr = system.torque_scaled_grasp_map
     b.equal(np.concatenate((system.axis @ Gr.T, [0.0]))[None, :], np.array([float(k)]))
     for c, o in zip(system.contacts, system.offsets):
         M = np.zeros((c.dim, p + 1))

@@ -8,7 +8,7 @@ from __future__ import annotations
 import numpy as np
 
 from graspcli.conic.program import ConicProgram, ConicSolution
-from graspcli.tol import SOLVER_TOL
+from graspcli.tol import CLARABEL_KTRATIO_TOL, SOLVER_TOL
 
 _STATUS = {
     "Solved": "solved",
@@ -43,7 +43,7 @@ def solve(program: ConicProgram, *, tol: float = SOLVER_TOL, max_iter: int = 200
     settings.tol_gap_rel = tol
     settings.tol_infeas_abs = tol
     settings.tol_infeas_rel = tol
-    settings.tol_ktratio = 1e-8
+    settings.tol_ktratio = CLARABEL_KTRATIO_TOL
     settings.max_threads = 1  # deterministic, and the problems are tiny
     try:
         P = sp.triu(sp.csc_matrix(program.P), format="csc")

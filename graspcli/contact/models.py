@@ -21,6 +21,7 @@ from enum import Enum
 import numpy as np
 
 from graspcli.contact.frames import contact_frame, planar_contact_frame, unit
+from graspcli.tol import FRAME_TOL
 from graspcli.typed import ArrayLike, FloatArray, frozen
 
 
@@ -34,11 +35,21 @@ class ContactModel(str, Enum):
 
     @property
     def has_friction(self) -> bool:
+        """Whether the contact transmits tangential force (every model but frictionless)."""
         return self is not ContactModel.FRICTIONLESS
 
     @property
     def has_torsion(self) -> bool:
+        """Whether x_i carries a moment mn about the normal (the soft models)."""
         return self in (ContactModel.SOFT, ContactModel.SOFT_LINEAR)
+
+    @property
+    def has_lmi_block(self) -> bool:
+        """Whether FC_i is {x_i : P_i(x_i) ⪰ 0} for an MLS §5.2 block of size ≤ 2.
+
+        False for ``soft-linear``, whose cone is polyhedral in (‖ft‖, mn).
+        """
+        return self is not ContactModel.SOFT_LINEAR
 
     def dim(self, planar: bool = False) -> int:
         """Number of force coordinates m_i."""
@@ -125,13 +136,13 @@ class Contact:
             d = pos.size
             if frame.shape != (d, d):
                 raise ValueError(f"frame: expected a ({d}, {d}) rotation, got shape {frame.shape}")
-            if not np.allclose(frame.T @ frame, np.eye(d), atol=1e-9):
+            if not np.allclose(frame.T @ frame, np.eye(d), atol=FRAME_TOL):
                 raise ValueError("frame: expected an orthonormal matrix")
             # spatial frames are right-handed; the planar rule t = ẑ × n gives det [t n] = −1
             # (the in-plane part of the spatial frame [ẑ×n, ẑ, n]), so planar frames are not checked for it
             if d == 3 and np.linalg.det(frame) < 0:
                 raise ValueError("frame: expected a proper rotation matrix (right-handed)")
-            if not np.allclose(frame[:, -1], n, atol=1e-9):
+            if not np.allclose(frame[:, -1], n, atol=FRAME_TOL):
                 raise ValueError("frame: last column must be the unit normal")
         object.__setattr__(self, "position", frozen(pos))
         object.__setattr__(self, "normal", frozen(n))

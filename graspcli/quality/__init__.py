@@ -96,7 +96,8 @@ NEEDS_LMI: frozenset[str] = frozenset({"analytic_center_lb"})
 
 
 def _robust(name: str) -> Metric:
-    return lambda ctx: robust.robust_metric(ctx, name)["mean"]
+    metric, higher_is_better = _BASE[name]
+    return lambda ctx: robust.robust_metric(ctx, name, metric, higher_is_better)["mean"]
 
 
 METRICS: dict[str, Metric] = {name: fn for name, (fn, _) in _BASE.items()}

@@ -10,10 +10,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from graspcli.contact.models import ContactModel
+from graspcli.contact.cones import lmi_barrier_weights
 from graspcli.typed import FloatArray
 from graspcli.wrench.system import WrenchSystem
-from graspcli.tol import NEWTON_DECREMENT_TOL, ASCENT_RTOL
+from graspcli.tol import ASCENT_MIN_STEP, ASCENT_RTOL, NEWTON_DECREMENT_TOL, NEWTON_MIN_STEP
 
 
 #: Newton iterations allowed on one analytic-centre problem: self-concordant
@@ -66,7 +66,7 @@ def psi(system: WrenchSystem) -> float:
 
     ξ puts a unit normal force on every contact; ψ = 0 for a balanced grasp.
     """
-    Gr = system.row_scale[:, None] * system.grasp_map
+    Gr = system.torque_scaled_grasp_map
     s = Gr @ system.axis
     return float(s @ s)
 
@@ -78,24 +78,17 @@ def _barrier_terms(system: WrenchSystem) -> tuple[FloatArray, FloatArray, list[t
 
     Returns the trace weight per coordinate, the 1/s² weights of the
     quadratic part of det P_i = fn² − Σ_j (x_j/s_j)², and per contact
-    (start, stop, normal index) in the stacked x.
+    (start, stop, normal index, whether P_i is the 1×1 [[fn]]) in the
+    stacked x; the per-contact weights are :func:`~graspcli.contact.cones.lmi_barrier_weights`.
     """
     trace = np.zeros(system.m)
     inv_s2 = np.zeros(system.m)
     layout = []
     for o, c in zip(system.offsets, system.contacts):
-        ni = o + c.normal_index
-        if c.model is ContactModel.SOFT_LINEAR:
+        if not c.model.has_lmi_block:
             raise ValueError("analytic_center_lb: soft-linear contacts have no LMI block P_i (use 'soft')")
-        if c.model is ContactModel.FRICTIONLESS:
-            trace[ni] = 1.0
-        else:
-            trace[ni] = 2.0
-            for j in range(c.dim):
-                if o + j != ni:
-                    s = c.mu_torsion if (c.model.has_torsion and j == 3) else c.mu
-                    inv_s2[o + j] = 1.0 / s**2
-        layout.append((o, o + c.dim, ni, c.model is ContactModel.FRICTIONLESS))
+        trace[o : o + c.dim], inv_s2[o : o + c.dim] = lmi_barrier_weights(c)
+        layout.append((o, o + c.dim, o + c.normal_index, not c.model.has_friction))
     return trace, inv_s2, layout
 
 
@@ -153,7 +146,7 @@ def analytic_center_value(
     -------
     (φ [-], x (m,) minimiser [N], ν (p,) = ∂φ/∂F)
     """
-    A = system.row_scale[:, None] * system.grasp_map
+    A = system.torque_scaled_grasp_map
     F = np.asarray(wrench, dtype=float)
     trace, inv_s2, layout = _barrier_terms(system)
     x = np.linalg.lstsq(A, F, rcond=None)[0]
@@ -183,7 +176,7 @@ def analytic_center_value(
             if trial is not None and trial <= val - 0.25 * step * dec:
                 break
             step *= 0.5
-            if step < 1e-12:
+            if step < NEWTON_MIN_STEP:
                 break
         x = x + step * dx
     val = _barrier(x, trace, inv_s2, layout, False)
@@ -221,7 +214,7 @@ def analytic_center_lb(
     p = system.p
     A = np.eye(p) if task_matrix is None else np.asarray(task_matrix, dtype=float)
     T = _sqrt_inv(A)  # F = T v with ‖v‖ = 1 sweeps FᵀAF = 1
-    Gs = system.row_scale[:, None] * system.grasp_map
+    Gs = system.torque_scaled_grasp_map
     U = np.linalg.svd(Gs)[0]
     cand = np.vstack((U.T, Gs.T, (Gs @ system.axis)[None, :]))
     if ASCENT_RANDOM_STARTS:
@@ -245,7 +238,7 @@ def analytic_center_lb(
             gt = grad - (grad @ v) * v  # tangent to the sphere
             if np.linalg.norm(gt) == 0:
                 break
-            while step > 1e-10:
+            while step > ASCENT_MIN_STEP:
                 trial = v + step * gt
                 trial /= np.linalg.norm(trial)
                 phi_t, grad_t = value(trial)

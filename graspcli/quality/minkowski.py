@@ -30,7 +30,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from graspcli.typed import FloatArray
-from graspcli.tol import TIE_RTOL
+from graspcli.tol import FACE_RTOL, TIE_RTOL, TILE_SINGULAR_RTOL
 
 #: Face tuples solved per batch (bounds memory at ~40 MB of 6×6 systems).
 BATCH = 150_000
@@ -92,7 +92,7 @@ def polytope_faces(V: FloatArray) -> list[Face]:
     """
     V = np.asarray(V, dtype=float)
     n, m = V.shape
-    tol = 1e-9 * max(1.0, float(np.abs(V).max()))
+    tol = FACE_RTOL * max(1.0, float(np.abs(V).max()))
     if m == 1:
         lo, hi = int(np.argmin(V[:, 0])), int(np.argmax(V[:, 0]))
         sets = {frozenset([lo]), frozenset([hi]), frozenset([lo, hi])}
@@ -228,7 +228,7 @@ def _tiles_volume(maps, polytopes, lifts, tabs: list[_FaceTable], comp: tuple[in
             row += d
     det = np.linalg.det(M)
     scale = np.abs(M).max(axis=(1, 2)) ** p
-    ok = np.abs(det) > 1e-12 * scale
+    ok = np.abs(det) > TILE_SINGULAR_RTOL * scale
     if not np.any(ok):
         return 0.0
     lam = np.linalg.solve(M[ok], r[ok][..., None])[..., 0]  # (T', p)

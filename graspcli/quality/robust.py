@@ -21,6 +21,8 @@ lower-is-better one), min, max, and the probability of force closure.
 """
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 
 from graspcli.contact.models import Contact
@@ -91,17 +93,22 @@ def statistics(values: list[float | None], quantile: float, higher_is_better: bo
     }
 
 
-def robust_metric(ctx: QualityContext, name: str) -> dict:
-    """Statistics of metric ``name`` over the perturbed grasps (memoised in the context)."""
-    from graspcli.quality import HIGHER_IS_BETTER, METRICS
+def robust_metric(
+    ctx: QualityContext, name: str, metric: Callable[[QualityContext], "float | None"], higher_is_better: bool
+) -> dict:
+    """Statistics of the base metric ``name`` over the perturbed grasps (memoised in the context by name).
 
+    ``metric`` evaluates it on one grasp's context and ``higher_is_better``
+    gives its sense (both from the registry in :mod:`graspcli.quality`,
+    which this module does not import).
+    """
     memo = ctx.cache.setdefault("robust_stats", {})
     if name not in memo:
         values = []
         for sc in sample_contexts(ctx):
-            v = METRICS[name](sc)
+            v = metric(sc)
             values.append(None if v is None else float(v))
-        memo[name] = statistics(values, ctx.robust.quantile, HIGHER_IS_BETTER[name])
+        memo[name] = statistics(values, ctx.robust.quantile, higher_is_better)
         _record(ctx)
     return memo[name]
 

@@ -11,7 +11,8 @@ in N per N of normal force):
   fn_i ≤ 1. ``W_1 ⊂ W_∞ ⊂ k·W_1``, so both hold the origin in their interior
   together and ``ε_∞ ≥ ε_1``.
 * L1, exact: ``conv(∪_i S G_i (FC_i ∩ {fn = 1}))`` on the true cones, whose
-  support function is in closed form (:func:`slice_support`).
+  support function is in closed form
+  (:func:`graspcli.contact.cones.slice_support`).
 
 ε is the distance from the origin to the boundary (0 when the origin is not
 strictly inside), computed by the expanding-polytope search of
@@ -24,12 +25,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from graspcli.contact.cones import cone_depth, primitive_forces
-from graspcli.contact.models import Contact, ContactModel
+from graspcli.contact.cones import cone_depth, primitive_forces, slice_support
 from graspcli.quality.expanding_polytope import DistanceBracket, Support, boundary_distance, finite_support
 from graspcli.typed import FloatArray
 from graspcli.wrench.system import WrenchSystem
-from graspcli.tol import HULL_INTERIOR_TOL, LINEAR_GAP_RTOL, EXACT_GAP_TOL, EXACT_VISIBLE_RTOL
+from graspcli.tol import HULL_INTERIOR_TOL, HULL_RANK_RTOL, LINEAR_GAP_RTOL, EXACT_GAP_TOL, EXACT_VISIBLE_RTOL
 
 
 #: The exact search stops beyond this many inner-polytope vertices and
@@ -50,7 +50,7 @@ def _scaled_contact_maps(system: WrenchSystem, transform: FloatArray | None = No
 
     Slices of the system's cached grasp map: no contact map is rebuilt.
     """
-    Gr = system.row_scale[:, None] * system.grasp_map
+    Gr = system.torque_scaled_grasp_map
     if transform is not None:
         Gr = np.asarray(transform, dtype=float) @ Gr
     o = system.offsets
@@ -82,7 +82,7 @@ def _hull(points: FloatArray):
     if points.shape[0] <= points.shape[1]:
         return None
     centred = points - points.mean(axis=0)
-    if np.linalg.matrix_rank(centred, tol=1e-10 * max(1.0, np.abs(centred).max())) < points.shape[1]:
+    if np.linalg.matrix_rank(centred, tol=HULL_RANK_RTOL * max(1.0, np.abs(centred).max())) < points.shape[1]:
         return None
     try:
         return ConvexHull(points)
@@ -214,45 +214,6 @@ def volume_linf(system: WrenchSystem, edges: int = 8, max_tuples: int = VOLUME_L
 
 
 # -- the exact cones ----------------------------------------------------------
-
-def slice_support(contact: Contact, y: FloatArray) -> tuple[float, FloatArray]:
-    """max{y·x : x ∈ FC_i, fn = 1} and a maximiser x (m_i,), in closed form.
-
-    The value equals ``-dual_depth(contact, -y)``; the maximiser puts the
-    tangential (and torsional) part on the slice's boundary along y.
-    """
-    m = contact.model
-    x = np.zeros(contact.dim)
-    x[contact.normal_index] = 1.0
-    if m is ContactModel.FRICTIONLESS:
-        return float(y[0]), x
-    mu = contact.mu
-    if contact.planar:
-        s = 1.0 if y[0] >= 0 else -1.0
-        x[0] = s * mu
-        return float(y[1] + mu * abs(y[0])), x
-    yt = y[:2]
-    yn = float(y[2])
-    nt = float(np.linalg.norm(yt))
-    if m is ContactModel.POINT:
-        if nt > 0:
-            x[:2] = mu * yt / nt
-        return yn + mu * nt, x
-    mt = contact.mu_torsion
-    if m is ContactModel.SOFT:  # (ft/μ, mn/μt) in the unit disc
-        z = np.array([mu * yt[0], mu * yt[1], mt * y[3]])
-        nz = float(np.linalg.norm(z))
-        if nz > 0:
-            x[0], x[1], x[3] = mu * z[0] / nz, mu * z[1] / nz, mt * z[2] / nz
-        return yn + nz, x
-    # soft-linear: ‖ft‖/μ + |mn|/μt ≤ 1, a double cone: the best is a vertex
-    if mu * nt >= mt * abs(y[3]):
-        if nt > 0:
-            x[:2] = mu * yt / nt
-        return yn + mu * nt, x
-    x[3] = mt * np.sign(y[3])
-    return yn + mt * abs(float(y[3])), x
-
 
 def exact_support(system: WrenchSystem, transform: FloatArray | None = None) -> Support:
     """Support oracle of the exact L1 wrench space conv(∪_i S G_i (FC_i ∩ {fn = 1}))."""

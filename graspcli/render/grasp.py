@@ -26,6 +26,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from graspcli.contact.models import ContactModel
 from graspcli.render import draw
 from graspcli.render import geometry as geo
 from graspcli.render.scene import ObjectGeometry, ReportContext, finger_radii, grasp_label, object_geometry, result_index
@@ -111,7 +112,7 @@ class GraspGeometry:
         """Each frictional contact's exact cone: triangles (n, 3, 3), or a wedge (3, 2) when planar."""
         out = []
         for p, n, mu, model in zip(self.positions, self.normals, self.mu, self.models):
-            if model == "frictionless":
+            if not ContactModel(model).has_friction:
                 continue
             if self.dim == 3:
                 out.append(geo.cone_polygons(p, -n, mu, self.cone_height))

@@ -14,7 +14,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from graspcli.contact.models import ContactModel
 from graspcli.tol import RANK_RTOL, SCREEN_MARGIN
 from graspcli.wrench.system import WrenchSystem
 
@@ -48,9 +47,7 @@ def closure_screen(system: WrenchSystem) -> bool | None:
     full[: sv.size] = sv
     if full[0] <= 0 or np.sum(full > RANK_RTOL * full[0]) < system.p:
         return False
-    if system.k == 2 and not system.planar and all(
-        c.model in (ContactModel.SOFT, ContactModel.SOFT_LINEAR) for c in system.contacts
-    ):
+    if system.k == 2 and not system.planar and all(c.model.has_torsion for c in system.contacts):
         if line_internal_force_depth(system) > SCREEN_MARGIN:
             return True
     return None

@@ -439,7 +439,7 @@ def _check_metric_needs(quality, contacts, mass, task, p: int, path: str, proble
         b = base_metric(q)
         if b in NEEDS_EXTERNAL_WRENCH and not loaded:
             problems.append(Problem(path, f"analysis.quality[{i}]", f"{q} measures along the external wrench, which is zero here (give object.mass or task.wrench)"))
-        if b in NEEDS_LMI and contacts and any(c.model is ContactModel.SOFT_LINEAR for c in contacts):
+        if b in NEEDS_LMI and contacts and any(not c.model.has_lmi_block for c in contacts):
             problems.append(Problem(path, f"analysis.quality[{i}]", f"{q} needs the contacts' LMI blocks; soft-linear contacts have none (use 'soft')"))
 
 

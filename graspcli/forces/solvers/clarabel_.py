@@ -20,7 +20,7 @@ from graspcli.contact.cones import cone_depth
 from graspcli.forces.program import ForceProgram
 from graspcli.forces.solution import ForceSolution, zero_solution
 from graspcli.tol import SOLVER_RETRY_TOLS
-from graspcli.wrench.cones import add_dual_cone, add_primal_cone
+from graspcli.contact.cones import add_dual_cone, add_primal_cone
 
 METHOD = "clarabel"
 
