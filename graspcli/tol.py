@@ -570,3 +570,9 @@ COUPLING_TOL = 1e-5
 #: across the approach, so its offset column is orthogonal to the residual):
 #: it is written as 0, six decades below PLACEMENT_TOL.
 PALM_OFFSET_TOL = 1e-10
+
+# -- geometry, hands, sampling (redesign) ----------------------------------
+#: |sin pitch| above 1 − this is gimbal lock for roll–pitch–yaw: roll and yaw
+#: turn about the same axis, so roll is taken as 0. A few thousand ulps of 1,
+#: so a rotation built at pitch = ±π/2 is caught after rounding.
+RPY_GIMBAL_LOCK = 1e-12

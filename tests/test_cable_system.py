@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 import yaml
 
-from graspcli.geometry.euler import rpy_matrix
+from graspcli.geometry.se3 import rpy_matrix
 from graspcli.spec import load_spec
 from graspcli.systems import cable as cable_system
 from graspcli.systems import run

@@ -17,7 +17,7 @@ from graspcli.cli.app import app
 from graspcli.contact.models import ContactModel
 from graspcli.errors import SpecError
 from graspcli.hands.gripper import gripper
-from graspcli.hands.se3 import inverse
+from graspcli.geometry.se3 import inverse
 from graspcli.sampling.approach import BLOCKED, FREE, UNREACHED, ApproachChecker
 from graspcli.sampling.collision import FingertipChecker
 from graspcli.sampling.pipeline import ContactSpec, make_contacts
@@ -226,7 +226,7 @@ def test_the_revolute_gripper_end_to_end(tmp_path):
         assert g["hand"]["status"] == "feasible"
         moved += "palm_offset" in g["approach"]
         palm = np.eye(4)
-        from graspcli.hands.se3 import rpy_matrix
+        from graspcli.geometry.se3 import rpy_matrix
 
         palm[:3, :3] = rpy_matrix(g["approach"]["palm_pose"]["rpy"])
         palm[:3, 3] = g["approach"]["palm_pose"]["position"]
@@ -243,7 +243,7 @@ def test_a_jaw_without_an_upper_limit_needs_an_opening():
     from graspcli.hands.chain import Chain, Joint, JointType
     from graspcli.hands.gripper import GripperError
     from graspcli.hands.model import Finger, Hand
-    from graspcli.hands.se3 import pose, prismatic_twist
+    from graspcli.geometry.se3 import pose, prismatic_twist
 
     fingers = [Finger(n, Chain((Joint(f"j{n}", JointType.PRISMATIC, prismatic_twist([0, s, 0]), 0.0, hi, 10.0),),
                                pose(None, [0, -s * 0.05, 0.1])), 0.005, 10.0)

@@ -15,7 +15,7 @@ from graspcli.errors import SpecError
 from graspcli.hands.chain import Chain, Joint, JointType
 from graspcli.hands.gripper import gripper
 from graspcli.hands.model import Coupling, Finger, Hand
-from graspcli.hands.se3 import pose, prismatic_twist
+from graspcli.geometry.se3 import pose, prismatic_twist
 from graspcli.spec.hand import load_hand
 
 ROOT = Path(__file__).resolve().parent.parent

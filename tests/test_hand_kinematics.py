@@ -7,7 +7,7 @@ import pytest
 
 from graspcli.hands.chain import Chain, Joint, JointType
 from graspcli.hands.ik import limit_margin, reach
-from graspcli.hands.se3 import adjoint, inverse, pose, revolute_twist, rpy_from_matrix, rpy_matrix, twist_exp
+from graspcli.geometry.se3 import adjoint, inverse, pose, revolute_twist, rpy_from_matrix, rpy_matrix, twist_exp
 from graspcli.spec.hand import load_hand
 
 from hand_helpers import HANDS, SHIPPED_HANDS, fd_spatial_jacobian, random_theta

@@ -13,7 +13,7 @@ from typer.testing import CliRunner
 from conftest import normalise
 
 from graspcli.cli.app import app
-from graspcli.hands.se3 import pose, rpy_matrix
+from graspcli.geometry.se3 import pose, rpy_matrix
 from graspcli.spec.hand import load_hand
 
 from hand_helpers import HAND_SPECS, ROOT, fd_point_motion

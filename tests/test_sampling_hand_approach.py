@@ -9,7 +9,7 @@ import pytest
 import trimesh
 
 from graspcli.hands.bodies import CollisionBody, hand_bodies
-from graspcli.hands.se3 import inverse, rpy_matrix
+from graspcli.geometry.se3 import inverse, rpy_matrix
 from graspcli.sampling.approach import BLOCKED, FREE, UNREACHED
 from graspcli.sampling.pipeline import make_contacts
 from graspcli.spec import load_spec

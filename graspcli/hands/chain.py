@@ -11,7 +11,7 @@ from enum import Enum
 
 import numpy as np
 
-from graspcli.hands.se3 import adjoint, inverse, twist_exp
+from graspcli.geometry.se3 import adjoint, inverse, twist_exp
 from graspcli.typed import ArrayLike, FloatArray, frozen
 
 

@@ -29,7 +29,7 @@ import numpy as np
 from graspcli.contact.models import Contact
 from graspcli.forces.limits import torque_map
 from graspcli.hands.placement import Placement
-from graspcli.hands.se3 import point_velocity_map
+from graspcli.geometry.se3 import point_velocity_map
 from graspcli.typed import FloatArray
 from graspcli.wrench.system import WrenchSystem
 

@@ -45,7 +45,7 @@ import numpy as np
 from graspcli.geometry.surface import ParametricSurface, SurfaceGeometry
 from graspcli.tol import CHART_CONDITION_LIMIT, RELATIVE_CURVATURE_RCOND
 from graspcli.typed import ArrayLike, FloatArray
-from graspcli.wrench.system import skew
+from graspcli.geometry.se3 import skew
 
 #: Names of the six relative-velocity components, in order.
 RELATIVE_VELOCITY = ("vx", "vy", "vz", "wx", "wy", "wz")

@@ -36,13 +36,13 @@ from graspcli.hands.jacobian import contact_jacobian, hand_jacobian
 from graspcli.hands.model import Finger
 from graspcli.hands.placement import Placement
 from graspcli.hands.properties import GraspProperties, grasp_properties
-from graspcli.hands.se3 import inverse
+from graspcli.geometry.se3 import inverse, skew
 from graspcli.kinematics.coordination import CoordinatedMotion, coordinated_motion
 from graspcli.kinematics.integrate import Integration, Profile, TrajectoryStop, integrate, richardson_error
 from graspcli.kinematics.montana import (LocalContact, SurfacePair, chart_edge, contact_coordinates, local_contact,
                                          montana_rates, orthonormalize)
 from graspcli.typed import ArrayLike, FloatArray, frozen
-from graspcli.wrench.system import WrenchSystem, skew
+from graspcli.wrench.system import WrenchSystem
 
 TWIST_FRAMES = ("object", "palm")
 

@@ -49,7 +49,7 @@ from graspcli.contact.models import Contact
 from graspcli.hands.bodies import CollisionBody, hand_bodies
 from graspcli.hands.gripper import Gripper
 from graspcli.hands.placement import Placement, place, place_coupled
-from graspcli.hands.se3 import inverse
+from graspcli.geometry.se3 import inverse
 from graspcli.tol import FINGER_CLEARANCE_RTOL, PALM_OFFSET_TOL
 from graspcli.typed import FloatArray, frozen
 

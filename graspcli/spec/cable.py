@@ -171,7 +171,7 @@ class CableSpec:
 
 
 def _orientation(pose: PoseModel, planar: bool, path: str, problems: list[Problem]) -> FloatArray | None:
-    from graspcli.geometry.euler import planar_rotation, rpy_matrix
+    from graspcli.geometry.se3 import planar_rotation, rpy_matrix
 
     if planar:
         if pose.rpy is not None:

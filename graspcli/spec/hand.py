@@ -27,7 +27,7 @@ from graspcli.errors import Problem, SpecError
 from graspcli.hands.bodies import CollisionBody
 from graspcli.hands.chain import Chain, Joint, JointType
 from graspcli.hands.model import Coupling, Finger, Hand
-from graspcli.hands.se3 import pose, prismatic_twist, revolute_twist, rpy_matrix
+from graspcli.geometry.se3 import pose, prismatic_twist, revolute_twist, rpy_matrix
 from graspcli.spec.records import HandGraspSpec
 from graspcli.spec.schema import (Integer, ModelName, Mu, Name, NonNegative, Number, Positive, Strict, String, Vector,
                                   Vector3, choice, problems_from)

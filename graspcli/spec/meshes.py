@@ -170,7 +170,7 @@ def _floats(text: str | None, n: int, default: tuple[float, ...]) -> tuple[float
 
 def _origin(elem: ET.Element | None, where: str, fail) -> np.ndarray:
     """The 4×4 transform of a URDF ``<origin xyz rpy>`` (rpy: fixed-axis X, Y, Z) [m, rad]."""
-    from graspcli.geometry.euler import rpy_matrix
+    from graspcli.geometry.se3 import rpy_matrix
 
     T = np.eye(4)
     if elem is None:

@@ -29,7 +29,7 @@ from graspcli.errors import Problem
 from graspcli.hands.bodies import CollisionBody
 from graspcli.hands.chain import Chain, Joint, JointType
 from graspcli.hands.model import Coupling
-from graspcli.hands.se3 import pose, prismatic_twist, revolute_twist
+from graspcli.geometry.se3 import pose, prismatic_twist, revolute_twist
 
 
 @dataclass(frozen=True)

@@ -18,7 +18,7 @@ from graspcli.forces.limits import joint_torque_limits, torque_map
 from graspcli.hands.jacobian import contact_jacobian, fold_couplings, hand_jacobian
 from graspcli.hands.placement import Placement, place, place_coupled
 from graspcli.hands.properties import grasp_properties
-from graspcli.hands.se3 import rpy_from_matrix
+from graspcli.geometry.se3 import rpy_from_matrix
 from graspcli.hands.setpoints import FingerSetpoint, finger_setpoints
 from graspcli.spec.records import HandGraspSpec
 from graspcli.systems import PROFILE_KEY

@@ -14,7 +14,7 @@ from graspcli import REPORT_FORMAT
 from graspcli.batch.runner import TABLES_KEY
 from graspcli.contact.models import Contact
 from graspcli.hands.placement import place
-from graspcli.hands.se3 import rpy_from_matrix
+from graspcli.geometry.se3 import rpy_from_matrix
 from graspcli.kinematics.montana import RELATIVE_VELOCITY, SurfacePair, relative_curvature
 from graspcli.kinematics.rolling import RollingTrajectory, rolling_trajectory
 from graspcli.kinematics.rolling_grasp import (GraspTrajectory, RollingGrasp, Snapshot, body_twist_of, motion_problem,

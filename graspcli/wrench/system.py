@@ -17,18 +17,13 @@ from functools import cached_property
 import numpy as np
 
 from graspcli.contact.models import Contact
+from graspcli.geometry.se3 import skew
 from graspcli.typed import ArrayLike, FloatArray, frozen
 
 
 def _cross2(r: FloatArray, f: FloatArray) -> FloatArray:
     """z-component of r × f for (2,) r and (2, n) f."""
     return r[0] * f[1] - r[1] * f[0]
-
-
-def skew(v: ArrayLike) -> FloatArray:
-    """The (3, 3) matrix v̂ with v̂ u = v × u."""
-    x, y, z = np.asarray(v, dtype=float)
-    return np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
 
 
 def contact_grasp_map(contact: Contact, reference_point: FloatArray) -> FloatArray:

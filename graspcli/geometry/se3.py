@@ -1,4 +1,5 @@
-"""Rigid motions for finger kinematics: poses, twists, exponentials, adjoints.
+"""Rigid-body maths, the one home: skew matrices, roll–pitch–yaw, poses, twists,
+exponentials, adjoints.
 
 Twists are ``ξ = [v; ω]`` (linear part first, matching the wrench order
 ``[f; τ]`` of the contract) and poses are 4×4 homogeneous matrices
@@ -10,9 +11,48 @@ import math
 
 import numpy as np
 
-from graspcli.geometry.euler import rpy_from_matrix, rpy_matrix  # noqa: F401 - one rpy convention, re-exported
+from graspcli.tol import RPY_GIMBAL_LOCK
 from graspcli.typed import ArrayLike, FloatArray
-from graspcli.wrench.system import skew
+
+
+def skew(v: ArrayLike) -> FloatArray:
+    """The (3, 3) matrix v̂ with v̂ u = v × u, of a 3-vector ``v``."""
+    x, y, z = np.asarray(v, dtype=float)
+    return np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
+
+
+def rpy_matrix(rpy: ArrayLike) -> FloatArray:
+    """R (3, 3) of roll, pitch, yaw [rad] about the fixed X, Y, Z axes, in that order
+    (the contract's pose convention).
+
+    .. math::  R = R_z(\\text{yaw})\\,R_y(\\text{pitch})\\,R_x(\\text{roll})
+    """
+    r, p, y = np.asarray(rpy, dtype=float)
+    cr, sr, cp, sp, cy, sy = np.cos(r), np.sin(r), np.cos(p), np.sin(p), np.cos(y), np.sin(y)
+    return np.array([
+        [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
+        [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
+        [-sp, cp * sr, cp * cr],
+    ])
+
+
+def rpy_from_matrix(R: ArrayLike) -> FloatArray:
+    """Roll, pitch, yaw (3,) [rad] of a rotation (3, 3), inverse of :func:`rpy_matrix`.
+
+    Pitch is in [−π/2, π/2]; at gimbal lock (pitch = ±π/2) roll is taken as 0.
+    """
+    R = np.asarray(R, dtype=float)
+    sp = -float(np.clip(R[2, 0], -1.0, 1.0))
+    p = math.asin(sp)
+    if abs(sp) > 1.0 - RPY_GIMBAL_LOCK:
+        return np.array([0.0, p, math.atan2(-R[0, 1], R[1, 1])])
+    return np.array([math.atan2(R[2, 1], R[2, 2]), p, math.atan2(R[1, 0], R[0, 0])])
+
+
+def planar_rotation(angle: float) -> FloatArray:
+    """R (2, 2) of a rotation by ``angle`` [rad] about the plane's normal."""
+    c, s = np.cos(angle), np.sin(angle)
+    return np.array([[c, -s], [s, c]])
 
 
 def pose(rotation: ArrayLike | None = None, position: ArrayLike | None = None) -> FloatArray:
