@@ -576,3 +576,53 @@ PALM_OFFSET_TOL = 1e-10
 #: turn about the same axis, so roll is taken as 0. A few thousand ulps of 1,
 #: so a rotation built at pitch = ±π/2 is caught after rounding.
 RPY_GIMBAL_LOCK = 1e-12
+#: Ellipsoid closest point: zero coordinates are nudged to this fraction of
+#: the largest semi-axis so the Lagrange multiplier's pole is unambiguous for
+#: points on an axis; the answer moves by O(this) relative only.
+ELLIPSOID_POLE_NUDGE = 1e-10
+#: The multiplier's bisection stops when its bracket is this small relative
+#: to the multiplier: below float64's resolution (~2.2e-16), so it runs until
+#: the bracket stops shrinking, i.e. to the last representable step.
+ELLIPSOID_BISECTION_RTOL = 1e-17
+#: Ellipsoid farthest point, Nelder–Mead refinement of the dense scan: angle
+#: [rad] and distance [m] tolerances far below the scan's 1° spacing, so the
+#: refinement reaches the maximum to rounding.
+ELLIPSOID_FAR_XATOL = 1e-12
+ELLIPSOID_FAR_FATOL = 1e-15
+#: A given rotation (a chart's placement, a hand body's pose, a chain's home)
+#: must satisfy ‖RᵀR − I‖ ≤ this elementwise: rotations written to ~9
+#: significant digits pass, a scaled or sheared matrix does not.
+ROTATION_ATOL = 1e-9
+#: A revolute twist's axis (and a prismatic twist's direction) must be unit to
+#: this: URDF axes normalised in float64 pass, an unnormalised axis does not.
+UNIT_AXIS_TOL = 1e-9
+#: Levenberg–Marquardt IK: after an accepted step the damping halves but never
+#: below this fraction of the starting damping, so JᵀJ + λI stays well
+#: conditioned at singular configurations.
+IK_DAMPING_FLOOR = 1e-6
+#: A motion segment is cut into ceil(Δt/h − this) steps, so that a duration
+#: that is a whole number of steps up to rounding (0.3/0.1) is not given one more.
+STEP_COUNT_ROUNDING = 1e-9
+#: Grasp synthesis (MLS 5.5): Armijo sufficient-decrease constant (Nocedal &
+#: Wright's usual value).
+SYNTHESIS_ARMIJO_C = 1e-4
+#: A step that moves every contact less than this fraction of the torque
+#: length λ is no step: the descent has stalled (at a kink of a mesh, or at a
+#: chart boundary).
+SYNTHESIS_MIN_MOVE_RATIO = 1e-12
+#: Non-periodic chart coordinates are kept this fraction of their range away
+#: from the bounds, where charts such as the ellipsoid's are singular.
+SYNTHESIS_BOUND_MARGIN = 1e-7
+#: ψ (a sum of squared unit-free residuals) at or below this is converged: a
+#: grasp with ψ = 0 to rounding.
+SYNTHESIS_PSI_TOL = 1e-12
+#: Pictures: the force scale bar is the first 1, 2, 5 × 10^k not below the
+#: largest force less this relative rounding, so a force of exactly 2 N gets a
+#: 2 N bar, not 5 N.
+FORCE_BAR_RTOL = 1e-12
+#: Pictures: gravity within this (|ĝ_z| > 1 − this) of the vertical gives a
+#: top view along world x and y.
+VERTICAL_GRAVITY_TOL = 1e-9
+#: Pictures: a workspace whose margins span less than this relative range is
+#: drawn in one colour (the spread is rounding), with a readable colour bar.
+FLAT_COLOUR_RANGE_RTOL = 1e-6

@@ -10,6 +10,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from graspcli.tol import ELLIPSOID_BISECTION_RTOL, ELLIPSOID_FAR_FATOL, ELLIPSOID_FAR_XATOL, ELLIPSOID_POLE_NUDGE
 from graspcli.typed import ArrayLike, FloatArray
 
 
@@ -236,9 +237,9 @@ class Ellipsoid:
         s = np.sign(y)
         s[s == 0] = 1.0
         # Zero coordinates make the multiplier's pole ambiguous (interior points on
-        # an axis); nudging them by 1e-10·a_max keeps the smallest-axis pole and
+        # an axis); nudging them by ELLIPSOID_POLE_NUDGE·a_max keeps the smallest-axis pole and
         # moves the answer by O(1e-10) only.
-        ya = np.maximum(np.abs(y), 1e-10 * float(np.max(a)))
+        ya = np.maximum(np.abs(y), ELLIPSOID_POLE_NUDGE * float(np.max(a)))
         # x_i = a_i² y_i/(a_i² + t); F(t) = Σ (a_i y_i/(a_i² + t))² − 1 decreases on t > −min a_i²
         F = lambda t: float(np.sum((a * ya / (a**2 + t)) ** 2) - 1.0)
         lo = -float(np.min(a**2))
@@ -249,7 +250,7 @@ class Ellipsoid:
                 lo = mid
             else:
                 hi = mid
-            if hi - lo <= 1e-17 * max(1.0, abs(hi)):
+            if hi - lo <= ELLIPSOID_BISECTION_RTOL * max(1.0, abs(hi)):
                 break
         t = 0.5 * (lo + hi)
         x = a**2 * ya / (a**2 + t)
@@ -290,7 +291,7 @@ class Ellipsoid:
             f = lambda w: -float(
                 np.linalg.norm(np.array([a[0] * np.cos(w[0]) * np.cos(w[1]), a[1] * np.cos(w[0]) * np.sin(w[1]), a[2] * np.sin(w[0])]) - c)
             )
-        res = minimize(f, x0, method="Nelder-Mead", options={"xatol": 1e-12, "fatol": 1e-15})
+        res = minimize(f, x0, method="Nelder-Mead", options={"xatol": ELLIPSOID_FAR_XATOL, "fatol": ELLIPSOID_FAR_FATOL})
         return float(max(-res.fun, -f(x0)))
 
     def describe(self) -> dict:

@@ -35,7 +35,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from graspcli.typed import ArrayLike, FloatArray, frozen
-from graspcli.tol import CHART_SINGULAR_RTOL
+from graspcli.tol import CHART_SINGULAR_RTOL, ROTATION_ATOL
 
 
 __all__ = [
@@ -485,7 +485,7 @@ class PlacedChart(_DerivedChart):
 
     def __post_init__(self) -> None:
         R = np.asarray(self.rotation, dtype=float)
-        if R.shape != (3, 3) or not np.allclose(R.T @ R, np.eye(3), atol=1e-9) or np.linalg.det(R) < 0:
+        if R.shape != (3, 3) or not np.allclose(R.T @ R, np.eye(3), atol=ROTATION_ATOL) or np.linalg.det(R) < 0:
             raise ValueError("PlacedChart: expected a proper (3, 3) rotation")
         object.__setattr__(self, "rotation", frozen(R))
         object.__setattr__(self, "translation", frozen(np.asarray(self.translation, dtype=float).reshape(3)))

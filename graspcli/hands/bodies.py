@@ -18,6 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from graspcli.tol import ROTATION_ATOL
 from graspcli.typed import ArrayLike, FloatArray, frozen
 
 #: Shapes a body may have, with the meaning of ``size``.
@@ -80,7 +81,7 @@ class CollisionBody:
         if len(size) != want or not all(np.isfinite(v) and (v > 0 or (flat_ok and v == 0)) for v in size):
             raise ValueError(f"body {self.name!r}: a {self.shape} needs {SHAPES[self.shape]}, positive, got {list(size)}")
         g = np.asarray(self.pose, dtype=float)
-        if g.shape != (4, 4) or not np.allclose(g[:3, :3].T @ g[:3, :3], np.eye(3), atol=1e-9):
+        if g.shape != (4, 4) or not np.allclose(g[:3, :3].T @ g[:3, :3], np.eye(3), atol=ROTATION_ATOL):
             raise ValueError(f"body {self.name!r}: pose must be a (4, 4) rigid transform")
         if int(self.link) < 0:
             raise ValueError(f"body {self.name!r}: link must be >= 0, got {self.link}")

@@ -12,6 +12,7 @@ from enum import Enum
 import numpy as np
 
 from graspcli.geometry.se3 import adjoint, inverse, twist_exp
+from graspcli.tol import ROTATION_ATOL, UNIT_AXIS_TOL
 from graspcli.typed import ArrayLike, FloatArray, frozen
 
 
@@ -52,9 +53,9 @@ class Joint:
             raise ValueError(f"joint {self.name!r}: twist must be a finite 6-vector")
         kind = JointType(self.kind)
         w = np.linalg.norm(xi[3:])
-        if kind is JointType.REVOLUTE and abs(w - 1.0) > 1e-9:
+        if kind is JointType.REVOLUTE and abs(w - 1.0) > UNIT_AXIS_TOL:
             raise ValueError(f"joint {self.name!r}: a revolute twist needs a unit axis, got |ω| = {w:g}")
-        if kind is JointType.PRISMATIC and (w != 0.0 or abs(np.linalg.norm(xi[:3]) - 1.0) > 1e-9):
+        if kind is JointType.PRISMATIC and (w != 0.0 or abs(np.linalg.norm(xi[:3]) - 1.0) > UNIT_AXIS_TOL):
             raise ValueError(f"joint {self.name!r}: a prismatic twist is [unit v; 0]")
         if not self.lower <= self.upper:
             raise ValueError(f"joint {self.name!r}: lower limit {self.lower:g} exceeds upper limit {self.upper:g}")
@@ -85,7 +86,7 @@ class Chain:
 
     def __post_init__(self) -> None:
         g = np.asarray(self.home, dtype=float)
-        if g.shape != (4, 4) or not np.allclose(g[:3, :3].T @ g[:3, :3], np.eye(3), atol=1e-9):
+        if g.shape != (4, 4) or not np.allclose(g[:3, :3].T @ g[:3, :3], np.eye(3), atol=ROTATION_ATOL):
             raise ValueError("home: expected a (4, 4) rigid transform")
         object.__setattr__(self, "joints", tuple(self.joints))
         object.__setattr__(self, "home", frozen(g))

@@ -21,7 +21,7 @@ import numpy as np
 
 from graspcli.hands.chain import Chain, JointType
 from graspcli.hands.model import home_positions
-from graspcli.tol import IK_DAMPING, IK_TOL
+from graspcli.tol import IK_DAMPING, IK_DAMPING_FLOOR, IK_TOL
 from graspcli.typed import ArrayLike, FloatArray, frozen
 
 #: Where a joint has no limit, starting values are drawn from ±this [rad] or
@@ -105,7 +105,7 @@ def _descend(chain: Chain, target: FloatArray, theta: FloatArray, tol: float, ma
             new_res = float(np.linalg.norm(new_err))
             if new_res < res:
                 theta, err, res = new, new_err, new_res
-                lam = max(lam / 2.0, damping * 1e-6)
+                lam = max(lam / 2.0, damping * IK_DAMPING_FLOOR)
                 accepted = True
                 break
             lam *= 4.0
@@ -214,7 +214,7 @@ def _descend_vector(error, jacobian, x: FloatArray, lo: FloatArray, hi: FloatArr
             new_res = float(np.linalg.norm(new_err))
             if new_res < res:
                 x, err, res = new, new_err, new_res
-                lam = max(lam / 2.0, damping * 1e-6)
+                lam = max(lam / 2.0, damping * IK_DAMPING_FLOOR)
                 accepted = True
                 break
             lam *= 4.0

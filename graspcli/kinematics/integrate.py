@@ -20,11 +20,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from graspcli.tol import STEP_COUNT_ROUNDING
 from graspcli.typed import ArrayLike, FloatArray, frozen
-
-#: A segment is cut into ceil(Δt/h − this) steps, so that a duration that is
-#: a whole number of steps up to rounding (0.3/0.1) is not given one more.
-_STEP_ROUNDING = 1e-9
 
 #: Largest number of steps one trajectory may take: a typo in ``step`` (1e-9 s)
 #: would otherwise run for days.
@@ -116,7 +113,7 @@ def step_counts(profile: Profile, step: float) -> list[int]:
     """Steps per segment: the fewest equal steps no longer than ``step`` [s]."""
     if not (np.isfinite(step) and step > 0):
         raise ValueError(f"step: expected a positive duration, got {step}")
-    out = [max(1, math.ceil((t1 - t0) / step - _STEP_ROUNDING)) for t0, t1 in zip(profile.times[:-1], profile.times[1:])]
+    out = [max(1, math.ceil((t1 - t0) / step - STEP_COUNT_ROUNDING)) for t0, t1 in zip(profile.times[:-1], profile.times[1:])]
     if sum(out) > MAX_STEPS:
         raise ValueError(f"step {step:g} s over {profile.end - profile.start:g} s means {sum(out)} steps "
                          f"(at most {MAX_STEPS}); take a longer step")

@@ -28,6 +28,7 @@ import numpy as np
 from graspcli.render import draw
 from graspcli.render import geometry as geo
 from graspcli.render.scene import ReportContext, members, spec_section
+from graspcli.tol import FLAT_COLOUR_RANGE_RTOL
 from graspcli.typed import FloatArray
 
 WIDTH, HEIGHT = 1200, 700  # [px]
@@ -354,7 +355,7 @@ def workspace_picture(ctx: ReportContext, table: Path) -> bytes:
     scan = read_workspace(table, rg.dim)
     m = scan.margin[scan.feasible & np.isfinite(scan.margin)]
     lo, hi = (float(m.min()), float(m.max())) if m.size else (0.0, 1.0)
-    if hi - lo <= 1e-6 * max(1.0, abs(hi)):  # one margin everywhere (or rounding noise): one colour, a readable bar
+    if hi - lo <= FLAT_COLOUR_RANGE_RTOL * max(1.0, abs(hi)):  # one margin everywhere (or rounding noise): one colour, a readable bar
         lo, hi = lo - 0.5, hi + 0.5
     norm = Normalize(lo, hi)
     cmap = _colormap(CMAP_MARGIN)

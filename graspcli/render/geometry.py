@@ -14,6 +14,7 @@ import math
 import numpy as np
 
 from graspcli.contact.frames import contact_frame, unit
+from graspcli.tol import FORCE_BAR_RTOL, VERTICAL_GRAVITY_TOL
 from graspcli.typed import ArrayLike, FloatArray
 
 #: Direction *towards* the light, world frame: from the upper front left, as in
@@ -207,7 +208,7 @@ def force_scale(magnitudes: ArrayLike, length: float) -> tuple[float, float]:
     if not (fmax > 0 and math.isfinite(fmax)):
         return length, 1.0
     decade = 10.0 ** math.floor(math.log10(fmax))
-    bar = next(k * decade for k in (1.0, 2.0, 5.0, 10.0) if k * decade >= fmax * (1.0 - 1e-12))
+    bar = next(k * decade for k in (1.0, 2.0, 5.0, 10.0) if k * decade >= fmax * (1.0 - FORCE_BAR_RTOL))
     return length / bar, bar
 
 
@@ -218,7 +219,7 @@ def ground_basis(gravity: ArrayLike) -> FloatArray:
     like a map); otherwise x (or y) with its component along gravity removed.
     """
     g = unit(gravity)
-    if abs(g[2]) > 1.0 - 1e-9:
+    if abs(g[2]) > 1.0 - VERTICAL_GRAVITY_TOL:
         return np.array([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
     e = np.array([1.0, 0.0, 0.0]) if abs(g[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
     u = unit(e - (e @ g) * g)

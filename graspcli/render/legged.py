@@ -27,6 +27,7 @@ import numpy as np
 from graspcli.render import draw
 from graspcli.render import geometry as geo
 from graspcli.render.scene import ReportContext, members, spec_section
+from graspcli.tol import VERTICAL_GRAVITY_TOL
 from graspcli.typed import FloatArray
 
 WIDTH, HEIGHT = 1200, 700  # [px]
@@ -238,7 +239,7 @@ def _draw_support(ax, st: Stance, per_newton: float, margin: float) -> None:
 
 
 def _z_up(st: Stance) -> bool:
-    return abs(geo.unit(st.gravity)[-1]) > 1.0 - 1e-9
+    return abs(geo.unit(st.gravity)[-1]) > 1.0 - VERTICAL_GRAVITY_TOL
 
 
 def legged_caption(report: dict, st: Stance, margin: float, per_newton: float, bar: float) -> list[str]:

@@ -20,18 +20,11 @@ import numpy as np
 
 from graspcli.geometry.surface import ParametricSurface, mesh_surface_geometry
 from graspcli.synthesis.psi import psi_and_gradient
+from graspcli.tol import SYNTHESIS_ARMIJO_C, SYNTHESIS_BOUND_MARGIN, SYNTHESIS_MIN_MOVE_RATIO, SYNTHESIS_PSI_TOL
 from graspcli.typed import ArrayLike, FloatArray, frozen
 
-#: Armijo sufficient-decrease constant (Nocedal & Wright's usual 1e-4).
-ARMIJO_C = 1e-4
 #: Largest move of any contact in one step, relative to the torque length λ.
 MAX_MOVE_RATIO = 0.1
-#: A step that moves every contact less than this fraction of λ is no step:
-#: the descent has stalled (at a kink of a mesh, or at a chart boundary).
-MIN_MOVE_RATIO = 1e-12
-#: Non-periodic chart coordinates are kept this fraction of their range away
-#: from the bounds, where charts such as the ellipsoid's are singular.
-BOUND_MARGIN = 1e-7
 
 
 @dataclass(frozen=True)
@@ -100,7 +93,7 @@ def _descend(
 ) -> SynthesisResult:
     ev = evaluate(state)
     path = [SynthesisStep(0, ev.psi, 0.0, frozen(ev.points), _frozen_or_none(coordinates(state)))]
-    max_move, min_move = MAX_MOVE_RATIO * length, MIN_MOVE_RATIO * length
+    max_move, min_move = MAX_MOVE_RATIO * length, SYNTHESIS_MIN_MOVE_RATIO * length
     t = max_move / ev.speed if ev.speed > 0 else 0.0
     reason = "max_iterations"
     for it in range(1, max_iterations + 1):
@@ -114,7 +107,7 @@ def _descend(
         while True:
             cand = retract(state, ev, t)
             ev2 = evaluate(cand)
-            if ev2.psi < ev.psi and ev2.psi <= ev.psi + ARMIJO_C * t * ev.slope:
+            if ev2.psi < ev.psi and ev2.psi <= ev.psi + SYNTHESIS_ARMIJO_C * t * ev.slope:
                 break
             t *= 0.5
             if t * ev.speed < min_move:
@@ -141,7 +134,7 @@ def _bounded_project(chart: ParametricSurface, uv: FloatArray) -> FloatArray:
     for j in range(2):
         lo, hi = chart.lower[j], chart.upper[j]
         if not chart.periodic[j] and np.isfinite(lo) and np.isfinite(hi):
-            pad = BOUND_MARGIN * (hi - lo)
+            pad = SYNTHESIS_BOUND_MARGIN * (hi - lo)
             out[:, j] = np.clip(out[:, j], lo + pad, hi - pad)
     return out
 
@@ -153,7 +146,7 @@ def synthesize_on_chart(
     torque_length: float,
     *,
     max_iterations: int = 200,
-    tolerance: float = 1e-12,
+    tolerance: float = SYNTHESIS_PSI_TOL,
 ) -> SynthesisResult:
     """Minimise ψ over the chart coordinates (k, 2) of k contacts, from ``start``.
 
@@ -192,7 +185,7 @@ def synthesize_on_mesh(
     torque_length: float,
     *,
     max_iterations: int = 200,
-    tolerance: float = 1e-12,
+    tolerance: float = SYNTHESIS_PSI_TOL,
 ) -> SynthesisResult:
     """Minimise ψ over k contacts on a :class:`~graspcli.geometry.mesh.MeshBody`.
 
