@@ -93,7 +93,7 @@ def test_synthesis_pictures_and_page_show_the_synthesized_grasp_as_the_result(sy
     import re
 
     from graspcli.render import RenderOptions, render_paths
-    from graspcli.render.batch import grasp_title
+    from graspcli.render.sampled import grasp_title
     from graspcli.render.grasp import grasp_caption, grasp_geometry
     from graspcli.render.html import index_html
     from graspcli.render.scene import open_context, object_geometry, result_index

@@ -35,7 +35,7 @@ def test_shipped_spec_reports_grasps_the_gripper_can_take(tmp_path):
     assert profile["format"] == "graspcli-profile/1"
     assert [g["id"] for g in profile["grasps"]] == list(range(10))
     assert all(g["feasible"] and "object_pose" in g and "approach" in g for g in profile["grasps"])
-    from graspcli.render.batch import funnel
+    from graspcli.render.sampled import funnel
 
     stages = dict(funnel(report))  # the picture's funnel has the gripper's stage
     assert stages["approach-free"] == stages["collision-free"] - c["rejected_reach"] - c["rejected_approach"]

@@ -8,7 +8,7 @@ with the Agg canvas and fixed sizes, fonts and metadata
 
 Modules: ``geometry`` (closed-form shapes and true friction cones, numpy
 only), ``draw`` (shared matplotlib primitives), ``scene`` (reports, specs,
-object geometry), one module per picture family (``grasp``, ``batch``,
+object geometry), one module per picture family (``grasp``, ``sampled``,
 ``legged``, ``cable``), ``html`` (the index page) and ``pipeline`` (which
 report gets which pictures).
 """

@@ -27,6 +27,8 @@ import numpy as np
 
 from graspcli.render import draw
 from graspcli.render import geometry as geo
+from graspcli.render.figure import figure, png_bytes
+from graspcli.render.grasp import forces_text
 from graspcli.render.scene import ReportContext, members, spec_section
 from graspcli.tol import FLAT_COLOUR_RANGE_RTOL
 from graspcli.typed import FloatArray
@@ -223,7 +225,6 @@ def _tension_bars(ax, rg: CableRig) -> None:
 
 
 def cable_caption(report: dict, rg: CableRig) -> list[str]:
-    from graspcli.render.grasp import forces_text
 
     lines = [f"{report.get('name', '')} · cable robot, {len(rg.names)} cables · {report.get('command', '')}".rstrip(" ·")]
     lines.append(forces_text(report.get("forces") or {}))
@@ -244,7 +245,6 @@ def cable_picture(ctx: ReportContext) -> bytes:
     from matplotlib.cm import ScalarMappable
     from matplotlib.colors import Normalize
 
-    from graspcli.render.figure import figure, png_bytes
 
     rg = rig(ctx)
     with figure(WIDTH, HEIGHT) as fig:
@@ -349,7 +349,6 @@ def workspace_picture(ctx: ReportContext, table: Path) -> bytes:
     from matplotlib.cm import ScalarMappable
     from matplotlib.colors import Normalize
 
-    from graspcli.render.figure import figure, png_bytes
 
     rg = rig(ctx)
     scan = read_workspace(table, rg.dim)

@@ -28,7 +28,8 @@ import numpy as np
 
 from graspcli.render import draw
 from graspcli.render import geometry as geo
-from graspcli.render.scene import ObjectGeometry, ReportContext, finger_radii, grasp_label, object_geometry, result_index
+from graspcli.render.figure import figure, png_bytes
+from graspcli.render.scene import ObjectGeometry, ReportContext, finger_radii, grasp_label
 from graspcli.typed import FloatArray
 
 WIDTH, HEIGHT = 1200, 900  # [px]
@@ -383,7 +384,6 @@ def _contact_bars(fig, spec_fn, spec_use, grasp: dict, fn_max: float | None) -> 
 
 def grasp_picture(ctx: ReportContext, obj: ObjectGeometry, index: int = 0) -> bytes:
     """The PNG of grasp ``index`` of a report: views, per-contact bars, caption."""
-    from graspcli.render.figure import figure, png_bytes
 
     report = ctx.report
     grasps = report.get("grasps") or []
@@ -416,22 +416,3 @@ def grasp_picture(ctx: ReportContext, obj: ObjectGeometry, index: int = 0) -> by
         mesh_faces = None if obj.faces is None else (len(drawn.faces), len(obj.faces))
         draw.caption(fig, grasp_caption(report, grasp, gg, len(grasps), mesh_faces), height=caption_h)
         return png_bytes(fig)
-
-
-def pictures(ctx: ReportContext) -> dict[str, bytes]:
-    """Every picture of a grasp report: ``grasp`` (the result: the first, best, grasp,
-    or the synthesized one of a synthesis report), and for reports with several
-    grasps ``quality`` (metric distributions) and ``grasps`` (the kept grasps, or
-    the start and the synthesized grasp, as small multiples)."""
-    grasps = ctx.report.get("grasps") or []
-    if not grasps:
-        ctx.note("the report has no grasp to draw")
-        return {}
-    obj = object_geometry(ctx)
-    out = {"grasp": grasp_picture(ctx, obj, result_index(ctx.report))}
-    if len(grasps) > 1:
-        from graspcli.render.batch import quality_picture, small_multiples
-
-        out["quality"] = quality_picture(ctx)
-        out["grasps"] = small_multiples(ctx, obj)
-    return out

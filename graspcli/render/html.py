@@ -16,7 +16,8 @@ from pathlib import Path
 from urllib.parse import quote
 
 from graspcli.errors import SpecError
-from graspcli.render.scene import REPORT_SUFFIX, is_synthesis, read_report, report_stem, result_index
+from graspcli.render.legged import stance
+from graspcli.render.scene import REPORT_SUFFIX, ReportContext, is_synthesis, read_report, report_stem, result_index
 
 #: Picture suffixes, in the order a row shows them (NAME.<suffix>.png).
 PICTURE_SUFFIXES = ("grasp", "grasps", "quality", "legged", "cable", "workspace")
@@ -106,9 +107,6 @@ def verdict_cell(report: dict) -> str:
 
 def _stability_margin(report: dict) -> float | None:
     """The stance's margin from the report's feet when the report does not give it (as the picture does)."""
-    from graspcli.render.legged import stance
-    from graspcli.render.scene import ReportContext
-
     try:
         return stance(ReportContext(Path(""), report)).margin()
     except (ValueError, KeyError, TypeError):

@@ -26,6 +26,8 @@ import numpy as np
 
 from graspcli.render import draw
 from graspcli.render import geometry as geo
+from graspcli.render.figure import figure, png_bytes
+from graspcli.render.grasp import forces_text
 from graspcli.render.scene import ReportContext, members, spec_section
 from graspcli.tol import VERTICAL_GRAVITY_TOL
 from graspcli.typed import FloatArray
@@ -243,7 +245,6 @@ def _z_up(st: Stance) -> bool:
 
 
 def legged_caption(report: dict, st: Stance, margin: float, per_newton: float, bar: float) -> list[str]:
-    from graspcli.render.grasp import forces_text
 
     lines = [f"{report.get('name', '')} · legged stance, {len(st.names)} feet · {report.get('command', '')}".rstrip(" ·")]
     stable = "statically stable" if margin > 0 else "not statically stable (COM projection outside the support)"
@@ -264,7 +265,6 @@ def legged_caption(report: dict, st: Stance, margin: float, per_newton: float, b
 
 def legged_picture(ctx: ReportContext) -> bytes:
     """The PNG of a legged report."""
-    from graspcli.render.figure import figure, png_bytes
 
     st = stance(ctx)
     given = ctx.report.get("stability_margin")

@@ -12,18 +12,39 @@ from __future__ import annotations
 import traceback
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from importlib import import_module
 from pathlib import Path
 
 from graspcli.errors import Problem, SpecError
+from graspcli.render import cable, grasp, legged, sampled
+from graspcli.render.figure import require_matplotlib
 from graspcli.render.html import PICTURE_SUFFIXES, index_html, report_paths
-from graspcli.render.scene import REPORT_SUFFIX, open_context
+from graspcli.render.scene import REPORT_SUFFIX, ReportContext, object_geometry, open_context, result_index
+from graspcli.report import write_atomic
 
-#: system → "module:function" taking a ReportContext and returning {kind: PNG bytes}
-PICTURES: dict[str, str] = {
-    "grasp": "graspcli.render.grasp:pictures",
-    "legged": "graspcli.render.legged:pictures",
-    "cable": "graspcli.render.cable:pictures",
+
+
+def grasp_pictures(ctx: ReportContext) -> dict[str, bytes]:
+    """Every picture of a grasp report: ``grasp`` (the result: the first, best, grasp,
+    or the synthesized one of a synthesis report), and for reports with several
+    grasps ``quality`` (metric distributions) and ``grasps`` (the kept grasps, or
+    the start and the synthesized grasp, as small multiples)."""
+    grasps = ctx.report.get("grasps") or []
+    if not grasps:
+        ctx.note("the report has no grasp to draw")
+        return {}
+    obj = object_geometry(ctx)
+    out = {"grasp": grasp.grasp_picture(ctx, obj, result_index(ctx.report))}
+    if len(grasps) > 1:
+        out["quality"] = sampled.quality_picture(ctx)
+        out["grasps"] = sampled.small_multiples(ctx, obj)
+    return out
+
+
+#: system → the function taking a ReportContext and returning {kind: PNG bytes}
+PICTURES: dict[str, Callable[[ReportContext], dict[str, bytes]]] = {
+    "grasp": grasp_pictures,
+    "legged": legged.pictures,
+    "cable": cable.pictures,
 }
 
 STATES = {"ok": 0, "failed": 1, "invalid": 2}
@@ -77,8 +98,6 @@ class RenderResult:
 
 def render_report(path: str | Path, options: RenderOptions = RenderOptions()) -> RenderOutcome:
     """Draw one report's pictures and write them beside it."""
-    from graspcli.report import write_atomic
-
     p = Path(path)
     try:
         ctx = open_context(p, max_grasps=options.max_grasps)
@@ -92,9 +111,8 @@ def render_report(path: str | Path, options: RenderOptions = RenderOptions()) ->
     elif system not in PICTURES:
         ctx.note(f"no picture for system {system!r} (drawn: {', '.join(PICTURES)})")
     else:
-        mod, fn = PICTURES[system].split(":")
         try:
-            made = getattr(import_module(mod), fn)(ctx)
+            made = PICTURES[system](ctx)
         except Exception as exc:  # a report the drawing code cannot place: this one fails, the others go on
             detail = ("\n" + traceback.format_exc().rstrip()) if options.debug else ""
             msg = f"cannot draw: {type(exc).__name__}: {exc}{detail}"
@@ -157,9 +175,6 @@ def render_paths(paths: Sequence[str | Path], options: RenderOptions = RenderOpt
     GraspcliError
         matplotlib is not installed.
     """
-    from graspcli.render.figure import require_matplotlib
-    from graspcli.report import write_atomic
-
     require_matplotlib()
     reports, folders, bad = collect(paths)
     outcomes: list[RenderOutcome] = []

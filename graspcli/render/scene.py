@@ -20,6 +20,7 @@ from typing import Any
 import numpy as np
 
 from graspcli.errors import Problem, SpecError
+from graspcli.render.geometry import drawable_mesh
 from graspcli.typed import FloatArray
 
 REPORT_SUFFIX = ".report.json"
@@ -116,8 +117,6 @@ class ObjectGeometry:
         """The same object with a mesh of at most ``max_faces`` faces (vertex clustering), for drawing."""
         if self.faces is None or len(self.faces) <= max_faces:
             return self
-        from graspcli.render.geometry import drawable_mesh
-
         v, f = drawable_mesh(self.vertices, self.faces, max_faces)
         return ObjectGeometry(self.dim, vertices=v, faces=f)
 

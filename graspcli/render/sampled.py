@@ -17,6 +17,8 @@ import math
 import numpy as np
 
 from graspcli.render import draw
+from graspcli.render.figure import figure, png_bytes
+from graspcli.render.grasp import FORCE_LENGTH, MAX_FACES_SMALL, common_scale, draw_grasp, grasp_geometry
 from graspcli.render.scene import ObjectGeometry, ReportContext, finger_radii, is_synthesis, result_index
 
 WIDTH = 1200  # [px]
@@ -72,7 +74,6 @@ def _title(report: dict) -> str:
 
 def quality_picture(ctx: ReportContext) -> bytes:
     """The distribution of each quality metric over the report's grasps (PNG)."""
-    from graspcli.render.figure import figure, png_bytes
 
     report = ctx.report
     names = metric_names(report)
@@ -140,8 +141,6 @@ def small_multiples(ctx: ReportContext, obj: ObjectGeometry) -> bytes:
 
     Every panel has the same limits and force scale, so grasps compare by eye.
     """
-    from graspcli.render.figure import figure, png_bytes
-    from graspcli.render.grasp import FORCE_LENGTH, MAX_FACES_SMALL, common_scale, draw_grasp, grasp_geometry
 
     report = ctx.report
     grasps = (report.get("grasps") or [])[: ctx.max_grasps]
