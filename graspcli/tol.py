@@ -620,9 +620,10 @@ SYNTHESIS_PSI_TOL = 1e-12
 #: largest force less this relative rounding, so a force of exactly 2 N gets a
 #: 2 N bar, not 5 N.
 FORCE_BAR_RTOL = 1e-12
-#: Pictures: gravity within this (|ĝ_z| > 1 − this) of the vertical gives a
-#: top view along world x and y.
-VERTICAL_GRAVITY_TOL = 1e-9
+#: Pictures: a ground axis within this of a world axis (|u_k| > 1 − this) is
+#: labelled as that axis; the contract's frame rule gives exact world axes for
+#: axis-aligned gravity, so this only absorbs rounding of a tilted one.
+WORLD_AXIS_TOL = 1e-9
 #: Pictures: a workspace whose margins span less than this relative range is
 #: drawn in one colour (the spread is rounding), with a readable colour bar.
 FLAT_COLOUR_RANGE_RTOL = 1e-6

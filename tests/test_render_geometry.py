@@ -14,6 +14,7 @@ import pytest
 from scipy.spatial.transform import Rotation
 
 from graspcli.contact.frames import contact_frame
+from graspcli.geometry import se3, support
 from graspcli.geometry.primitives import Box, Cylinder, Ellipsoid, Sphere
 from graspcli.render import geometry as geo
 from graspcli.render.cable import CableRig, frame_edges, read_workspace, rig, tensions_of
@@ -138,25 +139,27 @@ def test_grasp_without_a_force_solution_draws_no_force_arrows():
 
 
 def test_convex_hull_and_polygon_margin():
+    # pictures use the support polygon of geometry.support, the one that writes the report
     square = np.array([[1, 1], [-1, 1], [-1, -1], [1, -1], [0, 0], [1, 0]], dtype=float)
-    hull = geo.convex_hull_2d(square)
-    assert sorted(hull.tolist()) == [0, 1, 2, 3]
+    hull = support.convex_hull_2d(square)
+    assert sorted(hull) == [0, 1, 2, 3]
     poly = square[hull]
     area = 0.5 * float(np.dot(poly[:, 0], np.roll(poly[:, 1], -1)) - np.dot(poly[:, 1], np.roll(poly[:, 0], -1)))
     assert area > 0  # counter-clockwise
-    assert math.isclose(geo.polygon_margin(poly, [0.2, 0.5]), 0.5)
-    assert math.isclose(geo.polygon_margin(poly, [3.0, 0.0]), -2.0)
-    assert math.isclose(geo.polygon_margin(poly, [4.0, 5.0]), -5.0)
-    line = geo.convex_hull_2d([[0, 0], [1, 1], [2, 2]])
-    assert sorted(line.tolist()) == [0, 2]
-    assert math.isclose(geo.polygon_margin([[0, 0], [2, 0]], [1, 1]), -1.0)
+    assert math.isclose(support.polygon_margin([0.2, 0.5], poly), 0.5)
+    assert math.isclose(support.polygon_margin([3.0, 0.0], poly), -2.0)
+    assert math.isclose(support.polygon_margin([4.0, 5.0], poly), -5.0)
+    line = support.convex_hull_2d([[0, 0], [1, 1], [2, 2]])
+    assert sorted(line) == [0, 2]
+    assert math.isclose(support.polygon_margin([1, 1], [[0, 0], [2, 0]]), -1.0)
 
 
 def test_ground_basis_is_orthonormal_and_perpendicular_to_gravity(rng):
-    np.testing.assert_allclose(geo.ground_basis([0, 0, -9.81]), [[1, 0, 0], [0, 1, 0]])
+    # the contract's frame rule about the up direction: t1 = x × z = −y, t2 = x
+    np.testing.assert_allclose(support.ground_basis([0, 0, -9.81]).T, [[0, -1, 0], [1, 0, 0]])
     for _ in range(20):
         g = rng.normal(size=3)
-        B = geo.ground_basis(g)
+        B = support.ground_basis(g).T
         np.testing.assert_allclose(B @ B.T, np.eye(2), atol=1e-12)
         np.testing.assert_allclose(B @ g, 0.0, atol=1e-12)
 
@@ -164,7 +167,7 @@ def test_ground_basis_is_orthonormal_and_perpendicular_to_gravity(rng):
 def test_rpy_is_fixed_axis_xyz(rng):
     for _ in range(20):
         rpy = rng.uniform(-math.pi, math.pi, size=3)
-        np.testing.assert_allclose(geo.rpy_matrix(rpy), Rotation.from_euler("xyz", rpy).as_matrix(), atol=1e-12)
+        np.testing.assert_allclose(se3.rpy_matrix(rpy), Rotation.from_euler("xyz", rpy).as_matrix(), atol=1e-12)
 
 
 def test_contact_frame_is_the_cone_frame():

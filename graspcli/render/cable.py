@@ -25,6 +25,8 @@ from pathlib import Path
 
 import numpy as np
 
+from graspcli.geometry.se3 import rpy_matrix
+from graspcli.geometry.support import convex_hull_2d
 from graspcli.render import draw
 from graspcli.render import geometry as geo
 from graspcli.render.figure import figure, png_bytes
@@ -86,7 +88,7 @@ def _rotation(pose: dict, d: int) -> FloatArray:
     if d == 2:
         a = float(pose.get("angle", 0.0) or 0.0)
         return np.array([[np.cos(a), -np.sin(a)], [np.sin(a), np.cos(a)]])
-    return geo.rpy_matrix(pose.get("rpy") or (0.0, 0.0, 0.0))
+    return rpy_matrix(pose.get("rpy") or (0.0, 0.0, 0.0))
 
 
 def tensions_of(report: dict) -> list | None:
@@ -153,7 +155,7 @@ def platform_polygons(points: FloatArray) -> list[FloatArray]:
     if len(points) >= 3:
         c = points.mean(axis=0)
         basis = np.linalg.svd(points - c, full_matrices=False)[2][:2]
-        idx = geo.convex_hull_2d((points - c) @ basis.T)
+        idx = convex_hull_2d((points - c) @ basis.T)
         if len(idx) >= 3:
             return [points[idx]]
     return []
@@ -196,7 +198,7 @@ def _draw_rig(ax, rg: CableRig) -> None:
     else:
         from matplotlib.patches import Polygon
 
-        idx = geo.convex_hull_2d(rg.attachments)
+        idx = convex_hull_2d(rg.attachments)
         if len(idx) >= 3:
             ax.add_patch(Polygon(rg.attachments[idx], facecolor=(*draw.COLORS["platform"], 0.7), edgecolor="0.3", lw=0.8))
     draw.points(ax, rg.attachments, draw.COLORS["contact"], s=10)

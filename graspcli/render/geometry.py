@@ -14,7 +14,7 @@ import math
 import numpy as np
 
 from graspcli.contact.frames import contact_frame, unit
-from graspcli.tol import FORCE_BAR_RTOL, VERTICAL_GRAVITY_TOL
+from graspcli.tol import FORCE_BAR_RTOL
 from graspcli.typed import ArrayLike, FloatArray
 
 #: Direction *towards* the light, world frame: from the upper front left, as in
@@ -210,72 +210,3 @@ def force_scale(magnitudes: ArrayLike, length: float) -> tuple[float, float]:
     decade = 10.0 ** math.floor(math.log10(fmax))
     bar = next(k * decade for k in (1.0, 2.0, 5.0, 10.0) if k * decade >= fmax * (1.0 - FORCE_BAR_RTOL))
     return length / bar, bar
-
-
-def ground_basis(gravity: ArrayLike) -> FloatArray:
-    """Two orthonormal axes ``(2, 3)`` spanning the plane perpendicular to ``gravity``.
-
-    For gravity along ±z they are the world x and y axes (so a top view reads
-    like a map); otherwise x (or y) with its component along gravity removed.
-    """
-    g = unit(gravity)
-    if abs(g[2]) > 1.0 - VERTICAL_GRAVITY_TOL:
-        return np.array([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
-    e = np.array([1.0, 0.0, 0.0]) if abs(g[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
-    u = unit(e - (e @ g) * g)
-    return np.array([u, np.cross(-g, u)])
-
-
-def rpy_matrix(rpy: ArrayLike) -> FloatArray:
-    """Rotation (3, 3) of roll–pitch–yaw about fixed X, Y, Z axes: R = Rz(yaw) Ry(pitch) Rx(roll) [rad]."""
-    r, p, y = (float(a) for a in rpy)
-    cr, sr, cp, sp, cy, sy = math.cos(r), math.sin(r), math.cos(p), math.sin(p), math.cos(y), math.sin(y)
-    rx = np.array([[1, 0, 0], [0, cr, -sr], [0, sr, cr]])
-    ry = np.array([[cp, 0, sp], [0, 1, 0], [-sp, 0, cp]])
-    rz = np.array([[cy, -sy, 0], [sy, cy, 0], [0, 0, 1]])
-    return rz @ ry @ rx
-
-
-def convex_hull_2d(points: ArrayLike) -> np.ndarray:
-    """Indices of the convex hull of (n, 2) points, counter-clockwise.
-
-    Points that span no area (one point, or all on a line) give the two
-    extreme points along the line (or the one point).
-    """
-    from scipy.spatial import ConvexHull, QhullError
-
-    p = np.asarray(points, dtype=float)
-    if len(p) >= 3:
-        try:
-            return np.asarray(ConvexHull(p).vertices, dtype=int)  # CCW for 2-D input
-        except QhullError:
-            pass
-    if len(p) == 0:
-        return np.zeros(0, dtype=int)
-    d = p - p.mean(axis=0)
-    direction = np.linalg.svd(d, full_matrices=False)[2][0] if np.any(d) else np.array([1.0, 0.0])
-    s = d @ direction
-    lo, hi = int(np.argmin(s)), int(np.argmax(s))
-    return np.array([lo] if lo == hi else [lo, hi], dtype=int)
-
-
-def polygon_margin(polygon: ArrayLike, point: ArrayLike) -> float:
-    """Signed distance [m] from ``point`` (2,) to the boundary of a convex CCW ``polygon`` (k, 2).
-
-    Positive inside, negative outside. A polygon of one or two vertices has no
-    inside: the result is minus the distance to the point or segment.
-    """
-    P = np.asarray(polygon, dtype=float)
-    q = np.asarray(point, dtype=float)
-    edges = [(P[i], P[(i + 1) % len(P)]) for i in range(len(P) if len(P) >= 3 else 1)]
-    if len(P) == 2:
-        edges = [(P[0], P[1])]
-    dist = np.inf
-    inside = len(P) >= 3
-    for a, b in edges:
-        ab, aq = b - a, q - a
-        L2 = float(ab @ ab)
-        s = 0.0 if L2 == 0.0 else float(np.clip(aq @ ab / L2, 0.0, 1.0))
-        dist = min(dist, float(np.linalg.norm(aq - s * ab)))
-        inside = inside and float(ab[0] * aq[1] - ab[1] * aq[0]) >= 0.0  # left of every CCW edge
-    return dist if inside else -dist

@@ -5,9 +5,11 @@ Drawn from a legged report (contract §4: a top-level ``forces`` block with
 report leaves it out, the spec (contract §2.2: ``feet``, ``body``, ``task``).
 Report keys used when present: ``feet`` (contact records), ``center_of_mass``,
 ``gravity``, ``support_polygon`` (names of the vertices, in order) and
-``stability_margin``; otherwise the polygon is the convex hull of the feet
-projected along gravity and the margin the signed distance of the projected
-centre of mass to its boundary.
+``stability_margin``, drawn as given; a report without them gets them from
+:func:`graspcli.geometry.support.support_polygon`, the function that writes
+them, so a picture never disagrees with its report. The support plane is
+drawn in :func:`graspcli.geometry.support.ground_basis` (the contract's frame
+rule), the basis the polygon's order refers to.
 
 Left: an isometric view with each foot's exact friction cone (opening along
 its normal, the side the ground's force comes from), the foot forces to scale,
@@ -25,11 +27,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from graspcli.render import draw
+from graspcli.geometry.support import ground_basis, support_polygon
 from graspcli.render import geometry as geo
 from graspcli.render.figure import figure, png_bytes
 from graspcli.render.grasp import forces_text
 from graspcli.render.scene import ReportContext, members, spec_section
-from graspcli.tol import VERTICAL_GRAVITY_TOL
+from graspcli.tol import WORLD_AXIS_TOL
 from graspcli.typed import FloatArray
 
 WIDTH, HEIGHT = 1200, 700  # [px]
@@ -53,9 +56,11 @@ class Stance:
     mass : float or None
         [kg]
     hull : (h,) int
-        Indices of the support polygon's vertices, counter-clockwise in the ground basis.
+        Indices of the support polygon's vertices (the report's ``support_polygon``),
+        counter-clockwise in the ground basis.
     basis : (d−1, d) float
-        Orthonormal axes of the plane (line) perpendicular to gravity.
+        Orthonormal axes of the plane (line) perpendicular to gravity: the rows
+        of :func:`graspcli.geometry.support.ground_basis`.
     """
 
     names: tuple[str, ...]
@@ -90,13 +95,8 @@ class Stance:
         return self.com - ((self.com - p0) @ g) * g
 
     def margin(self) -> float:
-        """Signed distance [m] of the projected centre of mass to the support boundary (> 0 inside)."""
-        q = self.ground(self.com_projection())
-        poly = self.ground(self.positions[self.hull])
-        if self.dim == 2:
-            lo, hi = float(np.min(self.ground(self.positions))), float(np.max(self.ground(self.positions)))
-            return float(min(q[0] - lo, hi - q[0]))
-        return geo.polygon_margin(poly, q)
+        """Static stability margin [m] (> 0 inside), as a legged report computes it, for reports without one."""
+        return support_polygon(self.positions, self.com, self.gravity).margin
 
 
 def _vec(x, d: int) -> FloatArray:
@@ -131,27 +131,13 @@ def stance(ctx: ReportContext) -> Stance:
     if f.get("status") == "optimal":
         ff = f.get("foot_forces", f.get("contact_forces"))
         forces = np.array([_vec(v, d) for v in ff]) if ff is not None else None
-    if d == 3:
-        basis = geo.ground_basis(gravity)
-    else:
-        gu = geo.unit(gravity)
-        basis = np.array([[-gu[1], gu[0]]]) if gu[1] <= 0 else np.array([[gu[1], -gu[0]]])
-    ground = P @ basis.T
+    basis = ground_basis(gravity).T
     given = r.get("support_polygon")
-    if d == 3 and isinstance(given, list) and given and all(n in names for n in given):
+    if isinstance(given, list) and given and all(n in names for n in given):
         hull = np.array([names.index(n) for n in given], dtype=int)
-        if _signed_area(ground[hull]) < 0:  # keep the counter-clockwise convention of polygon_margin
-            hull = hull[::-1]
-    elif d == 3:
-        hull = geo.convex_hull_2d(ground)
     else:
-        hull = np.array([int(np.argmin(ground[:, 0])), int(np.argmax(ground[:, 0]))])
+        hull = np.array(support_polygon(P, com, gravity).vertices, dtype=int)
     return Stance(names, P, N, mu, forces, com, gravity, None if mass is None else float(mass), hull, basis)
-
-
-def _signed_area(poly: FloatArray) -> float:
-    x, y = poly[:, 0], poly[:, 1]
-    return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1)))
 
 
 def _scale(st: Stance) -> tuple[float, float]:
@@ -184,7 +170,7 @@ def _draw_side(ax, st: Stance, per_newton: float) -> None:
             wedge = geo.planar_wedge(p, n, mu, h)
             ax.add_patch(Polygon(wedge, facecolor=(*draw.COLORS["cone"], 0.3), edgecolor="none"))
             pts.append(wedge)
-        lo, hi = st.positions[st.hull[0]], st.positions[st.hull[1]]
+        lo, hi = st.positions[st.hull[0]], st.positions[st.hull[-1]]  # one foot: a point
         ax.plot([lo[0], hi[0]], [lo[1], hi[1]], color=draw.COLORS["support"], lw=5, alpha=0.5, solid_capstyle="butt")
     if st.forces is not None:
         draw.arrows(ax, st.positions, per_newton * st.forces, draw.COLORS["force"], size=st.size, width=2.2)
@@ -236,12 +222,17 @@ def _draw_support(ax, st: Stance, per_newton: float, margin: float) -> None:
     pad = 0.2 * float(np.max(allp.max(axis=0) - allp.min(axis=0)) or 1.0)  # room for the labels
     draw.cube_limits(ax, np.array([allp.min(axis=0) - pad, allp.max(axis=0) + pad]), pad=0.0)
     ax.grid(True, lw=0.3, alpha=0.5)
-    ax.set_xlabel("ground axis u [m]" if not _z_up(st) else "x [m]")
-    ax.set_ylabel("ground axis v [m]" if not _z_up(st) else "y [m]")
+    ax.set_xlabel(_axis_label("u", st.basis[0]))
+    ax.set_ylabel(_axis_label("v", st.basis[1]))
 
 
-def _z_up(st: Stance) -> bool:
-    return abs(geo.unit(st.gravity)[-1]) > 1.0 - VERTICAL_GRAVITY_TOL
+def _axis_label(symbol: str, axis: FloatArray) -> str:
+    """``ground axis u = −y [m]`` when the ground axis is a world axis, else ``ground axis u [m]``."""
+    k = int(np.argmax(np.abs(axis)))
+    if abs(float(axis[k])) <= 1.0 - WORLD_AXIS_TOL:
+        return f"ground axis {symbol} [m]"
+    sign = "" if axis[k] > 0 else "−"
+    return f"ground axis {symbol} = {sign}{'xyz'[k]} [m]"
 
 
 def legged_caption(report: dict, st: Stance, margin: float, per_newton: float, bar: float) -> list[str]:
