@@ -15,7 +15,7 @@ from scipy.spatial.transform import Rotation
 
 from graspcli.contact.frames import contact_frame
 from graspcli.geometry import se3, support
-from graspcli.geometry.primitives import Box, Cylinder, Ellipsoid, Sphere
+from graspcli.geometry.primitives import Box, Cylinder, Ellipsoid, Sphere, box_faces, from_description
 from graspcli.render import geometry as geo
 from graspcli.render.cable import CableRig, frame_edges, read_workspace, rig, tensions_of
 from graspcli.render.grasp import FORCE_LENGTH, common_scale, grasp_geometry
@@ -60,7 +60,7 @@ def test_planar_wedge_edges_are_at_the_friction_angle():
     ({"ellipsoid": [0.05, 0.03, 0.02]}, Ellipsoid((0.05, 0.03, 0.02))),
 ])
 def test_primitive_polygons_lie_on_the_body_surface(shape, body):
-    polys = geo.primitive_polygons(shape)
+    polys = from_description(shape).polygons()
     d = body.surface_distance(polys.reshape(-1, 3))
     # the ellipsoid's closest-point search nudges zero coordinates by 1e-10·a (its docstring)
     assert float(np.max(d)) < 1e-9 * body.diagonal
@@ -72,11 +72,11 @@ def test_primitive_polygons_lie_on_the_body_surface(shape, body):
 
 def test_unknown_primitive_is_refused():
     with pytest.raises(ValueError, match="expected a box"):
-        geo.primitive_polygons({"torus": [1, 2]})
+        from_description({"torus": [1, 2]})
 
 
 def test_box_faces_are_lit_on_both_sides_and_never_black():
-    faces = geo.box_faces([1, 1, 1])
+    faces = box_faces([1, 1, 1])
     n = geo.polygon_normals(faces)
     np.testing.assert_allclose(np.abs(n).sum(axis=1), 1.0)  # axis-aligned unit normals
     c = geo.shade(n, (0.5, 0.5, 0.5), 0.4)

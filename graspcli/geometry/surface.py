@@ -530,15 +530,8 @@ def body_chart(body) -> tuple[str, ParametricSurface] | None:
     Sphere and ellipsoid: MLS's ``(a cos u cos v, b cos u sin v, c sin u)``;
     cylinder: its side, ``(r cos u, r sin u, v)``.
     """
-    from graspcli.geometry.primitives import Cylinder, Ellipsoid, Sphere
-
-    if isinstance(body, Sphere):
-        return "sphere", SphereChart(float(body.radius))
-    if isinstance(body, Ellipsoid):
-        return "ellipsoid", EllipsoidChart(*(float(a) for a in body.axes))
-    if isinstance(body, Cylinder):
-        return "cylinder side", CylinderChart(float(body.radius), float(body.height))
-    return None
+    chart = getattr(body, "chart", None)  # each primitive knows its chart (geometry.primitives)
+    return chart() if chart is not None else None
 
 
 # -- meshes --------------------------------------------------------------------------
@@ -637,7 +630,13 @@ class MeshSurfaceGeometry(_FramedPoints):
 
 
 def _tangent_frame(N: FloatArray) -> tuple[FloatArray, FloatArray]:
-    """Right-handed tangents (x, y) for unit normals N (n, 3): x from the least-aligned axis."""
+    """Right-handed tangents (x, y) for unit normals N (n, 3): x from the least-aligned axis.
+
+    The contract's tangent rule of :func:`graspcli.contact.frames.contact_frame`,
+    over rows. Calling that per row is not bit-identical (it renormalises n and
+    takes each norm separately), so the vectorised form stays here until
+    ``contact.frames`` offers one with this arithmetic.
+    """
     k = np.argmin(np.abs(N), axis=1)
     e = np.zeros_like(N)
     e[np.arange(N.shape[0]), k] = 1.0

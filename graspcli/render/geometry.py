@@ -1,4 +1,7 @@
-"""Drawing geometry in closed form: primitive surfaces, true friction cones, shading.
+"""Drawing geometry in closed form: true friction cones, shading, coarse meshes.
+
+Primitive surfaces come from :mod:`graspcli.geometry.primitives` (each
+shape's ``polygons()``), the one home of each shape.
 
 Pure numpy (no matplotlib, no files), so every shape a picture shows can be
 checked against its definition: a cone vertex satisfies ‖f_t‖ = mu·f_n
@@ -22,83 +25,6 @@ from graspcli.typed import ArrayLike, FloatArray
 LIGHT = unit([-0.45, -0.6, 0.85])
 #: Share of a face's colour that does not depend on the light.
 AMBIENT = 0.42
-
-
-def _grid_quads(x: FloatArray, y: FloatArray, z: FloatArray) -> FloatArray:
-    """Quads ``(k, 4, 3)`` of a parametric grid of points (each (nu, nv))."""
-    p = np.stack((x, y, z), axis=-1)
-    q = np.stack((p[:-1, :-1], p[1:, :-1], p[1:, 1:], p[:-1, 1:]), axis=2)
-    return q.reshape(-1, 4, 3)
-
-
-def box_faces(extents: ArrayLike) -> FloatArray:
-    """The six faces ``(6, 4, 3)`` of an axis-aligned box of full ``extents`` (3,) [m]."""
-    h = 0.5 * np.asarray(extents, dtype=float)
-    faces = []
-    for axis in range(3):
-        a, b = [i for i in range(3) if i != axis]
-        for side in (-1.0, 1.0):
-            quad = np.zeros((4, 3))
-            quad[:, axis] = side * h[axis]
-            quad[:, a] = [-h[a], h[a], h[a], -h[a]]
-            quad[:, b] = [-h[b], -h[b], h[b], h[b]]
-            faces.append(quad)
-    return np.array(faces)
-
-
-def ellipsoid_quads(axes: ArrayLike, n_u: int = 36, n_v: int = 18) -> FloatArray:
-    """Quads of the ellipsoid ``Σ x_i²/a_i² = 1`` with semi-axes ``axes`` (3,) [m].
-
-    Vertices lie on the surface exactly: x = (a cos u sin v, b sin u sin v, c cos v).
-    """
-    a, b, c = np.asarray(axes, dtype=float)
-    u = np.linspace(0.0, 2.0 * np.pi, n_u + 1)
-    v = np.linspace(0.0, np.pi, n_v + 1)
-    uu, vv = np.meshgrid(u, v, indexing="ij")
-    return _grid_quads(a * np.cos(uu) * np.sin(vv), b * np.sin(uu) * np.sin(vv), c * np.cos(vv))
-
-
-def sphere_quads(center: ArrayLike, radius: float, n_u: int = 24, n_v: int = 12) -> FloatArray:
-    """Quads of the sphere of ``radius`` [m] about ``center`` (3,) [m]."""
-    return ellipsoid_quads((radius, radius, radius), n_u, n_v) + np.asarray(center, dtype=float)
-
-
-def cylinder_quads(radius: float, height: float, n: int = 48) -> FloatArray:
-    """Side quads and cap sectors (as degenerate quads) of a cylinder about z, centred at 0 [m]."""
-    t = np.linspace(0.0, 2.0 * np.pi, n + 1)
-    z = np.array([-0.5 * height, 0.5 * height])
-    tt, zz = np.meshgrid(t, z, indexing="ij")
-    side = _grid_quads(radius * np.cos(tt), radius * np.sin(tt), zz)
-    caps = []
-    for zc in z:
-        ring = np.column_stack((radius * np.cos(t), radius * np.sin(t), np.full_like(t, zc)))
-        centre = np.array([0.0, 0.0, zc])
-        for k in range(n):  # a sector as a quad with a repeated centre keeps one array shape
-            caps.append([centre, ring[k], ring[k + 1], centre])
-    return np.concatenate((side, np.array(caps)))
-
-
-def primitive_polygons(shape: dict) -> FloatArray:
-    """Surface polygons of a spatial primitive from its report description.
-
-    ``shape`` is ``{"box": [a, b, c]}``, ``{"sphere": r}``, ``{"cylinder": [r, h]}``
-    or ``{"ellipsoid": [a, b, c]}`` (contract §2.1; full extents for a box) [m].
-
-    Raises
-    ------
-    ValueError
-        For any other description.
-    """
-    if "box" in shape:
-        return box_faces(shape["box"])
-    if "sphere" in shape:
-        return sphere_quads(np.zeros(3), float(shape["sphere"]))
-    if "cylinder" in shape:
-        r, h = shape["cylinder"]
-        return cylinder_quads(float(r), float(h))
-    if "ellipsoid" in shape:
-        return ellipsoid_quads(shape["ellipsoid"])
-    raise ValueError(f"expected a box, sphere, cylinder or ellipsoid, got {sorted(shape)}")
 
 
 def cluster_mesh(vertices: ArrayLike, faces: ArrayLike, cell: float) -> tuple[FloatArray, np.ndarray]:

@@ -26,6 +26,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from graspcli.geometry.primitives import from_description, sphere_quads
 from graspcli.render import draw
 from graspcli.render import geometry as geo
 from graspcli.render.figure import figure, png_bytes
@@ -191,7 +192,7 @@ def object_polygons(obj: ObjectGeometry) -> FloatArray:
     if obj.vertices is not None:
         return obj.vertices[obj.faces]
     if obj.shape is not None:
-        return geo.primitive_polygons(obj.shape)
+        return from_description(obj.shape).polygons()
     return np.zeros((0, 3, 3))
 
 
@@ -213,7 +214,7 @@ def _surface_layers(obj: ObjectGeometry, gg: GraspGeometry) -> tuple[list[FloatA
     for cone in gg.cones():
         add(cone, "cone")
     for centre, r in gg.fingertips():
-        add(geo.sphere_quads(centre, r, 16, 8), "finger")
+        add(sphere_quads(centre, r, 16, 8), "finger")
     if not polys:
         return polys, np.zeros((0, 4)), np.zeros((0, 4))
     return polys, np.concatenate(faces), np.concatenate(edges)

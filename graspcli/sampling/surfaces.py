@@ -49,10 +49,6 @@ class SamplingSurface(Protocol):
     # solid behind the triangles, which fcl's mesh geometry does not see).
 
 
-def _unit(v: FloatArray) -> FloatArray:
-    return v / np.linalg.norm(v, axis=-1, keepdims=True)
-
-
 def _nan_rows(n: int) -> FloatArray:
     return np.full((n, 3), np.nan)
 
@@ -107,166 +103,40 @@ class MeshSurface:
         return bvh
 
 
-# -- primitives (closed form) ----------------------------------------------------------
+# -- primitives (closed form, from graspcli.geometry.primitives) ------------------------
 
 @dataclass(frozen=True)
-class BoxSurface:
-    """Axis-aligned box with half extents ``half`` (3,) [m], centred at the origin."""
+class PrimitiveSurface:
+    """A box, sphere, ellipsoid or cylinder of :mod:`graspcli.geometry.primitives`, centred at the origin.
 
-    half: tuple[float, float, float]
+    Samples and ray exits are the primitive's own (exact surface points and
+    inward normals; the tip normals are the contact normals).
+    """
+
+    body: Box | Sphere | Ellipsoid | Cylinder
 
     @property
     def diagonal(self) -> float:
-        return float(2.0 * np.linalg.norm(self.half))
+        return self.body.bounding_diagonal
 
     def sample(self, rng: np.random.Generator, n: int) -> tuple[FloatArray, FloatArray, FloatArray]:
-        h = np.asarray(self.half, dtype=float)
-        area = np.array([h[1] * h[2], h[0] * h[2], h[0] * h[1]])  # of the faces normal to x, y, z
-        cdf = np.cumsum(np.repeat(area, 2))
-        face = np.minimum(np.searchsorted(cdf, rng.random(n) * cdf[-1], side="right"), 5)
-        axis, sign = face // 2, np.where(face % 2 == 0, 1.0, -1.0)
-        pts = (2.0 * rng.random((n, 3)) - 1.0) * h
-        rows = np.arange(n)
-        pts[rows, axis] = sign * h[axis]
-        normals = np.zeros((n, 3))
-        normals[rows, axis] = -sign
+        pts, normals = self.body.sample_surface(rng, n)
         return pts, normals, normals
 
     def exit_hits(self, origins: FloatArray, directions: FloatArray) -> tuple[np.ndarray, FloatArray, FloatArray, FloatArray]:
-        h = np.asarray(self.half, dtype=float)
-        d = directions
-        with np.errstate(divide="ignore", invalid="ignore"):
-            t_axis = np.where(d > 0, (h - origins) / d, np.where(d < 0, (-h - origins) / d, np.inf))
-        axis = np.argmin(t_axis, axis=1)
-        rows = np.arange(len(d))
-        t = t_axis[rows, axis]
-        hit = np.isfinite(t) & (t > 0)
-        pts = origins + t[:, None] * d
-        sign = np.sign(d[rows, axis])
-        pts[rows, axis] = sign * h[axis]  # exactly on the face
-        normals = np.zeros_like(pts)
-        normals[rows, axis] = -sign
-        pts[~hit], normals[~hit] = np.nan, np.nan
+        hit, pts, normals = self.body.ray_exits(origins, directions)
         return hit, pts, normals, normals
 
     def collision_geometry(self) -> Any:
         import fcl
 
-        return fcl.Box(*(2.0 * np.asarray(self.half, dtype=float)))
-
-
-@dataclass(frozen=True)
-class EllipsoidSurface:
-    """Ellipsoid with semi-axes ``axes`` (3,) [m] (a sphere when they are equal)."""
-
-    axes: tuple[float, float, float]
-
-    @property
-    def diagonal(self) -> float:
-        return float(2.0 * np.linalg.norm(self.axes))
-
-    def inward_normals(self, points: FloatArray) -> FloatArray:
-        a = np.asarray(self.axes, dtype=float)
-        return -_unit(points / a**2)
-
-    def on_surface(self, points: FloatArray) -> FloatArray:
-        """Radial projection onto Σ (x_i/a_i)² = 1 (a rounding-level correction here)."""
-        a = np.asarray(self.axes, dtype=float)
-        return points / np.linalg.norm(points / a, axis=1, keepdims=True)
-
-    def sample(self, rng: np.random.Generator, n: int) -> tuple[FloatArray, FloatArray, FloatArray]:
-        # x = a ⊙ s with s uniform on the unit sphere has area density ∝ ‖s / a‖
-        # (abc‖s/a‖ is the Jacobian of the map); rejection against its maximum.
-        a = np.asarray(self.axes, dtype=float)
-        bound = 1.0 / float(np.min(a))
-        out: list[FloatArray] = []
-        have = 0
-        while have < n:
-            m = max(2 * (n - have), 64)
-            s = _unit(rng.normal(size=(m, 3)))
-            keep = rng.random(m) * bound < np.linalg.norm(s / a, axis=1)
-            out.append(s[keep])
-            have += int(keep.sum())
-        pts = self.on_surface(np.vstack(out)[:n] * a)
-        normals = self.inward_normals(pts)
-        return pts, normals, normals
-
-    def exit_hits(self, origins: FloatArray, directions: FloatArray) -> tuple[np.ndarray, FloatArray, FloatArray, FloatArray]:
-        a = np.asarray(self.axes, dtype=float)
-        o, d = origins / a, directions / a
-        A = np.einsum("ij,ij->i", d, d)
-        B = np.einsum("ij,ij->i", o, d)
-        C = np.einsum("ij,ij->i", o, o) - 1.0
-        disc = B * B - A * C
-        hit = disc >= 0
-        t = (-B + np.sqrt(np.maximum(disc, 0.0))) / A  # the far root: where the ray leaves
-        hit &= t > 0
-        pts = self.on_surface(origins + t[:, None] * directions)
-        normals = self.inward_normals(pts)
-        pts[~hit], normals[~hit] = np.nan, np.nan
-        return hit, pts, normals, normals
-
-    def collision_geometry(self) -> Any:
-        import fcl
-
-        a = [float(x) for x in self.axes]
+        b = self.body
+        if isinstance(b, Box):
+            return fcl.Box(*(2.0 * b.half))
+        if isinstance(b, Cylinder):
+            return fcl.Cylinder(float(b.radius), float(b.height))
+        a = [float(b.radius)] * 3 if isinstance(b, Sphere) else [float(x) for x in b.axes]
         return fcl.Sphere(a[0]) if a[0] == a[1] == a[2] else fcl.Ellipsoid(*a)
-
-
-@dataclass(frozen=True)
-class CylinderSurface:
-    """Solid cylinder of ``radius`` and ``height`` about z, centred at the origin [m]."""
-
-    radius: float
-    height: float
-
-    @property
-    def diagonal(self) -> float:
-        return float(np.sqrt(8.0 * self.radius**2 + self.height**2))
-
-    def sample(self, rng: np.random.Generator, n: int) -> tuple[FloatArray, FloatArray, FloatArray]:
-        r, h = self.radius, self.height
-        side, cap = 2.0 * np.pi * r * h, np.pi * r * r
-        part = np.searchsorted(np.cumsum([side, cap, cap]), rng.random(n) * (side + 2 * cap), side="right")
-        part = np.minimum(part, 2)
-        th = 2.0 * np.pi * rng.random(n)
-        rad = np.where(part == 0, r, r * np.sqrt(rng.random(n)))
-        z = np.where(part == 0, (rng.random(n) - 0.5) * h, np.where(part == 1, 0.5 * h, -0.5 * h))
-        pts = np.stack((rad * np.cos(th), rad * np.sin(th), z), axis=1)
-        normals = np.zeros((n, 3))
-        normals[part == 0, :2] = -pts[part == 0, :2] / r
-        normals[part == 1, 2] = -1.0
-        normals[part == 2, 2] = 1.0
-        return pts, normals, normals
-
-    def exit_hits(self, origins: FloatArray, directions: FloatArray) -> tuple[np.ndarray, FloatArray, FloatArray, FloatArray]:
-        r, hh = self.radius, 0.5 * self.height
-        o, d = origins, directions
-        A = d[:, 0] ** 2 + d[:, 1] ** 2
-        B = o[:, 0] * d[:, 0] + o[:, 1] * d[:, 1]
-        C = o[:, 0] ** 2 + o[:, 1] ** 2 - r * r
-        with np.errstate(divide="ignore", invalid="ignore"):
-            t_side = np.where(A > 0, (-B + np.sqrt(np.maximum(B * B - A * C, 0.0))) / A, np.inf)
-            t_cap = np.where(d[:, 2] > 0, (hh - o[:, 2]) / d[:, 2], np.where(d[:, 2] < 0, (-hh - o[:, 2]) / d[:, 2], np.inf))
-        on_side = t_side <= t_cap
-        t = np.where(on_side, t_side, t_cap)
-        hit = np.isfinite(t) & (t > 0)
-        pts = o + t[:, None] * d
-        normals = np.zeros_like(pts)
-        rho = np.linalg.norm(pts[:, :2], axis=1)
-        s = on_side & hit
-        pts[s, :2] *= (r / rho[s])[:, None]  # exactly on the side
-        normals[s, :2] = -pts[s, :2] / r
-        c = ~on_side & hit
-        pts[c, 2] = np.sign(d[c, 2]) * hh  # exactly on the cap
-        normals[c, 2] = -np.sign(d[c, 2])
-        pts[~hit], normals[~hit] = np.nan, np.nan
-        return hit, pts, normals, normals
-
-    def collision_geometry(self) -> Any:
-        import fcl
-
-        return fcl.Cylinder(float(self.radius), float(self.height))
 
 
 def sampling_surface(body: Any, *, smooth_normals: bool = False, ray_engine: str = "auto") -> SamplingSurface:
@@ -281,13 +151,6 @@ def sampling_surface(body: Any, *, smooth_normals: bool = False, ray_engine: str
         raise ValueError("contact sampling needs a spatial object; planar grasps take explicit contacts")
     if isinstance(body, MeshBody):
         return MeshSurface(body, smooth_normals=smooth_normals, ray_engine=ray_engine)
-    if isinstance(body, Box):
-        return BoxSurface(tuple(float(x) for x in body.half))  # type: ignore[arg-type]
-    if isinstance(body, Sphere):
-        r = float(body.radius)
-        return EllipsoidSurface((r, r, r))
-    if isinstance(body, Ellipsoid):
-        return EllipsoidSurface(tuple(float(x) for x in body.axes))  # type: ignore[arg-type]
-    if isinstance(body, Cylinder):
-        return CylinderSurface(float(body.radius), float(body.height))
+    if isinstance(body, (Box, Sphere, Ellipsoid, Cylinder)):
+        return PrimitiveSurface(body)
     raise ValueError(f"no sampling surface for a body of kind {getattr(body, 'kind', type(body).__name__)!r}")
