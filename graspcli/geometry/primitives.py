@@ -156,6 +156,11 @@ class Box:
         return {"box": list(self.extents)}
 
     @property
+    def half_extents(self) -> FloatArray:
+        """Half extents (d,) of the axis-aligned bounding box [m]."""
+        return self.half
+
+    @property
     def bounding_diagonal(self) -> float:
         """Diagonal of the axis-aligned bounding box [m] (the length scale of ray offsets)."""
         return float(2.0 * np.linalg.norm(self.half))
@@ -250,6 +255,11 @@ class Sphere:
         return Ellipsoid((r, r, r))
 
     @property
+    def half_extents(self) -> FloatArray:
+        """Half extents (d,) of the axis-aligned bounding box [m]."""
+        return np.full(self.dim, float(self.radius))
+
+    @property
     def bounding_diagonal(self) -> float:
         """Diagonal of the axis-aligned bounding box [m] (the length scale of ray offsets)."""
         return self._as_ellipsoid.bounding_diagonal
@@ -337,6 +347,11 @@ class Cylinder:
 
     def describe(self) -> dict:
         return {"cylinder": [self.radius, self.height]}
+
+    @property
+    def half_extents(self) -> FloatArray:
+        """Half extents (3,) of the axis-aligned bounding box [m]."""
+        return np.array([self.radius, self.radius, 0.5 * self.height], dtype=float)
 
     @property
     def bounding_diagonal(self) -> float:
@@ -487,6 +502,11 @@ class Ellipsoid:
 
     def describe(self) -> dict:
         return {"ellipsoid": list(self.axes)}
+
+    @property
+    def half_extents(self) -> FloatArray:
+        """Half extents (d,) of the axis-aligned bounding box [m]."""
+        return np.asarray(self.axes, dtype=float)
 
     @property
     def bounding_diagonal(self) -> float:

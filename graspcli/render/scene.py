@@ -20,6 +20,7 @@ from typing import Any
 import numpy as np
 
 from graspcli.errors import Problem, SpecError
+from graspcli.geometry.primitives import from_description
 from graspcli.render.geometry import drawable_mesh
 from graspcli.typed import FloatArray
 
@@ -126,16 +127,7 @@ class ObjectGeometry:
             return np.array([self.vertices.min(axis=0), self.vertices.max(axis=0)])
         if self.shape is None:
             return None
-        s = self.shape
-        if "box" in s:
-            h = 0.5 * np.asarray(s["box"], dtype=float)
-        elif "sphere" in s:
-            h = np.full(self.dim, float(s["sphere"]))
-        elif "ellipsoid" in s:
-            h = np.asarray(s["ellipsoid"], dtype=float)
-        else:
-            r, height = s["cylinder"]
-            h = np.array([r, r, 0.5 * height], dtype=float)
+        h = from_description(self.shape, self.dim).half_extents
         return np.array([-h, h])
 
 
