@@ -14,7 +14,8 @@ import pytest
 from scipy.spatial.transform import Rotation
 
 from graspcli.contact.frames import contact_frame
-from graspcli.geometry.primitives import Box, Cylinder, Ellipsoid, Sphere
+from graspcli.geometry import se3, support
+from graspcli.geometry.primitives import Box, Cylinder, Ellipsoid, Sphere, box_faces, from_description
 from graspcli.render import geometry as geo
 from graspcli.render.cable import CableRig, frame_edges, read_workspace, rig, tensions_of
 from graspcli.render.grasp import FORCE_LENGTH, common_scale, grasp_geometry
@@ -59,7 +60,7 @@ def test_planar_wedge_edges_are_at_the_friction_angle():
     ({"ellipsoid": [0.05, 0.03, 0.02]}, Ellipsoid((0.05, 0.03, 0.02))),
 ])
 def test_primitive_polygons_lie_on_the_body_surface(shape, body):
-    polys = geo.primitive_polygons(shape)
+    polys = from_description(shape).polygons()
     d = body.surface_distance(polys.reshape(-1, 3))
     # the ellipsoid's closest-point search nudges zero coordinates by 1e-10·a (its docstring)
     assert float(np.max(d)) < 1e-9 * body.diagonal
@@ -71,11 +72,11 @@ def test_primitive_polygons_lie_on_the_body_surface(shape, body):
 
 def test_unknown_primitive_is_refused():
     with pytest.raises(ValueError, match="expected a box"):
-        geo.primitive_polygons({"torus": [1, 2]})
+        from_description({"torus": [1, 2]})
 
 
 def test_box_faces_are_lit_on_both_sides_and_never_black():
-    faces = geo.box_faces([1, 1, 1])
+    faces = box_faces([1, 1, 1])
     n = geo.polygon_normals(faces)
     np.testing.assert_allclose(np.abs(n).sum(axis=1), 1.0)  # axis-aligned unit normals
     c = geo.shade(n, (0.5, 0.5, 0.5), 0.4)
@@ -138,25 +139,27 @@ def test_grasp_without_a_force_solution_draws_no_force_arrows():
 
 
 def test_convex_hull_and_polygon_margin():
+    # pictures use the support polygon of geometry.support, the one that writes the report
     square = np.array([[1, 1], [-1, 1], [-1, -1], [1, -1], [0, 0], [1, 0]], dtype=float)
-    hull = geo.convex_hull_2d(square)
-    assert sorted(hull.tolist()) == [0, 1, 2, 3]
+    hull = support.convex_hull_2d(square)
+    assert sorted(hull) == [0, 1, 2, 3]
     poly = square[hull]
     area = 0.5 * float(np.dot(poly[:, 0], np.roll(poly[:, 1], -1)) - np.dot(poly[:, 1], np.roll(poly[:, 0], -1)))
     assert area > 0  # counter-clockwise
-    assert math.isclose(geo.polygon_margin(poly, [0.2, 0.5]), 0.5)
-    assert math.isclose(geo.polygon_margin(poly, [3.0, 0.0]), -2.0)
-    assert math.isclose(geo.polygon_margin(poly, [4.0, 5.0]), -5.0)
-    line = geo.convex_hull_2d([[0, 0], [1, 1], [2, 2]])
-    assert sorted(line.tolist()) == [0, 2]
-    assert math.isclose(geo.polygon_margin([[0, 0], [2, 0]], [1, 1]), -1.0)
+    assert math.isclose(support.polygon_margin([0.2, 0.5], poly), 0.5)
+    assert math.isclose(support.polygon_margin([3.0, 0.0], poly), -2.0)
+    assert math.isclose(support.polygon_margin([4.0, 5.0], poly), -5.0)
+    line = support.convex_hull_2d([[0, 0], [1, 1], [2, 2]])
+    assert sorted(line) == [0, 2]
+    assert math.isclose(support.polygon_margin([1, 1], [[0, 0], [2, 0]]), -1.0)
 
 
 def test_ground_basis_is_orthonormal_and_perpendicular_to_gravity(rng):
-    np.testing.assert_allclose(geo.ground_basis([0, 0, -9.81]), [[1, 0, 0], [0, 1, 0]])
+    # the contract's frame rule about the up direction: t1 = x × z = −y, t2 = x
+    np.testing.assert_allclose(support.ground_basis([0, 0, -9.81]).T, [[0, -1, 0], [1, 0, 0]])
     for _ in range(20):
         g = rng.normal(size=3)
-        B = geo.ground_basis(g)
+        B = support.ground_basis(g).T
         np.testing.assert_allclose(B @ B.T, np.eye(2), atol=1e-12)
         np.testing.assert_allclose(B @ g, 0.0, atol=1e-12)
 
@@ -164,7 +167,7 @@ def test_ground_basis_is_orthonormal_and_perpendicular_to_gravity(rng):
 def test_rpy_is_fixed_axis_xyz(rng):
     for _ in range(20):
         rpy = rng.uniform(-math.pi, math.pi, size=3)
-        np.testing.assert_allclose(geo.rpy_matrix(rpy), Rotation.from_euler("xyz", rpy).as_matrix(), atol=1e-12)
+        np.testing.assert_allclose(se3.rpy_matrix(rpy), Rotation.from_euler("xyz", rpy).as_matrix(), atol=1e-12)
 
 
 def test_contact_frame_is_the_cone_frame():

@@ -25,9 +25,14 @@ from pathlib import Path
 
 import numpy as np
 
+from graspcli.geometry.se3 import rpy_matrix
+from graspcli.geometry.support import convex_hull_2d
 from graspcli.render import draw
 from graspcli.render import geometry as geo
+from graspcli.render.figure import figure, png_bytes
+from graspcli.render.grasp import forces_text
 from graspcli.render.scene import ReportContext, members, spec_section
+from graspcli.tol import FLAT_COLOUR_RANGE_RTOL
 from graspcli.typed import FloatArray
 
 WIDTH, HEIGHT = 1200, 700  # [px]
@@ -83,7 +88,7 @@ def _rotation(pose: dict, d: int) -> FloatArray:
     if d == 2:
         a = float(pose.get("angle", 0.0) or 0.0)
         return np.array([[np.cos(a), -np.sin(a)], [np.sin(a), np.cos(a)]])
-    return geo.rpy_matrix(pose.get("rpy") or (0.0, 0.0, 0.0))
+    return rpy_matrix(pose.get("rpy") or (0.0, 0.0, 0.0))
 
 
 def tensions_of(report: dict) -> list | None:
@@ -150,7 +155,7 @@ def platform_polygons(points: FloatArray) -> list[FloatArray]:
     if len(points) >= 3:
         c = points.mean(axis=0)
         basis = np.linalg.svd(points - c, full_matrices=False)[2][:2]
-        idx = geo.convex_hull_2d((points - c) @ basis.T)
+        idx = convex_hull_2d((points - c) @ basis.T)
         if len(idx) >= 3:
             return [points[idx]]
     return []
@@ -193,7 +198,7 @@ def _draw_rig(ax, rg: CableRig) -> None:
     else:
         from matplotlib.patches import Polygon
 
-        idx = geo.convex_hull_2d(rg.attachments)
+        idx = convex_hull_2d(rg.attachments)
         if len(idx) >= 3:
             ax.add_patch(Polygon(rg.attachments[idx], facecolor=(*draw.COLORS["platform"], 0.7), edgecolor="0.3", lw=0.8))
     draw.points(ax, rg.attachments, draw.COLORS["contact"], s=10)
@@ -222,7 +227,6 @@ def _tension_bars(ax, rg: CableRig) -> None:
 
 
 def cable_caption(report: dict, rg: CableRig) -> list[str]:
-    from graspcli.render.grasp import forces_text
 
     lines = [f"{report.get('name', '')} · cable robot, {len(rg.names)} cables · {report.get('command', '')}".rstrip(" ·")]
     lines.append(forces_text(report.get("forces") or {}))
@@ -243,7 +247,6 @@ def cable_picture(ctx: ReportContext) -> bytes:
     from matplotlib.cm import ScalarMappable
     from matplotlib.colors import Normalize
 
-    from graspcli.render.figure import figure, png_bytes
 
     rg = rig(ctx)
     with figure(WIDTH, HEIGHT) as fig:
@@ -348,13 +351,12 @@ def workspace_picture(ctx: ReportContext, table: Path) -> bytes:
     from matplotlib.cm import ScalarMappable
     from matplotlib.colors import Normalize
 
-    from graspcli.render.figure import figure, png_bytes
 
     rg = rig(ctx)
     scan = read_workspace(table, rg.dim)
     m = scan.margin[scan.feasible & np.isfinite(scan.margin)]
     lo, hi = (float(m.min()), float(m.max())) if m.size else (0.0, 1.0)
-    if hi - lo <= 1e-6 * max(1.0, abs(hi)):  # one margin everywhere (or rounding noise): one colour, a readable bar
+    if hi - lo <= FLAT_COLOUR_RANGE_RTOL * max(1.0, abs(hi)):  # one margin everywhere (or rounding noise): one colour, a readable bar
         lo, hi = lo - 0.5, hi + 0.5
     norm = Normalize(lo, hi)
     cmap = _colormap(CMAP_MARGIN)

@@ -27,9 +27,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from graspcli.contact.models import ContactModel
+from graspcli.geometry.primitives import from_description, sphere_quads
 from graspcli.render import draw
 from graspcli.render import geometry as geo
-from graspcli.render.scene import ObjectGeometry, ReportContext, finger_radii, grasp_label, object_geometry, result_index
+from graspcli.render.figure import figure, png_bytes
+from graspcli.render.scene import ObjectGeometry, ReportContext, finger_radii, grasp_label
 from graspcli.typed import FloatArray
 
 WIDTH, HEIGHT = 1200, 900  # [px]
@@ -191,7 +193,7 @@ def object_polygons(obj: ObjectGeometry) -> FloatArray:
     if obj.vertices is not None:
         return obj.vertices[obj.faces]
     if obj.shape is not None:
-        return geo.primitive_polygons(obj.shape)
+        return from_description(obj.shape).polygons()
     return np.zeros((0, 3, 3))
 
 
@@ -213,7 +215,7 @@ def _surface_layers(obj: ObjectGeometry, gg: GraspGeometry) -> tuple[list[FloatA
     for cone in gg.cones():
         add(cone, "cone")
     for centre, r in gg.fingertips():
-        add(geo.sphere_quads(centre, r, 16, 8), "finger")
+        add(sphere_quads(centre, r, 16, 8), "finger")
     if not polys:
         return polys, np.zeros((0, 4)), np.zeros((0, 4))
     return polys, np.concatenate(faces), np.concatenate(edges)
@@ -384,7 +386,6 @@ def _contact_bars(fig, spec_fn, spec_use, grasp: dict, fn_max: float | None) -> 
 
 def grasp_picture(ctx: ReportContext, obj: ObjectGeometry, index: int = 0) -> bytes:
     """The PNG of grasp ``index`` of a report: views, per-contact bars, caption."""
-    from graspcli.render.figure import figure, png_bytes
 
     report = ctx.report
     grasps = report.get("grasps") or []
@@ -417,22 +418,3 @@ def grasp_picture(ctx: ReportContext, obj: ObjectGeometry, index: int = 0) -> by
         mesh_faces = None if obj.faces is None else (len(drawn.faces), len(obj.faces))
         draw.caption(fig, grasp_caption(report, grasp, gg, len(grasps), mesh_faces), height=caption_h)
         return png_bytes(fig)
-
-
-def pictures(ctx: ReportContext) -> dict[str, bytes]:
-    """Every picture of a grasp report: ``grasp`` (the result: the first, best, grasp,
-    or the synthesized one of a synthesis report), and for reports with several
-    grasps ``quality`` (metric distributions) and ``grasps`` (the kept grasps, or
-    the start and the synthesized grasp, as small multiples)."""
-    grasps = ctx.report.get("grasps") or []
-    if not grasps:
-        ctx.note("the report has no grasp to draw")
-        return {}
-    obj = object_geometry(ctx)
-    out = {"grasp": grasp_picture(ctx, obj, result_index(ctx.report))}
-    if len(grasps) > 1:
-        from graspcli.render.batch import quality_picture, small_multiples
-
-        out["quality"] = quality_picture(ctx)
-        out["grasps"] = small_multiples(ctx, obj)
-    return out
