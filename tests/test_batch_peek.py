@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import pytest
 
-from graspcli.batch.units import _peek
+from graspcli.pipeline import peek_unit as _peek
 from graspcli.errors import SpecError
 from graspcli.spec.yamlio import load_yaml, peek_scalars
 

@@ -1,4 +1,8 @@
-"""Batch execution: one work unit per spec, serial or in a process pool."""
-from graspcli.batch.runner import BatchResult, RunOptions, SpecOutcome, process_spec, run_batch
+"""Batch execution: schedule units of work (specs, candidate chunks) serially, in a process pool or on Dask.
 
-__all__ = ["BatchResult", "RunOptions", "SpecOutcome", "process_spec", "run_batch"]
+Each unit is a call of a :mod:`graspcli.pipeline` function; this package
+never looks inside a spec.
+"""
+from graspcli.batch.runner import BatchResult, RunOptions, run_batch
+
+__all__ = ["BatchResult", "RunOptions", "run_batch"]

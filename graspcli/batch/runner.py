@@ -1,27 +1,26 @@
-"""Run a batch of specs: validate, compute, write, and say what happened.
+"""Schedule a batch of specs: units of work, executors, the summary, shards.
 
-A work unit is one spec. ``process_spec`` is a plain top-level function of
-picklable arguments, so the same unit runs in-process, in a process pool or
-on any executor; outcomes come back in input order, so every file written is
-the same whatever ``jobs`` is.
+A work unit is one spec (or, for a large sampled spec, its candidate chunks
+and then a ranking task). Each task is a call of a :mod:`graspcli.pipeline`
+function (``process_spec``, ``process_specs``, ``process_chunk``) with
+picklable arguments, so the same unit runs in-process, in a process pool or on
+Dask; this module never looks inside a spec. Outcomes come back in input
+order, so every file written is the same whatever ``jobs`` is.
 """
 from __future__ import annotations
 
 import os
-import platform
 import sys
-import time
-import traceback
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
 from pathlib import Path
 
-from graspcli import __version__
 from graspcli.batch.units import Shard, WorkUnit, batch_digest, plan
-from graspcli.errors import GraspcliError, Problem, SpecError
+from graspcli.errors import Problem
+from graspcli.pipeline import (EXIT_FAILED, EXIT_INVALID, EXIT_OK, SpecOptions, SpecOutcome, error_text,
+                               process_chunk, process_spec, process_specs, reuse)
 from graspcli.report.atomic import FSYNC
 
-EXIT_OK, EXIT_FAILED, EXIT_INVALID = 0, 1, 2
 COMMANDS = ("analyze", "optimize", "validate", "kinematics")
 
 #: Candidates per chunk of a sampled spec when the run has several workers:
@@ -29,10 +28,6 @@ COMMANDS = ("analyze", "optimize", "validate", "kinematics")
 #: candidates) is small next to evaluating it, small enough to share 10k
 #: candidates among many workers.
 DEFAULT_CHUNK = 1000
-
-#: A system may return side tables under this key: {suffix: {"columns": [...],
-#: "rows": [{...}, ...]}}; each is written as NAME.<suffix>.csv beside the report.
-TABLES_KEY = "_tables"
 
 
 @dataclass(frozen=True)
@@ -55,7 +50,7 @@ class RunOptions:
     shard : Shard or None
         Run only this shard's units (``--shard I/N``).
     resume : bool
-        Reuse results whose inputs are unchanged (see :mod:`graspcli.batch.resume`).
+        Reuse results whose inputs are unchanged (see :mod:`graspcli.report.resume`).
     engine, scheduler : str
         ``local`` or ``dask`` (at ``scheduler``, or a LocalCluster of ``jobs`` workers).
     window : int
@@ -66,11 +61,6 @@ class RunOptions:
         report is the same as unsplit). None: 1000 when there is more than one
         worker, else no split; 0: never split.
     """
-
-    def chunk_size(self) -> int:
-        if self.chunk_candidates is not None:
-            return max(0, int(self.chunk_candidates))
-        return DEFAULT_CHUNK if (self.jobs > 1 or self.engine == "dask") else 0
 
     command: str = "analyze"
     out_dir: Path = Path("graspcli-out")
@@ -85,23 +75,16 @@ class RunOptions:
     window: int = 256  # how far ahead of the oldest unfinished unit work may run
     chunk_candidates: int | None = None  # candidates per chunk of a sampled spec; None: automatic, 0: never split
 
-
-@dataclass(frozen=True)
-class SpecOutcome:
-    """What became of one spec: ``ok``, ``invalid`` (exit 2) or ``failed`` (exit 1)."""
-
-    path: str
-    name: str | None
-    state: str
-    lines: tuple[str, ...] = ()  # for stderr: problems, warnings
-    rows: tuple[dict, ...] = ()  # summary.csv rows
-    files: tuple[str, ...] = ()
-    seconds: float = 0.0
-    reused: bool = False  # taken from a previous run (--resume)
+    def chunk_size(self) -> int:
+        """Candidates per chunk of a sampled spec (0: never split)."""
+        if self.chunk_candidates is not None:
+            return max(0, int(self.chunk_candidates))
+        return DEFAULT_CHUNK if (self.jobs > 1 or self.engine == "dask") else 0
 
     @property
-    def exit_code(self) -> int:
-        return {"ok": EXIT_OK, "failed": EXIT_FAILED, "invalid": EXIT_INVALID}[self.state]
+    def spec(self) -> SpecOptions:
+        """What each spec's path (:mod:`graspcli.pipeline`) needs of these options."""
+        return SpecOptions(self.command, self.out_dir, self.seed, self.formats, self.debug, self.resume)
 
 
 @dataclass(frozen=True)
@@ -120,354 +103,6 @@ class BatchResult:
         for o in self.outcomes:
             out[o.state] += 1
         return out
-
-
-def _failed_report(path: str, name: str | None, system: str, message: str) -> dict:
-    from graspcli import REPORT_FORMAT
-
-    return {"format": REPORT_FORMAT, "name": name, "spec": path, "system": system, "status": "failed", "error": message}
-
-
-def _run_record(spec, options: RunOptions, seconds: float, outputs: list[str] | None = None) -> dict:
-    import numpy
-
-    from graspcli.batch.resume import inputs_key
-
-    return {
-        "inputs": inputs_key(options.command, options.seed, options.formats, spec.source.sha256, spec.source.files),
-        "graspcli": __version__,
-        "command": options.command,
-        "seed": options.seed,
-        "spec": spec.source.path,
-        "spec_sha256": spec.source.sha256,
-        "files": [{"path": p, "sha256": h} for p, h in spec.source.files],
-        "seconds": seconds,
-        "python": platform.python_version(),
-        "numpy": numpy.__version__,
-        "pid": os.getpid(),
-        "outputs": sorted(outputs or []),  # the files written for this spec, removed if it becomes invalid
-    }
-
-
-def _bound(text: str) -> str:
-    """One line of at most ERROR_MESSAGE_CHARS characters (an exception's text can hold a whole input)."""
-    from graspcli.tol import ERROR_MESSAGE_CHARS
-
-    text = " ".join(str(text).split("\n"))
-    return text if len(text) <= ERROR_MESSAGE_CHARS else text[: ERROR_MESSAGE_CHARS - 3] + "..."
-
-
-def _exc_text(exc: BaseException) -> str:
-    """``Type: message`` of an unexpected exception (a graspcli error: its message only), one bounded line."""
-    if isinstance(exc, GraspcliError):
-        return _bound(str(exc))
-    if isinstance(exc, RecursionError):  # its text names wherever the stack ran out: the same words every time
-        return "RecursionError: nested too deeply (Python's recursion limit)"
-    if isinstance(exc, MemoryError):
-        return "MemoryError: out of memory"
-    if isinstance(exc, OSError) and exc.strerror:
-        where = f": {Path(exc.filename).name}" if exc.filename else ""
-        return _bound(f"{type(exc).__name__}: [Errno {exc.errno}] {exc.strerror}{where}")
-    return _bound(f"{type(exc).__name__}: {exc}")
-
-
-def _debug_tail(options: RunOptions) -> str:
-    return ("\n" + traceback.format_exc().rstrip()) if options.debug else ""
-
-
-def _warning_texts(caught: list) -> list[str]:
-    """Each distinct warning once, ``Category: message (file:line)``, sorted (so the same for every --jobs)."""
-    root = Path(__file__).resolve().parent.parent.parent
-    out = set()
-    for w in caught:
-        try:
-            where = str(Path(w.filename).resolve().relative_to(root))
-        except (ValueError, OSError):
-            where = Path(w.filename).name
-        out.add(_bound(f"{w.category.__name__}: {w.message} ({where}:{w.lineno})"))
-    return sorted(out)
-
-
-def _with_warnings(outcome: SpecOutcome, texts: list[str]) -> SpecOutcome:
-    """At most one stderr line for the warnings a spec raised (NumPy RuntimeWarnings and the like)."""
-    texts = sorted(set(texts))
-    if not texts:
-        return outcome
-    more = f" (and {len(texts) - 1} other warning{'s' if len(texts) > 2 else ''})" if len(texts) > 1 else ""
-    line = f"{outcome.path}: warning: {texts[0]}{more}"
-    return replace(outcome, lines=outcome.lines + (line,))
-
-
-def _load(path: str, debug: bool = False) -> tuple[object, tuple[str, ...]]:
-    """(spec, ()) or (None, problem lines): every failure to load is an input problem of this spec (exit 2)."""
-    from graspcli.spec import load_spec
-
-    try:
-        return load_spec(path), ()
-    except SpecError as exc:
-        return None, tuple(_bound(p.line()) for p in exc.problems)
-    except Exception as exc:  # RecursionError, OverflowError, ...: the input is what could not be read
-        tail = ("\n" + traceback.format_exc().rstrip()) if debug else ""
-        return None, (Problem(path, "", f"cannot load the spec: {_exc_text(exc)}{tail}").line(),)
-
-
-def _name_max(out: Path) -> int:
-    """The longest file name (bytes) in the output folder (or the nearest existing parent)."""
-    from graspcli.tol import FILE_NAME_BYTES
-
-    for d in (out, *out.parents):
-        try:
-            return int(os.pathconf(str(d), "PC_NAME_MAX"))
-        except (OSError, ValueError, AttributeError):
-            if d.exists():
-                break
-    return FILE_NAME_BYTES
-
-
-def _name_problem(path: str, name: str, out: Path) -> str | None:
-    """A line when the report name cannot become file names in ``out`` (ENAMETOOLONG), else None."""
-    from graspcli.tol import NAME_SUFFIX_BYTES
-
-    limit = _name_max(out)
-    n = len(name.encode("utf-8", "surrogateescape"))
-    if n + NAME_SUFFIX_BYTES <= limit:
-        return None
-    return Problem(path, "name", f"report name is {n} bytes long; file names in {out} hold at most {limit} bytes and "
-                   f"graspcli appends up to {NAME_SUFFIX_BYTES} (.report.json, .workspace.csv, ...): use a name of at "
-                   f"most {limit - NAME_SUFFIX_BYTES} bytes").line()
-
-
-def _invalid(path: str, name: str | None, lines: tuple[str, ...], options: RunOptions, t0: float) -> SpecOutcome:
-    """An invalid spec: nothing is written, and what an earlier run wrote for it is removed (it is stale)."""
-    if options.command != "validate":
-        from graspcli.batch.resume import remove_stale
-        from graspcli.batch.units import spec_name
-
-        try:
-            stale = name or spec_name(path) or Path(path).stem
-            removed = remove_stale(path, stale, Path(options.out_dir))
-        except Exception:  # cleaning up is a courtesy; it never changes the outcome
-            removed = []
-        if removed:
-            lines = lines + (Problem(path, "", "removed stale outputs of an earlier run: " + ", ".join(removed)).line(),)
-    return SpecOutcome(path, name, "invalid", lines, seconds=time.perf_counter() - t0)
-
-
-def process_spec(path: str, options: RunOptions, evaluations: list | None = None,
-                 prior_warnings: tuple[str, ...] = ()) -> SpecOutcome:
-    """Validate one spec and, unless validating, compute and write its outputs.
-
-    Never raises (but for KeyboardInterrupt and SystemExit): whatever goes
-    wrong is this spec's outcome — ``invalid`` when the input cannot be
-    loaded or named, ``failed`` (with a failed report where one can be
-    written) when computing or writing fails — so a task holding several
-    specs never loses the others. Warnings raised meanwhile (NumPy
-    RuntimeWarnings) become at most one stderr line.
-
-    ``evaluations`` are the candidate chunks of a split sampled spec
-    (:func:`process_chunk`); this call then only ranks and reports.
-    ``prior_warnings`` are the chunks' warnings.
-    """
-    import warnings
-
-    t0 = time.perf_counter()
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
-        try:
-            outcome = _process_spec(path, options, evaluations, t0)
-        except Exception as exc:  # a last resort: each step below catches its own
-            outcome = SpecOutcome(path, None, "failed",
-                                  (Problem(path, "", f"failed: {_exc_text(exc)}{_debug_tail(options)}").line(),),
-                                  seconds=time.perf_counter() - t0)
-    return _with_warnings(outcome, list(prior_warnings) + _warning_texts(caught))
-
-
-def _process_spec(path: str, options: RunOptions, evaluations: list | None, t0: float) -> SpecOutcome:
-    if options.resume and options.command != "validate":
-        reused = _reuse(path, options)
-        if reused is not None:
-            return reused
-    spec, problems = _load(path, options.debug)
-    if spec is None:
-        return _invalid(path, None, problems, options, t0)
-    lines = tuple(_bound(f"{path}: warning: {w}") for w in getattr(spec, "warnings", ()))
-    if options.command == "validate":
-        return SpecOutcome(path, spec.name, "ok", lines, seconds=time.perf_counter() - t0)
-    out = Path(options.out_dir)
-    bad_name = _name_problem(path, spec.name, out)
-    if bad_name is not None:
-        return _invalid(path, spec.name, lines + (bad_name,), options, t0)
-
-    from graspcli import systems
-
-    state = "ok"
-    try:
-        extra = {"evaluations": evaluations} if evaluations is not None else {}
-        report = systems.run(spec, command=options.command, seed=options.seed, **extra)
-    except SpecError as exc:  # an input problem only found while running
-        return _invalid(path, spec.name, lines + tuple(_bound(p.line()) for p in exc.with_path(path).problems),
-                        options, t0)
-    except Exception as exc:  # a bug or an unexpected library failure: this spec fails, the batch goes on
-        lines = lines + (Problem(path, "", f"failed while running: {_exc_text(exc)}{_debug_tail(options)}").line(),)
-        report = _failed_report(path, spec.name, spec.system, _exc_text(exc))
-        state = "failed"
-    tables = report.pop(TABLES_KEY, None) or {}
-    profile = report.pop(systems.PROFILE_KEY, None)  # a hand's hardware profile: NAME.profile.yaml
-    try:
-        rows, texts = _outputs(report, tables, profile, spec.name, out, options.formats, state)
-    except Exception as exc:  # not writable as strict JSON/CSV (a non-finite number): this spec fails
-        msg = _exc_text(exc)
-        lines = lines + (Problem(path, "", f"failed while writing its report: {msg}{_debug_tail(options)}").line(),)
-        state = "failed"
-        rows, texts = _outputs(_failed_report(path, spec.name, spec.system, f"cannot write the report: {msg}"),
-                               {}, None, spec.name, out, options.formats, state)
-    from graspcli.batch.resume import remove_stale, run_record
-
-    previous = run_record(out, spec.name)  # what the last run wrote for this spec
-    files: list[str] = []
-    write_target = out / f"{spec.name}.run.json"
-    try:
-        for f, text in texts:
-            write_target = f
-            _write(f, text)
-            files.append(str(f))
-        write_target = out / f"{spec.name}.run.json"
-        outputs = [Path(f).name for f in files] + [write_target.name]
-        _write(write_target, _dumps(_run_record(spec, options, time.perf_counter() - t0, outputs)))
-        files.append(str(write_target))
-        if previous is not None:  # the last run's files this run did not write would pass for this run's
-            # (a report of the other --format stays: it may have been asked for in a run of its own)
-            keep = {*outputs, f"{spec.name}.report.json", f"{spec.name}.report.csv"}
-            remove_stale(path, spec.name, out, previous, keep=frozenset(keep))
-    except Exception as exc:  # no space, file too large, read-only, ...: this spec fails, the rest go on
-        msg = _exc_text(exc)
-        lines = lines + (Problem(path, "", f"failed while writing {write_target.name}: {msg}").line(),)
-        failed = _failed_report(path, spec.name, spec.system, f"cannot write {write_target.name}: {msg}")
-        rows = tuple(_summary_rows(failed))
-        state = "failed"
-        if write_target.name.endswith(".report.json") or not any(f.endswith(".report.json") for f in files):
-            try:  # a failed report where there is room for one; the old report must not pass for this run's
-                f = out / f"{spec.name}.report.json"
-                _write(f, _dumps(failed))
-                if str(f) not in files:
-                    files.append(str(f))
-            except Exception:
-                pass
-    return SpecOutcome(path, spec.name, state, lines, rows, tuple(files), time.perf_counter() - t0)
-
-
-def _write(path: Path, text: str) -> None:
-    from graspcli import report
-
-    report.write_atomic(path, text)  # looked up at call time: tests replace it to simulate a full disk
-
-
-def _dumps(obj) -> str:
-    from graspcli.report import dumps_json
-
-    return dumps_json(obj)
-
-
-def _summary_rows(report: dict) -> list[dict]:
-    from graspcli.report import summary_rows
-
-    return summary_rows(report)
-
-
-def _outputs(report: dict, tables: dict, profile, name: str, out: Path, formats: tuple[str, ...],
-             state: str) -> tuple[tuple[dict, ...], list[tuple[Path, str]]]:
-    """The summary rows and every output file's text, all serialised before anything is written.
-
-    Raises ValueError (strict JSON refuses NaN and infinities) or whatever a
-    serialiser raises: then nothing of this report has touched the disk.
-    """
-    from graspcli.report import write_csv
-
-    rows = tuple(_summary_rows(report))
-    row_text = write_csv(rows)  # the parent streams these rows into summary.csv: they must serialise here
-    texts: list[tuple[Path, str]] = []
-    if "json" in formats or state == "failed":
-        texts.append((out / f"{name}.report.json", _dumps(report)))
-    if "csv" in formats:
-        texts.append((out / f"{name}.report.csv", row_text))
-    for suffix, table in tables.items():  # e.g. a cable workspace scan: NAME.workspace.csv
-        texts.append((out / f"{name}.{suffix}.csv", write_csv(table["rows"], tuple(table["columns"]))))
-    if profile is not None:
-        from graspcli.report.profile import dumps_profile
-
-        texts.append((out / f"{name}.profile.yaml", dumps_profile(profile)))
-    return rows, texts
-
-
-@dataclass(frozen=True)
-class ChunkOutcome:
-    """One candidate chunk of a sampled spec: its evaluation, or why there is none."""
-
-    state: str  # ok | invalid | failed
-    lines: tuple[str, ...] = ()
-    evaluation: object = None
-    warnings: tuple[str, ...] = ()
-
-
-def process_specs(paths: list[str], options: RunOptions) -> list[SpecOutcome]:
-    """Several whole specs in one task (executors where each task costs a round trip).
-
-    Each spec's outcome is its own: :func:`process_spec` never raises.
-    """
-    return [process_spec(p, options) for p in paths]
-
-
-def process_chunk(path: str, options: RunOptions, lo: int, hi: int) -> ChunkOutcome:
-    """Evaluate candidates lo ≤ i < hi of a sampled spec (a task of a split run).
-
-    Never raises: a chunk that cannot be evaluated says so, and the spec is
-    then run unsplit, so that its outcome is the one of a run without chunks.
-    """
-    import warnings
-
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
-        try:
-            out = _process_chunk(path, options, lo, hi)
-        except Exception as exc:
-            out = ChunkOutcome("failed", (_exc_text(exc),))
-    return replace(out, warnings=tuple(_warning_texts(caught)))
-
-
-def _process_chunk(path: str, options: RunOptions, lo: int, hi: int) -> ChunkOutcome:
-    from graspcli.systems.sampled import evaluate_chunk
-
-    spec, problems = _load(path)
-    if spec is None:
-        return ChunkOutcome("invalid", problems)
-    if getattr(spec, "sampling", None) is None:
-        return ChunkOutcome("failed", (Problem(path, "", "not a sampled spec: cannot be split into candidate chunks").line(),))
-    try:
-        return ChunkOutcome("ok", (), evaluate_chunk(spec, lo, hi, seed=options.seed))
-    except Exception as exc:  # reported by the unsplit rerun that follows
-        return ChunkOutcome("failed", (_exc_text(exc),))
-
-
-def _reuse(path: str, options: RunOptions) -> SpecOutcome | None:
-    from graspcli.batch.resume import reusable
-    from graspcli.batch.units import spec_name
-
-    from graspcli.batch.resume import is_regular
-
-    if not is_regular(path):  # a FIFO or a device: never opened here (loading says what is wrong)
-        return None
-    try:
-        name = spec_name(path)
-        if name is None:
-            return None
-        out = Path(options.out_dir)
-        rows = reusable(path, name, out, options.command, options.seed, options.formats)
-    except Exception:  # anything odd about the previous result: recompute
-        return None
-    if rows is None:
-        return None
-    files = [str(out / f"{name}.report.{fmt}") for fmt in ("json", "csv") if fmt in options.formats]
-    return SpecOutcome(path, name, "ok", (), tuple(rows), tuple(files), reused=True)
 
 
 def _raise(exc: BaseException) -> None:
@@ -557,16 +192,18 @@ def _remove_leftovers(summary: Path) -> None:
 
 
 def warm_up() -> None:
-    """Import the compute stack (numpy, scipy, clarabel, the core) in a fresh worker.
+    """Import, in a fresh worker, what the pipeline otherwise loads on a worker's first unit.
 
     Run as the process pool's initializer, so that workers load it while the
-    parent is still reading the batch, not on their first unit.
+    parent is still reading the batch. Importing this module already imports
+    the whole pipeline (spec, systems, the numerical core); what is left is
+    loaded lazily where it is used because it costs start-up time: the
+    default force backend (chosen by name from the method table) and SciPy's
+    hull code.
     """
-    from importlib import import_module
+    import scipy.spatial  # noqa: F401
 
-    for name in ("graspcli.spec", "graspcli.systems.grasp", "graspcli.closure", "graspcli.quality.wrench_space",
-                 "graspcli.forces.solvers.clarabel_", "scipy.spatial"):
-        import_module(name)
+    import graspcli.forces.solvers.clarabel_  # noqa: F401
 
 
 def _executor(options: RunOptions, client=None, units: int = 2):
@@ -594,7 +231,7 @@ def _tasks(todo: list[tuple[int, WorkUnit]], options: RunOptions) -> tuple[list,
     queue: list = []
     chunks: dict[int, dict] = {}
     for pos, u in todo:
-        if size and u.candidates > size and not (options.resume and _reuse(u.path, options) is not None):
+        if size and u.candidates > size and not (options.resume and reuse(u.path, options.spec) is not None):
             ranges = chunk_ranges(u.candidates, size)
             chunks[pos] = {"left": len(ranges), "evaluations": [], "warnings": [], "failed": None}
             queue.extend((pos, u, "chunk", r, 0) for r in ranges)
@@ -606,7 +243,7 @@ def _tasks(todo: list[tuple[int, WorkUnit]], options: RunOptions) -> tuple[list,
 def _lost(u: WorkUnit, error: BaseException, tries: int) -> SpecOutcome:
     times = "once" if tries == 0 else f"{tries + 1} times"
     return SpecOutcome(u.path, u.name, "failed", (Problem(
-        u.path, "", f"failed: its worker was lost {times} ({_exc_text(error)}); a worker is lost when it is "
+        u.path, "", f"failed: its worker was lost {times} ({error_text(error)}); a worker is lost when it is "
                     "killed, e.g. by the out-of-memory killer").line(),))
 
 
@@ -631,15 +268,16 @@ def _schedule(tasks: list, chunks: dict[int, dict], options: RunOptions, finish,
     win = Window(len(positions), ex.in_flight, options.window)
     handles: dict = {}
     group = max(1, getattr(ex, "units_per_task", 1))
+    spec_options = options.spec  # what each task needs; the scheduling options stay here
     try:
         while queue or handles:
             while queue and win.may_start(rank_of[queue[0][0]]):
                 pos, u, kind, args, tries = queue.popleft()
                 if kind == "chunk":
-                    h = ex.submit(process_chunk, u.path, options, *args)
+                    h = ex.submit(process_chunk, u.path, spec_options, *args)
                     handles[h] = ("chunk", [(pos, u, args, tries)])
                 elif args is not None:  # the ranking task of a chunked spec
-                    h = ex.submit(process_spec, u.path, options, args[0], args[1])
+                    h = ex.submit(process_spec, u.path, spec_options, args[0], args[1])
                     handles[h] = ("spec", [(pos, u, args, tries)])
                 else:  # whole specs; on executors with a per-task cost, several per task (never a retried one)
                     members = [(pos, u, None, tries)]
@@ -649,9 +287,9 @@ def _schedule(tasks: list, chunks: dict[int, dict], options: RunOptions, finish,
                         p2, u2, _, _, _ = queue.popleft()
                         members.append((p2, u2, None, 0))
                     if len(members) == 1:
-                        h = ex.submit(process_spec, u.path, options)
+                        h = ex.submit(process_spec, u.path, spec_options)
                     else:
-                        h = ex.submit(process_specs, [m[1].path for m in members], options)
+                        h = ex.submit(process_specs, [m[1].path for m in members], spec_options)
                     handles[h] = ("spec" if len(members) == 1 else "specs", members)
                 win.started()
             for h, result, error in ex.wait():

@@ -11,7 +11,8 @@ import re
 from dataclasses import dataclass
 from pathlib import Path
 
-from graspcli.errors import Problem, SpecError
+from graspcli.errors import Problem
+from graspcli.pipeline import peek_unit
 
 
 @dataclass(frozen=True)
@@ -61,36 +62,6 @@ def parse_shard(text: str) -> Shard:
     return Shard(i, n)
 
 
-def _peek(path: str) -> tuple[str | None, int]:
-    """(report name, sampling candidates) read cheaply from the YAML, unvalidated.
-
-    The parent of a batch reads every spec this way before any work starts, so
-    only the node tree is built (libyaml) and only the two scalars are
-    constructed: a full load was measured at ~1 ms per small spec, serial.
-    The worker validates the whole spec.
-    """
-    from graspcli.spec.yamlio import peek_scalars
-
-    try:
-        top = peek_scalars(path, ("name",), ("sampling", "candidates"))
-    except SpecError:
-        return None, 0
-    if top is None:
-        return None, 0
-    name = top.get(("name",))
-    name = name if isinstance(name, str) and name else Path(path).stem
-    cand = 0
-    if top.get(("sampling",)) is not None:
-        c = top.get(("sampling", "candidates"), 1000)  # the schema's default
-        cand = c if isinstance(c, int) and not isinstance(c, bool) and c > 0 else 0
-    return name, cand
-
-
-def spec_name(path: str) -> str | None:
-    """The report name a spec will use, read cheaply (None if unreadable)."""
-    return _peek(path)[0]
-
-
 def chunk_ranges(candidates: int, size: int) -> list[tuple[int, int]]:
     """Split candidates [0, n) into consecutive ranges of ``size`` (the last may be shorter)."""
     return [(lo, min(lo + size, candidates)) for lo in range(0, candidates, size)]
@@ -113,7 +84,7 @@ def plan(paths: list[str], *, check_names: bool = True) -> tuple[list[WorkUnit],
     seen: dict[str, str] = {}
     units, rejected = [], {}
     for i, p in enumerate(paths):
-        name, cand = _peek(p) if check_names else (None, 0)
+        name, cand = peek_unit(p) if check_names else (None, 0)
         if name is not None and name in seen:
             rejected[i] = Problem(p, "name", f"report name {name!r} is already used by {seen[name]} in this run").line()
         elif name is not None:

@@ -1,27 +1,18 @@
-"""Systems: map a validated spec onto wrench systems and results onto report fields.
+"""Systems: map a validated spec onto wrench systems and the results onto a :class:`SystemResult`.
 
-``run(spec, command, seed)`` dispatches on the record's ``system``; each
-system module exposes ``run(spec, *, command, seed) -> dict`` returning the
-report body (contract §4) and never touches files.
+``run(spec, command=..., seed=...)`` is the one dispatcher: it picks the
+module for the record's ``system`` (and, for a grasp, where its contacts come
+from: explicit, sampled or synthesised) and returns that module's
+``SystemResult`` (report, side tables, hand profile). No system touches files.
 """
 from __future__ import annotations
 
-from importlib import import_module
+from collections.abc import Callable
 from typing import Any
 
 from graspcli.errors import Problem, SpecError
-
-#: A system returns a hardware profile (a grasp naming a hand) under this key
-#: of its report dict; the batch runner pops it and writes NAME.profile.yaml.
-PROFILE_KEY = "_profile"
-
-#: system name → module exposing run(spec, *, command, seed)
-RUNNERS: dict[str, str] = {
-    "grasp": "graspcli.systems.grasp",
-    "legged": "graspcli.systems.legged",
-    "cable": "graspcli.systems.cable",
-    "kinematics": "graspcli.systems.kinematics",
-}
+from graspcli.systems import cable, grasp, kinematics, legged, sampled, synthesized
+from graspcli.systems.result import SystemResult, Table
 
 #: The commands each system runs under; any other is refused with one line naming them.
 COMMANDS: dict[str, tuple[str, ...]] = {
@@ -32,11 +23,25 @@ COMMANDS: dict[str, tuple[str, ...]] = {
 }
 
 
-def run(spec: Any, *, command: str = "analyze", seed: int | None = None, **extra: Any) -> dict:
-    """The report dict of ``spec`` for ``command`` (``analyze``, ``optimize`` or ``kinematics``).
+def runner(spec: Any) -> Callable[..., SystemResult]:
+    """The ``run(spec, *, command, seed, ...)`` of the module that computes ``spec``.
 
-    ``extra`` carries system-specific inputs of a split run (e.g. the
-    candidate ``evaluations`` of a sampled grasp spec).
+    A grasp spec goes to :mod:`~graspcli.systems.grasp` (explicit contacts),
+    :mod:`~graspcli.systems.sampled` (``sampling:``) or
+    :mod:`~graspcli.systems.synthesized` (``synthesis:``).
+    """
+    if spec.system == "grasp":
+        if spec.contacts is not None:
+            return grasp.run
+        return sampled.run if spec.sampling is not None else synthesized.run
+    return {"legged": legged.run, "cable": cable.run, "kinematics": kinematics.run}[spec.system]
+
+
+def run(spec: Any, *, command: str = "analyze", seed: int | None = None, **extra: Any) -> SystemResult:
+    """The :class:`SystemResult` of ``spec`` for ``command`` (``analyze``, ``optimize`` or ``kinematics``).
+
+    ``extra`` carries system-specific inputs of a split run (the candidate
+    ``evaluations`` of a sampled grasp spec).
 
     Raises
     ------
@@ -49,7 +54,7 @@ def run(spec: Any, *, command: str = "analyze", seed: int | None = None, **extra
         runs = " or ".join(f"'graspcli {c}'" for c in allowed)
         raise SpecError(Problem(spec.source.path, "system",
                                 f"a {spec.system!r} spec runs with {runs}, not 'graspcli {command}'"))
-    return import_module(RUNNERS[spec.system]).run(spec, command=command, seed=seed, **extra)
+    return runner(spec)(spec, command=command, seed=seed, **extra)
 
 
-__all__ = ["RUNNERS", "COMMANDS", "PROFILE_KEY", "run"]
+__all__ = ["COMMANDS", "SystemResult", "Table", "run", "runner"]

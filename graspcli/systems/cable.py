@@ -18,6 +18,7 @@ from graspcli.forces.program import ForceProgram
 from graspcli.forces.solution import ForceSolution
 from graspcli.forces.workspace import bound_margin, grid_points, scan
 from graspcli.spec.cable import CableSpec
+from graspcli.systems.result import SystemResult, Table
 from graspcli.tol import chop
 from graspcli.wrench.cables import cable_system, cable_vectors, slack_cables
 from graspcli.wrench.system import WrenchSystem
@@ -81,7 +82,7 @@ def _cable_records(spec: CableSpec) -> list[dict]:
     ]
 
 
-def workspace_scan(spec: CableSpec) -> tuple[dict, dict]:
+def workspace_scan(spec: CableSpec) -> tuple[dict, Table]:
     """Scan the grid: (the report's ``workspace`` block, the NAME.workspace.csv table)."""
     axes = ("x", "y") if spec.planar else ("x", "y", "z")
     points = grid_points(spec.workspace)
@@ -108,7 +109,7 @@ def workspace_scan(spec: CableSpec) -> tuple[dict, dict]:
         "table": f"{spec.name}.workspace.csv",
         "objective": spec.objective,
     }
-    return block, {"columns": [*axes, *WORKSPACE_COLUMNS], "rows": rows}
+    return block, Table((*axes, *WORKSPACE_COLUMNS), rows)
 
 
 def _closure(spec: CableSpec, system: WrenchSystem) -> dict:
@@ -121,8 +122,8 @@ def _closure(spec: CableSpec, system: WrenchSystem) -> dict:
     return {"force_closure": fc.force_closure, "closure_margin": fc.margin, "certificate": fc.certificate()}
 
 
-def run(spec: CableSpec, *, command: str = "optimize", seed: int | None = None) -> dict:
-    """The report body of a cable spec (contract §4), with ``_tables`` for a workspace scan."""
+def run(spec: CableSpec, *, command: str = "optimize", seed: int | None = None) -> SystemResult:
+    """The result of a cable spec (contract §4), with a ``workspace`` table for a workspace scan."""
     system = system_at(spec, spec.position)
     program = tension_program(spec, system)
     sol = solve(program, spec.method)
@@ -149,8 +150,9 @@ def run(spec: CableSpec, *, command: str = "optimize", seed: int | None = None) 
     }
     if command == "analyze":
         report["closure"] = _closure(spec, system)
+    tables = {}
     if spec.workspace is not None:
         block, table = workspace_scan(spec)
         report["workspace"] = block
-        report["_tables"] = {"workspace": table}  # the batch runner's TABLES_KEY: written as NAME.workspace.csv
-    return report
+        tables["workspace"] = table  # written as NAME.workspace.csv
+    return SystemResult(report, tables)

@@ -1,180 +1,24 @@
-"""Grasps: spec → wrench system → closure, quality, forces → report fields."""
+"""Grasps with explicit contacts: spec → wrench system → closure, quality, forces → SystemResult.
+
+Sampled and synthesised grasps (no ``contacts:`` in the spec) are
+:mod:`graspcli.systems.sampled` and :mod:`graspcli.systems.synthesized`;
+:func:`graspcli.systems.run` picks the module. All three build their entries
+with the shared helpers of :mod:`graspcli.systems.contacts`.
+"""
 from __future__ import annotations
 
-from dataclasses import replace
-
-import numpy as np
-
-from graspcli import REPORT_FORMAT
-from graspcli.closure import force_closure
-from graspcli.contact.models import Contact
-from graspcli.forces import build_force_program, forces_block, solve
-from graspcli.forces.limits import joint_torque_limits, joint_torques
-from graspcli.quality import QualityContext, RobustSettings, evaluate
 from graspcli.spec.records import GraspSpec
-from graspcli.wrench.system import WrenchSystem
+from graspcli.systems.contacts import analyze_contacts, report_head, wrench_system
+from graspcli.systems.hand_grasp import attach_hand, place_hand
+from graspcli.systems.result import SystemResult
 
 
-def external_wrench(spec: GraspSpec) -> np.ndarray:
-    """w_ext = [m g ; c × m g] + task.wrench about the COM (so c = 0) [N, N·m]."""
-    p = 3 if spec.planar else 6
-    w = np.zeros(p)
-    if spec.mass is not None:
-        d = 2 if spec.planar else 3
-        w[:d] = spec.mass * spec.gravity
-    return w + spec.task_wrench
-
-
-def wrench_system(spec: GraspSpec, contacts: tuple[Contact, ...]) -> WrenchSystem:
-    """The grasp's wrench system: torques about the COM, λ from the spec."""
-    return WrenchSystem(contacts, external_wrench(spec), spec.center_of_mass, spec.torque_length)
-
-
-def contact_record(c: Contact) -> dict:
-    out = {
-        "position": c.position.tolist(),
-        "normal": c.normal.tolist(),
-        "model": c.model.value,
-        "mu": c.mu,
-        "mu_torsion": c.mu_torsion,
-    }
-    if c.name is not None:
-        out["name"] = c.name
-    return out
-
-
-def quality_context(spec: GraspSpec, system: WrenchSystem, fc=None, seed: int | None = None) -> QualityContext:
-    """The analysis options of ``spec`` for ``system``; ``seed`` (``--seed``) overrides the spec's."""
-    robust = spec.robust or RobustSettings()
-    if seed is not None:
-        robust = replace(robust, seed=int(seed))
-    return QualityContext(
-        system,
-        spec.cone_edges,
-        None if fc is None else fc.force_closure,
-        None if fc is None else fc.internal_force,
-        task_matrix=spec.task_matrix,
-        task_wrenches=spec.task_wrenches,
-        robust=robust,
-        body=spec.body,
-        seed=robust.seed,
-    )
-
-
-def analyze_contacts(spec: GraspSpec, system: WrenchSystem, *, command: str, grasp_id: int = 0,
-                     limits: dict | None = None, seed: int | None = None) -> dict:
-    """One entry of the report's ``grasps`` list.
-
-    ``limits`` are further keyword arguments of ``build_force_program`` (a
-    hand's joint-torque rows and fingertip force bounds); ``seed`` is the
-    command line's ``--seed`` (robust metrics).
-    """
-    entry: dict = {"id": grasp_id, "contacts": [contact_record(c) for c in system.contacts]}
-    if command == "analyze":
-        fc = force_closure(system)
-        entry["force_closure"] = fc.force_closure
-        entry["closure_margin"] = fc.margin
-        entry["certificate"] = fc.certificate()
-        ctx = quality_context(spec, system, fc, seed)
-        entry["quality"] = evaluate(spec.quality, ctx)
-        if ctx.evidence():
-            entry["quality_details"] = ctx.evidence()
-    program = force_program(spec, system, limits)
-    sol = solve(program, spec.forces.method)
-    entry["forces"] = forces_block(system, sol)
-    if spec.jacobians and sol.x is not None and sol.status == "optimal":
-        torques = joint_torques(system, spec.jacobians, sol.x)
-        entry["forces"]["joint_torques"] = [torques[i].tolist() if i in torques else None for i in range(system.k)]
-    return entry
-
-
-def torque_bands(spec: GraspSpec) -> list[float]:
-    """Absolute activation band of every torque-limit row, in the row order of joint_torque_limits.
-
-    ``forces.torque_band`` is a fraction of the joint's range (hi − lo); a
-    one-sided limit uses |limit| instead, and a zero one-sided limit is
-    always active.
-    """
-    frac = spec.forces.torque_band
-    out = []
-    for i in sorted(spec.torque_limits):
-        for lo, hi in spec.torque_limits[i]:
-            span = hi - lo if np.isfinite(lo) and np.isfinite(hi) else None
-            for side in (hi, lo):
-                if np.isfinite(side):
-                    ref = span if span is not None else abs(side)
-                    out.append(frac * ref if frac is not None and ref > 0 else np.inf)
-    return out
-
-
-def force_program(spec: GraspSpec, system: WrenchSystem, limits: dict | None = None):
-    """The grasp's force program: objective, bounds, joint-torque limits (τ = Jᵀf) and LMI weights.
-
-    Torque rows come from the contacts' own ``jacobian``/``torque_limits``
-    and from ``limits`` (a target hand's rows and fingertip force bounds),
-    stacked into one set of linear limits that every objective sees.
-    """
-    rows: list[tuple] = []
-    if spec.torque_limits:
-        A, b, labels = joint_torque_limits(system, spec.jacobians, spec.torque_limits)
-        if A.shape[0]:
-            rows.append((A, b, labels, torque_bands(spec)))
-    extra = dict(limits or {})
-    if extra.get("ineq_A") is not None and len(extra["ineq_b"]):
-        rows.append((extra.pop("ineq_A"), extra.pop("ineq_b"), tuple(extra.pop("ineq_labels", ())),
-                     [np.inf] * len(limits["ineq_b"])))
-    for key in ("ineq_A", "ineq_b", "ineq_labels"):
-        extra.pop(key, None)
-    if rows:
-        extra.update(ineq_A=np.vstack([r[0] for r in rows]), ineq_b=np.concatenate([r[1] for r in rows]),
-                     ineq_labels=tuple(lab for r in rows for lab in r[2]),
-                     ineq_band=np.concatenate([np.asarray(r[3], dtype=float) for r in rows]))
-    f = spec.forces
-    weights = {k: (None if getattr(f, k) is None else np.array(getattr(f, k), dtype=float)) for k in ("C", "Wp", "Wb")}
-    return build_force_program(system, f.objective, fn_max=f.max_normal_force, **extra, **weights)
-
-
-def report_head(spec: GraspSpec, command: str) -> dict:
-    """The report fields every grasp report shares (contract §4), before its grasps."""
-    report = {
-        "format": REPORT_FORMAT,
-        "name": spec.name,
-        "spec": spec.source.path,
-        "system": "grasp",
-        "command": command,
-        "status": "ok",
-        "planar": spec.planar,
-        "object": spec.body.describe(),
-        "mass": spec.mass,
-        "center_of_mass": spec.center_of_mass.tolist(),
-        "torque_length": spec.torque_length,
-        "external_wrench": external_wrench(spec).tolist(),
-        "warnings": list(spec.warnings),
-    }
-    if command == "analyze":
-        report["quality_metrics"] = list(spec.quality)
-        report["cone_edges"] = spec.cone_edges
-    return report
-
-
-def run(spec: GraspSpec, *, command: str = "analyze", seed: int | None = None, evaluations=None) -> dict:
-    """The report body of a grasp spec (contract §4).
-
-    ``evaluations``: candidate chunks already evaluated (a split sampled spec).
-    """
-    if spec.contacts is None:  # contacts come from the surface: sampled or synthesised
-        from graspcli.systems import sampled
-
-        return sampled.run(spec, command=command, seed=seed, evaluations=evaluations)
+def run(spec: GraspSpec, *, command: str = "analyze", seed: int | None = None) -> SystemResult:
+    """The result of a grasp spec with explicit contacts (contract §4); a hand's profile with it."""
     system = wrench_system(spec, spec.contacts)
-    hand = None
-    if spec.hand_grasp is not None:
-        from graspcli.systems import hand_grasp
-
-        hand = hand_grasp.place_hand(spec.hand_grasp, system)
+    hand = place_hand(spec.hand_grasp, system) if spec.hand_grasp is not None else None
     entry = analyze_contacts(spec, system, command=command, limits=hand.force_limits() if hand else None, seed=seed)
     report = report_head(spec, command)
     report["grasps"] = [entry]
-    if hand is not None:
-        hand_grasp.attach_hand(report, entry, hand, command)
-    return report
+    profile = attach_hand(report, entry, hand, command) if hand is not None else None
+    return SystemResult(report, profile=profile)

@@ -4,8 +4,9 @@ MLS Table 5.4 properties, and the hardware profile.
 :func:`place_hand` runs before the force distribution (it supplies the
 joint-torque rows and fingertip force bounds of the one force program every
 objective solves); :func:`attach_hand` runs after it and adds the report's
-``hand`` and ``grasp_properties`` blocks and the profile the batch runner
-writes as ``NAME.profile.yaml``.
+``hand`` and ``grasp_properties`` blocks and returns the profile (the
+:class:`~graspcli.systems.result.SystemResult`'s ``profile``, written as
+``NAME.profile.yaml``).
 """
 from __future__ import annotations
 
@@ -21,7 +22,6 @@ from graspcli.hands.properties import grasp_properties
 from graspcli.hands.se3 import rpy_from_matrix
 from graspcli.hands.setpoints import FingerSetpoint, finger_setpoints
 from graspcli.spec.records import HandGraspSpec
-from graspcli.systems import PROFILE_KEY
 from graspcli.tol import LIMIT_BACKOFF, PLACEMENT_TOL, chop
 from graspcli.typed import FloatArray
 from graspcli.wrench.system import WrenchSystem
@@ -161,10 +161,10 @@ def _finite(v: float) -> float | None:
     return float(v) if np.isfinite(v) else None
 
 
-def attach_hand(report: dict, entry: dict, hg: HandGrasp, command: str) -> None:
-    """Add the ``hand`` (and under analyze ``grasp_properties``) block and the profile."""
+def attach_hand(report: dict, entry: dict, hg: HandGrasp, command: str) -> dict:
+    """Add the ``hand`` (and under analyze ``grasp_properties``) block to ``entry``; return the profile."""
     setpoints = describe_hand(entry, hg, command)
-    report[PROFILE_KEY] = profile(report, entry, hg, setpoints)
+    return profile(report, entry, hg, setpoints)
 
 
 def describe_hand(entry: dict, hg: HandGrasp, command: str) -> list[FingerSetpoint] | None:

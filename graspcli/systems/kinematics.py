@@ -1,7 +1,7 @@
 """Kinematics specs: rolling contacts, coordinated manipulation, synergies → report fields and tables.
 
 Each section of the spec becomes one report block; trajectories and
-per-posture results go to side tables (the batch runner's ``_tables``:
+per-posture results go to side tables (the result's ``tables``, written as
 ``NAME.rolling.csv``, ``NAME.manipulation.csv``, ``NAME.synergies.csv``).
 A trajectory that stops early (a chart's edge, a joint limit, a twist the
 hand cannot follow) is a result: its block says ``status: stopped`` and why.
@@ -11,7 +11,6 @@ from __future__ import annotations
 import numpy as np
 
 from graspcli import REPORT_FORMAT
-from graspcli.batch.runner import TABLES_KEY
 from graspcli.contact.models import Contact
 from graspcli.hands.placement import place
 from graspcli.hands.se3 import rpy_from_matrix
@@ -20,6 +19,7 @@ from graspcli.kinematics.rolling import RollingTrajectory, rolling_trajectory
 from graspcli.kinematics.rolling_grasp import (GraspTrajectory, RollingGrasp, Snapshot, body_twist_of, motion_problem,
                                                move_object, snapshot, start_state)
 from graspcli.kinematics.synergies import fingertip_errors, principal_synergies
+from graspcli.systems.result import SystemResult, Table
 from graspcli.spec.kinematics import KinematicsSpec, ManipulationSpec, RollingSpec, SynergiesSpec
 from graspcli.tol import chop
 from graspcli.typed import FloatArray
@@ -44,7 +44,7 @@ def _max(a) -> float | None:
 
 # -- rolling ------------------------------------------------------------------
 
-def _rolling_table(tr: RollingTrajectory) -> dict:
+def _rolling_table(tr: RollingTrajectory) -> Table:
     cols = ["time", *ETA, *(f"rate_{e}" for e in ETA), *RELATIVE_VELOCITY, "arc_finger", "arc_object",
             "finger_x", "finger_y", "finger_z", "object_x", "object_y", "object_z", "pose_error_position",
             "pose_error_angle", "error_estimate"]
@@ -54,10 +54,10 @@ def _rolling_table(tr: RollingTrajectory) -> dict:
                 *tr.object_point[i], *tr.pose_error[i],
                 None if tr.error_estimate is None else np.max(np.abs(tr.error_estimate[i]))]
         rows.append({c: (None if v is None else _num(v)) for c, v in zip(cols, vals)})
-    return {"columns": cols, "rows": rows}
+    return Table(cols, rows)
 
 
-def rolling_block(spec: RollingSpec, name: str) -> tuple[dict, dict]:
+def rolling_block(spec: RollingSpec, name: str) -> tuple[dict, Table]:
     """(the report's ``rolling`` block, the NAME.rolling.csv table)."""
     pair = SurfacePair(spec.finger, spec.object)
     tr = rolling_trajectory(pair, spec.start, spec.profile, spec.step, spec.integrator,
@@ -145,7 +145,7 @@ def _instant_block(grasp: RollingGrasp, snap: Snapshot) -> dict:
     }
 
 
-def _manipulation_table(grasp: RollingGrasp, tr: GraspTrajectory) -> dict:
+def _manipulation_table(grasp: RollingGrasp, tr: GraspTrajectory) -> Table:
     cols = ["time", "x", "y", "z", "roll", "pitch", "yaw", *grasp.joint_names]
     for i in range(grasp.k):
         cols += [f"c{i}_{e}" for e in ETA] + [f"c{i}_{a}" for a in ("px", "py", "pz", "rolling", "spin", "sliding", "gap")]
@@ -169,14 +169,14 @@ def _manipulation_table(grasp: RollingGrasp, tr: GraspTrajectory) -> dict:
                    rank_J_h=s.properties.jh_rank, feasible=mo.feasible, relative_residual=mo.relative_residual,
                    max_scale=mo.max_scale)
         rows.append({k: (_num(v) if isinstance(v, (float, np.floating)) else v) for k, v in row.items()})
-    return {"columns": cols, "rows": rows}
+    return Table(cols, rows)
 
 
 def _first(snaps, test) -> float | None:
     return next((s.time for s in snaps if test(s)), None)
 
 
-def manipulation_block(spec: ManipulationSpec, name: str) -> tuple[dict, dict | None]:
+def manipulation_block(spec: ManipulationSpec, name: str) -> tuple[dict, Table | None]:
     """(the report's ``manipulation`` block, the NAME.manipulation.csv table or None)."""
     hand = spec.hand
     fingers = [hand.finger(c.finger) for c in spec.contacts]
@@ -251,7 +251,7 @@ def manipulation_block(spec: ManipulationSpec, name: str) -> tuple[dict, dict | 
 
 # -- synergies ----------------------------------------------------------------------
 
-def synergies_block(spec: SynergiesSpec, name: str) -> tuple[dict, dict]:
+def synergies_block(spec: SynergiesSpec, name: str) -> tuple[dict, Table]:
     """(the report's ``synergies`` block, the NAME.synergies.csv table: one row per posture of the set)."""
     hand = spec.hand
     syn = principal_synergies(spec.postures)
@@ -301,13 +301,13 @@ def synergies_block(spec: SynergiesSpec, name: str) -> tuple[dict, dict]:
         "projections": projections,
         "table": f"{name}.synergies.csv",
     }
-    return block, {"columns": cols, "rows": rows}
+    return block, Table(cols, rows)
 
 
 # -- the report -------------------------------------------------------------------
 
-def run(spec: KinematicsSpec, *, command: str = "kinematics", seed: int | None = None) -> dict:
-    """The report body of a kinematics spec, with ``_tables`` for its trajectories (``seed`` is unused)."""
+def run(spec: KinematicsSpec, *, command: str = "kinematics", seed: int | None = None) -> SystemResult:
+    """The result of a kinematics spec: its report and a table per trajectory (``seed`` is unused)."""
     report: dict = {
         "format": REPORT_FORMAT,
         "name": spec.name,
@@ -317,7 +317,7 @@ def run(spec: KinematicsSpec, *, command: str = "kinematics", seed: int | None =
         "status": "ok",
         "warnings": list(spec.warnings),
     }
-    tables: dict = {}
+    tables: dict[str, Table] = {}
     for key, section, build in (("rolling", spec.rolling, rolling_block),
                                 ("manipulation", spec.manipulation, manipulation_block),
                                 ("synergies", spec.synergies, synergies_block)):
@@ -327,5 +327,4 @@ def run(spec: KinematicsSpec, *, command: str = "kinematics", seed: int | None =
         report[key] = block
         if table is not None:
             tables[key] = table
-    report[TABLES_KEY] = tables
-    return report
+    return SystemResult(report, tables)

@@ -20,7 +20,8 @@ from graspcli.forces.pyramid import cone_violation, pyramid_system
 from graspcli.forces.solution import ForceSolution
 from graspcli.geometry.support import support_polygon
 from graspcli.spec.legged import Leg, LeggedSpec
-from graspcli.systems.grasp import contact_record, external_wrench
+from graspcli.systems.contacts import contact_record, external_wrench
+from graspcli.systems.result import SystemResult
 from graspcli.tol import chop
 from graspcli.wrench.system import WrenchSystem
 
@@ -94,8 +95,8 @@ def stance_forces(spec: LeggedSpec, system: WrenchSystem, sol: ForceSolution) ->
     return block
 
 
-def run(spec: LeggedSpec, *, command: str = "optimize", seed: int | None = None) -> dict:
-    """The report body of a legged spec (contract §4); ``analyze`` adds the stance's force closure."""
+def run(spec: LeggedSpec, *, command: str = "optimize", seed: int | None = None) -> SystemResult:
+    """The result of a legged spec (contract §4); ``analyze`` adds the stance's force closure."""
     system = stance_system(spec)
     sol = solve(stance_program(spec, system), spec.forces.method)
     report: dict = {
@@ -125,4 +126,4 @@ def run(spec: LeggedSpec, *, command: str = "optimize", seed: int | None = None)
     if command == "analyze":
         fc = force_closure(system)
         report["closure"] = {"force_closure": fc.force_closure, "closure_margin": fc.margin, "certificate": fc.certificate()}
-    return report
+    return SystemResult(report)

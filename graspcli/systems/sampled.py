@@ -1,15 +1,15 @@
 """Grasps whose contacts come from the object's surface: sampled (``sampling:``) or synthesised.
 
-``run`` is the contact-free branch of :func:`graspcli.systems.grasp.run`. For a
-``sampling:`` spec it samples candidates, keeps the collision-free, force-closure
+``run`` takes a ``sampling:`` grasp spec (:func:`graspcli.systems.run` picks it
+for a grasp spec without contacts and with ``sampling:``). It samples candidates, keeps the collision-free, force-closure
 ones ranked by the first quality metric, and reports the best ``keep`` of them
 with the same per-grasp entries as explicit contacts (force closure with its
 certificate, every quality metric, forces). With a two-finger hand, every
 candidate must also be reached by the jaws and have a collision-free approach
 (:mod:`graspcli.sampling.approach`), and kept grasps go down the hand path of
 explicit contacts at their chosen gripper pose (:mod:`graspcli.systems.hand_grasp`),
-with one profile for the report holding every kept grasp. A ``synthesis:``
-spec goes to :mod:`graspcli.systems.synthesized`.
+with one profile for the report holding every kept grasp. The kept grasps go
+to the numerical core as one stack (:func:`graspcli.systems.contacts.analyze_stack`).
 """
 from __future__ import annotations
 
@@ -25,9 +25,9 @@ from graspcli.sampling.collision import FingertipChecker
 from graspcli.sampling.pipeline import ContactSpec, Evaluation, SamplingRequest, evaluate_candidates, rank, sample_candidates
 from graspcli.sampling.surfaces import sampling_surface
 from graspcli.spec.records import GraspSpec
-from graspcli.systems import PROFILE_KEY
-from graspcli.systems.grasp import analyze_contacts, quality_context, report_head, wrench_system
-from graspcli.systems.hand_grasp import describe_hand, place_hand, pose_record, profile_document, profile_grasp
+from graspcli.systems.contacts import analyze_stack, quality_context, report_head, wrench_system
+from graspcli.systems.hand_grasp import HandGrasp, describe_hand, place_hand, pose_record, profile_document, profile_grasp
+from graspcli.systems.result import SystemResult
 from graspcli.tol import chop
 
 
@@ -82,17 +82,13 @@ def evaluate_chunk(spec: GraspSpec, lo: int, hi: int, *, seed: int | None = None
 
 
 def run(spec: GraspSpec, *, command: str = "analyze", seed: int | None = None,
-        evaluations: list[Evaluation] | None = None) -> dict:
-    """The report body of a ``sampling:`` or ``synthesis:`` grasp spec.
+        evaluations: list[Evaluation] | None = None) -> SystemResult:
+    """The result of a ``sampling:`` grasp spec (with a hand: and its profile).
 
     ``evaluations`` are the results of :func:`evaluate_chunk` over a split of
     the candidates (in any order); without them every candidate is evaluated
     here. Either way the report is the same.
     """
-    if spec.sampling is None:
-        from graspcli.systems import synthesized
-
-        return synthesized.run(spec, command=command, seed=seed)
     s = spec.sampling
     used_seed = s.seed if seed is None else int(seed)
     setup = _Setup(spec, used_seed, seed)
@@ -100,18 +96,20 @@ def run(spec: GraspSpec, *, command: str = "analyze", seed: int | None = None,
         evaluations = [setup.evaluate(0, setup.cands.n)]
     sel = rank(setup.cands, evaluations, setup.request, setup.contact, setup.higher_is_better)
     report = report_head(spec, command)
-    grasps = []
+    systems = [wrench_system(spec, contacts) for contacts in sel.contacts]
     held = []  # with a hand: each kept grasp's profile record and object pose
-    for position, (cand, contacts, value) in enumerate(zip(sel.kept, sel.contacts, sel.scores)):
-        system = wrench_system(spec, contacts)
-        if setup.approach is None:
-            entry = analyze_contacts(spec, system, command=command, grasp_id=position, seed=seed)
-        else:
-            entry, record, object_pose = _hand_grasp(spec, setup.approach, system, sel.approaches[position], command, position, seed)
-            held.append((record, object_pose))
+    if setup.approach is None:
+        grasps = analyze_stack(spec, systems, command=command, seed=seed)
+    else:
+        poses = [setup.approach.pose(system.contacts, angle) for system, angle in zip(systems, sel.approaches)]
+        hands = [place_hand(replace(spec.hand_grasp, object_pose=pose.object_pose), system, pose.placements)
+                 for system, pose in zip(systems, poses)]
+        grasps = analyze_stack(spec, systems, command=command, limits=[hg.force_limits() for hg in hands], seed=seed)
+        for entry, pose, hg in zip(grasps, poses, hands):
+            held.append((_hand_entry(entry, hg, pose, setup.approach, command), pose.object_pose))
+    for entry, cand, value in zip(grasps, sel.kept, sel.scores):
         entry["candidate"] = cand
         entry["rank_score"] = value
-        grasps.append(entry)
     report["grasps"] = grasps
     report["sampling"] = {
         "method": s.method,
@@ -126,6 +124,7 @@ def run(spec: GraspSpec, *, command: str = "analyze", seed: int | None = None,
         "rank_order": "descending" if setup.higher_is_better else "ascending",
         "counts": dict(sel.counts),
     }
+    profile = None
     if setup.approach is not None:
         g = setup.approach.gripper
         report["sampling"]["gripper"] = {
@@ -139,7 +138,7 @@ def run(spec: GraspSpec, *, command: str = "analyze", seed: int | None = None,
             "approach_axis": chop(g.approach).tolist(),
             "centre": chop(g.centre).tolist(),
         }
-        report[PROFILE_KEY] = profile_document(report, spec.hand_grasp, held[0][1] if held else None, [r for r, _ in held])
+        profile = profile_document(report, spec.hand_grasp, held[0][1] if held else None, [r for r, _ in held])
     if sel.candidates.n < s.candidates:
         report["warnings"].append(
             f"antipodal sampling found {sel.candidates.n} of {s.candidates} candidates in {sel.candidates.draws} draws "
@@ -150,25 +149,20 @@ def run(spec: GraspSpec, *, command: str = "analyze", seed: int | None = None,
     doubtful = [g["id"] for g in grasps if g.get("force_closure") is False]
     if doubtful:  # the exact test with certificates overrules the ranking stage; say so
         report["warnings"].append(f"grasps {doubtful} were ranked as force closure but the certified test says not")
-    return report
+    return SystemResult(report, profile=profile)
 
 
-def _hand_grasp(spec: GraspSpec, approach: ApproachChecker, system, angle_index: int, command: str,
-                grasp_id: int, seed: int | None = None) -> tuple[dict, dict, object]:
-    """A kept grasp taken by the gripper: the hand path of explicit contacts at the chosen pose.
+def _hand_entry(entry: dict, hg: HandGrasp, pose: GraspPose, approach: ApproachChecker, command: str) -> dict:
+    """Complete a kept grasp taken by the gripper at its chosen pose; return its profile record.
 
-    Returns the report entry (with its ``hand``, ``grasp_properties`` and
-    ``approach`` blocks), the grasp's profile record and its object pose g_po.
+    Adds the entry's ``hand``, ``grasp_properties`` and ``approach`` blocks
+    (the hand path of explicit contacts, :func:`describe_hand`).
     """
-    pose = approach.pose(system.contacts, angle_index)
-    hg = place_hand(replace(spec.hand_grasp, object_pose=pose.object_pose), system, pose.placements)
-    entry = analyze_contacts(spec, system, command=command, grasp_id=grasp_id, limits=hg.force_limits(), seed=seed)
     setpoints = describe_hand(entry, hg, command)
     block = approach_record(pose, approach)
     entry["approach"] = block
-    record = profile_grasp(entry, hg, setpoints, {"object_pose": block["object_pose"], "approach": {
+    return profile_grasp(entry, hg, setpoints, {"object_pose": block["object_pose"], "approach": {
         "angle": block["angle"], "direction": block["direction"], "distance": block["distance"]}})
-    return entry, record, pose.object_pose
 
 
 def approach_record(pose: GraspPose, approach: ApproachChecker) -> dict:

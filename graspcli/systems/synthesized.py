@@ -4,7 +4,8 @@ The object's chart (sphere and ellipsoid: MLS's ``(a cos u cos v, b cos u sin v,
 c sin u)``; cylinder: the side, ``(r cos u, r sin u, v)``) or its mesh carries
 the contacts; ψ is minimised from ``start`` (see :mod:`graspcli.synthesis`).
 The report's ``grasps`` are the start (id 0) and the result (id 1), each
-analysed like explicit contacts; ``synthesis`` holds the path.
+analysed like explicit contacts, as one stack
+(:func:`graspcli.systems.contacts.analyze_stack`); ``synthesis`` holds the path.
 """
 from __future__ import annotations
 
@@ -17,12 +18,12 @@ from graspcli.geometry.surface import body_chart
 from graspcli.quality.algebraic import psi
 from graspcli.spec.records import GraspSpec
 from graspcli.synthesis import synthesize_on_chart, synthesize_on_mesh
-from graspcli.systems.grasp import analyze_contacts, wrench_system
-from graspcli.systems.grasp import report_head
+from graspcli.systems.contacts import analyze_stack, report_head, wrench_system
+from graspcli.systems.result import SystemResult
 
 
-def run(spec: GraspSpec, *, command: str = "analyze", seed: int | None = None) -> dict:
-    """The report body of a ``synthesis:`` grasp spec (``seed`` is unused: synthesis is deterministic)."""
+def run(spec: GraspSpec, *, command: str = "analyze", seed: int | None = None) -> SystemResult:
+    """The result of a ``synthesis:`` grasp spec (``seed`` only reaches robust metrics: synthesis is deterministic)."""
     y = spec.synthesis
     start = np.array(y.start, dtype=float)
     ref, lam = spec.center_of_mass, spec.torque_length
@@ -54,13 +55,12 @@ def run(spec: GraspSpec, *, command: str = "analyze", seed: int | None = None) -
     final_points = result.final.points
     final_normals = result.normals
     report = report_head(spec, command)
-    grasps = []
-    for gid, (role, pts, nrm) in enumerate((("start", start_points, start_normals), ("synthesized", final_points, final_normals))):
-        system = wrench_system(spec, contacts(pts, nrm))
-        entry = analyze_contacts(spec, system, command=command, grasp_id=gid, seed=seed)
+    roles = (("start", start_points, start_normals), ("synthesized", final_points, final_normals))
+    systems = [wrench_system(spec, contacts(pts, nrm)) for _, pts, nrm in roles]
+    grasps = analyze_stack(spec, systems, command=command, seed=seed)
+    for entry, system, (role, _, _) in zip(grasps, systems, roles):
         entry["role"] = role
         entry["psi"] = psi(system)
-        grasps.append(entry)
     report["grasps"] = grasps
     path = []
     for st in result.path:
@@ -80,4 +80,4 @@ def run(spec: GraspSpec, *, command: str = "analyze", seed: int | None = None) -
     }
     if result.reason not in ("converged",):
         report["warnings"].append(f"synthesis stopped ({result.reason}) at psi = {result.final.psi:.3g} after {result.final.iteration} iterations")
-    return report
+    return SystemResult(report)

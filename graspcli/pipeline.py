@@ -1,0 +1,445 @@
+"""One spec (or one unit of specs) from its file to its written outputs.
+
+The per-spec path, in order, each step one plain function:
+
+1. :func:`load` — read and validate the spec (:func:`graspcli.spec.load_spec`);
+   every failure to load is an input problem of this spec;
+2. :func:`graspcli.systems.run` — the spec's record → wrench systems → numerical
+   core → a :class:`~graspcli.systems.result.SystemResult` (report, side tables,
+   a hand's profile);
+3. :func:`serialise` — every output file's text (strict JSON, CSV, profile YAML)
+   before anything touches the disk;
+4. :func:`write` — atomic writes, the spec's run record ``NAME.run.json``, and
+   the removal of what an earlier run wrote for it that this run did not.
+
+:func:`process_spec` runs them and never raises: whatever goes wrong becomes
+the spec's :class:`SpecOutcome`. :func:`process_chunk` evaluates one candidate
+chunk of a sampled spec, :func:`process_specs` several whole specs (one task).
+All are plain top-level functions of picklable arguments, so
+:mod:`graspcli.batch` runs them in-process, in a process pool or on Dask and
+never looks inside a spec. :func:`peek_unit` gives the scheduler the two
+numbers it plans with (report name, sampling candidates) without a full load.
+"""
+from __future__ import annotations
+
+import os
+import platform
+import time
+import traceback
+import warnings
+from dataclasses import dataclass, replace
+from pathlib import Path
+
+import numpy
+
+import graspcli.report
+from graspcli import REPORT_FORMAT, __version__, systems
+from graspcli.errors import GraspcliError, Problem, SpecError
+from graspcli.report import dumps_json, summary_rows, write_csv
+from graspcli.report.profile import dumps_profile
+from graspcli.report.resume import inputs_key, is_regular, remove_stale, reusable, run_record
+from graspcli.spec import load_spec
+from graspcli.spec.yamlio import peek_scalars
+from graspcli.systems.result import SystemResult, Table
+from graspcli.systems.sampled import evaluate_chunk
+from graspcli.tol import ERROR_MESSAGE_CHARS, FILE_NAME_BYTES, NAME_SUFFIX_BYTES
+
+EXIT_OK, EXIT_FAILED, EXIT_INVALID = 0, 1, 2
+
+
+@dataclass(frozen=True)
+class SpecOptions:
+    """What a spec's path needs of the run's options (the rest is scheduling).
+
+    Attributes
+    ----------
+    command : str
+        ``analyze``, ``optimize``, ``kinematics`` or ``validate`` (writes nothing).
+    out_dir : Path
+        The output folder.
+    seed : int or None
+        Overrides every spec's sampling seed.
+    formats : tuple of str
+        ``json`` and/or ``csv`` per-spec outputs.
+    debug : bool
+        Tracebacks in error lines.
+    resume : bool
+        Reuse results whose inputs are unchanged (see :mod:`graspcli.report.resume`).
+    """
+
+    command: str = "analyze"
+    out_dir: Path = Path("graspcli-out")
+    seed: int | None = None
+    formats: tuple[str, ...] = ("json",)
+    debug: bool = False
+    resume: bool = False
+
+
+@dataclass(frozen=True)
+class SpecOutcome:
+    """What became of one spec: ``ok``, ``invalid`` (exit 2) or ``failed`` (exit 1)."""
+
+    path: str
+    name: str | None
+    state: str
+    lines: tuple[str, ...] = ()  # for stderr: problems, warnings
+    rows: tuple[dict, ...] = ()  # summary.csv rows
+    files: tuple[str, ...] = ()
+    seconds: float = 0.0
+    reused: bool = False  # taken from a previous run (--resume)
+
+    @property
+    def exit_code(self) -> int:
+        return {"ok": EXIT_OK, "failed": EXIT_FAILED, "invalid": EXIT_INVALID}[self.state]
+
+
+def _failed_report(path: str, name: str | None, system: str, message: str) -> dict:
+    return {"format": REPORT_FORMAT, "name": name, "spec": path, "system": system, "status": "failed", "error": message}
+
+
+def _run_record(spec, options: SpecOptions, seconds: float, outputs: list[str] | None = None) -> dict:
+    return {
+        "inputs": inputs_key(options.command, options.seed, options.formats, spec.source.sha256, spec.source.files),
+        "graspcli": __version__,
+        "command": options.command,
+        "seed": options.seed,
+        "spec": spec.source.path,
+        "spec_sha256": spec.source.sha256,
+        "files": [{"path": p, "sha256": h} for p, h in spec.source.files],
+        "seconds": seconds,
+        "python": platform.python_version(),
+        "numpy": numpy.__version__,
+        "pid": os.getpid(),
+        "outputs": sorted(outputs or []),  # the files written for this spec, removed if it becomes invalid
+    }
+
+
+def _bound(text: str) -> str:
+    """One line of at most ERROR_MESSAGE_CHARS characters (an exception's text can hold a whole input)."""
+    text = " ".join(str(text).split("\n"))
+    return text if len(text) <= ERROR_MESSAGE_CHARS else text[: ERROR_MESSAGE_CHARS - 3] + "..."
+
+
+def error_text(exc: BaseException) -> str:
+    """``Type: message`` of an unexpected exception (a graspcli error: its message only), one bounded line."""
+    if isinstance(exc, GraspcliError):
+        return _bound(str(exc))
+    if isinstance(exc, RecursionError):  # its text names wherever the stack ran out: the same words every time
+        return "RecursionError: nested too deeply (Python's recursion limit)"
+    if isinstance(exc, MemoryError):
+        return "MemoryError: out of memory"
+    if isinstance(exc, OSError) and exc.strerror:
+        where = f": {Path(exc.filename).name}" if exc.filename else ""
+        return _bound(f"{type(exc).__name__}: [Errno {exc.errno}] {exc.strerror}{where}")
+    return _bound(f"{type(exc).__name__}: {exc}")
+
+
+def _debug_tail(options: SpecOptions) -> str:
+    return ("\n" + traceback.format_exc().rstrip()) if options.debug else ""
+
+
+def warning_texts(caught: list) -> list[str]:
+    """Each distinct warning once, ``Category: message (file:line)``, sorted (so the same for every --jobs)."""
+    root = Path(__file__).resolve().parent.parent  # the checkout holding graspcli/
+    out = set()
+    for w in caught:
+        try:
+            where = str(Path(w.filename).resolve().relative_to(root))
+        except (ValueError, OSError):
+            where = Path(w.filename).name
+        out.add(_bound(f"{w.category.__name__}: {w.message} ({where}:{w.lineno})"))
+    return sorted(out)
+
+
+def _with_warnings(outcome: SpecOutcome, texts: list[str]) -> SpecOutcome:
+    """At most one stderr line for the warnings a spec raised (NumPy RuntimeWarnings and the like)."""
+    texts = sorted(set(texts))
+    if not texts:
+        return outcome
+    more = f" (and {len(texts) - 1} other warning{'s' if len(texts) > 2 else ''})" if len(texts) > 1 else ""
+    line = f"{outcome.path}: warning: {texts[0]}{more}"
+    return replace(outcome, lines=outcome.lines + (line,))
+
+
+def load(path: str, debug: bool = False) -> tuple[object, tuple[str, ...]]:
+    """(spec, ()) or (None, problem lines): every failure to load is an input problem of this spec (exit 2)."""
+    try:
+        return load_spec(path), ()
+    except SpecError as exc:
+        return None, tuple(_bound(p.line()) for p in exc.problems)
+    except Exception as exc:  # RecursionError, OverflowError, ...: the input is what could not be read
+        tail = ("\n" + traceback.format_exc().rstrip()) if debug else ""
+        return None, (Problem(path, "", f"cannot load the spec: {error_text(exc)}{tail}").line(),)
+
+
+def _name_max(out: Path) -> int:
+    """The longest file name (bytes) in the output folder (or the nearest existing parent)."""
+    for d in (out, *out.parents):
+        try:
+            return int(os.pathconf(str(d), "PC_NAME_MAX"))
+        except (OSError, ValueError, AttributeError):
+            if d.exists():
+                break
+    return FILE_NAME_BYTES
+
+
+def _name_problem(path: str, name: str, out: Path) -> str | None:
+    """A line when the report name cannot become file names in ``out`` (ENAMETOOLONG), else None."""
+    limit = _name_max(out)
+    n = len(name.encode("utf-8", "surrogateescape"))
+    if n + NAME_SUFFIX_BYTES <= limit:
+        return None
+    return Problem(path, "name", f"report name is {n} bytes long; file names in {out} hold at most {limit} bytes and "
+                   f"graspcli appends up to {NAME_SUFFIX_BYTES} (.report.json, .workspace.csv, ...): use a name of at "
+                   f"most {limit - NAME_SUFFIX_BYTES} bytes").line()
+
+
+def _invalid(path: str, name: str | None, lines: tuple[str, ...], options: SpecOptions, t0: float) -> SpecOutcome:
+    """An invalid spec: nothing is written, and what an earlier run wrote for it is removed (it is stale)."""
+    if options.command != "validate":
+        try:
+            stale = name or spec_name(path) or Path(path).stem
+            removed = remove_stale(path, stale, Path(options.out_dir))
+        except Exception:  # cleaning up is a courtesy; it never changes the outcome
+            removed = []
+        if removed:
+            lines = lines + (Problem(path, "", "removed stale outputs of an earlier run: " + ", ".join(removed)).line(),)
+    return SpecOutcome(path, name, "invalid", lines, seconds=time.perf_counter() - t0)
+
+
+def process_spec(path: str, options: SpecOptions, evaluations: list | None = None,
+                 prior_warnings: tuple[str, ...] = ()) -> SpecOutcome:
+    """Validate one spec and, unless validating, compute and write its outputs.
+
+    Never raises (but for KeyboardInterrupt and SystemExit): whatever goes
+    wrong is this spec's outcome — ``invalid`` when the input cannot be
+    loaded or named, ``failed`` (with a failed report where one can be
+    written) when computing or writing fails — so a task holding several
+    specs never loses the others. Warnings raised meanwhile (NumPy
+    RuntimeWarnings) become at most one stderr line.
+
+    ``evaluations`` are the candidate chunks of a split sampled spec
+    (:func:`process_chunk`); this call then only ranks and reports.
+    ``prior_warnings`` are the chunks' warnings.
+    """
+    t0 = time.perf_counter()
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        try:
+            outcome = _process_spec(path, options, evaluations, t0)
+        except Exception as exc:  # a last resort: each step below catches its own
+            outcome = SpecOutcome(path, None, "failed",
+                                  (Problem(path, "", f"failed: {error_text(exc)}{_debug_tail(options)}").line(),),
+                                  seconds=time.perf_counter() - t0)
+    return _with_warnings(outcome, list(prior_warnings) + warning_texts(caught))
+
+
+def _process_spec(path: str, options: SpecOptions, evaluations: list | None, t0: float) -> SpecOutcome:
+    if options.resume and options.command != "validate":
+        reused = reuse(path, options)
+        if reused is not None:
+            return reused
+    spec, problems = load(path, options.debug)
+    if spec is None:
+        return _invalid(path, None, problems, options, t0)
+    lines = tuple(_bound(f"{path}: warning: {w}") for w in getattr(spec, "warnings", ()))
+    if options.command == "validate":
+        return SpecOutcome(path, spec.name, "ok", lines, seconds=time.perf_counter() - t0)
+    out = Path(options.out_dir)
+    bad_name = _name_problem(path, spec.name, out)
+    if bad_name is not None:
+        return _invalid(path, spec.name, lines + (bad_name,), options, t0)
+
+    result, state, lines = _compute(path, spec, options, evaluations, lines)
+    if result is None:  # an input problem only found while running
+        return _invalid(path, spec.name, lines, options, t0)
+    try:
+        rows, texts = serialise(result, spec.name, out, options.formats, state)
+    except Exception as exc:  # not writable as strict JSON/CSV (a non-finite number): this spec fails
+        msg = error_text(exc)
+        lines = lines + (Problem(path, "", f"failed while writing its report: {msg}{_debug_tail(options)}").line(),)
+        state = "failed"
+        failed = SystemResult(_failed_report(path, spec.name, spec.system, f"cannot write the report: {msg}"))
+        rows, texts = serialise(failed, spec.name, out, options.formats, state)
+    return write(path, spec, options, rows, texts, state, lines, t0)
+
+
+def _compute(path: str, spec, options: SpecOptions, evaluations: list | None,
+             lines: tuple[str, ...]) -> tuple[SystemResult | None, str, tuple[str, ...]]:
+    """(result, state, lines): the system's result, or a failed report; None when the spec turns out invalid."""
+    try:
+        extra = {"evaluations": evaluations} if evaluations is not None else {}
+        return systems.run(spec, command=options.command, seed=options.seed, **extra), "ok", lines
+    except SpecError as exc:  # an input problem only found while running
+        return None, "invalid", lines + tuple(_bound(p.line()) for p in exc.with_path(path).problems)
+    except Exception as exc:  # a bug or an unexpected library failure: this spec fails, the batch goes on
+        lines = lines + (Problem(path, "", f"failed while running: {error_text(exc)}{_debug_tail(options)}").line(),)
+        return SystemResult(_failed_report(path, spec.name, spec.system, error_text(exc))), "failed", lines
+
+
+def write(path: str, spec, options: SpecOptions, rows: tuple[dict, ...], texts: list[tuple[Path, str]], state: str,
+          lines: tuple[str, ...], t0: float) -> SpecOutcome:
+    """Write a spec's serialised outputs and its run record; remove what an earlier run wrote that this one did not.
+
+    A write that fails (no space, file too large, read-only) fails this spec
+    only, with a failed report where there is room for one.
+    """
+    out = Path(options.out_dir)
+    previous = run_record(out, spec.name)  # what the last run wrote for this spec
+    files: list[str] = []
+    write_target = out / f"{spec.name}.run.json"
+    try:
+        for f, text in texts:
+            write_target = f
+            _write(f, text)
+            files.append(str(f))
+        write_target = out / f"{spec.name}.run.json"
+        outputs = [Path(f).name for f in files] + [write_target.name]
+        _write(write_target, dumps_json(_run_record(spec, options, time.perf_counter() - t0, outputs)))
+        files.append(str(write_target))
+        if previous is not None:  # the last run's files this run did not write would pass for this run's
+            # (a report of the other --format stays: it may have been asked for in a run of its own)
+            keep = {*outputs, f"{spec.name}.report.json", f"{spec.name}.report.csv"}
+            remove_stale(path, spec.name, out, previous, keep=frozenset(keep))
+    except Exception as exc:  # no space, file too large, read-only, ...: this spec fails, the rest go on
+        msg = error_text(exc)
+        lines = lines + (Problem(path, "", f"failed while writing {write_target.name}: {msg}").line(),)
+        failed = _failed_report(path, spec.name, spec.system, f"cannot write {write_target.name}: {msg}")
+        rows = tuple(summary_rows(failed))
+        state = "failed"
+        if write_target.name.endswith(".report.json") or not any(f.endswith(".report.json") for f in files):
+            try:  # a failed report where there is room for one; the old report must not pass for this run's
+                f = out / f"{spec.name}.report.json"
+                _write(f, dumps_json(failed))
+                if str(f) not in files:
+                    files.append(str(f))
+            except Exception:
+                pass
+    return SpecOutcome(path, spec.name, state, lines, rows, tuple(files), time.perf_counter() - t0)
+
+
+def _write(path: Path, text: str) -> None:
+    graspcli.report.write_atomic(path, text)  # looked up at call time: tests replace it to simulate a full disk
+
+
+def serialise(result: SystemResult, name: str, out: Path, formats: tuple[str, ...],
+              state: str) -> tuple[tuple[dict, ...], list[tuple[Path, str]]]:
+    """The summary rows and every output file's text, all serialised before anything is written.
+
+    ``NAME.report.json`` (with ``json`` in ``formats``, or when failed),
+    ``NAME.report.csv`` (``csv``), ``NAME.<suffix>.csv`` per side table and
+    ``NAME.profile.yaml`` for a hand's profile.
+
+    Raises ValueError (strict JSON refuses NaN and infinities) or whatever a
+    serialiser raises: then nothing of this report has touched the disk.
+    """
+    report = result.report
+    rows = tuple(summary_rows(report))
+    row_text = write_csv(rows)  # the parent streams these rows into summary.csv: they must serialise here
+    texts: list[tuple[Path, str]] = []
+    if "json" in formats or state == "failed":
+        texts.append((out / f"{name}.report.json", dumps_json(report)))
+    if "csv" in formats:
+        texts.append((out / f"{name}.report.csv", row_text))
+    for suffix, table in result.tables.items():  # e.g. a cable workspace scan: NAME.workspace.csv
+        texts.append((out / f"{name}.{suffix}.csv", _table_text(table)))
+    if result.profile is not None:
+        texts.append((out / f"{name}.profile.yaml", dumps_profile(result.profile)))
+    return rows, texts
+
+
+def _table_text(table: Table) -> str:
+    return write_csv(list(table.rows), table.columns)
+
+
+@dataclass(frozen=True)
+class ChunkOutcome:
+    """One candidate chunk of a sampled spec: its evaluation, or why there is none."""
+
+    state: str  # ok | invalid | failed
+    lines: tuple[str, ...] = ()
+    evaluation: object = None
+    warnings: tuple[str, ...] = ()
+
+
+def process_specs(paths: list[str], options: SpecOptions) -> list[SpecOutcome]:
+    """Several whole specs in one task (executors where each task costs a round trip).
+
+    Each spec's outcome is its own: :func:`process_spec` never raises.
+    """
+    return [process_spec(p, options) for p in paths]
+
+
+def process_chunk(path: str, options: SpecOptions, lo: int, hi: int) -> ChunkOutcome:
+    """Evaluate candidates lo ≤ i < hi of a sampled spec (a task of a split run).
+
+    Never raises: a chunk that cannot be evaluated says so, and the spec is
+    then run unsplit, so that its outcome is the one of a run without chunks.
+    """
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        try:
+            out = _process_chunk(path, options, lo, hi)
+        except Exception as exc:
+            out = ChunkOutcome("failed", (error_text(exc),))
+    return replace(out, warnings=tuple(warning_texts(caught)))
+
+
+def _process_chunk(path: str, options: SpecOptions, lo: int, hi: int) -> ChunkOutcome:
+    spec, problems = load(path)
+    if spec is None:
+        return ChunkOutcome("invalid", problems)
+    if getattr(spec, "sampling", None) is None:
+        return ChunkOutcome("failed", (Problem(path, "", "not a sampled spec: cannot be split into candidate chunks").line(),))
+    try:
+        return ChunkOutcome("ok", (), evaluate_chunk(spec, lo, hi, seed=options.seed))
+    except Exception as exc:  # reported by the unsplit rerun that follows
+        return ChunkOutcome("failed", (error_text(exc),))
+
+
+def reuse(path: str, options: SpecOptions) -> SpecOutcome | None:
+    """The outcome of a previous run's result for this spec, when its inputs are unchanged (``--resume``), else None."""
+    if not is_regular(path):  # a FIFO or a device: never opened here (loading says what is wrong)
+        return None
+    try:
+        name = spec_name(path)
+        if name is None:
+            return None
+        out = Path(options.out_dir)
+        rows = reusable(path, name, out, options.command, options.seed, options.formats)
+    except Exception:  # anything odd about the previous result: recompute
+        return None
+    if rows is None:
+        return None
+    files = [str(out / f"{name}.report.{fmt}") for fmt in ("json", "csv") if fmt in options.formats]
+    return SpecOutcome(path, name, "ok", (), tuple(rows), tuple(files), reused=True)
+
+
+
+
+def peek_unit(path: str) -> tuple[str | None, int]:
+    """(report name, sampling candidates) read cheaply from the YAML, unvalidated.
+
+    The parent of a batch reads every spec this way before any work starts, so
+    only the node tree is built (libyaml) and only the two scalars are
+    constructed: a full load was measured at ~1 ms per small spec, serial.
+    The worker validates the whole spec.
+    """
+    try:
+        top = peek_scalars(path, ("name",), ("sampling", "candidates"))
+    except SpecError:
+        return None, 0
+    if top is None:
+        return None, 0
+    name = top.get(("name",))
+    name = name if isinstance(name, str) and name else Path(path).stem
+    cand = 0
+    if top.get(("sampling",)) is not None:
+        c = top.get(("sampling", "candidates"), 1000)  # the schema's default
+        cand = c if isinstance(c, int) and not isinstance(c, bool) and c > 0 else 0
+    return name, cand
+
+
+def spec_name(path: str) -> str | None:
+    """The report name a spec will use, read cheaply (None if unreadable)."""
+    return peek_unit(path)[0]
