@@ -570,3 +570,9 @@ COUPLING_TOL = 1e-5
 #: across the approach, so its offset column is orthogonal to the residual):
 #: it is written as 0, six decades below PLACEMENT_TOL.
 PALM_OFFSET_TOL = 1e-10
+
+# -- pipeline (redesign) ----------------------------------------------------
+#: Least elapsed time [s] a progress bar divides by for its units-per-second
+#: rate: a clock tick far below any unit's cost, so the first unit's rate is
+#: finite and every later one is the true rate.
+PROGRESS_MIN_SECONDS = 1e-9

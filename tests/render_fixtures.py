@@ -47,7 +47,7 @@ def sampled_report(n: int = 9, finger_radius: float = 0.006) -> dict:
     """The cube of ``specs/cube-four-point.yaml`` with ``n`` grasps: the four side contacts
     moved up and down their faces, each analysed, ranked by epsilon_l1 (best first)."""
     from graspcli.spec import load_spec
-    from graspcli.systems.grasp import analyze_contacts, external_wrench, wrench_system
+    from graspcli.systems.contacts import analyze_contacts, external_wrench, wrench_system
 
     spec_path = SPECS / "cube-four-point.yaml"
     spec = load_spec(spec_path)

@@ -46,7 +46,7 @@ def check_tensions(spec, rep):
 @pytest.mark.parametrize("objective", ["min_norm", "closed_form"])
 def test_point_mass_on_four_symmetric_cables(tmp_path, objective):
     spec = point_mass(tmp_path, objective)
-    rep = run(spec, command="optimize")
+    rep = run(spec, command="optimize").report
     check_tensions(spec, rep)
     cos_theta = 1 / math.sqrt(3)
     np.testing.assert_allclose(rep["forces"]["tensions"], [2 * G0 / (4 * cos_theta)] * 4, rtol=1e-9)
@@ -55,7 +55,7 @@ def test_point_mass_on_four_symmetric_cables(tmp_path, objective):
 
 def test_min_sum_is_the_sum_of_tensions(tmp_path):
     spec = point_mass(tmp_path, "min_sum")
-    rep = run(spec, command="optimize")
+    rep = run(spec, command="optimize").report
     check_tensions(spec, rep)
     f = rep["forces"]
     assert f["objective"] == "min_sum"
@@ -68,7 +68,7 @@ def test_planar_point_mass_on_two_cables(tmp_path):
     cables = [{"anchor": [-math.tan(th), 1.0], "attachment": [0, 0]}, {"anchor": [math.tan(th), 1.0], "attachment": [0, 0]}]
     spec = cable_spec(tmp_path, cables, planar=True, pose={"position": [0.0, 0.0]}, platform={"mass": 3.0},
                       task={"gravity": [0, -G0]})
-    rep = run(spec, command="optimize")
+    rep = run(spec, command="optimize").report
     check_tensions(spec, rep)
     np.testing.assert_allclose(rep["forces"]["tensions"], [3 * G0 / (2 * math.cos(th))] * 2, rtol=1e-9)
 
@@ -83,7 +83,7 @@ def eight(tmp_path, objective="min_norm", rpy=(0.05, -0.1, 0.2), position=(0.3, 
 
 def test_structure_matrix_columns_are_direction_and_moment_in_the_platform_frame(tmp_path):
     spec = eight(tmp_path)
-    rep = run(spec, command="optimize")
+    rep = run(spec, command="optimize").report
     R = rpy_matrix(spec.orientation)
     G = np.array(rep["structure_matrix"])
     for i, c in enumerate(rep["cables"]):
@@ -110,8 +110,8 @@ def test_tensions_do_not_depend_on_the_world_frame(tmp_path):
     spec2 = cable_spec(tmp_path, cables, name="rotated", pose={"position": (Rw @ base.position).tolist(), "rpy": [roll, pitch, yaw]},
                        platform={"mass": 10.0}, defaults={"min_tension": 10, "max_tension": 400},
                        task={"gravity": (Rw @ [0, 0, -G0]).tolist()})
-    t1 = run(base, command="optimize")["forces"]["tensions"]
-    t2 = run(spec2, command="optimize")["forces"]["tensions"]
+    t1 = run(base, command="optimize").report["forces"]["tensions"]
+    t2 = run(spec2, command="optimize").report["forces"]["tensions"]
     np.testing.assert_allclose(t2, t1, rtol=1e-7, atol=1e-7)
 
 
@@ -123,7 +123,7 @@ def test_bounds_are_never_violated(tmp_path, objective):
         pos = rng.uniform([-1.2, -0.9, 0.5], [1.2, 0.9, 2.0]).round(3)
         rpy = rng.uniform(-0.2, 0.2, 3).round(3)
         spec = eight(tmp_path, objective, rpy=rpy.tolist(), position=pos.tolist(), name=f"b{k}")
-        rep = run(spec, command="optimize")
+        rep = run(spec, command="optimize").report
         if rep["forces"]["status"] == "optimal":
             solved += 1
             check_tensions(spec, rep)
@@ -133,7 +133,7 @@ def test_bounds_are_never_violated(tmp_path, objective):
 def test_task_wrench_acts_in_the_platform_frame(tmp_path):
     yaw = 0.3
     spec = eight(tmp_path, rpy=(0.0, 0.0, yaw), task={"wrench": [5.0, 0, 0, 0, 0, 1.0]})
-    rep = run(spec, command="optimize")
+    rep = run(spec, command="optimize").report
     check_tensions(spec, rep)
     gravity_body = rpy_matrix([0, 0, yaw]).T @ [0, 0, -10.0 * G0]
     np.testing.assert_allclose(rep["external_wrench"], [5.0 + gravity_body[0], gravity_body[1], gravity_body[2], 0, 0, 1.0], atol=1e-12)
@@ -149,10 +149,10 @@ def test_dof_of_the_attachment_pattern():
 
 
 def test_analyze_reports_wrench_closure(tmp_path):
-    rep = run(eight(tmp_path), command="analyze")
+    rep = run(eight(tmp_path), command="analyze").report
     cl = rep["closure"]
     assert cl["force_closure"] is True and cl["certificate"]["verified"]
     internal = np.array(cl["certificate"]["internal_force"])
     assert np.all(internal > 0)
-    rep = run(point_mass(tmp_path, "min_norm"), command="analyze")
+    rep = run(point_mass(tmp_path, "min_norm"), command="analyze").report
     assert rep["closure"]["force_closure"] is None and "not defined" in rep["closure"]["message"]

@@ -30,21 +30,21 @@ def test_grid_points_first_axis_slowest():
 
 def scanned(spec_path):
     spec = load_spec(spec_path)
-    rep = run(spec, command="optimize")
-    return spec, rep, rep["_tables"]["workspace"]
+    result = run(spec, command="optimize")
+    return spec, result.report, result.tables["workspace"]
 
 
 @pytest.mark.parametrize("name", ["planar-four-cable", "eight-cable-crossed"])
 def test_workspace_rows_equal_point_by_point_solves(name):
     spec, rep, table = scanned(SPECS / f"{name}.yaml")
-    rows = table["rows"]
+    rows = table.rows
     assert rep["workspace"]["total"] == len(rows) == int(np.prod([n for _, _, n in spec.workspace]))
     assert rep["workspace"]["feasible"] == sum(r["feasible"] for r in rows)
     assert 0 < rep["workspace"]["feasible"] < len(rows)
-    axes = table["columns"][: 2 if spec.planar else 3]
+    axes = table.columns[: 2 if spec.planar else 3]
     for row in rows[:: max(1, len(rows) // 25)]:
         one = dataclasses.replace(spec, position=np.array([row[a] for a in axes]), workspace=None)
-        f = run(one, command="optimize")["forces"]
+        f = run(one, command="optimize").report["forces"]
         assert row["status"] == f["status"]
         assert row["feasible"] == (f["status"] == "optimal" or f.get("feasible", False))
         if f["status"] == "optimal":
@@ -76,8 +76,8 @@ def test_positions_where_a_cable_has_no_length_are_degenerate(tmp_path):
     p = tmp_path / "deg.yaml"
     p.write_text(yaml.safe_dump(doc))
     spec, rep, table = scanned(p)
-    assert [r["status"] for r in table["rows"]][1] == "degenerate"
-    assert rep["workspace"]["degenerate"] == 1 and table["rows"][1]["feasible"] is False
+    assert [r["status"] for r in table.rows][1] == "degenerate"
+    assert rep["workspace"]["degenerate"] == 1 and table.rows[1]["feasible"] is False
 
 
 def cli(*args):

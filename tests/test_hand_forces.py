@@ -10,7 +10,7 @@ from graspcli import systems
 from graspcli.closure.certificates import farkas_margin
 from graspcli.forces import build_force_program, solve
 from graspcli.spec import load_spec
-from graspcli.systems.grasp import wrench_system
+from graspcli.systems.contacts import wrench_system
 from graspcli.systems.hand_grasp import place_hand
 
 from hand_helpers import HANDS, SPECS
@@ -73,10 +73,11 @@ def test_torque_limits_that_cannot_hold_the_load_give_a_verified_certificate(tmp
     m = farkas_margin(hg.system, sol.certificate, prog.fn_min, prog.fn_max, prog.ineq_A, prog.ineq_b, nu,
                       prog.force_max, split)
     assert m > 1e-6 and m == pytest.approx(sol.certificate_margin)
-    report = systems.run(spec, command="optimize")
+    result = systems.run(spec, command="optimize")
+    report = result.report
     g = report["grasps"][0]
     assert g["forces"]["status"] == "infeasible" and g["hand"]["status"] == "infeasible"
-    prof = report[systems.PROFILE_KEY]["grasps"][0]
+    prof = result.profile["grasps"][0]
     assert prof["feasible"] is False and "fingers" not in prof and "joint_torques" not in prof
 
 

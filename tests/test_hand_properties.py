@@ -10,7 +10,7 @@ from graspcli.hands.jacobian import hand_jacobian
 from graspcli.hands.properties import canonical_basis, grasp_properties
 from graspcli.spec import load_spec
 from graspcli.systems.hand_grasp import place_hand
-from graspcli.systems.grasp import wrench_system
+from graspcli.systems.contacts import wrench_system
 
 from hand_helpers import SPECS, fd_point_motion
 
@@ -22,7 +22,7 @@ def scara():
     spec = load_spec(SPECS / "mls-scara-box.yaml")
     system = wrench_system(spec, spec.contacts)
     hg = place_hand(spec.hand_grasp, system)
-    report = systems.run(spec, command="analyze")
+    report = systems.run(spec, command="analyze").report
     return spec, system, hg, report
 
 
@@ -106,7 +106,7 @@ def test_square_full_rank_hand_jacobian_is_manipulable(tmp_path):
     raw["hand"] = str(SPECS.parent / "hands" / "three-finger.yaml")
     p = tmp_path / "point.yaml"
     p.write_text(yaml.safe_dump(raw))
-    report = systems.run(load_spec(p), command="analyze")
+    report = systems.run(load_spec(p), command="analyze").report
     props = report["grasps"][0]["grasp_properties"]
     assert props["hand_jacobian"]["shape"] == [9, 9] and props["hand_jacobian"]["rank"] == 9
     assert props["manipulable"]["value"] is True and props["manipulable"]["residual"] < 1e-10

@@ -47,7 +47,7 @@ def check_solution(spec, report):
 
 def test_quadruped_symmetric_stance_carries_mg_over_four(tmp_path):
     spec = stance(tmp_path, flat_feet(RECT, mu=0.6), forces={"objective": "min_norm"})
-    rep = run(spec, command="optimize")
+    rep = run(spec, command="optimize").report
     check_solution(spec, rep)
     np.testing.assert_allclose(rep["forces"]["foot_forces"], [[0, 0, 12 * G0 / 4]] * 4, atol=1e-7)
     assert rep["forces"]["value"] == pytest.approx(4 * (12 * G0 / 4) ** 2, rel=1e-9)
@@ -57,7 +57,7 @@ def test_quadruped_symmetric_stance_carries_mg_over_four(tmp_path):
 def test_hexapod_symmetric_stance_carries_mg_over_six(tmp_path):
     pts = [(0.25 * math.cos(a), 0.25 * math.sin(a)) for a in np.arange(6) * math.pi / 3]
     spec = stance(tmp_path, flat_feet(pts, mu=0.5), mass=3.0, com=(0, 0, 0.1))
-    rep = run(spec, command="optimize")
+    rep = run(spec, command="optimize").report
     check_solution(spec, rep)
     np.testing.assert_allclose(np.array(rep["forces"]["foot_forces"])[:, 2], [3.0 * G0 / 6] * 6, rtol=1e-9)
     # inradius of the regular hexagon of circumradius 0.25
@@ -70,7 +70,7 @@ def test_every_objective_balances_on_a_slope(tmp_path, objective):
     n = [-math.sin(a), 0.0, math.cos(a)]
     feet = [{"name": f"f{i}", "position": [x * math.cos(a), y, x * math.sin(a)], "normal": n, "mu": 0.5} for i, (x, y) in enumerate(RECT)]
     spec = stance(tmp_path, feet, mass=5.0, com=(0.0, 0.0, 0.2), forces={"objective": objective, "max_normal_force": 40})
-    rep = run(spec, command="optimize")
+    rep = run(spec, command="optimize").report
     check_solution(spec, rep)
     assert max(rep["forces"]["normal_forces"]) <= 40 + 1e-7
     assert all(0.0 <= u <= 1.0 for u in rep["forces"]["friction_use"])
@@ -78,7 +78,7 @@ def test_every_objective_balances_on_a_slope(tmp_path, objective):
 
 def test_frictionless_com_outside_support_polygon_cannot_stand(tmp_path):
     spec = stance(tmp_path, flat_feet(RECT, model="frictionless"), com=(0.35, 0.0, 0.3))
-    rep = run(spec, command="optimize")
+    rep = run(spec, command="optimize").report
     f = rep["forces"]
     assert f["status"] == "infeasible" and f["value"] is None and "foot_forces" not in f
     assert rep["stability_margin"] == pytest.approx(-0.15)
@@ -89,7 +89,7 @@ def test_frictionless_com_outside_support_polygon_cannot_stand(tmp_path):
 
 def test_frictionless_com_inside_support_polygon_stands(tmp_path):
     spec = stance(tmp_path, flat_feet(RECT, model="frictionless"), com=(0.1, -0.05, 0.3))
-    rep = run(spec, command="optimize")
+    rep = run(spec, command="optimize").report
     check_solution(spec, rep)
     assert rep["stability_margin"] == pytest.approx(0.10)
     # the moment balance puts more load on the feet nearer the COM
@@ -109,7 +109,7 @@ def leg_feet(jac_scale=1.0, limits=None):
 
 def test_joint_torques_are_jacobian_transpose_times_foot_force(tmp_path):
     spec = stance(tmp_path, leg_feet())
-    rep = run(spec, command="optimize")
+    rep = run(spec, command="optimize").report
     check_solution(spec, rep)
     f = rep["forces"]
     for leg, foot, ff in zip(spec.legs, spec.feet, f["foot_forces"]):
@@ -119,11 +119,11 @@ def test_joint_torques_are_jacobian_transpose_times_foot_force(tmp_path):
 
 
 def test_torque_limits_are_kept_and_reshape_the_distribution(tmp_path):
-    free = run(stance(tmp_path, leg_feet(), name="free"), command="optimize")
+    free = run(stance(tmp_path, leg_feet(), name="free"), command="optimize").report
     peak = max(abs(t) for ts in free["forces"]["torques"].values() for t in ts)
     lim = 0.8 * peak
     spec = stance(tmp_path, leg_feet(limits=(-lim, lim)), name="limited")
-    rep = run(spec, command="optimize")
+    rep = run(spec, command="optimize").report
     check_solution(spec, rep)
     taus = np.concatenate(list(rep["forces"]["torques"].values()))
     assert np.all(np.abs(taus) <= lim * (1 + 1e-7))
@@ -133,7 +133,7 @@ def test_torque_limits_are_kept_and_reshape_the_distribution(tmp_path):
 
 def test_torque_limits_too_tight_give_a_certificate_with_limit_multipliers(tmp_path):
     spec = stance(tmp_path, leg_feet(limits=(-0.5, 0.5)))
-    rep = run(spec, command="optimize")
+    rep = run(spec, command="optimize").report
     f = rep["forces"]
     assert f["status"] == "infeasible"
     system = legged_system.stance_system(spec)
@@ -155,10 +155,10 @@ def diagonal_push(tmp_path, cone, ratio):
 
 
 def test_pyramid_reaches_root_two_mu_where_the_exact_cone_cannot(tmp_path):
-    exact = run(diagonal_push(tmp_path, "exact", 1.3), command="optimize")["forces"]
+    exact = run(diagonal_push(tmp_path, "exact", 1.3), command="optimize").report["forces"]
     assert exact["status"] == "infeasible"
     spec = diagonal_push(tmp_path, "pyramid", 1.3)
-    rep = run(spec, command="optimize")
+    rep = run(spec, command="optimize").report
     f = rep["forces"]
     assert f["status"] == "optimal" and f["cone"] == "pyramid"
     np.testing.assert_allclose(f["tangential_ratio"], [1.3] * 4, rtol=1e-6)
@@ -172,13 +172,13 @@ def test_pyramid_reaches_root_two_mu_where_the_exact_cone_cannot(tmp_path):
 
 
 def test_pyramid_is_infeasible_beyond_root_two_mu(tmp_path):
-    f = run(diagonal_push(tmp_path, "pyramid", 1.5), command="optimize")["forces"]
+    f = run(diagonal_push(tmp_path, "pyramid", 1.5), command="optimize").report["forces"]
     assert f["status"] == "infeasible" and "wrench" in f["certificate"]
 
 
 def test_pyramid_agrees_with_the_exact_cone_inside_it(tmp_path):
-    exact = run(diagonal_push(tmp_path, "exact", 0.6), command="optimize")["forces"]
-    pyr = run(diagonal_push(tmp_path, "pyramid", 0.6), command="optimize")["forces"]
+    exact = run(diagonal_push(tmp_path, "exact", 0.6), command="optimize").report["forces"]
+    pyr = run(diagonal_push(tmp_path, "pyramid", 0.6), command="optimize").report["forces"]
     np.testing.assert_allclose(pyr["foot_forces"], exact["foot_forces"], atol=1e-6)
     assert pyr["max_cone_violation"] == pytest.approx(0.0, abs=1e-9)
 
@@ -186,7 +186,7 @@ def test_pyramid_agrees_with_the_exact_cone_inside_it(tmp_path):
 def test_planar_biped_margin_and_forces(tmp_path):
     feet = [{"name": "L", "position": [-0.1, 0.0], "normal": [0, 1]}, {"name": "R", "position": [0.2, 0.0], "normal": [0, 1]}]
     spec = stance(tmp_path, feet, mass=2.0, com=(0.0, 0.5), planar=True, task={"gravity": [0, -G0]})
-    rep = run(spec, command="optimize")
+    rep = run(spec, command="optimize").report
     check_solution(spec, rep)
     assert rep["stability_margin"] == pytest.approx(0.1)
     fy = np.array(rep["forces"]["foot_forces"])[:, 1]
@@ -195,7 +195,7 @@ def test_planar_biped_margin_and_forces(tmp_path):
 
 def test_analyze_adds_a_certified_closure_verdict(tmp_path):
     spec = stance(tmp_path, flat_feet(RECT, mu=0.6))
-    rep = run(spec, command="analyze")
+    rep = run(spec, command="analyze").report
     cl = rep["closure"]
     assert cl["force_closure"] is False and cl["certificate"]["verified"]
     # ground contacts cannot pull: the certificate is the upward direction
@@ -206,7 +206,7 @@ def test_forces_solved_through_the_shared_core(tmp_path):
     spec = stance(tmp_path, flat_feet(RECT, mu=0.6), com=(0.05, 0.02, 0.3))
     system = legged_system.stance_system(spec)
     direct = solve(legged_system.stance_program(spec, system))
-    rep = run(spec, command="optimize")
+    rep = run(spec, command="optimize").report
     np.testing.assert_allclose(rep["forces"]["x"], direct.x, atol=1e-9)
 
 
@@ -231,7 +231,7 @@ def test_torque_convention_matches_leg_statics_with_finite_difference_jacobians(
         feet.append({"name": f"f{i}", "position": foot.tolist(), "normal": [0, 0, 1], "mu": 0.8, "jacobian": (-J).tolist()})
         legs.append((hip, knee, foot))
     spec = stance(tmp_path, feet, com=(0.02, 0.01, 0.3))
-    rep = run(spec, command="optimize")
+    rep = run(spec, command="optimize").report
     check_solution(spec, rep)
     for (hip, knee, foot), name, f in zip(legs, ["f0", "f1", "f2", "f3"], rep["forces"]["foot_forces"]):
         # the joint holds the chain beyond it against the ground force on the foot

@@ -52,7 +52,7 @@ def test_mls_soft_box_scaled_map_is_isotropic(reports):
     """With λ the half-width, the scaled grasp map has all six singular values √2."""
     from graspcli.quality.algebraic import isotropy, min_singular, singular_values
     from graspcli.spec import load_spec
-    from graspcli.systems.grasp import wrench_system
+    from graspcli.systems.contacts import wrench_system
 
     spec = load_spec(REF / "r-mls-soft-box.yaml")
     system = wrench_system(spec, tuple(spec.contacts))

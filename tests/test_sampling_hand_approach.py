@@ -138,12 +138,13 @@ def test_report_counts_pose_and_fingertips(tmp_path):
     from graspcli import systems
 
     spec = load_spec(str(gripper_spec(tmp_path, "jaw", sampling={"candidates": 80})))
-    report = systems.run(spec, command="analyze")
+    result = systems.run(spec, command="analyze")
+    report = result.report
     c = report["sampling"]["counts"]
     assert c["tried"] == c["rejected_collision"] + c["rejected_reach"] + c["rejected_approach"] + c["not_force_closure"] + c["force_closure"]
     assert c["rejected_approach"] > 0 and c["kept"] == len(report["grasps"]) > 0
     hand = spec.hand_grasp.hand
-    profile = report[systems.PROFILE_KEY]
+    profile = result.profile
     assert [g["id"] for g in profile["grasps"]] == [g["id"] for g in report["grasps"]]
     assert profile["object_pose"] == report["grasps"][0]["approach"]["object_pose"]
     for g, pg in zip(report["grasps"], profile["grasps"]):
@@ -178,11 +179,12 @@ def test_too_wide_for_the_jaws_is_rejected_for_reach(tmp_path):
     from graspcli import systems
 
     path = gripper_spec(tmp_path, "wide", object={"mesh": None, "shape": {"box": [0.2, 0.09, 0.2]}}, sampling={"candidates": 30})
-    report = systems.run(load_spec(str(path)), command="analyze")
+    result = systems.run(load_spec(str(path)), command="analyze")
+    report = result.report
     c = report["sampling"]["counts"]
     assert c["rejected_reach"] == c["tried"] - c["rejected_collision"] > 0
     assert report["grasps"] == [] and any("no force-closure grasp" in w for w in report["warnings"])
-    profile = report[systems.PROFILE_KEY]
+    profile = result.profile
     assert profile["grasps"] == [] and profile["object_pose"] is None
 
 
@@ -193,7 +195,7 @@ def test_approach_distance_and_angles_change_the_verdicts(tmp_path):
     counts = {}
     for tag, over in {"base": {}, "far": {"approach_distance": 0.15, "approach_steps": 15}, "one": {"approaches": 1}}.items():
         r = systems.run(load_spec(str(gripper_spec(tmp_path, tag, sampling={"candidates": 60, **over}))), command="analyze")
-        counts[tag] = r["sampling"]["counts"]
+        counts[tag] = r.report["sampling"]["counts"]
     assert counts["far"]["rejected_approach"] >= counts["base"]["rejected_approach"]
     assert counts["one"]["rejected_approach"] > counts["base"]["rejected_approach"]
     assert counts["one"]["rejected_reach"] == counts["base"]["rejected_reach"]  # reach does not depend on the angle

@@ -15,6 +15,9 @@ import time
 from collections.abc import Callable
 from typing import Any
 
+from graspcli.errors import RunError
+from graspcli.tol import SCHEDULER_HANDSHAKE_SECONDS, STOP_GRACE_SECONDS, WATCHDOG_SECONDS
+
 
 def _noop() -> None:
     """A task that only makes the pool start a worker."""
@@ -65,8 +68,6 @@ def _parent_gone(parent: int, ppid: int) -> bool:
 
 def _watchdog(parent: int, ppid: int) -> None:
     """The portable fallback: poll for the parent; once it is gone, stop (SIGTERM to self), then exit."""
-    from graspcli.tol import STOP_GRACE_SECONDS, WATCHDOG_SECONDS
-
     while not _parent_gone(parent, ppid):
         time.sleep(WATCHDOG_SECONDS)
     os.kill(os.getpid(), signal.SIGTERM)
@@ -112,7 +113,6 @@ class WorkerLost(Exception):
 
 class SerialExecutor:
     """Runs each task when it is submitted, in this process."""
-
     workers = 1
     in_flight = 2
 
@@ -146,7 +146,6 @@ class PoolExecutor:
     :class:`WorkerLost`); it is replaced by a fresh pool at once, so that the
     scheduler can retry those tasks.
     """
-
     def __init__(self, jobs: int, initializer: Callable | None = None) -> None:
         self.workers = jobs
         self.in_flight = 2 * jobs  # one running and one queued per worker
@@ -197,8 +196,6 @@ class PoolExecutor:
 
     def abort(self) -> None:
         """Stop every worker now: SIGTERM (each removes the file it is writing), SIGKILL after a grace."""
-        from graspcli.tol import STOP_GRACE_SECONDS
-
         procs = list((getattr(self._pool, "_processes", None) or {}).values())
         for p in procs:
             try:
@@ -222,8 +219,6 @@ class DaskExecutor:
     def __init__(self, *, scheduler: str | None = None, jobs: int = 1, client: Any = None) -> None:
         from distributed import Client, LocalCluster
 
-        from graspcli.errors import RunError
-        from graspcli.tol import SCHEDULER_HANDSHAKE_SECONDS
 
         self._own_cluster = self._own_client = None
         if client is None:
@@ -290,7 +285,6 @@ class Window:
     (running work and finished results waiting to be written in order) is
     bounded whatever the batch size.
     """
-
     def __init__(self, count: int, in_flight: int, window: int) -> None:
         self.count = count
         self.in_flight = max(1, in_flight)

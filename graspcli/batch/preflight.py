@@ -12,6 +12,8 @@ import socket
 from pathlib import Path
 from urllib.parse import urlsplit
 
+from graspcli.tol import SCHEDULER_CONNECT_SECONDS
+
 #: extra → (module that must be importable, the install command the README uses)
 EXTRAS = {
     "dask": ("distributed", 'pip install -e ".[dask]"'),
@@ -79,8 +81,6 @@ def _host_port(address: str) -> tuple[str, int] | None:
 
 def check_scheduler(address: str) -> list[str]:
     """A line when nothing answers at the scheduler's TCP address within SCHEDULER_CONNECT_SECONDS."""
-    from graspcli.tol import SCHEDULER_CONNECT_SECONDS
-
     hp = _host_port(address)
     if hp is None:  # ucx://, inproc://: left to Dask
         return []

@@ -4,6 +4,8 @@ from __future__ import annotations
 import sys
 from typing import Any
 
+from graspcli.tol import PROGRESS_MIN_SECONDS
+
 
 class NoProgress:
     """Plain lines on stderr: for logs, pipes and --quiet."""
@@ -66,7 +68,7 @@ class BarProgress:
 
         self.done += 1
         self.failed += state != "ok"
-        rate = self.done / max(time.perf_counter() - self.t0, 1e-9)
+        rate = self.done / max(time.perf_counter() - self.t0, PROGRESS_MIN_SECONDS)
         self.bar.update(self.task, advance=1, failed=self.failed, rate=f"{rate:.1f}/s")
 
 

@@ -11,15 +11,25 @@ from __future__ import annotations
 
 import os
 import sys
+import tempfile
+from collections import deque
 from collections.abc import Callable, Sequence
+from contextlib import nullcontext
 from dataclasses import dataclass, replace
 from pathlib import Path
 
-from graspcli.batch.units import Shard, WorkUnit, batch_digest, plan
+from graspcli.batch import executors
+from graspcli.batch.executors import Window
+from graspcli.batch.lock import output_lock
+from graspcli.batch.shards import manifest, manifest_name
+from graspcli.batch.units import Shard, WorkUnit, batch_digest, chunk_ranges, plan
 from graspcli.errors import Problem
-from graspcli.pipeline import (EXIT_FAILED, EXIT_INVALID, EXIT_OK, SpecOptions, SpecOutcome, error_text,
-                               process_chunk, process_spec, process_specs, reuse)
-from graspcli.report.atomic import FSYNC
+from graspcli.pipeline import (EXIT_FAILED, EXIT_OK, SpecOptions, SpecOutcome, error_text, process_chunk, process_spec,
+                               process_specs, reuse)
+from graspcli.report import dumps_json, write_atomic
+from graspcli.report.atomic import FSYNC, MODE
+from graspcli.report.csvfmt import columns, write_csv
+from graspcli.tol import WORKER_RETRIES
 
 COMMANDS = ("analyze", "optimize", "validate", "kinematics")
 
@@ -61,7 +71,6 @@ class RunOptions:
         report is the same as unsplit). None: 1000 when there is more than one
         worker, else no split; 0: never split.
     """
-
     command: str = "analyze"
     out_dir: Path = Path("graspcli-out")
     jobs: int = 1
@@ -119,12 +128,8 @@ class _SummaryStream:
     space, file too large) stops the summary, never the batch: ``error`` then
     holds the one line to print, and every report already written stays.
     """
-
     def __init__(self, path: Path) -> None:
-        import tempfile
 
-        from graspcli.report.atomic import MODE
-        from graspcli.report.csvfmt import columns, write_csv
 
         self.path = path
         self.error: str | None = None
@@ -208,8 +213,6 @@ def warm_up() -> None:
 
 def _executor(options: RunOptions, client=None, units: int = 2):
     """Where the tasks run; never more workers than ``units`` (tasks of the batch)."""
-    from graspcli.batch import executors
-
     workers = max(1, min(options.jobs, units))
     if options.engine == "dask":
         return executors.DaskExecutor(scheduler=options.scheduler, jobs=workers, client=client)
@@ -225,8 +228,6 @@ def _tasks(todo: list[tuple[int, WorkUnit]], options: RunOptions) -> tuple[list,
     candidates than the chunk size, one ``process_chunk`` task per chunk and
     then a ranking ``process_spec`` task with their evaluations.
     """
-    from graspcli.batch.units import chunk_ranges
-
     size = options.chunk_size()
     queue: list = []
     chunks: dict[int, dict] = {}
@@ -257,11 +258,6 @@ def _schedule(tasks: list, chunks: dict[int, dict], options: RunOptions, finish,
     again is failed and the batch goes on. On KeyboardInterrupt (SIGINT,
     SIGTERM) the workers are stopped at once and the exception goes on.
     """
-    from collections import deque
-
-    from graspcli.batch.executors import Window
-    from graspcli.tol import WORKER_RETRIES
-
     queue: deque = deque(tasks)
     positions = sorted({t[0] for t in queue})
     rank_of = {p: k for k, p in enumerate(positions)}
@@ -356,10 +352,6 @@ def run_batch(
         The output folder is used by another run (see :mod:`graspcli.batch.lock`),
         or the Dask scheduler cannot be reached.
     """
-    from contextlib import nullcontext
-
-    from graspcli.batch.lock import output_lock
-
     writes = options.command != "validate"
     with (output_lock(options.out_dir, options.shard) if writes else nullcontext()):
         return _run_batch([str(p) for p in paths], options, on_outcome, client)
@@ -424,8 +416,6 @@ def _run_batch(paths: list[str], options: RunOptions, on_outcome, client) -> Bat
         problems.append(stream.error)
     final = tuple(o for o in outcomes if o is not None)
     if shard is not None and writes:
-        from graspcli.batch.shards import manifest, manifest_name
-        from graspcli.report import dumps_json, write_atomic
 
         entries = []
         for u, o in zip(mine, final):

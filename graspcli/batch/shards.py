@@ -14,6 +14,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from graspcli.batch.units import Shard
+from graspcli.report import summary_rows
 
 MANIFEST_FORMAT = "graspcli-shard/1"
 _NAME = re.compile(r"^manifest\.shard-(\d+)-of-(\d+)\.json$")
@@ -148,8 +149,6 @@ def merge(dirs: list[Path]) -> MergeResult:
     Every manifest is validated first (:func:`validate_manifest`); any problem
     ends the merge with exit 2 and one located line per problem.
     """
-    from graspcli.report import summary_rows
-
     problems: list[str] = []
     found: dict[tuple[int, int], tuple[Path, dict]] = {}
     for d in dirs:

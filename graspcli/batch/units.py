@@ -9,7 +9,6 @@ from __future__ import annotations
 import hashlib
 import re
 from dataclasses import dataclass
-from pathlib import Path
 
 from graspcli.errors import Problem
 from graspcli.pipeline import peek_unit

@@ -5,7 +5,8 @@ from pathlib import Path
 
 import typer
 
-from graspcli.cli.common import Debug, Engine, EngineOpt, Jobs, Out, Quiet, Resume, Scheduler, ShardOpt, Specs, drive
+from graspcli.cli.options import Debug, Engine, EngineOpt, Jobs, Out, Quiet, Resume, Scheduler, ShardOpt, Specs
+from graspcli.cli.run import drive
 
 
 def kinematics(

@@ -5,8 +5,9 @@ from pathlib import Path
 
 import typer
 
-from graspcli.cli.common import (Chunk, Debug, Engine, EngineOpt, Jobs, Out, Quiet, RenderOpt, Resume, Scheduler,
-                                 Seed, ShardOpt, Specs, drive)
+from graspcli.cli.options import (Chunk, Debug, Engine, EngineOpt, Jobs, Out, Quiet, RenderOpt, Resume, Scheduler,
+                                  Seed, ShardOpt, Specs)
+from graspcli.cli.run import drive
 
 
 def optimize(

@@ -5,7 +5,8 @@ from pathlib import Path
 
 import typer
 
-from graspcli.cli.common import Debug, Jobs, Quiet, Specs, drive
+from graspcli.cli.options import Debug, Jobs, Quiet, Specs
+from graspcli.cli.run import drive
 
 
 def validate(specs: Specs, jobs: Jobs = 1, quiet: Quiet = False, debug: Debug = False) -> None:

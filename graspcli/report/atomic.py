@@ -5,6 +5,8 @@ import os
 import tempfile
 from pathlib import Path
 
+from graspcli.tol import FILE_NAME_BYTES
+
 
 def _umask() -> int:
     mask = os.umask(0)
@@ -29,8 +31,6 @@ _TEMP_TAIL = 12
 
 def temp_prefix(name: str) -> str:
     """``.NAME.`` for a temporary file beside ``NAME``, cut so that the whole temporary name fits a file name."""
-    from graspcli.tol import FILE_NAME_BYTES
-
     room = FILE_NAME_BYTES - _TEMP_TAIL - 2
     raw = name.encode("utf-8", "surrogateescape")
     if len(raw) > room:

@@ -21,6 +21,7 @@ from typing import Any
 
 from graspcli import __version__
 from graspcli.errors import SpecError
+from graspcli.report.csvfmt import summary_rows
 from graspcli.spec.meshes import file_sha256 as file_digest
 from graspcli.spec.yamlio import read_spec_bytes
 from graspcli.tol import MAX_RECORD_BYTES
@@ -87,8 +88,6 @@ def reusable(path: str, name: str, out_dir: Path, command: str, seed: int | None
     from ``NAME.report.json`` (``--format json|both``) or, for ``--format
     csv``, from ``NAME.report.csv``, which holds exactly the summary rows.
     """
-    from graspcli.report import summary_rows
-
     rec = run_record(out_dir, name)
     if rec is None or rec.get("spec") != path or not is_regular(path):
         return None

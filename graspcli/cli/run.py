@@ -1,41 +1,27 @@
-"""Options shared by several commands, defined once, and the run driver."""
+"""The runs commands share: a batch of specs (:func:`drive`) and the pictures of reports (:func:`run_render`).
+
+Each command module (``analyze``, ``optimize``, ``kinematics``, ``validate``,
+``render``) parses its options (:mod:`graspcli.cli.options`) and forwards to
+one of these; they print one line per problem to stderr and return the exit
+status.
+"""
 from __future__ import annotations
 
+import signal
 import sys
-from enum import Enum
+import threading
 from pathlib import Path
-from typing import Annotated, Optional
 
 import typer
 
-Specs = Annotated[list[Path], typer.Argument(help="Spec files (YAML).", show_default=False)]
-Out = Annotated[Path, typer.Option("-o", "--out", help="Output folder.")]
-Jobs = Annotated[int, typer.Option("-j", "--jobs", min=1, help="Worker processes; results are identical for every value.")]
-Seed = Annotated[Optional[int], typer.Option("--seed", help="Override every spec's sampling seed.")]
-Quiet = Annotated[bool, typer.Option("-q", "--quiet", help="Only errors on stderr.")]
-Debug = Annotated[bool, typer.Option("--debug", help="Tracebacks with errors.")]
-ShardOpt = Annotated[Optional[str], typer.Option("--shard", metavar="I/N", help="Run only shard I of N (1-based) of the batch.")]
-Resume = Annotated[bool, typer.Option("--resume", help="Skip specs whose report was made from the same inputs.")]
-Chunk = Annotated[Optional[int], typer.Option("--chunk-candidates", metavar="N", min=0,
-                 help="Split sampled specs into chunks of N candidates across the workers (default: 1000 when "
-                      "there is more than one worker; 0: never). Reports are the same.")]
-RenderOpt = Annotated[bool, typer.Option("--render", help="Then draw each report's pictures and the folder's index.html (graspcli render).")]
-Scheduler = Annotated[Optional[str], typer.Option("--scheduler", metavar="ADDRESS", help="Dask scheduler (with --engine dask); default: a local cluster of --jobs workers.")]
-
-
-class Format(str, Enum):
-    json = "json"
-    csv = "csv"
-    both = "both"
-
-
-class Engine(str, Enum):
-    local = "local"
-    dask = "dask"
-
-
-FormatOpt = Annotated[Format, typer.Option("--format", help="Per-spec outputs: NAME.report.json, NAME.report.csv, or both.")]
-EngineOpt = Annotated[Engine, typer.Option("--engine", help="local: this machine (serial or a process pool); dask: a Dask cluster.")]
+from graspcli.batch import RunOptions, run_batch
+from graspcli.batch.preflight import check_extra, check_run
+from graspcli.batch.progress import progress_for
+from graspcli.batch.units import parse_shard
+from graspcli.cli.options import Engine
+from graspcli.errors import GraspcliError, RunError
+from graspcli.render import RenderOptions, render_paths
+from graspcli.render.pipeline import collect
 
 
 class Interrupted(KeyboardInterrupt):
@@ -67,15 +53,6 @@ def drive(command: str, specs: list[Path], *, out: Path, jobs: int, seed: int | 
     already written, print one line and exit 128 + the signal (130, 143);
     ``--resume`` then does exactly the rest.
     """
-    import signal
-    import threading
-
-    from graspcli.batch import RunOptions, run_batch
-    from graspcli.batch.preflight import check_run
-    from graspcli.batch.progress import progress_for
-    from graspcli.batch.units import parse_shard
-    from graspcli.errors import RunError
-
     try:
         shard_ = parse_shard(shard) if shard is not None else None
     except ValueError as exc:
@@ -142,11 +119,42 @@ def drive(command: str, specs: list[Path], *, out: Path, jobs: int, seed: int | 
 
 def _render_after(result, out: Path, *, jobs: int, quiet: bool, debug: bool, formats: tuple[str, ...]) -> int:
     """``--render``: draw the reports this run wrote (or reused) and the folder's page."""
-    from graspcli.cli.render import run_render
-
     reports = [Path(f) for o in result.outcomes for f in o.files if f.endswith(".report.json")]
     if not reports:
         if "json" not in formats:
             print("graspcli: --render draws from JSON reports; use --format json or both", file=sys.stderr)
         return 0
     return run_render(reports, jobs=jobs, quiet=quiet, debug=debug)
+
+
+def run_render(paths: list[Path], *, jobs: int = 1, max_grasps: int = 12, quiet: bool = False, debug: bool = False,
+               label: str = "graspcli render") -> int:
+    """Render, print one line per report (problems always, the rest unless quiet), return the exit status."""
+    missing = check_extra("render", label)
+    for line in missing:
+        print(line, file=sys.stderr, flush=True)
+    if missing:
+        return 2
+    options = RenderOptions(max_grasps=max_grasps, debug=debug, jobs=jobs)
+    reports, _, bad = collect(paths)
+    with progress_for(len(reports) + len(bad), label, quiet=quiet) as prog:
+
+        def report(o) -> None:
+            for line in o.lines:
+                if not (quiet and ": note: " in line):
+                    prog.line(line)
+            if o.state == "ok" and o.files:
+                prog.ok(f"{o.path}: {', '.join(Path(f).name for f in o.files)}")
+            prog.advance(o.state)
+
+        try:
+            result = render_paths(paths, options, on_outcome=report)
+        except GraspcliError as exc:
+            prog.line(f"{label}: {exc}")
+            return 1
+        if not quiet:
+            n = len(result.outcomes)
+            bad = sum(o.state != "ok" for o in result.outcomes)
+            pages = f"; pages: {', '.join(result.indexes)}" if result.indexes else ""
+            prog.line(f"{label}: {n} report{'s' if n != 1 else ''}, {bad} not drawn{pages}")
+    return result.exit_code
