@@ -12,7 +12,6 @@ from __future__ import annotations
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from types import MappingProxyType
-from typing import Any
 
 
 @dataclass(frozen=True)
@@ -53,8 +52,3 @@ class SystemResult:
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "tables", _frozen_tables(self.tables))
-
-    @classmethod
-    def of(cls, report: dict[str, Any], tables: Mapping[str, Table] | None = None,
-           profile: dict | None = None) -> SystemResult:
-        return cls(report, tables or {}, profile)

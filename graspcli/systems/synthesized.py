@@ -14,7 +14,7 @@ import numpy as np
 from graspcli.contact.models import Contact, ContactModel
 from graspcli.errors import SpecError
 from graspcli.geometry.mesh import MeshBody
-from graspcli.geometry.surface import body_chart
+from graspcli.geometry.surface import body_chart, mesh_surface_geometry
 from graspcli.quality.algebraic import psi
 from graspcli.spec.records import GraspSpec
 from graspcli.synthesis import synthesize_on_chart, synthesize_on_mesh
@@ -40,8 +40,6 @@ def run(spec: GraspSpec, *, command: str = "analyze", seed: int | None = None) -
     elif isinstance(body, MeshBody):
         chart_name = "mesh"
         result = synthesize_on_mesh(body, start, ref, lam, max_iterations=y.max_iterations, tolerance=y.tolerance)
-        from graspcli.geometry.surface import mesh_surface_geometry
-
         q0, _, f0 = body.nearest_faces(start)
         m = body.mesh
         g0 = mesh_surface_geometry(m.vertices, m.faces, m.vertex_normals, body.shape_operators, f0, q0)
