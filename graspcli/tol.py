@@ -661,3 +661,8 @@ WORLD_AXIS_TOL = 1e-9
 #: Pictures: a workspace whose margins span less than this relative range is
 #: drawn in one colour (the spread is rounding), with a readable colour bar.
 FLAT_COLOUR_RANGE_RTOL = 1e-6
+# -- pipeline (redesign) ----------------------------------------------------
+#: Least elapsed time [s] a progress bar divides by for its units-per-second
+#: rate: a clock tick far below any unit's cost, so the first unit's rate is
+#: finite and every later one is the true rate.
+PROGRESS_MIN_SECONDS = 1e-9
