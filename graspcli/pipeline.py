@@ -41,7 +41,6 @@ from graspcli.report.resume import inputs_key, is_regular, remove_stale, reusabl
 from graspcli.spec import load_spec
 from graspcli.spec.yamlio import peek_scalars
 from graspcli.systems.result import SystemResult, Table
-from graspcli.systems.sampled import evaluate_chunk
 from graspcli.tol import ERROR_MESSAGE_CHARS, FILE_NAME_BYTES, NAME_SUFFIX_BYTES
 
 EXIT_OK, EXIT_FAILED, EXIT_INVALID = 0, 1, 2
@@ -392,6 +391,8 @@ def _process_chunk(path: str, options: SpecOptions, lo: int, hi: int) -> ChunkOu
     if getattr(spec, "sampling", None) is None:
         return ChunkOutcome("failed", (Problem(path, "", "not a sampled spec: cannot be split into candidate chunks").line(),))
     try:
+        from graspcli.systems.sampled import evaluate_chunk  # the numerical core, on first use (start-up time)
+
         return ChunkOutcome("ok", (), evaluate_chunk(spec, lo, hi, seed=options.seed))
     except Exception as exc:  # reported by the unsplit rerun that follows
         return ChunkOutcome("failed", (error_text(exc),))

@@ -1,60 +1,27 @@
 """Systems: map a validated spec onto wrench systems and the results onto a :class:`SystemResult`.
 
-``run(spec, command=..., seed=...)`` is the one dispatcher: it picks the
-module for the record's ``system`` (and, for a grasp, where its contacts come
-from: explicit, sampled or synthesised) and returns that module's
-``SystemResult`` (report, side tables, hand profile). No system touches files.
+:func:`run` (``run(spec, command=..., seed=...)``) is the one dispatcher
+(:mod:`graspcli.systems.dispatch`): it picks the module for the record's
+``system`` (and, for a grasp, where its contacts come from: explicit, sampled
+or synthesised) and returns that module's ``SystemResult`` (report, side
+tables, hand profile). No system touches files.
+
+The system modules import the whole numerical core (scipy, clarabel, the
+compiled kernels' drivers, python-fcl); they load on the first :func:`run`, so
+that ``graspcli --help``, ``validate`` and ``merge`` start without them.
 """
 from __future__ import annotations
 
-from collections.abc import Callable
 from typing import Any
 
-from graspcli.errors import Problem, SpecError
-from graspcli.systems import cable, grasp, kinematics, legged, sampled, synthesized
 from graspcli.systems.result import SystemResult, Table
-
-#: The commands each system runs under; any other is refused with one line naming them.
-COMMANDS: dict[str, tuple[str, ...]] = {
-    "grasp": ("analyze", "optimize"),
-    "legged": ("analyze", "optimize"),
-    "cable": ("analyze", "optimize"),
-    "kinematics": ("kinematics",),
-}
-
-
-def runner(spec: Any) -> Callable[..., SystemResult]:
-    """The ``run(spec, *, command, seed, ...)`` of the module that computes ``spec``.
-
-    A grasp spec goes to :mod:`~graspcli.systems.grasp` (explicit contacts),
-    :mod:`~graspcli.systems.sampled` (``sampling:``) or
-    :mod:`~graspcli.systems.synthesized` (``synthesis:``).
-    """
-    if spec.system == "grasp":
-        if spec.contacts is not None:
-            return grasp.run
-        return sampled.run if spec.sampling is not None else synthesized.run
-    return {"legged": legged.run, "cable": cable.run, "kinematics": kinematics.run}[spec.system]
 
 
 def run(spec: Any, *, command: str = "analyze", seed: int | None = None, **extra: Any) -> SystemResult:
-    """The :class:`SystemResult` of ``spec`` for ``command`` (``analyze``, ``optimize`` or ``kinematics``).
+    """The :class:`SystemResult` of ``spec`` for ``command``; see :func:`graspcli.systems.dispatch.run`."""
+    from graspcli.systems import dispatch  # the numerical core, on first use (start-up time)
 
-    ``extra`` carries system-specific inputs of a split run (the candidate
-    ``evaluations`` of a sampled grasp spec).
-
-    Raises
-    ------
-    SpecError
-        When the spec's system does not run under ``command`` (an input
-        error: the line names the command that runs it).
-    """
-    allowed = COMMANDS[spec.system]
-    if command not in allowed:
-        runs = " or ".join(f"'graspcli {c}'" for c in allowed)
-        raise SpecError(Problem(spec.source.path, "system",
-                                f"a {spec.system!r} spec runs with {runs}, not 'graspcli {command}'"))
-    return runner(spec)(spec, command=command, seed=seed, **extra)
+    return dispatch.run(spec, command=command, seed=seed, **extra)
 
 
-__all__ = ["COMMANDS", "SystemResult", "Table", "run", "runner"]
+__all__ = ["SystemResult", "Table", "run"]
