@@ -36,7 +36,9 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 from gfo_problems import random_closure_grasp  # noqa: E402
 
 from graspcli.forces import build_force_program, solve  # noqa: E402
-from graspcli.forces.batch import KERNEL_MODULES, reduce_batch, solve_batch, start_points  # noqa: E402
+from graspcli.forces.lmi.reduction import reduce_batch, start_points  # noqa: E402
+from graspcli.forces.methods import METHODS  # noqa: E402
+from graspcli.forces.stacked import solve_batch  # noqa: E402
 
 SEEDS_MS = 2.0  # the seeds' SUN Ultra 60 time per solve [ms] (MLS §5.6 table)
 
@@ -46,7 +48,7 @@ def clarabel_data(program):
     import clarabel
     import scipy.sparse as sp
 
-    from graspcli.forces.solvers.clarabel_ import build_conic, build_logdet_conic
+    from graspcli.forces.solvers.exact_cone import build_conic, build_logdet_conic
 
     cp = build_logdet_conic(program) if program.objective == "analytic_center" else build_conic(program)
     kinds = {"zero": clarabel.ZeroConeT, "nonneg": clarabel.NonnegativeConeT, "soc": clarabel.SecondOrderConeT}
@@ -99,7 +101,6 @@ def time_kernel(programs, method, repeat=3):
     The reduction (batched SVD of G and the stacking of the programs) is excluded here.
     Best of ``repeat`` runs: the machine's noise only ever adds time.
     """
-    from importlib import import_module
 
     (R,) = reduce_batch(programs)
     best = np.inf
@@ -110,7 +111,7 @@ def time_kernel(programs, method, repeat=3):
         st = np.zeros(R.size, dtype=np.int64)
         its = np.zeros(R.size, dtype=np.int64)
         info = np.zeros((R.size, 3))
-        import_module(KERNEL_MODULES[method]).run(R, Y, ok, st, its, info)
+        METHODS[method].load_kernel().run(R, Y, ok, st, its, info)
         best = min(best, time.perf_counter() - t)
     failed = int(np.sum(st[ok] != 0))
     if failed:
@@ -122,13 +123,13 @@ def time_batched(programs, repeat=3):
     """(µs per solve of the numerical pipeline, µs per solve end to end, failures).
 
     The numerical pipeline is everything after the programs' arrays are stacked
-    (:func:`graspcli.forces.batch.stack_models`): the compiled QR elimination of
+    (:func:`graspcli.forces.lmi.reduction.stack_models`): the compiled QR elimination of
     G x = −w_ext, the batched assembly of the reduced blocks, the start points
     and the kernel. End to end is ``solve_batch`` from
     ForcePrograms to checked ForceSolutions (Python per program on both sides).
     """
-    from graspcli.forces import batch as B
-    from graspcli.forces.solvers import batched_
+    from graspcli.forces.lmi import reduction as B
+    from graspcli.forces.solvers import batched as batched_
 
     arrays, model = B.stack_models(programs)
     n = len(programs)

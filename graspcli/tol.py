@@ -258,7 +258,7 @@ CONVEX_RTOL = 1e-12
 #: rounding of the solve (~1e-13).
 TIE_RTOL = 1e-10
 
-# -- graspcli.forces.solvers.batched_ --------------------------------------
+# -- graspcli.forces.solvers.batched ---------------------------------------
 
 #: Primal and dual residual tolerance of the primal–dual method, relative to
 #: ‖h‖ and ‖c‖ of the scaled problem: the slacks are then within 1e-10 of
@@ -266,7 +266,7 @@ TIE_RTOL = 1e-10
 GFO_TOL_K = 1e-10
 
 #: Shifts tried on a Newton Hessian whose Cholesky factorisation meets a
-#: non-positive pivot (graspcli.forces.lmi_kernels.safe_cholesky), relative to
+#: non-positive pivot (graspcli.forces.lmi.linalg.safe_cholesky), relative to
 #: its largest diagonal entry: from rounding level up to a shift that still
 #: leaves the direction within ~1e-6 of Newton's. Hessians of log det near
 #: the cone boundaries reach condition numbers of 1e18.
@@ -475,7 +475,7 @@ FORCE_ABS_FLOOR = 1e-9
 
 #: A batched SOCP optimum (min_normal_sum, min_norm) is accepted only with a
 #: certified bound f(y) − f* ≤ GFO_CERT_RTOL·|f| from a dual point z ∈ K
-#: (weak duality, ``graspcli.forces.batch.certify_socp``); otherwise clarabel
+#: (weak duality, ``graspcli.forces.certificates.certify_socp``); otherwise clarabel
 #: solves that problem (and the solution says so). The README promises 1e-7
 #: relative agreement with clarabel; half of it is certified here, the other
 #: half left for clarabel's own error (~1e-11) and rounding. The dual residual alone is no
@@ -570,3 +570,81 @@ COUPLING_TOL = 1e-5
 #: across the approach, so its offset column is orthogonal to the residual):
 #: it is written as 0, six decades below PLACEMENT_TOL.
 PALM_OFFSET_TOL = 1e-10
+
+# -- graspcli.forces (redesign) ----------------------------------------------
+
+#: Householder QR of Gᵀ (graspcli.forces.lmi.lane_qr) is trusted when
+#: min |R_jj| / max |R_jj| exceeds this; below it (near rank deficiency, where
+#: unpivoted QR can misjudge the rank) the SVD with RANK_RTOL decides. 1e-6
+#: keeps every well-posed grasp on QR.
+QR_RANK_RATIO = 1e-6
+
+#: G x₀ = −w_ext counts as solved (graspcli.forces.lmi.reduction) when the
+#: residual of the least-squares x₀ is below this fraction of the load's
+#: scale: rounding of a QR or SVD solve is ~1e-15 relative, an inconsistent
+#: load leaves a residual of the load's own size.
+CONSISTENCY_RTOL = 1e-9
+
+#: Floor [N] on the scale of the blocks at x₀ in the closed-form squeeze
+#: start: the first step along the cone axes is at least this long, so a
+#: start at the apex (no load) still moves inside.
+SQUEEZE_SCALE_FLOOR = 1e-12
+
+#: The exact line search (graspcli.forces.lmi.barrier) stops when Newton's
+#: step on φ(α) changes α by less than this fraction of α (quadratic
+#: convergence: ~1e-18 in φ) ...
+LINE_SEARCH_STEP_RTOL = 1e-9
+#: ... or the slope φ'(α) is below this fraction of the slope at α = 0.
+LINE_SEARCH_SLOPE_RTOL = 1e-12
+
+#: Damped Newton (graspcli.forces.lmi.newton) accepts a step that does not
+#: decrease f once λ² is below NEWTON_ROUNDING_DECREMENT, if f grows by at
+#: most NEWTON_ROUNDING_RTOL·|f| (two ulps: the step is then rounding).
+NEWTON_ROUNDING_DECREMENT = 1e-6
+NEWTON_ROUNDING_RTOL = 4e-16
+
+#: Path following starts at t = ν / max(|f₀|, PATH_START_FLOOR): a floor
+#: far below any objective value, which only avoids a division by zero.
+PATH_START_FLOOR = 1e-12
+#: Absolute Newton-decrement tolerance of each centring step of the path.
+PATH_CENTRING_TOL = 1e-10
+#: The last re-centring asks for rounding level, so that the ν/t bound on
+#: the optimality gap holds to rounding.
+PATH_FINAL_CENTRING_TOL = 1e-16
+
+#: The Dikin step stays strictly inside the Dikin ellipsoid: α ≤ 1 − 1e-9
+#: keeps P ≻ 0 with a margin above rounding (graspcli.forces.solvers.dikin).
+DIKIN_STEP_CAP = 1.0 - 1e-9
+
+#: Armijo fraction of the non-monotone gradient-flow step test (the usual
+#: 1e-4 of Nocedal & Wright: almost any decrease is accepted).
+ARMIJO_FRACTION = 1e-4
+
+#: The primal–dual SOCP kernel (graspcli.forces.solvers.batched) moves its
+#: start s inside the cones by 1 + α when it is outside by at most this
+#: (CVXOPT coneqp's threshold), else by α + 1 from the boundary.
+SOCP_START_SHIFT_TOL = 1e-8
+
+#: Iterative refinement of the reduced KKT solve starts once the gap is
+#: below this fraction of |f|: before that W⁻² is mild and the plain
+#: Cholesky solve is accurate enough.
+REFINE_BELOW = 1e-5
+
+#: Relative static regularisation of the reduced KKT matrix (keeps the
+#: Cholesky factorisation defined as W⁻² grows without bound).
+REGULARIZATION = 1e-13
+
+#: A multiplier of an active ray this far below zero (relative to the
+#: largest) in the polished SOCP dual point is rounding and is set to 0
+#: (graspcli.forces.certificates.certify_socp).
+DUAL_ROUNDING_RTOL = 1e-14
+
+#: generalized_inverse: G⁺(−w_ext) balances the load when its residual is
+#: below this fraction of max(1, ‖w_ext‖); otherwise the load is outside the
+#: range of G and the program is infeasible.
+BALANCE_RTOL_GI = 1e-9
+
+#: A weight matrix of an LMI objective is symmetric when M − Mᵀ is below
+#: this fraction of max(1, max|M|) (graspcli.forces.program): rounding of a
+#: matrix written in a spec, not an asymmetric one.
+WEIGHT_SYMMETRY_RTOL = 1e-12

@@ -8,7 +8,7 @@ from graspcli.closure import verify_farkas_wrench
 from graspcli.contact.models import Contact
 from graspcli.errors import SolverError
 from graspcli.forces import build_force_program, solve
-from graspcli.forces.solvers.closed_form_ import closed_form_tensions
+from graspcli.forces.solvers.closed_form import closed_form_tensions
 from graspcli.geometry.euler import rpy_matrix
 from graspcli.wrench.cables import cable_system
 from graspcli.wrench.system import WrenchSystem

@@ -69,7 +69,7 @@ def test_unknown_method_and_unsupported_objective_raise():
 
 
 def test_a_problem_the_kernel_cannot_finish_falls_back_to_clarabel(monkeypatch):
-    from graspcli.forces.solvers import batched_
+    from graspcli.forces.solvers import batched as batched_
 
     real = batched_.run
 

@@ -6,8 +6,8 @@ import numpy as np
 from graspcli.closure.certificates import verify_farkas_wrench
 from graspcli.contact.models import Contact
 from graspcli.forces import build_force_program, solve
-from graspcli.forces.batch import lambda_min, phase_one, reduce_batch
-from graspcli.forces.lmi import build_lmi_model
+from graspcli.forces.lmi.reduction import lambda_min, phase_one, reduce_batch
+from graspcli.forces.lmi.model import build_lmi_model
 from graspcli.wrench.system import WrenchSystem
 
 from gfo_problems import grasps

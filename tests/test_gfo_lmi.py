@@ -7,7 +7,7 @@ import pytest
 from graspcli.contact.cones import cone_depth, lmi_block
 from graspcli.contact.models import Contact
 from graspcli.forces import build_force_program
-from graspcli.forces.lmi import build_lmi_model, lmi_matrix, lmi_objective
+from graspcli.forces.lmi.model import build_lmi_model, lmi_matrix, lmi_objective
 from graspcli.wrench.system import WrenchSystem
 
 from gfo_problems import grasps
@@ -85,10 +85,10 @@ def test_weights_are_checked():
 
 @pytest.mark.parametrize("objective", ["analytic_center", "barrier"])
 def test_kernel_derivatives_match_finite_differences(objective):
-    from graspcli.forces import lmi_kernels as K
-    from graspcli.forces.batch import phase_one, reduce_batch
+    from graspcli.forces.lmi import barrier, linalg
+    from graspcli.forces.lmi.reduction import phase_one, reduce_batch
     from graspcli.forces.limits import joint_torque_limits
-    from graspcli.forces.solvers.newton_ import objective_weights
+    from graspcli.forces.solvers.newton import objective_weights
 
     sysm = grasps(3, 1, 4, "mixed")[0]
     A, b, labels = joint_torque_limits(sysm, {0: np.eye(3)[:, :2]}, {0: [[-5, 5], [-5, 5]]})
@@ -97,11 +97,11 @@ def test_kernel_derivatives_match_finite_differences(objective):
     Y, st, _ = phase_one(R)
     assert st[0] == 0
     beta, gamma = objective_weights(objective)
-    D = K.problem(R.D, 0)
+    D = linalg.problem(R.D, 0)
     n = R.n
     y = Y[0] + 1e-3 * np.random.default_rng(0).normal(size=n)
     g, H = np.empty(n), np.empty((n, n))
-    f, _ = K.evaluate(y, D, R.c[0], 0.0, 1.0, beta, gamma, 2, g, H)
+    f, _ = barrier.evaluate(y, D, R.c[0], 0.0, 1.0, beta, gamma, 2, g, H)
     x = R.x0[0] + R.V[0] @ y
     assert f + R.const[0] == pytest.approx(prog.value(x), rel=1e-11)
     h = 1e-6
@@ -109,8 +109,8 @@ def test_kernel_derivatives_match_finite_differences(objective):
     for i in range(n):
         e = np.zeros(n)
         e[i] = h
-        fp, _ = K.evaluate(y + e, D, R.c[0], 0.0, 1.0, beta, gamma, 1, g2, H2)
+        fp, _ = barrier.evaluate(y + e, D, R.c[0], 0.0, 1.0, beta, gamma, 1, g2, H2)
         gp = g2.copy()
-        fm, _ = K.evaluate(y - e, D, R.c[0], 0.0, 1.0, beta, gamma, 1, g2, H2)
+        fm, _ = barrier.evaluate(y - e, D, R.c[0], 0.0, 1.0, beta, gamma, 1, g2, H2)
         assert (fp - fm) / (2 * h) == pytest.approx(g[i], rel=1e-5, abs=1e-6 * max(1, abs(g[i])))
         assert np.allclose((gp - g2) / (2 * h), H[:, i], rtol=1e-4, atol=1e-5 * np.max(np.abs(H)))

@@ -8,7 +8,7 @@ from scipy.optimize import minimize
 
 from graspcli.contact.cones import lmi_block
 from graspcli.forces import build_force_program, solve
-from graspcli.forces.lmi import build_lmi_model, lmi_matrix
+from graspcli.forces.lmi.model import build_lmi_model, lmi_matrix
 from graspcli.tol import GFO_FIRST_ORDER_MAXIT, GFO_FIRST_ORDER_TOL, GFO_MAXIT, GFO_TOL
 
 from gfo_problems import cube_four_point, grasps, relative_gap

@@ -73,7 +73,7 @@ def test_dynamic_selection_gives_the_optimum_of_keeping_every_limit(objective):
 
 
 def test_banded_rows_are_zero_beyond_the_band_and_smooth_at_it():
-    from graspcli.forces.lmi import band_value
+    from graspcli.forces.lmi.model import band_value
 
     for kind in ("log", "inv"):
         d = 0.3

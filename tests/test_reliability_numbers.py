@@ -10,7 +10,7 @@ import pytest
 
 from graspcli.contact import Contact
 from graspcli.forces import build_force_program, forces_block, solve
-from graspcli.forces.solvers.clarabel_ import _admissible
+from graspcli.forces.certificates import admissible as _admissible
 from graspcli.tol import CONE_FEAS_TOL, FORCE_ABS_FLOOR
 from graspcli.wrench import WrenchSystem
 
@@ -118,7 +118,7 @@ def test_synthesis_pictures_and_page_show_the_synthesized_grasp_as_the_result(sy
 
 
 def test_batched_zero_load_is_exactly_zero():
-    from graspcli.forces.batch import solve_batch
+    from graspcli.forces.stacked import solve_batch
 
     sysm = _box(np.zeros(6))
     loaded = _box([0, 0, -2.943, 0, 0, 0])
@@ -203,8 +203,8 @@ def _random_soft_programs(seed: int, count: int, objective: str):
 
 @pytest.mark.parametrize("objective", ["min_normal_sum", "min_norm"])
 def test_batched_optima_agree_with_clarabel_to_1e7(objective):
-    from graspcli.forces.batch import solve_batch
-    from graspcli.forces.solvers.clarabel_ import solve as clarabel
+    from graspcli.forces.stacked import solve_batch
+    from graspcli.forces.solvers.exact_cone import solve as clarabel
 
     programs = _random_soft_programs(7, 1000, objective)
     sols = solve_batch(programs)
@@ -239,8 +239,8 @@ def _pinned_min_norm():
 
 
 def test_clarabel_early_stop_is_retried_to_a_certified_optimum():
-    from graspcli.forces.batch import solve_batch
-    from graspcli.forces.solvers.clarabel_ import solve as clarabel
+    from graspcli.forces.stacked import solve_batch
+    from graspcli.forces.solvers.exact_cone import solve as clarabel
 
     program = _pinned_min_norm()
     ref, batched = clarabel(program), solve_batch([program])[0]
@@ -251,9 +251,10 @@ def test_clarabel_early_stop_is_retried_to_a_certified_optimum():
 
 
 def test_certificate_bounds_the_true_error_and_rejects_a_non_optimal_point():
-    from graspcli.forces import batch as B
-    from graspcli.forces.solvers import batched_ as kernel
-    from graspcli.forces.solvers.clarabel_ import solve as clarabel
+    from graspcli.forces import certificates as C
+    from graspcli.forces.lmi import reduction as B
+    from graspcli.forces.solvers import batched as kernel
+    from graspcli.forces.solvers.exact_cone import solve as clarabel
 
     programs = [p for p in _random_soft_programs(11, 60, "min_normal_sum")]
     (R,) = B.reduce_batch(programs)
@@ -267,15 +268,15 @@ def test_certificate_bounds_the_true_error_and_rejects_a_non_optimal_point():
     checked = rejected = 0
     for b in np.flatnonzero(ok & (st == 0)):
         ref = clarabel(R.programs[b])
-        gap, f = B.certify_socp(R, b, Y[b], duals[b])
+        gap, f = C.certify_socp(R, b, Y[b], duals[b])
         if np.isfinite(gap):
             # weak duality: the bound is never below the true error (up to clarabel's own accuracy)
             assert gap >= (f - ref.value) - 1e-9 * abs(ref.value)
             checked += 1
-        if B.certified(gap, f):
+        if C.certified(gap, f):
             # the same dual does not certify a worse point: move y along ker G by 1e-6 of |f| in value
             y2 = Y[b] + 1e-6 * abs(f) * R.c[b] / float(R.c[b] @ R.c[b])
-            gap2, f2 = B.certify_socp(R, b, y2, duals[b])
-            assert f2 > f and not B.certified(gap2, f2)
+            gap2, f2 = C.certify_socp(R, b, y2, duals[b])
+            assert f2 > f and not C.certified(gap2, f2)
             rejected += 1
     assert checked >= 20 and rejected >= 10

@@ -565,7 +565,7 @@ def warm_up() -> None:
     from importlib import import_module
 
     for name in ("graspcli.spec", "graspcli.systems.grasp", "graspcli.closure", "graspcli.quality.wrench_space",
-                 "graspcli.forces.solvers.clarabel_", "scipy.spatial"):
+                 "graspcli.forces.solvers.exact_cone", "scipy.spatial"):
         import_module(name)
 
 

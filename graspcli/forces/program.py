@@ -18,7 +18,7 @@ objective           cost
 ``internal_scaling`` λ in x = G⁺(−w_ext) + λ·x_N  (seed 004)
 ==================  ===========================================
 
-P(x) is the block-diagonal LMI of :mod:`graspcli.forces.lmi`: one block per
+P(x) is the block-diagonal LMI of :mod:`graspcli.forces.lmi.model`: one block per
 contact (1×1 frictionless, 2×2 point or soft) and one 1×1 slack block per
 bound and linear limit. The weights C, Wp, Wb are symmetric matrices over
 P's rows (contacts' blocks in order, then the rows of ``ineq_A``); only their
@@ -30,6 +30,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from graspcli.forces.lmi.model import build_lmi_model, lmi_objective, p_sizes
+from graspcli.tol import WEIGHT_SYMMETRY_RTOL
 from graspcli.typed import ArrayLike, FloatArray, frozen
 from graspcli.wrench.system import WrenchSystem
 
@@ -109,8 +111,6 @@ class ForceProgram:
         if self.objective == "closed_form":
             return float(np.sum((fn - 0.5 * (self.fn_min + self.fn_max)) ** 2))
         if self.objective in LMI_OBJECTIVES:
-            from graspcli.forces.lmi import build_lmi_model, lmi_objective
-
             return lmi_objective(build_lmi_model(self), x, "log" if self.objective == "analytic_center" else "inv")
         if self.objective == "internal_scaling":
             # x − G⁺(−w_ext) = λ x_N with mean fn(x_N) = 1, so λ is the mean added normal force [N]
@@ -120,7 +120,7 @@ class ForceProgram:
     def particular_solution(self) -> FloatArray:
         """x₀ = G⁺(−w_ext), the least-norm contact coordinates balancing w_ext (seed 004)."""
         sysm = self.system
-        Gr = sysm.row_scale[:, None] * sysm.grasp_map
+        Gr = sysm.torque_scaled_grasp_map
         x0, *_ = np.linalg.lstsq(Gr, sysm.row_scale * self.target, rcond=None)
         return x0
 
@@ -163,8 +163,6 @@ class ForceProgram:
     @property
     def p_rows(self) -> int:
         """p̄, the number of rows of P (the size of the weight matrices)."""
-        from graspcli.forces.lmi import p_sizes
-
         return sum(p_sizes(self.system.contacts)) + (0 if self.ineq_A is None else self.ineq_A.shape[0])
 
 
@@ -231,8 +229,6 @@ def build_force_program(
         if np.any(~(band > 0)):
             raise ValueError("ineq_band: expected positive bands (inf for none)")
         band = frozen(band)
-    from graspcli.forces.lmi import p_sizes
-
     sizes = p_sizes(system.contacts) + (1,) * r
     weights = {name: weight_matrix(name, v, sizes, r) for name, v in (("C", C), ("Wp", Wp), ("Wb", Wb))}
     return ForceProgram(system, objective, frozen(lo), frozen(hi), A, b, tuple(ineq_labels), fmax, ineq_band=band, **weights)
@@ -261,7 +257,7 @@ def weight_matrix(name: str, value: ArrayLike | float | None, sizes: tuple[int, 
     if M is None:
         want = f"{n}" if n == nc else f"{nc} or {n}"
         raise ValueError(f"{name}: expected a scalar, {want} diagonal entries or a square matrix of that size over the rows of P, got shape {W.shape}")
-    if not np.all(np.isfinite(M)) or not np.allclose(M, M.T, rtol=0, atol=1e-12 * max(1.0, float(np.max(np.abs(M))))):
+    if not np.all(np.isfinite(M)) or not np.allclose(M, M.T, rtol=0, atol=WEIGHT_SYMMETRY_RTOL * max(1.0, float(np.max(np.abs(M))))):
         raise ValueError(f"{name}: expected a finite symmetric matrix")
     mask = np.zeros((n, n), dtype=bool)
     r = 0

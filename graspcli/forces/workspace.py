@@ -15,7 +15,9 @@ import numpy as np
 
 from graspcli.forces.program import ForceProgram
 from graspcli.forces.solution import ForceSolution
-from graspcli.forces.solvers import solve
+from graspcli.forces.dispatch import solve
+from graspcli.forces.methods import METHODS
+from graspcli.forces.stacked import solve_batch
 from graspcli.typed import ArrayLike, FloatArray, frozen
 
 
@@ -38,13 +40,10 @@ def solve_all(programs: Sequence[ForceProgram], method: str | None = None) -> li
     (:func:`graspcli.forces.solve_batch`, same optimum as clarabel to 1e-7
     relative, clarabel as its fallback); the others one by one.
     """
-    from graspcli.forces.batch import solve_batch
-    from graspcli.forces.solvers import SOLVERS
-
     programs = list(programs)
     if method is None and programs:
         batchable = [i for i, p in enumerate(programs)
-                     if p.objective in SOLVERS["batched"][2] and p.force_max is None]
+                     if p.objective in METHODS["batched"].objectives and p.force_max is None]
         if len(batchable) > 1:
             out: list = [None] * len(programs)
             for i, sol in zip(batchable, solve_batch([programs[i] for i in batchable], "batched")):

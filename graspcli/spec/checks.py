@@ -25,7 +25,7 @@ def check_objective(
     refuses the cable-only objectives.
     """
     from graspcli.forces.program import CABLE_ONLY_OBJECTIVES
-    from graspcli.forces.solvers import SOLVERS
+    from graspcli.forces.methods import METHODS
 
     if not cable:
         if objective in CABLE_ONLY_OBJECTIVES:
@@ -41,12 +41,12 @@ def check_objective(
         return
     if method is None:
         return
-    entry = SOLVERS.get(method)
+    entry = METHODS.get(method)
     program_objective = (aliases or {}).get(objective, objective)
     if entry is None:
-        problems.append(Problem(path, "forces.method", f"unknown method {_fmt(method, 80)}; available: {', '.join(SOLVERS)}"))
-    elif program_objective not in entry[2]:
-        problems.append(Problem(path, "forces.method", f"method {method!r} does not solve {objective!r} (it solves {', '.join(entry[2])})"))
+        problems.append(Problem(path, "forces.method", f"unknown method {_fmt(method, 80)}; available: {', '.join(METHODS)}"))
+    elif program_objective not in entry.objectives:
+        problems.append(Problem(path, "forces.method", f"method {method!r} does not solve {objective!r} (it solves {', '.join(entry.objectives)})"))
 
 
 def check_unique(names: Sequence[str], where: str, path: str, problems: list[Problem]) -> None:

@@ -375,7 +375,7 @@ def _joint_limits(c: ContactModelSpec, index: int | None, d: int, p: int, where:
 
 def _check_weights(forces_m: ForcesModel, contacts: list[Contact], torque_limits: dict, path: str, problems: list[Problem]) -> None:
     """The LMI weights must fit P's rows (contacts' blocks, then the finite torque-limit sides)."""
-    from graspcli.forces.lmi import p_sizes
+    from graspcli.forces.lmi.model import p_sizes
     from graspcli.forces.program import weight_matrix
 
     rows = int(sum(np.isfinite(L).sum() for L in torque_limits.values()))
@@ -446,7 +446,7 @@ def _check_metric_needs(quality, contacts, mass, task, p: int, path: str, proble
 def build_grasp(model: GraspModel, path: str, raw: dict[str, Any], sha: str) -> GraspSpec:
     """Check what the schema cannot, resolve defaults, and make the record."""
     from graspcli.forces.program import CABLE_ONLY_OBJECTIVES, OBJECTIVES
-    from graspcli.forces.solvers import SOLVERS
+    from graspcli.forces.methods import METHODS
     from graspcli.quality import DEFAULT_METRICS, METRICS
 
     problems: list[Problem] = []
@@ -514,10 +514,10 @@ def build_grasp(model: GraspModel, path: str, raw: dict[str, Any], sha: str) -> 
         hint = f" (did you mean {near[0]!r}?)" if near else ""
         problems.append(Problem(path, "forces.objective", f"unknown objective {_fmt(forces_m.objective, 80)}; expected one of {', '.join(OBJECTIVES)}{hint}"))
     if forces_m.method is not None:
-        entry = SOLVERS.get(forces_m.method)
+        entry = METHODS.get(forces_m.method)
         if entry is None:
-            problems.append(Problem(path, "forces.method", f"unknown method {_fmt(forces_m.method, 80)}; available: {', '.join(SOLVERS)}"))
-        elif forces_m.objective in OBJECTIVES and forces_m.objective not in entry[2]:
+            problems.append(Problem(path, "forces.method", f"unknown method {_fmt(forces_m.method, 80)}; available: {', '.join(METHODS)}"))
+        elif forces_m.objective in OBJECTIVES and forces_m.objective not in entry.objectives:
             problems.append(Problem(path, "forces.method", f"method {forces_m.method!r} does not solve {forces_m.objective!r}"))
 
     contact_defaults = ContactDefaults(

@@ -5,7 +5,7 @@ point along the cable towards the anchor, in the platform frame
 (:mod:`graspcli.wrench.cables`); tensions are their normal forces with the
 cable's bounds as ``fn_min``/``fn_max``. Every objective of the force core
 applies, plus ``min_sum`` (Σ t, the core's Σ fn) and ``closed_form`` (Pott's
-improved closed form, :mod:`graspcli.forces.solvers.closed_form_`).
+improved closed form, :mod:`graspcli.forces.solvers.closed_form`).
 """
 from __future__ import annotations
 

@@ -152,6 +152,11 @@ class WrenchSystem:
         return frozen(s)
 
     @cached_property
+    def torque_scaled_grasp_map(self) -> FloatArray:
+        """G with torque rows divided by λ: (p, m) float [N per N; torques in N·m/λ]. Computed once."""
+        return frozen(self.row_scale[:, None] * self.grasp_map)
+
+    @cached_property
     def scaled_grasp_map(self) -> FloatArray:
         """Dimensionless G: torques divided by λ, soft moments taken as mn/λ [N per N]."""
         return frozen(self.row_scale[:, None] * self.grasp_map * self.col_scale[None, :])

@@ -33,6 +33,7 @@ from graspcli.contact.models import ContactModel
 from graspcli.errors import SolverError
 from graspcli.forces.program import ForceProgram
 from graspcli.forces.solution import ForceSolution
+from graspcli.forces.solvers import exact_cone
 from graspcli.tol import BALANCE_RTOL, CONE_FEAS_TOL, FORCE_ABS_FLOOR, RANK_RTOL
 from graspcli.typed import ArrayLike, FloatArray, frozen
 
@@ -167,9 +168,7 @@ def solve(program: ForceProgram) -> ForceSolution:
         return ForceSolution(program.objective, METHOD, "optimal", value=program.value(x), x=x,
                              residual=sysm.residual(x), extra=extra)
     # The closed form is incomplete: let the exact program say whether bounded tensions exist.
-    from graspcli.forces.solvers import solve as solve_by_name
-
-    exact = solve_by_name(replace(program, objective="min_normal_sum"), "clarabel")
+    exact = exact_cone.solve(replace(program, objective="min_normal_sum"))
     why = f"improved closed form failed after {cf.passes} passes: {cf.message}"
     if exact.status == "optimal":
         return ForceSolution(

@@ -24,12 +24,10 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from graspcli.forces import lmi_kernels as K
-from graspcli.forces.batch import solve_one
-from graspcli.forces.program import ForceProgram
-from graspcli.forces.solution import ForceSolution
-from graspcli.forces.solvers.newton_ import objective_weights
-from graspcli.tol import GFO_FIRST_ORDER_MAXIT, GFO_FIRST_ORDER_TOL
+from graspcli.forces.lmi import barrier, linalg
+from graspcli.forces.lmi.status import MAXITER, OK, STALLED
+from graspcli.forces.solvers.newton import objective_weights
+from graspcli.tol import ARMIJO_FRACTION, GFO_FIRST_ORDER_MAXIT, GFO_FIRST_ORDER_TOL
 
 METHOD = "gradient_flow"
 CHECK_EVERY = 10
@@ -49,8 +47,8 @@ def gradient_flow(y, D, c, kappa, beta, gamma, limit_row, tol, maxit, out):
                 for j in range(n):
                     M[i, j] += NR[r, i] * NR[r, j]
     Lm = np.empty((n, n))
-    if not K.cholesky(M, Lm):
-        return K.STALLED, 0
+    if not linalg.cholesky(M, Lm):
+        return STALLED, 0
     g = np.empty(n)
     H = np.empty((n, n))
     L = np.empty((n, n))
@@ -62,15 +60,15 @@ def gradient_flow(y, D, c, kappa, beta, gamma, limit_row, tol, maxit, out):
     yp = np.empty(n)
     hist = np.full(HISTORY, -np.inf)
     nl, nr = Z0.shape[0], S0.shape[0]
-    zb, dzb, sr, dsr = K.line_workspace(nl, nr)
-    K.rescale(y, D, c, kappa, 1.0, beta, gamma, zb, dzb, sr, dsr, d)
+    zb, dzb, sr, dsr = barrier.line_workspace(nl, nr)
+    barrier.rescale(y, D, c, kappa, 1.0, beta, gamma, zb, dzb, sr, dsr, d)
     for it in range(maxit):
-        f, active = K.metric_gradient(y, D, c, kappa, 1.0, beta, gamma, Lm, g, H, d)
+        f, active = barrier.metric_gradient(y, D, c, kappa, 1.0, beta, gamma, Lm, g, H, d)
         if it % CHECK_EVERY == 0:
-            lam2 = K.newton_decrement(y, D, c, kappa, 1.0, beta, gamma, gp, H, L, w)
+            lam2 = barrier.newton_decrement(y, D, c, kappa, 1.0, beta, gamma, gp, H, L, w)
             out[0], out[1], out[2] = f, lam2, active
             if lam2 <= 2.0 * tol * (1.0 + abs(f)):
-                return K.OK, it
+                return OK, it
         if it > 0:  # Barzilai–Borwein step from the last move s = y − yp, r = g − gp
             sms = 0.0
             sr = 0.0
@@ -89,32 +87,32 @@ def gradient_flow(y, D, c, kappa, beta, gamma, limit_row, tol, maxit, out):
         for i in range(n):
             slope += g[i] * d[i]
         if not slope < 0.0:
-            return K.STALLED, it
+            return STALLED, it
         accepted = False
         for _ in range(80):
             for i in range(n):
                 yt[i] = y[i] + h * d[i]
-            ft, _a = K.evaluate(yt, D, c, kappa, 1.0, beta, gamma, 0, gp, H)
-            if ft <= fref + 1e-4 * h * slope:
+            ft, _a = barrier.evaluate(yt, D, c, kappa, 1.0, beta, gamma, 0, gp, H)
+            if ft <= fref + ARMIJO_FRACTION * h * slope:
                 accepted = True
                 break
             h *= 0.5
         if not accepted:
-            lam2 = K.newton_decrement(y, D, c, kappa, 1.0, beta, gamma, gp, H, L, w)
+            lam2 = barrier.newton_decrement(y, D, c, kappa, 1.0, beta, gamma, gp, H, L, w)
             out[0], out[1], out[2] = f, lam2, active
-            return (K.OK if lam2 <= 2.0 * tol * (1.0 + abs(f)) else K.STALLED), it
+            return (OK if lam2 <= 2.0 * tol * (1.0 + abs(f)) else STALLED), it
         for i in range(n):
             yp[i] = y[i]
             gp[i] = g[i]
             y[i] = yt[i]
-    return K.MAXITER, maxit
+    return MAXITER, maxit
 
 
 @njit(cache=True, error_model="numpy")
 def gradient_flow_all(Y, DS, C, kappa, beta, gamma, limit_row, tol, maxit, todo, status, iters, info):
     for b in range(Y.shape[0]):
         if todo[b]:
-            status[b], iters[b] = gradient_flow(Y[b], K.problem(DS, b), C[b], kappa, beta, gamma, limit_row, tol, maxit, info[b])
+            status[b], iters[b] = gradient_flow(Y[b], linalg.problem(DS, b), C[b], kappa, beta, gamma, limit_row, tol, maxit, info[b])
 
 
 def run(R, Y, todo, status, iters, info) -> None:
@@ -123,7 +121,3 @@ def run(R, Y, todo, status, iters, info) -> None:
     gradient_flow_all(Y, R.D, R.c, R.kappa, beta, gamma, np.ascontiguousarray(R.limit_row, dtype=np.bool_),
                       GFO_FIRST_ORDER_TOL, GFO_FIRST_ORDER_MAXIT, todo, status, iters, info)
 
-
-def solve(program: ForceProgram) -> ForceSolution:
-    """Solve an ``analytic_center`` or ``barrier`` program."""
-    return solve_one(program, METHOD)

@@ -17,15 +17,15 @@ blocks are Lorentz cones padded to 4 coordinates; a padded coordinate stays
 exactly 0 in s, z and every step. The kernel runs LANES problems side by
 side, the problem index being the innermost (contiguous) axis of every
 array, so that the compiler turns each loop into SIMD instructions; a lane
-that finishes takes the next problem at once (measured in benchmarks/gfo.py:
-2.2× the throughput of one problem per call at k = 4 point contacts).
+that finishes takes the next problem at once (benchmarks/gfo.py measures the
+throughput against one problem per call).
 
 ``analytic_center`` and ``barrier`` are solved by Newton's method with an
-exact line search, from the closed-form :func:`graspcli.forces.batch.squeeze_start`
+exact line search, from the closed-form :func:`graspcli.forces.lmi.reduction.squeeze_start`
 where it applies (HTL00's phase I otherwise).
 
-Use :func:`graspcli.forces.batch.solve_batch` for many programs at once;
-``solve`` here is a batch of one.
+The stacked driver :func:`graspcli.forces.stacked.solve_batch` runs it;
+a single program is a stack of one.
 """
 from __future__ import annotations
 
@@ -34,12 +34,21 @@ import math
 import numpy as np
 from numba import njit
 
-from graspcli.forces import lmi_kernels as K
-from graspcli.forces.batch import solve_one
-from graspcli.forces.program import LMI_OBJECTIVES, ForceProgram
-from graspcli.forces.solution import ForceSolution
-from graspcli.forces.solvers import newton_
-from graspcli.tol import DUAL_STALL_FACTOR, DUAL_STALL_ITERATIONS, DUAL_TOL, GFO_GAP_RTOL, GFO_MAXIT, GFO_TOL_K
+from graspcli.forces.lmi.lane_qr import LANES as LANES_QR
+from graspcli.forces.lmi.status import MAXITER, OK, STALLED
+from graspcli.forces.program import LMI_OBJECTIVES
+from graspcli.forces.solvers import newton
+from graspcli.tol import (
+    DUAL_STALL_FACTOR,
+    DUAL_STALL_ITERATIONS,
+    DUAL_TOL,
+    GFO_GAP_RTOL,
+    GFO_MAXIT,
+    GFO_TOL_K,
+    REFINE_BELOW,
+    REGULARIZATION,
+    SOCP_START_SHIFT_TOL,
+)
 
 METHOD = "batched"
 
@@ -52,25 +61,13 @@ STEP_FRACTION = 0.99
 #: 1/REGULARIZATION and each step gains only a fraction of a digit; the dual
 #: residual is what suffers (the primal residual is kept exactly), and an
 #: optimum is accepted only when its dual point certifies it
-#: (:func:`graspcli.forces.batch.certify_socp`). On 3,000 random
-#: four-soft-contact min_normal_sum problems, steps → median final dual
-#: residual, share not certified to 5e-8 (each one then solved by clarabel,
-#: ~3 ms), kernel time per problem: 1 → 1.6e-6, ~65 %, 0.07 ms;
-#: 8 → 6.3e-10, ~19 %, 0.07 ms; 20 → 4.6e-10, ~9 %, 0.08 ms;
-#: 50 → 4.6e-10, ~5 %, 0.19 ms.
+#: (:func:`graspcli.forces.certificates.certify_socp`). More steps leave
+#: fewer optima uncertified (each then solved by clarabel) at a growing
+#: kernel cost per problem; benchmarks/gfo.py measures the trade-off.
 REFINEMENT_STEPS = 50
 
-#: Refinement starts once the gap is below this fraction of |f|: before that
-#: W⁻² is mild and the plain Cholesky solve is accurate enough.
-REFINE_BELOW = 1e-5
-
-#: Relative static regularisation of the reduced KKT matrix (keeps the
-#: Cholesky factorisation defined as W⁻² grows without bound).
-REGULARIZATION = 1e-13
-
-
 #: Problems solved side by side by :func:`pd_socp_lanes`.
-LANES = K.LANES
+LANES = LANES_QR
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -184,7 +181,7 @@ def _load_lane(q, b, Z0a, NLa, S0a, NRa, C, CONST, kappa, Z0, NL, S0, NR, c, sig
         hn += sr[r, q] * sr[r, q]
         alpha_p = max(alpha_p, -sr[r, q])
     hnorm[q] = max(1.0, math.sqrt(hn))
-    if alpha_p >= -1e-8:
+    if alpha_p >= -SOCP_START_SHIFT_TOL:
         for k in range(nl):
             s[k, 0, q] += 1.0 + alpha_p
         for r in range(nr):
@@ -233,7 +230,7 @@ def pd_socp_lanes(Y, DS, C, kappa, CONST, rtol, maxit, todo, status, iters, info
     module docstring). ``Y[b]`` receives the solution, ``info[b]`` (primal
     objective + const, complementarity gap sᵀz, relative dual residual),
     ``status[b]`` and ``iters[b]`` the outcome, ``ZD[b]`` the dual point (for
-    :func:`graspcli.forces.batch.certify_socp`).
+    :func:`graspcli.forces.certificates.certify_socp`).
     """
     Z0a, NLa, _KL, _EL, _LL, S0a, NRa, _LR, _BAND = DS
     n = Y.shape[1]
@@ -383,12 +380,12 @@ def pd_socp_lanes(Y, DS, C, kappa, CONST, rtol, maxit, todo, status, iters, info
             done = pdone[q] and (dr <= DUAL_TOL or stalls[q] >= DUAL_STALL_ITERATIONS)
             code = -1
             if done:
-                code = K.OK
+                code = OK
             elif singular[q]:
                 # W⁻² outgrew double precision: the primal point is done if its residual and gap are
-                code = K.OK if pdone[q] else K.STALLED
+                code = OK if pdone[q] else STALLED
             elif it == maxit:
-                code = K.MAXITER
+                code = MAXITER
             if code >= 0:
                 _retire_lane(q, code, it, f, sig[q] * gap[q], dr, Y, status, iters, info, lane, sig, yp, ZD, z, zr)
                 active[q] = False
@@ -641,7 +638,7 @@ def run(R, Y, todo, status, iters, info, duals=None) -> None:
     ``duals`` (B, :func:`dual_size`), when given, receives each SOCP's final dual point.
     """
     if R.programs[0].objective in LMI_OBJECTIVES:
-        newton_.run(R, Y, todo, status, iters, info, exact=1)
+        newton.run(R, Y, todo, status, iters, info, exact=1)
         return
     ZD = np.zeros((R.size, dual_size(R))) if duals is None else duals
     pd_socp_lanes(Y, R.D, R.c, R.kappa, R.const, GFO_GAP_RTOL, GFO_MAXIT, todo, status, iters, info, LANES, ZD)
@@ -650,7 +647,3 @@ def run(R, Y, todo, status, iters, info, duals=None) -> None:
 #: the SOCPs need no interior start (the primal–dual method starts infeasible)
 NEEDS_START = ("analytic_center", "barrier")
 
-
-def solve(program: ForceProgram) -> ForceSolution:
-    """Solve one program (min_normal_sum, min_norm, analytic_center or barrier)."""
-    return solve_one(program, METHOD)

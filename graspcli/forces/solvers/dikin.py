@@ -23,12 +23,10 @@ import math
 import numpy as np
 from numba import njit
 
-from graspcli.forces import lmi_kernels as K
-from graspcli.forces.batch import solve_one
-from graspcli.forces.program import ForceProgram
-from graspcli.forces.solution import ForceSolution
-from graspcli.forces.solvers.newton_ import objective_weights
-from graspcli.tol import GFO_FIRST_ORDER_MAXIT, GFO_FIRST_ORDER_TOL
+from graspcli.forces.lmi import barrier, linalg
+from graspcli.forces.lmi.status import MAXITER, OK, STALLED
+from graspcli.forces.solvers.newton import objective_weights
+from graspcli.tol import DIKIN_STEP_CAP, GFO_FIRST_ORDER_MAXIT, GFO_FIRST_ORDER_TOL
 
 METHOD = "dikin"
 
@@ -66,55 +64,55 @@ def dikin(y, D, c, kappa, beta, gamma, tol, maxit, out):
     L = np.empty((n, n))
     d = np.empty(n)
     w = np.empty(n)
-    zb, dzb, sr, dsr = K.line_workspace(nl, nr)
+    zb, dzb, sr, dsr = barrier.line_workspace(nl, nr)
     # for the analytic centre with every row always active, f's own Hessian is the metric
     own_metric = beta == 1.0 and gamma == 0.0 and kappa == 0.0
     for r in range(nr):
         if BAND[r] != np.inf:
             own_metric = False
-    K.rescale(y, D, c, kappa, 1.0, beta, gamma, zb, dzb, sr, dsr, d)
+    barrier.rescale(y, D, c, kappa, 1.0, beta, gamma, zb, dzb, sr, dsr, d)
     for it in range(maxit):
         if own_metric:
-            f, active = K.evaluate(y, D, c, kappa, 1.0, beta, gamma, 2, g, Hm)
+            f, active = barrier.evaluate(y, D, c, kappa, 1.0, beta, gamma, 2, g, Hm)
         else:
-            f, active = K.evaluate(y, D, c, kappa, 1.0, beta, gamma, 1, g, H)
-            K.evaluate(y, every_row, zero, 0.0, 0.0, 1.0, 0.0, 2, gm, Hm)
-        if not K.safe_cholesky(Hm, L):
-            return K.STALLED, it
-        K.chol_solve(L, g, d)
+            f, active = barrier.evaluate(y, D, c, kappa, 1.0, beta, gamma, 1, g, H)
+            barrier.evaluate(y, every_row, zero, 0.0, 0.0, 1.0, 0.0, 2, gm, Hm)
+        if not linalg.safe_cholesky(Hm, L):
+            return STALLED, it
+        linalg.chol_solve(L, g, d)
         dec = 0.0
         for i in range(n):
             d[i] = -d[i]
             dec -= g[i] * d[i]
         if it % CHECK_EVERY == 0 or dec <= 2.0 * tol * (1.0 + abs(f)):
-            lam2 = dec if own_metric else K.newton_decrement(y, D, c, kappa, 1.0, beta, gamma, gm, H, L, w)
+            lam2 = dec if own_metric else barrier.newton_decrement(y, D, c, kappa, 1.0, beta, gamma, gm, H, L, w)
             out[0], out[1], out[2] = f, lam2, active
             if lam2 <= 2.0 * tol * (1.0 + abs(f)):
-                return K.OK, it
+                return OK, it
         if own_metric:  # ‖d‖²_g = dᵀ H d = gᵀH⁻¹g
             nrm = math.sqrt(dec)
         else:
-            K.line_setup(y, d, D, zb, dzb, sr, dsr)
+            barrier.line_setup(y, d, D, zb, dzb, sr, dsr)
             nrm = math.sqrt(dikin_norm2(zb, dzb, sr, dsr))
         if not nrm > 0.0:
-            return K.STALLED, it
+            return STALLED, it
         for i in range(n):
             d[i] /= nrm
-        alpha = K.exact_line_search(y, d, D, c, kappa, 1.0, beta, gamma, zb, dzb, sr, dsr, 1.0 - 1e-9)
+        alpha = barrier.exact_line_search(y, d, D, c, kappa, 1.0, beta, gamma, zb, dzb, sr, dsr, DIKIN_STEP_CAP)
         if alpha == 0.0:
-            lam2 = dec if own_metric else K.newton_decrement(y, D, c, kappa, 1.0, beta, gamma, gm, H, L, w)
+            lam2 = dec if own_metric else barrier.newton_decrement(y, D, c, kappa, 1.0, beta, gamma, gm, H, L, w)
             out[0], out[1], out[2] = f, lam2, active
-            return (K.OK if lam2 <= 2.0 * tol * (1.0 + abs(f)) else K.STALLED), it
+            return (OK if lam2 <= 2.0 * tol * (1.0 + abs(f)) else STALLED), it
         for i in range(n):
             y[i] += alpha * d[i]
-    return K.MAXITER, maxit
+    return MAXITER, maxit
 
 
 @njit(cache=True, error_model="numpy")
 def dikin_all(Y, DS, C, kappa, beta, gamma, tol, maxit, todo, status, iters, info):
     for b in range(Y.shape[0]):
         if todo[b]:
-            status[b], iters[b] = dikin(Y[b], K.problem(DS, b), C[b], kappa, beta, gamma, tol, maxit, info[b])
+            status[b], iters[b] = dikin(Y[b], linalg.problem(DS, b), C[b], kappa, beta, gamma, tol, maxit, info[b])
 
 
 def run(R, Y, todo, status, iters, info) -> None:
@@ -122,7 +120,3 @@ def run(R, Y, todo, status, iters, info) -> None:
     beta, gamma = objective_weights(R.programs[0].objective)
     dikin_all(Y, R.D, R.c, R.kappa, beta, gamma, GFO_FIRST_ORDER_TOL, GFO_FIRST_ORDER_MAXIT, todo, status, iters, info)
 
-
-def solve(program: ForceProgram) -> ForceSolution:
-    """Solve an ``analytic_center`` or ``barrier`` program."""
-    return solve_one(program, METHOD)

@@ -5,25 +5,18 @@ coordinates y (x = G⁺F + V y, GV = 0) and solve it with the interior-point
 method of Vandenberghe, Boyd & Wu (1998). With no constraint beyond P̃(y) ≻ 0
 (their F(y) = 1) that method is Newton's method on the barrier-augmented
 objective with an exact (plane) line search along each Newton direction,
-which is what this kernel does (:func:`graspcli.forces.lmi_kernels.newton`
+which is what this kernel does (:func:`graspcli.forces.lmi.newton.newton`
 with ``exact=1``). Its initial point is HTL00's Problem 5, the phase I of
-:func:`graspcli.forces.batch.phase_one`, shared by every LMI method.
+:func:`graspcli.forces.lmi.reduction.phase_one`, shared by every LMI method.
 """
 from __future__ import annotations
 
-from graspcli.forces.batch import solve_one
-from graspcli.forces.program import ForceProgram
-from graspcli.forces.solution import ForceSolution
-from graspcli.forces.solvers import newton_
+from graspcli.forces.solvers import newton
 
 METHOD = "interior_point"
 
 
 def run(R, Y, todo, status, iters, info) -> None:
     """Solve every problem of R with todo[b] from Y[b] (in place)."""
-    newton_.run(R, Y, todo, status, iters, info, exact=1)
+    newton.run(R, Y, todo, status, iters, info, exact=1)
 
-
-def solve(program: ForceProgram) -> ForceSolution:
-    """Solve an ``analytic_center`` or ``barrier`` program."""
-    return solve_one(program, METHOD)

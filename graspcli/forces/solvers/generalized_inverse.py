@@ -21,8 +21,10 @@ import numpy as np
 
 from graspcli.closure import force_closure
 from graspcli.contact.cones import cone_depth
+from graspcli.forces.certificates import infeasible_solution
 from graspcli.forces.program import ForceProgram
 from graspcli.forces.solution import ForceSolution
+from graspcli.tol import BALANCE_RTOL_GI
 
 METHOD = "generalized_inverse"
 
@@ -56,11 +58,9 @@ def contact_threshold(contact, x0: np.ndarray, xn: np.ndarray) -> float:
 
 def solve(program: ForceProgram) -> ForceSolution:
     """x = G⁺(−w_ext) + λ x_N with the smallest admissible λ."""
-    from graspcli.forces.solvers.clarabel_ import infeasible_solution
-
     sysm = program.system
     x0 = program.particular_solution()
-    if sysm.residual(x0) > 1e-9 * max(1.0, float(np.linalg.norm(sysm.external_wrench))):
+    if sysm.residual(x0) > BALANCE_RTOL_GI * max(1.0, float(np.linalg.norm(sysm.external_wrench))):
         return infeasible_solution(program, METHOD, why="G x = −w_ext has no solution")
     fc = force_closure(sysm)
     if fc.internal_force is None:

@@ -1,0 +1,288 @@
+"""Stacked force programs in reduced coordinates, and where their methods start.
+
+:func:`reduce_batch` stacks programs of one :func:`shape_key`, builds their
+LMI models and eliminates G x = −w_ext (x = x₀ + V y, V an orthonormal basis
+of ker G): a compiled Householder QR over the batch in SIMD lanes
+(:mod:`graspcli.forces.lmi.lane_qr`), an SVD where G looks rank-deficient.
+The result, one :class:`Reduced` per rank, carries the kernels' data tuple.
+:func:`start_points` gives each problem its strictly admissible start:
+HTL00's phase I (:func:`phase_one`) or the closed-form :func:`squeeze_start`.
+"""
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from graspcli.errors import SolverError
+from graspcli.forces.lmi.model import LORENTZ_J, build_lmi_model
+from graspcli.forces.lmi.status import INFEASIBLE, OK
+from graspcli.forces.program import LMI_OBJECTIVES, ForceProgram
+from graspcli.tol import CONSISTENCY_RTOL, GFO_MAXIT, QR_RANK_RATIO, RANK_RTOL, SQUEEZE_SCALE_FLOOR
+
+
+@dataclass
+class Reduced:
+    """A stacked group of B programs in reduced coordinates (arrays lead with B).
+
+    ``D`` is the kernels' data tuple (see :mod:`graspcli.forces.lmi.barrier`);
+    the objective is t·(c·y + κ/2‖y‖²) + const plus the LMI terms.
+    """
+
+    programs: list[ForceProgram]
+    x0: np.ndarray  # (B, m)
+    V: np.ndarray  # (B, m, n)
+    D: tuple
+    c: np.ndarray  # (B, n)
+    kappa: float
+    const: np.ndarray  # (B,)
+    nu: float
+    consistent: np.ndarray  # (B,) bool: G x = −w_ext solvable
+    labels: tuple[str, ...]
+    limit_row: np.ndarray
+    index: np.ndarray  # (B,) positions of the programs in the list given to reduce_batch
+    axis: np.ndarray  # (B, m) the cone axes (normal-force directions) in x
+
+    @property
+    def size(self) -> int:
+        return self.x0.shape[0]
+
+    @property
+    def n(self) -> int:
+        return self.V.shape[2]
+
+
+def shape_key(program: ForceProgram) -> tuple:
+    """Programs with equal keys stack into one batch."""
+    sysm = program.system
+    r = 0 if program.ineq_A is None else program.ineq_A.shape[0]
+    return (
+        program.objective,
+        sysm.planar,
+        tuple(c.model.value for c in sysm.contacts),
+        tuple(np.isfinite(program.fn_max)),
+        tuple(program.fn_min > 0),
+        r,
+    )
+
+
+#: The per-program arrays of an LMI model stacked for the reduction.
+MODEL_ARRAYS = ("TL", "AR", "BR", "LL", "WL", "WR", "LR", "band")
+
+
+def stack_models(programs: Sequence[ForceProgram]) -> tuple[dict[str, np.ndarray], object]:
+    """The arrays of every program's LMI model stacked (leading axis B), and the first model.
+
+    This is the Python part of a batch (one model per program); what follows
+    it, :func:`reduce_stacked`, is compiled or vectorised over the batch.
+    """
+    models = [build_lmi_model(p) for p in programs]
+    arrays = {k: np.stack([getattr(mdl, k) for mdl in models]) for k in MODEL_ARRAYS}
+    arrays["G"] = np.ascontiguousarray(np.stack([p.system.torque_scaled_grasp_map for p in programs]))
+    arrays["tgt"] = np.ascontiguousarray(np.stack([p.system.row_scale * p.target for p in programs]))
+    arrays["axis"] = np.stack([p.system.axis for p in programs])
+    return arrays, models[0]
+
+
+def reduce_batch(programs: Sequence[ForceProgram]) -> list[Reduced]:
+    """Stack programs of one shape key and eliminate the equality; one Reduced per rank."""
+    programs = list(programs)
+    arrays, model = stack_models(programs)
+    return reduce_stacked(programs, arrays, model)
+
+
+def reduce_stacked(programs: list[ForceProgram], arrays: dict[str, np.ndarray], model) -> list[Reduced]:
+    """:func:`reduce_batch` from the stacked arrays of :func:`stack_models`."""
+    G, tgt = arrays["G"], arrays["tgt"]
+    out = []
+    B, p, m = G.shape
+    if m > p:  # the usual case: one compiled Householder QR per problem, SVD only where G looks rank-deficient
+        from graspcli.forces.lmi.lane_qr import eliminate_equality
+
+        X0, Vq, ratio = np.empty((B, m)), np.empty((B, m, m - p)), np.empty(B)
+        eliminate_equality(G, tgt, X0, Vq, ratio)
+        full = ratio > QR_RANK_RATIO
+        if np.all(full):  # no copies on the usual path
+            res = np.linalg.norm(np.einsum("bpm,bm->bp", G, X0) - tgt, axis=1)
+            consistent = res <= CONSISTENCY_RTOL * np.maximum(np.linalg.norm(tgt, axis=1), 1e-300)
+            return [_reduced(programs, arrays, model, X0, Vq, consistent, np.arange(B))]
+        if np.any(full):
+            idx = np.flatnonzero(full)
+            res = np.linalg.norm(np.einsum("bpm,bm->bp", G[idx], X0[idx]) - tgt[idx], axis=1)
+            consistent = res <= CONSISTENCY_RTOL * np.maximum(np.linalg.norm(tgt[idx], axis=1), 1e-300)
+            out.append(_reduced([programs[i] for i in idx], _take(arrays, idx), model, X0[idx], Vq[idx], consistent, idx))
+        rest = np.flatnonzero(~full)
+    else:
+        rest = np.arange(B)
+    if rest.size == 0:
+        return out
+    U, S, Vt = np.linalg.svd(G[rest], full_matrices=True)
+    rank = np.sum(S > RANK_RTOL * S[:, :1], axis=1)
+    for r in np.unique(rank):
+        sel = np.flatnonzero(rank == r)
+        idx = rest[sel]
+        Ur, Sr, Vr = U[sel][:, :, :r], S[sel][:, :r], Vt[sel]
+        coef = np.einsum("bpr,bp->br", Ur, tgt[idx]) / Sr
+        x0 = np.einsum("brm,br->bm", Vr[:, :r, :], coef)
+        V = np.transpose(Vr[:, r:, :], (0, 2, 1)).copy()
+        res = np.linalg.norm(np.einsum("bpm,bm->bp", G[idx], x0) - tgt[idx], axis=1)
+        scale = np.linalg.norm(tgt[idx], axis=1) + Sr[:, 0] * np.linalg.norm(x0, axis=1)
+        consistent = res <= CONSISTENCY_RTOL * np.maximum(scale, 1e-300)
+        out.append(_reduced([programs[i] for i in idx], _take(arrays, idx), model, x0, V, consistent, idx))
+    return out
+
+
+def _take(arrays: dict[str, np.ndarray], idx: np.ndarray) -> dict[str, np.ndarray]:
+    return {k: a[idx] for k, a in arrays.items()}
+
+
+def _reduced(programs, arrays, model, x0, V, consistent, index) -> Reduced:
+    from graspcli.forces.lmi.linalg import assemble
+
+    objective = programs[0].objective
+    TL, AR, BR, LL, WL, WR, LR, band = (arrays[k] for k in MODEL_ARRAYS)
+    B, nl, nr, n = x0.shape[0], TL.shape[1], AR.shape[1], V.shape[2]
+    Z0, NL, KL = np.empty((B, nl, 4)), np.empty((B, nl, 4, n)), np.empty((B, nl, n, n))
+    EL, S0, NR = np.empty((B, nl, n)), np.empty((B, nr)), np.empty((B, nr, n))
+    assemble(*(np.ascontiguousarray(a, dtype=float) for a in (TL, AR, BR, LL, x0, V)), Z0, NL, KL, EL, S0, NR)
+    kappa = 0.0
+    if objective in LMI_OBJECTIVES:
+        c = np.einsum("bkan,bka->bn", NL, WL) + np.einsum("brn,br->bn", NR, WR)
+        const = np.einsum("bka,bka->b", WL, Z0) + np.einsum("br,br->b", WR, S0)
+    elif objective == "min_normal_sum":
+        a = arrays["axis"]
+        c = np.einsum("bmn,bm->bn", V, a)
+        const = np.einsum("bm,bm->b", a, x0)
+    elif objective == "min_norm":
+        c = 2.0 * np.einsum("bmn,bm->bn", V, x0)
+        kappa = 2.0
+        const = np.einsum("bm,bm->b", x0, x0)
+    else:
+        raise SolverError(f"objective {objective!r} has no reduced LMI form")
+    D = tuple(np.ascontiguousarray(a, dtype=float) for a in (Z0, NL, KL, EL, LL, S0, NR, LR, band))
+    return Reduced(list(programs), x0, V, D, np.ascontiguousarray(c), kappa, const, model.nu, consistent,
+                   model.labels, model.limit_row, index, arrays["axis"])
+
+
+def lambda_min(R: Reduced) -> np.ndarray:
+    """(B,) λmin(P(x₀)) over blocks and rows."""
+    Z0, S0 = R.D[0], R.D[5]
+    lam = Z0[:, :, 0] - np.linalg.norm(Z0[:, :, 1:], axis=2)
+    return np.min(np.concatenate((lam, S0), axis=1), axis=1, initial=np.inf)
+
+
+#: Bounds tried for the phase-I trace row, in units of ‖P(x₀)‖ (see phase_one).
+PHASE_ONE_BOUNDS = (10.0, 1e3, 1e5)
+
+
+def phase_one(R: Reduced, maxit: int = GFO_MAXIT, todo: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """HTL00 initial points: (Y (B, n), status (B,), iterations (B,)).
+
+    Problems whose x₀ = G⁺(−w_ext) is already strictly admissible start at
+    y = 0 with no iteration. The others solve min σ s.t. P(y) + σI ⪰ 0 from
+    y = 0, σ₀ = −λmin(P(x₀)) + β, with one extra row bounding Σ u_b + Σ s_r
+    (P's trace, up to the factor 2 on 2×2 blocks) so that the problem stays
+    bounded on force-closure grasps, whose admissible set is a cone. A small
+    bound keeps the start near the load's scale; problems that are infeasible
+    under it are retried with larger ones (PHASE_ONE_BOUNDS), and a final
+    ``infeasible`` still has to be proven by a Farkas certificate.
+    """
+    from graspcli.forces.lmi.newton import initial_points
+
+    B, n = R.size, R.n
+    Y = np.zeros((B, n))
+    status = np.where(R.consistent, OK, INFEASIBLE)
+    iters = np.zeros(B, dtype=np.int64)
+    lam = lambda_min(R)
+    todo = R.consistent & ~(lam > 0) & (True if todo is None else todo)
+    if not np.any(todo):
+        return Y, status, iters
+    Z0, NL, KL, EL, LL, S0, NR, LR, band = R.D
+    nl, nr = Z0.shape[1], S0.shape[1]
+    e0 = np.zeros((B, nl, 4, 1))
+    e0[:, :, 0, 0] = 1.0
+    NLa = np.concatenate((NL, e0), axis=3)
+    size = 1.0 + np.sum(np.abs(Z0), axis=(1, 2)) + np.sum(np.abs(S0), axis=1)
+    trace_row = -(np.sum(NL[:, :, 0, :], axis=1) + np.sum(NR, axis=1))
+    NRa = np.concatenate((
+        np.concatenate((NR, np.ones((B, nr, 1))), axis=2),
+        np.concatenate((trace_row, np.zeros((B, 1))), axis=1)[:, None, :],
+    ), axis=1)
+    # NLaᵀ J NLa with NLa = [NL, e₀]: KL bordered by J e₀ = e₀
+    KLa = np.empty((B, nl, n + 1, n + 1))
+    KLa[:, :, :n, :n] = KL
+    KLa[:, :, :n, n] = NL[:, :, 0, :]
+    KLa[:, :, n, :n] = NL[:, :, 0, :]
+    KLa[:, :, n, n] = 1.0
+    zeros_e = np.zeros((B, nl, n + 1))
+    for factor in PHASE_ONE_BOUNDS:
+        S0a = np.concatenate((S0, (factor * size - np.sum(Z0[:, :, 0], axis=1) - np.sum(S0, axis=1))[:, None]), axis=1)
+        Da = tuple(np.ascontiguousarray(a, dtype=float) for a in (
+            Z0, NLa, KLa, zeros_e, np.zeros_like(LL), S0a, NRa, np.zeros((B, nr + 1)), np.full((B, nr + 1), np.inf),
+        ))
+        Ya = np.zeros((B, n + 1))
+        Ya[:, n] = np.maximum(-lam, 0.0) + 0.1 * size / max(nl + nr, 1)
+        st = np.zeros(B, dtype=np.int64)
+        it = np.zeros(B, dtype=np.int64)
+        initial_points(Ya, Da, todo, R.nu + 1.0, maxit, st, it)
+        Y[todo] = Ya[todo, :n]
+        status[todo] = st[todo]
+        iters[todo] += it[todo]
+        todo = todo & (st != OK)
+        if not np.any(todo):
+            break
+    return Y, status, iters
+
+
+def squeeze_start(R: Reduced) -> tuple[np.ndarray, np.ndarray]:
+    """A cheap interior point: x₀ + λ·Π a, Π the projection on ker G and a the cone axes.
+
+    Π a is the internal force closest to "every contact pushes along its
+    normal"; on most force-closure grasps it lies strictly inside every cone,
+    and then each 2×2 block admits λ > λ_b (the larger root of
+    q(z₀ + λ z_N) = 0) and each row an interval of λ, all in closed form,
+    vectorised over the batch. Returns (Y (B, n), ok (B,)); problems where
+    it does not apply (ok false) need HTL00's phase I.
+    """
+    Z0, NL, KL, EL, LL, S0, NR, LR, band = R.D
+    yN = np.einsum("bmn,bm->bn", R.V, R.axis)
+    zN = np.einsum("bkan,bn->bka", NL, yN)
+    sN = np.einsum("brn,bn->br", NR, yN)
+    inside = np.all(zN[:, :, 0] > np.linalg.norm(zN[:, :, 1:], axis=2), axis=1)
+    J = np.diag(LORENTZ_J)
+    qa = np.einsum("bka,a,bka->bk", zN, J, zN)
+    qb = np.einsum("bka,a,bka->bk", Z0, J, zN)
+    qc = np.einsum("bka,a,bka->bk", Z0, J, Z0)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        disc = qb * qb - qa * qc
+        # q(λ) = qa λ² + 2 qb λ + qc with qa > 0: inside for λ beyond the larger root, everywhere without one
+        lam_b = np.where(disc < 0, -np.inf, (-qb + np.sqrt(np.maximum(disc, 0.0))) / qa)
+        lo = np.max(np.concatenate((lam_b, np.where(sN > 0, -S0 / sN, -np.inf)), axis=1), axis=1, initial=-np.inf)
+        hi = np.min(np.where(sN < 0, -S0 / sN, np.inf), axis=1, initial=np.inf)
+    scale = np.maximum(np.max(np.abs(Z0), axis=(1, 2), initial=0.0), SQUEEZE_SCALE_FLOOR)
+    ok = inside & np.isfinite(lo) & (lo < hi) & R.consistent
+    lo = np.where(ok, lo, 0.0)
+    hi = np.where(ok, hi, np.inf)
+    step = np.maximum(np.abs(lo), scale)
+    lam = np.where(np.isfinite(hi), np.minimum(lo + step, 0.5 * (lo + hi)), lo + step)
+    Y = np.where(ok[:, None], lam[:, None] * yN, 0.0)
+    return Y, ok
+
+
+def start_points(R: Reduced, method: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(Y, status, phase-I iterations): where each problem's method starts.
+
+    The seeds' methods start at HTL00's initial point; the batched method
+    starts its primal–dual SOCP iterations at y = 0 (x = x₀, infeasible
+    starts are part of that method) and its Newton iterations at
+    :func:`squeeze_start` where that applies, at HTL00's point otherwise.
+    """
+    if method == "batched" and R.programs[0].objective not in LMI_OBJECTIVES:
+        return np.zeros((R.size, R.n)), np.where(R.consistent, 0, 1), np.zeros(R.size, dtype=np.int64)
+    if method == "batched":
+        Y, quick = squeeze_start(R)
+        Y1, status, phase_its = phase_one(R, todo=~quick)
+        Y[~quick] = Y1[~quick]
+        return Y, status, phase_its
+    return phase_one(R)
