@@ -10,18 +10,16 @@ touches it along those diagonals) with the four facet half-spaces, so a
 pyramid program is an ordinary force program on the same contacts with μ
 replaced by √2·μ and four rows ``±ft_j − μ fn ≤ 0`` per contact as linear
 limits: every objective, backend and infeasibility certificate applies
-unchanged. :func:`cone_violation` measures what the answer costs on the exact
+unchanged. :func:`graspcli.contact.blocks.cone_violation` measures what the answer costs on the exact
 cone.
 """
 from __future__ import annotations
 
-import math
-from dataclasses import replace
-
 import numpy as np
 
-from graspcli.contact.models import Contact, ContactModel
-from graspcli.typed import ArrayLike, FloatArray
+from graspcli.contact.blocks import friction_pyramid
+from graspcli.contact.models import Contact
+from graspcli.typed import FloatArray
 from graspcli.wrench.system import WrenchSystem
 
 
@@ -29,7 +27,7 @@ def pyramid_system(system: WrenchSystem) -> tuple[WrenchSystem, FloatArray, Floa
     """(system with μ → √2·μ on point contacts, facet rows A, b = 0, labels) for ``A x ≤ b``.
 
     Frictionless contacts and planar point contacts (whose "pyramid" is the
-    exact 2-D cone) are left as they are.
+    exact 2-D cone) are left as they are (:func:`graspcli.contact.blocks.friction_pyramid`).
 
     Raises
     ------
@@ -40,30 +38,16 @@ def pyramid_system(system: WrenchSystem) -> tuple[WrenchSystem, FloatArray, Floa
     rows: list[FloatArray] = []
     labels: list[str] = []
     for i, (c, o) in enumerate(zip(system.contacts, system.offsets)):
-        if c.model.has_torsion:
-            raise ValueError(f"contact {i}: the friction pyramid is defined for point contacts, not {c.model.value!r}")
-        if c.model is not ContactModel.POINT or c.planar:
-            contacts.append(c)
-            continue
-        contacts.append(replace(c, mu=math.sqrt(2.0) * c.mu, frame=c.frame))
+        try:
+            widened, facets, names = friction_pyramid(c)
+        except ValueError as exc:
+            raise ValueError(f"contact {i}: {exc}") from None
+        contacts.append(widened)
         name = c.name or f"contact{i}"
-        for j, axis in enumerate(("t1", "t2")):
-            for sign in (1.0, -1.0):
-                r = np.zeros(system.m)
-                r[o + j] = sign
-                r[o + c.normal_index] = -c.mu
-                rows.append(r)
-                labels.append(f"{name} {'+' if sign > 0 else '-'}f{axis} <= mu fn")
+        for facet, suffix in zip(facets, names):
+            r = np.zeros(system.m)
+            r[o : o + c.dim] = facet
+            rows.append(r)
+            labels.append(f"{name} {suffix}")
     A = np.array(rows) if rows else np.zeros((0, system.m))
     return system.with_contacts(tuple(contacts)), A, np.zeros(len(rows)), tuple(labels)
-
-
-def cone_violation(contact: Contact, x: ArrayLike) -> float:
-    """How far x_i lies outside the exact cone: max(0, ‖ft‖ − μ fn) [N] (0 when inside)."""
-    x = np.asarray(x, dtype=float)
-    if contact.model is ContactModel.FRICTIONLESS:
-        return max(0.0, -float(x[0]))
-    d = contact.position.size
-    ft = x[: d - 1]
-    fn = float(x[contact.normal_index])
-    return max(0.0, float(np.linalg.norm(ft)) - contact.mu * fn)

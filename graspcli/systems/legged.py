@@ -13,10 +13,11 @@ import numpy as np
 
 from graspcli import REPORT_FORMAT
 from graspcli.closure import force_closure
+from graspcli.contact.blocks import cone_violation
 from graspcli.forces import build_force_program, forces_block, solve
 from graspcli.forces.limits import joint_torque_limits, joint_torques
 from graspcli.forces.program import ForceProgram
-from graspcli.forces.pyramid import cone_violation, pyramid_system
+from graspcli.forces.pyramid import pyramid_system
 from graspcli.forces.solution import ForceSolution
 from graspcli.geometry.support import support_polygon
 from graspcli.spec.legged import Leg, LeggedSpec

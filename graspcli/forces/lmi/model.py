@@ -37,43 +37,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from graspcli.contact.models import Contact, ContactModel
+from graspcli.contact.blocks import LORENTZ_J, lmi_block_size, lorentz_map
 from graspcli.typed import FloatArray, frozen
-
-#: J of the Lorentz form q(z) = zᵀ J z = det P_i.
-LORENTZ_J = np.diag([1.0, -1.0, -1.0, -1.0])
-
-
-def lorentz_map(contact: Contact) -> FloatArray | None:
-    """(4, m_i) map x_i ↦ z_i of a contact's 2×2 block; None for a frictionless (1×1) contact.
-
-    Raises
-    ------
-    ValueError
-        For ``soft-linear`` contacts, whose cone has no LMI block.
-    """
-    m = contact.model
-    if m is ContactModel.FRICTIONLESS:
-        return None
-    if m is ContactModel.SOFT_LINEAR:
-        raise ValueError("the soft-linear cone is polyhedral and has no LMI block; use model 'soft' for LMI objectives")
-    T = np.zeros((4, contact.dim))
-    mu = contact.mu
-    if contact.planar:
-        T[0, 1] = 1.0
-        T[1, 0] = 1.0 / mu
-        return T
-    T[0, 2] = 1.0
-    T[1, 0] = 1.0 / mu
-    T[2, 1] = 1.0 / mu
-    if m is ContactModel.SOFT:
-        T[3, 3] = 1.0 / contact.mu_torsion
-    return T
-
 
 def p_sizes(contacts) -> tuple[int, ...]:
     """Rows of each contact's block of P: 1 (frictionless) or 2."""
-    return tuple(1 if c.model is ContactModel.FRICTIONLESS else 2 for c in contacts)
+    return tuple(lmi_block_size(c) for c in contacts)
 
 
 def block_weight(W: FloatArray) -> FloatArray:

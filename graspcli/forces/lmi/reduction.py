@@ -16,7 +16,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from graspcli.errors import SolverError
-from graspcli.forces.lmi.model import LORENTZ_J, build_lmi_model
+from graspcli.contact.blocks import LORENTZ_J
+from graspcli.forces.lmi.model import build_lmi_model
 from graspcli.forces.lmi.status import INFEASIBLE, OK
 from graspcli.forces.program import LMI_OBJECTIVES, ForceProgram
 from graspcli.tol import CONSISTENCY_RTOL, GFO_MAXIT, QR_RANK_RATIO, RANK_RTOL, SQUEEZE_SCALE_FLOOR

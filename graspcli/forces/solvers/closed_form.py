@@ -29,7 +29,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from graspcli.contact.models import ContactModel
+from graspcli.contact.blocks import is_frictionless
 from graspcli.errors import SolverError
 from graspcli.forces.program import ForceProgram
 from graspcli.forces.solution import ForceSolution
@@ -149,7 +149,7 @@ def closed_form_tensions(
 
 def _check_program(program: ForceProgram) -> None:
     sysm = program.system
-    if any(c.model is not ContactModel.FRICTIONLESS for c in sysm.contacts):
+    if not all(is_frictionless(c) for c in sysm.contacts):
         raise SolverError("method 'closed_form' needs frictionless force sources (cables); this system has friction contacts")
     if program.ineq_A is not None and program.ineq_A.shape[0]:
         raise SolverError("method 'closed_form' takes tension bounds only, not further linear limits")
