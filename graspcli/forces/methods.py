@@ -101,7 +101,7 @@ def lookup(name: str, objective: str, stacked: bool = False) -> Method:
     """
     entry = METHODS.get(name)
     which = "stacked methods" if stacked else "methods"
-    able = f"{which} that solve {objective!r}: {', '.join(methods_for(objective, stacked)) or 'none'}"
+    able = f"{which} available for objective {objective!r}: {', '.join(methods_for(objective, stacked)) or 'none'}"
     if entry is None:
         raise SolverError(f"unknown force method {name!r}; {able}")
     if stacked and not entry.stacked:

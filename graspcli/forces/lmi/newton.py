@@ -14,7 +14,7 @@ import numpy as np
 from numba import njit
 
 from graspcli.forces.lmi.barrier import evaluate, exact_line_search, line_setup, line_workspace, max_step, rescale
-from graspcli.forces.lmi.linalg import chol_solve, problem, safe_cholesky
+from graspcli.forces.lmi.linalg import chol_solve, cholesky, problem, safe_cholesky
 from graspcli.forces.lmi.status import INFEASIBLE, MAXITER, OK, STALLED
 from graspcli.tol import (
     NEWTON_ROUNDING_DECREMENT,
