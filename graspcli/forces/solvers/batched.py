@@ -215,6 +215,311 @@ def _retire_lane(q, code, it, f, gap, dres, Y, status, iters, info, lane, sig, y
         Y[b, i] = sig[q] * yp[i, q]
 
 
+@njit(cache=True, error_model="numpy", fastmath={"contract"}, inline="always")
+def _lanes_residuals(Z0, NL, S0, NR, c, kap, sig, yp, s, z, sr, zr, rx, rz, rzr, pcost, gap, pres, dres, acc):
+    """Residuals of every lane: rx = P y' + c + Gᵀz (G = −N), rz = s − (h + N y'); cost, gap sᵀz, ‖rz‖², ‖rx‖²."""
+    n = yp.shape[0]
+    nl = s.shape[0]
+    nr = sr.shape[0]
+    W = acc.shape[0]
+    for q in range(W):
+        pcost[q] = 0.0
+        gap[q] = 0.0
+        pres[q] = 0.0
+        dres[q] = 0.0
+    for i in range(n):
+        for q in range(W):
+            rx[i, q] = c[i, q] + kap[q] * yp[i, q]
+            pcost[q] += c[i, q] * yp[i, q] + 0.5 * kap[q] * yp[i, q] * yp[i, q]
+    for k in range(nl):
+        for a in range(4):
+            for q in range(W):
+                acc[q] = Z0[k, a, q] / sig[q]
+            for i in range(n):
+                for q in range(W):
+                    acc[q] += NL[k, a, i, q] * yp[i, q]
+            for q in range(W):
+                rz[k, a, q] = s[k, a, q] - acc[q]
+                gap[q] += s[k, a, q] * z[k, a, q]
+                pres[q] += rz[k, a, q] * rz[k, a, q]
+            for i in range(n):
+                for q in range(W):
+                    rx[i, q] -= NL[k, a, i, q] * z[k, a, q]
+    for r in range(nr):
+        for q in range(W):
+            acc[q] = S0[r, q] / sig[q]
+        for i in range(n):
+            for q in range(W):
+                acc[q] += NR[r, i, q] * yp[i, q]
+                rx[i, q] -= NR[r, i, q] * zr[r, q]
+        for q in range(W):
+            rzr[r, q] = sr[r, q] - acc[q]
+            gap[q] += sr[r, q] * zr[r, q]
+            pres[q] += rzr[r, q] * rzr[r, q]
+    for i in range(n):
+        for q in range(W):
+            dres[q] += rx[i, q] * rx[i, q]
+
+
+@njit(cache=True, error_model="numpy", fastmath={"contract"}, inline="always")
+def _lanes_kkt(NL, NR, kap, yp, s, z, sr, zr, wbar, beta, lam, wr, lamr, M, H, Hraw, hmax, acc):
+    """Nesterov–Todd scaling (W, λ = W z) of every lane and its reduced KKT matrix H = P + Gᵀ W⁻² G.
+
+    Hraw keeps H; H itself gets the static regularisation REGULARIZATION·max diag H.
+    """
+    n = yp.shape[0]
+    nl = s.shape[0]
+    nr = sr.shape[0]
+    W = acc.shape[0]
+    for i in range(n):
+        for j in range(n):
+            for q in range(W):
+                H[i, j, q] = 0.0
+        for q in range(W):
+            H[i, i, q] = kap[q]
+    for k in range(nl):
+        for q in range(W):
+            sn = math.sqrt(s[k, 0, q] ** 2 - s[k, 1, q] ** 2 - s[k, 2, q] ** 2 - s[k, 3, q] ** 2)
+            zn = math.sqrt(z[k, 0, q] ** 2 - z[k, 1, q] ** 2 - z[k, 2, q] ** 2 - z[k, 3, q] ** 2)
+            dot = (s[k, 0, q] * z[k, 0, q] + s[k, 1, q] * z[k, 1, q] + s[k, 2, q] * z[k, 2, q]
+                   + s[k, 3, q] * z[k, 3, q]) / (sn * zn)
+            gam = math.sqrt(0.5 * (1.0 + dot))
+            w0 = (s[k, 0, q] / sn + z[k, 0, q] / zn) / (2.0 * gam)
+            kk = 1.0 / math.sqrt(2.0 * (w0 + 1.0))
+            wbar[k, 0, q] = (w0 + 1.0) * kk
+            wbar[k, 1, q] = (s[k, 1, q] / sn - z[k, 1, q] / zn) / (2.0 * gam) * kk
+            wbar[k, 2, q] = (s[k, 2, q] / sn - z[k, 2, q] / zn) / (2.0 * gam) * kk
+            wbar[k, 3, q] = (s[k, 3, q] / sn - z[k, 3, q] / zn) / (2.0 * gam) * kk
+            beta[k, q] = math.sqrt(sn / zn)
+        _lanes_w(wbar[k], beta[k], z[k], lam[k])
+        # the block's NLᵀ W⁻² NL = MᵀM with M = W⁻¹ NL: positive semidefinite by construction
+        for i in range(n):
+            for q in range(W):
+                tq = 2.0 * (wbar[k, 0, q] * NL[k, 0, i, q] - wbar[k, 1, q] * NL[k, 1, i, q]
+                            - wbar[k, 2, q] * NL[k, 2, i, q] - wbar[k, 3, q] * NL[k, 3, i, q])
+                ib = 1.0 / beta[k, q]
+                M[0, i, q] = (tq * wbar[k, 0, q] - NL[k, 0, i, q]) * ib
+                M[1, i, q] = (NL[k, 1, i, q] - tq * wbar[k, 1, q]) * ib
+                M[2, i, q] = (NL[k, 2, i, q] - tq * wbar[k, 2, q]) * ib
+                M[3, i, q] = (NL[k, 3, i, q] - tq * wbar[k, 3, q]) * ib
+        for i in range(n):
+            for j in range(i, n):
+                for q in range(W):
+                    H[i, j, q] += (M[0, i, q] * M[0, j, q] + M[1, i, q] * M[1, j, q]
+                                   + M[2, i, q] * M[2, j, q] + M[3, i, q] * M[3, j, q])
+    for r in range(nr):
+        for q in range(W):
+            wr[r, q] = math.sqrt(sr[r, q] / zr[r, q])
+            lamr[r, q] = math.sqrt(sr[r, q] * zr[r, q])
+            acc[q] = zr[r, q] / sr[r, q]
+        for i in range(n):
+            for j in range(i, n):
+                for q in range(W):
+                    H[i, j, q] += acc[q] * NR[r, i, q] * NR[r, j, q]
+    for q in range(W):
+        hmax[q] = 0.0
+    for i in range(n):
+        for q in range(W):
+            hmax[q] = max(hmax[q], H[i, i, q])
+        for j in range(i):
+            for q in range(W):
+                H[i, j, q] = H[j, i, q]
+    for i in range(n):
+        for j in range(n):
+            for q in range(W):
+                Hraw[i, j, q] = H[i, j, q]
+        for q in range(W):
+            H[i, i, q] += REGULARIZATION * hmax[q]  # static regularisation, as clarabel's
+
+
+@njit(cache=True, error_model="numpy", fastmath={"contract"}, inline="always")
+def _lanes_cholesky(H, L, factored, acc):
+    """Lane-wise Cholesky H = L Lᵀ; a failed pivot is replaced by 1 (factored[q] false) to keep the lane finite."""
+    n = H.shape[0]
+    W = acc.shape[0]
+    for q in range(W):
+        factored[q] = True
+    for j in range(n):
+        for q in range(W):
+            acc[q] = H[j, j, q]
+        for kq in range(j):
+            for q in range(W):
+                acc[q] -= L[j, kq, q] * L[j, kq, q]
+        for q in range(W):
+            if not acc[q] > 1e-300:
+                factored[q] = False
+                acc[q] = 1.0
+            L[j, j, q] = math.sqrt(acc[q])
+        for i in range(j + 1, n):
+            for q in range(W):
+                acc[q] = H[i, j, q]
+            for kq in range(j):
+                for q in range(W):
+                    acc[q] -= L[i, kq, q] * L[j, kq, q]
+            for q in range(W):
+                L[i, j, q] = acc[q] / L[j, j, q]
+
+
+@njit(cache=True, error_model="numpy", fastmath={"contract"}, inline="always")
+def _lanes_direction(phase, NL, NR, rx, rz, rzr, yp, s, z, sr, zr, scaling, L, Hraw, refine, sigma, mu, work):
+    """One Mehrotra phase of every lane: the affine predictor (phase 0, which also sets σ) or the corrector.
+
+    Solves the reduced KKT system for (Δy, Δz, Δs) with iterative refinement
+    and leaves in ``ap`` the largest step that keeps s and z in their cones.
+    ``scaling`` is (wbar, beta, lam, wr, lamr) of :func:`_lanes_kkt`; ``work``
+    the direction arrays (a call takes at most 30 arguments to stay inlinable).
+    """
+    wbar, beta, lam, wr, lamr = scaling
+    t, tr, rhs, dy, res, ddy, ds, dz, dsr, dzr, dsa, dza, dsra, dzra, u, v, dd, ap, ap2, acc = work
+    n = yp.shape[0]
+    nl = s.shape[0]
+    nr = sr.shape[0]
+    W = acc.shape[0]
+    # right-hand side d_s of λ ∘ (W Δz + W⁻¹ Δs) = d_s; then t = rz + W(λ⧵d_s)
+    for k in range(nl):
+        if phase == 0:
+            # d_s = −λ∘λ, so W(λ⧵d_s) = −W λ = −s
+            for a in range(4):
+                for q in range(W):
+                    t[k, a, q] = rz[k, a, q] - s[k, a, q]
+        else:
+            _lanes_winv(wbar[k], beta[k], dsa[k], u)  # W⁻¹Δs_aff
+            _lanes_w(wbar[k], beta[k], dza[k], v)  # W Δz_aff
+            for q in range(W):
+                l0 = lam[k, 0, q]
+                l1 = lam[k, 1, q]
+                l2 = lam[k, 2, q]
+                l3 = lam[k, 3, q]
+                d0 = (-(l0 * l0 + l1 * l1 + l2 * l2 + l3 * l3)
+                      - (u[0, q] * v[0, q] + u[1, q] * v[1, q] + u[2, q] * v[2, q] + u[3, q] * v[3, q])
+                      + sigma[q] * mu[q])
+                d1 = -2.0 * l0 * l1 - (u[0, q] * v[1, q] + v[0, q] * u[1, q])
+                d2 = -2.0 * l0 * l2 - (u[0, q] * v[2, q] + v[0, q] * u[2, q])
+                d3 = -2.0 * l0 * l3 - (u[0, q] * v[3, q] + v[0, q] * u[3, q])
+                # λ⧵d: the x with λ ∘ x = d (x∘y = (xᵀy, x0 y1 + y0 x1))
+                x0 = (l0 * d0 - l1 * d1 - l2 * d2 - l3 * d3) / (l0 * l0 - l1 * l1 - l2 * l2 - l3 * l3)
+                dd[0, q] = x0
+                dd[1, q] = (d1 - x0 * l1) / l0
+                dd[2, q] = (d2 - x0 * l2) / l0
+                dd[3, q] = (d3 - x0 * l3) / l0
+            _lanes_w(wbar[k], beta[k], dd, u)
+            for a in range(4):
+                for q in range(W):
+                    t[k, a, q] = rz[k, a, q] + u[a, q]
+    for r in range(nr):
+        for q in range(W):
+            if phase == 0:
+                tr[r, q] = rzr[r, q] - sr[r, q]
+            else:
+                d0 = -lamr[r, q] * lamr[r, q] - (dsra[r, q] / wr[r, q]) * (dzra[r, q] * wr[r, q]) + sigma[q] * mu[q]
+                tr[r, q] = rzr[r, q] + wr[r, q] * d0 / lamr[r, q]
+    # Δy = H⁻¹(−rx − Gᵀ W⁻² t); with G = −N: −Gᵀ W⁻² t = Nᵀ W⁻² t
+    for i in range(n):
+        for q in range(W):
+            rhs[i, q] = -rx[i, q]
+    for k in range(nl):
+        _lanes_winv(wbar[k], beta[k], t[k], u)
+        _lanes_winv(wbar[k], beta[k], u, dz[k])  # W⁻² t
+        for i in range(n):
+            for q in range(W):
+                rhs[i, q] += (NL[k, 0, i, q] * dz[k, 0, q] + NL[k, 1, i, q] * dz[k, 1, q]
+                              + NL[k, 2, i, q] * dz[k, 2, q] + NL[k, 3, i, q] * dz[k, 3, q])
+    for r in range(nr):
+        for q in range(W):
+            dzr[r, q] = tr[r, q] * zr[r, q] / sr[r, q]
+        for i in range(n):
+            for q in range(W):
+                rhs[i, q] += NR[r, i, q] * dzr[r, q]
+    _lanes_chol_solve(L, rhs, dy, acc)
+    for _ in range(REFINEMENT_STEPS):  # iterative refinement, once H is ill-conditioned
+        for i in range(n):
+            for q in range(W):
+                res[i, q] = rhs[i, q]
+            for j in range(n):
+                for q in range(W):
+                    res[i, q] -= Hraw[i, j, q] * dy[j, q]
+        _lanes_chol_solve(L, res, ddy, acc)
+        for i in range(n):
+            for q in range(W):
+                if refine[q] != 0.0:
+                    dy[i, q] += ddy[i, q]
+    # Δz = W⁻²(G Δy + t) = W⁻²(t − N Δy); Δs from the linear equation, Δs = N Δy − rz,
+    # which keeps the primal residual exactly (1 − α)·rz (W² Δz loses digits near the optimum)
+    for k in range(nl):
+        for a in range(4):
+            for q in range(W):
+                acc[q] = 0.0
+            for i in range(n):
+                for q in range(W):
+                    acc[q] += NL[k, a, i, q] * dy[i, q]
+            for q in range(W):
+                v[a, q] = -acc[q]
+                ds[k, a, q] = acc[q] - rz[k, a, q]
+        _lanes_winv(wbar[k], beta[k], v, u)
+        _lanes_winv(wbar[k], beta[k], u, v)
+        for a in range(4):
+            for q in range(W):
+                dz[k, a, q] += v[a, q]
+    for r in range(nr):
+        for q in range(W):
+            acc[q] = 0.0
+        for i in range(n):
+            for q in range(W):
+                acc[q] += NR[r, i, q] * dy[i, q]
+        for q in range(W):
+            dzr[r, q] += -acc[q] * zr[r, q] / sr[r, q]
+            dsr[r, q] = acc[q] - rzr[r, q]
+    _lanes_max_step(s, ds, sr, dsr, ap)
+    _lanes_max_step(z, dz, zr, dzr, ap2)
+    for q in range(W):
+        ap[q] = min(ap[q], ap2[q])
+    if phase == 0:
+        for q in range(W):
+            a_aff = min(1.0, ap[q])
+            sigma[q] = (1.0 - a_aff) ** 3
+        for k in range(nl):
+            for a in range(4):
+                for q in range(W):
+                    dsa[k, a, q] = ds[k, a, q]
+                    dza[k, a, q] = dz[k, a, q]
+        for r in range(nr):
+            for q in range(W):
+                dsra[r, q] = dsr[r, q]
+                dzra[r, q] = dzr[r, q]
+
+
+@njit(cache=True, error_model="numpy", fastmath={"contract"}, inline="always")
+def _lanes_take_step(active, fresh, singular, ap, lit, step, dy, ds, dz, dsr, dzr, yp, s, z, sr, zr):
+    """Move every stepping lane by min(1, STEP_FRACTION·α) along its direction; the others are left exactly as they are."""
+    n = yp.shape[0]
+    nl = s.shape[0]
+    nr = sr.shape[0]
+    W = ap.shape[0]
+    for q in range(W):
+        if active[q] and not fresh[q] and not singular[q]:
+            step[q] = min(1.0, STEP_FRACTION * ap[q])
+            lit[q] += 1
+        else:
+            step[q] = 0.0
+    # a lane that takes no step is left exactly as it is: its direction may be
+    # inf or nan (computed from a finished problem's residuals), and 0·nan is nan
+    for i in range(n):
+        for q in range(W):
+            if step[q] != 0.0:
+                yp[i, q] += step[q] * dy[i, q]
+    for k in range(nl):
+        for a in range(4):
+            for q in range(W):
+                if step[q] != 0.0:
+                    s[k, a, q] += step[q] * ds[k, a, q]
+                    z[k, a, q] += step[q] * dz[k, a, q]
+    for r in range(nr):
+        for q in range(W):
+            if step[q] != 0.0:
+                sr[r, q] += step[q] * dsr[r, q]
+                zr[r, q] += step[q] * dzr[r, q]
+
+
 @njit(cache=True, error_model="numpy", fastmath={"contract"})
 def pd_socp_lanes(Y, DS, C, kappa, CONST, rtol, maxit, todo, status, iters, info, width, ZD):
     """Primal–dual IPM for min c·y + κ/2‖y‖² s.t. Z0 + NL y ∈ L, S0 + NR y ≥ 0, for every b with todo[b].
@@ -319,44 +624,7 @@ def pd_socp_lanes(Y, DS, C, kappa, CONST, rtol, maxit, todo, status, iters, info
     dbest[:] = math.inf
     singular[:] = False
     while True:
-        # residuals: rx = P y' + c + Gᵀz with G = −N; rz = s + G y' − h = s − (h + N y')
-        for q in range(W):
-            pcost[q] = 0.0
-            gap[q] = 0.0
-            pres[q] = 0.0
-            dres[q] = 0.0
-        for i in range(n):
-            for q in range(W):
-                rx[i, q] = c[i, q] + kap[q] * yp[i, q]
-                pcost[q] += c[i, q] * yp[i, q] + 0.5 * kap[q] * yp[i, q] * yp[i, q]
-        for k in range(nl):
-            for a in range(4):
-                for q in range(W):
-                    acc[q] = Z0[k, a, q] / sig[q]
-                for i in range(n):
-                    for q in range(W):
-                        acc[q] += NL[k, a, i, q] * yp[i, q]
-                for q in range(W):
-                    rz[k, a, q] = s[k, a, q] - acc[q]
-                    gap[q] += s[k, a, q] * z[k, a, q]
-                    pres[q] += rz[k, a, q] * rz[k, a, q]
-                for i in range(n):
-                    for q in range(W):
-                        rx[i, q] -= NL[k, a, i, q] * z[k, a, q]
-        for r in range(nr):
-            for q in range(W):
-                acc[q] = S0[r, q] / sig[q]
-            for i in range(n):
-                for q in range(W):
-                    acc[q] += NR[r, i, q] * yp[i, q]
-                    rx[i, q] -= NR[r, i, q] * zr[r, q]
-            for q in range(W):
-                rzr[r, q] = sr[r, q] - acc[q]
-                gap[q] += sr[r, q] * zr[r, q]
-                pres[q] += rzr[r, q] * rzr[r, q]
-        for i in range(n):
-            for q in range(W):
-                dres[q] += rx[i, q] * rx[i, q]
+        _lanes_residuals(Z0, NL, S0, NR, c, kap, sig, yp, s, z, sr, zr, rx, rz, rzr, pcost, gap, pres, dres, acc)
         left = 0
         for q in range(W):
             fresh[q] = False
@@ -403,228 +671,17 @@ def pd_socp_lanes(Y, DS, C, kappa, CONST, rtol, maxit, todo, status, iters, info
                 left += 1
         if left == 0:
             break
-        # Nesterov–Todd scaling and the reduced KKT matrix H = P + Gᵀ W⁻² G
-        for i in range(n):
-            for j in range(n):
-                for q in range(W):
-                    H[i, j, q] = 0.0
-            for q in range(W):
-                H[i, i, q] = kap[q]
-        for k in range(nl):
-            for q in range(W):
-                sn = math.sqrt(s[k, 0, q] ** 2 - s[k, 1, q] ** 2 - s[k, 2, q] ** 2 - s[k, 3, q] ** 2)
-                zn = math.sqrt(z[k, 0, q] ** 2 - z[k, 1, q] ** 2 - z[k, 2, q] ** 2 - z[k, 3, q] ** 2)
-                dot = (s[k, 0, q] * z[k, 0, q] + s[k, 1, q] * z[k, 1, q] + s[k, 2, q] * z[k, 2, q]
-                       + s[k, 3, q] * z[k, 3, q]) / (sn * zn)
-                gam = math.sqrt(0.5 * (1.0 + dot))
-                w0 = (s[k, 0, q] / sn + z[k, 0, q] / zn) / (2.0 * gam)
-                kk = 1.0 / math.sqrt(2.0 * (w0 + 1.0))
-                wbar[k, 0, q] = (w0 + 1.0) * kk
-                wbar[k, 1, q] = (s[k, 1, q] / sn - z[k, 1, q] / zn) / (2.0 * gam) * kk
-                wbar[k, 2, q] = (s[k, 2, q] / sn - z[k, 2, q] / zn) / (2.0 * gam) * kk
-                wbar[k, 3, q] = (s[k, 3, q] / sn - z[k, 3, q] / zn) / (2.0 * gam) * kk
-                beta[k, q] = math.sqrt(sn / zn)
-            _lanes_w(wbar[k], beta[k], z[k], lam[k])
-            # the block's NLᵀ W⁻² NL = MᵀM with M = W⁻¹ NL: positive semidefinite by construction
-            for i in range(n):
-                for q in range(W):
-                    tq = 2.0 * (wbar[k, 0, q] * NL[k, 0, i, q] - wbar[k, 1, q] * NL[k, 1, i, q]
-                                - wbar[k, 2, q] * NL[k, 2, i, q] - wbar[k, 3, q] * NL[k, 3, i, q])
-                    ib = 1.0 / beta[k, q]
-                    M[0, i, q] = (tq * wbar[k, 0, q] - NL[k, 0, i, q]) * ib
-                    M[1, i, q] = (NL[k, 1, i, q] - tq * wbar[k, 1, q]) * ib
-                    M[2, i, q] = (NL[k, 2, i, q] - tq * wbar[k, 2, q]) * ib
-                    M[3, i, q] = (NL[k, 3, i, q] - tq * wbar[k, 3, q]) * ib
-            for i in range(n):
-                for j in range(i, n):
-                    for q in range(W):
-                        H[i, j, q] += (M[0, i, q] * M[0, j, q] + M[1, i, q] * M[1, j, q]
-                                       + M[2, i, q] * M[2, j, q] + M[3, i, q] * M[3, j, q])
-        for r in range(nr):
-            for q in range(W):
-                wr[r, q] = math.sqrt(sr[r, q] / zr[r, q])
-                lamr[r, q] = math.sqrt(sr[r, q] * zr[r, q])
-                acc[q] = zr[r, q] / sr[r, q]
-            for i in range(n):
-                for j in range(i, n):
-                    for q in range(W):
-                        H[i, j, q] += acc[q] * NR[r, i, q] * NR[r, j, q]
-        for q in range(W):
-            hmax[q] = 0.0
-        for i in range(n):
-            for q in range(W):
-                hmax[q] = max(hmax[q], H[i, i, q])
-            for j in range(i):
-                for q in range(W):
-                    H[i, j, q] = H[j, i, q]
-        for i in range(n):
-            for j in range(n):
-                for q in range(W):
-                    Hraw[i, j, q] = H[i, j, q]
-            for q in range(W):
-                H[i, i, q] += REGULARIZATION * hmax[q]  # static regularisation, as clarabel's
-        # lane-wise Cholesky H = L Lᵀ; a failed pivot is replaced by 1 to keep the lane finite
-        for q in range(W):
-            factored[q] = True
-        for j in range(n):
-            for q in range(W):
-                acc[q] = H[j, j, q]
-            for kq in range(j):
-                for q in range(W):
-                    acc[q] -= L[j, kq, q] * L[j, kq, q]
-            for q in range(W):
-                if not acc[q] > 1e-300:
-                    factored[q] = False
-                    acc[q] = 1.0
-                L[j, j, q] = math.sqrt(acc[q])
-            for i in range(j + 1, n):
-                for q in range(W):
-                    acc[q] = H[i, j, q]
-                for kq in range(j):
-                    for q in range(W):
-                        acc[q] -= L[i, kq, q] * L[j, kq, q]
-                for q in range(W):
-                    L[i, j, q] = acc[q] / L[j, j, q]
+        _lanes_kkt(NL, NR, kap, yp, s, z, sr, zr, wbar, beta, lam, wr, lamr, M, H, Hraw, hmax, acc)
+        _lanes_cholesky(H, L, factored, acc)
         for q in range(W):
             if active[q] and not fresh[q] and not factored[q]:
                 singular[q] = True  # retired at the next pass, its state unchanged by this one
             mu[q] = gap[q] / deg
             sigma[q] = 0.0
         for phase in range(2):
-            # right-hand side d_s of λ ∘ (W Δz + W⁻¹ Δs) = d_s; then t = rz + W(λ⧵d_s)
-            for k in range(nl):
-                if phase == 0:
-                    # d_s = −λ∘λ, so W(λ⧵d_s) = −W λ = −s
-                    for a in range(4):
-                        for q in range(W):
-                            t[k, a, q] = rz[k, a, q] - s[k, a, q]
-                else:
-                    _lanes_winv(wbar[k], beta[k], dsa[k], u)  # W⁻¹Δs_aff
-                    _lanes_w(wbar[k], beta[k], dza[k], v)  # W Δz_aff
-                    for q in range(W):
-                        l0 = lam[k, 0, q]
-                        l1 = lam[k, 1, q]
-                        l2 = lam[k, 2, q]
-                        l3 = lam[k, 3, q]
-                        d0 = (-(l0 * l0 + l1 * l1 + l2 * l2 + l3 * l3)
-                              - (u[0, q] * v[0, q] + u[1, q] * v[1, q] + u[2, q] * v[2, q] + u[3, q] * v[3, q])
-                              + sigma[q] * mu[q])
-                        d1 = -2.0 * l0 * l1 - (u[0, q] * v[1, q] + v[0, q] * u[1, q])
-                        d2 = -2.0 * l0 * l2 - (u[0, q] * v[2, q] + v[0, q] * u[2, q])
-                        d3 = -2.0 * l0 * l3 - (u[0, q] * v[3, q] + v[0, q] * u[3, q])
-                        # λ⧵d: the x with λ ∘ x = d (x∘y = (xᵀy, x0 y1 + y0 x1))
-                        x0 = (l0 * d0 - l1 * d1 - l2 * d2 - l3 * d3) / (l0 * l0 - l1 * l1 - l2 * l2 - l3 * l3)
-                        dd[0, q] = x0
-                        dd[1, q] = (d1 - x0 * l1) / l0
-                        dd[2, q] = (d2 - x0 * l2) / l0
-                        dd[3, q] = (d3 - x0 * l3) / l0
-                    _lanes_w(wbar[k], beta[k], dd, u)
-                    for a in range(4):
-                        for q in range(W):
-                            t[k, a, q] = rz[k, a, q] + u[a, q]
-            for r in range(nr):
-                for q in range(W):
-                    if phase == 0:
-                        tr[r, q] = rzr[r, q] - sr[r, q]
-                    else:
-                        d0 = -lamr[r, q] * lamr[r, q] - (dsra[r, q] / wr[r, q]) * (dzra[r, q] * wr[r, q]) + sigma[q] * mu[q]
-                        tr[r, q] = rzr[r, q] + wr[r, q] * d0 / lamr[r, q]
-            # Δy = H⁻¹(−rx − Gᵀ W⁻² t); with G = −N: −Gᵀ W⁻² t = Nᵀ W⁻² t
-            for i in range(n):
-                for q in range(W):
-                    rhs[i, q] = -rx[i, q]
-            for k in range(nl):
-                _lanes_winv(wbar[k], beta[k], t[k], u)
-                _lanes_winv(wbar[k], beta[k], u, dz[k])  # W⁻² t
-                for i in range(n):
-                    for q in range(W):
-                        rhs[i, q] += (NL[k, 0, i, q] * dz[k, 0, q] + NL[k, 1, i, q] * dz[k, 1, q]
-                                      + NL[k, 2, i, q] * dz[k, 2, q] + NL[k, 3, i, q] * dz[k, 3, q])
-            for r in range(nr):
-                for q in range(W):
-                    dzr[r, q] = tr[r, q] * zr[r, q] / sr[r, q]
-                for i in range(n):
-                    for q in range(W):
-                        rhs[i, q] += NR[r, i, q] * dzr[r, q]
-            _lanes_chol_solve(L, rhs, dy, acc)
-            for _ in range(REFINEMENT_STEPS):  # iterative refinement, once H is ill-conditioned
-                for i in range(n):
-                    for q in range(W):
-                        res[i, q] = rhs[i, q]
-                    for j in range(n):
-                        for q in range(W):
-                            res[i, q] -= Hraw[i, j, q] * dy[j, q]
-                _lanes_chol_solve(L, res, ddy, acc)
-                for i in range(n):
-                    for q in range(W):
-                        if refine[q] != 0.0:
-                            dy[i, q] += ddy[i, q]
-            # Δz = W⁻²(G Δy + t) = W⁻²(t − N Δy); Δs from the linear equation, Δs = N Δy − rz,
-            # which keeps the primal residual exactly (1 − α)·rz (W² Δz loses digits near the optimum)
-            for k in range(nl):
-                for a in range(4):
-                    for q in range(W):
-                        acc[q] = 0.0
-                    for i in range(n):
-                        for q in range(W):
-                            acc[q] += NL[k, a, i, q] * dy[i, q]
-                    for q in range(W):
-                        v[a, q] = -acc[q]
-                        ds[k, a, q] = acc[q] - rz[k, a, q]
-                _lanes_winv(wbar[k], beta[k], v, u)
-                _lanes_winv(wbar[k], beta[k], u, v)
-                for a in range(4):
-                    for q in range(W):
-                        dz[k, a, q] += v[a, q]
-            for r in range(nr):
-                for q in range(W):
-                    acc[q] = 0.0
-                for i in range(n):
-                    for q in range(W):
-                        acc[q] += NR[r, i, q] * dy[i, q]
-                for q in range(W):
-                    dzr[r, q] += -acc[q] * zr[r, q] / sr[r, q]
-                    dsr[r, q] = acc[q] - rzr[r, q]
-            _lanes_max_step(s, ds, sr, dsr, ap)
-            _lanes_max_step(z, dz, zr, dzr, ap2)
-            for q in range(W):
-                ap[q] = min(ap[q], ap2[q])
-            if phase == 0:
-                for q in range(W):
-                    a_aff = min(1.0, ap[q])
-                    sigma[q] = (1.0 - a_aff) ** 3
-                for k in range(nl):
-                    for a in range(4):
-                        for q in range(W):
-                            dsa[k, a, q] = ds[k, a, q]
-                            dza[k, a, q] = dz[k, a, q]
-                for r in range(nr):
-                    for q in range(W):
-                        dsra[r, q] = dsr[r, q]
-                        dzra[r, q] = dzr[r, q]
-        for q in range(W):
-            if active[q] and not fresh[q] and not singular[q]:
-                step[q] = min(1.0, STEP_FRACTION * ap[q])
-                lit[q] += 1
-            else:
-                step[q] = 0.0
-        # a lane that takes no step is left exactly as it is: its direction may be
-        # inf or nan (computed from a finished problem's residuals), and 0·nan is nan
-        for i in range(n):
-            for q in range(W):
-                if step[q] != 0.0:
-                    yp[i, q] += step[q] * dy[i, q]
-        for k in range(nl):
-            for a in range(4):
-                for q in range(W):
-                    if step[q] != 0.0:
-                        s[k, a, q] += step[q] * ds[k, a, q]
-                        z[k, a, q] += step[q] * dz[k, a, q]
-        for r in range(nr):
-            for q in range(W):
-                if step[q] != 0.0:
-                    sr[r, q] += step[q] * dsr[r, q]
-                    zr[r, q] += step[q] * dzr[r, q]
+            _lanes_direction(phase, NL, NR, rx, rz, rzr, yp, s, z, sr, zr, (wbar, beta, lam, wr, lamr), L, Hraw, refine,
+                             sigma, mu, (t, tr, rhs, dy, res, ddy, ds, dz, dsr, dzr, dsa, dza, dsra, dzra, u, v, dd, ap, ap2, acc))
+        _lanes_take_step(active, fresh, singular, ap, lit, step, dy, ds, dz, dsr, dzr, yp, s, z, sr, zr)
 
 
 def dual_size(R) -> int:
