@@ -200,15 +200,15 @@ def warm_up() -> None:
     """Import, in a fresh worker, what the pipeline otherwise loads on a worker's first unit.
 
     Run as the process pool's initializer, so that workers load it while the
-    parent is still reading the batch. Importing this module already imports
-    the whole pipeline (spec, systems, the numerical core); what is left is
-    loaded lazily where it is used because it costs start-up time: the
+    parent is still reading the batch: the systems and the numerical core
+    (which the pipeline loads on its first run, for start-up time), the
     default force backend (chosen by name from the method table) and SciPy's
     hull code.
     """
     import scipy.spatial  # noqa: F401
 
-    import graspcli.forces.solvers.clarabel_  # noqa: F401
+    import graspcli.forces.solvers.exact_cone  # noqa: F401
+    import graspcli.systems.dispatch  # noqa: F401 - the systems and the core, which the parent loads lazily
 
 
 def _executor(options: RunOptions, client=None, units: int = 2):

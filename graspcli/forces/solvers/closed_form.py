@@ -29,10 +29,11 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from graspcli.contact.models import ContactModel
+from graspcli.contact.blocks import is_frictionless
 from graspcli.errors import SolverError
 from graspcli.forces.program import ForceProgram
 from graspcli.forces.solution import ForceSolution
+from graspcli.forces.solvers import exact_cone
 from graspcli.tol import BALANCE_RTOL, CONE_FEAS_TOL, FORCE_ABS_FLOOR, RANK_RTOL
 from graspcli.typed import ArrayLike, FloatArray, frozen
 
@@ -148,7 +149,7 @@ def closed_form_tensions(
 
 def _check_program(program: ForceProgram) -> None:
     sysm = program.system
-    if any(c.model is not ContactModel.FRICTIONLESS for c in sysm.contacts):
+    if not all(is_frictionless(c) for c in sysm.contacts):
         raise SolverError("method 'closed_form' needs frictionless force sources (cables); this system has friction contacts")
     if program.ineq_A is not None and program.ineq_A.shape[0]:
         raise SolverError("method 'closed_form' takes tension bounds only, not further linear limits")
@@ -167,9 +168,7 @@ def solve(program: ForceProgram) -> ForceSolution:
         return ForceSolution(program.objective, METHOD, "optimal", value=program.value(x), x=x,
                              residual=sysm.residual(x), extra=extra)
     # The closed form is incomplete: let the exact program say whether bounded tensions exist.
-    from graspcli.forces.solvers import solve as solve_by_name
-
-    exact = solve_by_name(replace(program, objective="min_normal_sum"), "clarabel")
+    exact = exact_cone.solve(replace(program, objective="min_normal_sum"))
     why = f"improved closed form failed after {cf.passes} passes: {cf.message}"
     if exact.status == "optimal":
         return ForceSolution(

@@ -1,0 +1,706 @@
+"""``batched``: many force programs of one shape solved by one compiled kernel.
+
+``min_normal_sum`` and ``min_norm`` are second-order-cone programs on the LMI
+blocks. In the reduced coordinates y (x = x₀ + V y) they read
+
+.. math:: \\min_y\\; c·y + \\tfrac{κ}{2}\\lVert y\\rVert^2 \\quad\\text{s.t.}\\quad
+          s = h - G y \\in K = L^{n_l} \\times \\mathbb{R}_+^{n_r},\\qquad h = (Z_0, S_0),\\; G = -(N_L, N_R)
+
+and are solved by a primal–dual interior-point method with Nesterov–Todd
+scaling and Mehrotra's predictor–corrector, in the form of CVXOPT's coneqp
+(Vandenberghe 2010, "The CVXOPT linear and quadratic cone program solvers"):
+an infeasible start (no phase I), one n×n Cholesky factorisation and two
+solves per iteration, 8–15 iterations. It stops when the primal and dual
+residuals are below GFO_TOL relative and the duality gap sᵀz is below
+GFO_GAP_RTOL·|f|: a certified relative accuracy of the optimum. The 2×2
+blocks are Lorentz cones padded to 4 coordinates; a padded coordinate stays
+exactly 0 in s, z and every step. The kernel runs LANES problems side by
+side, the problem index being the innermost (contiguous) axis of every
+array, so that the compiler turns each loop into SIMD instructions; a lane
+that finishes takes the next problem at once (benchmarks/gfo.py measures the
+throughput against one problem per call).
+
+``analytic_center`` and ``barrier`` are solved by Newton's method with an
+exact line search, from the closed-form :func:`graspcli.forces.lmi.reduction.squeeze_start`
+where it applies (HTL00's phase I otherwise).
+
+The stacked driver :func:`graspcli.forces.stacked.solve_batch` runs it;
+a single program is a stack of one.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from graspcli.forces.lmi.lane_qr import LANES as LANES_QR
+from graspcli.forces.lmi.status import MAXITER, OK, STALLED
+from graspcli.forces.program import LMI_OBJECTIVES
+from graspcli.forces.solvers import newton
+from graspcli.tol import (
+    DUAL_STALL_FACTOR,
+    DUAL_STALL_ITERATIONS,
+    DUAL_TOL,
+    GFO_GAP_RTOL,
+    GFO_MAXIT,
+    GFO_TOL_K,
+    REFINE_BELOW,
+    REGULARIZATION,
+    SOCP_START_SHIFT_TOL,
+)
+
+METHOD = "batched"
+
+#: Fraction of the step to the cone boundary taken by the primal–dual method.
+STEP_FRACTION = 0.99
+
+
+#: Iterative-refinement steps per solve of the reduced KKT system, once the
+#: gap is below REFINE_BELOW. Near the optimum cond(H) outgrows
+#: 1/REGULARIZATION and each step gains only a fraction of a digit; the dual
+#: residual is what suffers (the primal residual is kept exactly), and an
+#: optimum is accepted only when its dual point certifies it
+#: (:func:`graspcli.forces.certificates.certify_socp`). More steps leave
+#: fewer optima uncertified (each then solved by clarabel) at a growing
+#: kernel cost per problem; benchmarks/gfo.py measures the trade-off.
+REFINEMENT_STEPS = 50
+
+#: Problems solved side by side by :func:`pd_socp_lanes`.
+LANES = LANES_QR
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _lanes_w(wb, beta, v, out):
+    """out = W v for every lane (wb, v, out: (4, W); beta: (W,)); W = β(2 w̄ w̄ᵀ − J)."""
+    for q in range(beta.shape[0]):
+        t = 2.0 * (wb[0, q] * v[0, q] + wb[1, q] * v[1, q] + wb[2, q] * v[2, q] + wb[3, q] * v[3, q])
+        out[0, q] = beta[q] * (t * wb[0, q] - v[0, q])
+        out[1, q] = beta[q] * (t * wb[1, q] + v[1, q])
+        out[2, q] = beta[q] * (t * wb[2, q] + v[2, q])
+        out[3, q] = beta[q] * (t * wb[3, q] + v[3, q])
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _lanes_winv(wb, beta, v, out):
+    """out = W⁻¹ v for every lane; W⁻¹ = (2 J w̄ w̄ᵀ J − J)/β."""
+    for q in range(beta.shape[0]):
+        t = 2.0 * (wb[0, q] * v[0, q] - wb[1, q] * v[1, q] - wb[2, q] * v[2, q] - wb[3, q] * v[3, q])
+        out[0, q] = (t * wb[0, q] - v[0, q]) / beta[q]
+        out[1, q] = (v[1, q] - t * wb[1, q]) / beta[q]
+        out[2, q] = (v[2, q] - t * wb[2, q]) / beta[q]
+        out[3, q] = (v[3, q] - t * wb[3, q]) / beta[q]
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _lanes_max_step(s, ds, sr, dsr, amax):
+    """amax[q] = largest α with s + α ds in the cones (inf when the ray stays inside)."""
+    for q in range(amax.shape[0]):
+        amax[q] = math.inf
+    for b in range(s.shape[0]):
+        for q in range(amax.shape[0]):
+            q0 = s[b, 0, q] * s[b, 0, q] - s[b, 1, q] * s[b, 1, q] - s[b, 2, q] * s[b, 2, q] - s[b, 3, q] * s[b, 3, q]
+            bb = s[b, 0, q] * ds[b, 0, q] - s[b, 1, q] * ds[b, 1, q] - s[b, 2, q] * ds[b, 2, q] - s[b, 3, q] * ds[b, 3, q]
+            aa = ds[b, 0, q] * ds[b, 0, q] - ds[b, 1, q] * ds[b, 1, q] - ds[b, 2, q] * ds[b, 2, q] - ds[b, 3, q] * ds[b, 3, q]
+            disc = bb * bb - aa * q0
+            root = math.inf
+            if aa < 0.0:
+                root = (-bb - math.sqrt(disc)) / aa
+            elif aa > 0.0:
+                if bb < 0.0 and disc >= 0.0:
+                    root = q0 / (-bb + math.sqrt(disc))
+            elif bb < 0.0:
+                root = -q0 / (2.0 * bb)
+            amax[q] = min(amax[q], root)
+    for r in range(sr.shape[0]):
+        for q in range(amax.shape[0]):
+            if dsr[r, q] < 0.0:
+                amax[q] = min(amax[q], -sr[r, q] / dsr[r, q])
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _lanes_chol_solve(L, b, x, tmp):
+    """x = (L Lᵀ)⁻¹ b for every lane (L: (n, n, W); b, x: (n, W))."""
+    n = b.shape[0]
+    W = b.shape[1]
+    for i in range(n):
+        for q in range(W):
+            tmp[q] = b[i, q]
+        for k in range(i):
+            for q in range(W):
+                tmp[q] -= L[i, k, q] * x[k, q]
+        for q in range(W):
+            x[i, q] = tmp[q] / L[i, i, q]
+    for i in range(n - 1, -1, -1):
+        for q in range(W):
+            tmp[q] = x[i, q]
+        for k in range(i + 1, n):
+            for q in range(W):
+                tmp[q] -= L[k, i, q] * x[k, q]
+        for q in range(W):
+            x[i, q] = tmp[q] / L[i, i, q]
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _load_lane(q, b, Z0a, NLa, S0a, NRa, C, CONST, kappa, Z0, NL, S0, NR, c, sig, kap, const, cnorm, hnorm,
+               yp, s, z, sr, zr, lane):
+    """Problem b into lane q of :func:`pd_socp_lanes`: its data, scaling and starting point."""
+    nl, n, nr = Z0.shape[0], NL.shape[2], S0.shape[0]
+    lane[q] = b
+    sg = 1.0  # scale the slacks to O(1): y = σ y', h = σ h'; κ' = σ κ
+    for k in range(nl):
+        for a in range(4):
+            Z0[k, a, q] = Z0a[b, k, a]
+            sg = max(sg, abs(Z0a[b, k, a]))
+            for i in range(n):
+                NL[k, a, i, q] = NLa[b, k, a, i]
+    for r in range(nr):
+        S0[r, q] = S0a[b, r]
+        sg = max(sg, abs(S0a[b, r]))
+        for i in range(n):
+            NR[r, i, q] = NRa[b, r, i]
+    sig[q] = sg
+    kap[q] = sg * kappa
+    const[q] = CONST[b]
+    cn = 0.0
+    for i in range(n):
+        c[i, q] = C[b, i]
+        cn += C[b, i] * C[b, i]
+        yp[i, q] = 0.0  # y' = y/σ starts at 0 (x = x₀)
+    cnorm[q] = max(1.0, math.sqrt(cn))
+    # start: s = h shifted into the cone, z = e (CVXOPT's shift rule, on the scaled data)
+    alpha_p = -1e300
+    hn = 0.0
+    for k in range(nl):
+        for a in range(4):
+            s[k, a, q] = Z0[k, a, q] / sg
+            hn += s[k, a, q] * s[k, a, q]
+        alpha_p = max(alpha_p, -(s[k, 0, q] - math.sqrt(s[k, 1, q] ** 2 + s[k, 2, q] ** 2 + s[k, 3, q] ** 2)))
+    for r in range(nr):
+        sr[r, q] = S0[r, q] / sg
+        hn += sr[r, q] * sr[r, q]
+        alpha_p = max(alpha_p, -sr[r, q])
+    hnorm[q] = max(1.0, math.sqrt(hn))
+    if alpha_p >= -SOCP_START_SHIFT_TOL:
+        for k in range(nl):
+            s[k, 0, q] += 1.0 + alpha_p
+        for r in range(nr):
+            sr[r, q] += 1.0 + alpha_p
+    for k in range(nl):
+        z[k, 0, q] = 1.0
+        z[k, 1, q] = 0.0
+        z[k, 2, q] = 0.0
+        z[k, 3, q] = 0.0
+    for r in range(nr):
+        zr[r, q] = 1.0
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _retire_lane(q, code, it, f, gap, dres, Y, status, iters, info, lane, sig, yp, ZD, z, zr):
+    """Store the result of lane q's problem: status, iterations, (f, gap, dual residual), y = σ y'
+    and the dual point z of the scaled problem (Lorentz blocks, then linear rows) in ``ZD[b]``."""
+    b = lane[q]
+    nl = z.shape[0]
+    for k in range(nl):
+        for a in range(4):
+            ZD[b, 4 * k + a] = z[k, a, q]
+    for r in range(zr.shape[0]):
+        ZD[b, 4 * nl + r] = zr[r, q]
+    status[b] = code
+    iters[b] = it
+    info[b, 0] = f
+    info[b, 1] = gap
+    info[b, 2] = dres
+    for i in range(yp.shape[0]):
+        Y[b, i] = sig[q] * yp[i, q]
+
+
+@njit(cache=True, error_model="numpy", fastmath={"contract"}, inline="always")
+def _lanes_residuals(Z0, NL, S0, NR, c, kap, sig, yp, s, z, sr, zr, rx, rz, rzr, pcost, gap, pres, dres, acc):
+    """Residuals of every lane: rx = P y' + c + Gᵀz (G = −N), rz = s − (h + N y'); cost, gap sᵀz, ‖rz‖², ‖rx‖²."""
+    n = yp.shape[0]
+    nl = s.shape[0]
+    nr = sr.shape[0]
+    W = acc.shape[0]
+    for q in range(W):
+        pcost[q] = 0.0
+        gap[q] = 0.0
+        pres[q] = 0.0
+        dres[q] = 0.0
+    for i in range(n):
+        for q in range(W):
+            rx[i, q] = c[i, q] + kap[q] * yp[i, q]
+            pcost[q] += c[i, q] * yp[i, q] + 0.5 * kap[q] * yp[i, q] * yp[i, q]
+    for k in range(nl):
+        for a in range(4):
+            for q in range(W):
+                acc[q] = Z0[k, a, q] / sig[q]
+            for i in range(n):
+                for q in range(W):
+                    acc[q] += NL[k, a, i, q] * yp[i, q]
+            for q in range(W):
+                rz[k, a, q] = s[k, a, q] - acc[q]
+                gap[q] += s[k, a, q] * z[k, a, q]
+                pres[q] += rz[k, a, q] * rz[k, a, q]
+            for i in range(n):
+                for q in range(W):
+                    rx[i, q] -= NL[k, a, i, q] * z[k, a, q]
+    for r in range(nr):
+        for q in range(W):
+            acc[q] = S0[r, q] / sig[q]
+        for i in range(n):
+            for q in range(W):
+                acc[q] += NR[r, i, q] * yp[i, q]
+                rx[i, q] -= NR[r, i, q] * zr[r, q]
+        for q in range(W):
+            rzr[r, q] = sr[r, q] - acc[q]
+            gap[q] += sr[r, q] * zr[r, q]
+            pres[q] += rzr[r, q] * rzr[r, q]
+    for i in range(n):
+        for q in range(W):
+            dres[q] += rx[i, q] * rx[i, q]
+
+
+@njit(cache=True, error_model="numpy", fastmath={"contract"}, inline="always")
+def _lanes_kkt(NL, NR, kap, yp, s, z, sr, zr, wbar, beta, lam, wr, lamr, M, H, Hraw, hmax, acc):
+    """Nesterov–Todd scaling (W, λ = W z) of every lane and its reduced KKT matrix H = P + Gᵀ W⁻² G.
+
+    Hraw keeps H; H itself gets the static regularisation REGULARIZATION·max diag H.
+    """
+    n = yp.shape[0]
+    nl = s.shape[0]
+    nr = sr.shape[0]
+    W = acc.shape[0]
+    for i in range(n):
+        for j in range(n):
+            for q in range(W):
+                H[i, j, q] = 0.0
+        for q in range(W):
+            H[i, i, q] = kap[q]
+    for k in range(nl):
+        for q in range(W):
+            sn = math.sqrt(s[k, 0, q] ** 2 - s[k, 1, q] ** 2 - s[k, 2, q] ** 2 - s[k, 3, q] ** 2)
+            zn = math.sqrt(z[k, 0, q] ** 2 - z[k, 1, q] ** 2 - z[k, 2, q] ** 2 - z[k, 3, q] ** 2)
+            dot = (s[k, 0, q] * z[k, 0, q] + s[k, 1, q] * z[k, 1, q] + s[k, 2, q] * z[k, 2, q]
+                   + s[k, 3, q] * z[k, 3, q]) / (sn * zn)
+            gam = math.sqrt(0.5 * (1.0 + dot))
+            w0 = (s[k, 0, q] / sn + z[k, 0, q] / zn) / (2.0 * gam)
+            kk = 1.0 / math.sqrt(2.0 * (w0 + 1.0))
+            wbar[k, 0, q] = (w0 + 1.0) * kk
+            wbar[k, 1, q] = (s[k, 1, q] / sn - z[k, 1, q] / zn) / (2.0 * gam) * kk
+            wbar[k, 2, q] = (s[k, 2, q] / sn - z[k, 2, q] / zn) / (2.0 * gam) * kk
+            wbar[k, 3, q] = (s[k, 3, q] / sn - z[k, 3, q] / zn) / (2.0 * gam) * kk
+            beta[k, q] = math.sqrt(sn / zn)
+        _lanes_w(wbar[k], beta[k], z[k], lam[k])
+        # the block's NLᵀ W⁻² NL = MᵀM with M = W⁻¹ NL: positive semidefinite by construction
+        for i in range(n):
+            for q in range(W):
+                tq = 2.0 * (wbar[k, 0, q] * NL[k, 0, i, q] - wbar[k, 1, q] * NL[k, 1, i, q]
+                            - wbar[k, 2, q] * NL[k, 2, i, q] - wbar[k, 3, q] * NL[k, 3, i, q])
+                ib = 1.0 / beta[k, q]
+                M[0, i, q] = (tq * wbar[k, 0, q] - NL[k, 0, i, q]) * ib
+                M[1, i, q] = (NL[k, 1, i, q] - tq * wbar[k, 1, q]) * ib
+                M[2, i, q] = (NL[k, 2, i, q] - tq * wbar[k, 2, q]) * ib
+                M[3, i, q] = (NL[k, 3, i, q] - tq * wbar[k, 3, q]) * ib
+        for i in range(n):
+            for j in range(i, n):
+                for q in range(W):
+                    H[i, j, q] += (M[0, i, q] * M[0, j, q] + M[1, i, q] * M[1, j, q]
+                                   + M[2, i, q] * M[2, j, q] + M[3, i, q] * M[3, j, q])
+    for r in range(nr):
+        for q in range(W):
+            wr[r, q] = math.sqrt(sr[r, q] / zr[r, q])
+            lamr[r, q] = math.sqrt(sr[r, q] * zr[r, q])
+            acc[q] = zr[r, q] / sr[r, q]
+        for i in range(n):
+            for j in range(i, n):
+                for q in range(W):
+                    H[i, j, q] += acc[q] * NR[r, i, q] * NR[r, j, q]
+    for q in range(W):
+        hmax[q] = 0.0
+    for i in range(n):
+        for q in range(W):
+            hmax[q] = max(hmax[q], H[i, i, q])
+        for j in range(i):
+            for q in range(W):
+                H[i, j, q] = H[j, i, q]
+    for i in range(n):
+        for j in range(n):
+            for q in range(W):
+                Hraw[i, j, q] = H[i, j, q]
+        for q in range(W):
+            H[i, i, q] += REGULARIZATION * hmax[q]  # static regularisation, as clarabel's
+
+
+@njit(cache=True, error_model="numpy", fastmath={"contract"}, inline="always")
+def _lanes_cholesky(H, L, factored, acc):
+    """Lane-wise Cholesky H = L Lᵀ; a failed pivot is replaced by 1 (factored[q] false) to keep the lane finite."""
+    n = H.shape[0]
+    W = acc.shape[0]
+    for q in range(W):
+        factored[q] = True
+    for j in range(n):
+        for q in range(W):
+            acc[q] = H[j, j, q]
+        for kq in range(j):
+            for q in range(W):
+                acc[q] -= L[j, kq, q] * L[j, kq, q]
+        for q in range(W):
+            if not acc[q] > 1e-300:
+                factored[q] = False
+                acc[q] = 1.0
+            L[j, j, q] = math.sqrt(acc[q])
+        for i in range(j + 1, n):
+            for q in range(W):
+                acc[q] = H[i, j, q]
+            for kq in range(j):
+                for q in range(W):
+                    acc[q] -= L[i, kq, q] * L[j, kq, q]
+            for q in range(W):
+                L[i, j, q] = acc[q] / L[j, j, q]
+
+
+@njit(cache=True, error_model="numpy", fastmath={"contract"}, inline="always")
+def _lanes_direction(phase, NL, NR, rx, rz, rzr, yp, s, z, sr, zr, scaling, L, Hraw, refine, sigma, mu, work):
+    """One Mehrotra phase of every lane: the affine predictor (phase 0, which also sets σ) or the corrector.
+
+    Solves the reduced KKT system for (Δy, Δz, Δs) with iterative refinement
+    and leaves in ``ap`` the largest step that keeps s and z in their cones.
+    ``scaling`` is (wbar, beta, lam, wr, lamr) of :func:`_lanes_kkt`; ``work``
+    the direction arrays (a call takes at most 30 arguments to stay inlinable).
+    """
+    wbar, beta, lam, wr, lamr = scaling
+    t, tr, rhs, dy, res, ddy, ds, dz, dsr, dzr, dsa, dza, dsra, dzra, u, v, dd, ap, ap2, acc = work
+    n = yp.shape[0]
+    nl = s.shape[0]
+    nr = sr.shape[0]
+    W = acc.shape[0]
+    # right-hand side d_s of λ ∘ (W Δz + W⁻¹ Δs) = d_s; then t = rz + W(λ⧵d_s)
+    for k in range(nl):
+        if phase == 0:
+            # d_s = −λ∘λ, so W(λ⧵d_s) = −W λ = −s
+            for a in range(4):
+                for q in range(W):
+                    t[k, a, q] = rz[k, a, q] - s[k, a, q]
+        else:
+            _lanes_winv(wbar[k], beta[k], dsa[k], u)  # W⁻¹Δs_aff
+            _lanes_w(wbar[k], beta[k], dza[k], v)  # W Δz_aff
+            for q in range(W):
+                l0 = lam[k, 0, q]
+                l1 = lam[k, 1, q]
+                l2 = lam[k, 2, q]
+                l3 = lam[k, 3, q]
+                d0 = (-(l0 * l0 + l1 * l1 + l2 * l2 + l3 * l3)
+                      - (u[0, q] * v[0, q] + u[1, q] * v[1, q] + u[2, q] * v[2, q] + u[3, q] * v[3, q])
+                      + sigma[q] * mu[q])
+                d1 = -2.0 * l0 * l1 - (u[0, q] * v[1, q] + v[0, q] * u[1, q])
+                d2 = -2.0 * l0 * l2 - (u[0, q] * v[2, q] + v[0, q] * u[2, q])
+                d3 = -2.0 * l0 * l3 - (u[0, q] * v[3, q] + v[0, q] * u[3, q])
+                # λ⧵d: the x with λ ∘ x = d (x∘y = (xᵀy, x0 y1 + y0 x1))
+                x0 = (l0 * d0 - l1 * d1 - l2 * d2 - l3 * d3) / (l0 * l0 - l1 * l1 - l2 * l2 - l3 * l3)
+                dd[0, q] = x0
+                dd[1, q] = (d1 - x0 * l1) / l0
+                dd[2, q] = (d2 - x0 * l2) / l0
+                dd[3, q] = (d3 - x0 * l3) / l0
+            _lanes_w(wbar[k], beta[k], dd, u)
+            for a in range(4):
+                for q in range(W):
+                    t[k, a, q] = rz[k, a, q] + u[a, q]
+    for r in range(nr):
+        for q in range(W):
+            if phase == 0:
+                tr[r, q] = rzr[r, q] - sr[r, q]
+            else:
+                d0 = -lamr[r, q] * lamr[r, q] - (dsra[r, q] / wr[r, q]) * (dzra[r, q] * wr[r, q]) + sigma[q] * mu[q]
+                tr[r, q] = rzr[r, q] + wr[r, q] * d0 / lamr[r, q]
+    # Δy = H⁻¹(−rx − Gᵀ W⁻² t); with G = −N: −Gᵀ W⁻² t = Nᵀ W⁻² t
+    for i in range(n):
+        for q in range(W):
+            rhs[i, q] = -rx[i, q]
+    for k in range(nl):
+        _lanes_winv(wbar[k], beta[k], t[k], u)
+        _lanes_winv(wbar[k], beta[k], u, dz[k])  # W⁻² t
+        for i in range(n):
+            for q in range(W):
+                rhs[i, q] += (NL[k, 0, i, q] * dz[k, 0, q] + NL[k, 1, i, q] * dz[k, 1, q]
+                              + NL[k, 2, i, q] * dz[k, 2, q] + NL[k, 3, i, q] * dz[k, 3, q])
+    for r in range(nr):
+        for q in range(W):
+            dzr[r, q] = tr[r, q] * zr[r, q] / sr[r, q]
+        for i in range(n):
+            for q in range(W):
+                rhs[i, q] += NR[r, i, q] * dzr[r, q]
+    _lanes_chol_solve(L, rhs, dy, acc)
+    for _ in range(REFINEMENT_STEPS):  # iterative refinement, once H is ill-conditioned
+        for i in range(n):
+            for q in range(W):
+                res[i, q] = rhs[i, q]
+            for j in range(n):
+                for q in range(W):
+                    res[i, q] -= Hraw[i, j, q] * dy[j, q]
+        _lanes_chol_solve(L, res, ddy, acc)
+        for i in range(n):
+            for q in range(W):
+                if refine[q] != 0.0:
+                    dy[i, q] += ddy[i, q]
+    # Δz = W⁻²(G Δy + t) = W⁻²(t − N Δy); Δs from the linear equation, Δs = N Δy − rz,
+    # which keeps the primal residual exactly (1 − α)·rz (W² Δz loses digits near the optimum)
+    for k in range(nl):
+        for a in range(4):
+            for q in range(W):
+                acc[q] = 0.0
+            for i in range(n):
+                for q in range(W):
+                    acc[q] += NL[k, a, i, q] * dy[i, q]
+            for q in range(W):
+                v[a, q] = -acc[q]
+                ds[k, a, q] = acc[q] - rz[k, a, q]
+        _lanes_winv(wbar[k], beta[k], v, u)
+        _lanes_winv(wbar[k], beta[k], u, v)
+        for a in range(4):
+            for q in range(W):
+                dz[k, a, q] += v[a, q]
+    for r in range(nr):
+        for q in range(W):
+            acc[q] = 0.0
+        for i in range(n):
+            for q in range(W):
+                acc[q] += NR[r, i, q] * dy[i, q]
+        for q in range(W):
+            dzr[r, q] += -acc[q] * zr[r, q] / sr[r, q]
+            dsr[r, q] = acc[q] - rzr[r, q]
+    _lanes_max_step(s, ds, sr, dsr, ap)
+    _lanes_max_step(z, dz, zr, dzr, ap2)
+    for q in range(W):
+        ap[q] = min(ap[q], ap2[q])
+    if phase == 0:
+        for q in range(W):
+            a_aff = min(1.0, ap[q])
+            sigma[q] = (1.0 - a_aff) ** 3
+        for k in range(nl):
+            for a in range(4):
+                for q in range(W):
+                    dsa[k, a, q] = ds[k, a, q]
+                    dza[k, a, q] = dz[k, a, q]
+        for r in range(nr):
+            for q in range(W):
+                dsra[r, q] = dsr[r, q]
+                dzra[r, q] = dzr[r, q]
+
+
+@njit(cache=True, error_model="numpy", fastmath={"contract"}, inline="always")
+def _lanes_take_step(active, fresh, singular, ap, lit, step, dy, ds, dz, dsr, dzr, yp, s, z, sr, zr):
+    """Move every stepping lane by min(1, STEP_FRACTION·α) along its direction; the others are left exactly as they are."""
+    n = yp.shape[0]
+    nl = s.shape[0]
+    nr = sr.shape[0]
+    W = ap.shape[0]
+    for q in range(W):
+        if active[q] and not fresh[q] and not singular[q]:
+            step[q] = min(1.0, STEP_FRACTION * ap[q])
+            lit[q] += 1
+        else:
+            step[q] = 0.0
+    # a lane that takes no step is left exactly as it is: its direction may be
+    # inf or nan (computed from a finished problem's residuals), and 0·nan is nan
+    for i in range(n):
+        for q in range(W):
+            if step[q] != 0.0:
+                yp[i, q] += step[q] * dy[i, q]
+    for k in range(nl):
+        for a in range(4):
+            for q in range(W):
+                if step[q] != 0.0:
+                    s[k, a, q] += step[q] * ds[k, a, q]
+                    z[k, a, q] += step[q] * dz[k, a, q]
+    for r in range(nr):
+        for q in range(W):
+            if step[q] != 0.0:
+                sr[r, q] += step[q] * dsr[r, q]
+                zr[r, q] += step[q] * dzr[r, q]
+
+
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
+def pd_socp_lanes(Y, DS, C, kappa, CONST, rtol, maxit, todo, status, iters, info, width, ZD):
+    """Primal–dual IPM for min c·y + κ/2‖y‖² s.t. Z0 + NL y ∈ L, S0 + NR y ≥ 0, for every b with todo[b].
+
+    ``width`` problems are iterated together, each array carrying the lane
+    (problem) as its last, contiguous axis, so that every inner loop runs over
+    lanes and compiles to SIMD instructions. A lane whose problem has
+    converged stores its result and takes the next problem, so no lane idles
+    while a slow problem finishes (only the last ``width`` problems of a batch
+    run with idle lanes, which keep computing on their last state and are
+    never read). The arithmetic of each lane is that of one problem: CVXOPT's coneqp
+    with Nesterov–Todd scaling and Mehrotra's predictor–corrector (see the
+    module docstring). ``Y[b]`` receives the solution, ``info[b]`` (primal
+    objective + const, complementarity gap sᵀz, relative dual residual),
+    ``status[b]`` and ``iters[b]`` the outcome, ``ZD[b]`` the dual point (for
+    :func:`graspcli.forces.certificates.certify_socp`).
+    """
+    Z0a, NLa, _KL, _EL, _LL, S0a, NRa, _LR, _BAND = DS
+    n = Y.shape[1]
+    nl = Z0a.shape[1]
+    nr = S0a.shape[1]
+    deg = nl + nr
+    order = np.nonzero(todo)[0]
+    count = order.shape[0]
+    if count == 0:
+        return
+    W = max(1, min(width, count))
+    Z0 = np.empty((nl, 4, W))
+    NL = np.empty((nl, 4, n, W))
+    M = np.empty((4, n, W))
+    S0 = np.empty((nr, W))
+    NR = np.empty((nr, n, W))
+    c = np.empty((n, W))
+    sig = np.empty(W)
+    kap = np.empty(W)
+    const = np.empty(W)
+    cnorm = np.empty(W)
+    hnorm = np.empty(W)
+    active = np.empty(W, dtype=np.bool_)
+    fresh = np.zeros(W, dtype=np.bool_)  # loaded this pass: takes no step yet
+    lit = np.zeros(W, dtype=np.int64)  # iterations of each lane's problem
+    stalls = np.zeros(W, dtype=np.int64)  # iterations since the dual residual last fell
+    dbest = np.empty(W)
+    singular = np.empty(W, dtype=np.bool_)  # the KKT matrix could not be factored
+    lane = np.empty(W, dtype=np.int64)
+    s = np.empty((nl, 4, W))
+    z = np.empty((nl, 4, W))
+    ds = np.empty((nl, 4, W))
+    dz = np.empty((nl, 4, W))
+    dsa = np.empty((nl, 4, W))
+    dza = np.empty((nl, 4, W))
+    rz = np.empty((nl, 4, W))
+    t = np.empty((nl, 4, W))
+    wbar = np.empty((nl, 4, W))
+    lam = np.empty((nl, 4, W))
+    beta = np.empty((nl, W))
+    sr = np.empty((nr, W))
+    zr = np.empty((nr, W))
+    dsr = np.empty((nr, W))
+    dzr = np.empty((nr, W))
+    dsra = np.empty((nr, W))
+    dzra = np.empty((nr, W))
+    rzr = np.empty((nr, W))
+    tr = np.empty((nr, W))
+    wr = np.empty((nr, W))
+    lamr = np.empty((nr, W))
+    yp = np.empty((n, W))
+    rx = np.empty((n, W))
+    rhs = np.empty((n, W))
+    dy = np.empty((n, W))
+    res = np.empty((n, W))
+    ddy = np.empty((n, W))
+    H = np.empty((n, n, W))
+    Hraw = np.empty((n, n, W))
+    L = np.empty((n, n, W))
+    u = np.empty((4, W))
+    v = np.empty((4, W))
+    dd = np.empty((4, W))
+    pcost = np.empty(W)
+    gap = np.empty(W)
+    pres = np.empty(W)
+    dres = np.empty(W)
+    fabs = np.empty(W)
+    pdone = np.empty(W, dtype=np.bool_)
+    factored = np.empty(W, dtype=np.bool_)
+    refine = np.empty(W)
+    mu = np.empty(W)
+    sigma = np.empty(W)
+    ap = np.empty(W)
+    ap2 = np.empty(W)
+    step = np.empty(W)
+    acc = np.empty(W)
+    hmax = np.empty(W)
+    for q in range(W):
+        _load_lane(q, order[q], Z0a, NLa, S0a, NRa, C, CONST, kappa, Z0, NL, S0, NR, c, sig, kap, const, cnorm, hnorm,
+                   yp, s, z, sr, zr, lane)
+    nxt = W  # position in `order` of the next problem to load
+    active[:] = True
+    fresh[:] = False
+    lit[:] = 0
+    stalls[:] = 0
+    dbest[:] = math.inf
+    singular[:] = False
+    while True:
+        _lanes_residuals(Z0, NL, S0, NR, c, kap, sig, yp, s, z, sr, zr, rx, rz, rzr, pcost, gap, pres, dres, acc)
+        left = 0
+        for q in range(W):
+            fresh[q] = False
+            if not active[q]:
+                continue
+            it = lit[q]
+            pr = math.sqrt(pres[q]) / hnorm[q]
+            dr = math.sqrt(dres[q]) / cnorm[q]
+            f = sig[q] * pcost[q] + const[q]
+            fabs[q] = max(abs(f), 1e-300)
+            pdone[q] = pr <= GFO_TOL_K and sig[q] * gap[q] <= rtol * fabs[q]
+            refine[q] = 1.0 if sig[q] * gap[q] <= REFINE_BELOW * fabs[q] else 0.0
+            if pdone[q]:
+                # W⁻² grows without bound at the optimum; once the dual residual stops
+                # falling, the primal point (residual and gap certified) is the answer
+                if dr < DUAL_STALL_FACTOR * dbest[q]:
+                    dbest[q] = dr
+                    stalls[q] = 0
+                else:
+                    stalls[q] += 1
+            done = pdone[q] and (dr <= DUAL_TOL or stalls[q] >= DUAL_STALL_ITERATIONS)
+            code = -1
+            if done:
+                code = OK
+            elif singular[q]:
+                # W⁻² outgrew double precision: the primal point is done if its residual and gap are
+                code = OK if pdone[q] else STALLED
+            elif it == maxit:
+                code = MAXITER
+            if code >= 0:
+                _retire_lane(q, code, it, f, sig[q] * gap[q], dr, Y, status, iters, info, lane, sig, yp, ZD, z, zr)
+                active[q] = False
+                if nxt < count:  # the lane takes the next problem at once; it iterates from the next pass on
+                    _load_lane(q, order[nxt], Z0a, NLa, S0a, NRa, C, CONST, kappa, Z0, NL, S0, NR, c, sig, kap, const,
+                               cnorm, hnorm, yp, s, z, sr, zr, lane)
+                    nxt += 1
+                    active[q] = True
+                    fresh[q] = True
+                    lit[q] = 0
+                    stalls[q] = 0
+                    dbest[q] = math.inf
+                    singular[q] = False
+            if active[q]:
+                left += 1
+        if left == 0:
+            break
+        _lanes_kkt(NL, NR, kap, yp, s, z, sr, zr, wbar, beta, lam, wr, lamr, M, H, Hraw, hmax, acc)
+        _lanes_cholesky(H, L, factored, acc)
+        for q in range(W):
+            if active[q] and not fresh[q] and not factored[q]:
+                singular[q] = True  # retired at the next pass, its state unchanged by this one
+            mu[q] = gap[q] / deg
+            sigma[q] = 0.0
+        for phase in range(2):
+            _lanes_direction(phase, NL, NR, rx, rz, rzr, yp, s, z, sr, zr, (wbar, beta, lam, wr, lamr), L, Hraw, refine,
+                             sigma, mu, (t, tr, rhs, dy, res, ddy, ds, dz, dsr, dzr, dsa, dza, dsra, dzra, u, v, dd, ap, ap2, acc))
+        _lanes_take_step(active, fresh, singular, ap, lit, step, dy, ds, dz, dsr, dzr, yp, s, z, sr, zr)
+
+
+def dual_size(R) -> int:
+    """Length of one SOCP dual point: 4 per Lorentz block, 1 per linear row."""
+    return 4 * R.D[0].shape[1] + R.D[5].shape[1]
+
+
+def run(R, Y, todo, status, iters, info, duals=None) -> None:
+    """Solve every problem of R with todo[b] (Y[b]: the start for LMI objectives; the SOCPs start at y = 0).
+
+    ``duals`` (B, :func:`dual_size`), when given, receives each SOCP's final dual point.
+    """
+    if R.programs[0].objective in LMI_OBJECTIVES:
+        newton.run(R, Y, todo, status, iters, info, exact=1)
+        return
+    ZD = np.zeros((R.size, dual_size(R))) if duals is None else duals
+    pd_socp_lanes(Y, R.D, R.c, R.kappa, R.const, GFO_GAP_RTOL, GFO_MAXIT, todo, status, iters, info, LANES, ZD)
+
+
+#: the SOCPs need no interior start (the primal–dual method starts infeasible)
+NEEDS_START = ("analytic_center", "barrier")
+
