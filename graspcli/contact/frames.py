@@ -43,6 +43,30 @@ def contact_frame(normal: ArrayLike) -> FloatArray:
     return np.column_stack((t1, t2, n))
 
 
+def contact_tangents(normals: ArrayLike) -> tuple[FloatArray, FloatArray]:
+    """The tangents ``(t1, t2)`` of many spatial contact frames at once: :func:`contact_frame`'s rule over rows.
+
+    Parameters
+    ----------
+    normals : (n, 3) float
+        Unit inward normals [-] (not renormalised: callers pass unit rows).
+
+    Returns
+    -------
+    t1, t2 : (n, 3) float
+        ``t1 = normalize(e × n)`` with e the world axis least aligned with
+        each row (the first on ties), ``t2 = n × t1``.
+    """
+    N = np.asarray(normals, dtype=float)
+    k = np.argmin(np.abs(N), axis=1)  # argmin returns the first index on ties
+    e = np.zeros_like(N)
+    e[np.arange(N.shape[0]), k] = 1.0
+    c = np.cross(e, N)
+    norm = np.linalg.norm(c, axis=-1)
+    t1 = c / np.where(norm > 0, norm, 1.0)[..., None]
+    return t1, np.cross(N, t1)
+
+
 def planar_contact_frame(normal: ArrayLike) -> FloatArray:
     """Rotation ``R = [t n]`` (2, 2) of a planar contact frame, ``t = ẑ × n``."""
     n = unit(normal)

@@ -34,6 +34,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from graspcli.contact.frames import contact_tangents
 from graspcli.typed import ArrayLike, FloatArray, frozen
 from graspcli.tol import CHART_SINGULAR_RTOL, ROTATION_ATOL
 
@@ -629,21 +630,6 @@ class MeshSurfaceGeometry(_FramedPoints):
         return np.zeros((self.point.shape[0], 2))
 
 
-def _tangent_frame(N: FloatArray) -> tuple[FloatArray, FloatArray]:
-    """Right-handed tangents (x, y) for unit normals N (n, 3): x from the least-aligned axis.
-
-    The contract's tangent rule of :func:`graspcli.contact.frames.contact_frame`,
-    over rows. Calling that per row is not bit-identical (it renormalises n and
-    takes each norm separately), so the vectorised form stays here until
-    ``contact.frames`` offers one with this arithmetic.
-    """
-    k = np.argmin(np.abs(N), axis=1)
-    e = np.zeros_like(N)
-    e[np.arange(N.shape[0]), k] = 1.0
-    x, _ = _unit_rows(np.cross(e, N))
-    return x, np.cross(N, x)
-
-
 def mesh_surface_geometry(
     vertices: ArrayLike,
     faces: ArrayLike,
@@ -663,7 +649,7 @@ def mesh_surface_geometry(
     P = np.eye(3) - N[:, :, None] * N[:, None, :]
     S = P @ S @ P
     S = 0.5 * (S + np.swapaxes(S, 1, 2))
-    x, y = _tangent_frame(N)
+    x, y = contact_tangents(N)  # the contract's tangent rule, so the Gauss frame is the contact frame
     frame = np.stack((x, y, N), axis=2)
     X = frame[:, :, :2]
     K = np.swapaxes(X, 1, 2) @ S @ X
