@@ -21,7 +21,7 @@ from graspcli.geometry.surface import (
     right_handed,
 )
 from conftest import random_rotation
-from test_surface_charts import CHARTS, _params
+from .test_surface_forms import CHARTS, _params
 
 RNG = np.random.default_rng(7)
 

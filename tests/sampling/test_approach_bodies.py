@@ -17,7 +17,7 @@ from graspcli.systems.sampled import _Setup
 
 from hand_helpers import gripper_spec
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 MUG_JAW = ROOT / "specs" / "sampling" / "mug-parallel-jaw.yaml"
 
 

@@ -25,7 +25,7 @@ from graspcli.spec.yamlio import load_yaml, peek_scalars, read_spec_bytes
 
 from conftest import SPECS
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 
 GRASP = """\
 object: {shape: {sphere: 0.05}%(obj)s}
@@ -378,7 +378,7 @@ def test_legged_and_cable_bounds(tmp_path):
     one(write(tmp_path, text), "body.mass", "at most")
 
 
-DATA = Path(__file__).parent / "data"
+DATA = Path(__file__).parents[1] / "data"
 GOOD = sorted(SPECS.rglob("*.yaml")) + sorted(DATA.glob("*.yaml")) + sorted((DATA / "reference").glob("*.yaml"))
 
 

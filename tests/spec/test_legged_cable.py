@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 import yaml
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 
 # -- legged -------------------------------------------------------------------
 LEGGED = yaml.safe_load((ROOT / "specs" / "quadruped-stand.yaml").read_text())

@@ -84,7 +84,7 @@ def test_one_problem_per_line_and_all_problems_reported(tmp_path):
 
 
 def test_valid_and_invalid_together_exit_2_and_the_valid_one_is_written(tmp_path):
-    good = Path(__file__).resolve().parent.parent / "specs" / "mls-soft-box.yaml"
+    good = Path(__file__).resolve().parents[2] / "specs" / "mls-soft-box.yaml"
     r = graspcli("analyze", str(BAD / "nan.yaml"), str(good), "-o", str(tmp_path), "-q")
     assert r.returncode == 2
     assert (tmp_path / "mls-soft-box.report.json").exists()

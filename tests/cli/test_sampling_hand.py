@@ -14,7 +14,7 @@ from graspcli.cli.app import app
 
 from hand_helpers import gripper_spec
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 SHIPPED = ROOT / "specs" / "sampling" / "mug-parallel-jaw.yaml"
 runner = CliRunner()
 

@@ -16,7 +16,7 @@ from graspcli.forces import workspace
 from graspcli.spec import load_spec
 from graspcli.systems import run
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 SPECS = ROOT / "specs"
 
 

@@ -18,7 +18,7 @@ from graspcli.hands.model import Coupling, Finger, Hand
 from graspcli.hands.se3 import pose, prismatic_twist
 from graspcli.spec.hand import load_hand
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 HANDS = ROOT / "hands"
 runner = CliRunner()
 

@@ -13,7 +13,7 @@ from graspcli.sampling.collision import FingertipChecker, fingertip_centres
 from graspcli.spec.meshes import load_mesh
 from graspcli.tol import FINGER_CLEARANCE_RTOL
 
-MESHES = Path(__file__).resolve().parent.parent / "meshes"
+MESHES = Path(__file__).resolve().parents[2] / "meshes"
 
 
 @pytest.fixture(scope="module")

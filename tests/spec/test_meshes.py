@@ -12,7 +12,7 @@ import trimesh
 from graspcli.errors import MeshError
 from graspcli.spec.meshes import load_mesh
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 MESHES = ROOT / "meshes"
 SHIPPED = ["box.stl", "cylinder.obj", "mug.ply", "torus.off", "polyhedron.glb", "bracket_mm.stl"]
 

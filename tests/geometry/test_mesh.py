@@ -8,7 +8,7 @@ import pytest
 
 from graspcli.spec.meshes import load_mesh
 
-MESHES = Path(__file__).resolve().parent.parent / "meshes"
+MESHES = Path(__file__).resolve().parents[2] / "meshes"
 
 
 @pytest.fixture(scope="module")

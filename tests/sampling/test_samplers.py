@@ -10,7 +10,7 @@ from graspcli.geometry.primitives import Box, Cylinder, Ellipsoid, Sphere
 from graspcli.sampling import antipodal_candidates, antipodal_test, sampling_surface, surface_candidates
 from graspcli.spec.meshes import load_mesh
 
-MESHES = Path(__file__).resolve().parent.parent / "meshes"
+MESHES = Path(__file__).resolve().parents[2] / "meshes"
 
 PRIMITIVES = {
     "box": Box((0.10, 0.06, 0.04)),

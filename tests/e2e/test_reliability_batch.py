@@ -25,7 +25,7 @@ from typer.testing import CliRunner
 from graspcli.batch import RunOptions, run_batch
 from graspcli.cli.app import app
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 
 SPEC = """name: {name}
 object: {{shape: {{box: [0.1, 0.1, 0.1]}}, mass: {mass}}}

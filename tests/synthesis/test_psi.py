@@ -18,7 +18,7 @@ from graspcli.synthesis import psi_and_gradient, synthesize_on_chart, synthesize
 from graspcli.synthesis.psi import psi_value
 from graspcli.wrench.system import WrenchSystem
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 START = np.array([[0.0, 0.0], [0.0, np.pi / 4], [np.pi / 8, -np.pi / 4]])  # MLS's α1, α2, α3
 
 

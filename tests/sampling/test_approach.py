@@ -26,7 +26,7 @@ from graspcli.spec.hand import load_hand
 from graspcli.systems.sampled import _Setup
 from graspcli.tol import PLACEMENT_TOL
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 HANDS = ROOT / "hands"
 SAMPLING = ROOT / "specs" / "sampling"
 runner = CliRunner()

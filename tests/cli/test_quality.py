@@ -12,7 +12,7 @@ from typer.testing import CliRunner
 from graspcli.cli.app import app
 from graspcli.quality import METRICS
 
-DATA = Path(__file__).parent / "data"
+DATA = Path(__file__).parents[1] / "data"
 
 
 def run(tmp_path, *specs, extra=()):

@@ -16,7 +16,7 @@ from graspcli.closure import verify_internal_force
 from graspcli.contact.models import Contact
 from graspcli.wrench.system import WrenchSystem
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 MESHES = ROOT / "meshes"
 
 
