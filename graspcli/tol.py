@@ -41,7 +41,9 @@ CONE_FEAS_TOL = 1e-7
 #: margins are indistinguishable from solver noise on forces of order 1 N.
 FARKAS_TOL = 1e-9
 
-#: Normals shorter than this are treated as zero vectors (input error).
+#: Normals, joint axes and approach directions shorter than this are treated as
+#: zero vectors (an input error): spec values are written in decimals at the
+#: scale of metres, so a meant direction is never within twelve decades of zero.
 ZERO_NORMAL = 1e-12
 
 #: Explicit contacts may lie this far from the surface, relative to the
@@ -129,10 +131,16 @@ FINGER_CLEARANCE_RTOL = 1e-3
 #: CLOSURE_MARGIN_TOL, so that the exact test always agrees.
 SCREEN_MARGIN = 1e-6
 
-#: Grasp synthesis stops when ψ (dimensionless) falls below this: ψ = 1e-12
+#: Grasp synthesis stops when ψ (dimensionless) falls below this (the default
+#: of a spec's ``synthesis.tolerance``): ψ = 1e-12
 #: leaves a net normal wrench of 1e-6 per unit normal force, far inside any
 #: friction cone, so the unit normal forces are an internal force.
 PSI_TOL = 1e-12
+
+# GFO, in the names below, is grasp-force optimisation: the LMI methods of graspcli.forces that choose
+# contact forces by an objective on the positive-definite matrix P(x) of the contact constraints
+# (MLS §5.6, and the DEXMART project's online GFO: the analytic centre and the barrier objectives).
+
 #: Newton-type LMI methods (newton, interior_point, batched) stop when half the
 #: squared Newton decrement, which bounds f − f* for a self-concordant f near
 #: the optimum, is below GFO_TOL·(1 + |f|): 1e-12 leaves four orders of margin
@@ -570,3 +578,11 @@ COUPLING_TOL = 1e-5
 #: across the approach, so its offset column is orthogonal to the residual):
 #: it is written as 0, six decades below PLACEMENT_TOL.
 PALM_OFFSET_TOL = 1e-10
+
+
+# -- spec (redesign) ----------------------------------------------------------
+
+#: ``analysis.task_matrix`` is symmetric when A and Aᵀ agree to rtol 1e-9 and atol 1e-12·max|A|:
+#: entries written to 9+ significant digits (or computed A = LLᵀ) pass, a typo in one entry does not.
+TASK_MATRIX_SYMMETRY_RTOL = 1e-9
+TASK_MATRIX_SYMMETRY_ATOL = 1e-12

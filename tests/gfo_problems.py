@@ -1,4 +1,8 @@
-"""Shared force-optimisation test problems (seeded, with known structure)."""
+"""Shared grasp-force optimisation (GFO) test problems, seeded, with known structure.
+
+GFO is the choice of contact forces by the LMI objectives of :mod:`graspcli.forces` (MLS §5.6 and the
+DEXMART project's online grasp-force optimisation); the constants ``GFO_*`` of :mod:`graspcli.tol` serve it.
+"""
 from __future__ import annotations
 
 import numpy as np

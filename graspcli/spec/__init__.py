@@ -7,24 +7,72 @@ with one problem per line.
 from __future__ import annotations
 
 import difflib
-from importlib import import_module
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
 from graspcli.errors import Problem, SpecError
 from graspcli.spec.yamlio import load_yaml_digest, read_spec_bytes
 
-#: system name → "module:function" taking (raw dict, path, sha256)
-SYSTEMS: dict[str, str] = {
-    "grasp": "graspcli.spec.grasp:load_grasp",
-    "legged": "graspcli.spec.legged:load_legged",
-    "cable": "graspcli.spec.cable:load_cable",
-    "kinematics": "graspcli.spec.kinematics:load_kinematics",
+
+# Each system's schema is imported when a spec of that system is read: building the pydantic models of
+# the other three costs about a quarter of ``graspcli validate``'s start-up on a grasp spec (measured
+# with ``python -X importtime``), so the loaders are plain function-level imports, not module-level ones.
+
+def _load_grasp(raw: dict[str, Any], path: str, sha: str) -> Any:
+    """Validate a ``system: grasp`` document (see :func:`graspcli.spec.grasp.load_grasp`)."""
+    from graspcli.spec.grasp import load_grasp
+
+    return load_grasp(raw, path, sha)
+
+
+def _load_legged(raw: dict[str, Any], path: str, sha: str) -> Any:
+    """Validate a ``system: legged`` document (see :func:`graspcli.spec.legged.load_legged`)."""
+    from graspcli.spec.legged import load_legged
+
+    return load_legged(raw, path, sha)
+
+
+def _load_cable(raw: dict[str, Any], path: str, sha: str) -> Any:
+    """Validate a ``system: cable`` document (see :func:`graspcli.spec.cable.load_cable`)."""
+    from graspcli.spec.cable import load_cable
+
+    return load_cable(raw, path, sha)
+
+
+def _load_kinematics(raw: dict[str, Any], path: str, sha: str) -> Any:
+    """Validate a ``system: kinematics`` document (see :func:`graspcli.spec.kinematics.load_kinematics`)."""
+    from graspcli.spec.kinematics import load_kinematics
+
+    return load_kinematics(raw, path, sha)
+
+
+#: system name → loader taking (raw mapping, file path, sha256 of the file's bytes) and returning its record
+SYSTEMS: dict[str, Callable[[dict[str, Any], str, str], Any]] = {
+    "grasp": _load_grasp,
+    "legged": _load_legged,
+    "cable": _load_cable,
+    "kinematics": _load_kinematics,
 }
 
 
 def load_spec(path: str | Path) -> Any:
-    """Read and validate one spec file; the record type depends on ``system``."""
+    """Read and validate one spec file; the record type depends on its ``system`` key.
+
+    Parameters
+    ----------
+    path : the YAML spec file.
+
+    Returns
+    -------
+    GraspSpec, LeggedSpec, CableSpec or KinematicsSpec, by ``system`` (default ``grasp``).
+
+    Raises
+    ------
+    SpecError
+        every problem found, each with the file and its field path (``system``, ``name`` when the
+        file's stem is too long for a report name, ``contacts[2].normal``, ...).
+    """
     p = str(path)
     raw, sha = load_yaml_digest(path)
     if raw.get("name") is None:  # the report name is the file's stem: it must fit the output files' names
@@ -44,9 +92,8 @@ def load_spec(path: str | Path) -> Any:
             if near:
                 msg += f" (did you mean {near[0]!r}?)"
         raise SpecError(Problem(p, "system", msg))
-    mod, fn = SYSTEMS[system].split(":")
     try:
-        return getattr(import_module(mod), fn)(raw, p, sha)
+        return SYSTEMS[system](raw, p, sha)
     except SpecError as exc:
         raise exc.with_path(p) from None
     except (OverflowError, RecursionError, FloatingPointError) as exc:

@@ -51,23 +51,47 @@ AxisRange = Annotated[tuple[float, float, int], BeforeValidator(_axis_range)]
 
 
 class PlatformModel(Strict):
+    """``platform:`` of a cable spec.
+
+    ``mass`` [kg], ``center_of_mass`` (2- or 3-vector) [m] and the torque-scaling length ``torque_length`` λ
+    [m]; problems are reported at ``platform.<key>``.
+    """
+
     mass: Mass | None = None
     center_of_mass: Point23 | None = None
     torque_length: Length | None = None
 
 
 class PoseModel(Strict):
+    """``pose:`` of the platform in the world.
+
+    ``position`` [m] (2- or 3-vector), ``rpy`` roll-pitch-yaw about fixed x, y, z [rad] in space or ``angle``
+    [rad] in the plane; problems at ``pose.<key>``.
+    """
+
     position: Point23
     rpy: Vector | None = None
     angle: Number | None = None
 
 
 class TensionDefaultsModel(Strict):
+    """``defaults:`` of a cable spec.
+
+    ``min_tension`` ≥ 0 and ``max_tension`` > 0 [N] for every cable that sets neither; problems at
+    ``defaults.<key>``.
+    """
+
     min_tension: NonNegative | None = None
     max_tension: Positive | None = None
 
 
 class CableEntryModel(Strict):
+    """One entry of ``cables:``.
+
+    Its world ``anchor`` and platform ``attachment`` points [m] (2- or 3-vectors), an optional ``name`` and
+    tension bounds [N] overriding ``defaults``; problems at ``cables[i].<key>``.
+    """
+
     name: Name | None = None
     anchor: Point23
     attachment: Point23
@@ -76,21 +100,45 @@ class CableEntryModel(Strict):
 
 
 class GridModel(Strict):
+    """``workspace.grid:``.
+
+    For each scanned axis a ``[lo, hi, count]`` range of platform positions [m], at most
+    ``MAX_WORKSPACE_POINTS`` points in all; problems at ``workspace.grid.x`` (``.y``, ``.z``).
+    """
+
     x: AxisRange | None = None
     y: AxisRange | None = None
     z: AxisRange | None = None
 
 
 class WorkspaceModel(Strict):
+    """``workspace:`` of a cable spec.
+
+    The grid of platform positions scanned for wrench feasibility (``workspace.grid``).
+    """
+
     grid: GridModel
 
 
 class CableForcesModel(Strict):
+    """``forces:`` of a cable spec.
+
+    The tension ``objective`` (default ``min_norm``) and an optional solver ``method``, both checked against
+    the force methods' table; problems at ``forces.objective`` and ``forces.method``.
+    """
+
     objective: String = "min_norm"
     method: String | None = None
 
 
 class CableModel(Strict):
+    """A whole ``system.
+
+    Cable`` document: ``platform``, ``pose``, ``defaults``, ``cables`` (at most ``MAX_CONTACTS``), ``task``,
+    ``forces`` and an optional ``workspace`` scan. Unknown keys are refused; each problem is located at its
+    field path (``cables[2].anchor``).
+    """
+
     system: choice("cable")
     name: Name | None = None
     planar: StrictBool = False
@@ -167,6 +215,7 @@ class CableSpec:
 
     @property
     def name(self) -> str:
+        """The report name: the spec's ``name:``, else its file's stem."""
         return self.source.name
 
 
@@ -296,6 +345,13 @@ def build_cable(model: CableModel, path: str, raw: dict[str, Any], sha: str) -> 
 
 
 def load_cable(raw: dict[str, Any], path: str, sha: str) -> CableSpec:
+    """Validate a ``system: cable`` mapping ``raw`` read from ``path`` (``sha``: sha256 of the file) into a :class:`CableSpec`.
+
+    Raises
+    ------
+    SpecError
+        every problem found, each located at its field path in ``path``.
+    """
     try:
         model = CableModel.model_validate(raw)
     except ValidationError as exc:

@@ -38,7 +38,8 @@ from graspcli.spec.schema import (
 )
 from graspcli.tol import (MAX_APPROACHES, MAX_CANDIDATES, MAX_CONE_EDGES, MAX_CONTACTS, MAX_DRAWS, MAX_LENGTH,
                           MAX_ROBUST_SAMPLES, MAX_SYNTHESIS_ITERATIONS, MAX_TASK_WRENCHES, MIN_MU_TORSION, MIN_SIZE,
-                          ROBUST_MU_SIGMA, ROBUST_NORMAL_SIGMA, ROBUST_POSITION_SIGMA, SURFACE_RTOL)
+                          PSI_TOL, ROBUST_MU_SIGMA, ROBUST_NORMAL_SIGMA, ROBUST_POSITION_SIGMA, SURFACE_RTOL,
+                          TASK_MATRIX_SYMMETRY_ATOL, TASK_MATRIX_SYMMETRY_RTOL)
 from graspcli.typed import frozen
 
 MODEL_NAMES = tuple(m.value for m in ContactModel)
@@ -91,6 +92,13 @@ PLANAR_SHAPES = {"rectangle": "box", "disk": "sphere", "ellipse": "ellipsoid"}
 
 
 class ShapeModel(Strict):
+    """``object.shape:``.
+
+    Exactly one primitive and its sizes [m] before ``object.scale``: ``box`` (``rectangle`` in the plane) full
+    extents, ``sphere`` (``disk``) a radius, ``cylinder`` ``[r, h]`` about z, ``ellipsoid`` (``ellipse``)
+    semi-axes; problems at ``object.shape.<kind>``.
+    """
+
     box: Vector | None = None
     sphere: Length | None = None
     cylinder: Vector | None = None
@@ -101,6 +109,14 @@ class ShapeModel(Strict):
 
 
 class ObjectModel(Strict):
+    """``object:`` of a grasp spec.
+
+    A ``mesh`` file or a ``shape`` (or a ``urdf``), its ``scale`` [-], ``mass`` [kg], ``center_of_mass`` [m],
+    the torque-scaling length ``torque_length`` λ [m], how far explicit contacts may lie from the surface
+    (``surface_tolerance`` [m]) and their normals from the inward normal (``normal_tolerance`` [deg], in (0,
+    180]); problems at ``object.<key>``.
+    """
+
     mesh: String | None = None
     shape: ShapeModel | None = None
     scale: Length = 1.0
@@ -113,12 +129,25 @@ class ObjectModel(Strict):
 
 
 class DefaultsModel(Strict):
+    """``defaults:`` for every contact that does not set its own.
+
+    Contact ``model``, Coulomb friction ``mu`` [-] and torsional friction ``mu_torsion`` [m]; problems at
+    ``defaults.<key>``.
+    """
+
     model: ModelName | None = None
     mu: Mu | None = None
     mu_torsion: NonNegativeLength | None = None
 
 
 class ContactModelSpec(Strict):
+    """One entry of ``contacts:``.
+
+    ``position`` [m] and inward ``normal`` (non-zero), contact ``model``, ``mu`` [-], ``mu_torsion`` [m], an
+    optional ``name``; with a hand, its ``finger``, ``joints`` [rad or m] (or ``ik``), ``jacobian`` and joint
+    ``torque_limits`` [N·m or N]; problems at ``contacts[i].<key>``.
+    """
+
     position: Point23
     normal: Direction
     model: ModelName | None = None
@@ -132,6 +161,14 @@ class ContactModelSpec(Strict):
 
 
 class SamplingModel(Strict):
+    """``sampling:`` of a grasp spec.
+
+    ``method`` (``antipodal`` or ``surface``), ``fingers`` per grasp, ``candidates`` drawn, best ``keep``
+    reported, ``seed``, fingertip ``finger_radius`` [m], ``smooth_normals``, the draw budget ``max_draws``,
+    and for a hand the ``approaches`` tried, ``approach_distance`` [m] and ``approach_steps``; problems at
+    ``sampling.<key>``.
+    """
+
     method: choice("antipodal", "surface") = "antipodal"
     fingers: Count = 2
     candidates: Candidates = 1000
@@ -146,17 +183,36 @@ class SamplingModel(Strict):
 
 
 class SynthesisModel(Strict):
+    """``synthesis:`` of a grasp spec (MLS §5.5).
+
+    The ``start`` contact points [m] (at most ``MAX_CONTACTS``), ``max_iterations`` of the descent and its
+    stopping ``tolerance`` on ψ [-]; problems at ``synthesis.<key>``.
+    """
+
     start: Annotated[list[Vector23], Field(max_length=MAX_CONTACTS)]
     max_iterations: Iterations = 200
-    tolerance: Positive = 1e-12
+    tolerance: Positive = PSI_TOL
 
 
 class TaskModel(Strict):
+    """``task:``.
+
+    The ``gravity`` vector [m/s²] acting on the object's mass and an extra external ``wrench`` [N, N·m] (3
+    entries planar, 6 spatial); problems at ``task.<key>``.
+    """
+
     gravity: Point23 | None = None
     wrench: Vector36 | None = None
 
 
 class RobustModel(Strict):
+    """``analysis.robust:``.
+
+    The seeded Monte Carlo of the robust metrics: ``samples``, standard deviations of friction (``mu_sigma``
+    [-]), positions (``position_sigma`` [m]) and normals (``normal_sigma`` [rad]), the reported lower
+    ``quantile`` [-] and the ``seed``; problems at ``analysis.robust.<key>``.
+    """
+
     samples: RobustSamples = 100
     mu_sigma: NonNegative = ROBUST_MU_SIGMA
     position_sigma: NonNegativeLength = ROBUST_POSITION_SIGMA
@@ -166,6 +222,13 @@ class RobustModel(Strict):
 
 
 class AnalysisModel(Strict):
+    """``analysis:`` of a grasp spec.
+
+    The ``quality`` metric names, ``cone_edges`` of the linearised cones, a task ellipsoid's ``task_matrix``
+    (rows of 6- or 3-vectors), a task polytope's ``task_wrenches`` and the ``robust`` settings; problems at
+    ``analysis.<key>``.
+    """
+
     quality: Annotated[list[String], Field(max_length=256)] | None = None
     cone_edges: ConeEdges = 8
     task_matrix: Annotated[list[Vector], Field(max_length=6)] | None = None
@@ -174,6 +237,13 @@ class AnalysisModel(Strict):
 
 
 class ForcesModel(Strict):
+    """``forces:`` of a grasp spec.
+
+    The ``objective`` (default ``min_normal_sum``) and solver ``method``, a ``max_normal_force`` [N] per
+    contact, the LMI weights ``C`` (analytic centre), ``Wp`` and ``Wb`` (barrier; a scalar, a diagonal or a
+    matrix) and the dynamic torque-constraint band ``torque_band`` β [-]; problems at ``forces.<key>``.
+    """
+
     objective: String = "min_normal_sum"
     method: String | None = None
     max_normal_force: Positive | None = None
@@ -184,6 +254,14 @@ class ForcesModel(Strict):
 
 
 class GraspModel(Strict):
+    """A whole ``system.
+
+    Grasp`` document: the ``object``, ``defaults`` and explicit ``contacts`` (at most ``MAX_CONTACTS``), or
+    ``sampling`` or ``synthesis`` of them, the ``task``, ``analysis`` and ``forces`` settings, and an optional
+    ``hand`` file with its ``object_pose``. Unknown keys are refused; each problem is located at its field
+    path (``contacts[2].normal``).
+    """
+
     system: choice("grasp") = "grasp"
     name: Name | None = None
     planar: StrictBool = False
@@ -403,7 +481,7 @@ def _analysis_extras(analysis: AnalysisModel, quality: tuple[str, ...], p: int, 
             problems.append(Problem(path, "analysis.task_matrix", f"expected a {p}x{p} matrix (the wrench dimension), got {len(rows)} rows of lengths {[len(r) for r in rows]}"))
         else:
             A = np.array(rows, dtype=float)
-            if not np.allclose(A, A.T, rtol=1e-9, atol=1e-12 * np.abs(A).max()):
+            if not np.allclose(A, A.T, rtol=TASK_MATRIX_SYMMETRY_RTOL, atol=TASK_MATRIX_SYMMETRY_ATOL * np.abs(A).max()):
                 problems.append(Problem(path, "analysis.task_matrix", "expected a symmetric matrix"))
             elif np.linalg.eigvalsh(A).min() <= 0:
                 problems.append(Problem(path, "analysis.task_matrix", f"expected a positive definite matrix, got smallest eigenvalue {np.linalg.eigvalsh(A).min():.3g}"))
@@ -617,6 +695,13 @@ def build_grasp(model: GraspModel, path: str, raw: dict[str, Any], sha: str) -> 
 
 
 def load_grasp(raw: dict[str, Any], path: str, sha: str) -> GraspSpec:
+    """Validate a ``system: grasp`` mapping ``raw`` read from ``path`` (``sha``: sha256 of the file) into a :class:`GraspSpec`.
+
+    Raises
+    ------
+    SpecError
+        every problem found, each located at its field path in ``path``.
+    """
     try:
         model = GraspModel.model_validate(raw)
     except ValidationError as exc:

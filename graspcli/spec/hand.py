@@ -56,17 +56,36 @@ JointValues = Annotated[Any, BeforeValidator(_joint_values)]
 
 
 class PoseModel(Strict):
+    """A ``{position, rpy}`` pose.
+
+    ``position`` [m] and roll-pitch-yaw about fixed x, y, z [rad] (default the identity); problems at
+    ``<parent>.position`` and ``<parent>.rpy``.
+    """
+
     position: Vector3 = (0.0, 0.0, 0.0)
     rpy: Vector3 = (0.0, 0.0, 0.0)
 
 
 class MimicModel(Strict):
+    """``mimic:`` of a joint (a URDF coupling).
+
+    Its value is ``multiplier`` [-] times the named ``joint``'s plus ``offset`` [rad or m]; problems at
+    ``fingers[i].joints[j].mimic.<key>``.
+    """
+
     joint: Name
     multiplier: Number = 1.0
     offset: Number = 0.0
 
 
 class JointModel(Strict):
+    """One joint of ``fingers[i].joints:``.
+
+    ``name``, ``type`` (``revolute`` or ``prismatic``), ``axis`` and, for a revolute joint, a ``point`` on it
+    [m] (palm frame at zero joint values), ``limits`` [rad or m], ``max_torque`` [N·m or N] and an optional
+    ``mimic``; problems at ``fingers[i].joints[j].<key>``.
+    """
+
     name: Name
     type: choice("revolute", "prismatic")
     axis: Vector3
@@ -77,6 +96,14 @@ class JointModel(Strict):
 
 
 class BodyModel(Strict):
+    """A collision body of a finger or the palm.
+
+    Exactly one of ``box`` full extents, ``capsule`` [radius, length] or ``sphere`` radius [m], its
+    ``position`` [m] and ``rpy`` [rad] in the palm frame at zero joint values, ``link`` (how many of the
+    finger's joints it moves with) and ``pad`` (it carries the fingertip); problems at
+    ``fingers[i].bodies[j].<key>`` or ``palm.bodies[j].<key>``.
+    """
+
     name: Name | None = None
     box: Vector | None = None
     capsule: Vector | None = None
@@ -88,11 +115,24 @@ class BodyModel(Strict):
 
 
 class PalmModel(Strict):
+    """``palm:`` of a hand.
+
+    Its collision ``bodies`` and the ``approach`` direction in the palm frame; problems at ``palm.<key>``.
+    """
+
     bodies: list[BodyModel] | None = None
     approach: Vector3 | None = None
 
 
 class FingerModel(Strict):
+    """One entry of ``fingers:``.
+
+    Its ``joints`` and fingertip ``tip`` pose (or ``base_link``/``tip_link`` of the hand's URDF, with a
+    ``tip_offset`` [m]), joint ``max_torque`` [N·m or N] (one value or per joint), fingertip ``radius`` [m]
+    and ``max_force`` [N], contact ``model``, ``mu`` [-] and ``mu_torsion`` [m], collision ``bodies`` and the
+    ``open`` joint values [rad or m]; problems at ``fingers[i].<key>``.
+    """
+
     name: Name
     joints: list[JointModel] | None = None
     tip: PoseModel | None = None
@@ -110,6 +150,12 @@ class FingerModel(Strict):
 
 
 class HandModel(Strict):
+    """A whole hand file.
+
+    An optional ``name``, a ``urdf`` (with its ``palm_link``) or explicit chains, the ``palm`` and the
+    ``fingers``; problems at their field paths in the hand file (``fingers[1].joints[0].axis``).
+    """
+
     name: Name | None = None
     urdf: String | None = None
     palm_link: String | None = None
@@ -144,7 +190,7 @@ def _poe_chain(f: FingerModel, where: str, path: str, problems: list[Problem]) -
         jw = f"{where}.joints[{j}]"
         axis = np.array(jm.axis)
         na = float(np.linalg.norm(axis))
-        if na <= 1e-12:
+        if na <= ZERO_NORMAL:
             problems.append(Problem(path, f"{jw}.axis", f"expected a non-zero 3-vector, got {list(jm.axis)}"))
             ok = False
             continue

@@ -49,6 +49,12 @@ SURFACE_KINDS = ("sphere", "ellipsoid", "cylinder", "torus", "plane")
 # -- schema -----------------------------------------------------------------
 
 class SurfaceModel(Strict):
+    """A rolling surface.
+
+    Exactly one of ``sphere`` radius [m], ``ellipsoid`` semi-axes [m], ``cylinder`` radius [m], ``torus`` [R,
+    r] radii [m] or ``plane: true``; problems at ``rolling.finger.<kind>`` or ``rolling.object.<kind>``.
+    """
+
     sphere: Positive | None = None
     ellipsoid: Vector | None = None
     cylinder: Positive | None = None
@@ -57,6 +63,12 @@ class SurfaceModel(Strict):
 
 
 class RollingKnotModel(Strict):
+    """One knot of ``rolling.profile.knots:``.
+
+    Its ``time`` [s] and the relative ``sliding`` [m/s] and ``rolling`` [rad/s] velocities (2-vectors) and
+    ``spin`` [rad/s]; problems at ``rolling.profile.knots[i].<key>``.
+    """
+
     time: Number
     sliding: Vector2 = (0.0, 0.0)
     rolling: Vector2 = (0.0, 0.0)
@@ -64,28 +76,59 @@ class RollingKnotModel(Strict):
 
 
 class TwistKnotModel(Strict):
+    """One knot of ``manipulation.profile.knots:``.
+
+    Its ``time`` [s] and the object's ``linear`` [m/s] and ``angular`` [rad/s] velocities; problems at
+    ``manipulation.profile.knots[i].<key>``.
+    """
+
     time: Number
     linear: Vector3 = (0.0, 0.0, 0.0)
     angular: Vector3 = (0.0, 0.0, 0.0)
 
 
 class RollingProfileModel(Strict):
+    """``rolling.profile:``.
+
+    The relative-motion knots and how they are interpolated (``interpolation``); problems at
+    ``rolling.profile.<key>``.
+    """
+
     interpolation: choice(*INTERPOLATIONS) = "linear"
     knots: list[RollingKnotModel]
 
 
 class TwistProfileModel(Strict):
+    """``manipulation.profile:``.
+
+    The object-twist knots and how they are interpolated (``interpolation``); problems at
+    ``manipulation.profile.<key>``.
+    """
+
     interpolation: choice(*INTERPOLATIONS) = "linear"
     knots: list[TwistKnotModel]
 
 
 class StartModel(Strict):
+    """``rolling.start:``.
+
+    The contact's chart coordinates on the ``finger`` and the ``object`` surfaces [-] and the angle ``psi``
+    between their tangent frames [rad]; problems at ``rolling.start.<key>``.
+    """
+
     finger: Vector2
     object: Vector2
     psi: Number = 0.0
 
 
 class RollingModel(Strict):
+    """``rolling:`` of a kinematics spec (Montana's contact equations).
+
+    The ``finger`` and ``object`` surfaces, the ``start`` contact, the motion ``profile``, the integration
+    ``step`` [s] and ``integrator``, and whether to report an ``error_estimate``; problems at
+    ``rolling.<key>``.
+    """
+
     finger: SurfaceModel
     object: SurfaceModel
     start: StartModel
@@ -96,6 +139,13 @@ class RollingModel(Strict):
 
 
 class ManipulationModel(Strict):
+    """``manipulation:`` of a kinematics spec.
+
+    An object twist ``profile`` in ``twist_frame`` (``object`` or ``palm``), the integration ``step`` [s] and
+    ``integrator``, a ``joint_speed_limit`` [rad/s or m/s] (one value or per joint) and ``error_estimate``;
+    problems at ``manipulation.<key>``.
+    """
+
     twist_frame: choice(*TWIST_FRAMES) = "object"
     profile: TwistProfileModel
     step: Positive
@@ -105,6 +155,13 @@ class ManipulationModel(Strict):
 
 
 class KinematicContactModel(Strict):
+    """One entry of ``contacts:`` of a kinematics spec.
+
+    Its ``finger``, the contact ``position`` [m] or surface ``coordinates`` [-], the finger's ``joints`` [rad
+    or m] (or ``ik``), contact ``model``, ``mu`` [-], ``mu_torsion`` [m] and an optional ``name``; problems at
+    ``contacts[i].<key>``.
+    """
+
     finger: Name
     position: Vector3 | None = None
     coordinates: Vector2 | None = None
@@ -116,18 +173,37 @@ class KinematicContactModel(Strict):
 
 
 class ProjectionModel(Strict):
+    """One entry of ``synergies.project:``.
+
+    A posture to project on the first synergies, by ``posture`` name in the posture set or by its ``joints``
+    [rad or m], with an optional report ``name``; problems at ``synergies.project[i].<key>``.
+    """
+
     posture: String | None = None
     name: Name | None = None
     joints: Vector | None = None
 
 
 class SynergiesModel(Strict):
+    """``synergies:`` of a kinematics spec.
+
+    The ``postures`` CSV file, the number of principal ``components`` kept and the postures to ``project``;
+    problems at ``synergies.<key>``.
+    """
+
     postures: String
     components: PositiveInt = 3
     project: list[ProjectionModel] = []
 
 
 class KinematicsModel(Strict):
+    """A whole ``system.
+
+    Kinematics`` document: the ``hand`` file, ``object`` and ``object_pose``, the ``contacts`` (at most
+    ``MAX_CONTACTS``) and at least one of ``rolling``, ``manipulation`` or ``synergies``. Unknown keys are
+    refused; each problem is located at its field path.
+    """
+
     system: choice("kinematics")
     name: Name | None = None
     hand: String | None = None
@@ -225,6 +301,7 @@ class KinematicsSpec:
 
     @property
     def name(self) -> str:
+        """The report name: the spec's ``name:``, else its file's stem."""
         return self.source.name
 
 

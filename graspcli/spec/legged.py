@@ -52,17 +52,36 @@ LimitPair = Annotated[tuple[float, float], BeforeValidator(_limit_pair)]
 
 
 class BodyModel(Strict):
+    """``body:`` of a legged spec.
+
+    Its ``mass`` [kg] and ``center_of_mass`` [m] (2- or 3-vector); problems at ``body.<key>``.
+    """
+
     mass: Mass
     center_of_mass: Point23
 
 
 class FootModel(ContactModelSpec):
+    """One entry of ``feet:``.
+
+    A contact (``position`` [m], inward ``normal``, ``model``, ``mu`` [-], ...) with the leg's optional
+    ``jacobian`` rows, joint ``torque_limits`` ``[lo, hi]`` [N·m or N] and ``joints`` names; problems at
+    ``feet[i].<key>``.
+    """
+
     jacobian: list[Vector] | None = None
     torque_limits: list[LimitPair] | None = None
     joints: list[Name] | None = None
 
 
 class StanceForcesModel(Strict):
+    """``forces:`` of a legged spec.
+
+    The foot-force ``objective`` (default ``min_norm``) and ``method``, per-foot ``max_normal_force`` and
+    ``min_normal_force`` [N], and the friction ``cone`` (``exact`` or the linearised ``pyramid``); problems at
+    ``forces.<key>``.
+    """
+
     objective: String = "min_norm"
     method: String | None = None
     max_normal_force: Positive | None = None
@@ -71,6 +90,13 @@ class StanceForcesModel(Strict):
 
 
 class LeggedModel(Strict):
+    """A whole ``system.
+
+    Legged`` document: the ``body``, contact ``defaults``, the ``feet`` (at most ``MAX_CONTACTS``), the
+    ``task`` and ``forces`` settings. Unknown keys are refused; each problem is located at its field path
+    (``feet[1].normal``).
+    """
+
     system: choice("legged")
     name: Name | None = None
     planar: StrictBool = False
@@ -146,6 +172,7 @@ class LeggedSpec:
 
     @property
     def name(self) -> str:
+        """The report name: the spec's ``name:``, else its file's stem."""
         return self.source.name
 
 
@@ -230,6 +257,13 @@ def build_legged(model: LeggedModel, path: str, raw: dict[str, Any], sha: str) -
 
 
 def load_legged(raw: dict[str, Any], path: str, sha: str) -> LeggedSpec:
+    """Validate a ``system: legged`` mapping ``raw`` read from ``path`` (``sha``: sha256 of the file) into a :class:`LeggedSpec`.
+
+    Raises
+    ------
+    SpecError
+        every problem found, each located at its field path in ``path``.
+    """
     try:
         model = LeggedModel.model_validate(raw)
     except ValidationError as exc:

@@ -20,6 +20,7 @@ from graspcli.tol import DENSITY_MAX, DENSITY_MIN, MESH_EXTENT_MAX, MESH_EXTENT_
 
 
 def file_sha256(path: str | Path) -> str:
+    """The sha256 hex digest of the file at ``path``, read in 1 MiB chunks (the digest a report records for each file a spec names)."""
     h = hashlib.sha256()
     with open(path, "rb") as fh:
         for chunk in iter(lambda: fh.read(1 << 20), b""):

@@ -10,6 +10,7 @@ from typing import Any
 
 from graspcli.contact.models import Contact
 from graspcli.geometry.body import Body
+from graspcli.tol import PSI_TOL
 from graspcli.typed import FloatArray
 
 
@@ -52,7 +53,7 @@ class SynthesisSpec:
 
     start: tuple[tuple[float, ...], ...]
     max_iterations: int = 200
-    tolerance: float = 1e-12
+    tolerance: float = PSI_TOL
 
 
 @dataclass(frozen=True)
@@ -174,4 +175,5 @@ class GraspSpec:
 
     @property
     def name(self) -> str:
+        """The report name: the spec's ``name:``, else its file's stem."""
         return self.source.name

@@ -18,7 +18,7 @@ from pydantic import BaseModel, BeforeValidator, ConfigDict, ValidationError
 
 from graspcli.errors import Problem
 from graspcli.tol import (MAX_ABS_NUMBER, MAX_LENGTH, MAX_MASS, MAX_MU, MAX_NAME_BYTES, MAX_SHOWN_CHARS,
-                          MAX_STRING_CHARS, MAX_YAML_DEPTH, MIN_MU)
+                          MAX_STRING_CHARS, MAX_YAML_DEPTH, MIN_MU, ZERO_NORMAL)
 
 
 class Strict(BaseModel):
@@ -170,7 +170,7 @@ def _vector_n(*lengths: int, bound: float = MAX_ABS_NUMBER):
 
 def _nonzero_vector(v: Any) -> tuple[float, ...]:
     out = _vector_n(2, 3)(v)
-    if math.sqrt(sum(x * x for x in out)) <= 1e-12:
+    if math.sqrt(sum(x * x for x in out)) <= ZERO_NORMAL:
         raise ValueError(f"expected a non-zero {len(out)}-vector, got {_fmt(v)}")
     return out
 

@@ -30,6 +30,7 @@ from graspcli.hands.bodies import CollisionBody
 from graspcli.hands.chain import Chain, Joint, JointType
 from graspcli.hands.model import Coupling
 from graspcli.hands.se3 import pose, prismatic_twist, revolute_twist
+from graspcli.tol import ZERO_NORMAL
 
 
 @dataclass(frozen=True)
@@ -167,7 +168,7 @@ def _chain(urdf, path: Path, hand_path: str, palm: str, f: UrdfFinger, problems:
             continue
         axis = np.array([1.0, 0.0, 0.0]) if j.axis is None else np.asarray(j.axis, dtype=float)
         na = float(np.linalg.norm(axis))
-        if na <= 1e-12:
+        if na <= ZERO_NORMAL:
             bad("tip_link", f"joint {j.name!r} has a zero axis in {path}")
             ok = False
             continue
