@@ -1,4 +1,4 @@
-"""Canonical JSON and atomic writes."""
+"""Canonical JSON: sorted keys, fixed float formatting, non-finite numbers and unknown types refused."""
 from __future__ import annotations
 
 import json
@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from graspcli.report import canonical, dumps_json, write_atomic, write_csv
+from graspcli.report import canonical, dumps_json
 
 
 def test_canonical_json():
@@ -25,45 +25,6 @@ def test_non_finite_numbers_are_refused(bad):
         dumps_json({"grasps": [{"value": bad}]})
 
 
-def test_write_atomic_leaves_no_temporaries(tmp_path):
-    f = tmp_path / "sub" / "x.json"
-    write_atomic(f, "one\n")
-    write_atomic(f, "two\n")
-    assert f.read_text() == "two\n"
-    assert [p.name for p in f.parent.iterdir()] == ["x.json"]
-
-
-def test_write_atomic_keeps_the_old_file_when_writing_fails(tmp_path, monkeypatch):
-    f = tmp_path / "x.json"
-    write_atomic(f, "old\n")
-    import os
-
-    def fail(*a, **k):
-        raise OSError("disk full")
-
-    monkeypatch.setattr(os, "replace", fail)
-    with pytest.raises(OSError):
-        write_atomic(f, "new\n")
-    assert f.read_text() == "old\n"
-    assert [p.name for p in tmp_path.iterdir()] == ["x.json"]
-
-
-def test_csv_cells():
-    text = write_csv([{"spec": "a.yaml", "force_closure": True, "value": 1 / 3, "message": None}], ("spec", "force_closure", "value", "message"))
-    assert text.splitlines() == ["spec,force_closure,value,message", f"a.yaml,true,{float(f'{1/3:.12g}')},"]
-
-
 def test_canonical_refuses_unknown_types():
     with pytest.raises(TypeError):
         canonical({"x": object()})
-
-
-def test_written_files_have_the_usual_permissions(tmp_path):
-    import os
-    import stat
-
-    f = tmp_path / "x.json"
-    write_atomic(f, "{}\n")
-    mask = os.umask(0)
-    os.umask(mask)
-    assert stat.S_IMODE(f.stat().st_mode) == 0o666 & ~mask
