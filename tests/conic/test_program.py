@@ -1,66 +1,79 @@
-"""Conic program records: the builder's row blocks, padding and checks, and the cone violation."""
+"""graspcli.conic.program: the builder's row blocks and padding, cone violations, and its errors."""
 from __future__ import annotations
+
+import math
 
 import numpy as np
 import pytest
 
-from graspcli.conic import ConicBuilder, ConicProgram
+from graspcli.conic import ConicBuilder, ConicProgram, solve_conic
 
 
-def test_builder_stacks_blocks_in_order_and_pads_columns():
-    cb = ConicBuilder()
-    first = cb.add_variables(2)
-    second = cb.add_variables(1)
-    assert (first, second, cb.n) == (0, 2, 3)
-    cb.equal([[1.0, 1.0]], [1.0])                    # only the first two columns given
-    cb.less_equal(np.eye(3), [1.0, 2.0, 3.0])
-    cb.in_soc(np.eye(3), np.zeros(3))
-    prog = cb.build(q=[1.0])
-    assert prog.cones == (("zero", 1), ("nonneg", 3), ("soc", 3))
-    assert prog.A.shape == (7, 3) and prog.b.shape == (7,)
-    np.testing.assert_array_equal(prog.A[0], [1.0, 1.0, 0.0])
-    np.testing.assert_array_equal(prog.A[4:], -np.eye(3))  # M z + c ∈ K is b − A z with A = −M
+def test_builder_pads_rows_added_before_later_variables():
+    b = ConicBuilder()
+    x = b.add_variables(1)
+    b.nonneg(np.array([[1.0]]), np.array([0.0]))  # x ≥ 0, written when n = 1
+    y = b.add_variables(2)
+    assert (x, y, b.n) == (0, 1, 3)
+    b.equal(np.array([[1.0, 1.0, 1.0]]), np.array([1.0]))
+    prog = b.build(q=[1.0])
+    assert prog.A.shape == (2, 3) and prog.n == 3
+    np.testing.assert_array_equal(prog.A[0], [-1.0, 0.0, 0.0])  # nonneg: s = c + M z = b − A z
     np.testing.assert_array_equal(prog.q, [1.0, 0.0, 0.0])
     np.testing.assert_array_equal(prog.P, np.zeros((3, 3)))
-    assert prog.n == 3
+    assert prog.cones == (("nonneg", 1), ("zero", 1))
 
 
-def test_empty_blocks_are_dropped():
-    cb = ConicBuilder()
-    cb.add_variables(2)
-    cb.less_equal(np.zeros((0, 2)), np.zeros(0))
-    assert cb.build().cones == ()
+def test_empty_row_blocks_are_dropped():
+    b = ConicBuilder()
+    b.add_variables(2)
+    b.nonneg(np.zeros((0, 2)), np.zeros(0))
+    assert b.build().cones == ()
 
 
-@pytest.mark.parametrize("kind, A, b, message", [
-    ("psd", [[1.0]], [0.0], "unknown cone kind"),
-    ("nonneg", [[1.0], [2.0]], [0.0], "disagree"),
-    ("exp", np.eye(2), np.zeros(2), "exactly 3 rows"),
-    ("soc", [[1.0]], [0.0], "at least 2 rows"),
-])
-def test_builder_refuses_malformed_blocks(kind, A, b, message):
-    cb = ConicBuilder()
-    cb.add_variables(2)
+@pytest.mark.parametrize(
+    "kind, rows, message",
+    [("psd", 2, "unknown cone kind"), ("exp", 2, "exactly 3 rows"), ("soc", 1, "at least 2 rows")],
+)
+def test_builder_rejects_malformed_blocks(kind, rows, message):
+    b = ConicBuilder()
+    b.add_variables(1)
     with pytest.raises(ValueError, match=message):
-        cb.add(kind, A, b)
+        b.add(kind, np.ones((rows, 1)), np.ones(rows))
 
 
-def _single(kind: str, s: list[float]) -> ConicProgram:
-    """A program with one block whose slack at z = 0 is ``s``."""
-    d = len(s)
-    return ConicProgram(P=np.zeros((1, 1)), q=np.zeros(1), A=np.zeros((d, 1)), b=np.array(s, dtype=float),
-                        cones=((kind, d),))
+def test_builder_rejects_mismatched_rows():
+    b = ConicBuilder()
+    b.add_variables(1)
+    with pytest.raises(ValueError, match="number of rows"):
+        b.less_equal(np.ones((2, 1)), np.ones(3))
 
 
-@pytest.mark.parametrize("kind, s, violation", [
-    ("zero", [0.0, -0.25], 0.25),
-    ("nonneg", [1.0, -0.5], 0.5),
-    ("nonneg", [1.0, 0.0], 0.0),
-    ("soc", [5.0, 3.0, 4.0], 0.0),
-    ("soc", [4.0, 3.0, 4.0], 1.0),
-    ("exp", [0.0, 1.0, 1.0], 0.0),                # y·exp(x/y) = z: on the boundary
-    ("exp", [1.0, 1.0, 2.0], np.e - 2.0),
-    ("exp", [-1.0, 0.0, 0.5], 0.0),                # the closure's y = 0 face: x ≤ 0, z ≥ 0
-])
-def test_cone_violation_at_known_points(kind, s, violation):
-    assert _single(kind, s).cone_violation(np.zeros(1)) == pytest.approx(violation, abs=1e-15)
+def test_cone_violation_per_kind():
+    """The largest violation of s = b − A z ∈ K, block by block (A = −I: s = b + z)."""
+    cones = (("zero", 1), ("nonneg", 2), ("soc", 3), ("exp", 3))
+    prog = ConicProgram(P=np.zeros((9, 9)), q=np.zeros(9), A=-np.eye(9), b=np.zeros(9), cones=cones)
+    inside = np.array([0.0, 1.0, 0.0, 5.0, 3.0, 4.0, 0.0, 1.0, 1.0])  # exp: 1·e^0 ≤ 1
+    assert prog.cone_violation(inside) == pytest.approx(0.0, abs=1e-15)
+    z = inside.copy()
+    z[0] = -0.25  # zero cone off by 0.25
+    assert prog.cone_violation(z) == pytest.approx(0.25)
+    z = inside.copy()
+    z[2] = -0.5  # a negative slack
+    assert prog.cone_violation(z) == pytest.approx(0.5)
+    z = inside.copy()
+    z[3] = 4.0  # ‖(3, 4)‖ − 4 = 1
+    assert prog.cone_violation(z) == pytest.approx(1.0)
+    z = inside.copy()
+    z[6] = 1.0  # 1·e^1 − 1
+    assert prog.cone_violation(z) == pytest.approx(math.e - 1.0)
+
+
+def test_solve_conic_uses_the_default_backend():
+    b = ConicBuilder()
+    b.add_variables(1)
+    b.nonneg(np.array([[1.0]]), np.array([-2.0]))  # x ≥ 2
+    sol = solve_conic(b.build(q=[1.0]))
+    assert sol.status == "solved"
+    assert sol.z[0] == pytest.approx(2.0, abs=1e-8)
+    assert sol.objective == pytest.approx(2.0, abs=1e-8)

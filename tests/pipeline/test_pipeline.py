@@ -18,7 +18,7 @@ from graspcli.spec import load_spec
 from graspcli.systems.contacts import analyze_contacts, analyze_stack, quality_context, wrench_system
 from graspcli.systems.result import SystemResult, Table
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 SPECS = ROOT / "specs"
 
 

@@ -11,7 +11,7 @@ from graspcli.forces import DEFAULT_METHOD, METHODS
 from graspcli.forces.methods import lookup, methods_for
 from graspcli.forces.program import OBJECTIVES
 
-FORCES = Path(__file__).resolve().parents[1] / "graspcli" / "forces"
+FORCES = Path(__file__).resolve().parents[2] / "graspcli" / "forces"
 
 
 def test_every_objective_has_a_default_that_solves_it():
