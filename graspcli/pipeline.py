@@ -384,6 +384,16 @@ def process_chunk(path: str, options: SpecOptions, lo: int, hi: int) -> ChunkOut
     return replace(out, warnings=tuple(warning_texts(caught)))
 
 
+def load_core() -> None:
+    """Import the systems and the numerical core now, not on the first spec.
+
+    :func:`process_spec` loads them on first use (so ``--help``, ``validate``
+    and ``merge`` start without them); a pool worker's initializer calls this
+    while the parent is still reading the batch.
+    """
+    from graspcli.systems import dispatch  # noqa: F401
+
+
 def _process_chunk(path: str, options: SpecOptions, lo: int, hi: int) -> ChunkOutcome:
     spec, problems = load(path)
     if spec is None:

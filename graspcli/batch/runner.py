@@ -24,8 +24,8 @@ from graspcli.batch.lock import output_lock
 from graspcli.batch.shards import manifest, manifest_name
 from graspcli.batch.units import Shard, WorkUnit, batch_digest, chunk_ranges, plan
 from graspcli.errors import Problem
-from graspcli.pipeline import (EXIT_FAILED, EXIT_OK, SpecOptions, SpecOutcome, error_text, process_chunk, process_spec,
-                               process_specs, reuse)
+from graspcli.pipeline import (EXIT_FAILED, EXIT_OK, SpecOptions, SpecOutcome, error_text, load_core, process_chunk,
+                               process_spec, process_specs, reuse)
 from graspcli.report import dumps_json, write_atomic
 from graspcli.report.atomic import FSYNC, MODE
 from graspcli.report.csvfmt import columns, write_csv
@@ -208,7 +208,8 @@ def warm_up() -> None:
     import scipy.spatial  # noqa: F401
 
     import graspcli.forces.solvers.exact_cone  # noqa: F401
-    import graspcli.systems.dispatch  # noqa: F401 - the systems and the core, which the parent loads lazily
+
+    load_core()
 
 
 def _executor(options: RunOptions, client=None, units: int = 2):
