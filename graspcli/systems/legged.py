@@ -14,6 +14,7 @@ import numpy as np
 from graspcli import REPORT_FORMAT
 from graspcli.closure import force_closure
 from graspcli.contact.blocks import cone_violation
+from graspcli.contact.cones import friction_use
 from graspcli.forces import build_force_program, forces_block, solve
 from graspcli.forces.limits import joint_torque_limits, joint_torques
 from graspcli.forces.program import ForceProgram
@@ -75,11 +76,7 @@ def stance_forces(spec: LeggedSpec, system: WrenchSystem, sol: ForceSolution) ->
         viol = [cone_violation(c, xi) for c, xi in zip(system.contacts, blocks)]
         block["cone_violation"] = viol
         block["max_cone_violation"] = max(viol)
-        block["tangential_ratio"] = [
-            float(np.linalg.norm(xi[: c.position.size - 1]) / (c.mu * xi[c.normal_index]))
-            if c.model.has_friction and xi[c.normal_index] > 0 else 0.0
-            for c, xi in zip(system.contacts, blocks)
-        ]
+        block["tangential_ratio"] = [friction_use(c, xi, tangential_only=True) for c, xi in zip(system.contacts, blocks)]
     legs = _legs(spec, with_limits=False)
     if legs:
         tau = joint_torques(system, {i: leg.jacobian for i, leg in legs.items()}, x)
