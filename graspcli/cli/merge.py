@@ -7,9 +7,7 @@ from typing import Annotated
 
 import typer
 
-from graspcli.batch.shards import merge as merge_shards
 from graspcli.cli.options import Out, Quiet
-from graspcli.report import write_atomic, write_csv
 
 Dirs = Annotated[list[Path], typer.Argument(help="Output folders of the shards (one folder may hold several).", show_default=False)]
 
@@ -21,6 +19,10 @@ def merge(dirs: Dirs, out: Out = Path("graspcli-out"), quiet: Quiet = False) -> 
     come from different batches; otherwise the batch's own status (1 if a spec
     failed, 2 if one was invalid, else 0).
     """
+    # imported here, not at the top: the app imports every command module for --help
+    from graspcli.batch.shards import merge as merge_shards
+    from graspcli.report import write_atomic, write_csv
+
     result = merge_shards(dirs)
     for p in result.problems:
         print(f"graspcli merge: {p}", file=sys.stderr)

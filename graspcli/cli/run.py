@@ -14,14 +14,12 @@ from pathlib import Path
 
 import typer
 
-from graspcli.batch import RunOptions, run_batch
-from graspcli.batch.preflight import check_extra, check_run
-from graspcli.batch.progress import progress_for
-from graspcli.batch.units import parse_shard
 from graspcli.cli.options import Engine
 from graspcli.errors import GraspcliError, RunError
-from graspcli.render import RenderOptions, render_paths
-from graspcli.render.pipeline import collect
+
+# The batch driver (numpy, the pipeline, the spec schemas) and the renderer are
+# imported inside the two runs below, not here: every command module imports
+# this one, and ``graspcli --help`` or a usage error must not pay for them.
 
 
 class Interrupted(KeyboardInterrupt):
@@ -53,6 +51,11 @@ def drive(command: str, specs: list[Path], *, out: Path, jobs: int, seed: int | 
     already written, print one line and exit 128 + the signal (130, 143);
     ``--resume`` then does exactly the rest.
     """
+    from graspcli.batch import RunOptions, run_batch
+    from graspcli.batch.preflight import check_run
+    from graspcli.batch.progress import progress_for
+    from graspcli.batch.units import parse_shard
+
     try:
         shard_ = parse_shard(shard) if shard is not None else None
     except ValueError as exc:
@@ -130,6 +133,11 @@ def _render_after(result, out: Path, *, jobs: int, quiet: bool, debug: bool, for
 def run_render(paths: list[Path], *, jobs: int = 1, max_grasps: int = 12, quiet: bool = False, debug: bool = False,
                label: str = "graspcli render") -> int:
     """Render, print one line per report (problems always, the rest unless quiet), return the exit status."""
+    from graspcli.batch.preflight import check_extra
+    from graspcli.batch.progress import progress_for
+    from graspcli.render import RenderOptions, render_paths
+    from graspcli.render.pipeline import collect
+
     missing = check_extra("render", label)
     for line in missing:
         print(line, file=sys.stderr, flush=True)
