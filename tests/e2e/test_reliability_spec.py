@@ -137,7 +137,13 @@ def test_recursive_alias(tmp_path):
 def test_deep_nesting(tmp_path, depth):
     """990 levels reached Python's recursion limit; 60,000 crashed libyaml's composer."""
     text = grasp(obj=", center_of_mass: " + "[" * depth + "]" * depth)
-    one(write(tmp_path, text), "yaml", f"nesting deeper than {tol.MAX_YAML_DEPTH} levels")
+    lines = problems(write(tmp_path, text))
+    # the project's bound, or, when libyaml's scanner reads that far ahead before the first events come (PyYAML
+    # >= 6.0.5 bundles a libyaml with its own limit of 1000 levels), libyaml's: either way one located line
+    ours, libyamls = f"nesting deeper than {tol.MAX_YAML_DEPTH} levels", "exceeded maximum nesting depth"
+    path = tmp_path / "s.yaml"
+    assert len(lines) == 1 and lines[0].startswith(f"{path}: yaml: "), lines
+    assert ours in lines[0] or (depth > 1000 and libyamls in lines[0]), lines
 
 
 def test_deep_nesting_through_aliases(tmp_path):
