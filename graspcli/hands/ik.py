@@ -84,34 +84,45 @@ def _starts(chain: Chain, count: int, seed: int, first: FloatArray | None) -> li
 
 def _descend(chain: Chain, target: FloatArray, theta: FloatArray, tol: float, max_iter: int,
              damping: float) -> tuple[FloatArray, float, int]:
-    lo, hi = chain.limits[:, 0], chain.limits[:, 1]
+    return _descend_vector(lambda th: target - chain.forward(th)[:3, 3], chain.tip_jacobian, theta,
+                           chain.limits[:, 0], chain.limits[:, 1], tol, max_iter, damping)
+
+
+def _descend_vector(error, jacobian, x: FloatArray, lo: FloatArray, hi: FloatArray, tol: float,
+                    max_iter: int, damping: float) -> tuple[FloatArray, float, int]:
+    """Damped least squares within the box [lo, hi] on any residual ``error(x)`` [m] with Jacobian ``jacobian(x)``.
+
+    Columns of joints at a limit that the step would push further are frozen;
+    the damping λ halves after an accepted step (down to a floor) and grows ×4
+    after a rejected one. Returns (x, ‖error(x)‖, iterations).
+    """
     lam = damping
-    err = target - chain.forward(theta)[:3, 3]
+    err = error(x)
     res = float(np.linalg.norm(err))
     it = 0
     while it < max_iter and res > tol:
         it += 1
-        J = chain.tip_jacobian(theta)
+        J = jacobian(x)
         accepted = False
         for _ in range(12):  # λ grows ×4 per retry: 12 retries span 7 decades
             step = _dls_step(J, err, lam)
-            frozen_cols = ((theta <= lo) & (step < 0)) | ((theta >= hi) & (step > 0))
+            frozen_cols = ((x <= lo) & (step < 0)) | ((x >= hi) & (step > 0))
             if np.any(frozen_cols):
                 Jf = J.copy()
                 Jf[:, frozen_cols] = 0.0
                 step = _dls_step(Jf, err, lam)
-            new = np.clip(theta + step, lo, hi)
-            new_err = target - chain.forward(new)[:3, 3]
+            new = np.clip(x + step, lo, hi)
+            new_err = error(new)
             new_res = float(np.linalg.norm(new_err))
             if new_res < res:
-                theta, err, res = new, new_err, new_res
+                x, err, res = new, new_err, new_res
                 lam = max(lam / 2.0, damping * IK_DAMPING_FLOOR)
                 accepted = True
                 break
             lam *= 4.0
         if not accepted:
             break  # a local minimum of ‖e‖ within the limits
-    return theta, res, it
+    return x, res, it
 
 
 def _dls_step(J: FloatArray, err: FloatArray, lam: float) -> FloatArray:
@@ -189,38 +200,6 @@ class CoupledIKResult:
     converged: bool
     iterations: int
     starts: int
-
-
-def _descend_vector(error, jacobian, x: FloatArray, lo: FloatArray, hi: FloatArray, tol: float,
-                    max_iter: int, damping: float) -> tuple[FloatArray, float, int]:
-    """:func:`_descend` for any residual ``error(x)`` (stacked [m]) with Jacobian ``jacobian(x)``."""
-    lam = damping
-    err = error(x)
-    res = float(np.linalg.norm(err))
-    it = 0
-    while it < max_iter and res > tol:
-        it += 1
-        J = jacobian(x)
-        accepted = False
-        for _ in range(12):  # λ grows ×4 per retry: 12 retries span 7 decades
-            step = _dls_step(J, err, lam)
-            frozen_cols = ((x <= lo) & (step < 0)) | ((x >= hi) & (step > 0))
-            if np.any(frozen_cols):
-                Jf = J.copy()
-                Jf[:, frozen_cols] = 0.0
-                step = _dls_step(Jf, err, lam)
-            new = np.clip(x + step, lo, hi)
-            new_err = error(new)
-            new_res = float(np.linalg.norm(new_err))
-            if new_res < res:
-                x, err, res = new, new_err, new_res
-                lam = max(lam / 2.0, damping * IK_DAMPING_FLOOR)
-                accepted = True
-                break
-            lam *= 4.0
-        if not accepted:
-            break
-    return x, res, it
 
 
 def reach_coupled(
