@@ -52,14 +52,14 @@ def load_report(path: Path) -> dict:
     return json.loads(Path(path).read_text(), parse_constant=bad)
 
 
-def normalise(obj):
-    """Floats to 9 significant digits, |x| < 1e-9 as 0: what a snapshot pins is what means something."""
+def normalise(obj, digits: int = 9):
+    """Floats to ``digits`` significant digits, |x| < 1e-9 as 0: what a snapshot pins is what means something."""
     if isinstance(obj, dict):
-        return {k: normalise(v) for k, v in obj.items()}
+        return {k: normalise(v, digits) for k, v in obj.items()}
     if isinstance(obj, list):
-        return [normalise(v) for v in obj]
+        return [normalise(v, digits) for v in obj]
     if isinstance(obj, float):
-        return 0.0 if abs(obj) < 1e-9 else float(f"{obj:.9g}")
+        return 0.0 if abs(obj) < 1e-9 else float(f"{obj:.{digits}g}")
     return obj
 
 

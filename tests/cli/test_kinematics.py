@@ -10,7 +10,7 @@ from typer.testing import CliRunner
 
 from graspcli.cli.app import app
 
-from conftest import ROOT, SPECS, load_report
+from conftest import ROOT, SPECS, load_report, normalise
 
 runner = CliRunner()
 KIN = sorted(str(p.relative_to(ROOT)) for p in (SPECS / "kinematics").glob("*.yaml"))
@@ -185,19 +185,9 @@ def test_bad_kinematics_specs_give_one_located_line(tmp_path, case):
     assert not (tmp_path / "out" / f"{case}.report.json").exists()
 
 
-def _normalise(obj):
-    """As tests/test_snapshots.py, but to 6 significant digits: the checks of a trajectory (an
-    error estimate of 1e-8 is a difference of two runs) carry fewer good digits than forces do."""
-    if isinstance(obj, dict):
-        return {k: _normalise(v) for k, v in obj.items()}
-    if isinstance(obj, list):
-        return [_normalise(v) for v in obj]
-    if isinstance(obj, float):
-        return 0.0 if abs(obj) < 1e-9 else float(f"{obj:.6g}")
-    return obj
-
-
 @pytest.mark.parametrize("name", ["sphere-on-sphere", "mls-scara-box-spin"])
 def test_report_snapshots(reports, snapshot, name):
     rep = load_report(reports / f"{name}.report.json")
-    assert _normalise(rep) == snapshot
+    # 6 digits: the checks of a trajectory (an error estimate of 1e-8 is a difference of two runs) carry fewer
+    # good digits than forces do
+    assert normalise(rep, digits=6) == snapshot
