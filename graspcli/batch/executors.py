@@ -139,6 +139,20 @@ class SerialExecutor:
         pass
 
 
+def _retire(pool: Any) -> None:
+    """Shut a broken or aborted pool down without waiting on its tasks, then join its manager thread.
+
+    The thread closes its wake-up pipe as it ends; the interpreter's exit hook
+    writes to that pipe, and if the two race the user sees an "Exception ignored
+    ... Bad file descriptor" traceback after a clean interruption. Joined here,
+    the pipe is closed (and marked so) before the exit hook runs.
+    """
+    thread = getattr(pool, "_executor_manager_thread", None)
+    pool.shutdown(wait=False, cancel_futures=True)
+    if thread is not None:
+        thread.join(STOP_GRACE_SECONDS)
+
+
 class PoolExecutor:
     """A pool of worker processes (``--jobs N``).
 
@@ -185,7 +199,7 @@ class PoolExecutor:
             except BrokenProcessPool:
                 out.append((fut, None, WorkerLost("a worker process died before returning")))
                 if getattr(self._pool, "_broken", False):
-                    self._pool.shutdown(wait=False, cancel_futures=True)
+                    _retire(self._pool)
                     self._pool = self._new_pool()
             except Exception as exc:  # a result that could not be sent back, say
                 out.append((fut, None, exc))
@@ -209,7 +223,7 @@ class PoolExecutor:
             if p.is_alive():
                 p.kill()
                 p.join(1.0)
-        self._pool.shutdown(wait=False, cancel_futures=True)
+        _retire(self._pool)
 
 
 class DaskExecutor:

@@ -1,0 +1,36 @@
+"""The pool executor's lifecycle: what is left behind when a pool is aborted or replaced."""
+import threading
+import time
+
+from graspcli.batch.executors import PoolExecutor
+
+
+def _sleep(seconds):
+    time.sleep(seconds)
+    return seconds
+
+
+def _manager_threads():
+    return [t for t in threading.enumerate() if type(t).__name__ == "_ExecutorManagerThread" and t.is_alive()]
+
+
+def test_abort_joins_the_pool_manager_thread():
+    # A manager thread still alive when the interpreter exits races the exit hook
+    # on its wake-up pipe ("Exception ignored ... Bad file descriptor" after a
+    # clean Ctrl-C); abort must leave none behind.
+    before = set(_manager_threads())
+    ex = PoolExecutor(2)
+    for _ in range(4):
+        ex.submit(_sleep, 5.0)
+    time.sleep(0.2)
+    ex.abort()
+    assert set(_manager_threads()) <= before
+
+
+def test_close_after_work_leaves_no_manager_thread():
+    before = set(_manager_threads())
+    ex = PoolExecutor(1)
+    ex.submit(_sleep, 0.0)
+    assert [r for _, r, _ in ex.wait()] in ([0.0], [None])
+    ex.close()
+    assert set(_manager_threads()) <= before
