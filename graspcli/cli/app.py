@@ -6,6 +6,7 @@ import typer
 from graspcli import __version__
 from graspcli.cli.analyze import analyze
 from graspcli.cli.kinematics import kinematics
+from graspcli.cli.manpage import ManCommand
 from graspcli.cli.merge import merge
 from graspcli.cli.optimize import optimize
 from graspcli.cli.render import render
@@ -15,7 +16,7 @@ app = typer.Typer(
     name="graspcli",
     help="Statics of robotic grasping: force closure, grasp quality and optimal contact forces, "
     "for grasps, legged robots and cable-driven parallel robots; contact kinematics and coordinated manipulation.",
-    add_completion=False,
+    add_completion=True,
     no_args_is_help=True,
     pretty_exceptions_enable=False,
     rich_markup_mode=None,
@@ -35,12 +36,12 @@ def _root(
     """graspcli: YAML specs in, JSON/CSV reports out."""
 
 
-app.command("analyze")(analyze)
-app.command("optimize")(optimize)
-app.command("validate")(validate)
-app.command("kinematics")(kinematics)
-app.command("merge")(merge)
-app.command("render")(render)
+app.command("analyze", cls=ManCommand)(analyze)
+app.command("optimize", cls=ManCommand)(optimize)
+app.command("validate", cls=ManCommand)(validate)
+app.command("kinematics", cls=ManCommand)(kinematics)
+app.command("merge", cls=ManCommand)(merge)
+app.command("render", cls=ManCommand)(render)
 
 
 def main() -> None:

@@ -5,21 +5,33 @@ from pathlib import Path
 
 import typer
 
-from graspcli.cli.options import Debug, Engine, EngineOpt, Jobs, Out, Quiet, Resume, Scheduler, ShardOpt, Specs
+from graspcli.cli.options import (Debug, Engine, EngineOpt, Format, FormatOpt, Jobs, Out, Quiet, RenderOpt, Resume,
+                                  Scheduler, Seed, ShardOpt, Specs, ToStdout)
 from graspcli.cli.run import drive
 
 
 def kinematics(
     specs: Specs,
     out: Out = Path("graspcli-out"),
+    stdout: ToStdout = False,
     jobs: Jobs = 1,
+    seed: Seed = None,
     quiet: Quiet = False,
     debug: Debug = False,
+    format: FormatOpt = Format.json,
+    render: RenderOpt = False,
     shard: ShardOpt = None,
     resume: Resume = False,
     engine: EngineOpt = Engine.local,
     scheduler: Scheduler = None,
 ) -> None:
-    """Contact trajectories, coordinated finger motion and postural synergies for each kinematics spec."""
-    raise typer.Exit(drive("kinematics", specs, out=out, jobs=jobs, seed=None, quiet=quiet, debug=debug,
-                           shard=shard, resume=resume, engine=engine, scheduler=scheduler))
+    """Contact trajectories, coordinated finger motion and postural synergies for each kinematics spec.
+
+    Writes DIR/NAME.report.json and the trajectory tables (NAME.rolling.csv,
+    NAME.manipulation.csv, NAME.synergies.csv) per spec; exit status as analyze.
+    --seed is accepted for a uniform command line; kinematics specs draw no
+    random numbers.
+    """
+    raise typer.Exit(drive("kinematics", specs, out=out, stdout=stdout, jobs=jobs, seed=seed, quiet=quiet, debug=debug,
+                           formats=format.formats, shard=shard, resume=resume, engine=engine, scheduler=scheduler,
+                           render=render))

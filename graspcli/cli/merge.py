@@ -3,13 +3,9 @@ from __future__ import annotations
 
 import sys
 from pathlib import Path
-from typing import Annotated
-
 import typer
 
-from graspcli.cli.options import Out, Quiet
-
-Dirs = Annotated[list[Path], typer.Argument(help="Output folders of the shards (one folder may hold several).", show_default=False)]
+from graspcli.cli.options import Dirs, Out, Quiet
 
 
 def merge(dirs: Dirs, out: Out = Path("graspcli-out"), quiet: Quiet = False) -> None:

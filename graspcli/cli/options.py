@@ -1,4 +1,10 @@
-"""Command-line options shared by several commands, defined once (typer ``Annotated`` aliases)."""
+"""Command-line options shared by several commands, defined once (typer ``Annotated`` aliases).
+
+Every command takes its options from here, so one option reads the same in
+every command's ``--help``: ``-o/--out DIR``, ``-j/--jobs N``, ``-q/--quiet``,
+``--debug``, ``--seed S``, ``--format``, ``--render``. Metavars are upper-case
+words, as in a manual page (``SPEC...``, ``DIR``, ``N``).
+"""
 from __future__ import annotations
 
 from enum import Enum
@@ -7,10 +13,20 @@ from typing import Annotated, Optional
 
 import typer
 
-Specs = Annotated[list[Path], typer.Argument(help="Spec files (YAML).", show_default=False)]
-Out = Annotated[Path, typer.Option("-o", "--out", help="Output folder.")]
-Jobs = Annotated[int, typer.Option("-j", "--jobs", min=1, help="Worker processes; results are identical for every value.")]
-Seed = Annotated[Optional[int], typer.Option("--seed", help="Override every spec's sampling seed.")]
+#: The ``-o`` value (and what ``--stdout`` means): each report as one JSON line on stdout.
+STDOUT = Path("-")
+
+Specs = Annotated[list[Path], typer.Argument(
+    metavar="SPEC", show_default=False,
+    help="Spec files (YAML), folders (every *.yaml and *.yml in them, recursively, in sorted order) "
+         "or - (one spec read from stdin).")]
+Out = Annotated[Path, typer.Option(
+    "-o", "--out", metavar="DIR",
+    help="Output folder; - writes each report as one JSON line on stdout instead (logs stay on stderr).")]
+ToStdout = Annotated[bool, typer.Option("--stdout", help="Same as -o -: each report as one JSON line on stdout.")]
+Jobs = Annotated[int, typer.Option("-j", "--jobs", metavar="N", min=1,
+                                   help="Worker processes; results are identical for every value.")]
+Seed = Annotated[Optional[int], typer.Option("--seed", metavar="S", help="Override every spec's sampling seed.")]
 Quiet = Annotated[bool, typer.Option("-q", "--quiet", help="Only errors on stderr.")]
 Debug = Annotated[bool, typer.Option("--debug", help="Tracebacks with errors.")]
 ShardOpt = Annotated[Optional[str], typer.Option("--shard", metavar="I/N", help="Run only shard I of N (1-based) of the batch.")]
@@ -27,14 +43,23 @@ class Format(str, Enum):
     csv = "csv"
     both = "both"
 
+    @property
+    def formats(self) -> tuple[str, ...]:
+        """The per-spec formats this choice writes, in the order the pipeline takes them."""
+        return ("json", "csv") if self is Format.both else (self.value,)
+
 
 class Engine(str, Enum):
     local = "local"
     dask = "dask"
 
 
-FormatOpt = Annotated[Format, typer.Option("--format", help="Per-spec outputs: NAME.report.json, NAME.report.csv, or both.")]
-EngineOpt = Annotated[Engine, typer.Option("--engine", help="local: this machine (serial or a process pool); dask: a Dask cluster.")]
-Targets = Annotated[list[Path], typer.Argument(help="Output folders (every NAME.report.json in them) or report files.",
-                                               show_default=False)]
-MaxGrasps = Annotated[int, typer.Option("--max-grasps", min=1, help="Small multiples: at most this many grasps, best first.")]
+FormatOpt = Annotated[Format, typer.Option("--format", metavar="json|csv|both",
+                                           help="Per-spec outputs: NAME.report.json, NAME.report.csv, or both.")]
+EngineOpt = Annotated[Engine, typer.Option("--engine", metavar="local|dask",
+                                           help="local: this machine (serial or a process pool); dask: a Dask cluster.")]
+Targets = Annotated[list[Path], typer.Argument(metavar="PATH", show_default=False,
+                                               help="Output folders (every NAME.report.json in them) or report files.")]
+Dirs = Annotated[list[Path], typer.Argument(metavar="DIR", show_default=False,
+                                            help="Output folders of the shards (one folder may hold several).")]
+MaxGrasps = Annotated[int, typer.Option("--max-grasps", metavar="N", min=1, help="Small multiples: at most this many grasps, best first.")]

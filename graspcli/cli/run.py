@@ -7,14 +7,18 @@ status.
 """
 from __future__ import annotations
 
+import json
 import signal
 import sys
+import tempfile
 import threading
 from pathlib import Path
 
 import typer
 
-from graspcli.cli.options import Engine
+from graspcli.cli.inputs import STDIN as STDIN_ARG
+from graspcli.cli.inputs import SpecArgs, expand_specs
+from graspcli.cli.options import STDOUT, Engine
 from graspcli.errors import GraspcliError, RunError
 
 # The batch driver (numpy, the pipeline, the spec schemas) and the renderer are
@@ -41,16 +45,53 @@ def _err(line: str) -> None:
 def drive(command: str, specs: list[Path], *, out: Path, jobs: int, seed: int | None, quiet: bool,
           debug: bool, formats: tuple[str, ...] = ("json",), shard: str | None = None, resume: bool = False,
           engine: Engine = Engine.local, scheduler: str | None = None, chunk: int | None = None,
-          render: bool = False) -> int:
+          render: bool = False, stdout: bool = False) -> int:
     """Run a batch, print one line per problem to stderr, return the exit status.
 
-    Before any spec is read: the output folder, the extras the options need
-    and the scheduler are checked (:mod:`graspcli.batch.preflight`), and the
-    folder's lock is taken (:mod:`graspcli.batch.lock`); each problem is one
-    line and exit 2. SIGINT and SIGTERM stop the workers, keep every file
-    already written, print one line and exit 128 + the signal (130, 143);
-    ``--resume`` then does exactly the rest.
+    ``specs`` are files, folders or ``-`` (:mod:`graspcli.cli.inputs`). With
+    ``stdout`` (or ``out`` being ``-``) each report goes to stdout as one JSON
+    line, in input order, instead of into a folder; the exit status is the
+    same as with files. Before any spec is read: the output folder, the
+    extras the options need and the scheduler are checked
+    (:mod:`graspcli.batch.preflight`), and the folder's lock is taken
+    (:mod:`graspcli.batch.lock`); each problem is one line and exit 2. SIGINT
+    and SIGTERM stop the workers, keep every file already written, print one
+    line and exit 128 + the signal (130, 143); ``--resume`` then does exactly
+    the rest.
     """
+    to_stdout = command != "validate" and (stdout or out == STDOUT)
+    if to_stdout:
+        for given, what in ((resume, "--resume"), (render, "--render"), ("csv" in formats, "--format csv")):
+            if given:
+                raise typer.BadParameter(f"{what} needs an output folder; -o - (--stdout) writes JSON lines only",
+                                         param_hint="-o/--out")
+    with expand_specs(specs, f"graspcli {command}") as args:
+        for line in args.problems:
+            _err(line)
+        if not args.paths:
+            return 2 if args.problems else 0
+        if not to_stdout:
+            code = _drive(command, args, out=out, jobs=jobs, seed=seed, quiet=quiet, debug=debug, formats=formats,
+                          shard=shard, resume=resume, engine=engine, scheduler=scheduler, chunk=chunk, render=render)
+        else:
+            with tempfile.TemporaryDirectory(prefix="graspcli-stdout-") as tmp:
+                code = _drive(command, args, out=Path(tmp), jobs=jobs, seed=seed, quiet=quiet, debug=debug,
+                              formats=("json",), shard=shard, engine=engine, scheduler=scheduler, chunk=chunk,
+                              json_lines=True)
+    return max(code, 2 if args.problems else 0)
+
+
+def report_line(text: str, spec: str | None = None) -> str:
+    """A report's JSON text as one line: the same keys and numbers, sorted, strict (``spec`` replaces its ``spec``)."""
+    report = json.loads(text)
+    if spec is not None and isinstance(report, dict):
+        report["spec"] = spec
+    return json.dumps(report, sort_keys=True, separators=(",", ":"), allow_nan=False, ensure_ascii=False)
+
+
+def _drive(command: str, args: SpecArgs, *, out: Path, jobs: int, seed: int | None, quiet: bool, debug: bool,
+           formats: tuple[str, ...], shard: str | None, engine: Engine, scheduler: str | None, chunk: int | None,
+           resume: bool = False, render: bool = False, json_lines: bool = False) -> int:
     from graspcli.batch import RunOptions, run_batch
     from graspcli.batch.preflight import check_run
     from graspcli.batch.progress import progress_for
@@ -68,9 +109,15 @@ def drive(command: str, specs: list[Path], *, out: Path, jobs: int, seed: int | 
         _err(line)
     if problems:
         return 2
+    stdin = args.stdin_path
+
+    def shown(text: str) -> str:  # the spec read from stdin is "-" to the user, not its temporary file
+        return text.replace(stdin, STDIN_ARG) if stdin else text
+
     options = RunOptions(command=command, out_dir=out, jobs=jobs, seed=seed, formats=formats, debug=debug,
                          shard=shard_, resume=resume, engine=engine.value, scheduler=scheduler,
                          chunk_candidates=chunk)
+    specs = list(args.paths)
     total = len(specs) if shard_ is None else sum(1 for i in range(len(specs)) if shard_.owns(i))
     done = 0
     main = threading.current_thread() is threading.main_thread()
@@ -84,20 +131,26 @@ def drive(command: str, specs: list[Path], *, out: Path, jobs: int, seed: int | 
                 for line in o.lines:
                     if quiet and ": warning: " in line:
                         continue
-                    prog.line(line)
+                    prog.line(shown(line))
+                if json_lines:
+                    for f in o.files:
+                        if f.endswith(".report.json"):
+                            print(report_line(Path(f).read_text(encoding="utf-8"),
+                                              STDIN_ARG if stdin and o.path == stdin else None),
+                                  file=sys.stdout, flush=True)
                 if o.state == "ok":
-                    where = f" -> {o.files[0]}" if o.files else ""
-                    prog.ok(f"{o.path}: {'reused' if o.reused else 'ok'}{where}")
+                    where = " -> stdout" if json_lines else (f" -> {o.files[0]}" if o.files else "")
+                    prog.ok(f"{shown(o.path)}: {'reused' if o.reused else 'ok'}{where}")
                 prog.advance(o.state)
 
-            result = run_batch([str(s) for s in specs], options, on_outcome=report)
+            result = run_batch(specs, options, on_outcome=report)
     except RunError as exc:
         for line in exc.lines:
-            _err(line)
+            _err(shown(line))
         return 2
     except KeyboardInterrupt as exc:
         signum = getattr(exc, "signum", signal.SIGINT)
-        again = " rerun with --resume to do the rest" if writes else ""
+        again = " rerun with --resume to do the rest" if writes and not json_lines else ""
         _err(f"graspcli {command}: interrupted by {signal.Signals(signum).name} after {done} of {total} "
              f"spec{'s' if total != 1 else ''}; every file written is complete;{again}".rstrip(";"))
         return 128 + int(signum)
@@ -105,12 +158,12 @@ def drive(command: str, specs: list[Path], *, out: Path, jobs: int, seed: int | 
         if main:
             signal.signal(signal.SIGTERM, previous)
     for line in result.problems:
-        _err(line)
+        _err(shown(line))
     if not quiet:
         c = result.counts()
         n = len(result.outcomes)
         reused = sum(o.reused for o in result.outcomes)
-        tail = f"; summary in {result.summary}" if result.summary else ""
+        tail = f"; summary in {result.summary}" if result.summary and not json_lines else ""
         extra = f" ({reused} reused)" if reused else ""
         where = f" (shard {shard_})" if shard_ else ""
         _err(f"graspcli {command}{where}: {n} spec{'s' if n != 1 else ''}: {c['ok']} ok{extra}, {c['invalid']} invalid, "
@@ -130,9 +183,34 @@ def _render_after(result, out: Path, *, jobs: int, quiet: bool, debug: bool, for
     return run_render(reports, jobs=jobs, quiet=quiet, debug=debug)
 
 
+def copy_reports(reports: list[Path], out: Path) -> list[Path]:
+    """Copy each report and the files written beside it for the same name (``NAME.*``) into ``out``.
+
+    The side tables (``NAME.workspace.csv``, ``NAME.rolling.csv``, ...) go
+    along because pictures draw them; a report already in ``out`` stays.
+    """
+    import shutil
+
+    from graspcli.render.pipeline import REPORT_SUFFIX
+
+    out.mkdir(parents=True, exist_ok=True)
+    copied = []
+    for r in reports:
+        name = r.name[: -len(REPORT_SUFFIX)]
+        if r.parent.resolve() != out.resolve():
+            for f in sorted(r.parent.glob(f"{name}.*")):
+                if f.is_file() and f.name[len(name) + 1:].count(".") <= 1 and not f.name.endswith(".png"):
+                    shutil.copy2(f, out / f.name)
+        copied.append(out / r.name)
+    return copied
+
+
 def run_render(paths: list[Path], *, jobs: int = 1, max_grasps: int = 12, quiet: bool = False, debug: bool = False,
-               label: str = "graspcli render") -> int:
-    """Render, print one line per report (problems always, the rest unless quiet), return the exit status."""
+               label: str = "graspcli render", out: Path | None = None) -> int:
+    """Render, print one line per report (problems always, the rest unless quiet), return the exit status.
+
+    With ``out``, the reports are first copied there (:func:`copy_reports`) and drawn in ``out``.
+    """
     from graspcli.batch.preflight import check_extra
     from graspcli.batch.progress import progress_for
     from graspcli.render import RenderOptions, render_paths
@@ -143,6 +221,20 @@ def run_render(paths: list[Path], *, jobs: int = 1, max_grasps: int = 12, quiet:
         print(line, file=sys.stderr, flush=True)
     if missing:
         return 2
+    if out is not None:
+        found, _, bad = collect(paths)
+        for o in bad:
+            for line in o.lines:
+                print(line, file=sys.stderr, flush=True)
+        if not found:
+            return 2
+        try:
+            paths = copy_reports(found, out)
+        except OSError as exc:
+            print(f"{label}: {out}: cannot copy the reports there: {exc.strerror or exc}", file=sys.stderr, flush=True)
+            return 2
+        if bad:
+            return max(2, run_render(paths, jobs=jobs, max_grasps=max_grasps, quiet=quiet, debug=debug, label=label))
     options = RenderOptions(max_grasps=max_grasps, debug=debug, jobs=jobs)
     reports, _, bad = collect(paths)
     with progress_for(len(reports) + len(bad), label, quiet=quiet) as prog:

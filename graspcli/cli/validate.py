@@ -10,5 +10,9 @@ from graspcli.cli.run import drive
 
 
 def validate(specs: Specs, jobs: Jobs = 1, quiet: Quiet = False, debug: Debug = False) -> None:
-    """Exit 0 when every spec is valid, 2 otherwise (one stderr line per problem)."""
+    """Check each spec and the files it names; write nothing.
+
+    Exit 0 when every spec is valid, 2 otherwise (one stderr line per problem,
+    PATH: field.path: message).
+    """
     raise typer.Exit(drive("validate", specs, out=Path("."), jobs=jobs, seed=None, quiet=quiet, debug=debug))

@@ -1,0 +1,86 @@
+"""The spec arguments of a command: files, folders (recursively) and ``-`` (a spec on stdin).
+
+A folder stands for every ``*.yaml`` and ``*.yml`` file below it, in sorted
+order of their paths, so ``graspcli analyze specs/`` runs the same batch on
+every machine. ``-`` reads one spec from stdin into a private temporary
+folder as ``stdin.yaml``: its report name is ``stdin`` unless the spec sets
+``name:``, and a relative file path in it would be taken from that folder, so
+a spec on stdin names meshes and hands by absolute paths (or uses primitive
+shapes). Problems with it are reported as ``-: field: message``.
+"""
+from __future__ import annotations
+
+import os
+import shutil
+import sys
+import tempfile
+from collections.abc import Iterator
+from contextlib import contextmanager
+from dataclasses import dataclass
+from pathlib import Path
+
+STDIN = "-"
+SPEC_SUFFIXES = (".yaml", ".yml")
+
+
+@dataclass(frozen=True)
+class SpecArgs:
+    """The spec files a command runs on, and the problems of arguments that name none.
+
+    Attributes
+    ----------
+    paths : tuple of str
+        Spec files in argument order (a folder's files in sorted order at its place).
+    problems : tuple of str
+        One stderr line per argument that holds no spec (a folder without YAML files, a second ``-``).
+    stdin_path : str or None
+        The file that holds the spec read from stdin, if ``-`` was given.
+    """
+
+    paths: tuple[str, ...]
+    problems: tuple[str, ...] = ()
+    stdin_path: str | None = None
+
+
+def folder_specs(folder: Path) -> list[Path]:
+    """Every ``*.yaml``/``*.yml`` regular file below ``folder``, sorted by path (hidden folders skipped)."""
+    found = []
+    for root, dirs, files in os.walk(folder):
+        dirs[:] = sorted(d for d in dirs if not d.startswith("."))
+        found.extend(Path(root) / f for f in files if f.endswith(SPEC_SUFFIXES) and not f.startswith("."))
+    return sorted(found, key=lambda p: p.parts)
+
+
+@contextmanager
+def expand_specs(args: list[Path], label: str) -> Iterator[SpecArgs]:
+    """The spec files ``args`` name (see the module's text); the stdin copy is removed on exit."""
+    paths: list[str] = []
+    problems: list[str] = []
+    tmp: str | None = None
+    stdin_path: str | None = None
+    try:
+        for a in args:
+            s = str(a)
+            if s == STDIN:
+                if stdin_path is not None:
+                    problems.append(f"{label}: -: stdin holds one spec; '-' was given more than once")
+                    continue
+                from graspcli.tol import MAX_SPEC_BYTES  # (imports numpy: only when a spec comes on stdin)
+
+                tmp = tempfile.mkdtemp(prefix="graspcli-stdin-")
+                stdin_path = os.path.join(tmp, "stdin.yaml")
+                data = sys.stdin.buffer.read(MAX_SPEC_BYTES + 1)
+                with open(stdin_path, "wb") as f:  # over the limit: the loader names the limit, as for a file
+                    f.write(data)
+                paths.append(stdin_path)
+            elif a.is_dir():
+                found = folder_specs(a)
+                if not found:
+                    problems.append(f"{s}: a folder without *.yaml or *.yml files")
+                paths.extend(str(p) for p in found)
+            else:  # a file, or a path that does not exist: loading the spec says what is wrong
+                paths.append(s)
+        yield SpecArgs(tuple(paths), tuple(problems), stdin_path)
+    finally:
+        if tmp is not None:
+            shutil.rmtree(tmp, ignore_errors=True)
