@@ -18,14 +18,13 @@ from pydantic import BeforeValidator, Field, StrictBool, ValidationError
 from graspcli.errors import Problem, SpecError
 from graspcli.spec.checks import check_objective, check_unique
 from graspcli.spec.grasp import TaskModel, _check_dim
+from graspcli.spec.objectives import OBJECTIVE_ALIASES, canonical_objective, report_name  # noqa: F401 (aliases: once here)
 from graspcli.spec.records import SpecSource
 from graspcli.spec.schema import (Length, Mass, Name, NonNegative, Number, Point23, Positive, Strict, String, Vector,
                                   _fmt, _integer, _number, choice, problems_from)
 from graspcli.tol import MAX_CONTACTS, MAX_LENGTH, MAX_WORKSPACE_POINTS
 from graspcli.typed import FloatArray, frozen
 
-#: Objective names a cable spec may use for those of the force core: Σ t is Σ fn.
-OBJECTIVE_ALIASES = {"min_sum": "min_normal_sum"}
 
 def _axis_range(v: Any) -> tuple[float, float, int]:
     """[lo, hi, count] of a workspace grid axis."""
@@ -271,9 +270,8 @@ def build_cable(model: CableModel, path: str, raw: dict[str, Any], sha: str) -> 
     _check_dim(task.gravity, d, path, "task.gravity", problems)
     _check_dim(task.wrench, p, path, "task.wrench", problems)
     forces = model.forces or CableForcesModel()
-    allowed = [*OBJECTIVES, *OBJECTIVE_ALIASES]
-    check_objective(forces.objective, forces.method, allowed, path, problems, OBJECTIVE_ALIASES)
-    program_objective = OBJECTIVE_ALIASES.get(forces.objective, forces.objective)
+    check_objective(forces.objective, forces.method, list(OBJECTIVES), path, problems)
+    program_objective = canonical_objective(forces.objective)
 
     defaults = model.defaults or TensionDefaultsModel()
     names = [c.name or f"cable{i}" for i, c in enumerate(model.cables)]
@@ -336,7 +334,7 @@ def build_cable(model: CableModel, path: str, raw: dict[str, Any], sha: str) -> 
         rotation=frozen(rotation),
         gravity=frozen(gravity),
         task_wrench=frozen(np.array(task.wrench) if task.wrench is not None else np.zeros(p)),
-        objective=forces.objective,
+        objective=report_name(forces.objective, "cable"),
         program_objective=program_objective,
         method=forces.method,
         dof=dof,

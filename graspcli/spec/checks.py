@@ -18,35 +18,38 @@ def check_objective(
     *,
     cable: bool = True,
 ) -> None:
-    """``forces.objective`` must be one of ``allowed``; ``forces.method`` must exist and solve it.
+    """``forces.objective`` must be one of ``allowed`` (or an alias of one); ``forces.method`` must exist and solve it.
 
-    ``aliases`` maps a spec's name of an objective to the force program's
-    (e.g. a cable's ``min_sum`` is ``min_normal_sum``); ``cable=False``
-    refuses the cable-only objectives.
+    The aliases of :mod:`graspcli.spec.objectives` (``min_sum`` for
+    ``min_normal_sum``, ...) are accepted for every system; ``aliases`` adds
+    others. ``cable=False`` refuses the cable-only objectives. A method that
+    does not solve the objective is answered with the methods that do.
     """
+    from graspcli.forces.methods import METHODS, methods_for
     from graspcli.forces.program import CABLE_ONLY_OBJECTIVES
-    from graspcli.forces.methods import METHODS
+    from graspcli.spec.objectives import OBJECTIVE_ALIASES, canonical_objective
 
+    core = (aliases or {}).get(objective) or canonical_objective(objective)
     if not cable:
-        if objective in CABLE_ONLY_OBJECTIVES:
+        if core in CABLE_ONLY_OBJECTIVES:
             rest = [o for o in allowed if o not in CABLE_ONLY_OBJECTIVES]
             problems.append(Problem(path, "forces.objective", f"objective {objective!r} is for cable robots "
                                     f"(frictionless force sources); expected one of {', '.join(rest)}"))
             return
         allowed = [o for o in allowed if o not in CABLE_ONLY_OBJECTIVES]
-    if objective not in allowed:
-        near = difflib.get_close_matches(objective, list(allowed), n=1)
+    if core not in allowed:
+        near = difflib.get_close_matches(objective, [*allowed, *OBJECTIVE_ALIASES], n=1)
         hint = f" (did you mean {near[0]!r}?)" if near else ""
         problems.append(Problem(path, "forces.objective", f"unknown objective {_fmt(objective, 80)}; expected one of {', '.join(allowed)}{hint}"))
         return
     if method is None:
         return
     entry = METHODS.get(method)
-    program_objective = (aliases or {}).get(objective, objective)
     if entry is None:
         problems.append(Problem(path, "forces.method", f"unknown method {_fmt(method, 80)}; available: {', '.join(METHODS)}"))
-    elif program_objective not in entry.objectives:
-        problems.append(Problem(path, "forces.method", f"method {method!r} does not solve {objective!r} (it solves {', '.join(entry.objectives)})"))
+    elif core not in entry.objectives:
+        problems.append(Problem(path, "forces.method", f"method {method!r} does not solve {objective!r} (it solves "
+                                f"{', '.join(entry.objectives)}); methods that do: {', '.join(methods_for(core)) or 'none'}"))
 
 
 def check_unique(names: Sequence[str], where: str, path: str, problems: list[Problem]) -> None:

@@ -524,6 +524,8 @@ def _check_metric_needs(quality, contacts, mass, task, p: int, path: str, proble
 def build_grasp(model: GraspModel, path: str, raw: dict[str, Any], sha: str) -> GraspSpec:
     """Check what the schema cannot, resolve defaults, and make the record."""
     from graspcli.forces.program import CABLE_ONLY_OBJECTIVES, OBJECTIVES
+    from graspcli.forces.methods import methods_for
+    from graspcli.spec.objectives import canonical_objective
     from graspcli.forces.methods import METHODS
     from graspcli.quality import DEFAULT_METRICS, METRICS
 
@@ -585,6 +587,7 @@ def build_grasp(model: GraspModel, path: str, raw: dict[str, Any], sha: str) -> 
     task_matrix, task_wrenches, robust = _analysis_extras(analysis, quality, p, path, problems)
 
     forces_m = model.forces or ForcesModel()
+    forces_m = forces_m.model_copy(update={"objective": canonical_objective(forces_m.objective)})  # min_sum → min_normal_sum
     if forces_m.objective in CABLE_ONLY_OBJECTIVES:
         problems.append(Problem(path, "forces.objective", f"objective {forces_m.objective!r} is for cable robots (frictionless force sources)"))
     elif forces_m.objective not in OBJECTIVES:
@@ -596,7 +599,8 @@ def build_grasp(model: GraspModel, path: str, raw: dict[str, Any], sha: str) -> 
         if entry is None:
             problems.append(Problem(path, "forces.method", f"unknown method {_fmt(forces_m.method, 80)}; available: {', '.join(METHODS)}"))
         elif forces_m.objective in OBJECTIVES and forces_m.objective not in entry.objectives:
-            problems.append(Problem(path, "forces.method", f"method {forces_m.method!r} does not solve {forces_m.objective!r}"))
+            problems.append(Problem(path, "forces.method", f"method {forces_m.method!r} does not solve {forces_m.objective!r}; "
+                                    f"methods that do: {', '.join(methods_for(forces_m.objective))}"))
 
     contact_defaults = ContactDefaults(
         defaults.model or "point",

@@ -203,6 +203,7 @@ def _leg(foot: FootModel, name: str, d: int, p: int, where: str, path: str, prob
 def build_legged(model: LeggedModel, path: str, raw: dict[str, Any], sha: str) -> LeggedSpec:
     """Check what the schema cannot, resolve defaults, and make the record."""
     from graspcli.forces.program import OBJECTIVES
+    from graspcli.spec.objectives import canonical_objective
 
     problems: list[Problem] = []
     planar = model.planar
@@ -252,7 +253,7 @@ def build_legged(model: LeggedModel, path: str, raw: dict[str, Any], sha: str) -
         center_of_mass=frozen(model.body.center_of_mass),
         gravity=frozen(gravity),
         task_wrench=frozen(wrench),
-        forces=StanceForces(forces.objective, forces.method, forces.max_normal_force, forces.min_normal_force, forces.cone),
+        forces=StanceForces(canonical_objective(forces.objective), forces.method, forces.max_normal_force, forces.min_normal_force, forces.cone),
     )
 
 
