@@ -6,10 +6,12 @@ import typer
 from graspcli import __version__
 from graspcli.cli.analyze import analyze
 from graspcli.cli.kinematics import kinematics
+from graspcli.cli.listing import list_
 from graspcli.cli.manpage import ManCommand
 from graspcli.cli.merge import merge
 from graspcli.cli.optimize import optimize
 from graspcli.cli.render import render
+from graspcli.cli.schema import schema
 from graspcli.cli.validate import validate
 
 app = typer.Typer(
@@ -42,6 +44,8 @@ app.command("validate", cls=ManCommand)(validate)
 app.command("kinematics", cls=ManCommand)(kinematics)
 app.command("merge", cls=ManCommand)(merge)
 app.command("render", cls=ManCommand)(render)
+app.command("schema", cls=ManCommand)(schema)
+app.command("list", cls=ManCommand)(list_)
 
 
 def main() -> None:

@@ -22,6 +22,7 @@ from graspcli.spec.objectives import OBJECTIVE_ALIASES, canonical_objective, rep
 from graspcli.spec.records import SpecSource
 from graspcli.spec.schema import (Length, Mass, Name, NonNegative, Number, Point23, Positive, Strict, String, Vector,
                                   _fmt, _integer, _number, choice, problems_from)
+from graspcli.spec.schema import SchemaRef
 from graspcli.tol import MAX_CONTACTS, MAX_LENGTH, MAX_WORKSPACE_POINTS
 from graspcli.typed import FloatArray, frozen
 
@@ -139,6 +140,7 @@ class CableModel(Strict):
     """
 
     system: choice("cable")
+    schema_: SchemaRef = None
     name: Name | None = None
     planar: StrictBool = False
     platform: PlatformModel | None = None

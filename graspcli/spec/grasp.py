@@ -36,6 +36,7 @@ from graspcli.spec.schema import (
     choice,
     problems_from,
 )
+from graspcli.spec.schema import SchemaRef
 from graspcli.tol import (MAX_APPROACHES, MAX_CANDIDATES, MAX_CONE_EDGES, MAX_CONTACTS, MAX_DRAWS, MAX_LENGTH,
                           MAX_ROBUST_SAMPLES, MAX_SYNTHESIS_ITERATIONS, MAX_TASK_WRENCHES, MIN_MU_TORSION, MIN_SIZE,
                           PSI_TOL, ROBUST_MU_SIGMA, ROBUST_NORMAL_SIGMA, ROBUST_POSITION_SIGMA, SURFACE_RTOL,
@@ -263,6 +264,7 @@ class GraspModel(Strict):
     """
 
     system: choice("grasp") = "grasp"
+    schema_: SchemaRef = None
     name: Name | None = None
     planar: StrictBool = False
     object_: ObjectModel = Field(alias="object")

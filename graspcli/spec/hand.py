@@ -31,6 +31,7 @@ from graspcli.geometry.se3 import pose, prismatic_twist, revolute_twist, rpy_mat
 from graspcli.spec.records import HandGraspSpec
 from graspcli.spec.schema import (Integer, ModelName, Mu, Name, NonNegative, Number, Positive, Strict, String, Vector,
                                   Vector3, choice, problems_from)
+from graspcli.spec.schema import SchemaRef
 from graspcli.spec.yamlio import load_yaml
 from graspcli.tol import COUPLING_TOL, ZERO_NORMAL
 from graspcli.typed import frozen
@@ -156,6 +157,7 @@ class HandModel(Strict):
     ``fingers``; problems at their field paths in the hand file (``fingers[1].joints[0].axis``).
     """
 
+    schema_: SchemaRef = None
     name: Name | None = None
     urdf: String | None = None
     palm_link: String | None = None

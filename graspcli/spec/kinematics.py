@@ -38,6 +38,7 @@ from graspcli.spec.meshes import file_sha256
 from graspcli.spec.records import SpecSource
 from graspcli.spec.schema import (ModelName, Mu, Name, NonNegative, Number, Positive, PositiveInt, Strict, String, Vector,
                                   Vector3, _vector_n, choice, problems_from)
+from graspcli.spec.schema import SchemaRef
 from graspcli.tol import MAX_CONTACTS, SURFACE_RTOL
 from graspcli.typed import FloatArray, frozen
 
@@ -205,6 +206,7 @@ class KinematicsModel(Strict):
     """
 
     system: choice("kinematics")
+    schema_: SchemaRef = None
     name: Name | None = None
     hand: String | None = None
     object_: ObjectModel | None = Field(default=None, alias="object")

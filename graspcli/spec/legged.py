@@ -20,6 +20,7 @@ from graspcli.spec.grasp import ContactModelSpec, DefaultsModel, TaskModel, _che
 from graspcli.spec.records import SpecSource
 from graspcli.spec.schema import (Mass, Name, NonNegative, Point23, Positive, Strict, String, Vector, _fmt, choice,
                                   problems_from)
+from graspcli.spec.schema import SchemaRef
 from graspcli.tol import MAX_ABS_NUMBER, MAX_CONTACTS
 from graspcli.typed import FloatArray, frozen
 
@@ -98,6 +99,7 @@ class LeggedModel(Strict):
     """
 
     system: choice("legged")
+    schema_: SchemaRef = None
     name: Name | None = None
     planar: StrictBool = False
     body: BodyModel

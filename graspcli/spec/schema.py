@@ -12,9 +12,9 @@ import re
 import types
 import unicodedata
 import typing
-from typing import Annotated, Any
+from typing import Annotated, Any, Optional
 
-from pydantic import BaseModel, BeforeValidator, ConfigDict, ValidationError
+from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, ValidationError, WithJsonSchema
 
 from graspcli.errors import Problem
 from graspcli.tol import (MAX_ABS_NUMBER, MAX_LENGTH, MAX_MASS, MAX_MU, MAX_NAME_BYTES, MAX_SHOWN_CHARS,
@@ -298,6 +298,10 @@ String = Annotated[str, BeforeValidator(_string)]
 Matrix = Annotated[tuple[tuple[float, ...], ...], BeforeValidator(_matrix)]
 LimitPairs = Annotated[tuple[tuple[float, float], ...], BeforeValidator(_limit_pairs)]
 Weight = Annotated[Any, BeforeValidator(_weight)]
+#: A document's ``$schema``: the JSON Schema an editor checks the file against (``graspcli schema``);
+#: validation ignores its value. Field of every top-level model (specs and hand files).
+SchemaRef = Annotated[Optional[str], Field(alias="$schema", description="The JSON Schema of this file "
+                                           "(for editors; `graspcli schema spec` prints it). Ignored by graspcli.")]
 
 
 def choice(*allowed: str, aliases: dict[str, str] | None = None, normalize=None):
@@ -324,7 +328,12 @@ def choice(*allowed: str, aliases: dict[str, str] | None = None, normalize=None)
                 msg += f" (did you mean {aliases.get(near[0], near[0])!r}?)"
         raise ValueError(msg)
 
-    return Annotated[str, BeforeValidator(check)]
+    if aliases:  # aliases are matched after ``normalize``: an enum would refuse spellings the loader takes
+        shown = {"type": "string", "examples": list(allowed),
+                 "description": f"one of {', '.join(allowed)}, or another name of one: {', '.join(sorted(set(aliases) - set(allowed)))}"}
+    else:
+        shown = {"type": "string", "enum": list(allowed)}
+    return Annotated[str, BeforeValidator(check), WithJsonSchema(shown)]
 
 
 def _model_key(name: str) -> str:
@@ -403,7 +412,8 @@ def problems_from(exc: ValidationError, root: type[BaseModel], path: str, prefix
         if kind == "extra_forbidden" and loc:
             key = loc[-1]
             model = _model_at(root, loc[:-1])
-            allowed = sorted(f.alias or n for n, f in model.model_fields.items()) if model is not None else []
+            allowed = sorted(k for k in (f.alias or n for n, f in model.model_fields.items())
+                             if not k.startswith("$")) if model is not None else []  # ($schema: for editors)
             msg = f"unknown key {_fmt(key, 60)}"
             near = difflib.get_close_matches(str(key)[:100], allowed, n=1)
             if near:
