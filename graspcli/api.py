@@ -1,0 +1,480 @@
+"""The Python API: specs in, reports out; and array-level functions for many grasps at once.
+
+Everything here is re-exported at the package's top (``graspcli.analyze``, ...)
+and imported only on first use, so ``import graspcli`` stays cheap.
+
+Spec level — the same path as the command line, without files:
+
+- :func:`load_spec` — a YAML file or a mapping → the validated spec record;
+- :func:`analyze` / :func:`optimize` — a spec → :class:`Report`, the very
+  mapping ``NAME.report.json`` holds, with typed access to its main fields.
+
+Array level — stacks of n grasps of k contacts each, no spec needed:
+
+- :func:`force_closure` — verdicts, margins and their certificates;
+- :func:`epsilon` — the Ferrari–Canny ε (L1 or L∞);
+- :func:`solve_forces` — optimal contact forces for an external wrench.
+
+Conventions are the contract's: SI units, normals pointing into the body,
+wrenches ``[fx, fy, fz, tx, ty, tz]`` about the reference point (planar
+``[fx, fy, tz]``), contact frames by the tangent rule.
+"""
+from __future__ import annotations
+
+import hashlib
+import json
+from collections.abc import Iterator, Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from graspcli.errors import Problem, SpecError
+from graspcli.typed import ArrayLike, FloatArray
+
+#: The ``spec`` (and default ``name``) of a spec given as a mapping rather than a file.
+MAPPING_SPEC = "<mapping>"
+
+
+# -- spec level -----------------------------------------------------------------
+
+def load_spec(spec: str | Path | Mapping[str, Any], *, base: str | Path | None = None) -> Any:
+    """Read and validate one spec: a YAML file's path, or a mapping of the same keys.
+
+    Parameters
+    ----------
+    spec : path or mapping
+        A spec file, or its content as a mapping (``{"object": {...}, "contacts": [...]}``).
+    base : path, optional
+        For a mapping: the folder its relative file paths (``object.mesh``, ``hand``)
+        are taken from; default the current folder. Ignored for a file (its own folder).
+
+    Returns
+    -------
+    GraspSpec, LeggedSpec, CableSpec or KinematicsSpec
+        The record of the spec's ``system`` (default ``grasp``); a spec record passes through.
+
+    Raises
+    ------
+    SpecError
+        Every problem found, each with its field path (``contacts[2].normal: expected ...``).
+    """
+    from graspcli.spec import SYSTEMS
+    from graspcli.spec import load_spec as load_file
+
+    if isinstance(spec, (str, Path)):
+        return load_file(spec)
+    if not isinstance(spec, Mapping):
+        if hasattr(spec, "source") and hasattr(spec, "system"):
+            return spec  # already a record
+        raise TypeError(f"expected a spec file's path or a mapping, got {type(spec).__name__}")
+    raw = json.loads(json.dumps(dict(spec)))  # plain dicts, lists and scalars, as YAML gives them
+    path = str(Path(base) / MAPPING_SPEC) if base is not None else MAPPING_SPEC
+    sha = hashlib.sha256(json.dumps(raw, sort_keys=True).encode("utf-8")).hexdigest()
+    system = raw.get("system", "grasp")
+    if not isinstance(system, str) or system not in SYSTEMS:
+        raise SpecError(Problem(path, "system", f"expected one of {', '.join(repr(s) for s in SYSTEMS)}; got {system!r}"))
+    return SYSTEMS[system](raw, path, sha)
+
+
+@dataclass(frozen=True)
+class Report(Mapping):
+    """A report: the mapping ``NAME.report.json`` holds (``report["grasps"][0]["quality"]``), plus typed access.
+
+    Attributes
+    ----------
+    data : dict
+        The report, exactly as its JSON file holds it (the same rounding of floats).
+    tables : dict of str to list of dict
+        Side tables written beside the report (``workspace``, ``rolling``, ...): rows by column.
+    profile : dict or None
+        The hand's hardware profile, when the spec names a hand.
+    """
+
+    data: dict
+    tables: dict = field(default_factory=dict)
+    profile: dict | None = None
+
+    def __getitem__(self, key: str) -> Any:
+        return self.data[key]
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self.data)
+
+    def __len__(self) -> int:
+        return len(self.data)
+
+    @property
+    def name(self) -> str:
+        return self.data["name"]
+
+    @property
+    def system(self) -> str:
+        """``grasp``, ``legged``, ``cable`` or ``kinematics``."""
+        return self.data["system"]
+
+    @property
+    def status(self) -> str:
+        """``ok`` or ``failed``."""
+        return self.data["status"]
+
+    @property
+    def grasps(self) -> list[dict]:
+        """The grasp entries (a grasp report; empty for the other systems)."""
+        return list(self.data.get("grasps", ()))
+
+    @property
+    def forces(self) -> dict | None:
+        """The ``forces`` block of a legged or cable report (a grasp's are in :attr:`grasps`)."""
+        return self.data.get("forces")
+
+    @property
+    def force_closure(self) -> np.ndarray:
+        """(n,) bool — each grasp's verdict (``analyze`` reports of grasps)."""
+        return np.array([bool(g["force_closure"]) for g in self.grasps], dtype=bool)
+
+    def quality(self, metric: str) -> np.ndarray:
+        """(n,) float — ``metric`` of each grasp, NaN where the report has none (null)."""
+        values = [g.get("quality", {}).get(metric) for g in self.grasps]
+        return np.array([np.nan if v is None else v for v in values], dtype=float)
+
+    def to_json(self) -> str:
+        """The report file's text, byte for byte."""
+        from graspcli.report import dumps_json
+
+        return dumps_json(self.data)
+
+
+def _run(spec: Any, command: str, seed: int | None, base: str | Path | None) -> Report:
+    from graspcli import systems
+    from graspcli.report import dumps_json
+
+    record = load_spec(spec, base=base)
+    result = systems.run(record, command=command, seed=seed)
+    data = json.loads(dumps_json(result.report))  # what the file holds: the report's rounding, strict JSON
+    tables = {suffix: [dict(zip(t.columns, row)) if not isinstance(row, Mapping) else dict(row) for row in t.rows]
+              for suffix, t in result.tables.items()}
+    return Report(data, tables, result.profile)
+
+
+def analyze(spec: str | Path | Mapping[str, Any] | Any, *, seed: int | None = None,
+            base: str | Path | None = None) -> Report:
+    """Force closure, quality and force distribution of one spec: what ``graspcli analyze`` writes.
+
+    Parameters
+    ----------
+    spec : path, mapping or spec record
+        See :func:`load_spec`.
+    seed : int, optional
+        Overrides the spec's sampling seed (``--seed``).
+    base : path, optional
+        A mapping's folder for relative file paths.
+
+    Returns
+    -------
+    Report
+        ``report.data`` equals ``json.load(open("NAME.report.json"))`` of the command line's run.
+
+    Raises
+    ------
+    SpecError
+        The spec is invalid.
+    GraspcliError
+        Computing failed (the command line writes a failed report instead).
+    """
+    return _run(spec, "analyze", seed, base)
+
+
+def optimize(spec: str | Path | Mapping[str, Any] | Any, *, seed: int | None = None,
+             base: str | Path | None = None) -> Report:
+    """The force distribution only (contact forces, foot forces or cable tensions): what ``graspcli optimize`` writes.
+
+    Parameters, returns and errors as :func:`analyze`.
+    """
+    return _run(spec, "optimize", seed, base)
+
+
+# -- array level ----------------------------------------------------------------
+
+def _stack(a: ArrayLike, name: str) -> FloatArray:
+    arr = np.asarray(a, dtype=float)
+    if arr.ndim == 2:
+        arr = arr[None]
+    if arr.ndim != 3 or arr.shape[2] not in (2, 3) or arr.shape[1] < 1:
+        raise ValueError(f"{name}: expected shape (n, k, 3) or (n, k, 2) (or one grasp (k, d)), got {np.shape(a)}")
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f"{name}: expected finite numbers")
+    return arr
+
+
+def _per_contact(v: ArrayLike, n: int, k: int, name: str) -> FloatArray:
+    arr = np.asarray(v, dtype=float)
+    if arr.ndim == 1 and arr.shape[0] == n and n != k:
+        arr = arr[:, None]  # one value per grasp
+    try:
+        return np.broadcast_to(arr, (n, k)).astype(float)
+    except ValueError:
+        raise ValueError(f"{name}: expected a number, (n,), (k,) or (n, k) values for n={n} grasps of k={k} "
+                         f"contacts, got shape {arr.shape}") from None
+
+
+def _per_grasp(v: ArrayLike | None, n: int, size: int, name: str, default: float = 0.0) -> FloatArray:
+    arr = np.full(size, default) if v is None else np.asarray(v, dtype=float)
+    try:
+        return np.broadcast_to(arr, (n, size)).astype(float)
+    except ValueError:
+        raise ValueError(f"{name}: expected ({size},) or (n, {size}) for n={n} grasps, got shape {arr.shape}") from None
+
+
+def wrench_systems(positions: ArrayLike, normals: ArrayLike, mu: ArrayLike = 0.5, *, model: str = "point",
+                   mu_torsion: ArrayLike = 0.0, center: ArrayLike | None = None,
+                   torque_length: ArrayLike | None = None, wrench: ArrayLike | None = None) -> list:
+    """The :class:`~graspcli.wrench.WrenchSystem` of each grasp of a stack (the other functions' common input).
+
+    Parameters
+    ----------
+    positions : (n, k, d) float
+        Contact points in the object frame [m], d = 3 (or 2 for planar grasps); (k, d) for one grasp.
+    normals : (n, k, d) float
+        Normals pointing into the object [-]; normalised here, a zero vector is an error.
+    mu : float, (n,), (k,) or (n, k)
+        Coulomb friction coefficients [-].
+    model : str
+        Contact model of every contact: ``frictionless``, ``point``, ``soft``, ``soft-linear``
+        (or a name of the literature: ``hard finger``, ``SFC``, ...).
+    mu_torsion : float, (n,), (k,) or (n, k)
+        Torsional friction coefficients [m] (soft models).
+    center : (d,) or (n, d) float, optional
+        Torque reference point (the centre of mass) [m]; default the origin.
+    torque_length : float or (n,), optional
+        λ [m], which turns torques into forces in the quality metrics; default the largest
+        distance from the reference point to a contact (a spec's default is to the surface).
+    wrench : (p,) or (n, p) float, optional
+        External wrench on the object about the reference point [N, N·m], p = 6 (planar 3);
+        the contacts must supply −wrench. Default zero.
+
+    Returns
+    -------
+    list of WrenchSystem, length n
+    """
+    from graspcli.contact.models import Contact
+    from graspcli.spec.schema import ModelName
+    from graspcli.wrench import WrenchSystem
+
+    P, N = _stack(positions, "positions"), _stack(normals, "normals")
+    if P.shape != N.shape:
+        raise ValueError(f"normals: expected the shape of positions {P.shape}, got {N.shape}")
+    n, k, d = P.shape
+    p = 3 if d == 2 else 6
+    norms = np.linalg.norm(N, axis=2)
+    if np.any(norms == 0):
+        i, j = np.argwhere(norms == 0)[0]
+        raise ValueError(f"normals[{i}, {j}]: expected a non-zero {d}-vector")
+    canonical = _model_name(model, ModelName)
+    MU = _per_contact(mu, n, k, "mu")
+    MT = _per_contact(mu_torsion, n, k, "mu_torsion")
+    C = _per_grasp(center, n, d, "center")
+    W = _per_grasp(wrench, n, p, "wrench")
+    if torque_length is None:
+        L = np.max(np.linalg.norm(P - C[:, None, :], axis=2), axis=1)
+    else:
+        L = np.broadcast_to(np.asarray(torque_length, dtype=float), (n,))
+    out = []
+    for g in range(n):
+        contacts = tuple(Contact(P[g, j], N[g, j], canonical, float(MU[g, j]), float(MT[g, j])) for j in range(k))
+        out.append(WrenchSystem(contacts, W[g], C[g], float(L[g]) if L[g] > 0 else 1.0))
+    return out
+
+
+def _model_name(model: str, annotated: Any) -> str:
+    """The canonical contact model of ``model`` (the spec's rule: aliases, any case), or ValueError."""
+    from pydantic import TypeAdapter, ValidationError
+
+    try:
+        return TypeAdapter(annotated).validate_python(model)
+    except ValidationError as exc:
+        raise ValueError(f"model: {exc.errors()[0]['msg']}") from None
+
+
+@dataclass(frozen=True)
+class ClosureBatch:
+    """Force closure of a stack of n grasps, decided on the exact cones, with the evidence.
+
+    Attributes
+    ----------
+    force_closure : (n,) bool
+    margin : (n,) float
+        ``closure_margin`` ∈ [0, 1] [-]; 0 when not force closure.
+    verified : (n,) bool
+        Each verdict's certificate passed its independent check.
+    results : tuple of ClosureResult
+        Per grasp: the internal force or separating wrench, rank, singular values.
+    """
+
+    force_closure: np.ndarray
+    margin: np.ndarray
+    verified: np.ndarray
+    results: tuple
+
+
+def force_closure(positions: ArrayLike, normals: ArrayLike, mu: ArrayLike = 0.5, *, model: str = "point",
+                  mu_torsion: ArrayLike = 0.0, center: ArrayLike | None = None,
+                  torque_length: ArrayLike | None = None) -> ClosureBatch:
+    """Whether each of n grasps is force closure (MLS §5.3), on the exact friction cones.
+
+    Parameters
+    ----------
+    positions, normals : (n, k, 3) or (n, k, 2) float
+        Contact points [m] and inward normals [-] in the object frame.
+    mu, model, mu_torsion, center, torque_length
+        As in :func:`wrench_systems`.
+
+    Returns
+    -------
+    ClosureBatch
+        ``force_closure`` (n,) bool, ``margin`` (n,) float and each verdict's certificate.
+
+    Examples
+    --------
+    >>> import numpy as np, graspcli
+    >>> p = np.array([[[0.05, 0, 0], [-0.05, 0, 0]]])          # one grasp, two contacts
+    >>> n = -p / np.linalg.norm(p, axis=2, keepdims=True)
+    >>> graspcli.force_closure(p, n, 0.5, model="soft", mu_torsion=0.01).force_closure
+    array([ True])
+    """
+    from graspcli.closure.stack import force_closure_stack
+
+    systems = wrench_systems(positions, normals, mu, model=model, mu_torsion=mu_torsion, center=center,
+                             torque_length=torque_length)
+    results = tuple(force_closure_stack(systems))
+    return ClosureBatch(np.array([r.force_closure for r in results], dtype=bool),
+                        np.array([r.margin for r in results], dtype=float),
+                        np.array([r.verified for r in results], dtype=bool), results)
+
+
+def epsilon(positions: ArrayLike, normals: ArrayLike, mu: ArrayLike = 0.5, *, model: str = "point",
+            mu_torsion: ArrayLike = 0.0, center: ArrayLike | None = None, torque_length: ArrayLike | None = None,
+            norm: str = "l1", cone_edges: int = 8) -> np.ndarray:
+    """The Ferrari–Canny ε of each of n grasps [N per N]: ``epsilon_l1`` or ``epsilon_linf`` of a report.
+
+    Torques are divided by ``torque_length`` λ; cones are linearised with ``cone_edges``
+    edges whose tips lie on the true cone (soft contacts add the two pure-torsion
+    primitives); 0 when the origin is not strictly inside the grasp wrench space.
+
+    Parameters
+    ----------
+    positions, normals : (n, k, 3) or (n, k, 2) float
+        Contact points [m] and inward normals [-] in the object frame.
+    mu, model, mu_torsion, center, torque_length
+        As in :func:`wrench_systems`.
+    norm : ``"l1"`` or ``"linf"``
+        Sum (L1) or max (L∞) of the contact forces bounded by one.
+    cone_edges : int
+        Edges per linearised cone (at least 3).
+
+    Returns
+    -------
+    (n,) float
+    """
+    from graspcli.quality import wrench_space
+
+    metric = {"l1": wrench_space.epsilon_l1, "linf": wrench_space.epsilon_linf}.get(norm)
+    if metric is None:
+        raise ValueError(f"norm: expected 'l1' or 'linf', got {norm!r}")
+    if int(cone_edges) < 3:
+        raise ValueError(f"cone_edges: expected at least 3, got {cone_edges}")
+    systems = wrench_systems(positions, normals, mu, model=model, mu_torsion=mu_torsion, center=center,
+                             torque_length=torque_length)
+    return np.array([metric(s, int(cone_edges)) for s in systems], dtype=float)
+
+
+@dataclass(frozen=True)
+class ForceBatch:
+    """Optimal contact forces of a stack of n grasps of k contacts.
+
+    Attributes
+    ----------
+    status : (n,) str
+        ``optimal``, ``infeasible`` or ``failed``.
+    value : (n,) float
+        The objective's value (NaN unless optimal); units as ``graspcli list objectives`` says.
+    contact_forces : (n, k, d) float
+        Each contact's force in the object frame [N] (NaN unless optimal).
+    normal_forces : (n, k) float
+        fn [N] (NaN unless optimal).
+    residual : (n,) float
+        ‖G x + w_ext‖ [N, N·m] (NaN unless optimal).
+    blocks : tuple of dict
+        Per grasp, the report's ``forces`` block (``x``, ``friction_use``, a Farkas certificate, ...).
+    """
+
+    status: np.ndarray
+    value: np.ndarray
+    contact_forces: np.ndarray
+    normal_forces: np.ndarray
+    residual: np.ndarray
+    blocks: tuple
+
+
+def solve_forces(positions: ArrayLike, normals: ArrayLike, mu: ArrayLike = 0.5, wrench: ArrayLike | None = None, *,
+                 model: str = "point", mu_torsion: ArrayLike = 0.0, center: ArrayLike | None = None,
+                 objective: str = "min_normal_sum", method: str | None = None,
+                 max_normal_force: ArrayLike | None = None) -> ForceBatch:
+    """Contact forces that balance ``wrench`` on each of n grasps at least cost (MLS Problem 3).
+
+    Parameters
+    ----------
+    positions, normals : (n, k, 3) or (n, k, 2) float
+        Contact points [m] and inward normals [-] in the object frame.
+    mu : float, (n,), (k,) or (n, k)
+        Friction coefficients [-].
+    wrench : (p,) or (n, p) float
+        External wrench on the object about ``center`` [N, N·m] (gravity included: ``[0, 0, -m g, 0, 0, 0]``);
+        the contacts supply −wrench.
+    model, mu_torsion, center
+        As in :func:`wrench_systems`.
+    objective : str
+        A force objective (``graspcli list objectives``; aliases such as ``min_sum`` accepted).
+    method : str, optional
+        A force method that solves it (``graspcli list methods``); default the spec path's.
+    max_normal_force : float, (n,), (k,) or (n, k), optional
+        Upper bound on each fn [N].
+
+    Returns
+    -------
+    ForceBatch
+
+    Raises
+    ------
+    SolverError
+        ``method`` does not solve ``objective`` (the message names the methods that do).
+    """
+    from graspcli.forces import build_force_program, forces_block, solve
+    from graspcli.forces.methods import lookup
+    from graspcli.spec.objectives import canonical_objective
+
+    core = canonical_objective(objective)
+    systems = wrench_systems(positions, normals, mu, model=model, mu_torsion=mu_torsion, center=center, wrench=wrench)
+    n, k = len(systems), systems[0].k
+    if method is not None:
+        lookup(method, core)
+    fmax = None if max_normal_force is None else _per_contact(max_normal_force, n, k, "max_normal_force")
+    blocks = tuple(forces_block(s, solve(build_force_program(s, core, fn_max=None if fmax is None else fmax[g]), method))
+                   for g, s in enumerate(systems))
+    d = systems[0].contacts[0].position.shape[0]
+    F = np.full((n, k, d), np.nan)
+    FN = np.full((n, k), np.nan)
+    for g, b in enumerate(blocks):
+        if b["status"] == "optimal":
+            F[g] = np.asarray(b["contact_forces"], dtype=float).reshape(k, d)
+            FN[g] = b["normal_forces"]
+
+    def column(key: str) -> np.ndarray:
+        return np.array([np.nan if b.get(key) is None else b[key] for b in blocks], dtype=float)
+
+    return ForceBatch(np.array([b["status"] for b in blocks]), column("value"), F, FN, column("residual"), blocks)
+
+
+__all__ = ["load_spec", "analyze", "optimize", "Report", "force_closure", "ClosureBatch", "epsilon",
+           "solve_forces", "ForceBatch", "wrench_systems"]
