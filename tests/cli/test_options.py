@@ -1,0 +1,121 @@
+"""One option set across the commands; spec arguments as files, folders or ``-``; help like a manual page."""
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+from typer.testing import CliRunner
+
+from graspcli.cli.app import app
+from graspcli.cli.inputs import expand_specs, folder_specs
+
+from conftest import ROOT, SPECS
+
+runner = CliRunner()
+
+#: command → the shared options it must take (each defined once in graspcli.cli.options)
+SHARED = {
+    "analyze": ("-o, --out DIR", "--stdout", "-j, --jobs N", "-q, --quiet", "--debug", "--seed S", "--format", "--render"),
+    "optimize": ("-o, --out DIR", "--stdout", "-j, --jobs N", "-q, --quiet", "--debug", "--seed S", "--format", "--render"),
+    "kinematics": ("-o, --out DIR", "--stdout", "-j, --jobs N", "-q, --quiet", "--debug", "--seed S", "--format", "--render"),
+    "validate": ("-j, --jobs N", "-q, --quiet", "--debug"),
+    "render": ("-o, --out DIR", "-j, --jobs N", "-q, --quiet", "--debug"),
+    "merge": ("-o, --out DIR", "-q, --quiet"),
+}
+USAGE = {"analyze": "SPEC...", "optimize": "SPEC...", "kinematics": "SPEC...", "validate": "SPEC...",
+         "render": "PATH...", "merge": "DIR...", "schema": "spec|hand|report|columns",
+         "list": "metrics|objectives|methods|models|hands|shapes"}
+
+
+@pytest.mark.parametrize("command", sorted(USAGE))
+def test_help_reads_like_a_manual_page(command):
+    r = runner.invoke(app, [command, "--help"], terminal_width=200)
+    assert r.exit_code == 0, r.output
+    usage = r.output.splitlines()[0]
+    assert usage.endswith(f"[OPTIONS] {USAGE[command]}"), usage
+    assert "<list[" not in r.output and "{" not in usage
+    for option in SHARED.get(command, ()):
+        assert option in r.output, (command, option)
+
+
+def test_version_and_completion_options():
+    r = runner.invoke(app, ["--version"])
+    assert r.exit_code == 0 and r.output.startswith("graspcli ")
+    r = runner.invoke(app, ["--help"])
+    assert "--install-completion" in r.output and "--show-completion" in r.output
+    for command in ("analyze", "optimize", "validate", "kinematics", "merge", "render", "schema", "list"):
+        assert command in r.output
+
+
+def test_help_and_usage_errors_import_no_numpy():
+    # (typer itself imports pydantic when it parses a subcommand's parameters)
+    code = ("import sys\nfrom graspcli.cli.app import app\n"
+            "for argv in (['--help'], ['analyze', '--help'], ['list', '--help'], ['schema', '--help'], ['analyze']):\n"
+            "    try:\n        app(argv)\n    except SystemExit:\n        pass\n"
+            "print(sorted(m for m in sys.modules if m.split('.')[0] in ('numpy', 'scipy')))\n")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT, check=True)
+    assert out.stdout.strip().splitlines()[-1] == "[]"
+
+
+def test_a_folder_stands_for_its_yaml_files_recursively_in_sorted_order(tmp_path):
+    for rel in ("b.yaml", "a/z.yml", "a/c.yaml", "notes.txt", ".hidden/x.yaml", "a/.y.yaml"):
+        (tmp_path / rel).parent.mkdir(parents=True, exist_ok=True)
+        (tmp_path / rel).write_text("")
+    assert [p.relative_to(tmp_path).as_posix() for p in folder_specs(tmp_path)] == ["a/c.yaml", "a/z.yml", "b.yaml"]
+    with expand_specs([tmp_path / "b.yaml", tmp_path / "a"], "graspcli validate") as args:
+        assert [Path(p).relative_to(tmp_path).as_posix() for p in args.paths] == ["b.yaml", "a/c.yaml", "a/z.yml"]
+        assert args.problems == ()
+
+
+def test_validate_a_folder(monkeypatch):
+    monkeypatch.chdir(ROOT)
+    r = runner.invoke(app, ["validate", "specs/kinematics"])
+    assert r.exit_code == 0, r.output
+    expected = sorted(p.as_posix() for p in Path("specs/kinematics").glob("*.yaml"))
+    assert [line.split(": ")[0] for line in r.stderr.splitlines() if line.endswith(": ok")] == expected
+
+
+def test_a_folder_without_specs_is_an_input_problem_and_the_rest_still_runs(tmp_path):
+    empty = tmp_path / "empty"
+    empty.mkdir()
+    r = runner.invoke(app, ["validate", str(empty), str(SPECS / "cube-four-point.yaml")])
+    assert r.exit_code == 2
+    assert f"{empty}: a folder without *.yaml or *.yml files" in r.stderr
+    assert f"{SPECS / 'cube-four-point.yaml'}: ok" in r.stderr
+
+
+def test_a_spec_on_stdin(tmp_path):
+    text = (SPECS / "planar-disk-three-point.yaml").read_text()
+    r = runner.invoke(app, ["validate", "-"], input=text)
+    assert r.exit_code == 0 and "-: ok" in r.stderr, r.output
+    bad = "object: {shape: {sphere: 0.05}}\ncontacts: [{position: [0, 0, 0.05], normal: [0, 0, 0]}]\n"
+    r = runner.invoke(app, ["validate", "-"], input=bad)
+    assert r.exit_code == 2
+    assert "-: contacts[0].normal: expected a non-zero 3-vector, got [0, 0, 0]" in r.stderr
+    assert "stdin.yaml" not in r.stderr  # the temporary copy is not the user's business
+
+
+def test_stdin_is_one_spec():
+    r = runner.invoke(app, ["validate", "-", "-"], input="object: {shape: {sphere: 0.05}}\n")
+    assert r.exit_code == 2 and "'-' was given more than once" in r.stderr
+
+
+def test_kinematics_takes_format_and_seed(tmp_path, monkeypatch):
+    monkeypatch.chdir(ROOT)
+    spec = "specs/kinematics/sphere-on-plane.yaml"
+    a, b = tmp_path / "a", tmp_path / "b"
+    r = runner.invoke(app, ["kinematics", spec, "-o", str(a), "-q", "--format", "both", "--seed", "3"])
+    assert r.exit_code == 0, r.output
+    assert (a / "sphere-on-plane.report.csv").is_file() and (a / "sphere-on-plane.report.json").is_file()
+    r = runner.invoke(app, ["kinematics", spec, "-o", str(b), "-q"])
+    assert (a / "sphere-on-plane.report.json").read_bytes() == (b / "sphere-on-plane.report.json").read_bytes()
+
+
+def test_optimize_takes_format(tmp_path, monkeypatch):
+    monkeypatch.chdir(ROOT)
+    r = runner.invoke(app, ["optimize", "specs/quadruped-stand.yaml", "-o", str(tmp_path), "-q", "--format", "csv"])
+    assert r.exit_code == 0, r.output
+    assert (tmp_path / "quadruped-stand.report.csv").is_file()
+    assert not (tmp_path / "quadruped-stand.report.json").exists()
