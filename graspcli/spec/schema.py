@@ -330,7 +330,8 @@ def choice(*allowed: str, aliases: dict[str, str] | None = None, normalize=None)
 
     if aliases:  # aliases are matched after ``normalize``: an enum would refuse spellings the loader takes
         shown = {"type": "string", "examples": list(allowed),
-                 "description": f"one of {', '.join(allowed)}, or another name of one: {', '.join(sorted(set(aliases) - set(allowed)))}"}
+                 "description": f"one of {', '.join(allowed)}, or another name of one (any case; spaces, hyphens "
+                                f"and underscores alike): {', '.join(sorted(set(aliases) - set(allowed)))}"}
     else:
         shown = {"type": "string", "enum": list(allowed)}
     return Annotated[str, BeforeValidator(check), WithJsonSchema(shown)]
