@@ -3,7 +3,8 @@
 Each list is read from the registry the code itself uses, so it cannot fall
 out of step with what specs accept: quality metrics from
 :data:`graspcli.quality.METRICS` (description and units from the first line of
-each metric's docstring, where the units stand in brackets), objectives from
+each metric's docstring, where the units stand in brackets, or of the
+functions it dispatches to), objectives from
 :data:`graspcli.forces.program.OBJECTIVES` and the aliases of
 :mod:`graspcli.spec.objectives`, methods from
 :data:`graspcli.forces.methods.METHODS` (the first line of each solver
@@ -86,6 +87,21 @@ def _metric_function(name: str):
     return None
 
 
+def _callee_units(f) -> str:
+    """The units of the functions of ``f``'s module that ``f`` calls, when they all agree (a dispatcher's)."""
+    import inspect
+    import sys
+    import textwrap
+
+    module = sys.modules[f.__module__]
+    tree = ast.parse(textwrap.dedent(inspect.getsource(f)))
+    called = {n.func.id for n in ast.walk(tree) if isinstance(n, ast.Call) and isinstance(n.func, ast.Name)}
+    found = {_split_units(_first_line(getattr(module, c).__doc__))[1] for c in sorted(called)
+             if callable(getattr(module, c, None)) and getattr(module, c).__doc__}
+    found.discard("")
+    return found.pop() if len(found) == 1 else ""
+
+
 def metrics() -> list[Entry]:
     """Every quality metric ``analysis.quality`` takes: the base metrics, their ``robust_`` forms, ``p_force_closure``."""
     from graspcli.quality import BASE_METRICS, HIGHER_IS_BETTER, METRICS
@@ -95,6 +111,7 @@ def metrics() -> list[Entry]:
         base = name[len("robust_"):] if name.startswith("robust_") else name
         f = _metric_function(base)
         text, units = _split_units(_first_line(f.__doc__ if f else ""))
+        units = units or (_callee_units(f) if f else "")
         text = text.rstrip(".")
         norm = {"l1": "L1", "linf": "L∞"}.get(base.rsplit("_", 1)[-1])
         if norm and norm not in text:
