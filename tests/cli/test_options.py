@@ -119,3 +119,21 @@ def test_optimize_takes_format(tmp_path, monkeypatch):
     assert r.exit_code == 0, r.output
     assert (tmp_path / "quadruped-stand.report.csv").is_file()
     assert not (tmp_path / "quadruped-stand.report.json").exists()
+
+
+def test_render_out_draws_into_another_folder(tmp_path, monkeypatch):
+    pytest.importorskip("matplotlib")
+    monkeypatch.chdir(ROOT)
+    a, b = tmp_path / "a", tmp_path / "b"
+    r = runner.invoke(app, ["analyze", "specs/planar-four-cable.yaml", "-o", str(a), "-q"])
+    assert r.exit_code == 0, r.output
+    before = sorted(p.name for p in a.iterdir())
+    r = runner.invoke(app, ["render", str(a), "-o", str(b), "-q"])
+    assert r.exit_code == 0, r.output
+    assert sorted(p.name for p in a.iterdir()) == before  # the source folder is left as it was
+    drawn = {p.name for p in b.iterdir()}
+    assert {"planar-four-cable.report.json", "planar-four-cable.workspace.csv", "index.html"} <= drawn
+    assert any(n.endswith(".png") for n in drawn)
+    assert (b / "planar-four-cable.report.json").read_bytes() == (a / "planar-four-cable.report.json").read_bytes()
+    r = runner.invoke(app, ["render", str(tmp_path / "missing"), "-o", str(b), "-q"])
+    assert r.exit_code == 2 and "no such file or folder" in r.stderr
