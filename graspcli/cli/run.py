@@ -89,6 +89,17 @@ def report_line(text: str, spec: str | None = None) -> str:
     return json.dumps(report, sort_keys=True, separators=(",", ":"), allow_nan=False, ensure_ascii=False)
 
 
+def _name_stdin(files) -> None:
+    """The report of the spec read from stdin says ``"spec": "-"``, not the path of its temporary copy."""
+    from graspcli.report import dumps_json, write_atomic
+
+    for f in files:
+        if f.endswith(".report.json"):
+            report = json.loads(Path(f).read_text(encoding="utf-8"))
+            report["spec"] = STDIN_ARG
+            write_atomic(Path(f), dumps_json(report))
+
+
 def _drive(command: str, args: SpecArgs, *, out: Path, jobs: int, seed: int | None, quiet: bool, debug: bool,
            formats: tuple[str, ...], shard: str | None, engine: Engine, scheduler: str | None, chunk: int | None,
            resume: bool = False, render: bool = False, json_lines: bool = False) -> int:
@@ -138,6 +149,8 @@ def _drive(command: str, args: SpecArgs, *, out: Path, jobs: int, seed: int | No
                             print(report_line(Path(f).read_text(encoding="utf-8"),
                                               STDIN_ARG if stdin and o.path == stdin else None),
                                   file=sys.stdout, flush=True)
+                elif stdin and o.path == stdin:
+                    _name_stdin(o.files)
                 if o.state == "ok":
                     where = " -> stdout" if json_lines else (f" -> {o.files[0]}" if o.files else "")
                     prog.ok(f"{shown(o.path)}: {'reused' if o.reused else 'ok'}{where}")

@@ -11,7 +11,7 @@ from typer.testing import CliRunner
 from graspcli.cli.app import app
 from graspcli.cli.inputs import expand_specs, folder_specs
 
-from conftest import ROOT, SPECS
+from conftest import ROOT, SPECS, load_report
 
 runner = CliRunner()
 
@@ -95,6 +95,14 @@ def test_a_spec_on_stdin(tmp_path):
     assert r.exit_code == 2
     assert "-: contacts[0].normal: expected a non-zero 3-vector, got [0, 0, 0]" in r.stderr
     assert "stdin.yaml" not in r.stderr  # the temporary copy is not the user's business
+
+
+def test_the_report_of_a_spec_on_stdin_names_it_dash(tmp_path):
+    text = (SPECS / "planar-disk-three-point.yaml").read_text().replace("name: planar-disk-three-point\n", "")
+    r = runner.invoke(app, ["optimize", "-", "-o", str(tmp_path), "-q"], input=text)
+    assert r.exit_code == 0, r.output
+    report = load_report(tmp_path / "stdin.report.json")
+    assert report["spec"] == "-" and report["name"] == "stdin"
 
 
 def test_stdin_is_one_spec():
