@@ -89,6 +89,43 @@ def report_line(text: str, spec: str | None = None) -> str:
     return json.dumps(report, sort_keys=True, separators=(",", ":"), allow_nan=False, ensure_ascii=False)
 
 
+class _InOrder:
+    """Reports' JSON lines to stdout in input order, whatever order the workers finish in (a reorder buffer)."""
+
+    def __init__(self, specs: list[str], shard) -> None:
+        owned = [p for i, p in enumerate(specs) if shard is None or shard.owns(i)]
+        self._slots: dict[str, list[int]] = {}
+        for pos, path in enumerate(owned):
+            self._slots.setdefault(path, []).append(pos)
+        self._pending: list[list[str] | None] = [None] * len(owned)
+        self._next = 0
+
+    def put(self, path: str, lines: list[str]) -> None:
+        """The lines of the outcome of ``path``; every line whose predecessors are in is written."""
+        slots = self._slots.get(path)
+        if not slots:  # not a spec of the batch as given: nothing to wait for
+            self._write(lines)
+            return
+        self._pending[slots.pop(0)] = lines
+        while self._next < len(self._pending) and self._pending[self._next] is not None:
+            self._write(self._pending[self._next])
+            self._pending[self._next] = []
+            self._next += 1
+
+    def flush(self) -> None:
+        """Write what is still held (outcomes after a spec that never finished), in input order."""
+        for pos in range(self._next, len(self._pending)):
+            if self._pending[pos]:
+                self._write(self._pending[pos])
+            self._pending[pos] = []
+        self._next = len(self._pending)
+
+    @staticmethod
+    def _write(lines: list[str]) -> None:
+        for line in lines:
+            print(line, file=sys.stdout, flush=True)
+
+
 def _name_stdin(files) -> None:
     """The report of the spec read from stdin says ``"spec": "-"``, not the path of its temporary copy."""
     from graspcli.report import dumps_json, write_atomic
@@ -130,6 +167,7 @@ def _drive(command: str, args: SpecArgs, *, out: Path, jobs: int, seed: int | No
                          chunk_candidates=chunk)
     specs = list(args.paths)
     total = len(specs) if shard_ is None else sum(1 for i in range(len(specs)) if shard_.owns(i))
+    lines_out = _InOrder(specs, shard_)
     done = 0
     main = threading.current_thread() is threading.main_thread()
     previous = signal.signal(signal.SIGTERM, _raise_interrupted) if main else None
@@ -144,11 +182,9 @@ def _drive(command: str, args: SpecArgs, *, out: Path, jobs: int, seed: int | No
                         continue
                     prog.line(shown(line))
                 if json_lines:
-                    for f in o.files:
-                        if f.endswith(".report.json"):
-                            print(report_line(Path(f).read_text(encoding="utf-8"),
-                                              STDIN_ARG if stdin and o.path == stdin else None),
-                                  file=sys.stdout, flush=True)
+                    lines_out.put(o.path, [report_line(Path(f).read_text(encoding="utf-8"),
+                                                       STDIN_ARG if stdin and o.path == stdin else None)
+                                           for f in o.files if f.endswith(".report.json")])
                 elif stdin and o.path == stdin:
                     _name_stdin(o.files)
                 if o.state == "ok":
@@ -168,6 +204,7 @@ def _drive(command: str, args: SpecArgs, *, out: Path, jobs: int, seed: int | No
              f"spec{'s' if total != 1 else ''}; every file written is complete;{again}".rstrip(";"))
         return 128 + int(signum)
     finally:
+        lines_out.flush()  # what an interrupted run finished, in input order
         if main:
             signal.signal(signal.SIGTERM, previous)
     for line in result.problems:

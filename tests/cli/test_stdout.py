@@ -42,6 +42,26 @@ def test_each_report_is_one_json_line_equal_to_its_file(tmp_path):
     assert "-> stdout" in r.stderr and "summary in" not in r.stderr
 
 
+def test_lines_keep_input_order_with_workers():
+    specs = [*SPECS, "specs/mls-soft-box.yaml", "specs/three-finger-cylinder.yaml"][::-1]
+    r = runner.invoke(app, ["optimize", *specs, "-o", "-", "-q", "-j", "2"])
+    assert r.exit_code == 0, r.stderr
+    assert [strict(x)["spec"] for x in r.stdout.splitlines()] == specs
+
+
+def test_in_order_buffer_waits_for_earlier_specs(capsys):
+    from graspcli.cli.run import _InOrder
+
+    buf = _InOrder(["a", "b", "a", "c"], None)
+    buf.put("b", ["B"])
+    buf.put("a", ["A1"])
+    assert capsys.readouterr().out == "A1\nB\n"
+    buf.put("c", ["C"])  # waits for the second "a"
+    assert capsys.readouterr().out == ""
+    buf.put("a", [])  # an invalid spec: no line, but the next may go
+    assert capsys.readouterr().out == "C\n"
+
+
 def test_stdout_flag_is_dash_o(tmp_path):
     a = runner.invoke(app, ["optimize", SPECS[0], "--stdout", "-q"])
     b = runner.invoke(app, ["optimize", SPECS[0], "-o", "-", "-q"])
