@@ -61,7 +61,8 @@ def drive(command: str, specs: list[Path], *, out: Path, jobs: int, seed: int | 
     """
     to_stdout = command != "validate" and (stdout or out == STDOUT)
     if to_stdout:
-        for given, what in ((resume, "--resume"), (render, "--render"), ("csv" in formats, "--format csv")):
+        fmt = f"--format {'both' if 'json' in formats else 'csv'}"
+        for given, what in ((resume, "--resume"), (render, "--render"), ("csv" in formats, fmt)):
             if given:
                 raise typer.BadParameter(f"{what} needs an output folder; -o - (--stdout) writes JSON lines only",
                                          param_hint="-o/--out")
@@ -73,7 +74,7 @@ def drive(command: str, specs: list[Path], *, out: Path, jobs: int, seed: int | 
         if not to_stdout:
             code = _drive(command, args, out=out, jobs=jobs, seed=seed, quiet=quiet, debug=debug, formats=formats,
                           shard=shard, resume=resume, engine=engine, scheduler=scheduler, chunk=chunk, render=render)
-        else:
+        else:  # the reports are written as into a folder, a private one, and each line is its file read back
             with tempfile.TemporaryDirectory(prefix="graspcli-stdout-") as tmp:
                 code = _drive(command, args, out=Path(tmp), jobs=jobs, seed=seed, quiet=quiet, debug=debug,
                               formats=("json",), shard=shard, engine=engine, scheduler=scheduler, chunk=chunk,
