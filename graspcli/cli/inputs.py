@@ -35,11 +35,14 @@ class SpecArgs:
         One stderr line per argument that holds no spec (a folder without YAML files, a second ``-``).
     stdin_path : str or None
         The file that holds the spec read from stdin, if ``-`` was given.
+    notes : tuple of str
+        Stderr lines (not problems): the specs of a folder left to another command.
     """
 
     paths: tuple[str, ...]
     problems: tuple[str, ...] = ()
     stdin_path: str | None = None
+    notes: tuple[str, ...] = ()
 
 
 def folder_specs(folder: Path) -> list[Path]:
@@ -51,11 +54,36 @@ def folder_specs(folder: Path) -> list[Path]:
     return sorted(found, key=lambda p: p.parts)
 
 
+def runs_under(path: Path, command: str) -> bool:
+    """Whether the spec at ``path`` is one ``command`` runs (its ``system`` key, peeked); True when unsure.
+
+    A folder holds specs of every system; ``graspcli analyze specs/`` runs the
+    grasp, legged and cable specs in it and leaves the kinematics ones to
+    ``graspcli kinematics`` (the table of :data:`graspcli.systems.dispatch.COMMANDS`).
+    A file that cannot be peeked is kept: loading it says what is wrong.
+    """
+    from graspcli.errors import SpecError
+    from graspcli.spec.yamlio import peek_scalars
+    from graspcli.systems.dispatch import COMMANDS
+
+    try:
+        top = peek_scalars(path, ("system",))
+    except SpecError:
+        return True
+    system = (top or {}).get(("system",), "grasp")
+    return command not in {c for cs in COMMANDS.values() for c in cs} or command in COMMANDS.get(system, (command,))
+
+
 @contextmanager
-def expand_specs(args: list[Path], label: str) -> Iterator[SpecArgs]:
-    """The spec files ``args`` name (see the module's text); the stdin copy is removed on exit."""
+def expand_specs(args: list[Path], label: str, command: str | None = None) -> Iterator[SpecArgs]:
+    """The spec files ``args`` name (see the module's text); the stdin copy is removed on exit.
+
+    With ``command``, a folder contributes only the specs that command runs
+    (:func:`runs_under`); a note says how many it left to another command.
+    """
     paths: list[str] = []
     problems: list[str] = []
+    notes: list[str] = []
     tmp: str | None = None
     stdin_path: str | None = None
     try:
@@ -77,10 +105,18 @@ def expand_specs(args: list[Path], label: str) -> Iterator[SpecArgs]:
                 found = folder_specs(a)
                 if not found:
                     problems.append(f"{s}: a folder without *.yaml or *.yml files")
+                if command is not None and found:
+                    kept = [p for p in found if runs_under(p, command)]
+                    if len(kept) < len(found):
+                        n = len(found) - len(kept)
+                        notes.append(f"{label}: {s}: {n} spec{'s' if n != 1 else ''} of another command left out "
+                                     f"(kinematics specs run with 'graspcli kinematics', the others with "
+                                     f"'graspcli analyze' or 'optimize')")
+                    found = kept
                 paths.extend(str(p) for p in found)
             else:  # a file, or a path that does not exist: loading the spec says what is wrong
                 paths.append(s)
-        yield SpecArgs(tuple(paths), tuple(problems), stdin_path)
+        yield SpecArgs(tuple(paths), tuple(problems), stdin_path, tuple(notes))
     finally:
         if tmp is not None:
             shutil.rmtree(tmp, ignore_errors=True)

@@ -66,9 +66,12 @@ def drive(command: str, specs: list[Path], *, out: Path, jobs: int, seed: int | 
             if given:
                 raise typer.BadParameter(f"{what} needs an output folder; -o - (--stdout) writes JSON lines only",
                                          param_hint="-o/--out")
-    with expand_specs(specs, f"graspcli {command}") as args:
+    with expand_specs(specs, f"graspcli {command}", command if command != "validate" else None) as args:
         for line in args.problems:
             _err(line)
+        if not quiet:
+            for line in args.notes:
+                _err(line)
         if not args.paths:
             return 2 if args.problems else 0
         if not to_stdout:

@@ -145,3 +145,20 @@ def test_render_out_draws_into_another_folder(tmp_path, monkeypatch):
     assert (b / "planar-four-cable.report.json").read_bytes() == (a / "planar-four-cable.report.json").read_bytes()
     r = runner.invoke(app, ["render", str(tmp_path / "missing"), "-o", str(b), "-q"])
     assert r.exit_code == 2 and "no such file or folder" in r.stderr
+
+
+def test_a_folder_gives_each_command_the_specs_it_runs():
+    every = folder_specs(SPECS)
+    kin = [p for p in every if p.parent.name == "kinematics"]
+    with expand_specs([SPECS], "graspcli kinematics", "kinematics") as args:
+        assert [Path(p) for p in args.paths] == kin
+        assert args.notes == (f"graspcli kinematics: {SPECS}: {len(every) - len(kin)} specs of another command left out "
+                              "(kinematics specs run with 'graspcli kinematics', the others with 'graspcli analyze' "
+                              "or 'optimize')",)
+    with expand_specs([SPECS], "graspcli analyze", "analyze") as args:
+        assert [Path(p) for p in args.paths] == [p for p in every if p not in kin]
+    with expand_specs([SPECS], "graspcli validate") as args:  # validate checks every spec
+        assert [Path(p) for p in args.paths] == every and args.notes == ()
+    named = SPECS / "kinematics" / "sphere-on-plane.yaml"
+    with expand_specs([named], "graspcli analyze", "analyze") as args:  # a file named is run (and refused) as given
+        assert args.paths == (str(named),)
