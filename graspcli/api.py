@@ -87,7 +87,8 @@ class Report(Mapping):
     data : dict
         The report, exactly as its JSON file holds it (the same rounding of floats).
     tables : dict of str to list of dict
-        Side tables written beside the report (``workspace``, ``rolling``, ...): rows by column.
+        Side tables written beside the report as ``NAME.<suffix>.csv`` (``workspace``, ``rolling``, ...):
+        one dict per row, in the file's column order.
     profile : dict or None
         The hand's hardware profile, when the spec names a hand.
     """
@@ -153,8 +154,7 @@ def _run(spec: Any, command: str, seed: int | None, base: str | Path | None) -> 
     record = load_spec(spec, base=base)
     result = systems.run(record, command=command, seed=seed)
     data = json.loads(dumps_json(result.report))  # what the file holds: the report's rounding, strict JSON
-    tables = {suffix: [dict(zip(t.columns, row)) if not isinstance(row, Mapping) else dict(row) for row in t.rows]
-              for suffix, t in result.tables.items()}
+    tables = {suffix: [{c: row.get(c) for c in t.columns} for row in t.rows] for suffix, t in result.tables.items()}
     return Report(data, tables, result.profile)
 
 
