@@ -69,13 +69,23 @@ def load_spec(spec: str | Path | Mapping[str, Any], *, base: str | Path | None =
         if hasattr(spec, "source") and hasattr(spec, "system"):
             return spec  # already a record
         raise TypeError(f"expected a spec file's path or a mapping, got {type(spec).__name__}")
-    raw = json.loads(json.dumps(dict(spec)))  # plain dicts, lists and scalars, as YAML gives them
+    try:  # plain dicts, lists and scalars, as YAML gives them (numpy arrays and scalars become lists and numbers)
+        raw = json.loads(json.dumps(dict(spec), default=_plain, allow_nan=True))
+    except (TypeError, ValueError, RecursionError) as exc:
+        raise SpecError(Problem(MAPPING_SPEC, "", f"cannot read the mapping as a spec: {exc}")) from None
     path = str(Path(base) / MAPPING_SPEC) if base is not None else MAPPING_SPEC
     sha = hashlib.sha256(json.dumps(raw, sort_keys=True).encode("utf-8")).hexdigest()
     system = raw.get("system", "grasp")
     if not isinstance(system, str) or system not in SYSTEMS:
         raise SpecError(Problem(path, "system", f"expected one of {', '.join(repr(s) for s in SYSTEMS)}; got {system!r}"))
     return SYSTEMS[system](raw, path, sha)
+
+
+def _plain(value: Any) -> Any:
+    """A numpy array or scalar in a spec mapping as the list or number YAML would give."""
+    if hasattr(value, "tolist"):
+        return value.tolist()
+    raise TypeError(f"a value of type {type(value).__name__} is not a spec value (numbers, strings, lists, mappings)")
 
 
 @dataclass(frozen=True)

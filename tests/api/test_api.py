@@ -84,6 +84,15 @@ def test_load_spec_from_a_mapping(monkeypatch):
     assert anonymous.name == "<mapping>"
 
 
+def test_a_mapping_may_hold_numpy_arrays():
+    doc = {"object": {"shape": {"sphere": np.float64(0.05)}}, "contacts": [
+        {"position": np.array([0, 0, 0.05]), "normal": np.array([0, 0, -1.0]), "model": "soft", "mu_torsion": 0.01},
+        {"position": [0, 0, -0.05], "normal": [0, 0, 1], "model": "soft", "mu_torsion": 0.01}]}
+    assert graspcli.analyze(doc).force_closure.tolist() == [True]
+    with pytest.raises(SpecError, match="object is not a spec value"):
+        graspcli.load_spec({"name": object()})
+
+
 def test_an_invalid_mapping_says_where():
     bad = {"object": {"shape": {"sphere": 0.05}}, "contacts": [{"position": [0, 0, 0.05], "normal": [0, 0, 0]}]}
     with pytest.raises(SpecError, match=r"contacts\[0\]\.normal: expected a non-zero 3-vector"):
