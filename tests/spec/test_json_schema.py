@@ -153,3 +153,13 @@ def test_graspcli_schema_columns_prints_the_data_dictionary():
     r = runner.invoke(app, ["schema", "columns"])
     assert r.exit_code == 0, r.output
     assert json.loads(r.stdout) == json.loads(json.dumps(tables.data_dictionary(), ensure_ascii=False))
+
+
+def test_a_hand_file_takes_a_schema_key(tmp_path):
+    from graspcli.spec.hand import load_hand
+
+    f = tmp_path / "jaw.yaml"
+    f.write_text("$schema: ./graspcli-hand.json\n" + (ROOT / "hands" / "parallel-jaw.yaml").read_text())
+    hand, _ = load_hand(f)
+    assert len(hand.fingers) == 2
+    assert errors(validator(hand_schema()), yaml.safe_load(f.read_text())) == []
