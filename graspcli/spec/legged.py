@@ -20,6 +20,7 @@ from graspcli.spec.grasp import ContactModelSpec, DefaultsModel, TaskModel, _che
 from graspcli.spec.records import SpecSource
 from graspcli.spec.schema import (Mass, Name, NonNegative, Point23, Positive, Strict, String, Vector, _fmt, choice,
                                   problems_from)
+from graspcli.spec.schema import SchemaRef
 from graspcli.tol import MAX_ABS_NUMBER, MAX_CONTACTS
 from graspcli.typed import FloatArray, frozen
 
@@ -98,6 +99,7 @@ class LeggedModel(Strict):
     """
 
     system: choice("legged")
+    schema_: SchemaRef = None
     name: Name | None = None
     planar: StrictBool = False
     body: BodyModel
@@ -203,6 +205,7 @@ def _leg(foot: FootModel, name: str, d: int, p: int, where: str, path: str, prob
 def build_legged(model: LeggedModel, path: str, raw: dict[str, Any], sha: str) -> LeggedSpec:
     """Check what the schema cannot, resolve defaults, and make the record."""
     from graspcli.forces.program import OBJECTIVES
+    from graspcli.spec.objectives import canonical_objective
 
     problems: list[Problem] = []
     planar = model.planar
@@ -252,7 +255,7 @@ def build_legged(model: LeggedModel, path: str, raw: dict[str, Any], sha: str) -
         center_of_mass=frozen(model.body.center_of_mass),
         gravity=frozen(gravity),
         task_wrench=frozen(wrench),
-        forces=StanceForces(forces.objective, forces.method, forces.max_normal_force, forces.min_normal_force, forces.cone),
+        forces=StanceForces(canonical_objective(forces.objective), forces.method, forces.max_normal_force, forces.min_normal_force, forces.cone),
     )
 
 
