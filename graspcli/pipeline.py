@@ -38,6 +38,8 @@ from graspcli.errors import GraspcliError, Problem, SpecError
 from graspcli.report import dumps_json, summary_rows, write_csv
 from graspcli.report.profile import dumps_profile
 from graspcli.report.resume import inputs_key, is_regular, remove_stale, reusable, run_record
+from graspcli.report.tables import record_tables, run_rows
+from graspcli.report.units import with_units
 from graspcli.spec import load_spec
 from graspcli.spec.yamlio import peek_scalars
 from graspcli.systems.result import SystemResult, Table
@@ -294,7 +296,8 @@ def write(path: str, spec, options: SpecOptions, rows: tuple[dict, ...], texts: 
             files.append(str(f))
         write_target = out / f"{spec.name}.run.json"
         outputs = [Path(f).name for f in files] + [write_target.name]
-        _write(write_target, dumps_json(_run_record(spec, options, time.perf_counter() - t0, outputs)))
+        _write(write_target, dumps_json({**_run_record(spec, options, time.perf_counter() - t0, outputs),
+                                         **record_tables(rows, options.formats)}))
         files.append(str(write_target))
         if previous is not None:  # the last run's files this run did not write would pass for this run's
             # (a report of the other --format stays: it may have been asked for in a run of its own)
@@ -332,8 +335,8 @@ def serialise(result: SystemResult, name: str, out: Path, formats: tuple[str, ..
     Raises ValueError (strict JSON refuses NaN and infinities) or whatever a
     serialiser raises: then nothing of this report has touched the disk.
     """
-    report = result.report
-    rows = tuple(summary_rows(report))
+    report = with_units(result.report)
+    rows = run_rows(report)  # summary.csv rows, carrying the spec's rows of the run's other tables
     row_text = write_csv(rows)  # the parent streams these rows into summary.csv: they must serialise here
     texts: list[tuple[Path, str]] = []
     if "json" in formats or state == "failed":

@@ -29,6 +29,7 @@ from graspcli.pipeline import (EXIT_FAILED, EXIT_OK, SpecOptions, SpecOutcome, e
 from graspcli.report import dumps_json, write_atomic
 from graspcli.report.atomic import FSYNC, MODE
 from graspcli.report.csvfmt import columns, write_csv
+from graspcli.report.tables import TableStreams
 from graspcli.tol import WORKER_RETRIES
 
 COMMANDS = ("analyze", "optimize", "validate", "kinematics")
@@ -367,6 +368,7 @@ def _run_batch(paths: list[str], options: RunOptions, on_outcome, client) -> Bat
     writes = options.command != "validate"
     out = Path(options.out_dir)
     stream = None
+    tables = None  # the run's other tables (contacts.csv, ...): see graspcli.report.tables
     problems: list[str] = []
     scheduled = False
     try:
@@ -378,6 +380,7 @@ def _run_batch(paths: list[str], options: RunOptions, on_outcome, client) -> Bat
             target = out / (f"summary.{shard.tag}.csv" if shard else "summary.csv")
             _remove_leftovers(target)
             stream = _SummaryStream(target)
+            tables = TableStreams(out, shard.tag if shard else None, parquet="parquet" in options.formats)
         emitted = 0
 
         def finish(u: WorkUnit, o: SpecOutcome) -> None:
@@ -387,6 +390,7 @@ def _run_batch(paths: list[str], options: RunOptions, on_outcome, client) -> Bat
                 on_outcome(o)
             while emitted < len(outcomes) and outcomes[emitted] is not None:  # reorder buffer
                 if stream is not None:
+                    tables.write(outcomes[emitted].rows)
                     stream.write(outcomes[emitted].rows)
                     outcomes[emitted] = replace(outcomes[emitted], rows=())  # in summary.csv now
                 emitted += 1
@@ -404,17 +408,21 @@ def _run_batch(paths: list[str], options: RunOptions, on_outcome, client) -> Bat
             scheduled = True
             _schedule(tasks, chunks, options, lambda pos, o: finish(mine[pos], o), ex)
         if stream is not None:
+            tables.close()
             stream.close()
     except BaseException:
         if ex is not None and not scheduled:
             ex.abort()
         if stream is not None:
             stream.abandon()  # interrupted: never a truncated summary.csv (--resume rebuilds it)
+            tables.abandon()
         raise
     if ex is not None and not scheduled:
         ex.close()
     if stream is not None and stream.error:
         problems.append(stream.error)
+    if tables is not None and tables.error:
+        problems.append(tables.error)
     final = tuple(o for o in outcomes if o is not None)
     if shard is not None and writes:
 

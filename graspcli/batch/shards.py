@@ -14,7 +14,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from graspcli.batch.units import Shard
-from graspcli.report import summary_rows
+from graspcli.report.tables import run_rows
 
 MANIFEST_FORMAT = "graspcli-shard/1"
 _NAME = re.compile(r"^manifest\.shard-(\d+)-of-(\d+)\.json$")
@@ -219,7 +219,7 @@ def merge(dirs: list[Path]) -> MergeResult:
             got = report.get("name") if isinstance(report, dict) else _kind(report)
             problems.append(f"{f}: units[{j}].report: {rp} is not the report of {e['name']!r} (it names {got!r})")
             continue
-        rows.extend(summary_rows(report))
+        rows.extend(run_rows(report))  # summary.csv rows, carrying the other tables' rows
     if problems:
         return MergeResult(tuple(problems), tuple(rows), counts, 2)
     code = 2 if counts.get("invalid") else (1 if counts.get("failed") else 0)

@@ -26,7 +26,7 @@ def analyze(
     render: RenderOpt = False,
 ) -> None:
     """Force closure, quality and force distribution for each spec."""
-    formats = ("json", "csv") if format is Format.both else (format.value,)
+    formats = {Format.both: ("json", "csv"), Format.parquet: ("json", "parquet")}.get(format, (format.value,))
     raise typer.Exit(drive("analyze", specs, out=out, jobs=jobs, seed=seed, quiet=quiet, debug=debug, formats=formats,
                            shard=shard, resume=resume, engine=engine, scheduler=scheduler, chunk=chunk_candidates,
                            render=render))

@@ -26,6 +26,7 @@ class Format(str, Enum):
     json = "json"
     csv = "csv"
     both = "both"
+    parquet = "parquet"  # JSON reports, and the run's tables also as Parquet (graspcli.report.tables)
 
 
 class Engine(str, Enum):

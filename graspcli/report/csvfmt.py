@@ -22,12 +22,12 @@ def metric_columns() -> tuple[str, ...]:
     return tuple(METRICS)
 
 
-
 def columns() -> tuple[str, ...]:
     return BASE_COLUMNS + metric_columns() + FORCE_COLUMNS
 
 
-def _cell(v) -> str:
+def cell(v) -> str:
+    """A CSV cell: canonical numbers (as in the JSON report), ``true``/``false``, empty for None."""
     v = canonical(v)
     if v is None:
         return ""
@@ -65,5 +65,5 @@ def write_csv(rows: Iterable[dict], cols: tuple[str, ...] | None = None) -> str:
     w = csv.writer(buf, lineterminator="\n")
     w.writerow(cols)
     for r in rows:
-        w.writerow([_cell(r.get(c)) for c in cols])
+        w.writerow([cell(r.get(c)) for c in cols])
     return buf.getvalue()

@@ -21,7 +21,7 @@ from typing import Any
 
 from graspcli import __version__
 from graspcli.errors import SpecError
-from graspcli.report.csvfmt import summary_rows
+from graspcli.report.tables import TABLES_KEY, run_rows
 from graspcli.spec.meshes import file_sha256 as file_digest
 from graspcli.spec.yamlio import read_spec_bytes
 from graspcli.tol import MAX_RECORD_BYTES
@@ -86,7 +86,9 @@ def reusable(path: str, name: str, out_dir: Path, command: str, seed: int | None
     status is ``ok``, it was made from this spec path, and the inputs key
     matches what the spec and the files it named hash to now. The rows come
     from ``NAME.report.json`` (``--format json|both``) or, for ``--format
-    csv``, from ``NAME.report.csv``, which holds exactly the summary rows.
+    csv``, from ``NAME.report.csv``, which holds exactly the summary rows,
+    and the run record, which then keeps the spec's rows of the run's other
+    tables (:func:`graspcli.report.tables.record_tables`).
     """
     rec = run_record(out_dir, name)
     if rec is None or rec.get("spec") != path or not is_regular(path):
@@ -113,12 +115,16 @@ def reusable(path: str, name: str, out_dir: Path, command: str, seed: int | None
             report = json.loads(texts["json"])
             if not isinstance(report, dict) or report.get("status") != "ok" or report.get("spec") != path:
                 return None
-            return summary_rows(report)
+            return list(run_rows(report))
         rows = _rows_from_csv(texts["csv"])
     except (ValueError, TypeError, AttributeError, csv.Error):
         return None
     if not rows or any(r.get("status") != "ok" or r.get("spec") != path for r in rows):
         return None
+    side = rec.get(TABLES_KEY)  # without a JSON report, the run record keeps the spec's rows of the other tables
+    if not (isinstance(side, dict) and all(isinstance(v, list) for v in side.values())):
+        return None
+    rows[0][TABLES_KEY] = side
     return rows
 
 

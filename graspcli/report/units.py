@@ -1,0 +1,226 @@
+"""Units of the numbers in reports and tables: the ``units`` block of every report.
+
+One table of units, so that a report, the run's tables (:mod:`graspcli.report.tables`)
+and their data dictionary all say the same thing. SI throughout (contract §1):
+``m``, ``kg``, ``N``, ``N m``, ``s``, ``rad``; ``-`` is dimensionless and
+``N per N`` a force ratio. Quality metrics act on the torque-scaled grasp
+map (torques divided by λ, ``torque_length``), so their wrenches are in N.
+
+A report's ``units`` block maps the dotted path of each number it holds
+(lists of records written ``grasps[].forces.value``) to its unit; only paths
+present in that report appear. The unit of ``forces.value`` depends on the
+objective, so it is that objective's unit.
+"""
+from __future__ import annotations
+
+from collections.abc import Iterator, Mapping
+from typing import Any
+
+#: Unit of ``forces.value`` per objective (contract §4). ``min_norm`` is
+#: Σ‖x_i‖², in N² (a soft contact's mn adds (N m)²); the log-barrier
+#: objectives mix N and log N (``analytic_center``) or N and 1/N
+#: (``barrier``) and are given as such.
+OBJECTIVE_UNITS: dict[str, str] = {
+    "min_normal_sum": "N",
+    "min_max_normal": "N",
+    "min_sum": "N",
+    "min_norm": "N^2",
+    "closed_form": "N^2",
+    "analytic_center": "N - log N",
+    "barrier": "N + 1/N",
+}
+
+#: Units of the quality metrics (``quality.*``; robust_* take their base metric's).
+METRIC_UNITS: dict[str, str] = {
+    "epsilon_l1": "N per N",
+    "epsilon_linf": "N per N",
+    "epsilon_l1_exact": "N per N",
+    "volume_l1": "(N per N)^p",
+    "volume_linf": "(N per N)^p",
+    "min_singular": "N per N",
+    "isotropy": "-",
+    "ellipsoid_volume": "(N per N)^p",
+    "psi": "-",
+    "analytic_center_lb": "-",
+    "task_l1": "N per N",
+    "task_linf": "N per N",
+    "external_margin_l1": "N per N",
+    "external_margin_linf": "N per N",
+    "contact_area": "m^2",
+    "centroid_distance": "m",
+    "max_normal_angle": "rad",
+    "p_force_closure": "-",
+}
+
+#: Units by the last key of a path, wherever it occurs.
+KEY_UNITS: dict[str, str] = {
+    # bodies and poses
+    "mass": "kg",
+    "center_of_mass": "m",
+    "torque_length": "m",
+    "gravity": "m/s^2",
+    "external_wrench": "N, N m",
+    "position": "m",
+    "normal": "-",
+    "rpy": "rad",
+    "angle": "rad",
+    "rotation": "-",
+    # contacts and friction
+    "mu": "-",
+    "mu_torsion": "m",
+    "closure_margin": "-",
+    "internal_force": "-",
+    "separating_wrench": "-",
+    "wrench": "-",
+    # forces
+    "x": "N, N m",
+    "contact_forces": "N",
+    "foot_forces": "N",
+    "contact_moments": "N m",
+    "normal_forces": "N",
+    "friction_use": "-",
+    "tangential_ratio": "-",
+    "cone_depth": "N",
+    "cone_violation": "N",
+    "max_cone_violation": "N",
+    "torques": "N m",
+    "torque_margins": "N m",
+    "joint_torques": "N m",
+    "torque_margin": "N m",
+    # legged
+    "stability_margin": "m",
+    # cables
+    "anchor": "m",
+    "attachment": "m",
+    "direction": "-",
+    "length": "m",
+    "min_tension": "N",
+    "max_tension": "N",
+    "tensions": "N",
+    "tension_margin": "N",
+    "structure_matrix": "-, m",
+    # hands
+    "joint_positions": "rad",
+    "position_limits": "rad",
+    "position_margin": "rad",
+    "force_norm": "N",
+    "force_margin": "N",
+    "friction_margin": "N",
+    "placement_residual": "m",
+    "finger_radius": "m",
+    # kinematics
+    "time": "s",
+    "duration": "s",
+    "step": "s",
+    "gap": "m",
+    "max_contact_gap": "m",
+    "misalignment": "rad",
+    "max_misalignment": "rad",
+    "max_rolling": "rad/s",
+    "max_sliding": "m/s",
+    "max_spin": "rad/s",
+    "pose_position_error": "m",
+    "pose_angle_error": "rad",
+    "arc_length_difference": "m",
+    "velocity": "m/s",
+    "angular_velocity": "rad/s",
+    "min_closure_margin": "-",
+}
+
+#: Units for a whole path, where the last key alone would say something else.
+PATH_UNITS: dict[str, str] = {
+    "forces.residual": "N, N m",
+    "grasps[].forces.residual": "N, N m",
+    "forces.certificate.wrench": "-",
+    "grasps[].forces.certificate.wrench": "-",
+    "grasps[].forces.certificate.margin": "-",
+    "manipulation.end.coordination.residual": "m/s, rad/s",
+    "manipulation.start.coordination.residual": "m/s, rad/s",
+}
+
+
+def unit_of(path: str, report: Mapping[str, Any] | None = None) -> str | None:
+    """The unit of the number at ``path`` (``grasps[].forces.value``), or None when the table has none."""
+    if path in PATH_UNITS:
+        return PATH_UNITS[path]
+    parts = path.split(".")
+    key = parts[-1].removesuffix("[]")
+    parent = parts[-2].removesuffix("[]") if len(parts) > 1 else ""
+    if parent == "quality":
+        base = key.removeprefix("robust_")
+        return METRIC_UNITS.get(base)
+    if parent == "forces" and key == "value":
+        return None  # per objective: see value_unit()
+    return KEY_UNITS.get(key)
+
+
+def value_unit(objective: str | None) -> str | None:
+    """The unit of ``forces.value`` for ``objective`` (None for an unknown or missing objective)."""
+    return OBJECTIVE_UNITS.get(objective) if isinstance(objective, str) else None
+
+
+def _is_number(v: Any) -> bool:
+    return isinstance(v, (int, float)) and not isinstance(v, bool)
+
+
+def _numeric(v: Any) -> bool:
+    """A number, or a (nested) list holding at least one number."""
+    if _is_number(v):
+        return True
+    if isinstance(v, (list, tuple)):
+        return any(_numeric(x) for x in v)
+    return hasattr(v, "dtype") and getattr(v.dtype, "kind", "") in "fiu"
+
+
+def _paths(obj: Any, prefix: str) -> Iterator[tuple[str, Any, Any]]:
+    """(path, value, parent mapping) for every key below ``obj``; lists of mappings become ``[]``."""
+    if isinstance(obj, Mapping):
+        for k, v in obj.items():
+            if k == "units":
+                continue
+            path = f"{prefix}.{k}" if prefix else str(k)
+            if isinstance(v, (list, tuple)) and v and all(isinstance(x, Mapping) for x in v):
+                for x in v:
+                    yield from _paths(x, path + "[]")
+            elif isinstance(v, Mapping):
+                yield (path, v, obj)
+                yield from _paths(v, path)
+            else:
+                yield (path, v, obj)
+
+
+def report_units(report: Mapping[str, Any]) -> dict[str, str]:
+    """The ``units`` block of ``report``: dotted path → unit for every number it holds that has one.
+
+    Mappings keyed by names (a legged robot's ``forces.torques`` per foot)
+    take the unit of their key. ``forces.value`` takes its objective's unit.
+    """
+    out: dict[str, str] = {}
+    for path, v, parent in _paths(report, ""):
+        if path in out:
+            continue
+        if isinstance(v, Mapping):
+            unit = unit_of(path)
+            if unit is not None and any(_numeric(x) for x in v.values()):
+                out[path] = unit
+            continue
+        if not _numeric(v):
+            continue
+        if path.endswith("forces.value"):
+            unit = value_unit(parent.get("objective"))
+        else:
+            unit = unit_of(path)
+        if unit is not None:
+            out[path] = unit
+    return dict(sorted(out.items()))
+
+
+def with_units(report: dict) -> dict:
+    """``report`` with its ``units`` block (a new dict; the input is not changed).
+
+    A report whose numbers have no units (a failed report) is returned as it is.
+    """
+    units = report_units(report)
+    if not units:
+        return report
+    return {**report, "units": units}
