@@ -103,7 +103,7 @@ def _c(name: str, dtype: str, unit: str, description: str, optional: bool = Fals
 
 
 def _vec(name: str, unit: str, what: str, optional_z: bool = True) -> tuple[Column, ...]:
-    return tuple(_c(f"{name}_{a}", "float64", unit, f"{what}, {a} component", optional=(a == "z" and optional_z))
+    return tuple(_c(f"{name}_{a}", "float64", unit, f"{what}, {a} component.", optional=(a == "z" and optional_z))
                  for a in "xyz")
 
 
@@ -151,15 +151,15 @@ def _coordinates() -> tuple[Column, ...]:
     )
 
 
-def _contact_columns(force_frame: str) -> tuple[Column, ...]:
+def _contact_columns() -> tuple[Column, ...]:
     return (
         _c("model", "string", "", "Contact model (frictionless, point, soft, soft-linear)."),
         _c("mu", "float64", "-", "Friction coefficient."),
         _c("mu_torsion", "float64", "m", "Torsional friction coefficient (soft models).", optional=True),
-        *_vec("position", "m", "Contact position"),
+        *_vec("position", "m", "Contact position (a grasp's: object frame; a foot's: world frame)"),
         *_vec("normal", "-", "Unit contact normal, into the body receiving the force"),
         *_coordinates(),
-        *_vec("force", "N", f"Contact force in the {force_frame} frame"),
+        *_vec("force", "N", "Contact force (on a grasped object: object frame; on a foot: world frame)"),
         _c("fn", "float64", "N", "Normal force."),
         _c("friction_use", "float64", "-", "Friction cone use in [0, 1]."),
         _c("moment", "float64", "N m", "Moment about the normal.", optional=True),
@@ -255,7 +255,7 @@ def _tables() -> dict[str, TableSpec]:
         _c("contact", "int64", "", "Contact index within the grasp."),
         _c("contact_name", "string", "", "The contact's name.", optional=True),
         _c("finger", "string", "", "The hand's finger making the contact.", optional=True),
-        *_contact_columns("object"),
+        *_contact_columns(),
         _c("force_norm", "float64", "N", "Fingertip force magnitude (hand).", optional=True),
         _c("force_margin", "float64", "N", "Margin to the finger's force limit (hand).", optional=True),
         _c("friction_margin", "float64", "N", "Margin inside the finger's friction cone (hand).", optional=True),
@@ -277,7 +277,7 @@ def _tables() -> dict[str, TableSpec]:
         *_KEY,
         _c("foot", "int64", "", "Foot index."),
         _c("foot_name", "string", "", "The foot's name."),
-        *_contact_columns("world"),
+        *_contact_columns(),
     ))
     t["leg_joints"] = TableSpec("leg_joints", "joint of a leg with a Jacobian", (
         *_KEY,
@@ -399,7 +399,7 @@ def _forces_summary(forces: Mapping) -> dict[str, Any]:
     use = [v for v in forces.get("friction_use") or () if v is not None]
     return {
         "objective": forces.get("objective"), "method": forces.get("method"), "forces_status": forces.get("status"),
-        "value": forces.get("value"), "value_unit": value_unit(forces.get("objective")) if forces.get("value") is not None else None,
+        "value": forces.get("value"), "value_unit": value_unit(forces.get("objective")),
         "residual": forces.get("residual"), "iterations": forces.get("iterations"),
         "sum_normal_force": math.fsum(fn) if fn else None, "max_normal_force": max(fn) if fn else None,
         "max_friction_use": max(use) if use else None, "message": forces.get("message"),
@@ -553,11 +553,29 @@ def table_rows(report: Mapping[str, Any]) -> dict[str, list[dict]]:
         return {}
     key = {"spec": report.get("spec"), "name": report.get("name")}
     out = {}
-    for table, rows in build(report, key).items():
+    for table, rows in build(_tabled(report), key).items():
         if rows:
             cols = TABLES[table].column_names
-            out[table] = [{c: canonical(r[c], f"{table}.{c}") for c in cols if r.get(c) is not None} for r in rows]
+            out[table] = [{c: r[c] for c in cols if r.get(c) is not None} for r in rows]
     return out
+
+
+#: Blocks of a grasp that no table reads (large matrices, certificates): not canonicalised for the tables.
+_UNTABLED_GRASP_KEYS = frozenset({"grasp_properties", "certificate", "approach"})
+
+
+def _tabled(report: Mapping[str, Any]) -> dict[str, Any]:
+    """The parts of a report the tables read, canonical (rounded as the JSON report is).
+
+    Sums and differences (``sum_normal_force``, a cable's ``margin``) are
+    taken of the rounded numbers, so a table built from a live result and one
+    rebuilt from its JSON report (``merge``, ``--resume``) are the same bytes.
+    """
+    doc = {k: v for k, v in report.items() if k not in ("structure_matrix", "units", "synthesis", "object")}
+    if isinstance(doc.get("grasps"), (list, tuple)):
+        doc["grasps"] = [{k: v for k, v in g.items() if k not in _UNTABLED_GRASP_KEYS} if isinstance(g, Mapping) else g
+                         for g in doc["grasps"]]
+    return canonical(doc)
 
 
 def run_rows(report: Mapping[str, Any]) -> tuple[dict, ...]:
