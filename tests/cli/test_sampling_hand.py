@@ -50,7 +50,8 @@ def test_identical_outputs_whatever_jobs_and_chunks(tmp_path):
         res = run_batch([spec], RunOptions(out_dir=tmp_path / tag, formats=("json", "csv"), **opts))
         assert res.exit_code == 0
         outs.append(_files(tmp_path / tag))
-    assert set(outs[0]) == {"det.report.json", "det.report.csv", "det.profile.yaml", "summary.csv"}
+    assert set(outs[0]) == {"det.report.json", "det.report.csv", "det.profile.yaml", "summary.csv",
+                            "summary.grasp.csv", "contacts.csv", "hand_joints.csv"}
     assert outs[0] == outs[1] == outs[2]
 
 
