@@ -390,8 +390,9 @@ def _run_batch(paths: list[str], options: RunOptions, on_outcome, client) -> Bat
                 on_outcome(o)
             while emitted < len(outcomes) and outcomes[emitted] is not None:  # reorder buffer
                 if stream is not None:
-                    tables.write(outcomes[emitted].rows)
                     stream.write(outcomes[emitted].rows)
+                    if stream.error is None:  # the tables share the summary's fate: one line if either fails
+                        tables.write(outcomes[emitted].rows)
                     outcomes[emitted] = replace(outcomes[emitted], rows=())  # in summary.csv now
                 emitted += 1
 
@@ -408,8 +409,11 @@ def _run_batch(paths: list[str], options: RunOptions, on_outcome, client) -> Bat
             scheduled = True
             _schedule(tasks, chunks, options, lambda pos, o: finish(mine[pos], o), ex)
         if stream is not None:
-            tables.close()
             stream.close()
+            if stream.error is None:
+                tables.close()
+            else:
+                tables.abandon()
     except BaseException:
         if ex is not None and not scheduled:
             ex.abort()
@@ -419,10 +423,8 @@ def _run_batch(paths: list[str], options: RunOptions, on_outcome, client) -> Bat
         raise
     if ex is not None and not scheduled:
         ex.close()
-    if stream is not None and stream.error:
-        problems.append(stream.error)
-    if tables is not None and tables.error:
-        problems.append(tables.error)
+    if stream is not None and (stream.error or tables.error):
+        problems.append(stream.error or tables.error)
     final = tuple(o for o in outcomes if o is not None)
     if shard is not None and writes:
 
