@@ -13,7 +13,7 @@ objective, so it is that objective's unit.
 """
 from __future__ import annotations
 
-from collections.abc import Iterator, Mapping
+from collections.abc import Mapping
 from typing import Any
 
 #: Unit of ``forces.value`` per objective (contract §4). ``min_norm`` is
@@ -159,59 +159,51 @@ def value_unit(objective: str | None) -> str | None:
     return OBJECTIVE_UNITS.get(objective) if isinstance(objective, str) else None
 
 
-def _is_number(v: Any) -> bool:
-    return isinstance(v, (int, float)) and not isinstance(v, bool)
-
-
 def _numeric(v: Any) -> bool:
     """A number, or a (nested) list holding at least one number."""
-    if _is_number(v):
-        return True
+    if isinstance(v, (int, float)):
+        return not isinstance(v, bool)
     if isinstance(v, (list, tuple)):
         return any(_numeric(x) for x in v)
-    return hasattr(v, "dtype") and getattr(v.dtype, "kind", "") in "fiu"
+    return getattr(getattr(v, "dtype", None), "kind", "") in ("f", "i", "u")
 
 
-def _paths(obj: Any, prefix: str) -> Iterator[tuple[str, Any, Any]]:
-    """(path, value, parent mapping) for every key below ``obj``; lists of mappings become ``[]``."""
-    if isinstance(obj, Mapping):
-        for k, v in obj.items():
-            if k == "units":
-                continue
-            path = f"{prefix}.{k}" if prefix else str(k)
-            if isinstance(v, (list, tuple)) and v and all(isinstance(x, Mapping) for x in v):
+def _walk(obj: dict, prefix: str, out: dict[str, str], done: set[str]) -> None:
+    """Add the unit of every number below ``obj`` to ``out``; ``done``: paths already decided."""
+    for k, v in obj.items():
+        if k == "units" and not prefix:
+            continue
+        path = f"{prefix}.{k}" if prefix else k
+        if isinstance(v, (list, tuple)) and v and isinstance(v[0], dict):
+            if all(isinstance(x, dict) for x in v):
                 for x in v:
-                    yield from _paths(x, path + "[]")
-            elif isinstance(v, Mapping):
-                yield (path, v, obj)
-                yield from _paths(v, path)
-            else:
-                yield (path, v, obj)
+                    _walk(x, path + "[]", out, done)
+                continue
+        if isinstance(v, dict):
+            if path not in done:
+                unit = unit_of(path)
+                if unit is not None and any(_numeric(x) for x in v.values()):
+                    out[path] = unit
+                    done.add(path)
+            _walk(v, path, out, done)
+            continue
+        if path in done or not _numeric(v):
+            continue
+        done.add(path)
+        unit = value_unit(obj.get("objective")) if path.endswith("forces.value") else unit_of(path)
+        if unit is not None:
+            out[path] = unit
 
 
 def report_units(report: Mapping[str, Any]) -> dict[str, str]:
     """The ``units`` block of ``report``: dotted path → unit for every number it holds that has one.
 
     Mappings keyed by names (a legged robot's ``forces.torques`` per foot)
-    take the unit of their key. ``forces.value`` takes its objective's unit.
+    take the unit of their key. ``forces.value`` takes its objective's unit
+    (the first grasp's: every grasp of a report has the same objective).
     """
     out: dict[str, str] = {}
-    for path, v, parent in _paths(report, ""):
-        if path in out:
-            continue
-        if isinstance(v, Mapping):
-            unit = unit_of(path)
-            if unit is not None and any(_numeric(x) for x in v.values()):
-                out[path] = unit
-            continue
-        if not _numeric(v):
-            continue
-        if path.endswith("forces.value"):
-            unit = value_unit(parent.get("objective"))
-        else:
-            unit = unit_of(path)
-        if unit is not None:
-            out[path] = unit
+    _walk(dict(report), "", out, set())
     return dict(sorted(out.items()))
 
 
