@@ -387,3 +387,23 @@ def test_table_snapshot(run_dir, table, snapshot):
 def test_kinematics_summary_snapshot(run_dir, snapshot):
     cols, rows = parse_table((run_dir / "kin" / "summary.kinematics.csv").read_text())
     assert {"columns": list(cols), "rows": normalise(rows, 6)} == snapshot
+
+
+def test_a_table_that_cannot_be_written_is_one_line_and_the_rest_stays(tmp_path, in_root, monkeypatch):
+    import errno
+
+    real = os.replace
+
+    def full(src, dst, *a, **kw):
+        if Path(dst).name == "contacts.csv":
+            raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC), str(dst))
+        return real(src, dst, *a, **kw)
+
+    monkeypatch.setattr(os, "replace", full)
+    out = tmp_path / "out"
+    r = runner.invoke(app, ["analyze", "specs/mls-soft-box.yaml", "-o", str(out), "-q"])
+    assert r.exit_code == 1, r.output
+    (line,) = r.output.strip().splitlines()
+    assert "contacts.csv: not written" in line and "No space left" in line and "--resume" in line
+    assert (out / "summary.csv").exists() and (out / "mls-soft-box.report.json").exists()
+    assert not [p for p in out.iterdir() if p.name.endswith((".partial", ".tmp"))]
