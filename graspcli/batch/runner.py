@@ -419,6 +419,7 @@ def _run_batch(paths: list[str], options: RunOptions, on_outcome, client) -> Bat
             ex.abort()
         if stream is not None:
             stream.abandon()  # interrupted: never a truncated summary.csv (--resume rebuilds it)
+        if tables is not None:
             tables.abandon()
         raise
     if ex is not None and not scheduled:

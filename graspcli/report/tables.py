@@ -47,7 +47,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from graspcli.report.atomic import MODE, write_atomic
+from graspcli.report import parquet as parquet_io
+from graspcli.report.atomic import write_atomic
 from graspcli.report.csvfmt import cell, summary_rows
 from graspcli.report.jsonfmt import canonical
 from graspcli.report.units import METRIC_UNITS, value_unit
@@ -115,7 +116,7 @@ _FORCES = (
     _c("objective", "string", "", "Force distribution objective (contract §4)."),
     _c("method", "string", "", "Force distribution method (solver).", optional=True),
     _c("forces_status", "string", "", "optimal, infeasible or failed."),
-    _c("value", "float64", "value_unit", "Objective value at the solution; its unit is in value_unit.", optional=True),
+    _c("value", "float64", "(value_unit)", "Objective value at the solution; its unit is the row's value_unit.", optional=True),
     _c("value_unit", "string", "", "Unit of value (depends on the objective).", optional=True),
     _c("residual", "float64", "N, N m", "‖G x + w_ext‖ of the solution.", optional=True),
     _c("iterations", "int64", "-", "Solver iterations.", optional=True),
@@ -640,55 +641,14 @@ def dumps_table(table: str, rows: Sequence[Mapping]) -> str:
     return _csv_text(rows, kept_columns(table, rows), header=True)
 
 
-def _typed(value: str, dtype: str) -> Any:
-    if value == "":
-        return None
-    if dtype == "int64":
-        return int(value)
-    if dtype == "float64":
-        return float(value)
-    if dtype == "bool":
-        return {"true": True, "false": False}[value]
-    return value
+def column_dtypes() -> dict[str, str]:
+    """Every table column's dtype (``string``, ``int64``, ``float64``, ``bool``), by name."""
+    return {name: e["dtype"] for name, e in data_dictionary().items()}
 
 
 def parse_table(text: str) -> tuple[tuple[str, ...], list[dict[str, Any]]]:
     """(columns, typed rows) of a run table's CSV text (column types from :func:`data_dictionary`)."""
-    types = {name: e["dtype"] for name, e in data_dictionary().items()}
-    reader = csv.reader(io.StringIO(text))
-    header = tuple(next(reader, ()))
-    rows = [{c: _typed(v, types.get(c, "string")) for c, v in zip(header, line)} for line in reader]
-    return header, rows
-
-
-def write_parquet(path: Path, text: str) -> None:
-    """Write a run table's CSV text as Parquet (pyarrow; the ``parquet`` extra), atomically.
-
-    The Arrow types follow :func:`data_dictionary` (string, int64, float64,
-    bool), so pandas and polars read the same dtypes whatever the values.
-    """
-    try:
-        import pyarrow as pa
-        import pyarrow.parquet as pq
-    except ImportError as exc:  # pragma: no cover - depends on the environment
-        raise RuntimeError("--format parquet needs pyarrow: pip install 'graspcli[parquet]'") from exc
-    arrow = {"string": pa.string(), "int64": pa.int64(), "float64": pa.float64(), "bool": pa.bool_()}
-    types = {name: e["dtype"] for name, e in data_dictionary().items()}
-    cols, rows = parse_table(text)
-    schema = pa.schema([(c, arrow[types.get(c, "string")]) for c in cols])
-    data = pa.Table.from_pylist(rows, schema=schema) if rows else schema.empty_table()
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    os.close(fd)
-    try:
-        pq.write_table(data, tmp)
-        os.chmod(tmp, MODE)
-        os.replace(tmp, path)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except FileNotFoundError:
-            pass
-        raise
+    return parquet_io.parse_csv(text, column_dtypes())
 
 
 def _remove(path: Path) -> None:
@@ -715,6 +675,8 @@ class TableStreams:
         self.out = Path(out)
         self.tag = tag
         self.parquet = parquet
+        if parquet:
+            parquet_io.require_pyarrow()  # a missing extra stops the run before any work, not after it
         self.error: str | None = None
         self.files: dict[str, Path] = {}
         self.written: list[str] = []  # file names put in place by close()
@@ -788,7 +750,7 @@ class TableStreams:
                 os.unlink(self.files.pop(table))
                 self.written.append(name)
                 if self.parquet:
-                    write_parquet(twin, text)
+                    parquet_io.write_parquet(twin, text, column_dtypes())
                     self.written.append(twin.name)
                 else:
                     _remove(twin)
@@ -826,5 +788,5 @@ def write_tables(out: Path, rows: Iterable[Mapping], tag: str | None = None, par
 
 
 __all__ = ["TABLES", "TABLES_KEY", "Column", "TableSpec", "TableStreams", "data_dictionary", "dumps_table",
-           "kept_columns", "parse_table", "record_tables", "run_rows", "side_rows", "table_file", "table_rows", "write_parquet",
-           "write_tables"]
+           "column_dtypes", "kept_columns", "parse_table", "record_tables", "run_rows", "side_rows", "table_file",
+           "table_rows", "write_tables"]

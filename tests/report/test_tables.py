@@ -407,3 +407,14 @@ def test_a_table_that_cannot_be_written_is_one_line_and_the_rest_stays(tmp_path,
     assert "contacts.csv: not written" in line and "No space left" in line and "--resume" in line
     assert (out / "summary.csv").exists() and (out / "mls-soft-box.report.json").exists()
     assert not [p for p in out.iterdir() if p.name.endswith((".partial", ".tmp"))]
+
+
+def test_parquet_without_pyarrow_is_one_line_before_any_work(tmp_path, in_root, monkeypatch):
+    import sys
+
+    monkeypatch.setitem(sys.modules, "pyarrow.parquet", None)  # as if the extra were not installed
+    out = tmp_path / "out"
+    r = runner.invoke(app, ["analyze", "specs/mls-soft-box.yaml", "-o", str(out), "--format", "parquet"])
+    assert r.exit_code == 2, r.output
+    assert 'pip install "graspcli[parquet]"' in r.output and "Traceback" not in r.output
+    assert not list(out.glob("*.report.json")) and not [p for p in out.iterdir() if p.name.endswith(".partial")]

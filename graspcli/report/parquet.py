@@ -1,0 +1,85 @@
+"""Parquet out: a run table's CSV text as a typed Parquet file (pyarrow, the ``parquet`` extra).
+
+The Parquet file holds exactly the CSV's cells, typed by the table's data
+dictionary (:func:`graspcli.report.tables.data_dictionary`): ``string``,
+``int64``, ``float64`` and ``bool`` columns, empty cells as nulls, so pandas
+and polars read the same dtypes whatever the values (a column of blanks and
+numbers is still float64). Written atomically, like every output.
+"""
+from __future__ import annotations
+
+import csv
+import io
+import os
+import tempfile
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+from graspcli.errors import RunError
+from graspcli.report.atomic import MODE
+
+
+def require_pyarrow() -> None:
+    """Check that pyarrow can be imported, before a run starts.
+
+    Raises
+    ------
+    RunError
+        pyarrow is not installed (``--format parquet`` needs the ``parquet`` extra).
+    """
+    try:
+        import pyarrow.parquet  # noqa: F401
+    except ImportError:
+        raise RunError('graspcli: --format parquet needs pyarrow: pip install "graspcli[parquet]"') from None
+
+
+def _typed(value: str, dtype: str) -> Any:
+    if value == "":
+        return None
+    if dtype == "int64":
+        return int(value)
+    if dtype == "float64":
+        return float(value)
+    if dtype == "bool":
+        return {"true": True, "false": False}[value]
+    return value
+
+
+def parse_csv(text: str, dtypes: Mapping[str, str]) -> tuple[tuple[str, ...], list[dict[str, Any]]]:
+    """(columns, rows) of CSV text, each cell typed by ``dtypes[column]`` (``string`` when not listed).
+
+    Raises ValueError (or KeyError for a boolean that is not ``true``/``false``) for a cell of the wrong type.
+    """
+    reader = csv.reader(io.StringIO(text))
+    header = tuple(next(reader, ()))
+    rows = [{c: _typed(v, dtypes.get(c, "string")) for c, v in zip(header, line)} for line in reader]
+    return header, rows
+
+
+def write_parquet(path: Path, text: str, dtypes: Mapping[str, str]) -> None:
+    """Write CSV ``text`` as a Parquet file at ``path`` (temporary file + rename), columns typed by ``dtypes``.
+
+    Raises RunError when pyarrow is not installed (:func:`require_pyarrow`).
+    """
+    require_pyarrow()
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    arrow = {"string": pa.string(), "int64": pa.int64(), "float64": pa.float64(), "bool": pa.bool_()}
+    cols, rows = parse_csv(text, dtypes)
+    schema = pa.schema([(c, arrow[dtypes.get(c, "string")]) for c in cols])
+    table = pa.Table.from_pylist(rows, schema=schema) if rows else schema.empty_table()
+    path = Path(path)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    os.close(fd)
+    try:
+        pq.write_table(table, tmp)
+        os.chmod(tmp, MODE)
+        os.replace(tmp, path)
+    except BaseException:
+        try:
+            os.unlink(tmp)
+        except FileNotFoundError:
+            pass
+        raise
