@@ -85,8 +85,8 @@ KEY_UNITS: dict[str, str] = {
     "max_cone_violation": "N",
     "torques": "N m",
     "torque_margins": "N m",
-    "joint_torques": "N m",
-    "torque_margin": "N m",
+    "joint_torques": "N m (N for prismatic joints)",
+    "torque_margin": "N m (N for prismatic joints)",
     # legged
     "stability_margin": "m",
     # cables
@@ -100,9 +100,9 @@ KEY_UNITS: dict[str, str] = {
     "tension_margin": "N",
     "structure_matrix": "-, m",
     # hands
-    "joint_positions": "rad",
-    "position_limits": "rad",
-    "position_margin": "rad",
+    "joint_positions": "rad (m for prismatic joints)",
+    "position_limits": "rad (m for prismatic joints)",
+    "position_margin": "rad (m for prismatic joints)",
     "force_norm": "N",
     "force_margin": "N",
     "friction_margin": "N",
@@ -125,6 +125,18 @@ KEY_UNITS: dict[str, str] = {
     "velocity": "m/s",
     "angular_velocity": "rad/s",
     "min_closure_margin": "-",
+    # postural synergies (joint-space principal components)
+    "mean": "rad",
+    "variance": "rad^2",
+    "explained": "-",
+    "cumulative": "-",
+    "eigenpostures": "-",
+    "coefficients": "rad",
+    "approximation": "rad",
+    "rms_joint_error": "rad",
+    "fingertip_errors": "m",
+    "max_fingertip_error": "m",
+    "mean_fingertip_error": "m",
 }
 
 #: Units for a whole path, where the last key alone would say something else.
@@ -135,6 +147,7 @@ PATH_UNITS: dict[str, str] = {
     "grasps[].forces.certificate.wrench": "-",
     "grasps[].forces.certificate.margin": "-",
     "manipulation.end.coordination.residual": "m/s, rad/s",
+    "synergies.projections[].joints": "rad",
     "manipulation.start.coordination.residual": "m/s, rad/s",
 }
 
