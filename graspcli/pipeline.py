@@ -36,6 +36,7 @@ import graspcli.report
 from graspcli import REPORT_FORMAT, __version__, systems
 from graspcli.errors import GraspcliError, Problem, SpecError
 from graspcli.report import dumps_json, summary_rows, write_csv
+from graspcli.report.parquet import table_bytes
 from graspcli.report.profile import dumps_profile
 from graspcli.report.resume import inputs_key, is_regular, remove_stale, reusable, run_record
 from graspcli.report.tables import record_tables, run_rows
@@ -345,6 +346,8 @@ def serialise(result: SystemResult, name: str, out: Path, formats: tuple[str, ..
         texts.append((out / f"{name}.report.csv", row_text))
     for suffix, table in result.tables.items():  # e.g. a cable workspace scan: NAME.workspace.csv
         texts.append((out / f"{name}.{suffix}.csv", _table_text(table)))
+        if "parquet" in formats:
+            texts.append((out / f"{name}.{suffix}.parquet", table_bytes(table.columns, table.rows)))
     if result.profile is not None:
         texts.append((out / f"{name}.profile.yaml", dumps_profile(result.profile)))
     return rows, texts

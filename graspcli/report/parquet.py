@@ -18,6 +18,7 @@ from typing import Any
 
 from graspcli.errors import RunError
 from graspcli.report.atomic import MODE
+from graspcli.report.jsonfmt import canonical
 
 
 def require_pyarrow() -> None:
@@ -55,6 +56,48 @@ def parse_csv(text: str, dtypes: Mapping[str, str]) -> tuple[tuple[str, ...], li
     header = tuple(next(reader, ()))
     rows = [{c: _typed(v, dtypes.get(c, "string")) for c, v in zip(header, line)} for line in reader]
     return header, rows
+
+
+def _infer(values: list[Any]) -> str:
+    """The dtype of a column of Python values (None ignored): bool, int64, float64, else string."""
+    kinds = {type(v) for v in values if v is not None}
+    if kinds and kinds <= {bool}:
+        return "bool"
+    if kinds and kinds <= {int}:
+        return "int64"
+    if kinds and kinds <= {int, float}:
+        return "float64"
+    return "string"
+
+
+def table_bytes(columns: tuple[str, ...], rows: tuple[dict, ...]) -> bytes:
+    """Parquet bytes of a spec's side table (``NAME.workspace.parquet``, ...), dtypes from its values.
+
+    Values are canonical first (numpy scalars unwrapped, floats rounded as in
+    the CSV), so the Parquet file holds the CSV's numbers; a column whose
+    values are all booleans (or integers, or numbers) gets that type, any
+    other column is a string column.
+
+    Raises RunError when pyarrow is not installed.
+    """
+    require_pyarrow()
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    arrow = {"string": pa.string(), "int64": pa.int64(), "float64": pa.float64(), "bool": pa.bool_()}
+    data = [{c: canonical(r.get(c)) for c in columns} for r in rows]
+    types = {c: _infer([r[c] for r in data]) for c in columns}
+    for r in data:
+        for c in columns:
+            if types[c] == "string" and r[c] is not None and not isinstance(r[c], str):
+                r[c] = str(r[c])
+            elif types[c] == "float64" and isinstance(r[c], int):
+                r[c] = float(r[c])
+    schema = pa.schema([(c, arrow[types[c]]) for c in columns])
+    table = pa.Table.from_pylist(data, schema=schema) if data else schema.empty_table()
+    buf = io.BytesIO()
+    pq.write_table(table, buf)
+    return buf.getvalue()
 
 
 def write_parquet(path: Path, text: str, dtypes: Mapping[str, str]) -> None:

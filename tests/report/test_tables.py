@@ -168,6 +168,8 @@ def test_parquet_holds_the_csv_values_exactly(run_dir):
     import pyarrow.parquet as pq
 
     for f in sorted((run_dir / "out").glob("*.parquet")):
+        if f.stem not in TABLES:
+            continue  # a spec's side table (NAME.workspace.parquet): below
         cols, rows = parse_table(f.with_suffix(".csv").read_text())
         got = pq.read_table(f).to_pylist()
         assert list(pq.read_table(f).schema.names) == list(cols)
@@ -418,3 +420,14 @@ def test_parquet_without_pyarrow_is_one_line_before_any_work(tmp_path, in_root, 
     assert r.exit_code == 2, r.output
     assert 'pip install "graspcli[parquet]"' in r.output and "Traceback" not in r.output
     assert not list(out.glob("*.report.json")) and not [p for p in out.iterdir() if p.name.endswith(".partial")]
+
+
+def test_a_specs_side_tables_get_parquet_twins_with_the_csv_values(run_dir):
+    csv_path = run_dir / "out" / "eight-cable-crossed.workspace.csv"
+    df = pd.read_csv(csv_path)
+    pq = pd.read_parquet(csv_path.with_suffix(".parquet"))
+    assert list(pq.columns) == list(df.columns) and len(df) == 4
+    assert str(pq["feasible"].dtype) == "bool" and str(pq["x"].dtype) == "float64"
+    pd.testing.assert_frame_equal(df, pq, check_dtype=False)
+    run = json.loads((run_dir / "out" / "eight-cable-crossed.run.json").read_text())
+    assert "eight-cable-crossed.workspace.parquet" in run["outputs"]  # removed with the rest when it goes stale
