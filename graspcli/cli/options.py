@@ -34,7 +34,7 @@ class Engine(str, Enum):
     dask = "dask"
 
 
-FormatOpt = Annotated[Format, typer.Option("--format", help="Per-spec outputs: NAME.report.json, NAME.report.csv, or both.")]
+FormatOpt = Annotated[Format, typer.Option("--format", help="Per-spec outputs: NAME.report.json, NAME.report.csv, both, or parquet (JSON reports; tables also as Parquet).")]
 EngineOpt = Annotated[Engine, typer.Option("--engine", help="local: this machine (serial or a process pool); dask: a Dask cluster.")]
 Targets = Annotated[list[Path], typer.Argument(help="Output folders (every NAME.report.json in them) or report files.",
                                                show_default=False)]

@@ -28,6 +28,7 @@ OBJECTIVE_UNITS: dict[str, str] = {
     "closed_form": "N^2",
     "analytic_center": "N - log N",
     "barrier": "N + 1/N",
+    "internal_scaling": "N",  # λ, the mean normal force the internal force adds
 }
 
 #: Units of the quality metrics (``quality.*``; robust_* take their base metric's).
