@@ -42,11 +42,12 @@ class Format(str, Enum):
     json = "json"
     csv = "csv"
     both = "both"
+    parquet = "parquet"  # JSON reports, and the run's tables also as Parquet (graspcli.report.tables)
 
     @property
     def formats(self) -> tuple[str, ...]:
         """The per-spec formats this choice writes, in the order the pipeline takes them."""
-        return ("json", "csv") if self is Format.both else (self.value,)
+        return {Format.both: ("json", "csv"), Format.parquet: ("json", "parquet")}.get(self, (self.value,))
 
 
 class Engine(str, Enum):
@@ -54,8 +55,9 @@ class Engine(str, Enum):
     dask = "dask"
 
 
-FormatOpt = Annotated[Format, typer.Option("--format", metavar="json|csv|both",
-                                           help="Per-spec outputs: NAME.report.json, NAME.report.csv, or both.")]
+FormatOpt = Annotated[Format, typer.Option("--format", metavar="json|csv|both|parquet",
+                                           help="Per-spec outputs: NAME.report.json, NAME.report.csv, both, or "
+                                                "parquet (JSON reports; the run's tables also as Parquet).")]
 EngineOpt = Annotated[Engine, typer.Option("--engine", metavar="local|dask",
                                            help="local: this machine (serial or a process pool); dask: a Dask cluster.")]
 Targets = Annotated[list[Path], typer.Argument(metavar="PATH", show_default=False,

@@ -61,8 +61,8 @@ def drive(command: str, specs: list[Path], *, out: Path, jobs: int, seed: int | 
     """
     to_stdout = command != "validate" and (stdout or out == STDOUT)
     if to_stdout:
-        fmt = f"--format {'both' if 'json' in formats else 'csv'}"
-        for given, what in ((resume, "--resume"), (render, "--render"), ("csv" in formats, fmt)):
+        fmt = f"--format {'parquet' if 'parquet' in formats else 'both' if 'json' in formats else 'csv'}"
+        for given, what in ((resume, "--resume"), (render, "--render"), ("csv" in formats or "parquet" in formats, fmt)):
             if given:
                 raise typer.BadParameter(f"{what} needs an output folder; -o - (--stdout) writes JSON lines only",
                                          param_hint="-o/--out")
