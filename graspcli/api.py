@@ -160,10 +160,11 @@ class Report(Mapping):
 def _run(spec: Any, command: str, seed: int | None, base: str | Path | None) -> Report:
     from graspcli import systems
     from graspcli.report import dumps_json
+    from graspcli.report.units import with_units
 
     record = load_spec(spec, base=base)
     result = systems.run(record, command=command, seed=seed)
-    data = json.loads(dumps_json(result.report))  # what the file holds: the report's rounding, strict JSON
+    data = json.loads(dumps_json(with_units(result.report)))  # what the file holds: the report's rounding, strict JSON
     tables = {suffix: [{c: row.get(c) for c in t.columns} for row in t.rows] for suffix, t in result.tables.items()}
     return Report(data, tables, result.profile)
 
