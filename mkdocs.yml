@@ -18,6 +18,8 @@ theme:
     - navigation.sections
     - navigation.top
     - content.code.copy
+extra:
+  generator: false      # no footer link off the site
 plugins:
   - search
   - mkdocstrings:
