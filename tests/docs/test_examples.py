@@ -9,8 +9,8 @@ The conventions (also in docs/development.md, "Examples that are tested"):
   number of lines. A command shown without output has its output unchecked. Every command must
   exit 0, unless the next command is ``$ echo $?`` and the line after it gives the status.
 - The console blocks of one page run in order in one scratch folder, so a later block may use the
-  files an earlier one wrote. A block preceded by ``<!-- docs-test: slow -->`` runs alone in its
-  own folder, only with ``pytest -m slow``.
+  files an earlier one wrote. A block preceded by ``<!-- docs-test: slow -->`` runs only with
+  ``pytest -m slow``, in a folder of its own (with the page's other slow blocks, in order).
 - A ```` ```yaml title="specs/NAME.yaml" ```` block is a whole file: it is written to that path of
   the scratch folder (before the console blocks after it run) and every such spec of the page must
   pass ``graspcli validate``; a title naming a shipped file shows that file and must equal it. A

@@ -96,3 +96,13 @@ def test_a_missing_picture_and_an_outside_request_are_caught(browser, tmp_path):
     assert "link to a missing anchor on the page: #nowhere" in problems
     assert any(p.startswith("request leaves the machine: http://example.invalid/x.css") for p in problems)
     assert any(p.startswith("console SEVERE") for p in problems)
+
+
+def test_without_chromium_the_tests_skip_with_the_reason(monkeypatch):
+    import browser as browser_module
+
+    monkeypatch.setattr(browser_module, "_find", lambda names: None)
+    assert browser_module.chromium_paths() == (
+        "chromium and chromedriver not found: apt-get install -y chromium chromium-driver")
+    with pytest.raises(pytest.skip.Exception, match="no headless browser: chromium and chromedriver not found"):
+        browser_module.chromium_session()
