@@ -16,6 +16,7 @@ import base64
 import json
 import os
 import shutil
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 from urllib.parse import unquote, urlsplit
@@ -72,7 +73,7 @@ class Visit:
     requests: tuple[str, ...]  # every URL the page asked for
     screenshot: Path | None = None
 
-    def problems(self, exists=None) -> list[str]:
+    def problems(self, exists: Callable[[str], bool] | None = None) -> list[str]:
         """Every way the page falls short; ``exists(url) -> bool`` checks a local link's target."""
         out: list[str] = []
         for img in self.images:

@@ -198,13 +198,18 @@ def _page_id(page: Path) -> str:
     return str(page.relative_to(ROOT))
 
 
+def _runs(b: Block, slow: bool) -> bool:
+    return b.lang == "console" and b.slow == slow or (b.lang == "yaml" and not slow)
+
+
 def _pages_with(slow: bool) -> list[Path]:
-    return [p for p in PAGES if any(b.lang == "console" and b.slow for b in blocks(p))] if slow else PAGES
+    """The pages with examples that run in the default suite (or with ``-m slow``)."""
+    return [p for p in PAGES if any(_runs(b, slow) for b in blocks(p))]
 
 
 @pytest.mark.parametrize("page", _pages_with(False), ids=_page_id)
 def test_page_examples_run_as_shown(page: Path, tmp_path: Path) -> None:
-    run_page(page, tmp_path, slow=False)
+    assert run_page(page, tmp_path, slow=False) > 0
 
 
 @pytest.mark.slow
