@@ -757,3 +757,33 @@ WEIGHT_SYMMETRY_RTOL = 1e-12
 #: entries written to 9+ significant digits (or computed A = LLᵀ) pass, a typo in one entry does not.
 TASK_MATRIX_SYMMETRY_RTOL = 1e-9
 TASK_MATRIX_SYMMETRY_ATOL = 1e-12
+# -- cable workspaces (capacity margin, wrench closure, interference) ---------
+
+#: A choice of p − 1 generators of the available-wrench zonotope spans a facet
+#: when their generalised cross product (generators scaled to unit length) is
+#: longer than this: it is the product of the sines between them, ~1 for a
+#: well-spread robot, exactly 0 (up to rounding, ~1e-16) for dependent ones
+#: (cables in one plane through the attachment, parallel cables).
+ZONOTOPE_FACET_RTOL = 1e-10
+
+#: A pose is wrench-feasible over the required set when its capacity margin is
+#: at least −this·max(1, Σ_i (t_max,i − t_min,i)) [N]: a required vertex on a
+#: facet of the available set (rounding of the facet's offset, ~1e-16 relative
+#: per cable) counts as inside, as the exact tension program says.
+CAPACITY_FEASIBLE_RTOL = 1e-9
+
+#: Two cables share an anchor or an attachment point closer than this [m]
+#: (hand-typed coordinates repeat exactly; 1 µm is far below any winch or eyelet):
+#: they meet there by design, so the pair is not tested for interference.
+SHARED_CABLE_POINT_ATOL = 1e-6
+
+#: Two segments are parallel (closest points not unique) when
+#: (‖u‖²‖v‖² − (u·v)²) ≤ this·‖u‖²‖v‖², i.e. the sine of their angle below 1e-6.
+SEGMENT_PARALLEL_RTOL = 1e-12
+
+#: Against the platform's own shape, this much of each cable beyond its
+#: attachment point (relative to the platform's reach, added to the cable
+#: diameter) is left out: the cable touches the platform at the attachment by
+#: construction, and the attachment point sits on the shape's surface to the
+#: precision of hand-typed coordinates (1e-4 of the platform's size).
+CABLE_EXIT_RTOL = 1e-4
