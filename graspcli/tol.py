@@ -781,9 +781,9 @@ SHARED_CABLE_POINT_ATOL = 1e-6
 #: (‖u‖²‖v‖² − (u·v)²) ≤ this·‖u‖²‖v‖², i.e. the sine of their angle below 1e-6.
 SEGMENT_PARALLEL_RTOL = 1e-12
 
-#: Against the platform's own shape, this much of each cable beyond its
-#: attachment point (relative to the platform's reach, added to the cable
-#: diameter) is left out: the cable touches the platform at the attachment by
-#: construction, and the attachment point sits on the shape's surface to the
-#: precision of hand-typed coordinates (1e-4 of the platform's size).
+#: Against the platform's own shape, this much of each cable's centre line
+#: beyond its attachment point (relative to the shape's bounding diagonal) is
+#: left out: the cable starts on the platform by construction, and the
+#: attachment point sits on the shape's surface only to the precision of
+#: hand-typed coordinates (1e-4 of the platform's size).
 CABLE_EXIT_RTOL = 1e-4

@@ -4,10 +4,12 @@ Cables are straight segments from their attachment points (moved with the
 platform) to their anchors, of diameter d. Two cables interfere when their
 centre lines come closer than d; pairs that share an anchor or an attachment
 point meet there by design and are not tested. A cable meets a body
-(obstacle, or the platform itself) when the capsule of radius d/2 around its
-centre line does; against the platform, the stretch of cable within
-``exit_length`` of its attachment point is left out (the cable leaves the
-platform there, so it touches it at the attachment by construction).
+(an obstacle) when the capsule of radius d/2 around its centre line does. It
+meets the platform when its centre line, beyond ``exit_length`` from its
+attachment point, enters the platform's shape (the cable wraps over an edge):
+a cable of any diameter touches the platform beside its attachment point by
+construction, so only its centre line can tell a cable leaving the platform
+from one running across it.
 """
 from __future__ import annotations
 
@@ -159,7 +161,7 @@ def cable_body_hits(
     diameter : float — cable diameter [m]
     obstacles : Body sequence — in the world frame
     platform : Body or None — in the platform frame
-    exit_length : float — length of cable beyond the attachment left out against the platform [m]
+    exit_length : float — length of centre line beyond the attachment left out against the platform [m]
     """
     import fcl
 
@@ -193,6 +195,6 @@ def cable_body_hits(
                 rest = L - exit_length
                 if rest > 0.0:
                     start = a[n, i] + exit_length * u
-                    part = fcl.CollisionObject(fcl.Capsule(radius, rest), fcl.Transform(rot, start + 0.5 * rest * u))
+                    part = fcl.CollisionObject(fcl.Capsule(0.0, rest), fcl.Transform(rot, start + 0.5 * rest * u))
                     out[n, i, -1] = fcl.collide(part, plat, request, fcl.CollisionResult()) > 0
     return out

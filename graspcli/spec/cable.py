@@ -7,6 +7,7 @@ world frame.
 """
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -17,7 +18,7 @@ from pydantic import BeforeValidator, Field, StrictBool, ValidationError
 
 from graspcli.errors import Problem, SpecError
 from graspcli.spec.checks import check_objective, check_unique
-from graspcli.spec.grasp import TaskModel, _check_dim
+from graspcli.spec.grasp import ObjectModel, ShapeModel, TaskModel, _body, _check_dim
 from graspcli.spec.records import SpecSource
 from graspcli.spec.schema import (Length, Mass, Name, NonNegative, Number, Point23, Positive, Strict, String, Vector,
                                   _fmt, _integer, _number, choice, problems_from)
@@ -26,6 +27,12 @@ from graspcli.typed import FloatArray, frozen
 
 #: Objective names a cable spec may use for those of the force core: Σ t is Σ fn.
 OBJECTIVE_ALIASES = {"min_sum": "min_normal_sum"}
+
+#: ``workspace.criteria`` names, in the order their columns are written.
+CRITERIA = ("wrench_feasible", "wrench_closure", "interference_free")
+#: ``workspace`` keys that ask for the criteria scan (its columns and counts); without any, a scan is the
+#: plain wrench-feasible scan at the task wrench.
+CRITERIA_KEYS = ("criteria", "wrench_set", "cable_diameter", "obstacles", "orientations")
 
 def _axis_range(v: Any) -> tuple[float, float, int]:
     """[lo, hi, count] of a workspace grid axis."""
@@ -53,13 +60,15 @@ AxisRange = Annotated[tuple[float, float, int], BeforeValidator(_axis_range)]
 class PlatformModel(Strict):
     """``platform:`` of a cable spec.
 
-    ``mass`` [kg], ``center_of_mass`` (2- or 3-vector) [m] and the torque-scaling length ``torque_length`` λ
-    [m]; problems are reported at ``platform.<key>``.
+    ``mass`` [kg], ``center_of_mass`` (2- or 3-vector) [m], the torque-scaling length ``torque_length`` λ
+    [m] and an optional primitive ``shape`` centred on the platform origin (platform frame; tested against
+    the cables by the ``interference_free`` criterion); problems are reported at ``platform.<key>``.
     """
 
     mass: Mass | None = None
     center_of_mass: Point23 | None = None
     torque_length: Length | None = None
+    shape: ShapeModel | None = None
 
 
 class PoseModel(Strict):
@@ -111,13 +120,112 @@ class GridModel(Strict):
     z: AxisRange | None = None
 
 
+class WrenchSetModel(Strict):
+    """``workspace.wrench_set:``.
+
+    The required wrenches, each in the role of ``task.wrench`` (platform frame, about the COM; gravity is
+    still added): a box ``min``/``max`` (p-vectors) or a list ``wrenches``; problems at
+    ``workspace.wrench_set.<key>``.
+    """
+
+    min: Vector | None = None
+    max: Vector | None = None
+    wrenches: list[Vector] | None = None
+
+
+class ObstacleModel(Strict):
+    """One entry of ``workspace.obstacles:``.
+
+    A primitive ``shape`` (as an object's) or a ``mesh`` file (relative to the spec), its ``scale`` [-] and its
+    ``pose`` in the world (``position`` [m], ``rpy``/``angle`` [rad]); problems at ``workspace.obstacles[i].<key>``.
+    """
+
+    name: Name | None = None
+    shape: ShapeModel | None = None
+    mesh: String | None = None
+    scale: Length = 1.0
+    pose: PoseModel | None = None
+
+
+class OrientationsModel(Strict):
+    """``workspace.orientations:``.
+
+    ``[lo, hi, count]`` ranges [rad] of ``roll``, ``pitch``, ``yaw`` (spatial) or ``angle`` (planar); an angle
+    not given stays at the pose's; problems at ``workspace.orientations.<key>``.
+    """
+
+    roll: AxisRange | None = None
+    pitch: AxisRange | None = None
+    yaw: AxisRange | None = None
+    angle: AxisRange | None = None
+
+
 class WorkspaceModel(Strict):
     """``workspace:`` of a cable spec.
 
-    The grid of platform positions scanned for wrench feasibility (``workspace.grid``).
+    The grid of platform positions scanned (``workspace.grid``); the workspace ``criteria`` (wrench_feasible,
+    wrench_closure, interference_free), the required ``wrench_set``, ``cable_diameter`` [m], ``obstacles`` and
+    the ``orientations`` scanned at every position.
     """
 
     grid: GridModel
+    criteria: list[String] | None = None
+    wrench_set: WrenchSetModel | None = None
+    cable_diameter: NonNegative | None = None
+    obstacles: Annotated[list[ObstacleModel], Field(max_length=MAX_CONTACTS)] | None = None
+    orientations: OrientationsModel | None = None
+
+
+@dataclass(frozen=True)
+class Obstacle:
+    """A fixed body the cables must not cross.
+
+    Attributes
+    ----------
+    name : str
+    body : Box | Sphere | Cylinder | Ellipsoid | MeshBody
+        In its own frame (planar primitives have d = 2).
+    rotation : (d, d) float
+        Body → world.
+    position : (d,) float
+        Its origin in the world [m].
+    """
+
+    name: str
+    body: Any
+    rotation: FloatArray
+    position: FloatArray
+
+
+@dataclass(frozen=True)
+class WorkspaceCriteria:
+    """What a criteria scan decides at every pose (``workspace`` with any of :data:`CRITERIA_KEYS`).
+
+    Attributes
+    ----------
+    criteria : tuple of str
+        In :data:`CRITERIA` order.
+    wrench_set : (V, p) float
+        Task wrenches the robot must resist, each added to gravity (platform frame, about the COM) [N, N·m]:
+        the box's vertices or the listed wrenches; the spec's task wrench by default.
+    wrench_set_box : ((p,), (p,)) float or None
+        The box ``(min, max)`` when the set was given as one.
+    cable_diameter : float
+        [m]
+    obstacles : tuple of Obstacle
+    platform_shape : primitive or None
+        Platform frame, centred on the platform origin.
+    orientations : tuple of (lo, hi, count) or None
+        (roll, pitch, yaw) or (angle,) ranges [rad]; an angle not scanned is the pose's (count 1).
+    """
+
+    criteria: tuple[str, ...]
+    wrench_set: FloatArray
+    wrench_set_box: tuple[FloatArray, FloatArray] | None
+    cable_diameter: float
+    obstacles: tuple[Obstacle, ...]
+    platform_shape: Any
+    orientations: tuple[tuple[float, float, int], ...] | None
 
 
 class CableForcesModel(Strict):
@@ -188,6 +296,8 @@ class CableSpec:
         (translational, rotational) degrees of freedom the cables act on.
     workspace : tuple of (lo, hi, count) or None
         Grid axes (x, y[, z]); an axis not given stays at the pose's value.
+    criteria : WorkspaceCriteria or None
+        The criteria scan, when the spec's ``workspace`` asks for it.
     """
 
     source: SpecSource
@@ -211,6 +321,7 @@ class CableSpec:
     dof: tuple[int, int]
     workspace: tuple[tuple[float, float, int], ...] | None = None
     warnings: tuple[str, ...] = ()
+    criteria: WorkspaceCriteria | None = None
     system: str = "cable"
 
     @property
@@ -253,6 +364,134 @@ def _workspace(ws: WorkspaceModel | None, planar: bool, position, path: str, pro
         problems.append(Problem(path, "workspace.grid", f"{total} positions exceed the limit of {MAX_WORKSPACE_POINTS}"))
         return None
     return out
+
+
+def _pose_rotation(pose: PoseModel | None, planar: bool, path: str, where: str, problems: list[Problem]):
+    """(rotation, position) of an obstacle's ``pose`` (identity at the origin when absent)."""
+    from graspcli.geometry.se3 import planar_rotation, rpy_matrix
+
+    d = 2 if planar else 3
+    if pose is None:
+        return np.eye(d), np.zeros(d)
+    ok = _check_dim(pose.position, d, path, f"{where}.position", problems)
+    if planar and pose.rpy is not None:
+        problems.append(Problem(path, f"{where}.rpy", "a planar pose takes 'angle' (rad), not 'rpy'"))
+        return None
+    if not planar and pose.angle is not None:
+        problems.append(Problem(path, f"{where}.angle", "a spatial pose takes 'rpy' (rad), not 'angle'"))
+        return None
+    if not planar and pose.rpy is not None and len(pose.rpy) != 3:
+        problems.append(Problem(path, f"{where}.rpy", f"expected [roll, pitch, yaw] (3 numbers, rad), got {len(pose.rpy)} numbers"))
+        return None
+    if not ok:
+        return None
+    R = planar_rotation(pose.angle or 0.0) if planar else rpy_matrix(pose.rpy or (0.0, 0.0, 0.0))
+    return R, np.array(pose.position, dtype=float)
+
+
+def _shape_body(shape: ShapeModel, scale: float, mesh: str | None, planar: bool, base: Path, path: str, where: str,
+                problems: list[Problem]):
+    """A primitive or mesh body through the object's own rules, its problems moved to ``where``."""
+    found: list[Problem] = []
+    body = _body(ObjectModel(shape=shape, mesh=mesh, scale=scale), planar, base, path, found)
+    for pr in found:
+        pr.field = where + pr.field[len("object"):] if pr.field.startswith("object") else pr.field
+        if pr.message.startswith("expected exactly one of 'mesh' or 'shape'"):
+            pr.message = "expected exactly one of 'mesh' or 'shape'"
+    problems.extend(found)
+    return body
+
+
+def _criteria(ws: WorkspaceModel, platform: PlatformModel, planar: bool, task_wrench, t_max: list[float], base: Path,
+              path: str, problems: list[Problem]) -> WorkspaceCriteria | None:
+    """The criteria scan a ``workspace`` asks for (None: it names none of :data:`CRITERIA_KEYS`)."""
+    asked = any(getattr(ws, key) is not None for key in CRITERIA_KEYS)
+    if not asked:
+        if platform.shape is not None:
+            problems.append(Problem(path, "platform.shape", "the platform's shape is used by the interference_free "
+                                                           "workspace criterion: add workspace.criteria"))
+        return None
+    p = 3 if planar else 6
+    n0 = len(problems)
+    names = list(ws.criteria) if ws.criteria is not None else ["wrench_feasible"]
+    if not names:
+        problems.append(Problem(path, "workspace.criteria", f"expected at least one of {', '.join(CRITERIA)}"))
+    for i, c in enumerate(names):
+        if c not in CRITERIA:
+            problems.append(Problem(path, f"workspace.criteria[{i}]", f"expected one of {', '.join(CRITERIA)}, got {c!r}"))
+    for i, c in enumerate(names):
+        if c in names[:i]:
+            problems.append(Problem(path, f"workspace.criteria[{i}]", f"{c!r} is already named at workspace.criteria[{names.index(c)}]"))
+    criteria = tuple(c for c in CRITERIA if c in names)
+    if "wrench_feasible" in criteria and not all(np.isfinite(t_max)):
+        problems.append(Problem(path, "workspace.criteria", "wrench_feasible measures the capacity margin of bounded "
+                                                            "tensions: give every cable a max_tension"))
+    box = None
+    wset = ws.wrench_set
+    if wset is None:
+        wrenches = np.asarray(task_wrench, dtype=float)[None, :]
+    elif wset.wrenches is not None and (wset.min is not None or wset.max is not None):
+        problems.append(Problem(path, "workspace.wrench_set", "expected either min and max (a box) or wrenches (a list), not both"))
+        wrenches = None
+    elif wset.wrenches is not None:
+        bad = [i for i, w in enumerate(wset.wrenches) if len(w) != p]
+        for i in bad:
+            problems.append(Problem(path, f"workspace.wrench_set.wrenches[{i}]", f"expected a {p}-vector [N, N·m], got {len(wset.wrenches[i])} numbers"))
+        if not wset.wrenches:
+            problems.append(Problem(path, "workspace.wrench_set.wrenches", "expected at least one wrench"))
+        wrenches = None if bad or not wset.wrenches else np.array(wset.wrenches, dtype=float)
+    elif wset.min is not None and wset.max is not None:
+        from graspcli.cables.capacity import box_vertices
+
+        ok = _check_dim(wset.min, p, path, "workspace.wrench_set.min", problems)
+        ok = _check_dim(wset.max, p, path, "workspace.wrench_set.max", problems) and ok
+        wrenches = None
+        if ok:
+            lo, hi = np.array(wset.min, dtype=float), np.array(wset.max, dtype=float)
+            wrong = np.flatnonzero(lo > hi)
+            if wrong.size:
+                problems.append(Problem(path, "workspace.wrench_set.min", f"expected min <= max in every coordinate, "
+                                                                        f"got min > max at index {int(wrong[0])}"))
+            else:
+                box = (frozen(lo), frozen(hi))
+                wrenches = box_vertices(lo, hi)
+    else:
+        problems.append(Problem(path, "workspace.wrench_set", "expected min and max (a box) or wrenches (a list)"))
+        wrenches = None
+
+    interference = "interference_free" in criteria
+    for key in ("cable_diameter", "obstacles"):
+        if getattr(ws, key) is not None and not interference:
+            problems.append(Problem(path, f"workspace.{key}", "used by the interference_free criterion: add it to workspace.criteria"))
+    if platform.shape is not None and not interference:
+        problems.append(Problem(path, "platform.shape", "used by the interference_free criterion: add it to workspace.criteria"))
+    obstacles = []
+    for i, ob in enumerate(ws.obstacles or ()):
+        where = f"workspace.obstacles[{i}]"
+        body = _shape_body(ob.shape, ob.scale, ob.mesh, planar, base, path, where, problems)
+        rp = _pose_rotation(ob.pose, planar, path, f"{where}.pose", problems)
+        if body is not None and rp is not None:
+            obstacles.append(Obstacle(ob.name or f"obstacle{i}", body, frozen(rp[0]), frozen(rp[1])))
+    platform_shape = None
+    if platform.shape is not None:
+        platform_shape = _shape_body(platform.shape, 1.0, None, planar, base, path, "platform", problems)
+
+    orientations = None
+    if ws.orientations is not None:
+        o = ws.orientations
+        keys, wrong = (("angle",), ("roll", "pitch", "yaw")) if planar else (("roll", "pitch", "yaw"), ("angle",))
+        for key in wrong:
+            if getattr(o, key) is not None:
+                problems.append(Problem(path, f"workspace.orientations.{key}",
+                                        "a planar robot turns by 'angle' only" if planar else "a spatial robot takes roll, pitch and yaw, not 'angle'"))
+        given = [getattr(o, key) for key in keys]
+        if all(g is None for g in given):
+            problems.append(Problem(path, "workspace.orientations", f"expected at least one of {', '.join(keys)}"))
+        orientations = tuple(given)  # None entries are filled from the pose by build_cable
+    if len(problems) > n0:
+        return None
+    return WorkspaceCriteria(criteria, frozen(wrenches), box, float(ws.cable_diameter or 0.0), tuple(obstacles),
+                             platform_shape, orientations)
 
 
 def build_cable(model: CableModel, path: str, raw: dict[str, Any], sha: str) -> CableSpec:
@@ -315,6 +554,21 @@ def build_cable(model: CableModel, path: str, raw: dict[str, Any], sha: str) -> 
             for i in slack_cables(anchors, attachments, model.pose.position, rotation):
                 problems.append(Problem(path, f"cables[{i}]", "zero length at the pose: the anchor is where the attachment point is"))
     workspace = _workspace(model.workspace, planar, model.pose.position, path, problems) if pos_ok else None
+    criteria = None
+    if model.workspace is not None:
+        wrench = np.array(task.wrench) if task.wrench is not None and len(task.wrench) == p else np.zeros(p)
+        criteria = _criteria(model.workspace, platform, planar, wrench, hi, Path(path).parent, path, problems)
+    elif platform.shape is not None:
+        problems.append(Problem(path, "platform.shape", "used by the interference_free criterion of a workspace scan"))
+    if criteria is not None and criteria.orientations is not None and rotation is not None:
+        base_angles = (model.pose.angle or 0.0,) if planar else tuple(model.pose.rpy or (0.0, 0.0, 0.0))
+        axes = tuple(g if g is not None else (float(a), float(a), 1) for g, a in zip(criteria.orientations, base_angles))
+        criteria = dataclasses.replace(criteria, orientations=axes)
+        if workspace is not None:
+            total = math.prod(int(n) for _, _, n in (*workspace, *axes))
+            if total > MAX_WORKSPACE_POINTS:
+                problems.append(Problem(path, "workspace.orientations",
+                                        f"{total} poses (positions × orientations) exceed the limit of {MAX_WORKSPACE_POINTS}"))
     if problems:
         raise SpecError(problems)
 
@@ -341,6 +595,7 @@ def build_cable(model: CableModel, path: str, raw: dict[str, Any], sha: str) -> 
         method=forces.method,
         dof=dof,
         workspace=workspace,
+        criteria=criteria,
     )
 
 
