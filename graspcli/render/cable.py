@@ -16,10 +16,17 @@ upper — beside a bar chart of the tensions within their bounds.
 ``NAME.workspace.png``: the scanned poses, feasible ones coloured by their
 smallest tension margin and infeasible ones grey, as a 3-D scatter, and the
 grid slice at the height nearest the platform's (planar robots: the plane).
+A scan of workspace criteria colours by the ``capacity_margin`` column
+instead (the distance of the required wrench set inside the available one)
+and marks as feasible the poses that meet every criterion; with scanned
+orientations it draws the total orientation workspace
+(``NAME.orientation_workspace.csv``: positions feasible at every orientation,
+coloured by their smallest capacity margin).
 """
 from __future__ import annotations
 
 import csv
+import math
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -286,10 +293,10 @@ def _truth(text: str) -> bool:
 
 
 def read_workspace(path: Path, d: int) -> WorkspaceScan:
-    """Read ``NAME.workspace.csv``: columns x, y[, z], feasible, and a tension-margin column.
+    """Read ``NAME.workspace.csv``: columns x, y[, z], feasible, and a margin column.
 
-    The margin column is ``tension_margin``, or else the first whose name
-    contains ``margin``.
+    The margin column is ``capacity_margin`` (a criteria scan), else
+    ``tension_margin``, or else the first whose name contains ``margin``.
 
     Raises
     ------
@@ -303,7 +310,8 @@ def read_workspace(path: Path, d: int) -> WorkspaceScan:
     missing = [c for c in (*axes, "feasible") if c not in header]
     if missing:
         raise ValueError(f"{path}: missing column(s) {', '.join(missing)} (have {', '.join(header)})")
-    mcol = "tension_margin" if "tension_margin" in header else next((c for c in header if "margin" in c), None)
+    mcol = next((c for c in ("capacity_margin", "tension_margin") if c in header),
+                next((c for c in header if "margin" in c), None))
     pos, feas, margin = [], [], []
     for i, row in enumerate(rows, start=2):
         try:
@@ -318,9 +326,14 @@ def read_workspace(path: Path, d: int) -> WorkspaceScan:
 
 
 def workspace_table(ctx: ReportContext) -> Path | None:
-    """The workspace CSV beside the report (``workspace.table`` or ``NAME.workspace.csv``), if it exists."""
+    """The workspace CSV beside the report, if it exists: the total orientation workspace's
+    (``workspace.total_orientation.table``) when orientations were scanned, else ``workspace.table`` or
+    ``NAME.workspace.csv``."""
     ws = ctx.report.get("workspace")
     names = []
+    total = ws.get("total_orientation") if isinstance(ws, dict) else None
+    if isinstance(total, dict) and isinstance(total.get("table"), str):
+        names.append(Path(total["table"]).name)
     if isinstance(ws, dict) and isinstance(ws.get("table"), str):
         names.append(Path(ws["table"]).name)
     names.append(f"{ctx.stem}.workspace.csv")
@@ -403,10 +416,22 @@ def workspace_picture(ctx: ReportContext, table: Path) -> bytes:
             draw.cube_limits(ax, np.array([allp.min(axis=0), allp.max(axis=0)]))
             ax.grid(True, lw=0.3, alpha=0.5)
             cbar_ax = ax
-        label = f"smallest tension margin [N] ({scan.margin_column})" if scan.margin_column else "tension margin [N]"
+        ws = ctx.report.get("workspace") if isinstance(ctx.report.get("workspace"), dict) else {}
+        if scan.margin_column == "capacity_margin":
+            label = "capacity margin [N, torques / torque_length]"
+        else:
+            label = f"smallest tension margin [N] ({scan.margin_column})" if scan.margin_column else "tension margin [N]"
         fig.colorbar(ScalarMappable(norm, cmap), ax=cbar_ax, shrink=0.75, pad=0.02, label=label)
+        if ws.get("criteria"):
+            what = " + ".join(str(c).replace("_", "-") for c in ws["criteria"])
+            where = (f"every one of {math.prod(int(v[2]) for v in ws['orientations'].values())} orientations"
+                     if isinstance(ws.get("orientations"), dict) and isinstance(ws.get("total_orientation"), dict)
+                     else "the spec's orientation")
+            title = f"{ctx.report.get('name', '')} · {what} workspace at {where}"
+        else:
+            title = f"{ctx.report.get('name', '')} · wrench-feasible workspace at the spec's orientation"
         draw.caption(fig, [
-            f"{ctx.report.get('name', '')} · wrench-feasible workspace at the spec's orientation",
+            title,
             f"{nf} of {n} scanned poses feasible ({100.0 * nf / max(n, 1):.1f} %) · grey ×: infeasible · "
             f"★ the report's pose · table {table.name}{thinned}",
         ], height=caption_h)
