@@ -9,6 +9,12 @@ objective solved and at how many it failed although bounded tensions exist. Time
 include building each pose's program (shown alone as "build only") and, where a
 pose is infeasible, the exact program's Farkas certificate (the closed form asks
 the exact program whenever it fails).
+
+With a spec whose workspace asks for criteria (e.g. specs/cable-planar-capacity.yaml), it
+also times the capacity margin over the scan (hyperplane shifting, all poses at once)
+against deciding the same wrench-feasible workspace by one exact tension program per pose
+and required wrench (solved as a batch), as a ratio of CPU times in the same run, and
+counts the poses where the two verdicts differ.
 """
 from __future__ import annotations
 
@@ -37,7 +43,40 @@ def main(argv: list[str]) -> int:
     for label, pts in (("all poses", points), ("wrench-feasible poses only", feasible_points)):
         table(spec, pts, repeats, label)
     print("missed: poses where bounded tensions exist but the objective's method found none")
+    if spec.criteria is not None and "wrench_feasible" in spec.criteria.criteria:
+        capacity_table(spec, repeats)
     return 0
+
+
+def capacity_table(spec, repeats: int) -> None:
+    """CPU time of the capacity margins of a criteria scan vs one tension program per pose and required wrench."""
+    import numpy as np
+
+    from graspcli.forces.workspace import is_feasible, solve_all
+    from graspcli.systems.cable import (_feasible_tol, _system_pose, capacity_at, platform_wrench_at, scan_poses,
+                                        tension_program)
+
+    poses = scan_poses(spec)
+    times = {"capacity margin": [], "tension programs": []}
+    for _ in range(repeats):
+        t0 = time.process_time()
+        cm, slack = capacity_at(spec, poses)
+        times["capacity margin"].append(time.process_time() - t0)
+        t0 = time.process_time()
+        g = platform_wrench_at(spec, poses.rotations) - spec.task_wrench[None, :]
+        programs = [tension_program(spec, _system_pose(spec, poses.positions[n], poses.rotations[n], g[n] + e))
+                    for n in range(len(g)) for e in spec.criteria.wrench_set]
+        sols = solve_all(programs)
+        times["tension programs"].append(time.process_time() - t0)
+    by_lp = np.array([is_feasible(s) for s in sols]).reshape(len(g), -1).all(axis=1)
+    by_margin = cm.margin >= -_feasible_tol(spec)
+    base = float(np.median(times["tension programs"]))
+    V = len(spec.criteria.wrench_set)
+    print(f"-- wrench-feasible workspace over {V} required wrenches, {len(g)} poses (CPU, median of {repeats})")
+    for name, ts in times.items():
+        med = float(np.median(ts))
+        print(f"{name:<18} {1e3 * med / len(g):8.3f} ms/pose {med / base:7.3f}")
+    print(f"verdicts that differ: {int(np.count_nonzero(by_lp != by_margin))} of {len(g)}")
 
 
 def table(spec, points, repeats: int, label: str) -> None:
