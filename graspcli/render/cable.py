@@ -242,7 +242,16 @@ def cable_caption(report: dict, rg: CableRig) -> list[str]:
         lines.append(f"tensions {draw.fmt(rg.tensions.min())}–{draw.fmt(rg.tensions.max())} N · "
                      f"relative to bounds {draw.fmt(rel.min())}–{draw.fmt(rel.max())}")
     ws = report.get("workspace")
-    if isinstance(ws, dict) and ws.get("total"):
+    if isinstance(ws, dict) and ws.get("total") and ws.get("criteria"):
+        what = " + ".join(str(c).replace("_", "-") for c in ws["criteria"])
+        at_pose = []
+        if report.get("capacity_margin") is not None:
+            at_pose.append(f"capacity margin {draw.fmt(report['capacity_margin'])} N")
+        if report.get("wrench_closure") is not None:
+            at_pose.append("wrench closure" if report["wrench_closure"] else "not wrench closure")
+        lines.append(f"{what} workspace: {ws.get('feasible')} of {ws.get('total')} scanned poses"
+                     + (f" · at the pose: {', '.join(at_pose)}" if at_pose else ""))
+    elif isinstance(ws, dict) and ws.get("total"):
         lines.append(f"wrench-feasible workspace: {ws.get('feasible')} of {ws.get('total')} scanned poses")
     lines.append("cable colour: (t − t_min)/(t_max − t_min), 0 at the lower bound, 1 at the upper · frame: the anchors' "
                  "bounding box · ★ platform pose")

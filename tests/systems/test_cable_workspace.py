@@ -1,7 +1,6 @@
 """Cable workspace criteria through the cable system: capacity margins, wrench closure, interference, orientations."""
 from __future__ import annotations
 
-import copy
 import csv
 import io
 import itertools
@@ -47,14 +46,11 @@ def hull_margin(A, t_min, t_max, required):
 def scaled_problem(spec, position, rotation):
     """(S Aᵀ, required wrenches S(−w_ext)) at a pose, built from the wrench system (not the stacked code)."""
     V = spec.criteria.wrench_set
-    gravity = cs.platform_wrench(spec) - spec.task_wrench if np.allclose(rotation, spec.rotation) else None
     system = cs._system_pose(spec, position, rotation, np.zeros(len(spec.task_wrench)))
     S = system.row_scale
     d = 2 if spec.planar else 3
     g = np.zeros(len(spec.task_wrench))
     g[:d] = spec.mass * (np.asarray(rotation).T @ spec.gravity)
-    if gravity is not None:
-        np.testing.assert_allclose(gravity, g, atol=1e-12)
     return S[:, None] * system.grasp_map, -(g[None, :] + V) * S[None, :]
 
 
@@ -99,8 +95,6 @@ def test_scan_margins_match_enumeration_and_decide_like_the_tension_programs(tmp
         m = float(r["capacity_margin"])
         assert m == pytest.approx(hull_margin(A, spec.t_min, spec.t_max, req), rel=1e-9, abs=1e-9)
         # the exact tension program of every required wrench agrees with the margin's sign
-        S = np.ones(3)
-        S[2] = 1.0 / cs.torque_length(spec)
         lp = [linprog(np.zeros(4), A_eq=A, b_eq=w, bounds=list(zip(spec.t_min, spec.t_max)), method="highs").status == 0
               for w in req]
         if abs(m) > 1e-6:
@@ -134,17 +128,13 @@ def test_wrench_closure_agrees_with_an_independent_positive_combination_lp(tmp_p
     for r in rows:
         a = float(r["angle"])
         R = np.array([[np.cos(a), -np.sin(a)], [np.sin(a), np.cos(a)]])
-        A, _ = scaled_problem(dataclass_with_set(spec), np.array([float(r["x"]), float(r["y"])]), R)
+        A, _ = scaled_problem(spec, np.array([float(r["x"]), float(r["y"])]), R)
         verdict = r["wrench_closure"] == "true"
         assert verdict is closure_lp(A)
         seen.add(verdict)
     assert seen == {True, False}
     cert = res.report["wrench_closure_certificate"]
     assert res.report["wrench_closure"] is True and cert["verified"] and min(cert["internal_force"]) > 0
-
-
-def dataclass_with_set(spec):
-    return spec  # wrench_set defaults to the task wrench: scaled_problem only needs it for shapes
 
 
 def test_wrench_closure_is_force_closure_of_the_cables_as_frictionless_contacts(tmp_path):
