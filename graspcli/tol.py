@@ -787,3 +787,9 @@ SEGMENT_PARALLEL_RTOL = 1e-12
 #: attachment point sits on the shape's surface only to the precision of
 #: hand-typed coordinates (1e-4 of the platform's size).
 CABLE_EXIT_RTOL = 1e-4
+
+#: At most this many choices of p − 1 cables (facet candidates of the available
+#: wrench set, binom(k, p − 1)) per pose for the capacity margin: 24 cables in
+#: space (42 504), 316 in the plane; the largest built robots have 8–16 cables,
+#: and each choice costs p determinants per pose.
+MAX_CAPACITY_FACET_CHOICES = 50_000

@@ -22,7 +22,7 @@ from graspcli.spec.grasp import ObjectModel, ShapeModel, TaskModel, _body, _chec
 from graspcli.spec.records import SpecSource
 from graspcli.spec.schema import (Length, Mass, Name, NonNegative, Number, Point23, Positive, Strict, String, Vector,
                                   _fmt, _integer, _number, choice, problems_from)
-from graspcli.tol import MAX_CONTACTS, MAX_LENGTH, MAX_WORKSPACE_POINTS
+from graspcli.tol import MAX_CAPACITY_FACET_CHOICES, MAX_CONTACTS, MAX_LENGTH, MAX_WORKSPACE_POINTS
 from graspcli.typed import FloatArray, frozen
 
 #: Objective names a cable spec may use for those of the force core: Σ t is Σ fn.
@@ -426,6 +426,11 @@ def _criteria(ws: WorkspaceModel, platform: PlatformModel, planar: bool, task_wr
     if "wrench_feasible" in criteria and not all(np.isfinite(t_max)):
         problems.append(Problem(path, "workspace.criteria", "wrench_feasible measures the capacity margin of bounded "
                                                             "tensions: give every cable a max_tension"))
+    if "wrench_feasible" in criteria and math.comb(len(t_max), p - 1) > MAX_CAPACITY_FACET_CHOICES:
+        problems.append(Problem(path, "workspace.criteria", f"wrench_feasible measures the capacity margin on the "
+                                                            f"binom({len(t_max)}, {p - 1}) = {math.comb(len(t_max), p - 1)} facet "
+                                                            f"candidates of {len(t_max)} cables, above the limit of "
+                                                            f"{MAX_CAPACITY_FACET_CHOICES}"))
     box = None
     wset = ws.wrench_set
     if wset is None:

@@ -245,3 +245,18 @@ def test_capacity_margin_needs_bounded_tensions(tmp_path):
     p.write_text(yaml.safe_dump(doc))
     rep = run(load_spec(p), command="optimize").report
     assert rep["capacity_margin"] is None and rep["wrench_closure"] is True
+
+
+def test_too_many_cables_for_the_capacity_margin_are_refused(tmp_path):
+    doc = yaml.safe_load(EIGHT.read_text())
+    rng = np.random.default_rng(0)
+    doc["cables"] = [{"name": f"c{i}", "anchor": rng.uniform(-2, 2, 3).tolist(), "attachment": rng.uniform(-0.1, 0.1, 3).tolist()}
+                     for i in range(25)]  # binom(25, 5) = 53130 facet candidates
+    doc["workspace"]["criteria"] = ["wrench_feasible"]
+    p = tmp_path / "many.yaml"
+    p.write_text(yaml.safe_dump(doc))
+    with pytest.raises(SpecError, match="53130 facet candidates"):
+        load_spec(p)
+    doc["cables"] = doc["cables"][:24]
+    p.write_text(yaml.safe_dump(doc))
+    assert load_spec(p).criteria.criteria == ("wrench_feasible",)
