@@ -431,6 +431,8 @@ def workspace_picture(ctx: ReportContext, table: Path) -> bytes:
         else:
             label = f"smallest tension margin [N] ({scan.margin_column})" if scan.margin_column else "tension margin [N]"
         fig.colorbar(ScalarMappable(norm, cmap), ax=cbar_ax, shrink=0.75, pad=0.02, label=label)
+        what_rows = "positions" if isinstance(ws.get("total_orientation"), dict) and table.name == Path(
+            str(ws["total_orientation"].get("table", ""))).name else "poses"
         if ws.get("criteria"):
             what = " + ".join(str(c).replace("_", "-") for c in ws["criteria"])
             where = (f"every one of {math.prod(int(v[2]) for v in ws['orientations'].values())} orientations"
@@ -441,7 +443,7 @@ def workspace_picture(ctx: ReportContext, table: Path) -> bytes:
             title = f"{ctx.report.get('name', '')} · wrench-feasible workspace at the spec's orientation"
         draw.caption(fig, [
             title,
-            f"{nf} of {n} scanned poses feasible ({100.0 * nf / max(n, 1):.1f} %) · grey ×: infeasible · "
+            f"{nf} of {n} scanned {what_rows} feasible ({100.0 * nf / max(n, 1):.1f} %) · grey ×: infeasible · "
             f"★ the report's pose · table {table.name}{thinned}",
         ], height=caption_h)
         return png_bytes(fig)

@@ -198,7 +198,7 @@ def test_total_orientation_workspace_is_positions_feasible_at_every_orientation(
     assert ws["wrench_set"] == {"wrenches": [[2.0, 0.0, 0.0], [0.0, 2.0, 0.1], [-2.0, -2.0, -0.1]]}
 
 
-@pytest.mark.parametrize("name", ["cable-planar-capacity", "cable-eight-interference"])
+@pytest.mark.parametrize("name", ["cable-planar-capacity", "cable-eight-interference", "cable-eight-orientation"])
 def test_shipped_examples(name):
     res = run(load_spec(SPECS / f"{name}.yaml"), command="analyze")
     ws = res.report["workspace"]
