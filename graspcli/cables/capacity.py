@@ -132,6 +132,8 @@ def _chunk(A: FloatArray, t_min: FloatArray, t_max: FloatArray, R: FloatArray) -
     sv = np.linalg.svd(G / np.where(norms > 0, norms, 1.0), compute_uv=False)
     rank = np.sum(sv > RANK_RTOL * np.maximum(sv[:, :1], np.finfo(float).tiny), axis=1).astype(np.int64)
     n, valid = zonotope_facets(G)                 # (N, C, p)
+    if n.shape[1] == 0:  # fewer than p − 1 cables: no facet, and no interior
+        return (np.full(N, np.nan), rank, np.full((N, p), np.nan), np.full(N, np.nan), np.full(N, -1, dtype=np.int64))
     half = 0.5 * np.sum(np.abs(np.einsum("ncp,npk->nck", n, G)), axis=2)         # (N, C)
     dev = np.einsum("ncp,nvp->ncv", n, R - centre[:, None, :])                  # (N, C, V)
     slack = np.where(valid[:, :, None], half[:, :, None] - np.abs(dev), np.inf)  # (N, C, V)

@@ -173,20 +173,18 @@ def required_wrenches(spec: CableSpec, rotations: FloatArray) -> FloatArray:
     return -(g[:, None, :] + spec.criteria.wrench_set[None, :, :])
 
 
-def _scale_rows(spec: CableSpec) -> FloatArray:
-    """(p,) S: 1 on force rows, 1/λ on torque rows (the torque-scaled wrench coordinates)."""
-    p = 3 if spec.planar else 6
-    s = np.ones(p)
-    s[(2 if spec.planar else 3):] = 1.0 / torque_length(spec)
-    return s
-
-
 def capacity_at(spec: CableSpec, poses: Poses) -> tuple[CapacityMargin, np.ndarray]:
-    """Capacity margins of the wrench set at every pose [N, torque-scaled], and which poses are degenerate."""
+    """Capacity margins of the wrench set at every pose [N, torque-scaled] (NaN where a cable has zero
+    length), and which poses are so degenerate."""
     A, slack = structure_matrices(spec.anchors, spec.attachments, poses.positions, poses.rotations, spec.center_of_mass)
-    S = _scale_rows(spec)
+    S = system_at(spec, spec.position).row_scale  # (p,) 1 on forces, 1/λ on torques: the grasps' torque scaling
     req = required_wrenches(spec, poses.rotations) * S[None, None, :]
     cm = capacity_margin(S[None, :, None] * A, spec.t_min, spec.t_max, req)
+    if np.any(slack):  # a cable of zero length has no direction: no available set to measure from
+        normal = cm.normal.copy()
+        normal[slack] = np.nan
+        cm = CapacityMargin(np.where(slack, np.nan, cm.margin), cm.rank, normal, np.where(slack, np.nan, cm.offset),
+                            np.where(slack, -1, cm.required_index))
     return cm, slack
 
 

@@ -83,6 +83,11 @@ def test_rank_deficient_available_set_has_no_margin():
     assert cm.rank[0] == 2 and np.isnan(cm.margin[0]) and cm.required_index[0] == -1
 
 
+def test_fewer_cables_than_facet_generators_have_no_margin():
+    cm = capacity_margin(np.ones((2, 6, 4)), np.zeros(4), np.ones(4), np.zeros((1, 6)))
+    assert np.isnan(cm.margin).all() and cm.required_index.tolist() == [-1, -1]
+
+
 def test_facets_of_a_cube_zonotope():
     # generators e1, e2, e3: the cube; facet normals are ±e_i, one per pair of generators
     n, valid = zonotope_facets(np.eye(3)[None])

@@ -260,3 +260,28 @@ def test_too_many_cables_for_the_capacity_margin_are_refused(tmp_path):
     doc["cables"] = doc["cables"][:24]
     p.write_text(yaml.safe_dump(doc))
     assert load_spec(p).criteria.criteria == ("wrench_feasible",)
+
+
+def test_without_interior_the_tension_programs_decide(tmp_path):
+    # a point-mass platform: the cables act on forces only, the available set is flat in wrench space
+    corners = [[-1, -1, 2], [1, -1, 2], [1, 1, 2], [-1, 1, 2]]
+    doc = {"system": "cable", "name": "pm", "platform": {"mass": 2.0}, "pose": {"position": [0.0, 0.0, 1.0]},
+           "defaults": {"min_tension": 1, "max_tension": 30},
+           "cables": [{"name": f"c{i}", "anchor": a, "attachment": [0, 0, 0]} for i, a in enumerate(corners)],
+           "workspace": {"grid": {"x": [-0.9, 0.9, 7], "y": [0.0, 0.0, 1], "z": [0.2, 1.9, 4]}, "criteria": ["wrench_feasible"],
+                         "wrench_set": {"wrenches": [[0, 0, 0, 0, 0, 0], [3, 0, 0, 0, 0, 0]]}}}
+    p = tmp_path / "pm.yaml"
+    p.write_text(yaml.safe_dump(doc))
+    spec = load_spec(p)
+    res = run(spec, command="optimize")
+    assert res.report["capacity_margin"] is None
+    rows = rows_of(res.tables["workspace"])
+    seen = set()
+    for r in rows:
+        assert r["capacity_margin"] == ""
+        pos = np.array([float(r[a]) for a in "xyz"])
+        A, req = scaled_problem(spec, pos, np.eye(3))
+        lp = all(linprog(np.zeros(4), A_eq=A, b_eq=w, bounds=list(zip(spec.t_min, spec.t_max)), method="highs").status == 0 for w in req)
+        assert (r["wrench_feasible"] == "true") is lp
+        seen.add(lp)
+    assert seen == {True, False}
