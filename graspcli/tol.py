@@ -757,3 +757,15 @@ WEIGHT_SYMMETRY_RTOL = 1e-12
 #: entries written to 9+ significant digits (or computed A = LLᵀ) pass, a typo in one entry does not.
 TASK_MATRIX_SYMMETRY_RTOL = 1e-9
 TASK_MATRIX_SYMMETRY_ATOL = 1e-12
+# -- surface contacts, critical friction, friction margin (issue 18) -------------
+
+#: ``min_friction``: the certified bracket lo ≤ μ* ≤ hi is closed once hi − lo
+#: is below this (absolute, in units of μ) — the issue's stated accuracy; each
+#: bound is proved in closed form, so the tolerance is not limited by the
+#: solver's, only the number of steps it takes.
+MIN_FRICTION_TOL = 1e-9
+
+#: ``min_friction``: most exact-cone programs solved while closing the bracket.
+#: Bisection alone halves it each step (60 steps take μ ≤ 1e9 to 1e-9); the
+#: certificates usually close it in far fewer.
+MIN_FRICTION_MAX_STEPS = 80

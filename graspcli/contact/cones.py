@@ -101,6 +101,47 @@ def friction_use(contact: Contact, x: ArrayLike, unloaded: float = 0.0, *, tange
     return float(min(max(use, 0.0), 1.0))
 
 
+def critical_friction(contact: Contact, x: ArrayLike) -> float:
+    """The smallest μ [-] at which ``x_i`` lies in the contact's cone, the ratio μt/μ kept.
+
+    With r = μt/μ: ‖ft‖/fn for point contacts, sqrt(‖ft‖² + (mn/r)²)/fn for
+    soft ones, (‖ft‖ + |mn|/r)/fn for soft-linear ones (x_i is strictly
+    inside for every larger μ). ``inf`` when fn ≤ 0 and the force is not
+    zero; a frictionless contact gives 0 when fn ≥ 0 and ``inf`` otherwise.
+    """
+    ft, fn, mn = _split(contact, np.asarray(x, dtype=float))
+    if contact.model is ContactModel.FRICTIONLESS:
+        return 0.0 if fn >= 0.0 else math.inf
+    t = float(np.linalg.norm(ft))
+    if contact.model.has_torsion:
+        r = contact.mu_torsion / contact.mu
+        t = math.hypot(t, mn / r) if contact.model is ContactModel.SOFT else t + abs(mn) / r
+    if fn <= 0.0:
+        return 0.0 if (t == 0.0 and fn == 0.0) else math.inf
+    return t / fn
+
+
+def dual_critical_friction(contact: Contact, y: ArrayLike) -> float:
+    """The largest μ [-] at which ``y`` lies in the dual cone FC_i*, the ratio μt/μ kept.
+
+    ``y·x ≥ 0`` for every x in FC_i(μ) exactly when μ is at most this:
+    yn/‖yt‖ for point contacts, yn/sqrt(‖yt‖² + (r ym)²) for soft ones,
+    yn/max(‖yt‖, r|ym|) for soft-linear ones (r = μt/μ); ``inf`` when y has
+    no tangential part and yn ≥ 0, ``-inf`` when yn < 0 (in no dual cone).
+    A frictionless contact gives ``inf`` when yn ≥ 0, else ``-inf``.
+    """
+    yt, yn, ym = _split(contact, np.asarray(y, dtype=float))
+    if yn < 0.0:
+        return -math.inf
+    if contact.model is ContactModel.FRICTIONLESS:
+        return math.inf
+    t = float(np.linalg.norm(yt))
+    if contact.model.has_torsion:
+        r = contact.mu_torsion / contact.mu
+        t = math.hypot(t, r * ym) if contact.model is ContactModel.SOFT else max(t, r * abs(ym))
+    return math.inf if t == 0.0 else yn / t
+
+
 def lmi_block(contact: Contact, x: ArrayLike) -> np.ndarray:
     """The MLS §5.2 LMI block P_i(x_i) (P_i ⪰ 0 ⇔ x_i ∈ FC_i).
 

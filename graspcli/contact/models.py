@@ -15,7 +15,7 @@ Planar grasps (p = 3) use ``[fn]`` and ``[ft, fn]``; torsion has no planar meani
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from enum import Enum
 
 import numpy as np
@@ -175,6 +175,23 @@ class Contact:
         out = np.zeros((d, self.dim))
         out[:, :d] = R
         return out
+
+    def with_friction(self, mu: float) -> "Contact":
+        """The same contact with Coulomb coefficient ``mu`` [-]; a soft contact keeps its ratio μt/μ [m].
+
+        A frictionless contact has no μ and is returned as it is.
+        """
+        if not self.model.has_friction:
+            return self
+        mu = float(mu)
+        return replace(self, mu=mu, mu_torsion=self.mu_torsion * (mu / self.mu))
+
+    def friction_scaled(self, factor: float) -> "Contact":
+        """The same contact with μ and μt both multiplied by ``factor`` > 0 (a friction safety factor)."""
+        if not self.model.has_friction:
+            return self
+        f = float(factor)
+        return replace(self, mu=self.mu * f, mu_torsion=self.mu_torsion * f)
 
     def moved(self, rotation: ArrayLike, translation: ArrayLike) -> "Contact":
         """The same contact after a rigid motion ``p ↦ R p + t`` of the body."""

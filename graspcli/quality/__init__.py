@@ -14,6 +14,7 @@ from __future__ import annotations
 from collections.abc import Callable, Sequence
 
 from graspcli.quality import algebraic, geometric, robust, task, wrench_space
+from graspcli.quality.min_friction import min_friction
 from graspcli.quality.context import QualityContext, RobustSettings
 from graspcli.wrench.system import WrenchSystem
 
@@ -86,6 +87,8 @@ _BASE: dict[str, tuple[Metric, bool]] = {
     "contact_area": (lambda ctx: geometric.contact_area(ctx.system), True),
     "centroid_distance": (lambda ctx: geometric.centroid_distance(ctx.system), False),
     "max_normal_angle": (lambda ctx: geometric.max_normal_angle(ctx.system), False),
+    # friction
+    "min_friction": (min_friction, False),
 }
 
 #: Base metrics that need the external wrench to be non-zero.
