@@ -769,3 +769,8 @@ MIN_FRICTION_TOL = 1e-9
 #: Bisection alone halves it each step (60 steps take μ ≤ 1e9 to 1e-9); the
 #: certificates usually close it in far fewer.
 MIN_FRICTION_MAX_STEPS = 80
+
+#: ``patch`` contacts: an ``edge`` direction whose part in the tangent plane is
+#: shorter than this (for a unit edge) is parallel to the normal to rounding
+#: and cannot orient the patch (sin of 1e-9 rad: no one means such an edge).
+PATCH_EDGE_TOL = 1e-9

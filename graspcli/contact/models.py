@@ -9,9 +9,16 @@ frictionless      [fn]                       fn ≥ 0
 point             [ft1, ft2, fn]             ‖ft‖ ≤ μ fn
 soft              [ft1, ft2, fn, mn]         sqrt(‖ft‖²/μ² + mn²/μt²) ≤ fn  (elliptic)
 soft-linear       [ft1, ft2, fn, mn]         ‖ft‖/μ + |mn|/μt ≤ fn         (linear)
+patch             four corners' [ft1, ft2, fn]  ‖ft_j‖ ≤ μ fn_j at each corner j
 ================  =========================  ==========================================
 
 Planar grasps (p = 3) use ``[fn]`` and ``[ft, fn]``; torsion has no planar meaning.
+
+A ``patch`` is a rectangular surface contact (a foot sole, a flat finger pad)
+of full edge lengths ``size = (a, b)`` along its frame's t1 and t2. Its exact
+contact wrench cone is what point contacts with friction at its four corners
+can apply (Caron, Pham & Nakamura 2015), so a wrench system never holds a
+patch: it holds the patch's corner contacts (:mod:`graspcli.contact.patch`).
 """
 from __future__ import annotations
 
@@ -32,6 +39,7 @@ class ContactModel(str, Enum):
     POINT = "point"
     SOFT = "soft"
     SOFT_LINEAR = "soft-linear"
+    PATCH = "patch"
 
     @property
     def has_friction(self) -> bool:
@@ -47,18 +55,34 @@ class ContactModel(str, Enum):
     def has_lmi_block(self) -> bool:
         """Whether FC_i is {x_i : P_i(x_i) ⪰ 0} for an MLS §5.2 block of size ≤ 2.
 
-        False for ``soft-linear``, whose cone is polyhedral in (‖ft‖, mn).
+        False for ``soft-linear``, whose cone is polyhedral in (‖ft‖, mn). A
+        ``patch`` is solved as its corner point contacts, which have such blocks.
         """
         return self is not ContactModel.SOFT_LINEAR
 
+    @property
+    def is_surface(self) -> bool:
+        """Whether the contact is a surface patch, solved as its corner point contacts."""
+        return self is ContactModel.PATCH
+
     def dim(self, planar: bool = False) -> int:
-        """Number of force coordinates m_i."""
+        """Number of force coordinates m_i (a patch: its four corners' three each)."""
+        if self is ContactModel.PATCH:
+            return 12
         if planar:
             return 1 if self is ContactModel.FRICTIONLESS else 2
         return {"frictionless": 1, "point": 3, "soft": 4, "soft-linear": 4}[self.value]
 
     def normal_index(self, planar: bool = False) -> int:
-        """Index of fn within x_i."""
+        """Index of fn within x_i.
+
+        Raises
+        ------
+        ValueError
+            For a ``patch``, whose four corners each have their own fn.
+        """
+        if self is ContactModel.PATCH:
+            raise ValueError("a patch has one normal force per corner; expand it into its corner contacts")
         if self is ContactModel.FRICTIONLESS:
             return 0
         return 1 if planar else 2
@@ -80,6 +104,8 @@ MODEL_ALIASES: dict[str, str] = {
     "frictionless point contact": "frictionless",
     "point contact without friction": "frictionless",
     "FPC": "frictionless",
+    "surface contact": "patch",
+    "rectangular patch": "patch",
 }
 
 
@@ -102,6 +128,8 @@ class Contact:
         Contact frame with columns (t1, t2, n) or (t, n); default from the
         contract's tangent rule. Its last column must equal the normal.
     name : str, optional
+    size : (2,) float, optional
+        A ``patch``'s full edge lengths (a, b) along t1 and t2 [m]; only for patches.
     """
 
     position: FloatArray
@@ -111,6 +139,7 @@ class Contact:
     mu_torsion: float = 0.0
     frame: FloatArray | None = None
     name: str | None = None
+    size: tuple[float, float] | None = None
     planar: bool = field(init=False)
 
     def __post_init__(self) -> None:
@@ -125,6 +154,15 @@ class Contact:
         model = ContactModel(self.model)
         if planar and model.has_torsion:
             raise ValueError(f"model {model.value!r} has no planar meaning (torsion is about an in-plane normal)")
+        size = None
+        if model is ContactModel.PATCH:
+            if planar:
+                raise ValueError("model 'patch' is a spatial surface contact; planar grasps take point contacts")
+            size = tuple(float(v) for v in np.asarray(self.size if self.size is not None else (), dtype=float).ravel())
+            if len(size) != 2 or not all(np.isfinite(v) and v > 0 for v in size):
+                raise ValueError(f"size: expected two positive edge lengths [a, b] for model 'patch', got {self.size}")
+        elif self.size is not None:
+            raise ValueError(f"size: only a 'patch' has a size, not model {model.value!r}")
         if model.has_friction and not (np.isfinite(self.mu) and self.mu > 0):
             raise ValueError(f"mu: expected a positive number, got {self.mu}")
         if model.has_torsion and not (np.isfinite(self.mu_torsion) and self.mu_torsion > 0):
@@ -151,6 +189,7 @@ class Contact:
         object.__setattr__(self, "mu_torsion", float(self.mu_torsion))
         object.__setattr__(self, "frame", frozen(frame))
         object.__setattr__(self, "planar", planar)
+        object.__setattr__(self, "size", size)
 
     @property
     def dim(self) -> int:
@@ -204,4 +243,5 @@ class Contact:
             mu_torsion=self.mu_torsion,
             frame=R @ self.frame,
             name=self.name,
+            size=self.size,
         )

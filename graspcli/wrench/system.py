@@ -8,6 +8,10 @@ reference point must balance the external wrench:
 .. math::  G x = -w_{ext},\\quad x_i \\in FC_i  \\qquad (\\text{MLS eq. 5.13})
 
 with ``G = [G_1 … G_k]`` and ``G_i = Ad^T_{g_{oc_i}^{-1}} B_i`` (MLS §5.2).
+
+Surface contacts (``model: patch``) are solved as their four corner point
+contacts (:mod:`graspcli.contact.patch`): ``contacts`` holds the corners,
+``sources`` the contacts as given and ``patches`` where each patch's corners are.
 """
 from __future__ import annotations
 
@@ -17,6 +21,7 @@ from functools import cached_property
 import numpy as np
 
 from graspcli.contact.models import Contact
+from graspcli.contact.patch import expand_patches
 from graspcli.geometry.se3 import skew
 from graspcli.typed import ArrayLike, FloatArray, frozen
 
@@ -53,6 +58,15 @@ class WrenchSystem:
         Torque reference point (the body's centre of mass) [m].
     torque_length : float
         λ, the length that turns torques into forces for quality metrics [m].
+
+    Attributes
+    ----------
+    sources : tuple of Contact
+        The contacts as given; ``contacts`` replaces every patch among them by
+        its four corner contacts (the same tuple when there is none).
+    patches : tuple of (int, int)
+        Per patch, in order: its index in ``sources`` and the index of its
+        first corner in ``contacts`` (the corners are consecutive).
     """
 
     contacts: tuple[Contact, ...]
@@ -60,9 +74,14 @@ class WrenchSystem:
     reference_point: FloatArray
     torque_length: float = 1.0
     planar: bool = field(init=False)
+    sources: tuple[Contact, ...] = field(init=False, repr=False)
+    patches: tuple[tuple[int, int], ...] = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
-        contacts = tuple(self.contacts)
+        sources = tuple(self.contacts)
+        contacts, patches = expand_patches(sources)
+        if not patches:
+            contacts = sources
         if not contacts:
             raise ValueError("contacts: expected at least one contact")
         planar = contacts[0].planar
@@ -78,6 +97,8 @@ class WrenchSystem:
         if not (np.isfinite(self.torque_length) and self.torque_length > 0):
             raise ValueError(f"torque_length: expected a positive length, got {self.torque_length}")
         object.__setattr__(self, "contacts", contacts)
+        object.__setattr__(self, "sources", sources)
+        object.__setattr__(self, "patches", patches)
         object.__setattr__(self, "reference_point", frozen(ref))
         object.__setattr__(self, "external_wrench", frozen(w))
         object.__setattr__(self, "torque_length", float(self.torque_length))
@@ -179,12 +200,12 @@ class WrenchSystem:
         else:
             w2 = np.concatenate((R @ w[:3], R @ w[3:]))
         return WrenchSystem(
-            contacts=tuple(c.moved(R, t) for c in self.contacts),
+            contacts=tuple(c.moved(R, t) for c in self.sources),
             external_wrench=w2,
             reference_point=R @ self.reference_point + t,
             torque_length=self.torque_length,
         )
 
     def with_contacts(self, contacts: tuple[Contact, ...]) -> "WrenchSystem":
-        """The same body and load with other contacts."""
+        """The same body and load with other contacts (patches among them are expanded again)."""
         return WrenchSystem(contacts, self.external_wrench, self.reference_point, self.torque_length)
