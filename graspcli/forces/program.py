@@ -18,6 +18,10 @@ objective           cost
 ``internal_scaling`` λ in x = G⁺(−w_ext) + λ·x_N  (seed 004)
 ==================  ===========================================
 
+A friction safety factor s ∈ (0, 1] (``friction_margin``) solves the same
+problem on the cones of friction s·μ (and s·μt): every force then keeps
+friction use ≤ s against the contact's full μ (:func:`with_friction_margin`).
+
 P(x) is the block-diagonal LMI of :mod:`graspcli.forces.lmi.model`: one block per
 contact (1×1 frictionless, 2×2 point or soft) and one 1×1 slack block per
 bound and linear limit. The weights C, Wp, Wb are symmetric matrices over
@@ -166,6 +170,27 @@ class ForceProgram:
         return sum(p_sizes(self.system.contacts)) + (0 if self.ineq_A is None else self.ineq_A.shape[0])
 
 
+def with_friction_margin(system: WrenchSystem, margin: float | None) -> WrenchSystem:
+    """``system`` with every contact's μ and μt multiplied by the safety factor ``margin`` ∈ (0, 1].
+
+    None or 1 return ``system`` itself. Patches are scaled before they are
+    expanded, so their corners take s·μ too.
+
+    Raises
+    ------
+    ValueError
+        A factor outside (0, 1].
+    """
+    if margin is None:
+        return system
+    s = float(margin)
+    if not (np.isfinite(s) and 0.0 < s <= 1.0):
+        raise ValueError(f"friction_margin: expected a factor in (0, 1], got {margin}")
+    if s == 1.0:
+        return system
+    return system.with_contacts(tuple(c.friction_scaled(s) for c in system.sources))
+
+
 def build_force_program(
     system: WrenchSystem,
     objective: str = "min_normal_sum",
@@ -180,8 +205,13 @@ def build_force_program(
     Wp: ArrayLike | float | None = None,
     Wb: ArrayLike | float | None = None,
     ineq_band: ArrayLike | float | None = None,
+    friction_margin: float | None = None,
 ) -> ForceProgram:
     """Assemble a :class:`ForceProgram`; scalars broadcast to every contact.
+
+    ``friction_margin`` s ∈ (0, 1] solves on the cones of friction s·μ
+    (:func:`with_friction_margin`); the program's ``system`` is then the
+    scaled one, and reports measure friction use against the caller's system.
 
     Weights C, Wp, Wb are each a positive scalar (times I), a positive
     diagonal, or a symmetric matrix whose diagonal blocks are positive
@@ -195,6 +225,7 @@ def build_force_program(
     """
     if objective not in OBJECTIVES:
         raise ValueError(f"unknown objective {objective!r}; expected one of {', '.join(OBJECTIVES)}")
+    system = with_friction_margin(system, friction_margin)
     k = system.k
 
     def bound(v, default):

@@ -77,6 +77,17 @@ def _angle_deg(v) -> float:
 #: an angle in degrees, (0, 180]
 AngleDeg = Annotated[float, BeforeValidator(_angle_deg)]
 
+
+def _friction_margin(v) -> float:
+    f = _nonnegative(v)
+    if not 0.0 < f <= 1.0:
+        raise ValueError(f"expected a safety factor in (0, 1] (forces are solved with that fraction of mu), got {_fmt(v)}")
+    return f
+
+
+#: a friction safety factor s ∈ (0, 1]
+FrictionMargin = Annotated[float, BeforeValidator(_friction_margin)]
+
 #: shape name → (planar only, spatial only, what it takes)
 SHAPES = {
     "box": (False, False, "full extents [a, b, c] (planar: [a, b])"),
@@ -144,7 +155,8 @@ class ContactModelSpec(Strict):
     """One entry of ``contacts:``.
 
     ``position`` [m] and inward ``normal`` (non-zero), contact ``model``, ``mu`` [-], ``mu_torsion`` [m], an
-    optional ``name``; with a hand, its ``finger``, ``joints`` [rad or m] (or ``ik``), ``jacobian`` and joint
+    optional ``name``; a ``patch``'s full edge lengths ``size`` [a, b] [m] along t1, t2 and the ``edge`` direction
+    t1 is turned to; with a hand, its ``finger``, ``joints`` [rad or m] (or ``ik``), ``jacobian`` and joint
     ``torque_limits`` [N·m or N]; problems at ``contacts[i].<key>``.
     """
 
@@ -154,6 +166,8 @@ class ContactModelSpec(Strict):
     mu: Mu | None = None
     mu_torsion: NonNegativeLength | None = None
     name: Name | None = None
+    size: Vector | None = None
+    edge: Direction | None = None
     finger: Name | None = None
     joints: JointValues | None = None
     jacobian: Matrix | None = None
@@ -241,7 +255,8 @@ class ForcesModel(Strict):
 
     The ``objective`` (default ``min_normal_sum``) and solver ``method``, a ``max_normal_force`` [N] per
     contact, the LMI weights ``C`` (analytic centre), ``Wp`` and ``Wb`` (barrier; a scalar, a diagonal or a
-    matrix) and the dynamic torque-constraint band ``torque_band`` β [-]; problems at ``forces.<key>``.
+    matrix), the dynamic torque-constraint band ``torque_band`` β [-] and the friction safety factor
+    ``friction_margin`` s in (0, 1] (solve with s·mu); problems at ``forces.<key>``.
     """
 
     objective: String = "min_normal_sum"
@@ -251,6 +266,7 @@ class ForcesModel(Strict):
     Wp: Weight | None = None
     Wb: Weight | None = None
     torque_band: Positive | None = None
+    friction_margin: FrictionMargin | None = None
 
 
 class GraspModel(Strict):
@@ -391,7 +407,51 @@ def contact_from_spec(
         _add_once(problems, Problem(path, mut_from, f"expected mu_torsion of at least {MIN_MU_TORSION:g} m for model "
                                                     f"{mdl.value!r} (below it, use model 'point'), got {mut:g}"))
         ok = False
-    return Contact(np.array(c.position), np.array(c.normal), mdl, mu, mut, name=c.name if name is None else name) if ok else None
+    size, frame = _patch_geometry(c, mdl, planar, where, path, problems, model_from)
+    if mdl.is_surface and size is None:
+        ok = False
+    if not ok:
+        return None
+    if mdl.is_surface:
+        mut = 0.0  # a patch resists torsion through its size, not a torsional coefficient
+    return Contact(np.array(c.position), np.array(c.normal), mdl, mu, mut, frame=frame,
+                   name=c.name if name is None else name, size=size)
+
+
+def _patch_geometry(c: ContactModelSpec, mdl: ContactModel, planar: bool, where: str, path: str,
+                    problems: list[Problem], model_from: str | None):
+    """A patch's ``size`` (a, b) [m] and frame (t1 along ``edge``); (None, None) for other models or after a problem."""
+    from graspcli.contact.patch import patch_frame
+
+    if not mdl.is_surface:
+        for key in ("size", "edge"):
+            if getattr(c, key) is not None:
+                problems.append(Problem(path, f"{where}.{key}", f"only a 'patch' contact has a {key}; this one is {mdl.value!r}"))
+        return None, None
+    if planar:
+        _add_once(problems, Problem(path, model_from or f"{where}.finger",
+                                    "model 'patch' is a spatial surface contact; a planar spec takes point contacts"))
+        return None, None
+    if c.mu_torsion is not None:
+        problems.append(Problem(path, f"{where}.mu_torsion", "a patch resists torsion through its corners; it takes no mu_torsion"))
+    if c.size is None:
+        problems.append(Problem(path, f"{where}.size", "required for model 'patch': full edge lengths [a, b] along t1, t2 [m]"))
+        return None, None
+    if len(c.size) != 2 or any(not (MIN_SIZE <= v <= MAX_LENGTH) for v in c.size):
+        problems.append(Problem(path, f"{where}.size", f"expected two edge lengths [a, b] in [{MIN_SIZE:g}, {MAX_LENGTH:g}] m, "
+                                                       f"got {list(c.size)}"))
+        return None, None
+    frame = None
+    if c.edge is not None:
+        if len(c.edge) != 3:
+            problems.append(Problem(path, f"{where}.edge", f"expected a 3-vector, got {len(c.edge)} numbers"))
+            return None, None
+        try:
+            frame = patch_frame(np.array(c.normal), np.array(c.edge))
+        except ValueError as exc:
+            problems.append(Problem(path, f"{where}.edge", str(exc).removeprefix("edge: ")))
+            return None, None
+    return (float(c.size[0]), float(c.size[1])), frame
 
 
 def _add_once(problems: list[Problem], problem: Problem) -> None:
@@ -407,6 +467,9 @@ def _check_surface_contacts(model: GraspModel, defaults: ContactDefaults, planar
     if planar:
         problems.append(Problem(path, section, "contact sampling and synthesis are spatial; a planar spec takes explicit contacts"))
     mdl = ContactModel(defaults.model)
+    if mdl.is_surface:
+        problems.append(Problem(path, "defaults.model", f"{section} places fingertip points; model 'patch' needs explicit "
+                                                        "contacts with a size"))
     if mdl.has_torsion and defaults.mu_torsion <= 0:
         problems.append(Problem(path, "defaults.mu_torsion", f"expected a positive length for model {mdl.value!r} of {section} contacts, got {defaults.mu_torsion:g}"))
     elif mdl.has_torsion and defaults.mu_torsion < MIN_MU_TORSION:
@@ -603,8 +666,19 @@ def build_grasp(model: GraspModel, path: str, raw: dict[str, Any], sha: str) -> 
         defaults.mu if defaults.mu is not None else 0.5,
         defaults.mu_torsion or 0.0,
     )
+    if contacts is not None and any(c.model.is_surface for c in contacts):
+        from graspcli.contact.patch import expand_patches
+
+        for i, c in enumerate(model.contacts):
+            for key in ("finger", "jacobian", "torque_limits"):
+                if getattr(c, key) is not None:
+                    problems.append(Problem(path, f"contacts[{i}].{key}", "joint limits and hand fingers are not "
+                                                                          "supported in a spec with patch contacts"))
+        solved = list(expand_patches(tuple(contacts))[0])  # the LMI weights' rows are the corners'
+    else:
+        solved = contacts
     if contacts is not None and not problems:
-        _check_weights(forces_m, contacts, torque_limits, path, problems)
+        _check_weights(forces_m, solved, torque_limits, path, problems)
 
     sampling = None
     if model.sampling is not None:
@@ -682,7 +756,8 @@ def build_grasp(model: GraspModel, path: str, raw: dict[str, Any], sha: str) -> 
         task_wrenches=task_wrenches,
         robust=robust,
         forces=ForcesSpec(forces_m.objective, forces_m.method, forces_m.max_normal_force,
-                          C=forces_m.C, Wp=forces_m.Wp, Wb=forces_m.Wb, torque_band=forces_m.torque_band),
+                          C=forces_m.C, Wp=forces_m.Wp, Wb=forces_m.Wb, torque_band=forces_m.torque_band,
+                          friction_margin=forces_m.friction_margin),
         sampling=sampling,
         hand=hand,
         warnings=tuple(warnings),

@@ -16,7 +16,7 @@ from pydantic import BeforeValidator, Field, StrictBool, ValidationError
 from graspcli.contact.models import Contact
 from graspcli.errors import Problem, SpecError
 from graspcli.spec.checks import check_objective, check_unique
-from graspcli.spec.grasp import ContactModelSpec, DefaultsModel, TaskModel, _check_dim, contact_from_spec
+from graspcli.spec.grasp import ContactModelSpec, DefaultsModel, FrictionMargin, TaskModel, _check_dim, contact_from_spec
 from graspcli.spec.records import SpecSource
 from graspcli.spec.schema import (Mass, Name, NonNegative, Point23, Positive, Strict, String, Vector, _fmt, choice,
                                   problems_from)
@@ -78,8 +78,8 @@ class StanceForcesModel(Strict):
     """``forces:`` of a legged spec.
 
     The foot-force ``objective`` (default ``min_norm``) and ``method``, per-foot ``max_normal_force`` and
-    ``min_normal_force`` [N], and the friction ``cone`` (``exact`` or the linearised ``pyramid``); problems at
-    ``forces.<key>``.
+    ``min_normal_force`` [N], the friction ``cone`` (``exact`` or the linearised ``pyramid``) and the friction
+    safety factor ``friction_margin`` s in (0, 1] (solve with s·mu); problems at ``forces.<key>``.
     """
 
     objective: String = "min_norm"
@@ -87,6 +87,7 @@ class StanceForcesModel(Strict):
     max_normal_force: Positive | None = None
     min_normal_force: NonNegative | None = None
     cone: choice("exact", "pyramid") = "exact"
+    friction_margin: FrictionMargin | None = None
 
 
 class LeggedModel(Strict):
@@ -136,6 +137,8 @@ class StanceForces:
     max_normal_force: float | None = None
     min_normal_force: float | None = None
     cone: str = "exact"
+    #: friction safety factor s in (0, 1]: forces solved with s·mu, friction use reported against mu (None: 1)
+    friction_margin: float | None = None
 
 
 @dataclass(frozen=True)
@@ -232,6 +235,11 @@ def build_legged(model: LeggedModel, path: str, raw: dict[str, Any], sha: str) -
         legs.append(_leg(f, names[i], d, p, where, path, problems))
         if foot is not None:
             feet.append(foot)
+    if any(f.model.is_surface for f in feet):
+        for i, f in enumerate(model.feet):
+            if f.jacobian is not None:
+                problems.append(Problem(path, f"feet[{i}].jacobian", "joint-torque limits are not supported in a "
+                                                                     "stance with patch feet"))
     if len(feet) == len(model.feet):  # feet hold the body up against gravity (graspcli.spec.meshes)
         from graspcli.spec.meshes import foot_normal_problems
 
@@ -252,7 +260,8 @@ def build_legged(model: LeggedModel, path: str, raw: dict[str, Any], sha: str) -
         center_of_mass=frozen(model.body.center_of_mass),
         gravity=frozen(gravity),
         task_wrench=frozen(wrench),
-        forces=StanceForces(forces.objective, forces.method, forces.max_normal_force, forces.min_normal_force, forces.cone),
+        forces=StanceForces(forces.objective, forces.method, forces.max_normal_force, forces.min_normal_force, forces.cone,
+                            forces.friction_margin),
     )
 
 

@@ -79,6 +79,8 @@ class ForcesSpec:
     Wb: Any = None
     #: activation band of the joint-torque rows, as a fraction of each joint's range (None: always active)
     torque_band: float | None = None
+    #: friction safety factor s in (0, 1]: forces solved with s·mu, friction use reported against mu (None: 1)
+    friction_margin: float | None = None
 
 
 @dataclass(frozen=True)

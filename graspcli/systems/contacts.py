@@ -20,6 +20,7 @@ from graspcli.closure.stack import force_closure_stack
 from graspcli.contact.models import Contact
 from graspcli.forces import ForceProgram, ForceSolution, build_force_program, forces_block, solve
 from graspcli.forces.limits import joint_torque_limits, joint_torques
+from graspcli.forces.patches import surface_forces
 from graspcli.quality import QualityContext, RobustSettings
 from graspcli.quality.stack import evaluate_stack
 from graspcli.spec.records import GraspSpec
@@ -52,6 +53,9 @@ def contact_record(c: Contact) -> dict:
     }
     if c.name is not None:
         out["name"] = c.name
+    if c.size is not None:  # a patch: its edge lengths along t1, t2 and its frame [t1 t2 n]
+        out["size"] = list(c.size)
+        out["frame"] = c.frame.tolist()
     return out
 
 
@@ -112,6 +116,7 @@ def analyze_stack(spec: GraspSpec, systems: Sequence[WrenchSystem], *, command: 
     solutions = solve_stack(programs, spec.forces.method)
     for entry, system, sol in zip(entries, systems, solutions):
         entry["forces"] = forces_block(system, sol)
+        entry["forces"].update(surface_forces(system, sol, spec.forces.friction_margin))
         if spec.jacobians and sol.x is not None and sol.status == "optimal":
             torques = joint_torques(system, spec.jacobians, sol.x)
             entry["forces"]["joint_torques"] = [torques[i].tolist() if i in torques else None for i in range(system.k)]
@@ -167,7 +172,8 @@ def force_program(spec: GraspSpec, system: WrenchSystem, limits: dict | None = N
                      ineq_band=np.concatenate([np.asarray(r[3], dtype=float) for r in rows]))
     f = spec.forces
     weights = {k: (None if getattr(f, k) is None else np.array(getattr(f, k), dtype=float)) for k in ("C", "Wp", "Wb")}
-    return build_force_program(system, f.objective, fn_max=f.max_normal_force, **extra, **weights)
+    return build_force_program(system, f.objective, fn_max=f.max_normal_force, friction_margin=f.friction_margin,
+                               **extra, **weights)
 
 
 def report_head(spec: GraspSpec, command: str) -> dict:

@@ -17,7 +17,8 @@ from graspcli.contact.blocks import cone_violation
 from graspcli.contact.cones import friction_use
 from graspcli.forces import build_force_program, forces_block, solve
 from graspcli.forces.limits import joint_torque_limits, joint_torques
-from graspcli.forces.program import ForceProgram
+from graspcli.forces.patches import surface_forces
+from graspcli.forces.program import ForceProgram, with_friction_margin
 from graspcli.forces.pyramid import pyramid_system
 from graspcli.forces.solution import ForceSolution
 from graspcli.geometry.support import support_polygon
@@ -52,9 +53,9 @@ def stance_program(spec: LeggedSpec, system: WrenchSystem) -> ForceProgram:
         {i: leg.torque_limits for i, leg in limited.items()},
         {i: leg.joints for i, leg in limited.items()},
     )
-    solve_on = system
+    solve_on = with_friction_margin(system, spec.forces.friction_margin)
     if spec.forces.cone == "pyramid":
-        solve_on, Ap, bp, lp = pyramid_system(system)
+        solve_on, Ap, bp, lp = pyramid_system(solve_on)
         A, b, labels = np.vstack((A, Ap)), np.concatenate((b, bp)), labels + lp
     f = spec.forces
     return build_force_program(
@@ -67,6 +68,7 @@ def stance_forces(spec: LeggedSpec, system: WrenchSystem, sol: ForceSolution) ->
     """The report's top-level ``forces`` block: foot forces (world), joint torques, cone use."""
     block = forces_block(system, sol)  # cone use measured on the exact cones, whatever was solved
     block["cone"] = spec.forces.cone
+    block.update(surface_forces(system, sol, spec.forces.friction_margin))
     if not (sol.ok and sol.x is not None):
         return block
     x = chop(sol.x)
@@ -115,9 +117,10 @@ def run(spec: LeggedSpec, *, command: str = "optimize", seed: int | None = None)
         "warnings": list(spec.warnings),
     }
     if np.any(spec.gravity):
-        sp = support_polygon([f.position for f in spec.feet], spec.center_of_mass, spec.gravity)
+        points = system.contacts  # the feet, or a patch foot's corners
+        sp = support_polygon([f.position for f in points], spec.center_of_mass, spec.gravity)
         report["stability_margin"] = sp.margin
-        report["support_polygon"] = [spec.feet[i].name for i in sp.vertices]
+        report["support_polygon"] = [points[i].name for i in sp.vertices]
     else:
         report["stability_margin"] = None
         report["warnings"].append("no gravity: the static stability margin is undefined")
