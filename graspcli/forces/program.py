@@ -188,7 +188,7 @@ def with_friction_margin(system: WrenchSystem, margin: float | None) -> WrenchSy
         raise ValueError(f"friction_margin: expected a factor in (0, 1], got {margin}")
     if s == 1.0:
         return system
-    return system.with_contacts(tuple(c.friction_scaled(s) for c in system.sources))
+    return system.friction_scaled(s)
 
 
 def build_force_program(

@@ -14,6 +14,7 @@ from __future__ import annotations
 from collections.abc import Callable, Sequence
 
 from graspcli.quality import algebraic, geometric, robust, task, wrench_space
+from graspcli.quality.friction_margin import margin_load_scale
 from graspcli.quality.min_friction import min_friction
 from graspcli.quality.context import QualityContext, RobustSettings
 from graspcli.wrench.system import WrenchSystem
@@ -89,10 +90,12 @@ _BASE: dict[str, tuple[Metric, bool]] = {
     "max_normal_angle": (lambda ctx: geometric.max_normal_angle(ctx.system), False),
     # friction
     "min_friction": (min_friction, False),
+    "margin_load_scale": (lambda ctx: margin_load_scale(ctx.system, ctx.friction_margin, ctx.max_normal_force,
+                                                        ctx.evidence().setdefault("margin_load_scale", {})), True),
 }
 
 #: Base metrics that need the external wrench to be non-zero.
-NEEDS_EXTERNAL_WRENCH: frozenset[str] = frozenset({"external_margin_l1", "external_margin_linf"})
+NEEDS_EXTERNAL_WRENCH: frozenset[str] = frozenset({"external_margin_l1", "external_margin_linf", "margin_load_scale"})
 
 #: Base metrics defined only through the contacts' LMI blocks (no soft-linear).
 NEEDS_LMI: frozenset[str] = frozenset({"analytic_center_lb"})

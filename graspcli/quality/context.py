@@ -74,6 +74,10 @@ class QualityContext:
         object with ``closest_points(points) -> (points, outward normals)``.
     seed : int
         Seed for randomised steps (multi-start searches).
+    friction_margin : float or None
+        The force problem's friction safety factor s ∈ (0, 1] (None: 1).
+    max_normal_force : float or None
+        The force problem's bound on each normal force [N] (None: unbounded).
     cache : dict
         Per-context memo (closure verdicts, robust samples, evidence);
         not part of the record's identity.
@@ -88,6 +92,8 @@ class QualityContext:
     robust: RobustSettings = field(default_factory=RobustSettings)
     body: Any = None
     seed: int = 0
+    friction_margin: float | None = None
+    max_normal_force: float | None = None
     cache: dict = field(default_factory=dict, compare=False, hash=False, repr=False)
 
     def closure(self) -> tuple[bool, FloatArray | None]:
@@ -115,4 +121,6 @@ class QualityContext:
             robust=self.robust,
             body=self.body,
             seed=self.seed,
+            friction_margin=self.friction_margin,
+            max_normal_force=self.max_normal_force,
         )

@@ -733,6 +733,10 @@ def build_grasp(model: GraspModel, path: str, raw: dict[str, Any], sha: str) -> 
                 on = [i for i, dd in enumerate(dist) if dd <= tol]
                 problems.extend(contact_normal_problems(body, contacts, tol, obj.normal_tolerance, path, indices=on))
     _check_metric_needs(quality, contacts, obj.mass, task, p, path, problems)
+    for i, q in enumerate(quality):
+        if q.removeprefix("robust_") == "margin_load_scale" and forces_m.max_normal_force is None:
+            problems.append(Problem(path, f"analysis.quality[{i}]", f"{q} scales the load up to the normal-force "
+                                                                    "bound: give forces.max_normal_force [N]"))
     if problems:
         raise SpecError(problems)
 

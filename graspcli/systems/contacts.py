@@ -74,6 +74,8 @@ def quality_context(spec: GraspSpec, system: WrenchSystem, fc=None, seed: int | 
         robust=robust,
         body=spec.body,
         seed=robust.seed,
+        friction_margin=spec.forces.friction_margin,
+        max_normal_force=spec.forces.max_normal_force,
     )
 
 

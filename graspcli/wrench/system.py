@@ -206,6 +206,10 @@ class WrenchSystem:
             torque_length=self.torque_length,
         )
 
+    def friction_scaled(self, factor: float) -> "WrenchSystem":
+        """The same system with every contact's μ and μt multiplied by ``factor`` (patches before expansion)."""
+        return self.with_contacts(tuple(c.friction_scaled(factor) for c in self.sources))
+
     def with_contacts(self, contacts: tuple[Contact, ...]) -> "WrenchSystem":
         """The same body and load with other contacts (patches among them are expanded again)."""
         return WrenchSystem(contacts, self.external_wrench, self.reference_point, self.torque_length)
