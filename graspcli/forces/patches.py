@@ -38,6 +38,9 @@ def patch_entries(system: WrenchSystem, x: np.ndarray) -> list[dict]:
         fmax = float(np.max(np.abs(corners), initial=0.0))
         entry: dict = {
             "contact": src,
+            "position": patch.position.tolist(),
+            "normal": patch.normal.tolist(),
+            "mu": patch.mu,
             "corners": [first + j for j in range(4)],
             "size": list(patch.size),
             "frame": patch.frame.tolist(),

@@ -52,7 +52,8 @@ class FrictionBracket:
     Attributes
     ----------
     value : float or None
-        The reported μ* (= ``upper``) [-]; None when no μ makes the grasp force closure.
+        The reported μ* (= ``upper``, or 0 when ``upper`` is within the tolerance
+        of 0) [-]; None when no μ makes the grasp force closure.
     lower, upper : float or None
         Certified bracket lower ≤ μ* ≤ upper [-] (None when undefined).
     converged : bool
@@ -228,7 +229,9 @@ def critical_friction_bracket(system: WrenchSystem) -> FrictionBracket:
     converged = hi - lo <= MIN_FRICTION_TOL
     reason = "" if converged else (f"the bracket stopped at width {hi - lo:.3g} (no further certificate at "
                                    f"μ = {0.5 * (lo + hi):.12g})")
-    return FrictionBracket(float(hi), float(lo), float(hi), converged, steps, reason, x_best, v_best)
+    # an upper end within the tolerance of 0 is rounding of an internal force that needs no friction: μ* = 0
+    value = float(hi) if hi > MIN_FRICTION_TOL else 0.0
+    return FrictionBracket(value, float(lo), float(hi), converged, steps, reason, x_best, v_best)
 
 
 def min_friction(ctx) -> float | None:

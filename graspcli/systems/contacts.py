@@ -53,9 +53,6 @@ def contact_record(c: Contact) -> dict:
     }
     if c.name is not None:
         out["name"] = c.name
-    if c.size is not None:  # a patch: its edge lengths along t1, t2 and its frame [t1 t2 n]
-        out["size"] = list(c.size)
-        out["frame"] = c.frame.tolist()
     return out
 
 

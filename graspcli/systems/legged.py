@@ -112,7 +112,7 @@ def run(spec: LeggedSpec, *, command: str = "optimize", seed: int | None = None)
         "gravity": spec.gravity.tolist(),
         "torque_length": system.torque_length,
         "external_wrench": system.external_wrench.tolist(),
-        "feet": [contact_record(f) for f in spec.feet],
+        "feet": [contact_record(f) for f in system.contacts],  # a patch foot as its corners (forces.patches)
         "forces": stance_forces(spec, system, sol),
         "warnings": list(spec.warnings),
     }

@@ -108,7 +108,8 @@ def test_biped_patch_feet_equal_explicit_corner_feet(tmp_path):
     assert patched["stability_margin"] == pytest.approx(explicit["stability_margin"])
     assert "patches" not in fe
     assert [p["name"] for p in fp["patches"]] == ["L", "R"]
-    for p, foot in zip(fp["patches"], patched["feet"]):
-        assert foot["model"] == "patch" and foot["size"] == p["size"]
+    assert [f["name"] for f in patched["feet"]] == [f["name"] for f in explicit["feet"]]  # the corners
+    for p, foot in zip(fp["patches"], load_spec(path).feet):
+        assert p["size"] == list(foot.size) and p["position"] == foot.position.tolist()
         assert abs(p["cop"][0]) <= p["size"][0] / 2 and abs(p["cop"][1]) <= p["size"][1] / 2
         assert min(p["cwc_slacks"].values()) >= -1e-7
