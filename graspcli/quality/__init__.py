@@ -88,7 +88,11 @@ _BASE: dict[str, tuple[Metric, bool]] = {
     "contact_area": (lambda ctx: geometric.contact_area(ctx.system), True),
     "centroid_distance": (lambda ctx: geometric.centroid_distance(ctx.system), False),
     "max_normal_angle": (lambda ctx: geometric.max_normal_angle(ctx.system), False),
-    # friction
+}
+
+#: Friction metrics: the critical friction coefficient and the load held at the friction margin. Registered
+#: after every other metric (and p_force_closure), so that the existing table columns keep their order.
+_FRICTION: dict[str, tuple[Metric, bool]] = {
     "min_friction": (min_friction, False),
     "margin_load_scale": (lambda ctx: margin_load_scale(ctx.system, ctx.friction_margin, ctx.max_normal_force,
                                                         ctx.evidence().setdefault("margin_load_scale", {})), True),
@@ -114,6 +118,13 @@ for _name in BASE_METRICS:
     HIGHER_IS_BETTER[f"robust_{_name}"] = HIGHER_IS_BETTER[_name]
 METRICS["p_force_closure"] = robust.p_force_closure
 HIGHER_IS_BETTER["p_force_closure"] = True
+_BASE.update(_FRICTION)
+BASE_METRICS += tuple(_FRICTION)
+for _name, (_fn, _hib) in _FRICTION.items():
+    METRICS[_name], HIGHER_IS_BETTER[_name] = _fn, _hib
+for _name in _FRICTION:
+    METRICS[f"robust_{_name}"] = _robust(_name)
+    HIGHER_IS_BETTER[f"robust_{_name}"] = HIGHER_IS_BETTER[_name]
 
 DEFAULT_METRICS: tuple[str, ...] = ("epsilon_l1", "min_singular", "isotropy", "volume_l1")
 
