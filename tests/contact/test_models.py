@@ -38,9 +38,10 @@ ALL = [*SPATIAL.values(), *PLANAR.values()]
 
 def test_model_questions():
     M = ContactModel
-    assert [m.has_friction for m in M] == [False, True, True, True]
-    assert [m.has_torsion for m in M] == [False, False, True, True]
-    assert [m.has_lmi_block for m in M] == [True, True, True, False]
+    assert [m.has_friction for m in M] == [False, True, True, True, True]
+    assert [m.has_torsion for m in M] == [False, False, True, True, False]
+    assert [m.has_lmi_block for m in M] == [True, True, True, False, True]  # a patch: its corners' blocks
+    assert [m.is_surface for m in M] == [False, False, False, False, True]
 
 
 @pytest.mark.parametrize("contact", [c for c in ALL if c.model.has_lmi_block], ids=repr)
