@@ -61,6 +61,10 @@ class Stance:
     basis : (d−1, d) float
         Orthonormal axes of the plane (line) perpendicular to gravity: the rows
         of :func:`graspcli.geometry.support.ground_basis`.
+    patches : tuple of (4, 3) float
+        The rectangles of patch feet (``forces.patches``), world frame [m].
+    cops : (q, 3) float
+        Their centres of pressure (those with a load), world frame [m].
     """
 
     names: tuple[str, ...]
@@ -73,6 +77,8 @@ class Stance:
     mass: float | None
     hull: np.ndarray
     basis: FloatArray
+    patches: tuple[FloatArray, ...] = ()
+    cops: FloatArray | None = None
 
     @property
     def dim(self) -> int:
@@ -137,7 +143,21 @@ def stance(ctx: ReportContext) -> Stance:
         hull = np.array([names.index(n) for n in given], dtype=int)
     else:
         hull = np.array(support_polygon(P, com, gravity).vertices, dtype=int)
-    return Stance(names, P, N, mu, forces, com, gravity, None if mass is None else float(mass), hull, basis)
+    patches, cops = _patch_outlines(f.get("patches") or [])
+    return Stance(names, P, N, mu, forces, com, gravity, None if mass is None else float(mass), hull, basis,
+                  patches, cops)
+
+
+def _patch_outlines(entries: list[dict]) -> tuple[tuple[FloatArray, ...], FloatArray | None]:
+    """The rectangles (corners at ±a/2, ±b/2 along the frame's t1, t2) and CoPs of a report's ``forces.patches``."""
+    signs = np.array([[1.0, 1.0], [-1.0, 1.0], [-1.0, -1.0], [1.0, -1.0]])
+    rects, cops = [], []
+    for e in entries:
+        R, c, half = np.asarray(e["frame"], dtype=float), np.asarray(e["position"], dtype=float), 0.5 * np.asarray(e["size"])
+        rects.append(c + (signs * half) @ R[:, :2].T)
+        if e.get("cop") is not None:
+            cops.append(c + np.asarray(e["cop"], dtype=float) @ R[:, :2].T)
+    return tuple(rects), (np.array(cops) if cops else None)
 
 
 def _scale(st: Stance) -> tuple[float, float]:
@@ -157,6 +177,9 @@ def _draw_side(ax, st: Stance, per_newton: float) -> None:
         cones = [geo.cone_polygons(p, n, mu, h) for p, n, mu in zip(st.positions, st.normals, st.mu)]
         polys = [tri for cone in cones for tri in cone]
         faces = [geo.shade(geo.polygon_normals(c), draw.COLORS["cone"], 0.3) for c in cones]
+        for rect in st.patches:
+            ring = np.vstack((rect, rect[:1]))
+            ax.plot(ring[:, 0], ring[:, 1], ring[:, 2], color=draw.COLORS["contact"], lw=1.0, zorder=4)
         ground = st.positions[st.hull]
         if len(ground) >= 3:
             polys.append(ground)
@@ -216,6 +239,12 @@ def _draw_support(ax, st: Stance, per_newton: float, margin: float) -> None:
         for p, f, name in zip(feet, st.forces, st.names):
             ax.annotate(f"{name}: f_n {float(-(f @ g)):.3g} N", tuple(p), textcoords="offset points", xytext=(4, -11),
                         fontsize=7)
+    for rect in st.patches:  # patch feet: their soles, and the centres of pressure the report gives
+        ring = st.ground(np.vstack((rect, rect[:1])))
+        ax.plot(ring[:, 0], ring[:, 1], color=draw.COLORS["contact"], lw=1.0)
+    if st.cops is not None:
+        c = st.ground(st.cops)
+        ax.scatter(c[:, 0], c[:, 1], color=draw.COLORS["force"], marker="+", s=60, zorder=6)
     ax.scatter(feet[:, 0], feet[:, 1], color=draw.COLORS["contact"], s=20, zorder=5)
     ax.scatter([q[0]], [q[1]], color=draw.COLORS["com"], marker="x", s=60, zorder=6)
     allp = np.vstack((feet, q[None, :], q[None, :] + abs(margin), q[None, :] - abs(margin)))
@@ -250,7 +279,8 @@ def legged_caption(report: dict, st: Stance, margin: float, per_newton: float, b
     if extra:
         lines.append(" · ".join(extra))
     lines.append(f"force arrows to scale: {FORCE_LENGTH * st.size:.3g} m = {draw.fmt(bar)} N · "
-                 "cones: exact friction cones at the feet, height not to scale · x: COM projected along gravity")
+                 "cones: exact friction cones at the feet, height not to scale · x: COM projected along gravity"
+                 + (" · patch soles outlined, +: CoP" if st.patches else ""))
     return lines
 
 
