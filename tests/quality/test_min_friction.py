@@ -133,3 +133,16 @@ def test_invariant_under_a_rigid_motion():
     moved = system.moved(R, [0.1, 0.2, -0.3])
     assert critical_friction_bracket(moved).value == pytest.approx(critical_friction_bracket(system).value,
                                                                    abs=2 * MIN_FRICTION_TOL)
+
+
+@pytest.mark.parametrize("th1, th2", [(0.2, 0.5), (0.4, 0.4)])
+def test_planar_two_point_contacts_need_max_tan_theta(th1, th2):
+    """In the plane two point contacts are force closure exactly when the joining line is in both cones."""
+    n1 = np.array([math.cos(th1), math.sin(th1)])
+    n2 = np.array([-math.cos(th2), math.sin(th2)])
+    system = WrenchSystem((Contact([-0.03, 0.0], n1, "point", 0.9), Contact([0.03, 0.0], n2, "point", 0.9)),
+                          np.zeros(3), np.zeros(2), 0.05)
+    br = critical_friction_bracket(system)
+    assert br.value == pytest.approx(max(math.tan(th1), math.tan(th2)), abs=2 * MIN_FRICTION_TOL)
+    for factor, expected in ((0.999, False), (1.001, True)):
+        assert force_closure(system_at_friction(system, br.value * factor)).force_closure is expected
