@@ -37,7 +37,7 @@ def _three_symmetric(tilt: float, twist: float, model: str = "point"):
         a = 2 * math.pi * k / 3
         r = np.array([math.cos(a), math.sin(a), 0.0])
         n = math.cos(tilt) * (-r) + math.sin(tilt) * (math.cos(twist) * z + math.sin(twist) * np.cross(z, r))
-        out.append(Contact(0.05 * r, n, model, 0.7, 0.004 if model == "soft" else 0.0))
+        out.append(Contact(0.05 * r, n, model, 0.7, 0.004 if model.startswith("soft") else 0.0))
     return _system(out)
 
 
@@ -84,7 +84,8 @@ def test_three_symmetric_point_contacts_closed_form(tilt, twist):
 
 
 @pytest.mark.parametrize("make", [lambda: _two_soft(0.3, 0.5), lambda: _three_symmetric(0.5, 0.3),
-                                  lambda: _three_symmetric(0.3, 0.0, "soft")])
+                                  lambda: _three_symmetric(0.3, 0.0, "soft"),
+                                  lambda: _three_symmetric(0.3, 0.6, "soft-linear")])
 def test_agrees_with_force_closure_on_both_sides(make):
     system = make()
     mu = critical_friction_bracket(system).value
