@@ -757,6 +757,7 @@ WEIGHT_SYMMETRY_RTOL = 1e-12
 #: entries written to 9+ significant digits (or computed A = LLᵀ) pass, a typo in one entry does not.
 TASK_MATRIX_SYMMETRY_RTOL = 1e-9
 TASK_MATRIX_SYMMETRY_ATOL = 1e-12
+
 # -- surface contacts, critical friction, friction margin (issue 18) -------------
 
 #: ``min_friction``: the certified bracket lo ≤ μ* ≤ hi is closed once hi − lo

@@ -113,3 +113,17 @@ def test_biped_patch_feet_equal_explicit_corner_feet(tmp_path):
         assert p["size"] == list(foot.size) and p["position"] == foot.position.tolist()
         assert abs(p["cop"][0]) <= p["size"][0] / 2 and abs(p["cop"][1]) <= p["size"][1] / 2
         assert min(p["cwc_slacks"].values()) >= -1e-7
+
+
+def test_a_moved_system_moves_the_patch_and_its_corners():
+    from scipy.spatial.transform import Rotation
+
+    system = WrenchSystem(_pads(), WRENCH, np.zeros(3), 0.05)
+    R, t = Rotation.from_rotvec([0.4, -0.2, 0.9]).as_matrix(), np.array([0.1, -0.2, 0.3])
+    moved = system.moved(R, t)
+    assert moved.patches == system.patches and moved.sources[0].size == system.sources[0].size
+    assert np.allclose([c.position for c in moved.contacts], [R @ c.position + t for c in system.contacts])
+    assert np.allclose(moved.contacts[0].frame, R @ system.contacts[0].frame)
+    a = solve(build_force_program(system, "min_normal_sum"))
+    b = solve(build_force_program(moved, "min_normal_sum"))
+    assert b.value == pytest.approx(a.value, rel=1e-7)
