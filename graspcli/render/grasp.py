@@ -72,6 +72,8 @@ class GraspGeometry:
         Scene size [m]: the object's bounding-box diagonal (or the contacts' spread).
     metres_per_newton, bar_newtons : float
         Force scale: an arrow of ``bar_newtons`` [N] is ``FORCE_LENGTH·size`` long.
+    patches : tuple of (4, 3) float
+        The rectangles of patch contacts (the report's ``forces.patches``) [m].
     """
 
     positions: FloatArray
@@ -86,6 +88,7 @@ class GraspGeometry:
     size: float
     metres_per_newton: float
     bar_newtons: float
+    patches: tuple[FloatArray, ...] = ()
 
     @property
     def dim(self) -> int:
@@ -179,7 +182,19 @@ def grasp_geometry(report: dict, grasp: dict, obj: ObjectGeometry, radii: list[f
     mags = [np.linalg.norm(ext)] + ([] if forces is None else list(np.linalg.norm(forces, axis=1)))
     per_newton, bar = geo.force_scale(mags, FORCE_LENGTH * size)
     rr = tuple(radii) if radii is not None else (None,) * len(contacts)
-    return GraspGeometry(P, N, mu, models, labels, forces, rr, com, ext, size, per_newton, bar)
+    return GraspGeometry(P, N, mu, models, labels, forces, rr, com, ext, size, per_newton, bar,
+                         _patch_rectangles(f.get("patches") or [], size) if d == 3 else ())
+
+
+def _patch_rectangles(entries: list[dict], size: float) -> tuple[FloatArray, ...]:
+    """The rectangles of a grasp's ``forces.patches`` (corners ±a/2, ±b/2 along t1, t2), lifted off the surface
+    by a hair along the outward normal so that they do not z-fight with the face they lie on."""
+    signs = np.array([[1.0, 1.0], [-1.0, 1.0], [-1.0, -1.0], [1.0, -1.0]])
+    out = []
+    for e in entries:
+        R, c = np.asarray(e["frame"], dtype=float), np.asarray(e["position"], dtype=float)
+        out.append(c - 0.004 * size * R[:, 2] + (signs * 0.5 * np.asarray(e["size"])) @ R[:, :2].T)
+    return tuple(out)
 
 
 #: Mesh faces drawn at most in the main picture and in a small multiple:
@@ -216,6 +231,8 @@ def _surface_layers(obj: ObjectGeometry, gg: GraspGeometry) -> tuple[list[FloatA
         add(cone, "cone")
     for centre, r in gg.fingertips():
         add(sphere_quads(centre, r, 16, 8), "finger")
+    if gg.patches:  # finger pads: their rectangles
+        add(np.array(gg.patches), "finger", 0.8)
     if not polys:
         return polys, np.zeros((0, 4)), np.zeros((0, 4))
     return polys, np.concatenate(faces), np.concatenate(edges)
