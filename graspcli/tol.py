@@ -793,3 +793,21 @@ CABLE_EXIT_RTOL = 1e-4
 #: space (42 504), 316 in the plane; the largest built robots have 8–16 cables,
 #: and each choice costs p determinants per pose.
 MAX_CAPACITY_FACET_CHOICES = 50_000
+
+# -- surface contacts, critical friction, friction margin (issue 18) -------------
+
+#: ``min_friction``: the certified bracket lo ≤ μ* ≤ hi is closed once hi − lo
+#: is below this (absolute, in units of μ) — the issue's stated accuracy; each
+#: bound is proved in closed form, so the tolerance is not limited by the
+#: solver's, only the number of steps it takes.
+MIN_FRICTION_TOL = 1e-9
+
+#: ``min_friction``: most exact-cone programs solved while closing the bracket.
+#: Bisection alone halves it each step (60 steps take μ ≤ 1e9 to 1e-9); the
+#: certificates usually close it in far fewer.
+MIN_FRICTION_MAX_STEPS = 80
+
+#: ``patch`` contacts: an ``edge`` direction whose part in the tangent plane is
+#: shorter than this (for a unit edge) is parallel to the normal to rounding
+#: and cannot orient the patch (sin of 1e-9 rad: no one means such an edge).
+PATCH_EDGE_TOL = 1e-9
