@@ -26,10 +26,26 @@ from __future__ import annotations
 import numpy as np
 
 from graspcli.contact.cones import cone_depth, primitive_forces, slice_support
-from graspcli.quality.expanding_polytope import DistanceBracket, Support, boundary_distance, finite_support
+from graspcli.quality.expanding_polytope import (
+    MAX_POINTS,
+    DistanceBracket,
+    Support,
+    boundary_distance,
+    finite_support,
+)
 from graspcli.typed import FloatArray
 from graspcli.wrench.system import WrenchSystem
-from graspcli.tol import HULL_INTERIOR_TOL, HULL_RANK_RTOL, LINEAR_GAP_RTOL, EXACT_GAP_TOL, EXACT_VISIBLE_RTOL
+from graspcli.tol import (
+    CONVEX_RTOL,
+    EXACT_GAP_TOL,
+    EXACT_VISIBLE_RTOL,
+    FLAT_RTOL,
+    HULL_INTERIOR_TOL,
+    HULL_RANK_RTOL,
+    LINEAR_GAP_RTOL,
+    ORIGIN_RTOL,
+    VISIBLE_RTOL,
+)
 
 
 #: The exact search stops beyond this many inner-polytope vertices and
@@ -106,10 +122,36 @@ def _epsilon(bracket: DistanceBracket) -> float:
     return bracket.lower if bracket.lower > HULL_INTERIOR_TOL else 0.0
 
 
-def _linear_epsilon(support: Support, seeds: FloatArray) -> float | None:
-    """ε by the search on a polytope; None if the search lost its way (caller falls back)."""
-    scale = float(np.max(np.abs(seeds)))
-    br = boundary_distance(support, seeds, tol=LINEAR_GAP_RTOL * scale)
+def compiled_bracket(W: FloatArray, bounds: FloatArray | None = None, tol: float | None = None) -> DistanceBracket:
+    """The expanding-polytope bracket of conv(W), or with ``bounds`` of ⊕_b conv({0} ∪ W[b]), compiled.
+
+    The same search, tolerances and stopping rule as :func:`boundary_distance`
+    on :func:`finite_support` (or :func:`minkowski_support`), seeded with W
+    itself, in :mod:`graspcli.quality.hull_kernel`. ``tol`` defaults to
+    :data:`LINEAR_GAP_RTOL` of the points' scale.
+    """
+    from graspcli.quality import hull_kernel
+
+    W = np.ascontiguousarray(W, dtype=float)
+    n, p = W.shape
+    simplex, found = hull_kernel.initial_simplex(W, ORIGIN_RTOL, FLAT_RTOL)
+    if not found:
+        return DistanceBracket(0.0, 0.0, None, 0, True)
+    scale = float(np.max(np.abs(W)))
+    visible_tol = VISIBLE_RTOL * scale
+    convex_tol = max(10.0 * visible_tol, CONVEX_RTOL * scale)
+    minkowski = bounds is not None
+    bnd = np.asarray(bounds if minkowski else (0, n), dtype=np.int64)
+    tol = LINEAR_GAP_RTOL * scale if tol is None else float(tol)
+    cap = MAX_POINTS if minkowski else min(MAX_POINTS, n + p + 1)
+    lower, upper, points, converged = hull_kernel.boundary_distance(
+        W, bnd, minkowski, simplex, tol, visible_tol, convex_tol, cap)
+    return DistanceBracket(float(lower), float(upper), None, int(points), bool(converged))
+
+
+def compiled_epsilon(W: FloatArray, bounds: FloatArray | None = None, tol: float | None = None) -> float | None:
+    """ε of :func:`compiled_bracket`; None when the search did not converge (caller falls back)."""
+    br = compiled_bracket(W, bounds, tol)
     return _epsilon(br) if br.converged else None
 
 
@@ -127,7 +169,12 @@ def epsilon_l1(system: WrenchSystem, edges: int = 8, transform: FloatArray | Non
     degenerate configuration it cannot resolve.
     """
     W = primitive_wrenches(system, edges, transform)
-    eps = _linear_epsilon(finite_support(W), W)
+    return epsilon_of_primitives(W)
+
+
+def epsilon_of_primitives(W: FloatArray) -> float:
+    """ε of conv(W) for (N, p) primitive wrenches: the compiled search, the full hull where it cannot finish."""
+    eps = compiled_epsilon(W)
     return hull_epsilon(W) if eps is None else eps
 
 
@@ -161,10 +208,9 @@ def epsilon_linf(system: WrenchSystem, edges: int = 8, transform: FloatArray | N
     W = np.vstack(blocks)
     # W_1 ⊂ W_∞ and the origin is interior to one iff to the other: the
     # primitives are the seeds.
-    br = boundary_distance(minkowski_support(blocks), W, tol=LINEAR_GAP_RTOL * float(np.max(np.abs(W))) * len(blocks))
-    if not br.converged:
-        return hull_epsilon(minkowski_vertices(blocks))
-    return _epsilon(br)
+    bounds = np.cumsum([0] + [b.shape[0] for b in blocks])
+    eps = compiled_epsilon(W, bounds, tol=LINEAR_GAP_RTOL * float(np.max(np.abs(W))) * len(blocks))
+    return hull_epsilon(minkowski_vertices(blocks)) if eps is None else eps
 
 
 def minkowski_vertices(blocks: list[FloatArray]) -> FloatArray:
@@ -186,7 +232,23 @@ def minkowski_vertices(blocks: list[FloatArray]) -> FloatArray:
 
 def volume_l1(system: WrenchSystem, edges: int = 8) -> float:
     """Volume of the linearised L1 wrench space [(N per N)^p]; 0 when it is flat."""
-    hull = _hull(primitive_wrenches(system, edges))
+    return hull_volume(primitive_wrenches(system, edges))
+
+
+def hull_volume(points: FloatArray) -> float:
+    """Volume of conv(points) [(units)^p]: the compiled beneath–beyond hull, qhull where it refuses; 0 when flat."""
+    from graspcli.quality import hull_kernel
+
+    points = np.ascontiguousarray(points, dtype=float)
+    idx, found = hull_kernel.affine_basis(points, HULL_RANK_RTOL)
+    if not found:
+        return 0.0
+    scale = float(np.max(np.abs(points)))
+    visible_tol = VISIBLE_RTOL * scale
+    vol = float(hull_kernel.hull_volume(points, idx, visible_tol, max(10.0 * visible_tol, CONVEX_RTOL * scale)))
+    if np.isfinite(vol):
+        return vol
+    hull = _hull(points)
     return 0.0 if hull is None else float(hull.volume)
 
 
