@@ -11,14 +11,15 @@ three stages replace the loops without touching this module's callers.
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import replace
+from dataclasses import dataclass, replace
 
 import numpy as np
 
 from graspcli import REPORT_FORMAT
 from graspcli.closure.stack import force_closure_stack
 from graspcli.contact.models import Contact
-from graspcli.forces import ForceProgram, ForceSolution, build_force_program, forces_block, solve
+from graspcli.forces import ForceProgram, ForceSolution, build_force_program, forces_block, solve, solve_batch
+from graspcli.forces.methods import DEFAULT_METHOD, METHODS
 from graspcli.forces.limits import joint_torque_limits, joint_torques
 from graspcli.quality import QualityContext, RobustSettings
 from graspcli.quality.stack import evaluate_stack
@@ -76,11 +77,91 @@ def quality_context(spec: GraspSpec, system: WrenchSystem, fc=None, seed: int | 
 def solve_stack(programs: Sequence[ForceProgram], method: str | None) -> list[ForceSolution]:
     """Every program of a stack solved by ``method`` (the spec's ``forces.method``), in input order.
 
-    A loop over :func:`graspcli.forces.solve`, so each grasp gets exactly the
-    solution of a single solve (``forces.solve_batch`` runs the batched
-    kernels only, whose iterates differ in the last digits).
+    A stacked method (``batched`` and the LMI kernels) solves the whole stack
+    in one :func:`graspcli.forces.solve_batch` call: its kernels run each
+    problem in its own lane, so every grasp gets exactly the solution of a
+    single solve. A one-program method (clarabel, the default for the SOCP
+    objectives; the closed forms) is a loop over :func:`graspcli.forces.solve`.
     """
+    programs = list(programs)
+    if not programs:
+        return []
+    if method is not None and METHODS.get(method) is not None and METHODS[method].stacked:
+        return solve_batch(programs, method)
+    if method is None:  # the default per objective: group the programs whose default is a stacked method
+        out: list[ForceSolution | None] = [None] * len(programs)
+        groups: dict[str, list[int]] = {}
+        for i, prog in enumerate(programs):
+            groups.setdefault(DEFAULT_METHOD.get(prog.objective, "clarabel"), []).append(i)
+        for name, idx in groups.items():
+            sols = solve_stack([programs[i] for i in idx], name)
+            for i, sol in zip(idx, sols):
+                out[i] = sol
+        return out  # type: ignore[return-value]
     return [solve(program, method) for program in programs]
+
+
+@dataclass(frozen=True)
+class GraspJob:
+    """One grasp of a stack: its spec (options), wrench system, extra force limits and ``--seed``.
+
+    ``limits`` are further keyword arguments of ``build_force_program`` (a
+    hand's joint-torque rows and fingertip force bounds), or None.
+    """
+
+    spec: GraspSpec
+    system: WrenchSystem
+    limits: dict | None = None
+    seed: int | None = None
+
+
+def analyze_jobs(jobs: Sequence[GraspJob], *, command: str, ids: Sequence[int] | None = None) -> list[dict]:
+    """The report's ``grasps`` entries of a stack of grasps, of one spec or of many.
+
+    Force closure of all of them in one :func:`force_closure_stack` call,
+    their quality in one :func:`evaluate_stack` call per metric list, their
+    force programs in one :func:`solve_stack` call per force method; each
+    stage groups the grasps by shape itself. ``ids[i]`` is entry i's ``id``
+    (default i). Under ``analyze`` each entry holds force closure with its
+    certificate and the quality metrics; under every command, the force
+    distribution.
+    """
+    jobs = list(jobs)
+    ids = list(range(len(jobs))) if ids is None else list(ids)
+    entries: list[dict] = [{"id": gid, "contacts": [contact_record(c) for c in job.system.contacts]}
+                           for gid, job in zip(ids, jobs)]
+    if command == "analyze":
+        closures = force_closure_stack([job.system for job in jobs])
+        contexts = [quality_context(job.spec, job.system, fc, job.seed) for job, fc in zip(jobs, closures)]
+        qualities: list[dict | None] = [None] * len(jobs)
+        by_names: dict[tuple[str, ...], list[int]] = {}
+        for i, job in enumerate(jobs):
+            by_names.setdefault(tuple(job.spec.quality), []).append(i)
+        for names, idx in by_names.items():
+            for i, quality in zip(idx, evaluate_stack(names, [contexts[i] for i in idx])):
+                qualities[i] = quality
+        for entry, fc, ctx, quality in zip(entries, closures, contexts, qualities):
+            entry["force_closure"] = fc.force_closure
+            entry["closure_margin"] = fc.margin
+            entry["certificate"] = fc.certificate()
+            entry["quality"] = quality
+            if ctx.evidence():
+                entry["quality_details"] = ctx.evidence()
+    programs = [force_program(job.spec, job.system, job.limits) for job in jobs]
+    solutions: list[ForceSolution | None] = [None] * len(jobs)
+    by_method: dict[str | None, list[int]] = {}
+    for i, job in enumerate(jobs):
+        by_method.setdefault(job.spec.forces.method, []).append(i)
+    for method, idx in by_method.items():
+        for i, sol in zip(idx, solve_stack([programs[i] for i in idx], method)):
+            solutions[i] = sol
+    for entry, job, sol in zip(entries, jobs, solutions):
+        system, spec = job.system, job.spec
+        entry["forces"] = forces_block(system, sol)
+        if spec.jacobians and sol.x is not None and sol.status == "optimal":
+            torques = joint_torques(system, spec.jacobians, sol.x)
+            entry["forces"]["joint_torques"] = [torques[i].tolist() if i in torques else None for i in range(system.k)]
+    return entries
 
 
 def analyze_stack(spec: GraspSpec, systems: Sequence[WrenchSystem], *, command: str, first_id: int = 0,
@@ -89,33 +170,13 @@ def analyze_stack(spec: GraspSpec, systems: Sequence[WrenchSystem], *, command: 
 
     ``limits[i]`` are further keyword arguments of ``build_force_program``
     for grasp i (a hand's joint-torque rows and fingertip force bounds), or
-    None; ``seed`` is the command line's ``--seed`` (robust metrics).
-    Under ``analyze`` each entry holds force closure with its certificate
-    and the quality metrics; under every command, the force distribution.
+    None; ``seed`` is the command line's ``--seed`` (robust metrics). See
+    :func:`analyze_jobs`.
     """
     systems = list(systems)
     limits = list(limits) if limits is not None else [None] * len(systems)
-    entries: list[dict] = [{"id": first_id + i, "contacts": [contact_record(c) for c in s.contacts]}
-                           for i, s in enumerate(systems)]
-    if command == "analyze":
-        closures = force_closure_stack(systems)
-        contexts = [quality_context(spec, s, fc, seed) for s, fc in zip(systems, closures)]
-        qualities = evaluate_stack(spec.quality, contexts)
-        for entry, fc, ctx, quality in zip(entries, closures, contexts, qualities):
-            entry["force_closure"] = fc.force_closure
-            entry["closure_margin"] = fc.margin
-            entry["certificate"] = fc.certificate()
-            entry["quality"] = quality
-            if ctx.evidence():
-                entry["quality_details"] = ctx.evidence()
-    programs = [force_program(spec, s, lim) for s, lim in zip(systems, limits)]
-    solutions = solve_stack(programs, spec.forces.method)
-    for entry, system, sol in zip(entries, systems, solutions):
-        entry["forces"] = forces_block(system, sol)
-        if spec.jacobians and sol.x is not None and sol.status == "optimal":
-            torques = joint_torques(system, spec.jacobians, sol.x)
-            entry["forces"]["joint_torques"] = [torques[i].tolist() if i in torques else None for i in range(system.k)]
-    return entries
+    jobs = [GraspJob(spec, s, lim, seed) for s, lim in zip(systems, limits)]
+    return analyze_jobs(jobs, command=command, ids=range(first_id, first_id + len(jobs)))
 
 
 def analyze_contacts(spec: GraspSpec, system: WrenchSystem, *, command: str, grasp_id: int = 0,
