@@ -9,8 +9,26 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
+import numpy as np
+
 from graspcli.quality import evaluate
 from graspcli.quality.context import QualityContext
+from graspcli.typed import FloatArray
+
+
+def _isotropy(sv: FloatArray) -> FloatArray:
+    top = sv[:, 0]
+    return np.where(top > 0, sv[:, -1] / np.where(top > 0, top, 1.0), 0.0)
+
+
+#: Metrics that are functions of the scaled grasp map's singular values alone,
+#: as functions of (n, p) singular values (largest first) → (n,) values: the
+#: formulas of :mod:`graspcli.quality.algebraic`, row-wise.
+SINGULAR_VALUE_METRICS = {
+    "min_singular": lambda sv: sv[:, -1],
+    "isotropy": _isotropy,
+    "ellipsoid_volume": lambda sv: np.prod(sv, axis=1),
+}
 
 
 def evaluate_stack(names: Sequence[str], contexts: Sequence[QualityContext]) -> list[dict[str, float | None]]:
@@ -32,4 +50,4 @@ def evaluate_stack(names: Sequence[str], contexts: Sequence[QualityContext]) -> 
     return [evaluate(names, ctx) for ctx in contexts]
 
 
-__all__ = ["evaluate_stack"]
+__all__ = ["SINGULAR_VALUE_METRICS", "evaluate_stack"]

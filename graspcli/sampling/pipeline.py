@@ -143,6 +143,51 @@ class Evaluation:
     approaches: tuple[int, ...] | None = None
 
 
+@dataclass(frozen=True)
+class CandidateBatch:
+    """What scoring candidates as one stack needs besides the contacts (see :mod:`graspcli.sampling.stacked`).
+
+    Attributes
+    ----------
+    reference_point : (3,) float
+        Torque reference point of every candidate's wrench system [m].
+    torque_length : float
+        λ of every candidate's wrench system [m].
+    score_sv : callable or None
+        The ranking metric as a function of the (n, p) singular values of the
+        scaled grasp maps, (n,) values, when it is one (``min_singular``,
+        ``isotropy``, ...); otherwise None and each force-closure candidate is
+        scored through its wrench system.
+    """
+
+    reference_point: FloatArray
+    torque_length: float
+    score_sv: Callable[[FloatArray], FloatArray] | None = None
+
+
+def _evaluate_stacked(cands, contact, system_of, score, batch: CandidateBatch, lo, free):
+    """Closure and score of the collision-free candidates as arrays: (closed, scores, screened)."""
+    from graspcli.sampling import stacked
+
+    idx = lo + np.flatnonzero(free)
+    pts, nrm = cands.points[idx], cands.normals[idx]
+    sv = stacked.singular_values(stacked.scaled_grasp_maps(pts, nrm, contact.model, batch.reference_point,
+                                                           batch.torque_length))
+    verdict = stacked.screen(pts, nrm, contact.model, contact.mu, sv)
+    screened = int(np.count_nonzero(verdict != stacked.UNDECIDED))
+    systems: dict[int, WrenchSystem] = {}
+    for j in np.flatnonzero(verdict == stacked.UNDECIDED):
+        system = systems[j] = system_of(make_contacts(pts[j], nrm[j], contact))
+        verdict[j] = stacked.CLOSED if force_closure(system).force_closure else stacked.NOT_CLOSED
+    sel = np.flatnonzero(verdict == stacked.CLOSED)
+    if batch.score_sv is not None:
+        values = [float(v) for v in batch.score_sv(sv[sel])]
+    else:
+        values = [float(score(systems[j] if j in systems else system_of(make_contacts(pts[j], nrm[j], contact))))
+                  for j in sel]
+    return [int(i) for i in idx[sel]], values, screened
+
+
 def evaluate_candidates(
     cands: CandidateSet,
     request: SamplingRequest,
@@ -153,6 +198,7 @@ def evaluate_candidates(
     lo: int = 0,
     hi: int | None = None,
     approach: ApproachChecker | None = None,
+    batch: CandidateBatch | None = None,
 ) -> Evaluation:
     """Collision check, gripper approach, force closure and score of candidates ``lo ≤ i < hi``.
 
@@ -161,10 +207,17 @@ def evaluate_candidates(
     what one pass gives. With ``approach`` (a two-finger hand), a
     collision-free pair must also be reached by the jaws and have a
     collision-free approach angle (:mod:`graspcli.sampling.approach`).
+    With ``batch`` (and no hand), the collision-free candidates' grasp maps,
+    closure screen and singular-value scores are computed as one stack
+    (:mod:`graspcli.sampling.stacked`); the verdicts are the same, the scores
+    agree to rounding.
     """
     hi = cands.n if hi is None else min(int(hi), cands.n)
     lo = min(max(int(lo), 0), hi)
     free = checker.collision_free(cands.points[lo:hi], cands.tip_normals[lo:hi])
+    if batch is not None and approach is None and cands.points.shape[-1] == 3:
+        closed_s, scores_s, screened_s = _evaluate_stacked(cands, contact, system_of, score, batch, lo, free)
+        return Evaluation(lo, hi, int(np.count_nonzero(free)), tuple(closed_s), tuple(scores_s), screened_s)
     closed, scores, screened = [], [], 0
     angles: list[int] = []
     unreached = blocked = 0
@@ -261,6 +314,7 @@ def select_grasps(
     *,
     seed: int | None = None,
     approach: ApproachChecker | None = None,
+    batch: CandidateBatch | None = None,
 ) -> Selection:
     """Sample, drop colliding grasps, decide force closure, rank by ``score``, keep the best.
 
@@ -276,9 +330,11 @@ def select_grasps(
         Overrides ``request.seed`` (the command line's ``--seed``).
     approach
         A two-finger hand's approach check (built on ``surface``'s collision geometry).
+    batch
+        Score the candidates as one stack (:class:`CandidateBatch`).
     """
     cands = sample_candidates(surface, request, contact, seed)
     checker = FingertipChecker(surface.collision_geometry(), request.finger_radius,
                                inside=getattr(surface, "solid_contains", None))
-    ev = evaluate_candidates(cands, request, contact, system_of, score, checker, approach=approach)
+    ev = evaluate_candidates(cands, request, contact, system_of, score, checker, approach=approach, batch=batch)
     return rank(cands, [ev], request, contact, higher_is_better)

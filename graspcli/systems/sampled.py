@@ -22,7 +22,16 @@ from graspcli.hands.gripper import gripper
 from graspcli.quality import HIGHER_IS_BETTER, METRICS
 from graspcli.sampling.approach import ApproachChecker, GraspPose
 from graspcli.sampling.collision import FingertipChecker
-from graspcli.sampling.pipeline import ContactSpec, Evaluation, SamplingRequest, evaluate_candidates, rank, sample_candidates
+from graspcli.quality.stack import SINGULAR_VALUE_METRICS
+from graspcli.sampling.pipeline import (
+    CandidateBatch,
+    ContactSpec,
+    Evaluation,
+    SamplingRequest,
+    evaluate_candidates,
+    rank,
+    sample_candidates,
+)
 from graspcli.sampling.surfaces import sampling_surface
 from graspcli.spec.records import GraspSpec
 from graspcli.systems.contacts import analyze_stack, quality_context, report_head, wrench_system
@@ -60,11 +69,13 @@ class _Setup:
 
     def evaluate(self, lo: int, hi: int) -> Evaluation:
         spec = self.spec
+        batch = None if spec.planar else CandidateBatch(spec.center_of_mass, spec.torque_length,
+                                                        SINGULAR_VALUE_METRICS.get(self.rank_by))
         return evaluate_candidates(
             self.cands, self.request, self.contact,
             lambda contacts: wrench_system(spec, contacts),
             self.score,
-            self.checker, lo, hi, approach=self.approach,
+            self.checker, lo, hi, approach=self.approach, batch=batch,
         )
 
 
@@ -107,7 +118,9 @@ def run(spec: GraspSpec, *, command: str = "analyze", seed: int | None = None,
         grasps = analyze_stack(spec, systems, command=command, limits=[hg.force_limits() for hg in hands], seed=seed)
         for entry, pose, hg in zip(grasps, poses, hands):
             held.append((_hand_entry(entry, hg, pose, setup.approach, command), pose.object_pose))
-    for entry, cand, value in zip(grasps, sel.kept, sel.scores):
+    # the stacked scores rank the candidates; the kept ones report their own grasp's value (the same to rounding)
+    scores = [setup.score(system) for system in systems] if SINGULAR_VALUE_METRICS.get(setup.rank_by) else sel.scores
+    for entry, cand, value in zip(grasps, sel.kept, scores):
         entry["candidate"] = cand
         entry["rank_score"] = value
     report["grasps"] = grasps
