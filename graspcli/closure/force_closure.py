@@ -112,27 +112,43 @@ def _separation_program(system: WrenchSystem):
     return b.build(q=q)
 
 
+def grasp_rank(system: WrenchSystem, svd=None) -> tuple[int, FloatArray, FloatArray]:
+    """(rank, (p,) singular values, U) of the λ-scaled grasp map; ``svd`` is its precomputed full SVD."""
+    U, sv, _ = np.linalg.svd(system.scaled_grasp_map, full_matrices=True) if svd is None else svd
+    sv_full = np.zeros(system.p)
+    sv_full[: sv.size] = sv
+    smax = sv_full[0] if sv_full[0] > 0 else 1.0
+    return int(np.sum(sv_full > RANK_RTOL * smax)), sv_full, U
+
+
 def force_closure(system: WrenchSystem) -> ClosureResult:
     """Decide force closure of ``system``'s contacts on the exact cones.
 
     The external wrench plays no part. Never raises on a degenerate grasp: a
     verdict that cannot be certified comes back with ``verified=False``.
     """
-    Gs = system.scaled_grasp_map
-    U, sv, _ = np.linalg.svd(Gs, full_matrices=True)
-    sv_full = np.zeros(system.p)
-    sv_full[: sv.size] = sv
-    smax = sv_full[0] if sv_full[0] > 0 else 1.0
-    rank = int(np.sum(sv_full > RANK_RTOL * smax))
+    rank, sv_full, U = grasp_rank(system)
     if rank < system.p:
-        u = U[:, -1]
-        v = system.row_scale * u
-        v = _canonical_sign(v / np.linalg.norm(v))
-        chk = verify_separating_wrench(system, v)
-        msg = "" if chk.ok else f"rank G = {rank} < {system.p}, but the null vector failed verification ({chk.value:.3g})"
-        return ClosureResult(False, 0.0, rank, sv_full, None, v, chk.ok, msg)
+        return rank_deficient(system, rank, sv_full, U)
+    return closure_from_margin(system, rank, sv_full, solve_conic(_margin_program(system)))
 
-    sol = solve_conic(_margin_program(system))
+
+def rank_deficient(system: WrenchSystem, rank: int, sv_full: FloatArray, U: FloatArray) -> ClosureResult:
+    """The verdict of a rank-deficient grasp map: not force closure, refuted by a left null vector."""
+    u = U[:, -1]
+    v = system.row_scale * u
+    v = _canonical_sign(v / np.linalg.norm(v))
+    chk = verify_separating_wrench(system, v)
+    msg = "" if chk.ok else f"rank G = {rank} < {system.p}, but the null vector failed verification ({chk.value:.3g})"
+    return ClosureResult(False, 0.0, rank, sv_full, None, v, chk.ok, msg)
+
+
+def closure_from_margin(system: WrenchSystem, rank: int, sv_full: FloatArray, sol) -> ClosureResult:
+    """The verdict of a full-rank grasp from its margin program's solution (:func:`_margin_program`).
+
+    t* > CLOSURE_MARGIN_TOL with a verified internal force: closure;
+    otherwise the separation program decides, with its separating wrench.
+    """
     # variable m is t (soft-linear cones append auxiliaries after it)
     if sol.status == "solved" and sol.z is not None and sol.z[system.m] > CLOSURE_MARGIN_TOL:
         x = sol.z[: system.m]

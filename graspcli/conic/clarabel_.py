@@ -22,19 +22,34 @@ _STATUS = {
 
 def solve(program: ConicProgram, *, tol: float = SOLVER_TOL, max_iter: int = 200) -> ConicSolution:
     """Solve ``program`` with clarabel's interior-point method."""
-    import clarabel
     import scipy.sparse as sp
 
-    cones = []
-    for kind, d in program.cones:
+    try:
+        P = sp.triu(sp.csc_matrix(program.P), format="csc")
+        A = sp.csc_matrix(program.A)
+    except BaseException as exc:  # noqa: BLE001 - as clarabel's own failures below
+        if isinstance(exc, (KeyboardInterrupt, SystemExit)):
+            raise
+        return ConicSolution("failed", None, None, None, 0, "exception", f"clarabel: {exc}")
+    return solve_sparse(P, program.q, A, program.b, program.cones, tol=tol, max_iter=max_iter)
+
+
+def solve_sparse(P, q: np.ndarray, A, b: np.ndarray, cones: tuple[tuple[str, int], ...], *,
+                 tol: float = SOLVER_TOL, max_iter: int = 200) -> ConicSolution:
+    """:func:`solve` of a program given as scipy CSC matrices (P upper triangular): callers that
+    build many programs' matrices at once skip the dense-to-sparse conversion, with the same result."""
+    import clarabel
+
+    kinds = []
+    for kind, d in cones:
         if kind == "zero":
-            cones.append(clarabel.ZeroConeT(d))
+            kinds.append(clarabel.ZeroConeT(d))
         elif kind == "nonneg":
-            cones.append(clarabel.NonnegativeConeT(d))
+            kinds.append(clarabel.NonnegativeConeT(d))
         elif kind == "exp":
-            cones.append(clarabel.ExponentialConeT())
+            kinds.append(clarabel.ExponentialConeT())
         else:
-            cones.append(clarabel.SecondOrderConeT(d))
+            kinds.append(clarabel.SecondOrderConeT(d))
     settings = clarabel.DefaultSettings()
     settings.verbose = False
     settings.max_iter = max_iter
@@ -46,9 +61,7 @@ def solve(program: ConicProgram, *, tol: float = SOLVER_TOL, max_iter: int = 200
     settings.tol_ktratio = CLARABEL_KTRATIO_TOL
     settings.max_threads = 1  # deterministic, and the problems are tiny
     try:
-        P = sp.triu(sp.csc_matrix(program.P), format="csc")
-        A = sp.csc_matrix(program.A)
-        solver = clarabel.DefaultSolver(P, program.q, A, program.b, cones, settings)
+        solver = clarabel.DefaultSolver(P, q, A, b, kinds, settings)
         sol = solver.solve()
     except BaseException as exc:  # clarabel panics surface as pyo3 PanicException
         if isinstance(exc, (KeyboardInterrupt, SystemExit)):
