@@ -1,0 +1,70 @@
+"""The compiled wrench-space kernels against qhull: ε, ε∞ and the L1 volume, random and symmetric grasps."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from scipy.spatial import ConvexHull
+
+from graspcli.contact.models import Contact
+from graspcli.quality import wrench_space as ws
+from graspcli.quality.expanding_polytope import boundary_distance
+from graspcli.tol import LINEAR_GAP_RTOL
+from graspcli.wrench.system import WrenchSystem
+
+
+def _grasps(rng, model, k, count):
+    out = []
+    for _ in range(count):
+        p = rng.normal(size=(k, 3))
+        p /= np.linalg.norm(p, axis=1)[:, None]
+        cs = tuple(Contact(q, -q + 0.4 * rng.normal(size=3), model, rng.uniform(0.3, 0.8),
+                           0.02 if model == "soft" else 0.0) for q in p)
+        out.append(WrenchSystem(cs, np.zeros(6), np.zeros(3), 1.0))
+    return out
+
+
+@pytest.mark.parametrize("model,k", [("point", 4), ("soft", 3), ("point", 5)])
+def test_epsilon_matches_qhull(model, k):
+    rng = np.random.default_rng(11)
+    inside = 0
+    for s in _grasps(rng, model, k, 30):
+        W = ws.primitive_wrenches(s, 8)
+        eps = ws.epsilon_of_primitives(W)
+        assert abs(eps - ws.hull_epsilon(W)) <= 1e-9
+        inside += eps > 0
+    assert inside > 0  # some grasps hold the origin inside
+
+
+def test_volume_matches_qhull():
+    rng = np.random.default_rng(12)
+    for s in _grasps(rng, "point", 4, 10):
+        W = ws.primitive_wrenches(s, 8)
+        assert ws.volume_l1(s, 8) == pytest.approx(ConvexHull(W).volume, rel=1e-12)
+
+
+def test_linf_matches_python_search():
+    rng = np.random.default_rng(13)
+    from graspcli.quality.wrench_space import contact_primitives, minkowski_support
+
+    for s in _grasps(rng, "point", 3, 6):
+        blocks = contact_primitives(s, 8)
+        W = np.vstack(blocks)
+        br = boundary_distance(minkowski_support(blocks), W, tol=LINEAR_GAP_RTOL * float(np.abs(W).max()) * 3)
+        want = br.lower if br.lower > 1e-12 else 0.0
+        assert ws.epsilon_linf(s, 8) == pytest.approx(want, abs=1e-9)
+
+
+def test_symmetric_box_grasp():
+    """Four point contacts on the faces of a cube: many coplanar primitives (the degenerate case)."""
+    pos = [[0.05, 0, 0], [-0.05, 0, 0], [0, 0.05, 0.01], [0, -0.05, -0.01]]
+    cs = tuple(Contact(np.array(p), -np.array(p) / np.linalg.norm(p), "point", 0.5) for p in pos)
+    s = WrenchSystem(cs, np.zeros(6), np.zeros(3), 0.05)
+    W = ws.primitive_wrenches(s, 8)
+    assert abs(ws.epsilon_l1(s, 8) - ws.hull_epsilon(W)) <= 1e-9
+    assert ws.volume_l1(s, 8) == pytest.approx(ConvexHull(W, qhull_options="QJ").volume, rel=1e-6)
+
+
+def test_origin_outside_is_zero():
+    cs = tuple(Contact(np.array([x, 0.0, 0.05]), np.array([0, 0, -1.0]), "point", 0.5) for x in (-0.05, 0.05, 0.0))
+    s = WrenchSystem(cs, np.zeros(6), np.zeros(3), 0.05)
+    assert ws.epsilon_l1(s, 8) == 0.0
