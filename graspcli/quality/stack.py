@@ -1,9 +1,9 @@
 """Quality metrics over a stack of grasps (all grasps of a unit of work).
 
-The stack-shaped entry point the pipeline calls, so that a vectorised
-implementation can replace the loop without touching its callers. For now it
-is a plain loop over :func:`graspcli.quality.evaluate`: the same values, grasp
-by grasp, each context keeping its own evidence.
+The stack-shaped entry point the pipeline calls. It gives the values of
+:func:`graspcli.quality.evaluate`, grasp by grasp, each context keeping its
+own evidence; the wrench-space and singular-value metrics are computed per
+group of grasps of one shape from stacked arrays (see :func:`evaluate_stack`).
 """
 from __future__ import annotations
 
@@ -11,7 +11,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from graspcli.quality import evaluate
+from graspcli.quality import METRICS, wrench_space
 from graspcli.quality.context import QualityContext
 from graspcli.typed import FloatArray
 
@@ -31,8 +31,57 @@ SINGULAR_VALUE_METRICS = {
 }
 
 
+def _shape(ctx: QualityContext) -> tuple:
+    s = ctx.system
+    return (s.planar, tuple(c.model for c in s.contacts), ctx.cone_edges)
+
+
+def _wrench_space_values(name: str, contexts: list[QualityContext]) -> list[float]:
+    """One wrench-space metric over contexts of one shape, from one stacked set of primitives."""
+    blocks = wrench_space.stacked_contact_primitives([ctx.system for ctx in contexts], contexts[0].cone_edges)
+    out = []
+    for j in range(len(contexts)):
+        mine = [b[j] for b in blocks]
+        if name == "epsilon_linf":
+            out.append(wrench_space.epsilon_linf_of_blocks(mine))
+            continue
+        W = np.vstack(mine)
+        out.append(wrench_space.epsilon_of_primitives(W) if name == "epsilon_l1" else wrench_space.hull_volume(W))
+    return out
+
+
+def _singular_values(contexts: list[QualityContext]) -> FloatArray:
+    """(n, p) singular values of the scaled grasp maps of contexts of one shape (one stacked SVD)."""
+    s0 = contexts[0].system
+    sv = np.linalg.svd(np.stack([ctx.system.scaled_grasp_map for ctx in contexts]), compute_uv=False)
+    full = np.zeros((len(contexts), s0.p))
+    full[:, : sv.shape[1]] = sv
+    return full
+
+
+def _algebraic_value(name: str, sv: FloatArray) -> float:
+    """:mod:`graspcli.quality.algebraic`'s value of ``name`` from one grasp's singular values."""
+    if name == "min_singular":
+        return float(sv[-1])
+    if name == "isotropy":
+        return float(sv[-1] / sv[0]) if sv[0] > 0 else 0.0
+    return float(np.prod(sv))
+
+
+#: Metrics :func:`evaluate_stack` computes for a whole shape group at once.
+WRENCH_SPACE_STACKED = frozenset({"epsilon_l1", "epsilon_linf", "volume_l1"})
+ALGEBRAIC_STACKED = frozenset({"min_singular", "isotropy", "ellipsoid_volume"})
+
+
 def evaluate_stack(names: Sequence[str], contexts: Sequence[QualityContext]) -> list[dict[str, float | None]]:
     """The named metrics of every grasp: one ``{name: value or None}`` per context, in input order.
+
+    The values of :func:`graspcli.quality.evaluate`, context by context. The
+    wrench-space metrics (ε, ε∞, the L1 volume) and the singular-value ones
+    are computed per shape group (same contact models and cone edges) from
+    one stacked set of primitive wrenches and one stacked SVD, entry for
+    entry the arrays of the single path, and the compiled hull kernels; the
+    rest metric by metric.
 
     Parameters
     ----------
@@ -47,7 +96,41 @@ def evaluate_stack(names: Sequence[str], contexts: Sequence[QualityContext]) -> 
     -------
     list of dict, length n
     """
-    return [evaluate(names, ctx) for ctx in contexts]
+    names = list(names)
+    contexts = list(contexts)
+    for name in names:
+        if name not in METRICS:
+            raise KeyError(f"unknown quality metric {name!r}; known: {', '.join(sorted(METRICS))}")
+    stacked: dict[str, list[float | None]] = {}
+    wanted_ws = [n for n in names if n in WRENCH_SPACE_STACKED]
+    wanted_alg = [n for n in names if n in ALGEBRAIC_STACKED]
+    if contexts and (wanted_ws or wanted_alg):
+        groups: dict[tuple, list[int]] = {}
+        for i, ctx in enumerate(contexts):
+            groups.setdefault(_shape(ctx), []).append(i)
+        for name in wanted_ws + wanted_alg:
+            stacked[name] = [None] * len(contexts)
+        for idx in groups.values():
+            group = [contexts[i] for i in idx]
+            for name in wanted_ws:
+                for i, v in zip(idx, _wrench_space_values(name, group)):
+                    stacked[name][i] = v
+            if wanted_alg:
+                sv = _singular_values(group)
+                for name in wanted_alg:
+                    for i, row in zip(idx, sv):
+                        stacked[name][i] = _algebraic_value(name, row)
+    out = []
+    for i, ctx in enumerate(contexts):
+        values: dict[str, float | None] = {}
+        for name in names:
+            if name in stacked:
+                v = stacked[name][i]
+            else:
+                v = METRICS[name](ctx)
+            values[name] = None if v is None else float(v)
+        out.append(values)
+    return out
 
 
-__all__ = ["SINGULAR_VALUE_METRICS", "evaluate_stack"]
+__all__ = ["ALGEBRAIC_STACKED", "SINGULAR_VALUE_METRICS", "WRENCH_SPACE_STACKED", "evaluate_stack"]

@@ -26,6 +26,7 @@ from __future__ import annotations
 import numpy as np
 
 from graspcli.contact.cones import cone_depth, primitive_forces, slice_support
+from graspcli.contact.models import ContactModel
 from graspcli.quality.expanding_polytope import (
     MAX_POINTS,
     DistanceBracket,
@@ -82,6 +83,37 @@ def contact_primitives(system: WrenchSystem, edges: int, transform: FloatArray |
 def primitive_wrenches(system: WrenchSystem, edges: int, transform: FloatArray | None = None) -> FloatArray:
     """(N, p) λ-scaled primitive wrenches of all contacts, contact by contact."""
     return np.vstack(contact_primitives(system, edges, transform))
+
+
+def stacked_contact_primitives(systems: list[WrenchSystem], edges: int) -> list[FloatArray]:
+    """Per contact i, the (n, E_i, p) primitive wrenches of n systems of one shape (same models, in order).
+
+    Entry for entry :func:`contact_primitives` of each system: the same
+    primitive forces (:func:`graspcli.contact.cones.primitive_forces`, laid
+    out row-wise for spatial point and soft contacts) times the same slices
+    of each cached λ-scaled grasp map, multiplied matrix by matrix.
+    """
+    s0 = systems[0]
+    Gr = np.stack([s.torque_scaled_grasp_map for s in systems])
+    th = 2.0 * np.pi * np.arange(edges) / edges
+    out = []
+    for i, c in enumerate(s0.contacts):
+        o0, o1 = s0.offsets[i], s0.offsets[i + 1]
+        if c.planar or c.model is ContactModel.FRICTIONLESS or edges < 3:
+            prim = np.stack([primitive_forces(s.contacts[i], edges) for s in systems])
+        else:
+            mu = np.array([s.contacts[i].mu for s in systems])[:, None]
+            rows = edges + (2 if c.model.has_torsion else 0)
+            prim = np.zeros((len(systems), rows, c.dim))
+            prim[:, :edges, 0] = mu * np.cos(th)
+            prim[:, :edges, 1] = mu * np.sin(th)
+            prim[:, :, 2] = 1.0
+            if c.model.has_torsion:
+                mt = np.array([s.contacts[i].mu_torsion for s in systems])
+                prim[:, edges, 3] = mt
+                prim[:, edges + 1, 3] = -mt
+        out.append(prim @ Gr[:, :, o0:o1].transpose(0, 2, 1))
+    return out
 
 
 def _hull(points: FloatArray):
@@ -204,7 +236,11 @@ def epsilon_linf(system: WrenchSystem, edges: int = 8, transform: FloatArray | N
     normal force ≤ 1. The Minkowski sum's support is the sum of the contacts'
     supports, so its vertices are never enumerated. ``ε_∞ ≥ ε_1``.
     """
-    blocks = contact_primitives(system, edges, transform)
+    return epsilon_linf_of_blocks(contact_primitives(system, edges, transform))
+
+
+def epsilon_linf_of_blocks(blocks: list[FloatArray]) -> float:
+    """ε of ⊕_i conv({0} ∪ blocks[i]) for per-contact (E_i, p) primitive wrenches (see :func:`epsilon_linf`)."""
     W = np.vstack(blocks)
     # W_1 ⊂ W_∞ and the origin is interior to one iff to the other: the
     # primitives are the seeds.

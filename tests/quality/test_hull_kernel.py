@@ -68,3 +68,19 @@ def test_origin_outside_is_zero():
     cs = tuple(Contact(np.array([x, 0.0, 0.05]), np.array([0, 0, -1.0]), "point", 0.5) for x in (-0.05, 0.05, 0.0))
     s = WrenchSystem(cs, np.zeros(6), np.zeros(3), 0.05)
     assert ws.epsilon_l1(s, 8) == 0.0
+
+
+def test_evaluate_stack_equals_evaluate():
+    """The stacked metrics give, bit for bit, the values of the one-context path (mixed shapes)."""
+    from graspcli.quality import QualityContext, evaluate
+    from graspcli.quality.stack import evaluate_stack
+
+    rng = np.random.default_rng(21)
+    systems = _grasps(rng, "point", 4, 6) + _grasps(rng, "soft", 3, 6) + _grasps(rng, "point", 3, 4)
+    names = ["epsilon_l1", "min_singular", "isotropy", "volume_l1", "epsilon_linf", "ellipsoid_volume", "psi"]
+    got = evaluate_stack(names, [QualityContext(s, 8) for s in systems])
+    for s, values in zip(systems, got):
+        assert values == evaluate(names, QualityContext(s, 8))
+        assert list(values) == names
+    with pytest.raises(KeyError, match="unknown quality metric"):
+        evaluate_stack(["no_such_metric"], [QualityContext(systems[0], 8)])
