@@ -12,8 +12,10 @@
    closure decided and scored, the best 100 kept, with the time of each stage,
    candidates per second and peak memory (tracemalloc peak of Python
    allocations and the process's maximum resident set). The ranking metric is
-   ``min_singular`` (goal: 10,000 in under 10 s); ``epsilon_l1`` (a 6-D qhull per
-   grasp) is timed on a tenth of the candidates for comparison.
+   ``min_singular``, scored with the candidates as one stack (goal: closure
+   and score of 10,000 in under 1 s; benchmarks/stack.py compares it with
+   the per-candidate path); ``epsilon_l1`` (a compiled expanding polytope
+   per grasp) is timed on a tenth of the candidates for comparison.
 3. The same pipeline with the parallel-jaw gripper (hands/parallel-jaw.yaml):
    candidates per second without and with the approach check (jaw inverse
    kinematics, then the housing, jaw plates and open pads checked with
@@ -39,7 +41,14 @@ from graspcli.hands.gripper import gripper  # noqa: E402
 from graspcli.quality import METRICS, QualityContext  # noqa: E402
 from graspcli.sampling.approach import ApproachChecker  # noqa: E402
 from graspcli.sampling.collision import FingertipChecker  # noqa: E402
-from graspcli.sampling.pipeline import ContactSpec, SamplingRequest, sample_candidates, select_grasps  # noqa: E402
+from graspcli.quality.stack import candidate_score  # noqa: E402
+from graspcli.sampling.pipeline import (  # noqa: E402
+    CandidateBatch,
+    ContactSpec,
+    SamplingRequest,
+    sample_candidates,
+    select_grasps,
+)
 from graspcli.sampling.samplers import antipodal_candidates  # noqa: E402
 from graspcli.sampling.surfaces import MeshSurface  # noqa: E402
 from graspcli.spec.hand import load_hand  # noqa: E402
@@ -72,6 +81,8 @@ def pipeline(body, n: int, metric: str, keep: int = 100) -> dict:
     def score(system):
         return METRICS[metric](QualityContext(system, 8, True))
 
+    # the CLI's path: candidates scored as one stack where the metric is a function of the singular values
+    batch = CandidateBatch(com, lam, candidate_score(metric, contact.model, contact.mu, contact.mu_torsion, 8))
     times = {}
     t0 = time.perf_counter()
     cands = sample_candidates(surface, request, contact)
@@ -80,12 +91,12 @@ def pipeline(body, n: int, metric: str, keep: int = 100) -> dict:
     FingertipChecker(surface.collision_geometry(), request.finger_radius).collision_free(cands.points, cands.tip_normals)
     times["collision"] = time.perf_counter() - t1
     t2 = time.perf_counter()
-    sel = select_grasps(surface, request, contact, system_of, score, True)
+    sel = select_grasps(surface, request, contact, system_of, score, True, batch=batch)
     times["total"] = time.perf_counter() - t2
     times["closure+score"] = times["total"] - times["sample"] - times["collision"]
     # tracemalloc slows Python several-fold: the peak is taken in a second, untimed run
     tracemalloc.start()
-    select_grasps(surface, request, contact, system_of, score, True)
+    select_grasps(surface, request, contact, system_of, score, True, batch=batch)
     peak = tracemalloc.get_traced_memory()[1]
     tracemalloc.stop()
     return {"times": times, "counts": sel.counts, "peak_mib": peak / 2**20}

@@ -152,7 +152,7 @@ def specs_table(rng, n, repeats):
 
 
 def candidates_table(n, repeats):
-    from graspcli.quality.stack import SINGULAR_VALUE_METRICS
+    from graspcli.quality.stack import candidate_score
     from graspcli.sampling.pipeline import CandidateBatch, ContactSpec, SamplingRequest, evaluate_candidates, sample_candidates
     from graspcli.sampling.surfaces import MeshSurface
     from graspcli.spec.meshes import load_mesh
@@ -179,7 +179,7 @@ def candidates_table(n, repeats):
 
     part = max(1, n // 5)
     tb, a = cpu(lambda: evaluate_candidates(cands, request, contact, system_of, score, AllFree(), 0, part), 1)
-    batch = CandidateBatch(com, lam, SINGULAR_VALUE_METRICS["min_singular"])
+    batch = CandidateBatch(com, lam, candidate_score("min_singular", contact.model, contact.mu, contact.mu_torsion, 8))
     ts, b = cpu(lambda: evaluate_candidates(cands, request, contact, system_of, score, AllFree(), 0, n, batch=batch),
                 repeats)
     head = b.closed[: len(a.closed)]

@@ -592,3 +592,35 @@ def affine_basis(points, flat_rtol):
         Q[nq] = v / np.sqrt(v @ v)
         idx[nq + 1] = jbest
     return idx, True
+
+
+@njit(cache=True)
+def epsilon_stack(W, origin_rtol, flat_rtol, gap_rtol, visible_rtol, convex_rtol, interior_tol, max_points):
+    """ε of conv(W[j]) for a stack (n, N, p) of point sets, in one call: (eps (n,), converged (n,)).
+
+    Per set the steps of ``wrench_space.compiled_epsilon``: the NNLS start
+    (:func:`initial_simplex`; 0 when the origin is not inside), then
+    :func:`boundary_distance` with tolerances relative to the set's scale;
+    ε is the certified lower end, 0 below ``interior_tol``. A set whose
+    search did not converge has converged[j] False (the caller falls back).
+    """
+    n, N, p = W.shape
+    eps = np.zeros(n)
+    conv = np.ones(n, dtype=np.bool_)
+    bounds = np.array([0, N], dtype=np.int64)
+    cap = min(max_points, N + p + 1)
+    for j in range(n):
+        pts = np.ascontiguousarray(W[j])
+        simplex, found = initial_simplex(pts, origin_rtol, flat_rtol)
+        if not found:
+            continue
+        scale = 0.0
+        for a in range(N):
+            for c in range(p):
+                scale = max(scale, abs(pts[a, c]))
+        vt = visible_rtol * scale
+        lower, upper, count, ok = boundary_distance(pts, bounds, False, simplex, gap_rtol * scale, vt,
+                                                    max(10.0 * vt, convex_rtol * scale), cap)
+        conv[j] = ok
+        eps[j] = lower if lower > interior_tol else 0.0
+    return eps, conv

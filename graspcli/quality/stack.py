@@ -31,6 +31,24 @@ SINGULAR_VALUE_METRICS = {
 }
 
 
+def candidate_score(name: str, model, mu: float, mu_torsion: float, edges: int):
+    """``score(Gr, sv) -> (n,)`` of metric ``name`` over a stack of spatial grasps of one contact model, or None.
+
+    For the candidates of a sampler: Gr (n, p, m) are their torque-scaled
+    grasp maps and sv (n, p) the singular values of their scaled maps. The
+    singular-value metrics and ``epsilon_l1`` (the compiled search over the
+    stacked primitive wrenches, :func:`graspcli.quality.wrench_space.epsilon_l1_stack`)
+    have this form; any other metric gives None.
+    """
+    if name in SINGULAR_VALUE_METRICS:
+        metric = SINGULAR_VALUE_METRICS[name]
+        return lambda Gr, sv: metric(sv)
+    if name == "epsilon_l1":
+        return lambda Gr, sv: wrench_space.epsilon_l1_stack(
+            wrench_space.primitives_of_maps(Gr, model, mu, mu_torsion, edges))
+    return None
+
+
 def _shape(ctx: QualityContext) -> tuple:
     s = ctx.system
     return (s.planar, tuple(c.model for c in s.contacts), ctx.cone_edges)
@@ -133,4 +151,4 @@ def evaluate_stack(names: Sequence[str], contexts: Sequence[QualityContext]) -> 
     return out
 
 
-__all__ = ["ALGEBRAIC_STACKED", "SINGULAR_VALUE_METRICS", "WRENCH_SPACE_STACKED", "evaluate_stack"]
+__all__ = ["ALGEBRAIC_STACKED", "SINGULAR_VALUE_METRICS", "candidate_score", "WRENCH_SPACE_STACKED", "evaluate_stack"]

@@ -204,6 +204,40 @@ def epsilon_l1(system: WrenchSystem, edges: int = 8, transform: FloatArray | Non
     return epsilon_of_primitives(W)
 
 
+def epsilon_l1_stack(W: FloatArray) -> FloatArray:
+    """(n,) ε of conv(W[j]) for a stack (n, N, p) of primitive wrench sets: one compiled call, the full hull
+    for a set whose search cannot finish. Each value is :func:`epsilon_of_primitives`'s."""
+    from graspcli.quality import hull_kernel
+
+    W = np.ascontiguousarray(W, dtype=float)
+    eps, converged = hull_kernel.epsilon_stack(W, ORIGIN_RTOL, FLAT_RTOL, LINEAR_GAP_RTOL, VISIBLE_RTOL,
+                                               CONVEX_RTOL, HULL_INTERIOR_TOL, MAX_POINTS)
+    for j in np.flatnonzero(~converged):
+        eps[j] = hull_epsilon(W[j])
+    return eps
+
+
+def primitives_of_maps(Gr: FloatArray, model: ContactModel, mu: float, mu_torsion: float, edges: int) -> FloatArray:
+    """(n, k·E', p) primitive wrenches of n spatial grasps of k contacts of one model from their
+    λ-row-scaled grasp maps Gr (n, p, k·m_i): :func:`primitive_wrenches` of each, as one stack."""
+    model = ContactModel(model)
+    dim = model.dim(False)
+    if model is ContactModel.FRICTIONLESS:
+        prim = np.ones((1, 1))
+    else:
+        if edges < 3:
+            raise ValueError(f"cone_edges: expected at least 3, got {edges}")
+        th = 2.0 * np.pi * np.arange(edges) / edges
+        prim = np.zeros((edges + (2 if model.has_torsion else 0), dim))
+        prim[:edges, 0] = mu * np.cos(th)
+        prim[:edges, 1] = mu * np.sin(th)
+        prim[:, 2] = 1.0
+        if model.has_torsion:
+            prim[edges:, 3] = [mu_torsion, -mu_torsion]
+    k = Gr.shape[2] // dim
+    return np.concatenate([prim @ Gr[:, :, i * dim:(i + 1) * dim].transpose(0, 2, 1) for i in range(k)], axis=1)
+
+
 def epsilon_of_primitives(W: FloatArray) -> float:
     """ε of conv(W) for (N, p) primitive wrenches: the compiled search, the full hull where it cannot finish."""
     eps = compiled_epsilon(W)

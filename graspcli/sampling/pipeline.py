@@ -153,16 +153,17 @@ class CandidateBatch:
         Torque reference point of every candidate's wrench system [m].
     torque_length : float
         λ of every candidate's wrench system [m].
-    score_sv : callable or None
-        The ranking metric as a function of the (n, p) singular values of the
-        scaled grasp maps, (n,) values, when it is one (``min_singular``,
-        ``isotropy``, ...); otherwise None and each force-closure candidate is
-        scored through its wrench system.
+    score_maps : callable or None
+        The ranking metric of a stack of candidates, ``score_maps(Gr, sv) ->
+        (n,) values`` from their torque-scaled grasp maps Gr (n, p, m) and the
+        (n, p) singular values of their scaled maps, when it has such a form
+        (``min_singular``, ``isotropy``, ``epsilon_l1``, ...); otherwise None
+        and each force-closure candidate is scored through its wrench system.
     """
 
     reference_point: FloatArray
     torque_length: float
-    score_sv: Callable[[FloatArray], FloatArray] | None = None
+    score_maps: Callable[[FloatArray, FloatArray], FloatArray] | None = None
 
 
 def _evaluate_stacked(cands, contact, system_of, score, batch: CandidateBatch, lo, free):
@@ -171,8 +172,8 @@ def _evaluate_stacked(cands, contact, system_of, score, batch: CandidateBatch, l
 
     idx = lo + np.flatnonzero(free)
     pts, nrm = cands.points[idx], cands.normals[idx]
-    sv = stacked.singular_values(stacked.scaled_grasp_maps(pts, nrm, contact.model, batch.reference_point,
-                                                           batch.torque_length))
+    Gr, Gs = stacked.grasp_maps(pts, nrm, contact.model, batch.reference_point, batch.torque_length)
+    sv = stacked.singular_values(Gs)
     verdict = stacked.screen(pts, nrm, contact.model, contact.mu, sv)
     screened = int(np.count_nonzero(verdict != stacked.UNDECIDED))
     systems: dict[int, WrenchSystem] = {}
@@ -180,8 +181,8 @@ def _evaluate_stacked(cands, contact, system_of, score, batch: CandidateBatch, l
         system = systems[j] = system_of(make_contacts(pts[j], nrm[j], contact))
         verdict[j] = stacked.CLOSED if force_closure(system).force_closure else stacked.NOT_CLOSED
     sel = np.flatnonzero(verdict == stacked.CLOSED)
-    if batch.score_sv is not None:
-        values = [float(v) for v in batch.score_sv(sv[sel])]
+    if batch.score_maps is not None:
+        values = [float(v) for v in batch.score_maps(Gr[sel], sv[sel])]
     else:
         values = [float(score(systems[j] if j in systems else system_of(make_contacts(pts[j], nrm[j], contact))))
                   for j in sel]
@@ -208,7 +209,7 @@ def evaluate_candidates(
     collision-free pair must also be reached by the jaws and have a
     collision-free approach angle (:mod:`graspcli.sampling.approach`).
     With ``batch`` (and no hand), the collision-free candidates' grasp maps,
-    closure screen and singular-value scores are computed as one stack
+    closure screen and (where the metric allows) scores are computed as one stack
     (:mod:`graspcli.sampling.stacked`); the verdicts are the same, the scores
     agree to rounding.
     """

@@ -25,7 +25,17 @@ CLOSED, NOT_CLOSED, UNDECIDED = 1, 0, -1
 
 def scaled_grasp_maps(points: FloatArray, normals: FloatArray, model: ContactModel, reference_point: FloatArray,
                       torque_length: float) -> FloatArray:
-    """(n, 6, m) λ-scaled grasp maps S G C of n spatial grasps of k contacts of one model.
+    """(n, 6, m) λ-scaled grasp maps S G C of n spatial grasps of k contacts of one model (see :func:`grasp_maps`)."""
+    return grasp_maps(points, normals, model, reference_point, torque_length)[1]
+
+
+def grasp_maps(points: FloatArray, normals: FloatArray, model: ContactModel, reference_point: FloatArray,
+               torque_length: float) -> tuple[FloatArray, FloatArray]:
+    """(S G, S G C), each (n, 6, m): the torque-scaled and the fully scaled grasp maps of n spatial grasps.
+
+    S G divides torque rows by λ (:attr:`WrenchSystem.torque_scaled_grasp_map`,
+    the maps of the wrench-space metrics); S G C also takes a soft moment
+    coordinate as mn/λ (:attr:`WrenchSystem.scaled_grasp_map`).
 
     Parameters
     ----------
@@ -58,9 +68,12 @@ def scaled_grasp_maps(points: FloatArray, normals: FloatArray, model: ContactMod
     for j, b in enumerate(cols):  # column j of every contact's force basis
         G[:, :3, j::dim] = b.transpose(0, 2, 1)
         G[:, 3:, j::dim] = inv * np.cross(r, b).transpose(0, 2, 1)
-    if model.has_torsion:  # mn is a moment about n: torque row n/λ, column scale λ
-        G[:, 3:, 3::dim] = inv * N.transpose(0, 2, 1) * float(torque_length)
-    return G
+    if not model.has_torsion:
+        return G, G
+    Gr = G.copy()  # mn is a moment about n: torque row n/λ, and in S G C column scale λ
+    Gr[:, 3:, 3::dim] = inv * N.transpose(0, 2, 1)
+    G[:, 3:, 3::dim] = Gr[:, 3:, 3::dim] * float(torque_length)
+    return Gr, G
 
 
 def singular_values(G: FloatArray) -> FloatArray:
@@ -111,4 +124,4 @@ def screen(points: FloatArray, normals: FloatArray, model: ContactModel, mu: flo
     return out
 
 
-__all__ = ["CLOSED", "NOT_CLOSED", "UNDECIDED", "scaled_grasp_maps", "singular_values", "line_depths", "screen"]
+__all__ = ["CLOSED", "NOT_CLOSED", "UNDECIDED", "grasp_maps", "scaled_grasp_maps", "singular_values", "line_depths", "screen"]

@@ -22,7 +22,7 @@ from graspcli.hands.gripper import gripper
 from graspcli.quality import HIGHER_IS_BETTER, METRICS
 from graspcli.sampling.approach import ApproachChecker, GraspPose
 from graspcli.sampling.collision import FingertipChecker
-from graspcli.quality.stack import SINGULAR_VALUE_METRICS
+from graspcli.quality.stack import candidate_score
 from graspcli.sampling.pipeline import (
     CandidateBatch,
     ContactSpec,
@@ -60,6 +60,9 @@ class _Setup:
         self.metric = METRICS[self.rank_by]
         self.higher_is_better = HIGHER_IS_BETTER.get(self.rank_by, True)
         self.cands = sample_candidates(self.surface, self.request, self.contact)
+        # robust metrics and those with evidence or options go grasp by grasp; the rest as a stack
+        self.stacked_score = candidate_score(self.rank_by, self.contact.model, self.contact.mu,
+                                             self.contact.mu_torsion, spec.cone_edges)
         geometry = self.surface.collision_geometry()
         self.checker = FingertipChecker(geometry, s.finger_radius, inside=getattr(self.surface, "solid_contains", None))
         self.approach = None
@@ -69,8 +72,7 @@ class _Setup:
 
     def evaluate(self, lo: int, hi: int) -> Evaluation:
         spec = self.spec
-        batch = None if spec.planar else CandidateBatch(spec.center_of_mass, spec.torque_length,
-                                                        SINGULAR_VALUE_METRICS.get(self.rank_by))
+        batch = None if spec.planar else CandidateBatch(spec.center_of_mass, spec.torque_length, self.stacked_score)
         return evaluate_candidates(
             self.cands, self.request, self.contact,
             lambda contacts: wrench_system(spec, contacts),
@@ -119,7 +121,7 @@ def run(spec: GraspSpec, *, command: str = "analyze", seed: int | None = None,
         for entry, pose, hg in zip(grasps, poses, hands):
             held.append((_hand_entry(entry, hg, pose, setup.approach, command), pose.object_pose))
     # the stacked scores rank the candidates; the kept ones report their own grasp's value (the same to rounding)
-    scores = [setup.score(system) for system in systems] if SINGULAR_VALUE_METRICS.get(setup.rank_by) else sel.scores
+    scores = [setup.score(system) for system in systems] if setup.stacked_score is not None else sel.scores
     for entry, cand, value in zip(grasps, sel.kept, scores):
         entry["candidate"] = cand
         entry["rank_score"] = value
