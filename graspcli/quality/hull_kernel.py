@@ -365,8 +365,37 @@ def hull_volume(points, simplex_idx, visible_tol, convex_tol):
         for r in range(p):
             for c in range(p):
                 M[r, c] = pts[ids[i, r], c] - centre[c]
-        vol += abs(np.linalg.det(M))
+        vol += abs(_det(M))
     return vol / fact
+
+
+@njit(cache=True)
+def _det(M):
+    """Determinant of a small square matrix by elimination with partial pivoting (overwrites M)."""
+    p = M.shape[0]
+    det = 1.0
+    for c in range(p):
+        piv = c
+        big = abs(M[c, c])
+        for r in range(c + 1, p):
+            if abs(M[r, c]) > big:
+                big = abs(M[r, c])
+                piv = r
+        if big == 0.0:
+            return 0.0
+        if piv != c:
+            for j in range(c, p):
+                tmp = M[c, j]
+                M[c, j] = M[piv, j]
+                M[piv, j] = tmp
+            det = -det
+        det *= M[c, c]
+        for r in range(c + 1, p):
+            f = M[r, c] / M[c, c]
+            if f != 0.0:
+                for j in range(c + 1, p):
+                    M[r, j] -= f * M[c, j]
+    return det
 
 
 @njit(cache=True)
