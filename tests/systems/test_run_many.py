@@ -39,3 +39,29 @@ def test_run_many_refuses_other_specs():
         grasp.run_many([sampled])
     with pytest.raises(ValueError, match="seeds"):
         grasp.run_many(_explicit_specs()[:2], seeds=[1])
+
+
+def test_solve_stack_batched_equals_single_solves():
+    """A stacked force method solves the stack in one call with each grasp's single-solve answer."""
+    import numpy as np
+
+    from graspcli.contact.models import Contact
+    from graspcli.forces import build_force_program, solve
+    from graspcli.systems.contacts import solve_stack
+    from graspcli.wrench.system import WrenchSystem
+
+    rng = np.random.default_rng(2)
+    programs = []
+    for _ in range(12):
+        p = rng.normal(size=(4, 3))
+        p /= np.linalg.norm(p, axis=1)[:, None]
+        cs = tuple(Contact(q, -q + 0.3 * rng.normal(size=3), "point", 0.8) for q in p)
+        system = WrenchSystem(cs, np.array([0, 0, -9.81, 0, 0, 0]), np.zeros(3), 1.0)
+        programs.append(build_force_program(system, "min_normal_sum"))
+    stacked = solve_stack(programs, "batched")
+    for program, got in zip(programs, stacked):
+        want = solve(program, "batched")
+        assert got.status == want.status
+        assert got.value == want.value
+        assert (got.x is None and want.x is None) or np.array_equal(got.x, want.x)
+    assert any(s.status == "optimal" for s in stacked)
