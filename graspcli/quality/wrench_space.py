@@ -32,7 +32,6 @@ from graspcli.quality.expanding_polytope import (
     DistanceBracket,
     Support,
     boundary_distance,
-    finite_support,
 )
 from graspcli.typed import FloatArray
 from graspcli.wrench.system import WrenchSystem
