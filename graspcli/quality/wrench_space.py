@@ -16,7 +16,9 @@ in N per N of normal force):
 
 ε is the distance from the origin to the boundary (0 when the origin is not
 strictly inside), computed by the expanding-polytope search of
-:mod:`graspcli.quality.expanding_polytope`; the volumes use qhull.
+:mod:`graspcli.quality.expanding_polytope` (on the finite sets compiled, in
+:mod:`graspcli.quality.hull_kernel`, with the Python search as the fallback);
+the L1 volume by the compiled hull (qhull where it refuses an update).
 
 An optional ``transform`` T (p, p) measures the set T·W instead (the task
 ellipsoid {F : FᵀAF ≤ 1} becomes the unit ball under T = A^{1/2}).
