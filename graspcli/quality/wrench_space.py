@@ -16,7 +16,9 @@ in N per N of normal force):
 
 ε is the distance from the origin to the boundary (0 when the origin is not
 strictly inside), computed by the expanding-polytope search of
-:mod:`graspcli.quality.expanding_polytope`; the volumes use qhull.
+:mod:`graspcli.quality.expanding_polytope` (on the finite sets compiled, in
+:mod:`graspcli.quality.hull_kernel`, with the Python search as the fallback);
+the L1 volume by the compiled hull (qhull where it refuses an update).
 
 An optional ``transform`` T (p, p) measures the set T·W instead (the task
 ellipsoid {F : FᵀAF ≤ 1} becomes the unit ball under T = A^{1/2}).
@@ -26,10 +28,26 @@ from __future__ import annotations
 import numpy as np
 
 from graspcli.contact.cones import cone_depth, primitive_forces, slice_support
-from graspcli.quality.expanding_polytope import DistanceBracket, Support, boundary_distance, finite_support
+from graspcli.contact.models import ContactModel
+from graspcli.quality.expanding_polytope import (
+    MAX_POINTS,
+    DistanceBracket,
+    Support,
+    boundary_distance,
+)
 from graspcli.typed import FloatArray
 from graspcli.wrench.system import WrenchSystem
-from graspcli.tol import HULL_INTERIOR_TOL, HULL_RANK_RTOL, LINEAR_GAP_RTOL, EXACT_GAP_TOL, EXACT_VISIBLE_RTOL
+from graspcli.tol import (
+    CONVEX_RTOL,
+    EXACT_GAP_TOL,
+    EXACT_VISIBLE_RTOL,
+    FLAT_RTOL,
+    HULL_INTERIOR_TOL,
+    HULL_RANK_RTOL,
+    LINEAR_GAP_RTOL,
+    ORIGIN_RTOL,
+    VISIBLE_RTOL,
+)
 
 
 #: The exact search stops beyond this many inner-polytope vertices and
@@ -66,6 +84,37 @@ def contact_primitives(system: WrenchSystem, edges: int, transform: FloatArray |
 def primitive_wrenches(system: WrenchSystem, edges: int, transform: FloatArray | None = None) -> FloatArray:
     """(N, p) λ-scaled primitive wrenches of all contacts, contact by contact."""
     return np.vstack(contact_primitives(system, edges, transform))
+
+
+def stacked_contact_primitives(systems: list[WrenchSystem], edges: int) -> list[FloatArray]:
+    """Per contact i, the (n, E_i, p) primitive wrenches of n systems of one shape (same models, in order).
+
+    Entry for entry :func:`contact_primitives` of each system: the same
+    primitive forces (:func:`graspcli.contact.cones.primitive_forces`, laid
+    out row-wise for spatial point and soft contacts) times the same slices
+    of each cached λ-scaled grasp map, multiplied matrix by matrix.
+    """
+    s0 = systems[0]
+    Gr = np.stack([s.torque_scaled_grasp_map for s in systems])
+    th = 2.0 * np.pi * np.arange(edges) / edges
+    out = []
+    for i, c in enumerate(s0.contacts):
+        o0, o1 = s0.offsets[i], s0.offsets[i + 1]
+        if c.planar or c.model is ContactModel.FRICTIONLESS or edges < 3:
+            prim = np.stack([primitive_forces(s.contacts[i], edges) for s in systems])
+        else:
+            mu = np.array([s.contacts[i].mu for s in systems])[:, None]
+            rows = edges + (2 if c.model.has_torsion else 0)
+            prim = np.zeros((len(systems), rows, c.dim))
+            prim[:, :edges, 0] = mu * np.cos(th)
+            prim[:, :edges, 1] = mu * np.sin(th)
+            prim[:, :, 2] = 1.0
+            if c.model.has_torsion:
+                mt = np.array([s.contacts[i].mu_torsion for s in systems])
+                prim[:, edges, 3] = mt
+                prim[:, edges + 1, 3] = -mt
+        out.append(prim @ Gr[:, :, o0:o1].transpose(0, 2, 1))
+    return out
 
 
 def _hull(points: FloatArray):
@@ -106,10 +155,36 @@ def _epsilon(bracket: DistanceBracket) -> float:
     return bracket.lower if bracket.lower > HULL_INTERIOR_TOL else 0.0
 
 
-def _linear_epsilon(support: Support, seeds: FloatArray) -> float | None:
-    """ε by the search on a polytope; None if the search lost its way (caller falls back)."""
-    scale = float(np.max(np.abs(seeds)))
-    br = boundary_distance(support, seeds, tol=LINEAR_GAP_RTOL * scale)
+def compiled_bracket(W: FloatArray, bounds: FloatArray | None = None, tol: float | None = None) -> DistanceBracket:
+    """The expanding-polytope bracket of conv(W), or with ``bounds`` of ⊕_b conv({0} ∪ W[b]), compiled.
+
+    The same search, tolerances and stopping rule as :func:`boundary_distance`
+    on :func:`finite_support` (or :func:`minkowski_support`), seeded with W
+    itself, in :mod:`graspcli.quality.hull_kernel`. ``tol`` defaults to
+    :data:`LINEAR_GAP_RTOL` of the points' scale.
+    """
+    from graspcli.quality import hull_kernel
+
+    W = np.ascontiguousarray(W, dtype=float)
+    n, p = W.shape
+    simplex, found = hull_kernel.initial_simplex(W, ORIGIN_RTOL, FLAT_RTOL)
+    if not found:
+        return DistanceBracket(0.0, 0.0, None, 0, True)
+    scale = float(np.max(np.abs(W)))
+    visible_tol = VISIBLE_RTOL * scale
+    convex_tol = max(10.0 * visible_tol, CONVEX_RTOL * scale)
+    minkowski = bounds is not None
+    bnd = np.asarray(bounds if minkowski else (0, n), dtype=np.int64)
+    tol = LINEAR_GAP_RTOL * scale if tol is None else float(tol)
+    cap = MAX_POINTS if minkowski else min(MAX_POINTS, n + p + 1)
+    lower, upper, points, converged = hull_kernel.boundary_distance(
+        W, bnd, minkowski, simplex, tol, visible_tol, convex_tol, cap)
+    return DistanceBracket(float(lower), float(upper), None, int(points), bool(converged))
+
+
+def compiled_epsilon(W: FloatArray, bounds: FloatArray | None = None, tol: float | None = None) -> float | None:
+    """ε of :func:`compiled_bracket`; None when the search did not converge (caller falls back)."""
+    br = compiled_bracket(W, bounds, tol)
     return _epsilon(br) if br.converged else None
 
 
@@ -127,7 +202,46 @@ def epsilon_l1(system: WrenchSystem, edges: int = 8, transform: FloatArray | Non
     degenerate configuration it cannot resolve.
     """
     W = primitive_wrenches(system, edges, transform)
-    eps = _linear_epsilon(finite_support(W), W)
+    return epsilon_of_primitives(W)
+
+
+def epsilon_l1_stack(W: FloatArray) -> FloatArray:
+    """(n,) ε of conv(W[j]) for a stack (n, N, p) of primitive wrench sets: one compiled call, the full hull
+    for a set whose search cannot finish. Each value is :func:`epsilon_of_primitives`'s."""
+    from graspcli.quality import hull_kernel
+
+    W = np.ascontiguousarray(W, dtype=float)
+    eps, converged = hull_kernel.epsilon_stack(W, ORIGIN_RTOL, FLAT_RTOL, LINEAR_GAP_RTOL, VISIBLE_RTOL,
+                                               CONVEX_RTOL, HULL_INTERIOR_TOL, MAX_POINTS)
+    for j in np.flatnonzero(~converged):
+        eps[j] = hull_epsilon(W[j])
+    return eps
+
+
+def primitives_of_maps(Gr: FloatArray, model: ContactModel, mu: float, mu_torsion: float, edges: int) -> FloatArray:
+    """(n, k·E', p) primitive wrenches of n spatial grasps of k contacts of one model from their
+    λ-row-scaled grasp maps Gr (n, p, k·m_i): :func:`primitive_wrenches` of each, as one stack."""
+    model = ContactModel(model)
+    dim = model.dim(False)
+    if model is ContactModel.FRICTIONLESS:
+        prim = np.ones((1, 1))
+    else:
+        if edges < 3:
+            raise ValueError(f"cone_edges: expected at least 3, got {edges}")
+        th = 2.0 * np.pi * np.arange(edges) / edges
+        prim = np.zeros((edges + (2 if model.has_torsion else 0), dim))
+        prim[:edges, 0] = mu * np.cos(th)
+        prim[:edges, 1] = mu * np.sin(th)
+        prim[:, 2] = 1.0
+        if model.has_torsion:
+            prim[edges:, 3] = [mu_torsion, -mu_torsion]
+    k = Gr.shape[2] // dim
+    return np.concatenate([prim @ Gr[:, :, i * dim:(i + 1) * dim].transpose(0, 2, 1) for i in range(k)], axis=1)
+
+
+def epsilon_of_primitives(W: FloatArray) -> float:
+    """ε of conv(W) for (N, p) primitive wrenches: the compiled search, the full hull where it cannot finish."""
+    eps = compiled_epsilon(W)
     return hull_epsilon(W) if eps is None else eps
 
 
@@ -157,14 +271,17 @@ def epsilon_linf(system: WrenchSystem, edges: int = 8, transform: FloatArray | N
     normal force ≤ 1. The Minkowski sum's support is the sum of the contacts'
     supports, so its vertices are never enumerated. ``ε_∞ ≥ ε_1``.
     """
-    blocks = contact_primitives(system, edges, transform)
+    return epsilon_linf_of_blocks(contact_primitives(system, edges, transform))
+
+
+def epsilon_linf_of_blocks(blocks: list[FloatArray]) -> float:
+    """ε of ⊕_i conv({0} ∪ blocks[i]) for per-contact (E_i, p) primitive wrenches (see :func:`epsilon_linf`)."""
     W = np.vstack(blocks)
     # W_1 ⊂ W_∞ and the origin is interior to one iff to the other: the
     # primitives are the seeds.
-    br = boundary_distance(minkowski_support(blocks), W, tol=LINEAR_GAP_RTOL * float(np.max(np.abs(W))) * len(blocks))
-    if not br.converged:
-        return hull_epsilon(minkowski_vertices(blocks))
-    return _epsilon(br)
+    bounds = np.cumsum([0] + [b.shape[0] for b in blocks])
+    eps = compiled_epsilon(W, bounds, tol=LINEAR_GAP_RTOL * float(np.max(np.abs(W))) * len(blocks))
+    return hull_epsilon(minkowski_vertices(blocks)) if eps is None else eps
 
 
 def minkowski_vertices(blocks: list[FloatArray]) -> FloatArray:
@@ -186,7 +303,23 @@ def minkowski_vertices(blocks: list[FloatArray]) -> FloatArray:
 
 def volume_l1(system: WrenchSystem, edges: int = 8) -> float:
     """Volume of the linearised L1 wrench space [(N per N)^p]; 0 when it is flat."""
-    hull = _hull(primitive_wrenches(system, edges))
+    return hull_volume(primitive_wrenches(system, edges))
+
+
+def hull_volume(points: FloatArray) -> float:
+    """Volume of conv(points) [(units)^p]: the compiled beneath–beyond hull, qhull where it refuses; 0 when flat."""
+    from graspcli.quality import hull_kernel
+
+    points = np.ascontiguousarray(points, dtype=float)
+    idx, found = hull_kernel.affine_basis(points, HULL_RANK_RTOL)
+    if not found:
+        return 0.0
+    scale = float(np.max(np.abs(points)))
+    visible_tol = VISIBLE_RTOL * scale
+    vol = float(hull_kernel.hull_volume(points, idx, visible_tol, max(10.0 * visible_tol, CONVEX_RTOL * scale)))
+    if np.isfinite(vol):
+        return vol
+    hull = _hull(points)
     return 0.0 if hull is None else float(hull.volume)
 
 
