@@ -3,6 +3,12 @@
 Floats are rounded to 12 significant digits (far below any tolerance that
 matters, far above double-precision noise that differs between BLAS builds)
 and ``-0.0`` is written as ``0.0``, so equal inputs give byte-identical files.
+
+A report is written in one pass over its values (:func:`dumps_json`), the
+same text as ``json.dumps(canonical(obj), sort_keys=True, indent=2,
+ensure_ascii=False)``; the field path of a value that cannot be written (a
+non-finite number, an unknown type) is only built when there is one, by
+running the located version (:func:`canonical`) over the object again.
 """
 from __future__ import annotations
 
@@ -14,6 +20,16 @@ import numpy as np
 
 SIGNIFICANT_DIGITS = 12
 
+_FMT = f".{SIGNIFICANT_DIGITS}g"
+_isfinite = math.isfinite
+_esc = json.encoder.encode_basestring  # the C version where there is one: json.dumps(ensure_ascii=False)'s
+_float_repr = float.__repr__
+_int_repr = int.__repr__
+
+
+class _Unwritable(Exception):
+    """A value the fast path does not write: the located path says why (or writes it)."""
+
 
 def _float(x: float, where: str) -> float:
     if not math.isfinite(x):
@@ -23,14 +39,14 @@ def _float(x: float, where: str) -> float:
     return float(f"{x:.{SIGNIFICANT_DIGITS}g}")
 
 
-def canonical(obj: Any, where: str = "") -> Any:
-    """A copy of ``obj`` with numpy types unwrapped and every float canonical."""
+def _located(obj: Any, where: str = "") -> Any:
+    """:func:`canonical`, carrying every value's field path for the error message."""
     if isinstance(obj, dict):
-        return {str(k): canonical(v, f"{where}.{k}" if where else str(k)) for k, v in obj.items()}
+        return {str(k): _located(v, f"{where}.{k}" if where else str(k)) for k, v in obj.items()}
     if isinstance(obj, (list, tuple)):
-        return [canonical(v, f"{where}[{i}]") for i, v in enumerate(obj)]
+        return [_located(v, f"{where}[{i}]") for i, v in enumerate(obj)]
     if isinstance(obj, np.ndarray):
-        return canonical(obj.tolist(), where)
+        return _located(obj.tolist(), where)
     if isinstance(obj, (bool, np.bool_)):
         return bool(obj)
     if isinstance(obj, (int, np.integer)):
@@ -42,6 +58,94 @@ def canonical(obj: Any, where: str = "") -> Any:
     raise TypeError(f"cannot write {type(obj).__name__} at {where}")
 
 
+def _round(x: float) -> float:
+    if not _isfinite(x):
+        raise _Unwritable
+    return float(format(x, _FMT)) if x != 0.0 else 0.0
+
+
+def _canon(obj: Any) -> Any:
+    """:func:`canonical` without paths; raises _Unwritable where the located version raises."""
+    t = type(obj)
+    if t is float:
+        return _round(obj)
+    if t is dict:
+        return {(k if type(k) is str else str(k)): _canon(v) for k, v in obj.items()}
+    if t is list or t is tuple:
+        return [_canon(v) for v in obj]
+    if t is str or t is int or t is bool or obj is None:
+        return obj
+    # numpy scalars and arrays, subclasses of the builtins: the located version's rules, in its order
+    if isinstance(obj, dict):
+        return {str(k): _canon(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_canon(v) for v in obj]
+    if isinstance(obj, np.ndarray):
+        return _canon(obj.tolist())
+    if isinstance(obj, (bool, np.bool_)):
+        return bool(obj)
+    if isinstance(obj, (int, np.integer)):
+        return int(obj)
+    if isinstance(obj, (float, np.floating)):
+        return _round(float(obj))
+    if isinstance(obj, str):
+        return obj
+    raise _Unwritable
+
+
+def canonical(obj: Any, where: str = "") -> Any:
+    """A copy of ``obj`` with numpy types unwrapped and every float canonical.
+
+    Raises ValueError (a non-finite number) or TypeError (a type JSON has
+    not), naming the value's field path.
+    """
+    try:
+        return _canon(obj)
+    except _Unwritable:
+        return _located(obj, where)
+
+
+def _text(obj: Any, indent: str) -> str:
+    """The JSON text of canonical(obj) at ``indent`` (the json module's indent=2, sorted keys)."""
+    t = type(obj)
+    if t is float:
+        return _float_repr(_round(obj))
+    if t is dict:
+        if not obj:
+            return "{}"
+        inner = indent + "  "
+        for k in obj:
+            if type(k) is not str:  # str(k) might collide with another key: the json module's rules
+                raise _Unwritable
+        sep = ",\n" + inner
+        return "{\n" + inner + sep.join([_esc(k) + ": " + _text(obj[k], inner) for k in sorted(obj)]) \
+            + "\n" + indent + "}"
+    if t is list or t is tuple:
+        if not obj:
+            return "[]"
+        inner = indent + "  "
+        sep = ",\n" + inner
+        return "[\n" + inner + sep.join([_text(v, inner) for v in obj]) + "\n" + indent + "]"
+    if t is str:
+        return _esc(obj)
+    if t is int:
+        return _int_repr(obj)
+    if t is bool:
+        return "true" if obj else "false"
+    if obj is None:
+        return "null"
+    if t is np.ndarray:
+        return _text(obj.tolist(), indent)
+    raise _Unwritable  # numpy scalars, subclasses: the general path
+
+
 def dumps_json(obj: Any) -> str:
-    """Canonical, strict JSON text with a trailing newline."""
-    return json.dumps(canonical(obj), sort_keys=True, indent=2, allow_nan=False, ensure_ascii=False) + "\n"
+    """Canonical, strict JSON text with a trailing newline.
+
+    Raises ValueError (a non-finite number) or TypeError (a type JSON has
+    not), naming the value's field path; then nothing has been written.
+    """
+    try:
+        return _text(obj, "") + "\n"
+    except _Unwritable:
+        return json.dumps(canonical(obj), sort_keys=True, indent=2, allow_nan=False, ensure_ascii=False) + "\n"
