@@ -1,0 +1,150 @@
+"""The whole CLI against a plain loop over the same grasps (issue 16, item 6).
+
+Run:  python benchmarks/cli.py [--specs 300] [--repeat 3]
+
+Writes ``--specs`` explicit 4-point-contact grasp specs (a 6 cm cube, one
+contact on each side face at a random height and offset, random friction),
+then measures, in one run, as CPU time:
+
+- the plain loop: per grasp, force closure (clarabel, two solves), ε from
+  scipy's ConvexHull of the primitive wrenches, and the min Σfn force SOCP
+  (clarabel), in this process, on prebuilt wrench systems, no files;
+- ``graspcli analyze`` of all the specs in one call (a fresh process: reading,
+  validating, computing, writing every report and summary.csv), whole and per
+  grasp after taking off the call's start-up (a call on one spec);
+- in this process, the pipeline's own per-spec stages over the same specs
+  (load, compute, serialise, write), so that the CLI's time can be read
+  against the core's.
+
+The ratios are loop / CLI (above 1: the CLI is faster than the loop). Medians
+of ``--repeat``; run ``graspcli warmup`` first so that no run compiles.
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parent.parent
+
+SPEC = """name: {name}
+object: {{shape: {{box: [0.06, 0.06, 0.06]}}, mass: 0.3}}
+defaults: {{model: point, mu: {mu:.4f}}}
+contacts:
+  - {{position: [0.03, {a[0]:.4f}, {a[1]:.4f}], normal: [-1, 0, 0]}}
+  - {{position: [-0.03, {a[2]:.4f}, {a[3]:.4f}], normal: [1, 0, 0]}}
+  - {{position: [{a[4]:.4f}, 0.03, {a[5]:.4f}], normal: [0, -1, 0]}}
+  - {{position: [{a[6]:.4f}, -0.03, {a[7]:.4f}], normal: [0, 1, 0]}}
+task: {{gravity: [0, 0, -9.81]}}
+analysis: {{quality: [epsilon_l1], cone_edges: 8}}
+forces: {{objective: min_normal_sum}}
+"""
+
+
+def write_specs(folder: Path, n: int, seed: int = 0) -> list[str]:
+    """``n`` spec files in ``folder``; their paths."""
+    rng = np.random.default_rng(seed)
+    folder.mkdir(parents=True, exist_ok=True)
+    paths = []
+    for i in range(n):
+        p = folder / f"g{i:04d}.yaml"
+        p.write_text(SPEC.format(name=f"g{i:04d}", mu=rng.uniform(0.3, 0.8), a=rng.uniform(-0.025, 0.025, 8)))
+        paths.append(str(p))
+    return paths
+
+
+def cli_seconds(args: list[str]) -> float:
+    """CPU time [s] of one ``python -m graspcli ARGS`` (user + system of the child)."""
+    before = os.times()
+    r = subprocess.run([sys.executable, "-m", "graspcli", *args], capture_output=True, text=True,
+                       env={**os.environ, "PYTHONPATH": str(ROOT)})
+    after = os.times()
+    if r.returncode != 0:
+        raise SystemExit(r.stderr)
+    return (after.children_user - before.children_user) + (after.children_system - before.children_system)
+
+
+def plain_loop(systems: list) -> float:
+    """CPU seconds of the plain loop over ``systems`` (closure, ConvexHull ε, clarabel SOCP per grasp)."""
+    from graspcli.closure import force_closure
+    from graspcli.forces import build_force_program, solve
+    from graspcli.quality.wrench_space import hull_epsilon, primitive_wrenches
+
+    t0 = time.process_time()
+    for s in systems:
+        force_closure(s)
+        hull_epsilon(primitive_wrenches(s, 8))
+        solve(build_force_program(s, "min_normal_sum"), "clarabel")
+    return time.process_time() - t0
+
+
+def stages(paths: list[str], out: Path) -> dict[str, float]:
+    """CPU seconds per pipeline stage over ``paths``, in this process, one spec at a time."""
+    from graspcli import pipeline, systems
+
+    options = pipeline.SpecOptions(command="analyze", out_dir=out)
+    t = dict.fromkeys(("load", "compute", "serialise", "write"), 0.0)
+    for p in paths:
+        t0 = time.process_time()
+        spec, _ = pipeline.load(p)
+        t1 = time.process_time()
+        result = systems.run(spec, command="analyze")
+        t2 = time.process_time()
+        rows, texts = pipeline.serialise(result, spec.name, out, options.formats, "ok")
+        t3 = time.process_time()
+        pipeline.write(p, spec, options, rows, texts, "ok", (), time.perf_counter())
+        t4 = time.process_time()
+        for k, a, b in (("load", t0, t1), ("compute", t1, t2), ("serialise", t2, t3), ("write", t3, t4)):
+            t[k] += b - a
+    return t
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--specs", type=int, default=300)
+    ap.add_argument("--repeat", type=int, default=3)
+    a = ap.parse_args()
+    from graspcli import pipeline
+    from graspcli.systems.contacts import wrench_system
+
+    with tempfile.TemporaryDirectory() as d:
+        tmp = Path(d)
+        paths = write_specs(tmp / "specs", a.specs)
+        specs = [pipeline.load(p)[0] for p in paths]
+        systems_ = [wrench_system(s, s.contacts) for s in specs]
+        plain_loop(systems_[:3])  # imports and first solves outside the timing
+        cli_seconds(["analyze", "-q", paths[0], "-o", str(tmp / "warm")])
+        loop, whole, one, stage = [], [], [], []
+        for r in range(a.repeat):
+            loop.append(plain_loop(systems_))
+            whole.append(cli_seconds(["analyze", "-q", *paths, "-o", str(tmp / f"all{r}")]))
+            one.append(cli_seconds(["analyze", "-q", paths[0], "-o", str(tmp / f"one{r}")]))
+            stage.append(stages(paths, tmp / f"stages{r}"))
+    n = a.specs
+    t_loop, t_whole, t_one = statistics.median(loop), statistics.median(whole), statistics.median(one)
+    t_steady = (t_whole - t_one) / max(1, n - 1)
+    print(f"{n} explicit 4-point-contact specs (CPU time, median of {a.repeat})")
+    print(f"  {'':58s} {'total [s]':>9s} {'ms/grasp':>9s} {'loop/this':>10s}")
+    print(f"  {'plain loop (clarabel closure + ConvexHull ε + clarabel SOCP)':58s} {t_loop:9.3f} "
+          f"{t_loop / n * 1e3:9.3f} {1.0:10.2f}")
+    print(f"  {'graspcli analyze, one call, whole (start-up included)':58s} {t_whole:9.3f} "
+          f"{t_whole / n * 1e3:9.3f} {t_loop / t_whole:10.2f}")
+    print(f"  {'graspcli analyze, per grasp after start-up (one-spec call off)':58s} {t_whole - t_one:9.3f} "
+          f"{t_steady * 1e3:9.3f} {t_loop / n / t_steady:10.2f}")
+    print(f"  {'  start-up (one-spec call)':58s} {t_one:9.3f}")
+    print("  in-process pipeline stages, one spec at a time (ms/grasp):")
+    for k in stage[0]:
+        v = statistics.median(s[k] for s in stage)
+        print(f"    {k:56s} {v:9.3f} {v / n * 1e3:9.3f}")
+    print("  goal: loop/this ≥ 5 (whole call)")
+
+
+if __name__ == "__main__":
+    main()

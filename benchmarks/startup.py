@@ -1,0 +1,69 @@
+"""Start-up against the interpreter's floor (issue 16, item 5).
+
+Run:  python benchmarks/startup.py [--repeat 7]
+
+Every row is a fresh process (a cold start: a new interpreter, the OS's file
+cache warm) and is timed as the CPU time (user + system) the child used,
+which a loaded machine disturbs less than wall time; the median of
+``--repeat`` runs, taken round-robin so that load drifts hit every row alike.
+The floor is ``python -c "import numpy, yaml, pydantic"`` measured in the same
+run, and each row is printed as a ratio to it, beside the issue's goal.
+
+The analyze rows run on a copy of a shipped primitive spec in a temporary
+folder; the compiled kernels' cache is whatever the tree holds (run
+``graspcli warmup`` first so that no row pays for compiling).
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+FLOOR = ["-c", "import numpy, yaml, pydantic"]
+
+
+def cpu_seconds(args: list[str], cwd: Path) -> float:
+    """CPU time [s] (user + system) of one child process ``python ARGS``."""
+    before = os.times()
+    subprocess.run([sys.executable, *args], cwd=cwd, check=False, capture_output=True,
+                   env={**os.environ, "PYTHONPATH": str(ROOT)})
+    after = os.times()
+    return (after.children_user - before.children_user) + (after.children_system - before.children_system)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--repeat", type=int, default=7)
+    a = ap.parse_args()
+    with tempfile.TemporaryDirectory() as d:
+        tmp = Path(d)
+        cube = ROOT / "specs" / "cube-four-point.yaml"
+        soft = ROOT / "specs" / "mls-soft-box.yaml"
+        rows: list[tuple[str, list[str], float | None]] = [
+            ('python -c "import numpy, yaml, pydantic" (floor)', FLOOR, None),
+            ("python -c pass", ["-c", "pass"], None),
+            ("graspcli --help", ["-m", "graspcli", "--help"], None),
+            ("graspcli validate cube-four-point", ["-m", "graspcli", "validate", "-q", str(cube)], 1.5),
+            ("graspcli analyze cube-four-point", ["-m", "graspcli", "analyze", "-q", str(cube), "-o", str(tmp / "a")], 2.5),
+            ("graspcli analyze mls-soft-box", ["-m", "graspcli", "analyze", "-q", str(soft), "-o", str(tmp / "b")], 2.5),
+        ]
+        times: list[list[float]] = [[] for _ in rows]
+        for args in ([r[1] for r in rows]):  # one untimed pass: the file cache, the kernels' cache, the output folders
+            cpu_seconds(args, tmp)
+        for _ in range(a.repeat):
+            for i, (_, args, _) in enumerate(rows):
+                times[i].append(cpu_seconds(args, tmp))
+    med = [statistics.median(t) for t in times]
+    floor = med[0]
+    print(f"{'cold start (CPU time, median of ' + str(a.repeat) + ')':52s} {'s':>7s} {'× floor':>8s} {'goal':>6s}")
+    for (what, _, goal), t in zip(rows, med):
+        print(f"{what:52s} {t:7.3f} {t / floor:8.2f} {('≤ ' + format(goal, '.1f')) if goal else '':>6s}")
+
+
+if __name__ == "__main__":
+    main()
