@@ -234,6 +234,16 @@ def process_spec(path: str, options: SpecOptions, evaluations: list | None = Non
 
 
 def _process_spec(path: str, options: SpecOptions, evaluations: list | None, t0: float) -> SpecOutcome:
+    ready = _prepare(path, options, t0)
+    if isinstance(ready, SpecOutcome):
+        return ready
+    spec, lines = ready
+    result, state, lines = _compute(path, spec, options, evaluations, lines)
+    return _finish(path, spec, options, result, state, lines, t0)
+
+
+def _prepare(path: str, options: SpecOptions, t0: float) -> SpecOutcome | tuple[object, tuple[str, ...]]:
+    """(spec, warning lines) of a spec ready to compute, or its final outcome (reused, invalid, validated)."""
     if options.resume and options.command != "validate":
         reused = reuse(path, options)
         if reused is not None:
@@ -244,12 +254,16 @@ def _process_spec(path: str, options: SpecOptions, evaluations: list | None, t0:
     lines = tuple(_bound(f"{path}: warning: {w}") for w in getattr(spec, "warnings", ()))
     if options.command == "validate":
         return SpecOutcome(path, spec.name, "ok", lines, seconds=time.perf_counter() - t0)
-    out = Path(options.out_dir)
-    bad_name = _name_problem(path, spec.name, out)
+    bad_name = _name_problem(path, spec.name, Path(options.out_dir))
     if bad_name is not None:
         return _invalid(path, spec.name, lines + (bad_name,), options, t0)
+    return spec, lines
 
-    result, state, lines = _compute(path, spec, options, evaluations, lines)
+
+def _finish(path: str, spec, options: SpecOptions, result: SystemResult | None, state: str, lines: tuple[str, ...],
+            t0: float) -> SpecOutcome:
+    """Serialise and write a computed spec (or say it is invalid when running found an input problem)."""
+    out = Path(options.out_dir)
     if result is None:  # an input problem only found while running
         return _invalid(path, spec.name, lines, options, t0)
     try:
@@ -268,12 +282,23 @@ def _compute(path: str, spec, options: SpecOptions, evaluations: list | None,
     """(result, state, lines): the system's result, or a failed report; None when the spec turns out invalid."""
     try:
         extra = {"evaluations": evaluations} if evaluations is not None else {}
-        return systems.run(spec, command=options.command, seed=options.seed, **extra), "ok", lines
-    except SpecError as exc:  # an input problem only found while running
-        return None, "invalid", lines + tuple(_bound(p.line()) for p in exc.with_path(path).problems)
-    except Exception as exc:  # a bug or an unexpected library failure: this spec fails, the batch goes on
-        lines = lines + (Problem(path, "", f"failed while running: {error_text(exc)}{_debug_tail(options)}").line(),)
-        return SystemResult(_failed_report(path, spec.name, spec.system, error_text(exc))), "failed", lines
+        result: SystemResult | Exception = systems.run(spec, command=options.command, seed=options.seed, **extra)
+    except Exception as exc:
+        result = exc
+    return _computed(path, spec, options, result, lines)
+
+
+def _computed(path: str, spec, options: SpecOptions, result: SystemResult | Exception,
+              lines: tuple[str, ...]) -> tuple[SystemResult | None, str, tuple[str, ...]]:
+    """(result, state, lines) of what the system gave: its result, or the exception it raised."""
+    if isinstance(result, SystemResult):
+        return result, "ok", lines
+    if isinstance(result, SpecError):  # an input problem only found while running
+        return None, "invalid", lines + tuple(_bound(p.line()) for p in result.with_path(path).problems)
+    # a bug or an unexpected library failure: this spec fails, the batch goes on
+    tail = ("\n" + "".join(traceback.format_exception(result)).rstrip()) if options.debug else ""
+    lines = lines + (Problem(path, "", f"failed while running: {error_text(result)}{tail}").line(),)
+    return SystemResult(_failed_report(path, spec.name, spec.system, error_text(result))), "failed", lines
 
 
 def write(path: str, spec, options: SpecOptions, rows: tuple[dict, ...], texts: list[tuple[Path, str]], state: str,
@@ -362,11 +387,72 @@ class ChunkOutcome:
 
 
 def process_specs(paths: list[str], options: SpecOptions) -> list[SpecOutcome]:
-    """Several whole specs in one task (executors where each task costs a round trip).
+    """Several whole specs in one task, computed together (:func:`graspcli.systems.run_many`).
 
-    Each spec's outcome is its own: :func:`process_spec` never raises.
+    Each spec is loaded, computed and written as by :func:`process_spec`, but
+    the specs that load are computed in one :func:`~graspcli.systems.run_many`
+    call, so that a system with a batched path hands its kernels the whole
+    stack. Each spec's outcome is its own and the same as
+    :func:`process_spec`'s: ``run_many`` gives each spec its own result or
+    error, and when the batched call raises warnings (which could not be told
+    apart per spec) the specs are computed again one by one. Never raises (but
+    for KeyboardInterrupt and SystemExit).
     """
-    return [process_spec(p, options) for p in paths]
+    if options.command == "validate" or len(paths) < 2:
+        return [process_spec(p, options) for p in paths]
+    outcomes: list[SpecOutcome | None] = [None] * len(paths)
+    ready: list[tuple[int, object, tuple[str, ...], float, list[str]]] = []  # (index, spec, lines, seconds, warnings)
+    for i, path in enumerate(paths):
+        t0 = time.perf_counter()
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            try:
+                prepared = _prepare(path, options, t0)
+            except Exception as exc:  # a last resort, as in process_spec
+                prepared = SpecOutcome(path, None, "failed",
+                                       (Problem(path, "", f"failed: {error_text(exc)}{_debug_tail(options)}").line(),),
+                                       seconds=time.perf_counter() - t0)
+        if isinstance(prepared, SpecOutcome):
+            outcomes[i] = _with_warnings(prepared, warning_texts(caught))
+        else:
+            ready.append((i, prepared[0], prepared[1], time.perf_counter() - t0, warning_texts(caught)))
+    computed = _compute_many(paths, ready, options)
+    share = computed.pop() / max(1, len(ready))  # the batched call's seconds, in equal parts
+    for (i, spec, _, seconds, texts), (result, state, lines, extra_seconds, more) in zip(ready, computed):
+        path = paths[i]
+        t0 = time.perf_counter() - seconds - share - extra_seconds
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            try:
+                outcome = _finish(path, spec, options, result, state, lines, t0)
+            except Exception as exc:
+                outcome = SpecOutcome(path, spec.name, "failed",
+                                      (Problem(path, "", f"failed: {error_text(exc)}{_debug_tail(options)}").line(),),
+                                      seconds=time.perf_counter() - t0)
+        outcomes[i] = _with_warnings(outcome, texts + more + warning_texts(caught))
+    return outcomes  # type: ignore[return-value]  # every slot is filled above
+
+
+def _compute_many(paths: list[str], ready: list, options: SpecOptions) -> list:
+    """Per ready spec (result, state, lines, own seconds, warnings), then the batched call's seconds last."""
+    specs = [r[1] for r in ready]
+    t0 = time.perf_counter()
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        results = systems.run_many(specs, command=options.command, seeds=[options.seed] * len(specs))
+    batch_seconds = time.perf_counter() - t0
+    out: list = []
+    if not caught:
+        for (i, spec, lines, _, _), res in zip(ready, results):
+            out.append((*_computed(paths[i], spec, options, res, lines), 0.0, []))
+        return out + [batch_seconds]
+    for i, spec, lines, _, _ in ready:  # warnings cannot be told apart per spec: each spec alone, as process_spec
+        t1 = time.perf_counter()
+        with warnings.catch_warnings(record=True) as own:
+            warnings.simplefilter("always")
+            res = _compute(paths[i], spec, options, None, lines)
+        out.append((*res, time.perf_counter() - t1, warning_texts(own)))
+    return out + [batch_seconds]
 
 
 def process_chunk(path: str, options: SpecOptions, lo: int, hi: int) -> ChunkOutcome:
@@ -391,7 +477,9 @@ def load_core() -> None:
     and ``merge`` start without them); a pool worker's initializer calls this
     while the parent is still reading the batch.
     """
-    from graspcli.systems import dispatch  # noqa: F401
+    from graspcli.systems import dispatch
+
+    dispatch.load_all()
 
 
 def _process_chunk(path: str, options: SpecOptions, lo: int, hi: int) -> ChunkOutcome:

@@ -115,6 +115,9 @@ class SerialExecutor:
     """Runs each task when it is submitted, in this process."""
     workers = 1
     in_flight = 2
+    # whole specs per task: they are computed together (graspcli.systems.run_many), so a system's batched
+    # path sees a stack of them; 32 keeps the stack worth it while progress still moves every few specs
+    units_per_task = 32
 
     def __init__(self) -> None:
         self._done: list = []
