@@ -18,7 +18,7 @@ from contextlib import nullcontext
 from dataclasses import dataclass, replace
 from pathlib import Path
 
-from graspcli.batch import executors
+from graspcli.batch import executors, kernels
 from graspcli.batch.executors import Window
 from graspcli.batch.lock import output_lock
 from graspcli.batch.shards import manifest, manifest_name
@@ -209,6 +209,8 @@ def warm_up() -> None:
 
     import graspcli.forces.solvers.exact_cone  # noqa: F401
 
+    if os.environ.get(kernels.NOTICE_ENV):  # the parent asked for the compile notice (not --quiet)
+        kernels.announce()
     load_core()
 
 
@@ -336,6 +338,7 @@ def run_batch(
     on_outcome: Callable[[SpecOutcome], None] | None = None,
     *,
     client=None,
+    compile_notice: Callable[[str], None] | None = None,
 ) -> BatchResult:
     """Run every spec of the batch (or of ``options.shard``); one bad spec never stops the others.
 
@@ -345,7 +348,9 @@ def run_batch(
     there, so memory is bounded by the work in flight. Specs that would write
     the same report name as an earlier spec of the batch are invalid (exit 2)
     rather than overwriting it. ``client`` is an existing
-    ``distributed.Client`` for ``engine="dask"``.
+    ``distributed.Client`` for ``engine="dask"``. ``compile_notice`` receives
+    one line when this run (any of its processes) starts compiling solver
+    kernels (see :mod:`graspcli.batch.kernels`); None says nothing.
 
     Raises
     ------
@@ -354,7 +359,8 @@ def run_batch(
         or the Dask scheduler cannot be reached.
     """
     writes = options.command != "validate"
-    with (output_lock(options.out_dir, options.shard) if writes else nullcontext()):
+    with (output_lock(options.out_dir, options.shard) if writes else nullcontext()), \
+            kernels.run_notice(compile_notice is not None, compile_notice):
         return _run_batch([str(p) for p in paths], options, on_outcome, client)
 
 

@@ -10,6 +10,7 @@ from graspcli.cli.merge import merge
 from graspcli.cli.optimize import optimize
 from graspcli.cli.render import render
 from graspcli.cli.validate import validate
+from graspcli.cli.warmup import warmup
 
 app = typer.Typer(
     name="graspcli",
@@ -41,6 +42,7 @@ app.command("validate")(validate)
 app.command("kinematics")(kinematics)
 app.command("merge")(merge)
 app.command("render")(render)
+app.command("warmup")(warmup)
 
 
 def main() -> None:

@@ -90,7 +90,8 @@ def drive(command: str, specs: list[Path], *, out: Path, jobs: int, seed: int | 
                     prog.ok(f"{o.path}: {'reused' if o.reused else 'ok'}{where}")
                 prog.advance(o.state)
 
-            result = run_batch([str(s) for s in specs], options, on_outcome=report)
+            result = run_batch([str(s) for s in specs], options, on_outcome=report,
+                               compile_notice=None if quiet else prog.line)
     except RunError as exc:
         for line in exc.lines:
             _err(line)

@@ -22,7 +22,6 @@ from typing import Any
 from graspcli import __version__
 from graspcli.errors import SpecError
 from graspcli.report.csvfmt import summary_rows
-from graspcli.spec.meshes import file_sha256 as file_digest
 from graspcli.spec.yamlio import read_spec_bytes
 from graspcli.tol import MAX_RECORD_BYTES
 
@@ -91,6 +90,8 @@ def reusable(path: str, name: str, out_dir: Path, command: str, seed: int | None
     rec = run_record(out_dir, name)
     if rec is None or rec.get("spec") != path or not is_regular(path):
         return None
+    from graspcli.spec.meshes import file_sha256 as file_digest  # the mesh readers, only when resuming
+
     try:
         files = []
         for f in rec.get("files", []):

@@ -1,0 +1,40 @@
+"""``graspcli warmup``: compile the solver kernels ahead, so that no later run stalls on them."""
+from __future__ import annotations
+
+import sys
+
+import typer
+
+from graspcli.cli.options import Quiet
+
+
+def warmup(quiet: Quiet = False,
+           verbose: bool = typer.Option(False, "-v", "--verbose", help="List every kernel and what was done with it.")) -> None:
+    """Compile every numba kernel now (idempotent: a second run only loads them); exit 0.
+
+    Prints what was compiled and how long it took; the kernels are cached on
+    disk, so runs after this one start without compiling.
+    """
+    from graspcli.batch.kernels import warm
+
+    def say(line: str) -> None:
+        if not quiet:
+            print(line, file=sys.stderr, flush=True)
+
+    say("graspcli warmup: compiling the solver kernels (or loading them from their cache)...")
+    result = warm()
+    for line in result.problems:  # a workload spec that did not run: its kernels may still compile on first use
+        print(f"graspcli warmup: {line}", file=sys.stderr, flush=True)
+    if verbose and not quiet:
+        for k in result.kernels:
+            what = (f"compiled {k.compiled} signature{'s' if k.compiled != 1 else ''}" if k.compiled
+                    else f"loaded from the cache ({k.cached})" if k.cached else "no signature of its own (inlined into its callers)")
+            say(f"  {k.qualname}: {what}")
+    compiled, reached = len(result.compiled), len(result.kernels)
+    if compiled:
+        say(f"graspcli warmup: compiled {compiled} of {reached} kernels in {result.seconds:.1f} s; "
+            "they are cached on disk for every later run")
+    else:
+        say(f"graspcli warmup: all {reached} kernels were already compiled (loaded from the cache in "
+            f"{result.seconds:.1f} s); nothing to do")
+    raise typer.Exit(0)
