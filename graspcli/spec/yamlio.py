@@ -294,6 +294,66 @@ def _one_line(text: str) -> str:
     return shorten(" ".join(str(text).split()))
 
 
+_INT_TAG = "tag:yaml.org,2002:int"
+_FLOAT_TAG = "tag:yaml.org,2002:float"
+_BOOL_TAG = "tag:yaml.org,2002:bool"
+_NULL_TAG = "tag:yaml.org,2002:null"
+_SEQ_TAG = "tag:yaml.org,2002:seq"
+_MAP_TAG = "tag:yaml.org,2002:map"
+
+
+class _NotPlain(Exception):
+    """A node the plain construction leaves to the full constructor."""
+
+
+def _plain(loader: _UniqueKeyLoader, node: yaml.Node) -> Any:
+    """The document of a plain node tree: core scalars, lists and mappings only.
+
+    A spec is nearly always this: the loader's general construction (state
+    generators, merge flattening, per-node bookkeeping) then costs more than
+    parsing. Anything else — another tag, a duplicate or unhashable key, a
+    scalar that cannot be built — raises _NotPlain, and the caller constructs
+    the document the general way, which gives the same value or the same
+    error. The scalars are built by the loader's own constructors.
+    """
+    if isinstance(node, yaml.ScalarNode):
+        tag = node.tag
+        if tag == _STR_TAG:
+            return node.value
+        if tag == _INT_TAG:
+            return loader.construct_yaml_int(node)
+        if tag == _FLOAT_TAG:
+            return loader.construct_yaml_float(node)
+        if tag == _BOOL_TAG:
+            return loader.construct_yaml_bool(node)
+        if tag == _NULL_TAG:
+            return None
+        raise _NotPlain
+    if isinstance(node, yaml.SequenceNode) and node.tag == _SEQ_TAG:
+        return [_plain(loader, child) for child in node.value]
+    if isinstance(node, yaml.MappingNode) and node.tag == _MAP_TAG:
+        out: dict = {}
+        for key_node, value_node in node.value:
+            if not isinstance(key_node, yaml.ScalarNode):
+                raise _NotPlain
+            key = _plain(loader, key_node)
+            if key in out:  # a duplicate: the general construction says where
+                raise _NotPlain
+            out[key] = _plain(loader, value_node)
+        return out
+    raise _NotPlain
+
+
+def _construct(loader: _UniqueKeyLoader, root: yaml.Node, text: str) -> Any:
+    """The document of ``root``: the plain construction when the text can only be plain, else the general one."""
+    if "<<" not in text and "!" not in text and "*" not in text:  # no merge keys, tags or aliases
+        try:
+            return _plain(loader, root)
+        except (_NotPlain, ValueError, OverflowError, RecursionError, TypeError):
+            pass  # the general construction gives the value or the located error
+    return loader.construct_document(root)
+
+
 def parse_yaml(text: str, path: str = "") -> Any:
     """The document of ``text`` (bounded, safe, duplicate keys refused).
 
@@ -306,7 +366,7 @@ def parse_yaml(text: str, path: str = "") -> Any:
     loader = _UniqueKeyLoader(text)
     try:
         root = _compose(text, loader)
-        return None if root is None else loader.construct_document(root)
+        return None if root is None else _construct(loader, root, text)
     except yaml.YAMLError as exc:
         raise _yaml_problem(path, exc) from None
     except (ValueError, OverflowError, RecursionError) as exc:  # e.g. int('9' * 5000)
