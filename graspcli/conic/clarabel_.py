@@ -20,10 +20,33 @@ _STATUS = {
 }
 
 
+class _CSC:
+    """A dense matrix in compressed sparse columns, as clarabel reads one (``data``, ``indices``, ``indptr``, ``shape``).
+
+    The layout of ``scipy.sparse.csc_matrix(M)`` (nonzeros column by column,
+    rows ascending, no explicit zeros), built with numpy alone: importing
+    scipy.sparse costs a third of a second at start-up and converting through
+    it more than the small solves themselves.
+    """
+
+    __slots__ = ("data", "indices", "indptr", "shape")
+    has_canonical_format = True  # no duplicates, rows sorted within each column
+    has_sorted_indices = True
+    format = "csc"
+
+    def __init__(self, M: np.ndarray) -> None:
+        Mt = np.asarray(M, dtype=float).T  # rows of Mt are the columns of M
+        nonzero = Mt != 0
+        self.shape = (Mt.shape[1], Mt.shape[0])
+        self.data = Mt[nonzero]
+        self.indices = np.nonzero(nonzero)[1].astype(np.int32)
+        self.indptr = np.zeros(Mt.shape[0] + 1, dtype=np.int32)
+        np.cumsum(nonzero.sum(axis=1), out=self.indptr[1:])
+
+
 def solve(program: ConicProgram, *, tol: float = SOLVER_TOL, max_iter: int = 200) -> ConicSolution:
     """Solve ``program`` with clarabel's interior-point method."""
     import clarabel
-    import scipy.sparse as sp
 
     cones = []
     for kind, d in program.cones:
@@ -46,8 +69,8 @@ def solve(program: ConicProgram, *, tol: float = SOLVER_TOL, max_iter: int = 200
     settings.tol_ktratio = CLARABEL_KTRATIO_TOL
     settings.max_threads = 1  # deterministic, and the problems are tiny
     try:
-        P = sp.triu(sp.csc_matrix(program.P), format="csc")
-        A = sp.csc_matrix(program.A)
+        P = _CSC(np.triu(program.P))  # clarabel reads the upper triangle
+        A = _CSC(program.A)
         solver = clarabel.DefaultSolver(P, program.q, A, program.b, cones, settings)
         sol = solver.solve()
     except BaseException as exc:  # clarabel panics surface as pyo3 PanicException
