@@ -49,6 +49,7 @@ def main() -> None:
             ("python -c pass", ["-c", "pass"], None),
             ("graspcli --help", ["-m", "graspcli", "--help"], None),
             ("graspcli validate cube-four-point", ["-m", "graspcli", "validate", "-q", str(cube)], 1.5),
+            ("graspcli optimize cube-four-point", ["-m", "graspcli", "optimize", "-q", str(cube), "-o", str(tmp / "o")], None),
             ("graspcli analyze cube-four-point", ["-m", "graspcli", "analyze", "-q", str(cube), "-o", str(tmp / "a")], 2.5),
             ("graspcli analyze mls-soft-box", ["-m", "graspcli", "analyze", "-q", str(soft), "-o", str(tmp / "b")], 2.5),
         ]
