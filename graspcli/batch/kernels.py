@@ -13,14 +13,12 @@ looking like a hang:
   the first to create it speaks. numba is not imported for this: the listener
   is registered when something else imports numba, so a run whose specs need
   no kernel pays nothing.
-- :func:`warm` compiles every kernel ahead (``graspcli warmup``) by running a
-  small workload of specs through :func:`graspcli.pipeline.process_spec` in a
-  scratch folder — each stacked force method on each objective it solves, on
-  point and soft contacts, and a sampled spec — and returns what was compiled
-  and what was already cached.
+- :func:`graspcli.batch.warmup.warm` compiles every kernel ahead
+  (``graspcli warmup``).
 
-N is the compile time last measured by :func:`warm` on this machine (kept
-beside the kernels' cache), or :data:`COLD_COMPILE_SECONDS` before any.
+N is the compile time last measured by the warm-up on this machine (kept
+beside the kernels' cache, :func:`record_seconds`), or
+:data:`COLD_COMPILE_SECONDS` before any.
 """
 from __future__ import annotations
 
@@ -29,9 +27,7 @@ import json
 import os
 import sys
 import tempfile
-import time
 from collections.abc import Callable
-from dataclasses import dataclass
 from pathlib import Path
 
 #: The seconds a cold compile of every kernel took with ``graspcli warmup`` in a fresh tree on one core
@@ -64,6 +60,16 @@ def estimate_seconds() -> float:
     except (OSError, ValueError, KeyError, TypeError):
         return COLD_COMPILE_SECONDS
     return seconds if seconds > 0 else COLD_COMPILE_SECONDS
+
+
+def record_seconds(seconds: float) -> None:
+    """Keep ``seconds`` as this machine's compile time for the notice's estimate (a read-only install: not kept)."""
+    try:
+        target = _record_path()
+        target.parent.mkdir(parents=True, exist_ok=True)
+        target.write_text(json.dumps({"compile_seconds": round(seconds, 1)}) + "\n")
+    except OSError:
+        pass
 
 
 def notice_text() -> str:
@@ -188,125 +194,5 @@ class run_notice:
             self._dir.cleanup()
 
 
-# -- compiling ahead ------------------------------------------------------------------------------
-
-@dataclass(frozen=True)
-class Kernel:
-    """One compiled function after the warm-up: its module, name, and signatures compiled or loaded."""
-
-    module: str
-    name: str
-    compiled: int  # signatures compiled now (cache misses)
-    cached: int  # signatures loaded from the disk cache
-
-    @property
-    def qualname(self) -> str:
-        return f"{self.module}.{self.name}"
-
-
-@dataclass(frozen=True)
-class WarmResult:
-    """What :func:`warm` did: every kernel it reached, the seconds it took, and specs that did not run."""
-
-    kernels: tuple[Kernel, ...]
-    seconds: float
-    problems: tuple[str, ...] = ()
-
-    @property
-    def compiled(self) -> tuple[Kernel, ...]:
-        return tuple(k for k in self.kernels if k.compiled)
-
-
-def _spec_texts() -> dict[str, str]:
-    """The workload: one small spec per (stacked force method, objective, contact model), and a sampled spec."""
-    from graspcli.forces.methods import METHODS
-
-    contacts = {
-        "point": "defaults: {model: point, mu: 0.5}\n",
-        "soft": "defaults: {model: soft, mu: 0.5, mu_torsion: 0.005}\n",
-    }
-    body = ("object: {shape: {box: [0.06, 0.06, 0.06]}, mass: 0.3}\n"
-            "contacts:\n"
-            "  - {position: [0.03, 0.0, 0.01], normal: [-1, 0, 0]}\n"
-            "  - {position: [-0.03, 0.0, 0.01], normal: [1, 0, 0]}\n"
-            "  - {position: [0.0, 0.03, -0.01], normal: [0, -1, 0]}\n"
-            "  - {position: [0.0, -0.03, -0.01], normal: [0, 1, 0]}\n"
-            "task: {gravity: [0, 0, -9.81]}\n")
-    # the metrics' own kernels once per contact model (they do not depend on the force method), then one
-    # cheap metric: the default list on every spec would only repeat the same solves
-    every_metric = "analysis: {quality: [epsilon_l1, volume_l1, min_singular, isotropy, analytic_center_lb]}\n"
-    one_metric = "analysis: {quality: [min_singular]}\n"
-    texts = {}
-    for m in METHODS.values():
-        if not m.stacked:
-            continue
-        for objective in m.objectives:
-            for model, defaults in contacts.items():
-                name = f"warm-{m.name}-{objective}-{model}"
-                analysis = one_metric if texts and any(n.endswith(f"-{model}") for n in texts) else every_metric
-                texts[name] = (f"name: {name}\n{defaults}{body}{analysis}"
-                               f"forces: {{objective: {objective}, method: {m.name}}}\n")
-    texts["warm-sampled"] = ("name: warm-sampled\n"
-                             "object: {shape: {box: [0.06, 0.04, 0.04]}, mass: 0.2}\n"
-                             "defaults: {model: soft, mu: 0.5, mu_torsion: 0.005}\n"
-                             "sampling: {method: antipodal, fingers: 2, candidates: 40, keep: 4, seed: 0}\n"
-                             "forces: {objective: min_normal_sum}\n")
-    return texts
-
-
-def _kernels() -> tuple[Kernel, ...]:
-    """Every numba function of the loaded graspcli modules, with its cache hits and misses."""
-    if "numba" not in sys.modules:
-        return ()
-    from numba.core.registry import CPUDispatcher
-
-    found: dict[str, Kernel] = {}
-    for modname, module in list(sys.modules.items()):
-        if not (modname == "graspcli" or modname.startswith("graspcli.")) or module is None:
-            continue
-        for attr, obj in list(vars(module).items()):
-            if isinstance(obj, CPUDispatcher) and getattr(obj, "__module__", None) == modname:
-                stats = obj.stats
-                key = f"{modname}.{attr}"
-                found[key] = Kernel(modname, attr, sum(stats.cache_misses.values()), sum(stats.cache_hits.values()))
-    return tuple(found[k] for k in sorted(found))
-
-
-def warm(on_spec: Callable[[str], None] | None = None) -> WarmResult:
-    """Compile (or load from the disk cache) every kernel the pipeline runs; idempotent.
-
-    Runs the workload of :func:`_spec_texts` through
-    :func:`graspcli.pipeline.process_spec` in a scratch folder (results
-    discarded) and records the time on this machine for the notice's
-    estimate when anything was compiled. ``on_spec(name)`` is called before
-    each spec.
-    """
-    from graspcli.pipeline import SpecOptions, process_spec
-
-    t0 = time.perf_counter()
-    problems = []
-    with tempfile.TemporaryDirectory(prefix="graspcli-warmup-") as d:
-        root = Path(d)
-        options = SpecOptions(command="analyze", out_dir=root / "out")
-        for name, text in _spec_texts().items():
-            if on_spec is not None:
-                on_spec(name)
-            path = root / f"{name}.yaml"
-            path.write_text(text)
-            outcome = process_spec(str(path), options)
-            if outcome.state != "ok":
-                problems.extend(outcome.lines or (f"{name}: {outcome.state}",))
-    seconds = time.perf_counter() - t0
-    result = WarmResult(_kernels(), seconds, tuple(problems))
-    if result.compiled:
-        try:
-            target = _record_path()
-            target.parent.mkdir(parents=True, exist_ok=True)
-            target.write_text(json.dumps({"compile_seconds": round(seconds, 1)}) + "\n")
-        except OSError:  # a read-only install: the notice keeps the default estimate
-            pass
-    return result
-
-
-__all__ = ["COLD_COMPILE_SECONDS", "NOTICE_ENV", "Kernel", "WarmResult", "announce", "estimate_seconds",
-           "notice_text", "run_notice", "warm"]
+__all__ = ["COLD_COMPILE_SECONDS", "NOTICE_ENV", "announce", "estimate_seconds", "notice_text", "record_seconds",
+           "run_notice"]

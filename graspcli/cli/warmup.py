@@ -15,7 +15,7 @@ def warmup(quiet: Quiet = False,
     Prints what was compiled and how long it took; the kernels are cached on
     disk, so runs after this one start without compiling.
     """
-    from graspcli.batch.kernels import warm
+    from graspcli.batch.warmup import warm
 
     def say(line: str) -> None:
         if not quiet:

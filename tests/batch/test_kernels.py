@@ -73,9 +73,10 @@ def test_run_notice_restores_the_environment(monkeypatch):
 
 
 def test_the_workload_covers_every_stacked_method_and_objective():
+    from graspcli.batch.warmup import _spec_texts
     from graspcli.forces.methods import METHODS
 
-    texts = kernels._spec_texts()
+    texts = _spec_texts()
     for m in METHODS.values():
         if m.stacked:
             for objective in m.objectives:
