@@ -14,7 +14,10 @@ The per-spec path, in order, each step one plain function:
 
 :func:`process_spec` runs them and never raises: whatever goes wrong becomes
 the spec's :class:`SpecOutcome`. :func:`process_chunk` evaluates one candidate
-chunk of a sampled spec, :func:`process_specs` several whole specs (one task).
+chunk of a sampled spec, :func:`process_specs` several whole specs (one task),
+computing them together (:func:`graspcli.systems.run_many`: a system's batched
+path sees the whole stack) with each outcome the one :func:`process_spec`
+would give.
 All are plain top-level functions of picklable arguments, so
 :mod:`graspcli.batch` runs them in-process, in a process pool or on Dask and
 never looks inside a spec. :func:`peek_unit` gives the scheduler the two
