@@ -438,6 +438,8 @@ def process_specs(paths: list[str], options: SpecOptions) -> list[SpecOutcome]:
 
 def _compute_many(paths: list[str], ready: list, options: SpecOptions) -> list:
     """Per ready spec (result, state, lines, own seconds, warnings), then the batched call's seconds last."""
+    if not ready:  # nothing loaded: the numerical core is not even imported
+        return [0.0]
     specs = [r[1] for r in ready]
     t0 = time.perf_counter()
     with warnings.catch_warnings(record=True) as caught:
