@@ -80,3 +80,18 @@ def test_warnings_stay_with_the_spec_that_raised_them(batch, tmp_path, monkeypat
     _same(together, alone)
     warned = [Path(o.path).stem for o in together if any("only this spec's" in line for line in o.lines)]
     assert warned == ["antipodal-point"]
+
+
+def test_a_task_of_invalid_specs_loads_no_numerical_core(tmp_path):
+    import subprocess
+    import sys
+
+    for name in ("a", "b"):
+        (tmp_path / f"{name}.yaml").write_text("object: {shape: {box: [1, 1, 1]}}\ncontacts: [{position: [0.5, 0, 0], normal: [0, 0, 0]}]\n")
+    code = ("import sys; from pathlib import Path; from graspcli import pipeline; "
+            f"out = pipeline.process_specs([{str(tmp_path / 'a.yaml')!r}, {str(tmp_path / 'b.yaml')!r}], "
+            f"pipeline.SpecOptions(out_dir=Path({str(tmp_path / 'out')!r}))); "
+            "print([o.state for o in out], 'graspcli.systems.dispatch' in sys.modules)")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True,
+                       env={"PYTHONPATH": str(ROOT), "PATH": ""})
+    assert r.stdout.strip() == "['invalid', 'invalid'] False"
