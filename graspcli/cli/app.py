@@ -13,6 +13,7 @@ from graspcli.cli.optimize import optimize
 from graspcli.cli.render import render
 from graspcli.cli.schema import schema
 from graspcli.cli.validate import validate
+from graspcli.cli.warmup import warmup
 
 app = typer.Typer(
     name="graspcli",
@@ -46,6 +47,7 @@ app.command("merge", cls=ManCommand)(merge)
 app.command("render", cls=ManCommand)(render)
 app.command("schema", cls=ManCommand)(schema)
 app.command("list", cls=ManCommand)(list_)
+app.command("warmup", cls=ManCommand)(warmup)
 
 
 def main() -> None:

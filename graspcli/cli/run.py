@@ -196,7 +196,7 @@ def _drive(command: str, args: SpecArgs, *, out: Path, jobs: int, seed: int | No
                     prog.ok(f"{shown(o.path)}: {'reused' if o.reused else 'ok'}{where}")
                 prog.advance(o.state)
 
-            result = run_batch(specs, options, on_outcome=report)
+            result = run_batch(specs, options, on_outcome=report, compile_notice=None if quiet else prog.line)
     except RunError as exc:
         for line in exc.lines:
             _err(shown(line))
