@@ -46,7 +46,6 @@ class _CSC:
 
 def solve(program: ConicProgram, *, tol: float = SOLVER_TOL, max_iter: int = 200) -> ConicSolution:
     """Solve ``program`` with clarabel's interior-point method."""
-
     try:
         P = _CSC(np.triu(program.P))  # clarabel reads the upper triangle
         A = _CSC(program.A)
