@@ -757,3 +757,20 @@ WEIGHT_SYMMETRY_RTOL = 1e-12
 #: entries written to 9+ significant digits (or computed A = LLᵀ) pass, a typo in one entry does not.
 TASK_MATRIX_SYMMETRY_RTOL = 1e-9
 TASK_MATRIX_SYMMETRY_ATOL = 1e-12
+# -- graspcli.forces: the stacked driver and its kernels (issue 16) -----------
+
+#: Iterative refinement of the batched SOCP kernel's KKT solve goes on while
+#: each step cuts the residual ‖rhs − H Δy‖∞ to below this fraction of the
+#: previous one (clarabel stops at a factor 5 as well): on the equilibrated
+#: matrix a useful step gains digits, a step that gains less than a factor 5
+#: is at the rounding floor of the residual itself.
+REFINE_STOP_RATIO = 0.2
+
+#: The batched SOCP kernel stops a problem whose certified bound on f − f*
+#: (weak duality with its own dual iterate) has not fallen below
+#: DUAL_STALL_FACTOR of its best value for this many iterations, and answers
+#: with its best iterate (accepted only if that bound is within
+#: GFO_CERT_RTOL·|f|). Past the optimum's last digits the bound only grows
+#: (the dual residual is rounding amplified by W⁻²); three iterations tell a
+#: real stall from one short step.
+CERT_STALL_ITERATIONS = 3

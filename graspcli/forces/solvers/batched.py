@@ -39,13 +39,14 @@ from graspcli.forces.lmi.status import MAXITER, OK, STALLED
 from graspcli.forces.program import LMI_OBJECTIVES
 from graspcli.forces.solvers import newton
 from graspcli.tol import (
+    CERT_STALL_ITERATIONS,
     DUAL_STALL_FACTOR,
-    DUAL_STALL_ITERATIONS,
-    DUAL_TOL,
+    GFO_CERT_RTOL,
     GFO_GAP_RTOL,
     GFO_MAXIT,
     GFO_TOL_K,
     REFINE_BELOW,
+    REFINE_STOP_RATIO,
     REGULARIZATION,
     SOCP_START_SHIFT_TOL,
 )
@@ -56,15 +57,12 @@ METHOD = "batched"
 STEP_FRACTION = 0.99
 
 
-#: Iterative-refinement steps per solve of the reduced KKT system, once the
-#: gap is below REFINE_BELOW. Near the optimum cond(H) outgrows
-#: 1/REGULARIZATION and each step gains only a fraction of a digit; the dual
-#: residual is what suffers (the primal residual is kept exactly), and an
-#: optimum is accepted only when its dual point certifies it
-#: (:func:`graspcli.forces.certificates.certify_socp`). More steps leave
-#: fewer optima uncertified (each then solved by clarabel) at a growing
-#: kernel cost per problem; benchmarks/gfo.py measures the trade-off.
-REFINEMENT_STEPS = 50
+#: Most iterative-refinement steps per solve of the reduced KKT system, once
+#: the gap is below REFINE_BELOW. On the equilibrated matrix (see
+#: :func:`_lanes_kkt`) a step gains several digits and a lane stops as soon as
+#: its residual no longer falls by REFINE_STOP_RATIO, usually after one or
+#: two steps; the cap only bounds a lane that keeps creeping.
+REFINEMENT_STEPS = 10
 
 #: Problems solved side by side by :func:`pd_socp_lanes`.
 LANES = LANES_QR
@@ -142,6 +140,20 @@ def _lanes_chol_solve(L, b, x, tmp):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
+def _lanes_scaled_solve(L, dsc, b, x, bs, tmp):
+    """x = H⁻¹ b for every lane, L Lᵀ the factor of the equilibrated D H D (D = diag(dsc))."""
+    n = b.shape[0]
+    W = b.shape[1]
+    for i in range(n):
+        for q in range(W):
+            bs[i, q] = dsc[i, q] * b[i, q]
+    _lanes_chol_solve(L, bs, x, tmp)
+    for i in range(n):
+        for q in range(W):
+            x[i, q] *= dsc[i, q]
+
+
+@njit(cache=True, error_model="numpy", inline="always")
 def _load_lane(q, b, Z0a, NLa, S0a, NRa, C, CONST, kappa, Z0, NL, S0, NR, c, sig, kap, const, cnorm, hnorm,
                yp, s, z, sr, zr, lane):
     """Problem b into lane q of :func:`pd_socp_lanes`: its data, scaling and starting point."""
@@ -216,8 +228,10 @@ def _retire_lane(q, code, it, f, gap, dres, Y, status, iters, info, lane, sig, y
 
 
 @njit(cache=True, error_model="numpy", fastmath={"contract"}, inline="always")
-def _lanes_residuals(Z0, NL, S0, NR, c, kap, sig, yp, s, z, sr, zr, rx, rz, rzr, pcost, gap, pres, dres, acc):
-    """Residuals of every lane: rx = P y' + c + Gᵀz (G = −N), rz = s − (h + N y'); cost, gap sᵀz, ‖rz‖², ‖rx‖²."""
+def _lanes_residuals(Z0, NL, S0, NR, c, kap, sig, yp, s, z, sr, zr, rx, rz, rzr, pcost, gap, pres, dres, zh, cz2, yn2,
+                     acc):
+    """Residuals of every lane: rx = P y' + c + Gᵀz (G = −N), rz = s − (h + N y'); cost, gap sᵀz, ‖rz‖², ‖rx‖²,
+    and what the weak-duality bound of :func:`_certified_bound` needs: z·h', ‖c − Nᵀz‖², ‖y'‖²."""
     n = yp.shape[0]
     nl = s.shape[0]
     nr = sr.shape[0]
@@ -227,14 +241,19 @@ def _lanes_residuals(Z0, NL, S0, NR, c, kap, sig, yp, s, z, sr, zr, rx, rz, rzr,
         gap[q] = 0.0
         pres[q] = 0.0
         dres[q] = 0.0
+        zh[q] = 0.0
+        cz2[q] = 0.0
+        yn2[q] = 0.0
     for i in range(n):
         for q in range(W):
             rx[i, q] = c[i, q] + kap[q] * yp[i, q]
+            yn2[q] += yp[i, q] * yp[i, q]
             pcost[q] += c[i, q] * yp[i, q] + 0.5 * kap[q] * yp[i, q] * yp[i, q]
     for k in range(nl):
         for a in range(4):
             for q in range(W):
                 acc[q] = Z0[k, a, q] / sig[q]
+                zh[q] += acc[q] * z[k, a, q]
             for i in range(n):
                 for q in range(W):
                     acc[q] += NL[k, a, i, q] * yp[i, q]
@@ -248,6 +267,7 @@ def _lanes_residuals(Z0, NL, S0, NR, c, kap, sig, yp, s, z, sr, zr, rx, rz, rzr,
     for r in range(nr):
         for q in range(W):
             acc[q] = S0[r, q] / sig[q]
+            zh[q] += acc[q] * zr[r, q]
         for i in range(n):
             for q in range(W):
                 acc[q] += NR[r, i, q] * yp[i, q]
@@ -259,13 +279,54 @@ def _lanes_residuals(Z0, NL, S0, NR, c, kap, sig, yp, s, z, sr, zr, rx, rz, rzr,
     for i in range(n):
         for q in range(W):
             dres[q] += rx[i, q] * rx[i, q]
+            cz2[q] += (rx[i, q] - kap[q] * yp[i, q]) ** 2
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _certified_bound(q, sig, pcost, zh, cz2, yn2, dres, kap):
+    """Weak-duality bound on f(y) − f* of lane q's iterate [objective units], its own z being the dual point.
+
+    For z ∈ K (an interior-point iterate is strictly inside) f* ≥ g(z) = const − z·h − ‖c − Nᵀz‖²/(2κ)
+    (κ > 0); for κ = 0 the residual r = c − Nᵀz is charged as ‖r‖·‖y‖. In the scaled problem
+    (y = σy', h = σh', κ' = σκ) the bound is σ(c·y' + κ'/2‖y'‖² + z·h' + ‖c − Nᵀz‖²/(2κ')).
+    :func:`graspcli.forces.certificates.kernel_dual_gaps` evaluates the same bound on the unscaled data.
+    """
+    if kap[q] > 0.0:
+        return sig[q] * (pcost[q] + zh[q] + cz2[q] / (2.0 * kap[q]))
+    return sig[q] * (pcost[q] + zh[q] + math.sqrt(dres[q] * yn2[q]))
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _reset_best(q, best, fbest, gbest, dbest, sig, const):
+    """No certified iterate yet in lane q (its start y' = 0 stands in for the answer of a lane that never has one)."""
+    best[q] = math.inf
+    fbest[q] = const[q]
+    gbest[q] = math.inf
+    dbest[q] = math.inf
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _keep_lane(q, yp, z, zr, ybest, zbest, zrbest):
+    """Copy lane q's iterate (y', z) into its best-so-far store."""
+    for i in range(yp.shape[0]):
+        ybest[i, q] = yp[i, q]
+    for k in range(z.shape[0]):
+        for a in range(4):
+            zbest[k, a, q] = z[k, a, q]
+    for r in range(zr.shape[0]):
+        zrbest[r, q] = zr[r, q]
 
 
 @njit(cache=True, error_model="numpy", fastmath={"contract"}, inline="always")
-def _lanes_kkt(NL, NR, kap, yp, s, z, sr, zr, wbar, beta, lam, wr, lamr, M, H, Hraw, hmax, acc):
+def _lanes_kkt(NL, NR, kap, yp, s, z, sr, zr, wbar, beta, lam, wr, lamr, M, H, Hraw, dsc, acc):
     """Nesterov–Todd scaling (W, λ = W z) of every lane and its reduced KKT matrix H = P + Gᵀ W⁻² G.
 
-    Hraw keeps H; H itself gets the static regularisation REGULARIZATION·max diag H.
+    Hraw keeps H; H itself is equilibrated, D H D with D = diag(H)^(-1/2) in ``dsc``, and gets the
+    static regularisation REGULARIZATION on its unit diagonal. Near the optimum the diagonal of
+    Gᵀ W⁻² G spans many orders of magnitude (W⁻² grows without bound on the active blocks); most
+    of cond(H) is that spread, which the scaling removes, so the regularisation only touches
+    directions that are singular in their own scale and the iterative refinement converges in a
+    step or two (a shift relative to max diag H stalled it on the small rows).
     """
     n = yp.shape[0]
     nl = s.shape[0]
@@ -316,20 +377,21 @@ def _lanes_kkt(NL, NR, kap, yp, s, z, sr, zr, wbar, beta, lam, wr, lamr, M, H, H
             for j in range(i, n):
                 for q in range(W):
                     H[i, j, q] += acc[q] * NR[r, i, q] * NR[r, j, q]
-    for q in range(W):
-        hmax[q] = 0.0
     for i in range(n):
-        for q in range(W):
-            hmax[q] = max(hmax[q], H[i, i, q])
         for j in range(i):
             for q in range(W):
                 H[i, j, q] = H[j, i, q]
     for i in range(n):
+        for q in range(W):
+            # a zero column (a direction no constraint sees) keeps scale 1 and fails the factorisation
+            dsc[i, q] = 1.0 / math.sqrt(H[i, i, q]) if H[i, i, q] > 0.0 else 1.0
+    for i in range(n):
         for j in range(n):
             for q in range(W):
                 Hraw[i, j, q] = H[i, j, q]
+                H[i, j, q] *= dsc[i, q] * dsc[j, q]
         for q in range(W):
-            H[i, i, q] += REGULARIZATION * hmax[q]  # static regularisation, as clarabel's
+            H[i, i, q] += REGULARIZATION  # static regularisation of the equilibrated matrix
 
 
 @njit(cache=True, error_model="numpy", fastmath={"contract"}, inline="always")
@@ -369,8 +431,8 @@ def _lanes_direction(phase, NL, NR, rx, rz, rzr, yp, s, z, sr, zr, scaling, L, H
     ``scaling`` is (wbar, beta, lam, wr, lamr) of :func:`_lanes_kkt`; ``work``
     the direction arrays (a call takes at most 30 arguments to stay inlinable).
     """
-    wbar, beta, lam, wr, lamr = scaling
-    t, tr, rhs, dy, res, ddy, ds, dz, dsr, dzr, dsa, dza, dsra, dzra, u, v, dd, ap, ap2, acc = work
+    wbar, beta, lam, wr, lamr, dsc = scaling
+    t, tr, rhs, dy, res, ddy, ds, dz, dsr, dzr, dsa, dza, dsra, dzra, u, v, dd, ap, ap2, acc, bs, dyp, rprev, going = work
     n = yp.shape[0]
     nl = s.shape[0]
     nr = sr.shape[0]
@@ -430,18 +492,42 @@ def _lanes_direction(phase, NL, NR, rx, rz, rzr, yp, s, z, sr, zr, scaling, L, H
         for i in range(n):
             for q in range(W):
                 rhs[i, q] += NR[r, i, q] * dzr[r, q]
-    _lanes_chol_solve(L, rhs, dy, acc)
-    for _ in range(REFINEMENT_STEPS):  # iterative refinement, once H is ill-conditioned
+    _lanes_scaled_solve(L, dsc, rhs, dy, bs, acc)
+    # iterative refinement on the unregularised H, once it is ill-conditioned: each lane goes on while
+    # its residual falls by REFINE_STOP_RATIO per step and keeps its best Δy
+    for q in range(W):
+        going[q] = refine[q] != 0.0
+        rprev[q] = math.inf
+    for _ in range(REFINEMENT_STEPS + 1):
         for i in range(n):
             for q in range(W):
                 res[i, q] = rhs[i, q]
             for j in range(n):
                 for q in range(W):
                     res[i, q] -= Hraw[i, j, q] * dy[j, q]
-        _lanes_chol_solve(L, res, ddy, acc)
+        more = False
+        for q in range(W):
+            acc[q] = 0.0
         for i in range(n):
             for q in range(W):
-                if refine[q] != 0.0:
+                acc[q] = max(acc[q], abs(res[i, q]))
+        for q in range(W):
+            if going[q]:
+                if acc[q] < REFINE_STOP_RATIO * rprev[q]:
+                    rprev[q] = acc[q]
+                    more = True
+                else:
+                    going[q] = False
+                    if not acc[q] <= rprev[q]:  # the last correction made it worse: undo it
+                        for i in range(n):
+                            dy[i, q] = dyp[i, q]
+        if not more:
+            break
+        _lanes_scaled_solve(L, dsc, res, ddy, bs, acc)
+        for i in range(n):
+            for q in range(W):
+                if going[q]:
+                    dyp[i, q] = dy[i, q]
                     dy[i, q] += ddy[i, q]
     # Δz = W⁻²(G Δy + t) = W⁻²(t − N Δy); Δs from the linear equation, Δs = N Δy − rz,
     # which keeps the primal residual exactly (1 − α)·rz (W² Δz loses digits near the optimum)
@@ -561,7 +647,10 @@ def pd_socp_lanes(Y, DS, C, kappa, CONST, rtol, maxit, todo, status, iters, info
     active = np.empty(W, dtype=np.bool_)
     fresh = np.zeros(W, dtype=np.bool_)  # loaded this pass: takes no step yet
     lit = np.zeros(W, dtype=np.int64)  # iterations of each lane's problem
-    stalls = np.zeros(W, dtype=np.int64)  # iterations since the dual residual last fell
+    stalls = np.zeros(W, dtype=np.int64)  # iterations since the certified bound last fell
+    best = np.empty(W)  # each lane's best certified bound, and its iterate's f, gap, dual residual, y', z
+    fbest = np.empty(W)
+    gbest = np.empty(W)
     dbest = np.empty(W)
     singular = np.empty(W, dtype=np.bool_)  # the KKT matrix could not be factored
     lane = np.empty(W, dtype=np.int64)
@@ -587,6 +676,12 @@ def pd_socp_lanes(Y, DS, C, kappa, CONST, rtol, maxit, todo, status, iters, info
     wr = np.empty((nr, W))
     lamr = np.empty((nr, W))
     yp = np.empty((n, W))
+    ybest = np.empty((n, W))
+    zbest = np.empty((nl, 4, W))
+    zrbest = np.empty((nr, W))
+    zh = np.empty(W)
+    cz2 = np.empty(W)
+    yn2 = np.empty(W)
     rx = np.empty((n, W))
     rhs = np.empty((n, W))
     dy = np.empty((n, W))
@@ -603,7 +698,6 @@ def pd_socp_lanes(Y, DS, C, kappa, CONST, rtol, maxit, todo, status, iters, info
     pres = np.empty(W)
     dres = np.empty(W)
     fabs = np.empty(W)
-    pdone = np.empty(W, dtype=np.bool_)
     factored = np.empty(W, dtype=np.bool_)
     refine = np.empty(W)
     mu = np.empty(W)
@@ -612,7 +706,11 @@ def pd_socp_lanes(Y, DS, C, kappa, CONST, rtol, maxit, todo, status, iters, info
     ap2 = np.empty(W)
     step = np.empty(W)
     acc = np.empty(W)
-    hmax = np.empty(W)
+    dsc = np.empty((n, W))
+    bs = np.empty((n, W))
+    dyp = np.empty((n, W))
+    rprev = np.empty(W)
+    going = np.empty(W, dtype=np.bool_)
     for q in range(W):
         _load_lane(q, order[q], Z0a, NLa, S0a, NRa, C, CONST, kappa, Z0, NL, S0, NR, c, sig, kap, const, cnorm, hnorm,
                    yp, s, z, sr, zr, lane)
@@ -621,10 +719,13 @@ def pd_socp_lanes(Y, DS, C, kappa, CONST, rtol, maxit, todo, status, iters, info
     fresh[:] = False
     lit[:] = 0
     stalls[:] = 0
-    dbest[:] = math.inf
+    for q in range(W):
+        _reset_best(q, best, fbest, gbest, dbest, sig, const)
+        _keep_lane(q, yp, z, zr, ybest, zbest, zrbest)
     singular[:] = False
     while True:
-        _lanes_residuals(Z0, NL, S0, NR, c, kap, sig, yp, s, z, sr, zr, rx, rz, rzr, pcost, gap, pres, dres, acc)
+        _lanes_residuals(Z0, NL, S0, NR, c, kap, sig, yp, s, z, sr, zr, rx, rz, rzr, pcost, gap, pres, dres, zh, cz2,
+                         yn2, acc)
         left = 0
         for q in range(W):
             fresh[q] = False
@@ -635,27 +736,34 @@ def pd_socp_lanes(Y, DS, C, kappa, CONST, rtol, maxit, todo, status, iters, info
             dr = math.sqrt(dres[q]) / cnorm[q]
             f = sig[q] * pcost[q] + const[q]
             fabs[q] = max(abs(f), 1e-300)
-            pdone[q] = pr <= GFO_TOL_K and sig[q] * gap[q] <= rtol * fabs[q]
             refine[q] = 1.0 if sig[q] * gap[q] <= REFINE_BELOW * fabs[q] else 0.0
-            if pdone[q]:
-                # W⁻² grows without bound at the optimum; once the dual residual stops
-                # falling, the primal point (residual and gap certified) is the answer
-                if dr < DUAL_STALL_FACTOR * dbest[q]:
-                    dbest[q] = dr
-                    stalls[q] = 0
-                else:
-                    stalls[q] += 1
-            done = pdone[q] and (dr <= DUAL_TOL or stalls[q] >= DUAL_STALL_ITERATIONS)
+            # Each lane keeps its best certified iterate. Once the gap is far below the
+            # target, W⁻² amplifies the rounding of Δz and the dual residual grows again
+            # (soft contacts: from 1e-9 to 1e-5 in two iterations); the bound sees that,
+            # so the answer is the best iterate, and only a certified one is accepted.
+            bound = _certified_bound(q, sig, pcost, zh, cz2, yn2, dres, kap)
+            if pr <= GFO_TOL_K and bound < best[q]:
+                stalls[q] = 0 if bound < DUAL_STALL_FACTOR * best[q] else stalls[q] + 1
+                best[q] = bound
+                fbest[q] = f
+                gbest[q] = sig[q] * gap[q]
+                dbest[q] = dr
+                _keep_lane(q, yp, z, zr, ybest, zbest, zrbest)
+            elif best[q] < math.inf:
+                stalls[q] += 1
+            scale = max(abs(fbest[q]), 1e-300)
             code = -1
-            if done:
+            if best[q] <= rtol * scale:
                 code = OK
-            elif singular[q]:
-                # W⁻² outgrew double precision: the primal point is done if its residual and gap are
-                code = OK if pdone[q] else STALLED
-            elif it == maxit:
-                code = MAXITER
+            elif singular[q] or stalls[q] >= CERT_STALL_ITERATIONS or it == maxit:
+                # no further progress (W⁻² outgrew double precision, or the bound stopped falling)
+                if best[q] <= GFO_CERT_RTOL * scale:
+                    code = OK
+                else:
+                    code = MAXITER if it == maxit and not singular[q] else STALLED
             if code >= 0:
-                _retire_lane(q, code, it, f, sig[q] * gap[q], dr, Y, status, iters, info, lane, sig, yp, ZD, z, zr)
+                _retire_lane(q, code, it, fbest[q], gbest[q], dbest[q], Y, status, iters, info, lane, sig, ybest, ZD,
+                             zbest, zrbest)
                 active[q] = False
                 if nxt < count:  # the lane takes the next problem at once; it iterates from the next pass on
                     _load_lane(q, order[nxt], Z0a, NLa, S0a, NRa, C, CONST, kappa, Z0, NL, S0, NR, c, sig, kap, const,
@@ -665,13 +773,14 @@ def pd_socp_lanes(Y, DS, C, kappa, CONST, rtol, maxit, todo, status, iters, info
                     fresh[q] = True
                     lit[q] = 0
                     stalls[q] = 0
-                    dbest[q] = math.inf
+                    _reset_best(q, best, fbest, gbest, dbest, sig, const)
+                    _keep_lane(q, yp, z, zr, ybest, zbest, zrbest)
                     singular[q] = False
             if active[q]:
                 left += 1
         if left == 0:
             break
-        _lanes_kkt(NL, NR, kap, yp, s, z, sr, zr, wbar, beta, lam, wr, lamr, M, H, Hraw, hmax, acc)
+        _lanes_kkt(NL, NR, kap, yp, s, z, sr, zr, wbar, beta, lam, wr, lamr, M, H, Hraw, dsc, acc)
         _lanes_cholesky(H, L, factored, acc)
         for q in range(W):
             if active[q] and not fresh[q] and not factored[q]:
@@ -679,8 +788,9 @@ def pd_socp_lanes(Y, DS, C, kappa, CONST, rtol, maxit, todo, status, iters, info
             mu[q] = gap[q] / deg
             sigma[q] = 0.0
         for phase in range(2):
-            _lanes_direction(phase, NL, NR, rx, rz, rzr, yp, s, z, sr, zr, (wbar, beta, lam, wr, lamr), L, Hraw, refine,
-                             sigma, mu, (t, tr, rhs, dy, res, ddy, ds, dz, dsr, dzr, dsa, dza, dsra, dzra, u, v, dd, ap, ap2, acc))
+            _lanes_direction(phase, NL, NR, rx, rz, rzr, yp, s, z, sr, zr, (wbar, beta, lam, wr, lamr, dsc), L, Hraw, refine,
+                             sigma, mu, (t, tr, rhs, dy, res, ddy, ds, dz, dsr, dzr, dsa, dza, dsra, dzra, u, v, dd, ap, ap2, acc,
+                                         bs, dyp, rprev, going))
         _lanes_take_step(active, fresh, singular, ap, lit, step, dy, ds, dz, dsr, dzr, yp, s, z, sr, zr)
 
 
