@@ -3,7 +3,7 @@
 The force programs of :mod:`graspcli.forces` never branch on the contact
 model; they ask this module.
 
-- :func:`lorentz_map`: the map x_i ↦ z_i = (u, s1, s2, s3) of a contact's
+- :func:`lorentz_map` (:func:`lorentz_maps` for a stack of contacts): the map x_i ↦ z_i = (u, s1, s2, s3) of a contact's
   2×2 block of the MLS LMI (§5.2): ``(fn, ft1/μ, ft2/μ, 0)`` for a point
   contact, ``(fn, ft1/μ, ft2/μ, mn/μt)`` for a soft one, ``(fn, ft/μ, 0, 0)``
   for a planar point contact; a frictionless contact is a 1×1 block (a row).
@@ -15,6 +15,7 @@ model; they ask this module.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import replace
 
 import numpy as np
@@ -44,22 +45,36 @@ def lorentz_map(contact: Contact) -> FloatArray | None:
     ValueError
         For ``soft-linear`` contacts, whose cone has no LMI block.
     """
-    m = contact.model
+    maps = lorentz_maps((contact,))
+    return None if maps is None else maps[0]
+
+
+def lorentz_maps(contacts: Sequence[Contact]) -> FloatArray | None:
+    """(B, 4, m_i) maps of :func:`lorentz_map` for B contacts of one model and dimension, at once
+    (one contact slot of a stacked batch of force programs); None for frictionless contacts.
+
+    Raises
+    ------
+    ValueError
+        For ``soft-linear`` contacts, whose cone has no LMI block.
+    """
+    first = contacts[0]
+    m = first.model
     if m is ContactModel.FRICTIONLESS:
         return None
     if m is ContactModel.SOFT_LINEAR:
         raise ValueError("the soft-linear cone is polyhedral and has no LMI block; use model 'soft' for LMI objectives")
-    T = np.zeros((4, contact.dim))
-    mu = contact.mu
-    if contact.planar:
-        T[0, 1] = 1.0
-        T[1, 0] = 1.0 / mu
+    T = np.zeros((len(contacts), 4, first.dim))
+    inv_mu = 1.0 / np.array([c.mu for c in contacts])
+    if first.planar:
+        T[:, 0, 1] = 1.0
+        T[:, 1, 0] = inv_mu
         return T
-    T[0, 2] = 1.0
-    T[1, 0] = 1.0 / mu
-    T[2, 1] = 1.0 / mu
+    T[:, 0, 2] = 1.0
+    T[:, 1, 0] = inv_mu
+    T[:, 2, 1] = inv_mu
     if m is ContactModel.SOFT:
-        T[3, 3] = 1.0 / contact.mu_torsion
+        T[:, 3, 3] = 1.0 / np.array([c.mu_torsion for c in contacts])
     return T
 
 

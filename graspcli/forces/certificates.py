@@ -170,6 +170,12 @@ def certified(gap: float, f: float) -> bool:
     return bool(-GFO_CERT_RTOL * abs(f) <= gap <= GFO_CERT_RTOL * abs(f))
 
 
+def certified_all(gaps: np.ndarray, fs: np.ndarray) -> np.ndarray:
+    """:func:`certified` elementwise: (B,) bool."""
+    tol = GFO_CERT_RTOL * np.abs(fs)
+    return (-tol <= gaps) & (gaps <= tol)
+
+
 def kernel_dual_gaps(R: Reduced, Y: np.ndarray, duals: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """(bound, f) of :func:`certify_socp`'s first candidate (the kernel's own z) for every problem at once."""
     Z0, NL, S0, NR = R.D[0], R.D[1], R.D[5], R.D[6]

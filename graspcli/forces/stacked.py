@@ -13,17 +13,19 @@ exact-cone formulation, and says so.
 """
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 
 import numpy as np
 
-from graspcli.forces.certificates import certified, certify_socp, infeasible_solution, kernel_dual_gaps
-from graspcli.forces.lmi.model import build_lmi_model
-from graspcli.forces.lmi.reduction import Reduced, phase_one, reduce_batch, shape_key, start_points
+from graspcli.forces.certificates import certified, certified_all, certify_socp, infeasible_solution, kernel_dual_gaps
+from graspcli.forces.lmi.model import lmi_objectives
+from graspcli.forces.lmi.reduction import Reduced, phase_one, reduce_stacked, shape_key, stack_models, start_points, take
 from graspcli.forces.methods import DEFAULT_STACKED, METHODS, lookup
 from graspcli.forces.program import LMI_OBJECTIVES, ForceProgram
 from graspcli.forces.solution import ForceSolution, zero_solution
 from graspcli.forces.solvers import exact_cone
+from graspcli.tol import CONE_FEAS_TOL, FORCE_ABS_FLOOR
 
 
 def _failed(program: ForceProgram, method: str, message: str, iterations: int = 0) -> ForceSolution:
@@ -33,32 +35,69 @@ def _failed(program: ForceProgram, method: str, message: str, iterations: int = 
 _WHY = {2: "reached the iteration limit", 3: "stalled (no further decrease possible in floating point)"}
 
 
-def solution_from(R: Reduced, b: int, method: str, y: np.ndarray, status: int, iterations: int, info: np.ndarray,
-                  phase_iterations: int) -> ForceSolution:
-    """The checked ForceSolution of problem b of a solved group."""
-    program = R.programs[b]
-    x = R.x0[b] + R.V[b] @ y
-    model = build_lmi_model(program)
-    lam = model.min_eigenvalue(x)
-    extra = {"initial_point_iterations": int(phase_iterations), "min_eigenvalue": float(lam)}
-    if program.objective in LMI_OBJECTIVES:
-        extra["newton_decrement"] = float(np.sqrt(max(info[1], 0.0))) if np.isfinite(info[1]) else None
+def _force_scale(arrays: dict, X: np.ndarray) -> np.ndarray:
+    """(B,) :meth:`ForceProgram.force_scale` of every program of a stack at its x (no force-norm bounds in a stack)."""
+    fn_max = np.where(np.isfinite(arrays["fn_max"]), arrays["fn_max"], 0.0)
+    parts = (np.abs(arrays["row_scale"] * arrays["w_ext"]), arrays["fn_min"], fn_max, np.abs(X / arrays["col_scale"]))
+    return np.max(np.concatenate(parts, axis=1), axis=1, initial=0.0)
+
+
+def solutions(R: Reduced, which: np.ndarray, method: str, Y: np.ndarray, status: np.ndarray, iterations: np.ndarray,
+              info: np.ndarray, phase_iterations: np.ndarray) -> list[ForceSolution]:
+    """The checked ForceSolutions of problems ``which`` of a solved group, vectorised over them.
+
+    x = x₀ + V y; optimal when the kernel finished (status 0) and λmin(P(x)) is
+    above the floor (0 for the LMI objectives, which are finite only strictly
+    inside; −``feasibility_tolerance(x)`` for the SOCPs, whose optima lie on
+    the boundary up to rounding); ``failed`` with the reason otherwise.
+    """
+    if which.size == 0:
+        return []
+    every = which.size == R.size
+    A = R.arrays if every else take(R.arrays, which)
+    objective = R.programs[0].objective
+    X = (R.x0 + np.einsum("bmn,bn->bm", R.V, Y)) if every else (R.x0[which] + np.einsum("bmn,bn->bm", R.V[which], Y[which]))
+    Z = np.einsum("bkam,bm->bka", A["TL"], X)
+    S = A["BR"] - np.einsum("brm,bm->br", A["AR"], X)
+    lam = np.min(np.concatenate((Z[:, :, 0] - np.linalg.norm(Z[:, :, 1:], axis=2), S), axis=1), axis=1, initial=np.inf)
+    lmi = objective in LMI_OBJECTIVES
+    if lmi:
+        floor = np.zeros(which.size)
+        value = lmi_objectives(A, Z, S, "log" if objective == "analytic_center" else "inv")
     else:
-        extra["duality_gap"] = float(info[1])
-        extra["dual_residual"] = float(info[2])
-    z, s = model.blocks(x)
-    band_rows = [j for j in range(len(s)) if model.limit_row[j] and np.isfinite(model.band[j])]
-    if band_rows:
-        extra["active_limits"] = [model.labels[j] for j in band_rows if s[j] < model.band[j]]
-    if status != 0:
-        return _failed(program, method, f"{method} {_WHY.get(status, 'failed')} after {iterations} iterations", iterations)
-    # LMI objectives are finite only strictly inside; SOCP optima lie on the boundary, up to rounding
-    floor = 0.0 if program.objective in LMI_OBJECTIVES else -program.feasibility_tolerance(x)
-    if not lam > floor:
-        return _failed(program, method, f"{method} left the cones (λmin(P) = {lam:.3g})", iterations)
-    value = program.value(x)
-    return ForceSolution(program.objective, method, "optimal", value=value, x=x, residual=program.system.residual(x),
-                         iterations=int(iterations), extra=extra)
+        floor = -np.maximum(FORCE_ABS_FLOOR, CONE_FEAS_TOL * _force_scale(A, X))
+        normal = R.programs[which[0]].system.normal_indices
+        value = X[:, normal].sum(axis=1) if objective == "min_normal_sum" else np.einsum("bm,bm->b", X, X)
+    residual = np.linalg.norm(np.einsum("bpm,bm->bp", A["grasp_map"], X) + A["w_ext"], axis=1)
+    banded = R.limit_row[None, :] & np.isfinite(A["band"])
+    any_banded = banded.any(axis=1).tolist()
+    ok = (lam > floor).tolist()
+    # plain Python numbers for the per-problem records (numpy scalars cost a conversion each)
+    lam_, value_, residual_ = lam.tolist(), value.tolist(), residual.tolist()
+    info_, phase_ = info[which].tolist(), phase_iterations[which].tolist()
+    status_, iterations_ = status[which].tolist(), iterations[which].tolist()
+    out = []
+    for j, b in enumerate(which.tolist()):
+        program, st, its = R.programs[b], status_[j], iterations_[j]
+        extra = {"initial_point_iterations": phase_[j], "min_eigenvalue": lam_[j]}
+        if lmi:
+            extra["newton_decrement"] = math.sqrt(max(info_[j][1], 0.0)) if math.isfinite(info_[j][1]) else None
+        else:
+            extra["duality_gap"] = info_[j][1]
+            extra["dual_residual"] = info_[j][2]
+        if any_banded[j]:
+            first = len(R.limit_row) - (0 if program.ineq_A is None else program.ineq_A.shape[0])
+            labels = program.ineq_labels
+            extra["active_limits"] = [labels[r - first] if r - first < len(labels) else f"limit{r - first}"
+                                      for r in np.flatnonzero(banded[j]) if S[j, r] < A["band"][j, r]]
+        if st != 0:
+            out.append(_failed(program, method, f"{method} {_WHY.get(st, 'failed')} after {its} iterations", its))
+        elif not ok[j]:
+            out.append(_failed(program, method, f"{method} left the cones (λmin(P) = {lam_[j]:.3g})", its))
+        else:
+            out.append(ForceSolution(objective, method, "optimal", value=value_[j], x=X[j], residual=residual_[j],
+                                     iterations=its, extra=extra))
+    return out
 
 
 def _clarabel_fallback(program: ForceProgram, status: int, iterations: int, why: str = "") -> ForceSolution | None:
@@ -68,11 +107,12 @@ def _clarabel_fallback(program: ForceProgram, status: int, iterations: int, why:
     sol = exact_cone.solve(program)
     if sol.status not in ("optimal", "infeasible"):
         return None
-    extra = dict(sol.extra, fallback=why or f"clarabel (the batched kernel {_WHY.get(status, 'failed')} after {iterations} iterations)")
+    why = why or f"batched kernel {_WHY.get(status, 'failed')} after {iterations} iterations; solved by clarabel"
+    extra = dict(sol.extra, fallback=why)
     # an infeasible problem the infeasible-start kernel cannot recognise gets clarabel's Farkas certificate
     return ForceSolution(sol.objective, "batched", sol.status, value=sol.value, x=sol.x, residual=sol.residual,
                          certificate=sol.certificate, certificate_margin=sol.certificate_margin,
-                         iterations=sol.iterations, message=sol.message, extra=extra)
+                         iterations=sol.iterations, message="; ".join(m for m in (why, sol.message) if m), extra=extra)
 
 
 def solve_reduced(R: Reduced, method: str) -> list[ForceSolution]:
@@ -99,38 +139,35 @@ def solve_reduced(R: Reduced, method: str) -> list[ForceSolution]:
                 phase_its[again] += its2[again]
                 Y[again] = Y2[again]
                 kernel.run(R, Y, again, st, its, info)
-    out = []
+    out: list[ForceSolution | None] = [None] * R.size
+    finished = ok & (st == 0)
+    unsure = np.zeros(R.size, dtype=bool)
     if socp:
         with np.errstate(over="ignore", invalid="ignore"):  # unfinished lanes may hold huge values
             gaps, fs = kernel_dual_gaps(R, Y, duals)
-    for b in range(R.size):
-        if socp and ok[b] and st[b] == 0:
-            # accept only a certified optimum: f(y) − f* ≤ GFO_CERT_RTOL·|f| by weak duality
-            gap, f = gaps[b], fs[b]
-            if not certified(gap, f):
-                gap, f = certify_socp(R, b, Y[b], duals[b])
-            if not certified(gap, f):
-                why = (f"batched kernel stalled (dual residual {info[b, 2]:.2g}, certified gap "
-                       f"{gap / max(abs(f), 1e-300):.2g} of |f|); solved by clarabel")
-                sol = _clarabel_fallback(R.programs[b], int(st[b]), int(its[b]), why)
-                if sol is not None:
-                    out.append(sol)
-                    continue
-                out.append(_failed(R.programs[b], method, why.replace("; solved by clarabel", "") +
-                                   "; clarabel could not solve it either", int(its[b])))
-                continue
-        if ok[b] and st[b] != 0 and method == "batched":
-            # a batched problem its kernel could not finish is handed to clarabel, and says so
-            sol = _clarabel_fallback(R.programs[b], int(st[b]), int(its[b]))
-            if sol is not None:
-                out.append(sol)
-                continue
-        if not ok[b]:
-            why = "" if R.consistent[b] else "G x = −w_ext has no solution (the load is outside the range of the grasp map)"
-            out.append(infeasible_solution(R.programs[b], method, int(phase_its[b]), why))
-        else:
-            out.append(solution_from(R, b, method, Y[b], int(st[b]), int(its[b]), info[b], int(phase_its[b])))
-    return out
+        # accept only a certified optimum: f(y) − f* ≤ GFO_CERT_RTOL·|f| by weak duality
+        unsure = finished & ~certified_all(gaps, fs)
+    handed = ok & (st != 0) if method == "batched" else np.zeros(R.size, dtype=bool)
+    plain = np.flatnonzero(ok & ~unsure & ~handed)
+    for b, sol in zip(plain, solutions(R, plain, method, Y, st, its, info, phase_its)):
+        out[b] = sol
+    for b in np.flatnonzero(unsure):
+        gap, f = certify_socp(R, b, Y[b], duals[b])  # the kernel's dual polished on the active set
+        if certified(gap, f):
+            out[b] = solutions(R, np.array([b]), method, Y, st, its, info, phase_its)[0]
+            continue
+        why = (f"batched kernel stalled (dual residual {info[b, 2]:.2g}, certified gap "
+               f"{gap / max(abs(f), 1e-300):.2g} of |f|); solved by clarabel")
+        out[b] = _clarabel_fallback(R.programs[b], int(st[b]), int(its[b]), why) or _failed(
+            R.programs[b], method, why.replace("; solved by clarabel", "") + "; clarabel could not solve it either", int(its[b]))
+    for b in np.flatnonzero(handed):
+        # a batched problem its kernel could not finish is handed to clarabel, and says so
+        out[b] = (_clarabel_fallback(R.programs[b], int(st[b]), int(its[b]))
+                  or solutions(R, np.array([b]), method, Y, st, its, info, phase_its)[0])
+    for b in np.flatnonzero(~ok):
+        why = "" if R.consistent[b] else "G x = −w_ext has no solution (the load is outside the range of the grasp map)"
+        out[b] = infeasible_solution(R.programs[b], method, int(phase_its[b]), why)
+    return out  # type: ignore[return-value]
 
 
 def solve_batch(programs: Sequence[ForceProgram], method: str | None = None) -> list[ForceSolution]:
@@ -149,22 +186,31 @@ def solve_batch(programs: Sequence[ForceProgram], method: str | None = None) -> 
     programs = list(programs)
     groups: dict[tuple, list[int]] = {}
     results: list[ForceSolution | None] = [None] * len(programs)
+    for objective in {p.objective for p in programs}:
+        lookup(method, objective, stacked=True)
     for i, p in enumerate(programs):
-        lookup(method, p.objective, stacked=True)
-        if p.zero_is_optimal():  # no load: x = 0 exactly (an interior-point method only approaches it)
-            results[i] = zero_solution(p, method)
-            continue
         groups.setdefault(shape_key(p), []).append(i)
     for idx in groups.values():
         group = [programs[i] for i in idx]
         try:
-            reduced = reduce_batch(group)
+            arrays, shape = stack_models(group)
         except ValueError as exc:  # e.g. a soft-linear contact in an LMI objective
             for i in idx:
                 results[i] = _failed(programs[i], method, str(exc))
             continue
-        for R in reduced:
+        # no load: x = 0 exactly (an interior-point method only approaches it); the program decides
+        unloaded = ~np.any(arrays["w_ext"], axis=1)
+        zero = np.zeros(len(group), dtype=bool)
+        for j in np.flatnonzero(unloaded):
+            if group[j].zero_is_optimal():
+                zero[j] = True
+                results[idx[j]] = zero_solution(group[j], method)
+        rest = np.flatnonzero(~zero)
+        if rest.size == 0:
+            continue
+        if rest.size < len(group):
+            group, arrays = [group[j] for j in rest], take(arrays, rest)
+        for R in reduce_stacked(group, arrays, shape):
             for j, sol in zip(R.index, solve_reduced(R, method)):
-                results[idx[j]] = sol
+                results[idx[rest[j]]] = sol
     return results  # type: ignore[return-value]
-

@@ -6,6 +6,7 @@ import pytest
 
 from graspcli.closure.certificates import verify_farkas_wrench
 from graspcli.forces import build_force_program, solve, solve_batch
+from graspcli.tol import GFO_CERT_RTOL
 from graspcli.wrench.system import WrenchSystem
 
 from gfo_problems import cube_four_point, grasps, relative_gap
@@ -31,7 +32,7 @@ def test_batched_matches_clarabel(objective, model, k):
             assert sol.extra["min_eigenvalue"] > 0
         else:  # SOCP optima sit on the cone boundary, up to rounding
             assert sol.extra["min_eigenvalue"] > -1e-7 * mean_fn
-            assert sol.extra["duality_gap"] <= 1e-9 * sol.value
+            assert sol.extra["duality_gap"] <= GFO_CERT_RTOL * sol.value  # part of the certified bound
 
 
 def test_reference_cube_min_normal_sum_is_mg_over_mu():

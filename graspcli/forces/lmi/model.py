@@ -37,7 +37,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from graspcli.contact.blocks import LORENTZ_J, lmi_block_size, lorentz_map
+from graspcli.contact.blocks import LORENTZ_J, lmi_block_size, lorentz_map, lorentz_maps
 from graspcli.typed import FloatArray, frozen
 
 def p_sizes(contacts) -> tuple[int, ...]:
@@ -251,3 +251,148 @@ def lmi_matrix(model: LmiModel, x: FloatArray) -> FloatArray:
         P[r : r + d, r : r + d] = b
         r += d
     return P
+
+
+def _stacked_weight(programs, name: str, n: int) -> FloatArray:
+    """(B, p̄, p̄) weight ``name`` of every program (identity where it is None)."""
+    Ws = [getattr(p, name) for p in programs]
+    if all(W is None for W in Ws):
+        return np.broadcast_to(np.eye(n), (len(programs), n, n))
+    return np.array([np.eye(n) if W is None else np.asarray(W, dtype=float) for W in Ws])
+
+
+def _block_weights(W: FloatArray, r: int, d: int) -> FloatArray:
+    """(B, 4) z-space weights of :func:`block_weight` of the diagonal blocks W[:, r:r+d, r:r+d]."""
+    out = np.zeros((W.shape[0], 4))
+    if d == 1:
+        out[:, 0] = W[:, r, r]
+        return out
+    a, b, c = W[:, r, r], W[:, r, r + 1], W[:, r + 1, r + 1]
+    out[:, 0], out[:, 1], out[:, 2] = a + c, a - c, 2.0 * b
+    return out
+
+
+def stack_lmi_models(programs) -> tuple[dict[str, FloatArray], FloatArray, float]:
+    """The arrays of :func:`build_lmi_model` for programs of one shape, stacked on a leading axis B.
+
+    Returns (arrays, limit_row, nu): ``arrays`` holds TL (B, nl, 4, m),
+    AR (B, nr, m), BR, WL, WR, LL, LR and band, equal entry for entry to
+    ``np.stack`` of the programs' models, but built with one vectorised step
+    per contact slot and row instead of one model per program. The programs
+    must share contact models, planarity, finite ``fn_max`` entries,
+    positive ``fn_min`` entries and the number of limit rows
+    (:func:`graspcli.forces.lmi.reduction.shape_key`).
+
+    Raises
+    ------
+    ValueError
+        As :func:`build_lmi_model`.
+    """
+    p0 = programs[0]
+    if any(getattr(p, "force_max", None) is not None and np.any(np.isfinite(p.force_max)) for p in programs):
+        build_lmi_model(next(p for p in programs if p.force_max is not None))  # raises its message
+    sysm = p0.system
+    B, m, k = len(programs), sysm.m, sysm.k
+    sizes = p_sizes(sysm.contacts)
+    r_ineq = 0 if p0.ineq_A is None else p0.ineq_A.shape[0]
+    n_rows = sum(sizes) + r_ineq
+    lin = inv = None
+    if p0.objective == "analytic_center":
+        lin = _stacked_weight(programs, "C", n_rows)
+    elif p0.objective == "barrier":
+        lin, inv = _stacked_weight(programs, "Wp", n_rows), _stacked_weight(programs, "Wb", n_rows)
+    zeros = np.zeros((B, 4))
+    TL, WL, LL = [], [], []
+    AR, BR, WR, LR, band, lim = [], [], [], [], [], []
+
+    def row(a, b, w, lw, delta, is_limit):
+        AR.append(np.broadcast_to(a, (B, m)))
+        BR.append(np.broadcast_to(b, (B,)))
+        WR.append(np.broadcast_to(w, (B,)))
+        LR.append(np.broadcast_to(lw, (B,)))
+        band.append(np.broadcast_to(delta, (B,)))
+        lim.append(is_limit)
+
+    J = np.diag(LORENTZ_J)
+    r0 = 0
+    for i, (c, o) in enumerate(zip(sysm.contacts, sysm.offsets)):
+        T = lorentz_maps([p.system.contacts[i] for p in programs])
+        w = _block_weights(lin, r0, sizes[i]) if lin is not None else zeros
+        lw = J * _block_weights(inv, r0, sizes[i]) if inv is not None else zeros
+        r0 += sizes[i]
+        if T is None:
+            a = np.zeros(m)
+            a[o + c.normal_index] = -1.0
+            row(a, 0.0, w[:, 0], lw[:, 0], np.inf, False)
+            continue
+        Tm = np.zeros((B, 4, m))
+        Tm[:, :, o : o + c.dim] = T
+        TL.append(Tm)
+        WL.append(w)
+        LL.append(lw)
+    idx = sysm.normal_indices
+    fn_min = np.array([p.fn_min for p in programs]).reshape(B, k)
+    fn_max = np.array([p.fn_max for p in programs]).reshape(B, k)
+    on = 1.0 if lin is not None else 0.0
+    on_inv = 1.0 if inv is not None else 0.0
+    for i in range(k):
+        if np.isfinite(p0.fn_max[i]):
+            a = np.zeros(m)
+            a[idx[i]] = 1.0
+            row(a, fn_max[:, i], on, on_inv, np.inf, True)
+        if p0.fn_min[i] > 0:
+            a = np.zeros(m)
+            a[idx[i]] = -1.0
+            row(a, -fn_min[:, i], on, on_inv, np.inf, True)
+    if r_ineq:
+        A = np.array([p.ineq_A for p in programs])
+        b = np.array([p.ineq_b for p in programs])
+        bands = np.array([np.full(r_ineq, np.inf) if p.ineq_band is None else p.ineq_band for p in programs], dtype=float)
+        for j in range(r_ineq):
+            rr = sum(sizes) + j
+            w = lin[:, rr, rr] if lin is not None else 0.0
+            lw = inv[:, rr, rr] if inv is not None else 0.0
+            # a banded row contributes only ψ_δ (zero far from the limit)
+            row(A[:, j], b[:, j], np.where(np.isfinite(bands[:, j]), 0.0, w), lw, bands[:, j], True)
+    nl, nr = len(TL), len(AR)
+
+    def stack(parts, shape, axis=1):
+        return np.ascontiguousarray(np.stack(parts, axis=axis), dtype=float) if parts else np.zeros(shape)
+
+    arrays = {
+        "TL": stack(TL, (B, 0, 4, m)),
+        "AR": stack(AR, (B, 0, m)),
+        "BR": stack(BR, (B, 0)),
+        "WL": stack(WL, (B, 0, 4)),
+        "WR": stack(WR, (B, 0)),
+        "LL": stack(LL, (B, 0, 4)),
+        "LR": stack(LR, (B, 0)),
+        "band": stack(band, (B, 0)),
+    }
+    return arrays, np.array(lim, dtype=bool), 2.0 * nl + nr
+
+
+def band_values(s: FloatArray, delta: FloatArray, kind: str) -> FloatArray:
+    """:func:`band_value` elementwise over arrays of slacks and bands."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        plain = -np.log(s) if kind == "log" else 1.0 / s
+        d = s - delta
+        if kind == "log":
+            taylor = plain + np.log(delta) + d / delta - d**2 / (2 * delta**2)
+        else:
+            taylor = plain - 3.0 / delta + 3.0 * s / delta**2 - s**2 / delta**3
+    return np.where(s >= delta, 0.0, np.where(np.isfinite(delta), taylor, plain))
+
+
+def lmi_objectives(arrays: dict[str, FloatArray], Z: FloatArray, S: FloatArray, kind: str) -> FloatArray:
+    """:func:`lmi_objective` of a stack (arrays of :func:`stack_lmi_models`) at its blocks Z (B, nl, 4) and rows S (B, nr)."""
+    q = Z[:, :, 0] ** 2 - np.sum(Z[:, :, 1:] ** 2, axis=2)
+    outside = np.any(Z[:, :, 0] <= 0, axis=1) | np.any(q <= 0, axis=1) | np.any(S <= 0, axis=1)
+    total = np.sum(arrays["WL"] * Z, axis=(1, 2)) + np.einsum("br,br->b", arrays["WR"], S)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        if kind == "log":
+            total = total - np.sum(np.log(q), axis=1) + np.sum(band_values(S, arrays["band"], "log"), axis=1)
+        else:
+            total = (total + np.sum(np.sum(arrays["LL"] * Z, axis=2) / q, axis=1)
+                     + np.sum(arrays["LR"] * band_values(S, arrays["band"], "inv"), axis=1))
+    return np.where(outside, np.inf, total)

@@ -17,7 +17,7 @@ import numpy as np
 
 from graspcli.errors import SolverError
 from graspcli.contact.blocks import LORENTZ_J
-from graspcli.forces.lmi.model import build_lmi_model
+from graspcli.forces.lmi.model import stack_lmi_models
 from graspcli.forces.lmi.status import INFEASIBLE, OK
 from graspcli.forces.program import LMI_OBJECTIVES, ForceProgram
 from graspcli.tol import CONSISTENCY_RTOL, GFO_MAXIT, QR_RANK_RATIO, RANK_RTOL, SQUEEZE_SCALE_FLOOR
@@ -40,10 +40,10 @@ class Reduced:
     const: np.ndarray  # (B,)
     nu: float
     consistent: np.ndarray  # (B,) bool: G x = −w_ext solvable
-    labels: tuple[str, ...]
     limit_row: np.ndarray
     index: np.ndarray  # (B,) positions of the programs in the list given to reduce_batch
     axis: np.ndarray  # (B, m) the cone axes (normal-force directions) in x
+    arrays: dict  # the stacked LMI model and systems of :func:`stack_models` (leading axis B)
 
     @property
     def size(self) -> int:
@@ -61,9 +61,9 @@ def shape_key(program: ForceProgram) -> tuple:
     return (
         program.objective,
         sysm.planar,
-        tuple(c.model.value for c in sysm.contacts),
-        tuple(np.isfinite(program.fn_max)),
-        tuple(program.fn_min > 0),
+        tuple(c.model for c in sysm.contacts),
+        np.isfinite(program.fn_max).tobytes(),
+        (program.fn_min > 0).tobytes(),
         r,
     )
 
@@ -72,28 +72,38 @@ def shape_key(program: ForceProgram) -> tuple:
 MODEL_ARRAYS = ("TL", "AR", "BR", "LL", "WL", "WR", "LR", "band")
 
 
-def stack_models(programs: Sequence[ForceProgram]) -> tuple[dict[str, np.ndarray], object]:
-    """The arrays of every program's LMI model stacked (leading axis B), and the first model.
+def stack_models(programs: Sequence[ForceProgram]) -> tuple[dict[str, np.ndarray], tuple[np.ndarray, float]]:
+    """The arrays of every program's LMI model and wrench system stacked (leading axis B), and
+    (limit_row, ν) of the shape.
 
-    This is the Python part of a batch (one model per program); what follows
-    it, :func:`reduce_stacked`, is compiled or vectorised over the batch.
+    One vectorised step per contact slot and row
+    (:func:`graspcli.forces.lmi.model.stack_lmi_models`) and one gather of
+    the systems' cached maps; what follows, :func:`reduce_stacked`, is
+    compiled or vectorised over the batch.
     """
-    models = [build_lmi_model(p) for p in programs]
-    arrays = {k: np.stack([getattr(mdl, k) for mdl in models]) for k in MODEL_ARRAYS}
-    arrays["G"] = np.ascontiguousarray(np.stack([p.system.torque_scaled_grasp_map for p in programs]))
-    arrays["tgt"] = np.ascontiguousarray(np.stack([p.system.row_scale * p.target for p in programs]))
-    arrays["axis"] = np.stack([p.system.axis for p in programs])
-    return arrays, models[0]
+    arrays, limit_row, nu = stack_lmi_models(programs)
+    systems = [p.system for p in programs]
+    # np.array of a list of equal-shaped arrays copies in C (np.stack goes through Python per element)
+    arrays["grasp_map"] = np.array([s.grasp_map for s in systems])
+    arrays["w_ext"] = np.array([s.external_wrench for s in systems])
+    arrays["row_scale"] = np.array([s.row_scale for s in systems])
+    arrays["col_scale"] = np.array([s.col_scale for s in systems])
+    arrays["G"] = np.array([s.torque_scaled_grasp_map for s in systems])
+    arrays["tgt"] = -arrays["row_scale"] * arrays["w_ext"]
+    arrays["axis"] = np.array([s.axis for s in systems])
+    arrays["fn_min"] = np.array([p.fn_min for p in programs])
+    arrays["fn_max"] = np.array([p.fn_max for p in programs])
+    return arrays, (limit_row, nu)
 
 
 def reduce_batch(programs: Sequence[ForceProgram]) -> list[Reduced]:
     """Stack programs of one shape key and eliminate the equality; one Reduced per rank."""
     programs = list(programs)
-    arrays, model = stack_models(programs)
-    return reduce_stacked(programs, arrays, model)
+    arrays, shape = stack_models(programs)
+    return reduce_stacked(programs, arrays, shape)
 
 
-def reduce_stacked(programs: list[ForceProgram], arrays: dict[str, np.ndarray], model) -> list[Reduced]:
+def reduce_stacked(programs: list[ForceProgram], arrays: dict[str, np.ndarray], shape) -> list[Reduced]:
     """:func:`reduce_batch` from the stacked arrays of :func:`stack_models`."""
     G, tgt = arrays["G"], arrays["tgt"]
     out = []
@@ -107,12 +117,12 @@ def reduce_stacked(programs: list[ForceProgram], arrays: dict[str, np.ndarray], 
         if np.all(full):  # no copies on the usual path
             res = np.linalg.norm(np.einsum("bpm,bm->bp", G, X0) - tgt, axis=1)
             consistent = res <= CONSISTENCY_RTOL * np.maximum(np.linalg.norm(tgt, axis=1), 1e-300)
-            return [_reduced(programs, arrays, model, X0, Vq, consistent, np.arange(B))]
+            return [_reduced(programs, arrays, shape, X0, Vq, consistent, np.arange(B))]
         if np.any(full):
             idx = np.flatnonzero(full)
             res = np.linalg.norm(np.einsum("bpm,bm->bp", G[idx], X0[idx]) - tgt[idx], axis=1)
             consistent = res <= CONSISTENCY_RTOL * np.maximum(np.linalg.norm(tgt[idx], axis=1), 1e-300)
-            out.append(_reduced([programs[i] for i in idx], _take(arrays, idx), model, X0[idx], Vq[idx], consistent, idx))
+            out.append(_reduced([programs[i] for i in idx], take(arrays, idx), shape, X0[idx], Vq[idx], consistent, idx))
         rest = np.flatnonzero(~full)
     else:
         rest = np.arange(B)
@@ -130,15 +140,16 @@ def reduce_stacked(programs: list[ForceProgram], arrays: dict[str, np.ndarray], 
         res = np.linalg.norm(np.einsum("bpm,bm->bp", G[idx], x0) - tgt[idx], axis=1)
         scale = np.linalg.norm(tgt[idx], axis=1) + Sr[:, 0] * np.linalg.norm(x0, axis=1)
         consistent = res <= CONSISTENCY_RTOL * np.maximum(scale, 1e-300)
-        out.append(_reduced([programs[i] for i in idx], _take(arrays, idx), model, x0, V, consistent, idx))
+        out.append(_reduced([programs[i] for i in idx], take(arrays, idx), shape, x0, V, consistent, idx))
     return out
 
 
-def _take(arrays: dict[str, np.ndarray], idx: np.ndarray) -> dict[str, np.ndarray]:
+def take(arrays: dict[str, np.ndarray], idx: np.ndarray) -> dict[str, np.ndarray]:
+    """The stacked arrays of problems ``idx`` only."""
     return {k: a[idx] for k, a in arrays.items()}
 
 
-def _reduced(programs, arrays, model, x0, V, consistent, index) -> Reduced:
+def _reduced(programs, arrays, shape, x0, V, consistent, index) -> Reduced:
     from graspcli.forces.lmi.linalg import assemble
 
     objective = programs[0].objective
@@ -162,8 +173,9 @@ def _reduced(programs, arrays, model, x0, V, consistent, index) -> Reduced:
     else:
         raise SolverError(f"objective {objective!r} has no reduced LMI form")
     D = tuple(np.ascontiguousarray(a, dtype=float) for a in (Z0, NL, KL, EL, LL, S0, NR, LR, band))
-    return Reduced(list(programs), x0, V, D, np.ascontiguousarray(c), kappa, const, model.nu, consistent,
-                   model.labels, model.limit_row, index, arrays["axis"])
+    limit_row, nu = shape
+    return Reduced(list(programs), x0, V, D, np.ascontiguousarray(c), kappa, const, nu, consistent,
+                   limit_row, index, arrays["axis"], arrays)
 
 
 def lambda_min(R: Reduced) -> np.ndarray:

@@ -742,8 +742,11 @@ def pd_socp_lanes(Y, DS, C, kappa, CONST, rtol, maxit, todo, status, iters, info
             # (soft contacts: from 1e-9 to 1e-5 in two iterations); the bound sees that,
             # so the answer is the best iterate, and only a certified one is accepted.
             bound = _certified_bound(q, sig, pcost, zh, cz2, yn2, dres, kap)
+            # a stall: once the best is acceptable, an iteration that gains less than a factor
+            # DUAL_STALL_FACTOR on it; before, one that does not improve it at all
+            good = best[q] <= GFO_CERT_RTOL * max(abs(fbest[q]), 1e-300)
             if pr <= GFO_TOL_K and bound < best[q]:
-                stalls[q] = 0 if bound < DUAL_STALL_FACTOR * best[q] else stalls[q] + 1
+                stalls[q] = stalls[q] + 1 if good and bound >= DUAL_STALL_FACTOR * best[q] else 0
                 best[q] = bound
                 fbest[q] = f
                 gbest[q] = sig[q] * gap[q]
