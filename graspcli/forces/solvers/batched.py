@@ -57,12 +57,13 @@ METHOD = "batched"
 STEP_FRACTION = 0.99
 
 
-#: Most iterative-refinement steps per solve of the reduced KKT system, once
-#: the gap is below REFINE_BELOW. On the equilibrated matrix (see
-#: :func:`_lanes_kkt`) a step gains several digits and a lane stops as soon as
-#: its residual no longer falls by REFINE_STOP_RATIO, usually after one or
-#: two steps; the cap only bounds a lane that keeps creeping.
-REFINEMENT_STEPS = 10
+#: Most iterative-refinement steps per corrector solve of the KKT system, once
+#: the gap is below REFINE_BELOW. The refinement is on the full system (both
+#: block rows, see :func:`_lanes_direction`) with the factor of the
+#: equilibrated reduced matrix (:func:`_lanes_kkt`); a lane stops as soon as
+#: its residual no longer falls by REFINE_STOP_RATIO, usually after one or two
+#: steps; the cap only bounds a lane that keeps creeping.
+REFINEMENT_STEPS = 30
 
 #: Problems solved side by side by :func:`pd_socp_lanes`.
 LANES = LANES_QR
@@ -318,10 +319,10 @@ def _keep_lane(q, yp, z, zr, ybest, zbest, zrbest):
 
 
 @njit(cache=True, error_model="numpy", fastmath={"contract"}, inline="always")
-def _lanes_kkt(NL, NR, kap, yp, s, z, sr, zr, wbar, beta, lam, wr, lamr, M, H, Hraw, dsc, acc):
+def _lanes_kkt(NL, NR, kap, yp, s, z, sr, zr, wbar, beta, lam, wr, lamr, M, H, dsc, acc):
     """Nesterov–Todd scaling (W, λ = W z) of every lane and its reduced KKT matrix H = P + Gᵀ W⁻² G.
 
-    Hraw keeps H; H itself is equilibrated, D H D with D = diag(H)^(-1/2) in ``dsc``, and gets the
+    H is equilibrated, D H D with D = diag(H)^(-1/2) in ``dsc``, and gets the
     static regularisation REGULARIZATION on its unit diagonal. Near the optimum the diagonal of
     Gᵀ W⁻² G spans many orders of magnitude (W⁻² grows without bound on the active blocks); most
     of cond(H) is that spread, which the scaling removes, so the regularisation only touches
@@ -388,15 +389,12 @@ def _lanes_kkt(NL, NR, kap, yp, s, z, sr, zr, wbar, beta, lam, wr, lamr, M, H, H
     for i in range(n):
         for j in range(n):
             for q in range(W):
-                Hraw[i, j, q] = H[i, j, q]
                 H[i, j, q] *= dsc[i, q] * dsc[j, q]
-        for q in range(W):
-            H[i, i, q] += REGULARIZATION  # static regularisation of the equilibrated matrix
 
 
 @njit(cache=True, error_model="numpy", fastmath={"contract"}, inline="always")
 def _lanes_cholesky(H, L, factored, acc):
-    """Lane-wise Cholesky H = L Lᵀ; a failed pivot is replaced by 1 (factored[q] false) to keep the lane finite."""
+    """Lane-wise Cholesky H = L Lᵀ of the equilibrated matrix, pivots floored at REGULARIZATION."""
     n = H.shape[0]
     W = acc.shape[0]
     for q in range(W):
@@ -408,9 +406,13 @@ def _lanes_cholesky(H, L, factored, acc):
             for q in range(W):
                 acc[q] -= L[j, kq, q] * L[j, kq, q]
         for q in range(W):
-            if not acc[q] > 1e-300:
-                factored[q] = False
-                acc[q] = 1.0
+            if not acc[q] > REGULARIZATION:
+                # a pivot at rounding level of the unit diagonal: raised to the floor (dynamic
+                # regularisation, which the refinement on the full system then corrects); a
+                # pivot that is not a number fails the lane
+                if not acc[q] == acc[q]:
+                    factored[q] = False
+                acc[q] = REGULARIZATION if acc[q] == acc[q] else 1.0
             L[j, j, q] = math.sqrt(acc[q])
         for i in range(j + 1, n):
             for q in range(W):
@@ -423,7 +425,101 @@ def _lanes_cholesky(H, L, factored, acc):
 
 
 @njit(cache=True, error_model="numpy", fastmath={"contract"}, inline="always")
-def _lanes_direction(phase, NL, NR, rx, rz, rzr, yp, s, z, sr, zr, scaling, L, Hraw, refine, sigma, mu, work):
+def _lanes_kkt_solve(NL, NR, scaling, L, zr, sr, e1, e2, e2r, dy, dz, dzr, rhs, bs, u, v, acc):
+    """[κ, −Nᵀ; N, W²] [dy; dz] = [e1; e2] for every lane: H dy = e1 + Nᵀ W⁻² e2, dz = W⁻²(e2 − N dy).
+
+    ``e2`` are the Lorentz blocks' rows, ``e2r`` the linear rows'; H's factor L is of the
+    equilibrated matrix (see :func:`_lanes_kkt`).
+    """
+    wbar, beta, lam, wr, lamr, dsc = scaling
+    n = dy.shape[0]
+    nl = dz.shape[0]
+    nr = dzr.shape[0]
+    W = acc.shape[0]
+    for i in range(n):
+        for q in range(W):
+            rhs[i, q] = e1[i, q]
+    for k in range(nl):
+        _lanes_winv(wbar[k], beta[k], e2[k], u)
+        _lanes_winv(wbar[k], beta[k], u, v)  # W⁻² e2
+        for i in range(n):
+            for q in range(W):
+                rhs[i, q] += NL[k, 0, i, q] * v[0, q] + NL[k, 1, i, q] * v[1, q] + NL[k, 2, i, q] * v[2, q] + NL[k, 3, i, q] * v[3, q]
+    for r in range(nr):
+        for i in range(n):
+            for q in range(W):
+                rhs[i, q] += NR[r, i, q] * e2r[r, q] * zr[r, q] / sr[r, q]
+    _lanes_scaled_solve(L, dsc, rhs, dy, bs, acc)
+    for k in range(nl):
+        for a in range(4):
+            for q in range(W):
+                acc[q] = e2[k, a, q]
+            for i in range(n):
+                for q in range(W):
+                    acc[q] -= NL[k, a, i, q] * dy[i, q]
+            for q in range(W):
+                v[a, q] = acc[q]
+        _lanes_winv(wbar[k], beta[k], v, u)
+        _lanes_winv(wbar[k], beta[k], u, dz[k])
+    for r in range(nr):
+        for q in range(W):
+            acc[q] = e2r[r, q]
+        for i in range(n):
+            for q in range(W):
+                acc[q] -= NR[r, i, q] * dy[i, q]
+        for q in range(W):
+            dzr[r, q] = acc[q] * zr[r, q] / sr[r, q]
+
+
+@njit(cache=True, error_model="numpy", fastmath={"contract"}, inline="always")
+def _lanes_kkt_residual(NL, NR, kap, scaling, zr, sr, rx, t, tr, dy, dz, dzr, e1, e2, e2r, u, v, acc):
+    """Residuals of [κ, −Nᵀ; N, W²] [dy; dz] = [−rx; t] for every lane: e1, e2 (blocks), e2r (rows),
+    and acc[q] = the largest of their magnitudes."""
+    wbar, beta, lam, wr, lamr, dsc = scaling
+    n = dy.shape[0]
+    nl = dz.shape[0]
+    nr = dzr.shape[0]
+    W = acc.shape[0]
+    for i in range(n):
+        for q in range(W):
+            e1[i, q] = -rx[i, q] - kap[q] * dy[i, q]
+    for k in range(nl):
+        _lanes_w(wbar[k], beta[k], dz[k], u)
+        _lanes_w(wbar[k], beta[k], u, v)  # W² dz
+        for a in range(4):
+            for q in range(W):
+                acc[q] = t[k, a, q] - v[a, q]
+            for i in range(n):
+                for q in range(W):
+                    acc[q] -= NL[k, a, i, q] * dy[i, q]
+                    e1[i, q] += NL[k, a, i, q] * dz[k, a, q]
+            for q in range(W):
+                e2[k, a, q] = acc[q]
+    for r in range(nr):
+        for q in range(W):
+            acc[q] = tr[r, q] - dzr[r, q] * sr[r, q] / zr[r, q]
+        for i in range(n):
+            for q in range(W):
+                acc[q] -= NR[r, i, q] * dy[i, q]
+                e1[i, q] += NR[r, i, q] * dzr[r, q]
+        for q in range(W):
+            e2r[r, q] = acc[q]
+    for q in range(W):
+        acc[q] = 0.0
+    for i in range(n):
+        for q in range(W):
+            acc[q] = max(acc[q], abs(e1[i, q]))
+    for k in range(nl):
+        for a in range(4):
+            for q in range(W):
+                acc[q] = max(acc[q], abs(e2[k, a, q]))
+    for r in range(nr):
+        for q in range(W):
+            acc[q] = max(acc[q], abs(e2r[r, q]))
+
+
+@njit(cache=True, error_model="numpy", fastmath={"contract"}, inline="always")
+def _lanes_direction(phase, NL, NR, kap, rx, rz, rzr, yp, s, z, sr, zr, scaling, L, refine, sigma, mu, work):
     """One Mehrotra phase of every lane: the affine predictor (phase 0, which also sets σ) or the corrector.
 
     Solves the reduced KKT system for (Δy, Δz, Δs) with iterative refinement
@@ -432,7 +528,8 @@ def _lanes_direction(phase, NL, NR, rx, rz, rzr, yp, s, z, sr, zr, scaling, L, H
     the direction arrays (a call takes at most 30 arguments to stay inlinable).
     """
     wbar, beta, lam, wr, lamr, dsc = scaling
-    t, tr, rhs, dy, res, ddy, ds, dz, dsr, dzr, dsa, dza, dsra, dzra, u, v, dd, ap, ap2, acc, bs, dyp, rprev, going = work
+    t, tr, rhs, dy, res, ddy, ds, dz, dsr, dzr, dsa, dza, dsra, dzra, u, v, dd, ap, ap2, acc, bs, dyp, rprev, going = work[0]
+    e2, e2r, ddz, ddzr, dzp, dzrp = work[1]
     n = yp.shape[0]
     nl = s.shape[0]
     nr = sr.shape[0]
@@ -475,42 +572,24 @@ def _lanes_direction(phase, NL, NR, rx, rz, rzr, yp, s, z, sr, zr, scaling, L, H
             else:
                 d0 = -lamr[r, q] * lamr[r, q] - (dsra[r, q] / wr[r, q]) * (dzra[r, q] * wr[r, q]) + sigma[q] * mu[q]
                 tr[r, q] = rzr[r, q] + wr[r, q] * d0 / lamr[r, q]
-    # Δy = H⁻¹(−rx − Gᵀ W⁻² t); with G = −N: −Gᵀ W⁻² t = Nᵀ W⁻² t
+    # the KKT system [κ, −Nᵀ; N, W²] [Δy; Δz] = [−rx; t], reduced to H Δy = −rx + Nᵀ W⁻² t
     for i in range(n):
         for q in range(W):
-            rhs[i, q] = -rx[i, q]
-    for k in range(nl):
-        _lanes_winv(wbar[k], beta[k], t[k], u)
-        _lanes_winv(wbar[k], beta[k], u, dz[k])  # W⁻² t
-        for i in range(n):
-            for q in range(W):
-                rhs[i, q] += (NL[k, 0, i, q] * dz[k, 0, q] + NL[k, 1, i, q] * dz[k, 1, q]
-                              + NL[k, 2, i, q] * dz[k, 2, q] + NL[k, 3, i, q] * dz[k, 3, q])
-    for r in range(nr):
-        for q in range(W):
-            dzr[r, q] = tr[r, q] * zr[r, q] / sr[r, q]
-        for i in range(n):
-            for q in range(W):
-                rhs[i, q] += NR[r, i, q] * dzr[r, q]
-    _lanes_scaled_solve(L, dsc, rhs, dy, bs, acc)
-    # iterative refinement on the unregularised H, once it is ill-conditioned: each lane goes on while
-    # its residual falls by REFINE_STOP_RATIO per step and keeps its best Δy
+            res[i, q] = -rx[i, q]
+    _lanes_kkt_solve(NL, NR, scaling, L, zr, sr, res, t, tr, dy, dz, dzr, rhs, bs, u, v, acc)
+    # iterative refinement on the full system, once it is ill-conditioned: each lane goes on while the
+    # largest residual of its two block rows falls by REFINE_STOP_RATIO per step, and keeps its best step.
+    # Refining the reduced system alone leaves Δz = W⁻²(t − N Δy) with the rounding of t − N Δy
+    # amplified by W⁻² (up to 1/gap on the active blocks), which is what the dual residual inherits.
     for q in range(W):
-        going[q] = refine[q] != 0.0
+        # the predictor only sets σ and the corrector's second-order term: it needs no refinement
+        going[q] = phase == 1 and refine[q] != 0.0
         rprev[q] = math.inf
     for _ in range(REFINEMENT_STEPS + 1):
-        for i in range(n):
-            for q in range(W):
-                res[i, q] = rhs[i, q]
-            for j in range(n):
-                for q in range(W):
-                    res[i, q] -= Hraw[i, j, q] * dy[j, q]
+        if not np.any(going):
+            break
+        _lanes_kkt_residual(NL, NR, kap, scaling, zr, sr, rx, t, tr, dy, dz, dzr, res, e2, e2r, u, v, acc)
         more = False
-        for q in range(W):
-            acc[q] = 0.0
-        for i in range(n):
-            for q in range(W):
-                acc[q] = max(acc[q], abs(res[i, q]))
         for q in range(W):
             if going[q]:
                 if acc[q] < REFINE_STOP_RATIO * rprev[q]:
@@ -521,16 +600,27 @@ def _lanes_direction(phase, NL, NR, rx, rz, rzr, yp, s, z, sr, zr, scaling, L, H
                     if not acc[q] <= rprev[q]:  # the last correction made it worse: undo it
                         for i in range(n):
                             dy[i, q] = dyp[i, q]
+                        for k in range(nl):
+                            for a in range(4):
+                                dz[k, a, q] = dzp[k, a, q]
+                        for r in range(nr):
+                            dzr[r, q] = dzrp[r, q]
         if not more:
             break
-        _lanes_scaled_solve(L, dsc, res, ddy, bs, acc)
-        for i in range(n):
-            for q in range(W):
-                if going[q]:
+        _lanes_kkt_solve(NL, NR, scaling, L, zr, sr, res, e2, e2r, ddy, ddz, ddzr, rhs, bs, u, v, acc)
+        for q in range(W):
+            if going[q]:
+                for i in range(n):
                     dyp[i, q] = dy[i, q]
                     dy[i, q] += ddy[i, q]
-    # Δz = W⁻²(G Δy + t) = W⁻²(t − N Δy); Δs from the linear equation, Δs = N Δy − rz,
-    # which keeps the primal residual exactly (1 − α)·rz (W² Δz loses digits near the optimum)
+                for k in range(nl):
+                    for a in range(4):
+                        dzp[k, a, q] = dz[k, a, q]
+                        dz[k, a, q] += ddz[k, a, q]
+                for r in range(nr):
+                    dzrp[r, q] = dzr[r, q]
+                    dzr[r, q] += ddzr[r, q]
+    # Δs from the linear equation, Δs = N Δy − rz, which keeps the primal residual exactly (1 − α)·rz
     for k in range(nl):
         for a in range(4):
             for q in range(W):
@@ -539,13 +629,7 @@ def _lanes_direction(phase, NL, NR, rx, rz, rzr, yp, s, z, sr, zr, scaling, L, H
                 for q in range(W):
                     acc[q] += NL[k, a, i, q] * dy[i, q]
             for q in range(W):
-                v[a, q] = -acc[q]
                 ds[k, a, q] = acc[q] - rz[k, a, q]
-        _lanes_winv(wbar[k], beta[k], v, u)
-        _lanes_winv(wbar[k], beta[k], u, v)
-        for a in range(4):
-            for q in range(W):
-                dz[k, a, q] += v[a, q]
     for r in range(nr):
         for q in range(W):
             acc[q] = 0.0
@@ -553,7 +637,6 @@ def _lanes_direction(phase, NL, NR, rx, rz, rzr, yp, s, z, sr, zr, scaling, L, H
             for q in range(W):
                 acc[q] += NR[r, i, q] * dy[i, q]
         for q in range(W):
-            dzr[r, q] += -acc[q] * zr[r, q] / sr[r, q]
             dsr[r, q] = acc[q] - rzr[r, q]
     _lanes_max_step(s, ds, sr, dsr, ap)
     _lanes_max_step(z, dz, zr, dzr, ap2)
@@ -688,7 +771,6 @@ def pd_socp_lanes(Y, DS, C, kappa, CONST, rtol, maxit, todo, status, iters, info
     res = np.empty((n, W))
     ddy = np.empty((n, W))
     H = np.empty((n, n, W))
-    Hraw = np.empty((n, n, W))
     L = np.empty((n, n, W))
     u = np.empty((4, W))
     v = np.empty((4, W))
@@ -709,6 +791,12 @@ def pd_socp_lanes(Y, DS, C, kappa, CONST, rtol, maxit, todo, status, iters, info
     dsc = np.empty((n, W))
     bs = np.empty((n, W))
     dyp = np.empty((n, W))
+    e2 = np.empty((nl, 4, W))
+    e2r = np.empty((nr, W))
+    ddz = np.empty((nl, 4, W))
+    ddzr = np.empty((nr, W))
+    dzp = np.empty((nl, 4, W))
+    dzrp = np.empty((nr, W))
     rprev = np.empty(W)
     going = np.empty(W, dtype=np.bool_)
     for q in range(W):
@@ -783,7 +871,7 @@ def pd_socp_lanes(Y, DS, C, kappa, CONST, rtol, maxit, todo, status, iters, info
                 left += 1
         if left == 0:
             break
-        _lanes_kkt(NL, NR, kap, yp, s, z, sr, zr, wbar, beta, lam, wr, lamr, M, H, Hraw, dsc, acc)
+        _lanes_kkt(NL, NR, kap, yp, s, z, sr, zr, wbar, beta, lam, wr, lamr, M, H, dsc, acc)
         _lanes_cholesky(H, L, factored, acc)
         for q in range(W):
             if active[q] and not fresh[q] and not factored[q]:
@@ -791,9 +879,9 @@ def pd_socp_lanes(Y, DS, C, kappa, CONST, rtol, maxit, todo, status, iters, info
             mu[q] = gap[q] / deg
             sigma[q] = 0.0
         for phase in range(2):
-            _lanes_direction(phase, NL, NR, rx, rz, rzr, yp, s, z, sr, zr, (wbar, beta, lam, wr, lamr, dsc), L, Hraw, refine,
-                             sigma, mu, (t, tr, rhs, dy, res, ddy, ds, dz, dsr, dzr, dsa, dza, dsra, dzra, u, v, dd, ap, ap2, acc,
-                                         bs, dyp, rprev, going))
+            _lanes_direction(phase, NL, NR, kap, rx, rz, rzr, yp, s, z, sr, zr, (wbar, beta, lam, wr, lamr, dsc), L, refine,
+                             sigma, mu, ((t, tr, rhs, dy, res, ddy, ds, dz, dsr, dzr, dsa, dza, dsra, dzra, u, v, dd, ap, ap2, acc,
+                                          bs, dyp, rprev, going), (e2, e2r, ddz, ddzr, dzp, dzrp)))
         _lanes_take_step(active, fresh, singular, ap, lit, step, dy, ds, dz, dsr, dzr, yp, s, z, sr, zr)
 
 
