@@ -281,18 +281,10 @@ GFO_TOL_K = 1e-10
 HESSIAN_SHIFT_MIN = 1e-14
 HESSIAN_SHIFT_MAX = 1e-6
 
-#: Dual residual tolerance: the dual point only certifies the gap (which is
-#: also required to be ≤ GFO_GAP_RTOL between the primal and dual objectives),
-#: and near the optimum W⁻² makes the reduced KKT matrix so ill-conditioned
-#: that the dual residual stalls around 1e-8 while the gap keeps falling.
-DUAL_TOL = 1e-7
-
-#: With the primal point done (residual and gap certified), a dual residual
-#: that has not fallen below DUAL_STALL_FACTOR of its best value for
-#: DUAL_STALL_ITERATIONS iterations has stalled, and the primal point is the
-#: answer (W⁻² grows without bound at the optimum).
+#: A lane of the primal–dual kernel whose certified bound on f − f* has fallen
+#: by less than this factor in an iteration made no real progress (see
+#: CERT_STALL_ITERATIONS).
 DUAL_STALL_FACTOR = 0.9
-DUAL_STALL_ITERATIONS = 5
 
 # -- graspcli.geometry.mesh ------------------------------------------------
 
@@ -733,8 +725,9 @@ SOCP_START_SHIFT_TOL = 1e-8
 #: Cholesky solve is accurate enough.
 REFINE_BELOW = 1e-5
 
-#: Relative static regularisation of the reduced KKT matrix (keeps the
-#: Cholesky factorisation defined as W⁻² grows without bound).
+#: Pivot floor of the Cholesky factorisation of the equilibrated (unit-diagonal)
+#: reduced KKT matrix: keeps it defined as W⁻² grows without bound; the
+#: refinement on the full KKT system removes the perturbation.
 REGULARIZATION = 1e-13
 
 #: A multiplier of an active ray this far below zero (relative to the

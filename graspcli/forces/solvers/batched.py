@@ -10,9 +10,13 @@ and are solved by a primal–dual interior-point method with Nesterov–Todd
 scaling and Mehrotra's predictor–corrector, in the form of CVXOPT's coneqp
 (Vandenberghe 2010, "The CVXOPT linear and quadratic cone program solvers"):
 an infeasible start (no phase I), one n×n Cholesky factorisation and two
-solves per iteration, 8–15 iterations. It stops when the primal and dual
-residuals are below GFO_TOL relative and the duality gap sᵀz is below
-GFO_GAP_RTOL·|f|: a certified relative accuracy of the optimum. The 2×2
+solves per iteration, 8–15 iterations. Each iterate's own dual point gives a
+weak-duality bound on f(y) − f* (:func:`_certified_bound`); a lane keeps its
+best iterate and stops when that bound is below GFO_GAP_RTOL·|f|, or when it
+stops falling (CERT_STALL_ITERATIONS) with the best within GFO_CERT_RTOL·|f|;
+anything else is reported unfinished (and the stacked driver hands it to
+clarabel). Near the optimum the corrector's KKT solve is refined on the full
+system, whose dual row the reduced one leaves to W⁻²-amplified rounding. The 2×2
 blocks are Lorentz cones padded to 4 coordinates; a padded coordinate stays
 exactly 0 in s, z and every step. The kernel runs LANES problems side by
 side, the problem index being the innermost (contiguous) axis of every
