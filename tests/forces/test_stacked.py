@@ -79,9 +79,10 @@ def agreement(programs) -> tuple[float, int]:
     return worst, handed
 
 
-@pytest.mark.parametrize("model,objective", [("point", "min_normal_sum"), ("soft", "min_normal_sum"), ("soft", "min_norm")])
-def test_solve_batch_agrees_with_clarabel_on_every_problem(model, objective):
-    worst, handed = agreement([build_force_program(s, objective) for s in grasps(2026, 120, 4, model)])
+@pytest.mark.parametrize("model", ["point", "soft"])
+def test_solve_batch_agrees_with_clarabel_on_every_problem(model):
+    # min_norm on soft contacts: tests/e2e/test_reliability_numbers.py
+    worst, handed = agreement([build_force_program(s, "min_normal_sum") for s in grasps(2026, 120, 4, model)])
     assert worst <= AGREEMENT_RTOL
     assert handed <= 0.02 * 120  # the kernel certifies nearly all of them itself
 
