@@ -281,18 +281,10 @@ GFO_TOL_K = 1e-10
 HESSIAN_SHIFT_MIN = 1e-14
 HESSIAN_SHIFT_MAX = 1e-6
 
-#: Dual residual tolerance: the dual point only certifies the gap (which is
-#: also required to be ≤ GFO_GAP_RTOL between the primal and dual objectives),
-#: and near the optimum W⁻² makes the reduced KKT matrix so ill-conditioned
-#: that the dual residual stalls around 1e-8 while the gap keeps falling.
-DUAL_TOL = 1e-7
-
-#: With the primal point done (residual and gap certified), a dual residual
-#: that has not fallen below DUAL_STALL_FACTOR of its best value for
-#: DUAL_STALL_ITERATIONS iterations has stalled, and the primal point is the
-#: answer (W⁻² grows without bound at the optimum).
+#: A lane of the primal–dual kernel whose certified bound on f − f* has fallen
+#: by less than this factor in an iteration made no real progress (see
+#: CERT_STALL_ITERATIONS).
 DUAL_STALL_FACTOR = 0.9
-DUAL_STALL_ITERATIONS = 5
 
 # -- graspcli.geometry.mesh ------------------------------------------------
 
@@ -733,8 +725,9 @@ SOCP_START_SHIFT_TOL = 1e-8
 #: Cholesky solve is accurate enough.
 REFINE_BELOW = 1e-5
 
-#: Relative static regularisation of the reduced KKT matrix (keeps the
-#: Cholesky factorisation defined as W⁻² grows without bound).
+#: Pivot floor of the Cholesky factorisation of the equilibrated (unit-diagonal)
+#: reduced KKT matrix: keeps it defined as W⁻² grows without bound; the
+#: refinement on the full KKT system removes the perturbation.
 REGULARIZATION = 1e-13
 
 #: A multiplier of an active ray this far below zero (relative to the
@@ -811,3 +804,20 @@ MIN_FRICTION_MAX_STEPS = 80
 #: shorter than this (for a unit edge) is parallel to the normal to rounding
 #: and cannot orient the patch (sin of 1e-9 rad: no one means such an edge).
 PATCH_EDGE_TOL = 1e-9
+# -- graspcli.forces: the stacked driver and its kernels (issue 16) -----------
+
+#: Iterative refinement of the batched SOCP kernel's KKT solve goes on while
+#: each step cuts the residual ‖rhs − H Δy‖∞ to below this fraction of the
+#: previous one (clarabel stops at a factor 5 as well): on the equilibrated
+#: matrix a useful step gains digits, a step that gains less than a factor 5
+#: is at the rounding floor of the residual itself.
+REFINE_STOP_RATIO = 0.2
+
+#: The batched SOCP kernel stops a problem whose certified bound on f − f*
+#: (weak duality with its own dual iterate) has not fallen below
+#: DUAL_STALL_FACTOR of its best value for this many iterations, and answers
+#: with its best iterate (accepted only if that bound is within
+#: GFO_CERT_RTOL·|f|). Past the optimum's last digits the bound only grows
+#: (the dual residual is rounding amplified by W⁻²); three iterations tell a
+#: real stall from one short step.
+CERT_STALL_ITERATIONS = 3
