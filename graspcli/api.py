@@ -316,7 +316,7 @@ class ClosureBatch:
     ----------
     force_closure : (n,) bool
     margin : (n,) float
-        ``closure_margin`` ∈ [0, 1] [-]; 0 when not force closure.
+        ``closure_margin`` ∈ [0, 1], dimensionless; 0 when not force closure.
     verified : (n,) bool
         Each verdict's certificate passed its independent check.
     results : tuple of ClosureResult
