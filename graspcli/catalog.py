@@ -76,11 +76,14 @@ def _split_units(line: str) -> tuple[str, str]:
 
 def _metric_function(name: str):
     """The quality function behind base metric ``name`` (the one whose docstring describes it)."""
-    from graspcli.quality import algebraic, geometric, robust, task, wrench_space
+    import importlib
 
+    # modules by path: graspcli.quality re-exports some metric functions under their module's name
+    mods = [importlib.import_module(f"graspcli.quality.{m}") for m in
+            ("wrench_space", "algebraic", "geometric", "task", "robust", "min_friction", "friction_margin")]
     stem = re.sub(r"_(l1|linf)$", "", name)
     for candidate in (name, stem, f"{stem}_scale", f"{stem}_margin"):
-        for mod in (wrench_space, algebraic, geometric, task, robust):
+        for mod in mods:
             f = getattr(mod, candidate, None)
             if callable(f) and f.__doc__:
                 return f
@@ -163,7 +166,8 @@ def models() -> list[Entry]:
     """Every contact ``model``, its force coordinates x_i and the names of the literature it accepts."""
     from graspcli.contact.models import MODEL_ALIASES, ContactModel
 
-    coords = {1: "[fn]", 3: "[ft1, ft2, fn]", 4: "[ft1, ft2, fn, mn]"}
+    # a patch's coordinates are its four corners' point-contact ones (contact.models)
+    coords = {1: "[fn]", 3: "[ft1, ft2, fn]", 4: "[ft1, ft2, fn, mn]", 12: "four corners' [ft1, ft2, fn]"}
     out = []
     for m in ContactModel:
         aliases = [a for a, c in MODEL_ALIASES.items() if c == m.value]

@@ -25,7 +25,9 @@ from graspcli.wrench.system import WrenchSystem
 
 def margin_load_scale(system: WrenchSystem, friction_margin: float | None, max_normal_force: float | None,
                       evidence: dict | None = None) -> float | None:
-    """t* [-] of the module docstring; None without a load or a normal-force bound, or when unsolved.
+    """The largest uniform load scale t* held with friction use ≤ forces.friction_margin and fn ≤ max_normal_force [-].
+
+    None without a load or a normal-force bound, or when unsolved (see the module docstring).
 
     ``evidence`` (a dict, optional) receives the margin, the bound, the
     program's status and the check of its forces.

@@ -235,7 +235,9 @@ def critical_friction_bracket(system: WrenchSystem) -> FrictionBracket:
 
 
 def min_friction(ctx) -> float | None:
-    """The ``min_friction`` metric: μ* [-] (null with a reason when no μ suffices); lower is better."""
+    """The critical friction coefficient μ*, the least uniform μ at which the grasp is force closure [-]; lower is better.
+
+    None, with the reason in the evidence, when no μ suffices."""
     br = critical_friction_bracket(ctx.system)
     ctx.evidence()["min_friction"] = br.evidence()
     return br.value
