@@ -18,6 +18,9 @@ The conventions (also in docs/development.md, "Examples that are tested"):
   An untitled ```` ```yaml ```` block is a fragment and must be YAML.
 - Other blocks (```` ```bash ````, ```` ```python ````, plain ```` ``` ````) are illustrations and
   are not run.
+- The pages show runs after the install steps they give, ``graspcli warmup`` among them: the solver
+  kernels are compiled (or loaded from their cache) once before any page runs, so that no example
+  shows the one-line notice a run prints while numba compiles.
 """
 from __future__ import annotations
 
@@ -207,12 +210,23 @@ def _pages_with(slow: bool) -> list[Path]:
     return [p for p in PAGES if any(_runs(b, slow) for b in blocks(p))]
 
 
+@pytest.fixture(scope="module")
+def warm_kernels(tmp_path_factory) -> None:
+    """``graspcli warmup``, the pages' install step: a cold kernel cache would add its notice to the outputs."""
+    cwd = tmp_path_factory.mktemp("warmup")
+    proc = subprocess.run([sys.executable, "-m", "graspcli", "warmup", "-q"], cwd=cwd, env=environment(cwd),
+                          stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, timeout=COMMAND_TIMEOUT_S)
+    assert proc.returncode == 0, f"graspcli warmup failed\n{proc.stdout}"
+
+
+@pytest.mark.usefixtures("warm_kernels")
 @pytest.mark.parametrize("page", _pages_with(False), ids=_page_id)
 def test_page_examples_run_as_shown(page: Path, tmp_path: Path) -> None:
     assert run_page(page, tmp_path, slow=False) > 0
 
 
 @pytest.mark.slow
+@pytest.mark.usefixtures("warm_kernels")
 @pytest.mark.parametrize("page", _pages_with(True), ids=_page_id)
 def test_slow_page_examples_run_as_shown(page: Path, tmp_path: Path) -> None:
     assert run_page(page, tmp_path, slow=True) > 0
