@@ -51,6 +51,8 @@ METRIC_UNITS: dict[str, str] = {
     "centroid_distance": "m",
     "max_normal_angle": "rad",
     "p_force_closure": "-",
+    "min_friction": "-",  # a friction coefficient
+    "margin_load_scale": "-",  # a multiple of the task load
 }
 
 #: Units by the last key of a path, wherever it occurs.

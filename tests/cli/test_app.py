@@ -91,14 +91,15 @@ def test_formats(tmp_path, in_root, fmt, files):
 def test_a_spec_failing_while_running_is_exit_1_and_the_rest_are_written(tmp_path, in_root, monkeypatch):
     import graspcli.systems.grasp as grasp
 
-    real = grasp.analyze_contacts
+    real = grasp.analyze_jobs
 
-    def boom(spec, system, **kw):
-        if spec.name == "antipodal-point":
+    def boom(jobs, **kw):
+        # a stack holding the bad spec raises; the pipeline reruns its specs one by one
+        if any(job.spec.name == "antipodal-point" for job in jobs):
             raise RuntimeError("simulated solver crash")
-        return real(spec, system, **kw)
+        return real(jobs, **kw)
 
-    monkeypatch.setattr(grasp, "analyze_contacts", boom)
+    monkeypatch.setattr(grasp, "analyze_jobs", boom)
     r = run("analyze", "specs/antipodal-point.yaml", "specs/mls-soft-box.yaml", "-o", tmp_path, "-q")
     assert r.exit_code == 1
     assert "specs/antipodal-point.yaml: failed while running: RuntimeError: simulated solver crash" in r.output
@@ -113,7 +114,7 @@ def test_a_spec_failing_while_running_is_exit_1_and_the_rest_are_written(tmp_pat
 def test_invalid_beats_failed(tmp_path, in_root, monkeypatch):
     import graspcli.systems.grasp as grasp
 
-    monkeypatch.setattr(grasp, "analyze_contacts", lambda *a, **k: (_ for _ in ()).throw(RuntimeError("x")))
+    monkeypatch.setattr(grasp, "analyze_jobs", lambda *a, **k: (_ for _ in ()).throw(RuntimeError("x")))
     bad = ROOT / "tests" / "data" / "bad" / "nan.yaml"
     r = run("analyze", "specs/mls-soft-box.yaml", bad, "-o", tmp_path, "-q")
     assert r.exit_code == 2

@@ -237,14 +237,15 @@ def test_a_failing_unit_on_dask_is_reported_and_the_rest_complete(tmp_path, monk
     import graspcli.systems.grasp as grasp
 
     paths = make_batch(tmp_path / "specs", 6)
-    real = grasp.analyze_contacts
+    real = grasp.analyze_jobs
 
-    def flaky(spec, system, **kw):
-        if spec.name == "g002":
+    def flaky(jobs, **kw):
+        # a stack holding g002 raises; its unit's specs are rerun one by one
+        if any(job.spec.name == "g002" for job in jobs):
             raise RuntimeError("simulated failure in a worker")
-        return real(spec, system, **kw)
+        return real(jobs, **kw)
 
-    monkeypatch.setattr(grasp, "analyze_contacts", flaky)
+    monkeypatch.setattr(grasp, "analyze_jobs", flaky)
     # threads, not processes, so that the patched function is the one the workers run
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=False, dashboard_address="127.0.0.1:0",
                                   silence_logs=40) as cluster, distributed.Client(cluster) as client:

@@ -74,7 +74,16 @@ def test_warnings_stay_with_the_spec_that_raised_them(batch, tmp_path, monkeypat
             warnings.warn("only this spec's", RuntimeWarning)
         return real(spec, command=command, seed=seed)
 
+    real_many = grasp_system.run_many
+
+    def run_many(specs, *, command="analyze", seeds=None):
+        # a stack cannot say which of its specs warned: the pipeline reruns them one by one
+        if any(spec.name == "antipodal-point" for spec in specs):
+            warnings.warn("only this spec's", RuntimeWarning)
+        return real_many(specs, command=command, seeds=seeds)
+
     monkeypatch.setattr(grasp_system, "run", run)
+    monkeypatch.setattr(grasp_system, "run_many", run_many)
     together = pipeline.process_specs(batch, pipeline.SpecOptions(out_dir=tmp_path / "a"))
     alone = [pipeline.process_spec(p, pipeline.SpecOptions(out_dir=tmp_path / "b")) for p in batch]
     _same(together, alone)
