@@ -76,7 +76,7 @@ class ClosureResult:
         return out
 
 
-def _margin_program(system: WrenchSystem):
+def margin_program(system: WrenchSystem):
     """max t s.t. S G x = 0, aᵀx = k, x_i − t a_i ∈ FC_i. Variables (x, t)."""
     m, k = system.m, system.k
     b = ConicBuilder()
@@ -95,7 +95,7 @@ def _margin_program(system: WrenchSystem):
     return b.build(q=q)
 
 
-def _separation_program(system: WrenchSystem):
+def separation_program(system: WrenchSystem):
     """max s s.t. (S G_i)ᵀu − s a_i ∈ FC_i*, Σ_i a_iᵀ(S G_i)ᵀu = k. Variables (u, s)."""
     p, k = system.p, system.k
     b = ConicBuilder()
@@ -130,7 +130,7 @@ def force_closure(system: WrenchSystem) -> ClosureResult:
     rank, sv_full, U = grasp_rank(system)
     if rank < system.p:
         return rank_deficient(system, rank, sv_full, U)
-    return closure_from_margin(system, rank, sv_full, solve_conic(_margin_program(system)))
+    return closure_from_margin(system, rank, sv_full, solve_conic(margin_program(system)))
 
 
 def rank_deficient(system: WrenchSystem, rank: int, sv_full: FloatArray, U: FloatArray) -> ClosureResult:
@@ -144,7 +144,7 @@ def rank_deficient(system: WrenchSystem, rank: int, sv_full: FloatArray, U: Floa
 
 
 def closure_from_margin(system: WrenchSystem, rank: int, sv_full: FloatArray, sol) -> ClosureResult:
-    """The verdict of a full-rank grasp from its margin program's solution (:func:`_margin_program`).
+    """The verdict of a full-rank grasp from its margin program's solution (:func:`margin_program`).
 
     t* > CLOSURE_MARGIN_TOL with a verified internal force: closure;
     otherwise the separation program decides, with its separating wrench.
@@ -160,7 +160,7 @@ def closure_from_margin(system: WrenchSystem, rank: int, sv_full: FloatArray, so
             False, 0.0, rank, sv_full, None, None, False,
             f"internal force found by the solver failed verification (depth {chk.value:.3g}, residual {chk.residual:.3g})",
         )
-    sep = solve_conic(_separation_program(system))
+    sep = solve_conic(separation_program(system))
     if sep.status == "solved" and sep.z is not None:
         u = sep.z[: system.p]
         v = system.row_scale * u
@@ -193,7 +193,7 @@ def best_internal_force(system: WrenchSystem) -> tuple[float, FloatArray | None]
         x verified by :func:`verify_internal_force` (G x = 0, mean fn = 1,
         every cone depth ≥ margin > 0), or ``(0.0, None)`` when none is found.
     """
-    sol = solve_conic(_margin_program(system))
+    sol = solve_conic(margin_program(system))
     # variable m is t (soft-linear cones append auxiliaries after it)
     if sol.status == "solved" and sol.z is not None and sol.z[system.m] > CLOSURE_MARGIN_TOL:
         x = sol.z[: system.m].copy()

@@ -8,7 +8,7 @@ and the model of each contact); for each group
 
 1. the singular values of every λ-scaled grasp map come from one stacked
    SVD (the same LAPACK call per matrix as a single SVD);
-2. the margin program of every full-rank grasp (:func:`_margin_program`:
+2. the margin program of every full-rank grasp (:func:`margin_program`:
    variables (x, t), rows S G x = 0, aᵀx = k, x_i − t a_i ∈ FC_i) is laid
    out once as a dense (n, r, m + 1) stack whose entries are those the
    conic builder writes, and each grasp's CSC matrix is read off it
@@ -51,7 +51,7 @@ def margin_matrices(systems: Sequence[WrenchSystem]) -> tuple[FloatArray, FloatA
     """Dense A (n, r, m + 1), b (r,) and the cones of the margin programs of same-shape systems.
 
     Row for row and entry for entry the ``A``, ``b`` of
-    :func:`graspcli.closure.force_closure._margin_program` (the conic
+    :func:`graspcli.closure.force_closure.margin_program` (the conic
     builder's ``b − A z ∈ K`` form): the equalities [S G | 0] z = 0 and
     [a | 0] z = k, then per contact the rows of ``−T M`` with M = [I | −e_n]
     selecting x_i − t a_i and T the cone's map of

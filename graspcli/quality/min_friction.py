@@ -38,8 +38,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from graspcli.closure.force_closure import margin_program, separation_program
 from graspcli.conic import ConicBuilder, solve_conic
-from graspcli.contact.cones import add_dual_cone, add_primal_cone, critical_friction, dual_critical_friction
+from graspcli.contact.cones import critical_friction, dual_critical_friction
 from graspcli.tol import MIN_FRICTION_MAX_STEPS, MIN_FRICTION_TOL, RANK_RTOL
 from graspcli.typed import FloatArray
 from graspcli.wrench.system import WrenchSystem
@@ -138,41 +139,18 @@ def _unbounded_friction_force(system: WrenchSystem) -> tuple[float, FloatArray |
 
 
 def _margin_point(system: WrenchSystem) -> FloatArray | None:
-    """The exact-cone margin program's internal force (max t: G x = 0, Σ fn = k, x_i − t a_i ∈ FC_i), if t > 0."""
-    m, k = system.m, system.k
-    b = ConicBuilder()
-    b.add_variables(m + 1)
-    Gr = system.torque_scaled_grasp_map
-    b.equal(np.hstack((Gr, np.zeros((system.p, 1)))), np.zeros(system.p))
-    b.equal(np.concatenate((system.axis, [0.0]))[None, :], np.array([float(k)]))
-    for c, o in zip(system.contacts, system.offsets):
-        M = np.zeros((c.dim, m + 1))
-        M[:, o : o + c.dim] = np.eye(c.dim)
-        M[c.normal_index, m] = -1.0
-        add_primal_cone(b, c, M)
-    q = np.zeros(m + 1)
-    q[m] = -1.0
-    sol = solve_conic(b.build(q=q))
+    """The exact-cone margin program's internal force (:func:`graspcli.closure.force_closure.margin_program`), if t > 0."""
+    m = system.m
+    sol = solve_conic(margin_program(system))
     if sol.status == "solved" and sol.z is not None and sol.z[m] > 0.0:
         return sol.z[:m].copy()
     return None
 
 
 def _separating_wrench(system: WrenchSystem) -> FloatArray | None:
-    """The separation program's wrench (max s: (S G_i)ᵀu − s a_i ∈ FC_i*, Σ_i a_iᵀ(S G_i)ᵀu = k), unit norm."""
-    p, k = system.p, system.k
-    b = ConicBuilder()
-    b.add_variables(p + 1)
-    Gr = system.torque_scaled_grasp_map
-    b.equal(np.concatenate((system.axis @ Gr.T, [0.0]))[None, :], np.array([float(k)]))
-    for c, o in zip(system.contacts, system.offsets):
-        M = np.zeros((c.dim, p + 1))
-        M[:, :p] = Gr[:, o : o + c.dim].T
-        M[c.normal_index, p] = -1.0
-        add_dual_cone(b, c, M)
-    q = np.zeros(p + 1)
-    q[p] = -1.0
-    sol = solve_conic(b.build(q=q))
+    """The separation program's wrench (:func:`graspcli.closure.force_closure.separation_program`), unit norm."""
+    p = system.p
+    sol = solve_conic(separation_program(system))
     if sol.status != "solved" or sol.z is None:
         return None
     v = system.row_scale * sol.z[:p]

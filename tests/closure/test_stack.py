@@ -6,7 +6,7 @@ import pytest
 import scipy.sparse as sp
 
 from graspcli.closure import force_closure, verify_internal_force, verify_separating_wrench
-from graspcli.closure.force_closure import _margin_program
+from graspcli.closure.force_closure import margin_program
 from graspcli.closure.stack import _csc, force_closure_stack, margin_matrices
 from graspcli.contact.models import Contact
 from graspcli.wrench.system import WrenchSystem
@@ -36,7 +36,7 @@ def test_margin_matrices_are_the_builders(mixed_stack):
     same = [s for s in mixed_stack if s.k == 4]
     A, b, cones = margin_matrices(same)
     for s, Aj in zip(same, A):
-        ref = _margin_program(s)
+        ref = margin_program(s)
         assert ref.cones == cones
         assert np.array_equal(ref.b, b)
         want, got = sp.csc_matrix(ref.A), _csc(Aj)
