@@ -10,14 +10,12 @@ from __future__ import annotations
 
 import csv
 import io
-import os
-import tempfile
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
 from graspcli.errors import RunError
-from graspcli.report.atomic import MODE
+from graspcli.report.atomic import write_atomic
 from graspcli.report.jsonfmt import canonical
 
 
@@ -113,16 +111,6 @@ def write_parquet(path: Path, text: str, dtypes: Mapping[str, str]) -> None:
     cols, rows = parse_csv(text, dtypes)
     schema = pa.schema([(c, arrow[dtypes.get(c, "string")]) for c in cols])
     table = pa.Table.from_pylist(rows, schema=schema) if rows else schema.empty_table()
-    path = Path(path)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    os.close(fd)
-    try:
-        pq.write_table(table, tmp)
-        os.chmod(tmp, MODE)
-        os.replace(tmp, path)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except FileNotFoundError:
-            pass
-        raise
+    buf = pa.BufferOutputStream()
+    pq.write_table(table, buf)
+    write_atomic(path, buf.getvalue().to_pybytes())  # the same temporary-and-rename as every other file
