@@ -95,23 +95,9 @@ def margin_matrices(systems: Sequence[WrenchSystem]) -> tuple[FloatArray, FloatA
     return A, b, tuple(cones)
 
 
-def _csc(dense: FloatArray):
-    """scipy's CSC matrix of a dense (r, n) array: the nonzeros column by column, rows ascending."""
-    import scipy.sparse as sp
-
-    At = dense.T
-    mask = At != 0.0
-    cols, rows = np.nonzero(mask)
-    indptr = np.zeros(dense.shape[1] + 1, dtype=np.int32)
-    np.cumsum(np.count_nonzero(mask, axis=1), out=indptr[1:])
-    return sp.csc_matrix((At[cols, rows], rows.astype(np.int32), indptr), shape=dense.shape)
-
-
 def _solve_group(systems: list[WrenchSystem]) -> list[ClosureResult]:
     """The ClosureResult of every system of one shape."""
-    import scipy.sparse as sp
-
-    from graspcli.conic.clarabel_ import solve_sparse
+    from graspcli.conic.clarabel_ import CSC, solve_sparse
 
     stack = np.stack([s.scaled_grasp_map for s in systems])
     U, sv, Vt = np.linalg.svd(stack, full_matrices=True)
@@ -128,9 +114,9 @@ def _solve_group(systems: list[WrenchSystem]) -> list[ClosureResult]:
         nvar = A.shape[2]
         q = np.zeros(nvar)
         q[-1] = -1.0
-        P = sp.csc_matrix((nvar, nvar))
+        P = CSC(np.zeros((nvar, nvar)))  # a linear objective
         for (j, rank, sv_full), Aj in zip(full, A):
-            sol = solve_sparse(P, q, _csc(Aj), b, cones)
+            sol = solve_sparse(P, q, CSC(Aj), b, cones)
             out[j] = closure_from_margin(systems[j], rank, sv_full, sol)
     return out  # type: ignore[return-value]
 

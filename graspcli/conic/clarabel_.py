@@ -20,7 +20,7 @@ _STATUS = {
 }
 
 
-class _CSC:
+class CSC:
     """A dense matrix in compressed sparse columns, as clarabel reads one (``data``, ``indices``, ``indptr``, ``shape``).
 
     The layout of ``scipy.sparse.csc_matrix(M)`` (nonzeros column by column,
@@ -47,8 +47,8 @@ class _CSC:
 def solve(program: ConicProgram, *, tol: float = SOLVER_TOL, max_iter: int = 200) -> ConicSolution:
     """Solve ``program`` with clarabel's interior-point method."""
     try:
-        P = _CSC(np.triu(program.P))  # clarabel reads the upper triangle
-        A = _CSC(program.A)
+        P = CSC(np.triu(program.P))  # clarabel reads the upper triangle
+        A = CSC(program.A)
     except BaseException as exc:  # noqa: BLE001 - as clarabel's own failures below
         if isinstance(exc, (KeyboardInterrupt, SystemExit)):
             raise
@@ -58,7 +58,7 @@ def solve(program: ConicProgram, *, tol: float = SOLVER_TOL, max_iter: int = 200
 
 def solve_sparse(P, q: np.ndarray, A, b: np.ndarray, cones: tuple[tuple[str, int], ...], *,
                  tol: float = SOLVER_TOL, max_iter: int = 200) -> ConicSolution:
-    """:func:`solve` of a program given as CSC matrices (scipy's or :class:`_CSC`; P upper triangular): callers that
+    """:func:`solve` of a program given as CSC matrices (scipy's or :class:`CSC`; P upper triangular): callers that
     build many programs' matrices at once skip the dense-to-sparse conversion, with the same result."""
     import clarabel
 

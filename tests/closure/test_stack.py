@@ -7,7 +7,8 @@ import scipy.sparse as sp
 
 from graspcli.closure import force_closure, verify_internal_force, verify_separating_wrench
 from graspcli.closure.force_closure import margin_program
-from graspcli.closure.stack import _csc, force_closure_stack, margin_matrices
+from graspcli.closure.stack import force_closure_stack, margin_matrices
+from graspcli.conic.clarabel_ import CSC
 from graspcli.contact.models import Contact
 from graspcli.wrench.system import WrenchSystem
 
@@ -39,7 +40,7 @@ def test_margin_matrices_are_the_builders(mixed_stack):
         ref = margin_program(s)
         assert ref.cones == cones
         assert np.array_equal(ref.b, b)
-        want, got = sp.csc_matrix(ref.A), _csc(Aj)
+        want, got = sp.csc_matrix(ref.A), CSC(Aj)
         assert np.array_equal(want.data, got.data)
         assert np.array_equal(want.indices, got.indices)
         assert np.array_equal(want.indptr, got.indptr)

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 import scipy.sparse as sp
 
-from graspcli.conic.clarabel_ import _CSC
+from graspcli.conic.clarabel_ import CSC
 
 
 @pytest.mark.parametrize("seed", range(20))
@@ -17,7 +17,7 @@ def test_the_layout_is_scipys(seed):
     M[0, 0] = -0.0 if seed % 2 else M[0, 0]  # a negative zero is a zero
     for dense, ref in ((M, sp.csc_matrix(M)), (np.triu(M[:n, :n]) if m >= n else np.triu(M[:m, :m]), None)):
         ref = ref if ref is not None else sp.triu(sp.csc_matrix(dense), format="csc")
-        ours = _CSC(dense)
+        ours = CSC(dense)
         assert ours.shape == ref.shape
         np.testing.assert_array_equal(ours.data, ref.data)
         np.testing.assert_array_equal(ours.indices, ref.indices)
@@ -25,5 +25,5 @@ def test_the_layout_is_scipys(seed):
 
 
 def test_an_all_zero_matrix_has_no_entries():
-    ours = _CSC(np.zeros((3, 2)))
+    ours = CSC(np.zeros((3, 2)))
     assert ours.data.size == 0 and list(ours.indptr) == [0, 0, 0] and ours.shape == (3, 2)
