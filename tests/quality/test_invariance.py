@@ -48,4 +48,7 @@ def test_planar_rotation_invariance():
     a = evaluate(names, QualityContext(s, 8))
     b = evaluate(names, QualityContext(s2, 8))
     for n in names:
+        if a[n] is None:  # e.g. margin_load_scale without a normal-force bound
+            assert b[n] is None, n
+            continue
         assert b[n] == pytest.approx(a[n], rel=1e-7, abs=1e-9), n
