@@ -18,9 +18,10 @@ The conventions (also in docs/development.md, "Examples that are tested"):
   An untitled ```` ```yaml ```` block is a fragment and must be YAML.
 - Other blocks (```` ```bash ````, ```` ```python ````, plain ```` ``` ````) are illustrations and
   are not run.
-- The pages show runs after the install steps they give, ``graspcli warmup`` among them: the solver
-  kernels are compiled (or loaded from their cache) once before any page runs, so that no example
-  shows the one-line notice a run prints while numba compiles.
+- The pages show runs after the install steps they give, the optional ``graspcli warmup`` among
+  them. The default suite does not run the warm-up (it compiles every kernel, minutes on a cold
+  cache): the one line a run prints while numba compiles (:data:`COMPILE_NOTICE`) is set aside,
+  and nothing else; the slow examples run after the warm-up.
 """
 from __future__ import annotations
 
@@ -151,11 +152,18 @@ def environment(tmp: Path) -> dict[str, str]:
     return env
 
 
+#: The one line a run prints while numba compiles (graspcli.batch.kernels.notice_text).
+COMPILE_NOTICE = re.compile(r"compiling solver kernels, once, ≈ \d+ s \(graspcli warmup does it ahead\)")
+
+
 def run_console(block: Block, cwd: Path, env: dict[str, str]) -> None:
     for c in commands(block):
         proc = subprocess.run(["bash", "-c", c.cmd], cwd=cwd, env=env, stdout=subprocess.PIPE,
                               stderr=subprocess.STDOUT, text=True, timeout=COMMAND_TIMEOUT_S)
         actual = proc.stdout.rstrip("\n").split("\n") if proc.stdout.strip() else []
+        # the pages show runs after the optional `graspcli warmup`; without it the first run that
+        # compiles a kernel adds exactly this one line, which is all that is set aside
+        actual = [a for a in actual if not COMPILE_NOTICE.fullmatch(a.rstrip())]
         where = f"{block.page.relative_to(ROOT)}:{c.line}: $ {c.cmd}"
         assert proc.returncode == c.status, (
             f"{where}: exit status {proc.returncode}, the page shows {c.status}\n{proc.stdout}")
@@ -219,7 +227,6 @@ def warm_kernels(tmp_path_factory) -> None:
     assert proc.returncode == 0, f"graspcli warmup failed\n{proc.stdout}"
 
 
-@pytest.mark.usefixtures("warm_kernels")
 @pytest.mark.parametrize("page", _pages_with(False), ids=_page_id)
 def test_page_examples_run_as_shown(page: Path, tmp_path: Path) -> None:
     assert run_page(page, tmp_path, slow=False) > 0
