@@ -821,3 +821,10 @@ REFINE_STOP_RATIO = 0.2
 #: (the dual residual is rounding amplified by W⁻²); three iterations tell a
 #: real stall from one short step.
 CERT_STALL_ITERATIONS = 3
+
+# -- quality.hull_kernel (compiled NNLS start of the expanding polytope) --------
+
+#: The compiled Lawson-Hanson NNLS stops when no column's gradient exceeds
+#: this × machine ε × ‖A‖₁ × max(m, n): scipy.optimize.nnls's own rule, so the
+#: compiled start picks the passive set the Python search's scipy call does.
+NNLS_TOL_FACTOR = 10.0

@@ -24,6 +24,10 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from graspcli.tol import NNLS_TOL_FACTOR
+
+EPS = float(np.finfo(float).eps)  # 2.22e-16, the unit roundoff's double
+
 #: Base of the packed ridge keys: vertex ids stay below it (the searches are
 #: capped well below; a 6-D ridge has 5 ids, 4096⁵ < 2⁶³).
 KEY_BASE = 4096
@@ -461,7 +465,7 @@ def nnls(A, b, max_iter):
         for r in range(m):
             colsum += abs(A[r, j])
         anorm = max(anorm, colsum)
-    tol = 10.0 * 2.220446049250313e-16 * anorm * max(m, n)
+    tol = NNLS_TOL_FACTOR * EPS * anorm * max(m, n)
     it = 0
     ok = True
     while True:

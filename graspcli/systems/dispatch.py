@@ -23,7 +23,7 @@ COMMANDS: dict[str, tuple[str, ...]] = {
     "kinematics": ("kinematics",),
 }
 
-_PACKAGE = "graspcli.systems"
+_PACKAGE = __package__  # the system modules are this module's siblings
 
 #: Every system module, by the last part of its name.
 MODULES: tuple[str, ...] = ("grasp", "sampled", "synthesized", "legged", "cable", "kinematics")
