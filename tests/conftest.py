@@ -1,7 +1,9 @@
 """Shared fixtures and builders for the test suite."""
 from __future__ import annotations
 
+import fcntl
 import json
+import os
 from pathlib import Path
 
 import numpy as np
@@ -66,3 +68,66 @@ def normalise(obj, digits: int = 9):
 @pytest.fixture
 def rng() -> np.random.Generator:
     return np.random.default_rng(20261212)
+
+
+def light_shipped_specs() -> list[Path]:
+    """The top-level shipped specs without the workspace-criteria scans.
+
+    A criteria scan (wrench-feasible, closure and interference workspaces over
+    hundreds of poses and orientations) costs seconds where every other spec
+    costs milliseconds; the tests of batch mechanics (pools, shards, merges)
+    run this lighter set, and the scans keep their own tests (including the
+    identity of their reports whatever ``--jobs``, over every shipped spec).
+    """
+    import yaml
+
+    return [p for p in sorted(SPECS.glob("*.yaml"))
+            if "criteria" not in (yaml.safe_load(p.read_text()).get("workspace") or {})]
+
+
+#: The commands whose outputs over every shipped spec several tests read (:func:`shipped_outputs`).
+SHIPPED_RUNS = {
+    "analyze": "*.yaml",
+    "optimize": "*.yaml",
+    "kinematics": "kinematics/*.yaml",
+}
+
+
+def _shared_root(tmp_path_factory) -> Path:
+    """A folder every xdist worker of this session sees (the workers' base temp folders share a parent)."""
+    base = tmp_path_factory.getbasetemp()
+    return base.parent if os.environ.get("PYTEST_XDIST_WORKER") else base
+
+
+@pytest.fixture(scope="session")
+def shipped_outputs(tmp_path_factory):
+    """``get(command)``: the output folder of ``graspcli COMMAND specs/... -o DIR -q`` over the shipped specs.
+
+    Each command runs once per test session, whichever worker asks first
+    (the others wait on a lock and read the same folder), from the
+    project's root with the spec paths relative to it, as the README runs
+    them. Readers must not write into the folder.
+    """
+    from typer.testing import CliRunner
+
+    from graspcli.cli.app import app
+
+    root = _shared_root(tmp_path_factory)
+
+    def get(command: str) -> Path:
+        out = root / f"shipped-{command}"
+        with open(root / f"shipped-{command}.lock", "w") as lock:
+            fcntl.flock(lock, fcntl.LOCK_EX)
+            if not (out / ".complete").exists():
+                specs = sorted(str(p.relative_to(ROOT)) for p in SPECS.glob(SHIPPED_RUNS[command]))
+                cwd = os.getcwd()
+                os.chdir(ROOT)
+                try:
+                    r = CliRunner().invoke(app, [command, *specs, "-o", str(out), "-q"])
+                finally:
+                    os.chdir(cwd)
+                assert r.exit_code == 0, r.output
+                (out / ".complete").touch()
+        return out
+
+    return get

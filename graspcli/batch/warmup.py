@@ -51,10 +51,11 @@ def _spec_texts() -> dict[str, str]:
     """The workload: one small spec per (stacked force method, objective, contact model), and a sampled spec."""
     from graspcli.forces.methods import METHODS
 
-    contacts = {
-        "point": "defaults: {model: point, mu: 0.5}\n",
-        "soft": "defaults: {model: soft, mu: 0.5, mu_torsion: 0.005}\n",
-    }
+    # (label, spec defaults): a workload table, one row per contact model the stacked kernels specialise on
+    contacts = (
+        ("point", "defaults: {model: point, mu: 0.5}\n"),
+        ("soft", "defaults: {model: soft, mu: 0.5, mu_torsion: 0.005}\n"),
+    )
     body = ("object: {shape: {box: [0.06, 0.06, 0.06]}, mass: 0.3}\n"
             "contacts:\n"
             "  - {position: [0.03, 0.0, 0.01], normal: [-1, 0, 0]}\n"
@@ -71,7 +72,7 @@ def _spec_texts() -> dict[str, str]:
         if not m.stacked:
             continue
         for objective in m.objectives:
-            for model, defaults in contacts.items():
+            for model, defaults in contacts:
                 name = f"warm-{m.name}-{objective}-{model}"
                 analysis = one_metric if texts and any(n.endswith(f"-{model}") for n in texts) else every_metric
                 texts[name] = (f"name: {name}\n{defaults}{body}{analysis}"

@@ -34,9 +34,8 @@ def test_help_and_version():
     assert r.exit_code == 0 and r.output.startswith("graspcli ")
 
 
-def test_analyze_shipped_specs(tmp_path, in_root):
-    r = run("analyze", *SHIPPED, "-o", tmp_path, "-q")
-    assert r.exit_code == 0, r.output
+def test_analyze_shipped_specs(shipped_outputs):
+    tmp_path = shipped_outputs("analyze")  # graspcli analyze specs/*.yaml -o DIR -q, exit 0
     for spec in SHIPPED:
         rep = load_report(tmp_path / f"{Path(spec).stem}.report.json")
         assert rep["format"] == "graspcli-report/1"
@@ -53,17 +52,16 @@ def test_analyze_shipped_specs(tmp_path, in_root):
     assert {"epsilon_l1", "min_singular", "value", "residual"} <= set(rows[0])
 
 
-def test_jobs_and_reruns_are_byte_identical(tmp_path, in_root):
-    a, b, c = tmp_path / "a", tmp_path / "b", tmp_path / "c"
-    for out, jobs in ((a, 1), (b, 2), (c, 1)):
-        r = subprocess.run([sys.executable, "-m", "graspcli", "analyze", *SHIPPED, "-o", str(out), "--jobs", str(jobs), "-q"],
-                           capture_output=True, text=True)
-        assert r.returncode == 0, r.stderr
-    names = sorted(p.name for p in a.glob("*") if not p.name.endswith(".run.json"))
+def test_jobs_and_reruns_are_byte_identical(tmp_path, in_root, shipped_outputs):
+    # a: the session's in-process run with one job; b: a rerun in a fresh process on two workers
+    a, b = shipped_outputs("analyze"), tmp_path / "b"
+    r = subprocess.run([sys.executable, "-m", "graspcli", "analyze", *SHIPPED, "-o", str(b), "--jobs", "2", "-q"],
+                       capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    names = sorted(p.name for p in a.glob("*") if not p.name.endswith(".run.json") and p.name != ".complete")
     assert names == sorted(p.name for p in b.glob("*") if not p.name.endswith(".run.json"))
     for n in names:
         assert (a / n).read_bytes() == (b / n).read_bytes(), n
-        assert (a / n).read_bytes() == (c / n).read_bytes(), n
 
 
 def test_optimize_writes_forces_only(tmp_path, in_root):

@@ -10,9 +10,7 @@ from __future__ import annotations
 
 import pytest
 
-from graspcli.batch import RunOptions, run_batch
-
-from conftest import ROOT, SPECS, load_report, normalise
+from conftest import SPECS, load_report, normalise
 
 SHIPPED = sorted(p.name for p in SPECS.glob("*.yaml"))
 
@@ -20,17 +18,8 @@ SHIPPED = sorted(p.name for p in SPECS.glob("*.yaml"))
 
 
 @pytest.fixture(scope="module")
-def out(tmp_path_factory):
-    import os
-
-    d = tmp_path_factory.mktemp("snap")
-    cwd = os.getcwd()
-    os.chdir(ROOT)
-    try:
-        run_batch([f"specs/{n}" for n in SHIPPED], RunOptions(command="analyze", out_dir=d))
-    finally:
-        os.chdir(cwd)
-    return d
+def out(shipped_outputs):
+    return shipped_outputs("analyze")
 
 
 @pytest.mark.parametrize("name", SHIPPED)

@@ -15,7 +15,7 @@ from graspcli.batch import RunOptions, run_batch
 from graspcli.batch.executors import Window
 from graspcli.batch.units import Shard, chunk_ranges, parse_shard
 
-from conftest import SPECS
+from conftest import SPECS, light_shipped_specs
 
 TEMPLATE = """name: {name}
 object: {{shape: {{box: [0.1, 0.1, 0.1]}}, mass: {mass}}}
@@ -50,7 +50,7 @@ def cli(*args, **kw):
 @pytest.fixture(scope="module")
 def batch(tmp_path_factory):
     d = tmp_path_factory.mktemp("batch")
-    paths = make_batch(d / "specs", 12) + [str(p) for p in sorted(SPECS.glob("*.yaml"))]
+    paths = make_batch(d / "specs", 12) + [str(p) for p in light_shipped_specs()]
     ref = d / "serial"
     res = run_batch(paths, RunOptions(out_dir=ref))
     assert res.exit_code == 0
@@ -82,7 +82,7 @@ def test_shards_then_merge_match_one_run(batch):
 
 
 def test_merge_detects_missing_and_duplicated_shards(batch, tmp_path):
-    paths, _, d = batch
+    paths = batch[0][:12]  # the generated specs: what is checked is the shards' bookkeeping, not the specs
     for i in (1, 2):
         assert cli("analyze", *paths, "-o", tmp_path / "a", "--shard", f"{i}/3", "-q").returncode == 0
     r = cli("merge", tmp_path / "a", "-o", tmp_path / "m")

@@ -103,12 +103,11 @@ def test_cli_writes_the_workspace_table_beside_the_report(tmp_path):
     assert summary[0]["system"] == "cable" and summary[0]["forces_status"] == "optimal"
 
 
-def test_reports_are_identical_whatever_the_jobs(tmp_path):
-    specs = sorted(SPECS.glob("*.yaml"))
-    a, b = tmp_path / "a", tmp_path / "b"
-    assert cli("optimize", *specs, "-o", a, "-q").returncode == 0
+def test_reports_are_identical_whatever_the_jobs(tmp_path, shipped_outputs):
+    specs = sorted(str(p.relative_to(ROOT)) for p in SPECS.glob("*.yaml"))
+    a, b = shipped_outputs("optimize"), tmp_path / "b"  # a: one job, in process; b: two workers, a fresh process
     assert cli("optimize", *specs, "-o", b, "-q", "--jobs", "2").returncode == 0
     for f in sorted(a.glob("*")):
-        if f.name.endswith(".run.json"):
+        if f.name.endswith(".run.json") or f.name == ".complete":
             continue
         assert f.read_bytes() == (b / f.name).read_bytes(), f.name

@@ -92,21 +92,9 @@ def test_choices_are_enumerated_and_aliased_names_are_not():
 
 
 @pytest.fixture(scope="module")
-def shipped_reports(tmp_path_factory):
-    out = tmp_path_factory.mktemp("reports")
-    top = sorted(str(p.relative_to(ROOT)) for p in SPECS.glob("*.yaml"))
-    kin = sorted(str(p.relative_to(ROOT)) for p in (SPECS / "kinematics").glob("*.yaml"))
-    import os
-
-    cwd = os.getcwd()
-    os.chdir(ROOT)
-    try:
-        for command, specs in (("analyze", top), ("optimize", top), ("kinematics", kin)):
-            r = runner.invoke(app, [command, *specs, "-o", str(out / command), "-q"])
-            assert r.exit_code == 0, r.output
-    finally:
-        os.chdir(cwd)
-    return sorted(out.rglob("*.report.json"))
+def shipped_reports(shipped_outputs):
+    return sorted(p for command in ("analyze", "optimize", "kinematics")
+                  for p in shipped_outputs(command).rglob("*.report.json"))
 
 
 def test_every_shipped_report_validates(shipped_reports):
