@@ -4,6 +4,8 @@ from __future__ import annotations
 import fcntl
 import json
 import os
+import sys
+import time
 from pathlib import Path
 
 import numpy as np
@@ -63,6 +65,44 @@ def normalise(obj, digits: int = 9):
     if isinstance(obj, float):
         return 0.0 if abs(obj) < 1e-9 else float(f"{obj:.{digits}g}")
     return obj
+
+
+def _kernel_cache_is_cold() -> bool:
+    """Some module of graspcli that compiles numba kernels has nothing in its on-disk cache yet.
+
+    The in-tree cache (``__pycache__/*.nbi`` beside each module) is what a
+    fresh clone lacks; a cache moved elsewhere (NUMBA_CACHE_DIR) is left to
+    the tests themselves.
+    """
+    if os.environ.get("NUMBA_CACHE_DIR"):
+        return False
+    for path in (ROOT / "graspcli").rglob("*.py"):
+        text = path.read_text(encoding="utf-8")
+        if "from numba import" in text and "cache=True" in text:
+            if not any((path.parent / "__pycache__").glob(f"{path.stem}.*.nbi")):
+                return True
+    return False
+
+
+def pytest_configure(config):
+    """On a cold kernel cache, compile the kernels once before any worker starts.
+
+    Otherwise every xdist worker, and every CLI child process a test starts
+    before the cache is written, compiles the same kernels for itself (a
+    fresh clone spent minutes of its run that way). ``graspcli warmup``'s own
+    workload does it; a warm cache costs nothing here.
+    ``GRASPCLI_TEST_WARMUP=0`` turns it off.
+    """
+    if hasattr(config, "workerinput") or os.environ.get("GRASPCLI_TEST_WARMUP") == "0":
+        return
+    if config.option.collectonly or not _kernel_cache_is_cold():
+        return
+    from graspcli.batch.warmup import warm
+
+    t0 = time.perf_counter()
+    result = warm()
+    print(f"\ncompiled {len(result.compiled)} kernels ahead of the tests in {time.perf_counter() - t0:.0f} s",
+          file=sys.stderr)
 
 
 @pytest.fixture
