@@ -36,24 +36,11 @@ def contact_frame(normal: ArrayLike) -> FloatArray:
     """
     n = unit(normal)
     k = int(np.argmin(np.abs(n)))  # argmin returns the first index on ties
-    e = [0.0, 0.0, 0.0]
+    e = np.zeros(3)
     e[k] = 1.0
-    t1 = unit(_cross3(e, n.tolist()))
-    t2 = _cross3(n.tolist(), t1.tolist())
-    R = np.empty((3, 3))
-    R[:, 0], R[:, 1], R[:, 2] = t1, t2, n
-    return R
-
-
-def _cross3(a: list[float], b: list[float]) -> FloatArray:
-    """a × b of two 3-vectors given as floats.
-
-    The products and differences of :func:`numpy.cross`, in its order and
-    without fused multiply–adds, so the bits are the same; np.cross spends
-    ~100 µs a call on axis handling for one 3-vector, the bulk of a
-    contact's construction.
-    """
-    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
+    t1 = unit(np.cross(e, n))
+    t2 = np.cross(n, t1)
+    return np.column_stack((t1, t2, n))
 
 
 def contact_tangents(normals: ArrayLike) -> tuple[FloatArray, FloatArray]:
