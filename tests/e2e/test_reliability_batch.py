@@ -318,7 +318,9 @@ def test_workers_die_with_their_parent(tmp_path, sig):
 @linux_only
 @pytest.mark.parametrize("sig,code", [(signal.SIGTERM, 143), (signal.SIGINT, 130)])
 def test_sigterm_is_exit_143_clean_and_resumable(tmp_path, sig, code):
-    paths = good(tmp_path / "specs", 200)
+    # enough specs that the run cannot finish between the fifth report and the signal, however fast
+    # the batched path is and however late a loaded machine runs this test's next line
+    paths = good(tmp_path / "specs", 1000)
     out = tmp_path / "out"
     proc = popen("analyze", *paths, "-o", out, "-j", "2", "-q")
     try:
@@ -333,7 +335,7 @@ def test_sigterm_is_exit_143_clean_and_resumable(tmp_path, sig, code):
     assert not list(out.glob(".*.tmp"))  # workers stopped cleanly: no temporary files left
     r = cli("analyze", *paths, "-o", out, "-j", "2", "--resume", "-q")
     assert r.returncode == 0, r.stderr
-    assert [row["name"] for row in summary(out)] == [f"g{i:03d}" for i in range(200)]
+    assert [row["name"] for row in summary(out)] == [f"g{i:03d}" for i in range(len(paths))]
 
 
 # -- 4. concurrent runs into one folder ------------------------------------------------------------

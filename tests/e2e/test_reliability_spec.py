@@ -358,14 +358,16 @@ def test_count_limits(tmp_path, text, field, fragment):
 
 
 def test_list_limits_stop_early(tmp_path):
+    # The count is refused before any entry is read: every entry below is malformed, and the one problem
+    # reported is the count (validating the entries first would report thousands of lines).
     n = tol.MAX_TASK_WRENCHES + 1
-    text = grasp(tail="analysis: {task_wrenches: [" + ", ".join(["[0, 0, 1, 0, 0, 0]"] * n) + "]}\n")
-    t0 = time.perf_counter()
-    one(write(tmp_path, text), "analysis.task_wrenches", f"at most {tol.MAX_TASK_WRENCHES} entries, got {n}")
-    c = "  - {position: [0, -0.05, 0], normal: [0, 1, 0]}\n"
+    text = grasp(tail="analysis: {task_wrenches: [" + ", ".join(["[0, 0, 1]"] * n) + "]}\n")
+    path = write(tmp_path, text)
+    assert problems(path) == [f"{path}: analysis.task_wrenches: expected at most {tol.MAX_TASK_WRENCHES} entries, got {n}"]
+    c = "  - {position: [0, -0.05], normal: [0, 1, 0, 5]}\n"
     text = "object: {shape: {sphere: 0.05}}\ncontacts:\n" + c * (tol.MAX_CONTACTS + 1)
-    one(write(tmp_path, text, "c.yaml"), "contacts", f"at most {tol.MAX_CONTACTS} entries")
-    assert time.perf_counter() - t0 < 5.0
+    path = write(tmp_path, text, "c.yaml")
+    assert problems(path) == [f"{path}: contacts: expected at most {tol.MAX_CONTACTS} entries, got {tol.MAX_CONTACTS + 1}"]
 
 
 def test_workspace_axis_limit(tmp_path):
