@@ -828,3 +828,22 @@ CERT_STALL_ITERATIONS = 3
 #: this × machine ε × ‖A‖₁ × max(m, n): scipy.optimize.nnls's own rule, so the
 #: compiled start picks the passive set the Python search's scipy call does.
 NNLS_TOL_FACTOR = 10.0
+
+# -- graspcli.closure: margin programs in the batched SOCP kernel (issue 16) ----
+
+#: The margin program of a grasp is solved in the batched SOCP kernel only when
+#: the cone axis a (Σ fn) keeps this fraction of its length ‖a‖ = √k off the
+#: row space of the scaled grasp map (|R_pp| of the QR of [S G; aᵀ]ᵀ); below it
+#: a·x = k is inconsistent with S G x = 0 to rounding and the reduced program
+#: would be scaled by 1/R_pp. Such grasps take clarabel's path. The ratio is
+#: QR_RANK_RATIO's, for the same reason (Householder QR without pivoting).
+CLOSURE_AXIS_RTOL = 1e-6
+
+#: Certified relative accuracy asked of the kernel on the margin program
+#: (objective 2 − t, so |f| ∈ [1, 2] on closure grasps and the tolerance is
+#: absolute in t to a factor 2). Far below GFO_GAP_RTOL: the kernel then
+#: iterates until its certified bound stops falling (CERT_STALL_ITERATIONS)
+#: and answers with the best certified iterate, 1e-12–1e-11 from t* on random
+#: grasps, two to three more iterations than at 1e-9. The acceptance rule is
+#: unchanged (≤ GFO_CERT_RTOL·|f|, otherwise clarabel solves the grasp).
+CLOSURE_KERNEL_RTOL = 1e-13

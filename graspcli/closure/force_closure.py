@@ -17,18 +17,29 @@ inside FC. Both halves are decided with evidence:
    (0 < t* ≤ 1).
 3. otherwise its dual, ``max s s.t. G_iᵀu − s a_i ∈ FC_i*, Σ_i a_iᵀG_iᵀu = k``,
    gives s* = −t* ≥ 0 and the separating wrench u (MLS Property 4 (4)).
+
+The margin program of every grasp whose contacts all have Lorentz or row
+forms (every model but ``soft-linear``) is solved by the batched SOCP kernel
+(:mod:`graspcli.closure.margin_kernel`), one grasp being a stack of one
+(:func:`force_closure_group`), so a grasp gets the same answer alone and in
+any stack; clarabel solves the separation program, the margin program of the
+other grasps, and any margin program the kernel cannot finish (the result's
+``message`` says so).
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from collections.abc import Sequence
+from dataclasses import dataclass, replace
 
 import numpy as np
 
 from graspcli.closure.certificates import verify_internal_force, verify_separating_wrench
+from graspcli.closure.margin_kernel import AXIS_IN_RANGE, SOLVED, solve_margins
 from graspcli.conic import ConicBuilder, solve_conic
 from graspcli.tol import CLOSURE_MARGIN_TOL, RANK_RTOL, chop
 from graspcli.typed import FloatArray
 from graspcli.contact.cones import add_dual_cone, add_primal_cone
+from graspcli.contact.margin_rows import has_margin_rows
 from graspcli.wrench.system import WrenchSystem
 
 
@@ -127,10 +138,66 @@ def force_closure(system: WrenchSystem) -> ClosureResult:
     The external wrench plays no part. Never raises on a degenerate grasp: a
     verdict that cannot be certified comes back with ``verified=False``.
     """
+    if kernel_shape(system):
+        return force_closure_group([system])[0]
     rank, sv_full, U = grasp_rank(system)
     if rank < system.p:
         return rank_deficient(system, rank, sv_full, U)
     return closure_from_margin(system, rank, sv_full, solve_conic(margin_program(system)))
+
+
+def kernel_shape(system: WrenchSystem) -> bool:
+    """Whether the system's margin program goes to the batched SOCP kernel (no soft-linear contact)."""
+    return all(has_margin_rows(c) for c in system.contacts)
+
+
+#: Why the kernel left a margin program to clarabel, by its status code (graspcli.forces.lmi.status).
+_UNFINISHED = {2: "reached the iteration limit", 3: "stalled (no certified optimum in floating point)"}
+
+
+def force_closure_group(systems: Sequence[WrenchSystem]) -> list[ClosureResult]:
+    """:func:`force_closure` of same-shape systems (planarity and contact models), whose shape :func:`kernel_shape` accepts.
+
+    1. rank: one stacked SVD of the λ-scaled grasp maps (the LAPACK call of a single SVD, per matrix);
+    2. the margin programs of the full-rank grasps in one kernel call (:func:`graspcli.closure.margin_kernel.solve_margins`);
+    3. t* > CLOSURE_MARGIN_TOL: the internal force, re-verified in closed form, is the certificate and its
+       depth the margin; t* ≤ CLOSURE_MARGIN_TOL: clarabel's separation program decides
+       (:func:`separation_verdict`); a program the kernel did not finish: clarabel's path of
+       :func:`closure_from_margin`, with a ``message`` saying so.
+
+    Each grasp's numbers come from its own data alone: the result of a grasp does not depend on the
+    other members of ``systems``.
+    """
+    systems = list(systems)
+    if not systems:
+        return []
+    stack = np.array([s.scaled_grasp_map for s in systems])
+    U, sv, Vt = np.linalg.svd(stack, full_matrices=True)
+    out: list[ClosureResult | None] = [None] * len(systems)
+    full = []
+    for j, s in enumerate(systems):
+        rank, sv_full, Uj = grasp_rank(s, (U[j], sv[j], Vt[j]))
+        if rank < s.p:
+            out[j] = rank_deficient(s, rank, sv_full, Uj)
+        else:
+            full.append((j, rank, sv_full))
+    if not full:
+        return out  # type: ignore[return-value]
+    sols = solve_margins([systems[j] for j, _, _ in full])
+    t_, status_, iters_ = sols.t.tolist(), sols.status.tolist(), sols.iterations.tolist()
+    for i, (j, rank, sv_full) in enumerate(full):
+        s = systems[j]
+        if status_[i] == SOLVED:
+            out[j] = closure_from_internal_force(s, rank, sv_full, t_[i], sols.x[i], "batched kernel")
+            continue
+        if status_[i] == AXIS_IN_RANGE:  # no internal force with Σ fn = k: the separation program decides
+            out[j] = separation_verdict(s, rank, sv_full, "infeasible (Σ fn = 0 on every internal force)")
+            continue
+        why = (f"margin program: batched kernel {_UNFINISHED.get(status_[i], 'failed')} after "
+               f"{iters_[i]} iterations; solved by clarabel")
+        res = closure_from_margin(s, rank, sv_full, solve_conic(margin_program(s)))
+        out[j] = replace(res, message="; ".join(m for m in (why, res.message) if m))
+    return out  # type: ignore[return-value]
 
 
 def rank_deficient(system: WrenchSystem, rank: int, sv_full: FloatArray, U: FloatArray) -> ClosureResult:
@@ -150,16 +217,34 @@ def closure_from_margin(system: WrenchSystem, rank: int, sv_full: FloatArray, so
     otherwise the separation program decides, with its separating wrench.
     """
     # variable m is t (soft-linear cones append auxiliaries after it)
-    if sol.status == "solved" and sol.z is not None and sol.z[system.m] > CLOSURE_MARGIN_TOL:
-        x = sol.z[: system.m]
+    if sol.status == "solved" and sol.z is not None:
+        return closure_from_internal_force(system, rank, sv_full, float(sol.z[system.m]), sol.z[: system.m],
+                                           sol.raw_status)
+    return separation_verdict(system, rank, sv_full, sol.raw_status)
+
+
+def closure_from_internal_force(system: WrenchSystem, rank: int, sv_full: FloatArray, t: float, x: FloatArray,
+                                margin_status: str) -> ClosureResult:
+    """The verdict of a full-rank grasp from its margin program's optimum (t*, x) by either solver.
+
+    t* > CLOSURE_MARGIN_TOL: closure, when x passes :func:`verify_internal_force` (whose depth is the
+    margin); t* ≤ CLOSURE_MARGIN_TOL: :func:`separation_verdict`. ``margin_status`` names the margin
+    program's outcome in a message that reports neither certificate.
+    """
+    if t > CLOSURE_MARGIN_TOL:
         chk = verify_internal_force(system, x)
         if chk.ok and chk.value > CLOSURE_MARGIN_TOL:
-            return ClosureResult(True, float(chk.value), rank, sv_full, x.copy(), None, True)
+            return ClosureResult(True, float(chk.value), rank, sv_full, np.array(x, dtype=float), None, True)
         # The solver's point does not survive the independent check: say so.
         return ClosureResult(
             False, 0.0, rank, sv_full, None, None, False,
             f"internal force found by the solver failed verification (depth {chk.value:.3g}, residual {chk.residual:.3g})",
         )
+    return separation_verdict(system, rank, sv_full, margin_status)
+
+
+def separation_verdict(system: WrenchSystem, rank: int, sv_full: FloatArray, margin_status: str) -> ClosureResult:
+    """Not force closure, proved by the separation program's wrench (:func:`separation_program`, clarabel)."""
     sep = solve_conic(separation_program(system))
     if sep.status == "solved" and sep.z is not None:
         u = sep.z[: system.p]
@@ -176,7 +261,7 @@ def closure_from_margin(system: WrenchSystem, rank: int, sv_full: FloatArray, so
             )
     return ClosureResult(
         False, 0.0, rank, sv_full, None, None, False,
-        f"no certificate either way (margin program {sol.raw_status}, separation program {sep.raw_status})",
+        f"no certificate either way (margin program {margin_status}, separation program {sep.raw_status})",
     )
 
 

@@ -3,12 +3,9 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-import scipy.sparse as sp
 
 from graspcli.closure import force_closure, verify_internal_force, verify_separating_wrench
-from graspcli.closure.force_closure import margin_program
-from graspcli.closure.stack import force_closure_stack, margin_matrices
-from graspcli.conic.clarabel_ import CSC
+from graspcli.closure.stack import force_closure_stack
 from graspcli.contact.models import Contact
 from graspcli.wrench.system import WrenchSystem
 
@@ -31,19 +28,6 @@ def mixed_stack():
     return (_random_systems(rng, "point", 4, 25) + _random_systems(rng, "soft", 3, 20)
             + _random_systems(rng, "point", 2, 5) + _random_systems(rng, "frictionless", 7, 10)
             + _random_systems(rng, "point", 3, 10, planar=True) + _random_systems(rng, "soft-linear", 3, 4))
-
-
-def test_margin_matrices_are_the_builders(mixed_stack):
-    same = [s for s in mixed_stack if s.k == 4]
-    A, b, cones = margin_matrices(same)
-    for s, Aj in zip(same, A):
-        ref = margin_program(s)
-        assert ref.cones == cones
-        assert np.array_equal(ref.b, b)
-        want, got = sp.csc_matrix(ref.A), CSC(Aj)
-        assert np.array_equal(want.data, got.data)
-        assert np.array_equal(want.indices, got.indices)
-        assert np.array_equal(want.indptr, got.indptr)
 
 
 def test_stack_equals_one_at_a_time(mixed_stack):

@@ -1,0 +1,148 @@
+"""The closure margin programs of a stack of same-shape grasps, solved in the batched SOCP kernel.
+
+The margin program of :func:`graspcli.closure.force_closure.margin_program`,
+
+.. math:: t^* = \\max t \\;\\text{s.t.}\\; S G x = 0,\\; a^T x = k,\\; x_i − t\\,a_i ∈ FC_i,
+
+has only equalities besides its cones, so it reduces exactly to the form of
+:func:`graspcli.forces.solvers.batched.pd_socp_lanes`. With E = [S G; aᵀ]
+((p + 1) × m, full row rank) and the complete QR Eᵀ = Q R, the solutions of
+E x = (0, k) are x = x₀ + V w with V = Q[:, p+1:] (an orthonormal basis of
+ker E) and x₀ = (k / R_pp) q_p (forward substitution with a right-hand side
+that is zero but for its last entry); t stays free. In y = (w, t), of length
+n = m − p, the program is
+
+.. math:: \\min_y\\; c·y \\quad\\text{s.t.}\\quad Z_0 + N_L y ∈ L^4 \\times\\cdots,\\quad S_0 + N_R y ≥ 0,
+
+c = −e_n, Z₀ = L z₀, N_L = L V_z (z = z₀ + V_z y, L the Lorentz rows of
+:func:`graspcli.contact.margin_rows.margin_rows`; likewise the rows of
+frictionless contacts). The kernel certifies its answer by weak duality (its
+own dual iterate bounds f(y) − f*); ``x`` is x₀ + V w, which satisfies
+E x = (0, k) to rounding whatever w is, so the closed-form check of
+:func:`graspcli.closure.certificates.verify_internal_force` holds it to the
+same standard as clarabel's.
+
+R_pp is the distance of the axis a from the row space of S G. When it is
+(relatively) zero, a·x = 0 for every internal force and the margin program
+has no feasible point (nor has it when m ≤ p): such grasps are not solved
+here (``status`` says so), and the separation program decides them.
+
+Every batched operation here (QR, matmul) computes each grasp's numbers by
+the same call on the same data whatever else is in the stack, and each lane
+of the kernel does one problem's arithmetic: a grasp's answer does not depend
+on the stack it is in.
+"""
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from graspcli.contact.margin_rows import margin_rows
+from graspcli.tol import CLOSURE_AXIS_RTOL, CLOSURE_KERNEL_RTOL, GFO_MAXIT
+from graspcli.typed import FloatArray
+from graspcli.wrench.system import WrenchSystem
+
+#: The kernel minimises MARGIN_OFFSET − t. Every feasible t is ≤ 1 (t ≤ min fn ≤
+#: mean fn = 1), so the objective is ≥ 1 and its certified relative accuracy is an
+#: absolute one in t; with f = −t a grasp on the edge of closure (t* → 0) could
+#: never be certified.
+MARGIN_OFFSET = 2.0
+
+#: ``status`` of a solved margin program (the kernel certified its optimum).
+SOLVED = 0
+#: ``status`` of a grasp whose margin program has no feasible point (m ≤ p, or the axis a in the row
+#: space of S G: then S Gᵀ v = a for some v, and v separates); not given to the kernel.
+AXIS_IN_RANGE = -2
+
+
+@dataclass(frozen=True)
+class MarginSolutions:
+    """The kernel's answers for B margin programs.
+
+    Attributes
+    ----------
+    t : (B,) float
+        The margin t* (meaningful where ``status`` is SOLVED) [mean normal force].
+    x : (B, m) float
+        The internal force of the optimum, G x = 0 and Σ fn = k to rounding.
+    status : (B,) int
+        SOLVED, AXIS_IN_RANGE, or the kernel's code (:mod:`graspcli.forces.lmi.status`).
+    iterations : (B,) int
+        Interior-point iterations.
+    """
+
+    t: FloatArray
+    x: FloatArray
+    status: np.ndarray
+    iterations: np.ndarray
+
+
+def reduced_margins(systems: Sequence[WrenchSystem]):
+    """(x₀ (B, m), V (B, m, n−1), kernel data tuple, solvable (B,) bool) of the margin programs of same-shape systems.
+
+    The data tuple is ``pd_socp_lanes``'s DS: (Z0, NL, KL, EL, LL, S0, NR, LR, band),
+    of which the SOCP reads Z0 (B, nl, 4), NL (B, nl, 4, n), S0 (B, nr), NR (B, nr, n);
+    the Newton-only entries are empty. ``solvable`` is False (and the tuple None when no grasp
+    is) where the margin program has no feasible point: m ≤ p, or the axis in the row space of S G.
+    """
+    s0 = systems[0]
+    B, p, m, k = len(systems), s0.p, s0.m, s0.k
+    if m <= p:  # rank S G = p leaves no internal force but 0, whose Σ fn is 0, not k
+        return np.zeros((B, m)), np.zeros((B, m, 0)), None, np.zeros(B, dtype=bool)
+    Et = np.empty((B, m, p + 1))
+    Et[:, :, :p] = np.array([s.torque_scaled_grasp_map for s in systems]).transpose(0, 2, 1)
+    Et[:, :, p] = s0.axis
+    Q, Rq = np.linalg.qr(Et, mode="complete")
+    rpp = Rq[:, p, p]
+    solvable = np.abs(rpp) > CLOSURE_AXIS_RTOL * np.sqrt(float(k))
+    safe = np.where(solvable, rpp, 1.0)
+    x0 = Q[:, :, p] * (float(k) / safe)[:, None]
+    V = Q[:, :, p + 1 :]
+    n = m - p
+    Vz = np.zeros((B, m + 1, n))
+    Vz[:, :m, : n - 1] = V
+    Vz[:, m, n - 1] = 1.0
+    z0 = np.zeros((B, m + 1, 1))
+    z0[:, :m, 0] = x0
+    rows = margin_rows([s.contacts for s in systems], s0.offsets, m)
+    nl, nr = rows.lorentz.shape[1], rows.rows.shape[1]
+    Z0 = np.ascontiguousarray((rows.lorentz @ z0[:, None])[..., 0])
+    NL = np.ascontiguousarray(rows.lorentz @ Vz[:, None])
+    S0 = np.ascontiguousarray((rows.rows @ z0)[..., 0])
+    NR = np.ascontiguousarray(rows.rows @ Vz)
+    D = (Z0, NL, np.zeros((B, nl, n, n)), np.zeros((B, nl, n)), np.zeros((B, nl, 4)),
+         S0, NR, np.zeros((B, nr)), np.full((B, nr), np.inf))
+    return x0, V, D, solvable
+
+
+def solve_margins(systems: Sequence[WrenchSystem]) -> MarginSolutions:
+    """t* and the optimal internal force of every system's margin program, in one kernel call.
+
+    Parameters
+    ----------
+    systems : sequence of WrenchSystem, length B ≥ 1
+        Full-rank grasps of one shape (planarity and contact models), none with
+        a contact lacking margin rows (:func:`graspcli.contact.margin_rows.has_margin_rows`).
+    """
+    from graspcli.forces.solvers.batched import LANES, pd_socp_lanes
+
+    x0, V, D, solvable = reduced_margins(systems)
+    B, n = x0.shape[0], V.shape[2] + 1
+    Y = np.zeros((B, n))
+    c = np.zeros((B, n))
+    c[:, n - 1] = -1.0  # max t
+    status = np.full(B, AXIS_IN_RANGE, dtype=np.int64)
+    iters = np.zeros(B, dtype=np.int64)
+    info = np.zeros((B, 3))
+    todo = solvable.copy()
+    if np.any(todo):
+        ZD = np.zeros((B, 4 * D[0].shape[1] + D[5].shape[1]))
+        pd_socp_lanes(Y, D, c, 0.0, np.full(B, MARGIN_OFFSET), CLOSURE_KERNEL_RTOL, GFO_MAXIT, todo, status, iters, info, LANES, ZD)
+    w = Y[:, : n - 1, None]
+    x = x0 + (V @ w)[..., 0]
+    return MarginSolutions(Y[:, n - 1].copy(), x, status, iters)
+
+
+__all__ = ["AXIS_IN_RANGE", "MarginSolutions", "SOLVED", "reduced_margins", "solve_margins"]
