@@ -7,11 +7,13 @@ hand any report's certificate to these.
 """
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
 from graspcli.contact.cones import cone_depth, dual_depth
+from graspcli.contact.margin_rows import cone_depths
 from graspcli.tol import DUAL_ROUNDING, FARKAS_TOL, INTERNAL_FORCE_RTOL, SEPARATION_TOL
 from graspcli.typed import ArrayLike
 from graspcli.wrench.system import WrenchSystem
@@ -44,6 +46,37 @@ def verify_internal_force(system: WrenchSystem, x: ArrayLike) -> Check:
         return Check(False, 0.0, residual)
     depth = min(cone_depth(c, xi) for c, xi in zip(system.contacts, system.blocks(x))) / mean_fn
     return Check(depth > 0.0 and residual <= INTERNAL_FORCE_RTOL, float(depth), residual)
+
+
+def verify_internal_forces(systems: Sequence[WrenchSystem], X: ArrayLike) -> list[Check]:
+    """:func:`verify_internal_force` of B same-shape systems (no soft-linear contact) at once, X (B, m).
+
+    The same tests on the same quantities, vectorised over the stack (the
+    depths from :func:`graspcli.contact.margin_rows.cone_depths`, equal to
+    :func:`graspcli.contact.cones.cone_depth`'s up to rounding); each
+    system's numbers come from its own row of X alone.
+    """
+    X = np.asarray(X, dtype=float)
+    s0 = systems[0]
+    if X.shape != (len(systems), s0.m):
+        raise ValueError(f"expected internal forces of shape {(len(systems), s0.m)}, got {X.shape}")
+    Gr = np.array([s.torque_scaled_grasp_map for s in systems])
+    finite = np.all(np.isfinite(X), axis=1)
+    Xf = np.where(finite[:, None], X, 0.0)
+    scale = np.linalg.norm(Gr, 2, axis=(1, 2)) * np.maximum(np.linalg.norm(Xf, axis=1), 1e-300)
+    residual = np.linalg.norm((Gr @ Xf[:, :, None])[:, :, 0], axis=1) / scale
+    mean_fn = np.mean(Xf[:, s0.normal_indices], axis=1)
+    positive = mean_fn > 0
+    depth = np.min(cone_depths([s.contacts for s in systems], s0.offsets, Xf), axis=1) / np.where(positive, mean_fn, 1.0)
+    out = []
+    for f, p, d, r in zip(finite.tolist(), positive.tolist(), depth.tolist(), residual.tolist()):
+        if not f:
+            out.append(Check(False, 0.0, float("inf")))
+        elif not p:
+            out.append(Check(False, 0.0, r))
+        else:
+            out.append(Check(d > 0.0 and r <= INTERNAL_FORCE_RTOL, d, r))
+    return out
 
 
 def _scaled_direction(system: WrenchSystem, v: ArrayLike) -> np.ndarray:

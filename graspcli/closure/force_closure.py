@@ -33,7 +33,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from graspcli.closure.certificates import verify_internal_force, verify_separating_wrench
+from graspcli.closure.certificates import Check, verify_internal_force, verify_internal_forces, verify_separating_wrench
 from graspcli.closure.margin_kernel import AXIS_IN_RANGE, SOLVED, solve_margins
 from graspcli.conic import ConicBuilder, solve_conic
 from graspcli.tol import CLOSURE_MARGIN_TOL, RANK_RTOL, chop
@@ -183,12 +183,15 @@ def force_closure_group(systems: Sequence[WrenchSystem]) -> list[ClosureResult]:
             full.append((j, rank, sv_full))
     if not full:
         return out  # type: ignore[return-value]
-    sols = solve_margins([systems[j] for j, _, _ in full])
+    group = [systems[j] for j, _, _ in full]
+    sols = solve_margins(group)
     t_, status_, iters_ = sols.t.tolist(), sols.status.tolist(), sols.iterations.tolist()
+    with np.errstate(over="ignore", invalid="ignore"):  # an unfinished lane may hold huge values
+        checks = verify_internal_forces(group, sols.x)  # one vectorised check of every kernel answer
     for i, (j, rank, sv_full) in enumerate(full):
         s = systems[j]
         if status_[i] == SOLVED:
-            out[j] = closure_from_internal_force(s, rank, sv_full, t_[i], sols.x[i], "batched kernel")
+            out[j] = closure_from_internal_force(s, rank, sv_full, t_[i], sols.x[i], "batched kernel", checks[i])
             continue
         if status_[i] == AXIS_IN_RANGE:  # no internal force with Σ fn = k: the separation program decides
             out[j] = separation_verdict(s, rank, sv_full, "infeasible (Σ fn = 0 on every internal force)")
@@ -224,15 +227,15 @@ def closure_from_margin(system: WrenchSystem, rank: int, sv_full: FloatArray, so
 
 
 def closure_from_internal_force(system: WrenchSystem, rank: int, sv_full: FloatArray, t: float, x: FloatArray,
-                                margin_status: str) -> ClosureResult:
+                                margin_status: str, check: Check | None = None) -> ClosureResult:
     """The verdict of a full-rank grasp from its margin program's optimum (t*, x) by either solver.
 
     t* > CLOSURE_MARGIN_TOL: closure, when x passes :func:`verify_internal_force` (whose depth is the
-    margin); t* ≤ CLOSURE_MARGIN_TOL: :func:`separation_verdict`. ``margin_status`` names the margin
-    program's outcome in a message that reports neither certificate.
+    margin; ``check`` is that check when already made); t* ≤ CLOSURE_MARGIN_TOL: :func:`separation_verdict`.
+    ``margin_status`` names the margin program's outcome in a message that reports neither certificate.
     """
     if t > CLOSURE_MARGIN_TOL:
-        chk = verify_internal_force(system, x)
+        chk = verify_internal_force(system, x) if check is None else check
         if chk.ok and chk.value > CLOSURE_MARGIN_TOL:
             return ClosureResult(True, float(chk.value), rank, sv_full, np.array(x, dtype=float), None, True)
         # The solver's point does not survive the independent check: say so.

@@ -91,4 +91,31 @@ def margin_rows(contacts: Sequence[Sequence[Contact]], offsets: Sequence[int], m
     return MarginRows(L, R)
 
 
-__all__ = ["MarginRows", "has_margin_rows", "margin_rows"]
+def cone_depths(contacts: Sequence[Sequence[Contact]], offsets: Sequence[int], X: FloatArray) -> FloatArray:
+    """(B, k) depths of every x_i inside FC_i [N] for B same-shape grasps, at once.
+
+    The depth of :func:`graspcli.contact.cones.cone_depth` (fn − ‖ft‖/μ,
+    fn − ‖(ft/μ, mn/μt)‖, fn) as z₀ − ‖z_v‖ of the Lorentz rows z_i = T_i x_i
+    above, equal to it up to rounding.
+
+    Raises
+    ------
+    ValueError
+        A contact without margin rows (:func:`has_margin_rows`).
+    """
+    X = np.asarray(X, dtype=float)
+    first = contacts[0]
+    out = np.empty((X.shape[0], len(first)))
+    for i, c in enumerate(first):
+        xi = X[:, offsets[i] : offsets[i] + c.dim]
+        if is_frictionless(c):
+            out[:, i] = xi[:, 0]
+            continue
+        if not has_margin_rows(c):
+            raise ValueError(f"a {c.model.value!r} contact has no Lorentz or row form of its cone")
+        z = (lorentz_maps([g[i] for g in contacts]) @ xi[:, :, None])[:, :, 0]
+        out[:, i] = z[:, 0] - np.linalg.norm(z[:, 1:], axis=1)
+    return out
+
+
+__all__ = ["MarginRows", "cone_depths", "has_margin_rows", "margin_rows"]

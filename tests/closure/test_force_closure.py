@@ -220,3 +220,28 @@ def test_margin_of_a_tilted_planar_pair_has_its_closed_form(theta1, theta2, mu):
     forces = np.asarray(s.contact_forces(r.internal_force))[:, :2]
     np.testing.assert_allclose(forces[0], -forces[1], atol=1e-7)
     np.testing.assert_allclose(forces[0], f * (p2 - p1) / np.linalg.norm(p2 - p1), rtol=1e-6, atol=1e-7)
+
+
+def test_an_unfinished_kernel_answer_goes_to_clarabel_and_says_so(monkeypatch, rng):
+    """A margin program the kernel does not finish is solved by clarabel, with the same verdict and a message."""
+    import importlib
+    from dataclasses import replace
+
+    from graspcli.conic import solve_conic
+    from graspcli.forces.lmi.status import STALLED
+
+    fc = importlib.import_module("graspcli.closure.force_closure")  # the module (the package exports the function)
+    s = sphere_grasp(rng, 4, "point", 0.6)
+    want = fc.closure_from_margin(s, s.p, fc.grasp_rank(s)[1], solve_conic(fc.margin_program(s)))
+    real = fc.solve_margins
+
+    def stalled(systems):
+        sol = real(systems)
+        return replace(sol, status=np.full_like(sol.status, STALLED))
+
+    monkeypatch.setattr(fc, "solve_margins", stalled)
+    got = fc.force_closure(s)
+    assert got.force_closure == want.force_closure and got.margin == want.margin
+    assert got.certificate()["message"].startswith("margin program: batched kernel stalled")
+    assert "solved by clarabel" in got.message
+    check_certificate(s, got)

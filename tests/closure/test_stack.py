@@ -51,3 +51,19 @@ def test_stack_equals_one_at_a_time(mixed_stack):
 
 def test_empty_stack():
     assert force_closure_stack([]) == []
+
+
+def test_result_does_not_depend_on_the_stack():
+    """More grasps than the kernel has lanes, in other orders and chunks: every grasp's result is the same, bit for bit."""
+    rng = np.random.default_rng(17)
+    systems = _random_systems(rng, "point", 4, 45) + _random_systems(rng, "soft", 4, 40)
+    whole = force_closure_stack(systems)
+    order = rng.permutation(len(systems))
+    shuffled = force_closure_stack([systems[i] for i in order])
+    chunked = [r for a in range(0, len(systems), 7) for r in force_closure_stack(systems[a : a + 7])]
+    for j, i in enumerate(order):
+        a, b = whole[i], shuffled[j]
+        assert (a.force_closure, a.margin, a.certificate()) == (b.force_closure, b.margin, b.certificate())
+    for a, c in zip(whole, chunked):
+        assert (a.force_closure, a.margin, a.certificate()) == (c.force_closure, c.margin, c.certificate())
+    assert {r.force_closure for r in whole} == {True, False}

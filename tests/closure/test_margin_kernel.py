@@ -1,0 +1,80 @@
+"""The margin programs in the batched SOCP kernel: the reduction is exact, the optimum is clarabel's."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from graspcli.closure.certificates import verify_internal_force
+from graspcli.closure.force_closure import grasp_rank, margin_program
+from graspcli.closure.margin_kernel import AXIS_IN_RANGE, SOLVED, reduced_margins, solve_margins
+from graspcli.conic import solve_conic
+from graspcli.contact.cones import cone_depth
+from graspcli.contact.models import Contact
+from graspcli.wrench.system import WrenchSystem
+
+
+def _grasps(rng, model, k, count, planar=False):
+    d = 2 if planar else 3
+    out = []
+    while len(out) < count:
+        p = rng.normal(size=(k, d))
+        n = -p + 0.6 * rng.normal(size=(k, d))
+        mt = rng.uniform(0.005, 0.03) if model == "soft" else 0.0
+        cs = tuple(Contact(a, b, model, rng.uniform(0.2, 0.9), mt) for a, b in zip(p, n))
+        s = WrenchSystem(cs, np.zeros(3 if planar else 6), np.zeros(d), rng.uniform(0.5, 2.0))
+        if grasp_rank(s)[0] == s.p:
+            out.append(s)
+    return out
+
+
+SHAPES = [("point", 4, False), ("soft", 3, False), ("frictionless", 8, False), ("point", 3, True)]
+
+
+@pytest.mark.parametrize("model,k,planar", SHAPES)
+def test_reduction_is_exact(model, k, planar):
+    rng = np.random.default_rng(11)
+    systems = _grasps(rng, model, k, 8, planar)
+    x0, V, D, solvable = reduced_margins(systems)
+    assert solvable.all()
+    Z0, NL, S0, NR = D[0], D[1], D[5], D[6]
+    for b, s in enumerate(systems):
+        E = np.vstack((s.torque_scaled_grasp_map, s.axis))
+        target = np.zeros(s.p + 1)
+        target[-1] = s.k
+        assert np.allclose(E @ x0[b], target, atol=1e-12 * s.k)
+        assert np.allclose(E @ V[b], 0.0, atol=1e-12)
+        assert np.allclose(V[b].T @ V[b], np.eye(V.shape[2]), atol=1e-12)
+        # at y = (w, t) the blocks are the margin rows of x = x0 + V w: their depths are the cone depths of x − t a
+        w, t = rng.normal(size=V.shape[2]), rng.normal()
+        y = np.append(w, t)
+        x = x0[b] + V[b] @ w
+        depths = [zb[0] - np.linalg.norm(zb[1:]) for zb in Z0[b] + NL[b] @ y] + list(S0[b] + NR[b] @ y)
+        got_sorted = sorted(depths)
+        want_sorted = sorted(cone_depth(c, xi - t * np.eye(c.dim)[c.normal_index])
+                             for c, xi in zip(s.contacts, s.blocks(x)))
+        assert np.allclose(got_sorted, want_sorted, atol=1e-10)
+
+
+@pytest.mark.parametrize("model,k,planar", SHAPES)
+def test_kernel_margin_is_clarabels(model, k, planar):
+    rng = np.random.default_rng(12)
+    systems = _grasps(rng, model, k, 40, planar)
+    sol = solve_margins(systems)
+    assert np.all(sol.status == SOLVED)
+    for b, s in enumerate(systems):
+        ref = solve_conic(margin_program(s))
+        assert ref.status == "solved"
+        # clarabel is asked for 1e-9 (SOLVER_TOL); the kernel certifies ~1e-12
+        assert sol.t[b] == pytest.approx(ref.z[s.m], abs=1e-8)
+        chk = verify_internal_force(s, sol.x[b])
+        assert chk.residual <= 1e-12
+        assert np.mean(sol.x[b][s.normal_indices]) == pytest.approx(1.0, abs=1e-12)
+        if sol.t[b] > 0:  # the internal force keeps the depth the kernel claims, to its certified accuracy
+            assert chk.ok and chk.value == pytest.approx(sol.t[b], abs=1e-9)
+
+
+def test_too_few_force_coordinates_have_no_margin_program():
+    rng = np.random.default_rng(13)
+    systems = _grasps(rng, "frictionless", 6, 3)  # m = p = 6: the only internal force is 0
+    sol = solve_margins(systems)
+    assert np.all(sol.status == AXIS_IN_RANGE)
