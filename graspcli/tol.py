@@ -843,7 +843,10 @@ CLOSURE_AXIS_RTOL = 1e-6
 #: (objective 2 − t, so |f| ∈ [1, 2] on closure grasps and the tolerance is
 #: absolute in t to a factor 2). Far below GFO_GAP_RTOL: the kernel then
 #: iterates until its certified bound stops falling (CERT_STALL_ITERATIONS)
-#: and answers with the best certified iterate, 1e-12–1e-11 from t* on random
-#: grasps, two to three more iterations than at 1e-9. The acceptance rule is
-#: unchanged (≤ GFO_CERT_RTOL·|f|, otherwise clarabel solves the grasp).
+#: and answers with its best certified iterate, ~1e-12 from t* instead of
+#: ~1e-9 at GFO_GAP_RTOL (13 iterations instead of 9 for 4 point contacts,
+#: 15 instead of 11 for 4 soft: twice the kernel's time, a tenth of a stacked
+#: closure decision's), so that closure_margin is right to the report's 12
+#: digits but for the last one or two. The acceptance rule is unchanged
+#: (≤ GFO_CERT_RTOL·|f|, otherwise clarabel solves the grasp and says so).
 CLOSURE_KERNEL_RTOL = 1e-13
