@@ -19,7 +19,9 @@ CPU time (time.process_time), medians of ``--repeats``, one BLAS thread.
      stack of one in the kernel);
    - ``kernel stack``: :func:`graspcli.closure.stack.force_closure_stack`.
 
-   Ratios are against ``clarabel 1-by-1``.
+   Ratios are against ``clarabel 1-by-1``; every path builds the grasp maps
+   of fresh copies of the systems, and the last lines repeat the first and
+   the last path with the maps already built.
 2. Agreement with clarabel over ``--agreement`` random grasps of several
    shapes (closure or not): verdicts, the largest and median |Δ closure_margin|,
    the largest difference of the internal force (∞-norm, in units of the mean
@@ -107,6 +109,7 @@ def timing_table(rng, n, repeats):
     print("1. force closure per grasp, random force-closure grasps, k = 4 (CPU us per grasp; ratio vs clarabel 1-by-1)")
     print(f"{'case':<9} {'grasps':>6} {'clarabel 1-by-1':>16} {'clarabel solves':>16} {'kernel 1-by-1':>14} "
           f"{'kernel stack':>13} {'verdicts':>9}")
+    ready = []
     for model in ("point", "soft"):
         systems = sphere_grasps(rng, n, 4, model)
         force_closure_stack(systems[:1])  # compile (or load) the kernel before the clock starts
@@ -129,6 +132,13 @@ def timing_table(rng, n, repeats):
         cells = [f"{t / n * 1e6:7.0f} ({ta / t:4.1f}x)" for t in (ta, tb, tc, td)]
         print(f"{'4 ' + model:<9} {n:>6} {cells[0]:>16} {cells[1]:>16} {cells[2]:>14} {cells[3]:>13} "
               f"{agree:>5}/{n:<3}")
+        # the grasp maps (wrench/system.py, ~half of the above) computed before the clock, as in a pipeline
+        # that shares them with quality and forces
+        ready.append((model, cpu(lambda: [clarabel_closure(s) for s in systems], repeats)[0],
+                      cpu(lambda: force_closure_stack(systems), repeats)[0]))
+    for model, ta, td in ready:
+        print(f"{'4 ' + model:<9} {'maps ready:':>6} clarabel 1-by-1 {ta / n * 1e6:.0f}, kernel stack "
+              f"{td / n * 1e6:.0f} ({ta / td:.1f}x)")
 
 
 def agreement_table(rng, count):
