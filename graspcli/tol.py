@@ -828,3 +828,25 @@ CERT_STALL_ITERATIONS = 3
 #: this × machine ε × ‖A‖₁ × max(m, n): scipy.optimize.nnls's own rule, so the
 #: compiled start picks the passive set the Python search's scipy call does.
 NNLS_TOL_FACTOR = 10.0
+
+# -- graspcli.closure: margin programs in the batched SOCP kernel (issue 16) ----
+
+#: The margin program of a grasp is solved in the batched SOCP kernel only when
+#: the cone axis a (Σ fn) keeps this fraction of its length ‖a‖ = √k off the
+#: row space of the scaled grasp map (|R_pp| of the QR of [S G; aᵀ]ᵀ); below it
+#: a·x = k is inconsistent with S G x = 0 to rounding and the reduced program
+#: would be scaled by 1/R_pp. Such grasps take clarabel's path. The ratio is
+#: QR_RANK_RATIO's, for the same reason (Householder QR without pivoting).
+CLOSURE_AXIS_RTOL = 1e-6
+
+#: Certified relative accuracy asked of the kernel on the margin program
+#: (objective 2 − t, so |f| ∈ [1, 2] on closure grasps and the tolerance is
+#: absolute in t to a factor 2). Far below GFO_GAP_RTOL: the kernel then
+#: iterates until its certified bound stops falling (CERT_STALL_ITERATIONS)
+#: and answers with its best certified iterate, ~1e-12 from t* instead of
+#: ~1e-9 at GFO_GAP_RTOL (13 iterations instead of 9 for 4 point contacts,
+#: 15 instead of 11 for 4 soft: twice the kernel's time, a tenth of a stacked
+#: closure decision's), so that closure_margin is right to the report's 12
+#: digits but for the last one or two. The acceptance rule is unchanged
+#: (≤ GFO_CERT_RTOL·|f|, otherwise clarabel solves the grasp and says so).
+CLOSURE_KERNEL_RTOL = 1e-13

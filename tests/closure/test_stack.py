@@ -3,12 +3,9 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-import scipy.sparse as sp
 
 from graspcli.closure import force_closure, verify_internal_force, verify_separating_wrench
-from graspcli.closure.force_closure import margin_program
-from graspcli.closure.stack import force_closure_stack, margin_matrices
-from graspcli.conic.clarabel_ import CSC
+from graspcli.closure.stack import force_closure_stack
 from graspcli.contact.models import Contact
 from graspcli.wrench.system import WrenchSystem
 
@@ -33,19 +30,6 @@ def mixed_stack():
             + _random_systems(rng, "point", 3, 10, planar=True) + _random_systems(rng, "soft-linear", 3, 4))
 
 
-def test_margin_matrices_are_the_builders(mixed_stack):
-    same = [s for s in mixed_stack if s.k == 4]
-    A, b, cones = margin_matrices(same)
-    for s, Aj in zip(same, A):
-        ref = margin_program(s)
-        assert ref.cones == cones
-        assert np.array_equal(ref.b, b)
-        want, got = sp.csc_matrix(ref.A), CSC(Aj)
-        assert np.array_equal(want.data, got.data)
-        assert np.array_equal(want.indices, got.indices)
-        assert np.array_equal(want.indptr, got.indptr)
-
-
 def test_stack_equals_one_at_a_time(mixed_stack):
     stacked = force_closure_stack(mixed_stack)
     verdicts = set()
@@ -67,3 +51,19 @@ def test_stack_equals_one_at_a_time(mixed_stack):
 
 def test_empty_stack():
     assert force_closure_stack([]) == []
+
+
+def test_result_does_not_depend_on_the_stack():
+    """More grasps than the kernel has lanes, in other orders and chunks: every grasp's result is the same, bit for bit."""
+    rng = np.random.default_rng(17)
+    systems = _random_systems(rng, "point", 4, 45) + _random_systems(rng, "soft", 4, 40)
+    whole = force_closure_stack(systems)
+    order = rng.permutation(len(systems))
+    shuffled = force_closure_stack([systems[i] for i in order])
+    chunked = [r for a in range(0, len(systems), 7) for r in force_closure_stack(systems[a : a + 7])]
+    for j, i in enumerate(order):
+        a, b = whole[i], shuffled[j]
+        assert (a.force_closure, a.margin, a.certificate()) == (b.force_closure, b.margin, b.certificate())
+    for a, c in zip(whole, chunked):
+        assert (a.force_closure, a.margin, a.certificate()) == (c.force_closure, c.margin, c.certificate())
+    assert {r.force_closure for r in whole} == {True, False}
