@@ -19,9 +19,8 @@ The conventions (also in docs/development.md, "Examples that are tested"):
 - Other blocks (```` ```bash ````, ```` ```python ````, plain ```` ``` ````) are illustrations and
   are not run.
 - The pages show runs after the install steps they give, the optional ``graspcli warmup`` among
-  them. The default suite does not run the warm-up (it compiles every kernel, minutes on a cold
-  cache): the one line a run prints while numba compiles (:data:`COMPILE_NOTICE`) is set aside,
-  and nothing else; the slow examples run after the warm-up.
+  them. The one line a run prints while numba compiles (:data:`COMPILE_NOTICE`) is set aside, and
+  nothing else, so an example also passes on a cold cache; the slow examples run after the warm-up.
 """
 from __future__ import annotations
 
