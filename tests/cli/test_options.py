@@ -110,14 +110,13 @@ def test_stdin_is_one_spec():
     assert r.exit_code == 2 and "'-' was given more than once" in r.stderr
 
 
-def test_kinematics_takes_format_and_seed(tmp_path, monkeypatch):
+def test_kinematics_takes_format_and_seed(tmp_path, monkeypatch, shipped_outputs):
     monkeypatch.chdir(ROOT)
     spec = "specs/kinematics/sphere-on-plane.yaml"
-    a, b = tmp_path / "a", tmp_path / "b"
+    a, b = tmp_path / "a", shipped_outputs("kinematics")  # b: the session's run without the options
     r = runner.invoke(app, ["kinematics", spec, "-o", str(a), "-q", "--format", "both", "--seed", "3"])
     assert r.exit_code == 0, r.output
     assert (a / "sphere-on-plane.report.csv").is_file() and (a / "sphere-on-plane.report.json").is_file()
-    r = runner.invoke(app, ["kinematics", spec, "-o", str(b), "-q"])
     assert (a / "sphere-on-plane.report.json").read_bytes() == (b / "sphere-on-plane.report.json").read_bytes()
 
 
