@@ -828,3 +828,12 @@ CERT_STALL_ITERATIONS = 3
 #: this × machine ε × ‖A‖₁ × max(m, n): scipy.optimize.nnls's own rule, so the
 #: compiled start picks the passive set the Python search's scipy call does.
 NNLS_TOL_FACTOR = 10.0
+
+# -- spec loading: the per-spec cost of reading a spec (issue 16, start-up) ----
+
+#: A contact normal is screened as fine without the exact deviation when its
+#: angle to one candidate inward normal, in scalar arithmetic, is below the
+#: tolerance by this much [deg]: far above the rounding of either computation
+#: (≈ 1e-12 rad, candidates rounded to NORMAL_DECIMALS), far below any
+#: tolerance a spec states, so the screen never hides a reported normal.
+NORMAL_SCREEN_MARGIN_DEG = 1e-6

@@ -6,6 +6,8 @@ world axis least aligned with n (smallest |e·n|, the first of x, y, z on ties);
 """
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from graspcli.tol import ZERO_NORMAL
@@ -15,8 +17,9 @@ from graspcli.typed import ArrayLike, FloatArray
 def unit(v: ArrayLike) -> FloatArray:
     """``v / ‖v‖``; raises ValueError on a (near-)zero vector."""
     v = np.asarray(v, dtype=float)
-    n = float(np.linalg.norm(v))
-    if not np.isfinite(n) or n <= ZERO_NORMAL:
+    x = v.ravel()
+    n = math.sqrt(x.dot(x))  # np.linalg.norm's own arithmetic (the same float), without its per-call overhead
+    if not math.isfinite(n) or n <= ZERO_NORMAL:
         raise ValueError(f"expected a non-zero vector, got {v.tolist()}")
     return v / n
 
@@ -35,12 +38,19 @@ def contact_frame(normal: ArrayLike) -> FloatArray:
         Columns t1, t2, n: a right-handed orthonormal frame with z = n.
     """
     n = unit(normal)
-    k = int(np.argmin(np.abs(n)))  # argmin returns the first index on ties
-    e = np.zeros(3)
-    e[k] = 1.0
-    t1 = unit(np.cross(e, n))
-    t2 = np.cross(n, t1)
-    return np.column_stack((t1, t2, n))
+    nl = n.tolist()
+    a = [abs(c) for c in nl]
+    e = [0.0, 0.0, 0.0]
+    e[a.index(min(a))] = 1.0  # the first index on ties, as argmin
+    # scalar cross products: a frame is built per contact, where np.cross's per-call overhead is most of the cost
+    t1 = unit(_cross(e, nl)).tolist()
+    t2 = _cross(nl, t1)
+    return np.array([[t1[0], t2[0], nl[0]], [t1[1], t2[1], nl[1]], [t1[2], t2[2], nl[2]]])
+
+
+def _cross(a: list[float], b: list[float]) -> list[float]:
+    """``a × b`` of two 3-vectors, each coordinate as np.cross computes it (a product, minus a product)."""
+    return [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
 
 
 def contact_tangents(normals: ArrayLike) -> tuple[FloatArray, FloatArray]:

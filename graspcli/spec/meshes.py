@@ -16,7 +16,8 @@ import numpy as np
 
 from graspcli.errors import MeshError, Problem
 from graspcli.geometry.mesh import MeshBody
-from graspcli.tol import DENSITY_MAX, DENSITY_MIN, MESH_EXTENT_MAX, MESH_EXTENT_MIN, NORMAL_TOLERANCE_DEG
+from graspcli.tol import (DENSITY_MAX, DENSITY_MIN, MESH_EXTENT_MAX, MESH_EXTENT_MIN, NORMAL_SCREEN_MARGIN_DEG,
+                          NORMAL_TOLERANCE_DEG)
 
 
 def file_sha256(path: str | Path) -> str:
@@ -337,14 +338,19 @@ def contact_normal_problems(body: Any, contacts, feature_tol: float, tolerance_d
     :data:`~graspcli.tol.NORMAL_TOLERANCE_DEG` (``object.normal_tolerance``).
     ``indices`` limits the check to those contacts (e.g. the ones on the surface).
     """
-    from graspcli.geometry.normals import inward_normal_deviation
+    from graspcli.geometry.normals import inward_normal_candidates, inward_normal_deviation
 
     idx = list(range(len(contacts))) if indices is None else list(indices)
     if not idx:
         return []
     tol = NORMAL_TOLERANCE_DEG if tolerance_deg is None else float(tolerance_deg)
-    found = inward_normal_deviation(body, np.array([contacts[i].position for i in idx]),
-                                    np.array([contacts[i].normal for i in idx]), feature_tol)
+    points = np.array([contacts[i].position for i in idx])
+    normals = np.array([contacts[i].normal for i in idx])
+    if not isinstance(body, MeshBody):  # primitives: the candidates cost little; meshes go the one way
+        candidates = inward_normal_candidates(body, points, feature_tol)
+        if candidates is None or all(_within(n, c, tol) for n, c in zip(normals.tolist(), candidates)):
+            return []
+    found = inward_normal_deviation(body, points, normals, feature_tol)
     if found is None:
         return []
     angles, nearest = found
@@ -358,6 +364,37 @@ def contact_normal_problems(body: Any, contacts, feature_tol: float, tolerance_d
                                f"(tolerance {tol:g}°): a contact normal points into the object; "
                                "set object.normal_tolerance to change it"))
     return out
+
+
+def _within(normal: list[float], candidates: list, tol_deg: float) -> bool:
+    """Whether ``normal`` is plainly within ``tol_deg`` of one of the candidate inward normals.
+
+    A screen in scalar arithmetic for the common case, where every normal is
+    fine and no message is written: the exact deviation
+    (:func:`~graspcli.geometry.normals.inward_normal_deviation`) is at most
+    the angle to any one candidate, so a normal that clears the tolerance by
+    :data:`~graspcli.tol.NORMAL_SCREEN_MARGIN_DEG` here clears it there. A
+    normal that does not is measured the exact way, so every message is the
+    exact one.
+    """
+    nn = math.sqrt(sum(x * x for x in normal))
+    if not nn > 0:
+        return False
+    limit = tol_deg - NORMAL_SCREEN_MARGIN_DEG
+    for c in candidates:
+        c = [float(x) for x in c]
+        nc = math.sqrt(sum(x * x for x in c))
+        if not nc > 0 or len(c) != len(normal):
+            continue
+        cos = sum(a * b for a, b in zip(c, normal)) / (nn * nc)
+        if len(c) == 2:
+            sin = abs(c[0] * normal[1] - c[1] * normal[0]) / (nn * nc)
+        else:
+            sin = math.sqrt(sum(x * x for x in (c[1] * normal[2] - c[2] * normal[1], c[2] * normal[0] - c[0] * normal[2],
+                                                  c[0] * normal[1] - c[1] * normal[0]))) / (nn * nc)
+        if math.degrees(math.atan2(sin, cos)) <= limit:
+            return True
+    return False
 
 
 def foot_normal_problems(feet, gravity, path: str, where: str = "feet") -> list[Problem]:

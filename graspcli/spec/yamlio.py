@@ -264,15 +264,24 @@ def _tree_depth(root: yaml.Node) -> int:
     return best
 
 
-def _compose(text: str, loader: _UniqueKeyLoader) -> yaml.Node | None:
-    """The root node of ``text`` with the limits checked first (see the module's docstring)."""
+def _compose(text: str, loader: _UniqueKeyLoader, check_depth: bool = True) -> yaml.Node | None:
+    """The root node of ``text`` with the limits checked first (see the module's docstring).
+
+    ``check_depth=False`` leaves the nesting of a small alias-free text to the
+    caller (the plain construction checks it on its way down, see :func:`_plain`).
+    """
     if len(text) > YAML_FAST_BYTES or "*" in text:
         _count_events(text)
         return loader.get_single_node()
     root = loader.get_single_node()
+    if check_depth:
+        _check_depth(root)
+    return root
+
+
+def _check_depth(root: yaml.Node | None) -> None:
     if root is not None and _tree_depth(root) > MAX_YAML_DEPTH:
         raise _LimitError(f"nesting deeper than {MAX_YAML_DEPTH} levels")
-    return root
 
 
 def _yaml_problem(p: str, exc: yaml.YAMLError) -> SpecError:
@@ -306,7 +315,7 @@ class _NotPlain(Exception):
     """A node the plain construction leaves to the full constructor."""
 
 
-def _plain(loader: _UniqueKeyLoader, node: yaml.Node) -> Any:
+def _plain(loader: _UniqueKeyLoader, node: yaml.Node, depth: int = 1) -> Any:
     """The document of a plain node tree: core scalars, lists and mappings only.
 
     A spec is nearly always this: the loader's general construction (state
@@ -314,44 +323,84 @@ def _plain(loader: _UniqueKeyLoader, node: yaml.Node) -> Any:
     parsing. Anything else — another tag, a duplicate or unhashable key, a
     scalar that cannot be built — raises _NotPlain, and the caller constructs
     the document the general way, which gives the same value or the same
-    error. The scalars are built by the loader's own constructors.
+    error. A collection deeper than ``MAX_YAML_DEPTH`` (``depth`` counts the
+    collection levels, the root's being 1) raises the limit's error on the
+    way down, which is the error the separate depth check gives first. The
+    scalars are built by the loader's own constructors, but for decimal
+    numbers in their plain form (:func:`_number`).
     """
     if isinstance(node, yaml.ScalarNode):
         tag = node.tag
         if tag == _STR_TAG:
             return node.value
-        if tag == _INT_TAG:
-            return loader.construct_yaml_int(node)
-        if tag == _FLOAT_TAG:
-            return loader.construct_yaml_float(node)
+        if tag == _FLOAT_TAG or tag == _INT_TAG:
+            value = _number(node.value, tag == _FLOAT_TAG)
+            if value is not None:
+                return value
+            return loader.construct_yaml_float(node) if tag == _FLOAT_TAG else loader.construct_yaml_int(node)
         if tag == _BOOL_TAG:
             return loader.construct_yaml_bool(node)
         if tag == _NULL_TAG:
             return None
         raise _NotPlain
+    if depth > MAX_YAML_DEPTH and isinstance(node, yaml.CollectionNode):
+        raise _LimitError(f"nesting deeper than {MAX_YAML_DEPTH} levels")
     if isinstance(node, yaml.SequenceNode) and node.tag == _SEQ_TAG:
-        return [_plain(loader, child) for child in node.value]
+        return [_plain(loader, child, depth + 1) for child in node.value]
     if isinstance(node, yaml.MappingNode) and node.tag == _MAP_TAG:
         out: dict = {}
         for key_node, value_node in node.value:
             if not isinstance(key_node, yaml.ScalarNode):
                 raise _NotPlain
-            key = _plain(loader, key_node)
+            key = _plain(loader, key_node, depth + 1)
             if key in out:  # a duplicate: the general construction says where
                 raise _NotPlain
-            out[key] = _plain(loader, value_node)
+            out[key] = _plain(loader, value_node, depth + 1)
         return out
     raise _NotPlain
 
 
+_DIGITS = frozenset("0123456789")
+
+
+def _number(text: str, is_float: bool) -> float | int | None:
+    """A core-schema number written as a plain decimal (``-12``, ``0.25``, ``1.5e-3``); None for any other form.
+
+    What the loader's constructors give for such text: the sign applied to
+    ``float``/``int`` of the rest, which is ``float``/``int`` of the whole
+    (negation is exact). The other forms (``1_000``, ``0x1f``, octal ``017``,
+    sexagesimal ``1:30``, ``.inf``, ``.nan``) go to the constructors.
+    """
+    body = text[1:] if text[:1] in "+-" else text
+    if not body:
+        return None
+    if is_float:
+        if "_" in text or ":" in text or not (body[-1] in _DIGITS or body[-1] == "."):
+            return None
+        return float(text)
+    if not _DIGITS.issuperset(body) or (body[0] == "0" and body != "0"):
+        return None
+    return int(text)
+
+
 def _construct(loader: _UniqueKeyLoader, root: yaml.Node, text: str) -> Any:
-    """The document of ``root``: the plain construction when the text can only be plain, else the general one."""
-    if "<<" not in text and "!" not in text and "*" not in text:  # no merge keys, tags or aliases
+    """The document of ``root``: the plain construction when the text can only be plain, else the general one.
+
+    The nesting depth is checked here (by the plain construction, or before
+    the general one) unless :func:`_compose` checked it already.
+    """
+    if _plain_text(text):  # no merge keys, tags or aliases
         try:
             return _plain(loader, root)
         except (_NotPlain, ValueError, OverflowError, RecursionError, TypeError):
             pass  # the general construction gives the value or the located error
+        _check_depth(root)
     return loader.construct_document(root)
+
+
+def _plain_text(text: str) -> bool:
+    """Whether ``text`` can only hold a plain document (no merge keys, tags or aliases)."""
+    return "<<" not in text and "!" not in text and "*" not in text
 
 
 def parse_yaml(text: str, path: str = "") -> Any:
@@ -365,7 +414,7 @@ def parse_yaml(text: str, path: str = "") -> Any:
     """
     loader = _UniqueKeyLoader(text)
     try:
-        root = _compose(text, loader)
+        root = _compose(text, loader, check_depth=not _plain_text(text))  # a plain text's depth: see _construct
         return None if root is None else _construct(loader, root, text)
     except yaml.YAMLError as exc:
         raise _yaml_problem(path, exc) from None
