@@ -38,6 +38,7 @@ them, so ``pandas.read_csv`` types them ``bool``; integers and floats load as
 from __future__ import annotations
 
 import csv
+import functools
 import io
 import math
 import os
@@ -305,8 +306,23 @@ def _tables() -> dict[str, TableSpec]:
     return t
 
 
-#: Every run table, in the order they are written.
-TABLES: dict[str, TableSpec] = _tables()
+@functools.cache
+def tables() -> dict[str, TableSpec]:
+    """Every run table, in the order they are written (:data:`TABLES`).
+
+    Built on first use, not at import: the grasp summary's metric columns
+    come from :data:`graspcli.quality.METRICS`, and importing the quality
+    package (the wrench and closure core under it) is start-up time that
+    ``validate``, ``merge`` and ``--help`` do not need.
+    """
+    return _tables()
+
+
+def __getattr__(name: str) -> Any:
+    """``TABLES`` (:func:`tables`), made on first access."""
+    if name == "TABLES":
+        return tables()
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 def table_file(table: str, tag: str | None = None, ext: str = "csv") -> str:
@@ -322,7 +338,7 @@ def data_dictionary() -> dict[str, dict[str, Any]]:
     listed too (table ``summary``).
     """
     out: dict[str, dict[str, Any]] = {}
-    for name, spec in TABLES.items():
+    for name, spec in tables().items():
         for c in spec.columns:
             entry = out.setdefault(c.name, {"dtype": c.dtype, "unit": c.unit, "description": c.description, "tables": []})
             entry["tables"].append(name)
@@ -335,7 +351,7 @@ def data_dictionary() -> dict[str, dict[str, Any]]:
 def _legacy_summary_columns() -> tuple[Column, ...]:
     from graspcli.report.csvfmt import columns
 
-    known = {c.name: c for spec in TABLES.values() for c in spec.columns}
+    known = {c.name: c for spec in tables().values() for c in spec.columns}
     extra = {
         "system": _c("system", "string", "", "grasp, legged, cable or kinematics."),
         "status": _c("status", "string", "", "The spec's status: ok or failed."),
@@ -556,7 +572,7 @@ def table_rows(report: Mapping[str, Any]) -> dict[str, list[dict]]:
     out = {}
     for table, rows in build(_tabled(report), key).items():
         if rows:
-            cols = TABLES[table].column_names
+            cols = tables()[table].column_names
             out[table] = [{c: r[c] for c in cols if r.get(c) is not None} for r in rows]
     return out
 
@@ -629,7 +645,7 @@ def _csv_text(rows: Iterable[Mapping], cols: Sequence[str], header: bool) -> str
 
 def kept_columns(table: str, rows: Iterable[Mapping]) -> tuple[str, ...]:
     """The columns of ``table`` a file of ``rows`` holds: all but optional ones empty in every row."""
-    spec = TABLES[table]
+    spec = tables()[table]
     filled: set[str] = set()
     for r in rows:
         filled.update(k for k, v in r.items() if v is not None and v != "")
@@ -681,8 +697,8 @@ class TableStreams:
         self.files: dict[str, Path] = {}
         self.written: list[str] = []  # file names put in place by close()
         self._fh: dict[str, Any] = {}
-        self._filled: dict[str, set[str]] = {t: set() for t in TABLES}
-        for table in TABLES:
+        self._filled: dict[str, set[str]] = {t: set() for t in tables()}
+        for table in tables():
             for f in self.out.glob(f".{table_file(table, tag)}.*.partial"):  # left by a killed run (we hold the lock)
                 try:
                     f.unlink()
@@ -710,7 +726,7 @@ class TableStreams:
         for table, trs in side_rows(rows).items():
             try:
                 fh = self._open(table)
-                fh.write(_csv_text(trs, TABLES[table].column_names, header=False))
+                fh.write(_csv_text(trs, tables()[table].column_names, header=False))
                 fh.flush()
             except OSError as exc:
                 self._fail(table_file(table, self.tag), exc)
@@ -727,7 +743,7 @@ class TableStreams:
         """
         if self.error is not None:
             return
-        for table, spec in TABLES.items():
+        for table, spec in tables().items():
             name = table_file(table, self.tag)
             twin = self.out / table_file(table, self.tag, "parquet")
             try:
@@ -787,6 +803,6 @@ def write_tables(out: Path, rows: Iterable[Mapping], tag: str | None = None, par
     return streams.written
 
 
-__all__ = ["TABLES", "TABLES_KEY", "Column", "TableSpec", "TableStreams", "data_dictionary", "dumps_table",
+__all__ = ["TABLES", "TABLES_KEY", "tables", "Column", "TableSpec", "TableStreams", "data_dictionary", "dumps_table",
            "column_dtypes", "kept_columns", "parse_table", "record_tables", "run_rows", "side_rows", "table_file",
            "table_rows", "write_tables"]

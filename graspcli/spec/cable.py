@@ -502,7 +502,7 @@ def _criteria(ws: WorkspaceModel, platform: PlatformModel, planar: bool, task_wr
 
 def build_cable(model: CableModel, path: str, raw: dict[str, Any], sha: str) -> CableSpec:
     """Check what the schema cannot, resolve defaults, and make the record."""
-    from graspcli.forces.program import OBJECTIVES
+    from graspcli.spec.names import OBJECTIVES
     from graspcli.wrench.cables import platform_dof, slack_cables
 
     problems: list[Problem] = []

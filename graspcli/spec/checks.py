@@ -25,8 +25,7 @@ def check_objective(
     others. ``cable=False`` refuses the cable-only objectives. A method that
     does not solve the objective is answered with the methods that do.
     """
-    from graspcli.forces.methods import METHODS, methods_for
-    from graspcli.forces.program import CABLE_ONLY_OBJECTIVES
+    from graspcli.spec.names import CABLE_ONLY_OBJECTIVES, METHOD_OBJECTIVES, methods_for
     from graspcli.spec.objectives import OBJECTIVE_ALIASES, canonical_objective
 
     core = (aliases or {}).get(objective) or canonical_objective(objective)
@@ -44,12 +43,12 @@ def check_objective(
         return
     if method is None:
         return
-    entry = METHODS.get(method)
-    if entry is None:
-        problems.append(Problem(path, "forces.method", f"unknown method {_fmt(method, 80)}; available: {', '.join(METHODS)}"))
-    elif core not in entry.objectives:
+    solves = METHOD_OBJECTIVES.get(method)
+    if solves is None:
+        problems.append(Problem(path, "forces.method", f"unknown method {_fmt(method, 80)}; available: {', '.join(METHOD_OBJECTIVES)}"))
+    elif core not in solves:
         problems.append(Problem(path, "forces.method", f"method {method!r} does not solve {objective!r} (it solves "
-                                f"{', '.join(entry.objectives)}); methods that do: {', '.join(methods_for(core)) or 'none'}"))
+                                f"{', '.join(solves)}); methods that do: {', '.join(methods_for(core)) or 'none'}"))
 
 
 def check_unique(names: Sequence[str], where: str, path: str, problems: list[Problem]) -> None:

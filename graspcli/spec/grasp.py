@@ -423,8 +423,6 @@ def contact_from_spec(
 def _patch_geometry(c: ContactModelSpec, mdl: ContactModel, planar: bool, where: str, path: str,
                     problems: list[Problem], model_from: str | None):
     """A patch's ``size`` (a, b) [m] and frame (t1 along ``edge``); (None, None) for other models or after a problem."""
-    from graspcli.contact.patch import patch_frame
-
     if not mdl.is_surface:
         for key in ("size", "edge"):
             if getattr(c, key) is not None:
@@ -434,6 +432,8 @@ def _patch_geometry(c: ContactModelSpec, mdl: ContactModel, planar: bool, where:
         _add_once(problems, Problem(path, model_from or f"{where}.finger",
                                     "model 'patch' is a spatial surface contact; a planar spec takes point contacts"))
         return None, None
+    from graspcli.contact.patch import patch_frame  # patches only (it loads the conic layer)
+
     if c.mu_torsion is not None:
         problems.append(Problem(path, f"{where}.mu_torsion", "a patch resists torsion through its corners; it takes no mu_torsion"))
     if c.size is None:
@@ -518,6 +518,8 @@ def _joint_limits(c: ContactModelSpec, index: int | None, d: int, p: int, where:
 
 def _check_weights(forces_m: ForcesModel, contacts: list[Contact], torque_limits: dict, path: str, problems: list[Problem]) -> None:
     """The LMI weights must fit P's rows (contacts' blocks, then the finite torque-limit sides)."""
+    if all(getattr(forces_m, name) is None for name in ("C", "Wp", "Wb")):
+        return  # nothing to check, and the LMI model's import is start-up time
     from graspcli.forces.lmi.model import p_sizes
     from graspcli.forces.program import weight_matrix
 
@@ -535,7 +537,7 @@ def _check_weights(forces_m: ForcesModel, contacts: list[Contact], torque_limits
 
 def _analysis_extras(analysis: AnalysisModel, quality: tuple[str, ...], p: int, path: str, problems: list[Problem]):
     """``analysis.task_matrix``, ``analysis.task_wrenches`` and ``analysis.robust`` as arrays and records."""
-    from graspcli.quality import RobustSettings
+    from graspcli.spec.records import RobustSettings
 
     task_matrix = task_wrenches = None
     if analysis.task_matrix is not None and analysis.task_wrenches is not None:
@@ -575,7 +577,7 @@ def _analysis_extras(analysis: AnalysisModel, quality: tuple[str, ...], p: int, 
 
 def _check_metric_needs(quality, contacts, mass, task, p: int, path: str, problems: list[Problem]) -> None:
     """Metrics that need something of the spec: a load, or contacts with LMI blocks."""
-    from graspcli.quality import NEEDS_EXTERNAL_WRENCH, NEEDS_LMI, base_metric
+    from graspcli.spec.names import NEEDS_EXTERNAL_WRENCH, NEEDS_LMI, base_metric
 
     loaded = (mass is not None and (task.gravity is None or any(task.gravity))) or (task.wrench is not None and any(task.wrench))
     for i, q in enumerate(quality):
@@ -588,11 +590,9 @@ def _check_metric_needs(quality, contacts, mass, task, p: int, path: str, proble
 
 def build_grasp(model: GraspModel, path: str, raw: dict[str, Any], sha: str) -> GraspSpec:
     """Check what the schema cannot, resolve defaults, and make the record."""
-    from graspcli.forces.program import CABLE_ONLY_OBJECTIVES, OBJECTIVES
-    from graspcli.forces.methods import methods_for
+    from graspcli.spec.names import (CABLE_ONLY_OBJECTIVES, DEFAULT_METRICS, METHOD_OBJECTIVES, METRICS, OBJECTIVES,
+                                     methods_for)
     from graspcli.spec.objectives import canonical_objective
-    from graspcli.forces.methods import METHODS
-    from graspcli.quality import DEFAULT_METRICS, METRICS
 
     problems: list[Problem] = []
     planar = model.planar
@@ -660,10 +660,10 @@ def build_grasp(model: GraspModel, path: str, raw: dict[str, Any], sha: str) -> 
         hint = f" (did you mean {near[0]!r}?)" if near else ""
         problems.append(Problem(path, "forces.objective", f"unknown objective {_fmt(forces_m.objective, 80)}; expected one of {', '.join(OBJECTIVES)}{hint}"))
     if forces_m.method is not None:
-        entry = METHODS.get(forces_m.method)
-        if entry is None:
-            problems.append(Problem(path, "forces.method", f"unknown method {_fmt(forces_m.method, 80)}; available: {', '.join(METHODS)}"))
-        elif forces_m.objective in OBJECTIVES and forces_m.objective not in entry.objectives:
+        solves = METHOD_OBJECTIVES.get(forces_m.method)
+        if solves is None:
+            problems.append(Problem(path, "forces.method", f"unknown method {_fmt(forces_m.method, 80)}; available: {', '.join(METHOD_OBJECTIVES)}"))
+        elif forces_m.objective in OBJECTIVES and forces_m.objective not in solves:
             problems.append(Problem(path, "forces.method", f"method {forces_m.method!r} does not solve {forces_m.objective!r}; "
                                     f"methods that do: {', '.join(methods_for(forces_m.objective))}"))
 

@@ -98,7 +98,7 @@ def _obj(required: list[str], **props: Any) -> dict[str, Any]:
 
 
 def _objective_names() -> list[str]:
-    from graspcli.forces.program import OBJECTIVES
+    from graspcli.spec.names import OBJECTIVES
     from graspcli.spec.objectives import REPORT_NAMES
 
     names = list(OBJECTIVES)

@@ -207,7 +207,7 @@ def _leg(foot: FootModel, name: str, d: int, p: int, where: str, path: str, prob
 
 def build_legged(model: LeggedModel, path: str, raw: dict[str, Any], sha: str) -> LeggedSpec:
     """Check what the schema cannot, resolve defaults, and make the record."""
-    from graspcli.forces.program import OBJECTIVES
+    from graspcli.spec.names import OBJECTIVES
     from graspcli.spec.objectives import canonical_objective
 
     problems: list[Problem] = []

@@ -138,6 +138,10 @@ def _vector(v: Any, bound: float = MAX_ABS_NUMBER, max_length: int | None = None
         raise ValueError(f"expected a vector (a list of numbers), got {_fmt(v)}")
     if max_length is not None and len(v) > max_length:
         raise ValueError(f"expected at most {max_length} numbers, got {len(v)}")
+    if all(type(x) is float for x in v):  # what YAML gives nearly always: no conversion, one bound check
+        out = tuple(v)
+        if all(-bound <= f <= bound for f in out):  # false for inf and nan: the loop below says which
+            return out
     out = []
     for x in v:
         if isinstance(x, bool) or not isinstance(x, (int, float)):

@@ -41,6 +41,23 @@ class _UniqueKeyLoader(_Base):  # type: ignore[misc, valid-type]
     listed wins; only a key written twice in one mapping is a duplicate.
     """
 
+    def resolve(self, kind: type, value: Any, implicit: tuple[bool, bool]) -> str:
+        """The tag of a node, as the safe resolver gives it; a plain scalar's through :data:`_RESOLVED`.
+
+        A spec repeats its keys and words (``position``, ``normal``, ``point``)
+        across contacts and files; resolving one tries each implicit resolver's
+        regular expression in turn, so the tag of a short plain scalar is kept.
+        This loader has no path resolvers, so the tag depends on the text alone.
+        """
+        if kind is yaml.ScalarNode and implicit[0] and len(value) <= _RESOLVED_CHARS:
+            tag = _RESOLVED.get(value)
+            if tag is None:
+                tag = super().resolve(kind, value, implicit)
+                if len(_RESOLVED) < _RESOLVED_ENTRIES and not value[:1] in _NUMBER_START:  # numbers rarely repeat
+                    _RESOLVED[value] = tag
+            return tag
+        return super().resolve(kind, value, implicit)
+
     def flatten_mapping(self, node: yaml.MappingNode) -> None:
         """Merge ``<<`` keys in place; record how many leading pairs were merged in (``node.merged_pairs``)."""
         if hasattr(node, "merged_pairs"):  # already flattened (a node shared through an alias)
@@ -54,6 +71,16 @@ class _UniqueKeyLoader(_Base):  # type: ignore[misc, valid-type]
                 seen.add((k.tag, k.value))
         super().flatten_mapping(node)
         node.merged_pairs = len(node.value) - len(explicit)
+
+
+assert not _UniqueKeyLoader.yaml_path_resolvers  # what _UniqueKeyLoader.resolve relies on
+
+#: plain scalar text → its tag (see _UniqueKeyLoader.resolve), for texts of at most _RESOLVED_CHARS
+#: characters, up to _RESOLVED_ENTRIES of them (the distinct words of many specs, not their numbers)
+_RESOLVED: dict[str, str] = {}
+_RESOLVED_CHARS = 64
+_RESOLVED_ENTRIES = 4096
+_NUMBER_START = frozenset("+-.0123456789")
 
 
 def _shown(key: Any) -> str:
