@@ -1,6 +1,7 @@
 """``system: grasp`` specs (contract §2.1): schema and validated records."""
 from __future__ import annotations
 
+import functools
 from pathlib import Path
 from typing import Annotated, Any
 
@@ -358,6 +359,12 @@ def _body(obj: ObjectModel, planar: bool, base: Path, path: str, problems: list[
     return Cylinder(val[0], val[1])
 
 
+@functools.cache
+def _default(model: type[Strict]) -> Strict:
+    """The section ``model`` of a spec that leaves it out: one instance per model (they are frozen)."""
+    return model()
+
+
 def _check_dim(vec, d: int, path: str, field: str, problems: list[Problem]) -> bool:
     if vec is not None and len(vec) != d:
         kind = "planar" if d == 2 else "spatial"
@@ -567,7 +574,7 @@ def _analysis_extras(analysis: AnalysisModel, quality: tuple[str, ...], p: int, 
                 problems.append(Problem(path, f"analysis.task_wrenches[{i}]", "expected a non-zero wrench"))
             task_wrenches = frozen(W)
     robust = None
-    r = analysis.robust if analysis.robust is not None else RobustModel()  # stated non-zero σ's by default
+    r = analysis.robust if analysis.robust is not None else _default(RobustModel)  # stated non-zero σ's by default
     if not r.quantile <= 0.5:
         problems.append(Problem(path, "analysis.robust.quantile", f"expected a number in (0, 0.5], got {r.quantile:g}"))
     else:
@@ -610,11 +617,11 @@ def build_grasp(model: GraspModel, path: str, raw: dict[str, Any], sha: str) -> 
         warnings.extend(getattr(body, "warnings", ()))
 
     _check_dim(obj.center_of_mass, d, path, "object.center_of_mass", problems)
-    task = model.task or TaskModel()
+    task = model.task or _default(TaskModel)
     _check_dim(task.gravity, d, path, "task.gravity", problems)
     _check_dim(task.wrench, p, path, "task.wrench", problems)
 
-    defaults = model.defaults or DefaultsModel()
+    defaults = model.defaults or _default(DefaultsModel)
     hand_grasp, hand_files = hand_for_grasp(model, base, path, problems)
     hand_model = hand_grasp.hand if hand_grasp is not None else None
     contacts: list[Contact] | None = None
@@ -637,7 +644,7 @@ def build_grasp(model: GraspModel, path: str, raw: dict[str, Any], sha: str) -> 
             _joint_limits(c, len(contacts) - 1 if contact is not None else None, d, p, f"contacts[{i}]", path,
                           problems, jacobians, torque_limits)
 
-    analysis = model.analysis or AnalysisModel()
+    analysis = model.analysis or _default(AnalysisModel)
     quality = tuple(analysis.quality) if analysis.quality is not None else DEFAULT_METRICS
     import difflib
 
@@ -651,8 +658,9 @@ def build_grasp(model: GraspModel, path: str, raw: dict[str, Any], sha: str) -> 
         problems.append(Problem(path, "analysis.cone_edges", f"expected at least 3 edges, got {analysis.cone_edges}"))
     task_matrix, task_wrenches, robust = _analysis_extras(analysis, quality, p, path, problems)
 
-    forces_m = model.forces or ForcesModel()
-    forces_m = forces_m.model_copy(update={"objective": canonical_objective(forces_m.objective)})  # min_sum → min_normal_sum
+    forces_m = model.forces or _default(ForcesModel)
+    if canonical_objective(forces_m.objective) != forces_m.objective:  # min_sum → min_normal_sum
+        forces_m = forces_m.model_copy(update={"objective": canonical_objective(forces_m.objective)})
     if forces_m.objective in CABLE_ONLY_OBJECTIVES:
         problems.append(Problem(path, "forces.objective", f"objective {forces_m.objective!r} is for cable robots (frictionless force sources)"))
     elif forces_m.objective not in OBJECTIVES:

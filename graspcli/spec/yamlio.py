@@ -42,19 +42,30 @@ class _UniqueKeyLoader(_Base):  # type: ignore[misc, valid-type]
     """
 
     def resolve(self, kind: type, value: Any, implicit: tuple[bool, bool]) -> str:
-        """The tag of a node, as the safe resolver gives it; a plain scalar's through :data:`_RESOLVED`.
+        """The tag of a node, as the safe resolver gives it, with less work per plain scalar.
 
-        A spec repeats its keys and words (``position``, ``normal``, ``point``)
-        across contacts and files; resolving one tries each implicit resolver's
-        regular expression in turn, so the tag of a short plain scalar is kept.
-        This loader has no path resolvers, so the tag depends on the text alone.
+        A plain scalar's tag is the first implicit resolver whose regular
+        expression matches its text, else ``str`` (this loader has no path
+        resolvers, so the text alone decides). The resolvers to try are kept
+        per first character, and the tags of short words (keys, model names:
+        they repeat across contacts and files) in :data:`_RESOLVED`.
         """
-        if kind is yaml.ScalarNode and implicit[0] and len(value) <= _RESOLVED_CHARS:
+        if kind is yaml.ScalarNode and implicit[0]:
             tag = _RESOLVED.get(value)
-            if tag is None:
-                tag = super().resolve(kind, value, implicit)
-                if len(_RESOLVED) < _RESOLVED_ENTRIES and not value[:1] in _NUMBER_START:  # numbers rarely repeat
-                    _RESOLVED[value] = tag
+            if tag is not None:
+                return tag
+            first = value[:1]
+            resolvers = _IMPLICIT.get(first)
+            if resolvers is None:
+                resolvers = _IMPLICIT[first] = (self.yaml_implicit_resolvers.get(first, [])
+                                                + self.yaml_implicit_resolvers.get(None, []))
+            for tag, regexp in resolvers:
+                if regexp.match(value):
+                    break
+            else:
+                tag = self.DEFAULT_SCALAR_TAG
+            if first not in _NUMBER_START and len(value) <= _RESOLVED_CHARS and len(_RESOLVED) < _RESOLVED_ENTRIES:
+                _RESOLVED[value] = tag  # numbers rarely repeat
             return tag
         return super().resolve(kind, value, implicit)
 
@@ -81,6 +92,8 @@ _RESOLVED: dict[str, str] = {}
 _RESOLVED_CHARS = 64
 _RESOLVED_ENTRIES = 4096
 _NUMBER_START = frozenset("+-.0123456789")
+#: first character of a plain scalar → the implicit resolvers (tag, regexp) to try, in the loader's order
+_IMPLICIT: dict[str, list] = {}
 
 
 def _shown(key: Any) -> str:
@@ -356,7 +369,8 @@ def _plain(loader: _UniqueKeyLoader, node: yaml.Node, depth: int = 1) -> Any:
     scalars are built by the loader's own constructors, but for decimal
     numbers in their plain form (:func:`_number`).
     """
-    if isinstance(node, yaml.ScalarNode):
+    cls = type(node)  # the composer makes these three classes exactly; anything else is not plain
+    if cls is yaml.ScalarNode:
         tag = node.tag
         if tag == _STR_TAG:
             return node.value
@@ -372,12 +386,12 @@ def _plain(loader: _UniqueKeyLoader, node: yaml.Node, depth: int = 1) -> Any:
         raise _NotPlain
     if depth > MAX_YAML_DEPTH and isinstance(node, yaml.CollectionNode):
         raise _LimitError(f"nesting deeper than {MAX_YAML_DEPTH} levels")
-    if isinstance(node, yaml.SequenceNode) and node.tag == _SEQ_TAG:
+    if cls is yaml.SequenceNode and node.tag == _SEQ_TAG:
         return [_plain(loader, child, depth + 1) for child in node.value]
-    if isinstance(node, yaml.MappingNode) and node.tag == _MAP_TAG:
+    if cls is yaml.MappingNode and node.tag == _MAP_TAG:
         out: dict = {}
         for key_node, value_node in node.value:
-            if not isinstance(key_node, yaml.ScalarNode):
+            if type(key_node) is not yaml.ScalarNode:
                 raise _NotPlain
             key = _plain(loader, key_node, depth + 1)
             if key in out:  # a duplicate: the general construction says where
