@@ -318,6 +318,11 @@ def tables() -> dict[str, TableSpec]:
     return _tables()
 
 
+#: Every run table, in the order they are written: :func:`tables`, made on first access (a module attribute
+#: through ``__getattr__``; the annotation alone binds nothing).
+TABLES: dict[str, TableSpec]
+
+
 def __getattr__(name: str) -> Any:
     """``TABLES`` (:func:`tables`), made on first access."""
     if name == "TABLES":
