@@ -850,3 +850,12 @@ CLOSURE_AXIS_RTOL = 1e-6
 #: digits but for the last one or two. The acceptance rule is unchanged
 #: (≤ GFO_CERT_RTOL·|f|, otherwise clarabel solves the grasp and says so).
 CLOSURE_KERNEL_RTOL = 1e-13
+
+# -- spec loading: the per-spec cost of reading a spec (issue 16, start-up) ----
+
+#: A contact normal is screened as fine without the exact deviation when its
+#: angle to one candidate inward normal, in scalar arithmetic, is below the
+#: tolerance by this much [deg]: far above the rounding of either computation
+#: (≈ 1e-12 rad, candidates rounded to NORMAL_DECIMALS), far below any
+#: tolerance a spec states, so the screen never hides a reported normal.
+NORMAL_SCREEN_MARGIN_DEG = 1e-6

@@ -1,6 +1,7 @@
 """``system: grasp`` specs (contract §2.1): schema and validated records."""
 from __future__ import annotations
 
+import functools
 from pathlib import Path
 from typing import Annotated, Any
 
@@ -358,6 +359,12 @@ def _body(obj: ObjectModel, planar: bool, base: Path, path: str, problems: list[
     return Cylinder(val[0], val[1])
 
 
+@functools.cache
+def _default(model: type[Strict]) -> Strict:
+    """The section ``model`` of a spec that leaves it out: one instance per model (they are frozen)."""
+    return model()
+
+
 def _check_dim(vec, d: int, path: str, field: str, problems: list[Problem]) -> bool:
     if vec is not None and len(vec) != d:
         kind = "planar" if d == 2 else "spatial"
@@ -423,8 +430,6 @@ def contact_from_spec(
 def _patch_geometry(c: ContactModelSpec, mdl: ContactModel, planar: bool, where: str, path: str,
                     problems: list[Problem], model_from: str | None):
     """A patch's ``size`` (a, b) [m] and frame (t1 along ``edge``); (None, None) for other models or after a problem."""
-    from graspcli.contact.patch import patch_frame
-
     if not mdl.is_surface:
         for key in ("size", "edge"):
             if getattr(c, key) is not None:
@@ -434,6 +439,8 @@ def _patch_geometry(c: ContactModelSpec, mdl: ContactModel, planar: bool, where:
         _add_once(problems, Problem(path, model_from or f"{where}.finger",
                                     "model 'patch' is a spatial surface contact; a planar spec takes point contacts"))
         return None, None
+    from graspcli.contact.patch import patch_frame  # patches only (it loads the conic layer)
+
     if c.mu_torsion is not None:
         problems.append(Problem(path, f"{where}.mu_torsion", "a patch resists torsion through its corners; it takes no mu_torsion"))
     if c.size is None:
@@ -518,6 +525,8 @@ def _joint_limits(c: ContactModelSpec, index: int | None, d: int, p: int, where:
 
 def _check_weights(forces_m: ForcesModel, contacts: list[Contact], torque_limits: dict, path: str, problems: list[Problem]) -> None:
     """The LMI weights must fit P's rows (contacts' blocks, then the finite torque-limit sides)."""
+    if all(getattr(forces_m, name) is None for name in ("C", "Wp", "Wb")):
+        return  # nothing to check, and the LMI model's import is start-up time
     from graspcli.forces.lmi.model import p_sizes
     from graspcli.forces.program import weight_matrix
 
@@ -535,7 +544,7 @@ def _check_weights(forces_m: ForcesModel, contacts: list[Contact], torque_limits
 
 def _analysis_extras(analysis: AnalysisModel, quality: tuple[str, ...], p: int, path: str, problems: list[Problem]):
     """``analysis.task_matrix``, ``analysis.task_wrenches`` and ``analysis.robust`` as arrays and records."""
-    from graspcli.quality import RobustSettings
+    from graspcli.spec.records import RobustSettings
 
     task_matrix = task_wrenches = None
     if analysis.task_matrix is not None and analysis.task_wrenches is not None:
@@ -565,7 +574,7 @@ def _analysis_extras(analysis: AnalysisModel, quality: tuple[str, ...], p: int, 
                 problems.append(Problem(path, f"analysis.task_wrenches[{i}]", "expected a non-zero wrench"))
             task_wrenches = frozen(W)
     robust = None
-    r = analysis.robust if analysis.robust is not None else RobustModel()  # stated non-zero σ's by default
+    r = analysis.robust if analysis.robust is not None else _default(RobustModel)  # stated non-zero σ's by default
     if not r.quantile <= 0.5:
         problems.append(Problem(path, "analysis.robust.quantile", f"expected a number in (0, 0.5], got {r.quantile:g}"))
     else:
@@ -575,7 +584,7 @@ def _analysis_extras(analysis: AnalysisModel, quality: tuple[str, ...], p: int, 
 
 def _check_metric_needs(quality, contacts, mass, task, p: int, path: str, problems: list[Problem]) -> None:
     """Metrics that need something of the spec: a load, or contacts with LMI blocks."""
-    from graspcli.quality import NEEDS_EXTERNAL_WRENCH, NEEDS_LMI, base_metric
+    from graspcli.spec.names import NEEDS_EXTERNAL_WRENCH, NEEDS_LMI, base_metric
 
     loaded = (mass is not None and (task.gravity is None or any(task.gravity))) or (task.wrench is not None and any(task.wrench))
     for i, q in enumerate(quality):
@@ -588,11 +597,9 @@ def _check_metric_needs(quality, contacts, mass, task, p: int, path: str, proble
 
 def build_grasp(model: GraspModel, path: str, raw: dict[str, Any], sha: str) -> GraspSpec:
     """Check what the schema cannot, resolve defaults, and make the record."""
-    from graspcli.forces.program import CABLE_ONLY_OBJECTIVES, OBJECTIVES
-    from graspcli.forces.methods import methods_for
+    from graspcli.spec.names import (CABLE_ONLY_OBJECTIVES, DEFAULT_METRICS, METHOD_OBJECTIVES, METRICS, OBJECTIVES,
+                                     methods_for)
     from graspcli.spec.objectives import canonical_objective
-    from graspcli.forces.methods import METHODS
-    from graspcli.quality import DEFAULT_METRICS, METRICS
 
     problems: list[Problem] = []
     planar = model.planar
@@ -610,11 +617,11 @@ def build_grasp(model: GraspModel, path: str, raw: dict[str, Any], sha: str) -> 
         warnings.extend(getattr(body, "warnings", ()))
 
     _check_dim(obj.center_of_mass, d, path, "object.center_of_mass", problems)
-    task = model.task or TaskModel()
+    task = model.task or _default(TaskModel)
     _check_dim(task.gravity, d, path, "task.gravity", problems)
     _check_dim(task.wrench, p, path, "task.wrench", problems)
 
-    defaults = model.defaults or DefaultsModel()
+    defaults = model.defaults or _default(DefaultsModel)
     hand_grasp, hand_files = hand_for_grasp(model, base, path, problems)
     hand_model = hand_grasp.hand if hand_grasp is not None else None
     contacts: list[Contact] | None = None
@@ -637,7 +644,7 @@ def build_grasp(model: GraspModel, path: str, raw: dict[str, Any], sha: str) -> 
             _joint_limits(c, len(contacts) - 1 if contact is not None else None, d, p, f"contacts[{i}]", path,
                           problems, jacobians, torque_limits)
 
-    analysis = model.analysis or AnalysisModel()
+    analysis = model.analysis or _default(AnalysisModel)
     quality = tuple(analysis.quality) if analysis.quality is not None else DEFAULT_METRICS
     import difflib
 
@@ -651,8 +658,9 @@ def build_grasp(model: GraspModel, path: str, raw: dict[str, Any], sha: str) -> 
         problems.append(Problem(path, "analysis.cone_edges", f"expected at least 3 edges, got {analysis.cone_edges}"))
     task_matrix, task_wrenches, robust = _analysis_extras(analysis, quality, p, path, problems)
 
-    forces_m = model.forces or ForcesModel()
-    forces_m = forces_m.model_copy(update={"objective": canonical_objective(forces_m.objective)})  # min_sum → min_normal_sum
+    forces_m = model.forces or _default(ForcesModel)
+    if canonical_objective(forces_m.objective) != forces_m.objective:  # min_sum → min_normal_sum
+        forces_m = forces_m.model_copy(update={"objective": canonical_objective(forces_m.objective)})
     if forces_m.objective in CABLE_ONLY_OBJECTIVES:
         problems.append(Problem(path, "forces.objective", f"objective {forces_m.objective!r} is for cable robots (frictionless force sources)"))
     elif forces_m.objective not in OBJECTIVES:
@@ -660,10 +668,10 @@ def build_grasp(model: GraspModel, path: str, raw: dict[str, Any], sha: str) -> 
         hint = f" (did you mean {near[0]!r}?)" if near else ""
         problems.append(Problem(path, "forces.objective", f"unknown objective {_fmt(forces_m.objective, 80)}; expected one of {', '.join(OBJECTIVES)}{hint}"))
     if forces_m.method is not None:
-        entry = METHODS.get(forces_m.method)
-        if entry is None:
-            problems.append(Problem(path, "forces.method", f"unknown method {_fmt(forces_m.method, 80)}; available: {', '.join(METHODS)}"))
-        elif forces_m.objective in OBJECTIVES and forces_m.objective not in entry.objectives:
+        solves = METHOD_OBJECTIVES.get(forces_m.method)
+        if solves is None:
+            problems.append(Problem(path, "forces.method", f"unknown method {_fmt(forces_m.method, 80)}; available: {', '.join(METHOD_OBJECTIVES)}"))
+        elif forces_m.objective in OBJECTIVES and forces_m.objective not in solves:
             problems.append(Problem(path, "forces.method", f"method {forces_m.method!r} does not solve {forces_m.objective!r}; "
                                     f"methods that do: {', '.join(methods_for(forces_m.objective))}"))
 
