@@ -828,3 +828,14 @@ CERT_STALL_ITERATIONS = 3
 #: this × machine ε × ‖A‖₁ × max(m, n): scipy.optimize.nnls's own rule, so the
 #: compiled start picks the passive set the Python search's scipy call does.
 NNLS_TOL_FACTOR = 10.0
+
+# -- quality/sampling: candidate ranking, serialised reports (issue 16, pipeline) --
+
+#: A sampled candidate ranked by ε is not measured when an upper bound on its
+#: ε (a support value, graspcli.quality.wrench_space.epsilon_upper_bounds)
+#: lies below the keep-th best measured ε by more than this fraction of its
+#: primitive wrenches' scale. The bound and the compiled search each carry
+#: ~1e-15 of the scale in rounding, qhull's joggled fallback ~1e-11: a margin
+#: far above both keeps a rounding-level tie from dropping a candidate that
+#: would rank in.
+EPSILON_BOUND_RTOL = 1e-9

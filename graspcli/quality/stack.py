@@ -32,20 +32,27 @@ SINGULAR_VALUE_METRICS = {
 
 
 def candidate_score(name: str, model, mu: float, mu_torsion: float, edges: int):
-    """``score(Gr, sv) -> (n,)`` of metric ``name`` over a stack of spatial grasps of one contact model, or None.
+    """``score(Gr, sv, keep=None) -> (n,)`` of metric ``name`` over a stack of spatial grasps of one model, or None.
 
     For the candidates of a sampler: Gr (n, p, m) are their torque-scaled
     grasp maps and sv (n, p) the singular values of their scaled maps. The
     singular-value metrics and ``epsilon_l1`` (the compiled search over the
     stacked primitive wrenches, :func:`graspcli.quality.wrench_space.epsilon_l1_stack`)
-    have this form; any other metric gives None.
+    have this form; any other metric gives None. With ``keep``, only the
+    values that can rank among the best ``keep`` need be exact: ``epsilon_l1``
+    then measures only those (:func:`graspcli.quality.wrench_space.epsilon_l1_top`)
+    and gives NaN (ranked last) for the others; the singular-value metrics,
+    which cost nothing more, give every value.
     """
     if name in SINGULAR_VALUE_METRICS:
         metric = SINGULAR_VALUE_METRICS[name]
-        return lambda Gr, sv: metric(sv)
+        return lambda Gr, sv, keep=None: metric(sv)
     if name == "epsilon_l1":
-        return lambda Gr, sv: wrench_space.epsilon_l1_stack(
-            wrench_space.primitives_of_maps(Gr, model, mu, mu_torsion, edges))
+        def epsilon(Gr, sv, keep=None):
+            W = wrench_space.primitives_of_maps(Gr, model, mu, mu_torsion, edges)
+            return wrench_space.epsilon_l1_stack(W) if keep is None else wrench_space.epsilon_l1_top(W, keep)
+
+        return epsilon
     return None
 
 

@@ -29,6 +29,7 @@ import numpy as np
 
 from graspcli.contact.cones import cone_depth, primitive_forces, slice_support
 from graspcli.contact.models import ContactModel
+from graspcli.contact.primitives import model_primitive_forces, stacked_primitive_forces
 from graspcli.quality.expanding_polytope import (
     MAX_POINTS,
     DistanceBracket,
@@ -39,6 +40,7 @@ from graspcli.typed import FloatArray
 from graspcli.wrench.system import WrenchSystem
 from graspcli.tol import (
     CONVEX_RTOL,
+    EPSILON_BOUND_RTOL,
     EXACT_GAP_TOL,
     EXACT_VISIBLE_RTOL,
     FLAT_RTOL,
@@ -96,23 +98,10 @@ def stacked_contact_primitives(systems: list[WrenchSystem], edges: int) -> list[
     """
     s0 = systems[0]
     Gr = np.stack([s.torque_scaled_grasp_map for s in systems])
-    th = 2.0 * np.pi * np.arange(edges) / edges
     out = []
-    for i, c in enumerate(s0.contacts):
+    for i in range(s0.k):
         o0, o1 = s0.offsets[i], s0.offsets[i + 1]
-        if c.planar or c.model is ContactModel.FRICTIONLESS or edges < 3:
-            prim = np.stack([primitive_forces(s.contacts[i], edges) for s in systems])
-        else:
-            mu = np.array([s.contacts[i].mu for s in systems])[:, None]
-            rows = edges + (2 if c.model.has_torsion else 0)
-            prim = np.zeros((len(systems), rows, c.dim))
-            prim[:, :edges, 0] = mu * np.cos(th)
-            prim[:, :edges, 1] = mu * np.sin(th)
-            prim[:, :, 2] = 1.0
-            if c.model.has_torsion:
-                mt = np.array([s.contacts[i].mu_torsion for s in systems])
-                prim[:, edges, 3] = mt
-                prim[:, edges + 1, 3] = -mt
+        prim = stacked_primitive_forces([s.contacts[i] for s in systems], edges)
         out.append(prim @ Gr[:, :, o0:o1].transpose(0, 2, 1))
     return out
 
@@ -218,23 +207,64 @@ def epsilon_l1_stack(W: FloatArray) -> FloatArray:
     return eps
 
 
+def epsilon_upper_bounds(W: FloatArray) -> FloatArray:
+    """(n,) upper bounds on ε of conv(W[j]) for a stack (n, N, p) of primitive wrench sets [N per N].
+
+    ε is the smallest support value h(u) = max_j u·w_j over unit directions u
+    when the origin is inside, else 0, so ``max(0, h(u))`` bounds it for any
+    unit u. The directions tried per set are ±e_i and ± its right singular
+    vectors: the last ones are the directions in which the set is thinnest
+    (for two soft fingers, the torque about the line through them, which
+    only torsion resists), where the support is nearly ε. One stacked SVD,
+    no hull.
+    """
+    W = np.asarray(W, dtype=float)
+    axes = np.max(W, axis=1), -np.min(W, axis=1)  # h(±e_i), (n, p) each
+    Vt = np.linalg.svd(W, full_matrices=False)[2]  # (n, p, p): unit right singular vectors as rows
+    s = np.einsum("njp,nkp->nkj", W, Vt)  # (n, p, N): u_k·w_j
+    h = np.minimum(np.max(s, axis=2), -np.min(s, axis=2))  # the better of ±u_k
+    best = np.minimum(np.minimum(axes[0], axes[1]).min(axis=1), h.min(axis=1))
+    return np.maximum(best, 0.0)
+
+
+def epsilon_l1_top(W: FloatArray, keep: int) -> FloatArray:
+    """(n,) ε of the stack (n, N, p) where it can be among the ``keep`` largest, NaN where it cannot.
+
+    A candidate ranking by ε needs the exact value of its best ``keep`` only.
+    The ``keep`` sets of largest :func:`epsilon_upper_bounds` are measured
+    first (:func:`epsilon_l1_stack`); their smallest ε, T, is then at most
+    the keep-th largest ε of the stack, so a set whose bound lies below T by
+    more than :data:`~graspcli.tol.EPSILON_BOUND_RTOL` of its scale ranks
+    below the best ``keep`` whatever its ε, and is not measured (NaN, which
+    ranks last). Every other set is measured. The finite values are
+    :func:`epsilon_l1_stack`'s, so the best ``keep`` and their order are
+    those of measuring every set.
+    """
+    W = np.asarray(W, dtype=float)
+    n = W.shape[0]
+    if n <= keep:
+        return epsilon_l1_stack(W)
+    if keep <= 0:
+        return np.full(n, np.nan)
+    bound = epsilon_upper_bounds(W)
+    margin = EPSILON_BOUND_RTOL * np.max(np.abs(W), axis=(1, 2))
+    order = np.argsort(-bound, kind="stable")
+    out = np.full(n, np.nan)
+    first = order[:keep]
+    out[first] = epsilon_l1_stack(W[first])
+    rest = order[keep:]
+    rest = rest[bound[rest] + margin[rest] >= out[first].min()]
+    if rest.size:
+        out[rest] = epsilon_l1_stack(W[rest])
+    return out
+
+
 def primitives_of_maps(Gr: FloatArray, model: ContactModel, mu: float, mu_torsion: float, edges: int) -> FloatArray:
     """(n, k·E', p) primitive wrenches of n spatial grasps of k contacts of one model from their
     λ-row-scaled grasp maps Gr (n, p, k·m_i): :func:`primitive_wrenches` of each, as one stack."""
     model = ContactModel(model)
     dim = model.dim(False)
-    if model is ContactModel.FRICTIONLESS:
-        prim = np.ones((1, 1))
-    else:
-        if edges < 3:
-            raise ValueError(f"cone_edges: expected at least 3, got {edges}")
-        th = 2.0 * np.pi * np.arange(edges) / edges
-        prim = np.zeros((edges + (2 if model.has_torsion else 0), dim))
-        prim[:edges, 0] = mu * np.cos(th)
-        prim[:edges, 1] = mu * np.sin(th)
-        prim[:, 2] = 1.0
-        if model.has_torsion:
-            prim[edges:, 3] = [mu_torsion, -mu_torsion]
+    prim = model_primitive_forces(model, mu, mu_torsion, edges)
     k = Gr.shape[2] // dim
     return np.concatenate([prim @ Gr[:, :, i * dim:(i + 1) * dim].transpose(0, 2, 1) for i in range(k)], axis=1)
 

@@ -121,7 +121,9 @@ class Evaluation:
     closed : tuple of int
         Force-closure candidates (indices into the whole candidate set).
     scores : tuple of float
-        The ranking metric of each of ``closed``.
+        The ranking metric of each of ``closed``; NaN where it has no value,
+        or where a stacked metric showed the candidate cannot be among the
+        best ``keep`` of this range (so of the whole set): both rank last.
     screened : int
         Verdicts the fast screen decided.
     unreached, blocked : int
@@ -154,19 +156,23 @@ class CandidateBatch:
     torque_length : float
         λ of every candidate's wrench system [m].
     score_maps : callable or None
-        The ranking metric of a stack of candidates, ``score_maps(Gr, sv) ->
-        (n,) values`` from their torque-scaled grasp maps Gr (n, p, m) and the
+        The ranking metric of a stack of candidates, ``score_maps(Gr, sv, keep)
+        -> (n,) values`` from their torque-scaled grasp maps Gr (n, p, m) and the
         (n, p) singular values of their scaled maps, when it has such a form
         (``min_singular``, ``isotropy``, ``epsilon_l1``, ...); otherwise None
         and each force-closure candidate is scored through its wrench system.
+        ``keep`` is the number of grasps the ranking keeps: a value may be NaN
+        (ranked last) where the metric has shown that the candidate cannot be
+        among the best ``keep`` of the stack, hence of any stack holding it
+        (see :func:`graspcli.quality.stack.candidate_score`).
     """
 
     reference_point: FloatArray
     torque_length: float
-    score_maps: Callable[[FloatArray, FloatArray], FloatArray] | None = None
+    score_maps: Callable[[FloatArray, FloatArray, int], FloatArray] | None = None
 
 
-def _evaluate_stacked(cands, contact, system_of, score, batch: CandidateBatch, lo, free):
+def _evaluate_stacked(cands, contact, system_of, score, batch: CandidateBatch, lo, free, keep: int):
     """Closure and score of the collision-free candidates as arrays: (closed, scores, screened)."""
     from graspcli.sampling import stacked
 
@@ -182,7 +188,7 @@ def _evaluate_stacked(cands, contact, system_of, score, batch: CandidateBatch, l
         verdict[j] = stacked.CLOSED if force_closure(system).force_closure else stacked.NOT_CLOSED
     sel = np.flatnonzero(verdict == stacked.CLOSED)
     if batch.score_maps is not None:
-        values = [float(v) for v in batch.score_maps(Gr[sel], sv[sel])]
+        values = [float(v) for v in batch.score_maps(Gr[sel], sv[sel], keep)]
     else:
         values = [float(score(systems[j] if j in systems else system_of(make_contacts(pts[j], nrm[j], contact))))
                   for j in sel]
@@ -217,7 +223,7 @@ def evaluate_candidates(
     lo = min(max(int(lo), 0), hi)
     free = checker.collision_free(cands.points[lo:hi], cands.tip_normals[lo:hi])
     if batch is not None and approach is None and cands.points.shape[-1] == 3:
-        closed_s, scores_s, screened_s = _evaluate_stacked(cands, contact, system_of, score, batch, lo, free)
+        closed_s, scores_s, screened_s = _evaluate_stacked(cands, contact, system_of, score, batch, lo, free, request.keep)
         return Evaluation(lo, hi, int(np.count_nonzero(free)), tuple(closed_s), tuple(scores_s), screened_s)
     closed, scores, screened = [], [], 0
     angles: list[int] = []

@@ -16,6 +16,7 @@ import numpy as np
 
 from graspcli.contact.frames import contact_tangents
 from graspcli.contact.models import ContactModel
+from graspcli.contact.primitives import force_directions
 from graspcli.tol import RANK_RTOL, SCREEN_MARGIN
 from graspcli.typed import FloatArray
 
@@ -59,10 +60,7 @@ def grasp_maps(points: FloatArray, normals: FloatArray, model: ContactModel, ref
     t1, t2 = t1.reshape(n, k, 3), t2.reshape(n, k, 3)
     r = P - np.asarray(reference_point, dtype=float)
     inv = 1.0 / float(torque_length)  # as WrenchSystem.row_scale: torque rows times 1/λ
-    if model is ContactModel.FRICTIONLESS:
-        cols = [N]
-    else:
-        cols = [t1, t2, N]
+    cols = force_directions(model, t1, t2, N)
     dim = model.dim(False)
     G = np.zeros((n, 6, k * dim))
     for j, b in enumerate(cols):  # column j of every contact's force basis
