@@ -9,8 +9,11 @@ from __future__ import annotations
 import csv
 import io
 from collections.abc import Iterable
+from math import isfinite as _isfinite
 
-from graspcli.report.jsonfmt import canonical
+from graspcli.report.jsonfmt import canonical, float_text
+
+_int_repr = int.__repr__
 
 BASE_COLUMNS = ("spec", "name", "system", "status", "grasp", "force_closure", "closure_margin")
 FORCE_COLUMNS = ("objective", "forces_status", "value", "residual", "message")
@@ -28,6 +31,20 @@ def columns() -> tuple[str, ...]:
 
 def cell(v) -> str:
     """A CSV cell: canonical numbers (as in the JSON report), ``true``/``false``, empty for None."""
+    t = type(v)  # the common types first, each written as the general path below writes it
+    if t is float:
+        if v != 0.0 and _isfinite(v):
+            return float_text(v)
+        if v == 0.0:
+            return "0.0"
+    elif t is str:
+        return v
+    elif v is None:
+        return ""
+    elif t is bool:
+        return "true" if v else "false"
+    elif t is int:
+        return _int_repr(v)
     v = canonical(v)
     if v is None:
         return ""

@@ -105,11 +105,51 @@ def canonical(obj: Any, where: str = "") -> Any:
         return _located(obj, where)
 
 
+def float_text(x: float) -> str:
+    """``repr(_round(x))`` for a finite non-zero float, from its ``.12g`` text without parsing it back.
+
+    A float's repr is its shortest round-trip digits, and those of a number
+    read from 12 significant digits are the 12 digits less trailing zeros
+    (doubles hold ~15.9 digits, so no shorter string reads back to the same
+    double), which is what ``.12g`` writes. The two texts differ only in
+    form: repr writes ``.0`` on a whole number, and keeps positional
+    notation up to 1e16 where ``.12g`` goes to exponents from 1e12; below
+    the normal range (|x| < 2.2e-308) fewer digits are held. Those cases
+    take the round trip.
+    """
+    s = format(x, _FMT)
+    e = s.find("e")
+    if e < 0:
+        return s if "." in s else s + ".0"
+    exp = int(s[e + 2:])
+    if (exp < 16) if s[e + 1] == "+" else (exp >= 308):
+        return _float_repr(float(s))
+    return s
+
+
+class _NotFloats(Exception):
+    """A list holds something other than floats: its elements take the general path."""
+
+
+def _not_float() -> bool:
+    raise _NotFloats
+
+
+#: The text of a float that is zero (either sign) or not finite, for the float-vector path: zeros are
+#: written ``0.0`` (as :func:`_round` makes them); a non-finite number is refused as the general path does.
+class _ZeroOrRefuse(dict):
+    def __missing__(self, key: float) -> str:
+        raise _Unwritable
+
+
+_ZERO = _ZeroOrRefuse({0.0: "0.0"})  # -0.0 == 0.0: the same key
+
+
 def _text(obj: Any, indent: str) -> str:
     """The JSON text of canonical(obj) at ``indent`` (the json module's indent=2, sorted keys)."""
     t = type(obj)
     if t is float:
-        return _float_repr(_round(obj))
+        return float_text(obj) if obj != 0.0 and _isfinite(obj) else _ZERO[obj]
     if t is dict:
         if not obj:
             return "{}"
@@ -125,7 +165,12 @@ def _text(obj: Any, indent: str) -> str:
             return "[]"
         inner = indent + "  "
         sep = ",\n" + inner
-        return "[\n" + inner + sep.join([_text(v, inner) for v in obj]) + "\n" + indent + "]"
+        try:  # most lists of a report are float vectors: each float inline, no call per element
+            items = [float_text(v) if v != 0.0 and _isfinite(v) else _ZERO[v]
+                     for v in obj if type(v) is float or _not_float()]
+        except _NotFloats:
+            items = [_text(v, inner) for v in obj]
+        return "[\n" + inner + sep.join(items) + "\n" + indent + "]"
     if t is str:
         return _esc(obj)
     if t is int:
