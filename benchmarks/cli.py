@@ -12,9 +12,10 @@ then measures, in one run, as CPU time:
 - ``graspcli analyze`` of all the specs in one call (a fresh process: reading,
   validating, computing, writing every report and summary.csv), whole and per
   grasp after taking off the call's start-up (a call on one spec);
-- in this process, the pipeline's own per-spec stages over the same specs
-  (load, compute, serialise, write), so that the CLI's time can be read
-  against the core's.
+- in this process, the pipeline's own stages over the same specs (load,
+  compute, serialise, write), in the units the serial run hands the core
+  (one ``run_many`` call each), so that the CLI's time can be read against
+  the core's.
 
 The ratios are loop / CLI (above 1: the CLI is faster than the loop). Medians
 of ``--repeat``; run ``graspcli warmup`` first so that no run compiles.
@@ -86,24 +87,39 @@ def plain_loop(systems: list) -> float:
 
 
 def stages(paths: list[str], out: Path) -> dict[str, float]:
-    """CPU seconds per pipeline stage over ``paths``, in this process, one spec at a time."""
+    """CPU seconds per pipeline stage over ``paths``, in this process, as the CLI's serial run does them.
+
+    The specs go in units of the serial executor's size; each unit is loaded
+    spec by spec, computed in one :func:`graspcli.systems.run_many` call (the
+    stacks the batched kernels see), then serialised and written spec by spec.
+    """
     from graspcli import pipeline, systems
+    from graspcli.batch.executors import SerialExecutor
 
     options = pipeline.SpecOptions(command="analyze", out_dir=out)
+    unit = SerialExecutor.units_per_task
     t = dict.fromkeys(("load", "compute", "serialise", "write"), 0.0)
-    for p in paths:
+    for lo in range(0, len(paths), unit):
+        group = paths[lo:lo + unit]
         t0 = time.process_time()
-        spec, _ = pipeline.load(p)
+        specs = [pipeline.load(p)[0] for p in group]
         t1 = time.process_time()
-        result = systems.run(spec, command="analyze")
+        results = systems.run_many(specs, command="analyze")
         t2 = time.process_time()
-        rows, texts = pipeline.serialise(result, spec.name, out, options.formats, "ok")
+        done = [pipeline.serialise(r, s.name, out, options.formats, "ok") for r, s in zip(results, specs)]
         t3 = time.process_time()
-        pipeline.write(p, spec, options, rows, texts, "ok", (), time.perf_counter())
+        for p, s, (rows, texts) in zip(group, specs, done):
+            pipeline.write(p, s, options, rows, texts, "ok", (), time.perf_counter())
         t4 = time.process_time()
         for k, a, b in (("load", t0, t1), ("compute", t1, t2), ("serialise", t2, t3), ("write", t3, t4)):
             t[k] += b - a
     return t
+
+
+def _unit() -> int:
+    from graspcli.batch.executors import SerialExecutor
+
+    return SerialExecutor.units_per_task
 
 
 def main() -> None:
@@ -139,7 +155,7 @@ def main() -> None:
     print(f"  {'graspcli analyze, per grasp after start-up (one-spec call off)':58s} {t_whole - t_one:9.3f} "
           f"{t_steady * 1e3:9.3f} {t_loop / n / t_steady:10.2f}")
     print(f"  {'  start-up (one-spec call)':58s} {t_one:9.3f}")
-    print("  in-process pipeline stages, one spec at a time (ms/grasp):")
+    print(f"  in-process pipeline stages, units of {_unit()} specs as the serial run (total [s], ms/grasp):")
     for k in stage[0]:
         v = statistics.median(s[k] for s in stage)
         print(f"    {k:56s} {v:9.3f} {v / n * 1e3:9.3f}")

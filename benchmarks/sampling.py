@@ -14,8 +14,10 @@
    allocations and the process's maximum resident set). The ranking metric is
    ``min_singular``, scored with the candidates as one stack (goal: closure
    and score of 10,000 in under 1 s; benchmarks/stack.py compares it with
-   the per-candidate path); ``epsilon_l1`` (a compiled expanding polytope
-   per grasp) is timed on a tenth of the candidates for comparison.
+   the per-candidate path), then ``epsilon_l1``: a compiled expanding
+   polytope per candidate that can rank among the best 100 (upper bounds
+   from support values leave out the rest), and, on a tenth of the
+   candidates, with every candidate measured.
 3. The same pipeline with the parallel-jaw gripper (hands/parallel-jaw.yaml):
    candidates per second without and with the approach check (jaw inverse
    kinematics, then the housing, jaw plates and open pads checked with
@@ -68,7 +70,7 @@ def rate(surface, draws: int, seed: int = 0) -> tuple[float, int]:
     return c.n / dt, c.n
 
 
-def pipeline(body, n: int, metric: str, keep: int = 100) -> dict:
+def pipeline(body, n: int, metric: str, keep: int = 100, measure_all: bool = False) -> dict:
     surface = MeshSurface(body)
     request = SamplingRequest("antipodal", 2, n, keep, 0, 0.008)
     contact = ContactSpec("soft", 0.6, 0.004)
@@ -82,7 +84,11 @@ def pipeline(body, n: int, metric: str, keep: int = 100) -> dict:
         return METRICS[metric](QualityContext(system, 8, True))
 
     # the CLI's path: candidates scored as one stack where the metric is a function of the singular values
-    batch = CandidateBatch(com, lam, candidate_score(metric, contact.model, contact.mu, contact.mu_torsion, 8))
+    stacked = candidate_score(metric, contact.model, contact.mu, contact.mu_torsion, 8)
+    if measure_all:  # every candidate's value, none left out for ranking below the best `keep`
+        batch = CandidateBatch(com, lam, lambda Gr, sv, keep: stacked(Gr, sv))
+    else:
+        batch = CandidateBatch(com, lam, stacked)
     times = {}
     t0 = time.perf_counter()
     cands = sample_candidates(surface, request, contact)
@@ -137,11 +143,14 @@ def main() -> None:
     print("2. pipeline: two soft fingers, antipodal, 8 mm fingertips, keep 100")
     print(f"{'metric':<13} {'candidates':>10} {'sample s':>9} {'collide s':>10} {'closure+score s':>16} {'total s':>8} "
           f"{'cand/s':>8} {'closed':>7} {'peak MiB':>9}")
-    for metric, n in (("min_singular", args.candidates), ("epsilon_l1", max(1, args.candidates // 10))):
-        r = pipeline(body, n, metric)
+    rows = (("min_singular", args.candidates, False), ("epsilon_l1", args.candidates, False),
+            ("epsilon_l1*", max(1, args.candidates // 10), True))
+    for label, n, every in rows:
+        r = pipeline(body, n, label.rstrip("*"), measure_all=every)
         t = r["times"]
-        print(f"{metric:<13} {n:>10} {t['sample']:>9.3f} {t['collision']:>10.3f} {t['closure+score']:>16.3f} "
+        print(f"{label:<13} {n:>10} {t['sample']:>9.3f} {t['collision']:>10.3f} {t['closure+score']:>16.3f} "
               f"{t['total']:>8.3f} {n / t['total']:>8.0f} {r['counts']['force_closure']:>7} {r['peak_mib']:>9.1f}")
+    print("  * every candidate's ε measured (the path before ranking by bounds), on a tenth of the candidates")
     print()
     n = args.approach_candidates
     print(f"3. parallel-jaw gripper, {n} antipodal candidates, min_singular, keep 100")

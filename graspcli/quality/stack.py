@@ -64,6 +64,8 @@ def _shape(ctx: QualityContext) -> tuple:
 def _wrench_space_values(name: str, contexts: list[QualityContext]) -> list[float]:
     """One wrench-space metric over contexts of one shape, from one stacked set of primitives."""
     blocks = wrench_space.stacked_contact_primitives([ctx.system for ctx in contexts], contexts[0].cone_edges)
+    if name == "epsilon_l1":  # one compiled call over the group: per grasp the steps of epsilon_of_primitives
+        return [float(v) for v in wrench_space.epsilon_l1_stack(np.concatenate(blocks, axis=1))]
     out = []
     for j in range(len(contexts)):
         mine = [b[j] for b in blocks]

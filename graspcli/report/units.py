@@ -14,6 +14,7 @@ objective, so it is that objective's unit.
 from __future__ import annotations
 
 from collections.abc import Mapping
+from functools import lru_cache
 from typing import Any
 
 #: Unit of ``forces.value`` per objective (contract §4). ``min_norm`` is
@@ -157,6 +158,12 @@ PATH_UNITS: dict[str, str] = {
 
 def unit_of(path: str, report: Mapping[str, Any] | None = None) -> str | None:
     """The unit of the number at ``path`` (``grasps[].forces.value``), or None when the table has none."""
+    return _unit_of_path(path)
+
+
+@lru_cache(maxsize=4096)
+def _unit_of_path(path: str) -> str | None:
+    """:func:`unit_of`, remembered: a batch's reports ask for the same few hundred paths again and again."""
     if path in PATH_UNITS:
         return PATH_UNITS[path]
     parts = path.split(".")
@@ -197,7 +204,7 @@ def _walk(obj: dict, prefix: str, out: dict[str, str], done: set[str]) -> None:
                 continue
         if isinstance(v, dict):
             if path not in done:
-                unit = unit_of(path)
+                unit = _unit_of_path(path)
                 if unit is not None and any(_numeric(x) for x in v.values()):
                     out[path] = unit
                     done.add(path)
@@ -206,7 +213,7 @@ def _walk(obj: dict, prefix: str, out: dict[str, str], done: set[str]) -> None:
         if path in done or not _numeric(v):
             continue
         done.add(path)
-        unit = value_unit(obj.get("objective")) if path.endswith("forces.value") else unit_of(path)
+        unit = value_unit(obj.get("objective")) if path.endswith("forces.value") else _unit_of_path(path)
         if unit is not None:
             out[path] = unit
 
