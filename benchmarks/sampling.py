@@ -143,6 +143,7 @@ def main() -> None:
     print("2. pipeline: two soft fingers, antipodal, 8 mm fingertips, keep 100")
     print(f"{'metric':<13} {'candidates':>10} {'sample s':>9} {'collide s':>10} {'closure+score s':>16} {'total s':>8} "
           f"{'cand/s':>8} {'closed':>7} {'peak MiB':>9}")
+    pipeline(body, 200, "epsilon_l1")  # numba's import and the compiled hull kernels' load, outside the timing
     rows = (("min_singular", args.candidates, False), ("epsilon_l1", args.candidates, False),
             ("epsilon_l1*", max(1, args.candidates // 10), True))
     for label, n, every in rows:
