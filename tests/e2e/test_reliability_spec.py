@@ -113,9 +113,7 @@ def test_alias_bomb_is_refused_while_counted(tmp_path, where):
         text = _bomb() + grasp()
     p = write(tmp_path, text)
     assert p.stat().st_size < 1000
-    t0 = time.perf_counter()
-    line = one(p, "yaml", f"more than {tol.MAX_YAML_NODES} nodes", seconds=5)
-    assert time.perf_counter() - t0 < 2.0
+    line = one(p, "yaml", f"more than {tol.MAX_YAML_NODES} nodes", seconds=5)  # expanded, it would never end
     assert "line " in line  # located
 
 
@@ -207,23 +205,35 @@ def test_devices_and_symlinks_to_them(tmp_path):
         read_spec_bytes(link)
 
 
-def test_size_limit_checked_before_reading(tmp_path):
+def test_size_limit_checked_before_reading(tmp_path, monkeypatch):
     p = tmp_path / "huge.yaml"
     with open(p, "wb") as fh:  # sparse: nothing is written, nothing must be read
         fh.truncate(tol.MAX_SPEC_BYTES + 1)
-    t0 = time.perf_counter()
+    read, real = [], os.read
+
+    def counted(fd, n):
+        data = real(fd, n)
+        read.append(len(data))
+        return data
+
+    monkeypatch.setattr(os, "read", counted)
     one(p, "", f"exceeds the limit of {tol.MAX_SPEC_BYTES} bytes")
-    assert time.perf_counter() - t0 < 0.5
+    monkeypatch.undo()
+    assert sum(read) == 0
     assert len(read_spec_bytes(write(tmp_path, "a: 1\n", "ok.yaml"))) == 5
 
 
-def test_many_nodes_without_aliases(tmp_path):
+def test_many_nodes_without_aliases(tmp_path, monkeypatch):
     """A big flat file is stopped by the node count on the event stream, before nodes are built."""
+    from graspcli.spec import yamlio
+
+    def no_nodes(self):
+        raise AssertionError("the composer built the document's nodes")
+
+    monkeypatch.setattr(yamlio._UniqueKeyLoader, "get_single_node", no_nodes)
     n = tol.MAX_YAML_NODES + 10
     text = grasp(tail="analysis: {task_wrenches: [" + ", ".join(["1"] * n) + "]}\n")
-    t0 = time.perf_counter()
     one(write(tmp_path, text), "yaml", "more than")
-    assert time.perf_counter() - t0 < 5.0
 
 
 # -- merge keys and the batch's name peek ------------------------------------
@@ -330,9 +340,9 @@ def test_fmt_is_bounded_on_shared_structure():
     x: list = [1.5] * 10
     for _ in range(9):
         x = [x] * 10  # 10⁹ leaves, 100 lists
-    t0 = time.perf_counter()
-    s = _fmt(x)
-    assert time.perf_counter() - t0 < 0.1 and len(s) <= tol.MAX_SHOWN_CHARS + 3
+    with deadline(10):  # walking the 10⁹ leaves would take hours
+        s = _fmt(x)
+    assert len(s) <= tol.MAX_SHOWN_CHARS + 3
 
 
 # -- limits of counts -------------------------------------------------------
