@@ -1,7 +1,7 @@
 """Force solutions and their report block."""
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import MISSING, dataclass, field, fields
 
 import numpy as np
 
@@ -51,6 +51,36 @@ class ForceSolution:
     @property
     def ok(self) -> bool:
         return self.status == "optimal"
+
+
+#: Every field of a ForceSolution, in declaration order, with its default (None where it has none).
+_DEFAULTS = {f.name: (None if f.default is MISSING else f.default) for f in fields(ForceSolution)}
+
+
+def optimal_solutions(objective: str, method: str, values: list, xs, residuals: list, iterations: list,
+                      extras: list[dict]) -> list[ForceSolution]:
+    """Many ``optimal`` ForceSolutions of one objective and method: one per (value, x, residual, iterations, extra).
+
+    The same objects as ``ForceSolution(objective, method, "optimal", value=…, x=…, residual=…,
+    iterations=…, extra=…)`` (equal field for field), built without the frozen ``__init__``, which
+    pays one ``object.__setattr__`` per field: a stacked solve returns thousands of them, and that
+    call is then most of its Python time.
+    """
+    new = object.__new__
+    base = dict(_DEFAULTS)
+    base.update(objective=objective, method=method, status="optimal")
+    out = []
+    for value, x, residual, its, extra in zip(values, xs, residuals, iterations, extras):
+        sol = new(ForceSolution)
+        d = sol.__dict__
+        d.update(base)
+        d["value"] = value
+        d["x"] = x
+        d["residual"] = residual
+        d["iterations"] = its
+        d["extra"] = extra
+        out.append(sol)
+    return out
 
 
 def zero_solution(program, method: str) -> ForceSolution:

@@ -1,7 +1,7 @@
 """The stacked driver: many force programs of one or more shapes solved by one compiled kernel per shape.
 
 ``solve_batch(programs, method)`` groups the programs by shape (contact
-models, limit rows, objective; :func:`graspcli.forces.lmi.reduction.shape_key`),
+models, limit rows, objective; :func:`graspcli.forces.lmi.reduction.shape_groups`),
 stacks and reduces each group (:mod:`graspcli.forces.lmi.reduction`), finds
 each problem's start point, runs the method's compiled kernel over the group,
 and returns one checked :class:`ForceSolution` per program, in input order.
@@ -20,10 +20,10 @@ import numpy as np
 
 from graspcli.forces.certificates import certified, certified_all, certify_socp, infeasible_solution, kernel_dual_gaps
 from graspcli.forces.lmi.model import lmi_objectives
-from graspcli.forces.lmi.reduction import Reduced, phase_one, reduce_stacked, shape_key, stack_models, start_points, take
+from graspcli.forces.lmi.reduction import Reduced, phase_one, reduce_stacked, shape_groups, stack_models, start_points, take
 from graspcli.forces.methods import DEFAULT_STACKED, METHODS, lookup
 from graspcli.forces.program import LMI_OBJECTIVES, ForceProgram
-from graspcli.forces.solution import ForceSolution, zero_solution
+from graspcli.forces.solution import ForceSolution, optimal_solutions, zero_solution
 from graspcli.forces.solvers import exact_cone
 from graspcli.tol import CONE_FEAS_TOL, FORCE_ABS_FLOOR
 
@@ -70,33 +70,34 @@ def solutions(R: Reduced, which: np.ndarray, method: str, Y: np.ndarray, status:
         value = X[:, normal].sum(axis=1) if objective == "min_normal_sum" else np.einsum("bm,bm->b", X, X)
     residual = np.linalg.norm(np.einsum("bpm,bm->bp", A["grasp_map"], X) + A["w_ext"], axis=1)
     banded = R.limit_row[None, :] & np.isfinite(A["band"])
-    any_banded = banded.any(axis=1).tolist()
-    ok = (lam > floor).tolist()
+    any_banded = banded.any(axis=1)
+    good = (lam > floor) & (status[which] == 0)
     # plain Python numbers for the per-problem records (numpy scalars cost a conversion each)
     lam_, value_, residual_ = lam.tolist(), value.tolist(), residual.tolist()
-    info_, phase_ = info[which].tolist(), phase_iterations[which].tolist()
-    status_, iterations_ = status[which].tolist(), iterations[which].tolist()
-    out = []
-    for j, b in enumerate(which.tolist()):
-        program, st, its = R.programs[b], status_[j], iterations_[j]
-        extra = {"initial_point_iterations": phase_[j], "min_eigenvalue": lam_[j]}
-        if lmi:
-            extra["newton_decrement"] = math.sqrt(max(info_[j][1], 0.0)) if math.isfinite(info_[j][1]) else None
-        else:
-            extra["duality_gap"] = info_[j][1]
-            extra["dual_residual"] = info_[j][2]
-        if any_banded[j]:
-            first = len(R.limit_row) - (0 if program.ineq_A is None else program.ineq_A.shape[0])
-            labels = program.ineq_labels
-            extra["active_limits"] = [labels[r - first] if r - first < len(labels) else f"limit{r - first}"
-                                      for r in np.flatnonzero(banded[j]) if S[j, r] < A["band"][j, r]]
+    phase_, iterations_ = phase_iterations[which].tolist(), iterations[which].tolist()
+    inf = info[which]
+    if lmi:
+        with np.errstate(invalid="ignore"):
+            dec = np.sqrt(np.maximum(inf[:, 1], 0.0))
+        decrement = [d if f else None for d, f in zip(dec.tolist(), np.isfinite(inf[:, 1]).tolist())]
+        extras = [{"initial_point_iterations": ph, "min_eigenvalue": lm, "newton_decrement": d}
+                  for ph, lm, d in zip(phase_, lam_, decrement)]
+    else:
+        extras = [{"initial_point_iterations": ph, "min_eigenvalue": lm, "duality_gap": g, "dual_residual": r}
+                  for ph, lm, g, r in zip(phase_, lam_, inf[:, 1].tolist(), inf[:, 2].tolist())]
+    if any(any_banded):
+        first = len(R.limit_row) - (0 if R.programs[which[0]].ineq_A is None else R.programs[which[0]].ineq_A.shape[0])
+        for j in np.flatnonzero(any_banded):
+            labels = R.programs[which[j]].ineq_labels
+            extras[j]["active_limits"] = [labels[r - first] if r - first < len(labels) else f"limit{r - first}"
+                                          for r in np.flatnonzero(banded[j]) if S[j, r] < A["band"][j, r]]
+    out = optimal_solutions(objective, method, value_, list(X), residual_, iterations_, extras)
+    for j in np.flatnonzero(~good).tolist():
+        program, st, its = R.programs[which[j]], int(status[which[j]]), iterations_[j]
         if st != 0:
-            out.append(_failed(program, method, f"{method} {_WHY.get(st, 'failed')} after {its} iterations", its))
-        elif not ok[j]:
-            out.append(_failed(program, method, f"{method} left the cones (λmin(P) = {lam_[j]:.3g})", its))
+            out[j] = _failed(program, method, f"{method} {_WHY.get(st, 'failed')} after {its} iterations", its)
         else:
-            out.append(ForceSolution(objective, method, "optimal", value=value_[j], x=X[j], residual=residual_[j],
-                                     iterations=its, extra=extra))
+            out[j] = _failed(program, method, f"{method} left the cones (λmin(P) = {lam_[j]:.3g})", its)
     return out
 
 
@@ -149,7 +150,7 @@ def solve_reduced(R: Reduced, method: str) -> list[ForceSolution]:
         unsure = finished & ~certified_all(gaps, fs)
     handed = ok & (st != 0) if method == "batched" else np.zeros(R.size, dtype=bool)
     plain = np.flatnonzero(ok & ~unsure & ~handed)
-    for b, sol in zip(plain, solutions(R, plain, method, Y, st, its, info, phase_its)):
+    for b, sol in zip(plain.tolist(), solutions(R, plain, method, Y, st, its, info, phase_its)):
         out[b] = sol
     for b in np.flatnonzero(unsure):
         gap, f = certify_socp(R, b, Y[b], duals[b])  # the kernel's dual polished on the active set
@@ -184,13 +185,11 @@ def solve_batch(programs: Sequence[ForceProgram], method: str | None = None) -> 
     """
     method = method or DEFAULT_STACKED
     programs = list(programs)
-    groups: dict[tuple, list[int]] = {}
     results: list[ForceSolution | None] = [None] * len(programs)
     for objective in {p.objective for p in programs}:
         lookup(method, objective, stacked=True)
-    for i, p in enumerate(programs):
-        groups.setdefault(shape_key(p), []).append(i)
-    for idx in groups.values():
+    for idx in shape_groups(programs):
+        idx = idx.tolist()
         group = [programs[i] for i in idx]
         try:
             arrays, shape = stack_models(group)

@@ -277,7 +277,7 @@ def stack_lmi_models(programs) -> tuple[dict[str, FloatArray], FloatArray, float
 
     Returns (arrays, limit_row, nu): ``arrays`` holds TL (B, nl, 4, m),
     AR (B, nr, m), BR, WL, WR, LL, LR and band, equal entry for entry to
-    ``np.stack`` of the programs' models, but built with one vectorised step
+    ``np.stack`` of the programs' models (and the programs' fn_min, fn_max (B, k)), but built with one vectorised step
     per contact slot and row instead of one model per program. The programs
     must share contact models, planarity, finite ``fn_max`` entries,
     positive ``fn_min`` entries and the number of limit rows
@@ -289,8 +289,10 @@ def stack_lmi_models(programs) -> tuple[dict[str, FloatArray], FloatArray, float
         As :func:`build_lmi_model`.
     """
     p0 = programs[0]
-    if any(getattr(p, "force_max", None) is not None and np.any(np.isfinite(p.force_max)) for p in programs):
-        build_lmi_model(next(p for p in programs if p.force_max is not None))  # raises its message
+    bounded = [p for p in programs if getattr(p, "force_max", None) is not None]
+    for p in bounded:
+        if np.any(np.isfinite(p.force_max)):
+            build_lmi_model(p)  # raises its message
     sysm = p0.system
     B, m, k = len(programs), sysm.m, sysm.k
     sizes = p_sizes(sysm.contacts)
@@ -314,9 +316,10 @@ def stack_lmi_models(programs) -> tuple[dict[str, FloatArray], FloatArray, float
         lim.append(is_limit)
 
     J = np.diag(LORENTZ_J)
+    contacts = [p.system.contacts for p in programs]
     r0 = 0
     for i, (c, o) in enumerate(zip(sysm.contacts, sysm.offsets)):
-        T = lorentz_maps([p.system.contacts[i] for p in programs])
+        T = lorentz_maps([cs[i] for cs in contacts])
         w = _block_weights(lin, r0, sizes[i]) if lin is not None else zeros
         lw = J * _block_weights(inv, r0, sizes[i]) if inv is not None else zeros
         r0 += sizes[i]
@@ -331,8 +334,8 @@ def stack_lmi_models(programs) -> tuple[dict[str, FloatArray], FloatArray, float
         WL.append(w)
         LL.append(lw)
     idx = sysm.normal_indices
-    fn_min = np.array([p.fn_min for p in programs]).reshape(B, k)
-    fn_max = np.array([p.fn_max for p in programs]).reshape(B, k)
+    fn_min = np.array([p.fn_min for p in programs], dtype=float).reshape(B, k)
+    fn_max = np.array([p.fn_max for p in programs], dtype=float).reshape(B, k)
     on = 1.0 if lin is not None else 0.0
     on_inv = 1.0 if inv is not None else 0.0
     for i in range(k):
@@ -368,6 +371,8 @@ def stack_lmi_models(programs) -> tuple[dict[str, FloatArray], FloatArray, float
         "LL": stack(LL, (B, 0, 4)),
         "LR": stack(LR, (B, 0)),
         "band": stack(band, (B, 0)),
+        "fn_min": fn_min,
+        "fn_max": fn_max,
     }
     return arrays, np.array(lim, dtype=bool), 2.0 * nl + nr
 

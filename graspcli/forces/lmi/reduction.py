@@ -68,6 +68,40 @@ def shape_key(program: ForceProgram) -> tuple:
     )
 
 
+def shape_groups(programs: Sequence[ForceProgram]) -> list[np.ndarray]:
+    """The positions of the programs of each :func:`shape_key`, in order of first appearance (each ascending).
+
+    The same partition as grouping by :func:`shape_key`, in two steps: the
+    structural part of the key (objective, planarity, contact models, limit
+    rows) per program, then the bound patterns (finite fn_max, positive
+    fn_min) of each structural group at once on its stacked bounds, which is
+    what a stack of thousands spends its time on otherwise.
+    """
+    first: dict[tuple, list[int]] = {}
+    for i, p in enumerate(programs):
+        sysm = p.system
+        key = (p.objective, sysm.planar, tuple([c.model for c in sysm.contacts]), 0 if p.ineq_A is None else p.ineq_A.shape[0])
+        first.setdefault(key, []).append(i)
+    out: list[tuple[int, np.ndarray]] = []
+    for idx in first.values():
+        idx = np.asarray(idx)
+        if idx.size == 1:
+            out.append((int(idx[0]), idx))
+            continue
+        fn_max = np.array([programs[i].fn_max for i in idx.tolist()], dtype=float).reshape(idx.size, -1)
+        fn_min = np.array([programs[i].fn_min for i in idx.tolist()], dtype=float).reshape(idx.size, -1)
+        pattern = np.concatenate((np.isfinite(fn_max), fn_min > 0), axis=1)
+        if not pattern.any() or pattern.all():
+            out.append((int(idx[0]), idx))
+            continue
+        _, first_at, which = np.unique(pattern, axis=0, return_index=True, return_inverse=True)
+        which = which.ravel()
+        for g in range(first_at.size):
+            out.append((int(idx[first_at[g]]), idx[which == g]))
+    out.sort(key=lambda item: item[0])
+    return [idx for _, idx in out]
+
+
 #: The per-program arrays of an LMI model stacked for the reduction.
 MODEL_ARRAYS = ("TL", "AR", "BR", "LL", "WL", "WR", "LR", "band")
 
@@ -86,13 +120,13 @@ def stack_models(programs: Sequence[ForceProgram]) -> tuple[dict[str, np.ndarray
     # np.array of a list of equal-shaped arrays copies in C (np.stack goes through Python per element)
     arrays["grasp_map"] = np.array([s.grasp_map for s in systems])
     arrays["w_ext"] = np.array([s.external_wrench for s in systems])
-    arrays["row_scale"] = np.array([s.row_scale for s in systems])
+    arrays["row_scale"] = row_scale = np.array([s.row_scale for s in systems])
     arrays["col_scale"] = np.array([s.col_scale for s in systems])
-    arrays["G"] = np.array([s.torque_scaled_grasp_map for s in systems])
-    arrays["tgt"] = -arrays["row_scale"] * arrays["w_ext"]
-    arrays["axis"] = np.array([s.axis for s in systems])
-    arrays["fn_min"] = np.array([p.fn_min for p in programs])
-    arrays["fn_max"] = np.array([p.fn_max for p in programs])
+    # the product WrenchSystem.torque_scaled_grasp_map computes, elementwise (bit for bit the same), at once
+    arrays["G"] = row_scale[:, :, None] * arrays["grasp_map"]
+    arrays["tgt"] = -row_scale * arrays["w_ext"]
+    # the cone axes depend only on the contact models and dimensions, which a shape shares
+    arrays["axis"] = np.broadcast_to(systems[0].axis, (len(systems), systems[0].m))
     return arrays, (limit_row, nu)
 
 
