@@ -328,9 +328,7 @@ def stack_lmi_models(programs) -> tuple[dict[str, FloatArray], FloatArray, float
             a[o + c.normal_index] = -1.0
             row(a, 0.0, w[:, 0], lw[:, 0], np.inf, False)
             continue
-        Tm = np.zeros((B, 4, m))
-        Tm[:, :, o : o + c.dim] = T
-        TL.append(Tm)
+        TL.append((o, c.dim, T))  # placed into TL (B, nl, 4, m) below, without a (B, 4, m) temporary per block
         WL.append(w)
         LL.append(lw)
     idx = sysm.normal_indices
@@ -362,8 +360,11 @@ def stack_lmi_models(programs) -> tuple[dict[str, FloatArray], FloatArray, float
     def stack(parts, shape, axis=1):
         return np.ascontiguousarray(np.stack(parts, axis=axis), dtype=float) if parts else np.zeros(shape)
 
+    TLa = np.zeros((B, nl, 4, m))
+    for b, (o, d, T) in enumerate(TL):
+        TLa[:, b, :, o : o + d] = T
     arrays = {
-        "TL": stack(TL, (B, 0, 4, m)),
+        "TL": TLa,
         "AR": stack(AR, (B, 0, m)),
         "BR": stack(BR, (B, 0)),
         "WL": stack(WL, (B, 0, 4)),
