@@ -53,16 +53,17 @@ def solutions(R: Reduced, which: np.ndarray, method: str, Y: np.ndarray, status:
     """
     if which.size == 0:
         return []
-    every = which.size == R.size
-    A = R.arrays if every else take(R.arrays, which)
+    # most of a stack: evaluate all of it and keep the rows of `which` (cheaper than copying every array)
+    most = 2 * which.size >= R.size
+    A = R.arrays if most else take(R.arrays, which)
     objective = R.programs[0].objective
-    X = (R.x0 + np.einsum("bmn,bn->bm", R.V, Y)) if every else (R.x0[which] + np.einsum("bmn,bn->bm", R.V[which], Y[which]))
+    X = (R.x0 + np.einsum("bmn,bn->bm", R.V, Y)) if most else (R.x0[which] + np.einsum("bmn,bn->bm", R.V[which], Y[which]))
     Z = np.einsum("bkam,bm->bka", A["TL"], X)
     S = A["BR"] - np.einsum("brm,bm->br", A["AR"], X)
     lam = np.min(np.concatenate((Z[:, :, 0] - np.linalg.norm(Z[:, :, 1:], axis=2), S), axis=1), axis=1, initial=np.inf)
     lmi = objective in LMI_OBJECTIVES
     if lmi:
-        floor = np.zeros(which.size)
+        floor = np.zeros(X.shape[0])
         value = lmi_objectives(A, Z, S, "log" if objective == "analytic_center" else "inv")
     else:
         floor = -np.maximum(FORCE_ABS_FLOOR, CONE_FEAS_TOL * _force_scale(A, X))
@@ -70,6 +71,11 @@ def solutions(R: Reduced, which: np.ndarray, method: str, Y: np.ndarray, status:
         value = X[:, normal].sum(axis=1) if objective == "min_normal_sum" else np.einsum("bm,bm->b", X, X)
     residual = np.linalg.norm(np.einsum("bpm,bm->bp", A["grasp_map"], X) + A["w_ext"], axis=1)
     banded = R.limit_row[None, :] & np.isfinite(A["band"])
+    if most and which.size < R.size:
+        X, S, lam, floor, value, residual, banded = (a[which] for a in (X, S, lam, floor, value, residual, banded))
+        band = A["band"][which]
+    else:
+        band = A["band"]
     any_banded = banded.any(axis=1)
     good = (lam > floor) & (status[which] == 0)
     # plain Python numbers for the per-problem records (numpy scalars cost a conversion each)
@@ -85,12 +91,12 @@ def solutions(R: Reduced, which: np.ndarray, method: str, Y: np.ndarray, status:
     else:
         extras = [{"initial_point_iterations": ph, "min_eigenvalue": lm, "duality_gap": g, "dual_residual": r}
                   for ph, lm, g, r in zip(phase_, lam_, inf[:, 1].tolist(), inf[:, 2].tolist())]
-    if any(any_banded):
+    if any_banded.any():
         first = len(R.limit_row) - (0 if R.programs[which[0]].ineq_A is None else R.programs[which[0]].ineq_A.shape[0])
         for j in np.flatnonzero(any_banded):
             labels = R.programs[which[j]].ineq_labels
             extras[j]["active_limits"] = [labels[r - first] if r - first < len(labels) else f"limit{r - first}"
-                                          for r in np.flatnonzero(banded[j]) if S[j, r] < A["band"][j, r]]
+                                          for r in np.flatnonzero(banded[j]) if S[j, r] < band[j, r]]
     out = optimal_solutions(objective, method, value_, list(X), residual_, iterations_, extras)
     for j in np.flatnonzero(~good).tolist():
         program, st, its = R.programs[which[j]], int(status[which[j]]), iterations_[j]
