@@ -216,6 +216,6 @@ def solve_batch(programs: Sequence[ForceProgram], method: str | None = None) -> 
         if rest.size < len(group):
             group, arrays = [group[j] for j in rest], take(arrays, rest)
         for R in reduce_stacked(group, arrays, shape):
-            for j, sol in zip(R.index, solve_reduced(R, method)):
-                results[idx[rest[j]]] = sol
+            for j, sol in zip(rest[R.index].tolist(), solve_reduced(R, method)):
+                results[idx[j]] = sol
     return results  # type: ignore[return-value]

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
+from operator import attrgetter
 
 import numpy as np
 
@@ -68,6 +69,9 @@ def shape_key(program: ForceProgram) -> tuple:
     )
 
 
+_MODEL = attrgetter("model")
+
+
 def shape_groups(programs: Sequence[ForceProgram]) -> list[np.ndarray]:
     """The positions of the programs of each :func:`shape_key`, in order of first appearance (each ascending).
 
@@ -80,7 +84,7 @@ def shape_groups(programs: Sequence[ForceProgram]) -> list[np.ndarray]:
     first: dict[tuple, list[int]] = {}
     for i, p in enumerate(programs):
         sysm = p.system
-        key = (p.objective, sysm.planar, tuple([c.model for c in sysm.contacts]), 0 if p.ineq_A is None else p.ineq_A.shape[0])
+        key = (p.objective, sysm.planar, tuple(map(_MODEL, sysm.contacts)), 0 if p.ineq_A is None else p.ineq_A.shape[0])
         first.setdefault(key, []).append(i)
     out: list[tuple[int, np.ndarray]] = []
     for idx in first.values():
