@@ -194,11 +194,11 @@ def solve_batch(programs: Sequence[ForceProgram], method: str | None = None) -> 
     results: list[ForceSolution | None] = [None] * len(programs)
     for objective in {p.objective for p in programs}:
         lookup(method, objective, stacked=True)
-    for idx in shape_groups(programs):
-        idx = idx.tolist()
+    for sg in shape_groups(programs):
+        idx = sg.index.tolist()
         group = [programs[i] for i in idx]
         try:
-            arrays, shape = stack_models(group)
+            arrays, shape = stack_models(group, (sg.fn_min, sg.fn_max))
         except ValueError as exc:  # e.g. a soft-linear contact in an LMI objective
             for i in idx:
                 results[i] = _failed(programs[i], method, str(exc))

@@ -31,9 +31,12 @@ def test_shape_groups_are_the_partition_by_shape_key_in_order_of_first_appearanc
     expected: dict[tuple, list[int]] = {}
     for i, p in enumerate(programs):
         expected.setdefault(shape_key(p), []).append(i)
-    got = [g.tolist() for g in shape_groups(programs)]
-    assert got == list(expected.values())
-    assert len(got) > 4  # the case mixes shapes
+    groups = shape_groups(programs)
+    assert [g.index.tolist() for g in groups] == list(expected.values())
+    assert len(groups) > 4  # the case mixes shapes
+    for g in groups:
+        np.testing.assert_array_equal(g.fn_min, [programs[i].fn_min for i in g.index])
+        np.testing.assert_array_equal(g.fn_max, [programs[i].fn_max for i in g.index])
 
 
 def test_stacked_systems_share_the_shapes_cone_axes_and_scaled_grasp_maps():

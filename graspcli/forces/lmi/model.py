@@ -272,7 +272,7 @@ def _block_weights(W: FloatArray, r: int, d: int) -> FloatArray:
     return out
 
 
-def stack_lmi_models(programs) -> tuple[dict[str, FloatArray], FloatArray, float]:
+def stack_lmi_models(programs, bounds: tuple[FloatArray, FloatArray] | None = None) -> tuple[dict[str, FloatArray], FloatArray, float]:
     """The arrays of :func:`build_lmi_model` for programs of one shape, stacked on a leading axis B.
 
     Returns (arrays, limit_row, nu): ``arrays`` holds TL (B, nl, 4, m),
@@ -281,7 +281,9 @@ def stack_lmi_models(programs) -> tuple[dict[str, FloatArray], FloatArray, float
     per contact slot and row instead of one model per program. The programs
     must share contact models, planarity, finite ``fn_max`` entries,
     positive ``fn_min`` entries and the number of limit rows
-    (:func:`graspcli.forces.lmi.reduction.shape_key`).
+    (:func:`graspcli.forces.lmi.reduction.shape_key`). ``bounds``, when given,
+    is the programs' (fn_min, fn_max) already stacked, (B, k) each (see
+    :func:`graspcli.forces.lmi.reduction.shape_groups`).
 
     Raises
     ------
@@ -332,8 +334,9 @@ def stack_lmi_models(programs) -> tuple[dict[str, FloatArray], FloatArray, float
         WL.append(w)
         LL.append(lw)
     idx = sysm.normal_indices
-    fn_min = np.array([p.fn_min for p in programs], dtype=float).reshape(B, k)
-    fn_max = np.array([p.fn_max for p in programs], dtype=float).reshape(B, k)
+    if bounds is None:
+        bounds = (np.array([p.fn_min for p in programs], dtype=float), np.array([p.fn_max for p in programs], dtype=float))
+    fn_min, fn_max = (np.asarray(a, dtype=float).reshape(B, k) for a in bounds)
     on = 1.0 if lin is not None else 0.0
     on_inv = 1.0 if inv is not None else 0.0
     for i in range(k):

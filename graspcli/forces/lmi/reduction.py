@@ -72,54 +72,66 @@ def shape_key(program: ForceProgram) -> tuple:
 _MODEL = attrgetter("model")
 
 
-def shape_groups(programs: Sequence[ForceProgram]) -> list[np.ndarray]:
-    """The positions of the programs of each :func:`shape_key`, in order of first appearance (each ascending).
+def shape_groups(programs: Sequence[ForceProgram]) -> list[ShapeGroup]:
+    """The programs of each :func:`shape_key`, in order of first appearance, with their stacked bounds.
 
     The same partition as grouping by :func:`shape_key`, in two steps: the
     structural part of the key (objective, planarity, contact models, limit
     rows) per program, then the bound patterns (finite fn_max, positive
     fn_min) of each structural group at once on its stacked bounds, which is
-    what a stack of thousands spends its time on otherwise.
+    what a stack of thousands spends its time on otherwise. Each group keeps
+    those stacked bounds for :func:`stack_models`.
     """
     first: dict[tuple, list[int]] = {}
     for i, p in enumerate(programs):
         sysm = p.system
         key = (p.objective, sysm.planar, tuple(map(_MODEL, sysm.contacts)), 0 if p.ineq_A is None else p.ineq_A.shape[0])
         first.setdefault(key, []).append(i)
-    out: list[tuple[int, np.ndarray]] = []
+    out: list[ShapeGroup] = []
     for idx in first.values():
+        members = [programs[i] for i in idx]
+        fn_min = np.array([p.fn_min for p in members], dtype=float).reshape(len(idx), -1)
+        fn_max = np.array([p.fn_max for p in members], dtype=float).reshape(len(idx), -1)
         idx = np.asarray(idx)
-        if idx.size == 1:
-            out.append((int(idx[0]), idx))
-            continue
-        fn_max = np.array([programs[i].fn_max for i in idx.tolist()], dtype=float).reshape(idx.size, -1)
-        fn_min = np.array([programs[i].fn_min for i in idx.tolist()], dtype=float).reshape(idx.size, -1)
         pattern = np.concatenate((np.isfinite(fn_max), fn_min > 0), axis=1)
-        if not pattern.any() or pattern.all():
-            out.append((int(idx[0]), idx))
+        if idx.size == 1 or not pattern.any() or pattern.all():
+            out.append(ShapeGroup(idx, fn_min, fn_max))
             continue
         _, first_at, which = np.unique(pattern, axis=0, return_index=True, return_inverse=True)
         which = which.ravel()
         for g in range(first_at.size):
-            out.append((int(idx[first_at[g]]), idx[which == g]))
-    out.sort(key=lambda item: item[0])
-    return [idx for _, idx in out]
+            sel = which == g
+            out.append(ShapeGroup(idx[sel], fn_min[sel], fn_max[sel]))
+    out.sort(key=lambda group: int(group.index[0]))
+    return out
+
+
+@dataclass(frozen=True)
+class ShapeGroup:
+    """Positions (ascending) of the programs of one shape in the list given to :func:`shape_groups`,
+    and their bounds fn_min, fn_max stacked (len(index), k)."""
+
+    index: np.ndarray
+    fn_min: np.ndarray
+    fn_max: np.ndarray
 
 
 #: The per-program arrays of an LMI model stacked for the reduction.
 MODEL_ARRAYS = ("TL", "AR", "BR", "LL", "WL", "WR", "LR", "band")
 
 
-def stack_models(programs: Sequence[ForceProgram]) -> tuple[dict[str, np.ndarray], tuple[np.ndarray, float]]:
+def stack_models(programs: Sequence[ForceProgram], bounds: tuple[np.ndarray, np.ndarray] | None = None,
+                 ) -> tuple[dict[str, np.ndarray], tuple[np.ndarray, float]]:
     """The arrays of every program's LMI model and wrench system stacked (leading axis B), and
     (limit_row, ν) of the shape.
 
     One vectorised step per contact slot and row
     (:func:`graspcli.forces.lmi.model.stack_lmi_models`) and one gather of
     the systems' cached maps; what follows, :func:`reduce_stacked`, is
-    compiled or vectorised over the batch.
+    compiled or vectorised over the batch. ``bounds``: the programs' stacked
+    (fn_min, fn_max) when the caller has them (a :class:`ShapeGroup`).
     """
-    arrays, limit_row, nu = stack_lmi_models(programs)
+    arrays, limit_row, nu = stack_lmi_models(programs, bounds)
     systems = [p.system for p in programs]
     # np.array of a list of equal-shaped arrays copies in C (np.stack goes through Python per element)
     arrays["grasp_map"] = np.array([s.grasp_map for s in systems])
