@@ -141,8 +141,9 @@ def stack_models(programs: Sequence[ForceProgram], bounds: tuple[np.ndarray, np.
     # the product WrenchSystem.torque_scaled_grasp_map computes, elementwise (bit for bit the same), at once
     arrays["G"] = row_scale[:, :, None] * arrays["grasp_map"]
     arrays["tgt"] = -row_scale * arrays["w_ext"]
-    # the cone axes depend only on the contact models and dimensions, which a shape shares
-    arrays["axis"] = np.broadcast_to(systems[0].axis, (len(systems), systems[0].m))
+    # the cone axes depend only on the contact models and dimensions, which a shape shares (a plain
+    # contiguous copy, not a broadcast view: the einsums over it then take the same loops as before)
+    arrays["axis"] = np.tile(systems[0].axis, (len(systems), 1))
     return arrays, (limit_row, nu)
 
 
