@@ -10,6 +10,7 @@ of
 
 * clarabel direct (the baseline);
 * ``solve_batch`` from ForcePrograms to checked ForceSolutions, and its parts:
+  the shape grouping (:func:`graspcli.forces.lmi.reduction.shape_groups`),
   stacking (:func:`graspcli.forces.lmi.reduction.stack_models`), the reduction
   (compiled QR elimination + batched assembly), and the rest of
   :func:`graspcli.forces.stacked.solve_reduced` (kernel, certificates,
@@ -86,6 +87,7 @@ def row(model: str, count: int, check: int, rng: np.random.Generator) -> dict:
         batched.run(R, Y, R.consistent, st, its, info, np.zeros((R.size, batched.dual_size(R))))
 
     per = 1e6 / count
+    out["groups"] = per * cpu_best(lambda: B.shape_groups(programs))
     out["stack"] = per * cpu_best(lambda: B.stack_models(programs))
     out["reduce"] = per * cpu_best(lambda: B.reduce_stacked(programs, arrays, shape))
     out["solve"] = per * cpu_best(lambda: solve_reduced(R, "batched"))
@@ -105,12 +107,12 @@ def main() -> None:
     rng = np.random.default_rng(2026)
     rows = [row(m, args.count, args.check, rng) for m in ("point", "soft")]
     print(f"min Σfn, 4 contacts, {args.count} problems; CPU µs per problem (best of 3 runs); clarabel direct: median over {args.check}")
-    hdr = (f"{'model':>6} {'clarabel':>9} | {'stack':>6} {'reduce':>6} {'solve':>6} | {'e2e':>7} {'e2e×':>5} | "
+    hdr = (f"{'model':>6} {'clarabel':>9} | {'groups':>6} {'stack':>6} {'reduce':>6} {'solve':>6} | {'e2e':>7} {'e2e×':>5} | "
            f"{'kernel':>7} {'kern×':>5} | {'handed':>7} {'max rel err':>11}")
     print(hdr)
     print("-" * len(hdr))
     for r in rows:
-        print(f"{r['model']:>6} {r['clarabel']:>9.1f} | {r['stack']:>6.1f} {r['reduce']:>6.1f} {r['solve']:>6.1f} | "
+        print(f"{r['model']:>6} {r['clarabel']:>9.1f} | {r['groups']:>6.1f} {r['stack']:>6.1f} {r['reduce']:>6.1f} {r['solve']:>6.1f} | "
               f"{r['e2e']:>7.1f} {r['clarabel'] / r['e2e']:>5.1f} | {r['kernel']:>7.1f} {r['clarabel'] / r['kernel']:>5.1f} | "
               f"{r['handed']:>7d} {r['err']:>11.1e}")
     print("e2e× and kern× = clarabel direct / solve_batch and / kernel alone (goals: e2e ≥ 8×; kernel ≥ 20× point, ≥ 12× soft);")
