@@ -18,7 +18,10 @@ anything else is reported unfinished (and the stacked driver hands it to
 clarabel). Near the optimum the corrector's KKT solve is refined on the full
 system, whose dual row the reduced one leaves to W⁻²-amplified rounding. The 2×2
 blocks are Lorentz cones padded to 4 coordinates; a padded coordinate stays
-exactly 0 in s, z and every step. The kernel runs LANES problems side by
+exactly 0 in s, z and every step, so a stack whose 4th coordinate is 0 in
+all its data (point contacts) is iterated in 3 live coordinates: the
+products with N of the 4th are skipped, with the same answers bit for bit
+(:func:`_live_coordinates`; the layout of ``DS`` is unchanged). The kernel runs LANES problems side by
 side, the problem index being the innermost (contiguous) axis of every
 array, so that the compiler turns each loop into SIMD instructions; a lane
 that finishes takes the next problem at once (benchmarks/gfo.py measures the
@@ -234,7 +237,7 @@ def _retire_lane(q, code, it, f, gap, dres, Y, status, iters, info, lane, sig, y
 
 @njit(cache=True, error_model="numpy", fastmath={"contract"}, inline="always")
 def _lanes_residuals(Z0, NL, S0, NR, c, kap, sig, yp, s, z, sr, zr, rx, rz, rzr, pcost, gap, pres, dres, zh, cz2, yn2,
-                     acc):
+                     acc, da):
     """Residuals of every lane: rx = P y' + c + Gᵀz (G = −N), rz = s − (h + N y'); cost, gap sᵀz, ‖rz‖², ‖rx‖²,
     and what the weak-duality bound of :func:`_certified_bound` needs: z·h', ‖c − Nᵀz‖², ‖y'‖²."""
     n = yp.shape[0]
@@ -259,16 +262,18 @@ def _lanes_residuals(Z0, NL, S0, NR, c, kap, sig, yp, s, z, sr, zr, rx, rz, rzr,
             for q in range(W):
                 acc[q] = Z0[k, a, q] / sig[q]
                 zh[q] += acc[q] * z[k, a, q]
-            for i in range(n):
-                for q in range(W):
-                    acc[q] += NL[k, a, i, q] * yp[i, q]
+            if a < da:  # a coordinate beyond da is 0 in NL (see _live_coordinates)
+                for i in range(n):
+                    for q in range(W):
+                        acc[q] += NL[k, a, i, q] * yp[i, q]
             for q in range(W):
                 rz[k, a, q] = s[k, a, q] - acc[q]
                 gap[q] += s[k, a, q] * z[k, a, q]
                 pres[q] += rz[k, a, q] * rz[k, a, q]
-            for i in range(n):
-                for q in range(W):
-                    rx[i, q] -= NL[k, a, i, q] * z[k, a, q]
+            if a < da:
+                for i in range(n):
+                    for q in range(W):
+                        rx[i, q] -= NL[k, a, i, q] * z[k, a, q]
     for r in range(nr):
         for q in range(W):
             acc[q] = S0[r, q] / sig[q]
@@ -323,7 +328,7 @@ def _keep_lane(q, yp, z, zr, ybest, zbest, zrbest):
 
 
 @njit(cache=True, error_model="numpy", fastmath={"contract"}, inline="always")
-def _lanes_kkt(NL, NR, kap, yp, s, z, sr, zr, wbar, beta, lam, wr, lamr, M, H, dsc, acc):
+def _lanes_kkt(NL, NR, kap, yp, s, z, sr, zr, wbar, beta, lam, wr, lamr, M, H, dsc, acc, da):
     """Nesterov–Todd scaling (W, λ = W z) of every lane and its reduced KKT matrix H = P + Gᵀ W⁻² G.
 
     H is equilibrated, D H D with D = diag(H)^(-1/2) in ``dsc``, and gets the
@@ -359,20 +364,34 @@ def _lanes_kkt(NL, NR, kap, yp, s, z, sr, zr, wbar, beta, lam, wr, lamr, M, H, d
             beta[k, q] = math.sqrt(sn / zn)
         _lanes_w(wbar[k], beta[k], z[k], lam[k])
         # the block's NLᵀ W⁻² NL = MᵀM with M = W⁻¹ NL: positive semidefinite by construction
-        for i in range(n):
-            for q in range(W):
-                tq = 2.0 * (wbar[k, 0, q] * NL[k, 0, i, q] - wbar[k, 1, q] * NL[k, 1, i, q]
-                            - wbar[k, 2, q] * NL[k, 2, i, q] - wbar[k, 3, q] * NL[k, 3, i, q])
-                ib = 1.0 / beta[k, q]
-                M[0, i, q] = (tq * wbar[k, 0, q] - NL[k, 0, i, q]) * ib
-                M[1, i, q] = (NL[k, 1, i, q] - tq * wbar[k, 1, q]) * ib
-                M[2, i, q] = (NL[k, 2, i, q] - tq * wbar[k, 2, q]) * ib
-                M[3, i, q] = (NL[k, 3, i, q] - tq * wbar[k, 3, q]) * ib
-        for i in range(n):
-            for j in range(i, n):
+        if da == 4:
+            for i in range(n):
                 for q in range(W):
-                    H[i, j, q] += (M[0, i, q] * M[0, j, q] + M[1, i, q] * M[1, j, q]
-                                   + M[2, i, q] * M[2, j, q] + M[3, i, q] * M[3, j, q])
+                    tq = 2.0 * (wbar[k, 0, q] * NL[k, 0, i, q] - wbar[k, 1, q] * NL[k, 1, i, q]
+                                - wbar[k, 2, q] * NL[k, 2, i, q] - wbar[k, 3, q] * NL[k, 3, i, q])
+                    ib = 1.0 / beta[k, q]
+                    M[0, i, q] = (tq * wbar[k, 0, q] - NL[k, 0, i, q]) * ib
+                    M[1, i, q] = (NL[k, 1, i, q] - tq * wbar[k, 1, q]) * ib
+                    M[2, i, q] = (NL[k, 2, i, q] - tq * wbar[k, 2, q]) * ib
+                    M[3, i, q] = (NL[k, 3, i, q] - tq * wbar[k, 3, q]) * ib
+            for i in range(n):
+                for j in range(i, n):
+                    for q in range(W):
+                        H[i, j, q] += (M[0, i, q] * M[0, j, q] + M[1, i, q] * M[1, j, q]
+                                       + M[2, i, q] * M[2, j, q] + M[3, i, q] * M[3, j, q])
+        else:  # 3 live coordinates: w̄₃ = 0 and NL₃ = 0, so M₃ = 0
+            for i in range(n):
+                for q in range(W):
+                    tq = 2.0 * (wbar[k, 0, q] * NL[k, 0, i, q] - wbar[k, 1, q] * NL[k, 1, i, q]
+                                - wbar[k, 2, q] * NL[k, 2, i, q])
+                    ib = 1.0 / beta[k, q]
+                    M[0, i, q] = (tq * wbar[k, 0, q] - NL[k, 0, i, q]) * ib
+                    M[1, i, q] = (NL[k, 1, i, q] - tq * wbar[k, 1, q]) * ib
+                    M[2, i, q] = (NL[k, 2, i, q] - tq * wbar[k, 2, q]) * ib
+            for i in range(n):
+                for j in range(i, n):
+                    for q in range(W):
+                        H[i, j, q] += M[0, i, q] * M[0, j, q] + M[1, i, q] * M[1, j, q] + M[2, i, q] * M[2, j, q]
     for r in range(nr):
         for q in range(W):
             wr[r, q] = math.sqrt(sr[r, q] / zr[r, q])
@@ -429,7 +448,7 @@ def _lanes_cholesky(H, L, factored, acc):
 
 
 @njit(cache=True, error_model="numpy", fastmath={"contract"}, inline="always")
-def _lanes_kkt_solve(NL, NR, scaling, L, zr, sr, e1, e2, e2r, dy, dz, dzr, rhs, bs, u, v, acc):
+def _lanes_kkt_solve(NL, NR, scaling, L, zr, sr, e1, e2, e2r, dy, dz, dzr, rhs, bs, u, v, acc, da):
     """[κ, −Nᵀ; N, W²] [dy; dz] = [e1; e2] for every lane: H dy = e1 + Nᵀ W⁻² e2, dz = W⁻²(e2 − N dy).
 
     ``e2`` are the Lorentz blocks' rows, ``e2r`` the linear rows'; H's factor L is of the
@@ -446,9 +465,14 @@ def _lanes_kkt_solve(NL, NR, scaling, L, zr, sr, e1, e2, e2r, dy, dz, dzr, rhs, 
     for k in range(nl):
         _lanes_winv(wbar[k], beta[k], e2[k], u)
         _lanes_winv(wbar[k], beta[k], u, v)  # W⁻² e2
-        for i in range(n):
-            for q in range(W):
-                rhs[i, q] += NL[k, 0, i, q] * v[0, q] + NL[k, 1, i, q] * v[1, q] + NL[k, 2, i, q] * v[2, q] + NL[k, 3, i, q] * v[3, q]
+        if da == 4:
+            for i in range(n):
+                for q in range(W):
+                    rhs[i, q] += NL[k, 0, i, q] * v[0, q] + NL[k, 1, i, q] * v[1, q] + NL[k, 2, i, q] * v[2, q] + NL[k, 3, i, q] * v[3, q]
+        else:
+            for i in range(n):
+                for q in range(W):
+                    rhs[i, q] += NL[k, 0, i, q] * v[0, q] + NL[k, 1, i, q] * v[1, q] + NL[k, 2, i, q] * v[2, q]
     for r in range(nr):
         for i in range(n):
             for q in range(W):
@@ -458,9 +482,10 @@ def _lanes_kkt_solve(NL, NR, scaling, L, zr, sr, e1, e2, e2r, dy, dz, dzr, rhs, 
         for a in range(4):
             for q in range(W):
                 acc[q] = e2[k, a, q]
-            for i in range(n):
-                for q in range(W):
-                    acc[q] -= NL[k, a, i, q] * dy[i, q]
+            if a < da:
+                for i in range(n):
+                    for q in range(W):
+                        acc[q] -= NL[k, a, i, q] * dy[i, q]
             for q in range(W):
                 v[a, q] = acc[q]
         _lanes_winv(wbar[k], beta[k], v, u)
@@ -476,7 +501,7 @@ def _lanes_kkt_solve(NL, NR, scaling, L, zr, sr, e1, e2, e2r, dy, dz, dzr, rhs, 
 
 
 @njit(cache=True, error_model="numpy", fastmath={"contract"}, inline="always")
-def _lanes_kkt_residual(NL, NR, kap, scaling, zr, sr, rx, t, tr, dy, dz, dzr, e1, e2, e2r, u, v, acc):
+def _lanes_kkt_residual(NL, NR, kap, scaling, zr, sr, rx, t, tr, dy, dz, dzr, e1, e2, e2r, u, v, acc, da):
     """Residuals of [κ, −Nᵀ; N, W²] [dy; dz] = [−rx; t] for every lane: e1, e2 (blocks), e2r (rows),
     and acc[q] = the largest of their magnitudes."""
     wbar, beta, lam, wr, lamr, dsc = scaling
@@ -493,10 +518,11 @@ def _lanes_kkt_residual(NL, NR, kap, scaling, zr, sr, rx, t, tr, dy, dz, dzr, e1
         for a in range(4):
             for q in range(W):
                 acc[q] = t[k, a, q] - v[a, q]
-            for i in range(n):
-                for q in range(W):
-                    acc[q] -= NL[k, a, i, q] * dy[i, q]
-                    e1[i, q] += NL[k, a, i, q] * dz[k, a, q]
+            if a < da:
+                for i in range(n):
+                    for q in range(W):
+                        acc[q] -= NL[k, a, i, q] * dy[i, q]
+                        e1[i, q] += NL[k, a, i, q] * dz[k, a, q]
             for q in range(W):
                 e2[k, a, q] = acc[q]
     for r in range(nr):
@@ -523,7 +549,7 @@ def _lanes_kkt_residual(NL, NR, kap, scaling, zr, sr, rx, t, tr, dy, dz, dzr, e1
 
 
 @njit(cache=True, error_model="numpy", fastmath={"contract"}, inline="always")
-def _lanes_direction(phase, NL, NR, kap, rx, rz, rzr, yp, s, z, sr, zr, scaling, L, refine, sigma, mu, work):
+def _lanes_direction(phase, NL, NR, kap, rx, rz, rzr, yp, s, z, sr, zr, scaling, L, refine, sigma, mu, work, da):
     """One Mehrotra phase of every lane: the affine predictor (phase 0, which also sets σ) or the corrector.
 
     Solves the reduced KKT system for (Δy, Δz, Δs) with iterative refinement
@@ -580,7 +606,7 @@ def _lanes_direction(phase, NL, NR, kap, rx, rz, rzr, yp, s, z, sr, zr, scaling,
     for i in range(n):
         for q in range(W):
             res[i, q] = -rx[i, q]
-    _lanes_kkt_solve(NL, NR, scaling, L, zr, sr, res, t, tr, dy, dz, dzr, rhs, bs, u, v, acc)
+    _lanes_kkt_solve(NL, NR, scaling, L, zr, sr, res, t, tr, dy, dz, dzr, rhs, bs, u, v, acc, da)
     # iterative refinement on the full system, once it is ill-conditioned: each lane goes on while the
     # largest residual of its two block rows falls by REFINE_STOP_RATIO per step, and keeps its best step.
     # Refining the reduced system alone leaves Δz = W⁻²(t − N Δy) with the rounding of t − N Δy
@@ -592,7 +618,7 @@ def _lanes_direction(phase, NL, NR, kap, rx, rz, rzr, yp, s, z, sr, zr, scaling,
     for _ in range(REFINEMENT_STEPS + 1):
         if not np.any(going):
             break
-        _lanes_kkt_residual(NL, NR, kap, scaling, zr, sr, rx, t, tr, dy, dz, dzr, res, e2, e2r, u, v, acc)
+        _lanes_kkt_residual(NL, NR, kap, scaling, zr, sr, rx, t, tr, dy, dz, dzr, res, e2, e2r, u, v, acc, da)
         more = False
         for q in range(W):
             if going[q]:
@@ -611,7 +637,7 @@ def _lanes_direction(phase, NL, NR, kap, rx, rz, rzr, yp, s, z, sr, zr, scaling,
                             dzr[r, q] = dzrp[r, q]
         if not more:
             break
-        _lanes_kkt_solve(NL, NR, scaling, L, zr, sr, res, e2, e2r, ddy, ddz, ddzr, rhs, bs, u, v, acc)
+        _lanes_kkt_solve(NL, NR, scaling, L, zr, sr, res, e2, e2r, ddy, ddz, ddzr, rhs, bs, u, v, acc, da)
         for q in range(W):
             if going[q]:
                 for i in range(n):
@@ -629,9 +655,10 @@ def _lanes_direction(phase, NL, NR, kap, rx, rz, rzr, yp, s, z, sr, zr, scaling,
         for a in range(4):
             for q in range(W):
                 acc[q] = 0.0
-            for i in range(n):
-                for q in range(W):
-                    acc[q] += NL[k, a, i, q] * dy[i, q]
+            if a < da:
+                for i in range(n):
+                    for q in range(W):
+                        acc[q] += NL[k, a, i, q] * dy[i, q]
             for q in range(W):
                 ds[k, a, q] = acc[q] - rz[k, a, q]
     for r in range(nr):
@@ -693,6 +720,24 @@ def _lanes_take_step(active, fresh, singular, ap, lit, step, dy, ds, dz, dsr, dz
                 zr[r, q] += step[q] * dzr[r, q]
 
 
+@njit(cache=True, error_model="numpy", inline="always")
+def _live_coordinates(Z0a, NLa, order):
+    """Lorentz coordinates the blocks of problems ``order`` use: 4, or 3 when the last one is exactly 0 in
+    every block's data (point contacts: a real 2×2 block has no σy term; the 4-coordinate layout pads it).
+
+    A coordinate that is 0 in h and N stays exactly 0 in s, z and every step (the module docstring), so
+    the kernel skips its products with N, the bulk of a block's arithmetic: the answers are the same.
+    """
+    for b in order:
+        for k in range(Z0a.shape[1]):
+            if Z0a[b, k, 3] != 0.0:
+                return 4
+            for i in range(NLa.shape[3]):
+                if NLa[b, k, 3, i] != 0.0:
+                    return 4
+    return 3
+
+
 @njit(cache=True, error_model="numpy", fastmath={"contract"})
 def pd_socp_lanes(Y, DS, C, kappa, CONST, rtol, maxit, todo, status, iters, info, width, ZD):
     """Primal–dual IPM for min c·y + κ/2‖y‖² s.t. Z0 + NL y ∈ L, S0 + NR y ≥ 0, for every b with todo[b].
@@ -720,6 +765,7 @@ def pd_socp_lanes(Y, DS, C, kappa, CONST, rtol, maxit, todo, status, iters, info
     if count == 0:
         return
     W = max(1, min(width, count))
+    da = _live_coordinates(Z0a, NLa, order)
     Z0 = np.empty((nl, 4, W))
     NL = np.empty((nl, 4, n, W))
     M = np.empty((4, n, W))
@@ -817,7 +863,7 @@ def pd_socp_lanes(Y, DS, C, kappa, CONST, rtol, maxit, todo, status, iters, info
     singular[:] = False
     while True:
         _lanes_residuals(Z0, NL, S0, NR, c, kap, sig, yp, s, z, sr, zr, rx, rz, rzr, pcost, gap, pres, dres, zh, cz2,
-                         yn2, acc)
+                         yn2, acc, da)
         left = 0
         for q in range(W):
             fresh[q] = False
@@ -875,7 +921,7 @@ def pd_socp_lanes(Y, DS, C, kappa, CONST, rtol, maxit, todo, status, iters, info
                 left += 1
         if left == 0:
             break
-        _lanes_kkt(NL, NR, kap, yp, s, z, sr, zr, wbar, beta, lam, wr, lamr, M, H, dsc, acc)
+        _lanes_kkt(NL, NR, kap, yp, s, z, sr, zr, wbar, beta, lam, wr, lamr, M, H, dsc, acc, da)
         _lanes_cholesky(H, L, factored, acc)
         for q in range(W):
             if active[q] and not fresh[q] and not factored[q]:
@@ -885,7 +931,7 @@ def pd_socp_lanes(Y, DS, C, kappa, CONST, rtol, maxit, todo, status, iters, info
         for phase in range(2):
             _lanes_direction(phase, NL, NR, kap, rx, rz, rzr, yp, s, z, sr, zr, (wbar, beta, lam, wr, lamr, dsc), L, refine,
                              sigma, mu, ((t, tr, rhs, dy, res, ddy, ds, dz, dsr, dzr, dsa, dza, dsra, dzra, u, v, dd, ap, ap2, acc,
-                                          bs, dyp, rprev, going), (e2, e2r, ddz, ddzr, dzp, dzrp)))
+                                          bs, dyp, rprev, going), (e2, e2r, ddz, ddzr, dzp, dzrp)), da)
         _lanes_take_step(active, fresh, singular, ap, lit, step, dy, ds, dz, dsr, dzr, yp, s, z, sr, zr)
 
 
