@@ -13,7 +13,6 @@ exact-cone formulation, and says so.
 """
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 
 import numpy as np
