@@ -272,16 +272,18 @@ def _block_weights(W: FloatArray, r: int, d: int) -> FloatArray:
     return out
 
 
-def stack_lmi_models(programs) -> tuple[dict[str, FloatArray], FloatArray, float]:
+def stack_lmi_models(programs, bounds: tuple[FloatArray, FloatArray] | None = None) -> tuple[dict[str, FloatArray], FloatArray, float]:
     """The arrays of :func:`build_lmi_model` for programs of one shape, stacked on a leading axis B.
 
     Returns (arrays, limit_row, nu): ``arrays`` holds TL (B, nl, 4, m),
     AR (B, nr, m), BR, WL, WR, LL, LR and band, equal entry for entry to
-    ``np.stack`` of the programs' models, but built with one vectorised step
+    ``np.stack`` of the programs' models (and the programs' fn_min, fn_max (B, k)), but built with one vectorised step
     per contact slot and row instead of one model per program. The programs
     must share contact models, planarity, finite ``fn_max`` entries,
     positive ``fn_min`` entries and the number of limit rows
-    (:func:`graspcli.forces.lmi.reduction.shape_key`).
+    (:func:`graspcli.forces.lmi.reduction.shape_key`). ``bounds``, when given,
+    is the programs' (fn_min, fn_max) already stacked, (B, k) each (see
+    :func:`graspcli.forces.lmi.reduction.shape_groups`).
 
     Raises
     ------
@@ -289,8 +291,10 @@ def stack_lmi_models(programs) -> tuple[dict[str, FloatArray], FloatArray, float
         As :func:`build_lmi_model`.
     """
     p0 = programs[0]
-    if any(getattr(p, "force_max", None) is not None and np.any(np.isfinite(p.force_max)) for p in programs):
-        build_lmi_model(next(p for p in programs if p.force_max is not None))  # raises its message
+    bounded = [p for p in programs if getattr(p, "force_max", None) is not None]
+    for p in bounded:
+        if np.any(np.isfinite(p.force_max)):
+            build_lmi_model(p)  # raises its message
     sysm = p0.system
     B, m, k = len(programs), sysm.m, sysm.k
     sizes = p_sizes(sysm.contacts)
@@ -314,9 +318,10 @@ def stack_lmi_models(programs) -> tuple[dict[str, FloatArray], FloatArray, float
         lim.append(is_limit)
 
     J = np.diag(LORENTZ_J)
+    contacts = [p.system.contacts for p in programs]
     r0 = 0
     for i, (c, o) in enumerate(zip(sysm.contacts, sysm.offsets)):
-        T = lorentz_maps([p.system.contacts[i] for p in programs])
+        T = lorentz_maps([cs[i] for cs in contacts])
         w = _block_weights(lin, r0, sizes[i]) if lin is not None else zeros
         lw = J * _block_weights(inv, r0, sizes[i]) if inv is not None else zeros
         r0 += sizes[i]
@@ -325,14 +330,13 @@ def stack_lmi_models(programs) -> tuple[dict[str, FloatArray], FloatArray, float
             a[o + c.normal_index] = -1.0
             row(a, 0.0, w[:, 0], lw[:, 0], np.inf, False)
             continue
-        Tm = np.zeros((B, 4, m))
-        Tm[:, :, o : o + c.dim] = T
-        TL.append(Tm)
+        TL.append((o, c.dim, T))  # placed into TL (B, nl, 4, m) below, without a (B, 4, m) temporary per block
         WL.append(w)
         LL.append(lw)
     idx = sysm.normal_indices
-    fn_min = np.array([p.fn_min for p in programs]).reshape(B, k)
-    fn_max = np.array([p.fn_max for p in programs]).reshape(B, k)
+    if bounds is None:
+        bounds = (np.array([p.fn_min for p in programs], dtype=float), np.array([p.fn_max for p in programs], dtype=float))
+    fn_min, fn_max = (np.asarray(a, dtype=float).reshape(B, k) for a in bounds)
     on = 1.0 if lin is not None else 0.0
     on_inv = 1.0 if inv is not None else 0.0
     for i in range(k):
@@ -359,8 +363,11 @@ def stack_lmi_models(programs) -> tuple[dict[str, FloatArray], FloatArray, float
     def stack(parts, shape, axis=1):
         return np.ascontiguousarray(np.stack(parts, axis=axis), dtype=float) if parts else np.zeros(shape)
 
+    TLa = np.zeros((B, nl, 4, m))
+    for b, (o, d, T) in enumerate(TL):
+        TLa[:, b, :, o : o + d] = T
     arrays = {
-        "TL": stack(TL, (B, 0, 4, m)),
+        "TL": TLa,
         "AR": stack(AR, (B, 0, m)),
         "BR": stack(BR, (B, 0)),
         "WL": stack(WL, (B, 0, 4)),
@@ -368,6 +375,8 @@ def stack_lmi_models(programs) -> tuple[dict[str, FloatArray], FloatArray, float
         "LL": stack(LL, (B, 0, 4)),
         "LR": stack(LR, (B, 0)),
         "band": stack(band, (B, 0)),
+        "fn_min": fn_min,
+        "fn_max": fn_max,
     }
     return arrays, np.array(lim, dtype=bool), 2.0 * nl + nr
 
