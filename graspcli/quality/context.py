@@ -4,7 +4,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Any
 
-from graspcli.spec.records import RobustSettings  # the spec's record of analysis.robust, defined with the other records
+from graspcli.uncertainty import RobustSettings
 from graspcli.typed import FloatArray
 from graspcli.wrench.system import WrenchSystem
 
