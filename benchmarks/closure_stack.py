@@ -39,7 +39,6 @@ for _v in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):  # one
 
 import argparse  # noqa: E402
 import statistics  # noqa: E402
-import time  # noqa: E402
 
 import numpy as np  # noqa: E402
 
@@ -56,16 +55,7 @@ from graspcli.conic.clarabel_ import CSC, solve_sparse  # noqa: E402
 from graspcli.contact.models import Contact  # noqa: E402
 from graspcli.report.jsonfmt import dumps_json  # noqa: E402
 from graspcli.wrench.system import WrenchSystem  # noqa: E402
-
-
-def cpu(fn, repeats):
-    """(median CPU seconds, last value) of ``fn()``."""
-    times, value = [], None
-    for _ in range(repeats):
-        t = time.process_time()
-        value = fn()
-        times.append(time.process_time() - t)
-    return statistics.median(times), value
+from timing import cpu  # noqa: E402  (benchmarks/timing.py, beside this script)
 
 
 def clarabel_closure(s: WrenchSystem):

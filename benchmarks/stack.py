@@ -33,8 +33,6 @@ for _v in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):  # one
     os.environ.setdefault(_v, "1")
 
 import argparse  # noqa: E402
-import statistics  # noqa: E402
-import time  # noqa: E402
 from dataclasses import replace  # noqa: E402
 from pathlib import Path  # noqa: E402
 
@@ -48,18 +46,9 @@ from graspcli.quality import METRICS, QualityContext  # noqa: E402
 from graspcli.quality import wrench_space as ws  # noqa: E402
 from graspcli.quality.stack import evaluate_stack  # noqa: E402
 from graspcli.wrench.system import WrenchSystem  # noqa: E402
+from timing import cpu  # noqa: E402  (benchmarks/timing.py, beside this script)
 
 ROOT = Path(__file__).resolve().parent.parent
-
-
-def cpu(fn, repeats):
-    """(median CPU seconds, last value) of ``fn()``."""
-    times, value = [], None
-    for _ in range(repeats):
-        t = time.process_time()
-        value = fn()
-        times.append(time.process_time() - t)
-    return statistics.median(times), value
 
 
 def random_closed(rng, count, k, model):
