@@ -870,3 +870,15 @@ NORMAL_SCREEN_MARGIN_DEG = 1e-6
 #: far above both keeps a rounding-level tie from dropping a candidate that
 #: would rank in.
 EPSILON_BOUND_RTOL = 1e-9
+
+# -- forces: the batched kernel's stop on a dual ray (issue 16, whole CLI) ------
+
+#: The batched SOCP kernel stops a lane whose dual iterate z (in the cone) has
+#: ‖Nᵀz‖ ≤ this × (−h·z): z/(−h·z) is then a Farkas ray to this accuracy, so
+#: the program has no admissible force, and further iterations only inflate z
+#: (before this stop an infeasible program ran to GFO_MAXIT, 200 iterations, and
+#: held its whole lane block that long). clarabel's own test of primal
+#: infeasibility uses 1e-8; the stop only triggers the exact Farkas certificate
+#: (graspcli.forces.certificates.farkas_certificate), and a program without
+#: one is solved by clarabel as before, so the tolerance decides time, not verdicts.
+SOCP_RAY_RTOL = 1e-8

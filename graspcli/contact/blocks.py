@@ -7,7 +7,8 @@ model; they ask this module.
   2×2 block of the MLS LMI (§5.2): ``(fn, ft1/μ, ft2/μ, 0)`` for a point
   contact, ``(fn, ft1/μ, ft2/μ, mn/μt)`` for a soft one, ``(fn, ft/μ, 0, 0)``
   for a planar point contact; a frictionless contact is a 1×1 block (a row).
-- :func:`lmi_block_size`: the rows of that block in P (1 or 2).
+- :func:`lmi_block_size`: the rows of that block in P (1 or 2); :func:`has_lmi_block`
+  whether the model has one at all (soft-linear, a polyhedral cone, has none).
 - :func:`friction_pyramid`: the 4-facet pyramid of a 3-D point contact as the
   circular cone of friction √2·μ cut by its four facets.
 - :func:`cone_violation`: how far a force lies outside the exact cone [N].
@@ -35,6 +36,11 @@ def is_frictionless(contact: Contact) -> bool:
 def lmi_block_size(contact: Contact) -> int:
     """Rows of the contact's block of the LMI P: 1 (frictionless) or 2."""
     return 1 if contact.model is ContactModel.FRICTIONLESS else 2
+
+
+def has_lmi_block(contact: Contact) -> bool:
+    """Whether the contact's cone is a block of the MLS LMI (every model but the polyhedral soft-linear)."""
+    return contact.model is not ContactModel.SOFT_LINEAR
 
 
 def lorentz_map(contact: Contact) -> FloatArray | None:

@@ -2,12 +2,12 @@
 
 ``solve(program, method)`` looks the method up in
 :data:`graspcli.forces.methods.METHODS` (the default per objective when none
-is named): a one-program method solves it directly, a stacked method solves
+is named, :func:`graspcli.forces.methods.default_method`): a one-program method solves it directly, a stacked method solves
 it as a stack of one through :func:`graspcli.forces.stacked.solve_batch`.
 """
 from __future__ import annotations
 
-from graspcli.forces.methods import DEFAULT_METHOD, lookup
+from graspcli.forces.methods import default_method, lookup
 from graspcli.forces.program import ForceProgram
 from graspcli.forces.solution import ForceSolution
 from graspcli.forces.stacked import solve_batch
@@ -21,7 +21,7 @@ def solve(program: ForceProgram, method: str | None = None) -> ForceSolution:
     SolverError
         Unknown method, or an objective the method does not solve.
     """
-    entry = lookup(method or DEFAULT_METHOD.get(program.objective, "clarabel"), program.objective)
+    entry = lookup(method or default_method(program), program.objective)
     if entry.stacked:
         return solve_batch([program], entry.name)[0]
     return entry.solve(program)

@@ -11,11 +11,13 @@ do solve the objective.
 """
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from dataclasses import dataclass
 from importlib import import_module
 from types import ModuleType
 
+from graspcli.contact.blocks import has_lmi_block
 from graspcli.errors import SolverError
 from graspcli.forces.program import ForceProgram
 from graspcli.forces.solution import ForceSolution
@@ -69,11 +71,12 @@ METHODS: dict[str, Method] = {m.name: m for m in (
     Method("closed_form", ("closed_form",), solve=closed_form.solve),
 )}
 
-#: The method used when a spec names none, per objective.
+#: The method used when a spec names none, per objective (see :func:`default_method`
+#: for the programs ``batched`` cannot take).
 DEFAULT_METHOD: dict[str, str] = {
-    "min_normal_sum": "clarabel",
+    "min_normal_sum": "batched",
     "min_max_normal": "clarabel",
-    "min_norm": "clarabel",
+    "min_norm": "batched",
     "closed_form": "closed_form",
     "analytic_center": "newton",
     "barrier": "newton",
@@ -82,6 +85,32 @@ DEFAULT_METHOD: dict[str, str] = {
 
 #: The method of :func:`graspcli.forces.stacked.solve_batch` when none is named.
 DEFAULT_STACKED = "batched"
+
+#: The one-program method of an SOCP objective whose default kernel cannot take a program.
+EXACT_DEFAULT = "clarabel"
+
+
+def default_method(program: ForceProgram) -> str:
+    """The method that solves ``program`` when its spec names none.
+
+    The SOCP objectives default to ``batched``, whose kernel models every
+    cone as a block of the MLS LMI (§5.2); a program with a soft-linear
+    contact (a polyhedral cone, no LMI block) or a contact-force norm bound
+    (a hand's ``max_force``, an affine block the kernel does not carry) is
+    solved by the exact-cone formulation instead, so that no program fails
+    for want of its default.
+    """
+    name = DEFAULT_METHOD.get(program.objective, EXACT_DEFAULT)
+    if name == "batched" and not _batched_takes(program):
+        return EXACT_DEFAULT
+    return name
+
+
+def _batched_takes(program: ForceProgram) -> bool:
+    fmax = program.force_max
+    if fmax is not None and any(math.isfinite(v) for v in fmax.tolist()):
+        return False
+    return all(has_lmi_block(c) for c in program.system.contacts)
 
 
 def methods_for(objective: str, stacked: bool = False) -> list[str]:

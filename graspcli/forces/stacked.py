@@ -9,7 +9,9 @@ A single program of a stacked method is a stack of one
 (:func:`graspcli.forces.dispatch.solve`). Infeasible programs get a Farkas
 certificate (:func:`graspcli.forces.certificates.infeasible_solution`); a
 ``batched`` problem its kernel does not finish or certify is handed to the
-exact-cone formulation, and says so.
+exact-cone formulation, and says so; one whose kernel stops on a dual ray is
+infeasible with the exact Farkas certificate (clarabel solves it when there
+is none).
 """
 from __future__ import annotations
 
@@ -19,6 +21,7 @@ import numpy as np
 
 from graspcli.forces.certificates import certified, certified_all, certify_socp, infeasible_solution, kernel_dual_gaps
 from graspcli.forces.lmi.model import lmi_objectives
+from graspcli.forces.lmi.status import INFEASIBLE
 from graspcli.forces.lmi.reduction import Reduced, phase_one, reduce_stacked, shape_groups, stack_models, start_points, take
 from graspcli.forces.methods import DEFAULT_STACKED, METHODS, lookup
 from graspcli.forces.program import LMI_OBJECTIVES, ForceProgram
@@ -154,7 +157,16 @@ def solve_reduced(R: Reduced, method: str) -> list[ForceSolution]:
         # accept only a certified optimum: f(y) − f* ≤ GFO_CERT_RTOL·|f| by weak duality
         unsure = finished & ~certified_all(gaps, fs)
     handed = ok & (st != 0) if method == "batched" else np.zeros(R.size, dtype=bool)
-    plain = np.flatnonzero(ok & ~unsure & ~handed)
+    ray = handed & (st == INFEASIBLE) if socp else np.zeros(R.size, dtype=bool)
+    proven = np.zeros(R.size, dtype=bool)
+    for b in np.flatnonzero(ray):
+        # the kernel stopped on a dual ray: infeasible if the exact Farkas certificate exists
+        sol = infeasible_solution(R.programs[b], method, int(its[b]))
+        if sol.status == "infeasible":
+            out[b] = sol
+            proven[b] = True
+    handed &= ~proven
+    plain = np.flatnonzero(ok & ~unsure & ~handed & ~proven)
     for b, sol in zip(plain.tolist(), solutions(R, plain, method, Y, st, its, info, phase_its)):
         out[b] = sol
     for b in np.flatnonzero(unsure):
@@ -168,7 +180,9 @@ def solve_reduced(R: Reduced, method: str) -> list[ForceSolution]:
             R.programs[b], method, why.replace("; solved by clarabel", "") + "; clarabel could not solve it either", int(its[b]))
     for b in np.flatnonzero(handed):
         # a batched problem its kernel could not finish is handed to clarabel, and says so
-        out[b] = (_clarabel_fallback(R.programs[b], int(st[b]), int(its[b]))
+        why = (f"batched kernel stopped on a dual ray after {int(its[b])} iterations but no Farkas certificate "
+               "was found; solved by clarabel") if ray[b] else ""
+        out[b] = (_clarabel_fallback(R.programs[b], int(st[b]), int(its[b]), why)
                   or solutions(R, np.array([b]), method, Y, st, its, info, phase_its)[0])
     for b in np.flatnonzero(~ok):
         why = "" if R.consistent[b] else "G x = −w_ext has no solution (the load is outside the range of the grasp map)"

@@ -19,7 +19,7 @@ from graspcli import REPORT_FORMAT
 from graspcli.closure.stack import force_closure_stack
 from graspcli.contact.models import Contact
 from graspcli.forces import ForceProgram, ForceSolution, build_force_program, forces_block, solve, solve_batch
-from graspcli.forces.methods import DEFAULT_METHOD, METHODS
+from graspcli.forces.methods import METHODS, default_method
 from graspcli.forces.limits import joint_torque_limits, joint_torques
 from graspcli.forces.patches import surface_forces
 from graspcli.quality import QualityContext, RobustSettings
@@ -83,8 +83,12 @@ def solve_stack(programs: Sequence[ForceProgram], method: str | None) -> list[Fo
     A stacked method (``batched`` and the LMI kernels) solves the whole stack
     in one :func:`graspcli.forces.solve_batch` call: its kernels run each
     problem in its own lane, so every grasp gets exactly the solution of a
-    single solve. A one-program method (clarabel, the default for the SOCP
-    objectives; the closed forms) is a loop over :func:`graspcli.forces.solve`.
+    single solve. With no method named, each program takes its default
+    (:func:`graspcli.forces.methods.default_method`: ``batched`` for the SOCP
+    objectives where its kernel takes the program, clarabel where it does
+    not), and the programs of each default are solved together. A
+    one-program method (clarabel, the closed forms) is a loop over
+    :func:`graspcli.forces.solve`.
     """
     programs = list(programs)
     if not programs:
@@ -95,7 +99,7 @@ def solve_stack(programs: Sequence[ForceProgram], method: str | None) -> list[Fo
         out: list[ForceSolution | None] = [None] * len(programs)
         groups: dict[str, list[int]] = {}
         for i, prog in enumerate(programs):
-            groups.setdefault(DEFAULT_METHOD.get(prog.objective, "clarabel"), []).append(i)
+            groups.setdefault(default_method(prog), []).append(i)
         for name, idx in groups.items():
             sols = solve_stack([programs[i] for i in idx], name)
             for i, sol in zip(idx, sols):

@@ -4,6 +4,7 @@ from __future__ import annotations
 import ast
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from graspcli.errors import SolverError
@@ -58,3 +59,39 @@ def test_backends_are_leaves(path):
     imported = _imports(path)
     for up in ("graspcli.forces.stacked", "graspcli.forces.dispatch", "graspcli.forces.methods", "graspcli.systems"):
         assert not any(m == up or m.startswith(up + ".") for m in imported), (path.name, up)
+
+
+def _four_point(model: str = "point"):
+    from gfo_problems import grasps
+
+    return grasps(17, 1, 4, model)[0]
+
+
+def test_the_socp_objectives_default_to_batched_where_its_kernel_takes_the_program():
+    from dataclasses import replace
+
+    from graspcli.forces import build_force_program
+    from graspcli.forces.methods import default_method
+
+    sysm = _four_point()
+    for objective in ("min_normal_sum", "min_norm"):
+        assert default_method(build_force_program(sysm, objective)) == "batched"
+        # a hand's fingertip force bound is an affine Lorentz block the kernel does not carry
+        assert default_method(build_force_program(sysm, objective, force_max=50.0)) == "clarabel"
+        assert default_method(build_force_program(sysm, objective, force_max=np.inf)) == "batched"
+        linear = replace(sysm, contacts=tuple(replace(c, model=type(c.model)("soft-linear")) for c in sysm.contacts))
+        assert default_method(build_force_program(linear, objective)) == "clarabel"  # a polyhedral cone: no LMI block
+    assert default_method(build_force_program(sysm, "min_max_normal")) == "clarabel"
+    assert default_method(build_force_program(sysm, "analytic_center")) == "newton"
+
+
+def test_no_program_fails_for_want_of_its_default():
+    from dataclasses import replace
+
+    from graspcli.forces import build_force_program, solve
+
+    sysm = _four_point("soft")
+    linear = replace(sysm, contacts=tuple(replace(c, model=type(c.model)("soft-linear")) for c in sysm.contacts))
+    for s, kw in ((sysm, {"force_max": 80.0}), (linear, {})):
+        sol = solve(build_force_program(s, "min_normal_sum", **kw))
+        assert sol.status == "optimal" and sol.method == "clarabel", sol.message

@@ -13,9 +13,11 @@ an infeasible start (no phase I), one n×n Cholesky factorisation and two
 solves per iteration, 8–15 iterations. Each iterate's own dual point gives a
 weak-duality bound on f(y) − f* (:func:`_certified_bound`); a lane keeps its
 best iterate and stops when that bound is below GFO_GAP_RTOL·|f|, or when it
-stops falling (CERT_STALL_ITERATIONS) with the best within GFO_CERT_RTOL·|f|;
-anything else is reported unfinished (and the stacked driver hands it to
-clarabel). Near the optimum the corrector's KKT solve is refined on the full
+stops falling (CERT_STALL_ITERATIONS) with the best within GFO_CERT_RTOL·|f|.
+A lane whose dual iterate has become a ray (‖Nᵀz‖ ≤ SOCP_RAY_RTOL·(−h·z), the
+sign of an infeasible primal) stops as INFEASIBLE, and the stacked driver
+looks for the exact Farkas certificate; anything else is reported
+unfinished (and the stacked driver hands it to clarabel). Near the optimum the corrector's KKT solve is refined on the full
 system, whose dual row the reduced one leaves to W⁻²-amplified rounding. The 2×2
 blocks are Lorentz cones padded to 4 coordinates; a padded coordinate stays
 exactly 0 in s, z and every step, so a stack whose 4th coordinate is 0 in
@@ -42,7 +44,7 @@ import numpy as np
 from numba import njit
 
 from graspcli.forces.lmi.lane_qr import LANES as LANES_QR
-from graspcli.forces.lmi.status import MAXITER, OK, STALLED
+from graspcli.forces.lmi.status import INFEASIBLE, MAXITER, OK, STALLED
 from graspcli.forces.program import LMI_OBJECTIVES
 from graspcli.forces.solvers import newton
 from graspcli.tol import (
@@ -55,6 +57,7 @@ from graspcli.tol import (
     REFINE_BELOW,
     REFINE_STOP_RATIO,
     REGULARIZATION,
+    SOCP_RAY_RTOL,
     SOCP_START_SHIFT_TOL,
 )
 
@@ -896,6 +899,11 @@ def pd_socp_lanes(Y, DS, C, kappa, CONST, rtol, maxit, todo, status, iters, info
             code = -1
             if best[q] <= rtol * scale:
                 code = OK
+            elif pr > GFO_TOL_K and zh[q] < 0.0 and cnorm[q] + math.sqrt(cz2[q]) <= SOCP_RAY_RTOL * -zh[q]:
+                # z ∈ K with ‖Nᵀz‖ ≤ max(1, ‖c‖) + ‖c − Nᵀz‖ tiny against −h·z: were some y feasible,
+                # z·(h + N y) ≥ 0 would bound −h·z by ‖Nᵀz‖‖y‖. Iterating on only inflates z, so
+                # the lane stops here; the driver's exact Farkas check decides.
+                code = INFEASIBLE
             elif singular[q] or stalls[q] >= CERT_STALL_ITERATIONS or it == maxit:
                 # no further progress (W⁻² outgrew double precision, or the bound stopped falling)
                 if best[q] <= GFO_CERT_RTOL * scale:

@@ -1,0 +1,61 @@
+"""The batched kernel's stop on a dual ray: an infeasible program ends early with the exact Farkas certificate."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from graspcli.closure.certificates import verify_farkas_wrench
+from graspcli.contact.models import Contact
+from graspcli.forces import build_force_program, solve, solve_batch
+from graspcli.tol import GFO_MAXIT
+from graspcli.wrench.system import WrenchSystem
+
+from gfo_problems import grasps
+
+
+def _pulled_off_the_table(model: str, k: int = 4, lift: float = 2.0) -> WrenchSystem:
+    """k contacts under a body, all pushing up, while the load lifts it: G x = −w_ext has
+    solutions (the contacts span every wrench) but none with the forces in their cones."""
+    ang = np.linspace(0.0, 2 * np.pi, k, endpoint=False) + 0.3
+    cs = tuple(Contact(np.array([0.04 * np.cos(a), 0.03 * np.sin(a), -0.02]), np.array([0.0, 0.0, 1.0]), model, 0.5,
+                       mu_torsion=0.01) for a in ang)
+    return WrenchSystem(cs, np.array([0.1, -0.2, lift, 0.0, 0.0, 0.0]), np.zeros(3), 0.05)
+
+
+@pytest.mark.parametrize("model", ["point", "soft"])
+@pytest.mark.parametrize("objective", ["min_normal_sum", "min_norm"])
+def test_an_infeasible_program_stops_early_with_clarabels_certificate(model, objective):
+    program = build_force_program(_pulled_off_the_table(model), objective)
+    assert np.linalg.matrix_rank(program.system.grasp_map) == 6  # consistent: only the cones make it infeasible
+    sol = solve_batch([program])[0]
+    ref = solve(program, "clarabel")
+    assert sol.status == ref.status == "infeasible"
+    assert sol.method == "batched" and "fallback" not in sol.extra and not sol.message
+    assert 0 < sol.iterations < GFO_MAXIT  # before the stop it ran to the iteration limit and went to clarabel
+    # one formulation of the certificate, whichever solver found the program infeasible
+    np.testing.assert_array_equal(sol.certificate, ref.certificate)
+    assert sol.certificate_margin == ref.certificate_margin
+    assert verify_farkas_wrench(program.system, sol.certificate).ok
+
+
+def test_feasible_neighbours_keep_their_answers_bit_for_bit():
+    good = [build_force_program(s, "min_normal_sum") for s in grasps(31, 5, 4, "point")]
+    bad = build_force_program(_pulled_off_the_table("point"), "min_normal_sum")
+    alone = solve_batch(good)
+    mixed = solve_batch(good[:2] + [bad] + good[2:])
+    assert mixed[2].status == "infeasible"
+    for a, b in zip(alone, mixed[:2] + mixed[3:]):
+        assert a.status == b.status == "optimal"
+        np.testing.assert_array_equal(a.x, b.x)
+        assert a.iterations == b.iterations
+
+
+def test_a_ray_without_a_certificate_is_solved_by_clarabel_and_says_so(monkeypatch):
+    from graspcli.forces import stacked
+
+    monkeypatch.setattr(stacked, "infeasible_solution",
+                        lambda program, method, iterations=0, why="": stacked._failed(program, method, "no certificate"))
+    sol = solve_batch([build_force_program(_pulled_off_the_table("point"), "min_normal_sum")])[0]
+    assert sol.status == "infeasible"  # clarabel's verdict, with its own certificate
+    assert sol.message.startswith("batched kernel stopped on a dual ray") and "solved by clarabel" in sol.message
+    assert "fallback" in sol.extra
