@@ -158,9 +158,11 @@ def solve_reduced(R: Reduced, method: str) -> list[ForceSolution]:
         unsure = finished & ~certified_all(gaps, fs)
     handed = ok & (st != 0) if method == "batched" else np.zeros(R.size, dtype=bool)
     ray = handed & (st == INFEASIBLE) if socp else np.zeros(R.size, dtype=bool)
+    # a lane that stopped on a dual ray, or ended without ever reaching primal feasibility (no certified
+    # iterate: its gap is still infinite, as when W⁻² outgrows double precision while z grows along a ray),
+    # is infeasible if the exact Farkas certificate exists; only the others are worth clarabel's solve
     proven = np.zeros(R.size, dtype=bool)
-    for b in np.flatnonzero(ray):
-        # the kernel stopped on a dual ray: infeasible if the exact Farkas certificate exists
+    for b in np.flatnonzero(ray | (handed & ~np.isfinite(info[:, 1]) if socp else ray)):
         sol = infeasible_solution(R.programs[b], method, int(its[b]))
         if sol.status == "infeasible":
             out[b] = sol

@@ -59,3 +59,29 @@ def test_a_ray_without_a_certificate_is_solved_by_clarabel_and_says_so(monkeypat
     assert sol.status == "infeasible"  # clarabel's verdict, with its own certificate
     assert sol.message.startswith("batched kernel stopped on a dual ray") and "solved by clarabel" in sol.message
     assert "fallback" in sol.extra
+
+
+def test_random_programs_get_clarabels_verdicts_and_certificates():
+    """Random 3–5-contact grasps under random loads, about a third of them infeasible: the batched
+    solver's statuses are clarabel's, and its infeasible answers carry the same certificate without
+    a clarabel solve of the primal (no fallback)."""
+    rng = np.random.default_rng(5)
+    programs = []
+    for i in range(120):
+        k = int(rng.integers(3, 6))
+        d = rng.normal(size=(k, 3))
+        d /= np.linalg.norm(d, axis=1, keepdims=True)
+        cs = tuple(Contact(0.05 * di, -di, ("point", "soft")[i % 2], mu=float(rng.uniform(0.2, 0.9)), mu_torsion=0.005)
+                   for di in d)
+        w = np.concatenate((rng.normal(size=3), 0.02 * rng.normal(size=3)))
+        programs.append(build_force_program(WrenchSystem(cs, w, np.zeros(3), 0.05), ("min_normal_sum", "min_norm")[i % 3 == 0]))
+    batch = solve_batch(programs)
+    refs = [solve(p, "clarabel") for p in programs]
+    assert [s.status for s in batch] == [r.status for r in refs]
+    infeasible = [(s, r) for s, r in zip(batch, refs) if r.status == "infeasible"]
+    assert len(infeasible) >= 20
+    for s, r in infeasible:
+        assert "fallback" not in s.extra, s.extra["fallback"]  # no clarabel solve of the primal
+        np.testing.assert_array_equal(s.certificate, r.certificate)
+    # most stop on the ray within a few dozen iterations; a few run until W⁻² outgrows double precision
+    assert np.median([s.iterations for s, _ in infeasible]) < 40
