@@ -9,10 +9,13 @@ program plus facet rows (:mod:`graspcli.forces.pyramid`).
 """
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import numpy as np
 
 from graspcli import REPORT_FORMAT
 from graspcli.closure import force_closure
+from graspcli.closure.stack import force_closure_stack
 from graspcli.contact.blocks import cone_violation
 from graspcli.contact.cones import friction_use
 from graspcli.forces import build_force_program, forces_block, solve
@@ -23,7 +26,7 @@ from graspcli.forces.pyramid import pyramid_system
 from graspcli.forces.solution import ForceSolution
 from graspcli.geometry.support import support_polygon
 from graspcli.spec.legged import Leg, LeggedSpec
-from graspcli.systems.contacts import contact_record, external_wrench
+from graspcli.systems.contacts import contact_record, external_wrench, solve_stack
 from graspcli.systems.result import SystemResult
 from graspcli.tol import chop
 from graspcli.wrench.system import WrenchSystem
@@ -99,6 +102,43 @@ def run(spec: LeggedSpec, *, command: str = "optimize", seed: int | None = None)
     """The result of a legged spec (contract §4); ``analyze`` adds the stance's force closure."""
     system = stance_system(spec)
     sol = solve(stance_program(spec, system), spec.forces.method)
+    fc = force_closure(system) if command == "analyze" else None
+    return _result(spec, system, sol, fc, command)
+
+
+def run_many(specs: Sequence[LeggedSpec], *, command: str = "optimize",
+             seeds: Sequence[int | None] | None = None) -> list[SystemResult]:
+    """``[run(s, command=command) for s in specs]``, the stances' forces and closure solved as stacks.
+
+    The stance programs go through one :func:`graspcli.systems.contacts.solve_stack`
+    call per ``forces.method`` (the batched kernels solve each problem in its
+    own lane) and, under ``analyze``, the stances through one
+    :func:`graspcli.closure.force_closure_stack` call, so each result is the
+    one :func:`run` gives for its spec alone. ``seeds`` is accepted for the
+    dispatcher's signature: a stance has no sampling. Should the stacked pass
+    raise, the specs are run one at a time, so the exception is the one the
+    first failing spec raises under :func:`run`.
+    """
+    specs = list(specs)
+    try:
+        systems = [stance_system(spec) for spec in specs]
+        programs = [stance_program(spec, system) for spec, system in zip(specs, systems)]
+        sols: list[ForceSolution | None] = [None] * len(specs)
+        by_method: dict[str | None, list[int]] = {}
+        for i, spec in enumerate(specs):
+            by_method.setdefault(spec.forces.method, []).append(i)
+        for method, idx in by_method.items():
+            for i, sol in zip(idx, solve_stack([programs[i] for i in idx], method)):
+                sols[i] = sol
+        closures = force_closure_stack(systems) if command == "analyze" else [None] * len(specs)
+        return [_result(spec, system, sol, fc, command)
+                for spec, system, sol, fc in zip(specs, systems, sols, closures)]
+    except Exception:  # noqa: BLE001 - re-raised below by the spec that fails on its own
+        return [run(spec, command=command) for spec in specs]
+
+
+def _result(spec: LeggedSpec, system: WrenchSystem, sol: ForceSolution, fc, command: str) -> SystemResult:
+    """The report of a stance from its system, force solution and (``analyze``) closure result."""
     report: dict = {
         "format": REPORT_FORMAT,
         "name": spec.name,
@@ -125,6 +165,5 @@ def run(spec: LeggedSpec, *, command: str = "optimize", seed: int | None = None)
         report["stability_margin"] = None
         report["warnings"].append("no gravity: the static stability margin is undefined")
     if command == "analyze":
-        fc = force_closure(system)
         report["closure"] = {"force_closure": fc.force_closure, "closure_margin": fc.margin, "certificate": fc.certificate()}
     return SystemResult(report)

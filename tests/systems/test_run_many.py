@@ -65,3 +65,33 @@ def test_solve_stack_batched_equals_single_solves():
         assert got.value == want.value
         assert (got.x is None and want.x is None) or np.array_equal(got.x, want.x)
     assert any(s.status == "optimal" for s in stacked)
+
+
+def _legged_specs():
+    return [s for s in (load_spec(f) for f in sorted(SPECS.glob("*.yaml"))) if s.system == "legged"]
+
+
+@pytest.mark.parametrize("command", ["analyze", "optimize"])
+def test_legged_run_many_equals_run(command):
+    from graspcli.systems import legged
+
+    specs = _legged_specs()
+    assert len(specs) >= 3
+    many = legged.run_many(specs, command=command)
+    for spec, got in zip(specs, many):
+        assert dumps_json(got.report) == dumps_json(legged.run(spec, command=command).report), spec.name
+
+
+def test_legged_stances_reach_the_batched_solver_as_one_stack(monkeypatch):
+    from graspcli.systems import contacts, legged
+
+    specs = [s for s in _legged_specs() if s.forces.method is None]
+    assert len(specs) >= 2
+    calls = []
+    real = contacts.solve_batch
+    monkeypatch.setattr(contacts, "solve_batch", lambda programs, method=None: calls.append(len(programs)) or real(programs, method))
+    legged.run_many(specs, command="optimize")
+    from graspcli.forces.methods import default_method
+
+    batched = sum(default_method(legged.stance_program(s, legged.stance_system(s))) == "batched" for s in specs)
+    assert batched >= 2 and calls == [batched]  # one call for every stance the batched solver takes
