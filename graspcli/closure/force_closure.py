@@ -40,7 +40,7 @@ from graspcli.tol import CLOSURE_MARGIN_TOL, RANK_RTOL, chop
 from graspcli.typed import FloatArray
 from graspcli.contact.cones import add_dual_cone, add_primal_cone
 from graspcli.contact.margin_rows import has_margin_rows
-from graspcli.wrench.system import WrenchSystem
+from graspcli.wrench.system import WrenchSystem, prime_grasp_maps
 
 
 @dataclass(frozen=True)
@@ -171,6 +171,7 @@ def force_closure_group(systems: Sequence[WrenchSystem]) -> list[ClosureResult]:
     systems = list(systems)
     if not systems:
         return []
+    prime_grasp_maps(systems)
     stack = np.array([s.scaled_grasp_map for s in systems])
     U, sv, Vt = np.linalg.svd(stack, full_matrices=True)
     out: list[ClosureResult | None] = [None] * len(systems)

@@ -25,7 +25,7 @@ from graspcli.forces.patches import surface_forces
 from graspcli.quality import QualityContext, RobustSettings
 from graspcli.quality.stack import evaluate_stack
 from graspcli.spec.records import GraspSpec
-from graspcli.wrench.system import WrenchSystem
+from graspcli.wrench.system import WrenchSystem, prime_grasp_maps
 
 
 def external_wrench(spec: GraspSpec) -> np.ndarray:
@@ -135,6 +135,7 @@ def analyze_jobs(jobs: Sequence[GraspJob], *, command: str, ids: Sequence[int] |
     """
     jobs = list(jobs)
     ids = list(range(len(jobs))) if ids is None else list(ids)
+    prime_grasp_maps([job.system for job in jobs])  # every stage below reads them
     entries: list[dict] = [{"id": gid, "contacts": [contact_record(c) for c in job.system.contacts]}
                            for gid, job in zip(ids, jobs)]
     if command == "analyze":

@@ -15,6 +15,7 @@ contacts (:mod:`graspcli.contact.patch`): ``contacts`` holds the corners,
 """
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from functools import cached_property
 
@@ -41,6 +42,52 @@ def contact_grasp_map(contact: Contact, reference_point: FloatArray) -> FloatArr
     if contact.model.has_torsion:
         torque[:, 3] = contact.normal  # mn is a moment about n
     return np.vstack((B, torque))
+
+
+def prime_grasp_maps(systems: Sequence["WrenchSystem"]) -> None:
+    """Compute the grasp maps of many spatial systems at once, each cached as its own ``grasp_map``
+    (with ``row_scale``, ``col_scale`` and ``scaled_grasp_map``).
+
+    Systems of one contact layout (the same models in the same order) share
+    one stacked product r̂ B per contact slot: ``np.matmul`` on a stack runs
+    the 2-D product matrix by matrix, so every G is bit for bit the one
+    :func:`contact_grasp_map` builds alone (a stacked ``einsum`` is not).
+    Planar systems, systems whose map is already computed, and a layout
+    with a single system are left to the property.
+    """
+    groups: dict[tuple, list[WrenchSystem]] = {}
+    for s in systems:
+        if not s.planar and "grasp_map" not in s.__dict__:
+            groups.setdefault(tuple(c.model for c in s.contacts), []).append(s)
+    for models, group in groups.items():
+        if len(group) < 2:
+            continue
+        blocks, torsion = [], []
+        m0 = 0
+        for j, model in enumerate(models):
+            contacts = [s.contacts[j] for s in group]
+            B = np.array([c.force_basis() for c in contacts])  # (N, 3, m_j)
+            r = np.array([c.position for c in contacts]) - np.array([s.reference_point for s in group])
+            S = np.zeros((len(group), 3, 3))  # skew(r) of each, entry for entry
+            S[:, 0, 1], S[:, 0, 2] = -r[:, 2], r[:, 1]
+            S[:, 1, 0], S[:, 1, 2] = r[:, 2], -r[:, 0]
+            S[:, 2, 0], S[:, 2, 1] = -r[:, 1], r[:, 0]
+            torque = np.matmul(S, B)
+            if model.has_torsion:
+                torque[:, :, 3] = [c.normal for c in contacts]  # mn is a moment about n
+                torsion.append(m0 + 3)
+            blocks.append(np.concatenate((B, torque), axis=1))
+            m0 += B.shape[2]
+        G = np.concatenate(blocks, axis=2)
+        lam = np.array([s.torque_length for s in group])
+        rows = np.ones((len(group), 6))
+        rows[:, 3:] = (1.0 / lam)[:, None]
+        cols = np.ones((len(group), m0))
+        cols[:, torsion] = lam[:, None]
+        scaled = rows[:, :, None] * G * cols[:, None, :]  # elementwise, in the property's order
+        for i, s in enumerate(group):  # what the cached properties would hold
+            s.__dict__.update(grasp_map=frozen(G[i]), row_scale=frozen(rows[i]), col_scale=frozen(cols[i]),
+                              scaled_grasp_map=frozen(scaled[i]))
 
 
 @dataclass(frozen=True)
