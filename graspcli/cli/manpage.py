@@ -7,8 +7,12 @@ built with :class:`ManCommand`, which gives its arguments that display.
 """
 from __future__ import annotations
 
-import click
+from typing import TYPE_CHECKING
+
 from typer.core import TyperArgument, TyperCommand
+
+if TYPE_CHECKING:  # only the annotation: typer parses with its own click, this one costs ~20 ms to import
+    import click
 
 
 class ManArgument(TyperArgument):

@@ -11,7 +11,7 @@ from pydantic import BeforeValidator, Field, StrictBool, ValidationError
 from graspcli.contact.models import Contact, ContactModel
 from graspcli.errors import MeshError, Problem, SpecError
 from graspcli.geometry.primitives import Box, Cylinder, Ellipsoid, Sphere
-from graspcli.spec.hand import JointValues, PoseModel, finger_fallbacks, hand_for_grasp
+from graspcli.spec.hand_refs import JointValues, PoseModel, finger_fallbacks, handless_problems
 from graspcli.spec.records import ContactDefaults, ForcesSpec, GraspSpec, SamplingSpec, SpecSource, SynthesisSpec
 from graspcli.spec.schema import (
     Direction,
@@ -622,7 +622,13 @@ def build_grasp(model: GraspModel, path: str, raw: dict[str, Any], sha: str) -> 
     _check_dim(task.wrench, p, path, "task.wrench", problems)
 
     defaults = model.defaults or _default(DefaultsModel)
-    hand_grasp, hand_files = hand_for_grasp(model, base, path, problems)
+    if model.hand is None:
+        hand_grasp, hand_files = None, []
+        handless_problems(model, path, problems)
+    else:  # the hand file's models and chains are built only for a spec that names one
+        from graspcli.spec.hand import hand_for_grasp
+
+        hand_grasp, hand_files = hand_for_grasp(model, base, path, problems)
     hand_model = hand_grasp.hand if hand_grasp is not None else None
     contacts: list[Contact] | None = None
     jacobians: dict[int, np.ndarray] = {}

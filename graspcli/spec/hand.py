@@ -17,10 +17,10 @@ from __future__ import annotations
 import difflib
 import os
 from pathlib import Path
-from typing import Annotated, Any
+from typing import Any
 
 import numpy as np
-from pydantic import BeforeValidator, StrictBool, ValidationError
+from pydantic import StrictBool, ValidationError
 
 from graspcli.contact.models import ContactModel
 from graspcli.errors import Problem, SpecError
@@ -28,6 +28,8 @@ from graspcli.hands.bodies import CollisionBody
 from graspcli.hands.chain import Chain, Joint, JointType
 from graspcli.hands.model import Coupling, Finger, Hand
 from graspcli.geometry.se3 import pose, prismatic_twist, revolute_twist, rpy_matrix
+# the grasp side of a hand, re-exported: graspcli.spec.hand is where readers of hand files look for it
+from graspcli.spec.hand_refs import IK, JointValues, PoseModel, finger_fallbacks, handless_problems  # noqa: F401
 from graspcli.spec.records import HandGraspSpec
 from graspcli.spec.schema import (Integer, ModelName, Mu, Name, NonNegative, Number, Positive, Strict, String, Vector,
                                   Vector3, choice, problems_from)
@@ -37,34 +39,6 @@ from graspcli.tol import COUPLING_TOL, ZERO_NORMAL
 from graspcli.typed import frozen
 
 MODEL_NAMES = tuple(m.value for m in ContactModel)
-IK = "ik"
-
-
-def _joint_values(v: Any):
-    if isinstance(v, str):
-        if v == IK:
-            return IK
-        raise ValueError(f"expected a list of joint values or 'ik', got {v!r}")
-    if not isinstance(v, (list, tuple)) or not v:
-        raise ValueError(f"expected a list of joint values [rad or m] or 'ik', got {v!r}")
-    if not all(isinstance(x, (int, float)) and not isinstance(x, bool) and np.isfinite(x) for x in v):
-        raise ValueError(f"expected finite joint values [rad or m], got {list(v)!r}")
-    return tuple(float(x) for x in v)
-
-
-#: ``joints:`` of a grasp contact: joint values [rad or m] in the finger's order, or ``ik``.
-JointValues = Annotated[Any, BeforeValidator(_joint_values)]
-
-
-class PoseModel(Strict):
-    """A ``{position, rpy}`` pose.
-
-    ``position`` [m] and roll-pitch-yaw about fixed x, y, z [rad] (default the identity); problems at
-    ``<parent>.position`` and ``<parent>.rpy``.
-    """
-
-    position: Vector3 = (0.0, 0.0, 0.0)
-    rpy: Vector3 = (0.0, 0.0, 0.0)
 
 
 class MimicModel(Strict):
@@ -397,14 +371,6 @@ def load_hand(path: str | Path) -> tuple[Hand, list[str]]:
     return build_hand(model, p)
 
 
-def finger_fallbacks(hand: Hand | None, finger: str | None) -> dict:
-    """The contact properties a contact made by ``finger`` takes unless it sets them."""
-    if hand is None or finger is None or finger not in hand.finger_names:
-        return {}
-    f = hand.finger(finger)
-    return {"model": f.model.value, "mu": f.mu, "mu_torsion": f.mu_torsion}
-
-
 def contact_finger(hand: Hand, name: str, index: int, used: dict[str, int], path: str,
                    problems: list[Problem]) -> Finger | None:
     """The finger ``contacts[index].finger`` names, or None after a problem.
@@ -433,12 +399,7 @@ def hand_for_grasp(model: Any, base: Path, path: str, problems: list[Problem]) -
     """
     contacts = model.contacts or []
     if model.hand is None:
-        for i, c in enumerate(contacts):
-            for key in ("finger", "joints"):
-                if getattr(c, key) is not None:
-                    problems.append(Problem(path, f"contacts[{i}].{key}", "names a finger but the spec names no hand (set 'hand:')"))
-        if model.object_pose is not None:
-            problems.append(Problem(path, "object_pose", "the object's pose in the palm frame needs a hand (set 'hand:')"))
+        handless_problems(model, path, problems)
         return None, []
     hp = Path(os.path.normpath(base / model.hand))
     if not hp.is_file():

@@ -24,7 +24,7 @@ from graspcli.tol import (MAX_ABS_NUMBER, MAX_LENGTH, MAX_MASS, MAX_MU, MAX_NAME
 class Strict(BaseModel):
     """Base of every spec section: unknown keys rejected, values immutable."""
 
-    model_config = ConfigDict(extra="forbid", frozen=True, populate_by_name=True)
+    model_config = ConfigDict(extra="forbid", frozen=True, populate_by_name=True, defer_build=True)
 
 
 # -- scalar and vector types ------------------------------------------------
