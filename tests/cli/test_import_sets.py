@@ -82,3 +82,29 @@ def test_validate_of_other_systems_loads_no_numerical_extras(tmp_path, spec):
         pytest.skip(f"no shipped spec {spec}")
     mods = _modules(["validate", "-q", str(path)], tmp_path)
     assert _loaded(mods, NUMERICAL_EXTRAS + ("graspcli.forces", "graspcli.quality")) == []
+
+
+HAND_MODELS = ("graspcli.spec.hand", "graspcli.hands.model", "graspcli.hands.chain", "graspcli.hands.bodies")
+
+
+def test_validate_of_a_grasp_without_a_hand_builds_no_hand_models(tmp_path):
+    mods = _modules(["validate", "-q", str(CUBE)], tmp_path)
+    assert "graspcli.spec.hand_refs" in mods  # the grasp side of the hand keys was checked
+    assert _loaded(mods, HAND_MODELS) == []
+
+
+def test_validate_of_a_grasp_with_a_hand_loads_the_hand_models(tmp_path):
+    path = ROOT / "specs" / "three-finger-cylinder.yaml"
+    if not path.exists():
+        pytest.skip("no shipped hand spec three-finger-cylinder.yaml")
+    mods = _modules(["validate", "-q", str(path)], tmp_path)
+    assert _loaded(mods, HAND_MODELS) == sorted(HAND_MODELS)
+
+
+def test_the_manual_page_display_loads_no_second_click(tmp_path):
+    import importlib.util
+
+    if importlib.util.find_spec("typer._click") is None:
+        pytest.skip("this typer parses with the click package itself")
+    mods = _modules(["--help"], tmp_path)
+    assert "click" not in mods
