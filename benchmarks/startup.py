@@ -1,6 +1,6 @@
 """Start-up against the interpreter's floor (issue 16, item 5).
 
-Run:  python benchmarks/startup.py [--repeat 7]
+Run:  python benchmarks/startup.py [--repeat 7] [--against OTHER_TREE]
 
 Every row is a fresh process (a cold start: a new interpreter, the OS's file
 cache warm) and is timed as the CPU time (user + system) the child used,
@@ -9,12 +9,13 @@ which a loaded machine disturbs less than wall time; the median of
 The floor is ``python -c "import numpy, yaml, pydantic"`` measured in the same
 run, and each row is printed as a ratio to it, beside the issue's goal.
 
-The analyze rows run on a copy of a shipped primitive spec in a temporary
+The analyze rows run on a shipped primitive spec with a temporary output
 folder; the compiled kernels' cache is whatever the tree holds (run
-``graspcli warmup`` first so that no row pays for compiling). graspcli's own
-modules are byte-compiled first, as an installation does (the floor's
-packages come with theirs; with ``PYTHONDONTWRITEBYTECODE`` set, a source tree
-would otherwise be recompiled in every row).
+``graspcli warmup`` first so that no row pays for compiling; with
+``--against``, in both trees). graspcli's own modules are byte-compiled
+first, as an installation does (the floor's packages come with theirs; with
+``PYTHONDONTWRITEBYTECODE`` set, a source tree would otherwise be recompiled
+in every row).
 
 The framework row is the least a typer command that validates one pydantic
 model costs (:data:`FRAMEWORK`): what any CLI built on these libraries pays
@@ -55,11 +56,11 @@ app()
 """
 
 
-def cpu_seconds(args: list[str], cwd: Path) -> float:
-    """CPU time [s] (user + system) of one child process ``python ARGS``."""
+def cpu_seconds(args: list[str], cwd: Path, root: Path = ROOT) -> float:
+    """CPU time [s] (user + system) of one child process ``python ARGS`` running the graspcli of ``root``."""
     before = os.times()
     subprocess.run([sys.executable, *args], cwd=cwd, check=False, capture_output=True,
-                   env={**os.environ, "PYTHONPATH": str(ROOT)})
+                   env={**os.environ, "PYTHONPATH": str(root)})
     after = os.times()
     return (after.children_user - before.children_user) + (after.children_system - before.children_system)
 
@@ -67,8 +68,13 @@ def cpu_seconds(args: list[str], cwd: Path) -> float:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeat", type=int, default=7)
+    ap.add_argument("--against", type=Path, metavar="TREE",
+                    help="another source tree of graspcli (e.g. a checkout of an earlier commit), measured in the "
+                         "same run, row by row, and printed as 'before' beside this tree's 'after'")
     a = ap.parse_args()
-    compileall.compile_dir(str(ROOT / "graspcli"), quiet=1)
+    roots = [ROOT] if a.against is None else [a.against.resolve(), ROOT]
+    for root in roots:
+        compileall.compile_dir(str(root / "graspcli"), quiet=1)
     with tempfile.TemporaryDirectory() as d:
         tmp = Path(d)
         cube = ROOT / "specs" / "cube-four-point.yaml"
@@ -83,17 +89,29 @@ def main() -> None:
             ("graspcli analyze cube-four-point", ["-m", "graspcli", "analyze", "-q", str(cube), "-o", str(tmp / "a")], 2.5),
             ("graspcli analyze mls-soft-box", ["-m", "graspcli", "analyze", "-q", str(soft), "-o", str(tmp / "b")], 2.5),
         ]
-        times: list[list[float]] = [[] for _ in rows]
-        for args in ([r[1] for r in rows]):  # one untimed pass: the file cache, the kernels' cache, the output folders
-            cpu_seconds(args, tmp)
-        for _ in range(a.repeat):
+        times = {root: [[] for _ in rows] for root in roots}
+        for root in roots:  # one untimed pass: the file cache, the kernels' cache, the output folders
+            for _, args, _ in rows:
+                cpu_seconds(args, tmp, root)
+        for _ in range(a.repeat):  # round-robin over rows and trees: load drifts hit every cell alike
             for i, (_, args, _) in enumerate(rows):
-                times[i].append(cpu_seconds(args, tmp))
-    med = [statistics.median(t) for t in times]
-    floor = med[0]
-    print(f"{'cold start (CPU time, median of ' + str(a.repeat) + ')':52s} {'s':>7s} {'× floor':>8s} {'goal':>6s}")
-    for (what, _, goal), t in zip(rows, med):
-        print(f"{what:52s} {t:7.3f} {t / floor:8.2f} {('≤ ' + format(goal, '.1f')) if goal else '':>6s}")
+                for root in roots:
+                    times[root][i].append(cpu_seconds(args, tmp, root))
+    med = {root: [statistics.median(t) for t in times[root]] for root in roots}
+    floor = statistics.median(times[roots[-1]][0] + (times[roots[0]][0] if len(roots) > 1 else []))
+    head = f"{'cold start (CPU time, median of ' + str(a.repeat) + ')':56s}"
+    if len(roots) > 1:
+        head += f" {'before s':>9s} {'× floor':>8s}"
+    print(f"{head} {'s':>7s} {'× floor':>8s} {'goal':>6s}")
+    for i, (what, _, goal) in enumerate(rows):
+        line = f"{what:56s}"
+        if len(roots) > 1:
+            b = med[roots[0]][i]
+            line += f" {b:9.3f} {b / floor:8.2f}"
+        t = med[ROOT][i]
+        print(f"{line} {t:7.3f} {t / floor:8.2f} {('≤ ' + format(goal, '.1f')) if goal else '':>6s}")
+    if len(roots) > 1:
+        print(f"(before: {roots[0]}; the floor is the median of both trees' floor rows)")
 
 
 if __name__ == "__main__":
