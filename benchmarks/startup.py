@@ -19,8 +19,12 @@ in every row).
 
 The framework row is the least a typer command that validates one pydantic
 model costs (:data:`FRAMEWORK`): what any CLI built on these libraries pays
-before it reads a spec, printed so that the rows above it can be read
-against it.
+before it reads a spec. The numba row is the floor plus the least a process
+pays to run one cached numba kernel (:data:`NUMBA_KERNEL`: numba's import,
+its typing and lowering registries, which import ``scipy.linalg`` for their
+BLAS check, and one cache load): what ``analyze`` pays before its own work,
+since its closure runs on compiled kernels. Each is printed so that the
+graspcli rows can be read against it.
 """
 from __future__ import annotations
 
@@ -54,6 +58,14 @@ def validate(specs: Annotated[list[Path], typer.Argument()], jobs: Annotated[int
         Spec.model_validate(yaml.safe_load(p.read_text()))
 app()
 """
+#: a module with one cached kernel, written into the run's temporary folder (the untimed pass compiles it)
+NUMBA_KERNEL = """import numba
+
+@numba.njit(cache=True)
+def add_one(x):
+    return x + 1.0
+"""
+NUMBA_ROW = "import sys; sys.path.insert(0, '.'); import numpy, yaml, pydantic, kernel_floor; kernel_floor.add_one(1.0)"
 
 
 def cpu_seconds(args: list[str], cwd: Path, root: Path = ROOT) -> float:
@@ -77,12 +89,14 @@ def main() -> None:
         compileall.compile_dir(str(root / "graspcli"), quiet=1)
     with tempfile.TemporaryDirectory() as d:
         tmp = Path(d)
+        (tmp / "kernel_floor.py").write_text(NUMBA_KERNEL)
         cube = ROOT / "specs" / "cube-four-point.yaml"
         soft = ROOT / "specs" / "mls-soft-box.yaml"
         rows: list[tuple[str, list[str], float | None]] = [
             ('python -c "import numpy, yaml, pydantic" (floor)', FLOOR, None),
             ("python -c pass", ["-c", "pass"], None),
             ("typer command validating a pydantic model (framework)", ["-c", FRAMEWORK, "validate", "-q", str(cube)], None),
+            ("floor + numba: one cached kernel (numba's floor)", ["-c", NUMBA_ROW], None),
             ("graspcli --help", ["-m", "graspcli", "--help"], None),
             ("graspcli validate cube-four-point", ["-m", "graspcli", "validate", "-q", str(cube)], 1.5),
             ("graspcli optimize cube-four-point", ["-m", "graspcli", "optimize", "-q", str(cube), "-o", str(tmp / "o")], None),
