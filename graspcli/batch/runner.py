@@ -21,7 +21,6 @@ from pathlib import Path
 from graspcli.batch import executors, kernels
 from graspcli.batch.executors import Window
 from graspcli.batch.lock import output_lock
-from graspcli.batch.shards import manifest, manifest_name
 from graspcli.batch.units import Shard, WorkUnit, batch_digest, chunk_ranges, plan
 from graspcli.errors import Problem
 from graspcli.pipeline import (EXIT_FAILED, EXIT_OK, SpecOptions, SpecOutcome, error_text, load_core, process_chunk,
@@ -434,6 +433,7 @@ def _run_batch(paths: list[str], options: RunOptions, on_outcome, client) -> Bat
         problems.append(stream.error or tables.error)
     final = tuple(o for o in outcomes if o is not None)
     if shard is not None and writes:
+        from graspcli.batch.shards import manifest, manifest_name  # sharded runs only: not a cost of every start-up
 
         entries = []
         for u, o in zip(mine, final):

@@ -8,9 +8,8 @@ from __future__ import annotations
 
 import hashlib
 import math
-import xml.etree.ElementTree as ET
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -18,6 +17,9 @@ from graspcli.errors import MeshError, Problem
 from graspcli.geometry.mesh import MeshBody
 from graspcli.tol import (DENSITY_MAX, DENSITY_MIN, MESH_EXTENT_MAX, MESH_EXTENT_MIN, NORMAL_SCREEN_MARGIN_DEG,
                           NORMAL_TOLERANCE_DEG)
+
+if TYPE_CHECKING:  # the URDF reader imports it where it parses (load_urdf_object)
+    import xml.etree.ElementTree as ET
 
 
 def file_sha256(path: str | Path) -> str:
@@ -268,6 +270,8 @@ def load_urdf_object(path: Path, scale: float, *, spec_path: str = "", field: st
         A missing or malformed URDF, no usable geometry, a mesh file it names
         that is missing or unreadable.
     """
+    import xml.etree.ElementTree as ET  # URDF objects only
+
     import trimesh
 
     def fail(msg: str) -> MeshError:

@@ -104,3 +104,14 @@ def test_generator_script_rebuilds_the_shipped_meshes(tmp_path):
         shipped = trimesh.load(MESHES / name, force="mesh")
         np.testing.assert_allclose(shipped.volume, made[name].volume, rtol=1e-5)
         np.testing.assert_allclose(shipped.bounds, made[name].bounds, atol=1e-6 * max(1.0, np.abs(shipped.bounds).max()))
+
+
+def test_a_urdf_object_that_does_not_parse_is_one_located_problem(tmp_path):
+    from graspcli.spec.meshes import load_urdf_object
+
+    bad = tmp_path / "bad.urdf"
+    bad.write_text("<robot name='r'><link name='a'></robot>\n")
+    with pytest.raises(MeshError) as exc:
+        load_urdf_object(bad, 1.0, spec_path="s.yaml")
+    (problem,) = exc.value.problems
+    assert problem.line() == f"s.yaml: object.urdf: URDF {bad} does not parse: line 1, column 34"
