@@ -70,3 +70,10 @@ def handless_problems(model: Any, path: str, problems: list[Problem]) -> None:
                 problems.append(Problem(path, f"contacts[{i}].{key}", "names a finger but the spec names no hand (set 'hand:')"))
     if model.object_pose is not None:
         problems.append(Problem(path, "object_pose", "the object's pose in the palm frame needs a hand (set 'hand:')"))
+
+
+# The pose is published as graspcli.spec.hand's (re-exported there, where the hand-file models that use it
+# live): a JSON Schema names the definition of a model by its class's module when two models share a name
+# (cable.PoseModel), so `graspcli schema spec` keeps calling it graspcli__spec__hand__PoseModel. The fields
+# were resolved in this module when the class was made; the module name is only the class's public address.
+PoseModel.__module__ = "graspcli.spec.hand"

@@ -49,3 +49,11 @@ def test_the_hand_module_still_offers_the_grasp_side_names():
 
     assert (hand.PoseModel, hand.JointValues, hand.finger_fallbacks, hand.IK) == (
         refs.PoseModel, refs.JointValues, refs.finger_fallbacks, refs.IK)
+
+
+def test_the_spec_schema_names_the_two_poses_by_their_public_modules():
+    from graspcli.spec.json_schema import spec_schema
+
+    defs = spec_schema()["$defs"]
+    assert {"graspcli__spec__hand__PoseModel", "graspcli__spec__cable__PoseModel"} <= set(defs)
+    assert not any("hand_refs" in name for name in defs)
