@@ -9,6 +9,7 @@ from __future__ import annotations
 import difflib
 import math
 import re
+import threading
 import types
 import unicodedata
 import typing
@@ -21,10 +22,41 @@ from graspcli.tol import (MAX_ABS_NUMBER, MAX_LENGTH, MAX_MASS, MAX_MU, MAX_NAME
                           MAX_STRING_CHARS, MAX_YAML_DEPTH, MIN_MU, ZERO_NORMAL)
 
 
+#: Serialises the first build of a spec model's validator (see :class:`Strict`).
+_BUILD_LOCK = threading.Lock()
+
+
+def built(model: type[BaseModel]) -> type[BaseModel]:
+    """``model`` with its validator built (once per process, one thread at a time).
+
+    The spec models are built on first use, not on import (``defer_build``):
+    a run builds the schemas of the sections its specs have, which is most of
+    ``graspcli validate``'s own start-up. pydantic's build on first use is not
+    thread-safe (two threads may build at once, and some pydantic versions
+    validate with a half-built model's parent meanwhile), so every top-level
+    use goes through here first; a nested section is validated by its
+    parent's validator and needs no build of its own.
+    """
+    if not model.__pydantic_complete__:
+        with _BUILD_LOCK:
+            if not model.__pydantic_complete__:
+                model.model_rebuild()
+    return model
+
+
 class Strict(BaseModel):
-    """Base of every spec section: unknown keys rejected, values immutable."""
+    """Base of every spec section: unknown keys rejected, values immutable, the validator built on first use."""
 
     model_config = ConfigDict(extra="forbid", frozen=True, populate_by_name=True, defer_build=True)
+
+    def __init__(self, /, **data: Any) -> None:  # a section made directly (a default): build its validator first
+        built(type(self))
+        super().__init__(**data)
+
+    @classmethod
+    def model_validate(cls, obj: Any, **kwargs: Any):
+        """pydantic's ``model_validate``, after the model's validator is built (:func:`built`)."""
+        return super(Strict, built(cls)).model_validate(obj, **kwargs)
 
 
 # -- scalar and vector types ------------------------------------------------
@@ -172,8 +204,11 @@ def _vector_n(*lengths: int, bound: float = MAX_ABS_NUMBER):
     return check
 
 
+_vector23 = _vector_n(2, 3)  # one check for every direction (not a closure built per value)
+
+
 def _nonzero_vector(v: Any) -> tuple[float, ...]:
-    out = _vector_n(2, 3)(v)
+    out = _vector23(v)
     if math.sqrt(sum(x * x for x in out)) <= ZERO_NORMAL:
         raise ValueError(f"expected a non-zero {len(out)}-vector, got {_fmt(v)}")
     return out
