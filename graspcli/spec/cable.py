@@ -23,7 +23,7 @@ from graspcli.spec.objectives import OBJECTIVE_ALIASES, canonical_objective, rep
 from graspcli.spec.records import SpecSource
 from graspcli.spec.schema import (Length, Mass, Name, NonNegative, Number, Point23, Positive, Strict, String, Vector,
                                   _fmt, _integer, _number, choice, problems_from)
-from graspcli.spec.schema import SchemaRef
+from graspcli.spec.schema import SchemaRef, built
 from graspcli.tol import MAX_CAPACITY_FACET_CHOICES, MAX_CONTACTS, MAX_LENGTH, MAX_WORKSPACE_POINTS
 from graspcli.typed import FloatArray, frozen
 
@@ -394,7 +394,7 @@ def _shape_body(shape: ShapeModel, scale: float, mesh: str | None, planar: bool,
                 problems: list[Problem]):
     """A primitive or mesh body through the object's own rules, its problems moved to ``where``."""
     found: list[Problem] = []
-    body = _body(ObjectModel(shape=shape, mesh=mesh, scale=scale), planar, base, path, found)
+    body = _body(built(ObjectModel)(shape=shape, mesh=mesh, scale=scale), planar, base, path, found)
     for pr in found:
         pr.field = where + pr.field[len("object"):] if pr.field.startswith("object") else pr.field
         if pr.message.startswith("expected exactly one of 'mesh' or 'shape'"):
@@ -508,18 +508,18 @@ def build_cable(model: CableModel, path: str, raw: dict[str, Any], sha: str) -> 
     problems: list[Problem] = []
     planar = model.planar
     d, p = (2, 3) if planar else (3, 6)
-    platform = model.platform or PlatformModel()
+    platform = model.platform or built(PlatformModel)()
     _check_dim(platform.center_of_mass, d, path, "platform.center_of_mass", problems)
     pos_ok = _check_dim(model.pose.position, d, path, "pose.position", problems)
     rotation = _orientation(model.pose, planar, path, problems)
-    task = model.task or TaskModel()
+    task = model.task or built(TaskModel)()
     _check_dim(task.gravity, d, path, "task.gravity", problems)
     _check_dim(task.wrench, p, path, "task.wrench", problems)
-    forces = model.forces or CableForcesModel()
+    forces = model.forces or built(CableForcesModel)()
     check_objective(forces.objective, forces.method, list(OBJECTIVES), path, problems)
     program_objective = canonical_objective(forces.objective)
 
-    defaults = model.defaults or TensionDefaultsModel()
+    defaults = model.defaults or built(TensionDefaultsModel)()
     names = [c.name or f"cable{i}" for i, c in enumerate(model.cables)]
     check_unique(names, "cables", path, problems)
     anchors, attachments, lo, hi = [], [], [], []

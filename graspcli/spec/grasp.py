@@ -37,7 +37,7 @@ from graspcli.spec.schema import (
     choice,
     problems_from,
 )
-from graspcli.spec.schema import SchemaRef
+from graspcli.spec.schema import SchemaRef, built
 from graspcli.tol import (MAX_APPROACHES, MAX_CANDIDATES, MAX_CONE_EDGES, MAX_CONTACTS, MAX_DRAWS, MAX_LENGTH,
                           MAX_ROBUST_SAMPLES, MAX_SYNTHESIS_ITERATIONS, MAX_TASK_WRENCHES, MIN_MU_TORSION, MIN_SIZE,
                           PSI_TOL, ROBUST_MU_SIGMA, ROBUST_NORMAL_SIGMA, ROBUST_POSITION_SIGMA, SURFACE_RTOL,
@@ -362,7 +362,7 @@ def _body(obj: ObjectModel, planar: bool, base: Path, path: str, problems: list[
 @functools.cache
 def _default(model: type[Strict]) -> Strict:
     """The section ``model`` of a spec that leaves it out: one instance per model (they are frozen)."""
-    return model()
+    return built(model)()
 
 
 def _check_dim(vec, d: int, path: str, field: str, problems: list[Problem]) -> bool:

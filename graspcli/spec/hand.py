@@ -33,7 +33,7 @@ from graspcli.spec.hand_refs import IK, JointValues, PoseModel, finger_fallbacks
 from graspcli.spec.records import HandGraspSpec
 from graspcli.spec.schema import (Integer, ModelName, Mu, Name, NonNegative, Number, Positive, Strict, String, Vector,
                                   Vector3, choice, problems_from)
-from graspcli.spec.schema import SchemaRef
+from graspcli.spec.schema import SchemaRef, built
 from graspcli.spec.yamlio import load_yaml
 from graspcli.tol import COUPLING_TOL, ZERO_NORMAL
 from graspcli.typed import frozen
@@ -272,7 +272,7 @@ def build_hand(model: HandModel, path: str) -> tuple[Hand, list[str]]:
     couplings: tuple = ()
     urdf_palm: tuple[CollisionBody, ...] | None = None  # bodies from the URDF's <collision>, where the hand file gives none
     urdf_fingers: list = [None] * len(model.fingers)
-    palm = model.palm or PalmModel()
+    palm = model.palm or built(PalmModel)()
     if model.urdf is not None:
         from graspcli.spec.urdf import UrdfFinger, read_urdf, urdf_bodies, urdf_chains, urdf_couplings
 

@@ -20,7 +20,7 @@ from graspcli.spec.grasp import ContactModelSpec, DefaultsModel, FrictionMargin,
 from graspcli.spec.records import SpecSource
 from graspcli.spec.schema import (Mass, Name, NonNegative, Point23, Positive, Strict, String, Vector, _fmt, choice,
                                   problems_from)
-from graspcli.spec.schema import SchemaRef
+from graspcli.spec.schema import SchemaRef, built
 from graspcli.tol import MAX_ABS_NUMBER, MAX_CONTACTS
 from graspcli.typed import FloatArray, frozen
 
@@ -214,16 +214,16 @@ def build_legged(model: LeggedModel, path: str, raw: dict[str, Any], sha: str) -
     planar = model.planar
     d, p = (2, 3) if planar else (3, 6)
     _check_dim(model.body.center_of_mass, d, path, "body.center_of_mass", problems)
-    task = model.task or TaskModel()
+    task = model.task or built(TaskModel)()
     _check_dim(task.gravity, d, path, "task.gravity", problems)
     _check_dim(task.wrench, p, path, "task.wrench", problems)
-    forces = model.forces or StanceForcesModel()
+    forces = model.forces or built(StanceForcesModel)()
     check_objective(forces.objective, forces.method, list(OBJECTIVES), path, problems, cable=False)
     if forces.min_normal_force is not None and forces.max_normal_force is not None and forces.min_normal_force > forces.max_normal_force:
         problems.append(Problem(path, "forces.min_normal_force",
                                 f"expected at most max_normal_force ({forces.max_normal_force:g}), got {forces.min_normal_force:g}"))
 
-    defaults = model.defaults or DefaultsModel()
+    defaults = model.defaults or built(DefaultsModel)()
     if not model.feet:
         problems.append(Problem(path, "feet", "expected at least one foot"))
     feet: list[Contact] = []

@@ -34,8 +34,12 @@ def built(model: type[BaseModel]) -> type[BaseModel]:
     ``graspcli validate``'s own start-up. pydantic's build on first use is not
     thread-safe (two threads may build at once, and some pydantic versions
     validate with a half-built model's parent meanwhile), so every top-level
-    use goes through here first; a nested section is validated by its
-    parent's validator and needs no build of its own.
+    use goes through here first: :meth:`Strict.model_validate` does, and a
+    section made from its defaults is made as ``built(Model)()``. A nested
+    section is validated by its parent's validator and needs no build of its
+    own (which is why ``Strict`` has no ``__init__`` of its own: pydantic
+    validates a model that has one through it, section by section, each then
+    needing its own validator).
     """
     if not model.__pydantic_complete__:
         with _BUILD_LOCK:
@@ -45,13 +49,9 @@ def built(model: type[BaseModel]) -> type[BaseModel]:
 
 
 class Strict(BaseModel):
-    """Base of every spec section: unknown keys rejected, values immutable, the validator built on first use."""
+    """Base of every spec section: unknown keys rejected, values immutable, the validator built on first use (:func:`built`)."""
 
     model_config = ConfigDict(extra="forbid", frozen=True, populate_by_name=True, defer_build=True)
-
-    def __init__(self, /, **data: Any) -> None:  # a section made directly (a default): build its validator first
-        built(type(self))
-        super().__init__(**data)
 
     @classmethod
     def model_validate(cls, obj: Any, **kwargs: Any):

@@ -34,7 +34,7 @@ def test_a_model_is_built_on_its_first_use_and_concurrent_first_uses_agree():
     assert r.stdout.split("\n")[0] == "(False, False) (True, True) 6 1"
 
 
-def test_a_default_section_and_a_validation_build_their_model():
+def test_a_default_section_and_a_validation_build_their_model():  # and nothing else does
     from pydantic import BaseModel
 
     from graspcli.spec.schema import Strict, built
@@ -43,10 +43,23 @@ def test_a_default_section_and_a_validation_build_their_model():
         n: int = 1
 
     assert not Section.__pydantic_complete__
-    assert Section().n == 1 and Section.__pydantic_complete__
+    assert built(Section)().n == 1 and Section.__pydantic_complete__
 
     class Other(Strict):
         n: int = 1
 
     assert Other.model_validate({"n": 2}).n == 2 and built(Other) is Other
     assert issubclass(Other, BaseModel)
+
+
+
+def test_validating_a_spec_builds_its_top_model_not_each_section():
+    """A section is validated by the top model's validator (it would be one by one, each section building its
+    own validator, if the section models validated through an ``__init__`` of their own)."""
+    code = ("import sys; from graspcli.spec import load_spec; from graspcli.spec import grasp as g; "
+            "load_spec(sys.argv[1]); print(g.GraspModel.__pydantic_complete__, g.ContactModelSpec.__pydantic_complete__, "
+            "g.ObjectModel.__pydantic_complete__)")
+    r = subprocess.run([sys.executable, "-c", code, str(ROOT / "specs" / "cube-four-point.yaml")],
+                       env={**os.environ, "PYTHONPATH": str(ROOT)}, capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.split() == ["True", "False", "False"]
