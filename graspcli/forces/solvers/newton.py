@@ -5,13 +5,14 @@ direction, α = (1 + 2λ − √(1 + 4λ)) / (2λ²) with λ the Newton decremen
 which needs no line search and keeps P ≻ 0; convergence is quadratic near
 the optimum. Newton's method is affine invariant, so the iterates in the
 reduced coordinates y (x = x₀ + V y) are those on P. The kernel is
-:func:`graspcli.forces.lmi.newton.newton`.
+:func:`graspcli.forces.lmi.newton.newton`, run over a stack in SIMD lanes by
+:func:`graspcli.forces.lmi.lane_newton.newton_lanes` (same results bit for bit).
 """
 from __future__ import annotations
 
 import numpy as np
 
-from graspcli.forces.lmi.newton import newton_all
+from graspcli.forces.lmi.lane_newton import newton_all_lanes
 from graspcli.tol import GFO_MAXIT, GFO_TOL
 
 METHOD = "newton"
@@ -23,7 +24,7 @@ def objective_weights(objective: str) -> tuple[float, float]:
 
 
 def run(R, Y: np.ndarray, todo: np.ndarray, status: np.ndarray, iters: np.ndarray, info: np.ndarray, exact: int = 0) -> None:
-    """Solve every problem of the reduced group R with todo[b] from Y[b] (in place)."""
+    """Solve every problem of the reduced group R with todo[b] from Y[b] (in place), LANES problems side by side."""
     beta, gamma = objective_weights(R.programs[0].objective)
-    newton_all(Y, R.D, R.c, R.kappa, beta, gamma, GFO_TOL, GFO_TOL, GFO_MAXIT, exact, todo, status, iters, info)
+    newton_all_lanes(Y, R.D, R.c, R.kappa, beta, gamma, GFO_TOL, GFO_TOL, GFO_MAXIT, exact, todo, status, iters, info)
 
