@@ -6,9 +6,12 @@ The per-problem kernels of :mod:`graspcli.forces.lmi.barrier` and
 and compiles to SIMD instructions (the layout of the batched SOCP kernel,
 :func:`graspcli.forces.solvers.batched.pd_socp_lanes`). A lane's data tuple
 ``Dl`` is the problem's ``D`` (see :mod:`graspcli.forces.lmi.barrier`) with a
-trailing lane axis: Z0 (nl, 4, W), NL (nl, 4, n, W), KL (nl, n, n, W; upper
-triangle only), EL (nl, n, W), LL (nl, 4, W), S0 (nr, W), NR (nr, n, W),
-LR (nr, W), BAND (nr, W).
+trailing lane axis: Z0 (nl, 4, W), NL (nl, 4, n, W), EL (nl, n, W), LL (nl, 4, W),
+S0 (nr, W), NR (nr, n, W), LR (nr, W), BAND (nr, W), but for KL, which is
+left empty: its entries NLᵀ J NL are formed from NL where they are used, by
+the expression of :func:`graspcli.forces.lmi.linalg.assemble` (the same
+bits: NL never holds −0, the one value for which the bordered phase-I KL
+could differ), which moves a third of the data less.
 
 Each lane's arithmetic is the per-problem kernel's, operation for operation
 and in the same order (no fast-math, no contraction into fused
@@ -41,7 +44,7 @@ def lane_data(DS, W):
     nl = DS[0].shape[1]
     n = DS[1].shape[3]
     nr = DS[5].shape[1]
-    return (np.empty((nl, 4, W)), np.empty((nl, 4, n, W)), np.empty((nl, n, n, W)), np.empty((nl, n, W)),
+    return (np.empty((nl, 4, W)), np.empty((nl, 4, n, W)), np.empty((0, 0, 0, W)), np.empty((nl, n, W)),
             np.empty((nl, 4, W)), np.empty((nr, W)), np.empty((nr, n, W)), np.empty((nr, W)), np.empty((nr, W)))
 
 
@@ -59,8 +62,6 @@ def load_data(p, b, DS, C, Dl, c):
                 NL[k, a, i, p] = NLa[b, k, a, i]
         for i in range(n):
             EL[k, i, p] = ELa[b, k, i]
-            for j in range(i, n):
-                KL[k, i, j, p] = KLa[b, k, i, j]
     for r in range(nr):
         S0[r, p] = S0a[b, r]
         LR[r, p] = LRa[b, r]
@@ -159,7 +160,9 @@ def evaluate_lanes(y, Dl, c, kappa, t, beta, gamma, order, g, H, f, active, bad,
                     for i in range(n):
                         for j in range(i, n):
                             for p in range(W):
-                                H[i, j, p] += gv[p] * KL[b, i, j, p] + hv[p] * v[i, p] * v[j, p] + he[p] * (
+                                kl = (NL[b, 0, i, p] * NL[b, 0, j, p] - NL[b, 1, i, p] * NL[b, 1, j, p]
+                                      - NL[b, 2, i, p] * NL[b, 2, j, p] - NL[b, 3, i, p] * NL[b, 3, j, p])
+                                H[i, j, p] += gv[p] * kl + hv[p] * v[i, p] * v[j, p] + he[p] * (
                                     EL[b, i, p] * v[j, p] + v[i, p] * EL[b, j, p])
                 else:
                     for i in range(n):
@@ -167,7 +170,9 @@ def evaluate_lanes(y, Dl, c, kappa, t, beta, gamma, order, g, H, f, active, bad,
                             vi[p] = hv[p] * v[i, p]
                         for j in range(i, n):
                             for p in range(W):
-                                H[i, j, p] += gv[p] * KL[b, i, j, p] + vi[p] * v[j, p]
+                                kl = (NL[b, 0, i, p] * NL[b, 0, j, p] - NL[b, 1, i, p] * NL[b, 1, j, p]
+                                      - NL[b, 2, i, p] * NL[b, 2, j, p] - NL[b, 3, i, p] * NL[b, 3, j, p])
+                                H[i, j, p] += gv[p] * kl + vi[p] * v[j, p]
     for r in range(nr):
         for p in range(W):
             s[p] = S0[r, p]
@@ -427,6 +432,79 @@ def line_eval_lanes(alpha, zb, dzb, sr, dsr, LL, LR, BAND, lq, t, beta, gamma, v
             d2[p] = 0.0
 
 
+@njit(cache=True, error_model="numpy", inline="always")
+def _slope_lane(p, alpha, zb, dzb, sr, dsr, LL, LR, BAND, lq, t, beta, gamma):
+    """(φ', φ'') of lane p alone at α (:func:`barrier.line_eval` without φ): the tail of a line search."""
+    kappa, yd, dd = lq[2, p], lq[4, p], lq[5, p]
+    tp = t[p]
+    d1 = tp * (lq[1, p] + kappa * (yd + alpha * dd))
+    d2 = tp * kappa * dd
+    for b in range(zb.shape[0]):
+        dz0, dz1, dz2, dz3 = dzb[b, 0, p], dzb[b, 1, p], dzb[b, 2, p], dzb[b, 3, p]
+        z0 = zb[b, 0, p] + alpha * dz0
+        z1 = zb[b, 1, p] + alpha * dz1
+        z2 = zb[b, 2, p] + alpha * dz2
+        z3 = zb[b, 3, p] + alpha * dz3
+        q = z0 * z0 - z1 * z1 - z2 * z2 - z3 * z3
+        if z0 <= 0.0 or q <= 0.0:
+            return _INF, 0.0
+        q1 = 2.0 * (z0 * dz0 - z1 * dz1 - z2 * dz2 - z3 * dz3)
+        q2 = 2.0 * (dz0 * dz0 - dz1 * dz1 - dz2 * dz2 - dz3 * dz3)
+        if beta != 0.0:
+            d1 -= beta * q1 / q
+            d2 -= beta * (q2 / q - q1 * q1 / (q * q))
+        if gamma != 0.0:
+            h = LL[b, 0, p] * z0 + LL[b, 1, p] * z1 + LL[b, 2, p] * z2 + LL[b, 3, p] * z3
+            h1 = LL[b, 0, p] * dz0 + LL[b, 1, p] * dz1 + LL[b, 2, p] * dz2 + LL[b, 3, p] * dz3
+            d1 += gamma * (h1 / q - h * q1 / (q * q))
+            d2 += gamma * (-2.0 * h1 * q1 / (q * q) - h * q2 / (q * q) + 2.0 * h * q1 * q1 / (q * q * q))
+    for r in range(sr.shape[0]):
+        s = sr[r, p] + alpha * dsr[r, p]
+        if s <= 0.0:
+            return _INF, 0.0
+        if s >= BAND[r, p]:
+            continue
+        pl, pl1, pl2, pi, pi1, pi2 = row_terms(s, BAND[r, p])
+        ds = dsr[r, p]
+        d1 += (beta * pl1 + gamma * LR[r, p] * pi1) * ds
+        d2 += (beta * pl2 + gamma * LR[r, p] * pi2) * ds * ds
+    return d1, d2
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _search_update(p, s1, s2, g0, lo, hi, al, going, conv):
+    """One safeguarded Newton update of lane p's line search from (φ', φ'') at al[p]; returns whether it goes on.
+
+    :func:`barrier.exact_line_search`'s loop body, written as selects so that
+    the loop over lanes vectorises; a lane not going keeps its state.
+    """
+    alpha = al[p]
+    g = going[p]
+    beyond = s1 == _INF or s1 > 0.0  # beyond the minimiser (or outside P ≻ 0)
+    h2 = alpha if beyond else hi[p]
+    l2 = lo[p] if beyond else alpha
+    nx = alpha - s1 / s2 if (s2 > 0.0 and s2 < _INF) else -1.0
+    if not (l2 < nx < h2):
+        nx = 2.0 * alpha if h2 == _INF else 0.5 * (l2 + h2)
+    cv = abs(nx - alpha) <= LINE_SEARCH_STEP_RTOL * alpha or abs(s1) <= LINE_SEARCH_SLOPE_RTOL * abs(g0[p])
+    if g:
+        hi[p] = h2
+        lo[p] = l2
+        if cv:
+            conv[p] = True
+        else:
+            al[p] = nx
+    on = g and not cv
+    going[p] = on
+    return on
+
+
+#: A line search finishes lane by lane (scalar) once at most 1/TAIL_FRACTION of the lanes are still
+#: searching: one lane's scalar slope costs about twice its share of a pass over all lanes (the
+#: divisions, which bound both, vectorise only twofold), so past that point the pass costs more.
+TAIL_FRACTION = 3
+
+
 @njit(cache=True, error_model="numpy")
 def line_work(nl, nr, W):
     """Scratch of :func:`exact_line_search_lanes`: zb, dzb (nl, 4, W), sr, dsr (nr, W), lq (6, W), scalars (16, W), flags."""
@@ -435,11 +513,16 @@ def line_work(nl, nr, W):
 
 
 @njit(cache=True, error_model="numpy")
-def exact_line_search_lanes(want, y, d, Dl, c, kappa, t, beta, gamma, acap, alpha_out, amax, lw):
+def exact_line_search_lanes(want, y, d, Dl, c, kappa, t, beta, gamma, acap, alpha_out, amax, lw, fy, known):
     """:func:`barrier.exact_line_search` in the lanes with want[p]: alpha_out[p] (0: no decrease possible).
 
     Every lane gets line_setup's z, dz, s, ds (in ``lw``) and ``amax``, the
-    largest step inside P ≻ 0 (before the cap ``acap``).
+    largest step inside P ≻ 0 (before the cap ``acap``). ``fy[p]``, where
+    ``known[p]``, is f(y) from :func:`evaluate_lanes` at the same y, t, β, γ:
+    for the analytic centre (γ = 0) φ(0) is then the same number term for
+    term (z = zb + 0·dzb squares to the same q, c·y + 0·c·d is c·y), so its
+    logarithms are not taken again; that needs dz, c·d, y·d, d·d finite,
+    which is checked.
     """
     zb, dzb, sr, dsr, lq, sc, going, conv = lw
     Z0, NL, KL, EL, LL, S0, NR, LR, BAND = Dl
@@ -464,7 +547,7 @@ def exact_line_search_lanes(want, y, d, Dl, c, kappa, t, beta, gamma, acap, alph
             lq[5, p] += d[i, p] * d[i, p]
     max_step_lanes(zb, dzb, sr, dsr, amax)
     line_eval_lanes(zero, zb, dzb, sr, dsr, LL, LR, BAND, lq, t, beta, gamma, False, phi, g0, d2, ework)
-    searching = False
+    count = 0
     for p in range(W):
         alpha_out[p] = 0.0
         am = min(amax[p], acap[p])
@@ -473,40 +556,50 @@ def exact_line_search_lanes(want, y, d, Dl, c, kappa, t, beta, gamma, acap, alph
         lo[p] = 0.0
         hi[p] = am
         al[p] = 1.0 if am > 1.0 else 0.5 * am
-        searching = searching or going[p]
-    if not searching:
+        count += going[p]
+    if count == 0:
         return
-    for _ in range(60):
-        line_eval_lanes(al, zb, dzb, sr, dsr, LL, LR, BAND, lq, t, beta, gamma, False, phi, d1, d2, ework)
-        searching = False
-        for p in range(W):
-            if not going[p]:
-                continue
-            alpha = al[p]
-            s1, s2 = d1[p], d2[p]
-            if s1 == _INF or s1 > 0.0:  # beyond the minimiser (or outside P ≻ 0)
-                hi[p] = alpha
-            else:
-                lo[p] = alpha
-            if s2 > 0.0 and s2 < _INF:
-                nxt = alpha - s1 / s2
-            else:
-                nxt = -1.0
-            if not (lo[p] < nxt < hi[p]):
-                nxt = 2.0 * alpha if hi[p] == _INF else 0.5 * (lo[p] + hi[p])
-            if abs(nxt - alpha) <= LINE_SEARCH_STEP_RTOL * alpha or abs(s1) <= LINE_SEARCH_SLOPE_RTOL * abs(g0[p]):
-                conv[p] = True
+    for k in range(60):
+        if count * TAIL_FRACTION <= W:
+            for p in range(W):
+                if not going[p]:
+                    continue
+                for _ in range(k, 60):
+                    s1, s2 = _slope_lane(p, al[p], zb, dzb, sr, dsr, LL, LR, BAND, lq, t, beta, gamma)
+                    if not _search_update(p, s1, s2, g0, lo, hi, al, going, conv):
+                        break
                 going[p] = False
-            else:
-                al[p] = nxt
-                searching = True
-        if not searching:
+            break
+        line_eval_lanes(al, zb, dzb, sr, dsr, LL, LR, BAND, lq, t, beta, gamma, False, phi, d1, d2, ework)
+        count = 0
+        for p in range(W):
+            count += _search_update(p, d1[p], d2[p], g0, lo, hi, al, going, conv)
+        if count == 0:
             break
     # accept only a step that decreases f in floating point (else the caller stalls)
-    line_eval_lanes(zero, zb, dzb, sr, dsr, LL, LR, BAND, lq, t, beta, gamma, True, phi0, d1, d2, ework)
-    anyc = False
+    reuse = gamma == 0.0
     for p in range(W):
         going[p] = want[p] and g0[p] < 0.0  # the lanes that searched
+        if going[p] and not (known[p] and math.isfinite(lq[1, p]) and math.isfinite(lq[4, p])
+                             and math.isfinite(lq[5, p])):
+            reuse = False
+    if reuse:
+        for b in range(zb.shape[0]):
+            for a in range(4):
+                for p in range(W):
+                    if going[p] and not math.isfinite(dzb[b, a, p]):
+                        reuse = False
+        for r in range(sr.shape[0]):
+            for p in range(W):
+                if going[p] and not math.isfinite(dsr[r, p]):
+                    reuse = False
+    if reuse:
+        for p in range(W):
+            phi0[p] = fy[p]
+    else:
+        line_eval_lanes(zero, zb, dzb, sr, dsr, LL, LR, BAND, lq, t, beta, gamma, True, phi0, d1, d2, ework)
+    anyc = False
+    for p in range(W):
         anyc = anyc or (going[p] and conv[p])
     if anyc:
         line_eval_lanes(al, zb, dzb, sr, dsr, LL, LR, BAND, lq, t, beta, gamma, True, phi, d1, d2, ework)

@@ -42,10 +42,16 @@ from graspcli.forces.lmi.lane_barrier import (
     load_data,
     safe_cholesky_lanes,
 )
+from graspcli.forces.lmi.linalg import problem
+from graspcli.forces.lmi.newton import newton, path_following
 from graspcli.forces.lmi.status import INFEASIBLE, MAXITER, OK, STALLED
 from graspcli.tol import NEWTON_ROUNDING_DECREMENT, NEWTON_ROUNDING_RTOL, PATH_START_FLOOR
 
 _INF = math.inf
+
+#: Once the batch has no problem left to load and at most 1/TAIL_FRACTION of the lanes are busy, those
+#: problems are finished one at a time (see :func:`newton_lanes`).
+TAIL_FRACTION = 4
 
 # what a lane evaluated this pass (its state between passes)
 _START, _ITER, _TRIAL, _PRED, _IDLE = 0, 1, 2, 3, 4
@@ -115,6 +121,18 @@ def newton_lanes(Y, DS, C, kappa, const, beta, gamma, atol, rtol, maxit, exact, 
         nxt = _load(p, order, nxt, Y, DS, C, Dl, c, y, ye, kappa, const, nu, path, t, out, info, mode, task, lit,
                     total, outer, lane)
     while True:
+        if nxt >= count and W > 1:
+            busy = 0
+            for p in range(W):
+                busy += mode[p] != _IDLE
+            if busy <= W // TAIL_FRACTION:
+                # the batch's last few problems: lanes would mostly idle, so each is solved again from its
+                # start (Y[b] is written only when a lane retires) by the per-problem kernel, same arithmetic
+                for p in range(W):
+                    if mode[p] != _IDLE:
+                        _solve_one(lane[p], Y, DS, C, kappa, const, beta, gamma, atol, rtol, maxit, exact, path, nu,
+                                   status, iters, info)
+                break
         evaluate_lanes(ye, Dl, c, kappa, t, beta, gamma, 2, g, H, fe, acte, bad, work)
         busy = False
         anysolve = False
@@ -241,7 +259,7 @@ def newton_lanes(Y, DS, C, kappa, const, beta, gamma, atol, rtol, maxit, exact, 
             continue
         for p in range(W):
             want[p] = task[p] == _STEP or task[p] == _RESCALE
-        exact_line_search_lanes(want, y, d, Dl, c, kappa, t, beta, gamma, acap, asol, amax, lw)
+        exact_line_search_lanes(want, y, d, Dl, c, kappa, t, beta, gamma, acap, asol, amax, lw, f, want)
         for p in range(W):
             tk = task[p]
             if tk == _RESCALE:
@@ -270,6 +288,19 @@ def newton_lanes(Y, DS, C, kappa, const, beta, gamma, atol, rtol, maxit, exact, 
                     y[i, p] += a * d[i, p]
                 nxt = _centre_again(p, order, nxt, Y, DS, C, Dl, c, y, ye, kappa, const, nu, path, t, out, info, mode,
                                     task, lit, total, outer, lane, status, iters, maxit)
+
+
+@njit(cache=True, error_model="numpy")
+def _solve_one(b, Y, DS, C, kappa, const, beta, gamma, atol, rtol, maxit, exact, path, nu, status, iters, info):
+    """Problem b by the per-problem kernel: :func:`newton_all`'s or :func:`initial_points`' body."""
+    D = problem(DS, b)
+    if path:
+        out = np.zeros(2)
+        st, it = path_following(Y[b], D, C[b], kappa, const, nu, 0.0, maxit, Y.shape[1] - 1, out)
+    else:
+        st, it = newton(Y[b], D, C[b], kappa, 1.0, beta, gamma, atol, rtol, maxit, exact, info[b])
+    status[b] = st
+    iters[b] = it
 
 
 @njit(cache=True, error_model="numpy")

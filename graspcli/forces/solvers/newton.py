@@ -6,13 +6,14 @@ which needs no line search and keeps P ≻ 0; convergence is quadratic near
 the optimum. Newton's method is affine invariant, so the iterates in the
 reduced coordinates y (x = x₀ + V y) are those on P. The kernel is
 :func:`graspcli.forces.lmi.newton.newton`, run over a stack in SIMD lanes by
-:func:`graspcli.forces.lmi.lane_newton.newton_lanes` (same results bit for bit).
+:func:`graspcli.forces.lmi.lane_newton.newton_lanes` (the same results bit for bit).
 """
 from __future__ import annotations
 
 import numpy as np
 
 from graspcli.forces.lmi.lane_newton import newton_all_lanes
+from graspcli.forces.lmi.newton import newton_all
 from graspcli.tol import GFO_MAXIT, GFO_TOL
 
 METHOD = "newton"
@@ -24,7 +25,13 @@ def objective_weights(objective: str) -> tuple[float, float]:
 
 
 def run(R, Y: np.ndarray, todo: np.ndarray, status: np.ndarray, iters: np.ndarray, info: np.ndarray, exact: int = 0) -> None:
-    """Solve every problem of the reduced group R with todo[b] from Y[b] (in place), LANES problems side by side."""
-    beta, gamma = objective_weights(R.programs[0].objective)
-    newton_all_lanes(Y, R.D, R.c, R.kappa, beta, gamma, GFO_TOL, GFO_TOL, GFO_MAXIT, exact, todo, status, iters, info)
+    """Solve every problem of the reduced group R with todo[b] from Y[b] (in place).
 
+    HHM02's step (``exact`` = 0) runs LANES problems side by side; the exact
+    line search (``exact`` = 1, interior_point and the batched method's LMI
+    objectives) one problem per call, which measured as fast: its divergent,
+    division-bound line searches gain nothing from the lanes (benchmarks/gfo.py).
+    """
+    beta, gamma = objective_weights(R.programs[0].objective)
+    kernel = newton_all_lanes if exact == 0 else newton_all
+    kernel(Y, R.D, R.c, R.kappa, beta, gamma, GFO_TOL, GFO_TOL, GFO_MAXIT, exact, todo, status, iters, info)
