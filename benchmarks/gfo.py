@@ -13,8 +13,8 @@ For k = 3, 4, 5 point and soft contacts on random force-closure grasps of a
 * each seed method (newton, interior_point, dikin, gradient_flow) on the
   analytic centre, per solve of a stacked batch of ``--single`` problems
   (phase I + kernel; the kernels are compiled and cached beforehand), the
-  phase I part of it, and newton with phase I and Newton one problem per call
-  (the per-problem kernels that the SIMD lanes replaced) in the same run;
+  phase I part of it, and newton with its Newton kernel one problem per call
+  (the per-problem kernel that the SIMD lanes replaced) in the same run;
 * the batched solver over ``--batch`` problems for min_normal_sum, min_norm
   and analytic_center (compiled QR elimination of the equality + batched
   assembly + start points + kernel), and end to end from ForcePrograms to
@@ -39,7 +39,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 from gfo_problems import random_closure_grasp  # noqa: E402
 
 from graspcli.forces import build_force_program, solve  # noqa: E402
-from graspcli.forces.lmi import lane_newton, newton as lmi_newton  # noqa: E402
+from graspcli.forces.lmi import newton as lmi_newton  # noqa: E402
 from graspcli.forces.lmi.reduction import reduce_batch, start_points  # noqa: E402
 from graspcli.forces.solvers import newton as newton_solver  # noqa: E402
 from graspcli.forces.methods import METHODS  # noqa: E402
@@ -101,15 +101,18 @@ def time_cvxpy(systems):
 
 
 @contextmanager
-def per_problem_kernels():
-    """HTL00's phase I and HHM02's Newton one problem per call: the kernels the SIMD lanes replaced."""
-    phase_lanes, newton_lanes_ = lane_newton.initial_points_lanes, newton_solver.newton_all_lanes
-    lane_newton.initial_points_lanes = lmi_newton.initial_points
-    newton_solver.newton_all_lanes = lmi_newton.newton_all
+def per_problem_kernel():
+    """HHM02's Newton one problem per call: the kernel the SIMD lanes replaced."""
+    lanes = newton_solver.newton_all_lanes
+
+    def per_problem(Y, DS, C, kappa, beta, gamma, atol, rtol, maxit, todo, status, iters, info):
+        lmi_newton.newton_all(Y, DS, C, kappa, beta, gamma, atol, rtol, maxit, 0, todo, status, iters, info)
+
+    newton_solver.newton_all_lanes = per_problem
     try:
         yield
     finally:
-        lane_newton.initial_points_lanes, newton_solver.newton_all_lanes = phase_lanes, newton_lanes_
+        newton_solver.newton_all_lanes = lanes
 
 
 def time_kernel(programs, method, repeat=3):
@@ -195,8 +198,8 @@ def main() -> None:
             row["clarabel_ac"], ref_ac = time_clarabel(acs)
             for m in ("newton", "interior_point", "dikin", "gradient_flow"):
                 row[m], row[m + "_ph"], row[m + "_its"] = time_kernel(acs, m)
-            with per_problem_kernels():
-                row["newton_ref"], row["newton_ref_ph"], _ = time_kernel(acs, "newton")
+            with per_problem_kernel():
+                row["newton_ref"], _, _ = time_kernel(acs, "newton")
             for obj in ("min_normal_sum", "min_norm", "analytic_center"):
                 progs = [build_force_program(s, obj) for s in systems]
                 row["b_" + obj], row["e_" + obj], row["f_" + obj] = time_batched(progs)
@@ -220,11 +223,11 @@ def print_table(rows, args) -> None:
     print("ratio = clarabel direct (min Σfn) / batched (min Σfn); seeds× = 2000 µs / each of the three methods")
     print("timed in the seeds' table (newton HHM02, int.pt HTL00, dikin BFM98); g.fl× = 2000 µs / gradient_flow")
     print("(DEXMART's first-order flow, not in that table); ph.I = HTL00's phase I (in every seed method's time);")
-    print("1×1 = phase I and HHM02 Newton one problem per call (the kernels the SIMD lanes replaced), this run;")
+    print("1×1 nt = newton with HHM02's Newton one problem per call (the kernel its SIMD lanes replaced), this run;")
     print("fails = batched problems reported failed (Σfn / ‖x‖² / AC) out of the batch; err = max relative")
     print("difference from clarabel's objective over the single-solve sample.")
     hdr = (f"{'k':>2} {'model':>6} {'cvxpy':>8} {'clarabel':>8} {'cl. AC':>8} | {'newton':>7} {'int.pt':>7} {'dikin':>7} {'g.flow':>7}"
-           f" {'ph.I':>5} | {'1×1 nt':>7} {'ph.I':>5} | {'b.Σfn':>6} {'b.‖x‖²':>6} {'b.AC':>6} | {'e2e Σfn':>7} | {'ratio':>5}"
+           f" {'ph.I':>5} | {'1×1 nt':>7} | {'b.Σfn':>6} {'b.‖x‖²':>6} {'b.AC':>6} | {'e2e Σfn':>7} | {'ratio':>5}"
            f" {'seeds× nt/ip/dk':>15} {'g.fl×':>5} | {'err Σfn':>8} {'err AC':>8} | fails")
     print(hdr)
     print("-" * len(hdr))
@@ -232,7 +235,7 @@ def print_table(rows, args) -> None:
         seeds = "/".join(f"{SEEDS_MS * 1000 / r[m]:.0f}" for m in ("newton", "interior_point", "dikin"))
         print(f"{r['k']:>2} {r['model']:>6} {fmt(r['cvxpy'])} {fmt(r['clarabel'])} {fmt(r['clarabel_ac'])} |"
               f" {fmt(r['newton'], 7)} {fmt(r['interior_point'], 7)} {fmt(r['dikin'], 7)} {fmt(r['gradient_flow'], 7)}"
-              f" {fmt(r['newton_ph'], 5)} | {fmt(r['newton_ref'], 7)} {fmt(r['newton_ref_ph'], 5)} |"
+              f" {fmt(r['newton_ph'], 5)} | {fmt(r['newton_ref'], 7)} |"
               f" {fmt(r['b_min_normal_sum'], 6, 2)} {fmt(r['b_min_norm'], 6, 2)} {fmt(r['b_analytic_center'], 6, 2)} |"
               f" {fmt(r['e_min_normal_sum'], 7)} | {r['clarabel'] / r['b_min_normal_sum']:>5.1f} {seeds:>15} {SEEDS_MS * 1000 / r['gradient_flow']:>5.1f} |"
               f" {r['err_sum']:>8.1e} {r['err_ac']:>8.1e} | {r['f_min_normal_sum']}/{r['f_min_norm']}/{r['f_analytic_center']}")

@@ -1,14 +1,13 @@
-"""The LMI kernels in SIMD lanes give the per-problem kernels' results bit for bit.
+"""HHM02's Newton in SIMD lanes gives the per-problem kernel's results bit for bit.
 
 :func:`graspcli.forces.lmi.lane_newton.newton_lanes` against
-:func:`graspcli.forces.lmi.newton.newton_all` (HHM02's step and the exact
-line search) and :func:`graspcli.forces.lmi.newton.initial_points` (HTL00's
-phase I), on random problems of every shape: k = 3…5 point and soft contacts
-(and mixed), analytic centre and barrier, with and without joint-torque
-limit rows (banded and not), problems that phase I proves infeasible, and an
-iteration limit that stops most of them. Several lane widths, so that lanes
-retire and refill at different passes and the batch's tail is handed to the
-per-problem kernel.
+:func:`graspcli.forces.lmi.newton.newton_all` (``exact`` = 0) on random
+problems of every shape: k = 3…5 point and soft contacts (and mixed),
+analytic centre and barrier, with and without joint-torque limit rows
+(banded and not, some tight enough that phase I proves them infeasible),
+starts outside P ≻ 0, and an iteration limit that stops most of them.
+Several lane widths, so that lanes retire and refill at different passes and
+the batch's tail is handed to the per-problem kernel.
 """
 from __future__ import annotations
 
@@ -58,19 +57,8 @@ def _programs(seed: int, k: int, model: str, objective: str, limits: str) -> lis
     return out
 
 
-def _phase_one_both(R, monkeypatch, width):
-    """phase_one(R) with the per-problem kernel and with the lanes of the given width."""
-    ref = newton.initial_points
-    lanes = lane_newton.initial_points_lanes
-    monkeypatch.setattr(lane_newton, "initial_points_lanes", lambda *a: ref(*a))
-    per_problem = phase_one(R)
-    monkeypatch.setattr(lane_newton, "initial_points_lanes", lambda *a: lanes(*a, width=width))
-    in_lanes = phase_one(R)
-    monkeypatch.setattr(lane_newton, "initial_points_lanes", lanes)
-    return per_problem, in_lanes
-
-
-def _newton_both(R, Y0, todo, exact, width, maxit=GFO_MAXIT):
+def _newton_both(R, Y0, todo, width, maxit=GFO_MAXIT):
+    """(y, status, iterations, info) of HHM02's Newton from Y0: per problem, then in lanes of the given width."""
     beta, gamma = objective_weights(R.programs[0].objective)
     results = []
     for lanes in (False, True):
@@ -78,11 +66,11 @@ def _newton_both(R, Y0, todo, exact, width, maxit=GFO_MAXIT):
         st = np.full(R.size, -1, dtype=np.int64)
         its = np.zeros(R.size, dtype=np.int64)
         info = np.zeros((R.size, 3))
-        args = (Y, R.D, R.c, R.kappa, beta, gamma, GFO_TOL, GFO_TOL, maxit, exact, todo, st, its, info)
         if lanes:
-            lane_newton.newton_all_lanes(*args, width=width)
+            lane_newton.newton_all_lanes(Y, R.D, R.c, R.kappa, beta, gamma, GFO_TOL, GFO_TOL, maxit, todo, st, its,
+                                         info, width=width)
         else:
-            newton.newton_all(*args)
+            newton.newton_all(Y, R.D, R.c, R.kappa, beta, gamma, GFO_TOL, GFO_TOL, maxit, 0, todo, st, its, info)
         results.append((Y, st, its, info))
     return results
 
@@ -92,24 +80,22 @@ SHAPES = [(k, model) for model in ("point", "soft") for k in (3, 4, 5)] + [(4, "
 
 @pytest.mark.parametrize("objective", ["analytic_center", "barrier"])
 @pytest.mark.parametrize("k,model", SHAPES)
-def test_lanes_match_the_per_problem_kernels_bit_for_bit(k, model, objective, monkeypatch):
+def test_lanes_match_the_per_problem_kernel_bit_for_bit(k, model, objective):
     statuses = set()
     for limits in ("none", "loose", "banded", "tight"):
         seed = 100 * k + len(model) + len(limits)
         for R in reduce_batch(_programs(seed, k, model, objective, limits)):
             width = WIDTHS[(k + len(limits)) % len(WIDTHS)]
-            (Ys, ss, its), (Yl, sl, itl) = _phase_one_both(R, monkeypatch, width)
-            assert _bits(Ys) == _bits(Yl) and _bits(ss) == _bits(sl) and _bits(its) == _bits(itl), (limits, width)
+            Y0, ss, _ = phase_one(R)
             statuses.update(ss.tolist())
             todo = ss == 0
-            for exact in (0, 1):
-                ref, got = _newton_both(R, Ys, todo, exact, width)
-                for name, a, b in zip(("y", "status", "iterations", "info"), ref, got):
-                    assert _bits(a) == _bits(b), (limits, exact, width, name)
-                statuses.update(ref[1][todo].tolist())
+            ref, got = _newton_both(R, Y0, todo, width)
+            for name, a, b in zip(("y", "status", "iterations", "info"), ref, got):
+                assert _bits(a) == _bits(b), (limits, width, name)
+            statuses.update(ref[1][todo].tolist())
     assert 0 in statuses  # converged problems were compared
     if objective == "analytic_center" and model == "point":
-        assert 1 in statuses  # and problems phase I proves infeasible (tight torque limits)
+        assert 1 in statuses  # tight torque limits: problems phase I proves infeasible are left alone by both
 
 
 @pytest.mark.parametrize("width", WIDTHS)
@@ -118,18 +104,17 @@ def test_lanes_match_at_the_iteration_limit(width):
     for model in ("point", "soft"):
         (R,) = reduce_batch([build_force_program(s, "analytic_center") for s in grasps(7, 40, 4, model)])
         Y0, st, _ = phase_one(R)
-        for exact in (0, 1):
-            ref, got = _newton_both(R, Y0, st == 0, exact, width, maxit=3)
-            assert np.sum(ref[1] == 2) > 5  # MAXITER reached
-            for a, b in zip(ref, got):
-                assert _bits(a) == _bits(b)
+        ref, got = _newton_both(R, Y0, st == 0, width, maxit=3)
+        assert np.sum(ref[1] == 2) > 5  # MAXITER reached
+        for a, b in zip(ref, got):
+            assert _bits(a) == _bits(b)
 
 
 def test_an_infeasible_start_is_reported_as_such_in_lanes():
     # y = 0 lies outside P ≻ 0 for problems whose x₀ is not interior: Newton from there is INFEASIBLE at once
     (R,) = reduce_batch([build_force_program(s, "analytic_center") for s in grasps(11, 30, 3, "point")])
     Y0 = np.zeros((R.size, R.n))
-    ref, got = _newton_both(R, Y0, np.ones(R.size, dtype=bool), 0, 16)
+    ref, got = _newton_both(R, Y0, np.ones(R.size, dtype=bool), 16)
     assert np.any(ref[1] == 1)
     for a, b in zip(ref, got):
         assert _bits(a) == _bits(b)

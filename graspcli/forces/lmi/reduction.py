@@ -252,7 +252,7 @@ def phase_one(R: Reduced, maxit: int = GFO_MAXIT, todo: np.ndarray | None = None
     under it are retried with larger ones (PHASE_ONE_BOUNDS), and a final
     ``infeasible`` still has to be proven by a Farkas certificate.
     """
-    from graspcli.forces.lmi.lane_newton import initial_points_lanes
+    from graspcli.forces.lmi.newton import initial_points
 
     B, n = R.size, R.n
     Y = np.zeros((B, n))
@@ -289,7 +289,7 @@ def phase_one(R: Reduced, maxit: int = GFO_MAXIT, todo: np.ndarray | None = None
         Ya[:, n] = np.maximum(-lam, 0.0) + 0.1 * size / max(nl + nr, 1)
         st = np.zeros(B, dtype=np.int64)
         it = np.zeros(B, dtype=np.int64)
-        initial_points_lanes(Ya, Da, todo, R.nu + 1.0, maxit, st, it)
+        initial_points(Ya, Da, todo, R.nu + 1.0, maxit, st, it)
         Y[todo] = Ya[todo, :n]
         status[todo] = st[todo]
         iters[todo] += it[todo]

@@ -27,11 +27,13 @@ def objective_weights(objective: str) -> tuple[float, float]:
 def run(R, Y: np.ndarray, todo: np.ndarray, status: np.ndarray, iters: np.ndarray, info: np.ndarray, exact: int = 0) -> None:
     """Solve every problem of the reduced group R with todo[b] from Y[b] (in place).
 
-    HHM02's step (``exact`` = 0) runs LANES problems side by side; the exact
-    line search (``exact`` = 1, interior_point and the batched method's LMI
-    objectives) one problem per call, which measured as fast: its divergent,
-    division-bound line searches gain nothing from the lanes (benchmarks/gfo.py).
+    HHM02's step (``exact`` = 0) runs LANES problems side by side
+    (:mod:`graspcli.forces.lmi.lane_newton`); the exact line search
+    (``exact`` = 1: interior_point and the batched method's LMI objectives)
+    one problem per call, which measured as fast (see that module).
     """
     beta, gamma = objective_weights(R.programs[0].objective)
-    kernel = newton_all_lanes if exact == 0 else newton_all
-    kernel(Y, R.D, R.c, R.kappa, beta, gamma, GFO_TOL, GFO_TOL, GFO_MAXIT, exact, todo, status, iters, info)
+    if exact == 0:
+        newton_all_lanes(Y, R.D, R.c, R.kappa, beta, gamma, GFO_TOL, GFO_TOL, GFO_MAXIT, todo, status, iters, info)
+    else:
+        newton_all(Y, R.D, R.c, R.kappa, beta, gamma, GFO_TOL, GFO_TOL, GFO_MAXIT, 1, todo, status, iters, info)
