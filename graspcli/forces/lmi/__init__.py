@@ -8,6 +8,8 @@
   :mod:`~graspcli.forces.lmi.linalg` (Cholesky, the reduced blocks),
   :mod:`~graspcli.forces.lmi.barrier` (f, derivatives, line search),
   :mod:`~graspcli.forces.lmi.newton` (Newton, path following),
+  :mod:`~graspcli.forces.lmi.lane_barrier` (f, derivatives, Cholesky in SIMD lanes),
+  :mod:`~graspcli.forces.lmi.lane_newton` (HHM02's Newton in SIMD lanes),
   :mod:`~graspcli.forces.lmi.lane_qr` (Householder QR in SIMD lanes);
   :mod:`~graspcli.forces.lmi.status` their status codes.
 """
