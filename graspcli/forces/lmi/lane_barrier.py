@@ -9,9 +9,8 @@ and compiles to SIMD instructions (the layout of the batched SOCP kernel,
 trailing lane axis: Z0 (nl, 4, W), NL (nl, 4, n, W), EL (nl, n, W), LL (nl, 4, W),
 S0 (nr, W), NR (nr, n, W), LR (nr, W), BAND (nr, W), but for KL, which is
 left empty: its entries NLᵀ J NL are formed from NL where they are used, by
-the expression of :func:`graspcli.forces.lmi.linalg.assemble` (the same
-bits: NL never holds −0, the one value for which the bordered phase-I KL
-could differ), which moves a third of the data less.
+the expression of :func:`graspcli.forces.lmi.linalg.assemble` (so the same
+bits), which moves a third of the data less.
 
 Each lane's arithmetic is the per-problem kernel's, operation for operation
 and in the same order (no fast-math, no contraction into fused
