@@ -19,10 +19,17 @@ then measures, in one run, as CPU time:
 
 The ratios are loop / CLI (above 1: the CLI is faster than the loop). Medians
 of ``--repeat``; run ``graspcli warmup`` first so that no run compiles.
+
+With ``--against TREE`` (an earlier source tree of graspcli, its kernels
+compiled: ``PYTHONPATH=TREE python -m graspcli warmup``) the CLI rows and the
+stages are measured for both trees in the same run, alternating, each in its
+own process started outside either tree (a process started inside a tree
+would import that tree's package whatever PYTHONPATH says).
 """
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import statistics
 import subprocess
@@ -61,11 +68,11 @@ def write_specs(folder: Path, n: int, seed: int = 0) -> list[str]:
     return paths
 
 
-def cli_seconds(args: list[str]) -> float:
-    """CPU time [s] of one ``python -m graspcli ARGS`` (user + system of the child)."""
+def cli_seconds(args: list[str], tree: Path = ROOT, cwd: Path | None = None) -> float:
+    """CPU time [s] of one ``python -m graspcli ARGS`` of source tree ``tree`` (user + system of the child)."""
     before = os.times()
-    r = subprocess.run([sys.executable, "-m", "graspcli", *args], capture_output=True, text=True,
-                       env={**os.environ, "PYTHONPATH": str(ROOT)})
+    r = subprocess.run([sys.executable, "-m", "graspcli", *args], capture_output=True, text=True, cwd=cwd,
+                       env={**os.environ, "PYTHONPATH": str(tree)})
     after = os.times()
     if r.returncode != 0:
         raise SystemExit(r.stderr)
@@ -116,6 +123,28 @@ def stages(paths: list[str], out: Path) -> dict[str, float]:
     return t
 
 
+_STAGES = """
+import json, sys
+from pathlib import Path
+sys.path.insert(0, {bench!r})
+import cli
+paths = json.loads(sys.argv[1])
+cli.stages(paths[:8], Path(sys.argv[2]) / "warm")
+print(json.dumps(cli.stages(paths, Path(sys.argv[2]) / "out")))
+"""
+
+
+def stages_of(tree: Path, paths: list[str], out: Path) -> dict[str, float]:
+    """:func:`stages` of source tree ``tree``, in a process of its own started in ``out``."""
+    out.mkdir(parents=True, exist_ok=True)
+    r = subprocess.run([sys.executable, "-c", _STAGES.format(bench=str(Path(__file__).resolve().parent)),
+                        json.dumps(paths), str(out)], capture_output=True, text=True, cwd=out,
+                       env={**os.environ, "PYTHONPATH": str(tree)})
+    if r.returncode != 0:
+        raise SystemExit(r.stderr)
+    return json.loads(r.stdout.strip().splitlines()[-1])
+
+
 def _unit() -> int:
     from graspcli.batch.executors import SerialExecutor
 
@@ -126,7 +155,12 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--specs", type=int, default=300)
     ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--against", type=Path, default=None, metavar="TREE",
+                    help="an earlier source tree, measured in the same run")
     a = ap.parse_args()
+    if a.against is not None:
+        compare(a.specs, a.repeat, a.against.resolve())
+        return
     from graspcli import pipeline
     from graspcli.systems.contacts import wrench_system
 
@@ -160,6 +194,40 @@ def main() -> None:
         v = statistics.median(s[k] for s in stage)
         print(f"    {k:56s} {v:9.3f} {v / n * 1e3:9.3f}")
     print("  goal: loop/this ≥ 5 (whole call)")
+
+
+def compare(n: int, repeat: int, against: Path) -> None:
+    """The CLI rows and the stages of this tree and of ``against``, alternating, in one run."""
+    from graspcli import pipeline
+    from graspcli.systems.contacts import wrench_system
+
+    trees = {"before": against, "now": ROOT}
+    with tempfile.TemporaryDirectory() as d:
+        tmp = Path(d)
+        paths = write_specs(tmp / "specs", n)
+        specs = [pipeline.load(p)[0] for p in paths]
+        systems_ = [wrench_system(s, s.contacts) for s in specs]
+        plain_loop(systems_[:3])
+        for name, tree in trees.items():
+            cli_seconds(["analyze", "-q", paths[0], "-o", str(tmp / f"warm-{name}")], tree, cwd=tmp)
+        loop, rows = [], {name: [] for name in trees}
+        for r in range(repeat):
+            loop.append(plain_loop(systems_))
+            for name, tree in trees.items():
+                whole = cli_seconds(["analyze", "-q", *paths, "-o", str(tmp / f"{name}{r}")], tree, cwd=tmp)
+                one = cli_seconds(["analyze", "-q", paths[0], "-o", str(tmp / f"{name}-one{r}")], tree, cwd=tmp)
+                rows[name].append({"whole": whole, "one": one, **stages_of(tree, paths, tmp / f"{name}-stages{r}")})
+    t_loop = statistics.median(loop) / n
+    print(f"{n} explicit 4-point-contact specs (CPU time, median of {repeat}); plain loop {t_loop * 1e3:.3f} ms/grasp")
+    keys = ("load", "compute", "serialise", "write")
+    print(f"  {'tree':7s} {'ms/grasp after start-up':>24s} {'loop/this':>10s} {'whole [s]':>10s} {'start-up [s]':>13s}  "
+          + "  ".join(f"{k:>9s}" for k in keys) + "  (stages, ms/grasp)")
+    for name in trees:
+        med = {k: statistics.median(x[k] for x in rows[name]) for k in rows[name][0]}
+        steady = (med["whole"] - med["one"]) / max(1, n - 1)
+        print(f"  {name:7s} {steady * 1e3:24.3f} {t_loop / steady:10.2f} {med['whole']:10.3f} {med['one']:13.3f}  "
+              + "  ".join(f"{med[k] / n * 1e3:9.3f}" for k in keys))
+    print(f"  before: {against}")
 
 
 if __name__ == "__main__":

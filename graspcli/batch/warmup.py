@@ -103,14 +103,19 @@ def _kernels() -> tuple[Kernel, ...]:
     return tuple(found[k] for k in sorted(found))
 
 
-def warm(on_spec: Callable[[str], None] | None = None) -> WarmResult:
+def warm(on_spec: Callable[[str], None] | None = None, *, only: Callable[[str], bool] | None = None,
+         command: str = "analyze") -> WarmResult:
     """Compile (or load from the disk cache) every kernel the pipeline runs; idempotent.
 
     Runs the workload of :func:`_spec_texts` through
     :func:`graspcli.pipeline.process_spec` in a scratch folder (results
     discarded) and records the time on this machine for the notice's
     estimate when anything was compiled. ``on_spec(name)`` is called before
-    each spec.
+    each spec. ``only(name)`` keeps part of the workload, and ``command``
+    (``optimize``: forces alone) runs it without closure and metrics, so that
+    another process can compile one family of kernels while this one
+    compiles the rest (numba's cache files are replaced atomically, so two
+    processes that compile the same kernel only repeat work).
     """
     from graspcli.pipeline import SpecOptions, process_spec
 
@@ -118,8 +123,10 @@ def warm(on_spec: Callable[[str], None] | None = None) -> WarmResult:
     problems = []
     with tempfile.TemporaryDirectory(prefix="graspcli-warmup-") as d:
         root = Path(d)
-        options = SpecOptions(command="analyze", out_dir=root / "out")
+        options = SpecOptions(command=command, out_dir=root / "out")
         for name, text in _spec_texts().items():
+            if only is not None and not only(name):
+                continue
             if on_spec is not None:
                 on_spec(name)
             path = root / f"{name}.yaml"

@@ -319,8 +319,9 @@ def test_workers_die_with_their_parent(tmp_path, sig):
 @pytest.mark.parametrize("sig,code", [(signal.SIGTERM, 143), (signal.SIGINT, 130)])
 def test_sigterm_is_exit_143_clean_and_resumable(tmp_path, sig, code):
     # enough specs that the run cannot finish between the fifth report and the signal, however fast
-    # the batched path is and however late a loaded machine runs this test's next line
-    paths = good(tmp_path / "specs", 1000)
+    # the batched path is and however late a loaded machine runs this test's next line (1000 were not
+    # enough once the forces, too, went through the batched kernel)
+    paths = good(tmp_path / "specs", 3000)
     out = tmp_path / "out"
     proc = popen("analyze", *paths, "-o", out, "-j", "2", "-q")
     try:

@@ -1,4 +1,4 @@
-"""Compiled LMI barrier in SIMD lanes: f and its derivatives, and the Cholesky solve, for W problems at once.
+"""Compiled LMI barrier in SIMD lanes: f and its derivatives, and the Cholesky factorisation, for W problems at once.
 
 The per-problem kernels of :mod:`graspcli.forces.lmi.barrier` and
 :mod:`graspcli.forces.lmi.linalg`, with every array carrying the problem
@@ -285,25 +285,3 @@ def safe_cholesky_lanes(H, L, need, ok, acc):
                 ok[p] = True
                 break
             shift *= 10.0
-
-
-@njit(cache=True, error_model="numpy")
-def chol_solve_lanes(L, b, x, acc):
-    """x = (L Lᵀ)⁻¹ b in every lane (:func:`graspcli.forces.lmi.linalg.chol_solve`)."""
-    n, W = b.shape
-    for i in range(n):
-        for p in range(W):
-            acc[p] = b[i, p]
-        for k in range(i):
-            for p in range(W):
-                acc[p] -= L[i, k, p] * x[k, p]
-        for p in range(W):
-            x[i, p] = acc[p] / L[i, i, p]
-    for i in range(n - 1, -1, -1):
-        for p in range(W):
-            acc[p] = x[i, p]
-        for k in range(i + 1, n):
-            for p in range(W):
-                acc[p] -= L[k, i, p] * x[k, p]
-        for p in range(W):
-            x[i, p] = acc[p] / L[i, i, p]

@@ -30,14 +30,13 @@ from numba import njit
 
 from graspcli.forces.lmi.lane_barrier import (
     LANES,
-    chol_solve_lanes,
     evaluate_lanes,
     evaluate_work,
     lane_data,
     load_data,
     safe_cholesky_lanes,
 )
-from graspcli.forces.lmi.linalg import problem
+from graspcli.forces.lmi.linalg import chol_solve_lanes, problem
 from graspcli.forces.lmi.newton import newton
 from graspcli.forces.lmi.status import INFEASIBLE, MAXITER, OK, STALLED
 from graspcli.tol import NEWTON_ROUNDING_DECREMENT, NEWTON_ROUNDING_RTOL

@@ -124,3 +124,30 @@ def assemble(TL, AR, BR, LL, X0, V, Z0, NL, KL, EL, S0, NR):
                     for i in range(n):
                         NR[b, r, i] -= t * V[b, j, i]
             S0[b, r] = s
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def chol_solve_lanes(L, b, x, acc):
+    """x = (L Lᵀ)⁻¹ b in every lane: :func:`chol_solve` with the problem index as the last, contiguous axis.
+
+    L (n, n, W), b and x (n, W), acc (W,) work. Inlined into its callers, so a
+    caller's fastmath flags (the batched SOCP kernel's contraction) apply to it
+    and a caller without them gets :func:`chol_solve`'s arithmetic per lane.
+    """
+    n, W = b.shape
+    for i in range(n):
+        for p in range(W):
+            acc[p] = b[i, p]
+        for k in range(i):
+            for p in range(W):
+                acc[p] -= L[i, k, p] * x[k, p]
+        for p in range(W):
+            x[i, p] = acc[p] / L[i, i, p]
+    for i in range(n - 1, -1, -1):
+        for p in range(W):
+            acc[p] = x[i, p]
+        for k in range(i + 1, n):
+            for p in range(W):
+                acc[p] -= L[k, i, p] * x[k, p]
+        for p in range(W):
+            x[i, p] = acc[p] / L[i, i, p]

@@ -44,6 +44,7 @@ import numpy as np
 from numba import njit
 
 from graspcli.forces.lmi.lane_qr import LANES as LANES_QR
+from graspcli.forces.lmi.linalg import chol_solve_lanes
 from graspcli.forces.lmi.status import INFEASIBLE, MAXITER, OK, STALLED
 from graspcli.forces.program import LMI_OBJECTIVES
 from graspcli.forces.solvers import newton
@@ -128,29 +129,6 @@ def _lanes_max_step(s, ds, sr, dsr, amax):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _lanes_chol_solve(L, b, x, tmp):
-    """x = (L Lᵀ)⁻¹ b for every lane (L: (n, n, W); b, x: (n, W))."""
-    n = b.shape[0]
-    W = b.shape[1]
-    for i in range(n):
-        for q in range(W):
-            tmp[q] = b[i, q]
-        for k in range(i):
-            for q in range(W):
-                tmp[q] -= L[i, k, q] * x[k, q]
-        for q in range(W):
-            x[i, q] = tmp[q] / L[i, i, q]
-    for i in range(n - 1, -1, -1):
-        for q in range(W):
-            tmp[q] = x[i, q]
-        for k in range(i + 1, n):
-            for q in range(W):
-                tmp[q] -= L[k, i, q] * x[k, q]
-        for q in range(W):
-            x[i, q] = tmp[q] / L[i, i, q]
-
-
-@njit(cache=True, error_model="numpy", inline="always")
 def _lanes_scaled_solve(L, dsc, b, x, bs, tmp):
     """x = H⁻¹ b for every lane, L Lᵀ the factor of the equilibrated D H D (D = diag(dsc))."""
     n = b.shape[0]
@@ -158,7 +136,7 @@ def _lanes_scaled_solve(L, dsc, b, x, bs, tmp):
     for i in range(n):
         for q in range(W):
             bs[i, q] = dsc[i, q] * b[i, q]
-    _lanes_chol_solve(L, bs, x, tmp)
+    chol_solve_lanes(L, bs, x, tmp)
     for i in range(n):
         for q in range(W):
             x[i, q] *= dsc[i, q]
