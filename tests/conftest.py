@@ -107,12 +107,13 @@ def pytest_configure(config):
     lmi = subprocess.Popen([sys.executable, "-c", _LMI_WARM], cwd=ROOT, env={**os.environ, "PYTHONPATH": str(ROOT)},
                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     try:
-        warm(only=lambda name: not _lmi_spec(name))
+        first = warm(only=lambda name: not _lmi_spec(name))
     finally:
         lmi.wait()
     result = warm()
-    print(f"\ncompiled {len(result.compiled)} kernels ahead of the tests in {time.perf_counter() - t0:.0f} s",
-          file=sys.stderr)
+    here = {k.qualname for k in first.compiled} | {k.qualname for k in result.compiled}
+    print(f"\ncompiled {len(here)} kernels here and the LMI ones in a second process, ahead of the tests, "
+          f"in {time.perf_counter() - t0:.0f} s", file=sys.stderr)
 
 
 #: The stacked force methods whose kernels are the LMI ones (graspcli.forces.lmi).
