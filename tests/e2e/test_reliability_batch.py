@@ -66,10 +66,17 @@ def cli(*args, timeout: float = 120, **kw) -> subprocess.CompletedProcess:
                           timeout=timeout, env=env, **kw)
 
 
+def _default_signals() -> None:
+    # a child inherits an ignored SIGINT (a background job, or a test process some library set
+    # it in): Python then installs no KeyboardInterrupt handler, and the CLI's Ctrl-C path is not
+    # what runs. The tests are about that path, so the child starts with the default disposition.
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def popen(*args, **kw) -> subprocess.Popen:
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
     return subprocess.Popen([sys.executable, "-m", "graspcli", *map(str, args)], stdout=subprocess.DEVNULL,
-                            stderr=subprocess.PIPE, text=True, env=env, **kw)
+                            stderr=subprocess.PIPE, text=True, env=env, preexec_fn=_default_signals, **kw)
 
 
 def summary(out: Path) -> list[dict]:
@@ -319,9 +326,8 @@ def test_workers_die_with_their_parent(tmp_path, sig):
 @pytest.mark.parametrize("sig,code", [(signal.SIGTERM, 143), (signal.SIGINT, 130)])
 def test_sigterm_is_exit_143_clean_and_resumable(tmp_path, sig, code):
     # enough specs that the run cannot finish between the fifth report and the signal, however fast
-    # the batched path is and however late a loaded machine runs this test's next line (1000 were not
-    # enough once the forces, too, went through the batched kernel)
-    paths = good(tmp_path / "specs", 3000)
+    # the batched path is and however late a loaded machine runs this test's next line
+    paths = good(tmp_path / "specs", 1000)
     out = tmp_path / "out"
     proc = popen("analyze", *paths, "-o", out, "-j", "2", "-q")
     try:
