@@ -108,6 +108,18 @@ def solve_stack(programs: Sequence[ForceProgram], method: str | None) -> list[Fo
     return [solve(program, method) for program in programs]
 
 
+def solve_by_method(programs: Sequence[ForceProgram], methods: Sequence[str | None]) -> list[ForceSolution]:
+    """``programs[i]`` solved by ``methods[i]`` (a spec's ``forces.method``), one :func:`solve_stack` per method."""
+    out: list[ForceSolution | None] = [None] * len(programs)
+    by_method: dict[str | None, list[int]] = {}
+    for i, method in enumerate(methods):
+        by_method.setdefault(method, []).append(i)
+    for method, idx in by_method.items():
+        for i, sol in zip(idx, solve_stack([programs[i] for i in idx], method)):
+            out[i] = sol
+    return out  # type: ignore[return-value]
+
+
 @dataclass(frozen=True)
 class GraspJob:
     """One grasp of a stack: its spec (options), wrench system, extra force limits and ``--seed``.
@@ -156,13 +168,7 @@ def analyze_jobs(jobs: Sequence[GraspJob], *, command: str, ids: Sequence[int] |
             if ctx.evidence():
                 entry["quality_details"] = ctx.evidence()
     programs = [force_program(job.spec, job.system, job.limits) for job in jobs]
-    solutions: list[ForceSolution | None] = [None] * len(jobs)
-    by_method: dict[str | None, list[int]] = {}
-    for i, job in enumerate(jobs):
-        by_method.setdefault(job.spec.forces.method, []).append(i)
-    for method, idx in by_method.items():
-        for i, sol in zip(idx, solve_stack([programs[i] for i in idx], method)):
-            solutions[i] = sol
+    solutions = solve_by_method(programs, [job.spec.forces.method for job in jobs])
     for entry, job, sol in zip(entries, jobs, solutions):
         system, spec = job.system, job.spec
         entry["forces"] = forces_block(system, sol)

@@ -26,7 +26,7 @@ from graspcli.forces.pyramid import pyramid_system
 from graspcli.forces.solution import ForceSolution
 from graspcli.geometry.support import support_polygon
 from graspcli.spec.legged import Leg, LeggedSpec
-from graspcli.systems.contacts import contact_record, external_wrench, solve_stack
+from graspcli.systems.contacts import contact_record, external_wrench, solve_by_method
 from graspcli.systems.result import SystemResult
 from graspcli.tol import chop
 from graspcli.wrench.system import WrenchSystem
@@ -111,7 +111,7 @@ def run_many(specs: Sequence[LeggedSpec], *, command: str = "optimize",
     """``[run(s, command=command) for s in specs]``, the stances' forces and closure solved as stacks.
 
     The stance programs go through one :func:`graspcli.systems.contacts.solve_stack`
-    call per ``forces.method`` (the batched kernels solve each problem in its
+    call per ``forces.method`` (:func:`graspcli.systems.contacts.solve_by_method`) (the batched kernels solve each problem in its
     own lane) and, under ``analyze``, the stances through one
     :func:`graspcli.closure.force_closure_stack` call, so each result is the
     one :func:`run` gives for its spec alone. ``seeds`` is accepted for the
@@ -123,13 +123,7 @@ def run_many(specs: Sequence[LeggedSpec], *, command: str = "optimize",
     try:
         systems = [stance_system(spec) for spec in specs]
         programs = [stance_program(spec, system) for spec, system in zip(specs, systems)]
-        sols: list[ForceSolution | None] = [None] * len(specs)
-        by_method: dict[str | None, list[int]] = {}
-        for i, spec in enumerate(specs):
-            by_method.setdefault(spec.forces.method, []).append(i)
-        for method, idx in by_method.items():
-            for i, sol in zip(idx, solve_stack([programs[i] for i in idx], method)):
-                sols[i] = sol
+        sols = solve_by_method(programs, [spec.forces.method for spec in specs])
         closures = force_closure_stack(systems) if command == "analyze" else [None] * len(specs)
         return [_result(spec, system, sol, fc, command)
                 for spec, system, sol, fc in zip(specs, systems, sols, closures)]
