@@ -4,6 +4,7 @@ from __future__ import annotations
 import fcntl
 import json
 import os
+import pickle
 import subprocess
 import sys
 import time
@@ -69,20 +70,40 @@ def normalise(obj, digits: int = 9):
 
 
 def _kernel_cache_is_cold() -> bool:
-    """Some module of graspcli that compiles numba kernels has nothing in its on-disk cache yet.
+    """Some module of graspcli that compiles numba kernels has no current entry in its on-disk cache.
 
     The in-tree cache (``__pycache__/*.nbi`` beside each module) is what a
-    fresh clone lacks; a cache moved elsewhere (NUMBA_CACHE_DIR) is left to
-    the tests themselves.
+    fresh clone lacks; an index stamped with another family stamp
+    (:mod:`graspcli.kernel_cache`: a kernel source changed since) is as
+    good as none. A cache moved elsewhere (NUMBA_CACHE_DIR) is left to the
+    tests themselves.
     """
     if os.environ.get("NUMBA_CACHE_DIR"):
         return False
-    for path in (ROOT / "graspcli").rglob("*.py"):
-        text = path.read_text(encoding="utf-8")
-        if "from numba import" in text and "cache=True" in text:
-            if not any((path.parent / "__pycache__").glob(f"{path.stem}.*.nbi")):
-                return True
+    from graspcli.kernel_cache import KERNEL_SOURCES, family_stamp
+
+    stamp = family_stamp()
+    for rel in KERNEL_SOURCES:
+        path = ROOT / "graspcli" / rel
+        if "cache=True" not in path.read_text(encoding="utf-8"):
+            continue
+        if not any(_index_stamp(index) == stamp for index in (path.parent / "__pycache__").glob(f"{path.stem}.*.nbi")):
+            return True
     return False
+
+
+def _index_stamp(index: Path) -> str | None:
+    """The family stamp a numba cache index was written with (None: unreadable, another numba, or none)."""
+    import numba
+
+    try:
+        with index.open("rb") as f:
+            if pickle.load(f) != numba.__version__:
+                return None
+            stamp, _ = pickle.loads(f.read())
+    except Exception:  # a torn or foreign file is a stale one
+        return None
+    return stamp[1] if isinstance(stamp, tuple) and len(stamp) == 2 else None
 
 
 def pytest_configure(config):

@@ -22,8 +22,8 @@ compiles or loads them then).
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
+from graspcli.kernel_cache import njit
 from graspcli.tol import NNLS_TOL_FACTOR
 
 EPS = float(np.finfo(float).eps)  # 2.22e-16, the unit roundoff's double

@@ -36,9 +36,9 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
 
 from graspcli.forces.lmi.linalg import chol_solve, safe_cholesky
+from graspcli.kernel_cache import njit
 from graspcli.tol import LINE_SEARCH_SLOPE_RTOL, LINE_SEARCH_STEP_RTOL
 
 _INF = math.inf

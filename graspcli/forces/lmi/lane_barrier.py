@@ -25,9 +25,9 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
 
 from graspcli.forces.lmi.barrier import row_terms
+from graspcli.kernel_cache import njit
 from graspcli.tol import HESSIAN_SHIFT_MAX, HESSIAN_SHIFT_MIN
 
 _INF = math.inf

@@ -26,7 +26,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
 
 from graspcli.forces.lmi.lane_barrier import (
     LANES,
@@ -39,6 +38,7 @@ from graspcli.forces.lmi.lane_barrier import (
 from graspcli.forces.lmi.linalg import chol_solve_lanes, problem
 from graspcli.forces.lmi.newton import newton
 from graspcli.forces.lmi.status import INFEASIBLE, MAXITER, OK, STALLED
+from graspcli.kernel_cache import njit
 from graspcli.tol import NEWTON_ROUNDING_DECREMENT, NEWTON_ROUNDING_RTOL
 
 _INF = math.inf

@@ -10,8 +10,7 @@ from __future__ import annotations
 
 import math
 
-from numba import njit
-
+from graspcli.kernel_cache import njit
 from graspcli.tol import HESSIAN_SHIFT_MAX, HESSIAN_SHIFT_MIN
 
 

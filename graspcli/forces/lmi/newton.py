@@ -11,11 +11,11 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
 
 from graspcli.forces.lmi.barrier import evaluate, exact_line_search, line_setup, line_workspace, max_step, rescale
 from graspcli.forces.lmi.linalg import chol_solve, cholesky, problem, safe_cholesky
 from graspcli.forces.lmi.status import INFEASIBLE, MAXITER, OK, STALLED
+from graspcli.kernel_cache import njit
 from graspcli.tol import (
     NEWTON_ROUNDING_DECREMENT,
     NEWTON_ROUNDING_RTOL,

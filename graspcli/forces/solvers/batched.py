@@ -41,13 +41,13 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
 
 from graspcli.forces.lmi.lane_qr import LANES as LANES_QR
 from graspcli.forces.lmi.linalg import chol_solve_lanes
 from graspcli.forces.lmi.status import INFEASIBLE, MAXITER, OK, STALLED
 from graspcli.forces.program import LMI_OBJECTIVES
 from graspcli.forces.solvers import newton
+from graspcli.kernel_cache import njit
 from graspcli.tol import (
     CERT_STALL_ITERATIONS,
     DUAL_STALL_FACTOR,

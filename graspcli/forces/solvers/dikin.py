@@ -21,11 +21,11 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
 
 from graspcli.forces.lmi import barrier, linalg
 from graspcli.forces.lmi.status import MAXITER, OK, STALLED
 from graspcli.forces.solvers.newton import objective_weights
+from graspcli.kernel_cache import njit
 from graspcli.tol import DIKIN_STEP_CAP, GFO_FIRST_ORDER_MAXIT, GFO_FIRST_ORDER_TOL
 
 METHOD = "dikin"

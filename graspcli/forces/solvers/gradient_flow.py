@@ -22,11 +22,11 @@ Newton decrement is evaluated every few steps only as the stopping test.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
 from graspcli.forces.lmi import barrier, linalg
 from graspcli.forces.lmi.status import MAXITER, OK, STALLED
 from graspcli.forces.solvers.newton import objective_weights
+from graspcli.kernel_cache import njit
 from graspcli.tol import ARMIJO_FRACTION, GFO_FIRST_ORDER_MAXIT, GFO_FIRST_ORDER_TOL
 
 METHOD = "gradient_flow"
