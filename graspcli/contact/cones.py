@@ -53,11 +53,14 @@ def _split(contact: Contact, x: FloatArray) -> tuple[FloatArray, float, float]:
 
 def cone_depth(contact: Contact, x: ArrayLike) -> float:
     """Depth of ``x_i`` inside FC_i [N]: ≥ 0 iff inside, > 0 iff strictly inside."""
-    ft, fn, mn = _split(contact, np.asarray(x, dtype=float))
+    return _depth(contact, *_split(contact, np.asarray(x, dtype=float)))
+
+
+def _depth(contact: Contact, ft: FloatArray, fn: float, mn: float) -> float:
     m = contact.model
     if m is ContactModel.FRICTIONLESS:
         return fn
-    t = float(np.linalg.norm(ft))
+    t = math.sqrt(ft.dot(ft))  # what np.linalg.norm computes for a vector, bit for bit, without its checks
     if m is ContactModel.POINT:
         return fn - t / contact.mu
     if m is ContactModel.SOFT:
@@ -91,14 +94,25 @@ def friction_use(contact: Contact, x: ArrayLike, unloaded: float = 0.0, *, tange
     Frictionless contacts and contacts with ``fn <= unloaded`` [N] (or
     fn ≤ 0) report 0 (no load, nothing used).
     """
-    x = np.asarray(x, dtype=float)
-    ft, fn, _ = _split(contact, x)
+    ft, fn, mn = _split(contact, np.asarray(x, dtype=float))
     if contact.model is ContactModel.FRICTIONLESS or fn <= unloaded or fn <= 0.0:
         return 0.0
     if tangential_only:
         return float(np.linalg.norm(ft) / (contact.mu * fn))
-    use = (fn - cone_depth(contact, x)) / fn
-    return float(min(max(use, 0.0), 1.0))
+    return _use(fn, _depth(contact, ft, fn, mn))
+
+
+def _use(fn: float, depth: float) -> float:
+    return float(min(max((fn - depth) / fn, 0.0), 1.0))
+
+
+def cone_state(contact: Contact, x: ArrayLike, unloaded: float = 0.0) -> tuple[float, float]:
+    """(:func:`cone_depth`, :func:`friction_use` with ``unloaded``) of ``x_i`` in one pass: the same two numbers."""
+    ft, fn, mn = _split(contact, np.asarray(x, dtype=float))
+    depth = _depth(contact, ft, fn, mn)
+    if contact.model is ContactModel.FRICTIONLESS or fn <= unloaded or fn <= 0.0:
+        return depth, 0.0
+    return depth, _use(fn, depth)
 
 
 def critical_friction(contact: Contact, x: ArrayLike) -> float:

@@ -5,7 +5,7 @@ from dataclasses import MISSING, dataclass, field, fields
 
 import numpy as np
 
-from graspcli.contact.cones import cone_depth, friction_use
+from graspcli.contact.cones import cone_state
 from graspcli.tol import UNLOADED_RTOL, chop
 from graspcli.typed import FloatArray
 from graspcli.wrench.system import WrenchSystem
@@ -100,8 +100,9 @@ def forces_block(system: WrenchSystem, sol: ForceSolution) -> dict:
         out["contact_forces"] = chop(system.contact_forces(x), float(np.max(np.abs(x), initial=0.0))).tolist()
         out["contact_moments"] = [float(xi[3]) if c.model.has_torsion else 0.0 for c, xi in zip(system.contacts, blocks)]
         out["normal_forces"] = fn.tolist()
-        out["friction_use"] = [friction_use(c, xi, unloaded) for c, xi in zip(system.contacts, blocks)]
-        out["cone_depth"] = [cone_depth(c, xi) for c, xi in zip(system.contacts, blocks)]
+        depth_use = [cone_state(c, xi, unloaded) for c, xi in zip(system.contacts, blocks)]
+        out["friction_use"] = [use for _, use in depth_use]
+        out["cone_depth"] = [depth for depth, _ in depth_use]
         out["x"] = x.tolist()
         out["residual"] = sol.residual
     if sol.status == "infeasible" and sol.certificate is not None:

@@ -234,7 +234,15 @@ class WrenchSystem:
 
     def contact_forces(self, x: ArrayLike) -> FloatArray:
         """(k, d) contact forces in the body frame [N]."""
-        return np.array([c.force_basis() @ xi for c, xi in zip(self.contacts, self.blocks(x))])
+        return np.array([B @ xi for B, xi in zip(self._force_bases, self.blocks(x))])
+
+    @cached_property
+    def _force_bases(self) -> tuple[FloatArray, ...]:
+        """Each contact's :meth:`~graspcli.contact.models.Contact.force_basis`, built once (read-only)."""
+        bases = tuple(c.force_basis() for c in self.contacts)
+        for B in bases:
+            B.setflags(write=False)
+        return bases
 
     # -- transformations -------------------------------------------------
     def moved(self, rotation: ArrayLike, translation: ArrayLike) -> "WrenchSystem":

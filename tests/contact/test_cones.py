@@ -7,7 +7,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from graspcli.contact import Contact, ContactModel, contact_frame, planar_contact_frame
-from graspcli.contact.cones import cone_depth, dual_depth, friction_use, lmi_block, primitive_forces
+from graspcli.contact.cones import cone_depth, cone_state, dual_depth, friction_use, lmi_block, primitive_forces
 
 finite = st.floats(-10, 10, allow_nan=False, allow_infinity=False)
 vec3 = st.tuples(finite, finite, finite).filter(lambda v: np.linalg.norm(v) > 1e-3)
@@ -106,3 +106,17 @@ def test_friction_use():
     assert friction_use(c, [0.0, 0.0, 0.0]) == 0.0
     s = Contact([0, 0, 0], [0, 0, 1], "soft", 0.5, 0.01)
     assert friction_use(s, [0.3, 0.0, 1.0, 0.008]) == pytest.approx(np.hypot(0.6, 0.8))
+
+
+@pytest.mark.parametrize("model", ["point", "soft", "soft-linear", "frictionless"])
+def test_cone_state_is_depth_and_use_bit_for_bit(rng, model):
+    """cone_state(c, x, unloaded) == (cone_depth(c, x), friction_use(c, x, unloaded)), exactly, and the depth's
+    tangential norm is np.linalg.norm's: the report's cone_depth / friction_use come from it."""
+    c = Contact([0, 0, 0], rng.normal(size=3), model, 0.6, 0.004)
+    for _ in range(2000):
+        x = _rand_x(rng, model) * 10.0 ** rng.integers(-6, 4)
+        unloaded = float(rng.choice([0.0, abs(x[c.normal_index]) * rng.uniform(0.5, 1.5)]))
+        depth, use = cone_state(c, x, unloaded)
+        assert (depth, use) == (cone_depth(c, x), friction_use(c, x, unloaded))
+        if model == "point":
+            assert depth == x[2] - float(np.linalg.norm(x[:2])) / c.mu
