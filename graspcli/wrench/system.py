@@ -64,9 +64,10 @@ def prime_grasp_maps(systems: Sequence["WrenchSystem"]) -> None:
             continue
         blocks, torsion = [], []
         m0 = 0
+        bases = [s._force_bases for s in group]  # built once per system, kept for its contact_forces
         for j, model in enumerate(models):
             contacts = [s.contacts[j] for s in group]
-            B = np.array([c.force_basis() for c in contacts])  # (N, 3, m_j)
+            B = np.array([b[j] for b in bases])  # (N, 3, m_j)
             r = np.array([c.position for c in contacts]) - np.array([s.reference_point for s in group])
             S = np.zeros((len(group), 3, 3))  # skew(r) of each, entry for entry
             S[:, 0, 1], S[:, 0, 2] = -r[:, 2], r[:, 1]
