@@ -39,6 +39,7 @@ import graspcli.report
 from graspcli import REPORT_FORMAT, __version__, systems
 from graspcli.errors import GraspcliError, Problem, SpecError
 from graspcli.report import dumps_json, summary_rows, write_csv
+from graspcli.report.jsonfmt import dumps_canonical
 from graspcli.report.parquet import table_bytes
 from graspcli.report.profile import dumps_profile
 from graspcli.report.resume import inputs_key, is_regular, remove_stale, reusable, run_record
@@ -365,11 +366,16 @@ def serialise(result: SystemResult, name: str, out: Path, formats: tuple[str, ..
     serialiser raises: then nothing of this report has touched the disk.
     """
     report = with_units(result.report)
-    rows = run_rows(report)  # summary.csv rows, carrying the spec's rows of the run's other tables
+    written = dumps_canonical(report)  # the report's text and the rounded copy the tables read, in one pass
+    if written is None:  # not writable as it is: the general path says what is wrong, in its order
+        report_text, rows = None, run_rows(report)
+    else:
+        report_text, rows = written[0], run_rows(report, written[1])
+    # summary.csv rows, carrying the spec's rows of the run's other tables
     row_text = write_csv(rows)  # the parent streams these rows into summary.csv: they must serialise here
     texts: list[tuple[Path, str]] = []
     if "json" in formats or state == "failed":
-        texts.append((out / f"{name}.report.json", dumps_json(report)))
+        texts.append((out / f"{name}.report.json", report_text if report_text is not None else dumps_json(report)))
     if "csv" in formats:
         texts.append((out / f"{name}.report.csv", row_text))
     for suffix, table in result.tables.items():  # e.g. a cable workspace scan: NAME.workspace.csv

@@ -6,7 +6,9 @@ and ``-0.0`` is written as ``0.0``, so equal inputs give byte-identical files.
 
 A report is written in one pass over its values (:func:`dumps_json`), the
 same text as ``json.dumps(canonical(obj), sort_keys=True, indent=2,
-ensure_ascii=False)``; the field path of a value that cannot be written (a
+ensure_ascii=False)``; the same pass can give the canonical copy too
+(:func:`dumps_canonical`: a report and the run's tables from one walk). Float
+vectors, most of a report, are formatted in one call each. The field path of a value that cannot be written (a
 non-finite number, an unknown type) is only built when there is one, by
 running the located version (:func:`canonical`) over the object again.
 """
@@ -127,61 +129,141 @@ def float_text(x: float) -> str:
     return s
 
 
-class _NotFloats(Exception):
-    """A list holds something other than floats: its elements take the general path."""
-
-
-def _not_float() -> bool:
-    raise _NotFloats
-
-
-#: The text of a float that is zero (either sign) or not finite, for the float-vector path: zeros are
-#: written ``0.0`` (as :func:`_round` makes them); a non-finite number is refused as the general path does.
-class _ZeroOrRefuse(dict):
-    def __missing__(self, key: float) -> str:
+def _float_item(x: float) -> tuple[str, float]:
+    """(text, canonical value) of a builtin float; raises _Unwritable when it is not finite."""
+    if x == 0.0:
+        return "0.0", 0.0
+    s = format(x, _FMT)
+    if "n" in s:  # inf, nan
         raise _Unwritable
+    v = float(s)
+    e = s.find("e")
+    if e < 0:
+        return (s if "." in s else s + ".0"), v
+    exp = int(s[e + 2:])
+    if (exp < 16) if s[e + 1] == "+" else (exp >= 308):  # float_text's round trips
+        return _float_repr(v), v
+    return s, v
 
 
-_ZERO = _ZeroOrRefuse({0.0: "0.0"})  # -0.0 == 0.0: the same key
+_FLOATS = {float}
+_TOKEN_FORMATS: dict[int, str] = {}
 
 
-def _text(obj: Any, indent: str) -> str:
-    """The JSON text of canonical(obj) at ``indent`` (the json module's indent=2, sorted keys)."""
+def _token_format(n: int) -> str:
+    fmt = _TOKEN_FORMATS[n] = f"%.{SIGNIFICANT_DIGITS}g " * n
+    return fmt
+
+
+def _float_vector(obj: list | tuple, inner: str, indent: str) -> tuple[str, list[float]]:
+    """(text, canonical copy) of a non-empty sequence of builtin floats, formatted in one call.
+
+    The ``%.12g`` text of every element at once (the formatter ``format(x,
+    ".12g")`` uses), split into tokens and each read back at C speed. A
+    token is the element's text as :func:`float_text` gives it but for a
+    whole number (``.0`` added; ``-0`` is ``0.0``); the rarer forms that take
+    a round trip (exponents from ``e+``, subnormals) take :func:`_float_item`
+    element by element. ``inf`` and ``nan`` hold an ``n``, no finite text does.
+    """
+    n = len(obj)
+    s = (_TOKEN_FORMATS.get(n) or _token_format(n)) % tuple(obj)
+    if "n" in s:
+        raise _Unwritable
+    if "e+" in s or "e-3" in s:
+        pairs = [_float_item(v) for v in obj]
+        texts, canon = [p[0] for p in pairs], [p[1] for p in pairs]
+    else:
+        texts = s.split()
+        canon = list(map(float, texts))
+        if s.count(".") != n:  # whole numbers (0, -0, 1, ...)
+            if "-0 " in s:
+                canon = [v + 0.0 for v in canon]  # -0.0 + 0.0 is 0.0: every zero is written 0.0
+            texts = [t if "." in t or "e" in t else ("0.0" if t == "-0" else t + ".0") for t in texts]
+    return "[\n" + inner + (",\n" + inner).join(texts) + "\n" + indent + "]", canon
+
+
+#: The text of a scalar that a canonical copy keeps as it is, by its exact type (C functions: no Python call).
+_KEPT_TEXT = {str: _esc, int: _int_repr, bool: {True: "true", False: "false"}.__getitem__,
+              type(None): {None: "null"}.__getitem__}
+
+
+def _emit(obj: Any, indent: str) -> tuple[str, Any]:
+    """(JSON text at ``indent``, canonical copy) of ``obj`` in one pass; raises _Unwritable where the located path raises.
+
+    The text is json.dumps' (indent=2, sorted keys, ensure_ascii=False) of
+    the copy; the copy keeps each dict's own key order (as :func:`canonical`
+    does). A key that is not a ``str`` also raises _Unwritable: the located
+    path decides what ``str(k)`` makes of it.
+    """
     t = type(obj)
-    if t is float:
-        return float_text(obj) if obj != 0.0 and _isfinite(obj) else _ZERO[obj]
     if t is dict:
         if not obj:
-            return "{}"
+            return "{}", {}
         inner = indent + "  "
-        for k in obj:
-            if type(k) is not str:  # str(k) might collide with another key: the json module's rules
+        kept = _KEPT_TEXT.get
+        canon: dict[str, Any] = {}
+        parts: list[tuple[str, str]] = []
+        for k, v in obj.items():
+            if type(k) is not str:
                 raise _Unwritable
-        sep = ",\n" + inner
-        return "{\n" + inner + sep.join([_esc(k) + ": " + _text(obj[k], inner) for k in sorted(obj)]) \
-            + "\n" + indent + "}"
+            tv = type(v)
+            f = kept(tv)
+            if f is not None:
+                canon[k] = v
+                parts.append((k, f(v)))
+            else:
+                text, canon[k] = _float_item(v) if tv is float else _emit(v, inner)
+                parts.append((k, text))
+        parts.sort()  # by key: keys are unique, so no text is compared
+        return "{\n" + inner + (",\n" + inner).join([_esc(k) + ": " + x for k, x in parts]) + "\n" + indent + "}", canon
     if t is list or t is tuple:
         if not obj:
-            return "[]"
+            return "[]", []
         inner = indent + "  "
-        sep = ",\n" + inner
-        try:  # most lists of a report are float vectors: each float inline, no call per element
-            items = [float_text(v) if v != 0.0 and _isfinite(v) else _ZERO[v]
-                     for v in obj if type(v) is float or _not_float()]
-        except _NotFloats:
-            items = [_text(v, inner) for v in obj]
-        return "[\n" + inner + sep.join(items) + "\n" + indent + "]"
-    if t is str:
-        return _esc(obj)
-    if t is int:
-        return _int_repr(obj)
-    if t is bool:
-        return "true" if obj else "false"
-    if obj is None:
-        return "null"
-    if t is np.ndarray:
-        return _text(obj.tolist(), indent)
-    raise _Unwritable  # numpy scalars, subclasses: the general path
+        if set(map(type, obj)) == _FLOATS:  # most lists of a report are float vectors
+            return _float_vector(obj, inner, indent)
+        texts, items = [], []
+        for v in obj:
+            text, c = _emit(v, inner)
+            texts.append(text)
+            items.append(c)
+        return "[\n" + inner + (",\n" + inner).join(texts) + "\n" + indent + "]", items
+    if t is float:
+        return _float_item(obj)
+    f = _KEPT_TEXT.get(t)
+    if f is not None:
+        return f(obj), obj
+    # numpy scalars and arrays, subclasses of the builtins: the located version's rules, in its order
+    if isinstance(obj, dict):
+        raise _Unwritable
+    if isinstance(obj, (list, tuple)):
+        return _emit(list(obj), indent)
+    if isinstance(obj, np.ndarray):
+        return _emit(obj.tolist(), indent)
+    if isinstance(obj, (bool, np.bool_)):
+        return _emit(bool(obj), indent)
+    if isinstance(obj, (int, np.integer)):
+        return _emit(int(obj), indent)
+    if isinstance(obj, (float, np.floating)):
+        return _float_item(float(obj))
+    if isinstance(obj, str):  # canonical() keeps a str subclass; the json module writes its characters
+        return _esc(obj), obj
+    raise _Unwritable
+
+
+def dumps_canonical(obj: Any) -> tuple[str, Any] | None:
+    """(:func:`dumps_json` text, :func:`canonical` copy) of ``obj`` from one pass over it, or None.
+
+    For a writer that needs both (a report and the run's tables, which read
+    the report's rounded numbers). None where :func:`dumps_json` takes its
+    located path (a non-finite number, a type JSON has not, a key that is
+    not a ``str``): it then says what is wrong, and where.
+    """
+    try:
+        text, canon = _emit(obj, "")
+    except _Unwritable:
+        return None
+    return text + "\n", canon
 
 
 def dumps_json(obj: Any) -> str:
@@ -191,6 +273,6 @@ def dumps_json(obj: Any) -> str:
     not), naming the value's field path; then nothing has been written.
     """
     try:
-        return _text(obj, "") + "\n"
+        return _emit(obj, "")[0] + "\n"
     except _Unwritable:
         return json.dumps(canonical(obj), sort_keys=True, indent=2, allow_nan=False, ensure_ascii=False) + "\n"

@@ -560,11 +560,14 @@ def _kinematics_rows(report: Mapping, key: dict) -> dict[str, list[dict]]:
 _BY_SYSTEM = {"grasp": _grasp_rows, "legged": _legged_rows, "cable": _cable_rows, "kinematics": _kinematics_rows}
 
 
-def table_rows(report: Mapping[str, Any]) -> dict[str, list[dict]]:
+def table_rows(report: Mapping[str, Any], canon: Mapping[str, Any] | None = None) -> dict[str, list[dict]]:
     """The rows of every run table for one report (empty for a report that is not ``ok``).
 
     Values are canonical (rounded as the JSON report is), so the tables hold
-    the report's numbers exactly; tables without rows are left out.
+    the report's numbers exactly; tables without rows are left out. ``canon``
+    is the report's canonical copy when the caller has one (the JSON writer
+    makes it: :func:`graspcli.report.jsonfmt.dumps_canonical`), so that the
+    numbers are not rounded twice.
 
     Raises ValueError for a non-finite number (as the JSON writer does).
     """
@@ -575,13 +578,16 @@ def table_rows(report: Mapping[str, Any]) -> dict[str, list[dict]]:
         return {}
     key = {"spec": report.get("spec"), "name": report.get("name")}
     out = {}
-    for table, rows in build(_tabled(report), key).items():
+    doc = _tabled(report) if canon is None else _pruned(report, canon)
+    for table, rows in build(doc, key).items():
         if rows:
             cols = tables()[table].column_names
             out[table] = [{c: r[c] for c in cols if r.get(c) is not None} for r in rows]
     return out
 
 
+#: Top-level blocks of a report that no table reads (large matrices, the units block, ...).
+_UNTABLED_KEYS = frozenset({"structure_matrix", "units", "synthesis", "object"})
 #: Blocks of a grasp that no table reads (large matrices, certificates): not canonicalised for the tables.
 _UNTABLED_GRASP_KEYS = frozenset({"grasp_properties", "certificate", "approach"})
 
@@ -593,22 +599,37 @@ def _tabled(report: Mapping[str, Any]) -> dict[str, Any]:
     taken of the rounded numbers, so a table built from a live result and one
     rebuilt from its JSON report (``merge``, ``--resume``) are the same bytes.
     """
-    doc = {k: v for k, v in report.items() if k not in ("structure_matrix", "units", "synthesis", "object")}
+    doc = {k: v for k, v in report.items() if k not in _UNTABLED_KEYS}
     if isinstance(doc.get("grasps"), (list, tuple)):
         doc["grasps"] = [{k: v for k, v in g.items() if k not in _UNTABLED_GRASP_KEYS} if isinstance(g, Mapping) else g
                          for g in doc["grasps"]]
     return canonical(doc)
 
 
-def run_rows(report: Mapping[str, Any]) -> tuple[dict, ...]:
+def _pruned(report: Mapping[str, Any], canon: Mapping[str, Any]) -> dict[str, Any]:
+    """:func:`_tabled` of ``report`` taken from its canonical copy ``canon`` (no rounding again).
+
+    Whether the grasps are pruned is decided on the report's own list, as
+    :func:`_tabled` decides it; the copy's grasps are dicts exactly where the
+    report's are mappings (the one-pass writer takes no other mapping).
+    """
+    doc = {k: v for k, v in canon.items() if k not in _UNTABLED_KEYS}
+    if isinstance(report.get("grasps"), (list, tuple)):
+        doc["grasps"] = [{k: v for k, v in g.items() if k not in _UNTABLED_GRASP_KEYS} if type(g) is dict else g
+                         for g in doc["grasps"]]
+    return doc
+
+
+def run_rows(report: Mapping[str, Any], canon: Mapping[str, Any] | None = None) -> tuple[dict, ...]:
     """A spec's summary.csv rows, the first carrying the spec's rows of the other tables under :data:`TABLES_KEY`.
 
     The summary rows are :func:`~graspcli.report.csvfmt.summary_rows`; the
     CSV writers ignore the extra key. The batch streams both into the run's
     files (:class:`TableStreams`); ``merge`` rebuilds them from the reports.
+    ``canon``: the report's canonical copy, as for :func:`table_rows`.
     """
     rows = [dict(r) for r in summary_rows(report)]
-    side = table_rows(report)
+    side = table_rows(report, canon)
     if side and rows:
         rows[0][TABLES_KEY] = side
     return tuple(rows)

@@ -192,11 +192,28 @@ def _numeric(v: Any) -> bool:
 
 
 def _walk(obj: dict, prefix: str, out: dict[str, str], done: set[str]) -> None:
-    """Add the unit of every number below ``obj`` to ``out``; ``done``: paths already decided."""
+    """Add the unit of every number below ``obj`` to ``out``; ``done``: paths already decided.
+
+    The exact builtin types come first (a report is made of them): a string,
+    bool or None is no number and needs no path; a float or int is one; a
+    list whose first element is a float or int holds one.
+    """
+    top = not prefix
     for k, v in obj.items():
-        if k == "units" and not prefix:
+        tv = type(v)
+        if tv is str or tv is bool or v is None:
+            continue
+        if top and k == "units":
             continue
         path = f"{prefix}.{k}" if prefix else k
+        if tv is float or tv is int or ((tv is list or tv is tuple) and v and type(v[0]) in _NUMBER_TYPES):
+            if path in done:
+                continue
+            done.add(path)
+            unit = value_unit(obj.get("objective")) if path.endswith("forces.value") else _unit_of_path(path)
+            if unit is not None:
+                out[path] = unit
+            continue
         if isinstance(v, (list, tuple)) and v and isinstance(v[0], dict):
             if all(isinstance(x, dict) for x in v):
                 for x in v:
@@ -216,6 +233,9 @@ def _walk(obj: dict, prefix: str, out: dict[str, str], done: set[str]) -> None:
         unit = value_unit(obj.get("objective")) if path.endswith("forces.value") else _unit_of_path(path)
         if unit is not None:
             out[path] = unit
+
+
+_NUMBER_TYPES = frozenset({float, int})
 
 
 def report_units(report: Mapping[str, Any]) -> dict[str, str]:
