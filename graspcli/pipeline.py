@@ -318,14 +318,15 @@ def write(path: str, spec, options: SpecOptions, rows: tuple[dict, ...], texts: 
     out = Path(options.out_dir)
     previous = run_record(out, spec.name)  # what the last run wrote for this spec
     files: list[str] = []
-    write_target = out / f"{spec.name}.run.json"
+    record = out / f"{spec.name}.run.json"
+    write_target = record
     try:
         for f, text in texts:
             write_target = f
             _write(f, text)
             files.append(str(f))
-        write_target = out / f"{spec.name}.run.json"
-        outputs = [Path(f).name for f in files] + [write_target.name]
+        write_target = record
+        outputs = [os.path.basename(f) for f in files] + [record.name]
         _write(write_target, dumps_json({**_run_record(spec, options, time.perf_counter() - t0, outputs),
                                          **record_tables(rows, options.formats)}))
         files.append(str(write_target))

@@ -58,16 +58,100 @@ def _open_temporary(folder: Path, prefix: str) -> tuple[int, str]:
     raise FileExistsError(errno.EEXIST, "no unused temporary file name", str(folder))
 
 
-def write_atomic(path: str | Path, text: str | bytes) -> None:
-    """Write ``text`` (UTF-8; or ``bytes`` as they are) to ``path`` via a temporary file in the same folder and rename.
+#: Linux's unnamed files (``O_TMPFILE``): the data is written to a file with no name, which is then
+#: linked under the target's name once complete (``linkat`` through ``/proc/self/fd``). One directory
+#: operation per file instead of two (create a temporary name, rename it), and an interrupted write
+#: leaves no temporary behind at all: the kernel frees a file that never got a name.
+_O_TMPFILE = getattr(os, "O_TMPFILE", 0)
+_UNNAMED = bool(_O_TMPFILE) and os.path.isdir("/proc/self/fd")
 
-    The rename is atomic, so an interrupted process (even by SIGKILL)
-    leaves either no file, the previous file, or the complete new one; with
-    ``GRASPCLI_FSYNC=1`` the data is also fsync'ed first (durable across a
-    power loss). The folder is made when it is missing. A write is four
-    system calls (open, write, close, rename; plus fsync on request): the
-    temporary file is created with its final mode and written unbuffered.
+
+def _write_all(fd: int, data: bytes) -> None:
+    view, done = memoryview(data), 0
+    while done < len(data):  # os.write may write less than asked (a signal, a nearly full disk)
+        done += os.write(fd, view[done:])
+    if FSYNC:
+        os.fsync(fd)
+
+
+def _open_unnamed(folder: str) -> int | None:
+    """An unnamed file in ``folder`` (O_TMPFILE, mode 0666 less the umask), or None where the file system has none.
+
+    Raises FileNotFoundError when ``folder`` does not exist.
     """
+    try:
+        return os.open(folder, _O_TMPFILE | os.O_WRONLY | getattr(os, "O_CLOEXEC", 0), 0o666)
+    except FileNotFoundError:
+        raise
+    except OSError as exc:
+        if exc.errno in (errno.EOPNOTSUPP, errno.EISDIR, errno.EINVAL, errno.ENOTDIR):  # no O_TMPFILE here
+            return None
+        raise
+
+
+def _write_unnamed(path: str, folder: str, data: bytes) -> bool:
+    """Write ``data`` to ``path`` through an unnamed file; False (nothing done) where the file system cannot.
+
+    The complete file gets its name by ``linkat`` (``os.link`` of its
+    ``/proc/self/fd`` entry, symlinks followed; the absolute source makes the
+    directory descriptor moot). A link never replaces a file: an existing
+    target is replaced by linking a temporary name and renaming it, as
+    :func:`write_atomic` does without unnamed files.
+    """
+    try:
+        fd = _open_unnamed(folder)
+    except FileNotFoundError:
+        Path(folder).mkdir(parents=True, exist_ok=True)
+        fd = _open_unnamed(folder)
+    if fd is None:
+        return False
+    try:
+        _write_all(fd, data)
+        source = f"/proc/self/fd/{fd}"
+        try:
+            os.link(source, path, src_dir_fd=fd)
+        except FileExistsError:
+            prefix = os.path.join(folder, temp_prefix(os.path.basename(path)))
+            for _ in range(tempfile.TMP_MAX):
+                tmp = f"{prefix}{secrets.token_hex(4)}.tmp"
+                try:
+                    os.link(source, tmp, src_dir_fd=fd)
+                    break
+                except FileExistsError:
+                    continue
+            else:
+                raise FileExistsError(errno.EEXIST, "no unused temporary file name", folder) from None
+            try:
+                os.replace(tmp, path)
+            except BaseException:
+                try:
+                    os.unlink(tmp)
+                except FileNotFoundError:
+                    pass
+                raise
+    finally:
+        os.close(fd)
+    return True
+
+
+def write_atomic(path: str | Path, text: str | bytes) -> None:
+    """Write ``text`` (UTF-8; or ``bytes`` as they are) to ``path`` so that no reader ever sees a part of it.
+
+    On Linux the data goes to an unnamed file in the target's folder that
+    is linked under its name once complete (:data:`_UNNAMED`); elsewhere,
+    and on file systems without unnamed files, to a temporary file in the
+    same folder that is then renamed. Either way an interrupted process
+    (even by SIGKILL) leaves either no file, the previous file, or the
+    complete new one; with ``GRASPCLI_FSYNC=1`` the data is also fsync'ed
+    first (durable across a power loss). The folder is made when it is
+    missing. A write is four system calls (open, write, link or rename,
+    close; plus fsync on request): the file is created with its final mode
+    and written unbuffered.
+    """
+    data = text if isinstance(text, bytes) else text.encode("utf-8")
+    target = os.fspath(path)
+    if _UNNAMED and _write_unnamed(target, os.path.dirname(target) or ".", data):
+        return
     path = Path(path)
     prefix = temp_prefix(path.name)
     try:
@@ -77,12 +161,7 @@ def write_atomic(path: str | Path, text: str | bytes) -> None:
         fd, tmp = _open_temporary(path.parent, prefix)
     try:
         try:
-            data = text if isinstance(text, bytes) else text.encode("utf-8")
-            view, done = memoryview(data), 0
-            while done < len(data):  # os.write may write less than asked (a signal, a nearly full disk)
-                done += os.write(fd, view[done:])
-            if FSYNC:
-                os.fsync(fd)
+            _write_all(fd, data)
         finally:
             os.close(fd)  # close reports a delayed write error (NFS): it must not pass silently
         os.replace(tmp, path)

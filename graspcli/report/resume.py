@@ -62,7 +62,10 @@ def _read_text(path: Path) -> str | None:
 
 def run_record(out_dir: Path, name: str) -> dict[str, Any] | None:
     """``NAME.run.json`` of a previous run, when it is a regular file holding a run record."""
-    text = _read_text(out_dir / f"{name}.run.json")
+    path = os.path.join(out_dir, f"{name}.run.json")
+    if not os.path.lexists(path):  # the first run into a folder: no record, and no error to build for it
+        return None
+    text = _read_text(Path(path))
     if text is None:
         return None
     try:

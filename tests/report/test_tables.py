@@ -394,14 +394,16 @@ def test_kinematics_summary_snapshot(run_dir, snapshot):
 def test_a_table_that_cannot_be_written_is_one_line_and_the_rest_stays(tmp_path, in_root, monkeypatch):
     import errno
 
-    real = os.replace
+    def full(real):
+        def place(src, dst, *a, **kw):
+            if Path(dst).name == "contacts.csv":
+                raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC), str(dst))
+            return real(src, dst, *a, **kw)
+        return place
 
-    def full(src, dst, *a, **kw):
-        if Path(dst).name == "contacts.csv":
-            raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC), str(dst))
-        return real(src, dst, *a, **kw)
-
-    monkeypatch.setattr(os, "replace", full)
+    # a file gets its name by a rename, or by a link where the file system has unnamed files (O_TMPFILE)
+    monkeypatch.setattr(os, "replace", full(os.replace))
+    monkeypatch.setattr(os, "link", full(os.link))
     out = tmp_path / "out"
     r = runner.invoke(app, ["analyze", "specs/mls-soft-box.yaml", "-o", str(out), "-q"])
     assert r.exit_code == 1, r.output
