@@ -75,12 +75,25 @@ def summary_rows(report: dict) -> list[dict]:
     return rows
 
 
+_HEADERS: dict[tuple[str, ...], str] = {}
+
+
+def _header(cols: tuple[str, ...]) -> str:
+    """The header line of ``cols`` (every spec's summary rows start with the same one: written once)."""
+    text = _HEADERS.get(cols)
+    if text is None:
+        buf = io.StringIO()
+        csv.writer(buf, lineterminator="\n").writerow(cols)
+        text = _HEADERS[cols] = buf.getvalue()
+    return text
+
+
 def write_csv(rows: Iterable[dict], cols: tuple[str, ...] | None = None) -> str:
     """CSV text (header + rows) with the given columns; unknown keys dropped."""
-    cols = cols or columns()
+    cols = tuple(cols or columns())
     buf = io.StringIO()
+    buf.write(_header(cols))
     w = csv.writer(buf, lineterminator="\n")
-    w.writerow(cols)
     for r in rows:
-        w.writerow([cell(r.get(c)) for c in cols])
+        w.writerow([cell(v) if (v := r.get(c)) is not None else "" for c in cols])
     return buf.getvalue()

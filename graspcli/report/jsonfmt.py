@@ -16,6 +16,8 @@ from __future__ import annotations
 
 import json
 import math
+import operator
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -187,6 +189,26 @@ _KEPT_TEXT = {str: _esc, int: _int_repr, bool: {True: "true", False: "false"}.__
               type(None): {None: "null"}.__getitem__}
 
 
+#: Per dict layout (its keys in their order, the indent): the text with a ``%s`` per value, keys sorted,
+#: and the pick of the values' texts in that order. A batch's reports hold the same few dozen layouts.
+_LAYOUTS: dict[tuple[tuple[Any, ...], str], tuple[str, Callable[[list[str]], tuple[str, ...]]]] = {}
+_MAX_LAYOUTS = 4096  # a bound on what odd inputs can make this remember
+
+
+def _layout(keys: tuple[Any, ...], indent: str) -> tuple[str, Callable[[list[str]], tuple[str, ...]]]:
+    """The layout of a dict with ``keys`` (insertion order) at ``indent``; raises _Unwritable for a non-``str`` key."""
+    if any(type(k) is not str for k in keys):
+        raise _Unwritable
+    inner = indent + "  "
+    order = sorted(range(len(keys)), key=keys.__getitem__)  # keys are unique: no ties
+    body = (",\n" + inner).join([_esc(keys[i]).replace("%", "%%") + ": %s" for i in order])
+    pick = operator.itemgetter(*order) if len(order) > 1 else (lambda texts: (texts[0],))
+    layout = ("{\n" + inner + body + "\n" + indent + "}", pick)
+    if len(_LAYOUTS) < _MAX_LAYOUTS:
+        _LAYOUTS[keys, indent] = layout
+    return layout
+
+
 def _emit(obj: Any, indent: str) -> tuple[str, Any]:
     """(JSON text at ``indent``, canonical copy) of ``obj`` in one pass; raises _Unwritable where the located path raises.
 
@@ -199,23 +221,21 @@ def _emit(obj: Any, indent: str) -> tuple[str, Any]:
     if t is dict:
         if not obj:
             return "{}", {}
+        layout = _LAYOUTS.get((keys := tuple(obj), indent)) or _layout(keys, indent)
         inner = indent + "  "
         kept = _KEPT_TEXT.get
         canon: dict[str, Any] = {}
-        parts: list[tuple[str, str]] = []
+        texts: list[str] = []
         for k, v in obj.items():
-            if type(k) is not str:
-                raise _Unwritable
             tv = type(v)
             f = kept(tv)
             if f is not None:
                 canon[k] = v
-                parts.append((k, f(v)))
+                texts.append(f(v))
             else:
                 text, canon[k] = _float_item(v) if tv is float else _emit(v, inner)
-                parts.append((k, text))
-        parts.sort()  # by key: keys are unique, so no text is compared
-        return "{\n" + inner + (",\n" + inner).join([_esc(k) + ": " + x for k, x in parts]) + "\n" + indent + "}", canon
+                texts.append(text)
+        return layout[0] % layout[1](texts), canon
     if t is list or t is tuple:
         if not obj:
             return "[]", []

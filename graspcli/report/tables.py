@@ -95,8 +95,9 @@ class TableSpec:
     row: str
     columns: tuple[Column, ...]
 
-    @property
+    @functools.cached_property
     def column_names(self) -> tuple[str, ...]:
+        """The columns' names, in order (asked for every report's rows: made once)."""
         return tuple(c.name for c in self.columns)
 
 
@@ -582,7 +583,7 @@ def table_rows(report: Mapping[str, Any], canon: Mapping[str, Any] | None = None
     for table, rows in build(doc, key).items():
         if rows:
             cols = tables()[table].column_names
-            out[table] = [{c: r[c] for c in cols if r.get(c) is not None} for r in rows]
+            out[table] = [{c: v for c in cols if (v := r.get(c)) is not None} for r in rows]
     return out
 
 
