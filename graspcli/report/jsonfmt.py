@@ -150,6 +150,7 @@ def _float_item(x: float) -> tuple[str, float]:
 
 _FLOATS = {float}
 _TOKEN_FORMATS: dict[int, str] = {}
+_VECTOR_FORMATS: dict[tuple[int, str], str] = {}
 
 
 def _token_format(n: int) -> str:
@@ -157,30 +158,42 @@ def _token_format(n: int) -> str:
     return fmt
 
 
+def _vector_format(n: int, indent: str) -> str:
+    inner = indent + "  "
+    fmt = _VECTOR_FORMATS[n, indent] = "[\n" + inner + (",\n" + inner).join([f"%.{SIGNIFICANT_DIGITS}g"] * n) \
+        + "\n" + indent + "]"
+    return fmt
+
+
 def _float_vector(obj: list | tuple, inner: str, indent: str) -> tuple[str, list[float]]:
     """(text, canonical copy) of a non-empty sequence of builtin floats, formatted in one call.
 
     The ``%.12g`` text of every element at once (the formatter ``format(x,
-    ".12g")`` uses), split into tokens and each read back at C speed. A
-    token is the element's text as :func:`float_text` gives it but for a
-    whole number (``.0`` added; ``-0`` is ``0.0``); the rarer forms that take
-    a round trip (exponents from ``e+``, subnormals) take :func:`_float_item`
-    element by element. ``inf`` and ``nan`` hold an ``n``, no finite text does.
+    ".12g")`` uses), laid out as the report writes the vector, and each
+    element read back at C speed (``float`` skips the layout's whitespace).
+    An element's ``%.12g`` text is the one :func:`float_text` gives but for
+    a whole number (``.0`` added; ``-0`` is ``0.0``) and the rarer forms
+    that take a round trip (exponents from ``e+``, subnormals): those take
+    the token path or :func:`_float_item`. ``inf`` and ``nan`` hold an
+    ``n``, no finite number's text does.
     """
     n = len(obj)
-    s = (_TOKEN_FORMATS.get(n) or _token_format(n)) % tuple(obj)
+    values = tuple(obj)
+    s = (_VECTOR_FORMATS.get((n, indent)) or _vector_format(n, indent)) % values
     if "n" in s:
         raise _Unwritable
     if "e+" in s or "e-3" in s:
         pairs = [_float_item(v) for v in obj]
         texts, canon = [p[0] for p in pairs], [p[1] for p in pairs]
-    else:
-        texts = s.split()
+    elif s.count(".") == n:  # every element has its point: the text is the report's
+        return s, list(map(float, s[1:-1].split(",")))
+    else:  # whole numbers (0, -0, 1, ...)
+        t = (_TOKEN_FORMATS.get(n) or _token_format(n)) % values
+        texts = t.split()
         canon = list(map(float, texts))
-        if s.count(".") != n:  # whole numbers (0, -0, 1, ...)
-            if "-0 " in s:
-                canon = [v + 0.0 for v in canon]  # -0.0 + 0.0 is 0.0: every zero is written 0.0
-            texts = [t if "." in t or "e" in t else ("0.0" if t == "-0" else t + ".0") for t in texts]
+        if "-0 " in t:
+            canon = [v + 0.0 for v in canon]  # -0.0 + 0.0 is 0.0: every zero is written 0.0
+        texts = [x if "." in x or "e" in x else ("0.0" if x == "-0" else x + ".0") for x in texts]
     return "[\n" + inner + (",\n" + inner).join(texts) + "\n" + indent + "]", canon
 
 
