@@ -368,17 +368,20 @@ def serialise(result: SystemResult, name: str, out: Path, formats: tuple[str, ..
     """
     report = with_units(result.report)
     written = dumps_canonical(report)  # the report's text and the rounded copy the tables read, in one pass
+    # summary.csv rows, carrying the spec's rows of the run's other tables
     if written is None:  # not writable as it is: the general path says what is wrong, in its order
         report_text, rows = None, run_rows(report)
     else:
         report_text, rows = written[0], run_rows(report, written[1])
-    # summary.csv rows, carrying the spec's rows of the run's other tables
-    row_text = write_csv(rows)  # the parent streams these rows into summary.csv: they must serialise here
+    # The parent streams these rows into summary.csv: they must serialise here. A summary cell is a
+    # value of the report written as the report writes it, so a report the one pass wrote has cells
+    # that serialise: their text is then only made for NAME.report.csv.
+    row_text = write_csv(rows) if written is None or "csv" in formats else None
     texts: list[tuple[Path, str]] = []
     if "json" in formats or state == "failed":
         texts.append((out / f"{name}.report.json", report_text if report_text is not None else dumps_json(report)))
     if "csv" in formats:
-        texts.append((out / f"{name}.report.csv", row_text))
+        texts.append((out / f"{name}.report.csv", row_text))  # made above: "csv" is in formats
     for suffix, table in result.tables.items():  # e.g. a cable workspace scan: NAME.workspace.csv
         texts.append((out / f"{name}.{suffix}.csv", _table_text(table)))
         if "parquet" in formats:

@@ -175,11 +175,12 @@ def test_random_reports_serialise_as_the_general_path(seed, formats):
 
 
 @pytest.mark.parametrize("seed", range(40))
-def test_a_report_that_cannot_be_written_fails_with_the_general_message(seed):
+@pytest.mark.parametrize("formats", [("json",), ("json", "csv")])
+def test_a_report_that_cannot_be_written_fails_with_the_general_message(seed, formats):
     rng = random.Random(seed)
     report = _spoil(rng, _report(rng))
     if rng.random() < 0.3:
         report["status"] = "failed"  # no tables: the CSV cells or the JSON writer refuse it
-    fast = _outcome(pipeline.serialise, SystemResult(report), report["name"], OUT, ("json", "csv"), "ok")
-    general = _outcome(_general, SystemResult(report), report["name"], ("json", "csv"), "ok")
+    fast = _outcome(pipeline.serialise, SystemResult(report), report["name"], OUT, formats, "ok")
+    general = _outcome(_general, SystemResult(report), report["name"], formats, "ok")
     assert fast == general
