@@ -376,10 +376,18 @@ def _at(seq: Any, i: int) -> Any:
         return None
 
 
+@functools.cache
+def _split_columns(prefix: str) -> tuple[str, str, str]:
+    return f"{prefix}_x", f"{prefix}_y", f"{prefix}_z"
+
+
 def _split(prefix: str, v: Any) -> dict[str, Any]:
     if v is None:
         return {}
-    return {f"{prefix}_{a}": _at(v, k) for k, a in enumerate("xyz")}
+    x, y, z = _split_columns(prefix)
+    if type(v) is list and len(v) >= 3:  # a spatial vector: every component is there
+        return {x: v[0], y: v[1], z: v[2]}
+    return {x: _at(v, 0), y: _at(v, 1), z: _at(v, 2)}
 
 
 _COORD_NAMES = {  # force coordinates x_i of a contact (contract §1), spatial and planar
