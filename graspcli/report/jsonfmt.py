@@ -151,18 +151,27 @@ def _float_item(x: float) -> tuple[str, float]:
 _FLOATS = {float}
 _TOKEN_FORMATS: dict[int, str] = {}
 _VECTOR_FORMATS: dict[tuple[int, str], str] = {}
+#: Formats and layouts are remembered up to these sizes and counts (a report's vectors and dicts are
+#: small and few in kind; a long table or a dict keyed by data is laid out afresh, at the same cost
+#: per element, rather than kept for the life of the process).
+_MAX_REMEMBERED_LENGTH = 64
+_MAX_REMEMBERED = 4096
+
+
+def _remember(cache: dict, key: Any, n: int, value: str) -> str:
+    if n <= _MAX_REMEMBERED_LENGTH and len(cache) < _MAX_REMEMBERED:
+        cache[key] = value
+    return value
 
 
 def _token_format(n: int) -> str:
-    fmt = _TOKEN_FORMATS[n] = f"%.{SIGNIFICANT_DIGITS}g " * n
-    return fmt
+    return _remember(_TOKEN_FORMATS, n, n, f"%.{SIGNIFICANT_DIGITS}g " * n)
 
 
 def _vector_format(n: int, indent: str) -> str:
     inner = indent + "  "
-    fmt = _VECTOR_FORMATS[n, indent] = "[\n" + inner + (",\n" + inner).join([f"%.{SIGNIFICANT_DIGITS}g"] * n) \
-        + "\n" + indent + "]"
-    return fmt
+    return _remember(_VECTOR_FORMATS, (n, indent), n, "[\n" + inner
+                     + (",\n" + inner).join([f"%.{SIGNIFICANT_DIGITS}g"] * n) + "\n" + indent + "]")
 
 
 def _float_vector(obj: list | tuple, inner: str, indent: str) -> tuple[str, list[float]]:
@@ -205,7 +214,6 @@ _KEPT_TEXT = {str: _esc, int: _int_repr, bool: {True: "true", False: "false"}.__
 #: Per dict layout (its keys in their order, the indent): the text with a ``%s`` per value, keys sorted,
 #: and the pick of the values' texts in that order. A batch's reports hold the same few dozen layouts.
 _LAYOUTS: dict[tuple[tuple[Any, ...], str], tuple[str, Callable[[list[str]], tuple[str, ...]]]] = {}
-_MAX_LAYOUTS = 4096  # a bound on what odd inputs can make this remember
 
 
 def _layout(keys: tuple[Any, ...], indent: str) -> tuple[str, Callable[[list[str]], tuple[str, ...]]]:
@@ -217,7 +225,7 @@ def _layout(keys: tuple[Any, ...], indent: str) -> tuple[str, Callable[[list[str
     body = (",\n" + inner).join([_esc(keys[i]).replace("%", "%%") + ": %s" for i in order])
     pick = operator.itemgetter(*order) if len(order) > 1 else (lambda texts: (texts[0],))
     layout = ("{\n" + inner + body + "\n" + indent + "}", pick)
-    if len(_LAYOUTS) < _MAX_LAYOUTS:
+    if len(keys) <= _MAX_REMEMBERED_LENGTH and len(_LAYOUTS) < _MAX_REMEMBERED:
         _LAYOUTS[keys, indent] = layout
     return layout
 

@@ -124,3 +124,21 @@ def test_keys_that_are_not_strings_and_unknown_types_leave_the_one_pass():
     assert dumps_canonical({"x": object()}) is None
     with pytest.raises(TypeError, match=r"cannot write object at x"):
         dumps_json({"x": object()})
+
+
+def test_long_vectors_and_wide_dicts_are_laid_out_afresh_with_the_same_text():
+    rng = random.Random(5)
+    obj = {"long": [_float(rng) for _ in range(jsonfmt._MAX_REMEMBERED_LENGTH * 3)],
+           "wide": {f"k{i:03d}": _float(rng) for i in range(jsonfmt._MAX_REMEMBERED_LENGTH + 7)}}
+    for _ in range(2):  # the second time from whatever the first remembered
+        text, canon = dumps_canonical(obj)
+        assert text == _reference_text(obj) and _ordered(canon) == _ordered(jsonfmt._located(obj))
+    assert all(len(k) <= jsonfmt._MAX_REMEMBERED_LENGTH for k, _ in jsonfmt._LAYOUTS)
+    assert all(n <= jsonfmt._MAX_REMEMBERED_LENGTH for n, _ in jsonfmt._VECTOR_FORMATS)
+
+
+def test_dicts_keyed_by_data_do_not_grow_the_layouts_without_bound():
+    for i in range(jsonfmt._MAX_REMEMBERED + 50):
+        obj = {f"foot-{i}": 1.5, "x": [0.5]}
+        assert dumps_canonical(obj)[0] == _reference_text(obj)
+    assert len(jsonfmt._LAYOUTS) <= jsonfmt._MAX_REMEMBERED
