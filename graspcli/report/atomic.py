@@ -111,27 +111,38 @@ def _write_unnamed(path: str, folder: str, data: bytes) -> bool:
         try:
             os.link(source, path, src_dir_fd=fd)
         except FileExistsError:
-            prefix = os.path.join(folder, temp_prefix(os.path.basename(path)))
-            for _ in range(tempfile.TMP_MAX):
-                tmp = f"{prefix}{secrets.token_hex(4)}.tmp"
-                try:
-                    os.link(source, tmp, src_dir_fd=fd)
-                    break
-                except FileExistsError:
-                    continue
-            else:
-                raise FileExistsError(errno.EEXIST, "no unused temporary file name", folder) from None
-            try:
-                os.replace(tmp, path)
-            except BaseException:
-                try:
-                    os.unlink(tmp)
-                except FileNotFoundError:
-                    pass
-                raise
+            _replace_with(source, fd, path, folder)
+        except OSError:  # no linking through /proc here (a sandbox, a policy): the rename path, from the start
+            return False
     finally:
         os.close(fd)
     return True
+
+
+def _replace_with(source: str, fd: int, path: str, folder: str) -> None:
+    """Put the unnamed file ``fd`` (``source``: its /proc entry) in place of the existing ``path``.
+
+    A link never replaces a file: the file is linked under a temporary name
+    and that is renamed over ``path`` (atomic for readers, as every rename).
+    """
+    prefix = os.path.join(folder, temp_prefix(os.path.basename(path)))
+    for _ in range(tempfile.TMP_MAX):
+        tmp = f"{prefix}{secrets.token_hex(4)}.tmp"
+        try:
+            os.link(source, tmp, src_dir_fd=fd)
+            break
+        except FileExistsError:
+            continue
+    else:
+        raise FileExistsError(errno.EEXIST, "no unused temporary file name", folder) from None
+    try:
+        os.replace(tmp, path)
+    except BaseException:
+        try:
+            os.unlink(tmp)
+        except FileNotFoundError:
+            pass
+        raise
 
 
 def write_atomic(path: str | Path, text: str | bytes) -> None:

@@ -78,3 +78,16 @@ def test_a_file_system_that_refuses_unnamed_files_takes_the_rename_path(tmp_path
     write_atomic(tmp_path / "x.json", "{}\n")
     assert refused == [str(tmp_path)]
     assert (tmp_path / "x.json").read_text() == "{}\n" and [p.name for p in tmp_path.iterdir()] == ["x.json"]
+
+
+@unnamed
+def test_a_system_that_refuses_the_link_takes_the_rename_path(tmp_path, monkeypatch):
+    import errno
+
+    def no_link(*a, **k):
+        raise OSError(errno.EPERM, os.strerror(errno.EPERM))
+
+    monkeypatch.setattr(os, "link", no_link)
+    write_atomic(tmp_path / "x.json", "one\n")
+    write_atomic(tmp_path / "x.json", "two\n")
+    assert (tmp_path / "x.json").read_text() == "two\n" and [p.name for p in tmp_path.iterdir()] == ["x.json"]
