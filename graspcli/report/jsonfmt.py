@@ -8,9 +8,11 @@ A report is written in one pass over its values (:func:`dumps_json`), the
 same text as ``json.dumps(canonical(obj), sort_keys=True, indent=2,
 ensure_ascii=False)``; the same pass can give the canonical copy too
 (:func:`dumps_canonical`: a report and the run's tables from one walk). Float
-vectors, most of a report, are formatted in one call each. The field path of a value that cannot be written (a
-non-finite number, an unknown type) is only built when there is one, by
-running the located version (:func:`canonical`) over the object again.
+vectors, most of a report, are formatted in one call each, and each dict
+layout (its keys, its depth) is laid out once. The field path of a value
+that cannot be written (a non-finite number, an unknown type) is only built
+when there is one, by running the located version (:func:`canonical`) over
+the object again.
 """
 from __future__ import annotations
 
