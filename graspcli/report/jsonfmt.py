@@ -255,6 +255,9 @@ def _emit(obj: Any, indent: str) -> tuple[str, Any]:
             if f is not None:
                 canon[k] = v
                 texts.append(f(v))
+            elif tv is float and v == 0.0:  # either sign: written 0.0
+                canon[k] = 0.0
+                texts.append("0.0")
             else:
                 text, canon[k] = _float_item(v) if tv is float else _emit(v, inner)
                 texts.append(text)

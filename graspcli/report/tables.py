@@ -590,9 +590,28 @@ def table_rows(report: Mapping[str, Any], canon: Mapping[str, Any] | None = None
     doc = _tabled(report) if canon is None else _pruned(report, canon)
     for table, rows in build(doc, key).items():
         if rows:
-            cols = tables()[table].column_names
-            out[table] = [{c: v for c in cols if (v := r.get(c)) is not None} for r in rows]
+            out[table] = [{c: v for c in _projection(table, tuple(r)) if (v := r[c]) is not None} for r in rows]
     return out
+
+
+_PROJECTIONS: dict[tuple[str, tuple[str, ...]], tuple[str, ...]] = {}
+_MAX_PROJECTIONS = 1024  # kinds of row remembered: a few per table in any run (rows keyed by data stay possible)
+
+
+def _projection(table: str, keys: tuple[str, ...]) -> tuple[str, ...]:
+    """The columns of ``table`` among a row's ``keys``, in the table's order.
+
+    A builder makes its rows with the same keys in the same order, report
+    after report: the projection is made once per kind of row (and at most
+    so many kinds are kept, rows keyed by data being possible).
+    """
+    done = _PROJECTIONS.get((table, keys))
+    if done is None:
+        present = set(keys)
+        done = tuple(c for c in tables()[table].column_names if c in present)
+        if len(_PROJECTIONS) < _MAX_PROJECTIONS:
+            _PROJECTIONS[table, keys] = done
+    return done
 
 
 #: Top-level blocks of a report that no table reads (large matrices, the units block, ...).
