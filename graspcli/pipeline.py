@@ -39,6 +39,7 @@ import graspcli.report
 from graspcli import REPORT_FORMAT, __version__, systems
 from graspcli.errors import GraspcliError, Problem, SpecError
 from graspcli.report import dumps_json, summary_rows, write_csv
+from graspcli.report.jsonfmt import dumps_canonical
 from graspcli.report.parquet import table_bytes
 from graspcli.report.profile import dumps_profile
 from graspcli.report.resume import inputs_key, is_regular, remove_stale, reusable, run_record
@@ -317,14 +318,15 @@ def write(path: str, spec, options: SpecOptions, rows: tuple[dict, ...], texts: 
     out = Path(options.out_dir)
     previous = run_record(out, spec.name)  # what the last run wrote for this spec
     files: list[str] = []
-    write_target = out / f"{spec.name}.run.json"
+    record = out / f"{spec.name}.run.json"
+    write_target = record
     try:
         for f, text in texts:
             write_target = f
             _write(f, text)
             files.append(str(f))
-        write_target = out / f"{spec.name}.run.json"
-        outputs = [Path(f).name for f in files] + [write_target.name]
+        write_target = record
+        outputs = [os.path.basename(f) for f in files] + [record.name]
         _write(write_target, dumps_json({**_run_record(spec, options, time.perf_counter() - t0, outputs),
                                          **record_tables(rows, options.formats)}))
         files.append(str(write_target))
@@ -365,13 +367,21 @@ def serialise(result: SystemResult, name: str, out: Path, formats: tuple[str, ..
     serialiser raises: then nothing of this report has touched the disk.
     """
     report = with_units(result.report)
-    rows = run_rows(report)  # summary.csv rows, carrying the spec's rows of the run's other tables
-    row_text = write_csv(rows)  # the parent streams these rows into summary.csv: they must serialise here
+    written = dumps_canonical(report)  # the report's text and the rounded copy the tables read, in one pass
+    # summary.csv rows, carrying the spec's rows of the run's other tables
+    if written is None:  # not writable as it is: the general path says what is wrong, in its order
+        report_text, rows = None, run_rows(report)
+    else:
+        report_text, rows = written[0], run_rows(report, written[1])
+    # The parent streams these rows into summary.csv: they must serialise here. A summary cell is a
+    # value of the report written as the report writes it, so a report the one pass wrote has cells
+    # that serialise: their text is then only made for NAME.report.csv.
+    row_text = write_csv(rows) if written is None or "csv" in formats else None
     texts: list[tuple[Path, str]] = []
     if "json" in formats or state == "failed":
-        texts.append((out / f"{name}.report.json", dumps_json(report)))
+        texts.append((out / f"{name}.report.json", report_text if report_text is not None else dumps_json(report)))
     if "csv" in formats:
-        texts.append((out / f"{name}.report.csv", row_text))
+        texts.append((out / f"{name}.report.csv", row_text))  # made above: "csv" is in formats
     for suffix, table in result.tables.items():  # e.g. a cable workspace scan: NAME.workspace.csv
         texts.append((out / f"{name}.{suffix}.csv", _table_text(table)))
         if "parquet" in formats:

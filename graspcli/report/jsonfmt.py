@@ -6,14 +6,20 @@ and ``-0.0`` is written as ``0.0``, so equal inputs give byte-identical files.
 
 A report is written in one pass over its values (:func:`dumps_json`), the
 same text as ``json.dumps(canonical(obj), sort_keys=True, indent=2,
-ensure_ascii=False)``; the field path of a value that cannot be written (a
-non-finite number, an unknown type) is only built when there is one, by
-running the located version (:func:`canonical`) over the object again.
+ensure_ascii=False)``; the same pass can give the canonical copy too
+(:func:`dumps_canonical`: a report and the run's tables from one walk). Float
+vectors, most of a report, are formatted in one call each, and each dict
+layout (its keys, its depth) is laid out once. The field path of a value
+that cannot be written (a non-finite number, an unknown type) is only built
+when there is one, by running the located version (:func:`canonical`) over
+the object again.
 """
 from __future__ import annotations
 
 import json
 import math
+import operator
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -127,61 +133,183 @@ def float_text(x: float) -> str:
     return s
 
 
-class _NotFloats(Exception):
-    """A list holds something other than floats: its elements take the general path."""
-
-
-def _not_float() -> bool:
-    raise _NotFloats
-
-
-#: The text of a float that is zero (either sign) or not finite, for the float-vector path: zeros are
-#: written ``0.0`` (as :func:`_round` makes them); a non-finite number is refused as the general path does.
-class _ZeroOrRefuse(dict):
-    def __missing__(self, key: float) -> str:
+def _float_item(x: float) -> tuple[str, float]:
+    """(text, canonical value) of a builtin float; raises _Unwritable when it is not finite."""
+    if x == 0.0:
+        return "0.0", 0.0
+    s = format(x, _FMT)
+    if "n" in s:  # inf, nan
         raise _Unwritable
+    v = float(s)
+    e = s.find("e")
+    if e < 0:
+        return (s if "." in s else s + ".0"), v
+    exp = int(s[e + 2:])
+    if (exp < 16) if s[e + 1] == "+" else (exp >= 308):  # float_text's round trips
+        return _float_repr(v), v
+    return s, v
 
 
-_ZERO = _ZeroOrRefuse({0.0: "0.0"})  # -0.0 == 0.0: the same key
+_FLOATS = {float}
+_TOKEN_FORMATS: dict[int, str] = {}
+_VECTOR_FORMATS: dict[tuple[int, str], str] = {}
+#: Formats and layouts are remembered up to these sizes and counts (a report's vectors and dicts are
+#: small and few in kind; a long table or a dict keyed by data is laid out afresh, at the same cost
+#: per element, rather than kept for the life of the process).
+_MAX_REMEMBERED_LENGTH = 64
+_MAX_REMEMBERED = 4096
 
 
-def _text(obj: Any, indent: str) -> str:
-    """The JSON text of canonical(obj) at ``indent`` (the json module's indent=2, sorted keys)."""
+def _remember(cache: dict, key: Any, n: int, value: str) -> str:
+    if n <= _MAX_REMEMBERED_LENGTH and len(cache) < _MAX_REMEMBERED:
+        cache[key] = value
+    return value
+
+
+def _token_format(n: int) -> str:
+    return _remember(_TOKEN_FORMATS, n, n, f"%.{SIGNIFICANT_DIGITS}g " * n)
+
+
+def _vector_format(n: int, indent: str) -> str:
+    inner = indent + "  "
+    return _remember(_VECTOR_FORMATS, (n, indent), n, "[\n" + inner
+                     + (",\n" + inner).join([f"%.{SIGNIFICANT_DIGITS}g"] * n) + "\n" + indent + "]")
+
+
+def _float_vector(obj: list | tuple, inner: str, indent: str) -> tuple[str, list[float]]:
+    """(text, canonical copy) of a non-empty sequence of builtin floats, formatted in one call.
+
+    The ``%.12g`` text of every element at once (the formatter ``format(x,
+    ".12g")`` uses), laid out as the report writes the vector, and each
+    element read back at C speed (``float`` skips the layout's whitespace).
+    An element's ``%.12g`` text is the one :func:`float_text` gives but for
+    a whole number (``.0`` added; ``-0`` is ``0.0``) and the rarer forms
+    that take a round trip (exponents from ``e+``, subnormals): those take
+    the token path or :func:`_float_item`. ``inf`` and ``nan`` hold an
+    ``n``, no finite number's text does.
+    """
+    n = len(obj)
+    values = tuple(obj)
+    s = (_VECTOR_FORMATS.get((n, indent)) or _vector_format(n, indent)) % values
+    if "n" in s:
+        raise _Unwritable
+    if "e+" in s or "e-3" in s:
+        pairs = [_float_item(v) for v in obj]
+        texts, canon = [p[0] for p in pairs], [p[1] for p in pairs]
+    elif s.count(".") == n:  # every element has its point: the text is the report's
+        return s, list(map(float, s[1:-1].split(",")))
+    else:  # whole numbers (0, -0, 1, ...)
+        t = (_TOKEN_FORMATS.get(n) or _token_format(n)) % values
+        texts = t.split()
+        canon = list(map(float, texts))
+        if "-0 " in t:
+            canon = [v + 0.0 for v in canon]  # -0.0 + 0.0 is 0.0: every zero is written 0.0
+        texts = [x if "." in x or "e" in x else ("0.0" if x == "-0" else x + ".0") for x in texts]
+    return "[\n" + inner + (",\n" + inner).join(texts) + "\n" + indent + "]", canon
+
+
+#: The text of a scalar that a canonical copy keeps as it is, by its exact type (C functions: no Python call).
+_KEPT_TEXT = {str: _esc, int: _int_repr, bool: {True: "true", False: "false"}.__getitem__,
+              type(None): {None: "null"}.__getitem__}
+
+
+#: Per dict layout (its keys in their order, the indent): the text with a ``%s`` per value, keys sorted,
+#: and the pick of the values' texts in that order. A batch's reports hold the same few dozen layouts.
+_LAYOUTS: dict[tuple[tuple[Any, ...], str], tuple[str, Callable[[list[str]], tuple[str, ...]]]] = {}
+
+
+def _layout(keys: tuple[Any, ...], indent: str) -> tuple[str, Callable[[list[str]], tuple[str, ...]]]:
+    """The layout of a dict with ``keys`` (insertion order) at ``indent``; raises _Unwritable for a non-``str`` key."""
+    if any(type(k) is not str for k in keys):
+        raise _Unwritable
+    inner = indent + "  "
+    order = sorted(range(len(keys)), key=keys.__getitem__)  # keys are unique: no ties
+    body = (",\n" + inner).join([_esc(keys[i]).replace("%", "%%") + ": %s" for i in order])
+    pick = operator.itemgetter(*order) if len(order) > 1 else (lambda texts: (texts[0],))
+    layout = ("{\n" + inner + body + "\n" + indent + "}", pick)
+    if len(keys) <= _MAX_REMEMBERED_LENGTH and len(_LAYOUTS) < _MAX_REMEMBERED:
+        _LAYOUTS[keys, indent] = layout
+    return layout
+
+
+def _emit(obj: Any, indent: str) -> tuple[str, Any]:
+    """(JSON text at ``indent``, canonical copy) of ``obj`` in one pass; raises _Unwritable where the located path raises.
+
+    The text is json.dumps' (indent=2, sorted keys, ensure_ascii=False) of
+    the copy; the copy keeps each dict's own key order (as :func:`canonical`
+    does). A key that is not a ``str`` also raises _Unwritable: the located
+    path decides what ``str(k)`` makes of it.
+    """
     t = type(obj)
-    if t is float:
-        return float_text(obj) if obj != 0.0 and _isfinite(obj) else _ZERO[obj]
     if t is dict:
         if not obj:
-            return "{}"
+            return "{}", {}
+        layout = _LAYOUTS.get((keys := tuple(obj), indent)) or _layout(keys, indent)
         inner = indent + "  "
-        for k in obj:
-            if type(k) is not str:  # str(k) might collide with another key: the json module's rules
-                raise _Unwritable
-        sep = ",\n" + inner
-        return "{\n" + inner + sep.join([_esc(k) + ": " + _text(obj[k], inner) for k in sorted(obj)]) \
-            + "\n" + indent + "}"
+        kept = _KEPT_TEXT.get
+        canon: dict[str, Any] = {}
+        texts: list[str] = []
+        for k, v in obj.items():
+            tv = type(v)
+            f = kept(tv)
+            if f is not None:
+                canon[k] = v
+                texts.append(f(v))
+            elif tv is float and v == 0.0:  # either sign: written 0.0
+                canon[k] = 0.0
+                texts.append("0.0")
+            else:
+                text, canon[k] = _float_item(v) if tv is float else _emit(v, inner)
+                texts.append(text)
+        return layout[0] % layout[1](texts), canon
     if t is list or t is tuple:
         if not obj:
-            return "[]"
+            return "[]", []
         inner = indent + "  "
-        sep = ",\n" + inner
-        try:  # most lists of a report are float vectors: each float inline, no call per element
-            items = [float_text(v) if v != 0.0 and _isfinite(v) else _ZERO[v]
-                     for v in obj if type(v) is float or _not_float()]
-        except _NotFloats:
-            items = [_text(v, inner) for v in obj]
-        return "[\n" + inner + sep.join(items) + "\n" + indent + "]"
-    if t is str:
-        return _esc(obj)
-    if t is int:
-        return _int_repr(obj)
-    if t is bool:
-        return "true" if obj else "false"
-    if obj is None:
-        return "null"
-    if t is np.ndarray:
-        return _text(obj.tolist(), indent)
-    raise _Unwritable  # numpy scalars, subclasses: the general path
+        if set(map(type, obj)) == _FLOATS:  # most lists of a report are float vectors
+            return _float_vector(obj, inner, indent)
+        texts, items = [], []
+        for v in obj:
+            text, c = _emit(v, inner)
+            texts.append(text)
+            items.append(c)
+        return "[\n" + inner + (",\n" + inner).join(texts) + "\n" + indent + "]", items
+    if t is float:
+        return _float_item(obj)
+    f = _KEPT_TEXT.get(t)
+    if f is not None:
+        return f(obj), obj
+    # numpy scalars and arrays, subclasses of the builtins: the located version's rules, in its order
+    if isinstance(obj, dict):
+        raise _Unwritable
+    if isinstance(obj, (list, tuple)):
+        return _emit(list(obj), indent)
+    if isinstance(obj, np.ndarray):
+        return _emit(obj.tolist(), indent)
+    if isinstance(obj, (bool, np.bool_)):
+        return _emit(bool(obj), indent)
+    if isinstance(obj, (int, np.integer)):
+        return _emit(int(obj), indent)
+    if isinstance(obj, (float, np.floating)):
+        return _float_item(float(obj))
+    if isinstance(obj, str):  # canonical() keeps a str subclass; the json module writes its characters
+        return _esc(obj), obj
+    raise _Unwritable
+
+
+def dumps_canonical(obj: Any) -> tuple[str, Any] | None:
+    """(:func:`dumps_json` text, :func:`canonical` copy) of ``obj`` from one pass over it, or None.
+
+    For a writer that needs both (a report and the run's tables, which read
+    the report's rounded numbers). None where :func:`dumps_json` takes its
+    located path (a non-finite number, a type JSON has not, a key that is
+    not a ``str``): it then says what is wrong, and where.
+    """
+    try:
+        text, canon = _emit(obj, "")
+    except _Unwritable:
+        return None
+    return text + "\n", canon
 
 
 def dumps_json(obj: Any) -> str:
@@ -191,6 +319,6 @@ def dumps_json(obj: Any) -> str:
     not), naming the value's field path; then nothing has been written.
     """
     try:
-        return _text(obj, "") + "\n"
+        return _emit(obj, "")[0] + "\n"
     except _Unwritable:
         return json.dumps(canonical(obj), sort_keys=True, indent=2, allow_nan=False, ensure_ascii=False) + "\n"

@@ -95,8 +95,9 @@ class TableSpec:
     row: str
     columns: tuple[Column, ...]
 
-    @property
+    @functools.cached_property
     def column_names(self) -> tuple[str, ...]:
+        """The columns' names, in order (asked for every report's rows: made once)."""
         return tuple(c.name for c in self.columns)
 
 
@@ -375,10 +376,18 @@ def _at(seq: Any, i: int) -> Any:
         return None
 
 
+@functools.cache
+def _split_columns(prefix: str) -> tuple[str, str, str]:
+    return f"{prefix}_x", f"{prefix}_y", f"{prefix}_z"
+
+
 def _split(prefix: str, v: Any) -> dict[str, Any]:
     if v is None:
         return {}
-    return {f"{prefix}_{a}": _at(v, k) for k, a in enumerate("xyz")}
+    x, y, z = _split_columns(prefix)
+    if type(v) is list and len(v) >= 3:  # a spatial vector: every component is there
+        return {x: v[0], y: v[1], z: v[2]}
+    return {x: _at(v, 0), y: _at(v, 1), z: _at(v, 2)}
 
 
 _COORD_NAMES = {  # force coordinates x_i of a contact (contract §1), spatial and planar
@@ -560,11 +569,14 @@ def _kinematics_rows(report: Mapping, key: dict) -> dict[str, list[dict]]:
 _BY_SYSTEM = {"grasp": _grasp_rows, "legged": _legged_rows, "cable": _cable_rows, "kinematics": _kinematics_rows}
 
 
-def table_rows(report: Mapping[str, Any]) -> dict[str, list[dict]]:
+def table_rows(report: Mapping[str, Any], canon: Mapping[str, Any] | None = None) -> dict[str, list[dict]]:
     """The rows of every run table for one report (empty for a report that is not ``ok``).
 
     Values are canonical (rounded as the JSON report is), so the tables hold
-    the report's numbers exactly; tables without rows are left out.
+    the report's numbers exactly; tables without rows are left out. ``canon``
+    is the report's canonical copy when the caller has one (the JSON writer
+    makes it: :func:`graspcli.report.jsonfmt.dumps_canonical`), so that the
+    numbers are not rounded twice.
 
     Raises ValueError for a non-finite number (as the JSON writer does).
     """
@@ -575,13 +587,35 @@ def table_rows(report: Mapping[str, Any]) -> dict[str, list[dict]]:
         return {}
     key = {"spec": report.get("spec"), "name": report.get("name")}
     out = {}
-    for table, rows in build(_tabled(report), key).items():
+    doc = _tabled(report) if canon is None else _pruned(report, canon)
+    for table, rows in build(doc, key).items():
         if rows:
-            cols = tables()[table].column_names
-            out[table] = [{c: r[c] for c in cols if r.get(c) is not None} for r in rows]
+            out[table] = [{c: v for c in _projection(table, tuple(r)) if (v := r[c]) is not None} for r in rows]
     return out
 
 
+_PROJECTIONS: dict[tuple[str, tuple[str, ...]], tuple[str, ...]] = {}
+_MAX_PROJECTIONS = 1024  # kinds of row remembered: a few per table in any run (rows keyed by data stay possible)
+
+
+def _projection(table: str, keys: tuple[str, ...]) -> tuple[str, ...]:
+    """The columns of ``table`` among a row's ``keys``, in the table's order.
+
+    A builder makes its rows with the same keys in the same order, report
+    after report: the projection is made once per kind of row (and at most
+    so many kinds are kept, rows keyed by data being possible).
+    """
+    done = _PROJECTIONS.get((table, keys))
+    if done is None:
+        present = set(keys)
+        done = tuple(c for c in tables()[table].column_names if c in present)
+        if len(_PROJECTIONS) < _MAX_PROJECTIONS:
+            _PROJECTIONS[table, keys] = done
+    return done
+
+
+#: Top-level blocks of a report that no table reads (large matrices, the units block, ...).
+_UNTABLED_KEYS = frozenset({"structure_matrix", "units", "synthesis", "object"})
 #: Blocks of a grasp that no table reads (large matrices, certificates): not canonicalised for the tables.
 _UNTABLED_GRASP_KEYS = frozenset({"grasp_properties", "certificate", "approach"})
 
@@ -593,22 +627,37 @@ def _tabled(report: Mapping[str, Any]) -> dict[str, Any]:
     taken of the rounded numbers, so a table built from a live result and one
     rebuilt from its JSON report (``merge``, ``--resume``) are the same bytes.
     """
-    doc = {k: v for k, v in report.items() if k not in ("structure_matrix", "units", "synthesis", "object")}
+    doc = {k: v for k, v in report.items() if k not in _UNTABLED_KEYS}
     if isinstance(doc.get("grasps"), (list, tuple)):
         doc["grasps"] = [{k: v for k, v in g.items() if k not in _UNTABLED_GRASP_KEYS} if isinstance(g, Mapping) else g
                          for g in doc["grasps"]]
     return canonical(doc)
 
 
-def run_rows(report: Mapping[str, Any]) -> tuple[dict, ...]:
+def _pruned(report: Mapping[str, Any], canon: Mapping[str, Any]) -> dict[str, Any]:
+    """:func:`_tabled` of ``report`` taken from its canonical copy ``canon`` (no rounding again).
+
+    Whether the grasps are pruned is decided on the report's own list, as
+    :func:`_tabled` decides it; the copy's grasps are dicts exactly where the
+    report's are mappings (the one-pass writer takes no other mapping).
+    """
+    doc = {k: v for k, v in canon.items() if k not in _UNTABLED_KEYS}
+    if isinstance(report.get("grasps"), (list, tuple)):
+        doc["grasps"] = [{k: v for k, v in g.items() if k not in _UNTABLED_GRASP_KEYS} if type(g) is dict else g
+                         for g in doc["grasps"]]
+    return doc
+
+
+def run_rows(report: Mapping[str, Any], canon: Mapping[str, Any] | None = None) -> tuple[dict, ...]:
     """A spec's summary.csv rows, the first carrying the spec's rows of the other tables under :data:`TABLES_KEY`.
 
     The summary rows are :func:`~graspcli.report.csvfmt.summary_rows`; the
     CSV writers ignore the extra key. The batch streams both into the run's
     files (:class:`TableStreams`); ``merge`` rebuilds them from the reports.
+    ``canon``: the report's canonical copy, as for :func:`table_rows`.
     """
     rows = [dict(r) for r in summary_rows(report)]
-    side = table_rows(report)
+    side = table_rows(report, canon)
     if side and rows:
         rows[0][TABLES_KEY] = side
     return tuple(rows)
