@@ -23,6 +23,7 @@ from typing import Any
 import yaml
 
 from graspcli.errors import Problem, SpecError
+from graspcli.spec.yamlsubset import plain_number, read_subset
 from graspcli.tol import MAX_SPEC_BYTES, MAX_YAML_DEPTH, MAX_YAML_NODES, YAML_FAST_BYTES
 
 # libyaml's parser when present (about ten times faster on batches of small
@@ -42,31 +43,9 @@ class _UniqueKeyLoader(_Base):  # type: ignore[misc, valid-type]
     """
 
     def resolve(self, kind: type, value: Any, implicit: tuple[bool, bool]) -> str:
-        """The tag of a node, as the safe resolver gives it, with less work per plain scalar.
-
-        A plain scalar's tag is the first implicit resolver whose regular
-        expression matches its text, else ``str`` (this loader has no path
-        resolvers, so the text alone decides). The resolvers to try are kept
-        per first character, and the tags of short words (keys, model names:
-        they repeat across contacts and files) in :data:`_RESOLVED`.
-        """
+        """The tag of a node, as the safe resolver gives it, with less work per plain scalar (see :func:`plain_tag`)."""
         if kind is yaml.ScalarNode and implicit[0]:
-            tag = _RESOLVED.get(value)
-            if tag is not None:
-                return tag
-            first = value[:1]
-            resolvers = _IMPLICIT.get(first)
-            if resolvers is None:
-                resolvers = _IMPLICIT[first] = (self.yaml_implicit_resolvers.get(first, [])
-                                                + self.yaml_implicit_resolvers.get(None, []))
-            for tag, regexp in resolvers:
-                if regexp.match(value):
-                    break
-            else:
-                tag = self.DEFAULT_SCALAR_TAG
-            if first not in _NUMBER_START and len(value) <= _RESOLVED_CHARS and len(_RESOLVED) < _RESOLVED_ENTRIES:
-                _RESOLVED[value] = tag  # numbers rarely repeat
-            return tag
+            return plain_tag(value)
         return super().resolve(kind, value, implicit)
 
     def flatten_mapping(self, node: yaml.MappingNode) -> None:
@@ -94,6 +73,33 @@ _RESOLVED_ENTRIES = 4096
 _NUMBER_START = frozenset("+-.0123456789")
 #: first character of a plain scalar → the implicit resolvers (tag, regexp) to try, in the loader's order
 _IMPLICIT: dict[str, list] = {}
+
+
+def plain_tag(value: str) -> str:
+    """The tag the safe resolver gives a plain scalar of text ``value``.
+
+    It is the first implicit resolver whose regular expression matches the
+    text, else ``str`` (this loader has no path resolvers, so the text alone
+    decides). The resolvers to try are kept per first character, and the
+    tags of short words (keys, model names: they repeat across contacts and
+    files) in :data:`_RESOLVED`.
+    """
+    tag = _RESOLVED.get(value)
+    if tag is not None:
+        return tag
+    first = value[:1]
+    resolvers = _IMPLICIT.get(first)
+    if resolvers is None:
+        table = _UniqueKeyLoader.yaml_implicit_resolvers
+        resolvers = _IMPLICIT[first] = table.get(first, []) + table.get(None, [])
+    for tag, regexp in resolvers:
+        if regexp.match(value):
+            break
+    else:
+        tag = _UniqueKeyLoader.DEFAULT_SCALAR_TAG
+    if first not in _NUMBER_START and len(value) <= _RESOLVED_CHARS and len(_RESOLVED) < _RESOLVED_ENTRIES:
+        _RESOLVED[value] = tag  # numbers rarely repeat
+    return tag
 
 
 def _shown(key: Any) -> str:
@@ -367,7 +373,7 @@ def _plain(loader: _UniqueKeyLoader, node: yaml.Node, depth: int = 1) -> Any:
     collection levels, the root's being 1) raises the limit's error on the
     way down, which is the error the separate depth check gives first. The
     scalars are built by the loader's own constructors, but for decimal
-    numbers in their plain form (:func:`_number`).
+    numbers in their plain form (:func:`~graspcli.spec.yamlsubset.plain_number`).
     """
     cls = type(node)  # the composer makes these three classes exactly; anything else is not plain
     if cls is yaml.ScalarNode:
@@ -375,7 +381,7 @@ def _plain(loader: _UniqueKeyLoader, node: yaml.Node, depth: int = 1) -> Any:
         if tag == _STR_TAG:
             return node.value
         if tag == _FLOAT_TAG or tag == _INT_TAG:
-            value = _number(node.value, tag == _FLOAT_TAG)
+            value = plain_number(node.value, tag == _FLOAT_TAG)
             if value is not None:
                 return value
             return loader.construct_yaml_float(node) if tag == _FLOAT_TAG else loader.construct_yaml_int(node)
@@ -399,29 +405,6 @@ def _plain(loader: _UniqueKeyLoader, node: yaml.Node, depth: int = 1) -> Any:
             out[key] = _plain(loader, value_node, depth + 1)
         return out
     raise _NotPlain
-
-
-_DIGITS = frozenset("0123456789")
-
-
-def _number(text: str, is_float: bool) -> float | int | None:
-    """A core-schema number written as a plain decimal (``-12``, ``0.25``, ``1.5e-3``); None for any other form.
-
-    What the loader's constructors give for such text: the sign applied to
-    ``float``/``int`` of the rest, which is ``float``/``int`` of the whole
-    (negation is exact). The other forms (``1_000``, ``0x1f``, octal ``017``,
-    sexagesimal ``1:30``, ``.inf``, ``.nan``) go to the constructors.
-    """
-    body = text[1:] if text[:1] in "+-" else text
-    if not body:
-        return None
-    if is_float:
-        if "_" in text or ":" in text or not (body[-1] in _DIGITS or body[-1] == "."):
-            return None
-        return float(text)
-    if not _DIGITS.issuperset(body) or (body[0] == "0" and body != "0"):
-        return None
-    return int(text)
 
 
 def _construct(loader: _UniqueKeyLoader, root: yaml.Node, text: str) -> Any:
@@ -453,6 +436,10 @@ def parse_yaml(text: str, path: str = "") -> Any:
         Malformed YAML, a non-core tag, duplicate keys, a breached limit, or
         a scalar that cannot be built (an integer of more than 4300 digits).
     """
+    if len(text) <= YAML_FAST_BYTES and _plain_text(text):
+        doc = read_subset(text, plain_tag)  # the common shape, without the node tree; None leaves it to libyaml
+        if doc is not None:
+            return doc
     loader = _UniqueKeyLoader(text)
     try:
         root = _compose(text, loader, check_depth=not _plain_text(text))  # a plain text's depth: see _construct
