@@ -58,6 +58,24 @@ def _box_candidates(box: Box, p: FloatArray, tol: float) -> list[FloatArray]:
     return out
 
 
+def _box_candidate_list(box: Box, half: list[float], p: list[float], tol: float) -> list[list[float]]:
+    """:func:`_box_candidates` in scalar arithmetic, as lists: the same tests on the same floats, the same candidates.
+
+    ``half`` is ``box.half`` as floats (``0.5 * extent``, the same product).
+    Each candidate is an exact ±1 axis; a point near no face takes the
+    array path's nearest face.
+    """
+    out = []
+    for a, (x, h) in enumerate(zip(p, half)):
+        if abs(abs(x) - h) <= tol:
+            n = [0.0] * len(p)
+            n[a] = -1.0 if x >= 0 else 1.0
+            out.append(n)
+    if not out:
+        out = [c.tolist() for c in _box_candidates(box, np.asarray(p, dtype=float), tol)]
+    return out
+
+
 def _cylinder_candidates(cyl: Cylinder, p: FloatArray, tol: float) -> list[FloatArray]:
     r, hz = cyl.radius, 0.5 * cyl.height
     rho = float(np.hypot(p[0], p[1]))
@@ -109,6 +127,19 @@ def inward_normal_candidates(body: Any, points: ArrayLike, feature_tol: float) -
         _, out = body.closest_points(P)
         return [[-n] for n in out]
     return None
+
+
+def inward_normal_candidate_lists(body: Any, points: list[list[float]], feature_tol: float) -> list[list[list[float]]] | None:
+    """:func:`inward_normal_candidates` as lists of floats (the same numbers), a box's in scalar arithmetic.
+
+    For a screen that works in scalars (:func:`graspcli.spec.meshes._within`):
+    a box, the common primitive, then costs no array per point.
+    """
+    if isinstance(body, Box):
+        half = [0.5 * float(e) for e in body.extents]
+        return [_box_candidate_list(body, half, p, feature_tol) for p in points]
+    found = inward_normal_candidates(body, points, feature_tol)
+    return None if found is None else [[np.asarray(c, dtype=float).tolist() for c in cs] for cs in found]
 
 
 def inward_normal_deviation(body: Any, points: ArrayLike, normals: ArrayLike, feature_tol: float) -> tuple[FloatArray, FloatArray] | None:

@@ -342,18 +342,18 @@ def contact_normal_problems(body: Any, contacts, feature_tol: float, tolerance_d
     :data:`~graspcli.tol.NORMAL_TOLERANCE_DEG` (``object.normal_tolerance``).
     ``indices`` limits the check to those contacts (e.g. the ones on the surface).
     """
-    from graspcli.geometry.normals import inward_normal_candidates, inward_normal_deviation
+    from graspcli.geometry.normals import inward_normal_candidate_lists, inward_normal_deviation
 
     idx = list(range(len(contacts))) if indices is None else list(indices)
     if not idx:
         return []
     tol = NORMAL_TOLERANCE_DEG if tolerance_deg is None else float(tolerance_deg)
+    if not isinstance(body, MeshBody):  # primitives: the candidates cost little; meshes go the one way
+        candidates = inward_normal_candidate_lists(body, [contacts[i].position.tolist() for i in idx], feature_tol)
+        if candidates is None or all(_within(contacts[i].normal.tolist(), c, tol) for i, c in zip(idx, candidates)):
+            return []
     points = np.array([contacts[i].position for i in idx])
     normals = np.array([contacts[i].normal for i in idx])
-    if not isinstance(body, MeshBody):  # primitives: the candidates cost little; meshes go the one way
-        candidates = inward_normal_candidates(body, points, feature_tol)
-        if candidates is None or all(_within(n, c, tol) for n, c in zip(normals.tolist(), candidates)):
-            return []
     found = inward_normal_deviation(body, points, normals, feature_tol)
     if found is None:
         return []
@@ -381,21 +381,25 @@ def _within(normal: list[float], candidates: list, tol_deg: float) -> bool:
     normal that does not is measured the exact way, so every message is the
     exact one.
     """
-    nn = math.sqrt(sum(x * x for x in normal))
-    if not nn > 0:
+    d = len(normal)
+    nn = math.hypot(*normal)
+    if not nn > 0 or d not in (2, 3):
         return False
     limit = tol_deg - NORMAL_SCREEN_MARGIN_DEG
     for c in candidates:
-        c = [float(x) for x in c]
-        nc = math.sqrt(sum(x * x for x in c))
-        if not nc > 0 or len(c) != len(normal):
+        if len(c) != d:
             continue
-        cos = sum(a * b for a, b in zip(c, normal)) / (nn * nc)
-        if len(c) == 2:
-            sin = abs(c[0] * normal[1] - c[1] * normal[0]) / (nn * nc)
+        nc = math.hypot(*c)
+        if not nc > 0:
+            continue
+        scale = nn * nc
+        if d == 2:
+            cos = (c[0] * normal[0] + c[1] * normal[1]) / scale
+            sin = abs(c[0] * normal[1] - c[1] * normal[0]) / scale
         else:
-            sin = math.sqrt(sum(x * x for x in (c[1] * normal[2] - c[2] * normal[1], c[2] * normal[0] - c[0] * normal[2],
-                                                  c[0] * normal[1] - c[1] * normal[0]))) / (nn * nc)
+            cos = (c[0] * normal[0] + c[1] * normal[1] + c[2] * normal[2]) / scale
+            sin = math.hypot(c[1] * normal[2] - c[2] * normal[1], c[2] * normal[0] - c[0] * normal[2],
+                             c[0] * normal[1] - c[1] * normal[0]) / scale
         if math.degrees(math.atan2(sin, cos)) <= limit:
             return True
     return False
