@@ -109,6 +109,31 @@ MODEL_ALIASES: dict[str, str] = {
 }
 
 
+#: the given normal's bytes → (its unit normal, the tangent rule's frame of it), both read-only: a spec's
+#: normals repeat (a box's six face normals, the same finger normal in many grasps), and the two are a
+#: pure function of the normal's bits (its bytes, so that -0.0 and 0.0 stay apart)
+_FRAMES: dict[bytes, tuple[FloatArray, FloatArray]] = {}
+_FRAMES_KEPT = 4096
+
+
+def _unit_normal(normal: FloatArray) -> FloatArray:
+    """``unit(normal)``, the kept one when this normal was seen before (see :data:`_FRAMES`)."""
+    kept = _FRAMES.get(normal.tobytes()) if normal.shape == (3,) else None
+    return kept[0] if kept is not None else unit(normal)
+
+
+def _tangent_frame(normal: FloatArray, n: FloatArray) -> FloatArray:
+    """``contact_frame(n)`` of ``n = unit(normal)``, kept for the next contact with this normal."""
+    key = normal.tobytes()
+    kept = _FRAMES.get(key)
+    if kept is not None:
+        return kept[1]
+    frame = contact_frame(n)
+    if len(_FRAMES) < _FRAMES_KEPT:
+        _FRAMES[key] = (frozen(n), frozen(frame))
+    return frame
+
+
 @dataclass(frozen=True)
 class Contact:
     """One contact on a body, in the body (object) frame.
@@ -149,7 +174,7 @@ class Contact:
         nrm = np.asarray(self.normal, dtype=float)
         if nrm.shape != pos.shape:
             raise ValueError(f"normal: expected a {pos.size}-vector, got shape {nrm.shape}")
-        n = unit(nrm)
+        n = _unit_normal(nrm)
         planar = pos.size == 2
         model = ContactModel(self.model)
         if planar and model.has_torsion:
@@ -168,7 +193,7 @@ class Contact:
         if model.has_torsion and not (np.isfinite(self.mu_torsion) and self.mu_torsion > 0):
             raise ValueError(f"mu_torsion: expected a positive length for model {model.value!r}, got {self.mu_torsion}")
         if self.frame is None:
-            frame = planar_contact_frame(n) if planar else contact_frame(n)
+            frame = planar_contact_frame(n) if planar else _tangent_frame(nrm, n)
         else:
             frame = np.asarray(self.frame, dtype=float)
             d = pos.size
