@@ -174,6 +174,13 @@ def _vector(v: Any, bound: float = MAX_ABS_NUMBER, max_length: int | None = None
         out = tuple(v)
         if all(-bound <= f <= bound for f in out):  # false for inf and nan: the loop below says which
             return out
+    elif all(type(x) is float or type(x) is int for x in v):  # a normal such as [-1, 0, 0]: what the loop gives
+        try:
+            out = tuple([float(x) for x in v])
+        except OverflowError:  # an int beyond floats: the loop below says so
+            out = ()
+        if out and all(-bound <= f <= bound for f in out):
+            return out
     out = []
     for x in v:
         if isinstance(x, bool) or not isinstance(x, (int, float)):
