@@ -22,6 +22,7 @@ patch: it holds the patch's corner contacts (:mod:`graspcli.contact.patch`).
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field, replace
 from enum import Enum
 
@@ -134,6 +135,11 @@ def _tangent_frame(normal: FloatArray, n: FloatArray) -> FloatArray:
     return frame
 
 
+def _positive(x: float) -> bool:
+    """Whether ``x`` is finite and positive (``np.isfinite``'s answer, without a ufunc call for a float)."""
+    return (math.isfinite(x) if type(x) is float else bool(np.isfinite(x))) and x > 0
+
+
 @dataclass(frozen=True)
 class Contact:
     """One contact on a body, in the body (object) frame.
@@ -176,7 +182,7 @@ class Contact:
             raise ValueError(f"normal: expected a {pos.size}-vector, got shape {nrm.shape}")
         n = _unit_normal(nrm)
         planar = pos.size == 2
-        model = ContactModel(self.model)
+        model = self.model if type(self.model) is ContactModel else ContactModel(self.model)
         if planar and model.has_torsion:
             raise ValueError(f"model {model.value!r} has no planar meaning (torsion is about an in-plane normal)")
         size = None
@@ -188,9 +194,9 @@ class Contact:
                 raise ValueError(f"size: expected two positive edge lengths [a, b] for model 'patch', got {self.size}")
         elif self.size is not None:
             raise ValueError(f"size: only a 'patch' has a size, not model {model.value!r}")
-        if model.has_friction and not (np.isfinite(self.mu) and self.mu > 0):
+        if model.has_friction and not _positive(self.mu):
             raise ValueError(f"mu: expected a positive number, got {self.mu}")
-        if model.has_torsion and not (np.isfinite(self.mu_torsion) and self.mu_torsion > 0):
+        if model.has_torsion and not _positive(self.mu_torsion):
             raise ValueError(f"mu_torsion: expected a positive length for model {model.value!r}, got {self.mu_torsion}")
         if self.frame is None:
             frame = planar_contact_frame(n) if planar else _tangent_frame(nrm, n)
