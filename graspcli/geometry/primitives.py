@@ -13,6 +13,7 @@ description (``describe()``) back.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -87,6 +88,24 @@ def _points(points: ArrayLike, d: int) -> FloatArray:
     return p
 
 
+#: at most this many points are measured in scalar arithmetic (a spec's contacts); more go through arrays
+_SCALAR_ROWS = 8
+
+
+def _box_distance(p: list[float], half: list[float]) -> float:
+    """:meth:`Box.surface_distance` of one finite point, operation for operation as the array form.
+
+    ``np.linalg.norm(..., axis=1)`` of a row sums the squares left to right,
+    as the loop here does; the other steps are elementwise.
+    """
+    q = [abs(x) - h for x, h in zip(p, half)]
+    s = 0.0
+    for v in q:
+        m = v if v > 0.0 else 0.0
+        s += m * m
+    return abs(math.sqrt(s) + min(max(q), 0.0))
+
+
 @dataclass(frozen=True)
 class Box:
     """Axis-aligned box with full ``extents`` (d,) [m]."""
@@ -119,6 +138,10 @@ class Box:
 
     def surface_distance(self, points: ArrayLike) -> FloatArray:
         p = _points(points, self.dim)
+        if len(p) <= _SCALAR_ROWS:  # a spec's few contacts: the same arithmetic on floats (no array per step)
+            rows = p.tolist()
+            if all(math.isfinite(x) for row in rows for x in row):
+                return np.array([_box_distance(row, [0.5 * float(e) for e in self.extents]) for row in rows], dtype=float)
         q = np.abs(p) - self.half
         outside = np.linalg.norm(np.maximum(q, 0.0), axis=1)
         inside = np.minimum(np.max(q, axis=1), 0.0)
