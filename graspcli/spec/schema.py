@@ -165,21 +165,24 @@ def _positive_int(v: Any) -> int:
     return i
 
 
+_FLOAT_TYPE = frozenset((float,))
+_NUMBER_TYPES = frozenset((float, int))
+
+
 def _vector(v: Any, bound: float = MAX_ABS_NUMBER, max_length: int | None = None) -> tuple[float, ...]:
     if not isinstance(v, (list, tuple)):
         raise ValueError(f"expected a vector (a list of numbers), got {_fmt(v)}")
     if max_length is not None and len(v) > max_length:
         raise ValueError(f"expected at most {max_length} numbers, got {len(v)}")
-    if all(type(x) is float for x in v):  # what YAML gives nearly always: no conversion, one bound check
-        out = tuple(v)
-        if all(-bound <= f <= bound for f in out):  # false for inf and nan: the loop below says which
-            return out
-    elif all(type(x) is float or type(x) is int for x in v):  # a normal such as [-1, 0, 0]: what the loop gives
+    types = set(map(type, v))
+    if types and types <= _NUMBER_TYPES:  # what YAML gives nearly always: floats, or ints (a normal [-1, 0, 0])
         try:
-            out = tuple([float(x) for x in v])
+            out = tuple(v) if types == _FLOAT_TYPE else tuple(map(float, v))  # what the loop below converts
         except OverflowError:  # an int beyond floats: the loop below says so
-            out = ()
-        if out and all(-bound <= f <= bound for f in out):
+            out = None
+        hi = float(bound)
+        # float comparisons (false for nan and inf), element by element in C: the loop below says which failed
+        if out is not None and all(map(hi.__ge__, out)) and all(map((-hi).__le__, out)):
             return out
     out = []
     for x in v:
