@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import difflib
 import math
+import operator
 import re
 import threading
 import types
@@ -219,7 +220,7 @@ _vector23 = _vector_n(2, 3)  # one check for every direction (not a closure buil
 
 def _nonzero_vector(v: Any) -> tuple[float, ...]:
     out = _vector23(v)
-    if math.sqrt(sum(x * x for x in out)) <= ZERO_NORMAL:
+    if math.sqrt(sum(map(operator.mul, out, out))) <= ZERO_NORMAL:  # the squares summed left to right
         raise ValueError(f"expected a non-zero {len(out)}-vector, got {_fmt(v)}")
     return out
 

@@ -39,3 +39,22 @@ def test_vectors_of_ints_and_floats_are_what_the_checking_loop_gives():
         except ValueError as exc:
             got = ("error", str(exc))
         assert repr(got) == repr(expected), v
+
+
+def test_the_zero_normal_check_decides_as_the_sum_of_squares_does():
+    import random
+
+    from graspcli.spec import schema
+    from graspcli.tol import ZERO_NORMAL
+
+    rng = random.Random(9)
+    for _ in range(5000):
+        scale = ZERO_NORMAL * rng.choice((0.5, 1.0, 1.0 + 1e-15, 2.0, rng.uniform(0.1, 3)))
+        v = [rng.uniform(-1, 1) * scale for _ in range(rng.choice((2, 3)))]
+        refused = math.sqrt(sum(x * x for x in v)) <= ZERO_NORMAL
+        try:
+            schema._nonzero_vector(v)
+        except ValueError as exc:
+            assert refused and "expected a non-zero" in str(exc), v
+        else:
+            assert not refused, v
