@@ -160,9 +160,14 @@ class _Reader:
         A collection at ``depth`` MAX_YAML_DEPTH or deeper leaves the subset (its
         items could pass the limit, and the general path gives the limit's error).
         """
-        if depth >= MAX_YAML_DEPTH or _FLOW_TOKEN.sub("", text):  # a character no token covers
+        if depth >= MAX_YAML_DEPTH:
             raise _Outside
         tokens = _FLOW_TOKEN.findall(text)
+        # the tokens are disjoint pieces of the text, each after its spaces: they cover it when what they
+        # leave out is spaces only (the text ends in a non-space), i.e. when they hold all its other characters
+        joined = "".join(tokens)
+        if len(joined) - joined.count(" ") != len(text) - text.count(" "):
+            raise _Outside
         value, end = self.flow_node(tokens, 0, depth)
         if end != len(tokens):
             raise _Outside
