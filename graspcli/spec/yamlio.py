@@ -499,13 +499,33 @@ def _find(loader: _UniqueKeyLoader, node: yaml.MappingNode, key: str) -> yaml.No
     return found
 
 
+def _peek_document(doc: dict[str, Any], keys: tuple[tuple[str, ...], ...]) -> dict[tuple[str, ...], Any]:
+    """:func:`peek_scalars`' answer read from the constructed document: the same entries as from its nodes."""
+    out: dict[tuple[str, ...], Any] = {}
+    for path_keys in keys:
+        node: Any = doc
+        for depth, key in enumerate(path_keys):
+            if not isinstance(node, dict) or key not in node:
+                break
+            node = node[key]
+            prefix = path_keys[: depth + 1]
+            if depth + 1 < len(path_keys):
+                if isinstance(node, dict):
+                    out[prefix] = True
+            else:
+                out[prefix] = True if isinstance(node, (dict, list)) else node
+    return out
+
+
 def peek_scalars(path: str | Path, *keys: tuple[str, ...]) -> dict[tuple[str, ...], Any] | None:
     """Values of a few scalar keys (paths of mapping keys) without loading the whole file.
 
-    Builds the node tree only (with the same limits as the full load) and
+    A text of the common shape (:mod:`graspcli.spec.yamlsubset`) is read
+    whole, which costs less than libyaml's node tree alone; any other text
+    builds the node tree only (with the same limits as the full load) and
     constructs just the scalars asked for (safe semantics), resolving merge
-    keys (``<<``) as the full load does, so a peeked value is the loaded
-    one. For each path, every mapping on the way is recorded under its
+    keys (``<<``) as the full load does. Either way a peeked value is the
+    loaded one. For each path, every mapping on the way is recorded under its
     prefix as ``True``; a missing key (or one under a non-mapping) is absent
     from the result. None when the top level is not a mapping.
 
@@ -517,6 +537,10 @@ def peek_scalars(path: str | Path, *keys: tuple[str, ...]) -> dict[tuple[str, ..
     """
     p = str(path)
     text = _decode(read_spec_bytes(path), p)
+    if len(text) <= YAML_FAST_BYTES and _plain_text(text):
+        doc = read_subset(text, plain_tag)  # the whole document, cheaper than libyaml's node tree alone
+        if doc is not None:
+            return _peek_document(doc, keys)
     loader = _UniqueKeyLoader(text)
     try:
         root = _compose(text, loader)
