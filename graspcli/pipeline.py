@@ -146,6 +146,8 @@ def _debug_tail(options: SpecOptions) -> str:
 
 def warning_texts(caught: list) -> list[str]:
     """Each distinct warning once, ``Category: message (file:line)``, sorted (so the same for every --jobs)."""
+    if not caught:  # nearly every spec: resolving the checkout's path would be most of the call
+        return []
     root = Path(__file__).resolve().parent.parent  # the checkout holding graspcli/
     out = set()
     for w in caught:
