@@ -138,11 +138,16 @@ def _replace_with(source: str, fd: int, path: str, folder: str) -> None:
     try:
         os.replace(tmp, path)
     except BaseException:
-        try:
-            os.unlink(tmp)
-        except FileNotFoundError:
-            pass
+        _discard(tmp)
         raise
+
+
+def _discard(tmp: str) -> None:
+    """Remove the temporary ``tmp`` of a write that did not complete (gone already: nothing to do)."""
+    try:
+        os.unlink(tmp)
+    except FileNotFoundError:
+        pass
 
 
 def write_atomic(path: str | Path, text: str | bytes) -> None:
@@ -177,8 +182,5 @@ def write_atomic(path: str | Path, text: str | bytes) -> None:
             os.close(fd)  # close reports a delayed write error (NFS): it must not pass silently
         os.replace(tmp, path)
     except BaseException:
-        try:
-            os.unlink(tmp)
-        except FileNotFoundError:
-            pass
+        _discard(tmp)
         raise

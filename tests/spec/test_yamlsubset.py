@@ -10,18 +10,9 @@ from graspcli.errors import SpecError
 from graspcli.spec import yamlio
 from graspcli.spec.yamlsubset import read_subset
 from graspcli.tol import MAX_YAML_DEPTH
+from tests.spec.test_yamlio_plain import _general  # the document as libyaml's node tree builds it
 
 ROOT = Path(__file__).resolve().parents[2]
-
-
-def _general(text: str):
-    """The document as the general construction (libyaml's node tree) builds it; raises as it does."""
-    loader = yamlio._UniqueKeyLoader(text)
-    try:
-        root = yamlio._compose(text, loader)
-        return None if root is None else loader.construct_document(root)
-    finally:
-        loader.dispose()
 
 
 def _outcome(text: str):
