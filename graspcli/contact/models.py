@@ -117,21 +117,17 @@ _FRAMES: dict[bytes, tuple[FloatArray, FloatArray]] = {}
 _FRAMES_KEPT = 4096
 
 
-def _unit_normal(normal: FloatArray) -> FloatArray:
-    """``unit(normal)``, the kept one when this normal was seen before (see :data:`_FRAMES`)."""
+def _unit_normal(normal: FloatArray) -> tuple[FloatArray, FloatArray | None]:
+    """(``unit(normal)``, its kept tangent frame) when this normal was seen before, else (``unit(normal)``, None)."""
     kept = _FRAMES.get(normal.tobytes()) if normal.shape == (3,) else None
-    return kept[0] if kept is not None else unit(normal)
+    return kept if kept is not None else (unit(normal), None)
 
 
 def _tangent_frame(normal: FloatArray, n: FloatArray) -> FloatArray:
-    """``contact_frame(n)`` of ``n = unit(normal)``, kept for the next contact with this normal."""
-    key = normal.tobytes()
-    kept = _FRAMES.get(key)
-    if kept is not None:
-        return kept[1]
+    """``contact_frame(n)`` of ``n = unit(normal)``, kept with ``n`` for the next contact with this normal."""
     frame = contact_frame(n)
     if len(_FRAMES) < _FRAMES_KEPT:
-        _FRAMES[key] = (frozen(n), frozen(frame))
+        _FRAMES[normal.tobytes()] = (frozen(n), frozen(frame))
     return frame
 
 
@@ -180,7 +176,7 @@ class Contact:
         nrm = np.asarray(self.normal, dtype=float)
         if nrm.shape != pos.shape:
             raise ValueError(f"normal: expected a {pos.size}-vector, got shape {nrm.shape}")
-        n = _unit_normal(nrm)
+        n, kept_frame = _unit_normal(nrm)
         planar = pos.size == 2
         model = self.model if type(self.model) is ContactModel else ContactModel(self.model)
         if planar and model.has_torsion:
@@ -199,7 +195,10 @@ class Contact:
         if model.has_torsion and not _positive(self.mu_torsion):
             raise ValueError(f"mu_torsion: expected a positive length for model {model.value!r}, got {self.mu_torsion}")
         if self.frame is None:
-            frame = planar_contact_frame(n) if planar else _tangent_frame(nrm, n)
+            if planar:
+                frame = planar_contact_frame(n)
+            else:
+                frame = kept_frame if kept_frame is not None else _tangent_frame(nrm, n)
         else:
             frame = np.asarray(self.frame, dtype=float)
             d = pos.size

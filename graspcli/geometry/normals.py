@@ -61,7 +61,7 @@ def _box_candidates(box: Box, p: FloatArray, tol: float) -> list[FloatArray]:
 def _box_candidate_list(box: Box, half: list[float], p: list[float], tol: float) -> list[list[float]]:
     """:func:`_box_candidates` in scalar arithmetic, as lists: the same tests on the same floats, the same candidates.
 
-    ``half`` is ``box.half`` as floats (``0.5 * extent``, the same product).
+    ``half`` is ``box.half`` as floats.
     Each candidate is an exact ±1 axis; a point near no face takes the
     array path's nearest face.
     """
@@ -136,7 +136,7 @@ def inward_normal_candidate_lists(body: Any, points: list[list[float]], feature_
     a box, the common primitive, then costs no array per point.
     """
     if isinstance(body, Box):
-        half = [0.5 * float(e) for e in body.extents]
+        half = body.half.tolist()
         return [_box_candidate_list(body, half, p, feature_tol) for p in points]
     found = inward_normal_candidates(body, points, feature_tol)
     return None if found is None else [[np.asarray(c, dtype=float).tolist() for c in cs] for cs in found]

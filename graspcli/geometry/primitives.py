@@ -141,7 +141,8 @@ class Box:
         if len(p) <= _SCALAR_ROWS:  # a spec's few contacts: the same arithmetic on floats (no array per step)
             rows = p.tolist()
             if all(math.isfinite(x) for row in rows for x in row):
-                return np.array([_box_distance(row, [0.5 * float(e) for e in self.extents]) for row in rows], dtype=float)
+                half = self.half.tolist()
+                return np.array([_box_distance(row, half) for row in rows], dtype=float)
         q = np.abs(p) - self.half
         outside = np.linalg.norm(np.maximum(q, 0.0), axis=1)
         inside = np.minimum(np.max(q, axis=1), 0.0)

@@ -137,17 +137,10 @@ def _float_item(x: float) -> tuple[str, float]:
     """(text, canonical value) of a builtin float; raises _Unwritable when it is not finite."""
     if x == 0.0:
         return "0.0", 0.0
-    s = format(x, _FMT)
-    if "n" in s:  # inf, nan
+    if not _isfinite(x):
         raise _Unwritable
-    v = float(s)
-    e = s.find("e")
-    if e < 0:
-        return (s if "." in s else s + ".0"), v
-    exp = int(s[e + 2:])
-    if (exp < 16) if s[e + 1] == "+" else (exp >= 308):  # float_text's round trips
-        return _float_repr(v), v
-    return s, v
+    s = float_text(x)
+    return s, float(s)  # the text is the canonical value's repr, or its .12g digits: either reads back to it
 
 
 _FLOATS = {float}

@@ -206,28 +206,23 @@ def _walk(obj: dict, prefix: str, out: dict[str, str], done: set[str]) -> None:
         if top and k == "units":
             continue
         path = f"{prefix}.{k}" if prefix else k
-        if tv is float or tv is int or ((tv is list or tv is tuple) and v and type(v[0]) in _NUMBER_TYPES):
-            if path in done:
+        if not (tv is float or tv is int or ((tv is list or tv is tuple) and v and type(v[0]) in _NUMBER_TYPES)):
+            if isinstance(v, (list, tuple)) and v and isinstance(v[0], dict):
+                if all(isinstance(x, dict) for x in v):
+                    for x in v:
+                        _walk(x, path + "[]", out, done)
+                    continue
+            if isinstance(v, dict):
+                if path not in done:
+                    unit = _unit_of_path(path)
+                    if unit is not None and any(_numeric(x) for x in v.values()):
+                        out[path] = unit
+                        done.add(path)
+                _walk(v, path, out, done)
                 continue
-            done.add(path)
-            unit = value_unit(obj.get("objective")) if path.endswith("forces.value") else _unit_of_path(path)
-            if unit is not None:
-                out[path] = unit
-            continue
-        if isinstance(v, (list, tuple)) and v and isinstance(v[0], dict):
-            if all(isinstance(x, dict) for x in v):
-                for x in v:
-                    _walk(x, path + "[]", out, done)
+            if not _numeric(v):
                 continue
-        if isinstance(v, dict):
-            if path not in done:
-                unit = _unit_of_path(path)
-                if unit is not None and any(_numeric(x) for x in v.values()):
-                    out[path] = unit
-                    done.add(path)
-            _walk(v, path, out, done)
-            continue
-        if path in done or not _numeric(v):
+        if path in done:
             continue
         done.add(path)
         unit = value_unit(obj.get("objective")) if path.endswith("forces.value") else _unit_of_path(path)

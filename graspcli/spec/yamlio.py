@@ -427,6 +427,13 @@ def _plain_text(text: str) -> bool:
     return "<<" not in text and "!" not in text and "*" not in text
 
 
+def _subset_document(text: str) -> dict[str, Any] | None:
+    """The document of a small plain ``text`` of the common shape, without the node tree; None: libyaml's way."""
+    if len(text) <= YAML_FAST_BYTES and _plain_text(text):
+        return read_subset(text, plain_tag)
+    return None
+
+
 def parse_yaml(text: str, path: str = "") -> Any:
     """The document of ``text`` (bounded, safe, duplicate keys refused).
 
@@ -436,10 +443,9 @@ def parse_yaml(text: str, path: str = "") -> Any:
         Malformed YAML, a non-core tag, duplicate keys, a breached limit, or
         a scalar that cannot be built (an integer of more than 4300 digits).
     """
-    if len(text) <= YAML_FAST_BYTES and _plain_text(text):
-        doc = read_subset(text, plain_tag)  # the common shape, without the node tree; None leaves it to libyaml
-        if doc is not None:
-            return doc
+    doc = _subset_document(text)
+    if doc is not None:
+        return doc
     loader = _UniqueKeyLoader(text)
     try:
         root = _compose(text, loader, check_depth=not _plain_text(text))  # a plain text's depth: see _construct
@@ -537,10 +543,9 @@ def peek_scalars(path: str | Path, *keys: tuple[str, ...]) -> dict[tuple[str, ..
     """
     p = str(path)
     text = _decode(read_spec_bytes(path), p)
-    if len(text) <= YAML_FAST_BYTES and _plain_text(text):
-        doc = read_subset(text, plain_tag)  # the whole document, cheaper than libyaml's node tree alone
-        if doc is not None:
-            return _peek_document(doc, keys)
+    doc = _subset_document(text)  # the whole document, cheaper than libyaml's node tree alone
+    if doc is not None:
+        return _peek_document(doc, keys)
     loader = _UniqueKeyLoader(text)
     try:
         root = _compose(text, loader)
