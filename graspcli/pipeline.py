@@ -46,7 +46,7 @@ from graspcli.report.resume import inputs_key, is_regular, remove_stale, reusabl
 from graspcli.report.tables import record_tables, run_rows
 from graspcli.report.units import with_units
 from graspcli.spec import load_spec
-from graspcli.spec.yamlio import peek_scalars
+from graspcli.spec.yamlio import drop_kept, peek_scalars
 from graspcli.systems.result import SystemResult, Table
 from graspcli.tol import ERROR_MESSAGE_CHARS, FILE_NAME_BYTES, NAME_SUFFIX_BYTES
 
@@ -539,16 +539,19 @@ def reuse(path: str, options: SpecOptions) -> SpecOutcome | None:
 
 
 
-def peek_unit(path: str) -> tuple[str | None, int]:
+def peek_unit(path: str, keep: bool = False) -> tuple[str | None, int]:
     """(report name, sampling candidates) read cheaply from the YAML, unvalidated.
 
-    The parent of a batch reads every spec this way before any work starts, so
-    only the node tree is built (libyaml) and only the two scalars are
-    constructed: a full load was measured at ~1 ms per small spec, serial.
-    The worker validates the whole spec.
+    The parent of a batch reads every spec this way before any work starts:
+    a text of the common shape through the subset reader, any other through
+    libyaml's node tree, constructing only the two scalars (a full load was
+    measured at ~1 ms per small spec, serial). The worker validates the whole
+    spec. With ``keep``, a document read
+    whole is kept for this process's load of the same bytes
+    (:func:`graspcli.spec.yamlio.peek_scalars`).
     """
     try:
-        top = peek_scalars(path, ("name",), ("sampling", "candidates"))
+        top = peek_scalars(path, ("name",), ("sampling", "candidates"), keep=keep)
     except SpecError:
         return None, 0
     if top is None:
@@ -560,6 +563,11 @@ def peek_unit(path: str) -> tuple[str | None, int]:
         c = top.get(("sampling", "candidates"), 1000)  # the schema's default
         cand = c if isinstance(c, int) and not isinstance(c, bool) and c > 0 else 0
     return name, cand
+
+
+def forget_peeks() -> None:
+    """Drop what :func:`peek_unit` kept for loads that did not happen (resumed, rejected or interrupted specs)."""
+    drop_kept()
 
 
 def spec_name(path: str) -> str | None:

@@ -23,8 +23,8 @@ from graspcli.batch.executors import Window
 from graspcli.batch.lock import output_lock
 from graspcli.batch.units import Shard, WorkUnit, batch_digest, chunk_ranges, plan
 from graspcli.errors import Problem
-from graspcli.pipeline import (EXIT_FAILED, EXIT_OK, SpecOptions, SpecOutcome, error_text, load_core, process_chunk,
-                               process_spec, process_specs, reuse)
+from graspcli.pipeline import (EXIT_FAILED, EXIT_OK, SpecOptions, SpecOutcome, error_text, forget_peeks, load_core,
+                               process_chunk, process_spec, process_specs, reuse)
 from graspcli.report import dumps_json, write_atomic
 from graspcli.report.atomic import FSYNC, MODE
 from graspcli.report.csvfmt import columns, write_csv
@@ -361,7 +361,10 @@ def run_batch(
     writes = options.command != "validate"
     with (output_lock(options.out_dir, options.shard) if writes else nullcontext()), \
             kernels.run_notice(compile_notice is not None, compile_notice):
-        return _run_batch([str(p) for p in paths], options, on_outcome, client)
+        try:
+            return _run_batch([str(p) for p in paths], options, on_outcome, client)
+        finally:
+            forget_peeks()  # what the plan kept for loads that did not happen (resumed, rejected, interrupted)
 
 
 def _run_batch(paths: list[str], options: RunOptions, on_outcome, client) -> BatchResult:
@@ -377,7 +380,10 @@ def _run_batch(paths: list[str], options: RunOptions, on_outcome, client) -> Bat
     problems: list[str] = []
     scheduled = False
     try:
-        units, rejected = plan(paths, check_names=writes)
+        # a serial run loads its specs in this process: the plan's peek keeps the documents it reads whole
+        serial = options.engine == "local" and options.jobs == 1
+        units, rejected = plan(paths, check_names=writes,
+                               keep=(lambda i: shard is None or shard.owns(i)) if serial else None)
         mine = [u for u in units if shard is None or shard.owns(u.index)]
         pos_of = {u.index: k for k, u in enumerate(mine)}
         outcomes: list[SpecOutcome | None] = [None] * len(mine)

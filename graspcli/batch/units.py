@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import hashlib
 import re
+from collections.abc import Callable
 from dataclasses import dataclass
 
 from graspcli.errors import Problem
@@ -74,16 +75,19 @@ def batch_digest(paths: list[str]) -> str:
     return h.hexdigest()
 
 
-def plan(paths: list[str], *, check_names: bool = True) -> tuple[list[WorkUnit], dict[int, str]]:
+def plan(paths: list[str], *, check_names: bool = True,
+         keep: Callable[[int], bool] | None = None) -> tuple[list[WorkUnit], dict[int, str]]:
     """All units of the batch, and the indices rejected for a duplicate report name.
 
     Returns the units (every index) and ``{index: error line}`` for specs that
     would write the same report name as an earlier spec of the batch.
+    ``keep(i)``: whether spec ``i`` will be loaded in this process, which may
+    then take the document the peek read (:func:`graspcli.pipeline.peek_unit`).
     """
     seen: dict[str, str] = {}
     units, rejected = [], {}
     for i, p in enumerate(paths):
-        name, cand = peek_unit(p) if check_names else (None, 0)
+        name, cand = peek_unit(p, keep is not None and keep(i)) if check_names else (None, 0)
         if name is not None and name in seen:
             rejected[i] = Problem(p, "name", f"report name {name!r} is already used by {seen[name]} in this run").line()
         elif name is not None:

@@ -16,8 +16,10 @@ import typer
 #: The ``-o`` value (and what ``--stdout`` means): each report as one JSON line on stdout.
 STDOUT = Path("-")
 
+# parser=Path: typer's own path coercion builds a validator per value, about 0.1 ms a path, a tenth of a grasp's
+# whole time in a batch; none of its checks (exists, readable, ...) is asked for here.
 Specs = Annotated[list[Path], typer.Argument(
-    metavar="SPEC", show_default=False,
+    metavar="SPEC", show_default=False, parser=Path,
     help="Spec files (YAML), folders (every *.yaml and *.yml in them, recursively, in sorted order) "
          "or - (one spec read from stdin).")]
 Out = Annotated[Path, typer.Option(
@@ -60,8 +62,8 @@ FormatOpt = Annotated[Format, typer.Option("--format", metavar="json|csv|both|pa
                                                 "parquet (JSON reports; the run's tables also as Parquet).")]
 EngineOpt = Annotated[Engine, typer.Option("--engine", metavar="local|dask",
                                            help="local: this machine (serial or a process pool); dask: a Dask cluster.")]
-Targets = Annotated[list[Path], typer.Argument(metavar="PATH", show_default=False,
+Targets = Annotated[list[Path], typer.Argument(metavar="PATH", show_default=False, parser=Path,
                                                help="Output folders (every NAME.report.json in them) or report files.")]
-Dirs = Annotated[list[Path], typer.Argument(metavar="DIR", show_default=False,
+Dirs = Annotated[list[Path], typer.Argument(metavar="DIR", show_default=False, parser=Path,
                                             help="Output folders of the shards (one folder may hold several).")]
 MaxGrasps = Annotated[int, typer.Option("--max-grasps", metavar="N", min=1, help="Small multiples: at most this many grasps, best first.")]

@@ -434,6 +434,25 @@ def _subset_document(text: str) -> dict[str, Any] | None:
     return None
 
 
+#: Documents :func:`peek_scalars` read whole with ``keep=True``, by path, with the bytes they were read from: a
+#: serial batch peeks every spec when it plans and then loads each in the same process, and the load takes the
+#: kept document when it reads the same bytes again, instead of parsing them twice. Each is taken once; at most
+#: _KEPT_ENTRIES are held (a larger batch parses the rest when it loads them).
+_KEPT: dict[str, tuple[bytes, dict[str, Any]]] = {}
+_KEPT_ENTRIES = 4096
+
+
+def _take_kept(path: str, data: bytes) -> dict[str, Any] | None:
+    """The document kept for ``path`` if it was read from exactly ``data`` (it is dropped either way)."""
+    kept = _KEPT.pop(path, None)
+    return kept[1] if kept is not None and kept[0] == data else None
+
+
+def drop_kept() -> None:
+    """Forget every kept document (the end of a batch that did not load all it peeked)."""
+    _KEPT.clear()
+
+
 def parse_yaml(text: str, path: str = "") -> Any:
     """The document of ``text`` (bounded, safe, duplicate keys refused).
 
@@ -470,7 +489,9 @@ def load_yaml_digest(path: str | Path) -> tuple[dict[str, Any], str]:
     p = str(path)
     data = read_spec_bytes(path)
     sha = hashlib.sha256(data).hexdigest()
-    doc = parse_yaml(_decode(data, p), p)
+    doc = _take_kept(p, data) if _KEPT else None
+    if doc is None:
+        doc = parse_yaml(_decode(data, p), p)
     if doc is None:
         raise SpecError(Problem(p, "", "expected a mapping of spec keys, got an empty file"))
     if not isinstance(doc, dict):
@@ -523,7 +544,7 @@ def _peek_document(doc: dict[str, Any], keys: tuple[tuple[str, ...], ...]) -> di
     return out
 
 
-def peek_scalars(path: str | Path, *keys: tuple[str, ...]) -> dict[tuple[str, ...], Any] | None:
+def peek_scalars(path: str | Path, *keys: tuple[str, ...], keep: bool = False) -> dict[tuple[str, ...], Any] | None:
     """Values of a few scalar keys (paths of mapping keys) without loading the whole file.
 
     A text of the common shape (:mod:`graspcli.spec.yamlsubset`) is read
@@ -533,7 +554,9 @@ def peek_scalars(path: str | Path, *keys: tuple[str, ...]) -> dict[tuple[str, ..
     keys (``<<``) as the full load does. Either way a peeked value is the
     loaded one. For each path, every mapping on the way is recorded under its
     prefix as ``True``; a missing key (or one under a non-mapping) is absent
-    from the result. None when the top level is not a mapping.
+    from the result. None when the top level is not a mapping. With ``keep``,
+    a document read whole is kept for the next :func:`load_yaml_digest` of
+    ``path`` (see :data:`_KEPT`).
 
     Raises
     ------
@@ -542,9 +565,12 @@ def peek_scalars(path: str | Path, *keys: tuple[str, ...]) -> dict[tuple[str, ..
         key on a peeked path given twice (the full load refuses it too).
     """
     p = str(path)
-    text = _decode(read_spec_bytes(path), p)
+    data = read_spec_bytes(path)
+    text = _decode(data, p)
     doc = _subset_document(text)  # the whole document, cheaper than libyaml's node tree alone
     if doc is not None:
+        if keep and len(_KEPT) < _KEPT_ENTRIES:
+            _KEPT[p] = (data, doc)
         return _peek_document(doc, keys)
     loader = _UniqueKeyLoader(text)
     try:
