@@ -1,6 +1,8 @@
 """The typer app: one module per command, assembled here."""
 from __future__ import annotations
 
+import os
+
 import typer
 
 from graspcli import __version__
@@ -51,4 +53,9 @@ app.command("warmup", cls=ManCommand)(warmup)
 
 
 def main() -> None:
+    # pydantic looks for plugins by scanning every installed distribution's entry points, about a tenth of
+    # `graspcli validate`'s start-up, the first time it builds a validator; the spec models have nothing a
+    # plugin is meant to observe. Set here, before any thread starts (setting the environment later races
+    # other threads' reads), and inherited by the workers; a value the user set is kept.
+    os.environ.setdefault("PYDANTIC_DISABLE_PLUGINS", "__all__")
     app()
