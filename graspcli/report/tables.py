@@ -41,6 +41,7 @@ import csv
 import functools
 import io
 import math
+import operator
 import os
 import tempfile
 from collections.abc import Iterable, Mapping, Sequence
@@ -687,13 +688,27 @@ def record_tables(rows: Iterable[Mapping], formats: Sequence[str]) -> dict[str, 
 # --------------------------------------------------------------------------- files
 
 
+@functools.lru_cache(maxsize=64)
+def _positions(cols: tuple[str, ...]) -> dict[str, int]:
+    return {c: i for i, c in enumerate(cols)}
+
+
 def _csv_text(rows: Iterable[Mapping], cols: Sequence[str], header: bool) -> str:
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
     if header:
         w.writerow(cols)
+    # a row holds its filled columns only (a table has dozens, most empty in any one row): the
+    # others stay empty cells, as cell(None) writes them
+    at = _positions(tuple(cols)).get
+    blank = [""] * len(cols)
     for r in rows:
-        w.writerow([cell(r.get(c)) for c in cols])
+        line = blank.copy()
+        for k, v in r.items():
+            i = at(k)
+            if i is not None:
+                line[i] = cell(v)
+        w.writerow(line)
     return buf.getvalue()
 
 
@@ -728,6 +743,27 @@ def _remove(path: Path) -> None:
             path.unlink()
     except FileNotFoundError:
         pass
+
+
+def _kept_columns(body: str, cols: tuple[str, ...], kept: tuple[str, ...]) -> str:
+    """The CSV rows ``body`` (written by csv.writer with columns ``cols``) with the columns ``kept`` alone.
+
+    What reading the rows and writing their kept cells back gives: the text
+    itself when every column is kept (the writer's own text reads back to the
+    same cells); a text without a quote or carriage return splits at every
+    comma and newline, since the writer quotes any cell that holds one.
+    """
+    if kept == cols:
+        return body
+    idx = [cols.index(c) for c in kept]
+    if '"' not in body and "\r" not in body and len(idx) > 1:  # (the writer quotes a row of one empty cell)
+        pick = operator.itemgetter(*idx)
+        return "".join([",".join(pick(line.split(","))) + "\n" for line in body.split("\n")[:-1]])
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    for line in csv.reader(io.StringIO(body, newline="")):
+        w.writerow([line[i] for i in idx])
+    return buf.getvalue()
 
 
 class TableStreams:
@@ -808,14 +844,8 @@ class TableStreams:
                     continue
                 fh.close()
                 kept = tuple(c.name for c in spec.columns if not c.optional or c.name in self._filled[table])
-                idx = [spec.column_names.index(c) for c in kept]
-                buf = io.StringIO()
-                w = csv.writer(buf, lineterminator="\n")
-                w.writerow(kept)
                 with open(self.files[table], encoding="utf-8", newline="") as src:
-                    for line in csv.reader(src):
-                        w.writerow([line[i] for i in idx])
-                text = buf.getvalue()
+                    text = _csv_text((), kept, header=True) + _kept_columns(src.read(), spec.column_names, kept)
                 write_atomic(self.out / name, text)
                 os.unlink(self.files.pop(table))
                 self.written.append(name)
