@@ -36,6 +36,12 @@ class CSC:
 
     def __init__(self, M: np.ndarray) -> None:
         Mt = np.asarray(M, dtype=float).T  # rows of Mt are the columns of M
+        if not Mt.any():  # a linear objective's P: no nonzeros to find
+            self.shape = (Mt.shape[1], Mt.shape[0])
+            self.data = np.zeros(0)
+            self.indices = np.zeros(0, dtype=np.int32)
+            self.indptr = np.zeros(Mt.shape[0] + 1, dtype=np.int32)
+            return
         nonzero = Mt != 0
         self.shape = (Mt.shape[1], Mt.shape[0])
         self.data = Mt[nonzero]

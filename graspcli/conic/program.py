@@ -99,8 +99,11 @@ class ConicBuilder:
         """Add ``b − A z ∈ K_kind``; A may have fewer columns than ``n`` (padded)."""
         if kind not in CONE_KINDS:
             raise ValueError(f"unknown cone kind {kind!r}")
-        A = np.atleast_2d(np.asarray(A, dtype=float))
-        b = np.atleast_1d(np.asarray(b, dtype=float))
+        # the builders' own blocks are float arrays of the right rank already: no conversion to pay for
+        if not (type(A) is np.ndarray and A.ndim == 2 and A.dtype == np.float64):
+            A = np.atleast_2d(np.asarray(A, dtype=float))
+        if not (type(b) is np.ndarray and b.ndim == 1 and b.dtype == np.float64):
+            b = np.atleast_1d(np.asarray(b, dtype=float))
         if A.shape[0] != b.size:
             raise ValueError("A and b disagree on the number of rows")
         if kind == "exp" and b.size != 3:

@@ -321,22 +321,25 @@ def add_primal_cone(builder: ConicBuilder, contact: Contact, M: FloatArray, c: F
 def add_dual_cone(builder: ConicBuilder, contact: Contact, M: FloatArray, c: FloatArray | None = None) -> None:
     """Constrain ``M z + c ∈ FC_i*`` (the dual cone)."""
     M = np.asarray(M, dtype=float)
-    c = np.zeros(M.shape[0]) if c is None else np.asarray(c, dtype=float)
     mdl, mu = contact.model, contact.mu
+    # T @ c of c = 0 is 0 (+0.0 in every row): no product to form for the common call without an offset
     if mdl is ContactModel.FRICTIONLESS:
-        builder.nonneg(M, c)
-    elif contact.planar:
+        builder.nonneg(M, np.zeros(M.shape[0]) if c is None else np.asarray(c, dtype=float))
+        return
+    if contact.planar:
         T = np.array([[-mu, 1.0], [mu, 1.0]])  # yn ∓ μ yt ≥ 0
-        builder.nonneg(T @ M, T @ c)
     elif mdl is ContactModel.POINT:
         T = np.array([[0.0, 0.0, 1.0], [mu, 0.0, 0.0], [0.0, mu, 0.0]])
-        builder.in_soc(T @ M, T @ c)
     elif mdl is ContactModel.SOFT:
         T = np.array([[0.0, 0.0, 1.0, 0.0], [mu, 0.0, 0.0, 0.0], [0.0, mu, 0.0, 0.0], [0.0, 0.0, 0.0, contact.mu_torsion]])
-        builder.in_soc(T @ M, T @ c)
     else:
         T = np.array([[0.0, 0.0, 1.0, 0.0], [mu, 0.0, 0.0, 0.0], [0.0, mu, 0.0, 0.0]])
-        builder.in_soc(T @ M, T @ c)
+    Tc = np.zeros(T.shape[0]) if c is None else T @ np.asarray(c, dtype=float)
+    if contact.planar:
+        builder.nonneg(T @ M, Tc)
+        return
+    builder.in_soc(T @ M, Tc)
+    if mdl not in (ContactModel.POINT, ContactModel.SOFT):
         mt = contact.mu_torsion
         R = np.array([[0.0, 0.0, 1.0, -mt], [0.0, 0.0, 1.0, mt]])
-        builder.nonneg(R @ M, R @ c)
+        builder.nonneg(R @ M, np.zeros(2) if c is None else R @ np.asarray(c, dtype=float))
