@@ -156,6 +156,25 @@ def _retire(pool: Any) -> None:
         thread.join(STOP_GRACE_SECONDS)
 
 
+def _pool_context():
+    """The start method of new pool workers: fork from a process of one thread, else spawn.
+
+    A forked child has every lock as it was at the fork, but only the forking
+    thread: a lock another thread of the parent held then (an import in
+    progress, a library's queue) is never released in the child, whose first
+    use of it blocks for good while the batch waits for its result. Forking
+    is the fast start (the child has the parent's imports); a process that
+    runs other threads (a Dask client, a notebook kernel, an application
+    embedding graspcli) spawns fresh interpreters instead, which read the
+    environment and folder of that moment, as a fork would.
+    """
+    import multiprocessing
+
+    if sys.platform.startswith("linux") and threading.active_count() == 1:
+        return multiprocessing.get_context("fork")
+    return multiprocessing.get_context("spawn")
+
+
 class PoolExecutor:
     """A pool of worker processes (``--jobs N``).
 
@@ -176,7 +195,7 @@ class PoolExecutor:
     def _new_pool(self):
         from concurrent.futures import ProcessPoolExecutor
 
-        pool = ProcessPoolExecutor(max_workers=self.workers, initializer=worker_init,
+        pool = ProcessPoolExecutor(max_workers=self.workers, mp_context=_pool_context(), initializer=worker_init,
                                    initargs=(os.getpid(), self._warm))
         # workers are spawned on submission: start them now, so that they warm up
         # (initializer) while the parent is still reading the batch

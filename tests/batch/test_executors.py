@@ -34,3 +34,45 @@ def test_close_after_work_leaves_no_manager_thread():
     assert [r for _, r, _ in ex.wait()] in ([0.0], [None])
     ex.close()
     assert set(_manager_threads()) <= before
+
+
+# -- a parent with other threads: its workers must not inherit their locks ---------------------------
+
+_HELD = threading.Lock()
+
+
+def _needs_the_held_lock():
+    """A worker's warm-up that takes a lock another thread of the parent holds (as an import in progress would)."""
+    with _HELD:
+        pass
+
+
+def _pid(_):
+    import os
+
+    return os.getpid()
+
+
+def test_workers_of_a_threaded_parent_do_not_inherit_held_locks():
+    # Forked from this process while another thread holds _HELD, a worker would hold a copy that is never
+    # released, and block for good in its warm-up; a fresh interpreter imports the module with the lock free.
+    release = threading.Event()
+    taken = threading.Event()
+
+    def hold():
+        with _HELD:
+            taken.set()
+            release.wait(120)
+
+    holder = threading.Thread(target=hold, daemon=True)
+    holder.start()
+    taken.wait(10)
+    ex = PoolExecutor(1, initializer=_needs_the_held_lock)
+    try:
+        ex.submit(_pid, 0)
+        fut = next(iter(ex._pending))
+        assert fut.result(timeout=120) > 0
+    finally:
+        release.set()
+        ex.close()
+        holder.join(10)

@@ -11,6 +11,7 @@ from __future__ import annotations
 import csv
 import errno
 import json
+import multiprocessing
 import os
 import signal
 import socket
@@ -22,7 +23,7 @@ from pathlib import Path
 import pytest
 from typer.testing import CliRunner
 
-from graspcli.batch import RunOptions, run_batch
+from graspcli.batch import RunOptions, executors, run_batch
 from graspcli.cli.app import app
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -194,8 +195,11 @@ def test_no_space_while_writing_one_spec_fails_that_spec_only(tmp_path, monkeypa
         return real(path, text)
 
     monkeypatch.setattr(report, "write_atomic", full)
+    # the workers see the patch only as forked copies of this process (a process with other threads, such as
+    # a test process after a Dask test, would spawn them: graspcli.batch.executors._pool_context)
+    monkeypatch.setattr(executors, "_pool_context", lambda: multiprocessing.get_context("fork"))
     paths = good(tmp_path / "specs", 3)
-    res = run_batch(paths, RunOptions(out_dir=tmp_path / "out", jobs=jobs))  # workers fork: they see the patch
+    res = run_batch(paths, RunOptions(out_dir=tmp_path / "out", jobs=jobs))
     assert [o.state for o in res.outcomes] == ["ok", "failed", "ok"]
     assert res.exit_code == 1
     (line,) = [ln for ln in res.outcomes[1].lines if "No space left" in ln]
