@@ -218,14 +218,13 @@ def _retire_lane(q, code, it, f, gap, dres, Y, status, iters, info, lane, sig, y
 
 @njit(cache=True, error_model="numpy", fastmath={"contract"}, inline="always")
 def _lanes_residuals(Z0, NL, S0, NR, c, kap, sig, yp, s, z, sr, zr, rx, rz, rzr, pcost, gap, pres, dres, zh, cz2, yn2,
-                     acc, da):
+                     acc, da, q0, q1):
     """Residuals of every lane: rx = P y' + c + Gᵀz (G = −N), rz = s − (h + N y'); cost, gap sᵀz, ‖rz‖², ‖rx‖²,
-    and what the weak-duality bound of :func:`_certified_bound` needs: z·h', ‖c − Nᵀz‖², ‖y'‖²."""
+    and what the weak-duality bound of :func:`_certified_bound` needs: z·h', ‖c − Nᵀz‖², ‖y'‖², of lanes q0…q1−1."""
     n = yp.shape[0]
     nl = s.shape[0]
     nr = sr.shape[0]
-    W = acc.shape[0]
-    for q in range(W):
+    for q in range(q0, q1):
         pcost[q] = 0.0
         gap[q] = 0.0
         pres[q] = 0.0
@@ -234,41 +233,41 @@ def _lanes_residuals(Z0, NL, S0, NR, c, kap, sig, yp, s, z, sr, zr, rx, rz, rzr,
         cz2[q] = 0.0
         yn2[q] = 0.0
     for i in range(n):
-        for q in range(W):
+        for q in range(q0, q1):
             rx[i, q] = c[i, q] + kap[q] * yp[i, q]
             yn2[q] += yp[i, q] * yp[i, q]
             pcost[q] += c[i, q] * yp[i, q] + 0.5 * kap[q] * yp[i, q] * yp[i, q]
     for k in range(nl):
         for a in range(4):
-            for q in range(W):
+            for q in range(q0, q1):
                 acc[q] = Z0[k, a, q] / sig[q]
                 zh[q] += acc[q] * z[k, a, q]
             if a < da:  # a coordinate beyond da is 0 in NL (see _live_coordinates)
                 for i in range(n):
-                    for q in range(W):
+                    for q in range(q0, q1):
                         acc[q] += NL[k, a, i, q] * yp[i, q]
-            for q in range(W):
+            for q in range(q0, q1):
                 rz[k, a, q] = s[k, a, q] - acc[q]
                 gap[q] += s[k, a, q] * z[k, a, q]
                 pres[q] += rz[k, a, q] * rz[k, a, q]
             if a < da:
                 for i in range(n):
-                    for q in range(W):
+                    for q in range(q0, q1):
                         rx[i, q] -= NL[k, a, i, q] * z[k, a, q]
     for r in range(nr):
-        for q in range(W):
+        for q in range(q0, q1):
             acc[q] = S0[r, q] / sig[q]
             zh[q] += acc[q] * zr[r, q]
         for i in range(n):
-            for q in range(W):
+            for q in range(q0, q1):
                 acc[q] += NR[r, i, q] * yp[i, q]
                 rx[i, q] -= NR[r, i, q] * zr[r, q]
-        for q in range(W):
+        for q in range(q0, q1):
             rzr[r, q] = sr[r, q] - acc[q]
             gap[q] += sr[r, q] * zr[r, q]
             pres[q] += rzr[r, q] * rzr[r, q]
     for i in range(n):
-        for q in range(W):
+        for q in range(q0, q1):
             dres[q] += rx[i, q] * rx[i, q]
             cz2[q] += (rx[i, q] - kap[q] * yp[i, q]) ** 2
 
@@ -310,7 +309,7 @@ def _keep_lane(q, yp, z, zr, ybest, zbest, zrbest):
 
 @njit(cache=True, error_model="numpy", fastmath={"contract"}, inline="always")
 def _lanes_kkt(NL, NR, kap, yp, s, z, sr, zr, wbar, beta, lam, wr, lamr, M, H, dsc, acc, da):
-    """Nesterov–Todd scaling (W, λ = W z) of every lane and its reduced KKT matrix H = P + Gᵀ W⁻² G.
+    """Nesterov–Todd scaling (W, λ = W z) of every lane and its reduced KKT matrix H = P + Gᵀ W⁻² G (lower triangle).
 
     H is equilibrated, D H D with D = diag(H)^(-1/2) in ``dsc``, and gets the
     static regularisation REGULARIZATION on its unit diagonal. Near the optimum the diagonal of
@@ -323,8 +322,9 @@ def _lanes_kkt(NL, NR, kap, yp, s, z, sr, zr, wbar, beta, lam, wr, lamr, M, H, d
     nl = s.shape[0]
     nr = sr.shape[0]
     W = acc.shape[0]
+    # only the lower triangle (i ≥ j) is built: it is all that the factorisation reads
     for i in range(n):
-        for j in range(n):
+        for j in range(i):
             for q in range(W):
                 H[i, j, q] = 0.0
         for q in range(W):
@@ -345,12 +345,14 @@ def _lanes_kkt(NL, NR, kap, yp, s, z, sr, zr, wbar, beta, lam, wr, lamr, M, H, d
             beta[k, q] = math.sqrt(sn / zn)
         _lanes_w(wbar[k], beta[k], z[k], lam[k])
         # the block's NLᵀ W⁻² NL = MᵀM with M = W⁻¹ NL: positive semidefinite by construction
+        for q in range(W):
+            acc[q] = 1.0 / beta[k, q]  # one reciprocal per block, the same for each column of M
         if da == 4:
             for i in range(n):
                 for q in range(W):
                     tq = 2.0 * (wbar[k, 0, q] * NL[k, 0, i, q] - wbar[k, 1, q] * NL[k, 1, i, q]
                                 - wbar[k, 2, q] * NL[k, 2, i, q] - wbar[k, 3, q] * NL[k, 3, i, q])
-                    ib = 1.0 / beta[k, q]
+                    ib = acc[q]
                     M[0, i, q] = (tq * wbar[k, 0, q] - NL[k, 0, i, q]) * ib
                     M[1, i, q] = (NL[k, 1, i, q] - tq * wbar[k, 1, q]) * ib
                     M[2, i, q] = (NL[k, 2, i, q] - tq * wbar[k, 2, q]) * ib
@@ -358,21 +360,21 @@ def _lanes_kkt(NL, NR, kap, yp, s, z, sr, zr, wbar, beta, lam, wr, lamr, M, H, d
             for i in range(n):
                 for j in range(i, n):
                     for q in range(W):
-                        H[i, j, q] += (M[0, i, q] * M[0, j, q] + M[1, i, q] * M[1, j, q]
+                        H[j, i, q] += (M[0, i, q] * M[0, j, q] + M[1, i, q] * M[1, j, q]
                                        + M[2, i, q] * M[2, j, q] + M[3, i, q] * M[3, j, q])
         else:  # 3 live coordinates: w̄₃ = 0 and NL₃ = 0, so M₃ = 0
             for i in range(n):
                 for q in range(W):
                     tq = 2.0 * (wbar[k, 0, q] * NL[k, 0, i, q] - wbar[k, 1, q] * NL[k, 1, i, q]
                                 - wbar[k, 2, q] * NL[k, 2, i, q])
-                    ib = 1.0 / beta[k, q]
+                    ib = acc[q]
                     M[0, i, q] = (tq * wbar[k, 0, q] - NL[k, 0, i, q]) * ib
                     M[1, i, q] = (NL[k, 1, i, q] - tq * wbar[k, 1, q]) * ib
                     M[2, i, q] = (NL[k, 2, i, q] - tq * wbar[k, 2, q]) * ib
             for i in range(n):
                 for j in range(i, n):
                     for q in range(W):
-                        H[i, j, q] += M[0, i, q] * M[0, j, q] + M[1, i, q] * M[1, j, q] + M[2, i, q] * M[2, j, q]
+                        H[j, i, q] += M[0, i, q] * M[0, j, q] + M[1, i, q] * M[1, j, q] + M[2, i, q] * M[2, j, q]
     for r in range(nr):
         for q in range(W):
             wr[r, q] = math.sqrt(sr[r, q] / zr[r, q])
@@ -381,17 +383,13 @@ def _lanes_kkt(NL, NR, kap, yp, s, z, sr, zr, wbar, beta, lam, wr, lamr, M, H, d
         for i in range(n):
             for j in range(i, n):
                 for q in range(W):
-                    H[i, j, q] += acc[q] * NR[r, i, q] * NR[r, j, q]
-    for i in range(n):
-        for j in range(i):
-            for q in range(W):
-                H[i, j, q] = H[j, i, q]
+                    H[j, i, q] += acc[q] * NR[r, i, q] * NR[r, j, q]
     for i in range(n):
         for q in range(W):
             # a zero column (a direction no constraint sees) keeps scale 1 and fails the factorisation
             dsc[i, q] = 1.0 / math.sqrt(H[i, i, q]) if H[i, i, q] > 0.0 else 1.0
     for i in range(n):
-        for j in range(n):
+        for j in range(i + 1):
             for q in range(W):
                 H[i, j, q] *= dsc[i, q] * dsc[j, q]
 
@@ -670,14 +668,14 @@ def _lanes_direction(phase, NL, NR, kap, rx, rz, rzr, yp, s, z, sr, zr, scaling,
 
 
 @njit(cache=True, error_model="numpy", fastmath={"contract"}, inline="always")
-def _lanes_take_step(active, fresh, singular, ap, lit, step, dy, ds, dz, dsr, dzr, yp, s, z, sr, zr):
+def _lanes_take_step(active, singular, ap, lit, step, dy, ds, dz, dsr, dzr, yp, s, z, sr, zr):
     """Move every stepping lane by min(1, STEP_FRACTION·α) along its direction; the others are left exactly as they are."""
     n = yp.shape[0]
     nl = s.shape[0]
     nr = sr.shape[0]
     W = ap.shape[0]
     for q in range(W):
-        if active[q] and not fresh[q] and not singular[q]:
+        if active[q] and not singular[q]:
             step[q] = min(1.0, STEP_FRACTION * ap[q])
             lit[q] += 1
         else:
@@ -759,7 +757,6 @@ def pd_socp_lanes(Y, DS, C, kappa, CONST, rtol, maxit, todo, status, iters, info
     cnorm = np.empty(W)
     hnorm = np.empty(W)
     active = np.empty(W, dtype=np.bool_)
-    fresh = np.zeros(W, dtype=np.bool_)  # loaded this pass: takes no step yet
     lit = np.zeros(W, dtype=np.int64)  # iterations of each lane's problem
     stalls = np.zeros(W, dtype=np.int64)  # iterations since the certified bound last fell
     best = np.empty(W)  # each lane's best certified bound, and its iterate's f, gap, dual residual, y', z
@@ -835,7 +832,6 @@ def pd_socp_lanes(Y, DS, C, kappa, CONST, rtol, maxit, todo, status, iters, info
                    yp, s, z, sr, zr, lane)
     nxt = W  # position in `order` of the next problem to load
     active[:] = True
-    fresh[:] = False
     lit[:] = 0
     stalls[:] = 0
     for q in range(W):
@@ -844,65 +840,65 @@ def pd_socp_lanes(Y, DS, C, kappa, CONST, rtol, maxit, todo, status, iters, info
     singular[:] = False
     while True:
         _lanes_residuals(Z0, NL, S0, NR, c, kap, sig, yp, s, z, sr, zr, rx, rz, rzr, pcost, gap, pres, dres, zh, cz2,
-                         yn2, acc, da)
+                         yn2, acc, da, 0, W)
         left = 0
         for q in range(W):
-            fresh[q] = False
-            if not active[q]:
-                continue
-            it = lit[q]
-            pr = math.sqrt(pres[q]) / hnorm[q]
-            dr = math.sqrt(dres[q]) / cnorm[q]
-            f = sig[q] * pcost[q] + const[q]
-            fabs[q] = max(abs(f), 1e-300)
-            refine[q] = 1.0 if sig[q] * gap[q] <= REFINE_BELOW * fabs[q] else 0.0
-            # Each lane keeps its best certified iterate. Once the gap is far below the
-            # target, W⁻² amplifies the rounding of Δz and the dual residual grows again
-            # (soft contacts: from 1e-9 to 1e-5 in two iterations); the bound sees that,
-            # so the answer is the best iterate, and only a certified one is accepted.
-            bound = _certified_bound(q, sig, pcost, zh, cz2, yn2, dres, kap)
-            # a stall: once the best is acceptable, an iteration that gains less than a factor
-            # DUAL_STALL_FACTOR on it; before, one that does not improve it at all
-            good = best[q] <= GFO_CERT_RTOL * max(abs(fbest[q]), 1e-300)
-            if pr <= GFO_TOL_K and bound < best[q]:
-                stalls[q] = stalls[q] + 1 if good and bound >= DUAL_STALL_FACTOR * best[q] else 0
-                best[q] = bound
-                fbest[q] = f
-                gbest[q] = sig[q] * gap[q]
-                dbest[q] = dr
-                _keep_lane(q, yp, z, zr, ybest, zbest, zrbest)
-            elif best[q] < math.inf:
-                stalls[q] += 1
-            scale = max(abs(fbest[q]), 1e-300)
-            code = -1
-            if best[q] <= rtol * scale:
-                code = OK
-            elif pr > GFO_TOL_K and zh[q] < 0.0 and cnorm[q] + math.sqrt(cz2[q]) <= SOCP_RAY_RTOL * -zh[q]:
-                # z ∈ K with ‖Nᵀz‖ ≤ max(1, ‖c‖) + ‖c − Nᵀz‖ tiny against −h·z: were some y feasible,
-                # z·(h + N y) ≥ 0 would bound −h·z by ‖Nᵀz‖‖y‖. Iterating on only inflates z, so
-                # the lane stops here; the driver's exact Farkas check decides.
-                code = INFEASIBLE
-            elif singular[q] or stalls[q] >= CERT_STALL_ITERATIONS or it == maxit:
-                # no further progress (W⁻² outgrew double precision, or the bound stopped falling)
-                if best[q] <= GFO_CERT_RTOL * scale:
+            while active[q]:  # a lane that takes a new problem checks its start in this pass and iterates in it
+                it = lit[q]
+                pr = math.sqrt(pres[q]) / hnorm[q]
+                dr = math.sqrt(dres[q]) / cnorm[q]
+                f = sig[q] * pcost[q] + const[q]
+                fabs[q] = max(abs(f), 1e-300)
+                refine[q] = 1.0 if sig[q] * gap[q] <= REFINE_BELOW * fabs[q] else 0.0
+                # Each lane keeps its best certified iterate. Once the gap is far below the
+                # target, W⁻² amplifies the rounding of Δz and the dual residual grows again
+                # (soft contacts: from 1e-9 to 1e-5 in two iterations); the bound sees that,
+                # so the answer is the best iterate, and only a certified one is accepted.
+                bound = _certified_bound(q, sig, pcost, zh, cz2, yn2, dres, kap)
+                # a stall: once the best is acceptable, an iteration that gains less than a factor
+                # DUAL_STALL_FACTOR on it; before, one that does not improve it at all
+                good = best[q] <= GFO_CERT_RTOL * max(abs(fbest[q]), 1e-300)
+                if pr <= GFO_TOL_K and bound < best[q]:
+                    stalls[q] = stalls[q] + 1 if good and bound >= DUAL_STALL_FACTOR * best[q] else 0
+                    best[q] = bound
+                    fbest[q] = f
+                    gbest[q] = sig[q] * gap[q]
+                    dbest[q] = dr
+                    _keep_lane(q, yp, z, zr, ybest, zbest, zrbest)
+                elif best[q] < math.inf:
+                    stalls[q] += 1
+                scale = max(abs(fbest[q]), 1e-300)
+                code = -1
+                if best[q] <= rtol * scale:
                     code = OK
-                else:
-                    code = MAXITER if it == maxit and not singular[q] else STALLED
-            if code >= 0:
+                elif pr > GFO_TOL_K and zh[q] < 0.0 and cnorm[q] + math.sqrt(cz2[q]) <= SOCP_RAY_RTOL * -zh[q]:
+                    # z ∈ K with ‖Nᵀz‖ ≤ max(1, ‖c‖) + ‖c − Nᵀz‖ tiny against −h·z: were some y feasible,
+                    # z·(h + N y) ≥ 0 would bound −h·z by ‖Nᵀz‖‖y‖. Iterating on only inflates z, so
+                    # the lane stops here; the driver's exact Farkas check decides.
+                    code = INFEASIBLE
+                elif singular[q] or stalls[q] >= CERT_STALL_ITERATIONS or it == maxit:
+                    # no further progress (W⁻² outgrew double precision, or the bound stopped falling)
+                    if best[q] <= GFO_CERT_RTOL * scale:
+                        code = OK
+                    else:
+                        code = MAXITER if it == maxit and not singular[q] else STALLED
+                if code < 0:
+                    break
                 _retire_lane(q, code, it, fbest[q], gbest[q], dbest[q], Y, status, iters, info, lane, sig, ybest, ZD,
                              zbest, zrbest)
                 active[q] = False
-                if nxt < count:  # the lane takes the next problem at once; it iterates from the next pass on
+                if nxt < count:  # the lane takes the next problem at once
                     _load_lane(q, order[nxt], Z0a, NLa, S0a, NRa, C, CONST, kappa, Z0, NL, S0, NR, c, sig, kap, const,
                                cnorm, hnorm, yp, s, z, sr, zr, lane)
                     nxt += 1
                     active[q] = True
-                    fresh[q] = True
                     lit[q] = 0
                     stalls[q] = 0
                     _reset_best(q, best, fbest, gbest, dbest, sig, const)
                     _keep_lane(q, yp, z, zr, ybest, zbest, zrbest)
                     singular[q] = False
+                    _lanes_residuals(Z0, NL, S0, NR, c, kap, sig, yp, s, z, sr, zr, rx, rz, rzr, pcost, gap, pres, dres, zh,
+                                     cz2, yn2, acc, da, q, q + 1)
             if active[q]:
                 left += 1
         if left == 0:
@@ -910,7 +906,7 @@ def pd_socp_lanes(Y, DS, C, kappa, CONST, rtol, maxit, todo, status, iters, info
         _lanes_kkt(NL, NR, kap, yp, s, z, sr, zr, wbar, beta, lam, wr, lamr, M, H, dsc, acc, da)
         _lanes_cholesky(H, L, factored, acc)
         for q in range(W):
-            if active[q] and not fresh[q] and not factored[q]:
+            if active[q] and not factored[q]:
                 singular[q] = True  # retired at the next pass, its state unchanged by this one
             mu[q] = gap[q] / deg
             sigma[q] = 0.0
@@ -918,7 +914,7 @@ def pd_socp_lanes(Y, DS, C, kappa, CONST, rtol, maxit, todo, status, iters, info
             _lanes_direction(phase, NL, NR, kap, rx, rz, rzr, yp, s, z, sr, zr, (wbar, beta, lam, wr, lamr, dsc), L, refine,
                              sigma, mu, ((t, tr, rhs, dy, res, ddy, ds, dz, dsr, dzr, dsa, dza, dsra, dzra, u, v, dd, ap, ap2, acc,
                                           bs, dyp, rprev, going), (e2, e2r, ddz, ddzr, dzp, dzrp)), da)
-        _lanes_take_step(active, fresh, singular, ap, lit, step, dy, ds, dz, dsr, dzr, yp, s, z, sr, zr)
+        _lanes_take_step(active, singular, ap, lit, step, dy, ds, dz, dsr, dzr, yp, s, z, sr, zr)
 
 
 def dual_size(R) -> int:
