@@ -1,4 +1,5 @@
-"""The SOCP kernel's lanes: point-contact blocks iterated in their 3 live coordinates give the 4-coordinate answers."""
+"""The SOCP kernel's lanes: each lane does one problem's arithmetic, whatever the width and the lane it lands in;
+point-contact blocks iterated in their 3 live coordinates give the 4-coordinate answers."""
 from __future__ import annotations
 
 import numpy as np
@@ -12,11 +13,11 @@ from graspcli.tol import GFO_GAP_RTOL, GFO_MAXIT
 from gfo_problems import grasps
 
 
-def _solve(D, c, kappa, const, todo):
+def _solve(D, c, kappa, const, todo, width=batched.LANES):
     B, n = c.shape
     Y, st, its, info = np.zeros((B, n)), np.zeros(B, np.int64), np.zeros(B, np.int64), np.zeros((B, 3))
     ZD = np.zeros((B, 4 * D[0].shape[1] + D[5].shape[1]))
-    batched.pd_socp_lanes(Y, D, c, kappa, const, GFO_GAP_RTOL, GFO_MAXIT, todo, st, its, info, batched.LANES, ZD)
+    batched.pd_socp_lanes(Y, D, c, kappa, const, GFO_GAP_RTOL, GFO_MAXIT, todo, st, its, info, width, ZD)
     return Y, st, its, info, ZD
 
 
@@ -42,3 +43,19 @@ def test_point_problems_get_the_same_answers_in_3_coordinates_as_in_4(objective)
     assert np.all(alone[1] == 0)
     for a, b in zip(alone, beside):
         np.testing.assert_array_equal(a, b[: R.size])
+
+
+@pytest.mark.parametrize(("model", "fn_max"), [("point", None), ("soft", None), ("soft", 3.0)])
+def test_a_problem_gets_the_same_answer_at_every_lane_width(model, fn_max):
+    # one lane (every problem after the first starts in the lane its predecessor just left, in the
+    # same pass), a width that leaves part of a SIMD vector, and the default width: the same bytes
+    programs = [build_force_program(s, "min_normal_sum", fn_max=fn_max) for s in grasps(5, 45, 4, model)]
+    R = reduce_batch(programs)[0]
+    todo = np.ones(R.size, dtype=bool)
+    todo[7] = False  # a problem left out stays untouched in every width
+    wide = _solve(R.D, R.c, R.kappa, R.const, todo)
+    assert np.all(wide[2][todo] > 0) and wide[2][7] == 0 and not wide[0][7].any()
+    for width in (1, 5):
+        narrow = _solve(R.D, R.c, R.kappa, R.const, todo, width)
+        for a, b in zip(wide, narrow):
+            assert a.tobytes() == b.tobytes()
