@@ -237,23 +237,38 @@ def _lanes_residuals(Z0, NL, S0, NR, c, kap, sig, yp, s, z, sr, zr, rx, rz, rzr,
             rx[i, q] = c[i, q] + kap[q] * yp[i, q]
             yn2[q] += yp[i, q] * yp[i, q]
             pcost[q] += c[i, q] * yp[i, q] + 0.5 * kap[q] * yp[i, q] * yp[i, q]
+    # one pass over a block's N for its coordinates together (rz[k] holds h' + N y' until the end);
+    # every sum keeps its order of terms, so the bits are those of one coordinate at a time
     for k in range(nl):
         for a in range(4):
             for q in range(q0, q1):
-                acc[q] = Z0[k, a, q] / sig[q]
-                zh[q] += acc[q] * z[k, a, q]
-            if a < da:  # a coordinate beyond da is 0 in NL (see _live_coordinates)
-                for i in range(n):
-                    for q in range(q0, q1):
-                        acc[q] += NL[k, a, i, q] * yp[i, q]
+                rz[k, a, q] = Z0[k, a, q] / sig[q]
+                zh[q] += rz[k, a, q] * z[k, a, q]
+        if da == 4:
+            for i in range(n):
+                for q in range(q0, q1):
+                    rz[k, 0, q] += NL[k, 0, i, q] * yp[i, q]
+                    rz[k, 1, q] += NL[k, 1, i, q] * yp[i, q]
+                    rz[k, 2, q] += NL[k, 2, i, q] * yp[i, q]
+                    rz[k, 3, q] += NL[k, 3, i, q] * yp[i, q]
+                    rx[i, q] -= NL[k, 0, i, q] * z[k, 0, q]
+                    rx[i, q] -= NL[k, 1, i, q] * z[k, 1, q]
+                    rx[i, q] -= NL[k, 2, i, q] * z[k, 2, q]
+                    rx[i, q] -= NL[k, 3, i, q] * z[k, 3, q]
+        else:  # the 4th coordinate is 0 in NL (see _live_coordinates)
+            for i in range(n):
+                for q in range(q0, q1):
+                    rz[k, 0, q] += NL[k, 0, i, q] * yp[i, q]
+                    rz[k, 1, q] += NL[k, 1, i, q] * yp[i, q]
+                    rz[k, 2, q] += NL[k, 2, i, q] * yp[i, q]
+                    rx[i, q] -= NL[k, 0, i, q] * z[k, 0, q]
+                    rx[i, q] -= NL[k, 1, i, q] * z[k, 1, q]
+                    rx[i, q] -= NL[k, 2, i, q] * z[k, 2, q]
+        for a in range(4):
             for q in range(q0, q1):
-                rz[k, a, q] = s[k, a, q] - acc[q]
+                rz[k, a, q] = s[k, a, q] - rz[k, a, q]
                 gap[q] += s[k, a, q] * z[k, a, q]
                 pres[q] += rz[k, a, q] * rz[k, a, q]
-            if a < da:
-                for i in range(n):
-                    for q in range(q0, q1):
-                        rx[i, q] -= NL[k, a, i, q] * z[k, a, q]
     for r in range(nr):
         for q in range(q0, q1):
             acc[q] = S0[r, q] / sig[q]
@@ -460,13 +475,20 @@ def _lanes_kkt_solve(NL, NR, scaling, L, zr, sr, e1, e2, e2r, dy, dz, dzr, rhs, 
     for k in range(nl):
         for a in range(4):
             for q in range(W):
-                acc[q] = e2[k, a, q]
-            if a < da:
-                for i in range(n):
-                    for q in range(W):
-                        acc[q] -= NL[k, a, i, q] * dy[i, q]
-            for q in range(W):
-                v[a, q] = acc[q]
+                v[a, q] = e2[k, a, q]
+        if da == 4:
+            for i in range(n):
+                for q in range(W):
+                    v[0, q] -= NL[k, 0, i, q] * dy[i, q]
+                    v[1, q] -= NL[k, 1, i, q] * dy[i, q]
+                    v[2, q] -= NL[k, 2, i, q] * dy[i, q]
+                    v[3, q] -= NL[k, 3, i, q] * dy[i, q]
+        else:
+            for i in range(n):
+                for q in range(W):
+                    v[0, q] -= NL[k, 0, i, q] * dy[i, q]
+                    v[1, q] -= NL[k, 1, i, q] * dy[i, q]
+                    v[2, q] -= NL[k, 2, i, q] * dy[i, q]
         _lanes_winv(wbar[k], beta[k], v, u)
         _lanes_winv(wbar[k], beta[k], u, dz[k])
     for r in range(nr):
@@ -496,14 +518,27 @@ def _lanes_kkt_residual(NL, NR, kap, scaling, zr, sr, rx, t, tr, dy, dz, dzr, e1
         _lanes_w(wbar[k], beta[k], u, v)  # W² dz
         for a in range(4):
             for q in range(W):
-                acc[q] = t[k, a, q] - v[a, q]
-            if a < da:
-                for i in range(n):
-                    for q in range(W):
-                        acc[q] -= NL[k, a, i, q] * dy[i, q]
-                        e1[i, q] += NL[k, a, i, q] * dz[k, a, q]
-            for q in range(W):
-                e2[k, a, q] = acc[q]
+                e2[k, a, q] = t[k, a, q] - v[a, q]
+        if da == 4:
+            for i in range(n):
+                for q in range(W):
+                    e2[k, 0, q] -= NL[k, 0, i, q] * dy[i, q]
+                    e1[i, q] += NL[k, 0, i, q] * dz[k, 0, q]
+                    e2[k, 1, q] -= NL[k, 1, i, q] * dy[i, q]
+                    e1[i, q] += NL[k, 1, i, q] * dz[k, 1, q]
+                    e2[k, 2, q] -= NL[k, 2, i, q] * dy[i, q]
+                    e1[i, q] += NL[k, 2, i, q] * dz[k, 2, q]
+                    e2[k, 3, q] -= NL[k, 3, i, q] * dy[i, q]
+                    e1[i, q] += NL[k, 3, i, q] * dz[k, 3, q]
+        else:
+            for i in range(n):
+                for q in range(W):
+                    e2[k, 0, q] -= NL[k, 0, i, q] * dy[i, q]
+                    e1[i, q] += NL[k, 0, i, q] * dz[k, 0, q]
+                    e2[k, 1, q] -= NL[k, 1, i, q] * dy[i, q]
+                    e1[i, q] += NL[k, 1, i, q] * dz[k, 1, q]
+                    e2[k, 2, q] -= NL[k, 2, i, q] * dy[i, q]
+                    e1[i, q] += NL[k, 2, i, q] * dz[k, 2, q]
     for r in range(nr):
         for q in range(W):
             acc[q] = tr[r, q] - dzr[r, q] * sr[r, q] / zr[r, q]
@@ -633,13 +668,23 @@ def _lanes_direction(phase, NL, NR, kap, rx, rz, rzr, yp, s, z, sr, zr, scaling,
     for k in range(nl):
         for a in range(4):
             for q in range(W):
-                acc[q] = 0.0
-            if a < da:
-                for i in range(n):
-                    for q in range(W):
-                        acc[q] += NL[k, a, i, q] * dy[i, q]
+                ds[k, a, q] = 0.0
+        if da == 4:
+            for i in range(n):
+                for q in range(W):
+                    ds[k, 0, q] += NL[k, 0, i, q] * dy[i, q]
+                    ds[k, 1, q] += NL[k, 1, i, q] * dy[i, q]
+                    ds[k, 2, q] += NL[k, 2, i, q] * dy[i, q]
+                    ds[k, 3, q] += NL[k, 3, i, q] * dy[i, q]
+        else:
+            for i in range(n):
+                for q in range(W):
+                    ds[k, 0, q] += NL[k, 0, i, q] * dy[i, q]
+                    ds[k, 1, q] += NL[k, 1, i, q] * dy[i, q]
+                    ds[k, 2, q] += NL[k, 2, i, q] * dy[i, q]
+        for a in range(4):
             for q in range(W):
-                ds[k, a, q] = acc[q] - rz[k, a, q]
+                ds[k, a, q] = ds[k, a, q] - rz[k, a, q]
     for r in range(nr):
         for q in range(W):
             acc[q] = 0.0
