@@ -16,7 +16,7 @@ import numpy as np
 from graspcli.closure.certificates import verify_farkas_wrench
 from graspcli.conic import ConicBuilder, solve_conic
 from graspcli.contact.cones import cone_depth
-from graspcli.forces.lmi.reduction import Reduced
+from graspcli.forces.lmi.reduction import Reduced, norms
 from graspcli.forces.program import ForceProgram
 from graspcli.forces.solution import ForceSolution
 from graspcli.tol import ACTIVE_RTOL, DUAL_ROUNDING_RTOL, GFO_CERT_RTOL
@@ -185,13 +185,13 @@ def kernel_dual_gaps(R: Reduced, Y: np.ndarray, duals: np.ndarray) -> tuple[np.n
     kappa = float(R.kappa)
     f = R.const + np.einsum("bn,bn->b", R.c, Y) + 0.5 * kappa * np.einsum("bn,bn->b", Y, Y)
     zl = duals[:, : 4 * nl].reshape(B, nl, 4)
-    inside = np.all(zl[..., 0] >= np.linalg.norm(zl[..., 1:], axis=2), axis=1) & np.all(duals[:, 4 * nl:] >= 0.0, axis=1)
+    inside = np.all(zl[..., 0] >= norms(zl[..., 1:]), axis=1) & np.all(duals[:, 4 * nl:] >= 0.0, axis=1)
     r = R.c - np.einsum("bmn,bm->bn", N, duals)
     zh = np.einsum("bm,bm->b", duals, h)
     if kappa > 0.0:
         gap = f - (R.const - zh - np.einsum("bn,bn->b", r, r) / (2.0 * kappa))
     else:
-        gap = f - (R.const - zh) + np.linalg.norm(r, axis=1) * np.linalg.norm(Y, axis=1)
+        gap = f - (R.const - zh) + norms(r) * norms(Y)
     return np.where(inside, gap, np.inf), f
 
 

@@ -16,18 +16,22 @@ is none).
 from __future__ import annotations
 
 from collections.abc import Sequence
+from operator import attrgetter
 
 import numpy as np
 
 from graspcli.forces.certificates import certified, certified_all, certify_socp, infeasible_solution, kernel_dual_gaps
 from graspcli.forces.lmi.model import lmi_objectives
 from graspcli.forces.lmi.status import INFEASIBLE
-from graspcli.forces.lmi.reduction import Reduced, phase_one, reduce_stacked, shape_groups, stack_models, start_points, take
+from graspcli.forces.lmi.reduction import Reduced, norms, phase_one, reduce_stacked, shape_groups, stack_models, start_points, take
 from graspcli.forces.methods import DEFAULT_STACKED, METHODS, lookup
 from graspcli.forces.program import LMI_OBJECTIVES, ForceProgram
 from graspcli.forces.solution import ForceSolution, optimal_solutions, zero_solution
 from graspcli.forces.solvers import exact_cone
 from graspcli.tol import CONE_FEAS_TOL, FORCE_ABS_FLOOR
+
+
+_OBJECTIVE = attrgetter("objective")
 
 
 def _failed(program: ForceProgram, method: str, message: str, iterations: int = 0) -> ForceSolution:
@@ -62,7 +66,7 @@ def solutions(R: Reduced, which: np.ndarray, method: str, Y: np.ndarray, status:
     X = (R.x0 + np.einsum("bmn,bn->bm", R.V, Y)) if most else (R.x0[which] + np.einsum("bmn,bn->bm", R.V[which], Y[which]))
     Z = np.einsum("bkam,bm->bka", A["TL"], X)
     S = A["BR"] - np.einsum("brm,bm->br", A["AR"], X)
-    lam = np.min(np.concatenate((Z[:, :, 0] - np.linalg.norm(Z[:, :, 1:], axis=2), S), axis=1), axis=1, initial=np.inf)
+    lam = np.min(np.concatenate((Z[:, :, 0] - norms(Z[:, :, 1:]), S), axis=1), axis=1, initial=np.inf)
     lmi = objective in LMI_OBJECTIVES
     if lmi:
         floor = np.zeros(X.shape[0])
@@ -71,7 +75,7 @@ def solutions(R: Reduced, which: np.ndarray, method: str, Y: np.ndarray, status:
         floor = -np.maximum(FORCE_ABS_FLOOR, CONE_FEAS_TOL * _force_scale(A, X))
         normal = R.programs[which[0]].system.normal_indices
         value = X[:, normal].sum(axis=1) if objective == "min_normal_sum" else np.einsum("bm,bm->b", X, X)
-    residual = np.linalg.norm(np.einsum("bpm,bm->bp", A["grasp_map"], X) + A["w_ext"], axis=1)
+    residual = norms(np.einsum("bpm,bm->bp", A["grasp_map"], X) + A["w_ext"])
     banded = R.limit_row[None, :] & np.isfinite(A["band"])
     if most and which.size < R.size:
         X, S, lam, floor, value, residual, banded = (a[which] for a in (X, S, lam, floor, value, residual, banded))
@@ -148,7 +152,6 @@ def solve_reduced(R: Reduced, method: str) -> list[ForceSolution]:
                 phase_its[again] += its2[again]
                 Y[again] = Y2[again]
                 kernel.run(R, Y, again, st, its, info)
-    out: list[ForceSolution | None] = [None] * R.size
     finished = ok & (st == 0)
     unsure = np.zeros(R.size, dtype=bool)
     if socp:
@@ -156,6 +159,10 @@ def solve_reduced(R: Reduced, method: str) -> list[ForceSolution]:
             gaps, fs = kernel_dual_gaps(R, Y, duals)
         # accept only a certified optimum: f(y) − f* ≤ GFO_CERT_RTOL·|f| by weak duality
         unsure = finished & ~certified_all(gaps, fs)
+    if (finished.all() if method == "batched" else ok.all()) and not unsure.any():
+        # the usual stack: nothing to prove infeasible, polish or hand to clarabel
+        return solutions(R, np.arange(R.size), method, Y, st, its, info, phase_its)
+    out: list[ForceSolution | None] = [None] * R.size
     handed = ok & (st != 0) if method == "batched" else np.zeros(R.size, dtype=bool)
     ray = handed & (st == INFEASIBLE) if socp else np.zeros(R.size, dtype=bool)
     # a lane that stopped on a dual ray, or ended without ever reaching primal feasibility (no certified
@@ -207,11 +214,12 @@ def solve_batch(programs: Sequence[ForceProgram], method: str | None = None) -> 
     method = method or DEFAULT_STACKED
     programs = list(programs)
     results: list[ForceSolution | None] = [None] * len(programs)
-    for objective in {p.objective for p in programs}:
+    for objective in set(map(_OBJECTIVE, programs)):
         lookup(method, objective, stacked=True)
     for sg in shape_groups(programs):
         idx = sg.index.tolist()
-        group = [programs[i] for i in idx]
+        whole = len(idx) == len(programs)  # one shape: the group is the input, in order
+        group = programs if whole else [programs[i] for i in idx]
         try:
             arrays, shape = stack_models(group, (sg.fn_min, sg.fn_max))
         except ValueError as exc:  # e.g. a soft-linear contact in an LMI objective
@@ -221,16 +229,20 @@ def solve_batch(programs: Sequence[ForceProgram], method: str | None = None) -> 
         # no load: x = 0 exactly (an interior-point method only approaches it); the program decides
         unloaded = ~np.any(arrays["w_ext"], axis=1)
         zero = np.zeros(len(group), dtype=bool)
-        for j in np.flatnonzero(unloaded):
-            if group[j].zero_is_optimal():
-                zero[j] = True
-                results[idx[j]] = zero_solution(group[j], method)
+        if unloaded.any():
+            for j in np.flatnonzero(unloaded).tolist():
+                if group[j].zero_is_optimal():
+                    zero[j] = True
+                    results[idx[j]] = zero_solution(group[j], method)
         rest = np.flatnonzero(~zero)
         if rest.size == 0:
             continue
         if rest.size < len(group):
             group, arrays = [group[j] for j in rest], take(arrays, rest)
-        for R in reduce_stacked(group, arrays, shape):
+        reduced = reduce_stacked(group, arrays, shape)
+        if whole and len(reduced) == 1 and reduced[0].size == len(programs):
+            return solve_reduced(reduced[0], method)  # one shape, one rank, all loaded: the input's order
+        for R in reduced:
             for j, sol in zip(rest[R.index].tolist(), solve_reduced(R, method)):
                 results[idx[j]] = sol
     return results  # type: ignore[return-value]

@@ -34,6 +34,8 @@ can be left out of every evaluation without changing the optimum.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from itertools import chain, repeat
+from operator import attrgetter, is_
 
 import numpy as np
 
@@ -291,10 +293,10 @@ def stack_lmi_models(programs, bounds: tuple[FloatArray, FloatArray] | None = No
         As :func:`build_lmi_model`.
     """
     p0 = programs[0]
-    bounded = [p for p in programs if getattr(p, "force_max", None) is not None]
-    for p in bounded:
-        if np.any(np.isfinite(p.force_max)):
-            build_lmi_model(p)  # raises its message
+    if not all(map(is_, map(attrgetter("force_max"), programs), repeat(None))):
+        for p in programs:
+            if p.force_max is not None and np.any(np.isfinite(p.force_max)):
+                build_lmi_model(p)  # raises its message
     sysm = p0.system
     B, m, k = len(programs), sysm.m, sysm.k
     sizes = p_sizes(sysm.contacts)
@@ -318,10 +320,11 @@ def stack_lmi_models(programs, bounds: tuple[FloatArray, FloatArray] | None = No
         lim.append(is_limit)
 
     J = np.diag(LORENTZ_J)
-    contacts = [p.system.contacts for p in programs]
+    # every program has the k contacts of the shape: slot i of the flattened contacts is flat[i::k]
+    flat = list(chain.from_iterable(map(attrgetter("system.contacts"), programs)))
     r0 = 0
     for i, (c, o) in enumerate(zip(sysm.contacts, sysm.offsets)):
-        T = lorentz_maps([cs[i] for cs in contacts])
+        T = lorentz_maps(flat[i::k])
         w = _block_weights(lin, r0, sizes[i]) if lin is not None else zeros
         lw = J * _block_weights(inv, r0, sizes[i]) if inv is not None else zeros
         r0 += sizes[i]
@@ -335,7 +338,8 @@ def stack_lmi_models(programs, bounds: tuple[FloatArray, FloatArray] | None = No
         LL.append(lw)
     idx = sysm.normal_indices
     if bounds is None:
-        bounds = (np.array([p.fn_min for p in programs], dtype=float), np.array([p.fn_max for p in programs], dtype=float))
+        bounds = (np.array(list(map(attrgetter("fn_min"), programs)), dtype=float),
+                  np.array(list(map(attrgetter("fn_max"), programs)), dtype=float))
     fn_min, fn_max = (np.asarray(a, dtype=float).reshape(B, k) for a in bounds)
     on = 1.0 if lin is not None else 0.0
     on_inv = 1.0 if inv is not None else 0.0

@@ -12,7 +12,8 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
-from operator import attrgetter
+from itertools import chain, repeat
+from operator import attrgetter, is_
 
 import numpy as np
 
@@ -55,6 +56,12 @@ class Reduced:
         return self.V.shape[2]
 
 
+def norms(a: np.ndarray) -> np.ndarray:
+    """‖·‖₂ over the last axis of a real array: ``np.linalg.norm(a, axis=-1)`` bit for bit (the same
+    squares, sum and root) without its generic dispatch, which a small stack pays on every call."""
+    return np.sqrt(np.add.reduce(a * a, axis=-1))
+
+
 def shape_key(program: ForceProgram) -> tuple:
     """Programs with equal keys stack into one batch."""
     sysm = program.system
@@ -70,6 +77,28 @@ def shape_key(program: ForceProgram) -> tuple:
 
 
 _MODEL = attrgetter("model")
+_SYSTEM = attrgetter("system")
+_CONTACTS = attrgetter("contacts")
+
+
+def _one_structure(programs: Sequence[ForceProgram]) -> bool:
+    """Whether every program shares the structural part of :func:`shape_key` (objective, planarity,
+    contact models, no limit rows): the usual stack, decided with C-level passes over the programs
+    instead of one key per program."""
+    p0 = programs[0]
+    if not all(map(is_, map(attrgetter("ineq_A"), programs), repeat(None))):
+        return False
+    if set(map(attrgetter("objective"), programs)) != {p0.objective}:
+        return False
+    systems = list(map(_SYSTEM, programs))
+    if set(map(attrgetter("planar"), systems)) != {p0.system.planar}:
+        return False
+    models = tuple(map(_MODEL, p0.system.contacts))
+    k = len(models)
+    if set(map(len, map(_CONTACTS, systems))) != {k}:
+        return False
+    flat = list(map(_MODEL, chain.from_iterable(map(_CONTACTS, systems))))
+    return all(set(flat[i::k]) == {m} for i, m in enumerate(models))
 
 
 def shape_groups(programs: Sequence[ForceProgram]) -> list[ShapeGroup]:
@@ -77,21 +106,26 @@ def shape_groups(programs: Sequence[ForceProgram]) -> list[ShapeGroup]:
 
     The same partition as grouping by :func:`shape_key`, in two steps: the
     structural part of the key (objective, planarity, contact models, limit
-    rows) per program, then the bound patterns (finite fn_max, positive
-    fn_min) of each structural group at once on its stacked bounds, which is
-    what a stack of thousands spends its time on otherwise. Each group keeps
-    those stacked bounds for :func:`stack_models`.
+    rows) per program (one pass for a stack that shares it, the usual case),
+    then the bound patterns (finite fn_max, positive fn_min) of each
+    structural group at once on its stacked bounds, which is what a stack of
+    thousands spends its time on otherwise. Each group keeps those stacked
+    bounds for :func:`stack_models`.
     """
-    first: dict[tuple, list[int]] = {}
-    for i, p in enumerate(programs):
-        sysm = p.system
-        key = (p.objective, sysm.planar, tuple(map(_MODEL, sysm.contacts)), 0 if p.ineq_A is None else p.ineq_A.shape[0])
-        first.setdefault(key, []).append(i)
+    if programs and _one_structure(programs):
+        firsts: list[list[int]] | list[range] = [range(len(programs))]
+    else:
+        first: dict[tuple, list[int]] = {}
+        for i, p in enumerate(programs):
+            sysm = p.system
+            key = (p.objective, sysm.planar, tuple(map(_MODEL, sysm.contacts)), 0 if p.ineq_A is None else p.ineq_A.shape[0])
+            first.setdefault(key, []).append(i)
+        firsts = list(first.values())
     out: list[ShapeGroup] = []
-    for idx in first.values():
-        members = [programs[i] for i in idx]
-        fn_min = np.array([p.fn_min for p in members], dtype=float).reshape(len(idx), -1)
-        fn_max = np.array([p.fn_max for p in members], dtype=float).reshape(len(idx), -1)
+    for idx in firsts:
+        members = programs if len(idx) == len(programs) else [programs[i] for i in idx]
+        fn_min = np.array(list(map(attrgetter("fn_min"), members)), dtype=float).reshape(len(idx), -1)
+        fn_max = np.array(list(map(attrgetter("fn_max"), members)), dtype=float).reshape(len(idx), -1)
         idx = np.asarray(idx)
         pattern = np.concatenate((np.isfinite(fn_max), fn_min > 0), axis=1)
         if idx.size == 1 or not pattern.any() or pattern.all():
@@ -132,12 +166,12 @@ def stack_models(programs: Sequence[ForceProgram], bounds: tuple[np.ndarray, np.
     (fn_min, fn_max) when the caller has them (a :class:`ShapeGroup`).
     """
     arrays, limit_row, nu = stack_lmi_models(programs, bounds)
-    systems = [p.system for p in programs]
+    systems = list(map(_SYSTEM, programs))
     # np.array of a list of equal-shaped arrays copies in C (np.stack goes through Python per element)
-    arrays["grasp_map"] = np.array([s.grasp_map for s in systems])
-    arrays["w_ext"] = np.array([s.external_wrench for s in systems])
-    arrays["row_scale"] = row_scale = np.array([s.row_scale for s in systems])
-    arrays["col_scale"] = np.array([s.col_scale for s in systems])
+    arrays["grasp_map"] = np.array(list(map(attrgetter("grasp_map"), systems)))
+    arrays["w_ext"] = np.array(list(map(attrgetter("external_wrench"), systems)))
+    arrays["row_scale"] = row_scale = np.array(list(map(attrgetter("row_scale"), systems)))
+    arrays["col_scale"] = np.array(list(map(attrgetter("col_scale"), systems)))
     # the product WrenchSystem.torque_scaled_grasp_map computes, elementwise (bit for bit the same), at once
     arrays["G"] = row_scale[:, :, None] * arrays["grasp_map"]
     arrays["tgt"] = -row_scale * arrays["w_ext"]
@@ -166,13 +200,13 @@ def reduce_stacked(programs: list[ForceProgram], arrays: dict[str, np.ndarray], 
         eliminate_equality(G, tgt, X0, Vq, ratio)
         full = ratio > QR_RANK_RATIO
         if np.all(full):  # no copies on the usual path
-            res = np.linalg.norm(np.einsum("bpm,bm->bp", G, X0) - tgt, axis=1)
-            consistent = res <= CONSISTENCY_RTOL * np.maximum(np.linalg.norm(tgt, axis=1), 1e-300)
+            res = norms(np.einsum("bpm,bm->bp", G, X0) - tgt)
+            consistent = res <= CONSISTENCY_RTOL * np.maximum(norms(tgt), 1e-300)
             return [_reduced(programs, arrays, shape, X0, Vq, consistent, np.arange(B))]
         if np.any(full):
             idx = np.flatnonzero(full)
-            res = np.linalg.norm(np.einsum("bpm,bm->bp", G[idx], X0[idx]) - tgt[idx], axis=1)
-            consistent = res <= CONSISTENCY_RTOL * np.maximum(np.linalg.norm(tgt[idx], axis=1), 1e-300)
+            res = norms(np.einsum("bpm,bm->bp", G[idx], X0[idx]) - tgt[idx])
+            consistent = res <= CONSISTENCY_RTOL * np.maximum(norms(tgt[idx]), 1e-300)
             out.append(_reduced([programs[i] for i in idx], take(arrays, idx), shape, X0[idx], Vq[idx], consistent, idx))
         rest = np.flatnonzero(~full)
     else:
@@ -188,8 +222,8 @@ def reduce_stacked(programs: list[ForceProgram], arrays: dict[str, np.ndarray], 
         coef = np.einsum("bpr,bp->br", Ur, tgt[idx]) / Sr
         x0 = np.einsum("brm,br->bm", Vr[:, :r, :], coef)
         V = np.transpose(Vr[:, r:, :], (0, 2, 1)).copy()
-        res = np.linalg.norm(np.einsum("bpm,bm->bp", G[idx], x0) - tgt[idx], axis=1)
-        scale = np.linalg.norm(tgt[idx], axis=1) + Sr[:, 0] * np.linalg.norm(x0, axis=1)
+        res = norms(np.einsum("bpm,bm->bp", G[idx], x0) - tgt[idx])
+        scale = norms(tgt[idx]) + Sr[:, 0] * norms(x0)
         consistent = res <= CONSISTENCY_RTOL * np.maximum(scale, 1e-300)
         out.append(_reduced([programs[i] for i in idx], take(arrays, idx), shape, x0, V, consistent, idx))
     return out
@@ -232,7 +266,7 @@ def _reduced(programs, arrays, shape, x0, V, consistent, index) -> Reduced:
 def lambda_min(R: Reduced) -> np.ndarray:
     """(B,) λmin(P(x₀)) over blocks and rows."""
     Z0, S0 = R.D[0], R.D[5]
-    lam = Z0[:, :, 0] - np.linalg.norm(Z0[:, :, 1:], axis=2)
+    lam = Z0[:, :, 0] - norms(Z0[:, :, 1:])
     return np.min(np.concatenate((lam, S0), axis=1), axis=1, initial=np.inf)
 
 
@@ -313,7 +347,7 @@ def squeeze_start(R: Reduced) -> tuple[np.ndarray, np.ndarray]:
     yN = np.einsum("bmn,bm->bn", R.V, R.axis)
     zN = np.einsum("bkan,bn->bka", NL, yN)
     sN = np.einsum("brn,bn->br", NR, yN)
-    inside = np.all(zN[:, :, 0] > np.linalg.norm(zN[:, :, 1:], axis=2), axis=1)
+    inside = np.all(zN[:, :, 0] > norms(zN[:, :, 1:]), axis=1)
     J = np.diag(LORENTZ_J)
     qa = np.einsum("bka,a,bka->bk", zN, J, zN)
     qb = np.einsum("bka,a,bka->bk", Z0, J, zN)
