@@ -180,12 +180,17 @@ def kernel_dual_gaps(R: Reduced, Y: np.ndarray, duals: np.ndarray) -> tuple[np.n
     """(bound, f) of :func:`certify_socp`'s first candidate (the kernel's own z) for every problem at once."""
     Z0, NL, S0, NR = R.D[0], R.D[1], R.D[5], R.D[6]
     B, nl, nr, n = Y.shape[0], Z0.shape[1], S0.shape[1], Y.shape[1]
-    N = np.concatenate((NL.reshape(B, 4 * nl, n), NR), axis=1)
-    h = np.concatenate((Z0.reshape(B, 4 * nl), S0), axis=1)
+    if nr:
+        N = np.concatenate((NL.reshape(B, 4 * nl, n), NR), axis=1)
+        h = np.concatenate((Z0.reshape(B, 4 * nl), S0), axis=1)
+    else:  # the same contiguous arrays the concatenation would copy
+        N, h = NL.reshape(B, 4 * nl, n), Z0.reshape(B, 4 * nl)
     kappa = float(R.kappa)
     f = R.const + np.einsum("bn,bn->b", R.c, Y) + 0.5 * kappa * np.einsum("bn,bn->b", Y, Y)
     zl = duals[:, : 4 * nl].reshape(B, nl, 4)
-    inside = np.all(zl[..., 0] >= norms(zl[..., 1:]), axis=1) & np.all(duals[:, 4 * nl:] >= 0.0, axis=1)
+    inside = np.all(zl[..., 0] >= norms(zl[..., 1:]), axis=1)
+    if nr:
+        inside &= np.all(duals[:, 4 * nl:] >= 0.0, axis=1)
     r = R.c - np.einsum("bmn,bm->bn", N, duals)
     zh = np.einsum("bm,bm->b", duals, h)
     if kappa > 0.0:

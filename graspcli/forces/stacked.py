@@ -76,36 +76,38 @@ def solutions(R: Reduced, which: np.ndarray, method: str, Y: np.ndarray, status:
         normal = R.programs[which[0]].system.normal_indices
         value = X[:, normal].sum(axis=1) if objective == "min_normal_sum" else np.einsum("bm,bm->b", X, X)
     residual = norms(np.einsum("bpm,bm->bp", A["grasp_map"], X) + A["w_ext"])
-    banded = R.limit_row[None, :] & np.isfinite(A["band"])
-    if most and which.size < R.size:
-        X, S, lam, floor, value, residual, banded = (a[which] for a in (X, S, lam, floor, value, residual, banded))
-        band = A["band"][which]
-    else:
-        band = A["band"]
-    any_banded = banded.any(axis=1)
-    good = (lam > floor) & (status[which] == 0)
+    every = which.size == R.size
+    if not every:
+        status, iterations, phase_iterations, info = status[which], iterations[which], phase_iterations[which], info[which]
+        if most:
+            X, S, lam, floor, value, residual = (a[which] for a in (X, S, lam, floor, value, residual))
+    good = (lam > floor) & (status == 0)
     # plain Python numbers for the per-problem records (numpy scalars cost a conversion each)
     lam_, value_, residual_ = lam.tolist(), value.tolist(), residual.tolist()
-    phase_, iterations_ = phase_iterations[which].tolist(), iterations[which].tolist()
-    inf = info[which]
+    phase_, iterations_ = phase_iterations.tolist(), iterations.tolist()
     if lmi:
         with np.errstate(invalid="ignore"):
-            dec = np.sqrt(np.maximum(inf[:, 1], 0.0))
-        decrement = [d if f else None for d, f in zip(dec.tolist(), np.isfinite(inf[:, 1]).tolist())]
+            dec = np.sqrt(np.maximum(info[:, 1], 0.0))
+        decrement = [d if f else None for d, f in zip(dec.tolist(), np.isfinite(info[:, 1]).tolist())]
         extras = [{"initial_point_iterations": ph, "min_eigenvalue": lm, "newton_decrement": d}
                   for ph, lm, d in zip(phase_, lam_, decrement)]
     else:
         extras = [{"initial_point_iterations": ph, "min_eigenvalue": lm, "duality_gap": g, "dual_residual": r}
-                  for ph, lm, g, r in zip(phase_, lam_, inf[:, 1].tolist(), inf[:, 2].tolist())]
-    if any_banded.any():
+                  for ph, lm, g, r in zip(phase_, lam_, info[:, 1].tolist(), info[:, 2].tolist())]
+    if R.limit_row.any():  # rows of bounds or limits: name the active banded ones
+        band = A["band"][which] if most and not every else A["band"]
+        banded = R.limit_row[None, :] & np.isfinite(band)
+        any_banded = banded.any(axis=1)
         first = len(R.limit_row) - (0 if R.programs[which[0]].ineq_A is None else R.programs[which[0]].ineq_A.shape[0])
         for j in np.flatnonzero(any_banded):
             labels = R.programs[which[j]].ineq_labels
             extras[j]["active_limits"] = [labels[r - first] if r - first < len(labels) else f"limit{r - first}"
                                           for r in np.flatnonzero(banded[j]) if S[j, r] < band[j, r]]
     out = optimal_solutions(objective, method, value_, list(X), residual_, iterations_, extras)
+    if good.all():
+        return out
     for j in np.flatnonzero(~good).tolist():
-        program, st, its = R.programs[which[j]], int(status[which[j]]), iterations_[j]
+        program, st, its = R.programs[which[j]], int(status[j]), iterations_[j]
         if st != 0:
             out[j] = _failed(program, method, f"{method} {_WHY.get(st, 'failed')} after {its} iterations", its)
         else:
