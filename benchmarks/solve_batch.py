@@ -15,7 +15,8 @@ of
   (compiled QR elimination + batched assembly), and the rest of
   :func:`graspcli.forces.stacked.solve_reduced` (kernel, certificates,
   solutions, fallbacks);
-* the kernel alone;
+* the kernel alone, and e2e minus the kernel (``around``: what the driver adds; a
+  stack of ``--count 32`` is the command line's size);
 
 with the ratios to clarabel measured in the same run, the problems handed to
 clarabel (uncertified or unfinished) and the largest relative difference of
@@ -108,14 +109,15 @@ def main() -> None:
     rows = [row(m, args.count, args.check, rng) for m in ("point", "soft")]
     print(f"min Σfn, 4 contacts, {args.count} problems; CPU µs per problem (best of 3 runs); clarabel direct: median over {args.check}")
     hdr = (f"{'model':>6} {'clarabel':>9} | {'groups':>6} {'stack':>6} {'reduce':>6} {'solve':>6} | {'e2e':>7} {'e2e×':>5} | "
-           f"{'kernel':>7} {'kern×':>5} | {'handed':>7} {'max rel err':>11}")
+           f"{'kernel':>7} {'kern×':>5} | {'around':>6} | {'handed':>7} {'max rel err':>11}")
     print(hdr)
     print("-" * len(hdr))
     for r in rows:
         print(f"{r['model']:>6} {r['clarabel']:>9.1f} | {r['groups']:>6.1f} {r['stack']:>6.1f} {r['reduce']:>6.1f} {r['solve']:>6.1f} | "
               f"{r['e2e']:>7.1f} {r['clarabel'] / r['e2e']:>5.1f} | {r['kernel']:>7.1f} {r['clarabel'] / r['kernel']:>5.1f} | "
-              f"{r['handed']:>7d} {r['err']:>11.1e}")
+              f"{r['e2e'] - r['kernel']:>6.1f} | {r['handed']:>7d} {r['err']:>11.1e}")
     print("e2e× and kern× = clarabel direct / solve_batch and / kernel alone (goals: e2e ≥ 8×; kernel ≥ 20× point, ≥ 12× soft);")
+    print("around = e2e − kernel: the Python and numpy around the kernel (grouping, stacking, reduction, certificates, solutions);")
     print("handed = problems the kernel did not certify or finish, solved by clarabel (and saying so).")
 
 
