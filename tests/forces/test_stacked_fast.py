@@ -8,6 +8,7 @@ import pytest
 
 from graspcli.contact.models import Contact
 from graspcli.forces import build_force_program, solve_batch
+from graspcli.forces.lmi.model import build_lmi_model, stack_lmi_models
 from graspcli.forces.lmi.reduction import norms, shape_groups, shape_key
 from graspcli.wrench.system import WrenchSystem
 
@@ -105,3 +106,23 @@ def test_a_uniform_stack_solves_as_it_does_beside_programs_of_the_general_path(o
     assert general[8].status == "infeasible"
     _assert_same_solutions(fast, general[:4] + general[5:8] + general[9:])
     assert all(sol.status == "optimal" for sol in fast)
+
+
+@pytest.mark.parametrize("objective", ["min_normal_sum", "barrier"])
+@pytest.mark.parametrize("model", ["point", "soft"])
+def test_one_model_in_every_slot_stacks_the_programs_own_models_entry_for_entry(objective, model):
+    # every slot of one model: the maps of all contacts come from one call and one placement
+    programs = _programs(6, 7, objective, model, fn_max=[np.inf, 20.0, np.inf, 30.0])
+    planar = [Contact(np.array([0.05 * np.cos(a), 0.05 * np.sin(a)]), -np.array([np.cos(a), np.sin(a)]), "point", mu)
+              for a, mu in ((0.1, 0.5), (2.2, 0.7), (4.1, 0.6))]
+    flat = [build_force_program(WrenchSystem(tuple(planar), w, np.zeros(2), 0.05), objective)
+            for w in np.random.default_rng(1).normal(size=(3, 3))]
+    for group in (programs, flat):
+        arrays, limit_row, nu = stack_lmi_models(group)
+        models = [build_lmi_model(p) for p in group]
+        for key in ("TL", "AR", "BR", "WL", "WR", "LL", "LR", "band"):
+            np.testing.assert_array_equal(arrays[key], np.stack([getattr(m, key) for m in models]), err_msg=key)
+        for key in ("TL", "WL"):  # what the one-model path builds, to the bit (LL's J·w carries −0 where a model has +0)
+            assert arrays[key].tobytes() == np.stack([getattr(m, key) for m in models]).tobytes(), key
+        np.testing.assert_array_equal(limit_row, models[0].limit_row)
+        assert nu == models[0].nu

@@ -319,12 +319,16 @@ def stack_lmi_models(programs, bounds: tuple[FloatArray, FloatArray] | None = No
         band.append(np.broadcast_to(delta, (B,)))
         lim.append(is_limit)
 
-    J = np.diag(LORENTZ_J)
+    J = np.diag(LORENTZ_J) if inv is not None else None
     # every program has the k contacts of the shape: slot i of the flattened contacts is flat[i::k]
     flat = list(chain.from_iterable(map(attrgetter("system.contacts"), programs)))
+    T_all = None
+    if k > 1 and len(set(map(attrgetter("model"), sysm.contacts))) == 1 and lmi_block_size(sysm.contacts[0]) == 2:
+        # one model (and dimension) in every slot: every contact's map in one call, the same arithmetic per contact
+        T_all = lorentz_maps(flat).reshape(B, k, 4, -1)
     r0 = 0
     for i, (c, o) in enumerate(zip(sysm.contacts, sysm.offsets)):
-        T = lorentz_maps(flat[i::k])
+        T = T_all[:, i] if T_all is not None else lorentz_maps(flat[i::k])
         w = _block_weights(lin, r0, sizes[i]) if lin is not None else zeros
         lw = J * _block_weights(inv, r0, sizes[i]) if inv is not None else zeros
         r0 += sizes[i]
@@ -368,15 +372,20 @@ def stack_lmi_models(programs, bounds: tuple[FloatArray, FloatArray] | None = No
         return np.ascontiguousarray(np.stack(parts, axis=axis), dtype=float) if parts else np.zeros(shape)
 
     TLa = np.zeros((B, nl, 4, m))
-    for b, (o, d, T) in enumerate(TL):
-        TLa[:, b, :, o : o + d] = T
+    if T_all is not None:  # block b's map at columns b·d … b·d + d − 1, every block in one assignment
+        blocks = np.arange(nl)
+        TLa.reshape(B, nl, 4, nl, T_all.shape[3])[:, blocks, :, blocks, :] = T_all.transpose(1, 0, 2, 3)
+    else:
+        for b, (o, d, T) in enumerate(TL):
+            TLa[:, b, :, o : o + d] = T
     arrays = {
         "TL": TLa,
         "AR": stack(AR, (B, 0, m)),
         "BR": stack(BR, (B, 0)),
-        "WL": stack(WL, (B, 0, 4)),
+        # zero weights (the SOCP objectives) are zeros of the stacked shape, without stacking per block
+        "WL": stack(WL, (B, 0, 4)) if lin is not None else np.zeros((B, nl, 4)),
         "WR": stack(WR, (B, 0)),
-        "LL": stack(LL, (B, 0, 4)),
+        "LL": stack(LL, (B, 0, 4)) if inv is not None else np.zeros((B, nl, 4)),
         "LR": stack(LR, (B, 0)),
         "band": stack(band, (B, 0)),
         "fn_min": fn_min,

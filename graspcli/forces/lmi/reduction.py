@@ -78,26 +78,26 @@ def shape_key(program: ForceProgram) -> tuple:
 
 _MODEL = attrgetter("model")
 _SYSTEM = attrgetter("system")
-_CONTACTS = attrgetter("contacts")
+_INEQ = attrgetter("ineq_A")
+_OBJECTIVE_PLANAR = attrgetter("objective", "system.planar")
+_SYSTEM_CONTACTS = attrgetter("system.contacts")
 
 
 def _one_structure(programs: Sequence[ForceProgram]) -> bool:
     """Whether every program shares the structural part of :func:`shape_key` (objective, planarity,
-    contact models, no limit rows): the usual stack, decided with C-level passes over the programs
-    instead of one key per program."""
+    contact models, no limit rows): the usual stack, decided with a few C-level passes over the
+    programs instead of one key per program."""
     p0 = programs[0]
-    if not all(map(is_, map(attrgetter("ineq_A"), programs), repeat(None))):
+    if not all(map(is_, map(_INEQ, programs), repeat(None))):
         return False
-    if set(map(attrgetter("objective"), programs)) != {p0.objective}:
+    if set(map(_OBJECTIVE_PLANAR, programs)) != {(p0.objective, p0.system.planar)}:
         return False
-    systems = list(map(_SYSTEM, programs))
-    if set(map(attrgetter("planar"), systems)) != {p0.system.planar}:
-        return False
+    contacts = list(map(_SYSTEM_CONTACTS, programs))
     models = tuple(map(_MODEL, p0.system.contacts))
     k = len(models)
-    if set(map(len, map(_CONTACTS, systems))) != {k}:
+    if set(map(len, contacts)) != {k}:
         return False
-    flat = list(map(_MODEL, chain.from_iterable(map(_CONTACTS, systems))))
+    flat = list(map(_MODEL, chain.from_iterable(contacts)))
     return all(set(flat[i::k]) == {m} for i, m in enumerate(models))
 
 
