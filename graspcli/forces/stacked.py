@@ -41,11 +41,17 @@ def _failed(program: ForceProgram, method: str, message: str, iterations: int = 
 _WHY = {2: "reached the iteration limit", 3: "stalled (no further decrease possible in floating point)"}
 
 
-def _force_scale(arrays: dict, X: np.ndarray) -> np.ndarray:
-    """(B,) :meth:`ForceProgram.force_scale` of every program of a stack at its x (no force-norm bounds in a stack)."""
-    fn_max = np.where(np.isfinite(arrays["fn_max"]), arrays["fn_max"], 0.0)
-    parts = (np.abs(arrays["row_scale"] * arrays["w_ext"]), arrays["fn_min"], fn_max, np.abs(X / arrays["col_scale"]))
-    return np.max(np.concatenate(parts, axis=1), axis=1, initial=0.0)
+def _force_scale(arrays: dict, X: np.ndarray, bounded: bool = True) -> np.ndarray:
+    """(B,) :meth:`ForceProgram.force_scale` of every program of a stack at its x (no force-norm bounds in a stack).
+
+    ``bounded`` false: the shape has no bound or limit rows, so every fn_max is infinite and no
+    fn_min is positive: they cannot raise the maximum, which starts at 0.
+    """
+    scaled = (np.abs(arrays["row_scale"] * arrays["w_ext"]), np.abs(X / arrays["col_scale"]))
+    if bounded:
+        fn_max = np.where(np.isfinite(arrays["fn_max"]), arrays["fn_max"], 0.0)
+        scaled = (scaled[0], arrays["fn_min"], fn_max, scaled[1])
+    return np.max(np.concatenate(scaled, axis=1), axis=1, initial=0.0)
 
 
 def solutions(R: Reduced, which: np.ndarray, method: str, Y: np.ndarray, status: np.ndarray, iterations: np.ndarray,
@@ -66,13 +72,14 @@ def solutions(R: Reduced, which: np.ndarray, method: str, Y: np.ndarray, status:
     X = (R.x0 + np.einsum("bmn,bn->bm", R.V, Y)) if most else (R.x0[which] + np.einsum("bmn,bn->bm", R.V[which], Y[which]))
     Z = np.einsum("bkam,bm->bka", A["TL"], X)
     S = A["BR"] - np.einsum("brm,bm->br", A["AR"], X)
-    lam = np.min(np.concatenate((Z[:, :, 0] - norms(Z[:, :, 1:]), S), axis=1), axis=1, initial=np.inf)
+    lam = Z[:, :, 0] - norms(Z[:, :, 1:])
+    lam = np.min(np.concatenate((lam, S), axis=1) if S.shape[1] else lam, axis=1, initial=np.inf)
     lmi = objective in LMI_OBJECTIVES
     if lmi:
         floor = np.zeros(X.shape[0])
         value = lmi_objectives(A, Z, S, "log" if objective == "analytic_center" else "inv")
     else:
-        floor = -np.maximum(FORCE_ABS_FLOOR, CONE_FEAS_TOL * _force_scale(A, X))
+        floor = -np.maximum(FORCE_ABS_FLOOR, CONE_FEAS_TOL * _force_scale(A, X, bounded=bool(R.limit_row.any())))
         normal = R.programs[which[0]].system.normal_indices
         value = X[:, normal].sum(axis=1) if objective == "min_normal_sum" else np.einsum("bm,bm->b", X, X)
     residual = norms(np.einsum("bpm,bm->bp", A["grasp_map"], X) + A["w_ext"])
