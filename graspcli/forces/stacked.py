@@ -16,6 +16,7 @@ is none).
 from __future__ import annotations
 
 from collections.abc import Sequence
+from functools import cache
 from operator import attrgetter
 
 import numpy as np
@@ -32,6 +33,12 @@ from graspcli.tol import CONE_FEAS_TOL, FORCE_ABS_FLOOR
 
 
 _OBJECTIVE = attrgetter("objective")
+
+
+@cache
+def _kernel(method: str):
+    """The method's kernel module, loaded on first use and kept (one module lookup, not one a stack)."""
+    return METHODS[method].load_kernel()
 
 
 def _failed(program: ForceProgram, method: str, message: str, iterations: int = 0) -> ForceSolution:
@@ -141,7 +148,7 @@ def solve_reduced(R: Reduced, method: str) -> list[ForceSolution]:
     """Start points, then the method's kernel, over one reduced group."""
     Y, status, phase_its = start_points(R, method)
     ok = status == 0
-    kernel = METHODS[method].load_kernel()
+    kernel = _kernel(method)
     st = np.full(R.size, -1, dtype=np.int64)
     its = np.zeros(R.size, dtype=np.int64)
     info = np.zeros((R.size, 3))

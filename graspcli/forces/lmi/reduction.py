@@ -12,6 +12,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
+from functools import cache
 from itertools import chain, repeat
 from operator import attrgetter, is_
 
@@ -177,8 +178,19 @@ def stack_models(programs: Sequence[ForceProgram], bounds: tuple[np.ndarray, np.
     arrays["tgt"] = -row_scale * arrays["w_ext"]
     # the cone axes depend only on the contact models and dimensions, which a shape shares (a plain
     # contiguous copy, not a broadcast view: the einsums over it then take the same loops as before)
-    arrays["axis"] = np.tile(systems[0].axis, (len(systems), 1))
+    arrays["axis"] = np.repeat(systems[0].axis[None, :], len(systems), axis=0)
     return arrays, (limit_row, nu)
+
+
+@cache
+def _reduction_kernels():
+    """(eliminate_equality, assemble), the compiled QR elimination and batched assembly: imported on
+    first use (numba loads their machine code then) and kept, where an import statement in the call
+    would repeat the module lookup for every stack."""
+    from graspcli.forces.lmi.lane_qr import eliminate_equality
+    from graspcli.forces.lmi.linalg import assemble
+
+    return eliminate_equality, assemble
 
 
 def reduce_batch(programs: Sequence[ForceProgram]) -> list[Reduced]:
@@ -194,8 +206,7 @@ def reduce_stacked(programs: list[ForceProgram], arrays: dict[str, np.ndarray], 
     out = []
     B, p, m = G.shape
     if m > p:  # the usual case: one compiled Householder QR per problem, SVD only where G looks rank-deficient
-        from graspcli.forces.lmi.lane_qr import eliminate_equality
-
+        eliminate_equality, _ = _reduction_kernels()
         X0, Vq, ratio = np.empty((B, m)), np.empty((B, m, m - p)), np.empty(B)
         eliminate_equality(G, tgt, X0, Vq, ratio)
         full = ratio > QR_RANK_RATIO
@@ -235,8 +246,7 @@ def take(arrays: dict[str, np.ndarray], idx: np.ndarray) -> dict[str, np.ndarray
 
 
 def _reduced(programs, arrays, shape, x0, V, consistent, index) -> Reduced:
-    from graspcli.forces.lmi.linalg import assemble
-
+    _, assemble = _reduction_kernels()
     objective = programs[0].objective
     TL, AR, BR, LL, WL, WR, LR, band = (arrays[k] for k in MODEL_ARRAYS)
     B, nl, nr, n = x0.shape[0], TL.shape[1], AR.shape[1], V.shape[2]
