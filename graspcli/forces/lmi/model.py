@@ -347,12 +347,14 @@ def stack_lmi_models(programs, bounds: tuple[FloatArray, FloatArray] | None = No
     fn_min, fn_max = (np.asarray(a, dtype=float).reshape(B, k) for a in bounds)
     on = 1.0 if lin is not None else 0.0
     on_inv = 1.0 if inv is not None else 0.0
+    # which bounds are rows (the shape's pattern), as plain bools: one test for all contacts, not two a contact
+    upper, lower = np.isfinite(p0.fn_max).tolist(), (p0.fn_min > 0).tolist()
     for i in range(k):
-        if np.isfinite(p0.fn_max[i]):
+        if upper[i]:
             a = np.zeros(m)
             a[idx[i]] = 1.0
             row(a, fn_max[:, i], on, on_inv, np.inf, True)
-        if p0.fn_min[i] > 0:
+        if lower[i]:
             a = np.zeros(m)
             a[idx[i]] = -1.0
             row(a, -fn_min[:, i], on, on_inv, np.inf, True)
