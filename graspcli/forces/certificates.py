@@ -16,7 +16,7 @@ import numpy as np
 from graspcli.closure.certificates import verify_farkas_wrench
 from graspcli.conic import ConicBuilder, solve_conic
 from graspcli.contact.cones import cone_depth
-from graspcli.forces.lmi.reduction import Reduced
+from graspcli.forces.lmi.reduction import Reduced, norms
 from graspcli.forces.program import ForceProgram
 from graspcli.forces.solution import ForceSolution
 from graspcli.tol import ACTIVE_RTOL, DUAL_ROUNDING_RTOL, GFO_CERT_RTOL
@@ -180,18 +180,23 @@ def kernel_dual_gaps(R: Reduced, Y: np.ndarray, duals: np.ndarray) -> tuple[np.n
     """(bound, f) of :func:`certify_socp`'s first candidate (the kernel's own z) for every problem at once."""
     Z0, NL, S0, NR = R.D[0], R.D[1], R.D[5], R.D[6]
     B, nl, nr, n = Y.shape[0], Z0.shape[1], S0.shape[1], Y.shape[1]
-    N = np.concatenate((NL.reshape(B, 4 * nl, n), NR), axis=1)
-    h = np.concatenate((Z0.reshape(B, 4 * nl), S0), axis=1)
+    if nr:
+        N = np.concatenate((NL.reshape(B, 4 * nl, n), NR), axis=1)
+        h = np.concatenate((Z0.reshape(B, 4 * nl), S0), axis=1)
+    else:  # the same contiguous arrays the concatenation would copy
+        N, h = NL.reshape(B, 4 * nl, n), Z0.reshape(B, 4 * nl)
     kappa = float(R.kappa)
     f = R.const + np.einsum("bn,bn->b", R.c, Y) + 0.5 * kappa * np.einsum("bn,bn->b", Y, Y)
     zl = duals[:, : 4 * nl].reshape(B, nl, 4)
-    inside = np.all(zl[..., 0] >= np.linalg.norm(zl[..., 1:], axis=2), axis=1) & np.all(duals[:, 4 * nl:] >= 0.0, axis=1)
+    inside = np.all(zl[..., 0] >= norms(zl[..., 1:]), axis=1)
+    if nr:
+        inside &= np.all(duals[:, 4 * nl:] >= 0.0, axis=1)
     r = R.c - np.einsum("bmn,bm->bn", N, duals)
     zh = np.einsum("bm,bm->b", duals, h)
     if kappa > 0.0:
         gap = f - (R.const - zh - np.einsum("bn,bn->b", r, r) / (2.0 * kappa))
     else:
-        gap = f - (R.const - zh) + np.linalg.norm(r, axis=1) * np.linalg.norm(Y, axis=1)
+        gap = f - (R.const - zh) + norms(r) * norms(Y)
     return np.where(inside, gap, np.inf), f
 
 

@@ -16,18 +16,29 @@ is none).
 from __future__ import annotations
 
 from collections.abc import Sequence
+from functools import cache
+from operator import attrgetter
 
 import numpy as np
 
 from graspcli.forces.certificates import certified, certified_all, certify_socp, infeasible_solution, kernel_dual_gaps
 from graspcli.forces.lmi.model import lmi_objectives
 from graspcli.forces.lmi.status import INFEASIBLE
-from graspcli.forces.lmi.reduction import Reduced, phase_one, reduce_stacked, shape_groups, stack_models, start_points, take
+from graspcli.forces.lmi.reduction import Reduced, norms, phase_one, reduce_stacked, shape_groups, stack_models, start_points, take
 from graspcli.forces.methods import DEFAULT_STACKED, METHODS, lookup
 from graspcli.forces.program import LMI_OBJECTIVES, ForceProgram
 from graspcli.forces.solution import ForceSolution, optimal_solutions, zero_solution
 from graspcli.forces.solvers import exact_cone
 from graspcli.tol import CONE_FEAS_TOL, FORCE_ABS_FLOOR
+
+
+_OBJECTIVE = attrgetter("objective")
+
+
+@cache
+def _kernel(method: str):
+    """The method's kernel module, loaded on first use and kept (one module lookup, not one a stack)."""
+    return METHODS[method].load_kernel()
 
 
 def _failed(program: ForceProgram, method: str, message: str, iterations: int = 0) -> ForceSolution:
@@ -37,11 +48,17 @@ def _failed(program: ForceProgram, method: str, message: str, iterations: int = 
 _WHY = {2: "reached the iteration limit", 3: "stalled (no further decrease possible in floating point)"}
 
 
-def _force_scale(arrays: dict, X: np.ndarray) -> np.ndarray:
-    """(B,) :meth:`ForceProgram.force_scale` of every program of a stack at its x (no force-norm bounds in a stack)."""
-    fn_max = np.where(np.isfinite(arrays["fn_max"]), arrays["fn_max"], 0.0)
-    parts = (np.abs(arrays["row_scale"] * arrays["w_ext"]), arrays["fn_min"], fn_max, np.abs(X / arrays["col_scale"]))
-    return np.max(np.concatenate(parts, axis=1), axis=1, initial=0.0)
+def _force_scale(arrays: dict, X: np.ndarray, bounded: bool = True) -> np.ndarray:
+    """(B,) :meth:`ForceProgram.force_scale` of every program of a stack at its x (no force-norm bounds in a stack).
+
+    ``bounded`` false: the shape has no bound or limit rows, so every fn_max is infinite and no
+    fn_min is positive: they cannot raise the maximum, which starts at 0.
+    """
+    scaled = (np.abs(arrays["row_scale"] * arrays["w_ext"]), np.abs(X / arrays["col_scale"]))
+    if bounded:
+        fn_max = np.where(np.isfinite(arrays["fn_max"]), arrays["fn_max"], 0.0)
+        scaled = (scaled[0], arrays["fn_min"], fn_max, scaled[1])
+    return np.max(np.concatenate(scaled, axis=1), axis=1, initial=0.0)
 
 
 def solutions(R: Reduced, which: np.ndarray, method: str, Y: np.ndarray, status: np.ndarray, iterations: np.ndarray,
@@ -62,46 +79,49 @@ def solutions(R: Reduced, which: np.ndarray, method: str, Y: np.ndarray, status:
     X = (R.x0 + np.einsum("bmn,bn->bm", R.V, Y)) if most else (R.x0[which] + np.einsum("bmn,bn->bm", R.V[which], Y[which]))
     Z = np.einsum("bkam,bm->bka", A["TL"], X)
     S = A["BR"] - np.einsum("brm,bm->br", A["AR"], X)
-    lam = np.min(np.concatenate((Z[:, :, 0] - np.linalg.norm(Z[:, :, 1:], axis=2), S), axis=1), axis=1, initial=np.inf)
+    lam = Z[:, :, 0] - norms(Z[:, :, 1:])
+    lam = np.min(np.concatenate((lam, S), axis=1) if S.shape[1] else lam, axis=1, initial=np.inf)
     lmi = objective in LMI_OBJECTIVES
     if lmi:
         floor = np.zeros(X.shape[0])
         value = lmi_objectives(A, Z, S, "log" if objective == "analytic_center" else "inv")
     else:
-        floor = -np.maximum(FORCE_ABS_FLOOR, CONE_FEAS_TOL * _force_scale(A, X))
+        floor = -np.maximum(FORCE_ABS_FLOOR, CONE_FEAS_TOL * _force_scale(A, X, bounded=bool(R.limit_row.any())))
         normal = R.programs[which[0]].system.normal_indices
         value = X[:, normal].sum(axis=1) if objective == "min_normal_sum" else np.einsum("bm,bm->b", X, X)
-    residual = np.linalg.norm(np.einsum("bpm,bm->bp", A["grasp_map"], X) + A["w_ext"], axis=1)
-    banded = R.limit_row[None, :] & np.isfinite(A["band"])
-    if most and which.size < R.size:
-        X, S, lam, floor, value, residual, banded = (a[which] for a in (X, S, lam, floor, value, residual, banded))
-        band = A["band"][which]
-    else:
-        band = A["band"]
-    any_banded = banded.any(axis=1)
-    good = (lam > floor) & (status[which] == 0)
+    residual = norms(np.einsum("bpm,bm->bp", A["grasp_map"], X) + A["w_ext"])
+    every = which.size == R.size
+    if not every:
+        status, iterations, phase_iterations, info = status[which], iterations[which], phase_iterations[which], info[which]
+        if most:
+            X, S, lam, floor, value, residual = (a[which] for a in (X, S, lam, floor, value, residual))
+    good = (lam > floor) & (status == 0)
     # plain Python numbers for the per-problem records (numpy scalars cost a conversion each)
     lam_, value_, residual_ = lam.tolist(), value.tolist(), residual.tolist()
-    phase_, iterations_ = phase_iterations[which].tolist(), iterations[which].tolist()
-    inf = info[which]
+    phase_, iterations_ = phase_iterations.tolist(), iterations.tolist()
     if lmi:
         with np.errstate(invalid="ignore"):
-            dec = np.sqrt(np.maximum(inf[:, 1], 0.0))
-        decrement = [d if f else None for d, f in zip(dec.tolist(), np.isfinite(inf[:, 1]).tolist())]
+            dec = np.sqrt(np.maximum(info[:, 1], 0.0))
+        decrement = [d if f else None for d, f in zip(dec.tolist(), np.isfinite(info[:, 1]).tolist())]
         extras = [{"initial_point_iterations": ph, "min_eigenvalue": lm, "newton_decrement": d}
                   for ph, lm, d in zip(phase_, lam_, decrement)]
     else:
         extras = [{"initial_point_iterations": ph, "min_eigenvalue": lm, "duality_gap": g, "dual_residual": r}
-                  for ph, lm, g, r in zip(phase_, lam_, inf[:, 1].tolist(), inf[:, 2].tolist())]
-    if any_banded.any():
+                  for ph, lm, g, r in zip(phase_, lam_, info[:, 1].tolist(), info[:, 2].tolist())]
+    if R.limit_row.any():  # rows of bounds or limits: name the active banded ones
+        band = A["band"][which] if most and not every else A["band"]
+        banded = R.limit_row[None, :] & np.isfinite(band)
+        any_banded = banded.any(axis=1)
         first = len(R.limit_row) - (0 if R.programs[which[0]].ineq_A is None else R.programs[which[0]].ineq_A.shape[0])
         for j in np.flatnonzero(any_banded):
             labels = R.programs[which[j]].ineq_labels
             extras[j]["active_limits"] = [labels[r - first] if r - first < len(labels) else f"limit{r - first}"
                                           for r in np.flatnonzero(banded[j]) if S[j, r] < band[j, r]]
     out = optimal_solutions(objective, method, value_, list(X), residual_, iterations_, extras)
+    if good.all():
+        return out
     for j in np.flatnonzero(~good).tolist():
-        program, st, its = R.programs[which[j]], int(status[which[j]]), iterations_[j]
+        program, st, its = R.programs[which[j]], int(status[j]), iterations_[j]
         if st != 0:
             out[j] = _failed(program, method, f"{method} {_WHY.get(st, 'failed')} after {its} iterations", its)
         else:
@@ -128,7 +148,7 @@ def solve_reduced(R: Reduced, method: str) -> list[ForceSolution]:
     """Start points, then the method's kernel, over one reduced group."""
     Y, status, phase_its = start_points(R, method)
     ok = status == 0
-    kernel = METHODS[method].load_kernel()
+    kernel = _kernel(method)
     st = np.full(R.size, -1, dtype=np.int64)
     its = np.zeros(R.size, dtype=np.int64)
     info = np.zeros((R.size, 3))
@@ -148,7 +168,6 @@ def solve_reduced(R: Reduced, method: str) -> list[ForceSolution]:
                 phase_its[again] += its2[again]
                 Y[again] = Y2[again]
                 kernel.run(R, Y, again, st, its, info)
-    out: list[ForceSolution | None] = [None] * R.size
     finished = ok & (st == 0)
     unsure = np.zeros(R.size, dtype=bool)
     if socp:
@@ -156,6 +175,10 @@ def solve_reduced(R: Reduced, method: str) -> list[ForceSolution]:
             gaps, fs = kernel_dual_gaps(R, Y, duals)
         # accept only a certified optimum: f(y) − f* ≤ GFO_CERT_RTOL·|f| by weak duality
         unsure = finished & ~certified_all(gaps, fs)
+    if (finished.all() if method == "batched" else ok.all()) and not unsure.any():
+        # the usual stack: nothing to prove infeasible, polish or hand to clarabel
+        return solutions(R, np.arange(R.size), method, Y, st, its, info, phase_its)
+    out: list[ForceSolution | None] = [None] * R.size
     handed = ok & (st != 0) if method == "batched" else np.zeros(R.size, dtype=bool)
     ray = handed & (st == INFEASIBLE) if socp else np.zeros(R.size, dtype=bool)
     # a lane that stopped on a dual ray, or ended without ever reaching primal feasibility (no certified
@@ -207,11 +230,12 @@ def solve_batch(programs: Sequence[ForceProgram], method: str | None = None) -> 
     method = method or DEFAULT_STACKED
     programs = list(programs)
     results: list[ForceSolution | None] = [None] * len(programs)
-    for objective in {p.objective for p in programs}:
+    for objective in set(map(_OBJECTIVE, programs)):
         lookup(method, objective, stacked=True)
     for sg in shape_groups(programs):
         idx = sg.index.tolist()
-        group = [programs[i] for i in idx]
+        whole = len(idx) == len(programs)  # one shape: the group is the input, in order
+        group = programs if whole else [programs[i] for i in idx]
         try:
             arrays, shape = stack_models(group, (sg.fn_min, sg.fn_max))
         except ValueError as exc:  # e.g. a soft-linear contact in an LMI objective
@@ -221,16 +245,20 @@ def solve_batch(programs: Sequence[ForceProgram], method: str | None = None) -> 
         # no load: x = 0 exactly (an interior-point method only approaches it); the program decides
         unloaded = ~np.any(arrays["w_ext"], axis=1)
         zero = np.zeros(len(group), dtype=bool)
-        for j in np.flatnonzero(unloaded):
-            if group[j].zero_is_optimal():
-                zero[j] = True
-                results[idx[j]] = zero_solution(group[j], method)
+        if unloaded.any():
+            for j in np.flatnonzero(unloaded).tolist():
+                if group[j].zero_is_optimal():
+                    zero[j] = True
+                    results[idx[j]] = zero_solution(group[j], method)
         rest = np.flatnonzero(~zero)
         if rest.size == 0:
             continue
         if rest.size < len(group):
             group, arrays = [group[j] for j in rest], take(arrays, rest)
-        for R in reduce_stacked(group, arrays, shape):
+        reduced = reduce_stacked(group, arrays, shape)
+        if whole and len(reduced) == 1 and reduced[0].size == len(programs):
+            return solve_reduced(reduced[0], method)  # one shape, one rank, all loaded: the input's order
+        for R in reduced:
             for j, sol in zip(rest[R.index].tolist(), solve_reduced(R, method)):
                 results[idx[j]] = sol
     return results  # type: ignore[return-value]

@@ -34,6 +34,8 @@ can be left out of every evaluation without changing the optimum.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from itertools import chain, repeat
+from operator import attrgetter, is_
 
 import numpy as np
 
@@ -291,10 +293,10 @@ def stack_lmi_models(programs, bounds: tuple[FloatArray, FloatArray] | None = No
         As :func:`build_lmi_model`.
     """
     p0 = programs[0]
-    bounded = [p for p in programs if getattr(p, "force_max", None) is not None]
-    for p in bounded:
-        if np.any(np.isfinite(p.force_max)):
-            build_lmi_model(p)  # raises its message
+    if not all(map(is_, map(attrgetter("force_max"), programs), repeat(None))):
+        for p in programs:
+            if p.force_max is not None and np.any(np.isfinite(p.force_max)):
+                build_lmi_model(p)  # raises its message
     sysm = p0.system
     B, m, k = len(programs), sysm.m, sysm.k
     sizes = p_sizes(sysm.contacts)
@@ -317,11 +319,16 @@ def stack_lmi_models(programs, bounds: tuple[FloatArray, FloatArray] | None = No
         band.append(np.broadcast_to(delta, (B,)))
         lim.append(is_limit)
 
-    J = np.diag(LORENTZ_J)
-    contacts = [p.system.contacts for p in programs]
+    J = np.diag(LORENTZ_J) if inv is not None else None
+    # every program has the k contacts of the shape: slot i of the flattened contacts is flat[i::k]
+    flat = list(chain.from_iterable(map(attrgetter("system.contacts"), programs)))
+    T_all = None
+    if k > 1 and len(set(map(attrgetter("model"), sysm.contacts))) == 1 and lmi_block_size(sysm.contacts[0]) == 2:
+        # one model (and dimension) in every slot: every contact's map in one call, the same arithmetic per contact
+        T_all = lorentz_maps(flat).reshape(B, k, 4, -1)
     r0 = 0
     for i, (c, o) in enumerate(zip(sysm.contacts, sysm.offsets)):
-        T = lorentz_maps([cs[i] for cs in contacts])
+        T = T_all[:, i] if T_all is not None else lorentz_maps(flat[i::k])
         w = _block_weights(lin, r0, sizes[i]) if lin is not None else zeros
         lw = J * _block_weights(inv, r0, sizes[i]) if inv is not None else zeros
         r0 += sizes[i]
@@ -335,16 +342,19 @@ def stack_lmi_models(programs, bounds: tuple[FloatArray, FloatArray] | None = No
         LL.append(lw)
     idx = sysm.normal_indices
     if bounds is None:
-        bounds = (np.array([p.fn_min for p in programs], dtype=float), np.array([p.fn_max for p in programs], dtype=float))
+        bounds = (np.array(list(map(attrgetter("fn_min"), programs)), dtype=float),
+                  np.array(list(map(attrgetter("fn_max"), programs)), dtype=float))
     fn_min, fn_max = (np.asarray(a, dtype=float).reshape(B, k) for a in bounds)
     on = 1.0 if lin is not None else 0.0
     on_inv = 1.0 if inv is not None else 0.0
+    # which bounds are rows (the shape's pattern), as plain bools: one test for all contacts, not two a contact
+    upper, lower = np.isfinite(p0.fn_max).tolist(), (p0.fn_min > 0).tolist()
     for i in range(k):
-        if np.isfinite(p0.fn_max[i]):
+        if upper[i]:
             a = np.zeros(m)
             a[idx[i]] = 1.0
             row(a, fn_max[:, i], on, on_inv, np.inf, True)
-        if p0.fn_min[i] > 0:
+        if lower[i]:
             a = np.zeros(m)
             a[idx[i]] = -1.0
             row(a, -fn_min[:, i], on, on_inv, np.inf, True)
@@ -364,15 +374,20 @@ def stack_lmi_models(programs, bounds: tuple[FloatArray, FloatArray] | None = No
         return np.ascontiguousarray(np.stack(parts, axis=axis), dtype=float) if parts else np.zeros(shape)
 
     TLa = np.zeros((B, nl, 4, m))
-    for b, (o, d, T) in enumerate(TL):
-        TLa[:, b, :, o : o + d] = T
+    if T_all is not None:  # block b's map at columns b·d … b·d + d − 1, every block in one assignment
+        blocks = np.arange(nl)
+        TLa.reshape(B, nl, 4, nl, T_all.shape[3])[:, blocks, :, blocks, :] = T_all.transpose(1, 0, 2, 3)
+    else:
+        for b, (o, d, T) in enumerate(TL):
+            TLa[:, b, :, o : o + d] = T
     arrays = {
         "TL": TLa,
         "AR": stack(AR, (B, 0, m)),
         "BR": stack(BR, (B, 0)),
-        "WL": stack(WL, (B, 0, 4)),
+        # zero weights (the SOCP objectives) are zeros of the stacked shape, without stacking per block
+        "WL": stack(WL, (B, 0, 4)) if lin is not None else np.zeros((B, nl, 4)),
         "WR": stack(WR, (B, 0)),
-        "LL": stack(LL, (B, 0, 4)),
+        "LL": stack(LL, (B, 0, 4)) if inv is not None else np.zeros((B, nl, 4)),
         "LR": stack(LR, (B, 0)),
         "band": stack(band, (B, 0)),
         "fn_min": fn_min,
