@@ -546,9 +546,8 @@ def peek_unit(path: str, keep: bool = False) -> tuple[str | None, int]:
     a text of the common shape through the subset reader, any other through
     libyaml's node tree, constructing only the two scalars (a full load was
     measured at ~1 ms per small spec, serial). The worker validates the whole
-    spec. With ``keep``, a document read
-    whole is kept for this process's load of the same bytes
-    (:func:`graspcli.spec.yamlio.peek_scalars`).
+    spec. With ``keep``, a document read whole is kept for this process's
+    load of the same bytes (:func:`graspcli.spec.yamlio.peek_scalars`).
     """
     try:
         top = peek_scalars(path, ("name",), ("sampling", "candidates"), keep=keep)
