@@ -95,3 +95,26 @@ def test_a_batch_leaves_nothing_kept_and_its_reports_are_the_same(tmp_path, monk
     assert [o.state for o in ref.outcomes] == [o.state for o in res.outcomes]
     for f in sorted((tmp_path / "ref").glob("*.report.json")):
         assert (tmp_path / "out" / f.name).read_bytes() == f.read_bytes()
+
+
+def test_a_shard_keeps_only_the_documents_it_loads(tmp_path, monkeypatch):
+    from graspcli.batch.units import parse_shard
+
+    specs = tmp_path / "specs"
+    specs.mkdir()
+    for i in range(4):
+        (specs / f"s{i}.yaml").write_text(SPEC.read_text().replace("name: cube-four-point", f"name: s{i}"))
+    paths = sorted(str(p) for p in specs.glob("*.yaml"))
+    kept_sizes = []
+    real = yamlio._take_kept
+
+    def take(path, data):  # how many documents are kept when each load starts
+        kept_sizes.append(len(yamlio._KEPT))
+        return real(path, data)
+
+    monkeypatch.setattr(yamlio, "_take_kept", take)
+    parses = _parses(monkeypatch)
+    res = run_batch(paths, RunOptions(command="analyze", out_dir=tmp_path / "out", shard=parse_shard("1/2")))
+    assert [o.state for o in res.outcomes] == ["ok", "ok"]
+    assert parses == [] and kept_sizes == [2, 1]  # the two this shard owns, none of the other's
+    assert not yamlio._KEPT
