@@ -11,7 +11,9 @@ then measures, in one run, as CPU time:
   (clarabel), in this process, on prebuilt wrench systems, no files;
 - ``graspcli analyze`` of all the specs in one call (a fresh process: reading,
   validating, computing, writing every report and summary.csv), whole and per
-  grasp after taking off the call's start-up (a call on one spec);
+  grasp after taking off the call's start-up (a call on one spec), and a
+  second call in one process, whose first call paid the start-up (the same
+  per-grasp cost without the noise of subtracting two start-ups);
 - in this process, the pipeline's own stages over the same specs (load,
   compute, serialise, write), in the units the serial run hands the core
   (one ``run_many`` call each), so that the CLI's time can be read against
@@ -145,6 +147,37 @@ def stages_of(tree: Path, paths: list[str], out: Path) -> dict[str, float]:
     return json.loads(r.stdout.strip().splitlines()[-1])
 
 
+_WARM = """
+import json, sys, time
+from graspcli.cli.app import app
+paths, out = json.loads(sys.argv[1]), sys.argv[2]
+def call(folder):
+    try:
+        app(["analyze", "-q", *paths, "-o", folder], standalone_mode=False)
+    except SystemExit:
+        pass
+call(out + "/first")
+t = time.process_time()
+call(out + "/second")
+print(time.process_time() - t)
+"""
+
+
+def warm_call_of(tree: Path, paths: list[str], out: Path) -> float:
+    """CPU seconds of a second ``graspcli analyze`` of ``paths`` in one process of source tree ``tree``.
+
+    The first call pays the start-up (imports, the kernels' cache loads); the
+    second is the per-grasp cost alone, without the noise of subtracting two
+    processes' start-ups.
+    """
+    out.mkdir(parents=True, exist_ok=True)
+    r = subprocess.run([sys.executable, "-c", _WARM, json.dumps(paths), str(out)], capture_output=True, text=True,
+                       cwd=out, env={**os.environ, "PYTHONPATH": str(tree)})
+    if r.returncode != 0:
+        raise SystemExit(r.stderr)
+    return float(r.stdout.strip().splitlines()[-1])
+
+
 def _unit() -> int:
     from graspcli.batch.executors import SerialExecutor
 
@@ -171,11 +204,12 @@ def main() -> None:
         systems_ = [wrench_system(s, s.contacts) for s in specs]
         plain_loop(systems_[:3])  # imports and first solves outside the timing
         cli_seconds(["analyze", "-q", paths[0], "-o", str(tmp / "warm")])
-        loop, whole, one, stage = [], [], [], []
+        loop, whole, one, warm, stage = [], [], [], [], []
         for r in range(a.repeat):
             loop.append(plain_loop(systems_))
             whole.append(cli_seconds(["analyze", "-q", *paths, "-o", str(tmp / f"all{r}")]))
             one.append(cli_seconds(["analyze", "-q", paths[0], "-o", str(tmp / f"one{r}")]))
+            warm.append(warm_call_of(ROOT, paths, tmp / f"warm{r}"))
             stage.append(stages(paths, tmp / f"stages{r}"))
     n = a.specs
     t_loop, t_whole, t_one = statistics.median(loop), statistics.median(whole), statistics.median(one)
@@ -189,6 +223,9 @@ def main() -> None:
     print(f"  {'graspcli analyze, per grasp after start-up (one-spec call off)':58s} {t_whole - t_one:9.3f} "
           f"{t_steady * 1e3:9.3f} {t_loop / n / t_steady:10.2f}")
     print(f"  {'  start-up (one-spec call)':58s} {t_one:9.3f}")
+    t_warm = statistics.median(warm)
+    print(f"  {'graspcli analyze, a second call in one process':58s} {t_warm:9.3f} "
+          f"{t_warm / n * 1e3:9.3f} {t_loop / t_warm:10.2f}")
     print(f"  in-process pipeline stages, units of {_unit()} specs as the serial run (total [s], ms/grasp):")
     for k in stage[0]:
         v = statistics.median(s[k] for s in stage)
@@ -216,17 +253,20 @@ def compare(n: int, repeat: int, against: Path) -> None:
             for name, tree in trees.items():
                 whole = cli_seconds(["analyze", "-q", *paths, "-o", str(tmp / f"{name}{r}")], tree, cwd=tmp)
                 one = cli_seconds(["analyze", "-q", paths[0], "-o", str(tmp / f"{name}-one{r}")], tree, cwd=tmp)
-                rows[name].append({"whole": whole, "one": one, **stages_of(tree, paths, tmp / f"{name}-stages{r}")})
+                rows[name].append({"whole": whole, "one": one, "warm": warm_call_of(tree, paths, tmp / f"{name}-warm{r}"),
+                                   **stages_of(tree, paths, tmp / f"{name}-stages{r}")})
     t_loop = statistics.median(loop) / n
     print(f"{n} explicit 4-point-contact specs (CPU time, median of {repeat}); plain loop {t_loop * 1e3:.3f} ms/grasp")
     keys = ("load", "compute", "serialise", "write")
-    print(f"  {'tree':7s} {'ms/grasp after start-up':>24s} {'loop/this':>10s} {'whole [s]':>10s} {'start-up [s]':>13s}  "
-          + "  ".join(f"{k:>9s}" for k in keys) + "  (stages, ms/grasp)")
+    print(f"  {'tree':7s} {'ms/grasp after start-up':>24s} {'loop/this':>10s} {'2nd call':>9s} {'loop/this':>10s} "
+          f"{'whole [s]':>10s} {'start-up [s]':>13s}  " + "  ".join(f"{k:>9s}" for k in keys) + "  (stages, ms/grasp)")
     for name in trees:
         med = {k: statistics.median(x[k] for x in rows[name]) for k in rows[name][0]}
         steady = (med["whole"] - med["one"]) / max(1, n - 1)
-        print(f"  {name:7s} {steady * 1e3:24.3f} {t_loop / steady:10.2f} {med['whole']:10.3f} {med['one']:13.3f}  "
-              + "  ".join(f"{med[k] / n * 1e3:9.3f}" for k in keys))
+        warm = med["warm"] / n
+        print(f"  {name:7s} {steady * 1e3:24.3f} {t_loop / steady:10.2f} {warm * 1e3:9.3f} {t_loop / warm:10.2f} "
+              f"{med['whole']:10.3f} {med['one']:13.3f}  " + "  ".join(f"{med[k] / n * 1e3:9.3f}" for k in keys))
+    print("  after start-up: (whole call − one-spec call) / (N − 1); 2nd call: a second call in one process, ms/grasp")
     print(f"  before: {against}")
 
 
