@@ -6,7 +6,8 @@ Writes ``--specs`` explicit 4-point-contact grasp specs (a 6 cm cube, one
 contact on each side face at a random height and offset, random friction),
 then measures, in one run, as CPU time:
 
-- the plain loop: per grasp, force closure (clarabel, two solves), ε from
+- the plain loop: per grasp, force closure (clarabel's margin program, and its separation
+  program for a grasp that is not force closure), ε from
   scipy's ConvexHull of the primitive wrenches, and the min Σfn force SOCP
   (clarabel), in this process, on prebuilt wrench systems, no files;
 - ``graspcli analyze`` of all the specs in one call (a fresh process: reading,
@@ -81,15 +82,27 @@ def cli_seconds(args: list[str], tree: Path = ROOT, cwd: Path | None = None) -> 
     return (after.children_user - before.children_user) + (after.children_system - before.children_system)
 
 
+def clarabel_closure(system):
+    """Force closure as the plain loop decides it: the rank by SVD, then clarabel's margin program and,
+    for a grasp that is not force closure, clarabel's separation program (the issue's baseline; the
+    library's ``force_closure`` solves the margin program in the batched kernel instead)."""
+    from graspcli.closure.force_closure import closure_from_margin, grasp_rank, margin_program, rank_deficient
+    from graspcli.conic import solve_conic
+
+    rank, sv, U = grasp_rank(system)
+    if rank < system.p:
+        return rank_deficient(system, rank, sv, U)
+    return closure_from_margin(system, rank, sv, solve_conic(margin_program(system)))
+
+
 def plain_loop(systems: list) -> float:
-    """CPU seconds of the plain loop over ``systems`` (closure, ConvexHull ε, clarabel SOCP per grasp)."""
-    from graspcli.closure import force_closure
+    """CPU seconds of the plain loop over ``systems`` (clarabel closure, ConvexHull ε, clarabel SOCP per grasp)."""
     from graspcli.forces import build_force_program, solve
     from graspcli.quality.wrench_space import hull_epsilon, primitive_wrenches
 
     t0 = time.process_time()
     for s in systems:
-        force_closure(s)
+        clarabel_closure(s)
         hull_epsilon(primitive_wrenches(s, 8))
         solve(build_force_program(s, "min_normal_sum"), "clarabel")
     return time.process_time() - t0

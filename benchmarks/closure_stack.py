@@ -28,7 +28,10 @@ CPU time (time.process_time), medians of ``--repeats``, one BLAS thread.
    normal force), how many reports' ``closure_margin`` and ``certificate``
    are equal at the report's 12 significant digits, and on how many closure
    grasps the kernel's margin is at least clarabel's (both are cone depths of
-   feasible internal forces, so neither exceeds t*: the larger is the closer).
+   feasible internal forces, so neither exceeds t*: the larger is the closer),
+   and the largest and median difference of the separating wrench of the other
+   grasps (∞-norm of two unit vectors: the kernel's dual against clarabel's
+   separation program).
 """
 from __future__ import annotations
 
@@ -137,12 +140,12 @@ def agreement_table(rng, count):
     print()
     print(f"2. kernel (force_closure_stack) vs clarabel (one-at-a-time), {count} random grasps per shape")
     print(f"{'shape':<18} {'closure':>8} {'verdicts':>9} {'max|dm|':>9} {'med|dm|':>9} {'max|dx|':>9} "
-          f"{'margin=12':>10} {'cert=12':>8} {'deeper':>7} {'fallbacks':>9}")
+          f"{'margin=12':>10} {'cert=12':>8} {'deeper':>7} {'fallbacks':>9} {'max|dv|':>9} {'med|dv|':>9}")
     for model, k, planar in (("point", 4, False), ("soft", 4, False), ("point", 3, False), ("soft", 3, False),
                              ("frictionless", 7, False), ("point", 3, True)):
         systems = random_grasps(rng, model, k, count, planar)
         ours = force_closure_stack(systems)
-        dm, dx, same_v, closed, m12, c12, fb, deeper = [], [], 0, 0, 0, 0, 0, 0
+        dm, dx, dv, same_v, closed, m12, c12, fb, deeper = [], [], [], 0, 0, 0, 0, 0, 0
         for s, x in zip(systems, ours):
             y = clarabel_closure(s)
             same_v += x.force_closure == y.force_closure
@@ -154,11 +157,14 @@ def agreement_table(rng, count):
                 dm.append(abs(x.margin - y.margin))
                 deeper += x.margin >= y.margin  # both are depths of feasible points, so ≤ t*: larger is closer
                 dx.append(float(np.max(np.abs(x.internal_force - y.internal_force))))
+            elif x.separating_wrench is not None and y.separating_wrench is not None:
+                dv.append(float(np.max(np.abs(x.separating_wrench - y.separating_wrench))))
         name = f"{k} {model}{' planar' if planar else ''}"
         mx = max(dm, default=0.0)
         md = statistics.median(dm) if dm else 0.0
         print(f"{name:<18} {closed:>8} {same_v:>5}/{count:<3} {mx:>9.1e} {md:>9.1e} {max(dx, default=0.0):>9.1e} "
-              f"{m12:>10} {c12:>8} {deeper:>7} {fb:>9}")
+              f"{m12:>10} {c12:>8} {deeper:>7} {fb:>9} {max(dv, default=0.0):>9.1e} "
+              f"{statistics.median(dv) if dv else 0.0:>9.1e}")
 
 
 def main() -> None:

@@ -161,7 +161,9 @@ def force_closure_group(systems: Sequence[WrenchSystem]) -> list[ClosureResult]:
     1. rank: one stacked SVD of the λ-scaled grasp maps (the LAPACK call of a single SVD, per matrix);
     2. the margin programs of the full-rank grasps in one kernel call (:func:`graspcli.closure.margin_kernel.solve_margins`);
     3. t* > CLOSURE_MARGIN_TOL: the internal force, re-verified in closed form, is the certificate and its
-       depth the margin; t* ≤ CLOSURE_MARGIN_TOL: clarabel's separation program decides
+       depth the margin; t* ≤ CLOSURE_MARGIN_TOL: the separating wrench of the kernel's dual point,
+       under the same check (:func:`kernel_separation`; clarabel's separation program when it fails);
+       no feasible margin point (the axis in the row space of S G): clarabel's separation program
        (:func:`separation_verdict`); a program the kernel did not finish: clarabel's path of
        :func:`closure_from_margin`, with a ``message`` saying so.
 
@@ -192,7 +194,10 @@ def force_closure_group(systems: Sequence[WrenchSystem]) -> list[ClosureResult]:
     for i, (j, rank, sv_full) in enumerate(full):
         s = systems[j]
         if status_[i] == SOLVED:
-            out[j] = closure_from_internal_force(s, rank, sv_full, t_[i], sols.x[i], "batched kernel", checks[i])
+            if t_[i] <= CLOSURE_MARGIN_TOL:
+                out[j] = kernel_separation(s, rank, sv_full, sols.separating[i])
+            else:
+                out[j] = closure_from_internal_force(s, rank, sv_full, t_[i], sols.x[i], "batched kernel", checks[i])
             continue
         if status_[i] == AXIS_IN_RANGE:  # no internal force with Σ fn = k: the separation program decides
             out[j] = separation_verdict(s, rank, sv_full, "infeasible (Σ fn = 0 on every internal force)")
@@ -245,6 +250,21 @@ def closure_from_internal_force(system: WrenchSystem, rank: int, sv_full: FloatA
             f"internal force found by the solver failed verification (depth {chk.value:.3g}, residual {chk.residual:.3g})",
         )
     return separation_verdict(system, rank, sv_full, margin_status)
+
+
+def kernel_separation(system: WrenchSystem, rank: int, sv_full: FloatArray, u: FloatArray) -> ClosureResult:
+    """Not force closure, proved by the wrench of the margin kernel's dual point (u λ-scaled, unnormalised).
+
+    The same check as clarabel's separating wrench (:func:`verify_separating_wrench`); a wrench that
+    fails it leaves the verdict to the separation program (:func:`separation_verdict`).
+    """
+    v = system.row_scale * u
+    nv = float(np.linalg.norm(v))
+    if nv > 0 and np.isfinite(nv):
+        v = v / nv
+        if verify_separating_wrench(system, v).ok:
+            return ClosureResult(False, 0.0, rank, sv_full, None, v, True)
+    return separation_verdict(system, rank, sv_full, "batched kernel")
 
 
 def separation_verdict(system: WrenchSystem, rank: int, sv_full: FloatArray, margin_status: str) -> ClosureResult:

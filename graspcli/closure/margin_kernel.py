@@ -39,8 +39,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from graspcli.contact.margin_rows import margin_rows
-from graspcli.tol import CLOSURE_AXIS_RTOL, CLOSURE_KERNEL_RTOL, GFO_MAXIT
+from graspcli.contact.margin_rows import MarginRows, margin_rows
+from graspcli.tol import CLOSURE_AXIS_RTOL, CLOSURE_KERNEL_RTOL, CLOSURE_MARGIN_TOL, GFO_MAXIT
 from graspcli.typed import FloatArray
 from graspcli.wrench.system import WrenchSystem
 
@@ -71,12 +71,17 @@ class MarginSolutions:
         SOLVED, AXIS_IN_RANGE, or the kernel's code (:mod:`graspcli.forces.lmi.status`).
     iterations : (B,) int
         Interior-point iterations.
+    separating : (B, p) float
+        Where ``status`` is SOLVED and t* ≤ CLOSURE_MARGIN_TOL: the separating direction u
+        (λ-scaled, unnormalised) the kernel's dual point gives (:func:`separating_directions`);
+        zero elsewhere.
     """
 
     t: FloatArray
     x: FloatArray
     status: np.ndarray
     iterations: np.ndarray
+    separating: FloatArray
 
 
 def reduced_margins(systems: Sequence[WrenchSystem]):
@@ -87,10 +92,15 @@ def reduced_margins(systems: Sequence[WrenchSystem]):
     the Newton-only entries are empty. ``solvable`` is False (and the tuple None when no grasp
     is) where the margin program has no feasible point: m ≤ p, or the axis in the row space of S G.
     """
+    return _reduce(systems)[:4]
+
+
+def _reduce(systems: Sequence[WrenchSystem]):
+    """:func:`reduced_margins`, and the complete QR (Q, R) of Eᵀ and the cone rows, which the dual's wrench needs."""
     s0 = systems[0]
     B, p, m, k = len(systems), s0.p, s0.m, s0.k
     if m <= p:  # rank S G = p leaves no internal force but 0, whose Σ fn is 0, not k
-        return np.zeros((B, m)), np.zeros((B, m, 0)), None, np.zeros(B, dtype=bool)
+        return np.zeros((B, m)), np.zeros((B, m, 0)), None, np.zeros(B, dtype=bool), None, None, None
     Et = np.empty((B, m, p + 1))
     Et[:, :, :p] = np.array([s.torque_scaled_grasp_map for s in systems]).transpose(0, 2, 1)
     Et[:, :, p] = s0.axis
@@ -114,7 +124,41 @@ def reduced_margins(systems: Sequence[WrenchSystem]):
     NR = np.ascontiguousarray(rows.rows @ Vz)
     D = (Z0, NL, np.zeros((B, nl, n, n)), np.zeros((B, nl, n)), np.zeros((B, nl, 4)),
          S0, NR, np.zeros((B, nr)), np.full((B, nr), np.inf))
-    return x0, V, D, solvable
+    return x0, V, D, solvable, Q, Rq, rows
+
+
+def separating_directions(Q: FloatArray, R: FloatArray, rows: MarginRows, duals: FloatArray) -> FloatArray:
+    """The separating direction u (λ-scaled) of each margin program from the kernel's dual point.
+
+    The dual multipliers ζ of the cones (``duals``: the kernel's Lorentz blocks, then rows) give
+    the gradient g = Lᵀζ of the cone constraints on z = (x, t). Stationarity in x puts g's x-part
+    in the row space of E = [S G; aᵀ]: g_x = Eᵀ(u, −s), so g_i = (S G_i)ᵀu − s a_i ∈ FC_i* with
+    Σ a_iᵀg_i = 1 from stationarity in t. That is a feasible point, up to its scale, of the
+    separation program (:func:`graspcli.closure.force_closure.separation_program`), and at the
+    margin's optimum it lies on that program's optimal ray: the same direction, to the kernel's
+    accuracy. Solved here in least squares through the QR of Eᵀ = Q R of :func:`reduced_margins`.
+
+    Parameters
+    ----------
+    Q : (B, m, m) float
+    R : (B, m, p + 1) float
+    rows : MarginRows
+        Of the B grasps (:func:`graspcli.contact.margin_rows.margin_rows`).
+    duals : (B, 4 nl + nr) float
+        The kernel's dual points (``ZD`` of :func:`graspcli.forces.solvers.batched.pd_socp_lanes`).
+
+    Returns
+    -------
+    (B, p) float
+        u, unnormalised; its sign makes Σ a_iᵀ(S G_i)ᵀu positive.
+    """
+    B, nl = duals.shape[0], rows.lorentz.shape[1]
+    m, p1 = R.shape[1], R.shape[2]
+    zeta = duals[:, : 4 * nl].reshape(B, nl, 1, 4)
+    g = (zeta @ rows.lorentz)[:, :, 0, :].sum(axis=1) + (duals[:, None, 4 * nl :] @ rows.rows)[:, 0, :]
+    qg = (Q[:, :, :p1].transpose(0, 2, 1) @ g[:, :m, None])
+    mu = np.linalg.solve(R[:, :p1, :], qg)[..., 0]
+    return mu[:, : p1 - 1]
 
 
 def solve_margins(systems: Sequence[WrenchSystem]) -> MarginSolutions:
@@ -128,7 +172,7 @@ def solve_margins(systems: Sequence[WrenchSystem]) -> MarginSolutions:
     """
     from graspcli.forces.solvers.batched import LANES, pd_socp_lanes
 
-    x0, V, D, solvable = reduced_margins(systems)
+    x0, V, D, solvable, Q, Rq, rows = _reduce(systems)
     B, n = x0.shape[0], V.shape[2] + 1
     Y = np.zeros((B, n))
     c = np.zeros((B, n))
@@ -137,12 +181,17 @@ def solve_margins(systems: Sequence[WrenchSystem]) -> MarginSolutions:
     iters = np.zeros(B, dtype=np.int64)
     info = np.zeros((B, 3))
     todo = solvable.copy()
+    u = np.zeros((B, systems[0].p))
     if np.any(todo):
         ZD = np.zeros((B, 4 * D[0].shape[1] + D[5].shape[1]))
         pd_socp_lanes(Y, D, c, 0.0, np.full(B, MARGIN_OFFSET), CLOSURE_KERNEL_RTOL, GFO_MAXIT, todo, status, iters, info, LANES, ZD)
+        # the grasps that are not force closure: their separating wrench from the same solve
+        sep = np.flatnonzero((status == SOLVED) & (Y[:, n - 1] <= CLOSURE_MARGIN_TOL))
+        if sep.size:
+            u[sep] = separating_directions(Q[sep], Rq[sep], MarginRows(rows.lorentz[sep], rows.rows[sep]), ZD[sep])
     w = Y[:, : n - 1, None]
     x = x0 + (V @ w)[..., 0]
-    return MarginSolutions(Y[:, n - 1].copy(), x, status, iters)
+    return MarginSolutions(Y[:, n - 1].copy(), x, status, iters, u)
 
 
-__all__ = ["AXIS_IN_RANGE", "MarginSolutions", "SOLVED", "reduced_margins", "solve_margins"]
+__all__ = ["AXIS_IN_RANGE", "MarginSolutions", "SOLVED", "reduced_margins", "separating_directions", "solve_margins"]

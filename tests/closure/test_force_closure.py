@@ -245,3 +245,28 @@ def test_an_unfinished_kernel_answer_goes_to_clarabel_and_says_so(monkeypatch, r
     assert got.certificate()["message"].startswith("margin program: batched kernel stalled")
     assert "solved by clarabel" in got.message
     check_certificate(s, got)
+
+
+@pytest.mark.parametrize("bad", ["zero", "wrong"])
+def test_a_dual_wrench_that_fails_its_check_leaves_the_verdict_to_clarabel(monkeypatch, rng, bad):
+    """Not force closure: a separating wrench of the kernel's dual that fails verification is never written."""
+    import importlib
+    from dataclasses import replace
+
+    fc = importlib.import_module("graspcli.closure.force_closure")
+    s = next(g for g in (sphere_grasp(rng, 3, "point", 0.2) for _ in range(200)) if not fc.force_closure(g).force_closure)
+    rank, sv, _ = fc.grasp_rank(s)
+    want = fc.separation_verdict(s, rank, sv, "batched kernel")  # clarabel's separation program
+    assert want.verified
+    real = fc.solve_margins
+
+    def spoiled(systems):
+        sol = real(systems)
+        u = np.zeros_like(sol.separating) if bad == "zero" else -sol.separating  # −u separates nothing here
+        return replace(sol, separating=u)
+
+    monkeypatch.setattr(fc, "solve_margins", spoiled)
+    got = fc.force_closure(s)
+    assert not got.force_closure and got.verified
+    np.testing.assert_array_equal(got.separating_wrench, want.separating_wrench)
+    check_certificate(s, got)

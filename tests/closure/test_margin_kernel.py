@@ -4,12 +4,13 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from graspcli.closure.certificates import verify_internal_force
-from graspcli.closure.force_closure import grasp_rank, margin_program
+from graspcli.closure.certificates import verify_internal_force, verify_separating_wrench
+from graspcli.closure.force_closure import grasp_rank, margin_program, separation_program
 from graspcli.closure.margin_kernel import AXIS_IN_RANGE, SOLVED, reduced_margins, solve_margins
 from graspcli.conic import solve_conic
 from graspcli.contact.cones import cone_depth
 from graspcli.contact.models import Contact
+from graspcli.tol import CLOSURE_MARGIN_TOL
 from graspcli.wrench.system import WrenchSystem
 
 
@@ -78,3 +79,27 @@ def test_too_few_force_coordinates_have_no_margin_program():
     systems = _grasps(rng, "frictionless", 6, 3)  # m = p = 6: the only internal force is 0
     sol = solve_margins(systems)
     assert np.all(sol.status == AXIS_IN_RANGE)
+
+
+@pytest.mark.parametrize("model,k,planar", SHAPES)
+def test_separating_wrench_of_the_dual_is_the_separation_programs(model, k, planar):
+    """A grasp that is not force closure: the kernel's dual point gives the separation program's direction."""
+    rng = np.random.default_rng(14)
+    systems = _grasps(rng, model, k, 60, planar)
+    sol = solve_margins(systems)
+    open_ = [b for b in range(len(systems)) if sol.status[b] == SOLVED and sol.t[b] <= CLOSURE_MARGIN_TOL]
+    assert len(open_) >= 10
+    for b in range(len(systems)):
+        if b not in open_:
+            assert not np.any(sol.separating[b])
+    for b in open_:
+        s = systems[b]
+        v = s.row_scale * sol.separating[b]
+        v /= np.linalg.norm(v)
+        assert verify_separating_wrench(s, v).ok
+        ref = solve_conic(separation_program(s))
+        assert ref.status == "solved"
+        w = s.row_scale * ref.z[: s.p]
+        w /= np.linalg.norm(w)
+        # the same ray: unique for these grasps, and both solvers stop within their tolerances of it
+        assert np.max(np.abs(v - w)) <= 1e-4
