@@ -121,12 +121,19 @@ def _bounded(f: float, v: Any, bound: float) -> float:
     return f
 
 
+#: What a number YAML 1.1 left as text needs (``1e3``: no point in the mantissa, so PyYAML reads a string).
+_TEXT_NUMBER_FIX = "YAML reads 1e3 as text; write 1.0e+3"
+_TEXT_NUMBER_HINT = f" (a string: {_TEXT_NUMBER_FIX})"
+
+
+def _text_number(x: Any) -> bool:
+    """Whether ``x`` is a string that reads as a number: YAML 1.1 leaves ``1e3`` or ``5e-3`` as text."""
+    return isinstance(x, str) and _NUMERIC.match(x.strip()) is not None
+
+
 def _number(v: Any, bound: float = MAX_ABS_NUMBER) -> float:
     if isinstance(v, bool) or not isinstance(v, (int, float)):
-        msg = f"expected a number, got {_fmt(v)}"
-        if isinstance(v, str) and _NUMERIC.match(v.strip()):
-            msg += " (a string: YAML reads 1e3 as text; write 1.0e+3)"
-        raise ValueError(msg)
+        raise ValueError(f"expected a number, got {_fmt(v)}" + (_TEXT_NUMBER_HINT if _text_number(v) else ""))
     try:
         f = float(v)
     except OverflowError:
@@ -188,7 +195,8 @@ def _vector(v: Any, bound: float = MAX_ABS_NUMBER, max_length: int | None = None
     out = []
     for x in v:
         if isinstance(x, bool) or not isinstance(x, (int, float)):
-            raise ValueError(f"expected a vector of numbers, got {_fmt(v)}")
+            hint = f" ({_fmt(x)} is a string: {_TEXT_NUMBER_FIX})" if _text_number(x) else ""
+            raise ValueError(f"expected a vector of numbers, got {_fmt(v)}{hint}")
         try:
             f = float(x)
         except OverflowError:
@@ -284,7 +292,8 @@ def _weight(v: Any) -> float | tuple:
     if isinstance(v, (list, tuple)):
         return _vector(v)
     if isinstance(v, bool) or not isinstance(v, (int, float)):
-        raise ValueError(f"expected a positive number, a list of numbers (a diagonal) or a list of rows (a matrix), got {_fmt(v)}")
+        raise ValueError("expected a positive number, a list of numbers (a diagonal) or a list of rows (a matrix), "
+                         f"got {_fmt(v)}" + (_TEXT_NUMBER_HINT if _text_number(v) else ""))
     return _positive(v)
 
 

@@ -174,6 +174,20 @@ def test_absurd_magnitudes(tmp_path):
     one(write(tmp_path, text, "p.yaml"), "contacts[0].position", "magnitude at most 1e+06")
 
 
+def test_numbers_yaml_reads_as_text_say_how_to_write_them(tmp_path):
+    """YAML 1.1 reads 5e-3 (no point in the mantissa) as a string, in a vector or a weight as in a scalar."""
+    line = one(write(tmp_path, grasp().replace("[0, -0.05, 0]", "[5e-3, -0.05, 0]")), "contacts[0].position",
+               "write 1.0e+3")
+    assert "'5e-3' is a string" in line
+    one(write(tmp_path, grasp(tail="forces: {objective: barrier, Wp: 1e3}\n"), "w.yaml"), "forces.Wp", "write 1.0e+3")
+    one(write(tmp_path, grasp(tail="forces: {objective: barrier, Wb: [1, 2e2, 1, 1, 1, 1]}\n"), "d.yaml"), "forces.Wb",
+        "'2e2' is a string")
+    # a string that is no number gets no hint
+    line = one(write(tmp_path, grasp().replace("[0, -0.05, 0]", "[left, -0.05, 0]"), "x.yaml"), "contacts[0].position",
+               "expected a vector of numbers")
+    assert "1.0e+3" not in line
+
+
 def test_sane_magnitudes_pass(tmp_path):
     spec = load_spec(write(tmp_path, grasp(obj=", mass: 1000.0", c0=", mu: 100")))
     assert spec.mass == 1000.0 and spec.contacts[0].mu == 100.0
