@@ -130,13 +130,17 @@ def _reduce(systems: Sequence[WrenchSystem]):
 def separating_directions(Q: FloatArray, R: FloatArray, rows: MarginRows, duals: FloatArray) -> FloatArray:
     """The separating direction u (λ-scaled) of each margin program from the kernel's dual point.
 
-    The dual multipliers ζ of the cones (``duals``: the kernel's Lorentz blocks, then rows) give
-    the gradient g = Lᵀζ of the cone constraints on z = (x, t). Stationarity in x puts g's x-part
-    in the row space of E = [S G; aᵀ]: g_x = Eᵀ(u, −s), so g_i = (S G_i)ᵀu − s a_i ∈ FC_i* with
-    Σ a_iᵀg_i = 1 from stationarity in t. That is a feasible point, up to its scale, of the
-    separation program (:func:`graspcli.closure.force_closure.separation_program`), and at the
-    margin's optimum it lies on that program's optimal ray: the same direction, to the kernel's
-    accuracy. Solved here in least squares through the QR of Eᵀ = Q R of :func:`reduced_margins`.
+    The dual multipliers ζ of the cones (``duals``: the kernel's Lorentz blocks, then rows; the
+    kernel's scaling of y leaves them as they are) give the gradient g = Lᵀζ of the cone
+    constraints on z = (x, t).
+    Stationarity in x puts g's x-part in the row space of E = [S G; aᵀ]: g_x = Eᵀ(u, −s), so
+    g_i = (S G_i)ᵀu − s a_i ∈ FC_i*, and stationarity in t gives Σ a_iᵀg_i = Σ ζ_i0 = 1. That is
+    a feasible point, up to its scale, of the separation program
+    (:func:`graspcli.closure.force_closure.separation_program`), and at the margin's optimum it
+    lies on that program's optimal ray: the same direction, to the kernel's accuracy. Solved here
+    in least squares through the QR of Eᵀ = Q R of :func:`reduced_margins`. By duality s = −t*/k,
+    so Σ a_iᵀ(S G_i)ᵀu = 1 + s k = 1 − t* ≥ 1 for a grasp that is not force closure: u has the
+    separation program's sign.
 
     Parameters
     ----------
@@ -150,7 +154,7 @@ def separating_directions(Q: FloatArray, R: FloatArray, rows: MarginRows, duals:
     Returns
     -------
     (B, p) float
-        u, unnormalised; its sign makes Σ a_iᵀ(S G_i)ᵀu positive.
+        u, unnormalised.
     """
     B, nl = duals.shape[0], rows.lorentz.shape[1]
     m, p1 = R.shape[1], R.shape[2]

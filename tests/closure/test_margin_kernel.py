@@ -103,3 +103,17 @@ def test_separating_wrench_of_the_dual_is_the_separation_programs(model, k, plan
         w /= np.linalg.norm(w)
         # the same ray: unique for these grasps, and both solvers stop within their tolerances of it
         assert np.max(np.abs(v - w)) <= 1e-4
+
+
+def test_separating_direction_has_the_dual_normalisation():
+    """Σ a_iᵀ(S G_i)ᵀu = 1 − t* (stationarity in t, and s = −t*/k by duality): u points the separation program's way."""
+    rng = np.random.default_rng(15)
+    for model in ("point", "soft"):
+        systems = _grasps(rng, model, 4, 60)
+        sol = solve_margins(systems)
+        open_ = [b for b in range(len(systems)) if sol.status[b] == SOLVED and sol.t[b] <= CLOSURE_MARGIN_TOL]
+        assert open_
+        for b in open_:
+            s = systems[b]
+            total = s.axis @ s.torque_scaled_grasp_map.T @ sol.separating[b]
+            assert total == pytest.approx(1.0 - sol.t[b], rel=1e-8)
