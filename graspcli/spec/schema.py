@@ -121,19 +121,41 @@ def _bounded(f: float, v: Any, bound: float) -> float:
     return f
 
 
-#: What a number YAML 1.1 left as text needs (``1e3``: no point in the mantissa, so PyYAML reads a string).
-_TEXT_NUMBER_FIX = "YAML reads 1e3 as text; write 1.0e+3"
-_TEXT_NUMBER_HINT = f" (a string: {_TEXT_NUMBER_FIX})"
+_EXPONENT_FORM = re.compile(r"^([-+]?)(\d*)(\.\d*)?[eE]([-+]?)(\d+)$")
 
 
-def _text_number(x: Any) -> bool:
-    """Whether ``x`` is a string that reads as a number: YAML 1.1 leaves ``1e3`` or ``5e-3`` as text."""
-    return isinstance(x, str) and _NUMERIC.match(x.strip()) is not None
+def _text_number_fix(x: Any) -> str | None:
+    """How to write a string that reads as a number so that YAML reads a number, or None for another string.
+
+    YAML 1.1 (PyYAML) reads a float only with a point in the mantissa and a
+    signed exponent, so ``1e3`` and ``5e-3`` stay text: the fix writes the
+    same number as ``1.0e+3`` and ``5.0e-3``.
+    """
+    text = x.strip() if isinstance(x, str) else ""
+    if _NUMERIC.match(text) is None:
+        return None
+    m = _EXPONENT_FORM.match(text)
+    fixed = None
+    if m is not None:
+        sign, whole, frac, esign, exp = m.groups()
+        fixed = f"{sign}{whole or '0'}{frac if frac and frac != '.' else '.0'}e{esign or '+'}{exp}"
+    if fixed is None or _yaml_reads_a_number(text):  # only quotes make this form text
+        return "a quoted number is text; write it without quotes"
+    return f"YAML reads {text} as text; write {fixed}"
+
+
+def _yaml_reads_a_number(text: str) -> bool:
+    """Whether PyYAML's resolver reads the plain (unquoted) scalar ``text`` as an int or a float."""
+    import yaml
+
+    tag = yaml.resolver.Resolver().resolve(yaml.ScalarNode, text, (True, False))
+    return tag in ("tag:yaml.org,2002:int", "tag:yaml.org,2002:float")
 
 
 def _number(v: Any, bound: float = MAX_ABS_NUMBER) -> float:
     if isinstance(v, bool) or not isinstance(v, (int, float)):
-        raise ValueError(f"expected a number, got {_fmt(v)}" + (_TEXT_NUMBER_HINT if _text_number(v) else ""))
+        fix = _text_number_fix(v)
+        raise ValueError(f"expected a number, got {_fmt(v)}" + (f" (a string: {fix})" if fix else ""))
     try:
         f = float(v)
     except OverflowError:
@@ -195,8 +217,8 @@ def _vector(v: Any, bound: float = MAX_ABS_NUMBER, max_length: int | None = None
     out = []
     for x in v:
         if isinstance(x, bool) or not isinstance(x, (int, float)):
-            hint = f" ({_fmt(x)} is a string: {_TEXT_NUMBER_FIX})" if _text_number(x) else ""
-            raise ValueError(f"expected a vector of numbers, got {_fmt(v)}{hint}")
+            fix = _text_number_fix(x)
+            raise ValueError(f"expected a vector of numbers, got {_fmt(v)}" + (f" ({_fmt(x)} is a string: {fix})" if fix else ""))
         try:
             f = float(x)
         except OverflowError:
@@ -292,8 +314,9 @@ def _weight(v: Any) -> float | tuple:
     if isinstance(v, (list, tuple)):
         return _vector(v)
     if isinstance(v, bool) or not isinstance(v, (int, float)):
+        fix = _text_number_fix(v)
         raise ValueError("expected a positive number, a list of numbers (a diagonal) or a list of rows (a matrix), "
-                         f"got {_fmt(v)}" + (_TEXT_NUMBER_HINT if _text_number(v) else ""))
+                         f"got {_fmt(v)}" + (f" (a string: {fix})" if fix else ""))
     return _positive(v)
 
 

@@ -83,6 +83,32 @@ def one(path: Path, field: str, fragment: str, seconds: int = 10) -> str:
     return next(ln for ln in lines if ln.startswith(prefix) and fragment in ln)
 
 
+def test_the_written_fix_of_a_text_number_reads_as_that_number():
+    """Every form YAML 1.1 leaves as text (no point, or an unsigned exponent) gets a fix that reads as the same float."""
+    import random
+
+    import yaml
+
+    from graspcli.spec.schema import _text_number_fix
+
+    rng = random.Random(3)
+    for _ in range(2000):
+        sign = rng.choice(["", "-", "+"])
+        whole = rng.choice(["", "0", "5", "12", "007"])
+        frac = rng.choice(["", ".", ".5", ".25"]) if whole else rng.choice([".5", ".25"])
+        text = f"{sign}{whole}{frac}{rng.choice('eE')}{rng.choice(['', '-', '+'])}{rng.randint(0, 30)}"
+        fix = _text_number_fix(text)
+        assert fix is not None, text
+        read = yaml.safe_load(text)
+        if isinstance(read, str):  # YAML left it as text: the fix is a plain number of the same value
+            written = fix.rsplit("write ", 1)[1]
+            assert isinstance(yaml.safe_load(written), float), (text, written)
+            assert yaml.safe_load(written) == float(text), (text, written)
+        else:  # a number unquoted: only quotes could have made it a string
+            assert "without quotes" in fix, (text, fix)
+    assert _text_number_fix("left") is None and _text_number_fix(3.0) is None
+
+
 # -- bytes ------------------------------------------------------------------
 
 def test_bad_bytes_are_one_line(tmp_path):
@@ -177,8 +203,11 @@ def test_absurd_magnitudes(tmp_path):
 def test_numbers_yaml_reads_as_text_say_how_to_write_them(tmp_path):
     """YAML 1.1 reads 5e-3 (no point in the mantissa) as a string, in a vector or a weight as in a scalar."""
     line = one(write(tmp_path, grasp().replace("[0, -0.05, 0]", "[5e-3, -0.05, 0]")), "contacts[0].position",
-               "write 1.0e+3")
-    assert "'5e-3' is a string" in line
+               "write 5.0e-3")
+    assert "'5e-3' is a string: YAML reads 5e-3 as text" in line
+    # quoted, the number is text whatever its form: the quotes are what to remove
+    line = one(write(tmp_path, grasp().replace("[0, -0.05, 0]", "['0.01', -0.05, 0]"), "q.yaml"),
+               "contacts[0].position", "write it without quotes")
     one(write(tmp_path, grasp(tail="forces: {objective: barrier, Wp: 1e3}\n"), "w.yaml"), "forces.Wp", "write 1.0e+3")
     one(write(tmp_path, grasp(tail="forces: {objective: barrier, Wb: [1, 2e2, 1, 1, 1, 1]}\n"), "d.yaml"), "forces.Wb",
         "'2e2' is a string")

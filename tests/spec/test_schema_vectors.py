@@ -13,8 +13,8 @@ def test_vectors_of_ints_and_floats_are_what_the_checking_loop_gives():
         out = []
         for x in v:
             if isinstance(x, bool) or not isinstance(x, (int, float)):
-                hint = f" ({schema._fmt(x)} is a string: YAML reads 1e3 as text; write 1.0e+3)" if (
-                    isinstance(x, str) and schema._NUMERIC.match(x.strip())) else ""
+                fix = schema._text_number_fix(x)
+                hint = f" ({schema._fmt(x)} is a string: {fix})" if fix else ""
                 raise ValueError(f"expected a vector of numbers, got {schema._fmt(v)}{hint}")
             try:
                 f = float(x)
