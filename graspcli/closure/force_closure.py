@@ -162,8 +162,8 @@ def force_closure_group(systems: Sequence[WrenchSystem]) -> list[ClosureResult]:
     2. the margin programs of the full-rank grasps in one kernel call (:func:`graspcli.closure.margin_kernel.solve_margins`);
     3. t* > CLOSURE_MARGIN_TOL: the internal force, re-verified in closed form, is the certificate and its
        depth the margin; t* ≤ CLOSURE_MARGIN_TOL: the separating wrench of the kernel's dual point,
-       under the same check (:func:`kernel_separation`; clarabel's separation program when it fails);
-       no feasible margin point (the axis in the row space of S G): clarabel's separation program
+       under the same check (:func:`kernel_separation`; clarabel's separation program when it fails,
+       and for grasps whose cones are not all curved, :func:`curved_cones`); no feasible margin point (the axis in the row space of S G): clarabel's separation program
        (:func:`separation_verdict`); a program the kernel did not finish: clarabel's path of
        :func:`closure_from_margin`, with a ``message`` saying so.
 
@@ -252,19 +252,48 @@ def closure_from_internal_force(system: WrenchSystem, rank: int, sv_full: FloatA
     return separation_verdict(system, rank, sv_full, margin_status)
 
 
-def kernel_separation(system: WrenchSystem, rank: int, sv_full: FloatArray, u: FloatArray) -> ClosureResult:
-    """Not force closure, proved by the wrench of the margin kernel's dual point (u λ-scaled, unnormalised).
+def curved_cones(system: WrenchSystem) -> bool:
+    """Whether every friction cone of ``system`` is a spatial Lorentz cone (point, soft, a patch's corners).
 
-    The same check as clarabel's separating wrench (:func:`verify_separating_wrench`); a wrench that
-    fails it leaves the verdict to the separation program (:func:`separation_verdict`).
+    Then the separation program's optimal ray is unique on every grasp measured, and the margin
+    kernel's dual point gives clarabel's wrench to the solvers' accuracy (:func:`kernel_separation`).
+    A frictionless contact or a planar cone is polyhedral: the program is then linear in those
+    constraints, its optimal face can be wide, and two solvers stop at different points of it
+    (up to 0.09 apart for eight frictionless contacts), so such grasps keep clarabel's program.
     """
+    return not system.planar and all(c.model.has_friction for c in system.contacts)
+
+
+def kernel_separation(system: WrenchSystem, rank: int, sv_full: FloatArray, u: FloatArray) -> ClosureResult:
+    """Not force closure, proved by the wrench of the margin kernel's dual point (u λ-scaled, unnormalised)
+    or by the separation program's (:func:`separation_verdict`).
+
+    With curved cones (:func:`curved_cones`) the dual's wrench comes first and the separation program
+    only decides when it fails its check (:func:`verify_separating_wrench`); with polyhedral ones the
+    separation program comes first, and the dual's wrench, under the same check, refutes a grasp the
+    program could not (clarabel stopping on a numerical error, say), with a message saying so.
+    """
+    if curved_cones(system):
+        v = _dual_wrench(system, u)
+        return (ClosureResult(False, 0.0, rank, sv_full, None, v, True) if v is not None
+                else separation_verdict(system, rank, sv_full, "batched kernel"))
+    res = separation_verdict(system, rank, sv_full, "batched kernel")
+    if not res.verified:
+        v = _dual_wrench(system, u)
+        if v is not None:
+            return ClosureResult(False, 0.0, rank, sv_full, None, v, True,
+                                 f"separating wrench from the margin kernel's dual point ({res.message})")
+    return res
+
+
+def _dual_wrench(system: WrenchSystem, u: FloatArray) -> FloatArray | None:
+    """The unit separating wrench v of the dual's direction u, when it passes :func:`verify_separating_wrench`."""
     v = system.row_scale * u
     nv = float(np.linalg.norm(v))
-    if nv > 0 and np.isfinite(nv):
-        v = v / nv
-        if verify_separating_wrench(system, v).ok:
-            return ClosureResult(False, 0.0, rank, sv_full, None, v, True)
-    return separation_verdict(system, rank, sv_full, "batched kernel")
+    if not (nv > 0 and np.isfinite(nv)):
+        return None
+    v = v / nv
+    return v if verify_separating_wrench(system, v).ok else None
 
 
 def separation_verdict(system: WrenchSystem, rank: int, sv_full: FloatArray, margin_status: str) -> ClosureResult:

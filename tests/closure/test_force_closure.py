@@ -270,3 +270,39 @@ def test_a_dual_wrench_that_fails_its_check_leaves_the_verdict_to_clarabel(monke
     assert not got.force_closure and got.verified
     np.testing.assert_array_equal(got.separating_wrench, want.separating_wrench)
     check_certificate(s, got)
+
+
+def test_polyhedral_cones_keep_clarabels_wrench_and_the_dual_refutes_what_it_cannot(monkeypatch, rng):
+    """Frictionless contacts (a linear separation program, whose optimal face can be wide): clarabel's wrench, bit for
+    bit; when clarabel's separation program fails, the kernel's dual wrench refutes the grasp, verified, and says so."""
+    import importlib
+
+    from graspcli.conic import ConicSolution
+
+    fc = importlib.import_module("graspcli.closure.force_closure")
+
+    def decided_by_separation(g):  # full rank, and a margin program the kernel solved with t* ≤ 0
+        sol = fc.solve_margins([g])
+        return fc.grasp_rank(g)[0] == g.p and sol.status[0] == fc.SOLVED and sol.t[0] <= fc.CLOSURE_MARGIN_TOL
+
+    def frictionless_grasp():  # random points and normals (a sphere's normals meet at its centre: rank 3)
+        p = rng.normal(size=(8, 3))
+        return WrenchSystem(tuple(Contact(a, -a + 0.6 * rng.normal(size=3), "frictionless") for a in p),
+                            np.zeros(6), np.zeros(3), 1.0)
+
+    s = next(g for g in (frictionless_grasp() for _ in range(500)) if decided_by_separation(g))
+    assert not fc.curved_cones(s)
+    rank, sv, _ = fc.grasp_rank(s)
+    got = fc.force_closure(s)
+    want = fc.separation_verdict(s, rank, sv, "batched kernel")
+    np.testing.assert_array_equal(got.separating_wrench, want.separating_wrench)
+    assert got.verified and got.message == ""
+
+    def failing(program):
+        return ConicSolution("failed", None, None, None, 0, "NumericalError", "clarabel stopped with status NumericalError")
+
+    monkeypatch.setattr(fc, "solve_conic", failing)
+    rescued = fc.force_closure(s)
+    assert not rescued.force_closure and rescued.verified
+    assert rescued.message.startswith("separating wrench from the margin kernel's dual point (no certificate either way")
+    check_certificate(s, rescued)

@@ -117,3 +117,37 @@ def test_separating_direction_has_the_dual_normalisation():
             s = systems[b]
             total = s.axis @ s.torque_scaled_grasp_map.T @ sol.separating[b]
             assert total == pytest.approx(1.0 - sol.t[b], rel=1e-8)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("model,k,planar", SHAPES + [("point", 4, False), ("soft", 4, False)])
+def test_separating_wrenches_of_many_grasps_are_the_separation_programs(monkeypatch, model, k, planar):
+    """2,000 random full-rank grasps per shape: every grasp that is not force closure is refuted by a verified
+    wrench; with curved cones the kernel's dual's (clarabel's separation program is never needed), within 1e-4 of
+    clarabel's, and with polyhedral ones clarabel's own."""
+    import importlib
+
+    from graspcli.closure.stack import force_closure_stack
+
+    fc = importlib.import_module("graspcli.closure.force_closure")
+    needed = []
+    real = fc.separation_verdict
+    monkeypatch.setattr(fc, "separation_verdict", lambda *a, **kw: needed.append(a[0]) or real(*a, **kw))
+    rng = np.random.default_rng(16)
+    systems = _grasps(rng, model, k, 2000, planar)
+    results = force_closure_stack(systems)
+    open_ = [(s, r) for s, r in zip(systems, results) if not r.force_closure]
+    curved = fc.curved_cones(systems[0])
+    assert len(open_) >= 20 and len(needed) == (0 if curved else len(open_))
+    for s, r in open_:
+        assert r.verified and verify_separating_wrench(s, r.separating_wrench).ok
+        ref = solve_conic(separation_program(s))
+        if ref.status != "solved":  # clarabel could not: the dual's wrench refutes the grasp, and says so
+            assert "margin kernel's dual point" in r.message
+            continue
+        w = s.row_scale * ref.z[: s.p]
+        w /= np.linalg.norm(w)
+        if curved:
+            assert np.max(np.abs(r.separating_wrench - w)) <= 1e-4
+        else:  # polyhedral cones keep clarabel's program: its wrench, bit for bit
+            np.testing.assert_array_equal(r.separating_wrench, w)
