@@ -59,6 +59,13 @@ UNLOADED_RTOL = 1e-9
 #: boundary to ~1e-14, and an exact zero cannot be asked of floating point.
 DUAL_ROUNDING = 1e-10
 
+#: When the Farkas program's optimum fails its check (clarabel's reduced-accuracy
+#: "AlmostSolved" points sit up to ~1e-9 outside a dual cone, beyond DUAL_ROUNDING),
+#: it is solved once more with every unbounded contact's g_i asked to lie this far
+#: inside FC_i* along its axis (r_i ≥ this, not 0): 100× clarabel's SOLVER_TOL, so
+#: the answer's rounding stays inside, at a cost to the margin of this order.
+FARKAS_RETRY_SHIFT = 1e-7
+
 #: A closed-form (pseudo-inverse) tension distribution balances the wrench
 #: when ‖S(G t + w)‖ ≤ BALANCE_RTOL·(‖S w‖ + ‖S G‖·‖t‖) (S: λ-row scaling).
 #: A least-squares solve of a full-rank system is exact to ~1e-15; a residual

@@ -19,7 +19,7 @@ from graspcli.contact.cones import cone_depth
 from graspcli.forces.lmi.reduction import Reduced, norms
 from graspcli.forces.program import ForceProgram
 from graspcli.forces.solution import ForceSolution
-from graspcli.tol import ACTIVE_RTOL, DUAL_ROUNDING_RTOL, GFO_CERT_RTOL
+from graspcli.tol import ACTIVE_RTOL, DUAL_ROUNDING_RTOL, FARKAS_RETRY_SHIFT, GFO_CERT_RTOL
 from graspcli.contact.cones import add_dual_cone
 
 
@@ -70,12 +70,20 @@ def farkas_certificate(program: ForceProgram):
     c_i ≤ min(lo_i, hi_i)·r_i, r_i ≤ h_i(g_i − B_iᵀβ_i), ‖β_i‖ ≤ s_i,
     g = (S G)ᵀu + Âᵀν (Â: limit rows scaled to unit norm; β_i, s_i and
     hi_i ≤ F_i only on contacts with a force-norm bound F_i, see
-    :func:`graspcli.closure.certificates.farkas_margin`).
+    :func:`graspcli.closure.certificates.farkas_margin`), r_i ≥ 0 on a
+    contact with no upper bound.
 
     Returns (y, ν, β, margin) with y unit-norm, ν for the *unscaled* limit
     rows, β (k, d) the force-norm split (None without bounds), or None when
-    no positive margin is found.
+    no positive margin is found. An optimum that fails the check is solved
+    again with r_i ≥ FARKAS_RETRY_SHIFT, so that a point a reduced-accuracy
+    solve leaves just outside a dual cone comes back inside it.
     """
+    return _farkas_certificate(program, 0.0) or _farkas_certificate(program, FARKAS_RETRY_SHIFT)
+
+
+def _farkas_certificate(program: ForceProgram, shift: float):
+    """:func:`farkas_certificate` with r_i ≥ ``shift`` on every contact without an upper bound."""
     sysm = program.system
     p, k = sysm.p, sysm.k
     Gr = sysm.torque_scaled_grasp_map
@@ -118,7 +126,7 @@ def farkas_certificate(program: ForceProgram):
             row[ir + i] = -hi
             bld.less_equal(row[None, :], [0.0])  # c_i ≤ hi·r_i
         else:
-            bld.less_equal(-eye[ir + i][None, :], [0.0])  # r_i ≥ 0
+            bld.less_equal(-eye[ir + i][None, :], [-shift if shift else 0.0])  # r_i ≥ shift (0 but in the retry)
     q = np.zeros(n)
     q[iu : iu + p] = -(sysm.row_scale * sysm.external_wrench)
     if r_rows:

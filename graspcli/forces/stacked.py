@@ -122,7 +122,10 @@ def solutions(R: Reduced, which: np.ndarray, method: str, Y: np.ndarray, status:
         return out
     for j in np.flatnonzero(~good).tolist():
         program, st, its = R.programs[which[j]], int(status[j]), iterations_[j]
-        if st != 0:
+        if st == INFEASIBLE and method == "batched" and not lmi:  # the SOCP kernel's dual ray
+            out[j] = _failed(program, method, f"{method} stopped on a dual ray after {its} iterations (the load looks "
+                             "infeasible), but no Farkas certificate of infeasibility passed its check", its)
+        elif st != 0:
             out[j] = _failed(program, method, f"{method} {_WHY.get(st, 'failed')} after {its} iterations", its)
         else:
             out[j] = _failed(program, method, f"{method} left the cones (λmin(P) = {lam_[j]:.3g})", its)

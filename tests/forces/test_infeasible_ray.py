@@ -85,3 +85,58 @@ def test_random_programs_get_clarabels_verdicts_and_certificates():
         np.testing.assert_array_equal(s.certificate, r.certificate)
     # most stop on the ray within a few dozen iterations; a few run until W⁻² outgrows double precision
     assert np.median([s.iterations for s, _ in infeasible]) < 40
+
+
+def _random_loads(seed: int, count: int, k: int = 3) -> list:
+    """Random point contacts (μ down to 0.05) under random loads: most cannot be carried."""
+    rng = np.random.default_rng(seed)
+    out = []
+    for _ in range(count):
+        p = rng.normal(size=(k, 3))
+        n = -p + 0.6 * rng.normal(size=(k, 3))
+        cs = tuple(Contact(a, b, "point", rng.uniform(0.05, 0.9)) for a, b in zip(p, n))
+        out.append(build_force_program(WrenchSystem(cs, rng.normal(size=6), np.zeros(3), 1.0), "min_normal_sum"))
+    return out
+
+
+def test_every_infeasible_random_load_gets_a_verified_certificate():
+    """clarabel's reduced-accuracy optimum of the Farkas program can sit ~1e-9 outside a dual cone, beyond the
+    check's rounding allowance: the program is solved again a little inside, so no such load ends ``failed``
+    (13 of these 1,000 did before)."""
+    programs = _random_loads(1, 1000)
+    sols = solve_batch(programs)
+    assert {s.status for s in sols} <= {"optimal", "infeasible"}
+    infeasible = [(p, s) for p, s in zip(programs, sols) if s.status == "infeasible"]
+    assert len(infeasible) > 700
+    for p, s in infeasible:
+        nu = s.extra.get("limit_multipliers")
+        assert verify_farkas_wrench(p.system, s.certificate, p.fn_min, p.fn_max, p.ineq_A, p.ineq_b,
+                                    None if nu is None else np.array(nu)).ok
+
+
+def test_the_retry_only_runs_when_the_first_certificate_fails(monkeypatch):
+    from graspcli.forces import certificates
+
+    shifts = []
+    real = certificates._farkas_certificate
+    monkeypatch.setattr(certificates, "_farkas_certificate", lambda program, shift: shifts.append(shift) or real(program, shift))
+    program = build_force_program(_pulled_off_the_table("point"), "min_normal_sum")
+    assert certificates.farkas_certificate(program) is not None and shifts == [0.0]
+    # a first answer that fails its check: the retry's, a little inside the dual cones, passes it
+    monkeypatch.setattr(certificates, "_farkas_certificate",
+                        lambda program, shift: shifts.append(shift) or (None if shift == 0.0 else real(program, shift)))
+    shifts.clear()
+    y, nu, split, margin = certificates.farkas_certificate(program)
+    assert shifts == [0.0, certificates.FARKAS_RETRY_SHIFT]
+    assert verify_farkas_wrench(program.system, y).ok and margin > 0
+
+
+def test_a_ray_that_no_certificate_proves_says_so(monkeypatch):
+    from graspcli.forces import stacked
+
+    monkeypatch.setattr(stacked, "infeasible_solution",
+                        lambda program, method, iterations=0, why="": stacked._failed(program, method, "no certificate"))
+    monkeypatch.setattr(stacked, "_clarabel_fallback", lambda *a, **kw: None)
+    sol = solve_batch([build_force_program(_pulled_off_the_table("point"), "min_normal_sum")])[0]
+    assert sol.status == "failed"
+    assert sol.message.startswith("batched stopped on a dual ray after") and "no Farkas certificate" in sol.message
