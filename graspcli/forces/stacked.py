@@ -25,7 +25,7 @@ from graspcli.forces.certificates import certified, certified_all, certify_socp,
 from graspcli.forces.lmi.model import lmi_objectives
 from graspcli.forces.lmi.status import INFEASIBLE
 from graspcli.forces.lmi.reduction import Reduced, norms, phase_one, reduce_stacked, shape_groups, stack_models, start_points, take
-from graspcli.forces.methods import DEFAULT_STACKED, METHODS, lookup
+from graspcli.forces.methods import DEFAULT_METHOD, DEFAULT_STACKED, EXACT_DEFAULT, METHODS, lookup
 from graspcli.forces.program import LMI_OBJECTIVES, ForceProgram
 from graspcli.forces.solution import ForceSolution, optimal_solutions, zero_solution
 from graspcli.forces.solvers import exact_cone
@@ -223,13 +223,19 @@ def solve_batch(programs: Sequence[ForceProgram], method: str | None = None) -> 
 
     Programs may differ in shape (they are grouped); each group is solved by
     one call of the method's compiled kernel. ``method`` defaults to
-    ``batched`` (min_normal_sum, min_norm, analytic_center, barrier).
+    ``batched`` (min_normal_sum, min_norm, analytic_center, barrier); with no
+    method named, a min_normal_sum or min_norm program that the batched
+    kernel cannot take (a soft-linear contact, a contact-force norm bound) is
+    solved by clarabel, as a spec that names no method is
+    (:func:`graspcli.forces.methods.default_method`): no program fails for
+    want of the default.
 
     Raises
     ------
     SolverError
         Unknown method, or an objective the method does not solve.
     """
+    named = method is not None
     method = method or DEFAULT_STACKED
     programs = list(programs)
     results: list[ForceSolution | None] = [None] * len(programs)
@@ -241,9 +247,13 @@ def solve_batch(programs: Sequence[ForceProgram], method: str | None = None) -> 
         group = programs if whole else [programs[i] for i in idx]
         try:
             arrays, shape = stack_models(group, (sg.fn_min, sg.fn_max))
-        except ValueError as exc:  # e.g. a soft-linear contact in an LMI objective
+        except ValueError as exc:  # a soft-linear contact or a force-norm bound: no LMI block for the kernel
             for i in idx:
-                results[i] = _failed(programs[i], method, str(exc))
+                p = programs[i]
+                if not named and DEFAULT_METHOD.get(p.objective) == DEFAULT_STACKED:
+                    results[i] = METHODS[EXACT_DEFAULT].solve(p)  # the default's own exception, as in a spec
+                else:
+                    results[i] = _failed(p, method, str(exc))
             continue
         # no load: x = 0 exactly (an interior-point method only approaches it); the program decides
         unloaded = ~np.any(arrays["w_ext"], axis=1)

@@ -111,3 +111,30 @@ def test_solve_batch_agrees_with_clarabel_on_10000_problems(model):
     worst, handed = agreement([build_force_program(s, "min_normal_sum") for s in grasps(16, 10000, 4, model)])
     assert worst <= AGREEMENT_RTOL
     assert handed <= 0.01 * 10000
+
+
+def test_the_default_method_solves_what_the_kernel_cannot_take_with_clarabel():
+    """No method named: a soft-linear contact or a force-norm bound goes to clarabel, as a spec naming no method
+    does (it used to fail for want of the default); ``method="batched"`` named still says it cannot."""
+    rng = np.random.default_rng(21)
+    take = [build_force_program(s, "min_normal_sum") for s in grasps(21, 4, 3, "point")]
+    linear = []
+    for _ in range(4):
+        d = rng.normal(size=(3, 3))
+        d /= np.linalg.norm(d, axis=1, keepdims=True)
+        cs = tuple(Contact(0.05 * v, -v, "soft-linear", 0.7, 0.01) for v in d)
+        linear.append(build_force_program(WrenchSystem(cs, 0.5 * rng.normal(size=6), np.zeros(3), 0.05), "min_norm"))
+    bounded = [build_force_program(s, "min_normal_sum", force_max=np.full(s.k, 50.0)) for s in grasps(22, 3, 4, "soft")]
+    programs = take[:2] + linear + bounded + take[2:]
+    got = solve_batch(programs)
+    for p, sol in zip(linear + bounded, got[2:9]):
+        ref = clarabel(p)
+        assert sol.method == "clarabel" and sol.status == ref.status
+        if ref.x is not None:
+            np.testing.assert_array_equal(sol.x, ref.x)
+    alone = solve_batch(take)
+    for a, b in zip(alone, got[:2] + got[9:]):  # the kernel's programs keep their answers, bit for bit
+        assert a.method == b.method == "batched"
+        np.testing.assert_array_equal(a.x, b.x)
+    named = solve_batch(linear + bounded, "batched")
+    assert all(s.status == "failed" and s.message for s in named)
