@@ -251,7 +251,7 @@ def solve_batch(programs: Sequence[ForceProgram], method: str | None = None) -> 
             for i in idx:
                 p = programs[i]
                 if not named and DEFAULT_METHOD.get(p.objective) == DEFAULT_STACKED:
-                    results[i] = METHODS[EXACT_DEFAULT].solve(p)  # the default's own exception, as in a spec
+                    results[i] = METHODS[EXACT_DEFAULT].solve(p)  # what a spec naming no method gets for it
                 else:
                     results[i] = _failed(p, method, str(exc))
             continue
