@@ -82,21 +82,14 @@ def cli_seconds(args: list[str], tree: Path = ROOT, cwd: Path | None = None) -> 
     return (after.children_user - before.children_user) + (after.children_system - before.children_system)
 
 
-def clarabel_closure(system):
-    """Force closure as the plain loop decides it: the rank by SVD, then clarabel's margin program and,
-    for a grasp that is not force closure, clarabel's separation program (the issue's baseline; the
-    library's ``force_closure`` solves the margin program in the batched kernel instead)."""
-    from graspcli.closure.force_closure import closure_from_margin, grasp_rank, margin_program, rank_deficient
-    from graspcli.conic import solve_conic
-
-    rank, sv, U = grasp_rank(system)
-    if rank < system.p:
-        return rank_deficient(system, rank, sv, U)
-    return closure_from_margin(system, rank, sv, solve_conic(margin_program(system)))
-
-
 def plain_loop(systems: list) -> float:
-    """CPU seconds of the plain loop over ``systems`` (clarabel closure, ConvexHull ε, clarabel SOCP per grasp)."""
+    """CPU seconds of the plain loop over ``systems`` (clarabel closure, ConvexHull ε, clarabel SOCP per grasp).
+
+    Closure is the issue's baseline: clarabel's margin program and, for a grasp that is not force
+    closure, its separation program (``closure_stack.clarabel_closure``, beside this script); the
+    library's ``force_closure`` solves the margin program in the batched kernel instead.
+    """
+    from closure_stack import clarabel_closure  # benchmarks/closure_stack.py, beside this script
     from graspcli.forces import build_force_program, solve
     from graspcli.quality.wrench_space import hull_epsilon, primitive_wrenches
 

@@ -25,7 +25,7 @@ from graspcli.forces.certificates import certified, certified_all, certify_socp,
 from graspcli.forces.lmi.model import lmi_objectives
 from graspcli.forces.lmi.status import INFEASIBLE
 from graspcli.forces.lmi.reduction import Reduced, norms, phase_one, reduce_stacked, shape_groups, stack_models, start_points, take
-from graspcli.forces.methods import DEFAULT_METHOD, DEFAULT_STACKED, EXACT_DEFAULT, METHODS, lookup
+from graspcli.forces.methods import DEFAULT_STACKED, METHODS, default_method, lookup
 from graspcli.forces.program import LMI_OBJECTIVES, ForceProgram
 from graspcli.forces.solution import ForceSolution, optimal_solutions, zero_solution
 from graspcli.forces.solvers import exact_cone
@@ -250,8 +250,9 @@ def solve_batch(programs: Sequence[ForceProgram], method: str | None = None) -> 
         except ValueError as exc:  # a soft-linear contact or a force-norm bound: no LMI block for the kernel
             for i in idx:
                 p = programs[i]
-                if not named and DEFAULT_METHOD.get(p.objective) == DEFAULT_STACKED:
-                    results[i] = METHODS[EXACT_DEFAULT].solve(p)  # what a spec naming no method gets for it
+                default = METHODS[default_method(p)]  # what a spec naming no method gets for this program
+                if not named and default.solve is not None:
+                    results[i] = default.solve(p)
                 else:
                     results[i] = _failed(p, method, str(exc))
             continue
