@@ -5,7 +5,7 @@ import os
 
 import typer
 
-from graspcli import __version__
+from graspcli import __version__, blas_alone
 from graspcli.cli.analyze import analyze
 from graspcli.cli.kinematics import kinematics
 from graspcli.cli.listing import list_
@@ -58,4 +58,5 @@ def main() -> None:
     # plugin is meant to observe. Set here, before any thread starts (setting the environment later races
     # other threads' reads), and inherited by the workers; a value the user set is kept.
     os.environ.setdefault("PYDANTIC_DISABLE_PLUGINS", "__all__")
+    blas_alone.install()  # this process runs no user code: the kernels may load BLAS without scipy.linalg
     app()

@@ -67,6 +67,13 @@ def test_analyze_of_a_primitive_grasp_loads_no_mesh_picture_or_sampling_librarie
     assert _loaded(mods, ("trimesh", "matplotlib", "dask", "fcl", "graspcli.sampling")) == []
 
 
+def test_analyze_of_a_primitive_grasp_loads_scipys_blas_but_not_scipy_linalg(tmp_path):
+    # numba's BLAS check imports scipy.linalg.cython_blas, which would run scipy.linalg's whole package
+    mods = _modules(["analyze", "-q", str(CUBE), "-o", str(tmp_path / "out")], tmp_path)
+    assert "numba" in mods and "scipy.linalg.cython_blas" in mods  # the kernels ran, on SciPy's BLAS
+    assert _loaded(mods, ("scipy.linalg", "scipy.linalg._basic", "numpy.f2py", "scipy._lib.array_api_compat")) == []
+
+
 def test_the_run_tables_module_does_not_load_the_quality_package():
     code = ("import sys, graspcli.report.tables as t; a = 'graspcli.quality' in sys.modules; "
             "n = len(t.TABLES); print(a, n > 0, 'graspcli.quality' in sys.modules)")
