@@ -214,6 +214,10 @@ def _stack(a: ArrayLike, name: str) -> FloatArray:
         arr = arr[None]
     if arr.ndim != 3 or arr.shape[2] not in (2, 3) or arr.shape[1] < 1:
         raise ValueError(f"{name}: expected shape (n, k, 3) or (n, k, 2) (or one grasp (k, d)), got {np.shape(a)}")
+    from graspcli.tol import MAX_CONTACTS
+
+    if arr.shape[1] > MAX_CONTACTS:  # a spec's limit: force programs grow with the square of k
+        raise ValueError(f"{name}: expected at most {MAX_CONTACTS} contacts a grasp, got {arr.shape[1]}")
     if not np.all(np.isfinite(arr)):
         raise ValueError(f"{name}: expected finite numbers")
     return arr
@@ -228,6 +232,33 @@ def _per_contact(v: ArrayLike, n: int, k: int, name: str) -> FloatArray:
     except ValueError:
         raise ValueError(f"{name}: expected a number, (n,), (k,) or (n, k) values for n={n} grasps of k={k} "
                          f"contacts, got shape {arr.shape}") from None
+
+
+def _within(arr: FloatArray, name: str, lo: float, hi: float, what: str, why: str = "") -> None:
+    """ValueError naming the first element of ``arr`` outside [lo, hi] (NaN included): the spec's bounds, here too."""
+    bad = ~((arr >= lo) & (arr <= hi))
+    if np.any(bad):
+        at = np.argwhere(bad)[0]
+        where = f"{name}[{', '.join(str(int(i)) for i in at)}]" if arr.ndim else name
+        raise ValueError(f"{where}: expected {what}{why}, got {float(arr[tuple(at)]):g}")
+
+
+def _check_bounds(P: FloatArray, MU: FloatArray, MT: FloatArray, C: FloatArray, W: FloatArray,
+                  model: str) -> None:
+    """The spec's numeric bounds (:mod:`graspcli.tol`) on the array inputs, so that both paths refuse the same values."""
+    from graspcli.contact.models import ContactModel
+    from graspcli.tol import MAX_ABS_NUMBER, MAX_LENGTH, MAX_MU, MIN_MU, MIN_MU_TORSION
+
+    _within(P, "positions", -MAX_LENGTH, MAX_LENGTH, f"coordinates within ±{MAX_LENGTH:g} m")
+    _within(C, "center", -MAX_LENGTH, MAX_LENGTH, f"coordinates within ±{MAX_LENGTH:g} m")
+    _within(W, "wrench", -MAX_ABS_NUMBER, MAX_ABS_NUMBER, f"finite components within ±{MAX_ABS_NUMBER:g}")
+    kind = ContactModel(model)
+    if kind.has_friction:
+        _within(MU, "mu", MIN_MU, MAX_MU, f"a friction coefficient in [{MIN_MU:g}, {MAX_MU:g}]",
+                " (below it the cone is numerically a ray: use model 'frictionless'; beyond it a half-space)")
+    if kind.has_torsion:
+        _within(MT, "mu_torsion", MIN_MU_TORSION, MAX_LENGTH,
+                f"a torsional friction length in [{MIN_MU_TORSION:g}, {MAX_LENGTH:g}] m for model {kind.value!r}")
 
 
 def _per_grasp(v: ArrayLike | None, n: int, size: int, name: str, default: float = 0.0) -> FloatArray:
@@ -268,6 +299,14 @@ def wrench_systems(positions: ArrayLike, normals: ArrayLike, mu: ArrayLike = 0.5
     Returns
     -------
     list of WrenchSystem, length n
+
+    Raises
+    ------
+    ValueError
+        A shape that does not fit, a number that is not finite, or a value a spec refuses too, named by
+        its index: more than 1024 contacts, a coordinate beyond ±1e6 m, ``mu`` outside [1e-6, 100], a
+        soft model's ``mu_torsion`` outside [1e-9, 1e6] m, a wrench component beyond ±1e12, a
+        ``torque_length`` that is not in (0, 1e6] m (the bounds of :mod:`graspcli.tol`).
     """
     from graspcli.contact.models import Contact
     from graspcli.spec.schema import ModelName
@@ -287,10 +326,14 @@ def wrench_systems(positions: ArrayLike, normals: ArrayLike, mu: ArrayLike = 0.5
     MT = _per_contact(mu_torsion, n, k, "mu_torsion")
     C = _per_grasp(center, n, d, "center")
     W = _per_grasp(wrench, n, p, "wrench")
+    _check_bounds(P, MU, MT, C, W, canonical)
     if torque_length is None:
         L = np.max(np.linalg.norm(P - C[:, None, :], axis=2), axis=1)
     else:
-        L = np.broadcast_to(np.asarray(torque_length, dtype=float), (n,))
+        from graspcli.tol import MAX_LENGTH
+
+        L = _per_grasp(torque_length, n, 1, "torque_length")[:, 0]
+        _within(L, "torque_length", np.nextafter(0.0, 1.0), MAX_LENGTH, f"a positive length of at most {MAX_LENGTH:g} m")
     out = []
     for g in range(n):
         contacts = tuple(Contact(P[g, j], N[g, j], canonical, float(MU[g, j]), float(MT[g, j])) for j in range(k))
@@ -467,10 +510,19 @@ def solve_forces(positions: ArrayLike, normals: ArrayLike, mu: ArrayLike = 0.5, 
 
     core = canonical_objective(objective)
     systems = wrench_systems(positions, normals, mu, model=model, mu_torsion=mu_torsion, center=center, wrench=wrench)
-    n, k = len(systems), systems[0].k
     if method is not None:
         lookup(method, core)
+    if not systems:  # an empty stack: empty columns, as force_closure and epsilon give
+        _, k, d = _stack(positions, "positions").shape
+        nothing = np.empty(0)
+        return ForceBatch(np.array([], dtype=str), nothing, np.empty((0, k, d)), np.empty((0, k)), nothing, ())
+    n, k = len(systems), systems[0].k
     fmax = None if max_normal_force is None else _per_contact(max_normal_force, n, k, "max_normal_force")
+    if fmax is not None:
+        from graspcli.tol import MAX_ABS_NUMBER
+
+        _within(fmax, "max_normal_force", np.nextafter(0.0, 1.0), MAX_ABS_NUMBER,
+                f"a positive force of at most {MAX_ABS_NUMBER:g} N")
     blocks = tuple(forces_block(s, solve(build_force_program(s, core, fn_max=None if fmax is None else fmax[g]), method))
                    for g, s in enumerate(systems))
     d = systems[0].contacts[0].position.shape[0]

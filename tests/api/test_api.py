@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import json
+import re
 import subprocess
 import sys
 
@@ -181,6 +182,60 @@ def test_per_grasp_and_per_contact_friction_broadcast():
 def test_bad_arrays_are_named(args, match):
     with pytest.raises(ValueError, match=match):
         graspcli.force_closure(**args)
+
+
+_BOX = np.array([[[0.03, 0, 0], [-0.03, 0, 0], [0, 0.03, 0], [0, -0.03, 0]]])
+_INWARD = -_BOX / np.linalg.norm(_BOX, axis=2, keepdims=True)
+
+
+def _as_spec(P, N, mu=0.5, model="point", mu_torsion=0.0):
+    return {"object": {"shape": {"box": [0.06, 0.06, 0.06]}}, "defaults": {"model": model, "mu": mu,
+            "mu_torsion": mu_torsion}, "contacts": [{"position": p.tolist(), "normal": n.tolist()}
+                                                   for p, n in zip(P[0], N[0])]}
+
+
+@pytest.mark.parametrize("kwargs, spec_key, match", [
+    # the values the spec path refuses (graspcli.tol's bounds): with μ = 1e300 the closure verdict said True, ε 0
+    # and the force solve failed; positions of 1e200 m were refused only as an infinite torque_length nobody gave
+    (dict(mu=1e300), "defaults.mu", r"mu\[0, 0\]: expected a friction coefficient in \[1e-06, 100\].*got 1e\+300"),
+    (dict(mu=1e-9), "defaults.mu", r"mu\[0, 0\]: expected a friction coefficient .*got 1e-09"),
+    (dict(mu=[[0.5, 0.5, np.nan, 0.5]]), None, r"mu\[0, 2\]: expected a friction coefficient .*got nan"),
+    (dict(positions=_BOX * 1e9), "contacts[0].position", r"positions\[0, 0, 0\]: expected coordinates within ±1e\+06 m"),
+    (dict(model="soft", mu_torsion=1e-12), "defaults.mu_torsion", r"mu_torsion\[0, 0\]: expected a torsional friction"),
+    (dict(center=[0, 0, 1e7]), None, r"center\[0, 2\]: expected coordinates within"),
+    (dict(torque_length=0.0), None, r"torque_length\[0\]: expected a positive length"),
+    (dict(torque_length=np.inf), None, r"torque_length\[0\]: expected a positive length of at most 1e\+06 m, got inf"),
+    (dict(positions=np.tile(_BOX, (1, 257, 1)), normals=np.tile(_INWARD, (1, 257, 1))), "contacts",
+     "positions: expected at most 1024 contacts a grasp, got 1028"),
+])
+def test_the_arrays_refuse_what_the_spec_refuses(kwargs, spec_key, match):
+    args = {"positions": _BOX, "normals": _INWARD, **kwargs}
+    for call in (graspcli.force_closure, graspcli.epsilon):
+        with pytest.raises(ValueError, match=match):
+            call(**args)
+    if spec_key is not None:  # the same value in a spec
+        with pytest.raises(SpecError, match=re.escape(spec_key)):
+            graspcli.load_spec(_as_spec(args["positions"], args["normals"],
+                                        **{k: v for k, v in kwargs.items() if k not in ("positions", "normals")}))
+
+
+def test_solve_forces_refuses_unbounded_loads_and_force_limits():
+    with pytest.raises(ValueError, match=r"wrench\[0, 2\]: expected finite components within ±1e\+12"):
+        graspcli.solve_forces(_BOX, _INWARD, 0.5, [0, 0, -1e300, 0, 0, 0])
+    for fmax in (0.0, -1.0, np.inf, 1e300):
+        with pytest.raises(ValueError, match=r"max_normal_force\[0, 0\]: expected a positive force"):
+            graspcli.solve_forces(_BOX, _INWARD, 0.5, [0, 0, -1, 0, 0, 0], max_normal_force=fmax)
+    ok = graspcli.solve_forces(_BOX, _INWARD, 0.5, [0, 0, -1, 0, 0, 0], max_normal_force=100.0)
+    assert ok.status.tolist() == ["optimal"]
+
+
+def test_an_empty_stack_gives_empty_results():
+    none, normals = np.empty((0, 4, 3)), np.empty((0, 4, 3))
+    forces = graspcli.solve_forces(none, normals, 0.5, np.zeros(6))  # raised IndexError
+    assert forces.status.shape == forces.value.shape == forces.residual.shape == (0,) and forces.blocks == ()
+    assert forces.contact_forces.shape == (0, 4, 3) and forces.normal_forces.shape == (0, 4)
+    assert graspcli.force_closure(none, normals).force_closure.shape == (0,)
+    assert graspcli.epsilon(none, normals).shape == (0,)
 
 
 def test_a_method_that_does_not_solve_the_objective_names_those_that_do():
