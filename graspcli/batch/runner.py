@@ -144,7 +144,7 @@ class _SummaryStream:
             self._guard(lambda: _raise(exc))
             return
         self.partial = Path(tmp)
-        self.fh = os.fdopen(fd, "w", encoding="utf-8", newline="")
+        self.fh = os.fdopen(fd, "w", encoding="utf-8", errors="backslashreplace", newline="")  # as write_atomic
         self._guard(lambda: os.chmod(tmp, MODE))
         self._guard(lambda: (self.fh.write(write_csv([], self.cols)), self.fh.flush()))
 

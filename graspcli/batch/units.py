@@ -71,7 +71,7 @@ def batch_digest(paths: list[str]) -> str:
     """Identity of a batch: the hash of its ordered list of spec paths."""
     h = hashlib.sha256()
     for p in paths:
-        h.update(p.encode("utf-8") + b"\0")
+        h.update(p.encode("utf-8", "surrogateescape") + b"\0")  # a file name's own bytes, UTF-8 or not
     return h.hexdigest()
 
 

@@ -164,7 +164,10 @@ def write_atomic(path: str | Path, text: str | bytes) -> None:
     close; plus fsync on request): the file is created with its final mode
     and written unbuffered.
     """
-    data = text if isinstance(text, bytes) else text.encode("utf-8")
+    # a path of a file whose name is not UTF-8 holds lone surrogates (os.fsdecode); they are written as the
+    # escape \udcXX, which is JSON's own escape of that character (it reads back to the same path) and the
+    # text a CSV or YAML reader shows; every other str encodes to UTF-8 as it is
+    data = text if isinstance(text, bytes) else text.encode("utf-8", "backslashreplace")
     target = os.fspath(path)
     if _UNNAMED and _write_unnamed(target, os.path.dirname(target) or ".", data):
         return

@@ -806,7 +806,7 @@ class TableStreams:
             self.out.mkdir(parents=True, exist_ok=True)
             fd, tmp = tempfile.mkstemp(prefix=f".{table_file(table, self.tag)}.", suffix=".partial", dir=self.out)
             self.files[table] = Path(tmp)
-            fh = self._fh[table] = os.fdopen(fd, "w", encoding="utf-8", newline="")
+            fh = self._fh[table] = os.fdopen(fd, "w", encoding="utf-8", errors="backslashreplace", newline="")  # as write_atomic
         return fh
 
     def write(self, rows: Iterable[Mapping]) -> None:

@@ -641,3 +641,30 @@ def test_atomic_writes_to_the_longest_file_names(tmp_path):
     target = tmp_path / ("n" * 250 + ".json")  # 255 bytes: its temporary name must be cut, not fail
     write_atomic(target, "{}\n")
     assert target.read_text() == "{}\n" and [p.name for p in tmp_path.iterdir()] == [target.name]
+
+
+# -- 20. file names that are not UTF-8 --------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("jobs", ["1", "2"])
+@pytest.mark.parametrize("named", [True, False])
+def test_a_file_name_that_is_not_utf8_costs_no_result(tmp_path, jobs, named):
+    """A spec file named with byte 0xff (a Latin-1 name on a UTF-8 system) used to end the run in a traceback
+    while writing its report, and the batch lost summary.csv; its path is now written with JSON's escape."""
+    folder = tmp_path / "specs"
+    (neighbour,) = good(folder, 1)
+    odd = os.fsdecode(os.fsencode(str(folder)) + b"/z\xffname.yaml")
+    body = SPEC.format(name="odd", mass="0.3")
+    Path(odd).write_text(body if named else body.replace("name: odd\n", ""))
+    out = tmp_path / "out"
+    r = runner.invoke(app, ["analyze", str(folder), "-o", str(out), "--jobs", jobs, "--format", "both"])
+    assert r.exit_code == 0, r.output
+    name = "odd" if named else "z\udcffname"
+    report = json.loads((out / f"{name}.report.json").read_text(encoding="utf-8"))
+    assert report["status"] == "ok" and report["spec"] == odd and os.path.exists(report["spec"])
+    assert b'"spec": "' + os.fsencode(str(folder)) + b'/z\\udcffname.yaml"' in (out / f"{name}.report.json").read_bytes()
+    rows = summary(out)
+    assert [row["spec"] for row in rows] == [neighbour, odd.replace("\udcff", "\\udcff")]
+    (out / f"{name}.report.csv").read_text(encoding="utf-8")  # every output is UTF-8 text
+    r = runner.invoke(app, ["analyze", str(folder), "-o", str(out), "--jobs", jobs, "--format", "both", "--resume"])
+    assert r.exit_code == 0 and r.output.count(": reused") == 2, r.output
