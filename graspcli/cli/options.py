@@ -28,7 +28,8 @@ Out = Annotated[Path, typer.Option(
 ToStdout = Annotated[bool, typer.Option("--stdout", help="Same as -o -: each report as one JSON line on stdout.")]
 Jobs = Annotated[int, typer.Option("-j", "--jobs", metavar="N", min=1,
                                    help="Worker processes; results are identical for every value.")]
-Seed = Annotated[Optional[int], typer.Option("--seed", metavar="S", help="Override every spec's sampling seed.")]
+Seed = Annotated[Optional[int], typer.Option("--seed", metavar="S", min=0, max=2**63 - 1,  # the spec's sampling.seed
+                                             help="Override every spec's sampling seed (0 ... 2**63-1).")]
 Quiet = Annotated[bool, typer.Option("-q", "--quiet", help="Only errors on stderr.")]
 Debug = Annotated[bool, typer.Option("--debug", help="Tracebacks with errors.")]
 ShardOpt = Annotated[Optional[str], typer.Option("--shard", metavar="I/N", help="Run only shard I of N (1-based) of the batch.")]

@@ -161,3 +161,15 @@ def test_a_folder_gives_each_command_the_specs_it_runs():
     named = SPECS / "kinematics" / "sphere-on-plane.yaml"
     with expand_specs([named], "graspcli analyze", "analyze") as args:  # a file named is run (and refused) as given
         assert args.paths == (str(named),)
+
+
+@pytest.mark.parametrize("seed, bound", [("-1", "greater than or equal to 0"),
+                                         (str(2**63), "less than or equal to 9223372036854775807")])
+def test_a_seed_the_spec_would_refuse_is_a_usage_error_before_any_work(tmp_path, seed, bound):
+    # -1 used to fail each sampled spec while it ran; 2**63 ran and wrote a seed no spec may hold
+    out = tmp_path / "out"
+    r = runner.invoke(app, ["analyze", str(SPECS / "cube-four-point.yaml"), "-o", str(out), f"--seed={seed}"])
+    assert r.exit_code == 2 and "--seed" in r.output and bound in r.output, r.output
+    assert not out.exists()
+    ok = runner.invoke(app, ["analyze", str(SPECS / "cube-four-point.yaml"), "-o", str(out), "-q", f"--seed={2**63 - 1}"])
+    assert ok.exit_code == 0, ok.output
