@@ -2,7 +2,8 @@
 
 A folder stands for every ``*.yaml`` and ``*.yml`` file below it, in sorted
 order of their paths, so ``graspcli analyze specs/`` runs the same batch on
-every machine. ``-`` reads one spec from stdin into a private temporary
+every machine; the run's own output folder and the hardware profiles graspcli
+writes are not specs, and are left out. ``-`` reads one spec from stdin into a private temporary
 folder as ``stdin.yaml``: its report name is ``stdin`` unless the spec sets
 ``name:``, and a relative file path in it would be taken from that folder, so
 a spec on stdin names meshes and hands by absolute paths (or uses primitive
@@ -45,13 +46,50 @@ class SpecArgs:
     notes: tuple[str, ...] = ()
 
 
-def folder_specs(folder: Path) -> list[Path]:
-    """Every ``*.yaml``/``*.yml`` regular file below ``folder``, sorted by path (hidden folders skipped)."""
+#: The first bytes of a hardware profile graspcli writes (``NAME.profile.yaml``; the format is
+#: :data:`graspcli.systems.hand_grasp.PROFILE_FORMAT`): an output, never a spec.
+PROFILE_HEAD = b"format: graspcli-profile/"
+
+
+def is_written_profile(path: Path) -> bool:
+    """Whether ``path`` is a hardware profile graspcli wrote (by its name and first line), not a spec."""
+    if not path.name.endswith(".profile.yaml"):
+        return False
+    try:
+        with open(path, "rb") as f:
+            return f.read(len(PROFILE_HEAD)) == PROFILE_HEAD
+    except OSError:
+        return False
+
+
+def folder_specs(folder: Path, skip: Path | None = None) -> list[Path]:
+    """Every ``*.yaml``/``*.yml`` regular file below ``folder``, sorted by path (hidden folders skipped).
+
+    Left out: the folder ``skip`` (the run's own output folder, when it lies below ``folder``) and the
+    hardware profiles graspcli writes, so that a second run over a folder that holds its outputs reads
+    its specs, not the first run's ``NAME.profile.yaml``.
+    """
+    skipped = None
+    if skip is not None:
+        try:
+            skipped = os.stat(skip)
+        except OSError:
+            pass
     found = []
     for root, dirs, files in os.walk(folder):
-        dirs[:] = sorted(d for d in dirs if not d.startswith("."))
-        found.extend(Path(root) / f for f in files if f.endswith(SPEC_SUFFIXES) and not f.startswith("."))
+        dirs[:] = sorted(d for d in dirs if not d.startswith(".") and not _same(Path(root) / d, skipped))
+        found.extend(p for f in files if f.endswith(SPEC_SUFFIXES) and not f.startswith(".")
+                     and not is_written_profile(p := Path(root) / f))
     return sorted(found, key=lambda p: p.parts)
+
+
+def _same(path: Path, st: os.stat_result | None) -> bool:
+    if st is None:
+        return False
+    try:
+        return os.path.samestat(os.stat(path), st)
+    except OSError:
+        return False
 
 
 def runs_under(path: Path, command: str) -> bool:
@@ -75,11 +113,14 @@ def runs_under(path: Path, command: str) -> bool:
 
 
 @contextmanager
-def expand_specs(args: list[Path], label: str, command: str | None = None) -> Iterator[SpecArgs]:
+def expand_specs(args: list[Path], label: str, command: str | None = None,
+                 out: Path | None = None) -> Iterator[SpecArgs]:
     """The spec files ``args`` name (see the module's text); the stdin copy is removed on exit.
 
     With ``command``, a folder contributes only the specs that command runs
     (:func:`runs_under`); a note says how many it left to another command.
+    A folder never contributes the output folder ``out`` or the profiles
+    graspcli wrote (:func:`folder_specs`).
     """
     paths: list[str] = []
     problems: list[str] = []
@@ -102,7 +143,7 @@ def expand_specs(args: list[Path], label: str, command: str | None = None) -> It
                     f.write(data)
                 paths.append(stdin_path)
             elif a.is_dir():
-                found = folder_specs(a)
+                found = folder_specs(a, skip=out)
                 if not found:
                     problems.append(f"{s}: a folder without *.yaml or *.yml files")
                 if command is not None and found:

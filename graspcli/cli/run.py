@@ -66,7 +66,8 @@ def drive(command: str, specs: list[Path], *, out: Path, jobs: int, seed: int | 
             if given:
                 raise typer.BadParameter(f"{what} needs an output folder; -o - (--stdout) writes JSON lines only",
                                          param_hint="-o/--out")
-    with expand_specs(specs, f"graspcli {command}", command if command != "validate" else None) as args:
+    with expand_specs(specs, f"graspcli {command}", command if command != "validate" else None,
+                      out=None if command == "validate" or to_stdout else out) as args:
         for line in args.problems:
             _err(line)
         if not quiet:

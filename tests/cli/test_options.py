@@ -59,6 +59,40 @@ def test_help_and_usage_errors_import_no_numpy():
     assert out.stdout.strip().splitlines()[-1] == "[]"
 
 
+def test_a_second_run_over_a_folder_that_holds_its_outputs_reads_only_the_specs(tmp_path):
+    # the first run's NAME.profile.yaml sorted first, was read as a spec, claimed the report name and
+    # got the real spec refused (exit 2, 0 ok)
+    import shutil
+
+    specs = tmp_path / "specs"
+    specs.mkdir()
+    shutil.copy(SPECS / "mls-scara-box.yaml", specs / "z-scara.yaml")
+    shutil.copytree(ROOT / "hands", tmp_path / "hands")
+    out = specs / "out"
+    for _ in range(2):
+        r = runner.invoke(app, ["analyze", str(specs), "-o", str(out)])
+        assert r.exit_code == 0 and "1 ok, 0 invalid" in r.output, r.output
+    assert (out / "mls-scara-box.profile.yaml").is_file()
+    for command in (["validate", str(specs)], ["analyze", str(specs), "-o", str(tmp_path / "elsewhere"), "-q"]):
+        r = runner.invoke(app, command)  # the profile is left out by its first line, whatever -o is
+        assert r.exit_code == 0, r.output
+
+
+def test_folders_leave_out_the_output_folder_and_written_profiles_only(tmp_path):
+    from graspcli.cli.inputs import PROFILE_HEAD
+    from graspcli.systems.hand_grasp import PROFILE_FORMAT
+
+    assert PROFILE_FORMAT.encode().startswith(PROFILE_HEAD[len(b"format: "):])
+    for rel, text in (("a.yaml", ""), ("out/b.yaml", ""), ("c.profile.yaml", f"format: {PROFILE_FORMAT}\n"),
+                      ("d.profile.yaml", "name: mine\n")):  # a spec of the user's that happens to end so
+        (tmp_path / rel).parent.mkdir(parents=True, exist_ok=True)
+        (tmp_path / rel).write_text(text)
+    got = [p.relative_to(tmp_path).as_posix() for p in folder_specs(tmp_path, skip=tmp_path / "out")]
+    assert got == ["a.yaml", "d.profile.yaml"]
+    assert [p.relative_to(tmp_path).as_posix() for p in folder_specs(tmp_path)] == ["a.yaml", "d.profile.yaml",
+                                                                                   "out/b.yaml"]
+
+
 def test_a_folder_stands_for_its_yaml_files_recursively_in_sorted_order(tmp_path):
     for rel in ("b.yaml", "a/z.yml", "a/c.yaml", "notes.txt", ".hidden/x.yaml", "a/.y.yaml"):
         (tmp_path / rel).parent.mkdir(parents=True, exist_ok=True)
