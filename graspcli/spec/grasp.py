@@ -296,6 +296,27 @@ class GraspModel(Strict):
     object_pose: PoseModel | None = None
 
 
+#: How far a given torque_length λ may lie from the object's reach (the largest distance from the centre
+#: of mass to its surface, the default λ), as a factor either way. λ scales the grasp map's torque rows
+#: by 1/λ; measured on a soft two-contact box of reach 0.087 m: ε is right from λ = 1e-5 to 1e4 m and
+#: comes out 0 at 1e-6 and 1e6 m (the hull's flatness tests then see one scale only), and at 1e-11 m the
+#: rank test drops the force rows (force closure false, forces failed). 1e3 either way keeps ≥ 50× from
+#: the first wrong answer and admits every λ of the literature (a fraction to a few times the object).
+TORQUE_LENGTH_SPAN = 1e3
+
+
+def torque_length_problem(given: float | None, body, com, path: str, problems: list) -> None:
+    """A problem at ``object.torque_length`` when the given λ lies more than :data:`TORQUE_LENGTH_SPAN` from the reach."""
+    if given is None:
+        return
+    reach = float(body.max_distance(com))
+    if reach > 0 and not (reach / TORQUE_LENGTH_SPAN <= given <= reach * TORQUE_LENGTH_SPAN):
+        problems.append(Problem(path, "object.torque_length", (
+            f"expected a length within a factor {TORQUE_LENGTH_SPAN:g} of the object's reach ({reach:.6g} m, the "
+            f"default), i.e. {reach / TORQUE_LENGTH_SPAN:.3g} ... {reach * TORQUE_LENGTH_SPAN:.3g} m, got {given:g} m "
+            f"(λ scales the torques: beyond it the metrics and the rank test see one scale only)")))
+
+
 def _body(obj: ObjectModel, planar: bool, base: Path, path: str, problems: list[Problem]):
     if sum(x is not None for x in (obj.mesh, obj.shape, obj.urdf)) != 1:
         problems.append(Problem(path, "object", "expected exactly one of 'mesh' or 'shape' (or 'urdf')"))
@@ -738,6 +759,7 @@ def build_grasp(model: GraspModel, path: str, raw: dict[str, Any], sha: str) -> 
     if body is not None:
         com = np.array(obj.center_of_mass) if obj.center_of_mass is not None and len(obj.center_of_mass) == d else body.centroid
         torque_length = obj.torque_length if obj.torque_length is not None else body.max_distance(com)
+        torque_length_problem(obj.torque_length, body, com, path, problems)
         if contacts:
             tol = (obj.surface_tolerance if obj.surface_tolerance is not None else SURFACE_RTOL * body.diagonal)
             dist = body.surface_distance(np.array([c.position for c in contacts]))

@@ -32,7 +32,7 @@ from graspcli.geometry.surface import (CylinderChart, EllipsoidChart, Parametric
                                        TorusChart, body_chart, box_face_chart, right_handed)
 from graspcli.kinematics.integrate import INTERPOLATIONS, METHODS, Profile, step_counts
 from graspcli.kinematics.montana import SurfacePair, contact_rates
-from graspcli.spec.grasp import ObjectModel, _body
+from graspcli.spec.grasp import ObjectModel, _body, torque_length_problem
 from graspcli.spec.hand import JointValues, PoseModel, contact_finger, finger_fallbacks, load_hand, pose_matrix
 from graspcli.spec.meshes import file_sha256
 from graspcli.spec.records import SpecSource
@@ -476,6 +476,7 @@ def _manipulation(model: KinematicsModel, hand, hand_path, base: Path, path: str
         problems.append(Problem(path, "object.center_of_mass", f"expected a 3-vector, got {com.size} numbers"))
         return None
     lam = obj.torque_length if obj.torque_length is not None else body.max_distance(com)
+    torque_length_problem(obj.torque_length, body, com, path, problems)
     tol = obj.surface_tolerance if obj.surface_tolerance is not None else SURFACE_RTOL * body.diagonal
     contacts, used, joints = [], {}, []
     if not model.contacts:
