@@ -404,8 +404,11 @@ def _shape_body(shape: ShapeModel, scale: float, mesh: str | None, planar: bool,
 
 
 def _criteria(ws: WorkspaceModel, platform: PlatformModel, planar: bool, task_wrench, t_max: list[float], base: Path,
-              path: str, problems: list[Problem]) -> WorkspaceCriteria | None:
-    """The criteria scan a ``workspace`` asks for (None: it names none of :data:`CRITERIA_KEYS`)."""
+              path: str, problems: list[Problem], files: list[str]) -> WorkspaceCriteria | None:
+    """The criteria scan a ``workspace`` asks for (None: it names none of :data:`CRITERIA_KEYS`).
+
+    The files its obstacles read (their meshes) are appended to ``files``, each once, in the order named.
+    """
     asked = any(getattr(ws, key) is not None for key in CRITERIA_KEYS)
     if not asked:
         if platform.shape is not None:
@@ -475,6 +478,10 @@ def _criteria(ws: WorkspaceModel, platform: PlatformModel, planar: bool, task_wr
     for i, ob in enumerate(ws.obstacles or ()):
         where = f"workspace.obstacles[{i}]"
         body = _shape_body(ob.shape, ob.scale, ob.mesh, planar, base, path, where, problems)
+        if body is not None and ob.mesh is not None:
+            for f in (getattr(body, "files", ()) or (str(base / ob.mesh),)):
+                if f not in files:  # two obstacles of one mesh: the file once
+                    files.append(f)
         rp = _pose_rotation(ob.pose, planar, path, f"{where}.pose", problems)
         if body is not None and rp is not None:
             obstacles.append(Obstacle(ob.name or f"obstacle{i}", body, frozen(rp[0]), frozen(rp[1])))
@@ -560,9 +567,10 @@ def build_cable(model: CableModel, path: str, raw: dict[str, Any], sha: str) -> 
                 problems.append(Problem(path, f"cables[{i}]", "zero length at the pose: the anchor is where the attachment point is"))
     workspace = _workspace(model.workspace, planar, model.pose.position, path, problems) if pos_ok else None
     criteria = None
+    files: list[str] = []  # the files the spec names (obstacle meshes), for the run record and --resume
     if model.workspace is not None:
         wrench = np.array(task.wrench) if task.wrench is not None and len(task.wrench) == p else np.zeros(p)
-        criteria = _criteria(model.workspace, platform, planar, wrench, hi, Path(path).parent, path, problems)
+        criteria = _criteria(model.workspace, platform, planar, wrench, hi, Path(path).parent, path, problems, files)
     elif platform.shape is not None:
         problems.append(Problem(path, "platform.shape", "used by the interference_free criterion of a workspace scan"))
     if criteria is not None and criteria.orientations is not None and rotation is not None:
@@ -577,10 +585,15 @@ def build_cable(model: CableModel, path: str, raw: dict[str, Any], sha: str) -> 
     if problems:
         raise SpecError(problems)
 
+    hashed: tuple[tuple[str, str], ...] = ()
+    if files:
+        from graspcli.spec.meshes import file_sha256
+
+        hashed = tuple((f, file_sha256(f)) for f in files)
     gravity = np.array(task.gravity) if task.gravity is not None else (np.array([0.0, -9.81]) if planar else np.array([0.0, 0.0, -9.81]))
     orientation = (model.pose.angle or 0.0,) if planar else (model.pose.rpy or (0.0, 0.0, 0.0))
     return CableSpec(
-        source=SpecSource(path=path, name=model.name or Path(path).stem, sha256=sha, raw=raw),
+        source=SpecSource(path=path, name=model.name or Path(path).stem, sha256=sha, files=hashed, raw=raw),
         planar=planar,
         anchors=frozen(anchors),
         attachments=frozen(attachments),

@@ -264,7 +264,7 @@ def _opening(f: FingerModel, chain: Chain, where: str, path: str, problems: list
 
 
 def build_hand(model: HandModel, path: str) -> tuple[Hand, list[str]]:
-    """The Hand record of a validated hand model, and the files it depends on."""
+    """The Hand record of a validated hand model, and the files it depends on (its URDF, then the collision meshes read from it)."""
     problems: list[Problem] = []
     files: list[str] = []
     base = Path(path).parent
@@ -299,7 +299,7 @@ def build_hand(model: HandModel, path: str) -> tuple[Hand, list[str]]:
             if not problems:
                 use_fingers = [f.bodies is None for f in model.fingers]
                 pb, fb = urdf_bodies(urdf, upath, path, model.palm_link, chains, wheres, problems,
-                                     use_palm=palm.bodies is None, use_fingers=use_fingers)
+                                     use_palm=palm.bodies is None, use_fingers=use_fingers, files=files)
                 urdf_palm = pb if palm.bodies is None else None
                 urdf_fingers = [b if u else None for b, u in zip(fb, use_fingers)]
     else:
@@ -355,7 +355,7 @@ def build_hand(model: HandModel, path: str) -> tuple[Hand, list[str]]:
 
 
 def load_hand(path: str | Path) -> tuple[Hand, list[str]]:
-    """Read and validate a hand file: the Hand record and the files it names (its URDF).
+    """Read and validate a hand file: the Hand record and the files it names (its URDF and the URDF's collision meshes).
 
     Raises
     ------

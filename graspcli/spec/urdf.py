@@ -278,8 +278,9 @@ def _mesh_file(filename: str, urdf_path: Path) -> tuple[Path | None, list[Path]]
     return None, tried
 
 
-def _geometry_body(geom, name: str, g: np.ndarray, link: int, pad: bool, urdf_path: Path) -> tuple[CollisionBody | None, str | None]:
-    """A CollisionBody of one URDF ``<geometry>`` (or the reason it cannot be one)."""
+def _geometry_body(geom, name: str, g: np.ndarray, link: int, pad: bool, urdf_path: Path,
+                   files: list[str]) -> tuple[CollisionBody | None, str | None]:
+    """A CollisionBody of one URDF ``<geometry>`` (or the reason it cannot be one); a mesh file it reads is appended to ``files`` once."""
     if geom is None:
         return None, "has no geometry"
     if geom.box is not None:
@@ -305,13 +306,15 @@ def _geometry_body(geom, name: str, g: np.ndarray, link: int, pad: bool, urdf_pa
         if len(faces) == 0:
             return None, f"mesh {str(found)!r} has no triangles"
         ext = np.ptp(v, axis=0)
+        if str(found) not in files:  # one mesh under several links: the file once
+            files.append(str(found))
         return CollisionBody(name, "mesh", tuple(ext), g, link, pad, v, faces, source="urdf"), None
     return None, "has an empty geometry"
 
 
 def urdf_bodies(urdf, path: Path, hand_path: str, palm_link: str | None, chains: list[Chain | None],
                 wheres: list[str], problems: list[Problem], use_palm: bool = True,
-                use_fingers: list[bool] | None = None,
+                use_fingers: list[bool] | None = None, files: list[str] | None = None,
                 ) -> tuple[tuple[CollisionBody, ...], list[tuple[CollisionBody, ...]]]:
     """Collision bodies of the palm and of each finger from the URDF's ``<collision>`` elements.
 
@@ -324,9 +327,12 @@ def urdf_bodies(urdf, path: Path, hand_path: str, palm_link: str | None, chains:
     body. Bodies are named ``LINK.collision[k]`` (or the element's name).
     A mesh that cannot be found or loaded is a problem, located at the
     finger (or ``palm``) it would belong to. Owners whose ``use_*`` flag is
-    false (the hand file gives their bodies) are not read at all.
+    false (the hand file gives their bodies) are not read at all. The mesh
+    files read are appended to ``files`` (when given), each once, in the
+    order visited, for the run record and ``--resume``.
     """
     use_fingers = [True] * len(chains) if use_fingers is None else list(use_fingers)
+    files = [] if files is None else files
     palm = palm_link or _root_link(urdf)
     children: dict[str, list] = {}
     for j in urdf.robot.joints:
@@ -366,11 +372,11 @@ def urdf_bodies(urdf, path: Path, hand_path: str, palm_link: str | None, chains:
                     name = f"{name}'"
                 g = T @ (np.eye(4) if col.origin is None else np.asarray(col.origin, dtype=float))
                 if owner is None:
-                    body, why = _geometry_body(col.geometry, name, g, 0, False, path)
+                    body, why = _geometry_body(col.geometry, name, g, 0, False, path, files)
                     where = "palm"
                 else:
                     i, nj = owner
-                    body, why = _geometry_body(col.geometry, name, g, nj, nj == chains[i].n, path)
+                    body, why = _geometry_body(col.geometry, name, g, nj, nj == chains[i].n, path, files)
                     where = wheres[i]
                 if body is None:
                     problems.append(Problem(hand_path, f"{where}.bodies", f"link {link!r} collision[{k}] in {path}: {why}; "
