@@ -42,7 +42,7 @@ from graspcli.report import dumps_json, summary_rows, write_csv
 from graspcli.report.jsonfmt import dumps_canonical
 from graspcli.report.parquet import table_bytes
 from graspcli.report.profile import dumps_profile
-from graspcli.report.resume import inputs_key, is_regular, remove_stale, reusable, run_record
+from graspcli.report.resume import inputs_key, is_regular, recorded_name, remove_stale, reusable, run_record
 from graspcli.report.tables import record_tables, run_rows
 from graspcli.report.units import with_units
 from graspcli.spec import load_spec
@@ -206,8 +206,12 @@ def _invalid(path: str, name: str | None, lines: tuple[str, ...], options: SpecO
     """An invalid spec: nothing is written, and what an earlier run wrote for it is removed (it is stale)."""
     if options.command != "validate":
         try:
+            out = Path(options.out_dir)
             stale = name or spec_name(path) or Path(path).stem
-            removed = remove_stale(path, stale, Path(options.out_dir))
+            removed = remove_stale(path, stale, out)
+            if not removed and name is None:  # not named now (bad YAML, a bad name): the record that names this path
+                recorded = recorded_name(path, out)
+                removed = remove_stale(path, recorded, out) if recorded is not None else []
         except Exception:  # cleaning up is a courtesy; it never changes the outcome
             removed = []
         if removed:

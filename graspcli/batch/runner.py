@@ -28,6 +28,7 @@ from graspcli.pipeline import (EXIT_FAILED, EXIT_OK, SpecOptions, SpecOutcome, e
 from graspcli.report import dumps_json, write_atomic
 from graspcli.report.atomic import FSYNC, MODE
 from graspcli.report.csvfmt import columns, write_csv
+from graspcli.report.resume import forget_records
 from graspcli.report.tables import TableStreams
 from graspcli.tol import WORKER_RETRIES
 
@@ -365,6 +366,7 @@ def run_batch(
             return _run_batch([str(p) for p in paths], options, on_outcome, client)
         finally:
             forget_peeks()  # what the plan kept for loads that did not happen (resumed, rejected, interrupted)
+            forget_records()  # the run records an invalid spec's clean-up read
 
 
 def _run_batch(paths: list[str], options: RunOptions, on_outcome, client) -> BatchResult:

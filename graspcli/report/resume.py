@@ -132,6 +132,37 @@ def reusable(path: str, name: str, out_dir: Path, command: str, seed: int | None
     return rows
 
 
+_recorded: dict[str, dict[str, str]] = {}  # output folder → {spec path: report name}, read once per process
+
+
+def recorded_name(path: str, out_dir: Path) -> str | None:
+    """The report name under which a previous run's record in ``out_dir`` names spec ``path`` (None: none does).
+
+    For a spec that cannot be named now (its YAML no longer parses, its ``name:`` is no longer valid), whose
+    earlier outputs are under the name it had then. The folder's run records are read once per run (only
+    then, so a run of good specs reads none; :func:`forget_records` at its end), each as :func:`run_record`
+    reads one.
+    """
+    key = os.path.abspath(out_dir)
+    index = _recorded.get(key)
+    if index is None:
+        index = _recorded[key] = {}
+        try:
+            entries = sorted(e for e in os.listdir(out_dir) if e.endswith(".run.json"))
+        except OSError:
+            entries = []
+        for entry in entries:
+            rec = run_record(out_dir, entry[: -len(".run.json")])
+            if rec is not None and isinstance(rec.get("spec"), str):
+                index.setdefault(rec["spec"], entry[: -len(".run.json")])
+    return index.get(path)
+
+
+def forget_records() -> None:
+    """Drop what :func:`recorded_name` read (a run's end: the next run of this process reads the folder anew)."""
+    _recorded.clear()
+
+
 def remove_stale(path: str, name: str, out_dir: Path, rec: dict[str, Any] | None = None,
                  keep: frozenset[str] = frozenset()) -> list[str]:
     """Remove what a previous run wrote for this spec (but ``keep``); return the file names removed.

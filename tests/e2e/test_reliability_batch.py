@@ -443,6 +443,24 @@ def test_stale_csv_outputs_are_removed_too(tmp_path):
     assert not (out / "g000.report.csv").exists() and not (out / "g000.run.json").exists()
 
 
+@pytest.mark.parametrize("broken", ["name: victim-x\nobject: {shape: [", "object: {shape: [\nname: victim-x\n",
+                                    "name: victim/x\n"])
+def test_stale_outputs_of_a_spec_that_cannot_be_named_now_are_removed(tmp_path, broken):
+    # the report name came from name:, not the file's stem; once the YAML no longer parses (or the name is no
+    # longer valid) the name cannot be read, and the stem found no record: the ok report stayed as current
+    p = spec(tmp_path / "specs", "victim-x", file="spec.yaml")
+    (q,) = good(tmp_path / "specs", 1)
+    out = tmp_path / "out"
+    assert run_batch([p, q], RunOptions(out_dir=out)).exit_code == 0
+    Path(p).write_text(broken)
+    res = run_batch([p, q], RunOptions(out_dir=out))
+    assert res.exit_code == 2
+    assert any("removed stale outputs" in ln and "victim-x.report.json" in ln for ln in res.outcomes[0].lines), \
+        res.outcomes[0].lines
+    assert not (out / "victim-x.report.json").exists() and not (out / "victim-x.run.json").exists()
+    assert (out / "g000.report.json").exists() and (out / "g000.run.json").exists()
+
+
 # -- 8 (part). resume reads only regular files --------------------------------------------------------
 
 
