@@ -34,7 +34,7 @@ from graspcli.spec.records import HandGraspSpec
 from graspcli.spec.schema import (Integer, ModelName, Mu, Name, NonNegative, Number, Positive, Strict, String, Vector,
                                   Vector3, choice, problems_from)
 from graspcli.spec.schema import SchemaRef, built
-from graspcli.spec.yamlio import load_yaml
+from graspcli.spec.yamlio import file_problem, load_yaml
 from graspcli.tol import COUPLING_TOL, ZERO_NORMAL
 from graspcli.typed import frozen
 
@@ -402,8 +402,9 @@ def hand_for_grasp(model: Any, base: Path, path: str, problems: list[Problem]) -
         handless_problems(model, path, problems)
         return None, []
     hp = Path(os.path.normpath(base / model.hand))
-    if not hp.is_file():
-        problems.append(Problem(path, "hand", f"hand file not found: {hp}"))
+    why = file_problem(hp)
+    if why is not None:
+        problems.append(Problem(path, "hand", f"hand file {why}: {hp}"))
         return None, []
     try:
         hand, files = load_hand(hp)

@@ -36,6 +36,7 @@ from graspcli.spec.grasp import ObjectModel, _body, torque_length_problem
 from graspcli.spec.hand import JointValues, PoseModel, contact_finger, finger_fallbacks, load_hand, pose_matrix
 from graspcli.spec.meshes import file_sha256
 from graspcli.spec.records import SpecSource
+from graspcli.spec.yamlio import file_problem
 from graspcli.spec.schema import (ModelName, Mu, Name, NonNegative, Number, Positive, PositiveInt, Strict, String, Vector,
                                   Vector3, _vector_n, choice, problems_from)
 from graspcli.spec.schema import SchemaRef
@@ -396,8 +397,9 @@ def _hand(model: KinematicsModel, base: Path, path: str, problems: list[Problem]
     if model.hand is None:
         return None, None
     hp = Path(os.path.normpath(base / model.hand))
-    if not hp.is_file():
-        problems.append(Problem(path, "hand", f"hand file not found: {hp}"))
+    why = file_problem(hp)
+    if why is not None:
+        problems.append(Problem(path, "hand", f"hand file {why}: {hp}"))
         return None, None
     try:
         hand, hfiles = load_hand(hp)

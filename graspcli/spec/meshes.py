@@ -15,6 +15,7 @@ import numpy as np
 
 from graspcli.errors import MeshError, Problem
 from graspcli.geometry.mesh import MeshBody
+from graspcli.spec.yamlio import file_problem
 from graspcli.tol import (DENSITY_MAX, DENSITY_MIN, MESH_EXTENT_MAX, MESH_EXTENT_MIN, NORMAL_SCREEN_MARGIN_DEG,
                           NORMAL_TOLERANCE_DEG)
 
@@ -44,10 +45,9 @@ def read_trimesh(path: Path, fail) -> Any:
     using them) without a word, so the file is read raw, checked, then
     processed exactly as ``trimesh.load(..., process=True)`` does.
     """
-    if not path.exists():
-        raise fail(f"mesh file not found: {path}")
-    if not path.is_file():
-        raise fail(f"mesh path is not a file: {path}")
+    why = file_problem(path)
+    if why is not None:
+        raise fail(f"mesh file {why}: {path}")
     if path.stat().st_size == 0:
         raise fail(f"mesh file is empty: {path}")
     import trimesh

@@ -159,6 +159,24 @@ def _kind(mode: int) -> str:
     return "not a regular file"
 
 
+def file_problem(path: str | Path) -> str | None:
+    """Why ``path`` is not a regular file one can open, as words after "… file" (None: it is one).
+
+    ``not found``, ``is a directory, not a regular file`` (or a FIFO, a device, …), or ``cannot be read
+    (Too many levels of symbolic links)`` and the like: a spec's hand file and mesh say which.
+    """
+    try:
+        st = os.stat(path)
+    except FileNotFoundError:
+        return "not found"
+    except OSError as exc:
+        return f"cannot be read ({exc.strerror or exc})"
+    if not stat.S_ISREG(st.st_mode):
+        kind = _kind(st.st_mode)
+        return kind if kind == "not a regular file" else f"is {kind}, not a regular file"
+    return None
+
+
 def read_spec_bytes(path: str | Path, *, limit: int = MAX_SPEC_BYTES) -> bytes:
     """The bytes of a spec-like input file, read only if it is a bounded regular file.
 
