@@ -7,6 +7,7 @@ one batch never disagree about which unit is whose.
 from __future__ import annotations
 
 import hashlib
+import os
 import re
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -75,6 +76,13 @@ def batch_digest(paths: list[str]) -> str:
     return h.hexdigest()
 
 
+def _same_file(a: str, b: str) -> bool:
+    try:
+        return os.path.samefile(a, b)
+    except OSError:
+        return False
+
+
 def plan(paths: list[str], *, check_names: bool = True,
          keep: Callable[[int], bool] | None = None) -> tuple[list[WorkUnit], dict[int, str]]:
     """All units of the batch, and the indices rejected for a duplicate report name.
@@ -89,7 +97,9 @@ def plan(paths: list[str], *, check_names: bool = True,
     for i, p in enumerate(paths):
         name, cand = peek_unit(p, keep is not None and keep(i)) if check_names else (None, 0)
         if name is not None and name in seen:
-            rejected[i] = Problem(p, "name", f"report name {name!r} is already used by {seen[name]} in this run").line()
+            twice = " (the same file, given twice)" if _same_file(p, seen[name]) else ""
+            rejected[i] = Problem(p, "name", f"report name {name!r} is already used by {seen[name]} in this run"
+                                             f"{twice}").line()
         elif name is not None:
             seen[name] = p
         units.append(WorkUnit(i, p, name, cand))

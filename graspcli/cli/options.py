@@ -22,8 +22,15 @@ Specs = Annotated[list[Path], typer.Argument(
     metavar="SPEC", show_default=False, parser=Path,
     help="Spec files (YAML), folders (every *.yaml and *.yml in them, recursively, in sorted order) "
          "or - (one spec read from stdin).")]
+def _out_folder(value: str) -> Path:
+    # Path("") is "." : an empty -o (an unset shell variable, -o "$OUT") would write into the current folder
+    if isinstance(value, str) and value == "":
+        raise typer.BadParameter("an empty path (an unset shell variable?); give a folder, or '.' for this one")
+    return Path(value)
+
+
 Out = Annotated[Path, typer.Option(
-    "-o", "--out", metavar="DIR",
+    "-o", "--out", metavar="DIR", parser=_out_folder,
     help="Output folder; - writes each report as one JSON line on stdout instead (logs stay on stderr).")]
 ToStdout = Annotated[bool, typer.Option("--stdout", help="Same as -o -: each report as one JSON line on stdout.")]
 Jobs = Annotated[int, typer.Option("-j", "--jobs", metavar="N", min=1,

@@ -207,3 +207,20 @@ def test_a_seed_the_spec_would_refuse_is_a_usage_error_before_any_work(tmp_path,
     assert not out.exists()
     ok = runner.invoke(app, ["analyze", str(SPECS / "cube-four-point.yaml"), "-o", str(out), "-q", f"--seed={2**63 - 1}"])
     assert ok.exit_code == 0, ok.output
+
+
+def test_an_empty_out_is_a_usage_error_not_the_current_folder(tmp_path, monkeypatch):
+    # Path("") is "."; -o "$OUT" with OUT unset wrote the reports into the current folder
+    monkeypatch.chdir(tmp_path)
+    r = runner.invoke(app, ["analyze", str(SPECS / "cube-four-point.yaml"), "-o", ""])
+    assert r.exit_code == 2 and "an empty path" in r.output, r.output
+    assert list(tmp_path.iterdir()) == []
+    r = runner.invoke(app, ["analyze", str(SPECS / "cube-four-point.yaml"), "-o", ".", "-q"])
+    assert r.exit_code == 0 and (tmp_path / "cube-four-point.report.json").is_file(), r.output
+
+
+def test_the_same_file_given_twice_says_so(tmp_path):
+    one = SPECS / "cube-four-point.yaml"
+    r = runner.invoke(app, ["analyze", str(one), str(SPECS / ".." / "specs" / one.name), "-o", str(tmp_path / "o")])
+    assert r.exit_code == 2 and "1 ok, 1 invalid" in r.output, r.output
+    assert "is already used by" in r.output and "(the same file, given twice)" in r.output, r.output
