@@ -8,6 +8,7 @@ status.
 from __future__ import annotations
 
 import json
+import os
 import signal
 import sys
 import tempfile
@@ -165,7 +166,13 @@ def _drive(command: str, args: SpecArgs, *, out: Path, jobs: int, seed: int | No
     stdin = args.stdin_path
 
     def shown(text: str) -> str:  # the spec read from stdin is "-" to the user, not its temporary file
-        return text.replace(stdin, STDIN_ARG) if stdin else text
+        if not stdin:
+            return text
+        text = text.replace(stdin, STDIN_ARG)
+        folder = os.path.dirname(stdin) + os.sep
+        if folder in text:  # a relative file path of the stdin spec, taken from its private folder
+            text = text.replace(folder, "") + " (a spec on stdin names its files by absolute paths)"
+        return text
 
     options = RunOptions(command=command, out_dir=out, jobs=jobs, seed=seed, formats=formats, debug=debug,
                          shard=shard_, resume=resume, engine=engine.value, scheduler=scheduler,

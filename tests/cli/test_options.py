@@ -139,6 +139,15 @@ def test_the_report_of_a_spec_on_stdin_names_it_dash(tmp_path):
     assert report["spec"] == "-" and report["name"] == "stdin"
 
 
+def test_a_relative_file_path_in_a_spec_on_stdin_says_to_give_absolute_paths():
+    text = "object: {mesh: ../meshes/mug.ply}\ncontacts: [{position: [0, 0, 0.05], normal: [0, 0, -1]}]\n"
+    r = runner.invoke(app, ["validate", "-"], input=text)
+    assert r.exit_code == 2
+    assert ("-: object.mesh: mesh file not found: ../meshes/mug.ply "
+            "(a spec on stdin names its files by absolute paths)") in r.stderr, r.stderr
+    assert "graspcli-stdin-" not in r.stderr  # the private folder is not the user's business either
+
+
 def test_stdin_is_one_spec():
     r = runner.invoke(app, ["validate", "-", "-"], input="object: {shape: {sphere: 0.05}}\n")
     assert r.exit_code == 2 and "'-' was given more than once" in r.stderr
