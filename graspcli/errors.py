@@ -12,6 +12,15 @@ class GraspcliError(Exception):
     """Base class of every graspcli error."""
 
 
+#: C0 control characters and DEL as escapes: a file name may hold a newline, and a stderr line must stay one line.
+_CONTROLS = {c: f"\\x{c:02x}" for c in (*range(0x20), 0x7F)} | {0x0A: "\\n", 0x0D: "\\r", 0x09: "\\t"}
+
+
+def shown_path(path: str) -> str:
+    """``path`` as a stderr line shows it: control characters (a newline in a file name) escaped, the rest as is."""
+    return path.translate(_CONTROLS)
+
+
 class Problem:
     """One located input problem: ``PATH: field.path: message``."""
 
@@ -23,7 +32,7 @@ class Problem:
         self.message = message
 
     def line(self) -> str:
-        parts = [p for p in (self.path, self.field) if p]
+        parts = [p for p in (shown_path(self.path) if self.path else "", self.field) if p]
         return ": ".join([*parts, self.message])
 
     def __repr__(self) -> str:  # pragma: no cover - debugging aid

@@ -20,7 +20,7 @@ import typer
 from graspcli.cli.inputs import STDIN as STDIN_ARG
 from graspcli.cli.inputs import SpecArgs, expand_specs
 from graspcli.cli.options import STDOUT, Engine
-from graspcli.errors import GraspcliError, RunError
+from graspcli.errors import GraspcliError, RunError, shown_path
 
 # The batch driver (numpy, the pipeline, the spec schemas) and the renderer are
 # imported inside the two runs below, not here: every command module imports
@@ -200,8 +200,8 @@ def _drive(command: str, args: SpecArgs, *, out: Path, jobs: int, seed: int | No
                 elif stdin and o.path == stdin:
                     _name_stdin(o.files)
                 if o.state == "ok":
-                    where = " -> stdout" if json_lines else (f" -> {o.files[0]}" if o.files else "")
-                    prog.ok(f"{shown(o.path)}: {'reused' if o.reused else 'ok'}{where}")
+                    where = " -> stdout" if json_lines else (f" -> {shown_path(o.files[0])}" if o.files else "")
+                    prog.ok(f"{shown_path(shown(o.path))}: {'reused' if o.reused else 'ok'}{where}")
                 prog.advance(o.state)
 
             result = run_batch(specs, options, on_outcome=report, compile_notice=None if quiet else prog.line)

@@ -233,3 +233,16 @@ def test_the_same_file_given_twice_says_so(tmp_path):
     r = runner.invoke(app, ["analyze", str(one), str(SPECS / ".." / "specs" / one.name), "-o", str(tmp_path / "o")])
     assert r.exit_code == 2 and "1 ok, 1 invalid" in r.output, r.output
     assert "is already used by" in r.output and "(the same file, given twice)" in r.output, r.output
+
+
+def test_a_newline_in_a_file_name_keeps_each_stderr_line_one_line(tmp_path):
+    folder = tmp_path / "specs"
+    folder.mkdir()
+    (folder / "a\nb.yaml").write_text((SPECS / "cube-four-point.yaml").read_text().replace("name: cube-four-point\n", ""))
+    (folder / "c\td.yaml").write_text((SPECS / "cube-four-point.yaml").read_text().replace("mu: 0.3", "mu: -1"))
+    r = runner.invoke(app, ["analyze", str(folder), "-o", str(tmp_path / "o")])
+    assert r.exit_code == 2, r.output
+    lines = r.stderr.splitlines()
+    assert any(ln.endswith("a\\nb.yaml: ok -> " + str(tmp_path / "o") + "/a\\nb.report.json") for ln in lines), lines
+    assert any(ln.endswith("c\\td.yaml: defaults.mu: expected a positive number, got -1") for ln in lines), lines
+    assert len(lines) == 3, lines  # the two specs' lines and the summary line
