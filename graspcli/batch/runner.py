@@ -412,7 +412,7 @@ def _run_batch(paths: list[str], options: RunOptions, on_outcome, client) -> Bat
         todo = []
         for u in mine:
             if u.index in rejected:
-                finish(u, SpecOutcome(u.path, u.name, "invalid", (rejected[u.index],)))
+                finish(u, SpecOutcome(u.path, u.name, "invalid", rejected[u.index]))
             else:
                 todo.append((pos_of[u.index], u))
         tasks, chunks = _tasks(todo, options)

@@ -84,23 +84,41 @@ def _same_file(a: str, b: str) -> bool:
 
 
 def plan(paths: list[str], *, check_names: bool = True,
-         keep: Callable[[int], bool] | None = None) -> tuple[list[WorkUnit], dict[int, str]]:
-    """All units of the batch, and the indices rejected for a duplicate report name.
+         keep: Callable[[int], bool] | None = None) -> tuple[list[WorkUnit], dict[int, tuple[str, ...]]]:
+    """All units of the batch, and the specs invalid before any work: ``{index: their stderr lines}``.
 
-    Returns the units (every index) and ``{index: error line}`` for specs that
-    would write the same report name as an earlier spec of the batch.
-    ``keep(i)``: whether spec ``i`` will be loaded in this process, which may
-    then take the document the peek read (:func:`graspcli.pipeline.peek_unit`).
+    Those are the specs that would write the same report name as an earlier
+    spec of the batch. A name belongs to the first spec of the batch that
+    names it and loads: when two specs name one report, the earlier one is
+    loaded here, and if it is invalid (it would write nothing) the later one
+    takes the name and the earlier one is invalid with its own problems, with
+    no clean-up of its earlier outputs (they are under the name the later one
+    now writes). Names are peeked (:func:`graspcli.pipeline.peek_unit`); only
+    the specs of a clash are loaded. ``keep(i)``: whether spec ``i`` will be
+    loaded in this process, which may then take the document the peek read.
     """
-    seen: dict[str, str] = {}
+    seen: dict[str, int] = {}
     units, rejected = [], {}
     for i, p in enumerate(paths):
         name, cand = peek_unit(p, keep is not None and keep(i)) if check_names else (None, 0)
-        if name is not None and name in seen:
-            twice = " (the same file, given twice)" if _same_file(p, seen[name]) else ""
-            rejected[i] = Problem(p, "name", f"report name {name!r} is already used by {seen[name]} in this run"
-                                             f"{twice}").line()
-        elif name is not None:
-            seen[name] = p
+        if name is not None and name in seen and (j := seen[name]) not in rejected:
+            problems = _load_problems(paths[j])
+            if problems:  # the claimant writes nothing: this spec takes the name
+                rejected[j] = problems
+                seen[name] = i
+            else:
+                twice = " (the same file, given twice)" if _same_file(p, paths[j]) else ""
+                rejected[i] = (Problem(p, "name", f"report name {name!r} is already used by {paths[j]} in this run"
+                                                  f"{twice}").line(),)
+        elif name is not None and name not in seen:
+            seen[name] = i
         units.append(WorkUnit(i, p, name, cand))
     return units, rejected
+
+
+def _load_problems(path: str) -> tuple[str, ...]:
+    """The stderr lines of a spec that does not load (validate), or () when it does: a clash's claimant."""
+    from graspcli.pipeline import load
+
+    spec, problems = load(path)
+    return () if spec is not None else problems

@@ -686,3 +686,26 @@ def test_a_file_name_that_is_not_utf8_costs_no_result(tmp_path, jobs, named):
     (out / f"{name}.report.csv").read_text(encoding="utf-8")  # every output is UTF-8 text
     r = runner.invoke(app, ["analyze", str(folder), "-o", str(out), "--jobs", jobs, "--format", "both", "--resume"])
     assert r.exit_code == 0 and r.output.count(": reused") == 2, r.output
+
+
+# -- 21. a report name belongs to the first spec that loads -------------------------------------------
+
+
+@pytest.mark.parametrize("jobs", [1, 2])
+def test_an_invalid_spec_does_not_keep_its_report_name_from_a_valid_one(tmp_path, jobs):
+    # both came out invalid: the valid spec was refused for a name only the invalid one claimed
+    folder = tmp_path / "specs"
+    a = spec(folder, "shared", "0.2", file="a.yaml")
+    b = spec(folder, "shared", "0.3", file="b.yaml")
+    out = tmp_path / "out"
+    first = run_batch([a, b], RunOptions(out_dir=out, jobs=jobs))
+    assert [o.state for o in first.outcomes] == ["ok", "invalid"]
+    assert "already used by" in first.outcomes[1].lines[0]
+    Path(a).write_text(Path(a).read_text().replace("mass: 0.2", "mass: -1"))
+    res = run_batch([a, b], RunOptions(out_dir=out, jobs=jobs))
+    assert [o.state for o in res.outcomes] == ["invalid", "ok"], [o.lines for o in res.outcomes]
+    assert res.outcomes[0].lines == (f"{a}: object.mass: expected a positive number, got -1",)
+    report = json.loads((out / "shared.report.json").read_text())
+    assert report["spec"] == b and report["mass"] == 0.3  # b's report, not removed as a's stale one
+    assert json.loads((out / "shared.run.json").read_text())["spec"] == b
+    assert [(row["spec"], row["status"]) for row in summary(out)] == [(b, "ok")]

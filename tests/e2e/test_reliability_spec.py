@@ -352,7 +352,7 @@ def test_merge_key_name_cannot_overwrite_a_neighbour(tmp_path):
     attacker = write(tmp_path, grasp(head="<<: {name: victim}\n"), "attacker.yaml")
     assert load_spec(attacker).name == "victim"  # the full load takes the merged name ...
     _, rejected = plan([str(victim), str(attacker)])
-    assert list(rejected) == [1] and "already used" in rejected[1]  # ... and so does the peek
+    assert list(rejected) == [1] and "already used" in rejected[1][0]  # ... and so does the peek
 
 
 # -- names ------------------------------------------------------------------
