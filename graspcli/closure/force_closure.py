@@ -23,8 +23,10 @@ forms (every model but ``soft-linear``) is solved by the batched SOCP kernel
 (:mod:`graspcli.closure.margin_kernel`), one grasp being a stack of one
 (:func:`force_closure_group`), so a grasp gets the same answer alone and in
 any stack; clarabel solves the separation program, the margin program of the
-other grasps, and any margin program the kernel cannot finish (the result's
-``message`` says so).
+other grasps, of a grasp too large for the kernel's memory budget (its dense
+data grows with the cube of the contact count, clarabel's sparse program with
+its nonzeros: :data:`graspcli.closure.margin_kernel.DENSE_BUDGET`), and any
+margin program the kernel cannot finish (the result's ``message`` says so).
 """
 from __future__ import annotations
 
@@ -34,7 +36,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from graspcli.closure.certificates import Check, verify_internal_force, verify_internal_forces, verify_separating_wrench
-from graspcli.closure.margin_kernel import AXIS_IN_RANGE, SOLVED, solve_margins
+from graspcli.closure.margin_kernel import AXIS_IN_RANGE, OVER_BUDGET, SOLVED, solve_margins, substack_size
 from graspcli.conic import ConicBuilder, solve_conic
 from graspcli.tol import CLOSURE_MARGIN_TOL, RANK_RTOL, chop
 from graspcli.typed import FloatArray
@@ -167,13 +169,29 @@ def force_closure_group(systems: Sequence[WrenchSystem]) -> list[ClosureResult]:
        (:func:`separation_verdict`); a program the kernel did not finish: clarabel's path of
        :func:`closure_from_margin`, with a ``message`` saying so.
 
+    Steps 1–3 run on sub-stacks of at most :func:`graspcli.closure.margin_kernel.substack_size` grasps, so
+    that their dense arrays stay under :data:`graspcli.closure.margin_kernel.DENSE_BUDGET` however many
+    grasps there are. A grasp whose own arrays exceed it (hundreds of contacts) goes to clarabel's margin
+    program, under the same checks (:func:`closure_from_margin`).
+
     Each grasp's numbers come from its own data alone: the result of a grasp does not depend on the
-    other members of ``systems``.
+    other members of ``systems``, nor on the sub-stack it is solved in.
     """
     systems = list(systems)
     if not systems:
         return []
     prime_grasp_maps(systems)
+    size = max(1, substack_size(systems[0]))
+    if size >= len(systems):
+        return _closure_substack(systems)
+    out: list[ClosureResult] = []
+    for i in range(0, len(systems), size):
+        out.extend(_closure_substack(systems[i : i + size]))
+    return out
+
+
+def _closure_substack(systems: list[WrenchSystem]) -> list[ClosureResult]:
+    """:func:`force_closure_group` of a stack of at most :func:`substack_size` grasps (or of one grasp)."""
     stack = np.array([s.scaled_grasp_map for s in systems])
     U, sv, Vt = np.linalg.svd(stack, full_matrices=True)
     out: list[ClosureResult | None] = [None] * len(systems)
@@ -201,6 +219,11 @@ def force_closure_group(systems: Sequence[WrenchSystem]) -> list[ClosureResult]:
             continue
         if status_[i] == AXIS_IN_RANGE:  # no internal force with Σ fn = k: the separation program decides
             out[j] = separation_verdict(s, rank, sv_full, "infeasible (Σ fn = 0 on every internal force)")
+            continue
+        if status_[i] == OVER_BUDGET:  # too many contacts for the kernel's dense data: clarabel's program, its checks
+            res = closure_from_margin(s, rank, sv_full, solve_conic(margin_program(s)))
+            why = f"margin program: {s.k} contacts exceed the batched kernel's memory budget; solved by clarabel"
+            out[j] = replace(res, message="; ".join(m for m in (why, res.message) if m))
             continue
         why = (f"margin program: batched kernel {_UNFINISHED.get(status_[i], 'failed')} after "
                f"{iters_[i]} iterations; solved by clarabel")

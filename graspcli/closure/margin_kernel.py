@@ -30,7 +30,14 @@ here (``status`` says so), and the separation program decides them.
 Every batched operation here (QR, matmul) computes each grasp's numbers by
 the same call on the same data whatever else is in the stack, and each lane
 of the kernel does one problem's arithmetic: a grasp's answer does not depend
-on the stack it is in.
+on the stack it is in. That is what lets :func:`solve_margins` take a stack in
+sub-stacks whose dense arrays stay under :data:`DENSE_BUDGET`
+(:func:`substack_size`), with the answers of one call, to the bit. Those
+arrays grow with the cube of the contact count (the (nl, n, n) block of the
+kernel's data, n ≈ 3k): a grasp whose own arrays exceed the budget is not
+given to the kernel (``status`` OVER_BUDGET), and the closure driver solves
+its margin program with clarabel, whose sparse factorisation grows with the
+program's nonzeros (:func:`graspcli.closure.force_closure.force_closure_group`).
 """
 from __future__ import annotations
 
@@ -39,6 +46,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from graspcli.contact.blocks import is_frictionless
 from graspcli.contact.margin_rows import MarginRows, margin_rows
 from graspcli.tol import CLOSURE_AXIS_RTOL, CLOSURE_KERNEL_RTOL, CLOSURE_MARGIN_TOL, GFO_MAXIT
 from graspcli.typed import FloatArray
@@ -55,6 +63,20 @@ SOLVED = 0
 #: ``status`` of a grasp whose margin program has no feasible point (m ≤ p, or the axis a in the row
 #: space of S G: then S Gᵀ v = a for some v, and v separates); not given to the kernel.
 AXIS_IN_RANGE = -2
+#: ``status`` of a grasp whose dense reduction alone (:func:`reduction_bytes`) exceeds :data:`DENSE_BUDGET`; not given
+#: to the kernel (clarabel's program solves it, :func:`graspcli.closure.force_closure.force_closure_group`).
+OVER_BUDGET = -3
+
+#: Bytes the dense arrays of one reduction and kernel call (:func:`reduction_bytes`, summed over the stack) may take.
+#: Their largest, the (B, nl, n, n) block of the kernel's data, is cubic in the contact count: 72 k³ bytes per grasp
+#: of k point contacts (1.1 GiB at k = 256, 8.9 GiB at 512, 72 GiB at the spec's limit of 1024, tol.MAX_CONTACTS,
+#: which failed with a MemoryError). Stacks are cut into sub-stacks under the budget, which changes no number (a
+#: grasp's answer is its own, see the module docstring); a grasp over it on its own goes to clarabel. 256 MiB leaves
+#: in the kernel every grasp of up to 153 point contacts (all of its fast solves: 1.1 s at 128 contacts, 12 s at 192,
+#: 14 s at 256 and 4 min at 512 for the kernel, against 0.1–0.7 s for clarabel up to 1024), and keeps a unit's peak to a
+#: small share of a small machine's memory with several workers side by side. Kept here, not in graspcli.tol: it is a
+#: memory bound, no tolerance, and tol.py is a kernel source (editing it recompiles every kernel).
+DENSE_BUDGET = 256 * 2**20
 
 
 @dataclass(frozen=True)
@@ -82,6 +104,37 @@ class MarginSolutions:
     status: np.ndarray
     iterations: np.ndarray
     separating: FloatArray
+
+
+def reduction_bytes(system: WrenchSystem) -> int:
+    """Bytes of the dense float arrays one grasp of ``system``'s shape takes in a closure decision's kernel call.
+
+    With m the force coordinates, p the wrench dimension, n = m − p, nl the contacts with friction
+    (Lorentz blocks) and nr the frictionless ones (rows): the SVD of the grasp map that precedes the call
+    (:func:`graspcli.closure.force_closure.force_closure_group`, its m × m Vᵀ), the QR of Eᵀ
+    (m² + 2 m (p + 1)), the kernel's data (Z0, NL, S0, NR and the Newton-only KL (nl n²), EL, LL, LR,
+    band), the cone rows (4 nl + nr)(m + 1), the null-space map (m + 1) n, the dual point, and the
+    kernel's working copy of a lane (NL, the n × n KKT matrix and its factor; at most one lane per
+    grasp). O(k³) through KL, O(k²) for the rest.
+    """
+    m, p = system.m, system.p
+    nr = sum(1 for c in system.contacts if is_frictionless(c))
+    nl = len(system.contacts) - nr
+    n = max(m - p, 1)
+    floats = (m * m + p * (p + m + 1)  # the SVD of the grasp map
+              + m * m + 2 * m * (p + 1) + m  # Q, R, Eᵀ, x₀
+              + (m + 1) * (n + 1)  # Vz, z₀
+              + (4 * nl + nr) * (m + 1)  # the cone rows
+              + 4 * nl * (n + 1) + nr * (n + 1)  # Z0, NL, S0, NR
+              + nl * (n * n + n + 4) + 2 * nr  # KL, EL, LL, LR, band
+              + 4 * nl + nr + 2 * n  # the dual point, y and c
+              + 4 * nl * n + 2 * n * n + 40 * (4 * nl + nr + n))  # the kernel's lane: NL, H, L and its vectors
+    return 8 * floats
+
+
+def substack_size(system: WrenchSystem) -> int:
+    """How many grasps of ``system``'s shape one kernel call takes under :data:`DENSE_BUDGET`; 0 when not even one."""
+    return int(DENSE_BUDGET // reduction_bytes(system))
 
 
 def reduced_margins(systems: Sequence[WrenchSystem]):
@@ -166,7 +219,11 @@ def separating_directions(Q: FloatArray, R: FloatArray, rows: MarginRows, duals:
 
 
 def solve_margins(systems: Sequence[WrenchSystem]) -> MarginSolutions:
-    """t* and the optimal internal force of every system's margin program, in one kernel call.
+    """t* and the optimal internal force of every system's margin program, in kernel calls of at most
+    :func:`substack_size` grasps each (one call when the stack's dense arrays fit :data:`DENSE_BUDGET`).
+
+    The answers are those of a single call, to the bit. Grasps whose own arrays exceed the budget get
+    ``status`` OVER_BUDGET (t = 0, x = 0), and nothing is allocated for them.
 
     Parameters
     ----------
@@ -174,6 +231,21 @@ def solve_margins(systems: Sequence[WrenchSystem]) -> MarginSolutions:
         Full-rank grasps of one shape (planarity and contact models), none with
         a contact lacking margin rows (:func:`graspcli.contact.margin_rows.has_margin_rows`).
     """
+    systems = list(systems)
+    B, s0 = len(systems), systems[0]
+    size = substack_size(s0)
+    if size >= B:
+        return _solve_stack(systems)
+    if size == 0:
+        return MarginSolutions(np.zeros(B), np.zeros((B, s0.m)), np.full(B, OVER_BUDGET, dtype=np.int64),
+                               np.zeros(B, dtype=np.int64), np.zeros((B, s0.p)))
+    parts = [_solve_stack(systems[i : i + size]) for i in range(0, B, size)]
+    return MarginSolutions(*(np.concatenate([getattr(q, f) for q in parts]) for f in
+                             ("t", "x", "status", "iterations", "separating")))
+
+
+def _solve_stack(systems: Sequence[WrenchSystem]) -> MarginSolutions:
+    """:func:`solve_margins` of a stack in one kernel call, whatever its size."""
     from graspcli.forces.solvers.batched import LANES, pd_socp_lanes
 
     x0, V, D, solvable, Q, Rq, rows = _reduce(systems)
@@ -198,4 +270,5 @@ def solve_margins(systems: Sequence[WrenchSystem]) -> MarginSolutions:
     return MarginSolutions(Y[:, n - 1].copy(), x, status, iters, u)
 
 
-__all__ = ["AXIS_IN_RANGE", "MarginSolutions", "SOLVED", "reduced_margins", "separating_directions", "solve_margins"]
+__all__ = ["AXIS_IN_RANGE", "DENSE_BUDGET", "MarginSolutions", "OVER_BUDGET", "SOLVED", "reduced_margins", "reduction_bytes",
+           "separating_directions", "solve_margins", "substack_size"]

@@ -9,7 +9,11 @@ Lorentz or row forms of their cones goes through
 :func:`graspcli.closure.force_closure.force_closure_group`: one stacked SVD
 for the ranks and one call of the batched SOCP kernel for every full-rank
 grasp's margin program (:mod:`graspcli.closure.margin_kernel`), which is
-also what a single grasp of that shape gets, as a stack of one. Grasps with
+also what a single grasp of that shape gets, as a stack of one. A group
+whose dense arrays would exceed the kernel's memory budget
+(:data:`graspcli.closure.margin_kernel.DENSE_BUDGET`) is taken in sub-stacks
+under it, with the same numbers; a grasp over the budget on its own (hundreds
+of contacts) has its margin program solved by clarabel. Grasps with
 soft-linear contacts (whose cones need auxiliary variables) take clarabel's
 one-at-a-time path.
 """
