@@ -47,6 +47,32 @@ def _failed(program: ForceProgram, method: str, message: str, iterations: int = 
 
 _WHY = {2: "reached the iteration limit", 3: "stalled (no further decrease possible in floating point)"}
 
+#: Bytes the dense arrays of one stacked reduction and kernel call may take (:func:`dense_bytes`, summed over the
+#: stack). Their largest, the reduced LMI blocks (B, nl, n, n), is cubic in the contact count: a grasp of 512 point
+#: contacts alone needed 9.7 GB, and one of 1024 (the spec limit, tol.MAX_CONTACTS) failed with a MemoryError for 72
+#: GiB, while clarabel's sparse program of it is solved in under a second. A stack is cut into sub-stacks under the
+#: budget, which changes no number (each program's reduction and kernel lane are its own); a program over it on its own
+#: goes to clarabel and says so. The same bound as the closure kernel's (graspcli.closure.margin_kernel.DENSE_BUDGET);
+#: kept here, not in graspcli.tol, which is a kernel source (editing it recompiles every kernel).
+DENSE_BUDGET = 256 * 2**20
+
+
+def dense_bytes(program: ForceProgram) -> int:
+    """An upper bound on the bytes one program of ``program``'s shape takes in a stacked reduction and kernel call.
+
+    With m the force coordinates (the reduced dimension n is at most m) and k the contacts (LMI or cone
+    blocks): the (n, n) block of every contact and its bordered copy, their (4, n) rows, and the (n, n)
+    KKT matrix and factor of the kernel's lane.
+    """
+    m, k = program.system.m, program.system.k
+    return 8 * (2 * k * (m + 1) ** 2 + 10 * k * (m + 1) + 4 * (m + 1) ** 2)
+
+
+def _over_budget(program: ForceProgram, method: str) -> ForceSolution:
+    why = f"{program.system.k} contacts exceed the batched kernel's memory budget; solved by clarabel"
+    return _clarabel_fallback(program, 0, 0, why) or _failed(
+        program, method, why.replace("; solved by clarabel", "; clarabel could not solve it either"))
+
 
 def _force_scale(arrays: dict, X: np.ndarray, bounded: bool = True) -> np.ndarray:
     """(B,) :meth:`ForceProgram.force_scale` of every program of a stack at its x (no force-norm bounds in a stack).
@@ -243,6 +269,17 @@ def solve_batch(programs: Sequence[ForceProgram], method: str | None = None) -> 
         lookup(method, objective, stacked=True)
     for sg in shape_groups(programs):
         idx = sg.index.tolist()
+        cap = DENSE_BUDGET // dense_bytes(programs[idx[0]])
+        if cap == 0:  # hundreds of contacts: the dense reduction alone would exceed the budget
+            for i in idx:
+                results[i] = _over_budget(programs[i], method)
+            continue
+        if len(idx) > cap:  # sub-stacks under the budget: the same numbers, one call each
+            for lo in range(0, len(idx), cap):
+                part = idx[lo:lo + cap]
+                for i, sol in zip(part, solve_batch([programs[i] for i in part], method if named else None)):
+                    results[i] = sol
+            continue
         whole = len(idx) == len(programs)  # one shape: the group is the input, in order
         group = programs if whole else [programs[i] for i in idx]
         try:
