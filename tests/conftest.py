@@ -40,6 +40,23 @@ def sphere_grasp(rng: np.random.Generator, k: int, model: str = "point", mu: flo
     return WrenchSystem(contacts, w, np.zeros(3), radius)
 
 
+def full_rank_grasps(rng: np.random.Generator, model: str, k: int, count: int, planar: bool = False) -> list[WrenchSystem]:
+    """``count`` random full-rank grasps of k contacts, some force closure and some not (random normals, μ ∈ [0.2, 0.9])."""
+    from graspcli.closure.force_closure import grasp_rank
+
+    d = 2 if planar else 3
+    out = []
+    while len(out) < count:
+        p = rng.normal(size=(k, d))
+        n = -p + 0.6 * rng.normal(size=(k, d))
+        mt = rng.uniform(0.005, 0.03) if model == "soft" else 0.0
+        cs = tuple(Contact(a, b, model, rng.uniform(0.2, 0.9), mt) for a, b in zip(p, n))
+        s = WrenchSystem(cs, np.zeros(3 if planar else 6), np.zeros(d), rng.uniform(0.5, 2.0))
+        if grasp_rank(s)[0] == s.p:
+            out.append(s)
+    return out
+
+
 def box_contacts(model: str = "point", mu: float = 0.3, **kw) -> tuple[Contact, ...]:
     """The four contacts of the reference case r-cube4-point."""
     return (

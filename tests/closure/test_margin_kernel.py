@@ -5,27 +5,13 @@ import numpy as np
 import pytest
 
 from graspcli.closure.certificates import verify_internal_force, verify_separating_wrench
-from graspcli.closure.force_closure import grasp_rank, margin_program, separation_program
+from graspcli.closure.force_closure import margin_program, separation_program
 from graspcli.closure.margin_kernel import AXIS_IN_RANGE, SOLVED, reduced_margins, solve_margins
 from graspcli.conic import solve_conic
 from graspcli.contact.cones import cone_depth
-from graspcli.contact.models import Contact
 from graspcli.tol import CLOSURE_MARGIN_TOL
-from graspcli.wrench.system import WrenchSystem
 
-
-def _grasps(rng, model, k, count, planar=False):
-    d = 2 if planar else 3
-    out = []
-    while len(out) < count:
-        p = rng.normal(size=(k, d))
-        n = -p + 0.6 * rng.normal(size=(k, d))
-        mt = rng.uniform(0.005, 0.03) if model == "soft" else 0.0
-        cs = tuple(Contact(a, b, model, rng.uniform(0.2, 0.9), mt) for a, b in zip(p, n))
-        s = WrenchSystem(cs, np.zeros(3 if planar else 6), np.zeros(d), rng.uniform(0.5, 2.0))
-        if grasp_rank(s)[0] == s.p:
-            out.append(s)
-    return out
+from conftest import full_rank_grasps
 
 
 SHAPES = [("point", 4, False), ("soft", 3, False), ("frictionless", 8, False), ("point", 3, True)]
@@ -34,7 +20,7 @@ SHAPES = [("point", 4, False), ("soft", 3, False), ("frictionless", 8, False), (
 @pytest.mark.parametrize("model,k,planar", SHAPES)
 def test_reduction_is_exact(model, k, planar):
     rng = np.random.default_rng(11)
-    systems = _grasps(rng, model, k, 8, planar)
+    systems = full_rank_grasps(rng, model, k, 8, planar)
     x0, V, D, solvable = reduced_margins(systems)
     assert solvable.all()
     Z0, NL, S0, NR = D[0], D[1], D[5], D[6]
@@ -59,7 +45,7 @@ def test_reduction_is_exact(model, k, planar):
 @pytest.mark.parametrize("model,k,planar", SHAPES)
 def test_kernel_margin_is_clarabels(model, k, planar):
     rng = np.random.default_rng(12)
-    systems = _grasps(rng, model, k, 40, planar)
+    systems = full_rank_grasps(rng, model, k, 40, planar)
     sol = solve_margins(systems)
     assert np.all(sol.status == SOLVED)
     for b, s in enumerate(systems):
@@ -76,7 +62,7 @@ def test_kernel_margin_is_clarabels(model, k, planar):
 
 def test_too_few_force_coordinates_have_no_margin_program():
     rng = np.random.default_rng(13)
-    systems = _grasps(rng, "frictionless", 6, 3)  # m = p = 6: the only internal force is 0
+    systems = full_rank_grasps(rng, "frictionless", 6, 3)  # m = p = 6: the only internal force is 0
     sol = solve_margins(systems)
     assert np.all(sol.status == AXIS_IN_RANGE)
 
@@ -85,7 +71,7 @@ def test_too_few_force_coordinates_have_no_margin_program():
 def test_separating_wrench_of_the_dual_is_the_separation_programs(model, k, planar):
     """A grasp that is not force closure: the kernel's dual point gives the separation program's direction."""
     rng = np.random.default_rng(14)
-    systems = _grasps(rng, model, k, 60, planar)
+    systems = full_rank_grasps(rng, model, k, 60, planar)
     sol = solve_margins(systems)
     open_ = [b for b in range(len(systems)) if sol.status[b] == SOLVED and sol.t[b] <= CLOSURE_MARGIN_TOL]
     assert len(open_) >= 10
@@ -109,7 +95,7 @@ def test_separating_direction_has_the_dual_normalisation():
     """Σ a_iᵀ(S G_i)ᵀu = 1 − t* (stationarity in t, and s = −t*/k by duality): u points the separation program's way."""
     rng = np.random.default_rng(15)
     for model in ("point", "soft"):
-        systems = _grasps(rng, model, 4, 60)
+        systems = full_rank_grasps(rng, model, 4, 60)
         sol = solve_margins(systems)
         open_ = [b for b in range(len(systems)) if sol.status[b] == SOLVED and sol.t[b] <= CLOSURE_MARGIN_TOL]
         assert open_
@@ -134,7 +120,7 @@ def test_separating_wrenches_of_many_grasps_are_the_separation_programs(monkeypa
     real = fc.separation_verdict
     monkeypatch.setattr(fc, "separation_verdict", lambda *a, **kw: needed.append(a[0]) or real(*a, **kw))
     rng = np.random.default_rng(16)
-    systems = _grasps(rng, model, k, 2000, planar)
+    systems = full_rank_grasps(rng, model, k, 2000, planar)
     results = force_closure_stack(systems)
     open_ = [(s, r) for s, r in zip(systems, results) if not r.force_closure]
     curved = fc.curved_cones(systems[0])

@@ -12,28 +12,13 @@ import numpy as np
 import pytest
 
 from graspcli.closure.certificates import verify_internal_force, verify_separating_wrench
-from graspcli.closure.force_closure import force_closure_group, grasp_rank
+from graspcli.closure.force_closure import force_closure_group
 from graspcli.contact.models import Contact
 from graspcli.wrench.system import WrenchSystem
 
-from conftest import sphere_grasp
+from conftest import full_rank_grasps, sphere_grasp
 
 mk = importlib.import_module("graspcli.closure.margin_kernel")
-
-
-def _grasps(rng, model, k, count, planar=False):
-    """Random full-rank grasps, some force closure and some not (random normals, μ ∈ [0.2, 0.9])."""
-    d = 2 if planar else 3
-    out = []
-    while len(out) < count:
-        p = rng.normal(size=(k, d))
-        n = -p + 0.6 * rng.normal(size=(k, d))
-        mt = rng.uniform(0.005, 0.03) if model == "soft" else 0.0
-        cs = tuple(Contact(a, b, model, rng.uniform(0.2, 0.9), mt) for a, b in zip(p, n))
-        s = WrenchSystem(cs, np.zeros(3 if planar else 6), np.zeros(d), rng.uniform(0.5, 2.0))
-        if grasp_rank(s)[0] == s.p:
-            out.append(s)
-    return out
 
 
 def _hemisphere_grasp(rng, k, mu=0.2):
@@ -79,7 +64,7 @@ SHAPES = [("point", 4, False), ("point", 6, False), ("soft", 3, False), ("fricti
 def test_sub_stacks_give_the_unsplit_stacks_numbers_to_the_bit(monkeypatch, model, k, planar):
     """A budget of three grasps cuts a stack of 23 into 8 kernel calls: the same margins, internal forces, dual
     wrenches, statuses and iteration counts, and the same ClosureResults (verdicts and certificates), bit for bit."""
-    systems = _grasps(np.random.default_rng(31), model, k, 23, planar)
+    systems = full_rank_grasps(np.random.default_rng(31), model, k, 23, planar)
     whole = mk.solve_margins(systems)
     whole_results = force_closure_group(_fresh(systems))
     assert any(r.force_closure for r in whole_results) and not all(r.force_closure for r in whole_results)
@@ -166,7 +151,7 @@ def test_the_dense_allocation_never_exceeds_the_budget(monkeypatch):
     """40 grasps of 24 point contacts (1.2 MiB of dense arrays each, 48 MiB as one stack) under a 4 MiB budget: no
     array the reduction requests goes beyond the budget, nor does numpy's traced memory over the whole decision
     (but for what each grasp keeps)."""
-    systems = _grasps(np.random.default_rng(32), "point", 24, 40)
+    systems = full_rank_grasps(np.random.default_rng(32), "point", 24, 40)
     budget = 4 * 2**20
     per_grasp = mk.reduction_bytes(systems[0])
     assert 40 * per_grasp > 8 * budget > 8 * per_grasp
