@@ -22,6 +22,8 @@ Specs = Annotated[list[Path], typer.Argument(
     metavar="SPEC", show_default=False, parser=Path,
     help="Spec files (YAML), folders (every *.yaml and *.yml in them, recursively, in sorted order) "
          "or - (one spec read from stdin).")]
+
+
 def _out_folder(value: str) -> Path:
     # Path("") is "." : an empty -o (an unset shell variable, -o "$OUT") would write into the current folder
     if isinstance(value, str) and value == "":
