@@ -89,7 +89,9 @@ def test_a_batch_leaves_nothing_kept_and_its_reports_are_the_same(tmp_path, monk
     assert [o.state for o in res.outcomes] == ["ok", "invalid", "ok", "ok"]  # s0.yaml repeats dup.yaml's name
     assert not yamlio._KEPT
     if jobs == 1:
-        assert parses == []  # every loaded spec took its peeked document
+        # every loaded spec took its peeked document; dup.yaml, the first of the two that name s0, is loaded once
+        # more by the plan, which gives the name to the first of them that is valid (graspcli.batch.units.plan)
+        assert parses == [paths[0]]
     monkeypatch.setattr(yamlio, "_KEPT_ENTRIES", 0)  # the reference: every load parses afresh
     ref = run_batch(paths, RunOptions(command="analyze", out_dir=tmp_path / "ref", jobs=1))
     assert [o.state for o in ref.outcomes] == [o.state for o in res.outcomes]
