@@ -5,7 +5,7 @@ import os
 
 import typer
 
-from graspcli import __version__, blas_alone
+from graspcli import __version__, blas_alone, plugins_off
 from graspcli.cli.analyze import analyze
 from graspcli.cli.kinematics import kinematics
 from graspcli.cli.listing import list_
@@ -58,5 +58,6 @@ def main() -> None:
     # plugin is meant to observe. Set here, before any thread starts (setting the environment later races
     # other threads' reads), and inherited by the workers; a value the user set is kept.
     os.environ.setdefault("PYDANTIC_DISABLE_PLUGINS", "__all__")
+    plugins_off.install()  # and pydantic's plugin loader is then not even imported (nor importlib.metadata)
     blas_alone.install()  # this process runs no user code: the kernels may load BLAS without scipy.linalg
     app()

@@ -56,6 +56,13 @@ def test_validate_of_a_primitive_grasp_loads_no_numerical_core(tmp_path):
     assert _loaded(mods, CORE) == []
 
 
+def test_validate_does_not_import_pydantics_plugin_scan(tmp_path):
+    # plugins are off in the command line: pydantic's loader, importlib.metadata and email would be unused imports
+    mods = _modules(["validate", "-q", str(CUBE)], tmp_path)
+    assert "pydantic.main" in mods  # it built a validator
+    assert _loaded(mods, ("importlib.metadata", "email")) == []
+
+
 def test_help_loads_neither_numpy_nor_the_spec_models(tmp_path):
     mods = _modules(["--help"], tmp_path)
     assert _loaded(mods, ("numpy", "pydantic.main", "graspcli.spec.grasp", "graspcli.report.tables")) == []
