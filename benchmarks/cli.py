@@ -43,6 +43,8 @@ from pathlib import Path
 
 import numpy as np
 
+from timing import child_cpu  # benchmarks/timing.py, beside this script
+
 ROOT = Path(__file__).resolve().parent.parent
 
 SPEC = """name: {name}
@@ -73,13 +75,11 @@ def write_specs(folder: Path, n: int, seed: int = 0) -> list[str]:
 
 def cli_seconds(args: list[str], tree: Path = ROOT, cwd: Path | None = None) -> float:
     """CPU time [s] of one ``python -m graspcli ARGS`` of source tree ``tree`` (user + system of the child)."""
-    before = os.times()
-    r = subprocess.run([sys.executable, "-m", "graspcli", *args], capture_output=True, text=True, cwd=cwd,
-                       env={**os.environ, "PYTHONPATH": str(tree)})
-    after = os.times()
+    seconds, r = child_cpu([sys.executable, "-m", "graspcli", *args], capture_output=True, text=True, cwd=cwd,
+                           env={**os.environ, "PYTHONPATH": str(tree)})
     if r.returncode != 0:
         raise SystemExit(r.stderr)
-    return (after.children_user - before.children_user) + (after.children_system - before.children_system)
+    return seconds
 
 
 def plain_loop(systems: list) -> float:

@@ -32,10 +32,11 @@ import argparse
 import compileall
 import os
 import statistics
-import subprocess
 import sys
 import tempfile
 from pathlib import Path
+
+from timing import child_cpu  # benchmarks/timing.py, beside this script
 
 ROOT = Path(__file__).resolve().parent.parent
 FLOOR = ["-c", "import numpy, yaml, pydantic"]
@@ -70,11 +71,8 @@ NUMBA_ROW = "import sys; sys.path.insert(0, '.'); import numpy, yaml, pydantic, 
 
 def cpu_seconds(args: list[str], cwd: Path, root: Path = ROOT) -> float:
     """CPU time [s] (user + system) of one child process ``python ARGS`` running the graspcli of ``root``."""
-    before = os.times()
-    subprocess.run([sys.executable, *args], cwd=cwd, check=False, capture_output=True,
-                   env={**os.environ, "PYTHONPATH": str(root)})
-    after = os.times()
-    return (after.children_user - before.children_user) + (after.children_system - before.children_system)
+    return child_cpu([sys.executable, *args], cwd=cwd, check=False, capture_output=True,
+                     env={**os.environ, "PYTHONPATH": str(root)})[0]
 
 
 def main() -> None:

@@ -6,7 +6,9 @@ script reports ratios against a baseline measured in the same run.
 """
 from __future__ import annotations
 
+import resource
 import statistics
+import subprocess
 import time
 from collections.abc import Callable
 from typing import Any
@@ -20,3 +22,16 @@ def cpu(fn: Callable[[], Any], repeats: int) -> tuple[float, Any]:
         value = fn()
         times.append(time.process_time() - t)
     return statistics.median(times), value
+
+
+def child_cpu(args: list[str], **run: Any) -> tuple[float, subprocess.CompletedProcess]:
+    """(CPU seconds, result) of one child process ``args`` run to its end (``subprocess.run(args, **run)``).
+
+    User plus system time of the child, from ``getrusage``, which counts in
+    microseconds: ``os.times`` counts children's time in clock ticks (10 ms
+    on Linux), as coarse as the start-up differences measured with it.
+    """
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    result = subprocess.run(args, **run)
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime), result
