@@ -2,6 +2,7 @@
 
     python benchmarks/quality.py                 # 1000 grasps per case for ε, 40 for the rest
     python benchmarks/quality.py --grasps 200 --slow-grasps 20
+    python benchmarks/quality.py --volume       # the L1 volume's two hulls, 4 to 64 contacts
 
 Random force-closure grasps of a unit sphere (contacts at random points,
 normals tilted off the radius, μ ∈ [0.3, 0.8], λ = 1), k = 3, 4, 5 contacts,
@@ -70,13 +71,52 @@ def hull_taskscale(s, A):
     return max(float(np.min(b / np.sqrt(np.einsum("fi,ij,fj->f", n, np.linalg.inv(A), n)))), 0.0)  # origin outside: 0
 
 
+def volume_paths(rng, contacts=(4, 8, 12, 16, 24, 32, 48, 64), grasps: int = 3) -> None:
+    """The L1 volume's two hulls against each other, by size: where ``hull_volume`` changes path.
+
+    Per contact count (point contacts, 8 edges: 8k points in 6-D), the median
+    CPU time of the compiled beneath–beyond hull and of qhull's, their ratio,
+    the largest relative difference of the volumes, and the path
+    ``ws.hull_volume`` takes (``KERNEL_HULL_POINTS``).
+    """
+    from graspcli.quality import hull_kernel
+    from graspcli.tol import CONVEX_RTOL, HULL_RANK_RTOL, VISIBLE_RTOL
+
+    def cpu(fn):
+        t = time.process_time()
+        v = fn()
+        return time.process_time() - t, v
+
+    print(f"{'L1 volume, point contacts':28s} {'k':>3s} {'points':>6s} {'kernel ms':>10s} {'qhull ms':>10s} "
+          f"{'qhull/kernel':>12s} {'rel diff':>9s}  path", flush=True)
+    for k in contacts:
+        tk, tq, diff = [], [], 0.0
+        for s, _ in random_grasps(rng, grasps, k, "point"):
+            W = np.ascontiguousarray(ws.primitive_wrenches(s, 8))
+            idx, _ = hull_kernel.affine_basis(W, HULL_RANK_RTOL)
+            vt = VISIBLE_RTOL * float(np.max(np.abs(W)))
+            a, va = cpu(lambda: float(hull_kernel.hull_volume(W, idx, vt, max(10.0 * vt, CONVEX_RTOL * float(np.max(np.abs(W)))))))
+            b, vb = cpu(lambda: ConvexHull(W).volume)
+            tk.append(a), tq.append(b)
+            diff = max(diff, abs(va - vb) / vb)
+        n = 8 * k
+        mk, mq = 1e3 * statistics.median(tk), 1e3 * statistics.median(tq)
+        path = "kernel" if n <= ws.KERNEL_HULL_POINTS else "qhull"
+        print(f"{'':28s} {k:3d} {n:6d} {mk:10.2f} {mq:10.2f} {mq / mk:12.2f} {diff:9.1e}  {path}", flush=True)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--grasps", type=int, default=1000, help="grasps per case for epsilon_l1")
     ap.add_argument("--slow-grasps", type=int, default=40, help="grasps per case for the other metrics")
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--volume", action="store_true",
+                    help="only the L1 volume's compiled hull against qhull's, from 4 to 64 contacts")
     args = ap.parse_args()
     rng = np.random.default_rng(args.seed)
+    if args.volume:
+        volume_paths(rng)
+        return
     robust_settings = RobustSettings(samples=32, mu_sigma=0.05, position_sigma=0.005, normal_sigma=0.05, seed=1)
     L = rng.normal(size=(6, 6))
     A = L @ L.T + 0.5 * np.eye(6)

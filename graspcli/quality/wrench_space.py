@@ -131,6 +131,20 @@ def _hull(points: FloatArray):
             return None
 
 
+def _exact_hull(points: FloatArray):
+    """qhull's hull of points that span the space, or None where qhull fails without joggling them.
+
+    A set that needs the joggle (an exactly symmetric grasp's coplanar points) goes to the compiled
+    hull instead, which is slower there but exact where the joggle is off by ~1e-11.
+    """
+    from scipy.spatial import ConvexHull, QhullError
+
+    try:
+        return ConvexHull(points)
+    except QhullError:
+        return None
+
+
 def hull_epsilon(points: FloatArray) -> float:
     """ε of conv(points) from a full qhull hull: the reference the fast search must match."""
     hull = _hull(points)
@@ -336,14 +350,28 @@ def volume_l1(system: WrenchSystem, edges: int = 8) -> float:
     return hull_volume(primitive_wrenches(system, edges))
 
 
+#: Above this many points qhull's hull is the faster: its conflict lists find the facets a new point
+#: sees, where the compiled insertion scans them all, and a 6-D hull of a few hundred points has 10⁵
+#: facets. ``python benchmarks/quality.py --volume`` (random force-closure point grasps of a sphere, 8
+#: edges) measured qhull/kernel time at 1.41 for 64 points, 0.81 for 128, 0.70 for 192 and 0.41 for 512;
+#: the crossover moves with the grasp (inward normals on a sphere: 1.17 at 128, 0.94 at 192). The two
+#: volumes agree to ~1e-14.
+KERNEL_HULL_POINTS = 128
+
+
 def hull_volume(points: FloatArray) -> float:
-    """Volume of conv(points) [(units)^p]: the compiled beneath–beyond hull, qhull where it refuses; 0 when flat."""
+    """Volume of conv(points) [(units)^p]: the compiled beneath–beyond hull up to KERNEL_HULL_POINTS points, qhull
+    beyond that and where the compiled one refuses; 0 when flat."""
     from graspcli.quality import hull_kernel
 
     points = np.ascontiguousarray(points, dtype=float)
     idx, found = hull_kernel.affine_basis(points, HULL_RANK_RTOL)
     if not found:
         return 0.0
+    if points.shape[0] > KERNEL_HULL_POINTS:
+        hull = _exact_hull(points)
+        if hull is not None:
+            return float(hull.volume)
     scale = float(np.max(np.abs(points)))
     visible_tol = VISIBLE_RTOL * scale
     vol = float(hull_kernel.hull_volume(points, idx, visible_tol, max(10.0 * visible_tol, CONVEX_RTOL * scale)))

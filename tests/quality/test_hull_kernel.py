@@ -42,6 +42,42 @@ def test_volume_matches_qhull():
         assert ws.volume_l1(s, 8) == pytest.approx(ConvexHull(W).volume, rel=1e-12)
 
 
+def test_large_sets_take_qhulls_hull_with_the_kernels_volume(monkeypatch):
+    """Above KERNEL_HULL_POINTS qhull is the faster hull (benchmarks/quality.py --volume); the volume is the same."""
+    from graspcli.quality import hull_kernel
+
+    rng = np.random.default_rng(14)
+    s = _grasps(rng, "point", 20, 1)[0]
+    W = np.ascontiguousarray(ws.primitive_wrenches(s, 8))
+    assert W.shape[0] > ws.KERNEL_HULL_POINTS
+    compiled = ws.hull_volume(W[: ws.KERNEL_HULL_POINTS])  # at the limit: the compiled hull
+    calls = []
+    real = hull_kernel.hull_volume
+    monkeypatch.setattr(hull_kernel, "hull_volume", lambda *a: calls.append(1) or real(*a))
+    big = ws.hull_volume(W)
+    assert calls == []  # qhull's hull
+    assert big == pytest.approx(ConvexHull(W).volume, rel=1e-12)
+    monkeypatch.setattr(ws, "KERNEL_HULL_POINTS", W.shape[0])  # the compiled hull of the same set
+    assert ws.hull_volume(W) == pytest.approx(big, rel=1e-12) and calls == [1]
+    monkeypatch.setattr(ws, "KERNEL_HULL_POINTS", 0)
+    assert ws.hull_volume(W[: 128]) == pytest.approx(compiled, rel=1e-12)
+
+
+def test_a_large_set_qhull_cannot_take_unjoggled_goes_to_the_kernel(monkeypatch):
+    from scipy.spatial import QhullError
+    import scipy.spatial
+
+    rng = np.random.default_rng(15)
+    W = np.ascontiguousarray(ws.primitive_wrenches(_grasps(rng, "point", 20, 1)[0], 8))
+    want = ConvexHull(W).volume
+
+    def refuses(points, qhull_options=None):
+        raise QhullError("QH6154 initial simplex is flat")
+
+    monkeypatch.setattr(scipy.spatial, "ConvexHull", refuses)
+    assert ws.hull_volume(W) == pytest.approx(want, rel=1e-12)  # the compiled hull, not a joggled one
+
+
 def test_linf_matches_python_search():
     rng = np.random.default_rng(13)
     from graspcli.quality.wrench_space import contact_primitives, minkowski_support
