@@ -84,6 +84,9 @@ def worker_init(parent: int, warm: Callable | None = None) -> None:
     cleanly (the file being written is removed); SIGINT is left to the
     parent, which stops the workers itself. Then ``warm`` runs.
     """
+    from graspcli.streams import guard_stderr
+
+    guard_stderr()  # a fork inherits the parent's guard; a spawned worker needs its own
     ppid = os.getppid()
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, _on_sigterm)

@@ -5,7 +5,7 @@ import os
 
 import typer
 
-from graspcli import __version__, blas_alone, plugins_off
+from graspcli import __version__, blas_alone, plugins_off, streams
 from graspcli.cli.analyze import analyze
 from graspcli.cli.kinematics import kinematics
 from graspcli.cli.listing import list_
@@ -53,6 +53,7 @@ app.command("warmup", cls=ManCommand)(warmup)
 
 
 def main() -> None:
+    streams.guard_stderr()  # a stderr that cannot be written (a log pipe's reader gone, 2>&-) costs no spec its result
     # pydantic looks for plugins by scanning every installed distribution's entry points, about a tenth of
     # `graspcli validate`'s start-up, the first time it builds a validator; the spec models have nothing a
     # plugin is meant to observe. Set here, before any thread starts (setting the environment later races

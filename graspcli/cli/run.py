@@ -21,6 +21,7 @@ from graspcli.cli.inputs import STDIN as STDIN_ARG
 from graspcli.cli.inputs import SpecArgs, expand_specs
 from graspcli.cli.options import STDOUT, Engine
 from graspcli.errors import GraspcliError, RunError, shown_path
+from graspcli.streams import StdoutGone, stdout_closed, write_stdout
 
 # The batch driver (numpy, the pipeline, the spec schemas) and the renderer are
 # imported inside the two runs below, not here: every command module imports
@@ -37,6 +38,13 @@ class Interrupted(KeyboardInterrupt):
 
 def _raise_interrupted(signum: int, frame) -> None:
     raise Interrupted(signum)
+
+
+class StdoutClosed(Interrupted):
+    """stdout's reader went away under ``-o -``: the run stops as a writer killed by SIGPIPE would, and says so."""
+
+    def __init__(self) -> None:
+        super().__init__(signal.SIGPIPE)
 
 
 def _err(line: str) -> None:
@@ -128,8 +136,10 @@ class _InOrder:
 
     @staticmethod
     def _write(lines: list[str]) -> None:
-        for line in lines:
-            print(line, file=sys.stdout, flush=True)
+        try:
+            write_stdout(lines)
+        except StdoutGone:
+            raise StdoutClosed() from None
 
 
 def _name_stdin(files) -> None:
@@ -159,6 +169,8 @@ def _drive(command: str, args: SpecArgs, *, out: Path, jobs: int, seed: int | No
         raise typer.BadParameter("--scheduler needs --engine dask", param_hint="--scheduler")
     writes = command != "validate"
     problems = check_run(out=out if writes else None, engine=engine.value, scheduler=scheduler, render=render)
+    if json_lines and stdout_closed():
+        problems.append(f"graspcli {command}: -o -: stdout is closed: nothing could receive the reports")
     for line in problems:
         _err(line)
     if problems:
@@ -211,9 +223,13 @@ def _drive(command: str, args: SpecArgs, *, out: Path, jobs: int, seed: int | No
         return 2
     except KeyboardInterrupt as exc:
         signum = getattr(exc, "signum", signal.SIGINT)
-        again = " rerun with --resume to do the rest" if writes and not json_lines else ""
-        _err(f"graspcli {command}: interrupted by {signal.Signals(signum).name} after {done} of {total} "
-             f"spec{'s' if total != 1 else ''}; every file written is complete;{again}".rstrip(";"))
+        n = f"{done} of {total} spec{'s' if total != 1 else ''}"
+        if isinstance(exc, StdoutClosed):
+            _err(f"graspcli {command}: stdout was closed by its reader after {n}; the rest were not run")
+        else:
+            again = " rerun with --resume to do the rest" if writes and not json_lines else ""
+            _err(f"graspcli {command}: interrupted by {signal.Signals(signum).name} after {n}; "
+                 f"every file written is complete;{again}".rstrip(";"))
         return 128 + int(signum)
     finally:
         lines_out.flush()  # what an interrupted run finished, in input order
