@@ -71,6 +71,10 @@ class SpecOptions:
         Tracebacks in error lines.
     resume : bool
         Reuse results whose inputs are unchanged (see :mod:`graspcli.report.resume`).
+    stdin : str or None
+        The temporary copy of a spec read from stdin: its report, its summary
+        rows and its tables name it ``-`` (:data:`STDIN`), which is what the
+        user gave, not a path that is gone when the run ends.
     """
 
     command: str = "analyze"
@@ -79,6 +83,7 @@ class SpecOptions:
     formats: tuple[str, ...] = ("json",)
     debug: bool = False
     resume: bool = False
+    stdin: str | None = None
 
 
 @dataclass(frozen=True)
@@ -97,6 +102,15 @@ class SpecOutcome:
     @property
     def exit_code(self) -> int:
         return {"ok": EXIT_OK, "failed": EXIT_FAILED, "invalid": EXIT_INVALID}[self.state]
+
+
+#: How a report names the spec read from stdin (the command line's argument for it).
+STDIN = "-"
+
+
+def _reported(path: str, options: SpecOptions) -> str:
+    """The spec's path as its report gives it: ``-`` for the copy of stdin, else the path."""
+    return STDIN if options.stdin is not None and path == options.stdin else path
 
 
 def _failed_report(path: str, name: str | None, system: str, message: str) -> dict:
@@ -279,13 +293,16 @@ def _finish(path: str, spec, options: SpecOptions, result: SystemResult | None, 
     out = Path(options.out_dir)
     if result is None:  # an input problem only found while running
         return _invalid(path, spec.name, lines, options, t0)
+    shown = _reported(path, options)
+    if shown != path and result.report.get("spec") == path:
+        result = replace(result, report={**result.report, "spec": shown})
     try:
         rows, texts = serialise(result, spec.name, out, options.formats, state)
     except Exception as exc:  # not writable as strict JSON/CSV (a non-finite number): this spec fails
         msg = error_text(exc)
         lines = lines + (Problem(path, "", f"failed while writing its report: {msg}{_debug_tail(options)}").line(),)
         state = "failed"
-        failed = SystemResult(_failed_report(path, spec.name, spec.system, f"cannot write the report: {msg}"))
+        failed = SystemResult(_failed_report(shown, spec.name, spec.system, f"cannot write the report: {msg}"))
         rows, texts = serialise(failed, spec.name, out, options.formats, state)
     return write(path, spec, options, rows, texts, state, lines, t0)
 
@@ -343,7 +360,7 @@ def write(path: str, spec, options: SpecOptions, rows: tuple[dict, ...], texts: 
     except Exception as exc:  # no space, file too large, read-only, ...: this spec fails, the rest go on
         msg = error_text(exc)
         lines = lines + (Problem(path, "", f"failed while writing {write_target.name}: {msg}").line(),)
-        failed = _failed_report(path, spec.name, spec.system, f"cannot write {write_target.name}: {msg}")
+        failed = _failed_report(_reported(path, options), spec.name, spec.system, f"cannot write {write_target.name}: {msg}")
         rows = tuple(summary_rows(failed))
         state = "failed"
         if write_target.name.endswith(".report.json") or not any(f.endswith(".report.json") for f in files):

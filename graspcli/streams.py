@@ -15,6 +15,7 @@ mid-run stops it (the writer raises :class:`StdoutGone`).
 """
 from __future__ import annotations
 
+import io
 import os
 import sys
 from typing import Any
@@ -97,11 +98,15 @@ def stdout_closed() -> bool:
     if out is None:
         return True
     try:
-        os.fstat(out.fileno())
-    except WRITE_ERRORS:
-        return True
-    except AttributeError:  # pragma: no cover - a replaced stdout without a descriptor (tests capture it so)
+        fd = out.fileno()
+    except (AttributeError, io.UnsupportedOperation):  # a stream in memory (a caller capturing it): it takes lines
         return False
+    except WRITE_ERRORS:  # a closed file object
+        return True
+    try:
+        os.fstat(fd)
+    except OSError:
+        return True
     return False
 
 

@@ -84,6 +84,7 @@ class RunOptions:
     scheduler: str | None = None  # Dask scheduler address; None: a LocalCluster
     window: int = 256  # how far ahead of the oldest unfinished unit work may run
     chunk_candidates: int | None = None  # candidates per chunk of a sampled spec; None: automatic, 0: never split
+    stdin: str | None = None  # the temporary copy of a spec read from stdin, reported as "-"
 
     def chunk_size(self) -> int:
         """Candidates per chunk of a sampled spec (0: never split)."""
@@ -94,7 +95,7 @@ class RunOptions:
     @property
     def spec(self) -> SpecOptions:
         """What each spec's path (:mod:`graspcli.pipeline`) needs of these options."""
-        return SpecOptions(self.command, self.out_dir, self.seed, self.formats, self.debug, self.resume)
+        return SpecOptions(self.command, self.out_dir, self.seed, self.formats, self.debug, self.resume, self.stdin)
 
 
 @dataclass(frozen=True)

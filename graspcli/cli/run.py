@@ -95,12 +95,9 @@ def drive(command: str, specs: list[Path], *, out: Path, jobs: int, seed: int | 
     return max(code, 2 if args.problems else 0)
 
 
-def report_line(text: str, spec: str | None = None) -> str:
-    """A report's JSON text as one line: the same keys and numbers, sorted, strict (``spec`` replaces its ``spec``)."""
-    report = json.loads(text)
-    if spec is not None and isinstance(report, dict):
-        report["spec"] = spec
-    return json.dumps(report, sort_keys=True, separators=(",", ":"), allow_nan=False, ensure_ascii=False)
+def report_line(text: str) -> str:
+    """A report's JSON text as one line: the same keys and numbers, sorted, strict."""
+    return json.dumps(json.loads(text), sort_keys=True, separators=(",", ":"), allow_nan=False, ensure_ascii=False)
 
 
 class _InOrder:
@@ -142,17 +139,6 @@ class _InOrder:
             raise StdoutClosed() from None
 
 
-def _name_stdin(files) -> None:
-    """The report of the spec read from stdin says ``"spec": "-"``, not the path of its temporary copy."""
-    from graspcli.report import dumps_json, write_atomic
-
-    for f in files:
-        if f.endswith(".report.json"):
-            report = json.loads(Path(f).read_text(encoding="utf-8"))
-            report["spec"] = STDIN_ARG
-            write_atomic(Path(f), dumps_json(report))
-
-
 def _drive(command: str, args: SpecArgs, *, out: Path, jobs: int, seed: int | None, quiet: bool, debug: bool,
            formats: tuple[str, ...], shard: str | None, engine: Engine, scheduler: str | None, chunk: int | None,
            resume: bool = False, render: bool = False, json_lines: bool = False) -> int:
@@ -188,7 +174,7 @@ def _drive(command: str, args: SpecArgs, *, out: Path, jobs: int, seed: int | No
 
     options = RunOptions(command=command, out_dir=out, jobs=jobs, seed=seed, formats=formats, debug=debug,
                          shard=shard_, resume=resume, engine=engine.value, scheduler=scheduler,
-                         chunk_candidates=chunk)
+                         chunk_candidates=chunk, stdin=stdin)
     specs = list(args.paths)
     total = len(specs) if shard_ is None else sum(1 for i in range(len(specs)) if shard_.owns(i))
     lines_out = _InOrder(specs, shard_)
@@ -205,12 +191,9 @@ def _drive(command: str, args: SpecArgs, *, out: Path, jobs: int, seed: int | No
                     if quiet and ": warning: " in line:
                         continue
                     prog.line(shown(line))
-                if json_lines:
-                    lines_out.put(o.path, [report_line(Path(f).read_text(encoding="utf-8"),
-                                                       STDIN_ARG if stdin and o.path == stdin else None)
+                if json_lines:  # (the report of a spec on stdin names it "-": RunOptions.stdin)
+                    lines_out.put(o.path, [report_line(Path(f).read_text(encoding="utf-8"))
                                            for f in o.files if f.endswith(".report.json")])
-                elif stdin and o.path == stdin:
-                    _name_stdin(o.files)
                 if o.state == "ok":
                     where = " -> stdout" if json_lines else (f" -> {shown_path(o.files[0])}" if o.files else "")
                     prog.ok(f"{shown_path(shown(o.path))}: {'reused' if o.reused else 'ok'}{where}")

@@ -139,6 +139,25 @@ def test_the_report_of_a_spec_on_stdin_names_it_dash(tmp_path):
     assert report["spec"] == "-" and report["name"] == "stdin"
 
 
+def test_every_table_of_a_spec_on_stdin_names_it_dash_and_two_runs_agree(tmp_path):
+    # the temporary copy's path (a new one in every run) was in summary.csv, the run's tables and NAME.report.csv
+    text = (SPECS / "mls-soft-box.yaml").read_text()
+    runs = []
+    for k in range(2):
+        out = tmp_path / f"o{k}"
+        r = runner.invoke(app, ["analyze", "-", "-o", str(out), "-q", "--format", "both"], input=text)
+        assert r.exit_code == 0, r.output
+        tables = sorted(p.name for p in out.glob("*.csv"))
+        assert {"summary.csv", "contacts.csv", "mls-soft-box.report.csv"} <= set(tables)
+        texts = {name: (out / name).read_text(encoding="utf-8") for name in tables}
+        for name, body in texts.items():
+            assert "stdin.yaml" not in body, name
+            assert body.splitlines()[1].startswith("-,"), name  # the spec column: "-"
+        assert load_report(out / "mls-soft-box.report.json")["spec"] == "-"
+        runs.append(texts)
+    assert runs[0] == runs[1]
+
+
 def test_a_relative_file_path_in_a_spec_on_stdin_says_to_give_absolute_paths():
     text = "object: {mesh: ../meshes/mug.ply}\ncontacts: [{position: [0, 0, 0.05], normal: [0, 0, -1]}]\n"
     r = runner.invoke(app, ["validate", "-"], input=text)

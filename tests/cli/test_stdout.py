@@ -97,4 +97,3 @@ def test_options_that_need_a_folder_are_refused(extra):
 def test_report_line_keeps_every_number():
     text = '{\n  "b": [0.1, 1e-300, -2.5],\n  "a": "π"\n}\n'
     assert report_line(text) == '{"a":"π","b":[0.1,1e-300,-2.5]}'
-    assert report_line(text, spec="-") == '{"a":"π","b":[0.1,1e-300,-2.5],"spec":"-"}'
