@@ -216,9 +216,14 @@ def _name_problem(path: str, name: str, out: Path) -> str | None:
                    f"most {limit - NAME_SUFFIX_BYTES} bytes").line()
 
 
-def _invalid(path: str, name: str | None, lines: tuple[str, ...], options: SpecOptions, t0: float) -> SpecOutcome:
-    """An invalid spec: nothing is written, and what an earlier run wrote for it is removed (it is stale)."""
-    if options.command != "validate":
+def _invalid(path: str, name: str | None, lines: tuple[str, ...], options: SpecOptions, t0: float,
+             stale: bool = True) -> SpecOutcome:
+    """An invalid spec: nothing is written, and what an earlier run wrote for it is removed (it is stale).
+
+    ``stale=False``: the spec is invalid only for this command (a kinematics spec given to ``analyze``), so
+    what the command that runs it wrote stays.
+    """
+    if options.command != "validate" and stale:
         try:
             out = Path(options.out_dir)
             stale = name or spec_name(path) or Path(path).stem
@@ -292,7 +297,7 @@ def _finish(path: str, spec, options: SpecOptions, result: SystemResult | None, 
     """Serialise and write a computed spec (or say it is invalid when running found an input problem)."""
     out = Path(options.out_dir)
     if result is None:  # an input problem only found while running
-        return _invalid(path, spec.name, lines, options, t0)
+        return _invalid(path, spec.name, lines, options, t0, stale=_runs_under(spec, options.command))
     shown = _reported(path, options)
     if shown != path and result.report.get("spec") == path:
         result = replace(result, report={**result.report, "spec": shown})
@@ -305,6 +310,13 @@ def _finish(path: str, spec, options: SpecOptions, result: SystemResult | None, 
         failed = SystemResult(_failed_report(shown, spec.name, spec.system, f"cannot write the report: {msg}"))
         rows, texts = serialise(failed, spec.name, out, options.formats, state)
     return write(path, spec, options, rows, texts, state, lines, t0)
+
+
+def _runs_under(spec, command: str) -> bool:
+    """Whether ``command`` runs ``spec``'s system (else the spec was given to the wrong command)."""
+    from graspcli.systems.dispatch import COMMANDS
+
+    return command in COMMANDS.get(spec.system, (command,))
 
 
 def _compute(path: str, spec, options: SpecOptions, evaluations: list | None,

@@ -28,7 +28,7 @@ from graspcli.pipeline import (EXIT_FAILED, EXIT_OK, SpecOptions, SpecOutcome, e
 from graspcli.report import dumps_json, write_atomic
 from graspcli.report.atomic import FSYNC, MODE
 from graspcli.report.csvfmt import columns, write_csv
-from graspcli.report.resume import forget_records
+from graspcli.report.resume import earlier_names, forget_records, remove_stale
 from graspcli.report.tables import TableStreams
 from graspcli.tol import WORKER_RETRIES
 
@@ -131,8 +131,6 @@ class _SummaryStream:
     holds the one line to print, and every report already written stays.
     """
     def __init__(self, path: Path) -> None:
-
-
         self.path = path
         self.error: str | None = None
         self.cols = columns()
@@ -159,6 +157,10 @@ class _SummaryStream:
             self.error = f"{self.path}: not written: {exc.strerror or exc}" + (
                 " (the reports are written; rerun with --resume to make the summary)" if exc.errno is not None else "")
             self.abandon()
+            try:  # an earlier run's summary would pass for this run's
+                self.path.unlink()
+            except OSError:
+                pass
 
     def write(self, rows: tuple[dict, ...]) -> None:
         if rows and self.error is None:
@@ -390,6 +392,8 @@ def _run_batch(paths: list[str], options: RunOptions, on_outcome, client) -> Bat
         mine = [u for u in units if shard is None or shard.owns(u.index)]
         pos_of = {u.index: k for k, u in enumerate(mine)}
         outcomes: list[SpecOutcome | None] = [None] * len(mine)
+        # outputs an earlier run wrote for these spec paths under names no spec of this batch has now
+        renamed = earlier_names(out, {u.name for u in units if u.name is not None}) if writes else {}
         if writes:
             target = out / (f"summary.{shard.tag}.csv" if shard else "summary.csv")
             _remove_leftovers(target)
@@ -399,6 +403,8 @@ def _run_batch(paths: list[str], options: RunOptions, on_outcome, client) -> Bat
 
         def finish(u: WorkUnit, o: SpecOutcome) -> None:
             nonlocal emitted
+            if o.files and o.path in renamed:  # written under its new name: the old name's outputs are stale
+                o = _without_earlier_names(o, renamed.pop(o.path), out)
             outcomes[pos_of[u.index]] = o
             if on_outcome is not None:
                 on_outcome(o)
@@ -427,7 +433,7 @@ def _run_batch(paths: list[str], options: RunOptions, on_outcome, client) -> Bat
             if stream.error is None:
                 tables.close()
             else:
-                tables.abandon()
+                tables.discard()
     except BaseException:
         if ex is not None and not scheduled:
             ex.abort()
@@ -455,6 +461,21 @@ def _run_batch(paths: list[str], options: RunOptions, on_outcome, client) -> Bat
             problems.append(f"{target}: not written: {exc.strerror or exc}")
     summary = str(stream.path) if stream is not None and not stream.error else None
     return BatchResult(final, summary, tuple(problems))
+
+
+def _without_earlier_names(o: SpecOutcome, earlier: list[tuple[str, dict]], out: Path) -> SpecOutcome:
+    """``o`` after removing what the run records of its spec's earlier names list, with one line per name.
+
+    No spec of this batch writes those names (:func:`~graspcli.report.resume.earlier_names`),
+    so nothing of this run can be removed, whatever order its specs finish in.
+    """
+    lines = list(o.lines)
+    for name, rec in earlier:
+        removed = remove_stale(o.path, name, out, rec)
+        if removed:
+            lines.append(Problem(o.path, "name", f"removed the outputs of its earlier name {name!r}: "
+                                 + ", ".join(removed)).line())
+    return replace(o, lines=tuple(lines))
 
 
 def stderr_line(text: str) -> None:

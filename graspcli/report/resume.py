@@ -158,6 +158,30 @@ def recorded_name(path: str, out_dir: Path) -> str | None:
     return index.get(path)
 
 
+def earlier_names(out_dir: Path, claimed: set[str]) -> dict[str, list[tuple[str, dict[str, Any]]]]:
+    """Spec path → [(name, run record)] of every run record in ``out_dir`` under a name this run does not write.
+
+    Where a spec whose ``name:`` changed left the outputs of its old name
+    (:func:`remove_stale` removes them once the spec has written under its
+    new one). A name this run writes (``claimed``, every spec's of the
+    batch, every shard's) is left out: its record is about to be this run's.
+    A folder of this run's own names reads no record at all.
+    """
+    try:
+        entries = sorted(e for e in os.listdir(out_dir) if e.endswith(".run.json"))
+    except OSError:
+        return {}
+    found: dict[str, list[tuple[str, dict[str, Any]]]] = {}
+    for entry in entries:
+        name = entry[: -len(".run.json")]
+        if name in claimed:
+            continue
+        rec = run_record(out_dir, name)
+        if rec is not None and isinstance(rec.get("spec"), str):
+            found.setdefault(rec["spec"], []).append((name, rec))
+    return found
+
+
 def forget_records() -> None:
     """Drop what :func:`recorded_name` read (a run's end: the next run of this process reads the folder anew)."""
     _recorded.clear()

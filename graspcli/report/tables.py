@@ -798,7 +798,23 @@ class TableStreams:
     def _fail(self, target: str, exc: OSError) -> None:
         self.error = f"{self.out / target}: not written: {exc.strerror or exc}" + (
             " (the reports are written; rerun with --resume to make the tables)" if exc.errno is not None else "")
+        self.discard()
+
+    def discard(self) -> None:
+        """:meth:`abandon`, and remove the tables an earlier run left that this one has not replaced.
+
+        For a run whose tables (or summary.csv) could not be written: an
+        earlier run's table would otherwise pass for this run's, beside
+        reports that say otherwise.
+        """
         self.abandon()
+        for table in tables():
+            for name in (table_file(table, self.tag), table_file(table, self.tag, "parquet")):
+                if name not in self.written:
+                    try:
+                        _remove(self.out / name)
+                    except OSError:  # what cannot be removed stays; the error line says the tables were not made
+                        pass
 
     def _open(self, table: str):
         fh = self._fh.get(table)

@@ -432,6 +432,56 @@ def test_stale_outputs_of_a_spec_that_became_invalid_are_removed(tmp_path):
     assert not any("removed" in ln for ln in res.outcomes[0].lines)
 
 
+@pytest.mark.skipif(sys.platform == "win32", reason="RLIMIT_FSIZE is POSIX")
+def test_a_summary_that_cannot_be_written_leaves_no_earlier_summary(tmp_path):
+    paths = good(tmp_path / "specs", 30)
+    out = tmp_path / "out"
+    assert cli("analyze", *paths, "-o", out, "-q").returncode == 0
+    biggest = max(p.stat().st_size for p in out.glob("*.report.json"))
+    r = cli("analyze", *paths, "-o", out, "-q", "--seed", "1", preexec_fn=_fsize_limit(biggest + 512))
+    assert r.returncode == 1 and "summary.csv: not written" in r.stderr, r.stderr
+    assert not (out / "summary.csv").exists()  # the earlier run's would pass for this one's
+    assert not (out / "summary.grasp.csv").exists() and not (out / "contacts.csv").exists()
+
+
+def test_a_spec_given_to_the_wrong_command_keeps_what_its_command_wrote(tmp_path):
+    kin = str(Path(__file__).resolve().parents[2] / "specs" / "kinematics" / "sphere-on-plane.yaml")
+    out = tmp_path / "out"
+    assert run_batch([kin], RunOptions(command="kinematics", out_dir=out)).exit_code == 0
+    written = sorted(p.name for p in out.glob("sphere-on-plane.*"))
+    assert "sphere-on-plane.report.json" in written
+    res = run_batch([kin], RunOptions(command="analyze", out_dir=out))
+    assert res.exit_code == 2 and "runs with 'graspcli kinematics'" in res.outcomes[0].lines[0]
+    assert not any("removed" in ln for ln in res.outcomes[0].lines)
+    assert sorted(p.name for p in out.glob("sphere-on-plane.*")) == written
+
+
+def test_a_renamed_spec_removes_the_outputs_of_its_old_name(tmp_path):
+    p, q = good(tmp_path / "specs", 2)
+    out = tmp_path / "out"
+    assert run_batch([p, q], RunOptions(out_dir=out)).exit_code == 0
+    Path(p).write_text(Path(p).read_text().replace("name: g000", "name: renamed"))
+    res = run_batch([p, q], RunOptions(out_dir=out))
+    assert res.exit_code == 0
+    assert any("removed the outputs of its earlier name 'g000'" in ln for ln in res.outcomes[0].lines)
+    assert not list(out.glob("g000.*")) and (out / "renamed.report.json").exists()
+    assert (out / "g001.report.json").exists() and not any("removed" in ln for ln in res.outcomes[1].lines)
+
+
+def test_two_specs_that_swap_names_keep_both_results(tmp_path):
+    p, q = good(tmp_path / "specs", 2)
+    out = tmp_path / "out"
+    assert run_batch([p, q], RunOptions(out_dir=out)).exit_code == 0
+    a, b = Path(p).read_text(), Path(q).read_text()
+    Path(p).write_text(a.replace("name: g000", "name: g001"))
+    Path(q).write_text(b.replace("name: g001", "name: g000"))
+    for jobs in (1, 2):
+        res = run_batch([p, q], RunOptions(out_dir=out, jobs=jobs))
+        assert res.exit_code == 0 and not any("removed" in ln for o in res.outcomes for ln in o.lines)
+        assert json.loads((out / "g001.report.json").read_text())["spec"] == p
+        assert json.loads((out / "g000.report.json").read_text())["spec"] == q
+
+
 def test_stale_csv_outputs_are_removed_too(tmp_path):
     (p,) = good(tmp_path / "specs", 1)
     out = tmp_path / "out"

@@ -413,6 +413,34 @@ def test_a_table_that_cannot_be_written_is_one_line_and_the_rest_stays(tmp_path,
     assert not [p for p in out.iterdir() if p.name.endswith((".partial", ".tmp"))]
 
 
+def test_tables_of_an_earlier_run_do_not_outlive_a_failed_write(tmp_path, in_root, monkeypatch):
+    """A run whose summary.grasp.csv cannot be written leaves no table of the last run to pass for its own."""
+    import errno
+
+    out = tmp_path / "out"
+    spec = tmp_path / "box.yaml"
+    spec.write_text(Path("specs/mls-soft-box.yaml").read_text().replace("mass: 0.2", "mass: 0.3"))
+    assert runner.invoke(app, ["analyze", str(spec), "-o", str(out), "-q"]).exit_code == 0
+    before = {p.name for p in out.glob("*.csv")}
+    assert {"contacts.csv", "summary.grasp.csv"} <= before
+    spec.write_text(spec.read_text().replace("mass: 0.3", "mass: 2.0"))  # new results
+
+    def full(real):
+        def place(src, dst, *a, **kw):
+            if Path(dst).name == "summary.grasp.csv":
+                raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC), str(dst))
+            return real(src, dst, *a, **kw)
+        return place
+
+    monkeypatch.setattr(os, "replace", full(os.replace))
+    monkeypatch.setattr(os, "link", full(os.link))
+    r = runner.invoke(app, ["analyze", str(spec), "-o", str(out), "-q"])
+    assert r.exit_code == 1 and "summary.grasp.csv: not written" in r.output
+    # contacts.csv, after it in the table order, is never put in place: the last run's is gone, not left stale
+    assert not (out / "summary.grasp.csv").exists() and not (out / "contacts.csv").exists()
+    assert (out / "summary.csv").exists()  # this run's
+
+
 def test_parquet_without_pyarrow_is_one_line_before_any_work(tmp_path, in_root, monkeypatch):
     import sys
 
