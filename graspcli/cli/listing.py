@@ -8,6 +8,51 @@ from typing import Annotated
 
 import typer
 
+from graspcli.streams import WRITE_ERRORS, stdout_closed, to_null
+
+#: Exit status when stdout's reader has gone (``| head -1``): 128 + SIGPIPE, what a shell reports for a
+#: tool that SIGPIPE killed, as coreutils' are (Python ignores SIGPIPE, so the write fails instead), and
+#: what ``-o -`` exits with then (:mod:`graspcli.cli.run`).
+EXIT_BROKEN_PIPE = 141
+#: Exit status when stdout is closed (``>&-``) or refuses the text: the command line cannot run, as
+#: ``-o -`` with a closed stdout, or an output folder that cannot be written.
+EXIT_NO_STDOUT = 2
+
+
+def _problem(line: str) -> None:
+    print(line, file=sys.stderr, flush=True)  # a stderr that cannot take it drops it (streams.guard_stderr)
+
+
+def print_result(text: str, command: str) -> None:
+    """Write a command's whole result ``text`` to stdout and flush it; a stdout that cannot take it ends the command.
+
+    Not worth a traceback: a reader that has gone (broken pipe) ends the
+    command quietly with :data:`EXIT_BROKEN_PIPE`, as any Unix filter's
+    ``| head`` does; a closed or unwritable stdout is one line on stderr
+    (``command`` names the command in it) and :data:`EXIT_NO_STDOUT`. Either
+    way stdout is then pointed at /dev/null, so that the interpreter's last
+    flush at exit fails no more ("Exception ignored ..." and exit 120).
+
+    Raises
+    ------
+    typer.Exit
+        stdout is closed, broken or cannot be written.
+    """
+    if stdout_closed():  # descriptor 1 closed (``>&-``): sys.stdout is None, or its descriptor is gone
+        _problem(f"{command}: stdout is closed: nothing written")
+        raise typer.Exit(EXIT_NO_STDOUT)
+    out = sys.stdout
+    try:
+        out.write(text)
+        out.flush()
+    except BrokenPipeError:
+        to_null(out)
+        raise typer.Exit(EXIT_BROKEN_PIPE) from None
+    except WRITE_ERRORS as exc:  # EBADF (a read-only descriptor 1), ENOSPC (/dev/full), a stream closed under us
+        to_null(out)
+        _problem(f"{command}: cannot write to stdout: {getattr(exc, 'strerror', None) or exc}")
+        raise typer.Exit(EXIT_NO_STDOUT) from None
+
 
 class Catalog(str, Enum):
     metrics = "metrics"
@@ -42,6 +87,7 @@ def list_(what: WhatArg, json_lines: JsonOpt = False) -> None:
 
     entries = CATALOGS[what.value]()
     if json_lines:
-        sys.stdout.write("".join(json.dumps(asdict(e), ensure_ascii=False) + "\n" for e in entries))
+        text = "".join(json.dumps(asdict(e), ensure_ascii=False) + "\n" for e in entries)
     else:
-        sys.stdout.write(format_table(entries))
+        text = format_table(entries)
+    print_result(text, "graspcli list")

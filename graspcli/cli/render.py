@@ -1,4 +1,4 @@
-"""``graspcli render``: pictures of reports and an ``index.html`` per output folder."""
+"""``graspcli render``: pictures of reports and an ``index.html`` per folder where a report was drawn."""
 from __future__ import annotations
 
 from pathlib import Path
@@ -22,7 +22,7 @@ def render(
     quiet: Quiet = False,
     debug: Debug = False,
 ) -> None:
-    """PNG pictures beside each report and index.html in each folder (opens offline).
+    """PNG pictures beside each report and index.html in each folder where one was drawn (opens offline).
 
     Exit 0: every report drawn; 1: drawing failed; 2: a path is not a report.
     """

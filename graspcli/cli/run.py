@@ -252,12 +252,12 @@ def copy_reports(reports: list[Path], out: Path) -> list[Path]:
     """
     import shutil
 
-    from graspcli.render.pipeline import REPORT_SUFFIX
+    from graspcli.render.scene import report_stem
 
     out.mkdir(parents=True, exist_ok=True)
     copied = []
     for r in reports:
-        name = r.name[: -len(REPORT_SUFFIX)]
+        name = report_stem(r)  # a report under another name too: its own files, never the folder's hidden ones
         if r.parent.resolve() != out.resolve():
             for f in sorted(r.parent.glob(f"{name}.*")):
                 if f.is_file() and f.name[len(name) + 1:].count(".") <= 1 and not f.name.endswith(".png"):

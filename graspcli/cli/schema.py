@@ -58,5 +58,7 @@ def schema(what: WhatArg, system: SystemOpt = None) -> None:
     a spec, or give the spec a $schema key. columns prints the data dictionary
     of the CSV tables (name, units and meaning of each column).
     """
-    json.dump(document(what, system), sys.stdout, indent=2, ensure_ascii=False)
-    sys.stdout.write("\n")
+    from graspcli.cli.listing import print_result
+
+    # one write of the whole text, so that a stdout that cannot take it is answered in one place
+    print_result(json.dumps(document(what, system), indent=2, ensure_ascii=False) + "\n", "graspcli schema")

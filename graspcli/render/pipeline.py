@@ -5,7 +5,8 @@ them) and report files, draws each report's pictures with the picture
 function of its ``system`` (the ``PICTURES`` registry), writes them beside
 the report as ``NAME.<kind>.png`` (atomically), removes pictures of that
 report that no longer apply, and writes ``index.html`` in every folder
-touched. One bad report never stops the others: its outcome says why.
+where it drew a report (:func:`page_folders`). One bad report never stops the
+others: its outcome says why.
 """
 from __future__ import annotations
 
@@ -59,7 +60,7 @@ class RenderOptions:
     max_grasps : int
         Small multiples show at most this many grasps (the best first).
     index : bool
-        Write ``index.html`` in each folder.
+        Write ``index.html`` in each folder where a report was drawn (:func:`page_folders`).
     debug : bool
         Tracebacks in error lines.
     jobs : int
@@ -164,9 +165,26 @@ def collect(paths: Sequence[str | Path]) -> tuple[list[Path], list[Path], list[R
     return reports, folders, bad
 
 
+def page_folders(folders: Sequence[Path], outcomes: Sequence[RenderOutcome]) -> list[Path]:
+    """The folders, of ``folders`` and in their order, that get an ``index.html``: those holding a drawn report.
+
+    A report is drawn when its outcome is ``ok`` (a report whose status is not
+    ``ok`` has no picture but is read, and gets its row), and it counts only if
+    it is named ``NAME.report.json``, the files the page lists. A folder reached
+    only through arguments that are not reports (a spec or a notes file given
+    by mistake, reports that cannot be read) gets no page: the page would list
+    nothing of this run, and the folder's ``index.html`` may be the user's own.
+    """
+    drawn = {Path(o.path).parent.resolve() for o in outcomes
+             if o.state == "ok" and o.path.endswith(REPORT_SUFFIX)}
+    return [f for f in folders if f.resolve() in drawn]
+
+
 def render_paths(paths: Sequence[str | Path], options: RenderOptions = RenderOptions(),
                  on_outcome: Callable[[RenderOutcome], None] | None = None) -> RenderResult:
-    """Render every report named by ``paths`` (folders or report files); write each folder's ``index.html``.
+    """Render every report named by ``paths`` (folders or report files); write the folders' ``index.html``.
+
+    A folder gets its page only if a report in it was drawn (:func:`page_folders`).
 
     Outcomes reach ``on_outcome`` in input order.
 
@@ -200,7 +218,7 @@ def render_paths(paths: Sequence[str | Path], options: RenderOptions = RenderOpt
                 on_outcome(o)
     indexes = []
     if options.index:
-        for f in folders:
+        for f in page_folders(folders, outcomes):
             target = f / "index.html"
             write_atomic(target, index_html(f))
             indexes.append(str(target))
