@@ -456,7 +456,8 @@ def _run_batch(paths: list[str], options: RunOptions, on_outcome, client) -> Bat
             entries.append({"index": u.index, "path": u.path, "name": o.name, "state": o.state, "report": report})
         target = out / manifest_name(shard)
         try:
-            write_atomic(target, dumps_json(manifest(shard, options.command, len(paths), batch_digest(paths), entries)))
+            write_atomic(target, dumps_json(manifest(shard, options.command, len(paths), batch_digest(paths), entries,
+                                                         seed=options.seed)))
         except OSError as exc:
             problems.append(f"{target}: not written: {exc.strerror or exc}")
     summary = str(stream.path) if stream is not None and not stream.error else None
