@@ -157,11 +157,38 @@ class Report(Mapping):
         return dumps_json(self.data)
 
 
-def _run(spec: Any, command: str, seed: int | None, base: str | Path | None) -> Report:
+def _check_seed(seed: Any) -> int | None:
+    """``seed`` if it is a seed ``--seed`` and a spec's ``sampling.seed`` take too: a whole number in 0 … 2**63 − 1.
+
+    Checked before the spec is read, so a bad seed never runs: a float or a string is not rounded or
+    parsed (``--seed`` takes neither), and a seed beyond the bound is not truncated.
+
+    Raises
+    ------
+    TypeError
+        ``seed`` is not an int (a bool, a float, a string, ...); numpy integers are ints here.
+    ValueError
+        ``seed`` is outside 0 … 2**63 − 1.
+    """
+    from graspcli.spec.schema import MAX_SEED
+
+    if seed is None:
+        return None
+    if isinstance(seed, (bool, np.bool_)) or not isinstance(seed, (int, np.integer)):
+        raise TypeError(f"seed: expected a whole number (an int) in 0 ... {MAX_SEED}, got {type(seed).__name__} {seed!r}")
+    value = int(seed)
+    if not 0 <= value <= MAX_SEED:
+        raise ValueError(f"seed: expected a whole number in 0 ... {MAX_SEED} (2**63 - 1, as --seed and sampling.seed), "
+                         f"got {value}")
+    return value
+
+
+def _run(spec: Any, command: str, seed: Any, base: str | Path | None) -> Report:
     from graspcli import systems
     from graspcli.report import dumps_json
     from graspcli.report.units import with_units
 
+    seed = _check_seed(seed)
     record = load_spec(spec, base=base)
     result = systems.run(record, command=command, seed=seed)
     data = json.loads(dumps_json(with_units(result.report)))  # what the file holds: the report's rounding, strict JSON
@@ -178,7 +205,7 @@ def analyze(spec: str | Path | Mapping[str, Any] | Any, *, seed: int | None = No
     spec : path, mapping or spec record
         See :func:`load_spec`.
     seed : int, optional
-        Overrides the spec's sampling seed (``--seed``).
+        Overrides the spec's sampling seed (``--seed``): a whole number in 0 … 2**63 − 1.
     base : path, optional
         A mapping's folder for relative file paths.
 
@@ -189,6 +216,10 @@ def analyze(spec: str | Path | Mapping[str, Any] | Any, *, seed: int | None = No
 
     Raises
     ------
+    TypeError
+        ``seed`` is not an int (a bool, a float or a string is refused, not rounded or parsed).
+    ValueError
+        ``seed`` is outside 0 … 2**63 − 1 (the bounds of ``--seed`` and ``sampling.seed``).
     SpecError
         The spec is invalid.
     GraspcliError

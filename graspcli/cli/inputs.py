@@ -33,7 +33,8 @@ class SpecArgs:
     paths : tuple of str
         Spec files in argument order (a folder's files in sorted order at its place).
     problems : tuple of str
-        One stderr line per argument that holds no spec (a folder without YAML files, a second ``-``).
+        One stderr line per argument that holds no spec (a folder without YAML files or with only specs
+        another command runs, a second ``-``).
     stdin_path : str or None
         The file that holds the spec read from stdin, if ``-`` was given.
     notes : tuple of str
@@ -92,13 +93,10 @@ def _same(path: Path, st: os.stat_result | None) -> bool:
         return False
 
 
-def runs_under(path: Path, command: str) -> bool:
-    """Whether the spec at ``path`` is one ``command`` runs (its ``system`` key, peeked); True when unsure.
+def commands_of(path: Path) -> tuple[str, ...] | None:
+    """The commands that run the spec at ``path`` (by its ``system`` key, peeked); None when unsure.
 
-    A folder holds specs of every system; ``graspcli analyze specs/`` runs the
-    grasp, legged and cable specs in it and leaves the kinematics ones to
-    ``graspcli kinematics`` (the table of :data:`graspcli.systems.dispatch.COMMANDS`).
-    A file that cannot be peeked is kept: loading it says what is wrong.
+    Unsure: the file cannot be peeked, or its ``system`` is none graspcli knows (loading it says what is wrong).
     """
     from graspcli.errors import SpecError
     from graspcli.spec.yamlio import peek_scalars
@@ -107,9 +105,35 @@ def runs_under(path: Path, command: str) -> bool:
     try:
         top = peek_scalars(path, ("system",))
     except SpecError:
-        return True
+        return None
     system = (top or {}).get(("system",), "grasp")
-    return command not in {c for cs in COMMANDS.values() for c in cs} or command in COMMANDS.get(system, (command,))
+    return COMMANDS.get(system) if isinstance(system, str) else None
+
+
+def runs_under(path: Path, command: str) -> bool:
+    """Whether the spec at ``path`` is one ``command`` runs (its ``system`` key, peeked); True when unsure.
+
+    A folder holds specs of every system; ``graspcli analyze specs/`` runs the
+    grasp, legged and cable specs in it and leaves the kinematics ones to
+    ``graspcli kinematics`` (the table of :data:`graspcli.systems.dispatch.COMMANDS`).
+    A file that cannot be peeked is kept: loading it says what is wrong.
+    """
+    from graspcli.systems.dispatch import COMMANDS
+
+    if command not in {c for cs in COMMANDS.values() for c in cs}:
+        return True
+    commands = commands_of(path)
+    return commands is None or command in commands
+
+
+def _other_commands(paths: list[Path]) -> str:
+    """``'graspcli kinematics'`` (or ``'graspcli analyze' or 'graspcli optimize'``): what runs the specs ``paths``."""
+    names: list[str] = []
+    for p in paths:
+        for c in commands_of(p) or ():
+            if c not in names:
+                names.append(c)
+    return " or ".join(f"'graspcli {c}'" for c in names)
 
 
 @contextmanager
@@ -118,7 +142,8 @@ def expand_specs(args: list[Path], label: str, command: str | None = None,
     """The spec files ``args`` name (see the module's text); the stdin copy is removed on exit.
 
     With ``command``, a folder contributes only the specs that command runs
-    (:func:`runs_under`); a note says how many it left to another command.
+    (:func:`runs_under`); a note says how many it left to another command, and a
+    folder that holds none that ``command`` runs is a problem, as a folder without YAML is.
     A folder never contributes the output folder ``out`` or the profiles
     graspcli wrote (:func:`folder_specs`).
     """
@@ -148,7 +173,12 @@ def expand_specs(args: list[Path], label: str, command: str | None = None,
                     problems.append(f"{s}: a folder without *.yaml or *.yml files")
                 if command is not None and found:
                     kept = [p for p in found if runs_under(p, command)]
-                    if len(kept) < len(found):
+                    if not kept:  # nothing to run is an input error, as a folder without YAML is, even with -q
+                        n = len(found)
+                        problems.append(f"{s}: a folder holding only specs of another command ({n} spec"
+                                        f"{'s' if n != 1 else ''}, run with {_other_commands(found)}); "
+                                        f"nothing for 'graspcli {command}'")
+                    elif len(kept) < len(found):
                         n = len(found) - len(kept)
                         notes.append(f"{label}: {s}: {n} spec{'s' if n != 1 else ''} of another command left out "
                                      f"(kinematics specs run with 'graspcli kinematics', the others with "

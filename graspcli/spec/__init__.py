@@ -71,17 +71,16 @@ def load_spec(path: str | Path) -> Any:
     ------
     SpecError
         every problem found, each with the file and its field path (``system``, ``name`` when the
-        file's stem is too long for a report name, ``contacts[2].normal``, ...).
+        spec has no ``name:`` and the file's stem cannot be a report name, ``contacts[2].normal``, ...).
     """
     p = str(path)
     raw, sha = load_yaml_digest(path)
-    if raw.get("name") is None:  # the report name is the file's stem: it must fit the output files' names
-        from graspcli.spec.schema import check_name_length
+    if raw.get("name") is None:  # the report name is the file's stem: it passes a name:'s checks, before any work
+        from graspcli.spec.schema import stem_problem
 
-        try:
-            check_name_length(Path(p).stem)
-        except ValueError as exc:
-            raise SpecError(Problem(p, "name", f"the file's stem is too long for a report name; set 'name:' ({exc})")) from None
+        problem = stem_problem(p)
+        if problem is not None:
+            raise SpecError(problem)
     system = raw.get("system", "grasp")
     if not isinstance(system, str) or system not in SYSTEMS:
         from graspcli.spec.schema import _fmt

@@ -22,7 +22,7 @@ from graspcli.spec.grasp import ObjectModel, ShapeModel, TaskModel, _body, _chec
 from graspcli.spec.objectives import OBJECTIVE_ALIASES, canonical_objective, report_name  # noqa: F401 (aliases: once here)
 from graspcli.spec.records import SpecSource
 from graspcli.spec.schema import (Length, Mass, Name, NonNegative, Number, Point23, Positive, Strict, String, Vector,
-                                  _fmt, _integer, _number, choice, problems_from)
+                                  _fmt, _integer, _number, choice, problems_from, stem_problem)
 from graspcli.spec.schema import SchemaRef, built
 from graspcli.tol import MAX_CAPACITY_FACET_CHOICES, MAX_CONTACTS, MAX_LENGTH, MAX_WORKSPACE_POINTS
 from graspcli.typed import FloatArray, frozen
@@ -582,6 +582,8 @@ def build_cable(model: CableModel, path: str, raw: dict[str, Any], sha: str) -> 
             if total > MAX_WORKSPACE_POINTS:
                 problems.append(Problem(path, "workspace.orientations",
                                         f"{total} poses (positions × orientations) exceed the limit of {MAX_WORKSPACE_POINTS}"))
+    if model.name is None and (bad := stem_problem(path)) is not None:  # the stem names the output files
+        problems.append(bad)
     if problems:
         raise SpecError(problems)
 

@@ -15,6 +15,7 @@ from graspcli.spec.hand_refs import JointValues, PoseModel, finger_fallbacks, ha
 from graspcli.spec.records import ContactDefaults, ForcesSpec, GraspSpec, SamplingSpec, SpecSource, SynthesisSpec
 from graspcli.spec.schema import (
     Direction,
+    MAX_SEED,
     Length,
     LimitPairs,
     Mass,
@@ -36,6 +37,7 @@ from graspcli.spec.schema import (
     bounded_int,
     choice,
     problems_from,
+    stem_problem,
 )
 from graspcli.spec.schema import SchemaRef, built
 from graspcli.tol import (MAX_APPROACHES, MAX_CANDIDATES, MAX_CONE_EDGES, MAX_CONTACTS, MAX_DRAWS, MAX_LENGTH,
@@ -47,7 +49,7 @@ from graspcli.typed import frozen
 MODEL_NAMES = tuple(m.value for m in ContactModel)
 
 #: Seeds of numpy's generators: non-negative, within 64 bits.
-Seed = bounded_int(0, 2**63 - 1, "(a seed is a non-negative 64-bit integer)")
+Seed = bounded_int(0, MAX_SEED, "(a seed is a non-negative 64-bit integer)")
 Count = bounded_int(1, MAX_CONTACTS, f"(the limit of {MAX_CONTACTS} contacts per spec)")
 Candidates = bounded_int(1, MAX_CANDIDATES, "candidates (the limit of one spec; memory grows with it)")
 Keep = bounded_int(1, MAX_CANDIDATES, "grasps kept (the limit of candidates)")
@@ -779,6 +781,8 @@ def build_grasp(model: GraspModel, path: str, raw: dict[str, Any], sha: str) -> 
         if q.removeprefix("robust_") == "margin_load_scale" and forces_m.max_normal_force is None:
             problems.append(Problem(path, f"analysis.quality[{i}]", f"{q} scales the load up to the normal-force "
                                                                     "bound: give forces.max_normal_force [N]"))
+    if model.name is None and (bad := stem_problem(path)) is not None:  # the stem names the output files
+        problems.append(bad)
     if problems:
         raise SpecError(problems)
 

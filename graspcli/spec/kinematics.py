@@ -38,7 +38,7 @@ from graspcli.spec.meshes import file_sha256
 from graspcli.spec.records import SpecSource
 from graspcli.spec.yamlio import file_problem
 from graspcli.spec.schema import (ModelName, Mu, Name, NonNegative, Number, Positive, PositiveInt, Strict, String, Vector,
-                                  Vector3, _vector_n, choice, problems_from)
+                                  Vector3, _vector_n, choice, problems_from, stem_problem)
 from graspcli.spec.schema import SchemaRef
 from graspcli.tol import MAX_CONTACTS, SURFACE_RTOL
 from graspcli.typed import FloatArray, frozen
@@ -670,6 +670,8 @@ def load_kinematics(raw: dict[str, Any], path: str, sha: str) -> KinematicsSpec:
     manipulation = (_manipulation(model, hand, hand_path, base, path, problems)
                     if model.manipulation is not None else None)
     synergies = _synergies(model, hand, hand_path, base, path, problems, files) if model.synergies is not None else None
+    if model.name is None and (bad := stem_problem(path)) is not None:  # the stem names the output files
+        problems.append(bad)
     if problems:
         raise SpecError(problems)
     name = model.name or Path(path).stem

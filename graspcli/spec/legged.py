@@ -19,7 +19,7 @@ from graspcli.spec.checks import check_objective, check_unique
 from graspcli.spec.grasp import ContactModelSpec, DefaultsModel, FrictionMargin, TaskModel, _check_dim, contact_from_spec
 from graspcli.spec.records import SpecSource
 from graspcli.spec.schema import (Mass, Name, NonNegative, Point23, Positive, Strict, String, Vector, _fmt, choice,
-                                  problems_from)
+                                  problems_from, stem_problem)
 from graspcli.spec.schema import SchemaRef, built
 from graspcli.tol import MAX_ABS_NUMBER, MAX_CONTACTS
 from graspcli.typed import FloatArray, frozen
@@ -249,6 +249,8 @@ def build_legged(model: LeggedModel, path: str, raw: dict[str, Any], sha: str) -
         g = task.gravity if task.gravity is not None else ([0.0, -9.81] if planar else [0.0, 0.0, -9.81])
         if len(g) == d:
             problems.extend(foot_normal_problems(feet, g, path))
+    if model.name is None and (bad := stem_problem(path)) is not None:  # the stem names the output files
+        problems.append(bad)
     if problems:
         raise SpecError(problems)
 

@@ -14,11 +14,12 @@ import threading
 import types
 import unicodedata
 import typing
+from pathlib import Path
 from typing import Annotated, Any, Optional
 
 from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, ValidationError, WithJsonSchema
 
-from graspcli.errors import Problem
+from graspcli.errors import Problem, SpecError
 from graspcli.tol import (MAX_ABS_NUMBER, MAX_LENGTH, MAX_MASS, MAX_MU, MAX_NAME_BYTES, MAX_SHOWN_CHARS,
                           MAX_STRING_CHARS, MAX_YAML_DEPTH, MIN_MU, ZERO_NORMAL)
 
@@ -266,6 +267,33 @@ def _name(v: Any) -> str:
     return v
 
 
+def check_report_name(v: Any) -> str:
+    """``v`` if it may name a report (and so the output files): the checks of every ``name:``, or ValueError."""
+    return _name(v)
+
+
+def stem_problem(path: str) -> Problem | None:
+    """Why the stem of the spec file ``path`` cannot be its report name (a spec without ``name:``), or None.
+
+    The stem names the output files as a ``name:`` would, so it passes the same checks
+    (:func:`check_report_name`): a file ``a<newline>b.yaml`` or ``..yaml`` would otherwise write
+    ``a<newline>b.report.json`` or a hidden ``..report.json``.
+    """
+    stem = Path(path).stem
+    try:
+        check_name_length(stem)
+    except ValueError as exc:
+        why = f"its stem is too long ({exc})"
+    else:
+        try:
+            check_report_name(stem)
+        except ValueError as exc:
+            why = str(exc)
+        else:
+            return None
+    return Problem(path, "name", f"the file name cannot be a report name: {why}; give 'name:' in the spec")
+
+
 def check_name_length(v: str) -> str:
     """A report name fits a file name with its suffixes: at most MAX_NAME_BYTES UTF-8 bytes."""
     n = len(v.encode("utf-8", "surrogatepass"))
@@ -343,6 +371,11 @@ def _length(v: Any) -> float:
     if f > MAX_LENGTH:
         raise ValueError(f"expected a length of at most {MAX_LENGTH:g} m, got {_fmt(v)}")
     return f
+
+
+#: The largest seed of numpy's generators a spec (``sampling.seed``, ``analysis.robust.seed``), ``--seed``
+#: and the API's ``seed=`` take: seeds are non-negative and fit a signed 64-bit integer.
+MAX_SEED: int = 2**63 - 1
 
 
 def bounded_int(low: int, high: int, what: str = ""):

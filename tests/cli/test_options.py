@@ -262,6 +262,8 @@ def test_a_newline_in_a_file_name_keeps_each_stderr_line_one_line(tmp_path):
     r = runner.invoke(app, ["analyze", str(folder), "-o", str(tmp_path / "o")])
     assert r.exit_code == 2, r.output
     lines = r.stderr.splitlines()
-    assert any(ln.endswith("a\\nb.yaml: ok -> " + str(tmp_path / "o") + "/a\\nb.report.json") for ln in lines), lines
+    # a stem with a line break cannot name a report (it would name the output files): the spec must give name:
+    assert any(ln.endswith("a\\nb.yaml: name: the file name cannot be a report name: expected a name without control "
+                           "characters (line breaks, tabs...), got 'a\\nb'; give 'name:' in the spec") for ln in lines), lines
     assert any(ln.endswith("c\\td.yaml: defaults.mu: expected a positive number, got -1") for ln in lines), lines
     assert len(lines) == 3, lines  # the two specs' lines and the summary line
