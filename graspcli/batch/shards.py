@@ -25,7 +25,6 @@ from typing import Any
 
 from graspcli.batch.units import Shard
 from graspcli.report.tables import TABLES_KEY, run_rows
-from graspcli.spec.schema import MAX_SEED
 
 MANIFEST_FORMAT = "graspcli-shard/1"
 _NAME = re.compile(r"^manifest\.shard-(\d+)-of-(\d+)\.json$")
@@ -34,6 +33,10 @@ _NAME = re.compile(r"^manifest\.shard-(\d+)-of-(\d+)\.json$")
 #: which :func:`merge` reads as "unknown" (as in manifests written before the seed was recorded), never as
 #: "no --seed" (``null``), which would be a claim about the run.
 UNRECORDED: Any = object()
+
+#: The largest --seed a run takes: graspcli.spec.schema.MAX_SEED, which the batch layer does not import
+#: (it never opens a spec; tests/pipeline/test_pipeline.py).
+MAX_SEED = 2**63 - 1
 
 
 def manifest_name(shard: Shard) -> str:
