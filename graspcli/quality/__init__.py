@@ -52,6 +52,20 @@ def _volume_linf(ctx: QualityContext) -> float | None:
     return v
 
 
+def declined_volume_l1(ctx: QualityContext, points: int) -> None:
+    """Say in ``ctx``'s evidence why volume_l1 is None: ``points`` primitive wrenches, above the limit."""
+    ctx.evidence()["volume_l1"] = {"status": "declined", "primitive_wrenches": int(points),
+                                   "limit": wrench_space.VOLUME_L1_MAX_POINTS}
+
+
+def _volume_l1(ctx: QualityContext) -> float | None:
+    W = wrench_space.primitive_wrenches(ctx.system, ctx.cone_edges)
+    v = wrench_space.volume_of_primitives(W)
+    if v is None:
+        declined_volume_l1(ctx, W.shape[0])
+    return v
+
+
 def _analytic_center(ctx: QualityContext) -> float | None:
     closed, x = ctx.closure()
     return algebraic.analytic_center_lb(ctx.system, x if closed else None, ctx.task_matrix, ctx.seed)
@@ -70,7 +84,7 @@ _BASE: dict[str, tuple[Metric, bool]] = {
     # wrench space (linearised cones unless named exact)
     "epsilon_l1": (lambda ctx: wrench_space.epsilon_l1(ctx.system, ctx.cone_edges), True),
     "epsilon_linf": (lambda ctx: wrench_space.epsilon_linf(ctx.system, ctx.cone_edges), True),
-    "volume_l1": (lambda ctx: wrench_space.volume_l1(ctx.system, ctx.cone_edges), True),
+    "volume_l1": (_volume_l1, True),
     "volume_linf": (_volume_linf, True),
     "epsilon_l1_exact": (_epsilon_l1_exact, True),
     # algebraic

@@ -11,7 +11,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from graspcli.quality import METRICS, wrench_space
+from graspcli.quality import METRICS, declined_volume_l1, wrench_space
 from graspcli.quality.context import QualityContext
 from graspcli.typed import FloatArray
 
@@ -61,7 +61,7 @@ def _shape(ctx: QualityContext) -> tuple:
     return (s.planar, tuple(c.model for c in s.contacts), ctx.cone_edges)
 
 
-def _wrench_space_values(name: str, contexts: list[QualityContext]) -> list[float]:
+def _wrench_space_values(name: str, contexts: list[QualityContext]) -> list[float | None]:
     """One wrench-space metric over contexts of one shape, from one stacked set of primitives."""
     blocks = wrench_space.stacked_contact_primitives([ctx.system for ctx in contexts], contexts[0].cone_edges)
     if name == "epsilon_l1":  # one compiled call over the group: per grasp the steps of epsilon_of_primitives
@@ -73,7 +73,13 @@ def _wrench_space_values(name: str, contexts: list[QualityContext]) -> list[floa
             out.append(wrench_space.epsilon_linf_of_blocks(mine))
             continue
         W = np.vstack(mine)
-        out.append(wrench_space.epsilon_of_primitives(W) if name == "epsilon_l1" else wrench_space.hull_volume(W))
+        if name == "epsilon_l1":
+            out.append(wrench_space.epsilon_of_primitives(W))
+            continue
+        v = wrench_space.volume_of_primitives(W)
+        if v is None:
+            declined_volume_l1(contexts[j], W.shape[0])
+        out.append(v)
     return out
 
 

@@ -345,9 +345,20 @@ def minkowski_vertices(blocks: list[FloatArray]) -> FloatArray:
     return current
 
 
-def volume_l1(system: WrenchSystem, edges: int = 8) -> float:
-    """Volume of the linearised L1 wrench space [(N per N)^p]; 0 when it is flat."""
-    return hull_volume(primitive_wrenches(system, edges))
+#: volume_l1 declines (None) above this many primitive wrenches: a 6-D hull's facets, and with them its time
+#: and memory, grow steeply with the points (qhull: 20 s and 0.7 GB at 2048 points, 256 point contacts with 8
+#: edges; 86 s and 1.8 GB at 4096), and a default metric must not cost a batch its memory.
+VOLUME_L1_MAX_POINTS = 2048
+
+
+def volume_l1(system: WrenchSystem, edges: int = 8) -> float | None:
+    """Volume of the linearised L1 wrench space [(N per N)^p]; 0 when it is flat; None above VOLUME_L1_MAX_POINTS."""
+    return volume_of_primitives(primitive_wrenches(system, edges))
+
+
+def volume_of_primitives(points: FloatArray) -> float | None:
+    """:func:`hull_volume` of a grasp's primitive wrenches, or None (declined) above VOLUME_L1_MAX_POINTS of them."""
+    return None if points.shape[0] > VOLUME_L1_MAX_POINTS else hull_volume(points)
 
 
 #: Above this many points qhull's hull is the faster: its conflict lists find the facets a new point

@@ -197,3 +197,11 @@ def test_an_invalid_spec_without_a_name_does_not_block_the_merge(json_shards):
     (json_shards / M1).write_text(json.dumps(doc))
     assert any(p.startswith(f"{json_shards / M1}: units[0].name: expected a non-empty string")
                for p in merge([json_shards]).problems)
+
+
+def test_the_manifests_seed_bound_is_the_specs():
+    # two constants, since the batch layer imports no spec module: they must not drift apart
+    from graspcli.batch import shards
+    from graspcli.spec.schema import MAX_SEED
+
+    assert shards.MAX_SEED == MAX_SEED

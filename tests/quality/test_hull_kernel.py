@@ -78,6 +78,24 @@ def test_a_large_set_qhull_cannot_take_unjoggled_goes_to_the_kernel(monkeypatch)
     assert ws.hull_volume(W) == pytest.approx(want, rel=1e-12)  # the compiled hull, not a joggled one
 
 
+@pytest.mark.parametrize("stacked", [False, True])
+def test_volume_l1_declines_above_its_point_limit_and_says_so(monkeypatch, stacked):
+    """Above VOLUME_L1_MAX_POINTS primitive wrenches the L1 volume is None, with the count in the evidence."""
+    from graspcli.quality import QualityContext, evaluate
+    from graspcli.quality.stack import evaluate_stack
+
+    rng = np.random.default_rng(16)
+    systems = _grasps(rng, "point", 4, 2) + _grasps(rng, "point", 3, 1)  # 32 and 24 primitive wrenches
+    monkeypatch.setattr(ws, "VOLUME_L1_MAX_POINTS", 31)
+    contexts = [QualityContext(s, 8) for s in systems]
+    values = (evaluate_stack(["volume_l1"], contexts) if stacked
+              else [evaluate(["volume_l1"], c) for c in contexts])
+    assert [v["volume_l1"] is None for v in values] == [True, True, False]
+    assert values[2]["volume_l1"] == pytest.approx(ConvexHull(ws.primitive_wrenches(systems[2], 8)).volume, rel=1e-12)
+    assert contexts[0].evidence()["volume_l1"] == {"status": "declined", "primitive_wrenches": 32, "limit": 31}
+    assert "volume_l1" not in contexts[2].evidence()
+
+
 def test_linf_matches_python_search():
     rng = np.random.default_rng(13)
     from graspcli.quality.wrench_space import contact_primitives, minkowski_support
