@@ -67,6 +67,28 @@ def box_contacts(model: str = "point", mu: float = 0.3, **kw) -> tuple[Contact, 
     )
 
 
+#: A small two-soft-finger grasp spec (fields ``name``, ``mass``) for the shard and merge tests.
+SHARD_SPEC = """name: {name}
+object: {{shape: {{box: [0.1, 0.1, 0.1]}}, mass: {mass}}}
+contacts:
+  - {{position: [0, -0.05, 0], normal: [0, 1, 0], model: soft, mu: 0.5, mu_torsion: 0.01}}
+  - {{position: [0, 0.05, 0], normal: [0, -1, 0], model: soft, mu: 0.5, mu_torsion: 0.01}}
+analysis: {{quality: [min_singular]}}
+forces: {{objective: min_norm}}
+"""
+
+
+def shard_specs(folder: Path, n: int) -> list[str]:
+    """``n`` specs ``s0`` … of :data:`SHARD_SPEC` (masses 0.1, 0.2, … kg) written into ``folder``, their paths."""
+    folder.mkdir(parents=True, exist_ok=True)
+    paths = []
+    for i in range(n):
+        p = folder / f"s{i}.yaml"
+        p.write_text(SHARD_SPEC.format(name=f"s{i}", mass=0.1 * (i + 1)))
+        paths.append(str(p))
+    return paths
+
+
 def load_report(path: Path) -> dict:
     """Parse a report strictly: NaN/Infinity are errors."""
     def bad(c):

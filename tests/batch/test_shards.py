@@ -13,14 +13,7 @@ from graspcli.batch import RunOptions, run_batch
 from graspcli.batch.shards import merge
 from graspcli.batch.units import Shard
 
-TEMPLATE = """name: {name}
-object: {{shape: {{box: [0.1, 0.1, 0.1]}}, mass: {mass}}}
-contacts:
-  - {{position: [0, -0.05, 0], normal: [0, 1, 0], model: soft, mu: 0.5, mu_torsion: 0.01}}
-  - {{position: [0, 0.05, 0], normal: [0, -1, 0], model: soft, mu: 0.5, mu_torsion: 0.01}}
-analysis: {{quality: [min_singular]}}
-forces: {{objective: min_norm}}
-"""
+from conftest import shard_specs
 
 MANIFEST = "manifest.shard-1-of-2.json"
 
@@ -29,12 +22,7 @@ MANIFEST = "manifest.shard-1-of-2.json"
 def shards(tmp_path_factory) -> Path:
     """Four specs run as two shards into a/ and b/."""
     d = tmp_path_factory.mktemp("shards")
-    (d / "specs").mkdir()
-    paths = []
-    for i in range(4):
-        p = d / "specs" / f"s{i}.yaml"
-        p.write_text(TEMPLATE.format(name=f"s{i}", mass=0.1 * (i + 1)))
-        paths.append(str(p))
+    paths = shard_specs(d / "specs", 4)
     for i, sub in ((1, "a"), (2, "b")):
         assert run_batch(paths, RunOptions(out_dir=d / sub, shard=Shard(i, 2))).exit_code == 0
     return d

@@ -13,28 +13,14 @@ from graspcli.batch.shards import manifest, merge
 from graspcli.batch.units import Shard
 from graspcli.cli.app import app
 
-from conftest import SPECS
-
-TEMPLATE = """name: {name}
-object: {{shape: {{box: [0.1, 0.1, 0.1]}}, mass: {mass}}}
-contacts:
-  - {{position: [0, -0.05, 0], normal: [0, 1, 0], model: soft, mu: 0.5, mu_torsion: 0.01}}
-  - {{position: [0, 0.05, 0], normal: [0, -1, 0], model: soft, mu: 0.5, mu_torsion: 0.01}}
-analysis: {{quality: [min_singular]}}
-forces: {{objective: min_norm}}
-"""
+from conftest import SPECS, shard_specs
 
 M1, M2 = "manifest.shard-1-of-2.json", "manifest.shard-2-of-2.json"
 
 
 def _specs(d: Path) -> list[str]:
     """Three grasps, a legged spec (feet.csv) and a spec whose YAML does not parse (invalid, no name)."""
-    (d / "specs").mkdir()
-    paths = []
-    for i in range(3):
-        p = d / "specs" / f"s{i}.yaml"
-        p.write_text(TEMPLATE.format(name=f"s{i}", mass=0.1 * (i + 1)))
-        paths.append(str(p))
+    paths = shard_specs(d / "specs", 3)
     (d / "specs" / "broken.yaml").write_text("name: [\n")
     return paths[:2] + [str(d / "specs" / "broken.yaml"), str(SPECS / "quadruped-stand.yaml"), paths[2]]
 

@@ -13,26 +13,14 @@ from graspcli.batch import RunOptions, run_batch
 from graspcli.batch.units import Shard
 from graspcli.cli.app import app
 
-TEMPLATE = """name: {name}
-object: {{shape: {{box: [0.1, 0.1, 0.1]}}, mass: {mass}}}
-contacts:
-  - {{position: [0, -0.05, 0], normal: [0, 1, 0], model: soft, mu: 0.5, mu_torsion: 0.01}}
-  - {{position: [0, 0.05, 0], normal: [0, -1, 0], model: soft, mu: 0.5, mu_torsion: 0.01}}
-analysis: {{quality: [min_singular]}}
-forces: {{objective: min_norm}}
-"""
+from conftest import shard_specs
 
 
 @pytest.fixture(scope="module")
 def shards(tmp_path_factory) -> Path:
     """Four specs run as two shards into one folder, sh/."""
     d = tmp_path_factory.mktemp("merge-out")
-    (d / "specs").mkdir()
-    paths = []
-    for i in range(4):
-        p = d / "specs" / f"s{i}.yaml"
-        p.write_text(TEMPLATE.format(name=f"s{i}", mass=0.1 * (i + 1)))
-        paths.append(str(p))
+    paths = shard_specs(d / "specs", 4)
     for i in (1, 2):
         assert run_batch(paths, RunOptions(out_dir=d / "sh", shard=Shard(i, 2))).exit_code == 0
     return d / "sh"

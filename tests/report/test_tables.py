@@ -391,12 +391,13 @@ def test_kinematics_summary_snapshot(run_dir, snapshot):
     assert {"columns": list(cols), "rows": normalise(rows, 6)} == snapshot
 
 
-def test_a_table_that_cannot_be_written_is_one_line_and_the_rest_stays(tmp_path, in_root, monkeypatch):
+def _no_space_for(monkeypatch, name: str) -> None:
+    """Putting the file ``name`` in place fails with ENOSPC (every other file is written as usual)."""
     import errno
 
     def full(real):
         def place(src, dst, *a, **kw):
-            if Path(dst).name == "contacts.csv":
+            if Path(dst).name == name:
                 raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC), str(dst))
             return real(src, dst, *a, **kw)
         return place
@@ -404,6 +405,10 @@ def test_a_table_that_cannot_be_written_is_one_line_and_the_rest_stays(tmp_path,
     # a file gets its name by a rename, or by a link where the file system has unnamed files (O_TMPFILE)
     monkeypatch.setattr(os, "replace", full(os.replace))
     monkeypatch.setattr(os, "link", full(os.link))
+
+
+def test_a_table_that_cannot_be_written_is_one_line_and_the_rest_stays(tmp_path, in_root, monkeypatch):
+    _no_space_for(monkeypatch, "contacts.csv")
     out = tmp_path / "out"
     r = runner.invoke(app, ["analyze", "specs/mls-soft-box.yaml", "-o", str(out), "-q"])
     assert r.exit_code == 1, r.output
@@ -415,8 +420,6 @@ def test_a_table_that_cannot_be_written_is_one_line_and_the_rest_stays(tmp_path,
 
 def test_tables_of_an_earlier_run_do_not_outlive_a_failed_write(tmp_path, in_root, monkeypatch):
     """A run whose summary.grasp.csv cannot be written leaves no table of the last run to pass for its own."""
-    import errno
-
     out = tmp_path / "out"
     spec = tmp_path / "box.yaml"
     spec.write_text(Path("specs/mls-soft-box.yaml").read_text().replace("mass: 0.2", "mass: 0.3"))
@@ -424,16 +427,7 @@ def test_tables_of_an_earlier_run_do_not_outlive_a_failed_write(tmp_path, in_roo
     before = {p.name for p in out.glob("*.csv")}
     assert {"contacts.csv", "summary.grasp.csv"} <= before
     spec.write_text(spec.read_text().replace("mass: 0.3", "mass: 2.0"))  # new results
-
-    def full(real):
-        def place(src, dst, *a, **kw):
-            if Path(dst).name == "summary.grasp.csv":
-                raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC), str(dst))
-            return real(src, dst, *a, **kw)
-        return place
-
-    monkeypatch.setattr(os, "replace", full(os.replace))
-    monkeypatch.setattr(os, "link", full(os.link))
+    _no_space_for(monkeypatch, "summary.grasp.csv")
     r = runner.invoke(app, ["analyze", str(spec), "-o", str(out), "-q"])
     assert r.exit_code == 1 and "summary.grasp.csv: not written" in r.output
     # contacts.csv, after it in the table order, is never put in place: the last run's is gone, not left stale
