@@ -252,6 +252,9 @@ _vector23 = _vector_n(2, 3)  # one check for every direction (not a closure buil
 def _nonzero_vector(v: Any) -> tuple[float, ...]:
     out = _vector23(v)
     if math.sqrt(sum(map(operator.mul, out, out))) <= ZERO_NORMAL:  # the squares summed left to right
+        if any(out):  # not zero, only too short to be a direction anyone meant: say where the line is
+            raise ValueError(f"expected a direction longer than {ZERO_NORMAL:g} (a vector that short counts as "
+                             f"zero), got {_fmt(v)}")
         raise ValueError(f"expected a non-zero {len(out)}-vector, got {_fmt(v)}")
     return out
 
@@ -259,7 +262,7 @@ def _nonzero_vector(v: Any) -> tuple[float, ...]:
 def _name(v: Any) -> str:
     if not isinstance(v, str) or not v.strip():
         raise ValueError(f"expected a non-empty name, got {_fmt(v)}")
-    if any(c in v for c in "/\\\0") or v in (".", ".."):
+    if any(c in v for c in "/\\") or v in (".", ".."):  # NUL, a control character, is refused below as one
         raise ValueError(f"expected a name usable as a file name (no '/', '\\\\'), got {_fmt(v)}")
     check_name_length(v)
     if any(unicodedata.category(c) in ("Cc", "Cf", "Zl", "Zp") for c in v):
