@@ -57,6 +57,6 @@ def test_the_zero_normal_check_decides_as_the_sum_of_squares_does():
         try:
             schema._nonzero_vector(v)
         except ValueError as exc:
-            assert refused and "expected a non-zero" in str(exc), v
+            assert refused and ("expected a non-zero" in str(exc) or "expected a direction longer" in str(exc)), v
         else:
             assert not refused, v
