@@ -196,6 +196,13 @@ def _leg(foot: FootModel, name: str, d: int, p: int, where: str, path: str, prob
     joints = tuple(foot.joints) if foot.joints is not None else tuple(f"{name}.q{j}" for j in range(n))
     if len(joints) != n:
         problems.append(Problem(path, f"{where}.joints", f"expected {n} joint names (one per jacobian column), got {len(joints)}"))
+    first: dict[str, int] = {}  # a leg's joints name its Jacobian's columns: two alike would be one row of leg_joints twice
+    for j, joint in enumerate(joints):
+        if joint in first:
+            problems.append(Problem(path, f"{where}.joints[{j}]",
+                                    f"joint name {joint!r} is already used by {where}.joints[{first[joint]}]"))
+        else:
+            first[joint] = j
     limits = None
     if foot.torque_limits is not None:
         if len(foot.torque_limits) != n:

@@ -37,6 +37,8 @@ LEGGED_CASES = {
     "pyramid-soft": (legged_variant(foot=(0, "model", "soft"), defaults={"model": "point", "mu": 0.6, "mu_torsion": 0.01}, forces={"cone": "pyramid"}),
                      "feet[0].model: cone 'pyramid' is defined for point feet, not 'soft'"),
     "duplicate-name": (legged_variant(foot=(1, "name", "FL")), "feet[1].name: name 'FL' is already used by feet[0]"),
+    "duplicate-joint": (legged_variant(foot=(0, "joints", ["hip", "knee", "hip"])),
+                        "feet[0].joints[2]: joint name 'hip' is already used by feet[0].joints[0]"),
     "bounds": (legged_variant(forces={"min_normal_force": 50, "max_normal_force": 10}), "forces.min_normal_force: expected at most max_normal_force (10), got 50"),
     "unknown-key": (legged_variant(foot=(0, "mue", 0.3)), "feet[0].mue: unknown key 'mue'; did you mean 'mu'?"),
 }
