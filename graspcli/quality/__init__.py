@@ -52,6 +52,21 @@ def _volume_linf(ctx: QualityContext) -> float | None:
     return v
 
 
+def bracketed_epsilon_l1(ctx: QualityContext, W) -> None:
+    """Record in ``ctx``'s evidence when ε of primitives ``W`` is the search's certified lower end, not exact."""
+    br = wrench_space.epsilon_bracket(W)
+    if br is not None:
+        ctx.evidence()["epsilon_l1"] = {"status": "bracket", "lower": float(br.lower), "upper": float(br.upper),
+                                        "primitive_wrenches": int(W.shape[0]),
+                                        "limit": wrench_space.HULL_FALLBACK_MAX_POINTS}
+
+
+def _epsilon_l1(ctx: QualityContext) -> float:
+    W = wrench_space.primitive_wrenches(ctx.system, ctx.cone_edges)
+    bracketed_epsilon_l1(ctx, W)
+    return wrench_space.epsilon_of_primitives(W)
+
+
 def declined_volume_l1(ctx: QualityContext, points: int) -> None:
     """Say in ``ctx``'s evidence why volume_l1 is None: ``points`` primitive wrenches, above the limit."""
     ctx.evidence()["volume_l1"] = {"status": "declined", "primitive_wrenches": int(points),
@@ -82,7 +97,7 @@ def _external(norm: str) -> Metric:
 #: name → (metric, higher is better)
 _BASE: dict[str, tuple[Metric, bool]] = {
     # wrench space (linearised cones unless named exact)
-    "epsilon_l1": (lambda ctx: wrench_space.epsilon_l1(ctx.system, ctx.cone_edges), True),
+    "epsilon_l1": (_epsilon_l1, True),
     "epsilon_linf": (lambda ctx: wrench_space.epsilon_linf(ctx.system, ctx.cone_edges), True),
     "volume_l1": (_volume_l1, True),
     "volume_linf": (_volume_linf, True),

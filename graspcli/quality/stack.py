@@ -11,7 +11,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from graspcli.quality import METRICS, declined_volume_l1, wrench_space
+from graspcli.quality import METRICS, bracketed_epsilon_l1, declined_volume_l1, wrench_space
 from graspcli.quality.context import QualityContext
 from graspcli.typed import FloatArray
 
@@ -65,7 +65,11 @@ def _wrench_space_values(name: str, contexts: list[QualityContext]) -> list[floa
     """One wrench-space metric over contexts of one shape, from one stacked set of primitives."""
     blocks = wrench_space.stacked_contact_primitives([ctx.system for ctx in contexts], contexts[0].cone_edges)
     if name == "epsilon_l1":  # one compiled call over the group: per grasp the steps of epsilon_of_primitives
-        return [float(v) for v in wrench_space.epsilon_l1_stack(np.concatenate(blocks, axis=1))]
+        W = np.concatenate(blocks, axis=1)
+        if W.shape[1] > wrench_space.HULL_FALLBACK_MAX_POINTS:  # where ε may be a bracket's lower end: say so
+            for ctx, Wj in zip(contexts, W):
+                bracketed_epsilon_l1(ctx, Wj)
+        return [float(v) for v in wrench_space.epsilon_l1_stack(W)]
     out = []
     for j in range(len(contexts)):
         mine = [b[j] for b in blocks]

@@ -158,6 +158,25 @@ def _epsilon(bracket: DistanceBracket) -> float:
     return bracket.lower if bracket.lower > HULL_INTERIOR_TOL else 0.0
 
 
+#: Where the compiled search cannot finish (near-coplanar primitives: fine cones on a box's faces), ε falls back
+#: to qhull's full hull only up to this many primitive wrenches. The full hull's facets grow steeply: 4 point
+#: contacts on a cube took 3.8 s and 1.8·10⁵ facets at 256 (64 edges), 19 s at 384, and at 512 more than a
+#: minute and gigabytes. Beyond it ε is the search's certified lower end, with the bracket in the evidence
+#: (:func:`epsilon_bracket`): 1e-5 relative wide at 512, 1e-4 at 1024 in that case.
+HULL_FALLBACK_MAX_POINTS = 256
+
+
+def epsilon_bracket(W: FloatArray) -> DistanceBracket | None:
+    """The compiled search's bracket of ε of conv(W) when ε is its lower end rather than exact, else None.
+
+    That is a set of more than HULL_FALLBACK_MAX_POINTS primitive wrenches on which the search did not finish.
+    """
+    if W.shape[0] <= HULL_FALLBACK_MAX_POINTS:
+        return None
+    br = compiled_bracket(W)
+    return None if br.converged else br
+
+
 def compiled_bracket(W: FloatArray, bounds: FloatArray | None = None, tol: float | None = None) -> DistanceBracket:
     """The expanding-polytope bracket of conv(W), or with ``bounds`` of ⊕_b conv({0} ∪ W[b]), compiled.
 
@@ -216,8 +235,9 @@ def epsilon_l1_stack(W: FloatArray) -> FloatArray:
     W = np.ascontiguousarray(W, dtype=float)
     eps, converged = hull_kernel.epsilon_stack(W, ORIGIN_RTOL, FLAT_RTOL, LINEAR_GAP_RTOL, VISIBLE_RTOL,
                                                CONVEX_RTOL, HULL_INTERIOR_TOL, MAX_POINTS)
-    for j in np.flatnonzero(~converged):
-        eps[j] = hull_epsilon(W[j])
+    if W.shape[1] <= HULL_FALLBACK_MAX_POINTS:  # else the search's certified lower end stays (epsilon_bracket)
+        for j in np.flatnonzero(~converged):
+            eps[j] = hull_epsilon(W[j])
     return eps
 
 
@@ -284,9 +304,12 @@ def primitives_of_maps(Gr: FloatArray, model: ContactModel, mu: float, mu_torsio
 
 
 def epsilon_of_primitives(W: FloatArray) -> float:
-    """ε of conv(W) for (N, p) primitive wrenches: the compiled search, the full hull where it cannot finish."""
-    eps = compiled_epsilon(W)
-    return hull_epsilon(W) if eps is None else eps
+    """ε of conv(W) for (N, p) primitive wrenches: the compiled search, the full hull where it cannot finish
+    (up to HULL_FALLBACK_MAX_POINTS primitives; beyond, the search's certified lower end: :func:`epsilon_bracket`)."""
+    br = compiled_bracket(W)
+    if br.converged or W.shape[0] > HULL_FALLBACK_MAX_POINTS:
+        return _epsilon(br)
+    return hull_epsilon(W)
 
 
 def minkowski_support(blocks: list[FloatArray]) -> Support:

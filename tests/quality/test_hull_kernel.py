@@ -96,6 +96,34 @@ def test_volume_l1_declines_above_its_point_limit_and_says_so(monkeypatch, stack
     assert "volume_l1" not in contexts[2].evidence()
 
 
+def test_epsilon_of_a_set_too_large_for_the_full_hull_is_the_certified_lower_end():
+    """Fine cones on a cube's faces (512 primitives): the search cannot finish, and qhull's full hull took minutes
+    and gigabytes; ε is the search's certified lower end, the bracket in the evidence, alike on both paths."""
+    from graspcli.quality import QualityContext, evaluate
+    from graspcli.quality.stack import evaluate_stack
+
+    from graspcli.api import wrench_systems
+
+    pos = [[0.03, 0, 0.01], [-0.03, 0, 0.01], [0, 0.03, -0.01], [0, -0.03, -0.01]]
+    nrm = [[-1.0, 0, 0], [1.0, 0, 0], [0, -1.0, 0], [0, 1.0, 0]]
+    (s,) = wrench_systems([pos], [nrm], mu=0.3)  # λ: the farthest contact from the reference point
+    W = ws.primitive_wrenches(s, 128)
+    assert W.shape[0] > ws.HULL_FALLBACK_MAX_POINTS
+    br = ws.compiled_bracket(W)
+    assert not br.converged and 0 < br.lower < br.upper <= br.lower * (1 + 1e-4)
+    single, stacked = QualityContext(s, 128), QualityContext(s, 128)
+    a = evaluate(["epsilon_l1"], single)["epsilon_l1"]
+    (b,) = evaluate_stack(["epsilon_l1"], [stacked])
+    assert a == b["epsilon_l1"] == br.lower
+    want = {"status": "bracket", "lower": br.lower, "upper": br.upper, "primitive_wrenches": 512, "limit": 256}
+    assert single.evidence()["epsilon_l1"] == stacked.evidence()["epsilon_l1"] == want
+    # with 64 edges (256 primitives) the search finishes: ε is exact and no bracket is recorded
+    small = QualityContext(s, 64)
+    assert evaluate(["epsilon_l1"], small)["epsilon_l1"] == pytest.approx(
+        ws.hull_epsilon(ws.primitive_wrenches(s, 64)), abs=1e-9)
+    assert "epsilon_l1" not in small.evidence()
+
+
 def test_linf_matches_python_search():
     rng = np.random.default_rng(13)
     from graspcli.quality.wrench_space import contact_primitives, minkowski_support
