@@ -217,13 +217,13 @@ def _name_problem(path: str, name: str, out: Path) -> str | None:
 
 
 def _invalid(path: str, name: str | None, lines: tuple[str, ...], options: SpecOptions, t0: float,
-             stale: bool = True) -> SpecOutcome:
+             clean: bool = True) -> SpecOutcome:
     """An invalid spec: nothing is written, and what an earlier run wrote for it is removed (it is stale).
 
-    ``stale=False``: the spec is invalid only for this command (a kinematics spec given to ``analyze``), so
+    ``clean=False``: the spec is invalid only for this command (a kinematics spec given to ``analyze``), so
     what the command that runs it wrote stays.
     """
-    if options.command != "validate" and stale:
+    if options.command != "validate" and clean:
         try:
             out = Path(options.out_dir)
             stale = name or spec_name(path) or Path(path).stem
@@ -297,7 +297,7 @@ def _finish(path: str, spec, options: SpecOptions, result: SystemResult | None, 
     """Serialise and write a computed spec (or say it is invalid when running found an input problem)."""
     out = Path(options.out_dir)
     if result is None:  # an input problem only found while running
-        return _invalid(path, spec.name, lines, options, t0, stale=_runs_under(spec, options.command))
+        return _invalid(path, spec.name, lines, options, t0, clean=_runs_under(spec, options.command))
     shown = _reported(path, options)
     if shown != path and result.report.get("spec") == path:
         result = replace(result, report={**result.report, "spec": shown})

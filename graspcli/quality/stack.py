@@ -66,10 +66,10 @@ def _wrench_space_values(name: str, contexts: list[QualityContext]) -> list[floa
     blocks = wrench_space.stacked_contact_primitives([ctx.system for ctx in contexts], contexts[0].cone_edges)
     if name == "epsilon_l1":  # one compiled call over the group: per grasp the steps of epsilon_of_primitives
         W = np.concatenate(blocks, axis=1)
-        if W.shape[1] > wrench_space.HULL_FALLBACK_MAX_POINTS:  # where ε may be a bracket's lower end: say so
-            for ctx, Wj in zip(contexts, W):
-                bracketed_epsilon_l1(ctx, Wj)
-        return [float(v) for v in wrench_space.epsilon_l1_stack(W)]
+        eps, exact = wrench_space.epsilon_l1_stack_exact(W)
+        for j in np.flatnonzero(~exact):  # ε is a bracket's lower end: say so
+            bracketed_epsilon_l1(contexts[j], W[j])
+        return [float(v) for v in eps]
     out = []
     for j in range(len(contexts)):
         mine = [b[j] for b in blocks]

@@ -230,15 +230,22 @@ def epsilon_l1(system: WrenchSystem, edges: int = 8, transform: FloatArray | Non
 def epsilon_l1_stack(W: FloatArray) -> FloatArray:
     """(n,) ε of conv(W[j]) for a stack (n, N, p) of primitive wrench sets: one compiled call, the full hull
     for a set whose search cannot finish. Each value is :func:`epsilon_of_primitives`'s."""
+    return epsilon_l1_stack_exact(W)[0]
+
+
+def epsilon_l1_stack_exact(W: FloatArray) -> tuple[FloatArray, np.ndarray]:
+    """(:func:`epsilon_l1_stack`, (n,) bool): which values are exact, not the lower end of a bracket
+    (:func:`epsilon_bracket`: a set of more than HULL_FALLBACK_MAX_POINTS whose search did not finish)."""
     from graspcli.quality import hull_kernel
 
     W = np.ascontiguousarray(W, dtype=float)
     eps, converged = hull_kernel.epsilon_stack(W, ORIGIN_RTOL, FLAT_RTOL, LINEAR_GAP_RTOL, VISIBLE_RTOL,
                                                CONVEX_RTOL, HULL_INTERIOR_TOL, MAX_POINTS)
-    if W.shape[1] <= HULL_FALLBACK_MAX_POINTS:  # else the search's certified lower end stays (epsilon_bracket)
-        for j in np.flatnonzero(~converged):
-            eps[j] = hull_epsilon(W[j])
-    return eps
+    if W.shape[1] > HULL_FALLBACK_MAX_POINTS:  # the search's certified lower end stays
+        return eps, converged
+    for j in np.flatnonzero(~converged):
+        eps[j] = hull_epsilon(W[j])
+    return eps, np.ones(len(eps), dtype=bool)
 
 
 def epsilon_upper_bounds(W: FloatArray) -> FloatArray:
