@@ -25,7 +25,11 @@ WRITE_ERRORS = (OSError, ValueError)
 
 
 class StdoutGone(Exception):
-    """stdout cannot be written any more (its reader closed the pipe, or the descriptor was closed)."""
+    """stdout cannot be written any more: ``broken`` when its reader closed the pipe, else why (ENOSPC, EBADF, ...)."""
+
+    def __init__(self, reason: str, broken: bool) -> None:
+        super().__init__(reason)
+        self.broken = broken
 
 
 class Forgiving:
@@ -110,22 +114,21 @@ def stdout_closed() -> bool:
     return False
 
 
-def write_stdout(lines: list[str]) -> None:
-    """Write ``lines`` to stdout, each flushed; raises :class:`StdoutGone` when its reader has gone.
+def write_stdout(text: str) -> None:
+    """Write ``text`` to stdout and flush it; raises :class:`StdoutGone` when stdout cannot take it.
 
     stdout is then pointed at /dev/null (:func:`to_null`), so that nothing
     later fails on it.
     """
     out = sys.stdout
     if out is None:
-        raise StdoutGone("stdout is closed")
+        raise StdoutGone("stdout is closed", broken=False)
     try:
-        for line in lines:
-            out.write(line + "\n")
-            out.flush()
+        out.write(text)
+        out.flush()
     except WRITE_ERRORS as exc:
         to_null(out)
-        raise StdoutGone(getattr(exc, "strerror", None) or str(exc)) from None
+        raise StdoutGone(getattr(exc, "strerror", None) or str(exc), broken=isinstance(exc, BrokenPipeError)) from None
 
 
 __all__ = ["Forgiving", "StdoutGone", "WRITE_ERRORS", "guard_stderr", "stdout_closed", "to_null", "write_stdout"]

@@ -8,7 +8,7 @@ from typing import Annotated
 
 import typer
 
-from graspcli.streams import WRITE_ERRORS, stdout_closed, to_null
+from graspcli.streams import StdoutGone, stdout_closed, write_stdout
 
 #: Exit status when stdout's reader has gone (``| head -1``): 128 + SIGPIPE, what a shell reports for a
 #: tool that SIGPIPE killed, as coreutils' are (Python ignores SIGPIPE, so the write fails instead), and
@@ -29,9 +29,8 @@ def print_result(text: str, command: str) -> None:
     Not worth a traceback: a reader that has gone (broken pipe) ends the
     command quietly with :data:`EXIT_BROKEN_PIPE`, as any Unix filter's
     ``| head`` does; a closed or unwritable stdout is one line on stderr
-    (``command`` names the command in it) and :data:`EXIT_NO_STDOUT`. Either
-    way stdout is then pointed at /dev/null, so that the interpreter's last
-    flush at exit fails no more ("Exception ignored ..." and exit 120).
+    (``command`` names the command in it) and :data:`EXIT_NO_STDOUT`
+    (:func:`graspcli.streams.write_stdout`, which ``-o -`` writes through too).
 
     Raises
     ------
@@ -41,16 +40,12 @@ def print_result(text: str, command: str) -> None:
     if stdout_closed():  # descriptor 1 closed (``>&-``): sys.stdout is None, or its descriptor is gone
         _problem(f"{command}: stdout is closed: nothing written")
         raise typer.Exit(EXIT_NO_STDOUT)
-    out = sys.stdout
     try:
-        out.write(text)
-        out.flush()
-    except BrokenPipeError:
-        to_null(out)
-        raise typer.Exit(EXIT_BROKEN_PIPE) from None
-    except WRITE_ERRORS as exc:  # EBADF (a read-only descriptor 1), ENOSPC (/dev/full), a stream closed under us
-        to_null(out)
-        _problem(f"{command}: cannot write to stdout: {getattr(exc, 'strerror', None) or exc}")
+        write_stdout(text)
+    except StdoutGone as exc:
+        if exc.broken:
+            raise typer.Exit(EXIT_BROKEN_PIPE) from None
+        _problem(f"{command}: cannot write to stdout: {exc}")
         raise typer.Exit(EXIT_NO_STDOUT) from None
 
 

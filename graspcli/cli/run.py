@@ -41,10 +41,15 @@ def _raise_interrupted(signum: int, frame) -> None:
 
 
 class StdoutClosed(Interrupted):
-    """stdout's reader went away under ``-o -``: the run stops as a writer killed by SIGPIPE would, and says so."""
+    """stdout cannot take ``-o -``'s reports: the run stops, and says so.
 
-    def __init__(self) -> None:
+    ``gone`` (:class:`~graspcli.streams.StdoutGone`) says why: a reader that went away stops it as SIGPIPE would
+    stop a writer (exit 141); any other write error (no space, ``> /dev/full``) is a failure (exit 1).
+    """
+
+    def __init__(self, gone: StdoutGone) -> None:
         super().__init__(signal.SIGPIPE)
+        self.gone = gone
 
 
 def _err(line: str) -> None:
@@ -134,9 +139,9 @@ class _InOrder:
     @staticmethod
     def _write(lines: list[str]) -> None:
         try:
-            write_stdout(lines)
-        except StdoutGone:
-            raise StdoutClosed() from None
+            write_stdout("".join(line + "\n" for line in lines))
+        except StdoutGone as exc:
+            raise StdoutClosed(exc) from None
 
 
 def _drive(command: str, args: SpecArgs, *, out: Path, jobs: int, seed: int | None, quiet: bool, debug: bool,
@@ -208,6 +213,9 @@ def _drive(command: str, args: SpecArgs, *, out: Path, jobs: int, seed: int | No
         signum = getattr(exc, "signum", signal.SIGINT)
         n = f"{done} of {total} spec{'s' if total != 1 else ''}"
         if isinstance(exc, StdoutClosed):
+            if not exc.gone.broken:
+                _err(f"graspcli {command}: cannot write to stdout ({exc.gone}) after {n}; the rest were not run")
+                return 1
             _err(f"graspcli {command}: stdout was closed by its reader after {n}; the rest were not run")
         else:
             again = " rerun with --resume to do the rest" if writes and not json_lines else ""

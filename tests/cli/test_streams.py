@@ -88,3 +88,13 @@ def test_a_stdout_reader_that_goes_away_stops_the_run_with_one_line(tmp_path):
     err = r.stderr.decode("utf-8").strip().splitlines()
     assert r.returncode == 141  # 128 + SIGPIPE, as a writer the pipe's signal had killed
     assert err == ["graspcli analyze: stdout was closed by its reader after 1 of 3 specs; the rest were not run"]
+
+
+@pytest.mark.skipif(not Path("/dev/full").exists(), reason="needs /dev/full")
+def test_a_stdout_that_refuses_the_reports_is_a_failure_not_a_gone_reader(tmp_path):
+    specs = _specs(tmp_path / "specs", 3)
+    with open("/dev/full", "w") as full:
+        r = _run(["analyze", *specs, "-o", "-", "-q"], cwd=tmp_path, stdout=full)
+    assert r.returncode == 1
+    assert r.stderr.decode("utf-8").strip().splitlines() == [
+        "graspcli analyze: cannot write to stdout (No space left on device) after 1 of 3 specs; the rest were not run"]
