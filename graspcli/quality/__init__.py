@@ -52,19 +52,18 @@ def _volume_linf(ctx: QualityContext) -> float | None:
     return v
 
 
-def bracketed_epsilon_l1(ctx: QualityContext, W) -> None:
-    """Record in ``ctx``'s evidence when ε of primitives ``W`` is the search's certified lower end, not exact."""
-    br = wrench_space.epsilon_bracket(W)
-    if br is not None:
-        ctx.evidence()["epsilon_l1"] = {"status": "bracket", "lower": float(br.lower), "upper": float(br.upper),
-                                        "primitive_wrenches": int(W.shape[0]),
-                                        "limit": wrench_space.HULL_FALLBACK_MAX_POINTS}
+def bracketed_epsilon_l1(ctx: QualityContext, bracket, points: int) -> None:
+    """Record in ``ctx``'s evidence that ε is the lower end of the search's ``bracket`` over ``points`` primitives."""
+    ctx.evidence()["epsilon_l1"] = {"status": "bracket", "lower": float(bracket.lower), "upper": float(bracket.upper),
+                                    "primitive_wrenches": int(points), "limit": wrench_space.HULL_FALLBACK_MAX_POINTS}
 
 
 def _epsilon_l1(ctx: QualityContext) -> float:
     W = wrench_space.primitive_wrenches(ctx.system, ctx.cone_edges)
-    bracketed_epsilon_l1(ctx, W)
-    return wrench_space.epsilon_of_primitives(W)
+    eps, bracket = wrench_space.epsilon_with_bracket(W)
+    if bracket is not None:
+        bracketed_epsilon_l1(ctx, bracket, W.shape[0])
+    return eps
 
 
 def declined_volume_l1(ctx: QualityContext, points: int) -> None:

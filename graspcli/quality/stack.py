@@ -67,8 +67,8 @@ def _wrench_space_values(name: str, contexts: list[QualityContext]) -> list[floa
     if name == "epsilon_l1":  # one compiled call over the group: per grasp the steps of epsilon_of_primitives
         W = np.concatenate(blocks, axis=1)
         eps, exact = wrench_space.epsilon_l1_stack_exact(W)
-        for j in np.flatnonzero(~exact):  # ε is a bracket's lower end: say so
-            bracketed_epsilon_l1(contexts[j], W[j])
+        for j in np.flatnonzero(~exact):  # ε is a bracket's lower end: say so (the kernel returns no upper end)
+            bracketed_epsilon_l1(contexts[j], wrench_space.compiled_bracket(W[j]), W.shape[1])
         return [float(v) for v in eps]
     out = []
     for j in range(len(contexts)):

@@ -162,19 +162,8 @@ def _epsilon(bracket: DistanceBracket) -> float:
 #: to qhull's full hull only up to this many primitive wrenches. The full hull's facets grow steeply: 4 point
 #: contacts on a cube took 3.8 s and 1.8·10⁵ facets at 256 (64 edges), 19 s at 384, and at 512 more than a
 #: minute and gigabytes. Beyond it ε is the search's certified lower end, with the bracket in the evidence
-#: (:func:`epsilon_bracket`): 1e-5 relative wide at 512, 1e-4 at 1024 in that case.
+#: (:func:`epsilon_with_bracket`): 1e-5 relative wide at 512, 1e-4 at 1024 in that case.
 HULL_FALLBACK_MAX_POINTS = 256
-
-
-def epsilon_bracket(W: FloatArray) -> DistanceBracket | None:
-    """The compiled search's bracket of ε of conv(W) when ε is its lower end rather than exact, else None.
-
-    That is a set of more than HULL_FALLBACK_MAX_POINTS primitive wrenches on which the search did not finish.
-    """
-    if W.shape[0] <= HULL_FALLBACK_MAX_POINTS:
-        return None
-    br = compiled_bracket(W)
-    return None if br.converged else br
 
 
 def compiled_bracket(W: FloatArray, bounds: FloatArray | None = None, tol: float | None = None) -> DistanceBracket:
@@ -235,7 +224,7 @@ def epsilon_l1_stack(W: FloatArray) -> FloatArray:
 
 def epsilon_l1_stack_exact(W: FloatArray) -> tuple[FloatArray, np.ndarray]:
     """(:func:`epsilon_l1_stack`, (n,) bool): which values are exact, not the lower end of a bracket
-    (:func:`epsilon_bracket`: a set of more than HULL_FALLBACK_MAX_POINTS whose search did not finish)."""
+    (a set of more than HULL_FALLBACK_MAX_POINTS whose search did not finish: :func:`epsilon_with_bracket`)."""
     from graspcli.quality import hull_kernel
 
     W = np.ascontiguousarray(W, dtype=float)
@@ -312,11 +301,18 @@ def primitives_of_maps(Gr: FloatArray, model: ContactModel, mu: float, mu_torsio
 
 def epsilon_of_primitives(W: FloatArray) -> float:
     """ε of conv(W) for (N, p) primitive wrenches: the compiled search, the full hull where it cannot finish
-    (up to HULL_FALLBACK_MAX_POINTS primitives; beyond, the search's certified lower end: :func:`epsilon_bracket`)."""
+    (up to HULL_FALLBACK_MAX_POINTS primitives; beyond, the search's certified lower end: :func:`epsilon_with_bracket`)."""
+    return epsilon_with_bracket(W)[0]
+
+
+def epsilon_with_bracket(W: FloatArray) -> tuple[float, DistanceBracket | None]:
+    """(:func:`epsilon_of_primitives`, the search's bracket when ε is its lower end, else None)."""
     br = compiled_bracket(W)
-    if br.converged or W.shape[0] > HULL_FALLBACK_MAX_POINTS:
-        return _epsilon(br)
-    return hull_epsilon(W)
+    if br.converged:
+        return _epsilon(br), None
+    if W.shape[0] > HULL_FALLBACK_MAX_POINTS:
+        return _epsilon(br), br
+    return hull_epsilon(W), None
 
 
 def minkowski_support(blocks: list[FloatArray]) -> Support:
