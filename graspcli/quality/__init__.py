@@ -66,6 +66,17 @@ def _epsilon_l1(ctx: QualityContext) -> float:
     return eps
 
 
+def epsilon_linf_value(ctx: QualityContext, blocks: list) -> float:
+    """ε_∞ of the per-contact primitive ``blocks``; where it is the search's certified lower end, the bracket and the
+    vertex enumeration's refused candidate count go into ``ctx``'s evidence."""
+    eps, bracket, candidates = wrench_space.epsilon_linf_with_bracket(blocks)
+    if bracket is not None:
+        ctx.evidence()["epsilon_linf"] = {"status": "bracket", "lower": float(bracket.lower),
+                                          "upper": float(bracket.upper), "minkowski_points": int(candidates),
+                                          "limit": wrench_space.MINKOWSKI_FALLBACK_MAX_POINTS}
+    return eps
+
+
 def declined_volume_l1(ctx: QualityContext, points: int) -> None:
     """Say in ``ctx``'s evidence why volume_l1 is None: ``points`` primitive wrenches, above the limit."""
     ctx.evidence()["volume_l1"] = {"status": "declined", "primitive_wrenches": int(points),
@@ -97,7 +108,8 @@ def _external(norm: str) -> Metric:
 _BASE: dict[str, tuple[Metric, bool]] = {
     # wrench space (linearised cones unless named exact)
     "epsilon_l1": (_epsilon_l1, True),
-    "epsilon_linf": (lambda ctx: wrench_space.epsilon_linf(ctx.system, ctx.cone_edges), True),
+    "epsilon_linf": (lambda ctx: epsilon_linf_value(ctx, wrench_space.contact_primitives(ctx.system, ctx.cone_edges)),
+                     True),
     "volume_l1": (_volume_l1, True),
     "volume_linf": (_volume_linf, True),
     "epsilon_l1_exact": (_epsilon_l1_exact, True),

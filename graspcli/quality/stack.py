@@ -11,7 +11,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from graspcli.quality import METRICS, bracketed_epsilon_l1, declined_volume_l1, wrench_space
+from graspcli.quality import METRICS, bracketed_epsilon_l1, declined_volume_l1, epsilon_linf_value, wrench_space
 from graspcli.quality.context import QualityContext
 from graspcli.typed import FloatArray
 
@@ -74,12 +74,9 @@ def _wrench_space_values(name: str, contexts: list[QualityContext]) -> list[floa
     for j in range(len(contexts)):
         mine = [b[j] for b in blocks]
         if name == "epsilon_linf":
-            out.append(wrench_space.epsilon_linf_of_blocks(mine))
+            out.append(epsilon_linf_value(contexts[j], mine))
             continue
         W = np.vstack(mine)
-        if name == "epsilon_l1":
-            out.append(wrench_space.epsilon_of_primitives(W))
-            continue
         v = wrench_space.volume_of_primitives(W)
         if v is None:
             declined_volume_l1(contexts[j], W.shape[0])

@@ -346,12 +346,30 @@ def epsilon_linf(system: WrenchSystem, edges: int = 8, transform: FloatArray | N
 
 def epsilon_linf_of_blocks(blocks: list[FloatArray]) -> float:
     """ε of ⊕_i conv({0} ∪ blocks[i]) for per-contact (E_i, p) primitive wrenches (see :func:`epsilon_linf`)."""
+    return epsilon_linf_with_bracket(blocks)[0]
+
+
+#: Where the compiled Minkowski search cannot finish, ε_∞ falls back to qhull's hull of the sum's vertices only
+#: while that enumeration builds at most this many candidate points in a step. Its cost grows steeply: two soft
+#: contacts took 1.1 s at 16 edges (361 candidates), 12 s at 32 (1225), and at 64 (4489) 164 s and 460 MB, at
+#: 256 edges 4.2 GB. Beyond it ε_∞ is the search's certified lower end, with the bracket in the evidence.
+MINKOWSKI_FALLBACK_MAX_POINTS = 1024
+
+
+def epsilon_linf_with_bracket(blocks: list[FloatArray]) -> tuple[float, DistanceBracket | None, int]:
+    """(:func:`epsilon_linf_of_blocks`, the search's bracket when ε is its lower end else None, and then the
+    candidate points of the vertex enumeration's refused step, else 0)."""
     W = np.vstack(blocks)
     # W_1 ⊂ W_∞ and the origin is interior to one iff to the other: the
     # primitives are the seeds.
     bounds = np.cumsum([0] + [b.shape[0] for b in blocks])
-    eps = compiled_epsilon(W, bounds, tol=LINEAR_GAP_RTOL * float(np.max(np.abs(W))) * len(blocks))
-    return hull_epsilon(minkowski_vertices(blocks)) if eps is None else eps
+    br = compiled_bracket(W, bounds, tol=LINEAR_GAP_RTOL * float(np.max(np.abs(W))) * len(blocks))
+    if br.converged:
+        return _epsilon(br), None, 0
+    V, candidates = minkowski_vertices_within(blocks, MINKOWSKI_FALLBACK_MAX_POINTS)
+    if V is None:
+        return _epsilon(br), br, candidates
+    return hull_epsilon(V), None, 0
 
 
 def minkowski_vertices(blocks: list[FloatArray]) -> FloatArray:
@@ -361,14 +379,22 @@ def minkowski_vertices(blocks: list[FloatArray]) -> FloatArray:
     is added, so the candidate count stays near (vertices so far) × (E + 1)
     rather than Π(E_i + 1).
     """
+    return minkowski_vertices_within(blocks, None)[0]
+
+
+def minkowski_vertices_within(blocks: list[FloatArray], limit: int | None) -> tuple[FloatArray | None, int]:
+    """(:func:`minkowski_vertices`, 0), or (None, the step's candidate count) when a step would build more than
+    ``limit`` candidate points (checked before that step's hull is built)."""
     p = blocks[0].shape[1]
     current = np.zeros((1, p))
     for b in blocks:
+        if limit is not None and current.shape[0] * (b.shape[0] + 1) > limit:
+            return None, current.shape[0] * (b.shape[0] + 1)
         cand = (current[:, None, :] + np.vstack((np.zeros((1, p)), b))[None, :, :]).reshape(-1, p)
         cand = np.unique(np.round(cand, 14), axis=0)
         hull = _hull(cand)
         current = cand if hull is None else cand[hull.vertices]
-    return current
+    return current, 0
 
 
 #: volume_l1 declines (None) above this many primitive wrenches: a 6-D hull's facets, and with them its time

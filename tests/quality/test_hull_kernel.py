@@ -124,6 +124,42 @@ def test_epsilon_of_a_set_too_large_for_the_full_hull_is_the_certified_lower_end
     assert "epsilon_l1" not in small.evidence()
 
 
+@pytest.mark.parametrize("stacked", [False, True])
+def test_linf_bracket_where_the_minkowski_vertices_are_too_many(monkeypatch, stacked):
+    """Where the Minkowski search stops short and the sum's vertex enumeration would build more than its limit of
+    candidates (two soft contacts at 64 edges took 164 s and 460 MB that way), ε_∞ is the search's certified lower
+    end and the bracket is in the evidence; within the limit the fallback's exact hull stays."""
+    from graspcli.api import wrench_systems
+    from graspcli.quality import QualityContext, evaluate
+    from graspcli.quality.stack import evaluate_stack
+
+    def epsilon_linf(s, edges):
+        ctx = QualityContext(s, edges)
+        value = (evaluate_stack(["epsilon_linf"], [ctx])[0] if stacked else evaluate(["epsilon_linf"], ctx))
+        return value["epsilon_linf"], ctx.evidence()
+
+    def search(s, edges):
+        blocks = ws.contact_primitives(s, edges)
+        W = np.vstack(blocks)
+        bounds = np.cumsum([0] + [len(b) for b in blocks])
+        return ws.compiled_bracket(W, bounds, tol=LINEAR_GAP_RTOL * len(blocks) * float(np.abs(W).max()))
+
+    (s,) = wrench_systems([[[0, -0.05, 0], [0, 0.05, 0]]], [[[0, 1, 0], [0, -1, 0]]], mu=0.6, model="soft",
+                          mu_torsion=0.01, torque_length=0.05)
+    exact = search(s, 30)
+    assert exact.converged
+    monkeypatch.setattr(ws, "MAX_POINTS", 100)  # the search stops short, as it does at 64 edges
+    br = search(s, 30)
+    eps, evidence = epsilon_linf(s, 30)  # 32 primitives a contact: 33² = 1089 candidates
+    assert not br.converged and eps == br.lower <= exact.lower < br.upper
+    assert evidence["epsilon_linf"] == {"status": "bracket", "lower": br.lower, "upper": br.upper,
+                                        "minkowski_points": 1089, "limit": ws.MINKOWSKI_FALLBACK_MAX_POINTS}
+    monkeypatch.setattr(ws, "MAX_POINTS", 40)
+    assert not search(s, 8).converged
+    eps, evidence = epsilon_linf(s, 8)  # 10 a contact: 121 candidates, the exact hull
+    assert eps == ws.hull_epsilon(ws.minkowski_vertices(ws.contact_primitives(s, 8))) and evidence == {}
+
+
 def test_linf_matches_python_search():
     rng = np.random.default_rng(13)
     from graspcli.quality.wrench_space import contact_primitives, minkowski_support
