@@ -14,7 +14,7 @@ import sys
 import tempfile
 from collections import deque
 from collections.abc import Callable, Sequence
-from contextlib import nullcontext
+from contextlib import AbstractContextManager, nullcontext
 from dataclasses import dataclass, replace
 from pathlib import Path
 
@@ -343,6 +343,7 @@ def run_batch(
     *,
     client=None,
     compile_notice: Callable[[str], None] | None = None,
+    serial_stop: AbstractContextManager | None = None,
 ) -> BatchResult:
     """Run every spec of the batch (or of ``options.shard``); one bad spec never stops the others.
 
@@ -355,6 +356,10 @@ def run_batch(
     ``distributed.Client`` for ``engine="dask"``. ``compile_notice`` receives
     one line when this run (any of its processes) starts compiling solver
     kernels (see :mod:`graspcli.batch.kernels`); None says nothing.
+    ``serial_stop`` is entered while the tasks run in this process (one
+    worker): the command line's :class:`~graspcli.cli.stopguard.StopGuard`.
+    Its watcher thread is not running while a pool starts, which forks only
+    from a process of one thread.
 
     Raises
     ------
@@ -366,13 +371,13 @@ def run_batch(
     with (output_lock(options.out_dir, options.shard) if writes else nullcontext()), \
             kernels.run_notice(compile_notice is not None, compile_notice):
         try:
-            return _run_batch([str(p) for p in paths], options, on_outcome, client)
+            return _run_batch([str(p) for p in paths], options, on_outcome, client, serial_stop)
         finally:
             forget_peeks()  # what the plan kept for loads that did not happen (resumed, rejected, interrupted)
             forget_records()  # the run records an invalid spec's clean-up read
 
 
-def _run_batch(paths: list[str], options: RunOptions, on_outcome, client) -> BatchResult:
+def _run_batch(paths: list[str], options: RunOptions, on_outcome, client, serial_stop=None) -> BatchResult:
     shard = options.shard
     owned = sum(1 for i in range(len(paths)) if shard is None or shard.owns(i))
     # start workers first, when there is a unit for each: they import the compute stack while the batch is read
@@ -427,7 +432,9 @@ def _run_batch(paths: list[str], options: RunOptions, on_outcome, client) -> Bat
             if ex is None:
                 ex = _executor(options, client, units=len(tasks))
             scheduled = True
-            _schedule(tasks, chunks, options, lambda pos, o: finish(mine[pos], o), ex)
+            in_process = serial_stop is not None and isinstance(ex, executors.SerialExecutor)
+            with serial_stop if in_process else nullcontext():
+                _schedule(tasks, chunks, options, lambda pos, o: finish(mine[pos], o), ex)
         if stream is not None:
             stream.close()
             if stream.error is None:

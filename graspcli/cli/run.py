@@ -36,8 +36,38 @@ class Interrupted(KeyboardInterrupt):
         self.signum = signum
 
 
-def _raise_interrupted(signum: int, frame) -> None:
-    raise Interrupted(signum)
+def _stop_guard(command: str, n_done, again: str):
+    """The :class:`~graspcli.cli.stopguard.StopGuard` of a run: a stop signal that a compiled computation keeps
+    from its handler for STOP_GRACE_SECONDS ends the process with the run's one line and 128 + the signal."""
+    from graspcli.cli.stopguard import StopGuard
+    from graspcli.tol import STOP_GRACE_SECONDS
+
+    def stuck(signum: int) -> None:
+        line = (f"graspcli {command}: interrupted by {signal.Signals(signum).name} after {n_done()}, in a computation "
+                f"that cannot stop midway: stopped without it {STOP_GRACE_SECONDS:g} s later; every file written "
+                f"is complete;{again}").rstrip(";")
+        try:  # not print(): the main thread may hold stderr's lock
+            os.write(2, (line + "\n").encode("utf-8", "replace"))
+        except OSError:
+            pass
+        os._exit(128 + int(signum))
+
+    return StopGuard(STOP_GRACE_SECONDS, stuck)
+
+
+def _stop_handlers(guard) -> dict:
+    """Install SIGINT's and SIGTERM's handlers of a run (each tells ``guard`` it ran); the previous ones.
+
+    An ignored SIGINT (a background job's) stays ignored."""
+
+    def on_stop(signum: int, frame) -> None:
+        guard.handled()
+        if signum == signal.SIGINT:
+            raise KeyboardInterrupt
+        raise Interrupted(signum)
+
+    stops = [signal.SIGTERM] + ([] if signal.getsignal(signal.SIGINT) is signal.SIG_IGN else [signal.SIGINT])
+    return {sig: signal.signal(sig, on_stop) for sig in stops}
 
 
 class StdoutClosed(Interrupted):
@@ -185,7 +215,13 @@ def _drive(command: str, args: SpecArgs, *, out: Path, jobs: int, seed: int | No
     lines_out = _InOrder(specs, shard_)
     done = 0
     main = threading.current_thread() is threading.main_thread()
-    previous = signal.signal(signal.SIGTERM, _raise_interrupted) if main else None
+
+    def n_done() -> str:
+        return f"{done} of {total} spec{'s' if total != 1 else ''}"
+
+    again = " rerun with --resume to do the rest" if writes and not json_lines else ""
+    guard = _stop_guard(command, n_done, again) if main else None
+    previous = _stop_handlers(guard) if main else None
     try:
         with progress_for(total, f"graspcli {command}", quiet=quiet) as prog:
 
@@ -204,28 +240,29 @@ def _drive(command: str, args: SpecArgs, *, out: Path, jobs: int, seed: int | No
                     prog.ok(f"{shown_path(shown(o.path))}: {'reused' if o.reused else 'ok'}{where}")
                 prog.advance(o.state)
 
-            result = run_batch(specs, options, on_outcome=report, compile_notice=None if quiet else prog.line)
+            result = run_batch(specs, options, on_outcome=report, compile_notice=None if quiet else prog.line,
+                               serial_stop=guard)
     except RunError as exc:
         for line in exc.lines:
             _err(shown(line))
         return 2
     except KeyboardInterrupt as exc:
         signum = getattr(exc, "signum", signal.SIGINT)
-        n = f"{done} of {total} spec{'s' if total != 1 else ''}"
+        n = n_done()
         if isinstance(exc, StdoutClosed):
             if not exc.gone.broken:
                 _err(f"graspcli {command}: cannot write to stdout ({exc.gone}) after {n}; the rest were not run")
                 return 1
             _err(f"graspcli {command}: stdout was closed by its reader after {n}; the rest were not run")
         else:
-            again = " rerun with --resume to do the rest" if writes and not json_lines else ""
             _err(f"graspcli {command}: interrupted by {signal.Signals(signum).name} after {n}; "
                  f"every file written is complete;{again}".rstrip(";"))
         return 128 + int(signum)
     finally:
         lines_out.flush()  # what an interrupted run finished, in input order
         if main:
-            signal.signal(signal.SIGTERM, previous)
+            for sig, handler in previous.items():
+                signal.signal(sig, handler)
     for line in result.problems:
         _err(shown(line))
     if not quiet:

@@ -17,7 +17,10 @@ new facets must leave every vertex on their inner side to ``convex_tol``;
 an update that fails is retried with nearly coplanar facets counted as seen,
 then with the plain sign, and is otherwise refused (the facet is set aside),
 as in the Python search. The kernels are imported on first use (numba
-compiles or loads them then).
+compiles or loads them then). The entry points that can run for minutes
+(the searches, the hull volume) release the GIL, so that a stop signal the
+main thread cannot take while in them still ends a run in time
+(:mod:`graspcli.cli.stopguard`).
 """
 from __future__ import annotations
 
@@ -221,7 +224,7 @@ def _support(W, bounds, minkowski, u, point):
     return total
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def boundary_distance(W, bounds, minkowski, simplex, tol, visible_tol, convex_tol, max_points):
     """The expanding-polytope bracket of the finite set's boundary distance.
 
@@ -309,7 +312,7 @@ def boundary_distance(W, bounds, minkowski, simplex, tol, visible_tol, convex_to
     return max(lower, 0.0), best_upper, count, False
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def hull_volume(points, simplex_idx, visible_tol, convex_tol):
     """Volume of conv(points) by beneath–beyond insertion; nan when an update is refused.
 
@@ -627,11 +630,11 @@ def affine_basis(points, flat_rtol):
     return idx, True
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def epsilon_stack(W, origin_rtol, flat_rtol, gap_rtol, visible_rtol, convex_rtol, interior_tol, max_points):
     """ε of conv(W[j]) for a stack (n, N, p) of point sets, in one call: (eps (n,), converged (n,)).
 
-    Per set the steps of ``wrench_space.compiled_epsilon``: the NNLS start
+    Per set the steps of ``wrench_space.compiled_bracket``: the NNLS start
     (:func:`initial_simplex`; 0 when the origin is not inside), then
     :func:`boundary_distance` with tolerances relative to the set's scale;
     ε is the certified lower end, 0 below ``interior_tol``. A set whose

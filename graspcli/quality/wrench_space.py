@@ -193,12 +193,6 @@ def compiled_bracket(W: FloatArray, bounds: FloatArray | None = None, tol: float
     return DistanceBracket(float(lower), float(upper), None, int(points), bool(converged))
 
 
-def compiled_epsilon(W: FloatArray, bounds: FloatArray | None = None, tol: float | None = None) -> float | None:
-    """ε of :func:`compiled_bracket`; None when the search did not converge (caller falls back)."""
-    br = compiled_bracket(W, bounds, tol)
-    return _epsilon(br) if br.converged else None
-
-
 def epsilon_l1(system: WrenchSystem, edges: int = 8, transform: FloatArray | None = None) -> float:
     """Ferrari–Canny ε of the linearised L1 wrench space [N per N].
 

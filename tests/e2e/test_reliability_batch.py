@@ -349,6 +349,48 @@ def test_sigterm_is_exit_143_clean_and_resumable(tmp_path, sig, code):
     assert [row["name"] for row in summary(out)] == [f"g{i:03d}" for i in range(len(paths))]
 
 
+#: ε_∞ of four soft contacts at 32 edges: one compiled search of 10–30 s, which never returns to Python midway
+LONG_KERNEL = """name: long
+object: {shape: {box: [0.1, 0.1, 0.1]}, mass: 0.2, torque_length: 0.05}
+defaults: {model: soft, mu: 0.6, mu_torsion: 0.01}
+contacts:
+  - {position: [0.05, 0, 0.01], normal: [-5, 0, -1]}
+  - {position: [0, 0.05, 0], normal: [0, -1, 0]}
+  - {position: [-0.05, 0, -0.01], normal: [5, 0, 1]}
+  - {position: [0, -0.05, 0], normal: [0, 1, 0]}
+analysis: {cone_edges: 32, quality: [epsilon_linf]}
+"""
+
+
+@linux_only
+@pytest.mark.parametrize("sig,code", [(signal.SIGTERM, 143), (signal.SIGINT, 130)])
+def test_a_stop_signal_ends_a_serial_run_inside_a_long_kernel(tmp_path, sig, code):
+    """In one process the handler runs only between bytecodes: a stop during a 30 s compiled search waited for it
+    (up to minutes at high cone_edges). The run now ends STOP_GRACE_SECONDS after the signal, with its one line."""
+    from graspcli.tol import STOP_GRACE_SECONDS
+
+    first = executors.SerialExecutor.units_per_task  # one task's specs, then the long one in the next task
+    paths = good(tmp_path / "specs", first) + [spec(tmp_path / "specs", "long", body=LONG_KERNEL)]
+    out = tmp_path / "out"
+    proc = popen("analyze", *paths, "-o", out, "-j", "1", "-q")
+    try:
+        assert wait_for(lambda: len(list(out.glob("g*.report.json"))) == first, 60)
+        time.sleep(1.0)  # into the search
+        sent = time.monotonic()
+        proc.send_signal(sig)
+        _, err = proc.communicate(timeout=STOP_GRACE_SECONDS + 10)  # the search alone takes 30 s
+        took = time.monotonic() - sent
+    finally:
+        proc.kill()
+    assert proc.returncode == code, err
+    assert took < STOP_GRACE_SECONDS + 5
+    assert "Traceback" not in err and len(err.strip().splitlines()) == 1, err
+    assert "cannot stop midway" in err and f"of {first + 1} specs" in err and "--resume" in err, err
+    for f in out.glob("g*.report.json"):
+        assert json.loads(f.read_text())["name"] == f.name.split(".")[0]  # whole
+    assert not (out / "long.report.json").exists()
+
+
 # -- 4. concurrent runs into one folder ------------------------------------------------------------
 
 
