@@ -16,6 +16,16 @@ hand (:class:`graspcli.hands.model.Coupling`).
 collision bodies (:func:`urdf_bodies`): boxes, spheres, cylinders and meshes
 (scaled), posed in the palm frame at zero joint values and fixed to the
 palm or to the finger whose joints lie between the palm and the link.
+
+Where the file is read (:func:`read_urdf`) it is checked as a whole: every
+link and joint is named, and uniquely; every number yourdfpy would read is
+one, finite (a limit may be ±inf on its open side), of magnitude at most
+``MAX_ABS_NUMBER`` where it is a length, angle, axis or scale, and positive
+where it is a collision extent, radius or length; each ``<geometry>`` holds
+one known shape; and the joints form a tree (each link the child of at most
+one joint, no loop, one root link). Each fault is one problem naming the
+link or joint and the element (``link 'hand' collision[0] box size``), so
+that nothing malformed reaches the chains and bodies built from the file.
 """
 from __future__ import annotations
 
@@ -30,7 +40,7 @@ from graspcli.hands.bodies import CollisionBody
 from graspcli.hands.chain import Chain, Joint, JointType
 from graspcli.hands.model import Coupling
 from graspcli.geometry.se3 import pose, prismatic_twist, revolute_twist
-from graspcli.tol import ZERO_NORMAL
+from graspcli.tol import MAX_ABS_NUMBER, ZERO_NORMAL
 
 
 @dataclass(frozen=True)
@@ -55,7 +65,9 @@ def read_urdf(path: Path, hand_path: str, field: str = "urdf"):
     Returns ``(urdf, problems)``; ``urdf`` is None when the file cannot be used.
     A file that is not well-formed XML is refused before yourdfpy sees it,
     since yourdfpy would otherwise fall back to a recovering parser and
-    silently drop what it could not read.
+    silently drop what it could not read; so is one with a malformed element
+    or number (:func:`_element_problems`), and, once read, one whose joints
+    do not form a tree (:func:`_tree_problems`).
     """
     if not path.is_file():
         return None, [Problem(hand_path, field, f"URDF file not found: {path}")]
@@ -67,6 +79,9 @@ def read_urdf(path: Path, hand_path: str, field: str = "urdf"):
         return None, [Problem(hand_path, field, f"URDF {path} does not parse: line {line}, column {col + 1}: {msg}")]
     if root.tag != "robot":
         return None, [Problem(hand_path, field, f"URDF {path} does not parse: the root element is <{root.tag}>, expected <robot>")]
+    bad = _element_problems(root)
+    if bad:
+        return None, [Problem(hand_path, field, f"URDF {path}: {msg}") for msg in bad]
     import logging
 
     import yourdfpy
@@ -83,7 +98,262 @@ def read_urdf(path: Path, hand_path: str, field: str = "urdf"):
     for j in urdf.robot.joints:
         if j.parent not in urdf.link_map or j.child not in urdf.link_map:
             problems.append(Problem(hand_path, field, f"URDF {path}: joint {j.name!r} connects a link that does not exist ({j.parent!r} → {j.child!r})"))
+    if not problems:
+        problems = [Problem(hand_path, field, f"URDF {path}: {msg}") for msg in _tree_problems(
+            [lk.name for lk in urdf.robot.links], [(j.name, j.parent, j.child) for j in urdf.robot.joints])]
     return (None if problems else urdf), problems
+
+
+#: Joint types yourdfpy (and the URDF format) know; a finger takes the first three and ``fixed``.
+_JOINT_TYPES = ("revolute", "continuous", "prismatic", "fixed", "floating", "planar")
+_MOVING = ("revolute", "continuous", "prismatic")
+_SHAPES = ("box", "cylinder", "sphere", "mesh")
+
+
+def _names(names: list[str], limit: int = 6) -> str:
+    """``'a'``, ``'a' and 'b'``, ``'a', 'b' and 'c'`` (at most ``limit`` shown)."""
+    shown = [repr(n) for n in names[:limit]]
+    if len(names) > limit:
+        return ", ".join(shown) + f" and {len(names) - limit} more"
+    return shown[0] if len(shown) == 1 else ", ".join(shown[:-1]) + " and " + shown[-1]
+
+
+def _parse(text: str, commas: bool = False) -> list[float] | None:
+    """The numbers of an attribute as yourdfpy reads them (whitespace-separated; commas too where it allows them), or None."""
+    try:
+        return [float(t) for t in (text.replace(",", " ") if commas else text).split()]
+    except ValueError:
+        return None
+
+
+def _vector_problem(text: str, counts: tuple[int, ...], kind: str = "finite", unit: str = "",
+                    commas: bool = False) -> str | None:
+    """What is wrong with the vector attribute ``text`` (None: nothing).
+
+    ``kind`` is ``finite``, ``positive`` or ``non-zero finite`` (each value);
+    ``counts`` the number of values allowed.
+    """
+    v = _parse(text, commas)
+    count = " or ".join(map(str, counts))
+    unit = f" {unit}" if unit else ""
+    if v is None or len(v) not in counts or not all(np.isfinite(v)):
+        return f"expected {count} {kind} numbers{unit}, got {text!r}"
+    if (kind == "positive" and min(v) <= 0) or (kind == "non-zero finite" and 0.0 in v):
+        return f"expected {count} {kind} numbers{unit}, got {text!r}"
+    if max(map(abs, v)) > MAX_ABS_NUMBER:  # as a spec's numbers: products of a few stay finite
+        return f"expected {count} {kind} numbers of magnitude at most {MAX_ABS_NUMBER:g}{unit}, got {text!r}"
+    return None
+
+
+def _scalar_problem(text: str, kind: str = "finite", unit: str = "") -> str | None:
+    """What is wrong with the number attribute ``text``: ``kind`` is ``finite``, ``positive`` or ``non-negative``."""
+    unit = f" {unit}" if unit else ""
+    v = _parse(text)
+    if v is None or len(v) != 1 or not np.isfinite(v[0]) or (kind == "positive" and v[0] <= 0) or (kind == "non-negative" and v[0] < 0):
+        return f"expected a {kind} number{unit}, got {text!r}"
+    if abs(v[0]) > MAX_ABS_NUMBER and kind != "non-negative":  # a mass or inertia is not a length: finite is enough
+        return f"expected a {kind} number of magnitude at most {MAX_ABS_NUMBER:g}{unit}, got {text!r}"
+    return None
+
+
+def _limit_problem(text: str, open_side: float | None) -> str | None:
+    """What is wrong with a ``<limit>`` attribute: not a number, NaN, or an infinity other than ``open_side``.
+
+    A lower (upper) limit may be -inf (inf), the same as leaving it out;
+    ``open_side`` None (an effort or velocity) lets either infinity be.
+    """
+    v = _parse(text)
+    if v is not None and len(v) == 1 and (np.isfinite(v[0]) or (not np.isnan(v[0]) and open_side in (None, v[0]))):
+        return None
+    also = "" if open_side is None else f" (or {open_side:g})"
+    return f"expected a number{also}, got {text!r}"
+
+
+def _element_problems(root: ET.Element) -> list[str]:
+    """What is malformed in a ``<robot>`` element, one message per fault, before yourdfpy reads it.
+
+    Walks the elements yourdfpy reads (``link`` and ``joint`` children of the
+    root; the first ``origin``, ``axis``, ``limit``, ``mimic``, ``inertial``,
+    ``geometry`` of each) with its defaults for absent attributes.
+    """
+    out: list[str] = []
+
+    def attr(el: ET.Element, name: str, where: str, check) -> None:
+        text = el.get(name)
+        if text is not None:
+            why = check(text)
+            if why is not None:
+                out.append(f"{where} {name}: {why}")
+
+    def origin(el: ET.Element | None, where: str) -> None:
+        o = None if el is None else el.find("origin")
+        if o is not None:
+            attr(o, "xyz", f"{where} origin", lambda t: _vector_problem(t, (3,), unit="[m]"))
+            attr(o, "rpy", f"{where} origin", lambda t: _vector_problem(t, (3,), unit="[rad]"))
+
+    def geometry(el: ET.Element, where: str, collision: bool) -> None:
+        g = el.find("geometry")
+        if g is None:
+            out.append(f"{where} has no <geometry>")
+            return
+        shapes = list(g)
+        if not shapes or shapes[0].tag not in _SHAPES:
+            got = f"<{shapes[0].tag}>" if shapes else "none"
+            out.append(f"{where} geometry: expected one of {', '.join(_SHAPES)}; got {got}")
+            return
+        if collision and len(shapes) > 1:  # yourdfpy would keep the first and drop the rest unsaid
+            out.append(f"{where} geometry: expected one shape, got {' and '.join(s.tag for s in shapes)}")
+            return
+        shape = shapes[0]
+        w = f"{where} {shape.tag}"
+        kind = "positive" if collision else "finite"
+        required = {"box": ("size",), "cylinder": ("radius", "length"), "sphere": ("radius",),
+                    "mesh": ("filename",) if collision else ()}[shape.tag]
+        for key in required:
+            if shape.get(key) is None:
+                out.append(f"{w} has no {key}")
+        if shape.tag == "box":
+            attr(shape, "size", w, lambda t: _vector_problem(t, (3,), kind, "[m]", commas=True))
+        elif shape.tag == "mesh":
+            # an empty scale is no scale (yourdfpy's reading); 1 value scales all axes; a negative one mirrors
+            scale = shape.get("scale")
+            if scale is not None and scale.replace(",", " ").split():
+                attr(shape, "scale", w, lambda t: _vector_problem(t, (1, 3), "non-zero finite" if collision else "finite", commas=True))
+        else:
+            for key in ("radius", "length") if shape.tag == "cylinder" else ("radius",):
+                attr(shape, key, w, lambda t: _scalar_problem(t, kind, "[m]"))
+
+    if root.get("name") is None:
+        out.append("the <robot> has no name")
+    links = root.findall("link")
+    if not links:
+        out.append("the <robot> has no <link>")
+    seen: set[str] = set()
+    for k, lk in enumerate(links):
+        name = lk.get("name")
+        if name is None:
+            out.append(f"link number {k + 1} has no name")
+            continue
+        if name in seen:
+            out.append(f"two links are named {name!r}; link names must be unique")
+        seen.add(name)
+        where = f"link {name!r}"
+        inertial = lk.find("inertial")
+        if inertial is not None:
+            origin(inertial, f"{where} inertial")
+            mass = inertial.find("mass")
+            if mass is not None and mass.get("value") is not None:
+                why = _scalar_problem(mass.get("value"), "non-negative", "[kg]")
+                if why is not None:
+                    out.append(f"{where} inertial mass: {why}")
+            inertia = inertial.find("inertia")
+            if inertia is not None:
+                for key in ("ixx", "ixy", "ixz", "iyy", "iyz", "izz"):
+                    attr(inertia, key, f"{where} inertial inertia", lambda t: _scalar_problem(t, "finite", "[kg·m²]"))
+        for tag in ("visual", "collision"):
+            for i, el in enumerate(lk.findall(tag)):
+                w = f"{where} {tag}[{i}]"
+                origin(el, w)
+                geometry(el, w, tag == "collision")
+    seen = set()
+    for k, j in enumerate(root.findall("joint")):
+        name = j.get("name")
+        if name is None:
+            out.append(f"joint number {k + 1} has no name")
+            continue
+        if name in seen:
+            out.append(f"two joints are named {name!r}; joint names must be unique")
+        seen.add(name)
+        where = f"joint {name!r}"
+        kind = j.get("type")
+        if kind is None:
+            out.append(f"{where} has no type (one of {', '.join(_JOINT_TYPES)})")
+        elif kind not in _JOINT_TYPES:
+            out.append(f"{where} type: expected one of {', '.join(_JOINT_TYPES)}; got {kind!r}")
+        for end in ("parent", "child"):
+            e = j.find(end)
+            if e is None or e.get("link") is None:
+                out.append(f'{where} has no {end} link (<{end} link="..."/>)')
+        origin(j, where)
+        axis = j.find("axis")
+        if axis is not None and axis.get("xyz") is not None:
+            n0 = len(out)
+            attr(axis, "xyz", f"{where} axis", lambda t: _vector_problem(t, (3,)))
+            if len(out) == n0 and kind in _MOVING and np.linalg.norm(_parse(axis.get("xyz"))) <= ZERO_NORMAL:
+                out.append(f"{where} axis xyz: expected a non-zero 3-vector, got {axis.get('xyz')!r}")
+        lim = j.find("limit")
+        if lim is not None:
+            n0 = len(out)
+            attr(lim, "lower", f"{where} limit", lambda t: _limit_problem(t, -np.inf))
+            attr(lim, "upper", f"{where} limit", lambda t: _limit_problem(t, np.inf))
+            for key in ("effort", "velocity"):
+                attr(lim, key, f"{where} limit", lambda t: _limit_problem(t, None))
+            lo, hi = lim.get("lower"), lim.get("upper")
+            if len(out) == n0 and kind in ("revolute", "prismatic") and lo is not None and hi is not None and float(lo) > float(hi):
+                out.append(f"{where} has lower limit {float(lo):g} above upper limit {float(hi):g}")
+        mimic = j.find("mimic")
+        if mimic is not None:
+            if mimic.get("joint") is None:
+                out.append(f'{where} mimic has no joint (<mimic joint="..."/>)')
+            for key in ("multiplier", "offset"):
+                attr(mimic, key, f"{where} mimic", lambda t: _scalar_problem(t))
+    return out
+
+
+def _tree_problems(links: list[str], joints: list[tuple[str, str, str]]) -> list[str]:
+    """Why the joints ``(name, parent, child)`` over ``links`` do not form one tree (empty: they do).
+
+    Each link is the child of at most one joint, no chain of joints comes
+    back to where it began, and one link (the root) is the child of none.
+    """
+    out = []
+    parents: dict[str, list[str]] = {}
+    children: dict[str, list[tuple[str, str]]] = {}
+    order = {name: i for i, (name, _, _) in enumerate(joints)}
+    for name, parent, child in joints:
+        parents.setdefault(child, []).append(name)
+        children.setdefault(parent, []).append((name, child))
+    for link in links:
+        js = parents.get(link, [])
+        if len(js) > 1:
+            count = "two" if len(js) == 2 else str(len(js))
+            out.append(f"link {link!r} is the child of {count} joints, {_names(js)}; a URDF's joints must form a tree")
+    loops: list[list[str]] = []
+    found: set[frozenset[str]] = set()
+    state: dict[str, int] = {}  # 1: on the path being walked, 2: done
+    for start in links:  # depth first from each link, in file order: a joint back to a link on the path closes a loop
+        if start in state:
+            continue
+        state[start] = 1
+        stack = [iter(children.get(start, ()))]
+        path, via = [start], []
+        while stack:
+            step = next(stack[-1], None)
+            if step is None:
+                stack.pop()
+                state[path.pop()] = 2
+                if via:
+                    via.pop()
+                continue
+            joint, child = step
+            if child not in state:
+                state[child] = 1
+                stack.append(iter(children.get(child, ())))
+                path.append(child)
+                via.append(joint)
+            elif state[child] == 1:
+                loop = via[path.index(child):] + [joint]
+                if frozenset(loop) not in found:
+                    found.add(frozenset(loop))
+                    first = min(range(len(loop)), key=lambda i: order[loop[i]])
+                    loops.append(loop[first:] + loop[:first])
+    for loop in loops:
+        out.append(f"the joints {' -> '.join(map(repr, loop + loop[:1]))} form a loop; a URDF's joints must form a tree")
+    if not out:
+        roots = [lk for lk in links if lk not in parents]
+        if len(roots) > 1:
+            out.append(f"links {_names(roots)} are the child of no joint; a URDF's joints must form a tree with one root link")
+    return out
 
 
 def _root_link(urdf) -> str:
@@ -195,16 +465,28 @@ def _chain(urdf, path: Path, hand_path: str, palm: str, f: UrdfFinger, problems:
                 bad("max_torque", f"joint {j.name!r} has no positive effort limit in {path}; give max_torque for it")
                 ok = False
                 continue
+            if not np.isfinite(tau):  # an actuator's torque margin is reported: it must be a number
+                bad("max_torque", f"joint {j.name!r} has an infinite effort limit in {path}; give max_torque for it")
+                ok = False
+                continue
         kind = JointType.PRISMATIC if j.type == "prismatic" else JointType.REVOLUTE
         xi = prismatic_twist(w) if kind is JointType.PRISMATIC else revolute_twist(w, T[:3, 3])
-        joints.append(Joint(j.name, kind, xi, lo, hi, tau))
+        try:
+            joints.append(Joint(j.name, kind, xi, lo, hi, tau))
+        except ValueError as exc:  # what read_urdf's checks left for Joint to refuse (its message names the joint)
+            bad("tip_link", f"{exc} in {path}")
+            ok = False
     if not ok:
         return None
     if not joints:
         bad("tip_link", f"no moving joint between {base!r} and {f.tip_link!r} in {path}")
         return None
     home = T @ pose(None, f.tip_offset)
-    return Chain(tuple(joints), home)
+    try:
+        return Chain(tuple(joints), home)
+    except ValueError as exc:
+        bad("tip_link", f"the fingertip frame of {f.tip_link!r} in {path}: {exc}")
+        return None
 
 
 def _origin(joint) -> np.ndarray:
@@ -281,6 +563,14 @@ def _mesh_file(filename: str, urdf_path: Path) -> tuple[Path | None, list[Path]]
 def _geometry_body(geom, name: str, g: np.ndarray, link: int, pad: bool, urdf_path: Path,
                    files: list[str]) -> tuple[CollisionBody | None, str | None]:
     """A CollisionBody of one URDF ``<geometry>`` (or the reason it cannot be one); a mesh file it reads is appended to ``files`` once."""
+    try:
+        return _geometry_body_of(geom, name, g, link, pad, urdf_path, files)
+    except ValueError as exc:  # what read_urdf's checks left for CollisionBody to refuse: its own words, located by the caller
+        return None, str(exc)
+
+
+def _geometry_body_of(geom, name: str, g: np.ndarray, link: int, pad: bool, urdf_path: Path,
+                      files: list[str]) -> tuple[CollisionBody | None, str | None]:
     if geom is None:
         return None, "has no geometry"
     if geom.box is not None:
@@ -303,6 +593,8 @@ def _geometry_body(geom, name: str, g: np.ndarray, link: int, pad: bool, urdf_pa
         sc = np.ones(3) if scale is None else np.broadcast_to(np.asarray(scale, dtype=float), (3,))
         v = np.asarray(mesh.vertices, dtype=float) * sc
         faces = np.asarray(mesh.faces, dtype=np.int64)
+        if not np.all(np.isfinite(v)):
+            return None, f"mesh {str(found)!r} has non-finite vertices"
         if len(faces) == 0:
             return None, f"mesh {str(found)!r} has no triangles"
         ext = np.ptp(v, axis=0)
