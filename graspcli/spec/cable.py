@@ -403,11 +403,39 @@ def _shape_body(shape: ShapeModel, scale: float, mesh: str | None, planar: bool,
     return body
 
 
+def _check_body_names(obstacles: list[ObstacleModel], cable_names: list[str], platform_shape: bool, path: str,
+                      problems: list[Problem]) -> None:
+    """Each body the interference scan names, named once.
+
+    The report lists the obstacles by name, and the ``interference`` column names the first pair met as
+    ``cable/cable`` or ``cable/body`` (an obstacle, or ``platform`` for the platform's shape): an obstacle's name
+    (``obstacle<i>`` when it has none) must differ from every other obstacle's and every cable's, and with a
+    platform shape no obstacle or cable may be named ``platform``. Each clash is reported once, where it repeats.
+    """
+    names = [ob.name or f"obstacle{i}" for i, ob in enumerate(obstacles)]
+    check_unique(names, "workspace.obstacles", path, problems)
+    why = " (the interference column names cables, obstacles and the platform's shape alike)"
+    cable_at: dict[str, int] = {}
+    for i, n in enumerate(cable_names):
+        cable_at.setdefault(n, i)
+    if platform_shape and "platform" in cable_at:
+        i = cable_at["platform"]
+        problems.append(Problem(path, f"cables[{i}].name", f"name 'platform' is already used by platform.shape{why}"))
+    for i, n in enumerate(names):
+        if n in names[:i]:  # a repeat: check_unique said so
+            continue
+        if n == "platform" and platform_shape:
+            problems.append(Problem(path, f"workspace.obstacles[{i}].name", f"name 'platform' is already used by platform.shape{why}"))
+        elif n in cable_at:
+            problems.append(Problem(path, f"workspace.obstacles[{i}].name", f"name {n!r} is already used by cables[{cable_at[n]}]{why}"))
+
+
 def _criteria(ws: WorkspaceModel, platform: PlatformModel, planar: bool, task_wrench, t_max: list[float], base: Path,
-              path: str, problems: list[Problem], files: list[str]) -> WorkspaceCriteria | None:
+              path: str, problems: list[Problem], files: list[str], cable_names: list[str]) -> WorkspaceCriteria | None:
     """The criteria scan a ``workspace`` asks for (None: it names none of :data:`CRITERIA_KEYS`).
 
-    The files its obstacles read (their meshes) are appended to ``files``, each once, in the order named.
+    The files its obstacles read (their meshes) are appended to ``files``, each once, in the order named; the
+    names of its bodies are checked against each other and ``cable_names`` (:func:`_check_body_names`).
     """
     asked = any(getattr(ws, key) is not None for key in CRITERIA_KEYS)
     if not asked:
@@ -474,6 +502,7 @@ def _criteria(ws: WorkspaceModel, platform: PlatformModel, planar: bool, task_wr
             problems.append(Problem(path, f"workspace.{key}", "used by the interference_free criterion: add it to workspace.criteria"))
     if platform.shape is not None and not interference:
         problems.append(Problem(path, "platform.shape", "used by the interference_free criterion: add it to workspace.criteria"))
+    _check_body_names(ws.obstacles or [], cable_names, platform.shape is not None, path, problems)
     obstacles = []
     for i, ob in enumerate(ws.obstacles or ()):
         where = f"workspace.obstacles[{i}]"
@@ -570,7 +599,7 @@ def build_cable(model: CableModel, path: str, raw: dict[str, Any], sha: str) -> 
     files: list[str] = []  # the files the spec names (obstacle meshes), for the run record and --resume
     if model.workspace is not None:
         wrench = np.array(task.wrench) if task.wrench is not None and len(task.wrench) == p else np.zeros(p)
-        criteria = _criteria(model.workspace, platform, planar, wrench, hi, Path(path).parent, path, problems, files)
+        criteria = _criteria(model.workspace, platform, planar, wrench, hi, Path(path).parent, path, problems, files, names)
     elif platform.shape is not None:
         problems.append(Problem(path, "platform.shape", "used by the interference_free criterion of a workspace scan"))
     if criteria is not None and criteria.orientations is not None and rotation is not None:

@@ -1,7 +1,11 @@
 """Plain YAML in: ``yaml.safe_load`` semantics, duplicate keys rejected, bounded.
 
 No tag beyond YAML's core schema is ever constructed, so a ``!!python/...``
-tag is an input error and is never executed.
+tag is an input error and is never executed. A spec or hand file
+(:func:`load_yaml_digest`, :func:`peek_scalars`) may not hold a number in
+one of the two YAML 1.1 forms whose value is not what their digits say,
+base 60 (``1:30`` is 90) and a leading-zero octal (``017`` is 15): each is
+refused at its field (:func:`refuse_yaml11_numbers`).
 
 Every read is bounded before it costs anything (limits in
 :mod:`graspcli.tol`): only regular files are opened (a FIFO would block, a
@@ -16,6 +20,7 @@ from __future__ import annotations
 import errno
 import hashlib
 import os
+import re
 import stat
 from pathlib import Path
 from typing import Any
@@ -141,6 +146,101 @@ def _mark(exc: yaml.YAMLError) -> str:
 def _event_mark(event: Any) -> str:
     mark = getattr(event, "start_mark", None)
     return f"line {mark.line + 1}, column {mark.column + 1}: " if mark is not None else ""
+
+
+# -- YAML 1.1 numbers --------------------------------------------------------
+
+#: what a text holding a base-60 or leading-zero octal plain number must contain: a ':' with a digit or '_' before
+#: it and a digit after it (``1:30``, ``1_:3``), or a '0' that no word character or point comes before and an octal
+#: digit or '_' after it (``017``, ``-0_17``). Only a text that holds one is composed again to look (some comments
+#: and words do). Each pattern starts with its one character, which the search skips to (some µs a spec).
+_BASE_60_CANDIDATE = re.compile(r":(?<=[0-9_]:)[0-9]")
+_OCTAL_CANDIDATE = re.compile(r"0(?<![0-9A-Za-z_.]0)[0-7_]")
+
+
+def yaml11_form(node: yaml.ScalarNode) -> str | None:
+    """``'base-60'`` or ``'octal'`` when YAML 1.1 reads the int or float scalar ``node`` in that form, else None.
+
+    The forms as the safe constructors read them (underscores dropped, then
+    the sign): a ``:`` makes a base-60 number (``1:30`` is 90, ``1:30.5`` is
+    90.5), a leading zero before more digits an octal int (``017`` is 15).
+    YAML 1.2 reads the first as text and the second as 17: a spec that writes
+    either almost certainly meant neither. Hexadecimal ``0x1F``, binary
+    ``0b11`` and digit groups ``1_000`` say their value.
+    """
+    if node.tag == _FLOAT_TAG:
+        return "base-60" if ":" in node.value else None
+    if node.tag != _INT_TAG:
+        return None
+    if ":" in node.value:
+        return "base-60"
+    body = node.value.replace("_", "").lstrip("+-")
+    return "octal" if len(body) > 1 and body[0] == "0" and body[1] not in "bx" else None
+
+
+def _first_yaml11_number(root: yaml.Node | None) -> tuple[yaml.ScalarNode, tuple[Any, ...], str] | None:
+    """The first scalar of ``root``'s tree in document order with a :func:`yaml11_form`: (node, its location, form).
+
+    The location is the keys and indexes down to it, as the schema's field
+    paths are made (:func:`~graspcli.spec.schema.field_path`); a mapping key
+    is located at its mapping. A node shared through aliases is looked at once.
+    """
+    todo: list[tuple[yaml.Node, tuple[Any, ...]]] = [] if root is None else [(root, ())]
+    seen: set[int] = set()
+    while todo:
+        node, loc = todo.pop()
+        if id(node) in seen:
+            continue
+        seen.add(id(node))
+        if isinstance(node, yaml.ScalarNode):
+            form = yaml11_form(node)
+            if form is not None:
+                return node, loc, form
+        elif isinstance(node, yaml.SequenceNode):
+            todo.extend((child, (*loc, i)) for i, child in reversed(list(enumerate(node.value))))
+        elif isinstance(node, yaml.MappingNode):
+            for key, value in reversed(node.value):
+                todo.append((value, (*loc, key.value if isinstance(key, yaml.ScalarNode) else "?")))
+                todo.append((key, loc))
+    return None
+
+
+def refuse_yaml11_numbers(text: str, path: str = "") -> None:
+    """Refuse the first base-60 or leading-zero octal number of ``text`` (see :func:`yaml11_form`) at its field.
+
+    A text without the characters such a number needs (nearly every spec:
+    :data:`_BASE_60_CANDIDATE`, :data:`_OCTAL_CANDIDATE`) is not looked at
+    further; any other is composed (the limits checked as for the load) and
+    its scalars read in document order.
+
+    Raises
+    ------
+    SpecError
+        ``PATH: object.mass: '1:30' is a YAML 1.1 base-60 number (90); write
+        the number itself (or quote it for text)``, or ``'017' is a YAML 1.1
+        octal number (15); write it without the leading zero (or quote it for
+        text)``; or, for a text that is not YAML, the load's error.
+    """
+    if _BASE_60_CANDIDATE.search(text) is None and _OCTAL_CANDIDATE.search(text) is None:
+        return
+    from graspcli.spec.schema import _fmt, field_path
+
+    loader = _UniqueKeyLoader(text)
+    try:
+        found = _first_yaml11_number(_compose(text, loader))
+        if found is None:
+            return
+        node, loc, form = found
+        value = loader.construct_object(node)
+    except yaml.YAMLError as exc:
+        raise _yaml_problem(path, exc) from None
+    except (ValueError, OverflowError, RecursionError) as exc:  # e.g. int('9' * 5000 + ':30')
+        raise SpecError(Problem(path, "yaml", f"cannot build a value: {_one_line(str(exc))}")) from None
+    finally:
+        loader.dispose()
+    advice = "write the number itself" if form == "base-60" else "write it without the leading zero"
+    raise SpecError(Problem(path, field_path(loc), f"{_fmt(node.value, 60)} is a YAML 1.1 {form} number "
+                                                   f"({_fmt(value)}); {advice} (or quote it for text)"))
 
 
 # -- reading ----------------------------------------------------------------
@@ -501,15 +601,18 @@ def load_yaml_digest(path: str | Path) -> tuple[dict[str, Any], str]:
     Raises
     ------
     SpecError
-        See :func:`read_spec_bytes` and :func:`parse_yaml`; also an empty
-        file or a top level that is not a mapping.
+        See :func:`read_spec_bytes` and :func:`parse_yaml`; a base-60 or
+        leading-zero octal number (:func:`refuse_yaml11_numbers`); also an
+        empty file or a top level that is not a mapping.
     """
     p = str(path)
     data = read_spec_bytes(path)
     sha = hashlib.sha256(data).hexdigest()
-    doc = _take_kept(p, data) if _KEPT else None
+    doc = _take_kept(p, data) if _KEPT else None  # a kept document was looked at by its peek
     if doc is None:
-        doc = parse_yaml(_decode(data, p), p)
+        text = _decode(data, p)
+        doc = parse_yaml(text, p)
+        refuse_yaml11_numbers(text, p)
     if doc is None:
         raise SpecError(Problem(p, "", "expected a mapping of spec keys, got an empty file"))
     if not isinstance(doc, dict):
@@ -579,12 +682,14 @@ def peek_scalars(path: str | Path, *keys: tuple[str, ...], keep: bool = False) -
     Raises
     ------
     SpecError
-        File missing or unreadable, malformed YAML, a breached limit, or a
-        key on a peeked path given twice (the full load refuses it too).
+        File missing or unreadable, malformed YAML, a breached limit, a key
+        on a peeked path given twice, or a base-60 or leading-zero octal
+        number anywhere in the file (the full load refuses both too).
     """
     p = str(path)
     data = read_spec_bytes(path)
     text = _decode(data, p)
+    refuse_yaml11_numbers(text, p)
     doc = _subset_document(text)  # the whole document, cheaper than libyaml's node tree alone
     if doc is not None:
         if keep and len(_KEPT) < _KEPT_ENTRIES:
