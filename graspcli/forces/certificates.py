@@ -77,13 +77,22 @@ def farkas_certificate(program: ForceProgram):
     rows, β (k, d) the force-norm split (None without bounds), or None when
     no positive margin is found. An optimum that fails the check is solved
     again with r_i ≥ FARKAS_RETRY_SHIFT, so that a point a reduced-accuracy
-    solve leaves just outside a dual cone comes back inside it.
+    solve leaves just outside a dual cone comes back inside it. Where both
+    fail and the wrench term dwarfs the others (a load of 1e11 N against
+    unit bounds: the solver stalls), it is solved once more with (S w)
+    scaled to unit max-norm: any point the check passes certifies, optimal
+    for the scaled objective or not, and its margin is the check's.
     """
-    return _farkas_certificate(program, 0.0) or _farkas_certificate(program, FARKAS_RETRY_SHIFT)
+    cert = _farkas_certificate(program, 0.0) or _farkas_certificate(program, FARKAS_RETRY_SHIFT)
+    big = float(np.max(np.abs(program.system.row_scale * program.system.external_wrench), initial=0.0))
+    if cert is None and big > 1.0:
+        cert = _farkas_certificate(program, 0.0, wrench_scale=1.0 / big)
+    return cert
 
 
-def _farkas_certificate(program: ForceProgram, shift: float):
-    """:func:`farkas_certificate` with r_i ≥ ``shift`` on every contact without an upper bound."""
+def _farkas_certificate(program: ForceProgram, shift: float, wrench_scale: float = 1.0):
+    """:func:`farkas_certificate` with r_i ≥ ``shift`` on every contact without an upper bound, and the wrench
+    term of the objective times ``wrench_scale``."""
     sysm = program.system
     p, k = sysm.p, sysm.k
     Gr = sysm.torque_scaled_grasp_map
@@ -129,6 +138,8 @@ def _farkas_certificate(program: ForceProgram, shift: float):
             bld.less_equal(-eye[ir + i][None, :], [-shift if shift else 0.0])  # r_i ≥ shift (0 but in the retry)
     q = np.zeros(n)
     q[iu : iu + p] = -(sysm.row_scale * sysm.external_wrench)
+    if wrench_scale != 1.0:
+        q[iu : iu + p] *= wrench_scale
     if r_rows:
         q[inu : inu + r_rows] = bh
     q[ic : ic + k] = -1.0

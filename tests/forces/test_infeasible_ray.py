@@ -140,3 +140,17 @@ def test_a_ray_that_no_certificate_proves_says_so(monkeypatch):
     sol = solve_batch([build_force_program(_pulled_off_the_table("point"), "min_normal_sum")])[0]
     assert sol.status == "failed"
     assert sol.message.startswith("batched stopped on a dual ray after") and "no Farkas certificate" in sol.message
+
+
+@pytest.mark.parametrize("load", [1e10, 1e11, 1e12])
+def test_a_huge_load_is_infeasible_with_a_certificate_not_failed(load):
+    """Four feet on the ground, pushed sideways by ``load`` [N] (1e12 is the largest a spec accepts). From 1e11 on
+    the certificate program's wrench term dwarfed its unit bounds and the solver stalled: the status was
+    ``failed``, though y ∝ (1, 0, 1, 0, 0, 0) certifies at once."""
+    feet = [(0.2, 0.15), (0.2, -0.15), (-0.2, 0.15), (-0.2, -0.15)]
+    cs = tuple(Contact(np.array([x, y, 0.0]), np.array([0.0, 0.0, 1.0]), "point", 0.6) for x, y in feet)
+    sysm = WrenchSystem(cs, np.array([load, 0.0, -117.72, 0.0, 0.0, 0.0]), np.array([0.03, 0.0, 0.3]), 0.3)
+    program = build_force_program(sysm, "min_norm")
+    for sol in (solve_batch([program])[0], solve(program, "clarabel")):
+        assert sol.status == "infeasible", sol.message
+        assert verify_farkas_wrench(program.system, sol.certificate).ok and sol.certificate_margin > 0
