@@ -155,7 +155,7 @@ class _SummaryStream:
             action()
         except OSError as exc:
             self.error = f"{self.path}: not written: {exc.strerror or exc}" + (
-                " (the reports are written; rerun with --resume to make the summary)" if exc.errno is not None else "")
+                " (every report written is complete; rerun with --resume to make the summary)" if exc.errno is not None else "")
             self.abandon()
             try:  # an earlier run's summary would pass for this run's
                 self.path.unlink()
@@ -392,8 +392,8 @@ def _run_batch(paths: list[str], options: RunOptions, on_outcome, client, serial
     try:
         # a serial run loads its specs in this process: the plan's peek keeps the documents it reads whole
         serial = options.engine == "local" and options.jobs == 1
-        units, rejected = plan(paths, check_names=writes,
-                               keep=(lambda i: shard is None or shard.owns(i)) if serial else None)
+        # validate checks the names too: it is the check before a run, which refuses a name given twice
+        units, rejected = plan(paths, keep=(lambda i: shard is None or shard.owns(i)) if serial else None)
         mine = [u for u in units if shard is None or shard.owns(u.index)]
         pos_of = {u.index: k for k, u in enumerate(mine)}
         outcomes: list[SpecOutcome | None] = [None] * len(mine)

@@ -1,18 +1,17 @@
 """``graspcli kinematics``: rolling contacts, coordinated manipulation and synergies per spec."""
 from __future__ import annotations
 
-from pathlib import Path
 
 import typer
 
-from graspcli.cli.options import (Debug, Engine, EngineOpt, Format, FormatOpt, Jobs, Out, Quiet, RenderOpt, Resume,
+from graspcli.cli.options import (DEFAULT_OUT, Debug, Engine, EngineOpt, Format, FormatOpt, Jobs, Out, Quiet, RenderOpt, Resume,
                                   Scheduler, Seed, ShardOpt, Specs, ToStdout)
 from graspcli.cli.run import drive
 
 
 def kinematics(
     specs: Specs,
-    out: Out = Path("graspcli-out"),
+    out: Out = DEFAULT_OUT,
     stdout: ToStdout = False,
     jobs: Jobs = 1,
     seed: Seed = None,

@@ -6,17 +6,17 @@ from pathlib import Path
 
 import typer
 
-from graspcli.cli.options import STDOUT, Dirs, Out, Quiet
+from graspcli.cli.options import DEFAULT_OUT, STDOUT, Dirs, Out, Quiet
 
 #: What the tables' writer adds to its failure line for a batch run; merge has no --resume to offer.
-_RESUME_HINT = " (the reports are written; rerun with --resume to make the tables)"
+_RESUME_HINT = " (every report written is complete; rerun with --resume to make the tables)"
 
 
 def _err(line: str) -> None:
     print(line, file=sys.stderr, flush=True)
 
 
-def merge(dirs: Dirs, out: Out = Path("graspcli-out"), quiet: Quiet = False) -> None:
+def merge(dirs: Dirs, out: Out = DEFAULT_OUT, quiet: Quiet = False) -> None:
     """Check that every shard ran and every spec ran once; write one summary.csv and the run's other tables.
 
     Exit 2 when a shard is missing, a spec ran twice or never, the shards
@@ -30,16 +30,30 @@ def merge(dirs: Dirs, out: Out = Path("graspcli-out"), quiet: Quiet = False) -> 
         raise typer.BadParameter("merge writes summary.csv and the run's tables into a folder, not to stdout; "
                                  "give a folder", param_hint="-o/--out")
     # imported here, not at the top: the app imports every command module for --help
+    from graspcli.batch.lock import output_lock
     from graspcli.batch.preflight import check_out_dir
-    from graspcli.batch.shards import merge as merge_shards
-    from graspcli.report import write_atomic, write_csv
-    from graspcli.report.tables import write_tables
+    from graspcli.errors import RunError
 
     bad_out = check_out_dir(out)  # the lines and checks of every command's -o, before any shard is read
     for line in bad_out:
         _err(line)
     if bad_out:
         raise typer.Exit(2)
+    try:
+        with output_lock(out):  # a run writing into -o would replace the merged summary.csv under it
+            _write(dirs, out, quiet)
+    except RunError as exc:
+        for line in exc.lines:
+            _err(line)
+        raise typer.Exit(2) from None
+
+
+def _write(dirs: list[Path], out: Path, quiet: bool) -> None:
+    """Merge the shards of ``dirs`` into ``out`` (its lock held); raises typer.Exit with the status."""
+    from graspcli.batch.shards import merge as merge_shards
+    from graspcli.report import write_atomic, write_csv
+    from graspcli.report.tables import write_tables
+
     result = merge_shards(dirs)
     for p in result.problems:
         _err(f"graspcli merge: {p}")

@@ -1,18 +1,17 @@
 """``graspcli optimize``: force distribution only (grasp, legged or cable)."""
 from __future__ import annotations
 
-from pathlib import Path
 
 import typer
 
-from graspcli.cli.options import (Chunk, Debug, Engine, EngineOpt, Format, FormatOpt, Jobs, Out, Quiet, RenderOpt,
+from graspcli.cli.options import (DEFAULT_OUT, Chunk, Debug, Engine, EngineOpt, Format, FormatOpt, Jobs, Out, Quiet, RenderOpt,
                                   Resume, Scheduler, Seed, ShardOpt, Specs, ToStdout)
 from graspcli.cli.run import drive
 
 
 def optimize(
     specs: Specs,
-    out: Out = Path("graspcli-out"),
+    out: Out = DEFAULT_OUT,
     stdout: ToStdout = False,
     jobs: Jobs = 1,
     seed: Seed = None,

@@ -15,16 +15,27 @@ import typer
 
 #: The ``-o`` value (and what ``--stdout`` means): each report as one JSON line on stdout.
 STDOUT = Path("-")
+#: The ``-o`` of a command that writes reports when none is given.
+DEFAULT_OUT = Path("graspcli-out")
 
-# parser=Path: typer's own path coercion builds a validator per value, about 0.1 ms a path, a tenth of a grasp's
-# whole time in a batch; none of its checks (exists, readable, ...) is asked for here.
+
+def _given_path(value: str) -> Path:
+    # Path("") is "." : an empty argument (an unset shell variable, "$SPEC") would take every file of the
+    # current folder, recursively
+    if isinstance(value, str) and value == "":
+        raise typer.BadParameter("an empty path (an unset shell variable?); give a file or folder, or '.' for this one")
+    return Path(value)
+
+
+# parser=_given_path, not typer's own path coercion: that builds a validator per value, about 0.1 ms a path, a
+# tenth of a grasp's whole time in a batch; none of its checks (exists, readable, ...) is asked for here.
 Specs = Annotated[list[Path], typer.Argument(
-    metavar="SPEC", show_default=False, parser=Path,
+    metavar="SPEC", show_default=False, parser=_given_path,
     help="Spec files (YAML), folders (every *.yaml and *.yml in them, recursively, in sorted order) "
          "or - (one spec read from stdin).")]
 
 
-def _out_folder(value: str) -> Path:
+def out_folder(value: str) -> Path:
     # Path("") is "." : an empty -o (an unset shell variable, -o "$OUT") would write into the current folder
     if isinstance(value, str) and value == "":
         raise typer.BadParameter("an empty path (an unset shell variable?); give a folder, or '.' for this one")
@@ -32,7 +43,7 @@ def _out_folder(value: str) -> Path:
 
 
 Out = Annotated[Path, typer.Option(
-    "-o", "--out", metavar="DIR", parser=_out_folder,
+    "-o", "--out", metavar="DIR", parser=out_folder,
     help="Output folder; - writes each report as one JSON line on stdout instead (logs stay on stderr).")]
 ToStdout = Annotated[bool, typer.Option("--stdout", help="Same as -o -: each report as one JSON line on stdout.")]
 Jobs = Annotated[int, typer.Option("-j", "--jobs", metavar="N", min=1,
@@ -72,8 +83,8 @@ FormatOpt = Annotated[Format, typer.Option("--format", metavar="json|csv|both|pa
                                                 "parquet (JSON reports; the run's tables also as Parquet).")]
 EngineOpt = Annotated[Engine, typer.Option("--engine", metavar="local|dask",
                                            help="local: this machine (serial or a process pool); dask: a Dask cluster.")]
-Targets = Annotated[list[Path], typer.Argument(metavar="PATH", show_default=False, parser=Path,
+Targets = Annotated[list[Path], typer.Argument(metavar="PATH", show_default=False, parser=_given_path,
                                                help="Output folders (every NAME.report.json in them) or report files.")]
-Dirs = Annotated[list[Path], typer.Argument(metavar="DIR", show_default=False, parser=Path,
+Dirs = Annotated[list[Path], typer.Argument(metavar="DIR", show_default=False, parser=_given_path,
                                             help="Output folders of the shards (one folder may hold several).")]
 MaxGrasps = Annotated[int, typer.Option("--max-grasps", metavar="N", min=1, help="Small multiples: at most this many grasps, best first.")]

@@ -6,11 +6,11 @@ from typing import Annotated, Optional
 
 import typer
 
-from graspcli.cli.options import Debug, Jobs, MaxGrasps, Quiet, Targets
+from graspcli.cli.options import Debug, Jobs, MaxGrasps, Quiet, Targets, out_folder
 from graspcli.cli.run import run_render
 
 RenderOut = Annotated[Optional[Path], typer.Option(
-    "-o", "--out", metavar="DIR",
+    "-o", "--out", metavar="DIR", parser=out_folder,
     help="Draw into DIR: the reports and their side tables are copied there first. Default: beside each report.")]
 
 

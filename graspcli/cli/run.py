@@ -19,7 +19,7 @@ import typer
 
 from graspcli.cli.inputs import STDIN as STDIN_ARG
 from graspcli.cli.inputs import SpecArgs, expand_specs
-from graspcli.cli.options import STDOUT, Engine
+from graspcli.cli.options import DEFAULT_OUT, STDOUT, Engine
 from graspcli.errors import GraspcliError, RunError, shown_path
 from graspcli.streams import StdoutGone, stdout_closed, write_stdout
 
@@ -103,6 +103,9 @@ def drive(command: str, specs: list[Path], *, out: Path, jobs: int, seed: int | 
     line and exit 128 + the signal (130, 143); ``--resume`` then does exactly
     the rest.
     """
+    if stdout and out not in (STDOUT, DEFAULT_OUT):
+        raise typer.BadParameter(f"--stdout writes the reports to stdout, -o {out} into a folder: give one of them",
+                                 param_hint="--stdout")
     to_stdout = command != "validate" and (stdout or out == STDOUT)
     if to_stdout:
         fmt = f"--format {'parquet' if 'parquet' in formats else 'both' if 'json' in formats else 'csv'}"

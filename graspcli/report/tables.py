@@ -797,7 +797,7 @@ class TableStreams:
 
     def _fail(self, target: str, exc: OSError) -> None:
         self.error = f"{self.out / target}: not written: {exc.strerror or exc}" + (
-            " (the reports are written; rerun with --resume to make the tables)" if exc.errno is not None else "")
+            " (every report written is complete; rerun with --resume to make the tables)" if exc.errno is not None else "")
         self.discard()
 
     def discard(self) -> None:

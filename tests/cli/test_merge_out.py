@@ -85,3 +85,18 @@ def test_table_write_failure_is_one_line_naming_it_exit_1(shards, tmp_path, monk
     assert r.output.strip().splitlines() == [
         f"graspcli merge: {out / 'summary.grasp.csv'}: not written: No space left on device"]  # no --resume hint
     assert (out / "summary.csv").is_file()  # complete: it was written before the tables
+
+
+@pytest.mark.skipif(sys.platform == "win32", reason="runs are not locked where fcntl is missing")
+def test_a_folder_a_run_is_writing_into_is_refused(shards, tmp_path):
+    # merge ignored the folder's lock: the running batch then replaced the merged summary.csv without a word
+    from graspcli.batch.lock import output_lock
+
+    out = tmp_path / "busy"
+    with output_lock(out):
+        r = cli("merge", shards, "-o", out)
+    assert r.returncode == 2
+    assert "another graspcli run is writing to this folder" in _one_line(r)
+    assert not (out / "summary.csv").exists()
+    r = cli("merge", shards, "-o", out, "-q")  # once the run is over
+    assert r.returncode == 0 and (out / "summary.csv").is_file(), r.stderr

@@ -247,6 +247,30 @@ def test_an_empty_out_is_a_usage_error_not_the_current_folder(tmp_path, monkeypa
     assert r.exit_code == 0 and (tmp_path / "cube-four-point.report.json").is_file(), r.output
 
 
+@pytest.mark.parametrize("args", [["analyze", ""], ["optimize", "", "-o", "out"], ["validate", ""],
+                                  ["render", ""], ["render", "specs", "-o", ""], ["merge", "", "-o", "out"]])
+def test_an_empty_path_argument_is_refused(tmp_path, monkeypatch, args):
+    # Path("") is "."; "$SPEC" with SPEC unset ran every spec under the current folder, recursively (and render
+    # drew, or copied reports, into it)
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "specs").mkdir()
+    (tmp_path / "specs" / "a.yaml").write_text((SPECS / "cube-four-point.yaml").read_text())
+    r = runner.invoke(app, args)
+    assert r.exit_code == 2 and "an empty path" in r.output, r.output
+    assert sorted(p.name for p in tmp_path.rglob("*")) == ["a.yaml", "specs"]
+
+
+def test_validate_refuses_a_report_name_given_twice_as_a_run_does(tmp_path):
+    # validate said "2 ok" of a batch that analyze then refused
+    a, b = tmp_path / "a.yaml", tmp_path / "b.yaml"
+    a.write_text((SPECS / "cube-four-point.yaml").read_text())
+    b.write_text(a.read_text())
+    for command in (["validate"], ["analyze", "-o", str(tmp_path / "out")]):
+        r = runner.invoke(app, [*command, str(a), str(b)])
+        assert r.exit_code == 2 and "1 ok, 1 invalid" in r.output, r.output
+        assert f"{b}: name: report name 'cube-four-point' is already used by {a} in this run" in r.output, r.output
+
+
 def test_the_same_file_given_twice_says_so(tmp_path):
     one = SPECS / "cube-four-point.yaml"
     r = runner.invoke(app, ["analyze", str(one), str(SPECS / ".." / "specs" / one.name), "-o", str(tmp_path / "o")])

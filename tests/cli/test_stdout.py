@@ -70,6 +70,14 @@ def test_stdout_flag_is_dash_o(tmp_path):
     assert strict(a.stdout)["command"] == "optimize"
 
 
+def test_stdout_flag_with_a_folder_is_refused(tmp_path, monkeypatch):
+    # --stdout -o DIR wrote to stdout and dropped -o without a word
+    monkeypatch.chdir(tmp_path)
+    r = runner.invoke(app, ["optimize", str(ROOT / SPECS[0]), "--stdout", "-o", "mydir", "-q"])
+    assert r.exit_code == 2 and "give one of them" in r.output and r.stdout.count("{") == 0, r.output
+    assert list(tmp_path.iterdir()) == []
+
+
 def test_exit_codes_are_unchanged(tmp_path):
     bad = tmp_path / "bad.yaml"
     bad.write_text("object: {shape: {sphere: 0.05}}\ncontacts: [{position: [0, 0, 0.05], normal: [0, 0, 0]}]\n")

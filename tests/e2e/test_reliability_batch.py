@@ -250,6 +250,16 @@ def test_file_too_large_on_summary_is_one_line_and_reports_stay(tmp_path):
     assert not (out / "summary.csv").exists()
 
 
+@pytest.mark.skipif(sys.platform == "win32", reason="RLIMIT_FSIZE is POSIX")
+def test_a_summary_not_written_never_claims_every_report_was(tmp_path):
+    # with the disk full, reports failed and the summary's line still said "the reports are written"
+    paths = good(tmp_path / "specs", 3)
+    r = cli("analyze", *paths, "-o", tmp_path / "out", "-q", preexec_fn=_fsize_limit(64))
+    assert r.returncode == 1, r.stderr
+    assert r.stderr.count("failed while writing") == 3 and "summary.csv: not written: File too large" in r.stderr
+    assert "the reports are written" not in r.stderr and "every report written is complete" in r.stderr, r.stderr
+
+
 # -- 2. a lost worker: the specs in flight are retried once in a fresh worker ---------------------
 
 
