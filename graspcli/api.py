@@ -21,16 +21,23 @@ wrenches ``[fx, fy, fz, tx, ty, tz]`` about the reference point (planar
 """
 from __future__ import annotations
 
+import copy
+import dataclasses
+import difflib
 import hashlib
 import json
+import math
+import numbers
+import reprlib
 from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
+from decimal import Decimal
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from graspcli.errors import Problem, SpecError
+from graspcli.errors import Problem, SolverError, SpecError
 from graspcli.typed import ArrayLike, FloatArray
 
 #: The ``spec`` (and default ``name``) of a spec given as a mapping rather than a file.
@@ -88,24 +95,124 @@ def _plain(value: Any) -> Any:
     raise TypeError(f"a value of type {type(value).__name__} is not a spec value (numbers, strings, lists, mappings)")
 
 
+class _ReadOnlyDict(dict):
+    """A dict that refuses changes (a report's data as handed out); ``copy.deepcopy`` of it is a plain, changeable dict.
+
+    It is a ``dict`` (``==`` a dict, ``json.dumps``, ``isinstance`` as before); only the methods that change
+    it raise TypeError. ``.copy()``, ``dict(...)`` and ``copy.copy`` give a changeable shallow copy.
+    """
+
+    __slots__ = ()
+
+    def _refuse(self, *args: Any, **kwargs: Any) -> Any:
+        raise TypeError("this mapping is read-only (a result of graspcli.api); copy.deepcopy() of it is a "
+                        "changeable copy")
+
+    __setitem__ = __delitem__ = __ior__ = clear = pop = popitem = setdefault = update = _refuse
+
+    def __copy__(self) -> dict:
+        return dict(self)
+
+    def __deepcopy__(self, memo: dict) -> dict:
+        return _thawed(self)
+
+    def __reduce__(self) -> tuple:
+        return (_ReadOnlyDict, (dict(self),))
+
+
+class _ReadOnlyList(list):
+    """A list that refuses changes, as :class:`_ReadOnlyDict`; ``copy.deepcopy`` of it is a plain, changeable list."""
+
+    __slots__ = ()
+
+    def _refuse(self, *args: Any, **kwargs: Any) -> Any:
+        raise TypeError("this list is read-only (a result of graspcli.api); copy.deepcopy() of it is a "
+                        "changeable copy")
+
+    __setitem__ = __delitem__ = __iadd__ = __imul__ = append = extend = insert = pop = remove = clear = sort = \
+        reverse = _refuse
+
+    def __copy__(self) -> list:
+        return list(self)
+
+    def __deepcopy__(self, memo: dict) -> list:
+        return _thawed(self)
+
+    def __reduce__(self) -> tuple:
+        return (_ReadOnlyList, (list(self),))
+
+
+def _read_only(value: Any) -> Any:
+    """``value`` with every dict and list in it made read-only (copies), and every array a read-only view."""
+    if isinstance(value, dict):
+        return _ReadOnlyDict((k, _read_only(v)) for k, v in value.items())
+    if isinstance(value, list):
+        return _ReadOnlyList(_read_only(v) for v in value)
+    if type(value) is tuple:
+        return tuple(_read_only(v) for v in value)
+    if isinstance(value, np.ndarray):
+        view = value.view()
+        view.setflags(write=False)
+        return view
+    return value
+
+
+def _thawed(value: Any) -> Any:
+    """A plain, changeable deep copy of what :func:`_read_only` made (dicts, lists, tuples, writable arrays)."""
+    if isinstance(value, dict):
+        return {k: _thawed(v) for k, v in value.items()}
+    if isinstance(value, list):
+        return [_thawed(v) for v in value]
+    if type(value) is tuple:
+        return tuple(_thawed(v) for v in value)
+    if isinstance(value, np.ndarray):
+        return value.copy()
+    return copy.deepcopy(value)
+
+
+def _frozen_array(value: Any) -> Any:
+    """A read-only copy of an array (None and other values as they are)."""
+    if not isinstance(value, np.ndarray):
+        return value
+    out = value.copy()
+    out.setflags(write=False)
+    return out
+
+
 @dataclass(frozen=True)
 class Report(Mapping):
     """A report: the mapping ``NAME.report.json`` holds (``report["grasps"][0]["quality"]``), plus typed access.
 
+    A report is read-only, all the way down: its dicts and lists refuse changes with TypeError
+    (they are ``dict`` and ``list`` still, equal to the file's JSON), and :meth:`to_json` is the
+    text the run wrote. ``copy.deepcopy(report.data)`` is a plain copy to change.
+
     Attributes
     ----------
     data : dict
-        The report, exactly as its JSON file holds it (the same rounding of floats).
+        The report, exactly as its JSON file holds it (the same rounding of floats); read-only.
     tables : dict of str to list of dict
         Side tables written beside the report as ``NAME.<suffix>.csv`` (``workspace``, ``rolling``, ...):
-        one dict per row, in the file's column order.
+        one dict per row, in the file's column order; read-only.
     profile : dict or None
-        The hand's hardware profile, when the spec names a hand.
+        The hand's hardware profile, when the spec names a hand; read-only.
     """
 
     data: dict
     tables: dict = field(default_factory=dict)
     profile: dict | None = None
+    _text: str | None = field(default=None, repr=False, compare=False)  # the report file's text, when run here
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "data", _read_only(self.data))
+        object.__setattr__(self, "tables", _read_only(self.tables))
+        object.__setattr__(self, "profile", _read_only(self.profile))
+
+    def __copy__(self) -> Report:
+        return self  # immutable
+
+    def __deepcopy__(self, memo: dict) -> Report:
+        return self
 
     def __getitem__(self, key: str) -> Any:
         return self.data[key]
@@ -151,10 +258,12 @@ class Report(Mapping):
         return np.array([np.nan if v is None else v for v in values], dtype=float)
 
     def to_json(self) -> str:
-        """The report file's text, byte for byte."""
+        """The report file's text, byte for byte (kept from the run: nothing can change it)."""
+        if self._text is not None:
+            return self._text
         from graspcli.report import dumps_json
 
-        return dumps_json(self.data)
+        return dumps_json(_thawed(self.data))  # a report built here from a mapping
 
 
 def _check_seed(seed: Any) -> int | None:
@@ -191,9 +300,9 @@ def _run(spec: Any, command: str, seed: Any, base: str | Path | None) -> Report:
     seed = _check_seed(seed)
     record = load_spec(spec, base=base)
     result = systems.run(record, command=command, seed=seed)
-    data = json.loads(dumps_json(with_units(result.report)))  # what the file holds: the report's rounding, strict JSON
+    text = dumps_json(with_units(result.report))  # what the file holds: the report's rounding, strict JSON
     tables = {suffix: [{c: row.get(c) for c in t.columns} for row in t.rows] for suffix, t in result.tables.items()}
-    return Report(data, tables, result.profile)
+    return Report(json.loads(text), tables, result.profile, text)
 
 
 def analyze(spec: str | Path | Mapping[str, Any] | Any, *, seed: int | None = None,
@@ -239,8 +348,58 @@ def optimize(spec: str | Path | Mapping[str, Any] | Any, *, seed: int | None = N
 
 # -- array level ----------------------------------------------------------------
 
+def _what(value: Any) -> str:
+    """How a message names a value of the wrong type: ``a string '0.5'``, ``None``, ``list [8]``."""
+    if value is None:
+        return "None"
+    if isinstance(value, (str, bytes)):
+        return f"a string {reprlib.repr(value)}"
+    return f"{type(value).__name__} {reprlib.repr(value)}"
+
+
+def _is_real(x: Any) -> bool:
+    """Whether ``x`` is one real number (an int, a float, a numpy number, a Fraction or a Decimal; not a bool)."""
+    return isinstance(x, (numbers.Real, Decimal)) and not isinstance(x, (bool, np.bool_))
+
+
+def _floats(v: ArrayLike, name: str) -> FloatArray:
+    """``v`` as a float array; TypeError for what is not real numbers.
+
+    numpy alone would parse strings (``"0.5"``), read booleans as 0 and 1 and drop the imaginary
+    part of complex numbers (with only a ComplexWarning); here each is refused, as a spec refuses it.
+    """
+    try:
+        arr = np.asarray(v)
+    except (ValueError, TypeError):  # nested lists of unequal lengths
+        raise ValueError(f"{name}: expected a regular array of numbers (a number, or nested lists of equal "
+                         f"lengths)") from None
+    kind = arr.dtype.kind
+    if kind in "fiu":
+        return arr.astype(float, copy=False)
+    if kind == "O":
+        for i, x in enumerate(arr.flat):
+            if not _is_real(x):
+                if not arr.ndim:
+                    raise TypeError(f"{name}: expected real numbers, got {_what(x)}")
+                at = ", ".join(str(int(j)) for j in np.unravel_index(i, arr.shape))
+                raise TypeError(f"{name}[{at}]: expected a real number, got {_what(x)}")
+        try:
+            return arr.astype(float)
+        except (OverflowError, ValueError, TypeError):
+            raise ValueError(f"{name}: expected finite numbers (a value is too large for a float)") from None
+    if kind in "US":
+        got = _what(arr.item()) if arr.ndim == 0 else "strings"
+    elif kind == "b":
+        got = "booleans"
+    elif kind == "c":
+        got = "complex numbers"
+    else:
+        got = f"values of dtype {arr.dtype}"
+    raise TypeError(f"{name}: expected real numbers, got {got}")
+
+
 def _stack(a: ArrayLike, name: str) -> FloatArray:
-    arr = np.asarray(a, dtype=float)
+    arr = _floats(a, name)
     if arr.ndim == 2:
         arr = arr[None]
     if arr.ndim != 3 or arr.shape[2] not in (2, 3) or arr.shape[1] < 1:
@@ -249,20 +408,63 @@ def _stack(a: ArrayLike, name: str) -> FloatArray:
 
     if arr.shape[1] > MAX_CONTACTS:  # a spec's limit: force programs grow with the square of k
         raise ValueError(f"{name}: expected at most {MAX_CONTACTS} contacts a grasp, got {arr.shape[1]}")
-    if not np.all(np.isfinite(arr)):
-        raise ValueError(f"{name}: expected finite numbers")
+    finite = np.isfinite(arr)
+    if not np.all(finite):
+        at = tuple(int(i) for i in np.argwhere(~finite)[0])
+        raise ValueError(f"{name}[{', '.join(map(str, at))}]: expected finite numbers, got {float(arr[at]):g}")
     return arr
 
 
+def _directions(N: FloatArray) -> FloatArray:
+    """The normals ``N`` (n, k, d), each one a contact can normalise: any finite non-zero vector.
+
+    A normal whose plain length ``sqrt(x·x)`` overflows or underflows (or is at most ZERO_NORMAL, which a
+    contact counts as zero) is divided by its largest |component| first; every other normal is passed
+    as given, so that its contact normalises it bit for bit as before.
+
+    Raises
+    ------
+    ValueError
+        ``normals[i, j]`` is the zero vector.
+    """
+    from graspcli.tol import ZERO_NORMAL
+
+    d = N.shape[2]
+    amax = np.max(np.abs(N), axis=2)
+    if np.any(amax == 0):
+        i, j = np.argwhere(amax == 0)[0]
+        raise ValueError(f"normals[{i}, {j}]: expected a non-zero {d}-vector")
+    plain = (amax > 2 * ZERO_NORMAL) & (amax < 2.0**500)  # sqrt(x·x) ≥ max|x_i| > ZERO_NORMAL, x·x < 3·2**1000
+    if plain.all():
+        return N
+    out = N.copy()
+    with np.errstate(over="ignore", under="ignore"):
+        for i, j in np.argwhere(~plain):
+            x = N[i, j].ravel()
+            length = math.sqrt(x.dot(x))  # what graspcli.contact.frames.unit computes
+            if not (math.isfinite(length) and length > ZERO_NORMAL):
+                out[i, j] = x / amax[i, j]  # largest component ±1: a length in [1, √d]
+    return out
+
+
 def _per_contact(v: ArrayLike, n: int, k: int, name: str) -> FloatArray:
-    arr = np.asarray(v, dtype=float)
+    """``v`` as (n, k) values: a number, (n,) one per grasp, (k,) per contact, (n, 1), (1, k) or (n, k).
+
+    A 1-D array of n values for n = k > 1 grasps and contacts could be either, and is refused
+    unless its values are all equal (then both readings are the same).
+    """
+    arr = _floats(v, name)
     if arr.ndim == 1 and arr.shape[0] == n and n != k:
         arr = arr[:, None]  # one value per grasp
+    elif arr.ndim == 1 and arr.shape[0] == n == k > 1 and not np.array_equal(arr, np.full(n, arr[0]), equal_nan=True):
+        raise ValueError(f"{name}: a 1-D array of {n} values is ambiguous for n={n} grasps of k={k} contacts "
+                         f"(one per grasp, or one per contact?); give a ({n}, 1) array for one value per grasp "
+                         f"({name}=np.reshape(values, (-1, 1))), or a (1, {k}) or ({n}, {k}) array for one per contact")
     try:
         return np.broadcast_to(arr, (n, k)).astype(float)
     except ValueError:
-        raise ValueError(f"{name}: expected a number, (n,), (k,) or (n, k) values for n={n} grasps of k={k} "
-                         f"contacts, got shape {arr.shape}") from None
+        raise ValueError(f"{name}: expected a number, (n,), (k,), (n, 1), (1, k) or (n, k) values for n={n} grasps "
+                         f"of k={k} contacts, got shape {arr.shape}") from None
 
 
 def _within(arr: FloatArray, name: str, lo: float, hi: float, what: str, why: str = "") -> None:
@@ -293,11 +495,16 @@ def _check_bounds(P: FloatArray, MU: FloatArray, MT: FloatArray, C: FloatArray, 
 
 
 def _per_grasp(v: ArrayLike | None, n: int, size: int, name: str, default: float = 0.0) -> FloatArray:
-    arr = np.full(size, default) if v is None else np.asarray(v, dtype=float)
+    """``v`` as (n, size) values: (size,) for every grasp or (n, size); for size 1 a number or (n,) as well."""
+    arr = np.full(size, default) if v is None else _floats(v, name)
+    shape = arr.shape
+    if size == 1 and arr.ndim == 1:
+        arr = arr[:, None]  # (n,): one number per grasp
     try:
         return np.broadcast_to(arr, (n, size)).astype(float)
     except ValueError:
-        raise ValueError(f"{name}: expected ({size},) or (n, {size}) for n={n} grasps, got shape {arr.shape}") from None
+        forms = "a number or (n,) values" if size == 1 else f"({size},) or (n, {size})"
+        raise ValueError(f"{name}: expected {forms} for n={n} grasps, got shape {shape}") from None
 
 
 def wrench_systems(positions: ArrayLike, normals: ArrayLike, mu: ArrayLike = 0.5, *, model: str = "point",
@@ -310,14 +517,17 @@ def wrench_systems(positions: ArrayLike, normals: ArrayLike, mu: ArrayLike = 0.5
     positions : (n, k, d) float
         Contact points in the object frame [m], d = 3 (or 2 for planar grasps); (k, d) for one grasp.
     normals : (n, k, d) float
-        Normals pointing into the object [-]; normalised here, a zero vector is an error.
-    mu : float, (n,), (k,) or (n, k)
-        Coulomb friction coefficients [-].
+        Normals pointing into the object [-]; normalised here, whatever their (finite, non-zero) length:
+        a zero vector is an error.
+    mu : float, (n,), (k,), (n, 1), (1, k) or (n, k)
+        Coulomb friction coefficients [-]: one number, one per grasp (``(n,)`` or ``(n, 1)``), one per
+        contact of every grasp (``(k,)`` or ``(1, k)``), or each contact's. When n = k > 1 a 1-D array of n
+        values could be either and is refused (unless its values are all equal): give ``(n, 1)`` or ``(1, k)``.
     model : str
         Contact model of every contact: ``frictionless``, ``point``, ``soft``, ``soft-linear``
         (or a name of the literature: ``hard finger``, ``SFC``, ...).
-    mu_torsion : float, (n,), (k,) or (n, k)
-        Torsional friction coefficients [m] (soft models).
+    mu_torsion : float, (n,), (k,), (n, 1), (1, k) or (n, k)
+        Torsional friction coefficients [m] (soft models); the forms of ``mu``.
     center : (d,) or (n, d) float, optional
         Torque reference point (the centre of mass) [m]; default the origin.
     torque_length : float or (n,), optional
@@ -333,11 +543,15 @@ def wrench_systems(positions: ArrayLike, normals: ArrayLike, mu: ArrayLike = 0.5
 
     Raises
     ------
+    TypeError
+        An input that is not real numbers: a string (``"0.5"`` is not parsed), a bool, None, a complex
+        number (its imaginary part is not dropped), named with its index where it is one element.
     ValueError
-        A shape that does not fit, a number that is not finite, or a value a spec refuses too, named by
-        its index: more than 1024 contacts, a coordinate beyond ±1e6 m, ``mu`` outside [1e-6, 100], a
-        soft model's ``mu_torsion`` outside [1e-9, 1e6] m, a wrench component beyond ±1e12, a
-        ``torque_length`` that is not in (0, 1e6] m (the bounds of :mod:`graspcli.tol`).
+        A shape that does not fit (an ambiguous one included), a number that is not finite, a zero normal,
+        an unknown ``model``, or a value a spec refuses too, named by its index: more than 1024 contacts,
+        a coordinate beyond ±1e6 m, ``mu`` outside [1e-6, 100], a soft model's ``mu_torsion`` outside
+        [1e-9, 1e6] m, a wrench component beyond ±1e12, a ``torque_length`` that is not in (0, 1e6] m
+        (the bounds of :mod:`graspcli.tol`).
     """
     from graspcli.contact.models import Contact
     from graspcli.spec.schema import ModelName
@@ -348,10 +562,7 @@ def wrench_systems(positions: ArrayLike, normals: ArrayLike, mu: ArrayLike = 0.5
         raise ValueError(f"normals: expected the shape of positions {P.shape}, got {N.shape}")
     n, k, d = P.shape
     p = 3 if d == 2 else 6
-    norms = np.linalg.norm(N, axis=2)
-    if np.any(norms == 0):
-        i, j = np.argwhere(norms == 0)[0]
-        raise ValueError(f"normals[{i}, {j}]: expected a non-zero {d}-vector")
+    N = _directions(N)
     canonical = _model_name(model, ModelName)
     MU = _per_contact(mu, n, k, "mu")
     MT = _per_contact(mu_torsion, n, k, "mu_torsion")
@@ -379,12 +590,57 @@ def _model_name(model: str, annotated: Any) -> str:
     try:
         return TypeAdapter(annotated).validate_python(model)
     except ValidationError as exc:
-        raise ValueError(f"model: {exc.errors()[0]['msg']}") from None
+        error = exc.errors()[0]
+        cause = error.get("ctx", {}).get("error")  # the validator's own message, without pydantic's "Value error, "
+        raise ValueError(f"model: {cause if cause is not None else error['msg']}") from None
+
+
+def _whole(value: Any, name: str, low: int, high: int, what: str) -> int:
+    """``value`` as an int in [low, high], by the spec's rule for whole numbers (``analysis.cone_edges``).
+
+    An int (numpy integers too) or a float that is whole (``4.0``); not a bool, a string or anything else.
+
+    Raises
+    ------
+    TypeError
+        ``value`` is not a number (a bool, a string, None, ...).
+    ValueError
+        A float that is not whole, or a number outside [low, high].
+    """
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer, float, np.floating)):
+        raise TypeError(f"{name}: expected a whole number (an int), got {_what(value)}")
+    if isinstance(value, (float, np.floating)):
+        f = float(value)
+        if not f.is_integer():
+            raise ValueError(f"{name}: expected a whole number, got {f!r}")
+        value = f
+    i = int(value)
+    if i < low:
+        raise ValueError(f"{name}: expected at least {low}, got {i}")
+    if i > high:
+        raise ValueError(f"{name}: expected at most {high} {what}, got {i}")
+    return i
+
+
+def _objective(objective: Any) -> str:
+    """The force core's name of ``objective`` (an alias resolved), or ValueError naming the objectives."""
+    from graspcli.forces.program import OBJECTIVES
+    from graspcli.spec.objectives import OBJECTIVE_ALIASES
+
+    if isinstance(objective, str) and OBJECTIVE_ALIASES.get(objective, objective) in OBJECTIVES:
+        return OBJECTIVE_ALIASES.get(objective, objective)
+    names = [*OBJECTIVES, *OBJECTIVE_ALIASES]
+    near = difflib.get_close_matches(objective, names, n=1) if isinstance(objective, str) else []
+    hint = f" (did you mean {near[0]!r}?)" if near else ""
+    raise ValueError(f"objective: expected one of {', '.join(map(repr, OBJECTIVES))} (or an alias: "
+                     f"{', '.join(map(repr, OBJECTIVE_ALIASES))}), got {reprlib.repr(objective)}{hint}")
 
 
 @dataclass(frozen=True)
 class ClosureBatch:
     """Force closure of a stack of n grasps, decided on the exact cones, with the evidence.
+
+    Every array here and in ``results`` is read-only (``arr.copy()`` is a changeable one).
 
     Attributes
     ----------
@@ -432,10 +688,15 @@ def force_closure(positions: ArrayLike, normals: ArrayLike, mu: ArrayLike = 0.5,
 
     systems = wrench_systems(positions, normals, mu, model=model, mu_torsion=mu_torsion, center=center,
                              torque_length=torque_length)
-    results = tuple(force_closure_stack(systems))
-    return ClosureBatch(np.array([r.force_closure for r in results], dtype=bool),
-                        np.array([r.margin for r in results], dtype=float),
-                        np.array([r.verified for r in results], dtype=bool), results)
+    results = tuple(dataclasses.replace(r, **{a: _frozen_array(getattr(r, a)) for a in _RESULT_ARRAYS})
+                    for r in force_closure_stack(systems))
+    return ClosureBatch(_frozen_array(np.array([r.force_closure for r in results], dtype=bool)),
+                        _frozen_array(np.array([r.margin for r in results], dtype=float)),
+                        _frozen_array(np.array([r.verified for r in results], dtype=bool)), results)
+
+
+#: The arrays of a ClosureResult, handed out read-only.
+_RESULT_ARRAYS = ("singular_values", "internal_force", "separating_wrench")
 
 
 def epsilon(positions: ArrayLike, normals: ArrayLike, mu: ArrayLike = 0.5, *, model: str = "point",
@@ -456,27 +717,42 @@ def epsilon(positions: ArrayLike, normals: ArrayLike, mu: ArrayLike = 0.5, *, mo
     norm : ``"l1"`` or ``"linf"``
         Sum (L1) or max (L∞) of the contact forces bounded by one.
     cone_edges : int
-        Edges per linearised cone (at least 3).
+        Edges per linearised cone: a whole number from 3 to 256, as a spec's ``analysis.cone_edges``
+        (an int, a numpy integer or a whole float such as ``8.0``; not a bool or a string).
 
     Returns
     -------
     (n,) float
+
+    Raises
+    ------
+    TypeError
+        ``cone_edges`` is not a number (a string, a bool, None, ...); an input of :func:`wrench_systems`
+        is not real numbers.
+    ValueError
+        ``norm`` is not ``"l1"`` or ``"linf"``; ``cone_edges`` is not whole or not in 3 … 256; as
+        :func:`wrench_systems`.
     """
     from graspcli.quality import wrench_space
 
-    metric = {"l1": wrench_space.epsilon_l1, "linf": wrench_space.epsilon_linf}.get(norm)
+    from graspcli.tol import MAX_CONE_EDGES
+
+    metrics = {"l1": wrench_space.epsilon_l1, "linf": wrench_space.epsilon_linf}
+    metric = metrics.get(norm) if isinstance(norm, str) else None
     if metric is None:
-        raise ValueError(f"norm: expected 'l1' or 'linf', got {norm!r}")
-    if int(cone_edges) < 3:
-        raise ValueError(f"cone_edges: expected at least 3, got {cone_edges}")
+        raise ValueError(f"norm: expected 'l1' or 'linf', got {reprlib.repr(norm)}")
+    edges = _whole(cone_edges, "cone_edges", 3, MAX_CONE_EDGES, "edges per cone (as a spec's analysis.cone_edges)")
     systems = wrench_systems(positions, normals, mu, model=model, mu_torsion=mu_torsion, center=center,
                              torque_length=torque_length)
-    return np.array([metric(s, int(cone_edges)) for s in systems], dtype=float)
+    return np.array([metric(s, edges) for s in systems], dtype=float)
 
 
 @dataclass(frozen=True)
 class ForceBatch:
     """Optimal contact forces of a stack of n grasps of k contacts.
+
+    Every array is read-only (``arr.copy()`` is a changeable one), and so are the blocks' dicts and
+    lists (``copy.deepcopy(block)`` is a plain copy).
 
     Attributes
     ----------
@@ -512,19 +788,19 @@ def solve_forces(positions: ArrayLike, normals: ArrayLike, mu: ArrayLike = 0.5, 
     ----------
     positions, normals : (n, k, 3) or (n, k, 2) float
         Contact points [m] and inward normals [-] in the object frame.
-    mu : float, (n,), (k,) or (n, k)
-        Friction coefficients [-].
+    mu : float, (n,), (k,), (n, 1), (1, k) or (n, k)
+        Friction coefficients [-] (see :func:`wrench_systems`).
     wrench : (p,) or (n, p) float
         External wrench on the object about ``center`` [N, N·m] (gravity included: ``[0, 0, -m g, 0, 0, 0]``);
         the contacts supply −wrench.
     model, mu_torsion, center
         As in :func:`wrench_systems`.
     objective : str
-        A force objective (``graspcli list objectives``; aliases such as ``min_sum`` accepted).
+        A force objective (``graspcli list objectives``; the aliases ``min_sum`` and ``min_max`` accepted).
     method : str, optional
         A force method that solves it (``graspcli list methods``); default the spec path's.
-    max_normal_force : float, (n,), (k,) or (n, k), optional
-        Upper bound on each fn [N].
+    max_normal_force : float, (n,), (k,), (n, 1), (1, k) or (n, k), optional
+        Upper bound on each fn [N]; the forms of ``mu``.
 
     Returns
     -------
@@ -532,31 +808,37 @@ def solve_forces(positions: ArrayLike, normals: ArrayLike, mu: ArrayLike = 0.5, 
 
     Raises
     ------
+    TypeError
+        An input is not real numbers (see :func:`wrench_systems`).
+    ValueError
+        ``objective`` is not an objective's name (checked for an empty stack too); as :func:`wrench_systems`.
     SolverError
-        ``method`` does not solve ``objective`` (the message names the methods that do).
+        ``method`` is unknown or does not solve ``objective`` (the message names the methods that do).
     """
     from graspcli.forces import build_force_program, forces_block, solve
-    from graspcli.forces.methods import lookup
-    from graspcli.spec.objectives import canonical_objective
+    from graspcli.forces.methods import lookup, methods_for
 
-    core = canonical_objective(objective)
+    core = _objective(objective)
     systems = wrench_systems(positions, normals, mu, model=model, mu_torsion=mu_torsion, center=center, wrench=wrench)
     if method is not None:
+        if not isinstance(method, str):
+            raise SolverError(f"unknown force method {reprlib.repr(method)}; methods available for objective "
+                              f"{core!r}: {', '.join(methods_for(core)) or 'none'}")
         lookup(method, core)
-    if not systems:  # an empty stack: empty columns, as force_closure and epsilon give
-        _, k, d = _stack(positions, "positions").shape
-        nothing = np.empty(0)
-        return ForceBatch(np.array([], dtype=str), nothing, np.empty((0, k, d)), np.empty((0, k)), nothing, ())
-    n, k = len(systems), systems[0].k
+    n, k, d = _stack(positions, "positions").shape if not systems else (len(systems), systems[0].k,
+                                                                         systems[0].contacts[0].position.shape[0])
     fmax = None if max_normal_force is None else _per_contact(max_normal_force, n, k, "max_normal_force")
     if fmax is not None:
         from graspcli.tol import MAX_ABS_NUMBER
 
         _within(fmax, "max_normal_force", np.nextafter(0.0, 1.0), MAX_ABS_NUMBER,
                 f"a positive force of at most {MAX_ABS_NUMBER:g} N")
+    if not systems:  # an empty stack: empty columns, as force_closure and epsilon give
+        nothing = _frozen_array(np.empty(0))
+        return ForceBatch(_frozen_array(np.array([], dtype=str)), nothing, _frozen_array(np.empty((0, k, d))),
+                          _frozen_array(np.empty((0, k))), nothing, ())
     blocks = tuple(forces_block(s, solve(build_force_program(s, core, fn_max=None if fmax is None else fmax[g]), method))
                    for g, s in enumerate(systems))
-    d = systems[0].contacts[0].position.shape[0]
     F = np.full((n, k, d), np.nan)
     FN = np.full((n, k), np.nan)
     for g, b in enumerate(blocks):
@@ -565,9 +847,10 @@ def solve_forces(positions: ArrayLike, normals: ArrayLike, mu: ArrayLike = 0.5, 
             FN[g] = b["normal_forces"]
 
     def column(key: str) -> np.ndarray:
-        return np.array([np.nan if b.get(key) is None else b[key] for b in blocks], dtype=float)
+        return _frozen_array(np.array([np.nan if b.get(key) is None else b[key] for b in blocks], dtype=float))
 
-    return ForceBatch(np.array([b["status"] for b in blocks]), column("value"), F, FN, column("residual"), blocks)
+    return ForceBatch(_frozen_array(np.array([b["status"] for b in blocks])), column("value"), _frozen_array(F),
+                      _frozen_array(FN), column("residual"), tuple(_read_only(b) for b in blocks))
 
 
 __all__ = ["load_spec", "analyze", "optimize", "Report", "force_closure", "ClosureBatch", "epsilon",
