@@ -117,7 +117,9 @@ class WorkerLost(Exception):
 class SerialExecutor:
     """Runs each task when it is submitted, in this process."""
     workers = 1
-    in_flight = 2
+    # one task at a time: its outcomes are reported (progress, summary rows) before the next task runs, so an
+    # interrupted run's count is that of the reports on disk
+    in_flight = 1
     # whole specs per task: they are computed together (graspcli.systems.run_many), so a system's batched
     # path sees a stack of them; 32 keeps the stack worth it while progress still moves every few specs
     units_per_task = 32

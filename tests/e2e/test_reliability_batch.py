@@ -395,7 +395,7 @@ def test_a_stop_signal_ends_a_serial_run_inside_a_long_kernel(tmp_path, sig, cod
     assert proc.returncode == code, err
     assert took < STOP_GRACE_SECONDS + 5
     assert "Traceback" not in err and len(err.strip().splitlines()) == 1, err
-    assert "cannot stop midway" in err and f"of {first + 1} specs" in err and "--resume" in err, err
+    assert "cannot stop midway" in err and f"after {first} of {first + 1} specs" in err and "--resume" in err, err
     for f in out.glob("g*.report.json"):
         assert json.loads(f.read_text())["name"] == f.name.split(".")[0]  # whole
     assert not (out / "long.report.json").exists()
