@@ -331,6 +331,8 @@ def run_render(paths: list[Path], *, jobs: int = 1, max_grasps: int = 12, quiet:
     if missing:
         return 2
     if out is not None:
+        from graspcli.batch.lock import output_lock
+
         found, _, bad = collect(paths)
         for o in bad:
             for line in o.lines:
@@ -338,12 +340,19 @@ def run_render(paths: list[Path], *, jobs: int = 1, max_grasps: int = 12, quiet:
         if not found:
             return 2
         try:
-            paths = copy_reports(found, out)
-        except OSError as exc:
-            print(f"{label}: {out}: cannot copy the reports there: {exc.strerror or exc}", file=sys.stderr, flush=True)
+            with output_lock(out):  # a run writing into -o would have its reports replaced by these copies
+                try:
+                    paths = copy_reports(found, out)
+                except OSError as exc:
+                    print(f"{label}: {out}: cannot copy the reports there: {exc.strerror or exc}", file=sys.stderr,
+                          flush=True)
+                    return 2
+                code = run_render(paths, jobs=jobs, max_grasps=max_grasps, quiet=quiet, debug=debug, label=label)
+        except RunError as exc:
+            for line in exc.lines:
+                print(line, file=sys.stderr, flush=True)
             return 2
-        if bad:
-            return max(2, run_render(paths, jobs=jobs, max_grasps=max_grasps, quiet=quiet, debug=debug, label=label))
+        return max(2, code) if bad else code
     options = RenderOptions(max_grasps=max_grasps, debug=debug, jobs=jobs)
     reports, _, bad = collect(paths)
     with progress_for(len(reports) + len(bad), label, quiet=quiet) as prog:

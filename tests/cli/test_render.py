@@ -72,6 +72,22 @@ def test_render_command_exit_status_and_problems(tmp_path):
     assert (out / "index.html").is_file()
 
 
+@pytest.mark.skipif(sys.platform == "win32", reason="runs are not locked where fcntl is missing")
+def test_render_into_a_folder_a_run_is_writing_into_is_refused(tmp_path):
+    # render -o copied its reports over those of the run writing there
+    from graspcli.batch.lock import output_lock
+
+    out = tmp_path / "out"
+    assert run(["analyze", "specs/antipodal-point.yaml", "-o", out, "-q"]).exit_code == 0
+    busy = tmp_path / "busy"
+    with output_lock(busy):
+        r = run(["render", out, "-o", busy])
+    assert r.exit_code == 2 and "another graspcli run is writing to this folder" in r.output, r.output
+    assert list(busy.iterdir()) == []  # no copy made (the lock file goes with its holder)
+    r = run(["render", out, "-o", busy, "-q"])
+    assert r.exit_code == 0 and (busy / "antipodal-point.grasp.png").is_file(), r.output
+
+
 def test_a_report_that_cannot_be_drawn_fails_alone(tmp_path):
     out = tmp_path / "out"
     assert run(["analyze", "specs/mls-soft-box.yaml", "-o", out, "-q"]).exit_code == 0
