@@ -125,6 +125,9 @@ class MeshBody:
     solid: Any = None  # closed pieces deciding containment when the surface kept is not closed
     origin: dict | None = None  # where the mesh came from, when not a plain file (e.g. a URDF link)
     files: tuple[str, ...] = ()  # every file read (URDF and meshes), for the report's hashes
+    #: (path, sha256) of every file read, of the very bytes parsed (a file replaced since has another digest): what
+    #: the run record holds, so ``--resume`` compares the files with what the results were computed on
+    digests: tuple[tuple[str, str], ...] = ()
 
     @property
     def kind(self) -> str:
@@ -303,15 +306,24 @@ class MeshBody:
         float64 on the plane of the hit face, so they lie on the surface.
         trimesh's fallback intersector also reports hits up to 1e-6 m *behind*
         an origin, so it is asked for every hit and the first ahead is kept.
+        A ray without a direction (a zero or non-finite vector, e.g. the
+        normal of a face too small to have one) hits nothing.
         """
         o = np.atleast_2d(np.asarray(origins, dtype=float))
         d = np.atleast_2d(np.asarray(directions, dtype=float))
-        d = d / np.linalg.norm(d, axis=1, keepdims=True)
+        length = np.linalg.norm(d, axis=1, keepdims=True)
+        aimed = np.isfinite(length[:, 0]) & (length[:, 0] > 0)
         n = o.shape[0]
         pts = np.full((n, 3), np.nan)
         faces = np.full(n, -1, dtype=np.int64)
-        if n == 0:
-            return np.zeros(0, dtype=bool), pts, faces
+        if n == 0 or not aimed.any():
+            return np.zeros(n, dtype=bool), pts, faces
+        every = bool(aimed.all())
+        if every:
+            d = d / length
+        else:  # the rays with a direction only, numbered as given
+            rows = np.flatnonzero(aimed)
+            o, d = o[rows], d[rows] / length[rows]
         engine = self.ray_engine(engine)
         tri, ray, loc = self.intersector(engine).intersects_id(
             o, d, multiple_hits=engine != "embree", return_locations=True)
@@ -323,8 +335,9 @@ class MeshBody:
         if ray.size:
             order = np.lexsort((t, ray))
             first = order[np.r_[True, ray[order][1:] != ray[order][:-1]]]
-            pts[ray[first]] = loc[first]
-            faces[ray[first]] = tri[first]
+            at = ray[first] if every else rows[ray[first]]
+            pts[at] = loc[first]
+            faces[at] = tri[first]
         return faces >= 0, pts, faces
 
     def nearest_faces(self, points: ArrayLike) -> tuple[FloatArray, FloatArray, IntArray]:

@@ -618,9 +618,14 @@ def build_cable(model: CableModel, path: str, raw: dict[str, Any], sha: str) -> 
 
     hashed: tuple[tuple[str, str], ...] = ()
     if files:
-        from graspcli.spec.meshes import file_sha256
+        from graspcli.spec.meshes import changed_message, file_sha256
 
-        hashed = tuple((f, file_sha256(f)) for f in files)
+        read: dict[str, str] = {}  # the obstacles' meshes, hashed from the bytes they were parsed from
+        for i, ob in enumerate(criteria.obstacles if criteria is not None else ()):
+            for f, digest in getattr(ob.body, "digests", ()):
+                if read.setdefault(f, digest) != digest:  # two obstacles of one mesh, replaced between the reads
+                    raise SpecError(Problem(path, f"workspace.obstacles[{i}].mesh", changed_message(f)))
+        hashed = tuple((f, read[f] if f in read else file_sha256(f)) for f in files)
     gravity = np.array(task.gravity) if task.gravity is not None else (np.array([0.0, -9.81]) if planar else np.array([0.0, 0.0, -9.81]))
     orientation = (model.pose.angle or 0.0,) if planar else (model.pose.rpy or (0.0, 0.0, 0.0))
     return CableSpec(

@@ -633,10 +633,7 @@ def build_grasp(model: GraspModel, path: str, raw: dict[str, Any], sha: str) -> 
     files: list[tuple[str, str]] = []
     warnings: list[str] = []
     if body is not None and (obj.mesh is not None or obj.urdf is not None):
-        from graspcli.spec.meshes import file_sha256
-
-        for f in (getattr(body, "files", ()) or (str(base / obj.mesh),)):
-            files.append((f, file_sha256(f)))
+        files.extend(body.digests)  # of the bytes the body was parsed from, not of the files as they are now
         warnings.extend(getattr(body, "warnings", ()))
 
     _check_dim(obj.center_of_mass, d, path, "object.center_of_mass", problems)

@@ -8,6 +8,8 @@ from __future__ import annotations
 
 import hashlib
 import math
+import os
+import stat
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -21,6 +23,13 @@ from graspcli.tol import (DENSITY_MAX, DENSITY_MIN, MESH_EXTENT_MAX, MESH_EXTENT
 
 if TYPE_CHECKING:  # the URDF reader imports it where it parses (load_urdf_object)
     import xml.etree.ElementTree as ET
+
+
+#: Largest mesh (or URDF object) file read [bytes]: a binary STL of 21 million
+#: triangles, far beyond what a grasp analysis samples; a path swapped for a
+#: huge file cannot exhaust memory. The file is read whole, hashed, and parsed
+#: from those bytes.
+MAX_MESH_BYTES = 1 << 30
 
 
 def file_sha256(path: str | Path) -> str:
@@ -37,27 +46,208 @@ def _first_line(exc: BaseException) -> str:
     return text.splitlines()[0] if text else type(exc).__name__
 
 
-def read_trimesh(path: Path, fail) -> Any:
-    """Read ``path`` with trimesh (any format it reads), refusing non-finite vertices.
+def read_file_bytes(path: Path, fail, what: str = "mesh file") -> bytes:
+    """The bytes of ``path``, read once, if it is a bounded regular file (at most :data:`MAX_MESH_BYTES`).
 
-    ``fail(message)`` makes the exception to raise. trimesh's processing
-    would drop vertices with NaN or infinite coordinates (and the faces
-    using them) without a word, so the file is read raw, checked, then
-    processed exactly as ``trimesh.load(..., process=True)`` does.
+    As :func:`graspcli.spec.yamlio.read_spec_bytes` reads a spec: a FIFO, a
+    device or a directory is refused before it is opened, and again on the
+    open file (``fstat``), so a path swapped for a FIFO cannot block the
+    read. ``fail(message)`` makes the exception to raise; the messages begin
+    with ``what``.
     """
     why = file_problem(path)
     if why is not None:
-        raise fail(f"mesh file {why}: {path}")
-    if path.stat().st_size == 0:
-        raise fail(f"mesh file is empty: {path}")
-    import trimesh
-
+        raise fail(f"{what} {why}: {path}")
+    limit = MAX_MESH_BYTES
     try:
-        mesh = trimesh.load(str(path), force="mesh", process=False)
+        fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_CLOEXEC", 0))
+    except OSError as exc:
+        raise fail(f"{what} cannot be read ({exc.strerror or exc}): {path}") from None
+    try:
+        st = os.fstat(fd)
+        if not stat.S_ISREG(st.st_mode):
+            raise fail(f"{what} is not a regular file: {path}")
+        if st.st_size > limit:
+            raise fail(f"{what} of {st.st_size} bytes exceeds the limit of {limit} bytes: {path}")
+        chunks, total = [], 0
+        while True:  # the whole file in one read as a rule (no copy to join), then the read that finds its end
+            chunk = os.read(fd, min(limit + 1 - total, max(st.st_size + 1 - total, 1 << 20)))
+            if not chunk:
+                break
+            chunks.append(chunk)
+            total += len(chunk)
+            if total > limit:
+                raise fail(f"{what} exceeds the limit of {limit} bytes: {path}")
+    except OSError as exc:
+        raise fail(f"{what} cannot be read ({exc.strerror or exc}): {path}") from None
+    finally:
+        os.close(fd)
+    return chunks[0] if len(chunks) == 1 else b"".join(chunks)
+
+
+def _record_digest(digests: dict[str, str] | None, path: Path, data: bytes, fail) -> None:
+    """Put the sha256 of ``data`` in ``digests`` under ``path``; a second read of other bytes is refused."""
+    if digests is None:
+        return
+    sha = hashlib.sha256(data).hexdigest()
+    if digests.setdefault(str(path), sha) != sha:
+        raise fail(changed_message(path))
+
+
+def changed_message(path: str | Path) -> str:
+    """The problem of a file read twice for one spec that held other bytes the second time."""
+    return f"mesh file {path} changed while it was read; run again"
+
+
+def _stl_count_problem(data: bytes, path: Path) -> str | None:
+    """Why a binary STL's triangle count (bytes 80–84) does not fit its size, if it is a binary STL that does not."""
+    if len(data) < 84 or (data.lstrip()[:5].lower() == b"solid" and b"\0" not in data[:134]):
+        return None  # shorter than a header, or ASCII: trimesh's own answer stands
+    count = int.from_bytes(data[80:84], "little")
+    need = 84 + 50 * count
+    if need == len(data):
+        return None
+    fits = f" ({(len(data) - 84) // 50} triangles)" if (len(data) - 84) % 50 == 0 else ""
+    return (f"mesh {path}: its binary STL header gives {count} triangles ({need} bytes), but the file has "
+            f"{len(data)} bytes{fits}: the file is cut short or its header's count is wrong")
+
+
+_OBJ_BLANK = np.zeros(256, dtype=bool)
+_OBJ_BLANK[[ord(" "), ord("\t")]] = True
+_OBJ_FIELD_END = _OBJ_BLANK.copy()
+_OBJ_FIELD_END[[ord("/"), ord("\r"), ord("\n")]] = True
+_OBJ_CHUNK = 1 << 24  # bytes scanned at a time: the scan's temporary arrays stay small for a big file
+
+
+def _obj_problem(data: bytes, path: Path) -> str | None:
+    """A face line (``f`` first) of an OBJ file whose vertex index is 0, located.
+
+    OBJ numbers vertices from 1 (and back from −1); trimesh reads an index 0
+    as the first vertex, so ``f 0 1 2`` became a degenerate face dropped with
+    a warning. The fields that start with a 0 after a blank are found by
+    comparing byte pairs (a chunk at a time, as 16-bit words at even and odd
+    offsets); only those ending right after their zeros, on a face line, are
+    looked at one by one.
+    """
+    b = np.frombuffer(data, dtype=np.uint8)
+    n = b.size
+    for lo in range(0, n - 1, _OBJ_CHUNK):  # the byte pairs (b[p], b[p + 1]) for lo <= p < hi
+        hi = min(n - 1, lo + _OBJ_CHUNK)
+        found = []
+        for off in (0, 1):
+            pairs = np.frombuffer(data, dtype="<u2", count=(hi - lo - off + 1) // 2, offset=lo + off)
+            found.append(np.flatnonzero((pairs == 0x3020) | (pairs == 0x3009)) * 2 + (lo + off + 1))  # " 0", "\t0"
+        at = np.sort(np.concatenate(found))  # where a 0 follows a blank
+        after = b[np.minimum(at + 1, n - 1)]
+        at = at[(at + 1 == n) | _OBJ_FIELD_END[after] | (after == ord("0"))]
+        if not at.size:
+            continue
+        breaks = np.flatnonzero(b[lo:hi] == ord("\n")) + lo
+        k = np.searchsorted(breaks, at) - 1
+        before = data.rfind(b"\n", 0, lo)  # the line break before the chunk (-1: none)
+        start = np.where(k >= 0, breaks[np.maximum(k, 0)] if breaks.size else before, before) + 1
+        face = (b[start] == ord("f")) & _OBJ_BLANK[b[np.minimum(start + 1, n - 1)]]
+        for i, first in zip(at[face].tolist(), start[face].tolist()):
+            j = i
+            while j < n and b[j] == ord("0"):
+                j += 1
+            if j == n or _OBJ_FIELD_END[b[j]]:  # the whole field is zeros: vertex index 0
+                end = data.find(b"\n", first)
+                line = data[first:n if end < 0 else end].strip().decode("utf-8", "replace")
+                if len(line) > 60:
+                    line = line[:57] + "..."
+                number = data.count(b"\n", 0, first) + 1
+                return (f"mesh {path}: line {number}: {line!r} refers to vertex 0, but OBJ numbers vertices "
+                        "from 1 (and back from -1)")
+    return None
+
+
+_PLY_PLURALS = {"vertex": "vertices", "face": "faces", "edge": "edges"}
+
+
+def _ply_problem(data: bytes, path: Path) -> str | None:
+    """An ASCII PLY file with fewer lines of data than its header declares elements (trimesh reads what is there)."""
+    end = data.find(b"end_header", 0, 1 << 16)
+    if end < 0:
+        return None
+    elements: list[tuple[str, int]] = []
+    ascii_ = False
+    for line in data[:end].decode("latin-1").splitlines():
+        words = line.split()
+        if words[:1] == ["format"]:
+            ascii_ = words[1:2] == ["ascii"]
+        elif words[:1] == ["element"] and len(words) >= 3 and words[2].isdigit():
+            elements.append((words[1], int(words[2])))
+    if not ascii_:
+        return None  # binary PLY: trimesh checks its length ("PLY is unexpected length!")
+    need = sum(n for _, n in elements)
+    start = data.find(b"\n", end) + 1  # the data begin on the line after end_header, one element a line
+    if start == 0:
+        start = len(data)
+    lines = data.count(b"\n", start) + (0 if data.endswith(b"\n") or start == len(data) else 1)
+    if lines >= need:
+        return None
+    lines = len(data[start:].decode("utf-8", "replace").splitlines())  # other line ends, as trimesh splits lines
+    if lines >= need:
+        return None
+    said = [f"{n} {_PLY_PLURALS.get(name, name) if n != 1 else name}" for name, n in elements if n]
+    said_ = said[0] if len(said) == 1 else ", ".join(said[:-1]) + " and " + said[-1]
+    return (f"mesh {path} is truncated: its PLY header declares {said_}, one line each ({need} lines), "
+            f"but the file has {lines} lines after the header")
+
+
+def parse_trimesh(data: bytes, path: Path, fail) -> Any:
+    """The bytes of the mesh file ``path`` → an unprocessed trimesh, as ``trimesh.load(path, process=False)`` reads the file.
+
+    The file type is the path's extension and side files (an OBJ's ``.mtl``,
+    a glTF's buffers) are looked up next to it, as trimesh does for a path.
+    A file whose contents contradict its own header is refused: a binary STL
+    whose triangle count does not fit its size, an OBJ face of vertex 0, an
+    ASCII PLY with fewer lines than its header declares elements.
+    """
+    import io
+
+    import trimesh
+    from trimesh.resolvers import FilePathResolver
+    from trimesh.util import split_extension
+
+    where = os.path.abspath(os.path.expanduser(str(path)))  # what trimesh.load(str(path)) makes of a path
+    kind = split_extension(where, special=["tar.gz", "tar.bz2"]).lower()
+    try:
+        mesh = trimesh.load(io.BytesIO(data), file_type=kind, resolver=FilePathResolver(where), force="mesh",
+                            process=False)
     except Exception as exc:  # trimesh raises many kinds on bad input
-        raise fail(f"cannot read mesh {path}: {_first_line(exc)}") from exc
+        why = _stl_count_problem(data, path) if kind == "stl" else None
+        raise fail(why or f"cannot read mesh {path}: {_first_line(exc)}") from exc
     if not isinstance(mesh, trimesh.Trimesh) or len(getattr(mesh, "faces", ())) == 0:
-        raise fail(f"mesh {path} has no triangles (unreadable or empty)")
+        why = _stl_count_problem(data, path) if kind == "stl" else None
+        raise fail(why or f"mesh {path} has no triangles (unreadable or empty)")
+    why = _obj_problem(data, path) if kind == "obj" else _ply_problem(data, path) if kind == "ply" else None
+    if why is not None:
+        raise fail(why)
+    return mesh
+
+
+def read_trimesh(path: Path, fail, digests: dict[str, str] | None = None) -> Any:
+    """Read ``path`` with trimesh (any format it reads), refusing non-finite vertices.
+
+    ``fail(message)`` makes the exception to raise. The file is read once
+    (:func:`read_file_bytes`) and parsed from those bytes
+    (:func:`parse_trimesh`); ``digests``, when given, gets their sha256
+    under ``str(path)``, the digest the run record then holds: a file
+    replaced during the run cannot be recorded with bytes it did not give
+    (a file already in ``digests`` that now reads otherwise is refused).
+    trimesh's processing would drop vertices with NaN or infinite
+    coordinates (and the faces using them) without a word, so the file is
+    read raw, checked, then processed exactly as
+    ``trimesh.load(..., process=True)`` does.
+    """
+    data = read_file_bytes(path, fail)
+    if not data:
+        raise fail(f"mesh file is empty: {path}")
+    _record_digest(digests, path, data, fail)
+    mesh = parse_trimesh(data, path, fail)
+    del data
     V = np.asarray(mesh.vertices, dtype=float)
     bad = np.flatnonzero(~np.all(np.isfinite(V), axis=1))
     if bad.size:
@@ -100,8 +290,11 @@ def plausibility_warnings(mesh: Any, label: str, mass: float | None, volume_trus
 
 def body_from_trimesh(mesh: Any, path: Path, scale: float, fail, *, mass: float | None = None,
                       origin: dict | None = None, files: tuple[str, ...] = (), label: str | None = None,
-                      source: str | None = None) -> MeshBody:
-    """A scaled trimesh → cleaned, merged (multi-piece) and diagnosed :class:`MeshBody`."""
+                      source: str | None = None, digests: tuple[tuple[str, str], ...] = ()) -> MeshBody:
+    """A scaled trimesh → cleaned, merged (multi-piece) and diagnosed :class:`MeshBody`.
+
+    ``digests`` are the (path, sha256) of the bytes each file was parsed from (:func:`read_trimesh`).
+    """
     from graspcli.geometry.mesh import clean_mesh, diagnose
     from graspcli.geometry.pieces import union_of_pieces
 
@@ -113,6 +306,8 @@ def body_from_trimesh(mesh: Any, path: Path, scale: float, fail, *, mass: float 
     mesh, dropped, flipped = clean_mesh(mesh)
     if len(mesh.faces) == 0 or not (mesh.area > 0):
         raise fail(f"mesh {path} has only degenerate (zero-area) faces")
+    if not _any_normal(mesh):
+        raise fail(_too_small(mesh, path, scale))
     merged = union_of_pieces(mesh)
     warnings: list[str] = []
     if merged.merged:
@@ -131,7 +326,32 @@ def body_from_trimesh(mesh: Any, path: Path, scale: float, fail, *, mass: float 
     warnings.extend(plausibility_warnings(mesh, label, mass, diag.volume_trusted))
     return MeshBody(mesh=mesh, source=str(path) if source is None else source, scale=float(scale), warnings=tuple(warnings),
                     pieces=merged.record() if merged.merged else None, solid=merged.solid,
-                    origin=origin, files=files)
+                    origin=origin, files=files, digests=digests)
+
+
+def _any_normal(mesh: Any) -> bool:
+    """Whether trimesh gives some face of ``mesh`` a normal (its test: a cross product longer than ``tol.zero``)."""
+    from trimesh import tol
+    from trimesh.triangles import normals
+
+    if float(np.max(mesh.area_faces)) > tol.zero:  # a cross product of twice that length: surely one (the usual case)
+        return True
+    return bool(np.any(normals(crosses=np.asarray(mesh.triangles_cross))[1]))
+
+
+def _too_small(mesh: Any, path: Path, scale: float) -> str:
+    """The problem of a mesh none of whose faces has a normal: scaled below trimesh's zero (area < tol.zero / 2)."""
+    from trimesh import tol
+
+    size = float(np.max(mesh.extents))
+    hint = ""
+    for factor, unit in ((1e-3, "millimetres"), (1e-2, "centimetres"), (0.0254, "inches")):
+        if scale > 0 and MESH_EXTENT_MIN <= size / scale * factor <= MESH_EXTENT_MAX:
+            hint = f" (if the file is in {unit}, set object.scale: {factor:g})"
+            break
+    return (f"mesh {path} is {size:.4g} m across after scale {scale:g}: its faces are too small for trimesh to give "
+            f"them normals (each face's area is below {tol.zero / 2:g} m^2), so no contact can be placed on it; "
+            f"check its units{hint}")
 
 
 def load_mesh(path: Path, scale: float, *, spec_path: str = "", field: str = "object.mesh",
@@ -154,8 +374,9 @@ def load_mesh(path: Path, scale: float, *, spec_path: str = "", field: str = "ob
     def fail(msg: str) -> MeshError:
         return MeshError(Problem(spec_path, field, msg))
 
-    mesh = read_trimesh(path, fail)
-    return body_from_trimesh(mesh, path, scale, fail, mass=mass)
+    digests: dict[str, str] = {}
+    mesh = read_trimesh(path, fail, digests)
+    return body_from_trimesh(mesh, path, scale, fail, mass=mass, digests=tuple(digests.items()))
 
 
 # -- URDF objects ---------------------------------------------------------------------
@@ -209,8 +430,9 @@ def _resolve(filename: str, urdf: Path) -> tuple[Path, list[Path]]:
     return cand, [cand]
 
 
-def _geometry(geom: ET.Element, urdf: Path, where: str, fail) -> tuple[Any, dict, Path | None]:
-    """One URDF ``<geometry>`` as a trimesh (in its element's frame), its record and the mesh file read."""
+def _geometry(geom: ET.Element, urdf: Path, where: str, fail,
+              digests: dict[str, str] | None = None) -> tuple[Any, dict, Path | None]:
+    """One URDF ``<geometry>`` as a trimesh (in its element's frame), its record and the mesh file read (its digest into ``digests``)."""
     import trimesh
 
     mesh_el = geom.find("mesh")
@@ -228,7 +450,7 @@ def _geometry(geom: ET.Element, urdf: Path, where: str, fail) -> tuple[Any, dict
         def wrap(msg: str) -> MeshError:
             return fail(f"{where}.mesh: {msg}")
 
-        m = read_trimesh(path, wrap)
+        m = read_trimesh(path, wrap, digests)
         if scale != (1.0, 1.0, 1.0):
             m.apply_transform(np.diag([*scale, 1.0]))
         return m, {"mesh": str(path), "mesh_scale": list(scale)}, path
@@ -281,8 +503,10 @@ def load_urdf_object(path: Path, scale: float, *, spec_path: str = "", field: st
         raise fail(f"URDF file not found: {path}")
     if not path.is_file():
         raise fail(f"URDF path is not a file: {path}")
+    data = read_file_bytes(path, fail, "URDF file")  # parsed and hashed from these bytes: the run records what was read
+    digests = {str(path): hashlib.sha256(data).hexdigest()}
     try:
-        root = ET.parse(path).getroot()
+        root = ET.fromstring(data)
     except ET.ParseError as exc:
         line, col = exc.position
         raise fail(f"URDF {path} does not parse: line {line}, column {col + 1}") from None
@@ -316,7 +540,7 @@ def load_urdf_object(path: Path, scale: float, *, spec_path: str = "", field: st
             geom = el.find("geometry")
             if geom is None:
                 raise fail(f"{where}: expected a <geometry>")
-            m, rec, mesh_path = _geometry(geom, path, where, fail)
+            m, rec, mesh_path = _geometry(geom, path, where, fail, digests)
             m.apply_transform(T @ _origin(el.find("origin"), where, fail))
             parts.append(m)
             records.append({"link": name, **rec})
@@ -328,7 +552,8 @@ def load_urdf_object(path: Path, scale: float, *, spec_path: str = "", field: st
     origin = {"urdf": str(path), "link": base, "geometry": kind, "elements": records}
     meshes = [r["mesh"] for r in records if "mesh" in r]
     return body_from_trimesh(mesh, path, scale, fail, mass=mass, origin=origin, files=tuple(files),
-                             label=f"URDF object {path}", source=meshes[0] if len(records) == 1 and meshes else str(path))
+                             label=f"URDF object {path}", source=meshes[0] if len(records) == 1 and meshes else str(path),
+                             digests=tuple((f, digests[f]) for f in files))
 
 
 # -- normals that point the right way -------------------------------------------------
