@@ -21,6 +21,7 @@ from typing import Any
 
 from graspcli import __version__
 from graspcli.errors import SpecError
+from graspcli.report.csvfmt import write_csv
 from graspcli.report.tables import TABLES_KEY, run_rows
 from graspcli.spec.yamlio import read_spec_bytes
 from graspcli.tol import MAX_RECORD_BYTES
@@ -84,9 +85,12 @@ def reusable(path: str, name: str, out_dir: Path, command: str, seed: int | None
     """The summary rows of this spec's previous result if it can be reused, else None.
 
     Only a complete, successful previous result counts: its run record and
-    every output of the asked formats exist as regular files, the result's
-    status is ``ok``, it was made from this spec path, and the inputs key
-    matches what the spec and the files it named hash to now. The rows come
+    every output it lists (the report of each asked format, a hardware
+    profile, a side table such as ``NAME.workspace.csv``) exist as regular
+    files, the result's status is ``ok``, it was made from this spec path,
+    the inputs key matches what the spec and the files it named hash to
+    now, and with ``--format both`` the CSV report holds the JSON report's
+    rows (an emptied or cut CSV is not reused). The rows come
     from ``NAME.report.json`` (``--format json|both``) or, for ``--format
     csv``, from ``NAME.report.csv``, which holds exactly the summary rows,
     and the run record, which then keeps the spec's rows of the run's other
@@ -108,6 +112,10 @@ def reusable(path: str, name: str, out_dir: Path, command: str, seed: int | None
         return None
     if rec.get("inputs") != key:
         return None
+    outputs = rec.get("outputs", [])
+    if not isinstance(outputs, list) or not all(
+            isinstance(f, str) and os.path.basename(f) == f and is_regular(out_dir / f) for f in outputs):
+        return None  # an output removed since (a profile, a side table): the spec is run again to make it
     texts = {}
     for fmt, suffix in (("json", ".report.json"), ("csv", ".report.csv")):
         if fmt in formats:
@@ -119,7 +127,10 @@ def reusable(path: str, name: str, out_dir: Path, command: str, seed: int | None
             report = json.loads(texts["json"])
             if not isinstance(report, dict) or report.get("status") != "ok" or report.get("spec") != path:
                 return None
-            return list(run_rows(report))
+            rows = list(run_rows(report))
+            if "csv" in texts and texts["csv"] != write_csv(rows).encode("utf-8", "backslashreplace").decode("utf-8"):
+                return None  # the CSV report is no longer the JSON report's rows as written (emptied, cut, edited)
+            return rows
         rows = _rows_from_csv(texts["csv"])
     except (ValueError, TypeError, AttributeError, csv.Error):
         return None

@@ -702,6 +702,35 @@ def test_resume_reuses_for_every_format(tmp_path, fmt):
     assert (out / "summary.csv").read_bytes() == before
 
 
+def test_resume_recomputes_a_result_whose_profile_or_side_table_is_gone(tmp_path):
+    # a removed NAME.profile.yaml or NAME.workspace.csv stayed removed: the spec was "reused"
+    specs = [str(ROOT / "specs" / f) for f in ("parallel-jaw-box.yaml", "planar-four-cable.yaml", "mls-soft-box.yaml")]
+    out = tmp_path / "out"
+    assert cli("analyze", *specs, "-o", out, "-q").returncode == 0
+    kept = {f: (out / f).read_bytes() for f in ("parallel-jaw-box.profile.yaml", "planar-four-cable.workspace.csv")}
+    for f in kept:
+        (out / f).unlink()
+    r = cli("analyze", *specs, "-o", out, "--resume")
+    assert r.returncode == 0, r.stderr
+    assert r.stderr.count(": reused") == 1 and "mls-soft-box.yaml: reused" in r.stderr, r.stderr
+    assert all((out / f).read_bytes() == text for f, text in kept.items())
+
+
+@pytest.mark.parametrize("damage", ["empty", "cut", "edited"])
+def test_resume_with_both_formats_recomputes_a_damaged_csv_report(tmp_path, damage):
+    # --format both read the JSON report only: an emptied NAME.report.csv was "reused" and stayed empty
+    spec = str(ROOT / "specs" / "mls-soft-box.yaml")
+    out = tmp_path / "out"
+    assert cli("analyze", spec, "-o", out, "--format", "both", "-q").returncode == 0
+    csv_report = out / "mls-soft-box.report.csv"
+    good_text = csv_report.read_text()
+    csv_report.write_text({"empty": "", "cut": good_text[: len(good_text) // 2],
+                           "edited": good_text.replace(",ok,", ",failed,", 1)}[damage])
+    r = cli("analyze", spec, "-o", out, "--format", "both", "--resume")
+    assert r.returncode == 0 and ": reused" not in r.stderr, r.stderr
+    assert csv_report.read_text() == good_text
+
+
 def test_outputs_a_run_no_longer_writes_are_removed(tmp_path):
     (p,) = good(tmp_path / "specs", 1)
     out = tmp_path / "out"
