@@ -56,24 +56,189 @@ class MeshDiagnosis:
     warnings: tuple[str, ...]
 
 
-def diagnose(mesh: Any, *, label: str = "mesh", degenerate_faces: int = 0, flipped: bool = False) -> MeshDiagnosis:
+@dataclass(frozen=True)
+class Winding:
+    """How :func:`clean_mesh` changed the winding of a mesh's faces; true when it changed any.
+
+    Attributes
+    ----------
+    inverted : bool
+        The whole closed, consistently wound mesh was wound inward (negative
+        volume): every face was reversed.
+    rewound : int
+        Faces wound against their neighbours (the two faces on an edge walk it
+        the same way), reversed to agree with the rest of their piece.
+    turned : int
+        Closed pieces wound consistently but inward, reversed, when another
+        piece of the same mesh had to be rewound.
+    """
+
+    inverted: bool = False
+    rewound: int = 0
+    turned: int = 0
+
+    def __bool__(self) -> bool:
+        return self.inverted or self.rewound > 0 or self.turned > 0
+
+
+def mesh_volume(mesh: Any) -> float:
+    """trimesh's signed volume [m^3], without the RuntimeWarning its centre of mass raises at zero volume.
+
+    trimesh computes the volume with the centre of mass (the first moments
+    over the volume), which divides by zero for a surface enclosing none; the
+    result is cached on the mesh, so later reads of ``volume`` or
+    ``center_mass`` do not warn either.
+    """
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return float(mesh.volume)
+
+
+@dataclass(frozen=True)
+class _Orientation:
+    """The faces' pieces and the two windings each piece can take (see :func:`_orientation`)."""
+
+    piece: IntArray  # (n_f,) connected piece of each face, across edges shared by two faces
+    other: np.ndarray  # (n_f,) bool: winds against its piece's first face (reversing these makes the piece agree)
+    disagree: np.ndarray  # (pieces,) bool: some edge of the piece is walked the same way by its two faces
+    one_sided: np.ndarray  # (pieces,) bool: no winding of the piece agrees on every edge (a Möbius strip)
+    closed: np.ndarray  # (pieces,) bool: every edge of the piece is on two of its faces
+
+
+def _orientation(mesh: Any) -> _Orientation:
+    """Which faces must be reversed for each piece of ``mesh`` to be consistently wound.
+
+    Two faces sharing an edge agree when they walk it in opposite
+    directions. Each face gets two nodes, one per winding; an agreeing pair
+    joins like windings, a disagreeing pair opposite ones. In the connected
+    components of that doubled graph a face's two windings fall apart when
+    its piece can be wound consistently (the component of its first face's
+    own winding holds the faces wound as that one), and together when no
+    winding of the piece agrees everywhere (a one-sided surface). Edges on
+    more than two faces join nothing, as in trimesh's own winding check.
+    """
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import connected_components
+
+    F = np.asarray(mesh.faces, dtype=np.int64)
+    nf = len(F)
+    adj = np.asarray(mesh.face_adjacency, dtype=np.int64).reshape(-1, 2)
+    edge = np.asarray(mesh.face_adjacency_edges, dtype=np.int64).reshape(-1, 2)
+
+    def forward(f: IntArray) -> np.ndarray:  # face f walks the shared edge from edge[:, 0] to edge[:, 1]
+        T = F[f]
+        at = np.argmax(T == edge[:, :1], axis=1)
+        return T[np.arange(len(f)), (at + 1) % 3] == edge[:, 1]
+
+    agree = forward(adj[:, 0]) != forward(adj[:, 1])
+    a, b = adj[:, 0], adj[:, 1]
+    rows = np.concatenate((a, a + nf))
+    cols = np.concatenate((np.where(agree, b, b + nf), np.where(agree, b + nf, b)))
+    doubled = coo_matrix((np.ones(rows.size, dtype=np.int8), (rows, cols)), shape=(2 * nf, 2 * nf))
+    _, lab = connected_components(doubled, directed=False)
+    plain = coo_matrix((np.ones(a.size, dtype=np.int8), (a, b)), shape=(nf, nf))
+    count, piece = connected_components(plain, directed=False)
+    first = np.full(count, nf, dtype=np.int64)
+    np.minimum.at(first, piece, np.arange(nf))
+    other = lab[:nf] != lab[first[piece]]
+    disagree = np.zeros(count, dtype=bool)
+    disagree[piece[a[~agree]]] = True
+    one_sided = np.zeros(count, dtype=bool)
+    one_sided[piece[lab[:nf] == lab[nf:]]] = True
+    # closed: each edge of the piece's faces is on exactly two of them
+    e = np.sort(np.stack((F, np.roll(F, -1, axis=1)), axis=2).reshape(-1, 2), axis=1)
+    nv = max(len(mesh.vertices), 1)
+    closed = np.ones(count, dtype=bool)
+    if count * nv * nv < 2**62:  # one int64 per (piece, edge): a flat sort, far faster than rows
+        keys, times = np.unique((np.repeat(piece, 3) * nv + e[:, 0]) * nv + e[:, 1], return_counts=True)
+        closed[keys[times != 2] // (nv * nv)] = False
+    else:  # pragma: no cover - beyond two billion vertices
+        rows, times = np.unique(np.column_stack((np.repeat(piece, 3), e)), axis=0, return_counts=True)
+        closed[rows[times != 2, 0]] = False
+    return _Orientation(piece, other, disagree, one_sided, closed)
+
+
+def _rewind(mesh: Any) -> Winding:
+    """Make each piece of ``mesh`` consistently wound, in place, turning closed pieces outward.
+
+    A closed piece takes the winding of positive volume (its normals then
+    point out, whichever winding most of its faces had in the file); an open
+    piece, which has no inside, keeps the winding of most of its area. Closed
+    pieces already consistent but inward are turned outward too (the whole
+    mesh's volume sign would otherwise undo the repaired pieces). A piece no
+    winding of which agrees on every edge (one-sided: a Möbius strip, a
+    projective plane) is left as read; :func:`diagnose` says its normals may
+    be wrong (it is kept rather than refused: a fold of a few faces in a
+    large scan should not cost the whole object, and the warning names the
+    faces' count so the user can judge).
+    """
+    o = _orientation(mesh)
+    F = np.asarray(mesh.faces, dtype=np.int64)
+    area = np.asarray(mesh.area_faces, dtype=float)
+    V = np.asarray(mesh.vertices, dtype=float)
+    T = V[F] - V.mean(axis=0)
+    det = np.einsum("ij,ij->i", T[:, 0], np.cross(T[:, 1], T[:, 2]))  # six times the signed volume of each face's cone
+    count = len(o.disagree)
+    sign = np.where(o.other, -1.0, 1.0)
+    vol = np.bincount(o.piece, weights=sign * det, minlength=count)  # with the faces in ``other`` reversed
+    area_other = np.bincount(o.piece, weights=np.where(o.other, area, 0.0), minlength=count)
+    area_all = np.bincount(o.piece, weights=area, minlength=count)
+    # reverse the faces in ``other`` (keep = True) or the others (keep = False)
+    keep = np.where(o.closed & (vol != 0), vol > 0, area_other <= area_all - area_other)
+    reverse = np.where(keep[o.piece], o.other, ~o.other) & ~o.one_sided[o.piece]
+    if not reverse.any():
+        return Winding()
+    rewound_piece = o.disagree & ~o.one_sided
+    rewound = int(np.count_nonzero(reverse & rewound_piece[o.piece]))
+    turned = int(np.count_nonzero(np.bincount(o.piece[reverse & ~rewound_piece[o.piece]], minlength=count)))
+    F[reverse] = F[reverse][:, ::-1]
+    mesh.faces = F
+    return Winding(rewound=rewound, turned=turned)
+
+
+def diagnose(mesh: Any, *, label: str = "mesh", degenerate_faces: int = 0, flipped: bool | Winding = False) -> MeshDiagnosis:
     """Check a (scaled, cleaned) trimesh and word its defects for users.
 
-    ``degenerate_faces`` and ``flipped`` say what :func:`clean_mesh` changed.
+    ``degenerate_faces`` and ``flipped`` say what :func:`clean_mesh` changed
+    (``flipped`` a :class:`Winding`, or true for a whole mesh inverted).
+    ``watertight`` needs every edge on two faces *and* the two faces on each
+    edge to walk it in opposite directions: trimesh's ``is_watertight``
+    counts faces only, and a closed surface wound inconsistently has no
+    trustworthy inside (its volume, centre of mass and inward normals).
     """
     warnings: list[str] = []
-    watertight = bool(mesh.is_watertight)
-    volume_ok = watertight and float(mesh.volume) > 0
+    closed = bool(mesh.is_watertight)
+    consistent = bool(mesh.is_winding_consistent)  # cached by trimesh with is_watertight: no further pass
+    watertight = closed and consistent
+    volume_ok = watertight and mesh_volume(mesh) > 0
+    winding = flipped if isinstance(flipped, Winding) else Winding(inverted=bool(flipped))
     if degenerate_faces:
         warnings.append(f"{label}: dropped {degenerate_faces} degenerate (zero-area) faces")
-    if flipped:
+    if winding.inverted:
         warnings.append(f"{label}: faces were wound inward (negative volume); the winding was flipped so normals point out")
-    if not watertight:
+    if winding.rewound:
+        warnings.append(f"{label}: {winding.rewound} faces were wound against their neighbours and were flipped "
+                        "(the file's winding is inconsistent)")
+    if winding.turned:
+        warnings.append(f"{label}: {winding.turned} closed piece{'s were' if winding.turned > 1 else ' was'} wound inward "
+                        "(negative volume); the winding was flipped so normals point out")
+    if not consistent and len(mesh.faces):
+        o = _orientation(mesh)
+        odd = int(np.count_nonzero(o.one_sided[o.piece]))
+        also = "; its volume and centre of mass cannot be trusted" if closed else ""
+        if odd:
+            warnings.append(
+                f"{label}: the winding of {odd} of {len(mesh.faces)} faces cannot be made consistent (they lie on a "
+                "one-sided surface, like a Möbius strip): which side is inside is unknown there, so their normals "
+                f"may point out of the object and contacts on them cannot be trusted{also}")
+        else:  # not cleaned by clean_mesh
+            warnings.append(f"{label}: its faces are wound inconsistently (some wound against their neighbours), "
+                            f"so some normals point out of the object{also}")
+    if not closed:
         warnings.append(
             f"{label} is not watertight: its volume and centre of mass cannot be trusted (the area centroid is used); "
             "set object.center_of_mass and check sampled contacts near holes"
         )
-    elif not volume_ok:
+    elif consistent and not volume_ok:
         warnings.append(f"{label} encloses no volume: its volume and centre of mass cannot be trusted")
     try:
         parts = int(len(mesh.split(only_watertight=False)))
@@ -84,10 +249,18 @@ def diagnose(mesh: Any, *, label: str = "mesh", degenerate_faces: int = 0, flipp
     return MeshDiagnosis(watertight, volume_ok, volume_ok, degenerate_faces, parts, tuple(warnings))
 
 
-def clean_mesh(mesh: Any) -> tuple[Any, int, bool]:
-    """Drop degenerate faces and flip an inward-wound closed mesh, in place.
+def clean_mesh(mesh: Any) -> tuple[Any, int, Winding]:
+    """Drop degenerate faces and make the winding consistent and outward, in place.
 
-    Returns ``(mesh, dropped_faces, flipped)``.
+    Faces wound against their neighbours are reversed to agree, each closed
+    piece is wound outward and each open piece keeps the winding of most of
+    its area (:func:`_rewind`); a consistently wound closed mesh of negative
+    volume is inverted. A consistently wound mesh is checked at no cost
+    beyond trimesh's ``is_watertight`` (which finds the winding consistency
+    in the same pass) and is otherwise left exactly as it was.
+
+    Returns ``(mesh, dropped_faces, winding)``; ``winding`` (a
+    :class:`Winding`) is true when any face was reversed.
     """
     area = np.asarray(mesh.area_faces)
     keep = mesh.nondegenerate_faces() & (area > DEGENERATE_AREA_RTOL * max(float(area.mean()) if area.size else 0.0, 1e-300))
@@ -95,11 +268,13 @@ def clean_mesh(mesh: Any) -> tuple[Any, int, bool]:
     if dropped and np.any(keep):
         mesh.update_faces(keep)
         mesh.remove_unreferenced_vertices()
-    flipped = False
-    if mesh.is_watertight and float(mesh.volume) < 0:
+    winding = Winding()
+    if len(mesh.faces) and not mesh.is_winding_consistent:
+        winding = _rewind(mesh)
+    elif mesh.is_watertight and mesh_volume(mesh) < 0:
         mesh.invert()
-        flipped = True
-    return mesh, dropped, flipped
+        winding = Winding(inverted=True)
+    return mesh, dropped, winding
 
 
 @dataclass(frozen=True)
@@ -135,13 +310,14 @@ class MeshBody:
 
     @property
     def watertight(self) -> bool:
-        return bool(self.mesh.is_watertight)
+        """Closed (every edge on two faces) and consistently wound (:func:`diagnose`)."""
+        return bool(self.mesh.is_watertight) and bool(self.mesh.is_winding_consistent)
 
     @property
     def centroid(self) -> FloatArray:
         """Centre of mass at uniform density; the area centroid if not watertight."""
         m = self.mesh
-        if m.is_watertight and m.volume > 0:
+        if self.watertight and mesh_volume(m) > 0:
             return np.asarray(m.center_mass, dtype=float)
         return np.asarray(m.triangles_center.T @ m.area_faces / m.area, dtype=float)
 
@@ -151,7 +327,7 @@ class MeshBody:
 
     @property
     def volume(self) -> float:
-        return float(self.mesh.volume) if self.mesh.is_watertight else float("nan")
+        return mesh_volume(self.mesh) if self.watertight else float("nan")
 
     def surface_distance(self, points: ArrayLike) -> FloatArray:
         import trimesh
