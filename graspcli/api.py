@@ -95,51 +95,44 @@ def _plain(value: Any) -> Any:
     raise TypeError(f"a value of type {type(value).__name__} is not a spec value (numbers, strings, lists, mappings)")
 
 
-class _ReadOnlyDict(dict):
-    """A dict that refuses changes (a report's data as handed out); ``copy.deepcopy`` of it is a plain, changeable dict.
-
-    It is a ``dict`` (``==`` a dict, ``json.dumps``, ``isinstance`` as before); only the methods that change
-    it raise TypeError. ``.copy()``, ``dict(...)`` and ``copy.copy`` give a changeable shallow copy.
-    """
+class _ReadOnly:
+    """What a read-only container of a result refuses, and how it is copied: ``copy.copy`` and ``.copy()`` give a
+    changeable shallow copy of the base type, ``copy.deepcopy`` a plain, changeable deep copy."""
 
     __slots__ = ()
+    _kind = "container"
+    _base: type = object  # the dict or list it is
 
     def _refuse(self, *args: Any, **kwargs: Any) -> Any:
-        raise TypeError("this mapping is read-only (a result of graspcli.api); copy.deepcopy() of it is a "
+        raise TypeError(f"this {self._kind} is read-only (a result of graspcli.api); copy.deepcopy() of it is a "
                         "changeable copy")
 
-    __setitem__ = __delitem__ = __ior__ = clear = pop = popitem = setdefault = update = _refuse
+    def __copy__(self) -> Any:
+        return self._base(self)
 
-    def __copy__(self) -> dict:
-        return dict(self)
-
-    def __deepcopy__(self, memo: dict) -> dict:
+    def __deepcopy__(self, memo: dict) -> Any:
         return _thawed(self)
 
     def __reduce__(self) -> tuple:
-        return (_ReadOnlyDict, (dict(self),))
+        return (type(self), (self._base(self),))
 
 
-class _ReadOnlyList(list):
-    """A list that refuses changes, as :class:`_ReadOnlyDict`; ``copy.deepcopy`` of it is a plain, changeable list."""
+class _ReadOnlyDict(_ReadOnly, dict):
+    """A dict that refuses changes (a report's data as handed out): still a ``dict`` (``==`` a dict, ``json.dumps``,
+    ``isinstance`` as before); only the methods that change it raise TypeError."""
 
     __slots__ = ()
+    _kind, _base = "mapping", dict
+    __setitem__ = __delitem__ = __ior__ = clear = pop = popitem = setdefault = update = _ReadOnly._refuse
 
-    def _refuse(self, *args: Any, **kwargs: Any) -> Any:
-        raise TypeError("this list is read-only (a result of graspcli.api); copy.deepcopy() of it is a "
-                        "changeable copy")
 
+class _ReadOnlyList(_ReadOnly, list):
+    """A list that refuses changes, as :class:`_ReadOnlyDict`."""
+
+    __slots__ = ()
+    _kind, _base = "list", list
     __setitem__ = __delitem__ = __iadd__ = __imul__ = append = extend = insert = pop = remove = clear = sort = \
-        reverse = _refuse
-
-    def __copy__(self) -> list:
-        return list(self)
-
-    def __deepcopy__(self, memo: dict) -> list:
-        return _thawed(self)
-
-    def __reduce__(self) -> tuple:
-        return (_ReadOnlyList, (list(self),))
+        reverse = _ReadOnly._refuse
 
 
 def _read_only(value: Any) -> Any:
