@@ -749,10 +749,9 @@ def build_grasp(model: GraspModel, path: str, raw: dict[str, Any], sha: str) -> 
 
     hand = None
     if model.hand is not None:
-        from graspcli.spec.meshes import file_sha256
-
         hand = str(base / model.hand)
-        files.extend((f, file_sha256(f)) for f in ([hand] + hand_files if hand_grasp is not None else []))
+        if hand_grasp is not None:  # the hand file, its URDF and meshes: digests of the bytes the hand was built from
+            files.extend(hand_files)
 
     com = torque_length = None
     if body is not None:

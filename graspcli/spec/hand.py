@@ -34,7 +34,7 @@ from graspcli.spec.records import HandGraspSpec
 from graspcli.spec.schema import (Integer, ModelName, Mu, Name, NonNegative, Number, Positive, Strict, String, Vector,
                                   Vector3, choice, problems_from)
 from graspcli.spec.schema import SchemaRef, built
-from graspcli.spec.yamlio import file_problem, load_yaml
+from graspcli.spec.yamlio import file_problem, load_yaml_digest
 from graspcli.tol import COUPLING_TOL, ZERO_NORMAL
 from graspcli.typed import frozen
 
@@ -263,10 +263,16 @@ def _opening(f: FingerModel, chain: Chain, where: str, path: str, problems: list
     return frozen(q)
 
 
-def build_hand(model: HandModel, path: str) -> tuple[Hand, list[str]]:
-    """The Hand record of a validated hand model, and the files it depends on (its URDF, then the collision meshes read from it)."""
+def build_hand(model: HandModel, path: str, digests: dict[str, str] | None = None) -> tuple[Hand, list[str]]:
+    """The Hand record of a validated hand model, and the files it depends on (its URDF, then the collision meshes read from it).
+
+    Each file is read once and the hand built from those bytes; ``digests``,
+    when given, gets the sha256 of the bytes of each file listed, under its
+    path there (:func:`graspcli.spec.urdf.read_urdf`, :func:`graspcli.spec.urdf.urdf_bodies`).
+    """
     problems: list[Problem] = []
     files: list[str] = []
+    digests = {} if digests is None else digests
     base = Path(path).parent
     chains: list[Chain | None]
     couplings: tuple = ()
@@ -277,7 +283,7 @@ def build_hand(model: HandModel, path: str) -> tuple[Hand, list[str]]:
         from graspcli.spec.urdf import UrdfFinger, read_urdf, urdf_bodies, urdf_chains, urdf_couplings
 
         upath = base / model.urdf
-        urdf, problems_u = read_urdf(upath, path)
+        urdf, problems_u = read_urdf(upath, path, digests=digests)
         problems.extend(problems_u)
         files.append(str(upath))
         chains = [None] * len(model.fingers)
@@ -299,7 +305,8 @@ def build_hand(model: HandModel, path: str) -> tuple[Hand, list[str]]:
             if not problems:
                 use_fingers = [f.bodies is None for f in model.fingers]
                 pb, fb = urdf_bodies(urdf, upath, path, model.palm_link, chains, wheres, problems,
-                                     use_palm=palm.bodies is None, use_fingers=use_fingers, files=files)
+                                     use_palm=palm.bodies is None, use_fingers=use_fingers, files=files,
+                                     digests=digests)
                 urdf_palm = pb if palm.bodies is None else None
                 urdf_fingers = [b if u else None for b, u in zip(fb, use_fingers)]
     else:
@@ -354,8 +361,13 @@ def build_hand(model: HandModel, path: str) -> tuple[Hand, list[str]]:
     return hand, files
 
 
-def load_hand(path: str | Path) -> tuple[Hand, list[str]]:
+def load_hand(path: str | Path, digests: dict[str, str] | None = None) -> tuple[Hand, list[str]]:
     """Read and validate a hand file: the Hand record and the files it names (its URDF and the URDF's collision meshes).
+
+    ``digests``, when given, gets the sha256 of the bytes the hand was built
+    from: the hand file's under ``str(path)``, each file named's under its
+    path in the list (:func:`build_hand`). These, not the files' digests
+    after the load, are what the run record keeps.
 
     Raises
     ------
@@ -363,12 +375,14 @@ def load_hand(path: str | Path) -> tuple[Hand, list[str]]:
         One problem per line, located in the hand file.
     """
     p = str(path)
-    raw = load_yaml(path)
+    raw, sha = load_yaml_digest(path)
+    if digests is not None:
+        digests[p] = sha
     try:
         model = HandModel.model_validate(raw)
     except ValidationError as exc:
         raise SpecError(problems_from(exc, HandModel, p)) from None
-    return build_hand(model, p)
+    return build_hand(model, p, digests)
 
 
 def contact_finger(hand: Hand, name: str, index: int, used: dict[str, int], path: str,
@@ -391,11 +405,15 @@ def contact_finger(hand: Hand, name: str, index: int, used: dict[str, int], path
     return hand.finger(name)
 
 
-def hand_for_grasp(model: Any, base: Path, path: str, problems: list[Problem]) -> tuple[HandGraspSpec | None, list[str]]:
+def hand_for_grasp(model: Any, base: Path, path: str,
+                   problems: list[Problem]) -> tuple[HandGraspSpec | None, list[tuple[str, str]]]:
     """Check the hand side of a grasp spec; returns the record (None on problems) and files.
 
     ``model`` is the validated GraspModel. Problems in the hand file are
     reported with the hand file's path; problems in the spec with ``path``.
+    The files are ``(path, sha256)`` for the run record: the hand file (as
+    ``base / model.hand``), then its URDF and the URDF's collision meshes,
+    each with the digest of the bytes the hand was built from.
     """
     contacts = model.contacts or []
     if model.hand is None:
@@ -406,11 +424,13 @@ def hand_for_grasp(model: Any, base: Path, path: str, problems: list[Problem]) -
     if why is not None:
         problems.append(Problem(path, "hand", f"hand file {why}: {hp}"))
         return None, []
+    digests: dict[str, str] = {}
     try:
-        hand, files = load_hand(hp)
+        hand, names = load_hand(hp, digests)
     except SpecError as exc:
         problems.extend(exc.with_path(str(hp)).problems)
         return None, []
+    files = [(str(base / model.hand), digests[str(hp)]), *((f, digests[f]) for f in names)]
     n0 = len(problems)
     if model.planar:
         problems.append(Problem(path, "hand", "a hand needs a spatial spec (planar: false)"))

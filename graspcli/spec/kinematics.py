@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import csv
 import difflib
+import hashlib
 import io
 import os
 from dataclasses import dataclass, field
@@ -34,7 +35,7 @@ from graspcli.kinematics.integrate import INTERPOLATIONS, METHODS, Profile, step
 from graspcli.kinematics.montana import SurfacePair, contact_rates
 from graspcli.spec.grasp import ObjectModel, _body, torque_length_problem
 from graspcli.spec.hand import JointValues, PoseModel, contact_finger, finger_fallbacks, load_hand, pose_matrix
-from graspcli.spec.meshes import file_sha256
+from graspcli.spec.meshes import read_file_bytes
 from graspcli.spec.records import SpecSource
 from graspcli.spec.yamlio import file_problem
 from graspcli.spec.schema import (ModelName, Mu, Name, NonNegative, Number, Positive, PositiveInt, Strict, String, Vector,
@@ -393,7 +394,8 @@ def _rolling(m: RollingModel, path: str, problems: list[Problem]) -> RollingSpec
 
 # -- the hand, the object and its contacts ------------------------------------
 
-def _hand(model: KinematicsModel, base: Path, path: str, problems: list[Problem], files: list[str]):
+def _hand(model: KinematicsModel, base: Path, path: str, problems: list[Problem], files: list[tuple[str, str]]):
+    """The hand the spec names and its path; the hand file, its URDF and meshes go to ``files`` as ``(path, sha256)`` of the bytes read."""
     if model.hand is None:
         return None, None
     hp = Path(os.path.normpath(base / model.hand))
@@ -401,8 +403,9 @@ def _hand(model: KinematicsModel, base: Path, path: str, problems: list[Problem]
     if why is not None:
         problems.append(Problem(path, "hand", f"hand file {why}: {hp}"))
         return None, None
+    digests: dict[str, str] = {}
     try:
-        hand, hfiles = load_hand(hp)
+        hand, hfiles = load_hand(hp, digests)
     except SpecError as exc:
         problems.extend(exc.with_path(str(hp)).problems)
         return None, None
@@ -410,7 +413,7 @@ def _hand(model: KinematicsModel, base: Path, path: str, problems: list[Problem]
         problems.append(Problem(path, "hand", f"hand {hand.name!r} has coupled (mimic) joints "
                                 f"({', '.join(c.joint for c in hand.couplings)}); `graspcli kinematics` takes hands without them"))
         return None, None
-    files.extend([str(hp), *hfiles])
+    files.extend((f, digests[f]) for f in [str(hp), *hfiles])
     return hand, str(hp)
 
 
@@ -466,8 +469,9 @@ def _manipulation(model: KinematicsModel, hand, hand_path, base: Path, path: str
     if len(problems) > n0 or hand is None:
         return None
     obj = model.object_
-    if obj.mesh is not None:
-        problems.append(Problem(path, "object.mesh", "rolling contacts move on a chart of the surface: give the object as a "
+    if obj.mesh is not None or obj.urdf is not None:  # a URDF object is a mesh too (and its files would go unrecorded)
+        problems.append(Problem(path, "object.mesh" if obj.mesh is not None else "object.urdf",
+                                "rolling contacts move on a chart of the surface: give the object as a "
                                 "shape (sphere, ellipsoid, cylinder or box)"))
         return None
     body = _body(obj, False, base, path, problems)
@@ -528,6 +532,17 @@ def _manipulation(model: KinematicsModel, hand, hand_path, base: Path, path: str
 
 # -- postures ---------------------------------------------------------------
 
+def read_posture_bytes(path: Path) -> bytes:
+    """The bytes of the posture file ``path``, read once (a bounded regular file: :func:`graspcli.spec.meshes.read_file_bytes`).
+
+    Raises
+    ------
+    SpecError
+        Located at the CSV file.
+    """
+    return read_file_bytes(path, lambda msg: SpecError(Problem(str(path), "", msg)), "posture file")
+
+
 def read_postures(path: Path, joint_names: tuple[str, ...]) -> tuple[tuple[str, ...], FloatArray]:
     """Postures from a CSV: a header with the hand's joint names (any order; an optional first
     column ``posture`` names the rows), one posture per row [rad or m].
@@ -539,11 +554,17 @@ def read_postures(path: Path, joint_names: tuple[str, ...]) -> tuple[tuple[str, 
     SpecError
         Located at the CSV file and line.
     """
+    return parse_postures(read_posture_bytes(path), path, joint_names)
+
+
+def parse_postures(data: bytes, path: Path, joint_names: tuple[str, ...]) -> tuple[tuple[str, ...], FloatArray]:
+    """:func:`read_postures` of the bytes ``data`` of the posture file ``path`` (UTF-8; any line ends, as text mode reads them)."""
     p = str(path)
     try:
-        text = path.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as exc:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as exc:
         raise SpecError(Problem(p, "", f"cannot read posture file: {exc}")) from None
+    text = text.replace("\r\n", "\n").replace("\r", "\n")  # what Path.read_text makes of them
     rows = [r for r in csv.reader(io.StringIO(text)) if r and any(cell.strip() for cell in r)]
     if not rows:
         raise SpecError(Problem(p, "", "expected a header of joint names and at least two postures, got an empty file"))
@@ -602,7 +623,7 @@ def _is_number(v: str) -> bool:
 
 
 def _synergies(model: KinematicsModel, hand, hand_path, base: Path, path: str, problems: list[Problem],
-               files: list[str]) -> SynergiesSpec | None:
+               files: list[tuple[str, str]]) -> SynergiesSpec | None:
     s = model.synergies
     if hand is None:
         if model.hand is None:
@@ -613,11 +634,12 @@ def _synergies(model: KinematicsModel, hand, hand_path, base: Path, path: str, p
         problems.append(Problem(path, "synergies.postures", f"posture file not found: {pp}"))
         return None
     try:
-        names, postures = read_postures(pp, hand.joint_names)
+        data = read_posture_bytes(pp)  # parsed and hashed from these bytes: the run records what was read
+        names, postures = parse_postures(data, pp, hand.joint_names)
     except SpecError as exc:
         problems.extend(exc.problems)
         return None
-    files.append(str(pp))
+    files.append((str(pp), hashlib.sha256(data).hexdigest()))
     N, n = postures.shape
     r = min(N - 1, n)
     n0 = len(problems)
@@ -664,7 +686,7 @@ def load_kinematics(raw: dict[str, Any], path: str, sha: str) -> KinematicsSpec:
                 problems.append(Problem(path, key, "is used by a manipulation section only; add one or remove this key"))
     if model.hand is not None and model.manipulation is None and model.synergies is None:
         problems.append(Problem(path, "hand", "is used by the manipulation and synergies sections only; add one or remove this key"))
-    files: list[str] = []
+    files: list[tuple[str, str]] = []  # (path, sha256 of the bytes read) of each file the spec names
     hand, hand_path = _hand(model, base, path, problems, files)
     rolling = _rolling(model.rolling, path, problems) if model.rolling is not None else None
     manipulation = (_manipulation(model, hand, hand_path, base, path, problems)
@@ -675,5 +697,5 @@ def load_kinematics(raw: dict[str, Any], path: str, sha: str) -> KinematicsSpec:
     if problems:
         raise SpecError(problems)
     name = model.name or Path(path).stem
-    source = SpecSource(path=path, name=name, sha256=sha, files=tuple((f, file_sha256(f)) for f in files), raw=raw)
+    source = SpecSource(path=path, name=name, sha256=sha, files=tuple(files), raw=raw)
     return KinematicsSpec(source, rolling, manipulation, synergies)

@@ -85,7 +85,7 @@ def read_file_bytes(path: Path, fail, what: str = "mesh file") -> bytes:
     return chunks[0] if len(chunks) == 1 else b"".join(chunks)
 
 
-def _record_digest(digests: dict[str, str] | None, path: Path, data: bytes, fail) -> None:
+def record_digest(digests: dict[str, str] | None, path: Path, data: bytes, fail) -> None:
     """Put the sha256 of ``data`` in ``digests`` under ``path``; a second read of other bytes is refused."""
     if digests is None:
         return
@@ -245,7 +245,7 @@ def read_trimesh(path: Path, fail, digests: dict[str, str] | None = None) -> Any
     data = read_file_bytes(path, fail)
     if not data:
         raise fail(f"mesh file is empty: {path}")
-    _record_digest(digests, path, data, fail)
+    record_digest(digests, path, data, fail)
     mesh = parse_trimesh(data, path, fail)
     del data
     V = np.asarray(mesh.vertices, dtype=float)

@@ -26,9 +26,18 @@ one known shape; and the joints form a tree (each link the child of at most
 one joint, no loop, one root link). Each fault is one problem naming the
 link or joint and the element (``link 'hand' collision[0] box size``), so
 that nothing malformed reaches the chains and bodies built from the file.
+
+The URDF and each collision mesh are read once, as bytes, and parsed from
+those bytes; their sha256 go into the ``digests`` the caller gives, the
+digests the run record keeps: a file replaced while the hand is read is
+never recorded with bytes the hand was not built from, and a mesh read
+again (one file under several links) that holds other bytes is refused
+(:func:`graspcli.spec.meshes.changed_message`).
 """
 from __future__ import annotations
 
+import io
+import os
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 from pathlib import Path
@@ -59,7 +68,11 @@ def _first_line(exc: BaseException) -> str:
     return text.splitlines()[0] if text else type(exc).__name__
 
 
-def read_urdf(path: Path, hand_path: str, field: str = "urdf"):
+class FileChanged(Exception):
+    """A file read a second time for one hand held other bytes (its message: :func:`graspcli.spec.meshes.changed_message`)."""
+
+
+def read_urdf(path: Path, hand_path: str, field: str = "urdf", digests: dict[str, str] | None = None):
     """Parse ``path`` with yourdfpy (no meshes, no scene graph).
 
     Returns ``(urdf, problems)``; ``urdf`` is None when the file cannot be used.
@@ -68,11 +81,22 @@ def read_urdf(path: Path, hand_path: str, field: str = "urdf"):
     silently drop what it could not read; so is one with a malformed element
     or number (:func:`_element_problems`), and, once read, one whose joints
     do not form a tree (:func:`_tree_problems`).
+
+    The file is read once (:func:`graspcli.spec.meshes.read_file_bytes`);
+    both parses are of those bytes, and ``digests``, when given, gets their
+    sha256 under ``str(path)``.
     """
+    from graspcli.spec.meshes import read_file_bytes, record_digest
+
     if not path.is_file():
         return None, [Problem(hand_path, field, f"URDF file not found: {path}")]
     try:
-        root = ET.parse(path).getroot()
+        data = read_file_bytes(path, ValueError, "URDF file")
+        record_digest(digests, path, data, FileChanged)
+    except (ValueError, FileChanged) as exc:
+        return None, [Problem(hand_path, field, str(exc))]
+    try:
+        root = ET.fromstring(data)
     except ET.ParseError as exc:
         line, col = exc.position
         msg = _first_line(exc).split(":")[0]
@@ -87,10 +111,12 @@ def read_urdf(path: Path, hand_path: str, field: str = "urdf"):
     import yourdfpy
 
     logging.getLogger("yourdfpy").setLevel(logging.CRITICAL)  # its own error log would go to stderr
-    try:
+    source = io.BytesIO(data)
+    source.name = str(path)  # lxml's base URL, as for the path
+    try:  # as URDF.load(str(path)) does, the mesh folder is the file's
         urdf = yourdfpy.URDF.load(
-            str(path), build_scene_graph=False, build_collision_scene_graph=False,
-            load_meshes=False, load_collision_meshes=False,
+            source, build_scene_graph=False, build_collision_scene_graph=False,
+            load_meshes=False, load_collision_meshes=False, mesh_dir=os.path.dirname(str(path)),
         )
     except Exception as exc:  # yourdfpy raises many kinds on bad input
         return None, [Problem(hand_path, field, f"URDF {path} does not parse: {_first_line(exc)}")]
@@ -169,6 +195,20 @@ def _limit_problem(text: str, open_side: float | None) -> str | None:
     return f"expected a number{also}, got {text!r}"
 
 
+def _named(elements: list[ET.Element], kind: str, out: list[str]):
+    """(name, element) of each named element; an unnamed one, or a name given twice, is a problem in ``out``."""
+    seen: set[str] = set()
+    for k, el in enumerate(elements):
+        name = el.get("name")
+        if name is None:
+            out.append(f"{kind} number {k + 1} has no name")
+            continue
+        if name in seen:
+            out.append(f"two {kind}s are named {name!r}; {kind} names must be unique")
+        seen.add(name)
+        yield name, el
+
+
 def _element_problems(root: ET.Element) -> list[str]:
     """What is malformed in a ``<robot>`` element, one message per fault, before yourdfpy reads it.
 
@@ -228,15 +268,7 @@ def _element_problems(root: ET.Element) -> list[str]:
     links = root.findall("link")
     if not links:
         out.append("the <robot> has no <link>")
-    seen: set[str] = set()
-    for k, lk in enumerate(links):
-        name = lk.get("name")
-        if name is None:
-            out.append(f"link number {k + 1} has no name")
-            continue
-        if name in seen:
-            out.append(f"two links are named {name!r}; link names must be unique")
-        seen.add(name)
+    for name, lk in _named(links, "link", out):
         where = f"link {name!r}"
         inertial = lk.find("inertial")
         if inertial is not None:
@@ -255,15 +287,7 @@ def _element_problems(root: ET.Element) -> list[str]:
                 w = f"{where} {tag}[{i}]"
                 origin(el, w)
                 geometry(el, w, tag == "collision")
-    seen = set()
-    for k, j in enumerate(root.findall("joint")):
-        name = j.get("name")
-        if name is None:
-            out.append(f"joint number {k + 1} has no name")
-            continue
-        if name in seen:
-            out.append(f"two joints are named {name!r}; joint names must be unique")
-        seen.add(name)
+    for name, j in _named(root.findall("joint"), "joint", out):
         where = f"joint {name!r}"
         kind = j.get("type")
         if kind is None:
@@ -561,16 +585,34 @@ def _mesh_file(filename: str, urdf_path: Path) -> tuple[Path | None, list[Path]]
 
 
 def _geometry_body(geom, name: str, g: np.ndarray, link: int, pad: bool, urdf_path: Path,
-                   files: list[str]) -> tuple[CollisionBody | None, str | None]:
-    """A CollisionBody of one URDF ``<geometry>`` (or the reason it cannot be one); a mesh file it reads is appended to ``files`` once."""
+                   files: list[str], digests: dict[str, str] | None = None) -> tuple[CollisionBody | None, str | None]:
+    """A CollisionBody of one URDF ``<geometry>`` (or the reason it cannot be one); a mesh file it reads is appended to ``files`` once.
+
+    The mesh's digest goes into ``digests`` (:func:`_read_mesh`); a mesh
+    that changed since another link read it raises :class:`FileChanged`.
+    """
     try:
-        return _geometry_body_of(geom, name, g, link, pad, urdf_path, files)
+        return _geometry_body_of(geom, name, g, link, pad, urdf_path, files, digests)
     except ValueError as exc:  # what read_urdf's checks left for CollisionBody to refuse: its own words, located by the caller
         return None, str(exc)
 
 
+def _read_mesh(path: Path, digests: dict[str, str] | None):
+    """The collision mesh file ``path`` as an unprocessed trimesh, parsed from the bytes read once (their digest into ``digests``).
+
+    As ``trimesh.load(path, force="mesh", process=False)`` reads it
+    (:func:`graspcli.spec.meshes.parse_trimesh`); a file that cannot be read
+    or parsed raises ValueError with the reason.
+    """
+    from graspcli.spec.meshes import parse_trimesh, read_file_bytes, record_digest
+
+    data = read_file_bytes(path, ValueError)
+    record_digest(digests, path, data, FileChanged)
+    return parse_trimesh(data, path, ValueError)
+
+
 def _geometry_body_of(geom, name: str, g: np.ndarray, link: int, pad: bool, urdf_path: Path,
-                      files: list[str]) -> tuple[CollisionBody | None, str | None]:
+                      files: list[str], digests: dict[str, str] | None = None) -> tuple[CollisionBody | None, str | None]:
     if geom is None:
         return None, "has no geometry"
     if geom.box is not None:
@@ -583,12 +625,10 @@ def _geometry_body_of(geom, name: str, g: np.ndarray, link: int, pad: bool, urdf
         found, tried = _mesh_file(geom.mesh.filename, urdf_path)
         if found is None:
             return None, f"mesh {geom.mesh.filename!r} is not found (looked for {', '.join(map(str, tried[:4]))})"
-        import trimesh
-
         try:
-            mesh = trimesh.load(found, force="mesh", process=False)
-        except Exception as exc:  # trimesh raises many kinds on bad files
-            return None, f"mesh {str(found)!r} does not load: {_first_line(exc)}"
+            mesh = _read_mesh(found, digests)
+        except ValueError as exc:  # unreadable, or trimesh cannot parse it: the reason in its words
+            return None, str(exc)
         scale = geom.mesh.scale
         sc = np.ones(3) if scale is None else np.broadcast_to(np.asarray(scale, dtype=float), (3,))
         v = np.asarray(mesh.vertices, dtype=float) * sc
@@ -607,6 +647,7 @@ def _geometry_body_of(geom, name: str, g: np.ndarray, link: int, pad: bool, urdf
 def urdf_bodies(urdf, path: Path, hand_path: str, palm_link: str | None, chains: list[Chain | None],
                 wheres: list[str], problems: list[Problem], use_palm: bool = True,
                 use_fingers: list[bool] | None = None, files: list[str] | None = None,
+                digests: dict[str, str] | None = None,
                 ) -> tuple[tuple[CollisionBody, ...], list[tuple[CollisionBody, ...]]]:
     """Collision bodies of the palm and of each finger from the URDF's ``<collision>`` elements.
 
@@ -621,10 +662,14 @@ def urdf_bodies(urdf, path: Path, hand_path: str, palm_link: str | None, chains:
     finger (or ``palm``) it would belong to. Owners whose ``use_*`` flag is
     false (the hand file gives their bodies) are not read at all. The mesh
     files read are appended to ``files`` (when given), each once, in the
-    order visited, for the run record and ``--resume``.
+    order visited, for the run record and ``--resume``, and the sha256 of
+    the bytes each was parsed from to ``digests`` (under the same path); a
+    mesh that two links read and that changed between the reads is a
+    problem (:func:`graspcli.spec.meshes.changed_message`).
     """
     use_fingers = [True] * len(chains) if use_fingers is None else list(use_fingers)
     files = [] if files is None else files
+    digests = {} if digests is None else digests  # a mesh read twice is compared with its first read
     palm = palm_link or _root_link(urdf)
     children: dict[str, list] = {}
     for j in urdf.robot.joints:
@@ -663,13 +708,16 @@ def urdf_bodies(urdf, path: Path, hand_path: str, palm_link: str | None, chains:
                 while name in used:
                     name = f"{name}'"
                 g = T @ (np.eye(4) if col.origin is None else np.asarray(col.origin, dtype=float))
-                if owner is None:
-                    body, why = _geometry_body(col.geometry, name, g, 0, False, path, files)
-                    where = "palm"
-                else:
-                    i, nj = owner
-                    body, why = _geometry_body(col.geometry, name, g, nj, nj == chains[i].n, path, files)
-                    where = wheres[i]
+                where = "palm" if owner is None else wheres[owner[0]]
+                try:
+                    if owner is None:
+                        body, why = _geometry_body(col.geometry, name, g, 0, False, path, files, digests)
+                    else:
+                        i, nj = owner
+                        body, why = _geometry_body(col.geometry, name, g, nj, nj == chains[i].n, path, files, digests)
+                except FileChanged as exc:  # read again, and not the bytes read first: the hand file cannot help
+                    problems.append(Problem(hand_path, f"{where}.bodies", f"link {link!r} collision[{k}] in {path}: {exc}"))
+                    continue
                 if body is None:
                     problems.append(Problem(hand_path, f"{where}.bodies", f"link {link!r} collision[{k}] in {path}: {why}; "
                                             "give the bodies in the hand file instead"))
