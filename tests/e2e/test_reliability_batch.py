@@ -372,6 +372,12 @@ analysis: {cone_edges: 32, quality: [epsilon_linf]}
 """
 
 
+def _cpu_seconds(pid: int) -> float:
+    """User + system CPU time of process ``pid`` [s] (Linux /proc)."""
+    fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
 @linux_only
 @pytest.mark.parametrize("sig,code", [(signal.SIGTERM, 143), (signal.SIGINT, 130)])
 def test_a_stop_signal_ends_a_serial_run_inside_a_long_kernel(tmp_path, sig, code):
@@ -385,7 +391,8 @@ def test_a_stop_signal_ends_a_serial_run_inside_a_long_kernel(tmp_path, sig, cod
     proc = popen("analyze", *paths, "-o", out, "-j", "1", "-q")
     try:
         assert wait_for(lambda: len(list(out.glob("g*.report.json"))) == first, 60)
-        time.sleep(1.0)  # into the search
+        busy = _cpu_seconds(proc.pid) + 1.5
+        assert wait_for(lambda: _cpu_seconds(proc.pid) > busy, 60)  # into the search, however loaded the machine
         sent = time.monotonic()
         proc.send_signal(sig)
         _, err = proc.communicate(timeout=STOP_GRACE_SECONDS + 10)  # the search alone takes 30 s
