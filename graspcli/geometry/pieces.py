@@ -236,10 +236,10 @@ def union_of_pieces(mesh: Any, *, engine: str = "auto") -> PieceUnion:
     keep = PieceUnion(mesh, len(parts), "none", faces_in, 0, 0.0, area_in)
     if not _boxes_touch(lo, hi, PIECE_TOUCH_RTOL * diag):
         return keep
-    from graspcli.geometry.mesh import mesh_volume
-
-    for p in parts:  # each piece wound outward, as a closed solid should be (a flat piece's zero volume: no warning)
-        if p.is_watertight and mesh_volume(p) < 0:
+    for p in parts:  # each piece wound outward, as a closed solid should be
+        with np.errstate(divide="ignore", invalid="ignore"):  # a flat piece's zero volume: trimesh's COM divides by it
+            inward = p.is_watertight and float(p.volume) < 0
+        if inward:
             p.invert()
     cat = trimesh.util.concatenate(parts)
     internal = internal_face_mask(parts, PIECE_OFFSET_RTOL * diag)
