@@ -42,25 +42,22 @@ def test_volume_matches_qhull():
         assert ws.volume_l1(s, 8) == pytest.approx(ConvexHull(W).volume, rel=1e-12)
 
 
-def test_large_sets_take_qhulls_hull_with_the_kernels_volume(monkeypatch):
-    """Above KERNEL_HULL_POINTS qhull is the faster hull (benchmarks/quality.py --volume); the volume is the same."""
-    from graspcli.quality import hull_kernel
+def test_the_volume_is_qhulls_whatever_the_points_order():
+    """Four soft contacts on a box (a tester's case): the compiled insertion folded its hull on near-coplanar
+    primitives and gave 0.0976264 against qhull's 0.0975595 (+6.9e-4), other values in other point orders;
+    the volume is qhull's wherever qhull takes the points unjoggled."""
+    from graspcli.api import wrench_systems
 
-    rng = np.random.default_rng(14)
-    s = _grasps(rng, "point", 20, 1)[0]
+    pos = [[0.04, 0.029911983275940447, 0.013406264049391152], [-0.04, 0.0018677907134789118, -0.013321557696645234],
+           [0.04, 0.006802003396778563, 0.012166140686355196], [-0.027822754596758346, -0.04, -0.007547919516392113]]
+    nrm = [[-1.0, 0, 0], [1.0, 0, 0], [-1.0, 0, 0], [0, 1.0, 0]]
+    (s,) = wrench_systems([pos], [nrm], mu=[[0.727, 0.952, 0.343, 0.535]], model="soft",
+                          mu_torsion=[[0.0095, 0.0069, 0.0045, 0.0041]], torque_length=0.04)
     W = np.ascontiguousarray(ws.primitive_wrenches(s, 8))
-    assert W.shape[0] > ws.KERNEL_HULL_POINTS
-    compiled = ws.hull_volume(W[: ws.KERNEL_HULL_POINTS])  # at the limit: the compiled hull
-    calls = []
-    real = hull_kernel.hull_volume
-    monkeypatch.setattr(hull_kernel, "hull_volume", lambda *a: calls.append(1) or real(*a))
-    big = ws.hull_volume(W)
-    assert calls == []  # qhull's hull
-    assert big == pytest.approx(ConvexHull(W).volume, rel=1e-12)
-    monkeypatch.setattr(ws, "KERNEL_HULL_POINTS", W.shape[0])  # the compiled hull of the same set
-    assert ws.hull_volume(W) == pytest.approx(big, rel=1e-12) and calls == [1]
-    monkeypatch.setattr(ws, "KERNEL_HULL_POINTS", 0)
-    assert ws.hull_volume(W[: 128]) == pytest.approx(compiled, rel=1e-12)
+    want = ConvexHull(W).volume
+    rng = np.random.default_rng(0)
+    for order in [np.arange(len(W))] + [rng.permutation(len(W)) for _ in range(6)]:
+        assert ws.hull_volume(W[order]) == pytest.approx(want, rel=1e-12)
 
 
 def test_a_large_set_qhull_cannot_take_unjoggled_goes_to_the_kernel(monkeypatch):
