@@ -13,7 +13,7 @@ import numpy as np
 from graspcli.contact.cones import lmi_barrier_weights
 from graspcli.typed import FloatArray
 from graspcli.wrench.system import WrenchSystem
-from graspcli.tol import ASCENT_MIN_STEP, ASCENT_RTOL, NEWTON_DECREMENT_TOL, NEWTON_MIN_STEP
+from graspcli.tol import ASCENT_MIN_STEP, ASCENT_RTOL, NEWTON_DECREMENT_TOL, NEWTON_MIN_STEP, RANK_RTOL
 
 
 #: Newton iterations allowed on one analytic-centre problem: self-concordant
@@ -34,11 +34,23 @@ ASCENT_RANDOM_STARTS = 0
 
 
 def singular_values(system: WrenchSystem) -> FloatArray:
-    """(p,) singular values of the scaled grasp map, largest first [N per N]."""
+    """(p,) singular values of the scaled grasp map, largest first [N per N]; 0 at or below the rank cut."""
     sv = np.linalg.svd(system.scaled_grasp_map, compute_uv=False)
     full = np.zeros(system.p)
     full[: sv.size] = sv
-    return full
+    return rank_cut(full)
+
+
+def rank_cut(sv: FloatArray) -> FloatArray:
+    """(..., p) singular values, largest first, with those at or below RANK_RTOL·σmax set to 0, in place.
+
+    The rank test of force closure (:func:`graspcli.closure.force_closure.grasp_rank`) counts only the values
+    above that cut: a grasp it finds rank-deficient has min_singular, isotropy and ellipsoid_volume exactly 0,
+    not the SVD's roundoff (9e-33 for two antipodal point contacts).
+    """
+    smax = np.where(sv[..., :1] > 0, sv[..., :1], 1.0)
+    sv[sv <= RANK_RTOL * smax] = 0.0
+    return sv
 
 
 def min_singular(system: WrenchSystem) -> float:

@@ -11,7 +11,8 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from graspcli.quality import METRICS, bracketed_epsilon_l1, declined_volume_l1, epsilon_linf_value, wrench_space
+from graspcli.quality import (METRICS, algebraic, bracketed_epsilon_l1, declined_volume_l1, epsilon_linf_value,
+                              wrench_space)
 from graspcli.quality.context import QualityContext
 from graspcli.typed import FloatArray
 
@@ -90,7 +91,7 @@ def _singular_values(contexts: list[QualityContext]) -> FloatArray:
     sv = np.linalg.svd(np.stack([ctx.system.scaled_grasp_map for ctx in contexts]), compute_uv=False)
     full = np.zeros((len(contexts), s0.p))
     full[:, : sv.shape[1]] = sv
-    return full
+    return algebraic.rank_cut(full)
 
 
 def _algebraic_value(name: str, sv: FloatArray) -> float:

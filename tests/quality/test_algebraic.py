@@ -31,6 +31,23 @@ def test_reference_values():
     assert al.ellipsoid_volume(antipodal_point()) == 0.0  # rank 5
 
 
+@pytest.mark.parametrize("stacked", [False, True])
+def test_a_rank_deficient_grasp_has_exactly_zero_singular_measures(stacked):
+    """Two antipodal point contacts off the axes (rank 5, as the closure certificate says): the SVD's roundoff
+    gave min_singular 9.16e-33; values at or below the rank test's cut are 0 on both paths."""
+    from graspcli.api import wrench_systems
+    from graspcli.closure.force_closure import grasp_rank
+    from graspcli.quality import QualityContext, evaluate
+    from graspcli.quality.stack import evaluate_stack
+
+    d = np.array([0.6, -0.48, 0.64])
+    (s,) = wrench_systems([[0.05 * d, -0.05 * d]], [[-d, d]], mu=0.5)
+    assert grasp_rank(s)[0] == 5
+    names = ["min_singular", "isotropy", "ellipsoid_volume"]
+    values = evaluate_stack(names, [QualityContext(s, 8)])[0] if stacked else evaluate(names, QualityContext(s, 8))
+    assert values == {"min_singular": 0.0, "isotropy": 0.0, "ellipsoid_volume": 0.0}
+
+
 def test_planar_singular_values():
     s = planar_antipodal(0.5)
     assert al.isotropy(s) == pytest.approx(1.0, rel=1e-12)
