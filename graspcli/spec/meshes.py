@@ -9,7 +9,6 @@ from __future__ import annotations
 import hashlib
 import math
 import os
-import stat
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -17,7 +16,7 @@ import numpy as np
 
 from graspcli.errors import MeshError, Problem
 from graspcli.geometry.mesh import MeshBody
-from graspcli.spec.yamlio import file_problem
+from graspcli.spec.yamlio import Unreadable, file_problem, read_regular
 from graspcli.tol import (DENSITY_MAX, DENSITY_MIN, MESH_EXTENT_MAX, MESH_EXTENT_MIN, NORMAL_SCREEN_MARGIN_DEG,
                           NORMAL_TOLERANCE_DEG)
 
@@ -49,40 +48,24 @@ def _first_line(exc: BaseException) -> str:
 def read_file_bytes(path: Path, fail, what: str = "mesh file") -> bytes:
     """The bytes of ``path``, read once, if it is a bounded regular file (at most :data:`MAX_MESH_BYTES`).
 
-    As :func:`graspcli.spec.yamlio.read_spec_bytes` reads a spec: a FIFO, a
-    device or a directory is refused before it is opened, and again on the
-    open file (``fstat``), so a path swapped for a FIFO cannot block the
-    read. ``fail(message)`` makes the exception to raise; the messages begin
-    with ``what``.
+    As :func:`graspcli.spec.yamlio.read_spec_bytes` reads a spec (:func:`~graspcli.spec.yamlio.read_regular`):
+    a FIFO, a device or a directory is refused before it is opened, and again on the open file, so a path
+    swapped for a FIFO cannot block the read. ``fail(message)`` makes the exception to raise; the messages
+    begin with ``what``.
     """
     why = file_problem(path)
     if why is not None:
         raise fail(f"{what} {why}: {path}")
     limit = MAX_MESH_BYTES
     try:
-        fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_CLOEXEC", 0))
-    except OSError as exc:
-        raise fail(f"{what} cannot be read ({exc.strerror or exc}): {path}") from None
-    try:
-        st = os.fstat(fd)
-        if not stat.S_ISREG(st.st_mode):
-            raise fail(f"{what} is not a regular file: {path}")
-        if st.st_size > limit:
-            raise fail(f"{what} of {st.st_size} bytes exceeds the limit of {limit} bytes: {path}")
-        chunks, total = [], 0
-        while True:  # the whole file in one read as a rule (no copy to join), then the read that finds its end
-            chunk = os.read(fd, min(limit + 1 - total, max(st.st_size + 1 - total, 1 << 20)))
-            if not chunk:
-                break
-            chunks.append(chunk)
-            total += len(chunk)
-            if total > limit:
-                raise fail(f"{what} exceeds the limit of {limit} bytes: {path}")
-    except OSError as exc:
-        raise fail(f"{what} cannot be read ({exc.strerror or exc}): {path}") from None
-    finally:
-        os.close(fd)
-    return chunks[0] if len(chunks) == 1 else b"".join(chunks)
+        return read_regular(path, limit)
+    except Unreadable as exc:
+        if exc.kind == "not_regular":
+            raise fail(f"{what} is not a regular file: {path}") from None
+        if exc.kind == "too_large":
+            size = "" if exc.size is None else f" of {exc.size} bytes"
+            raise fail(f"{what}{size} exceeds the limit of {limit} bytes: {path}") from None
+        raise fail(f"{what} cannot be read ({exc.detail}): {path}") from None
 
 
 def record_digest(digests: dict[str, str] | None, path: Path, data: bytes, fail) -> None:

@@ -277,15 +277,59 @@ def file_problem(path: str | Path) -> str | None:
     return None
 
 
+class Unreadable(Exception):
+    """Why :func:`read_regular` read nothing: ``kind`` is ``open``, ``not_regular``, ``too_large`` (``size`` the
+    file's, None when it grew past the limit while read) or ``read``; ``detail`` the OS's words or the file kind."""
+
+    def __init__(self, kind: str, detail: str = "", size: int | None = None) -> None:
+        super().__init__(kind, detail)
+        self.kind, self.detail, self.size = kind, detail, size
+
+
+def read_regular(path: str | Path, limit: int) -> bytes:
+    """The bytes of the regular file ``path`` of at most ``limit`` bytes, read once; :class:`Unreadable` else.
+
+    The open file is checked (``fstat``), so a path swapped for a FIFO after a caller's check cannot block
+    the read (it is opened non-blocking). The file is read in one call as a rule (no copy to join), then
+    the read that finds its end; a file that grows past ``limit`` meanwhile is refused.
+    """
+    try:
+        fd = os.open(str(path), os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_CLOEXEC", 0))
+    except OSError as exc:
+        raise Unreadable("open", exc.strerror or str(exc)) from None
+    try:
+        st = os.fstat(fd)
+        if not stat.S_ISREG(st.st_mode):
+            raise Unreadable("not_regular", _kind(st.st_mode))
+        if st.st_size > limit:
+            raise Unreadable("too_large", size=st.st_size)
+        chunks, total = [], 0
+        while True:
+            chunk = os.read(fd, min(limit + 1 - total, max(st.st_size + 1 - total, 1 << 20)))
+            if not chunk:
+                break
+            chunks.append(chunk)
+            total += len(chunk)
+            if total > limit:
+                raise Unreadable("too_large")
+    except OSError as exc:
+        if exc.errno == errno.EAGAIN:  # pragma: no cover - a regular file never blocks
+            raise Unreadable("read", "it would block") from None
+        raise Unreadable("read", exc.strerror or str(exc)) from None
+    finally:
+        os.close(fd)
+    return chunks[0] if len(chunks) == 1 else b"".join(chunks)
+
+
 def read_spec_bytes(path: str | Path, *, limit: int = MAX_SPEC_BYTES) -> bytes:
     """The bytes of a spec-like input file, read only if it is a bounded regular file.
 
     The file (or a symlink's target) must be a regular file of at most
     ``limit`` bytes: FIFOs, devices (``/dev/zero``), sockets and directories
     are refused before they are opened, and the open file is checked again
-    (``fstat``), so a file swapped for a FIFO after the check cannot block
-    the read either. This is the one function to read a spec, a hand file or
-    a ``run.json`` with.
+    (:func:`read_regular`), so a file swapped for a FIFO after the check
+    cannot block the read either. This is the one function to read a spec, a
+    hand file or a ``run.json`` with.
 
     Raises
     ------
@@ -302,32 +346,17 @@ def read_spec_bytes(path: str | Path, *, limit: int = MAX_SPEC_BYTES) -> bytes:
         raise SpecError(Problem(p, "", f"cannot read file: {exc.strerror or exc}")) from None
     if not stat.S_ISREG(st.st_mode):
         raise SpecError(Problem(p, "", f"expected a regular file, got {_kind(st.st_mode)}"))
-    if st.st_size > limit:
-        raise SpecError(Problem(p, "", f"file of {st.st_size} bytes exceeds the limit of {limit} bytes for a spec file"))
     try:
-        fd = os.open(p, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_CLOEXEC", 0))
-    except OSError as exc:
-        raise SpecError(Problem(p, "", f"cannot read file: {exc.strerror or exc}")) from None
-    try:
-        st = os.fstat(fd)
-        if not stat.S_ISREG(st.st_mode):
-            raise SpecError(Problem(p, "", f"expected a regular file, got {_kind(st.st_mode)}"))
-        chunks, total = [], 0
-        while True:
-            chunk = os.read(fd, min(1 << 20, limit + 1 - total))
-            if not chunk:
-                break
-            chunks.append(chunk)
-            total += len(chunk)
-            if total > limit:
-                raise SpecError(Problem(p, "", f"file exceeds the limit of {limit} bytes for a spec file"))
-    except OSError as exc:
-        if exc.errno == errno.EAGAIN:  # pragma: no cover - a regular file never blocks
-            raise SpecError(Problem(p, "", "cannot read file: it would block")) from None
-        raise SpecError(Problem(p, "", f"cannot read file: {exc.strerror or exc}")) from None
-    finally:
-        os.close(fd)
-    return b"".join(chunks)
+        return read_regular(p, limit)
+    except Unreadable as why:
+        if why.kind == "not_regular":
+            message = f"expected a regular file, got {why.detail}"
+        elif why.kind == "too_large":
+            size = "" if why.size is None else f" of {why.size} bytes"
+            message = f"file{size} exceeds the limit of {limit} bytes for a spec file"
+        else:
+            message = f"cannot read file: {why.detail}"
+        raise SpecError(Problem(p, "", message)) from None
 
 
 def _decode(data: bytes, p: str) -> str:
