@@ -7,6 +7,7 @@ Tasks are plain top-level functions of picklable arguments.
 """
 from __future__ import annotations
 
+import asyncio
 import os
 import signal
 import sys
@@ -17,6 +18,21 @@ from typing import Any
 
 from graspcli.errors import RunError
 from graspcli.tol import SCHEDULER_HANDSHAKE_SECONDS, STOP_GRACE_SECONDS, WATCHDOG_SECONDS
+
+
+#: How long a Dask scheduler may have had no workers, while tasks of the batch wait, before the run
+#: says so on stderr [s]. Dask keeps such tasks for workers that may still come (an adaptive cluster
+#: starts them on demand), and so does graspcli; a minute is longer than a worker takes to join and
+#: short enough that a stalled run does not stay silent.
+NO_WORKERS_WARN_SECONDS = 60.0
+
+#: How often, at most, a Dask run asks its scheduler how many workers it has [s]: a round trip, made
+#: only while no task finishes (at most a quarter of NO_WORKERS_WARN_SECONDS), never per task.
+NO_WORKERS_POLL_SECONDS = 5.0
+
+#: While the scheduler stays without workers, the notice is given again this often [s]: a line per
+#: ten minutes in a log, not one per poll.
+NO_WORKERS_REPEAT_SECONDS = 600.0
 
 
 def _noop() -> None:
@@ -112,6 +128,14 @@ def run_task(fn: Callable, *args: Any) -> Any:
 
 class WorkerLost(Exception):
     """A task's worker died (killed by a signal, the out-of-memory killer) before returning."""
+
+
+class NoWorkers(WorkerLost):
+    """A task was never run: its Dask scheduler had no workers for its ``no-workers-timeout``."""
+
+
+def _stderr_line(text: str) -> None:
+    print(text, file=sys.stderr, flush=True)
 
 
 class SerialExecutor:
@@ -253,11 +277,88 @@ class PoolExecutor:
         _retire(self._pool)
 
 
+class NoWorkersNotice:
+    """The lines a Dask run gives when its scheduler has had no workers for a while, and when they are back.
+
+    Dask keeps tasks that no worker can take for workers that may come (an
+    adaptive cluster, a job queue starting them), so the run waits, as it
+    should; these lines say that it does. ``count()`` asks the scheduler for
+    its number of workers (a round trip; None: no answer). It is called from
+    :meth:`idle` only, which the executor calls when no task has finished for
+    :meth:`poll_seconds`, and once from :meth:`finished` after a notice: the
+    normal path asks nothing. A notice is given once a spell without workers
+    has lasted :data:`NO_WORKERS_WARN_SECONDS`, then again only every
+    :data:`NO_WORKERS_REPEAT_SECONDS` of the same spell, or in a new spell
+    (workers came back, then left).
+    """
+
+    def __init__(self, address: str, count: Callable[[], int | None], emit: Callable[[str], None], *,
+                 workers: int | None = None, clock: Callable[[], float] = time.monotonic) -> None:
+        self.address = address
+        self._count, self._emit, self._clock = count, emit, clock
+        self._since = clock() if workers == 0 else None  # when this spell without workers was first seen
+        self._said: float | None = None  # when its notice was last given; None: not given in this spell
+
+    @staticmethod
+    def poll_seconds() -> float:
+        """How long a wait for a task may last before the scheduler is asked for its workers [s]."""
+        # a quarter of the warning's delay, so that it comes on time; never a busy loop (50 ms: 20 asks a second)
+        return max(0.05, min(NO_WORKERS_POLL_SECONDS, NO_WORKERS_WARN_SECONDS / 4))
+
+    def idle(self, waiting: int) -> None:
+        """No task finished for :meth:`poll_seconds` while ``waiting`` tasks are outstanding."""
+        n = self._count()
+        if n is None:  # no answer: nothing known, nothing said
+            return
+        if n:
+            self._back(n)
+            return
+        now = self._clock()
+        if self._since is None:
+            self._since = now
+        spell = now - self._since
+        if spell < NO_WORKERS_WARN_SECONDS or (self._said is not None and now - self._said < NO_WORKERS_REPEAT_SECONDS):
+            return
+        self._said = now
+        self._emit(f"graspcli: the Dask scheduler {self.address} has had no workers for {spell:.0f} s; "
+                   f"{waiting} task{'s are' if waiting != 1 else ' is'} waiting for one. graspcli keeps waiting for "
+                   "workers to join (Ctrl-C stops it; the reports already written are kept)")
+
+    def finished(self) -> None:
+        """A task was run: the scheduler had a worker (after a notice, asked whether it still has)."""
+        if self._said is None:
+            self._since = None
+            return
+        n = self._count()
+        if n != 0:
+            self._back(n)
+
+    def _back(self, n: int | None) -> None:
+        if self._said is not None:
+            workers = f"{n} worker{'s' if n != 1 else ''}" if n else "workers"
+            self._emit(f"graspcli: the Dask scheduler {self.address} has {workers} again; the batch goes on")
+        self._since = self._said = None
+
+
+#: The exceptions of a task that Dask failed for lack of workers (its ``distributed.scheduler.no-workers-timeout``),
+#: by name: ``NoWorkerError`` (no worker at all), ``NoValidWorkerError`` (none meeting its restrictions).
+_NO_WORKER_ERRORS = frozenset({"NoWorkerError", "NoValidWorkerError"})
+
+
 class DaskExecutor:
     """Tasks on a Dask cluster: at ``scheduler``, a given client, or a LocalCluster of ``jobs``
-    single-threaded worker processes on 127.0.0.1."""
+    single-threaded worker processes on 127.0.0.1.
 
-    def __init__(self, *, scheduler: str | None = None, jobs: int = 1, client: Any = None) -> None:
+    While tasks wait and the scheduler has no workers, :class:`NoWorkersNotice`
+    says so through ``emit`` (default: a line on stderr). When the scheduler
+    fails tasks for lack of workers (its ``no-workers-timeout``), they come
+    back as :class:`NoWorkers`, and tasks submitted after that fail so at once,
+    unsent, until the scheduler has a worker again: the batch ends in one
+    timeout, every spec not run reported failed.
+    """
+
+    def __init__(self, *, scheduler: str | None = None, jobs: int = 1, client: Any = None,
+                 emit: Callable[[str], None] | None = None) -> None:
         from distributed import Client, LocalCluster
 
 
@@ -276,7 +377,8 @@ class DaskExecutor:
                                                  host="127.0.0.1", dashboard_address=None, silence_logs=50)
                 client = self._own_client = Client(self._own_cluster)
         self.client = client
-        self.workers = max(1, len(client.scheduler_info().get("workers", {})) or jobs)
+        present = len(client.scheduler_info().get("workers", {}))
+        self.workers = max(1, present or jobs)
         # a task costs the scheduler a round trip (~1 ms): keep enough queued
         # that workers never wait for it
         self.in_flight = 4 * self.workers
@@ -284,27 +386,79 @@ class DaskExecutor:
         self.units_per_task = 8
         self._pending: set = set()
         self._n = 0
+        address = scheduler or getattr(client.scheduler, "address", None) or "(of this client)"
+        self._notice = NoWorkersNotice(address, self._count_workers, emit or _stderr_line, workers=present)
+        self._unsent: list = []  # tasks failed without being sent: (key, None, NoWorkers)
+        self._starved: NoWorkers | None = None  # set once the scheduler failed tasks for lack of workers
+        self._starved_checked = 0.0  # when the scheduler was last asked whether it has workers again
+
+    def _count_workers(self) -> int | None:
+        """The scheduler's number of workers (one small round trip), None when it does not answer."""
+        try:
+            return len(self.client.nthreads())
+        except Exception:  # the scheduler is gone or busy: nothing to say about its workers
+            return None
+
+    def _still_starved(self) -> bool:
+        """After a no-workers timeout: True until the scheduler has a worker (asked at most once a poll)."""
+        now = time.monotonic()
+        if now - self._starved_checked >= self._notice.poll_seconds():
+            self._starved_checked = now
+            if self._count_workers():
+                self._starved = None
+        return self._starved is not None
 
     def submit(self, fn: Callable, *args: Any):
         self._n += 1
+        key = f"graspcli-{self._n}"
+        if self._starved is not None and self._still_starved():  # it would wait a timeout again for nothing
+            self._unsent.append((key, None, self._starved))
+            return key
         # pure=False: every task runs, even two whose arguments hash alike
-        fut = self.client.submit(fn, *args, pure=False, key=f"graspcli-{self._n}")
+        fut = self.client.submit(fn, *args, pure=False, key=key)
         self._pending.add(fut)
         return fut
 
     def wait(self) -> list:
         from distributed import wait
 
-        done = wait(list(self._pending), return_when="FIRST_COMPLETED").done
+        if self._unsent:
+            out, self._unsent = self._unsent, []
+            return out
+        futures = list(self._pending)
+        while True:
+            try:
+                done = wait(futures, timeout=self._notice.poll_seconds(), return_when="FIRST_COMPLETED").done
+                break
+            except (TimeoutError, asyncio.TimeoutError):  # nothing finished for a while: has the scheduler workers?
+                self._notice.idle(len(futures))
         out = []
+        ran = False
         for fut in done:
             self._pending.discard(fut)
             try:
                 out.append((fut, fut.result(), None))
+                ran = True
             except Exception as exc:  # a task error or a lost worker
+                if type(exc).__name__ in _NO_WORKER_ERRORS:
+                    exc = self._no_workers(exc)
+                else:
+                    ran = ran or type(exc).__name__ != "KilledWorker"  # a worker ran it and raised
                 out.append((fut, None, exc))
             fut.release()
+        if ran:
+            self._notice.finished()
         return out
+
+    def _no_workers(self, exc: BaseException) -> NoWorkers:
+        """The task's failure for lack of workers, said once for the run's remaining tasks too."""
+        if self._starved is None:
+            timeout = getattr(exc, "timeout", None)
+            after = f" ({timeout:g} s)" if isinstance(timeout, (int, float)) else ""
+            self._starved = NoWorkers(f"not run: the Dask scheduler {self._notice.address} had no workers for its "
+                                      f"distributed.scheduler.no-workers-timeout{after}")
+            self._starved_checked = time.monotonic()
+        return self._starved
 
     def close(self) -> None:
         if self._own_client is not None:
