@@ -21,10 +21,11 @@ from graspcli.spec.checks import check_objective, check_unique
 from graspcli.spec.grasp import ObjectModel, ShapeModel, TaskModel, _body, _check_dim
 from graspcli.spec.objectives import OBJECTIVE_ALIASES, canonical_objective, report_name  # noqa: F401 (aliases: once here)
 from graspcli.spec.records import SpecSource
-from graspcli.spec.schema import (Length, Mass, Name, NonNegative, Number, Point23, Positive, Strict, String, Vector,
-                                  _fmt, _integer, _number, choice, problems_from, stem_problem)
+from graspcli.spec.schema import (COORDINATE, NUMBER, VECTOR36, Length, Mass, Name, NonNegative, Number, NumberRange,
+                                  Point23, Positive, Strict, String, VectorRange, _fmt, _integer, _number, _vector, choice,
+                                  problems_from, stem_problem)
 from graspcli.spec.schema import SchemaRef, built
-from graspcli.tol import MAX_CAPACITY_FACET_CHOICES, MAX_CONTACTS, MAX_LENGTH, MAX_WORKSPACE_POINTS
+from graspcli.tol import MAX_CAPACITY_FACET_CHOICES, MAX_CONTACTS, MAX_WORKSPACE_POINTS
 from graspcli.typed import FloatArray, frozen
 
 
@@ -34,19 +35,27 @@ CRITERIA = ("wrench_feasible", "wrench_closure", "interference_free")
 #: plain wrench-feasible scan at the task wrench.
 CRITERIA_KEYS = ("criteria", "wrench_set", "cable_diameter", "obstacles", "orientations")
 
+#: a workspace axis ``[lo, hi, count]``: lo and hi within ±MAX_LENGTH [m or rad], a count of grid points
+#: (lo <= hi, and lo == hi for one point, are the check's: they compare two entries)
+AXIS_RANGE = VectorRange((COORDINATE, COORDINATE, NumberRange(1, MAX_WORKSPACE_POINTS, integer=True)))
+#: ``rpy`` of a pose [rad]: a spatial pose's only (a planar pose takes ``angle``)
+RPY = VectorRange(NUMBER, (3,))
+
+
 def _axis_range(v: Any) -> tuple[float, float, int]:
     """[lo, hi, count] of a workspace grid axis."""
-    if not isinstance(v, (list, tuple)) or len(v) != 3:
+    lo_range, hi_range, count = AXIS_RANGE.entries
+    if not isinstance(v, (list, tuple)) or len(v) != len(AXIS_RANGE.entries):
         raise ValueError(f"expected [lo, hi, count], got {_fmt(v)}")
-    lo, hi = _number(v[0], MAX_LENGTH), _number(v[1], MAX_LENGTH)
+    lo, hi = _number(v[0], lo_range.high), _number(v[1], hi_range.high)
     try:
         n = _integer(v[2])
     except ValueError:
         raise ValueError(f"expected [lo, hi, count] with a whole count, got {_fmt(v)}") from None
-    if n < 1:
-        raise ValueError(f"expected a count of at least 1, got {n}")
-    if n > MAX_WORKSPACE_POINTS:
-        raise ValueError(f"expected a count of at most {MAX_WORKSPACE_POINTS} (the workspace grid's limit), got {_fmt(v[2])}")
+    if count.too_low(n):
+        raise ValueError(f"expected a count of at least {count.low}, got {n}")
+    if count.too_high(n):
+        raise ValueError(f"expected a count of at most {count.high} (the workspace grid's limit), got {_fmt(v[2])}")
     if lo > hi:
         raise ValueError(f"expected lo <= hi, got [{lo:g}, {hi:g}, {n}]")
     if n == 1 and lo != hi:
@@ -54,7 +63,10 @@ def _axis_range(v: Any) -> tuple[float, float, int]:
     return lo, hi, n
 
 
-AxisRange = Annotated[tuple[float, float, int], BeforeValidator(_axis_range)]
+AxisRange = Annotated[tuple[float, float, int], BeforeValidator(_axis_range), AXIS_RANGE]
+Rpy = Annotated[tuple[float, ...], BeforeValidator(_vector), RPY]
+#: a wrench [N, N·m] checked against the spec's dimension after validation (3 planar, 6 spatial)
+Wrench = Annotated[tuple[float, ...], BeforeValidator(_vector), VECTOR36]
 
 
 class PlatformModel(Strict):
@@ -79,7 +91,7 @@ class PoseModel(Strict):
     """
 
     position: Point23
-    rpy: Vector | None = None
+    rpy: Rpy | None = None
     angle: Number | None = None
 
 
@@ -128,9 +140,9 @@ class WrenchSetModel(Strict):
     ``workspace.wrench_set.<key>``.
     """
 
-    min: Vector | None = None
-    max: Vector | None = None
-    wrenches: list[Vector] | None = None
+    min: Wrench | None = None
+    max: Wrench | None = None
+    wrenches: list[Wrench] | None = None
 
 
 class ObstacleModel(Strict):
@@ -342,7 +354,7 @@ def _orientation(pose: PoseModel, planar: bool, path: str, problems: list[Proble
     if pose.angle is not None:
         problems.append(Problem(path, "pose.angle", "a spatial pose takes 'rpy' (rad), not 'angle'"))
         return None
-    if pose.rpy is not None and len(pose.rpy) != 3:
+    if pose.rpy is not None and len(pose.rpy) not in RPY.lengths:
         problems.append(Problem(path, "pose.rpy", f"expected [roll, pitch, yaw] (3 numbers, rad), got {len(pose.rpy)} numbers"))
         return None
     return rpy_matrix(pose.rpy or (0.0, 0.0, 0.0))
@@ -381,7 +393,7 @@ def _pose_rotation(pose: PoseModel | None, planar: bool, path: str, where: str, 
     if not planar and pose.angle is not None:
         problems.append(Problem(path, f"{where}.angle", "a spatial pose takes 'rpy' (rad), not 'angle'"))
         return None
-    if not planar and pose.rpy is not None and len(pose.rpy) != 3:
+    if not planar and pose.rpy is not None and len(pose.rpy) not in RPY.lengths:
         problems.append(Problem(path, f"{where}.rpy", f"expected [roll, pitch, yaw] (3 numbers, rad), got {len(pose.rpy)} numbers"))
         return None
     if not ok:

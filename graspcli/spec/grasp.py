@@ -14,16 +14,20 @@ from graspcli.geometry.primitives import Box, Cylinder, Ellipsoid, Sphere
 from graspcli.spec.hand_refs import JointValues, PoseModel, finger_fallbacks, handless_problems
 from graspcli.spec.records import ContactDefaults, ForcesSpec, GraspSpec, SamplingSpec, SpecSource, SynthesisSpec
 from graspcli.spec.schema import (
+    MATRIX,
+    NONNEGATIVE,
+    NUMBER,
+    POSITIVE,
     Direction,
     MAX_SEED,
     Length,
     LimitPairs,
     Mass,
-    Matrix,
     ModelName,
     Mu,
     Name,
     NonNegative,
+    NumberRange,
     Point23,
     Positive,
     Strict,
@@ -31,13 +35,19 @@ from graspcli.spec.schema import (
     Vector,
     Vector23,
     Vector36,
+    VectorRange,
     Weight,
     _fmt,
+    _matrix,
     _nonnegative,
+    _nonzero_vector,
+    _positive,
+    _vector,
     bounded_int,
     choice,
     problems_from,
     stem_problem,
+    vector_type,
 )
 from graspcli.spec.schema import SchemaRef, built
 from graspcli.tol import (MAX_APPROACHES, MAX_CANDIDATES, MAX_CONE_EDGES, MAX_CONTACTS, MAX_DRAWS, MAX_LENGTH,
@@ -58,39 +68,76 @@ Approaches = bounded_int(1, MAX_APPROACHES, "approach angles (one per degree)")
 ApproachSteps = bounded_int(1, MAX_APPROACHES, "approach steps")
 Iterations = bounded_int(1, MAX_SYNTHESIS_ITERATIONS, "iterations")
 RobustSamples = bounded_int(1, MAX_ROBUST_SAMPLES, "samples (each is a full metric evaluation)")
-ConeEdges = bounded_int(1, MAX_CONE_EDGES, "edges per cone")
+#: ``analysis.cone_edges``: the schema's range; below 3 edges is refused by build_grasp, not by the type's check
+CONE_EDGES = NumberRange(3, MAX_CONE_EDGES, integer=True)
+ConeEdges = bounded_int(1, CONE_EDGES.high, "edges per cone", stated=CONE_EDGES)
+
+#: a length that may be 0 [m] (a torsional coefficient, a fingertip radius)
+NONNEGATIVE_LENGTH = NumberRange(NONNEGATIVE.low, MAX_LENGTH)
 
 
 def _nonnegative_length(v) -> float:
     f = _nonnegative(v)  # (bounded by MAX_ABS_NUMBER first, then by the length limit)
-    if f > MAX_LENGTH:
-        raise ValueError(f"expected a length of at most {MAX_LENGTH:g} m, got {_fmt(v)}")
+    if NONNEGATIVE_LENGTH.too_high(f):
+        raise ValueError(f"expected a length of at most {NONNEGATIVE_LENGTH.high:g} m, got {_fmt(v)}")
     return f
 
 
-NonNegativeLength = Annotated[float, BeforeValidator(_nonnegative_length)]
+NonNegativeLength = Annotated[float, BeforeValidator(_nonnegative_length), NONNEGATIVE_LENGTH]
+
+#: an angle in degrees, (0, 180]
+ANGLE_DEG = NumberRange(0, 180, low_open=True)
 
 
 def _angle_deg(v) -> float:
     f = _nonnegative(v)
-    if not 0.0 < f <= 180.0:
-        raise ValueError(f"expected an angle in (0, 180] degrees, got {_fmt(v)}")
+    if f not in ANGLE_DEG:
+        raise ValueError(f"expected an angle in {ANGLE_DEG.interval} degrees, got {_fmt(v)}")
     return f
 
 
-#: an angle in degrees, (0, 180]
-AngleDeg = Annotated[float, BeforeValidator(_angle_deg)]
+AngleDeg = Annotated[float, BeforeValidator(_angle_deg), ANGLE_DEG]
+
+#: a friction safety factor s ∈ (0, 1]
+FRICTION_MARGIN = NumberRange(0, 1, low_open=True)
 
 
 def _friction_margin(v) -> float:
     f = _nonnegative(v)
-    if not 0.0 < f <= 1.0:
-        raise ValueError(f"expected a safety factor in (0, 1] (forces are solved with that fraction of mu), got {_fmt(v)}")
+    if f not in FRICTION_MARGIN:
+        raise ValueError(f"expected a safety factor in {FRICTION_MARGIN.interval} (forces are solved with that fraction "
+                         f"of mu), got {_fmt(v)}")
     return f
 
 
-#: a friction safety factor s ∈ (0, 1]
-FrictionMargin = Annotated[float, BeforeValidator(_friction_margin)]
+FrictionMargin = Annotated[float, BeforeValidator(_friction_margin), FRICTION_MARGIN]
+
+#: ``analysis.robust.quantile`` [-]: positive (the type's check), at most 0.5 (build_grasp's)
+QUANTILE = NumberRange(POSITIVE.low, 0.5, low_open=True)
+Quantile = Annotated[float, BeforeValidator(_positive), QUANTILE]
+
+#: ``object.shape.<kind>`` sizes [m] before ``object.scale``: how many and their range (the check of _body);
+#: the length within these is the spec's dimension (planar: 2), the range after scale [MIN_SIZE, MAX_LENGTH]
+SHAPE_SIZES = {
+    "box": VectorRange(POSITIVE, (2, 3)),
+    "cylinder": VectorRange(POSITIVE, (2,)),
+    "ellipsoid": VectorRange(POSITIVE, (2, 3)),
+    "rectangle": VectorRange(POSITIVE, (2,)),
+    "ellipse": VectorRange(POSITIVE, (2,)),
+}
+#: a patch contact's full edge lengths [a, b] [m] (``contacts[i].size``)
+PATCH_SIZE = VectorRange(NumberRange(MIN_SIZE, MAX_LENGTH), (2,))
+#: a patch contact's ``edge`` direction: spatial only
+EDGE = VectorRange(NUMBER, (3,))
+#: a contact's or a foot's ``jacobian``: d or p rows (planar 2 or 3, spatial 3 or 6) of n >= 1 joint columns
+JACOBIAN = VectorRange(MATRIX.entries, (2, 3, 6))
+Jacobian = Annotated[tuple[tuple[float, ...], ...], BeforeValidator(_matrix), JACOBIAN]
+
+
+def _sizes(kind: str):
+    """The type of ``object.shape.<kind>``: a vector (checked by _body) of :data:`SHAPE_SIZES`' range."""
+    return Annotated[tuple[float, ...], BeforeValidator(_vector), SHAPE_SIZES[kind]]
+
 
 #: shape name → (planar only, spatial only, what it takes)
 SHAPES = {
@@ -114,13 +161,13 @@ class ShapeModel(Strict):
     semi-axes; problems at ``object.shape.<kind>``.
     """
 
-    box: Vector | None = None
+    box: _sizes("box") | None = None
     sphere: Length | None = None
-    cylinder: Vector | None = None
-    ellipsoid: Vector | None = None
-    rectangle: Vector | None = None
+    cylinder: _sizes("cylinder") | None = None
+    ellipsoid: _sizes("ellipsoid") | None = None
+    rectangle: _sizes("rectangle") | None = None
     disk: Length | None = None
-    ellipse: Vector | None = None
+    ellipse: _sizes("ellipse") | None = None
 
 
 class ObjectModel(Strict):
@@ -170,11 +217,11 @@ class ContactModelSpec(Strict):
     mu: Mu | None = None
     mu_torsion: NonNegativeLength | None = None
     name: Name | None = None
-    size: Vector | None = None
-    edge: Direction | None = None
+    size: Annotated[tuple[float, ...], BeforeValidator(_vector), PATCH_SIZE] | None = None
+    edge: vector_type(EDGE, _nonzero_vector) | None = None
     finger: Name | None = None
     joints: JointValues | None = None
-    jacobian: Matrix | None = None
+    jacobian: Jacobian | None = None
     torque_limits: LimitPairs | None = None
 
 
@@ -235,7 +282,7 @@ class RobustModel(Strict):
     mu_sigma: NonNegative = ROBUST_MU_SIGMA
     position_sigma: NonNegativeLength = ROBUST_POSITION_SIGMA
     normal_sigma: NonNegative = ROBUST_NORMAL_SIGMA
-    quantile: Positive = 0.05
+    quantile: Quantile = 0.05
     seed: Seed = 0
 
 
@@ -347,6 +394,7 @@ def _body(obj: ObjectModel, planar: bool, base: Path, path: str, problems: list[
         return None
     kind = given[0]
     val = getattr(sh, kind)
+    sizes = SHAPE_SIZES.get(kind)
     s = obj.scale
     where = f"object.shape.{kind}"
     planar_only, spatial_only, what = SHAPES[kind]
@@ -367,7 +415,7 @@ def _body(obj: ObjectModel, planar: bool, base: Path, path: str, problems: list[
     if len(val) != want:
         problems.append(Problem(path, where, f"expected {what} of positive numbers, got {len(val)} numbers"))
         return None
-    if any(v <= 0 for v in val):
+    if any(sizes.entries.too_low(v) for v in val):
         problems.append(Problem(path, where, f"expected positive sizes, got {list(val)}"))
         return None
     val = tuple(v * s for v in val)
@@ -469,13 +517,13 @@ def _patch_geometry(c: ContactModelSpec, mdl: ContactModel, planar: bool, where:
     if c.size is None:
         problems.append(Problem(path, f"{where}.size", "required for model 'patch': full edge lengths [a, b] along t1, t2 [m]"))
         return None, None
-    if len(c.size) != 2 or any(not (MIN_SIZE <= v <= MAX_LENGTH) for v in c.size):
-        problems.append(Problem(path, f"{where}.size", f"expected two edge lengths [a, b] in [{MIN_SIZE:g}, {MAX_LENGTH:g}] m, "
+    if len(c.size) not in PATCH_SIZE.lengths or any(v not in PATCH_SIZE.entries for v in c.size):
+        problems.append(Problem(path, f"{where}.size", f"expected two edge lengths [a, b] in {PATCH_SIZE.entries.interval} m, "
                                                        f"got {list(c.size)}"))
         return None, None
     frame = None
     if c.edge is not None:
-        if len(c.edge) != 3:
+        if len(c.edge) not in EDGE.lengths:
             problems.append(Problem(path, f"{where}.edge", f"expected a 3-vector, got {len(c.edge)} numbers"))
             return None, None
         try:
@@ -598,8 +646,8 @@ def _analysis_extras(analysis: AnalysisModel, quality: tuple[str, ...], p: int, 
             task_wrenches = frozen(W)
     robust = None
     r = analysis.robust if analysis.robust is not None else _default(RobustModel)  # stated non-zero σ's by default
-    if not r.quantile <= 0.5:
-        problems.append(Problem(path, "analysis.robust.quantile", f"expected a number in (0, 0.5], got {r.quantile:g}"))
+    if r.quantile not in QUANTILE:
+        problems.append(Problem(path, "analysis.robust.quantile", f"expected a number in {QUANTILE.interval}, got {r.quantile:g}"))
     else:
         robust = RobustSettings(r.samples, r.mu_sigma, r.position_sigma, r.normal_sigma, r.quantile, r.seed)
     return task_matrix, task_wrenches, robust
@@ -680,8 +728,8 @@ def build_grasp(model: GraspModel, path: str, raw: dict[str, Any], sha: str) -> 
             plain = [m for m in METRICS if not m.startswith("robust_")]
             hint = f" (did you mean {near[0]!r}?)" if near else f"; known: {', '.join(plain)}, and robust_X for most X"
             problems.append(Problem(path, f"analysis.quality[{i}]", f"unknown metric {_fmt(q, 80)}{hint}"))
-    if analysis.cone_edges < 3:
-        problems.append(Problem(path, "analysis.cone_edges", f"expected at least 3 edges, got {analysis.cone_edges}"))
+    if CONE_EDGES.too_low(analysis.cone_edges):
+        problems.append(Problem(path, "analysis.cone_edges", f"expected at least {CONE_EDGES.low} edges, got {analysis.cone_edges}"))
     task_matrix, task_wrenches, robust = _analysis_extras(analysis, quality, p, path, problems)
 
     forces_m = model.forces or _default(ForcesModel)

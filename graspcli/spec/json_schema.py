@@ -5,7 +5,10 @@ validate those files (:mod:`graspcli.spec.grasp`, ``legged``, ``cable``,
 ``kinematics``, ``hand``), so an editor that checks a file against them
 accepts what ``graspcli validate`` accepts, short of the checks no schema can
 express (a normal that is not zero, a mesh that exists, a method that solves
-the objective). The report schema is written here by hand: it pins the keys
+the objective). The ranges of numbers and the lengths of vectors come from the
+records their checks read (:class:`~graspcli.spec.schema.NumberRange`,
+:class:`~graspcli.spec.schema.VectorRange`); a range that depends on another
+value is left to ``validate`` (:data:`RANGES_NOTE`). The report schema is written here by hand: it pins the keys
 of contract §4 and their types and lets reports grow (every object admits
 further keys); the tests check it against every shipped report.
 """
@@ -17,6 +20,12 @@ DRAFT = "https://json-schema.org/draft/2020-12/schema"
 
 #: the ``system`` values of specs, in the order the schemas list them (a spec without one is a grasp)
 SPEC_SYSTEMS = ("grasp", "legged", "cable", "kinematics")
+
+#: what a spec schema says of its ranges: each number's and vector's own, not those set by another value
+RANGES_NOTE = ("Numbers and vectors carry the ranges and lengths `graspcli validate` checks on them; a range set by "
+               "another value is checked by validate only: the vector lengths `planar` picks (2 or 3, 3 or 6), "
+               "shape sizes after `object.scale`, `torque_length` against the object's reach, the `mu_torsion` of a "
+               "torsional model, `sampling.fingers` >= 2 for antipodal sampling, lo <= hi and min <= max pairs.")
 
 
 def _spec_models() -> dict[str, type]:
@@ -64,10 +73,10 @@ def spec_schema(system: str | None = None) -> dict[str, Any]:
     title = f"graspcli {system} spec" if system else "graspcli spec"
     head: dict[str, Any] = {"$schema": DRAFT, "title": title}
     if system:
-        return {**head, **refs[0], "$defs": defs}
+        return {**head, "description": RANGES_NOTE, **refs[0], "$defs": defs}
     return {
         **head,
-        "description": "A graspcli spec: its `system` key (default grasp) chooses the schema it follows.",
+        "description": f"A graspcli spec: its `system` key (default grasp) chooses the schema it follows. {RANGES_NOTE}",
         "type": "object",
         "properties": {"system": {"enum": list(SPEC_SYSTEMS)}},
         "allOf": _system_switch(dict(zip(chosen, refs))),

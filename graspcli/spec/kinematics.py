@@ -38,13 +38,23 @@ from graspcli.spec.hand import JointValues, PoseModel, contact_finger, finger_fa
 from graspcli.spec.meshes import read_file_bytes
 from graspcli.spec.records import SpecSource
 from graspcli.spec.yamlio import file_problem
-from graspcli.spec.schema import (ModelName, Mu, Name, NonNegative, Number, Positive, PositiveInt, Strict, String, Vector,
-                                  Vector3, _vector_n, choice, problems_from, stem_problem)
+from graspcli.spec.schema import (POSITIVE, VECTOR2, ModelName, Mu, Name, NonNegative, Number, Positive, PositiveInt, Strict,
+                                  String, Vector, Vector3, VectorRange, _vector, choice, problems_from, stem_problem,
+                                  vector_type)
 from graspcli.spec.schema import SchemaRef
 from graspcli.tol import MAX_CONTACTS, SURFACE_RTOL
 from graspcli.typed import FloatArray, frozen
 
-Vector2 = Annotated[tuple[float, ...], BeforeValidator(_vector_n(2))]
+Vector2 = vector_type(VECTOR2)
+#: the sizes [m] of the rolling surfaces given by several numbers (a torus's R > r is the check's)
+SURFACE_SIZES = {"ellipsoid": VectorRange(POSITIVE, (3,)), "torus": VectorRange(POSITIVE, (2,))}
+
+
+def _surface_sizes(kind: str):
+    """The type of ``<surface>.<kind>``: a vector (checked by surface_chart) of :data:`SURFACE_SIZES`' range."""
+    return Annotated[tuple[float, ...], BeforeValidator(_vector), SURFACE_SIZES[kind]]
+
+
 TWIST_FRAMES = ("object", "palm")
 SURFACE_KINDS = ("sphere", "ellipsoid", "cylinder", "torus", "plane")
 
@@ -59,9 +69,9 @@ class SurfaceModel(Strict):
     """
 
     sphere: Positive | None = None
-    ellipsoid: Vector | None = None
+    ellipsoid: _surface_sizes("ellipsoid") | None = None
     cylinder: Positive | None = None
-    torus: Vector | None = None
+    torus: _surface_sizes("torus") | None = None
     plane: StrictBool | None = None
 
 
@@ -331,9 +341,9 @@ def surface_chart(s: SurfaceModel, where: str, path: str, problems: list[Problem
             return None
         chart = PlaneChart()
     else:
-        want = 3 if kind == "ellipsoid" else 2
+        sizes = SURFACE_SIZES[kind]
         what = "[a, b, c] semi-axes" if kind == "ellipsoid" else "[R, r] (major and minor radius)"
-        if len(val) != want or any(v <= 0 for v in val):
+        if len(val) not in sizes.lengths or any(sizes.entries.too_low(v) for v in val):
             problems.append(Problem(path, at, f"expected {what} of positive lengths [m], got {list(val)}"))
             return None
         if kind == "torus" and not val[0] > val[1]:

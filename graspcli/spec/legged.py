@@ -16,25 +16,26 @@ from pydantic import BeforeValidator, Field, StrictBool, ValidationError
 from graspcli.contact.models import Contact
 from graspcli.errors import Problem, SpecError
 from graspcli.spec.checks import check_objective, check_unique
-from graspcli.spec.grasp import ContactModelSpec, DefaultsModel, FrictionMargin, TaskModel, _check_dim, contact_from_spec
+from graspcli.spec.grasp import (JACOBIAN, ContactModelSpec, DefaultsModel, FrictionMargin, TaskModel, _check_dim,
+                                 contact_from_spec)
 from graspcli.spec.records import SpecSource
-from graspcli.spec.schema import (Mass, Name, NonNegative, Point23, Positive, Strict, String, Vector, _fmt, choice,
-                                  problems_from, stem_problem)
+from graspcli.spec.schema import (LIMIT_PAIR, Mass, Name, NonNegative, Point23, Positive, Strict, String, Vector, _fmt,
+                                  choice, problems_from, stem_problem)
 from graspcli.spec.schema import SchemaRef, built
-from graspcli.tol import MAX_ABS_NUMBER, MAX_CONTACTS
+from graspcli.tol import MAX_CONTACTS
 from graspcli.typed import FloatArray, frozen
 
 
 def _limit_pair(v: Any) -> tuple[float, float]:
     """[lo, hi] with null for an unlimited side → (lo, hi) with ±inf."""
-    if not isinstance(v, (list, tuple)) or len(v) != 2:
+    if not isinstance(v, (list, tuple)) or len(v) not in LIMIT_PAIR.lengths:
         raise ValueError(f"expected a [lo, hi] pair (null for no limit), got {_fmt(v)}")
     out = []
     for x, inf in zip(v, (-math.inf, math.inf)):
         if x is None:
             out.append(inf)
         elif isinstance(x, bool) or not isinstance(x, (int, float)) or not _finite(x):
-            raise ValueError(f"expected a [lo, hi] pair of finite numbers (|x| <= {MAX_ABS_NUMBER:g}) or null, got {_fmt(v)}")
+            raise ValueError(f"expected a [lo, hi] pair of finite numbers (|x| <= {LIMIT_PAIR.entries.high:g}) or null, got {_fmt(v)}")
         else:
             out.append(float(x))
     if out[0] > out[1]:
@@ -44,12 +45,12 @@ def _limit_pair(v: Any) -> tuple[float, float]:
 
 def _finite(x: int | float) -> bool:
     try:
-        return math.isfinite(float(x)) and abs(float(x)) <= MAX_ABS_NUMBER
+        return math.isfinite(float(x)) and float(x) in LIMIT_PAIR.entries
     except OverflowError:
         return False
 
 
-LimitPair = Annotated[tuple[float, float], BeforeValidator(_limit_pair)]
+LimitPair = Annotated[tuple[float, float], BeforeValidator(_limit_pair), LIMIT_PAIR]
 
 
 class BodyModel(Strict):
@@ -70,7 +71,7 @@ class FootModel(ContactModelSpec):
     ``feet[i].<key>``.
     """
 
-    jacobian: list[Vector] | None = None
+    jacobian: Annotated[list[Vector], JACOBIAN] | None = None
     torque_limits: list[LimitPair] | None = None
     joints: list[Name] | None = None
 

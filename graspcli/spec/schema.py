@@ -6,6 +6,7 @@ expected and what was found.
 """
 from __future__ import annotations
 
+import dataclasses
 import difflib
 import math
 import operator
@@ -14,6 +15,7 @@ import threading
 import types
 import unicodedata
 import typing
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Annotated, Any, Optional
 
@@ -59,6 +61,143 @@ class Strict(BaseModel):
     def model_validate(cls, obj: Any, **kwargs: Any):
         """pydantic's ``model_validate``, after the model's validator is built (:func:`built`)."""
         return super(Strict, built(cls)).model_validate(obj, **kwargs)
+
+
+# -- ranges: what a number or a vector may be, for its check and its JSON Schema alike ---------------------
+
+@dataclass(frozen=True)
+class NumberRange:
+    """The interval a number of a spec must lie in, as its check enforces it and the JSON Schema states it.
+
+    One record per rule, read by both: the check compares with :meth:`too_low` and :meth:`too_high` (and
+    writes the bounds in its message from here), and ``graspcli schema`` states ``minimum`` or
+    ``exclusiveMinimum``, ``maximum`` or ``exclusiveMaximum`` and ``integer`` or ``number`` from
+    :meth:`json_schema`, so the two cannot drift. Put in a field's ``Annotated`` metadata, it is read by
+    pydantic's JSON Schema only (:meth:`__get_pydantic_json_schema__`): validation and its messages stay
+    the check's (a pydantic ``ge=``/``gt=`` would word them its own way).
+
+    Attributes
+    ----------
+    low, high : float or None
+        The bounds (None: unbounded on that side).
+    low_open, high_open : bool
+        The bound itself is outside (``exclusiveMinimum``/``exclusiveMaximum``).
+    integer : bool
+        A whole number (JSON Schema ``integer``, which takes 3.0 as the check does).
+    nullable : bool
+        null is accepted too (an unlimited side of a ``[lo, hi]`` limit).
+    """
+
+    low: float | None = None
+    high: float | None = None
+    low_open: bool = False
+    high_open: bool = False
+    integer: bool = False
+    nullable: bool = False
+
+    def too_low(self, x: float) -> bool:
+        """Whether ``x`` lies below the range (at an open ``low`` included)."""
+        return self.low is not None and (x <= self.low if self.low_open else x < self.low)
+
+    def too_high(self, x: float) -> bool:
+        """Whether ``x`` lies above the range (at an open ``high`` included)."""
+        return self.high is not None and (x >= self.high if self.high_open else x > self.high)
+
+    def __contains__(self, x: float) -> bool:
+        return not (self.too_low(x) or self.too_high(x))
+
+    @property
+    def interval(self) -> str:
+        """The range as messages write it: ``(0, 180]``."""
+        lo = "-inf" if self.low is None else f"{self.low:g}"
+        hi = "inf" if self.high is None else f"{self.high:g}"
+        return f"{'(' if self.low_open or self.low is None else '['}{lo}, {hi}{')' if self.high_open or self.high is None else ']'}"
+
+    def json_schema(self) -> dict[str, Any]:
+        """This range as a JSON Schema (Draft 2020-12)."""
+        kind = "integer" if self.integer else "number"
+        out: dict[str, Any] = {"type": [kind, "null"] if self.nullable else kind}
+        if self.low is not None:
+            out["exclusiveMinimum" if self.low_open else "minimum"] = self.low
+        if self.high is not None:
+            out["exclusiveMaximum" if self.high_open else "maximum"] = self.high
+        return out
+
+    def __get_pydantic_json_schema__(self, core_schema: Any, handler: Any) -> dict[str, Any]:
+        return self.json_schema()
+
+
+@dataclass(frozen=True)
+class VectorRange:
+    """The lengths a list of numbers may have and the range of its entries (read as :class:`NumberRange` is).
+
+    Attributes
+    ----------
+    entries : NumberRange, VectorRange or tuple of NumberRange
+        Every entry's range (a VectorRange: the rows of a matrix), or one range per position (a fixed
+        ``[lo, hi, count]``-like tuple, whose length is the tuple's).
+    lengths : tuple of int or None
+        The lengths it may have (``(2, 3)``: a point in the plane or in space); None: any from ``min_length``.
+    min_length : int
+        The shortest it may be when ``lengths`` is None.
+    """
+
+    entries: NumberRange | VectorRange | tuple[NumberRange, ...]
+    lengths: tuple[int, ...] | None = None
+    min_length: int = 0
+
+    def json_schema(self) -> dict[str, Any]:
+        """This vector as a JSON Schema (Draft 2020-12)."""
+        out: dict[str, Any] = {"type": "array"}
+        lengths = self.lengths
+        if isinstance(self.entries, tuple):
+            out["prefixItems"] = [e.json_schema() for e in self.entries]
+            out["items"] = False
+            lengths = (len(self.entries),)
+        else:
+            out["items"] = self.entries.json_schema()
+        if lengths is None:
+            if self.min_length:
+                out["minItems"] = self.min_length
+        elif list(lengths) == list(range(min(lengths), max(lengths) + 1)):
+            out["minItems"], out["maxItems"] = min(lengths), max(lengths)
+        else:  # (3, 6): a planar or a spatial wrench
+            out["anyOf"] = [{"minItems": n, "maxItems": n} for n in lengths]
+        return out
+
+    def __get_pydantic_json_schema__(self, core_schema: Any, handler: Any) -> dict[str, Any]:
+        return self.json_schema()
+
+
+#: any number of a spec: finite and at most MAX_ABS_NUMBER in magnitude
+NUMBER = NumberRange(-MAX_ABS_NUMBER, MAX_ABS_NUMBER)
+POSITIVE = NumberRange(0, MAX_ABS_NUMBER, low_open=True)
+NONNEGATIVE = NumberRange(0, MAX_ABS_NUMBER)
+INTEGER = NumberRange(integer=True)
+POSITIVE_INT = NumberRange(1, integer=True)
+#: a mass [kg]: positive (the check of :data:`POSITIVE`), at most MAX_MASS
+MASS = dataclasses.replace(POSITIVE, high=MAX_MASS)
+#: a Coulomb friction coefficient [-]
+MU = NumberRange(MIN_MU, MAX_MU)
+#: a length [m]: positive (the check of :data:`POSITIVE`), at most MAX_LENGTH
+LENGTH = dataclasses.replace(POSITIVE, high=MAX_LENGTH)
+#: a coordinate of a position [m]
+COORDINATE = NumberRange(-MAX_LENGTH, MAX_LENGTH)
+#: one side of a ``[lo, hi]`` limit: a number, or null for no limit
+LIMIT = dataclasses.replace(NUMBER, nullable=True)
+
+VECTOR = VectorRange(NUMBER)
+VECTOR2 = VectorRange(NUMBER, (2,))
+VECTOR3 = VectorRange(NUMBER, (3,))
+VECTOR23 = VectorRange(NUMBER, (2, 3))
+#: a wrench: planar [fx, fy, tz] or spatial
+VECTOR36 = VectorRange(NUMBER, (3, 6))
+#: a position [m] in the plane or in space
+POINT23 = VectorRange(COORDINATE, (2, 3))
+#: rows of numbers (their common length is the check's)
+MATRIX = VectorRange(VectorRange(NUMBER, min_length=1), min_length=1)
+LIMIT_PAIR = VectorRange(LIMIT, (2,))
+LIMIT_PAIRS = VectorRange(LIMIT_PAIR, min_length=1)
 
 
 # -- scalar and vector types ------------------------------------------------
@@ -153,7 +292,7 @@ def _yaml_reads_a_number(text: str) -> bool:
     return tag in ("tag:yaml.org,2002:int", "tag:yaml.org,2002:float")
 
 
-def _number(v: Any, bound: float = MAX_ABS_NUMBER) -> float:
+def _number(v: Any, bound: float = NUMBER.high) -> float:
     if isinstance(v, bool) or not isinstance(v, (int, float)):
         fix = _text_number_fix(v)
         raise ValueError(f"expected a number, got {_fmt(v)}" + (f" (a string: {fix})" if fix else ""))
@@ -167,16 +306,16 @@ def _number(v: Any, bound: float = MAX_ABS_NUMBER) -> float:
     return _bounded(f, v, bound)
 
 
-def _positive(v: Any, bound: float = MAX_ABS_NUMBER) -> float:
+def _positive(v: Any, bound: float = POSITIVE.high) -> float:
     f = _number(v, bound)
-    if f <= 0:
+    if POSITIVE.too_low(f):
         raise ValueError(f"expected a positive number, got {_fmt(v)}")
     return f
 
 
 def _nonnegative(v: Any) -> float:
-    f = _number(v)
-    if f < 0:
+    f = _number(v, NONNEGATIVE.high)
+    if NONNEGATIVE.too_low(f):
         raise ValueError(f"expected a non-negative number, got {_fmt(v)}")
     return f
 
@@ -191,7 +330,7 @@ def _integer(v: Any) -> int:
 
 def _positive_int(v: Any) -> int:
     i = _integer(v)
-    if i < 1:
+    if POSITIVE_INT.too_low(i):
         raise ValueError(f"expected a positive whole number, got {_fmt(v)}")
     return i
 
@@ -200,7 +339,7 @@ _FLOAT_TYPE = frozenset((float,))
 _NUMBER_TYPES = frozenset((float, int))
 
 
-def _vector(v: Any, bound: float = MAX_ABS_NUMBER, max_length: int | None = None) -> tuple[float, ...]:
+def _vector(v: Any, bound: float = VECTOR.entries.high, max_length: int | None = None) -> tuple[float, ...]:
     if not isinstance(v, (list, tuple)):
         raise ValueError(f"expected a vector (a list of numbers), got {_fmt(v)}")
     if max_length is not None and len(v) > max_length:
@@ -232,7 +371,7 @@ def _vector(v: Any, bound: float = MAX_ABS_NUMBER, max_length: int | None = None
     return tuple(out)
 
 
-def _vector_n(*lengths: int, bound: float = MAX_ABS_NUMBER):
+def _vector_n(*lengths: int, bound: float = NUMBER.high):
     names = " or ".join(f"{n}-vector" for n in lengths)
 
     def check(v: Any) -> tuple[float, ...]:
@@ -246,7 +385,17 @@ def _vector_n(*lengths: int, bound: float = MAX_ABS_NUMBER):
     return check
 
 
-_vector23 = _vector_n(2, 3)  # one check for every direction (not a closure built per value)
+def vector_check(shape: VectorRange):
+    """The check of a vector of ``shape``'s lengths whose entries lie within ±``shape.entries.high``."""
+    entries = shape.entries
+    if not isinstance(entries, NumberRange) or entries.low != -entries.high:
+        raise TypeError(f"a vector check bounds the entries' magnitude; got {shape}")
+    if shape.lengths is None:
+        return _vector if entries.high == VECTOR.entries.high else (lambda v: _vector(v, entries.high))
+    return _vector_n(*shape.lengths, bound=entries.high)
+
+
+_vector23 = vector_check(VECTOR23)  # one check for every direction (not a closure built per value)
 
 
 def _nonzero_vector(v: Any) -> tuple[float, ...]:
@@ -314,24 +463,24 @@ def _string(v: Any) -> str:
 
 
 def _matrix(v: Any) -> tuple[tuple[float, ...], ...]:
-    if not isinstance(v, (list, tuple)) or not v or not all(isinstance(r, (list, tuple)) for r in v):
+    if not isinstance(v, (list, tuple)) or len(v) < MATRIX.min_length or not all(isinstance(r, (list, tuple)) for r in v):
         raise ValueError(f"expected a matrix (a list of rows of numbers), got {_fmt(v)}")
-    rows = tuple(_vector(r) for r in v)
-    if len({len(r) for r in rows}) != 1 or not rows[0]:
+    rows = tuple(_vector(r, MATRIX.entries.entries.high) for r in v)
+    if len({len(r) for r in rows}) != 1 or len(rows[0]) < MATRIX.entries.min_length:
         raise ValueError(f"expected rows of one common, non-zero length, got lengths {[len(r) for r in rows]}")
     return rows
 
 
 def _limit_pairs(v: Any) -> tuple[tuple[float, float], ...]:
     """[[lo, hi], ...]; null for an unlimited side (−inf / +inf)."""
-    if not isinstance(v, (list, tuple)) or not v:
+    if not isinstance(v, (list, tuple)) or len(v) < LIMIT_PAIRS.min_length:
         raise ValueError(f"expected a list of [lo, hi] pairs, got {_fmt(v)}")
     out = []
     for pair in v:
-        if not isinstance(pair, (list, tuple)) or len(pair) != 2:
+        if not isinstance(pair, (list, tuple)) or len(pair) not in LIMIT_PAIR.lengths:
             raise ValueError(f"expected [lo, hi] pairs (null for no limit), got {_fmt(pair)}")
-        lo = -math.inf if pair[0] is None else _number(pair[0])
-        hi = math.inf if pair[1] is None else _number(pair[1])
+        lo = -math.inf if pair[0] is None else _number(pair[0], LIMIT.high)
+        hi = math.inf if pair[1] is None else _number(pair[1], LIMIT.high)
         if lo > hi:
             raise ValueError(f"expected lo <= hi, got {_fmt(list(pair))}")
         out.append((lo, hi))
@@ -352,27 +501,27 @@ def _weight(v: Any) -> float | tuple:
 
 
 def _mass(v: Any) -> float:
-    f = _positive(v, math.inf)
-    if f > MAX_MASS:
-        raise ValueError(f"expected a mass of at most {MAX_MASS:g} kg, got {_fmt(v)}")
+    f = _positive(v, math.inf)  # (MASS is POSITIVE's below)
+    if MASS.too_high(f):
+        raise ValueError(f"expected a mass of at most {MASS.high:g} kg, got {_fmt(v)}")
     return f
 
 
 def _mu(v: Any) -> float:
     f = _positive(v, math.inf)
-    if f < MIN_MU:
-        raise ValueError(f"expected a friction coefficient of at least {MIN_MU:g} (below it the cone is numerically "
+    if MU.too_low(f):
+        raise ValueError(f"expected a friction coefficient of at least {MU.low:g} (below it the cone is numerically "
                          f"a ray: use model 'frictionless'), got {_fmt(v)}")
-    if f > MAX_MU:
-        raise ValueError(f"expected a friction coefficient of at most {MAX_MU:g} (beyond it the cone is "
+    if MU.too_high(f):
+        raise ValueError(f"expected a friction coefficient of at most {MU.high:g} (beyond it the cone is "
                          f"numerically a half-space), got {_fmt(v)}")
     return f
 
 
 def _length(v: Any) -> float:
-    f = _positive(v, math.inf)
-    if f > MAX_LENGTH:
-        raise ValueError(f"expected a length of at most {MAX_LENGTH:g} m, got {_fmt(v)}")
+    f = _positive(v, math.inf)  # (LENGTH is POSITIVE's below)
+    if LENGTH.too_high(f):
+        raise ValueError(f"expected a length of at most {LENGTH.high:g} m, got {_fmt(v)}")
     return f
 
 
@@ -381,41 +530,55 @@ def _length(v: Any) -> float:
 MAX_SEED: int = 2**63 - 1
 
 
-def bounded_int(low: int, high: int, what: str = ""):
-    """A whole number in [low, high]; the message names the limit (and ``what`` it protects)."""
+def bounded_int(low: int, high: int, what: str = "", *, stated: NumberRange | None = None):
+    """A whole number in [low, high]; the message names the limit (and ``what`` it protects).
+
+    The JSON Schema states [low, high], or ``stated`` when a later check of the spec narrows it (and reads
+    its bound from ``stated``).
+    """
+    rng = NumberRange(low, high, integer=True)
 
     def check(v: Any) -> int:
         i = _integer(v)
-        if i < low:
+        if rng.too_low(i):
             what_low = "a positive whole number" if low == 1 else f"a whole number >= {low}"
             raise ValueError(f"expected {what_low}, got {_fmt(v)}")
-        if i > high:
+        if rng.too_high(i):
             raise ValueError(f"expected at most {high}{(' ' + what) if what else ''}, got {_fmt(v)}")
         return i
 
-    return Annotated[int, BeforeValidator(check)]
+    return Annotated[int, BeforeValidator(check), stated or rng]
 
 
-Number = Annotated[float, BeforeValidator(_number)]
-Positive = Annotated[float, BeforeValidator(_positive)]
-NonNegative = Annotated[float, BeforeValidator(_nonnegative)]
-Integer = Annotated[int, BeforeValidator(_integer)]
-PositiveInt = Annotated[int, BeforeValidator(_positive_int)]
-Vector = Annotated[tuple[float, ...], BeforeValidator(_vector)]
-Vector23 = Annotated[tuple[float, ...], BeforeValidator(_vector_n(2, 3))]
+def vector_type(shape: VectorRange, check=None):
+    """The annotated type of a vector field of ``shape``: checked by ``check`` (default :func:`vector_check`)."""
+    return Annotated[tuple[float, ...], BeforeValidator(check or vector_check(shape)), shape]
+
+
+# Each type carries the range its check reads (NumberRange, VectorRange): the JSON Schema states it.
+Number = Annotated[float, BeforeValidator(_number), NUMBER]
+Positive = Annotated[float, BeforeValidator(_positive), POSITIVE]
+NonNegative = Annotated[float, BeforeValidator(_nonnegative), NONNEGATIVE]
+Integer = Annotated[int, BeforeValidator(_integer), INTEGER]
+PositiveInt = Annotated[int, BeforeValidator(_positive_int), POSITIVE_INT]
+Vector = vector_type(VECTOR)
+Vector23 = vector_type(VECTOR23)
 #: positions, anchors, centres of mass [m]: each coordinate within ±MAX_LENGTH
-Point23 = Annotated[tuple[float, ...], BeforeValidator(_vector_n(2, 3, bound=MAX_LENGTH))]
-Mass = Annotated[float, BeforeValidator(_mass)]
-Mu = Annotated[float, BeforeValidator(_mu)]
-Length = Annotated[float, BeforeValidator(_length)]
-Vector36 = Annotated[tuple[float, ...], BeforeValidator(_vector_n(3, 6))]
-Direction = Annotated[tuple[float, ...], BeforeValidator(_nonzero_vector)]
-Vector3 = Annotated[tuple[float, ...], BeforeValidator(_vector_n(3))]
+Point23 = vector_type(POINT23)
+Mass = Annotated[float, BeforeValidator(_mass), MASS]
+Mu = Annotated[float, BeforeValidator(_mu), MU]
+Length = Annotated[float, BeforeValidator(_length), LENGTH]
+Vector36 = vector_type(VECTOR36)
+#: a non-zero direction (the schema states its lengths and entries; not being zero is the check's)
+Direction = vector_type(VECTOR23, _nonzero_vector)
+Vector3 = vector_type(VECTOR3)
 Name = Annotated[str, BeforeValidator(_name)]
 String = Annotated[str, BeforeValidator(_string)]
-Matrix = Annotated[tuple[tuple[float, ...], ...], BeforeValidator(_matrix)]
-LimitPairs = Annotated[tuple[tuple[float, float], ...], BeforeValidator(_limit_pairs)]
-Weight = Annotated[Any, BeforeValidator(_weight)]
+Matrix = Annotated[tuple[tuple[float, ...], ...], BeforeValidator(_matrix), MATRIX]
+LimitPairs = Annotated[tuple[tuple[float, float], ...], BeforeValidator(_limit_pairs), LIMIT_PAIRS]
+#: a positive number, a diagonal (a vector) or a matrix (rows)
+Weight = Annotated[Any, BeforeValidator(_weight), WithJsonSchema(
+    {"anyOf": [POSITIVE.json_schema(), VECTOR.json_schema(), MATRIX.json_schema()]})]
 #: A document's ``$schema``: the JSON Schema an editor checks the file against (``graspcli schema``);
 #: validation ignores its value. Field of every top-level model (specs and hand files).
 SchemaRef = Annotated[Optional[str], Field(alias="$schema", description="The JSON Schema of this file "
