@@ -20,7 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from graspcli.hands.chain import Chain, JointType
-from graspcli.hands.model import home_positions
+from graspcli.hands.model import home_positions, mid_range
 from graspcli.tol import IK_DAMPING, IK_DAMPING_FLOOR, IK_TOL
 from graspcli.typed import ArrayLike, FloatArray, frozen
 
@@ -246,7 +246,7 @@ def reach_coupled(
     fixed = dict(fixed or {})
     free = np.array([u and n not in fixed for u, n in zip(used, names)], dtype=bool)
     lim = hand.actuated_limits()
-    base = np.clip(np.where(np.isfinite(lim[:, 0]) & np.isfinite(lim[:, 1]), 0.5 * (lim[:, 0] + lim[:, 1]), 0.0), lim[:, 0], lim[:, 1])
+    base = mid_range(lim)  # the mid-range where both limits are finite (no inf - inf for continuous joints)
     for n, v in fixed.items():
         base[names.index(n)] = float(v)
     targets = [np.asarray(t, dtype=float) for t in targets]

@@ -277,9 +277,20 @@ class Hand:
         }
 
 
+def mid_range(limits: ArrayLike) -> FloatArray:
+    """(n,) a joint vector inside every limit of ``limits`` (n, 2) [rad or m]: the mid-range, or 0 on an unlimited side.
+
+    The mid-range is taken only where both limits are finite (a ``continuous`` joint's
+    ±inf would give inf − inf); the result is then clipped into [lo, hi].
+    """
+    lim = np.asarray(limits, dtype=float).reshape(-1, 2)
+    lo, hi = lim[:, 0], lim[:, 1]
+    both = np.isfinite(lo) & np.isfinite(hi)
+    mid = np.zeros(len(lim))
+    mid[both] = 0.5 * (lo[both] + hi[both])
+    return np.clip(mid, lo, hi)
+
+
 def home_positions(chain: Chain) -> FloatArray:
     """A joint vector inside every limit: the mid-range, or 0 on an unlimited side."""
-    lim = chain.limits
-    lo, hi = lim[:, 0], lim[:, 1]
-    mid = np.where(np.isfinite(lo) & np.isfinite(hi), 0.5 * (lo + hi), 0.0)
-    return np.clip(mid, lo, hi)
+    return mid_range(chain.limits)

@@ -11,6 +11,12 @@ them, so a picture never disagrees with its report. The support plane is
 drawn in :func:`graspcli.geometry.support.ground_basis` (the contract's frame
 rule), the basis the polygon's order refers to.
 
+Without gravity (``task.gravity`` zero) a stance has no support polygon and
+its report gives ``stability_margin: null``: the picture draws the feet, cones
+and forces all the same, seen along the ground's normal (the mean of the feet's
+normals, or the world's up, +z or +y planar, when they cancel), and says that
+the margin is undefined instead of drawing one.
+
 Left: an isometric view with each foot's exact friction cone (opening along
 its normal, the side the ground's force comes from), the foot forces to scale,
 the centre of mass with the weight, and its projection along gravity onto the
@@ -22,6 +28,7 @@ interval on the ground line instead.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -32,7 +39,7 @@ from graspcli.render import geometry as geo
 from graspcli.render.figure import figure, png_bytes
 from graspcli.render.grasp import forces_text
 from graspcli.render.scene import ReportContext, members, spec_section
-from graspcli.tol import WORLD_AXIS_TOL
+from graspcli.tol import WORLD_AXIS_TOL, ZERO_NORMAL
 from graspcli.typed import FloatArray
 
 WIDTH, HEIGHT = 1200, 700  # [px]
@@ -57,10 +64,11 @@ class Stance:
         [kg]
     hull : (h,) int
         Indices of the support polygon's vertices (the report's ``support_polygon``),
-        counter-clockwise in the ground basis.
+        counter-clockwise in the ground basis; empty without gravity (no polygon).
     basis : (d−1, d) float
         Orthonormal axes of the plane (line) perpendicular to gravity: the rows
-        of :func:`graspcli.geometry.support.ground_basis`.
+        of :func:`graspcli.geometry.support.ground_basis`; without gravity, of
+        the plane perpendicular to :attr:`up`.
     patches : tuple of (4, 3) float
         The rectangles of patch feet (``forces.patches``), world frame [m].
     cops : (q, 3) float
@@ -81,6 +89,16 @@ class Stance:
     cops: FloatArray | None = None
 
     @property
+    def has_gravity(self) -> bool:
+        """Whether the stance has a gravity direction (else no support polygon and no margin)."""
+        return has_gravity(self.gravity)
+
+    @property
+    def up(self) -> FloatArray:
+        """(d,) unit normal of the support plane, out of the ground [-]: against gravity, else :func:`ground_normal`."""
+        return -geo.unit(self.gravity) if self.has_gravity else ground_normal(self.normals)
+
+    @property
     def dim(self) -> int:
         return int(self.positions.shape[1])
 
@@ -95,14 +113,42 @@ class Stance:
         return np.asarray(x, dtype=float) @ self.basis.T
 
     def com_projection(self) -> FloatArray:
-        """The centre of mass moved along gravity onto the feet's mean height (d,) [m]."""
-        g = geo.unit(self.gravity)
+        """The centre of mass moved along gravity (without gravity: along :attr:`up`) onto the feet's mean height (d,) [m]."""
+        g = self.up
         p0 = self.positions.mean(axis=0)
         return self.com - ((self.com - p0) @ g) * g
 
-    def margin(self) -> float:
-        """Static stability margin [m] (> 0 inside), as a legged report computes it, for reports without one."""
+    def margin(self) -> float | None:
+        """Static stability margin [m] (> 0 inside), as a legged report computes it, for reports without one.
+
+        ``None`` without gravity: undefined, as the report has it (``stability_margin: null``).
+        """
+        if not self.has_gravity:
+            return None
         return support_polygon(self.positions, self.com, self.gravity).margin
+
+
+def has_gravity(gravity: FloatArray) -> bool:
+    """Whether ``gravity`` gives a direction: not a zero vector (the contract's rule for normals, ``ZERO_NORMAL``)."""
+    g = np.asarray(gravity, dtype=float)
+    n = float(np.linalg.norm(g))
+    return math.isfinite(n) and n > ZERO_NORMAL
+
+
+def ground_normal(normals: FloatArray) -> FloatArray:
+    """(d,) the ground's normal of a stance without gravity: the mean of its feet's unit normals [-].
+
+    Feet on one ground share that normal, and the contract has foot normals point up out of
+    the ground. Normals that cancel (feet braced against opposite walls) give the world's up
+    (+z, or +y for planar stances), the direction a legged spec's gravity is written against.
+    """
+    N = np.asarray(normals, dtype=float)
+    m = N.mean(axis=0)
+    if float(np.linalg.norm(m)) > ZERO_NORMAL:
+        return geo.unit(m)
+    up = np.zeros(N.shape[1])
+    up[-1] = 1.0
+    return up
 
 
 def _vec(x, d: int) -> FloatArray:
@@ -137,12 +183,16 @@ def stance(ctx: ReportContext) -> Stance:
     if f.get("status") == "optimal":
         ff = f.get("foot_forces", f.get("contact_forces"))
         forces = np.array([_vec(v, d) for v in ff]) if ff is not None else None
-    basis = ground_basis(gravity).T
-    given = r.get("support_polygon")
-    if isinstance(given, list) and given and all(n in names for n in given):
-        hull = np.array([names.index(n) for n in given], dtype=int)
-    else:
-        hull = np.array(support_polygon(P, com, gravity).vertices, dtype=int)
+    if has_gravity(gravity):
+        basis = ground_basis(gravity).T
+        given = r.get("support_polygon")
+        if isinstance(given, list) and given and all(n in names for n in given):
+            hull = np.array([names.index(n) for n in given], dtype=int)
+        else:
+            hull = np.array(support_polygon(P, com, gravity).vertices, dtype=int)
+    else:  # no gravity: no support polygon (the report has none); the plane faces the ground's normal
+        basis = ground_basis(-ground_normal(N)).T
+        hull = np.zeros(0, dtype=int)
     patches, cops = _patch_outlines(f.get("patches") or [])
     return Stance(names, P, N, mu, forces, com, gravity, None if mass is None else float(mass), hull, basis,
                   patches, cops)
@@ -193,21 +243,25 @@ def _draw_side(ax, st: Stance, per_newton: float) -> None:
             wedge = geo.planar_wedge(p, n, mu, h)
             ax.add_patch(Polygon(wedge, facecolor=(*draw.COLORS["cone"], 0.3), edgecolor="none"))
             pts.append(wedge)
-        lo, hi = st.positions[st.hull[0]], st.positions[st.hull[-1]]  # one foot: a point
-        ax.plot([lo[0], hi[0]], [lo[1], hi[1]], color=draw.COLORS["support"], lw=5, alpha=0.5, solid_capstyle="butt")
+        if len(st.hull):  # no gravity: no support interval
+            lo, hi = st.positions[st.hull[0]], st.positions[st.hull[-1]]  # one foot: a point
+            ax.plot([lo[0], hi[0]], [lo[1], hi[1]], color=draw.COLORS["support"], lw=5, alpha=0.5,
+                    solid_capstyle="butt")
     if st.forces is not None:
         draw.arrows(ax, st.positions, per_newton * st.forces, draw.COLORS["force"], size=st.size, width=2.2)
     if weight is not None:
         draw.arrows(ax, st.com[None, :], per_newton * weight[None, :], draw.COLORS["external"], size=st.size, width=2.0)
-    line = np.vstack((st.com, proj))
-    if st.dim == 3:
-        ax.plot(line[:, 0], line[:, 1], line[:, 2], color=draw.COLORS["com"], lw=1.0, ls=":", zorder=3)
-    else:
-        ax.plot(line[:, 0], line[:, 1], color=draw.COLORS["com"], lw=1.0, ls=":", zorder=3)
+    if st.has_gravity:  # the COM's projection along gravity (none without gravity)
+        line = np.vstack((st.com, proj))
+        if st.dim == 3:
+            ax.plot(line[:, 0], line[:, 1], line[:, 2], color=draw.COLORS["com"], lw=1.0, ls=":", zorder=3)
+        else:
+            ax.plot(line[:, 0], line[:, 1], color=draw.COLORS["com"], lw=1.0, ls=":", zorder=3)
     draw.points(ax, st.positions, draw.COLORS["contact"], s=20)
     draw.points(ax, st.com[None, :], draw.COLORS["com"], marker="*", s=120)
-    draw.points(ax, proj[None, :], draw.COLORS["com"], marker="x", s=50)
-    draw.label_points(ax, st.positions, st.names, offset=np.tile(-0.04 * st.size * geo.unit(st.gravity), (len(st.names), 1)))
+    if st.has_gravity:
+        draw.points(ax, proj[None, :], draw.COLORS["com"], marker="x", s=50)
+    draw.label_points(ax, st.positions, st.names, offset=np.tile(0.04 * st.size * st.up, (len(st.names), 1)))
     if st.forces is not None:
         pts.append(st.positions + per_newton * st.forces)
     if weight is not None:
@@ -218,8 +272,8 @@ def _draw_side(ax, st: Stance, per_newton: float) -> None:
         ax.grid(True, lw=0.3, alpha=0.5)
 
 
-def _draw_support(ax, st: Stance, per_newton: float, margin: float) -> None:
-    """The support plane seen along gravity (3-D stances)."""
+def _draw_support(ax, st: Stance, per_newton: float, margin: float | None) -> None:
+    """The support plane seen along gravity (3-D stances); without gravity, the feet seen along the ground's normal."""
     from matplotlib.patches import Circle, Polygon
 
     feet = st.ground(st.positions)
@@ -228,16 +282,16 @@ def _draw_support(ax, st: Stance, per_newton: float, margin: float) -> None:
     if len(poly) >= 3:
         ax.add_patch(Polygon(poly, closed=True, facecolor=(*draw.COLORS["support"], 0.18),
                              edgecolor=draw.COLORS["support"], lw=1.5))
-    else:
+    elif len(poly):
         ax.plot(poly[:, 0], poly[:, 1], color=draw.COLORS["support"], lw=1.5)
-    if margin > 0:
+    if margin is not None and margin > 0:
         ax.add_patch(Circle(tuple(q), margin, facecolor="none", edgecolor=draw.COLORS["com"], lw=1.0, ls="--"))
     if st.forces is not None:
         tangential = st.ground(st.forces)
         draw.arrows(ax, feet, per_newton * tangential, draw.COLORS["force"], size=st.size, width=2.0)
-        g = geo.unit(st.gravity)
+        up = st.up
         for p, f, name in zip(feet, st.forces, st.names):
-            ax.annotate(f"{name}: f_n {float(-(f @ g)):.3g} N", tuple(p), textcoords="offset points", xytext=(4, -11),
+            ax.annotate(f"{name}: f_n {float(f @ up):.3g} N", tuple(p), textcoords="offset points", xytext=(4, -11),
                         fontsize=7)
     for rect in st.patches:  # patch feet: their soles, and the centres of pressure the report gives
         ring = st.ground(np.vstack((rect, rect[:1])))
@@ -246,8 +300,10 @@ def _draw_support(ax, st: Stance, per_newton: float, margin: float) -> None:
         c = st.ground(st.cops)
         ax.scatter(c[:, 0], c[:, 1], color=draw.COLORS["force"], marker="+", s=60, zorder=6)
     ax.scatter(feet[:, 0], feet[:, 1], color=draw.COLORS["contact"], s=20, zorder=5)
-    ax.scatter([q[0]], [q[1]], color=draw.COLORS["com"], marker="x", s=60, zorder=6)
-    allp = np.vstack((feet, q[None, :], q[None, :] + abs(margin), q[None, :] - abs(margin)))
+    ax.scatter([q[0]], [q[1]], color=draw.COLORS["com"], marker="x" if st.has_gravity else "*",
+               s=60 if st.has_gravity else 120, zorder=6)
+    r = 0.0 if margin is None else abs(margin)
+    allp = np.vstack((feet, q[None, :], q[None, :] + r, q[None, :] - r))
     pad = 0.2 * float(np.max(allp.max(axis=0) - allp.min(axis=0)) or 1.0)  # room for the labels
     draw.cube_limits(ax, np.array([allp.min(axis=0) - pad, allp.max(axis=0) + pad]), pad=0.0)
     ax.grid(True, lw=0.3, alpha=0.5)
@@ -264,11 +320,16 @@ def _axis_label(symbol: str, axis: FloatArray) -> str:
     return f"ground axis {symbol} = {sign}{'xyz'[k]} [m]"
 
 
-def legged_caption(report: dict, st: Stance, margin: float, per_newton: float, bar: float) -> list[str]:
+def legged_caption(report: dict, st: Stance, margin: float | None, per_newton: float, bar: float) -> list[str]:
 
     lines = [f"{report.get('name', '')} · legged stance, {len(st.names)} feet · {report.get('command', '')}".rstrip(" ·")]
-    stable = "statically stable" if margin > 0 else "not statically stable (COM projection outside the support)"
-    lines.append(f"{stable}: stability margin {draw.fmt(margin)} m · {forces_text(report.get('forces') or {})}")
+    if margin is None:
+        stable = (f"no gravity: no support polygon, stability margin undefined · seen along the ground normal "
+                  f"[{', '.join(draw.fmt(float(x)) for x in st.up)}]")
+        lines.append(f"{stable} · {forces_text(report.get('forces') or {})}")
+    else:
+        stable = "statically stable" if margin > 0 else "not statically stable (COM projection outside the support)"
+        lines.append(f"{stable}: stability margin {draw.fmt(margin)} m · {forces_text(report.get('forces') or {})}")
     closure = report.get("closure") or {}
     extra = []
     if closure.get("force_closure") is not None:
@@ -279,7 +340,8 @@ def legged_caption(report: dict, st: Stance, margin: float, per_newton: float, b
     if extra:
         lines.append(" · ".join(extra))
     lines.append(f"force arrows to scale: {FORCE_LENGTH * st.size:.3g} m = {draw.fmt(bar)} N · "
-                 "cones: exact friction cones at the feet, height not to scale · x: COM projected along gravity"
+                 "cones: exact friction cones at the feet, height not to scale"
+                 + (" · x: COM projected along gravity" if st.has_gravity else "")
                  + (" · patch soles outlined, +: CoP" if st.patches else ""))
     return lines
 
@@ -290,6 +352,8 @@ def legged_picture(ctx: ReportContext) -> bytes:
     st = stance(ctx)
     given = ctx.report.get("stability_margin")
     margin = float(given) if isinstance(given, (int, float)) and not isinstance(given, bool) else st.margin()
+    if not st.has_gravity:
+        margin = None  # undefined without gravity, whatever an edited report says
     per_newton, bar = _scale(st)
     with figure(WIDTH, HEIGHT) as fig:
         caption_h = 0.15
@@ -299,17 +363,20 @@ def legged_picture(ctx: ReportContext) -> bytes:
             ax = draw.add_axes3d(fig, gs[0, 0], elev=22.0, azim=-60.0, title="stance (isometric, world frame)")
             _draw_side(ax, st, per_newton)
             ax2 = fig.add_subplot(gs[0, 1])
-            ax2.set_title("support polygon, seen along gravity", pad=3)
+            ax2.set_title("support polygon, seen along gravity" if st.has_gravity
+                          else "feet, seen along the ground normal (no gravity: no support polygon)", pad=3)
             _draw_support(ax2, st, per_newton, margin)
         else:
             ax = fig.add_subplot(gs[0, :])
             ax.set_title("stance (plane)", pad=3)
             _draw_side(ax, st, per_newton)
-        draw.legend(fig, [("o", "foot", draw.COLORS["contact"]), ("patch", "friction cone", draw.COLORS["cone"]),
-                          ("line", "foot force", draw.COLORS["force"]), ("line", "weight", draw.COLORS["external"]),
-                          ("*", "centre of mass", draw.COLORS["com"]), ("x", "COM projection", draw.COLORS["com"]),
-                          ("patch", "support polygon", draw.COLORS["support"])],
-                    loc="upper center", ncol=7, anchor=(0.5, 0.995))
+        entries = [("o", "foot", draw.COLORS["contact"]), ("patch", "friction cone", draw.COLORS["cone"]),
+                   ("line", "foot force", draw.COLORS["force"]), ("line", "weight", draw.COLORS["external"]),
+                   ("*", "centre of mass", draw.COLORS["com"]), ("x", "COM projection", draw.COLORS["com"]),
+                   ("patch", "support polygon", draw.COLORS["support"])]
+        if not st.has_gravity:  # nothing to project along, no polygon
+            entries = [e for e in entries if e[1] not in ("weight", "COM projection", "support polygon")]
+        draw.legend(fig, entries, loc="upper center", ncol=len(entries), anchor=(0.5, 0.995))
         draw.caption(fig, legged_caption(ctx.report, st, margin, per_newton, bar), height=caption_h)
         return png_bytes(fig)
 

@@ -5,6 +5,10 @@ per-posture results go to side tables (the result's ``tables``, written as
 ``NAME.rolling.csv``, ``NAME.manipulation.csv``, ``NAME.synergies.csv``).
 A trajectory that stops early (a chart's edge, a joint limit, a twist the
 hand cannot follow) is a result: its block says ``status: stopped`` and why.
+What a block finds doubtful (an inaccurate integration, bodies that
+interpenetrate, a posture set that does not vary or leaves the hand's limits)
+is a line of the report's ``warnings``, and a key of the block where a script
+reads it.
 """
 from __future__ import annotations
 
@@ -18,7 +22,7 @@ from graspcli.kinematics.montana import RELATIVE_VELOCITY, SurfacePair, relative
 from graspcli.kinematics.rolling import RollingTrajectory, rolling_trajectory
 from graspcli.kinematics.rolling_grasp import (GraspTrajectory, RollingGrasp, Snapshot, body_twist_of, motion_problem,
                                                move_object, snapshot, start_state)
-from graspcli.kinematics.synergies import fingertip_errors, principal_synergies
+from graspcli.kinematics.synergies import fingertip_errors, limit_violations, no_variation_message, principal_synergies
 from graspcli.systems.result import SystemResult, Table
 from graspcli.spec.kinematics import KinematicsSpec, ManipulationSpec, RollingSpec, SynergiesSpec
 from graspcli.tol import chop
@@ -57,8 +61,12 @@ def _rolling_table(tr: RollingTrajectory) -> Table:
     return Table(cols, rows)
 
 
-def rolling_block(spec: RollingSpec, name: str) -> tuple[dict, Table]:
-    """(the report's ``rolling`` block, the NAME.rolling.csv table)."""
+def rolling_block(spec: RollingSpec, name: str) -> tuple[dict, Table, list[str]]:
+    """(the report's ``rolling`` block, the NAME.rolling.csv table, its warnings).
+
+    ``checks`` gains ``within_tolerance: false`` and ``tolerance`` when the errors exceed their tolerances,
+    and ``interpenetration`` when the bodies overlap near the contact (keys absent otherwise).
+    """
     pair = SurfacePair(spec.finger, spec.object)
     tr = rolling_trajectory(pair, spec.start, spec.profile, spec.step, spec.integrator,
                             estimate_error=spec.error_estimate)
@@ -98,7 +106,16 @@ def rolling_block(spec: RollingSpec, name: str) -> tuple[dict, Table]:
     }
     if tr.stopped is not None:
         block["message"] = tr.stopped
-    return block, _rolling_table(tr)
+    acc = tr.accuracy
+    if acc is not None and not acc.within:
+        block["checks"]["within_tolerance"] = False
+        block["checks"]["tolerance"] = {"length": acc.length, "position": acc.position_tolerance,
+                                        "angle": acc.angle_tolerance, "exceeded_at": acc.exceeded_at}
+    ip = tr.interpenetration
+    if ip is not None:
+        block["checks"]["interpenetration"] = {"time": ip.time, "at_start": ip.at_start, "eta": _vec(ip.eta),
+                                               "relative_curvature_eigenvalues": _vec(ip.eigenvalues)}
+    return block, _rolling_table(tr), list(tr.warnings)
 
 
 # -- manipulation -------------------------------------------------------------------
@@ -251,12 +268,16 @@ def manipulation_block(spec: ManipulationSpec, name: str) -> tuple[dict, Table |
 
 # -- synergies ----------------------------------------------------------------------
 
-def synergies_block(spec: SynergiesSpec, name: str) -> tuple[dict, Table]:
-    """(the report's ``synergies`` block, the NAME.synergies.csv table: one row per posture of the set)."""
+def synergies_block(spec: SynergiesSpec, name: str) -> tuple[dict, Table, list[str]]:
+    """(the report's ``synergies`` block, the NAME.synergies.csv table: one row per posture of the set, its warnings).
+
+    A set that does not vary has no eigenpostures: they are null, and so are ``explained`` and ``cumulative``.
+    """
     hand = spec.hand
     syn = principal_synergies(spec.postures)
     k = spec.components
     C = spec.postures
+    warns = ([] if syn.varies else [no_variation_message(syn)]) + limit_violations(hand, C, spec.names)
     lim = np.vstack([f.chain.limits for f in hand.fingers])
 
     def fit(q: FloatArray, j: int) -> tuple[FloatArray, FloatArray, FloatArray]:
@@ -268,7 +289,7 @@ def synergies_block(spec: SynergiesSpec, name: str) -> tuple[dict, Table]:
     for j in range(1, syn.components.shape[1] + 1):
         errs = np.array([fit(q, j)[2] for q in C])
         qh = syn.project(C, j)
-        recon.append({"synergies": j, "explained": float(syn.cumulative[j - 1]),
+        recon.append({"synergies": j, "explained": float(syn.cumulative[j - 1]) if syn.varies else None,
                       "rms_joint_error": float(np.sqrt(np.mean((qh - C) ** 2))),
                       "mean_fingertip_error": float(np.mean(errs)), "max_fingertip_error": float(np.max(errs))})
     projections = []
@@ -293,15 +314,15 @@ def synergies_block(spec: SynergiesSpec, name: str) -> tuple[dict, Table]:
         "joints": list(hand.joint_names),
         "components": k,
         "mean": _vec(syn.mean),
-        "eigenpostures": [_vec(chop(e)) for e in syn.components[:, :k].T],
+        "eigenpostures": [_vec(chop(e)) if syn.varies else None for e in syn.components[:, :k].T],
         "variance": _vec(syn.variances),
-        "explained": _vec(syn.explained),
-        "cumulative": _vec(syn.cumulative),
+        "explained": _vec(syn.explained) if syn.varies else [None] * syn.variances.size,
+        "cumulative": _vec(syn.cumulative) if syn.varies else [None] * syn.variances.size,
         "reconstruction": recon,
         "projections": projections,
         "table": f"{name}.synergies.csv",
     }
-    return block, Table(cols, rows)
+    return block, Table(cols, rows), warns
 
 
 # -- the report -------------------------------------------------------------------
@@ -319,12 +340,13 @@ def run(spec: KinematicsSpec, *, command: str = "kinematics", seed: int | None =
     }
     tables: dict[str, Table] = {}
     for key, section, build in (("rolling", spec.rolling, rolling_block),
-                                ("manipulation", spec.manipulation, manipulation_block),
+                                ("manipulation", spec.manipulation, lambda s, n: (*manipulation_block(s, n), [])),
                                 ("synergies", spec.synergies, synergies_block)):
         if section is None:
             continue
-        block, table = build(section, spec.name)
+        block, table, warns = build(section, spec.name)
         report[key] = block
+        report["warnings"].extend(warns)
         if table is not None:
             tables[key] = table
     return SystemResult(report, tables)
