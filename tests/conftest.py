@@ -195,6 +195,14 @@ def rng() -> np.random.Generator:
     return np.random.default_rng(20261212)
 
 
+@pytest.fixture
+def snapshot(snapshot):
+    """syrupy's snapshot, matched number by number to what the numbers mean (tests/snapshot_compare.py)."""
+    from snapshot_compare import TolerantAmberExtension
+
+    return snapshot.use_extension(TolerantAmberExtension)
+
+
 def light_shipped_specs() -> list[Path]:
     """The top-level shipped specs without the workspace-criteria scans.
 

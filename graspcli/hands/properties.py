@@ -16,8 +16,8 @@ J_h scaled alike (a soft contact's torsion row times λ, so every row is a
 velocity in m/s) and its columns normalised; inclusions and null spaces do
 not depend on these scalings, but ranks are decided on commensurate numbers.
 G⁺ is the pseudo-inverse in these coordinates. Bases are reported in physical
-units in a canonical (reduced echelon) form: the identity on the rows a
-pivoted QR picks, so a subspace always gets the same basis.
+units in a canonical (reduced echelon) form: the identity on the first rows that
+span it, so a subspace always gets the same basis.
 """
 from __future__ import annotations
 
@@ -38,18 +38,48 @@ def _svd_split(A: FloatArray, rtol: float = RANK_RTOL) -> tuple[int, FloatArray,
     return r, s, U[:, :r], Vt[r:].T
 
 
+#: A row becomes the next pivot of :func:`canonical_basis` when its part outside the span of the pivots so far
+#: is at least this fraction of the largest such part: the first such row in row order, so that rows tied in
+#: magnitude (a symmetric grasp's) are decided by their order, not by rounding, and entries stay of order 1/fraction.
+PIVOT_FRACTION = 0.1
+
+#: Singular values within this relative distance of the largest count as tied with it (a subspace of equally
+#: unfollowable twists, whose representative is then the canonical one, not the one rounding gives).
+TIE_RTOL = 1e-9
+
+
 def canonical_basis(B: FloatArray) -> FloatArray:
-    """The reduced echelon basis of R(B) (n, d): identity on d pivot rows, unique for the subspace."""
+    """The reduced echelon basis of R(B) (n, d): identity on d pivot rows, unique for the subspace.
+
+    The pivots are the first rows, in order, that add a direction (by :data:`PIVOT_FRACTION`), which
+    depends on the subspace only: not on the basis B is given in, nor on how rounding breaks ties of
+    equal magnitudes (a pivoted QR's choice did, and machines with other BLAS kernels reported other,
+    equally valid, bases of one subspace).
+    """
     n, d = B.shape
     if d == 0:
         return np.zeros((n, 0))
-    from scipy.linalg import qr
-
     Q, _ = np.linalg.qr(B)
-    _, _, piv = qr(Q.T, pivoting=True, mode="economic")
-    rows = np.sort(piv[:d])
+    rest = Q.copy()  # each row's part outside the span of the pivot rows so far (coordinates in R^d)
+    rows: list[int] = []
+    for _ in range(d):
+        norms = np.linalg.norm(rest, axis=1)
+        norms[rows] = 0.0
+        i = int(np.flatnonzero(norms >= PIVOT_FRACTION * norms.max())[0])
+        rows.append(i)
+        u = rest[i] / norms[i]
+        rest -= np.outer(rest @ u, u)
+    rows.sort()
     out = Q @ np.linalg.inv(Q[rows])
     return chop(out, 1.0)
+
+
+def canonical_direction(v: FloatArray) -> FloatArray:
+    """``v`` (nonzero) as a unit vector whose first entry of at least half the largest magnitude is positive."""
+    v = v / np.linalg.norm(v)
+    a = np.abs(v)
+    first = int(np.flatnonzero(a >= 0.5 * a.max())[0])
+    return -v if v[first] < 0 else v
 
 
 def column_normalizer(J: FloatArray) -> FloatArray:
@@ -189,11 +219,9 @@ def grasp_properties(system: WrenchSystem, hand_jacobian: FloatArray,
     manip = resid <= SUBSPACE_RTOL
     twist, frac = None, 0.0
     if not manip:
-        v_hat = e_vt[0]
-        twist = rs * v_hat
-        twist = twist / np.linalg.norm(twist)
-        if twist[int(np.argmax(np.abs(twist)))] < 0:
-            twist = -twist
+        tied = int(np.sum(e_s >= (1.0 - TIE_RTOL) * e_s[0]))  # the most unfollowable twists: a subspace when tied
+        v_hat = e_vt[0] if tied == 1 else canonical_basis(e_vt[:tied].T)[:, 0]
+        twist = canonical_direction(rs * v_hat)
         gv = Gs.T @ (twist / rs)
         frac = _rel(float(np.linalg.norm(gv - j_range @ (j_range.T @ gv))), float(np.linalg.norm(gv)))
 

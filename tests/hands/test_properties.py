@@ -133,3 +133,30 @@ def test_canonical_basis_depends_only_on_the_subspace():
     B = rng.normal(size=(7, 3))
     M = rng.normal(size=(3, 3))
     assert np.allclose(canonical_basis(B), canonical_basis(B @ M), atol=1e-10)
+
+
+def test_canonical_basis_breaks_ties_by_row_order_not_by_rounding():
+    """Every row of span{(1,1,0), (0,1,1)} has the same weight (2/3 on the projector's diagonal): a pivoted QR
+    picked the pivot rows by rounding, and so by the basis the subspace came in and the machine's BLAS kernels
+    (two machines reported two bases of one subspace). The first rows that span it are the pivots."""
+    rng = np.random.default_rng(4)
+    B = np.array([[1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])
+    want = np.array([[1.0, 0.0], [0.0, 1.0], [-1.0, 1.0]])  # identity on rows 0 and 1
+    for _ in range(40):
+        M = np.linalg.qr(rng.normal(size=(2, 2)))[0] * rng.uniform(0.5, 2.0)
+        assert np.allclose(canonical_basis(B @ M), want, atol=1e-12)
+
+
+def test_an_unfollowable_twist_of_a_tied_subspace_is_its_canonical_one():
+    """Two equally unfollowable twists (rotations about x and y of a grasp symmetric about z) span a plane; the
+    reported twist is that plane's first canonical vector, whatever basis the SVD returns for it."""
+    from graspcli.hands.properties import canonical_direction
+
+    rng = np.random.default_rng(5)
+    plane = np.zeros((6, 2))
+    plane[3, 0] = plane[4, 1] = 1.0
+    for _ in range(20):
+        M = np.linalg.qr(rng.normal(size=(2, 2)))[0]
+        v = canonical_direction(canonical_basis(plane @ M)[:, 0])
+        assert np.allclose(v, [0, 0, 0, 1, 0, 0], atol=1e-12)
+    assert np.allclose(canonical_direction(np.array([-0.6, 0.8 + 1e-16, 0.0])), [0.6, -0.8, 0.0])  # not the largest's sign
