@@ -190,6 +190,8 @@ def analytic_center_value(
             step *= 0.5
             if step < NEWTON_MIN_STEP:
                 break
+        if trial is None or trial > val - 0.25 * step * dec:
+            break  # no step stays inside and decreases f in floating point: x is the minimiser to rounding
         x = x + step * dx
     val = _barrier(x, trace, inv_s2, layout, False)
     return float(val), x, -w
