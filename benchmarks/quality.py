@@ -77,8 +77,7 @@ def volume_paths(rng, contacts=(4, 8, 12, 16, 24, 32, 48, 64), grasps: int = 3) 
     Per contact count (point contacts, 8 edges: 8k points in 6-D), the median
     CPU time of the compiled beneath–beyond hull and of qhull's, their ratio,
     the largest relative difference of the volumes, and the path
-    ``ws.hull_volume`` takes (qhull, wherever it takes the points unjoggled: the compiled hull can fold on
-    near-coplanar soft-contact primitives).
+    ``ws.hull_volume`` takes (``KERNEL_HULL_POINTS``).
     """
     from graspcli.quality import hull_kernel
     from graspcli.tol import CONVEX_RTOL, HULL_RANK_RTOL, VISIBLE_RTOL
@@ -102,7 +101,7 @@ def volume_paths(rng, contacts=(4, 8, 12, 16, 24, 32, 48, 64), grasps: int = 3) 
             diff = max(diff, abs(va - vb) / vb)
         n = 8 * k
         mk, mq = 1e3 * statistics.median(tk), 1e3 * statistics.median(tq)
-        path = "qhull"
+        path = "kernel" if n <= ws.KERNEL_HULL_POINTS else "qhull"
         print(f"{'':28s} {k:3d} {n:6d} {mk:10.2f} {mq:10.2f} {mq / mk:12.2f} {diff:9.1e}  {path}", flush=True)
 
 

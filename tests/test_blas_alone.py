@@ -91,12 +91,10 @@ except SystemExit as exc:
     assert exc.code in (0, None), exc.code
 print(json.dumps({"linalg": "scipy.linalg" in sys.modules}))
 """
-    spec = tmp_path / "cube-four-point.yaml"  # without volume_l1, whose qhull (scipy.spatial) imports scipy.linalg
-    spec.write_text(CUBE.read_text().replace("quality: [epsilon_l1, volume_l1,", "quality: [epsilon_l1,"))
     got = {}
     for how in ("alone", "ordinary"):
         out = tmp_path / how
-        flags = _run(probe, str(spec), str(out), how, cwd=tmp_path)
+        flags = _run(probe, str(CUBE), str(out), how, cwd=tmp_path)
         got[how] = flags["linalg"], (out / "cube-four-point.report.json").read_bytes()
     assert got["alone"][0] is False and got["ordinary"][0] is True
     assert got["alone"][1] == got["ordinary"][1]

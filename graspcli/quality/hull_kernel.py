@@ -99,7 +99,11 @@ def _ridge_key(ids_row, drop):
 
 @njit(cache=True)
 def _add_point(pts, count, ids, normals, offsets, F, f, threshold, convex_tol, centre):
-    """Facets after adding pts[count]: (ids, normals, offsets, F, kept mask) or F = -1 when refused."""
+    """Facets after adding pts[count]: (ids, normals, offsets, F, seen mask, sources) or F = -1 when refused.
+
+    The facets kept (not seen) come first, in their order, then one new facet per horizon ridge;
+    ``sources`` holds, per new facet, the seen facet and the column it replaced (row * p + column).
+    """
     p = pts.shape[1]
     s = pts[count]
     seen = np.zeros(F, dtype=np.bool_)
@@ -130,7 +134,7 @@ def _add_point(pts, count, ids, normals, offsets, F, f, threshold, convex_tol, c
         horizon[nh] = src[order[j]]
         nh += 1
     if nh == 0:
-        return ids, normals, offsets, -1, seen
+        return ids, normals, offsets, -1, seen, horizon[:0]
     new_ids = np.empty((nh, p), dtype=np.int64)
     new_n = np.empty((nh, p))
     new_off = np.empty(nh)
@@ -144,7 +148,7 @@ def _add_point(pts, count, ids, normals, offsets, F, f, threshold, convex_tol, c
         new_ids[h, p - 1] = count  # count exceeds every id: the row stays sorted
         off = _plane(pts, new_ids[h], centre, new_n[h])
         if np.isnan(off):
-            return ids, normals, offsets, -1, seen
+            return ids, normals, offsets, -1, seen, horizon[:0]
         new_off[h] = off
     worst = -np.inf
     for h in range(nh):
@@ -155,7 +159,7 @@ def _add_point(pts, count, ids, normals, offsets, F, f, threshold, convex_tol, c
             if d > worst:
                 worst = d
     if worst > convex_tol:
-        return ids, normals, offsets, -1, seen
+        return ids, normals, offsets, -1, seen, horizon[:0]
     G = F - nvis + nh
     out_ids = np.empty((G, p), dtype=np.int64)
     out_n = np.empty((G, p))
@@ -172,7 +176,7 @@ def _add_point(pts, count, ids, normals, offsets, F, f, threshold, convex_tol, c
         out_n[t] = new_n[h]
         out_off[t] = new_off[h]
         t += 1
-    return out_ids, out_n, out_off, G, seen
+    return out_ids, out_n, out_off, G, seen, horizon[:nh]
 
 
 @njit(cache=True)
@@ -288,7 +292,7 @@ def boundary_distance(W, bounds, minkowski, simplex, tol, visible_tol, convex_to
         G = -1
         for attempt in range(3):
             threshold = visible_tol if attempt == 0 else (-visible_tol if attempt == 1 else 0.0)
-            ids2, n2, off2, G, seen = _add_point(pts, count, ids, normals, offsets, F, f, threshold, convex_tol, centre)
+            ids2, n2, off2, G, seen, _ = _add_point(pts, count, ids, normals, offsets, F, f, threshold, convex_tol, centre)
             if G >= 0:
                 break
         if G < 0:
@@ -319,8 +323,19 @@ def hull_volume(points, simplex_idx, visible_tol, convex_tol):
     ``simplex_idx`` (p + 1,) are affinely independent rows of ``points``.
     Points are inserted in order; one beyond some facet by more than
     ``visible_tol`` replaces the facets it sees (a point inside the hull so
-    far is never a vertex of the final one); the volume is then
-    the sum of the cones from an interior point over the simplicial facets.
+    far is never a vertex of the final one); the volume is then the signed
+    sum of the cones from an interior point over the simplicial facets, each
+    facet oriented as the surface is.
+
+    The orientation is carried combinatorially, not read off the facet's
+    normal: a new facet takes its seen facet's, with the new point in place of
+    the vertex it replaced. Within the tolerances the surface can fold over
+    itself on nearly coplanar points (soft contacts' primitives on a box's
+    faces): a few facets then lie over others in one hyperplane, with the
+    opposite orientation. Their cones cancel in the signed sum, as they must;
+    a sum of absolute values counts them twice (+7e-4 relative, three facets
+    of 1324, in such a grasp). On a surface that does not fold every term is
+    the absolute value, bit for bit.
     """
     n, p = points.shape
     pts = np.empty((n, p))
@@ -340,6 +355,17 @@ def hull_volume(points, simplex_idx, visible_tol, convex_tol):
     for i in range(F):
         if np.isnan(offsets[i]):
             return np.nan
+    M = np.empty((p, p))
+    # +1 or −1: the orientation of facet i's sorted ids that points out of the hull
+    sign = np.empty(F)
+    for i in range(F):
+        for r in range(p):
+            for c in range(p):
+                M[r, c] = pts[ids[i, r], c] - centre[c]
+        d = _det(M)
+        if d == 0.0:
+            return np.nan
+        sign[i] = 1.0 if d > 0.0 else -1.0
     for jb in range(n):
         if used[jb]:
             continue
@@ -356,24 +382,35 @@ def hull_volume(points, simplex_idx, visible_tol, convex_tol):
         G = -1
         for attempt in range(3):
             threshold = visible_tol if attempt == 0 else (-visible_tol if attempt == 1 else 0.0)
-            ids2, n2, off2, G, seen = _add_point(pts, count, ids, normals, offsets, F, fb, threshold, convex_tol, centre)
+            ids2, n2, off2, G, seen, sources = _add_point(pts, count, ids, normals, offsets, F, fb, threshold,
+                                                          convex_tol, centre)
             if G >= 0:
                 break
         if G < 0:
             return np.nan
-        ids, normals, offsets, F = ids2, n2, off2, G
+        sign2 = np.empty(G)
+        t = 0
+        for i in range(F):
+            if not seen[i]:
+                sign2[t] = sign[i]
+                t += 1
+        for h in range(sources.size):
+            # the new point replaced column col, then moved to the end of the sorted row: p − 1 − col swaps
+            row, col = sources[h] // p, sources[h] % p
+            sign2[t] = sign[row] if (p - 1 - col) % 2 == 0 else -sign[row]
+            t += 1
+        ids, normals, offsets, F, sign = ids2, n2, off2, G, sign2
         count += 1
     fact = 1.0
     for j in range(2, p + 1):
         fact *= j
     vol = 0.0
-    M = np.empty((p, p))
     for i in range(F):
         for r in range(p):
             for c in range(p):
                 M[r, c] = pts[ids[i, r], c] - centre[c]
-        vol += abs(_det(M))
-    return vol / fact
+        vol += sign[i] * _det(M)
+    return vol / fact if vol > 0.0 else np.nan
 
 
 @njit(cache=True)

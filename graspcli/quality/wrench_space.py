@@ -407,24 +407,29 @@ def volume_of_primitives(points: FloatArray) -> float | None:
     return None if points.shape[0] > VOLUME_L1_MAX_POINTS else hull_volume(points)
 
 
-def hull_volume(points: FloatArray) -> float:
-    """Volume of conv(points) [(units)^p]: qhull's; the compiled beneath–beyond hull only where qhull cannot take
-    the points unjoggled (an exactly symmetric grasp's coplanar points), the joggled qhull where that one refuses;
-    0 when flat.
+#: Above this many points qhull's hull is the faster: its conflict lists find the facets a new point
+#: sees, where the compiled insertion scans them all, and a 6-D hull of a few hundred points has 10⁵
+#: facets. ``python benchmarks/quality.py --volume`` (random force-closure point grasps of a sphere, 8
+#: edges) measured qhull/kernel time at 1.41 for 64 points, 0.81 for 128, 0.70 for 192 and 0.41 for 512;
+#: the crossover moves with the grasp (inward normals on a sphere: 1.17 at 128, 0.94 at 192). The two
+#: volumes agree to ~1e-14, on grasps on a box's faces too, whose nearly coplanar primitives fold the
+#: compiled hull's surface (its signed sum over oriented facets cancels the fold; see hull_kernel.hull_volume).
+KERNEL_HULL_POINTS = 128
 
-    qhull comes first at every size: the compiled insertion accepts, on near-coplanar facets of soft contacts'
-    primitives, updates that leave the hull folded, and its volume then depends on the points' order and came
-    out up to 4e-3 relative above the true one (two soft-contact grasps of 171 checked against qhull).
-    """
+
+def hull_volume(points: FloatArray) -> float:
+    """Volume of conv(points) [(units)^p]: the compiled beneath–beyond hull up to KERNEL_HULL_POINTS points, qhull
+    beyond that and where the compiled one refuses; 0 when flat."""
     from graspcli.quality import hull_kernel
 
     points = np.ascontiguousarray(points, dtype=float)
     idx, found = hull_kernel.affine_basis(points, HULL_RANK_RTOL)
     if not found:
         return 0.0
-    hull = _exact_hull(points)
-    if hull is not None:
-        return float(hull.volume)
+    if points.shape[0] > KERNEL_HULL_POINTS:
+        hull = _exact_hull(points)
+        if hull is not None:
+            return float(hull.volume)
     scale = float(np.max(np.abs(points)))
     visible_tol = VISIBLE_RTOL * scale
     vol = float(hull_kernel.hull_volume(points, idx, visible_tol, max(10.0 * visible_tol, CONVEX_RTOL * scale)))

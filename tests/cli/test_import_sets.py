@@ -74,23 +74,11 @@ def test_analyze_of_a_primitive_grasp_loads_no_mesh_picture_or_sampling_librarie
     assert _loaded(mods, ("trimesh", "matplotlib", "dask", "fcl", "graspcli.sampling")) == []
 
 
-def cube_without_volume(folder: Path) -> Path:
-    """The cube spec without volume_l1: that metric is qhull's hull, and scipy.spatial imports scipy.linalg."""
-    spec = folder / "cube-four-point.yaml"
-    spec.write_text(CUBE.read_text().replace("quality: [epsilon_l1, volume_l1,", "quality: [epsilon_l1,"))
-    assert "volume_l1" not in spec.read_text()
-    return spec
-
-
 def test_analyze_of_a_primitive_grasp_loads_scipys_blas_but_not_scipy_linalg(tmp_path):
     # numba's BLAS check imports scipy.linalg.cython_blas, which would run scipy.linalg's whole package
-    linalg = ("scipy.linalg", "scipy.linalg._basic", "numpy.f2py", "scipy._lib.array_api_compat")
-    mods = _modules(["analyze", "-q", str(cube_without_volume(tmp_path)), "-o", str(tmp_path / "out")], tmp_path)
+    mods = _modules(["analyze", "-q", str(CUBE), "-o", str(tmp_path / "out")], tmp_path)
     assert "numba" in mods and "scipy.linalg.cython_blas" in mods  # the kernels ran, on SciPy's BLAS
-    assert _loaded(mods, linalg) == []
-    # volume_l1 (a default metric) takes qhull's hull: scipy.spatial, which does import scipy.linalg
-    mods = _modules(["analyze", "-q", str(CUBE), "-o", str(tmp_path / "out2")], tmp_path)
-    assert "scipy.spatial._qhull" in mods and "scipy.linalg" in mods
+    assert _loaded(mods, ("scipy.linalg", "scipy.linalg._basic", "numpy.f2py", "scipy._lib.array_api_compat")) == []
 
 
 def test_the_run_tables_module_does_not_load_the_quality_package():

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from scipy.spatial import ConvexHull
+from scipy.spatial import ConvexHull, QhullError
 
 from graspcli.contact.models import Contact
 from graspcli.quality import wrench_space as ws
@@ -42,10 +42,63 @@ def test_volume_matches_qhull():
         assert ws.volume_l1(s, 8) == pytest.approx(ConvexHull(W).volume, rel=1e-12)
 
 
-def test_the_volume_is_qhulls_whatever_the_points_order():
-    """Four soft contacts on a box (a tester's case): the compiled insertion folded its hull on near-coplanar
-    primitives and gave 0.0976264 against qhull's 0.0975595 (+6.9e-4), other values in other point orders;
-    the volume is qhull's wherever qhull takes the points unjoggled."""
+def test_large_sets_take_qhulls_hull_with_the_kernels_volume(monkeypatch):
+    """Above KERNEL_HULL_POINTS qhull is the faster hull (benchmarks/quality.py --volume); the volume is the same."""
+    from graspcli.quality import hull_kernel
+
+    rng = np.random.default_rng(14)
+    s = _grasps(rng, "point", 20, 1)[0]
+    W = np.ascontiguousarray(ws.primitive_wrenches(s, 8))
+    assert W.shape[0] > ws.KERNEL_HULL_POINTS
+    compiled = ws.hull_volume(W[: ws.KERNEL_HULL_POINTS])  # at the limit: the compiled hull
+    calls = []
+    real = hull_kernel.hull_volume
+    monkeypatch.setattr(hull_kernel, "hull_volume", lambda *a: calls.append(1) or real(*a))
+    big = ws.hull_volume(W)
+    assert calls == []  # qhull's hull
+    assert big == pytest.approx(ConvexHull(W).volume, rel=1e-12)
+    monkeypatch.setattr(ws, "KERNEL_HULL_POINTS", W.shape[0])  # the compiled hull of the same set
+    assert ws.hull_volume(W) == pytest.approx(big, rel=1e-12) and calls == [1]
+    monkeypatch.setattr(ws, "KERNEL_HULL_POINTS", 0)
+    assert ws.hull_volume(W[: 128]) == pytest.approx(compiled, rel=1e-12)
+
+
+def _compiled_volume(W):
+    """The compiled beneath–beyond volume of W, as :func:`ws.hull_volume` calls it (nan: an update refused)."""
+    from graspcli.quality import hull_kernel
+    from graspcli.tol import CONVEX_RTOL, HULL_RANK_RTOL, VISIBLE_RTOL
+
+    W = np.ascontiguousarray(W)
+    idx, found = hull_kernel.affine_basis(W, HULL_RANK_RTOL)
+    assert found
+    scale = float(np.abs(W).max())
+    return float(hull_kernel.hull_volume(W, idx, VISIBLE_RTOL * scale, max(10 * VISIBLE_RTOL * scale, CONVEX_RTOL * scale)))
+
+
+def _box_face_grasp(rng, model):
+    """3–5 contacts on the faces of an 8 cm box, normals into it: primitives nearly coplanar in many ways."""
+    from graspcli.api import wrench_systems
+
+    k = int(rng.integers(3, 6))
+    pos, nrm = [], []
+    for _ in range(k):
+        axis, side = int(rng.integers(3)), float(rng.choice([-1.0, 1.0]))
+        q = rng.uniform(-0.035, 0.035, 3)
+        q[axis] = 0.04 * side
+        n = np.zeros(3)
+        n[axis] = -side
+        pos.append(q.tolist())
+        nrm.append(n.tolist())
+    extra = {"mu_torsion": [rng.uniform(0.002, 0.01, k).tolist()]} if model == "soft" else {}
+    (s,) = wrench_systems([pos], [nrm], mu=[rng.uniform(0.3, 1.0, k).tolist()], model=model, torque_length=0.04, **extra)
+    return s
+
+
+def test_the_compiled_volume_is_qhulls_whatever_the_points_order():
+    """Four soft contacts on a box (a tester's case): the compiled insertion's surface folds over itself on
+    near-coplanar primitives (three facets of 1324 lie over others in one hyperplane, the other way round).
+    A sum of absolute cone volumes counted them twice: +7e-4 relative, in some point orders only. The
+    signed sum over the combinatorially oriented facets cancels them."""
     from graspcli.api import wrench_systems
 
     pos = [[0.04, 0.029911983275940447, 0.013406264049391152], [-0.04, 0.0018677907134789118, -0.013321557696645234],
@@ -54,10 +107,33 @@ def test_the_volume_is_qhulls_whatever_the_points_order():
     (s,) = wrench_systems([pos], [nrm], mu=[[0.727, 0.952, 0.343, 0.535]], model="soft",
                           mu_torsion=[[0.0095, 0.0069, 0.0045, 0.0041]], torque_length=0.04)
     W = np.ascontiguousarray(ws.primitive_wrenches(s, 8))
+    assert W.shape[0] <= ws.KERNEL_HULL_POINTS  # ws.hull_volume takes the compiled hull
     want = ConvexHull(W).volume
     rng = np.random.default_rng(0)
     for order in [np.arange(len(W))] + [rng.permutation(len(W)) for _ in range(6)]:
+        assert _compiled_volume(W[order]) == pytest.approx(want, rel=1e-12)
         assert ws.hull_volume(W[order]) == pytest.approx(want, rel=1e-12)
+
+
+@pytest.mark.parametrize("model", ["point", "soft"])
+def test_the_compiled_volume_of_box_face_grasps_is_qhulls(model):
+    """Random grasps on a box's faces, two point orders each: the compiled volume is qhull's to 1e-12 wherever it
+    gives one (before the oriented sum, 11 of 900 point and 18 of 900 soft volumes were off, by up to 4e-2)."""
+    rng = np.random.default_rng(3 if model == "point" else 4)
+    given = 0
+    for _ in range(100):
+        W = np.ascontiguousarray(ws.primitive_wrenches(_box_face_grasp(rng, model), 8))
+        try:
+            want = ConvexHull(W).volume
+        except QhullError:  # flat (all contacts on one face) or exactly symmetric: not the reference here
+            continue
+        for order in (np.arange(len(W)), rng.permutation(len(W))):
+            v = _compiled_volume(W[order])
+            if np.isfinite(v):  # nan: an update refused, and ws.hull_volume takes qhull's
+                given += 1
+                assert v == pytest.approx(want, rel=1e-12)
+            assert ws.hull_volume(W[order]) == pytest.approx(want, rel=1e-12)
+    assert given >= 150  # most of the 200 volumes are the compiled hull's
 
 
 def test_a_large_set_qhull_cannot_take_unjoggled_goes_to_the_kernel(monkeypatch):
