@@ -9,8 +9,10 @@ The per-spec path, in order, each step one plain function:
    a hand's profile);
 3. :func:`serialise` — every output file's text (strict JSON, CSV, profile YAML)
    before anything touches the disk;
-4. :func:`write` — atomic writes, the spec's run record ``NAME.run.json``, and
-   the removal of what an earlier run wrote for it that this run did not.
+4. :func:`write` — the check that no output is one of the spec's inputs
+   (:func:`input_clashes`), the removal of what an earlier run wrote for it
+   that this run does not, atomic writes and the spec's run record
+   ``NAME.run.json``.
 
 :func:`process_spec` runs them and never raises: whatever goes wrong becomes
 the spec's :class:`SpecOutcome`. :func:`process_chunk` evaluates one candidate
@@ -27,6 +29,7 @@ from __future__ import annotations
 
 import os
 import platform
+import secrets
 import time
 import traceback
 import warnings
@@ -37,12 +40,13 @@ import numpy
 
 import graspcli.report
 from graspcli import REPORT_FORMAT, __version__, systems
-from graspcli.errors import GraspcliError, Problem, SpecError
+from graspcli.errors import GraspcliError, Problem, SpecError, shown_path
 from graspcli.report import dumps_json, summary_rows, write_csv
 from graspcli.report.jsonfmt import dumps_canonical
 from graspcli.report.parquet import table_bytes
 from graspcli.report.profile import dumps_profile
-from graspcli.report.resume import inputs_key, is_regular, recorded_name, remove_stale, reusable, run_record
+from graspcli.report.resume import (inputs_key, is_regular, recorded_name, remove_stale, reusable, run_record,
+                                    run_table_ids)
 from graspcli.report.tables import record_tables, run_rows
 from graspcli.report.units import with_units
 from graspcli.spec import load_spec
@@ -51,6 +55,32 @@ from graspcli.systems.result import SystemResult, Table
 from graspcli.tol import ERROR_MESSAGE_CHARS, FILE_NAME_BYTES, NAME_SUFFIX_BYTES
 
 EXIT_OK, EXIT_FAILED, EXIT_INVALID = 0, 1, 2
+
+
+@dataclass(frozen=True)
+class OutputFolder:
+    """The output folder as a batch found it when it started (:meth:`of`): what each spec's clash check compares.
+
+    Attributes
+    ----------
+    identity : (int, int) or None
+        ``(st_dev, st_ino)`` of the folder (None: it could not be read).
+    tables : tuple of (int, int, str)
+        ``(st_dev, st_ino, name)`` of each run table there (``summary.csv``,
+        ``contacts.csv``, ...): the batch replaces or removes them as it ends,
+        so none may be a spec's input.
+    run : str
+        This run, which keys each process's cache of its specs' folders.
+    """
+
+    identity: tuple[int, int] | None
+    tables: tuple[tuple[int, int, str], ...] = ()
+    run: str = ""
+
+    @classmethod
+    def of(cls, out: Path, tag: str | None = None) -> OutputFolder:
+        """The folder ``out`` now, with its run tables of shard ``tag`` (a few ``stat`` calls, once per run)."""
+        return cls(_identity(out), run_table_ids(out, tag), secrets.token_hex(8))
 
 
 @dataclass(frozen=True)
@@ -75,6 +105,10 @@ class SpecOptions:
         The temporary copy of a spec read from stdin: its report, its summary
         rows and its tables name it ``-`` (:data:`STDIN`), which is what the
         user gave, not a path that is gone when the run ends.
+    folder : OutputFolder or None
+        The output folder as the batch found it when it started, for each
+        spec's check of its outputs against its inputs (:func:`input_clashes`);
+        None (a caller without a batch): every spec looks for itself.
     """
 
     command: str = "analyze"
@@ -84,6 +118,7 @@ class SpecOptions:
     debug: bool = False
     resume: bool = False
     stdin: str | None = None
+    folder: OutputFolder | None = None
 
 
 @dataclass(frozen=True)
@@ -98,6 +133,7 @@ class SpecOutcome:
     files: tuple[str, ...] = ()
     seconds: float = 0.0
     reused: bool = False  # taken from a previous run (--resume)
+    inputs_in_tables: tuple[str, ...] = ()  # run tables (summary.csv, ...) this spec reads: the batch must leave them
 
     @property
     def exit_code(self) -> int:
@@ -217,20 +253,21 @@ def _name_problem(path: str, name: str, out: Path) -> str | None:
 
 
 def _invalid(path: str, name: str | None, lines: tuple[str, ...], options: SpecOptions, t0: float,
-             clean: bool = True) -> SpecOutcome:
+             clean: bool = True, inputs: tuple[str, ...] = ()) -> SpecOutcome:
     """An invalid spec: nothing is written, and what an earlier run wrote for it is removed (it is stale).
 
     ``clean=False``: the spec is invalid only for this command (a kinematics spec given to ``analyze``), so
-    what the command that runs it wrote stays.
+    what the command that runs it wrote stays. Never removed: the spec file, the files the earlier run
+    read for it (its record's ``files``) and ``inputs`` (the files this load read, when it got that far).
     """
     if options.command != "validate" and clean:
         try:
             out = Path(options.out_dir)
             stale = name or spec_name(path) or Path(path).stem
-            removed = remove_stale(path, stale, out)
+            removed = remove_stale(path, stale, out, inputs=inputs)
             if not removed and name is None:  # not named now (bad YAML, a bad name): the record that names this path
                 recorded = recorded_name(path, out)
-                removed = remove_stale(path, recorded, out) if recorded is not None else []
+                removed = remove_stale(path, recorded, out, inputs=inputs) if recorded is not None else []
         except Exception:  # cleaning up is a courtesy; it never changes the outcome
             removed = []
         if removed:
@@ -288,7 +325,7 @@ def _prepare(path: str, options: SpecOptions, t0: float) -> SpecOutcome | tuple[
         return SpecOutcome(path, spec.name, "ok", lines, seconds=time.perf_counter() - t0)
     bad_name = _name_problem(path, spec.name, Path(options.out_dir))
     if bad_name is not None:
-        return _invalid(path, spec.name, lines + (bad_name,), options, t0)
+        return _invalid(path, spec.name, lines + (bad_name,), options, t0, inputs=_inputs(spec))
     return spec, lines
 
 
@@ -297,7 +334,8 @@ def _finish(path: str, spec, options: SpecOptions, result: SystemResult | None, 
     """Serialise and write a computed spec (or say it is invalid when running found an input problem)."""
     out = Path(options.out_dir)
     if result is None:  # an input problem only found while running
-        return _invalid(path, spec.name, lines, options, t0, clean=_runs_under(spec, options.command))
+        return _invalid(path, spec.name, lines, options, t0, clean=_runs_under(spec, options.command),
+                        inputs=_inputs(spec))
     shown = _reported(path, options)
     if shown != path and result.report.get("spec") == path:
         result = replace(result, report={**result.report, "spec": shown})
@@ -345,45 +383,221 @@ def _computed(path: str, spec, options: SpecOptions, result: SystemResult | Exce
 
 def write(path: str, spec, options: SpecOptions, rows: tuple[dict, ...], texts: list[tuple[Path, str]], state: str,
           lines: tuple[str, ...], t0: float) -> SpecOutcome:
-    """Write a spec's serialised outputs and its run record; remove what an earlier run wrote that this one did not.
+    """Write a spec's serialised outputs and its run record; remove what an earlier run wrote that this one does not.
 
-    A write that fails (no space, file too large, read-only) fails this spec
-    only, with a failed report where there is room for one.
+    An output that would replace one of the spec's own inputs (a posture
+    table named ``NAME.synergies.csv`` in ``-o``, a spec file named
+    ``NAME.profile.yaml``, a run table such as ``summary.csv``) makes the spec
+    invalid, before anything is removed or written (:func:`input_clashes`).
+    What the last run wrote for this spec and this run does not write (the
+    report of the other ``--format``, a Parquet side table, a profile or a
+    workspace table it no longer has) would pass for this run's: it is
+    removed first (:func:`_remove_earlier`), before anything of this run is
+    written. The reports are written after the side tables and the profile,
+    and the run record last. A write that fails (no space, file too large,
+    read-only) fails this spec only: every output of this run's names is
+    removed (what this run wrote of them, and an earlier run's file a name
+    still holds), then a failed report is written where there is room for
+    one; no report of this spec says ``ok`` beside its failed summary row.
     """
     out = Path(options.out_dir)
-    previous = run_record(out, spec.name)  # what the last run wrote for this spec
-    files: list[str] = []
     record = out / f"{spec.name}.run.json"
+    report = out / f"{spec.name}.report.json"  # written whatever the --format when writing fails
+    outputs = [f for f, _ in texts] + [record] + ([] if report in (f for f, _ in texts) else [report])
+    clashes, in_tables = input_clashes(path, spec, options, outputs)
+    if clashes:  # an input problem: nothing of this spec is written or removed
+        return SpecOutcome(path, spec.name, "invalid", lines + clashes, seconds=time.perf_counter() - t0,
+                           inputs_in_tables=in_tables)
+    _remove_earlier(path, spec.name, out, {f.name for f, _ in texts} | {record.name}, _inputs(spec))
+    files = [str(f) for f, _ in texts]  # in serialise's order, the report first, whatever the order of the writes
     write_target = record
     try:
-        for f, text in texts:
+        for f, text in sorted(texts, key=_write_rank):  # side tables and profile, then the reports
             write_target = f
             _write(f, text)
-            files.append(str(f))
         write_target = record
         outputs = [os.path.basename(f) for f in files] + [record.name]
         _write(write_target, dumps_json({**_run_record(spec, options, time.perf_counter() - t0, outputs),
                                          **record_tables(rows, options.formats)}))
         files.append(str(write_target))
-        if previous is not None:  # the last run's files this run did not write would pass for this run's
-            # (a report of the other --format stays: it may have been asked for in a run of its own)
-            keep = {*outputs, f"{spec.name}.report.json", f"{spec.name}.report.csv"}
-            remove_stale(path, spec.name, out, previous, keep=frozenset(keep))
     except Exception as exc:  # no space, file too large, read-only, ...: this spec fails, the rest go on
         msg = error_text(exc)
         lines = lines + (Problem(path, "", f"failed while writing {write_target.name}: {msg}").line(),)
         failed = _failed_report(_reported(path, options), spec.name, spec.system, f"cannot write {write_target.name}: {msg}")
         rows = tuple(summary_rows(failed))
         state = "failed"
-        if write_target.name.endswith(".report.json") or not any(f.endswith(".report.json") for f in files):
-            try:  # a failed report where there is room for one; the old report must not pass for this run's
-                f = out / f"{spec.name}.report.json"
-                _write(f, dumps_json(failed))
-                if str(f) not in files:
-                    files.append(str(f))
-            except Exception:
-                pass
+        # none of this run's outputs may pass for the failed spec's (an ok report beside its failed row): removing
+        # them frees space and needs none; an earlier run's file under one of these names goes too (it is not
+        # this run's). Never an input (input_clashes found none; this looks again, on this rare path, for a
+        # symlink elsewhere to a file of the output folder, which it does not look for).
+        spared = _file_ids(_inputs(spec))
+        for f in [f for f, _ in texts] + [report]:
+            if _identity(f) not in spared:
+                _discard(f)
+        files = []
+        try:  # a failed report where there is room for one, else no report at all
+            if _identity(report) not in spared:
+                _write(report, dumps_json(failed))
+                files.append(str(report))
+        except Exception:
+            pass
     return SpecOutcome(path, spec.name, state, lines, rows, tuple(files), time.perf_counter() - t0)
+
+
+def _write_rank(item: tuple[Path, str]) -> int:
+    """A file's place in a spec's writes: side tables and the profile, then the CSV report, then the JSON report."""
+    name = item[0].name
+    return 2 if name.endswith(".report.json") else 1 if name.endswith(".report.csv") else 0
+
+
+def _discard(f: Path) -> None:
+    """Remove output ``f`` if it is there (what cannot be removed stays: a read-only folder)."""
+    try:
+        if os.path.lexists(f):
+            os.unlink(f)
+    except OSError:
+        pass
+
+
+def _inputs(spec) -> tuple[str, ...]:
+    """Every file the spec's load read: the spec file, then each file it recorded the digest of.
+
+    Meshes (collision meshes too), hand files, their URDFs and posture tables:
+    ``spec.source.files``, the files the run record lists under ``files``.
+    """
+    return (spec.source.path, *(p for p, _ in spec.source.files))
+
+
+def _identity(path) -> tuple[int, int] | None:
+    """``(st_dev, st_ino)`` of the file or folder at ``path``, symlinks followed: its identity (None: none there)."""
+    try:
+        st = os.stat(path)
+    except (OSError, ValueError):
+        return None
+    return (st.st_dev, st.st_ino) if st.st_ino else None  # 0: a file system without inode numbers
+
+
+def _file_ids(paths) -> dict[tuple[int, int], str]:
+    """Identity → path of each of ``paths`` that exists (:func:`_identity`)."""
+    ids: dict[tuple[int, int], str] = {}
+    for p in paths:
+        key = _identity(p)
+        if key is not None:
+            ids.setdefault(key, os.fspath(p))
+    return ids
+
+
+_FOLDERS: dict[tuple[str, str], tuple[int, int] | None] = {}  # (run, folder as named) → its identity
+_FOLDERS_KEPT = 4096  # folders remembered (a process serving many runs forgets them all beyond this)
+
+
+def _folder_identity(folder: str, run: str) -> tuple[int, int] | None:
+    """:func:`_identity` of ``folder``, once per run and process: a batch's specs share a few folders."""
+    key = (run, folder)
+    if key not in _FOLDERS:
+        if len(_FOLDERS) >= _FOLDERS_KEPT:
+            _FOLDERS.clear()
+        _FOLDERS[key] = _identity(folder or ".")
+    return _FOLDERS[key]
+
+
+def input_clashes(path: str, spec, options: SpecOptions,
+                  outputs: list[Path]) -> tuple[tuple[str, ...], tuple[str, ...]]:
+    """(lines, run tables): one line per output of this spec that is one of its inputs, and the run tables among them.
+
+    An output is a spec's input when both name one file: compared by
+    identity (device and inode, symlinks followed), so ``./x`` and ``x``, a
+    symlink and its target, a hard link are all one file. Writing the
+    output would replace the input (the posture table a kinematics spec
+    reads, named ``NAME.synergies.csv`` in ``-o``), and a later run would
+    remove it as a stale output. ``outputs`` are this spec's files
+    (``NAME.report.json``, ..., ``NAME.run.json``); the run's tables in the
+    output folder (``options.folder.tables``, which the batch replaces or
+    removes as it ends) count too: those an input is go in the second
+    element, for the batch to leave as they are (a spec run without a batch,
+    ``options.folder`` None, writes no run table).
+
+    Cheap when nothing clashes: in a batch, no system call at all unless one
+    of the inputs lies in the output folder (its folder is the output
+    folder, by identity; each folder is looked at once per run and process);
+    an input elsewhere that is a symlink to a file in the output folder is
+    not looked for. Then one ``stat`` per output, and one per input when an
+    output or a run table exists (an output that does not exist yet is no
+    input).
+    """
+    inputs = _inputs(spec)
+    folder = options.folder
+    if folder is not None and folder.identity is not None and not any(
+            _folder_identity(os.path.dirname(p), folder.run) == folder.identity for p in inputs):
+        return (), ()
+    written = _file_ids(outputs)
+    out = os.fspath(options.out_dir)
+    tables = {} if folder is None else {(dev, ino): os.path.join(out, name) for dev, ino, name in folder.tables}
+    if not written and not tables:
+        return (), ()
+    ids = _file_ids(inputs)
+    lines, in_tables = [], []
+    for key, target in written.items():
+        if key in ids:
+            shown = os.path.join(out, os.path.basename(target))
+            lines.append(_clash_line(path, spec, key, ids[key], f"output {shown_path(shown)}",
+                                     "write to another folder (-o DIR) or rename the spec"))
+    for key, table in tables.items():
+        if key in ids and key not in written:
+            in_tables.append(os.path.basename(table))
+            lines.append(_clash_line(path, spec, key, ids[key], f"the run's table {shown_path(table)}",
+                                     "write to another folder (-o DIR) or move the input"))
+    return tuple(lines), tuple(in_tables)
+
+
+def _clash_line(path: str, spec, key: tuple[int, int], given: str, what: str, fix: str) -> str:
+    """``PATH: field: OUTPUT would overwrite this input; FIX``, located at the spec's field naming the input."""
+    if given == spec.source.path:
+        return _bound(Problem(path, "", f"{what} would overwrite this spec; {fix}").line())
+    field = _field_naming(spec, path, key)
+    if field is None:  # read through another file the spec names (a hand's URDF or meshes)
+        return _bound(Problem(path, "", f"{what} would overwrite {shown_path(given)}, one of its inputs; {fix}").line())
+    return _bound(Problem(path, field, f"{what} would overwrite this input; {fix}").line())
+
+
+def _field_naming(spec, path: str, key: tuple[int, int]) -> str | None:
+    """The field path (``synergies.postures``, ``contacts[2].mesh``) of the spec's file name that is file ``key``."""
+    base = Path(path).parent
+
+    def leaves(node, where: str):
+        if isinstance(node, dict):
+            for k, v in node.items():
+                yield from leaves(v, f"{where}.{k}" if where else str(k))
+        elif isinstance(node, (list, tuple)):
+            for i, v in enumerate(node):
+                yield from leaves(v, f"{where}[{i}]")
+        elif isinstance(node, str) and node:
+            yield where, node
+
+    for where, value in leaves(spec.source.raw, ""):
+        if key in _file_ids([os.path.normpath(base / value)]):
+            return where
+    return None
+
+
+def _remove_earlier(path: str, name: str, out: Path, writes: set[str], inputs: tuple[str, ...] = ()) -> list[str]:
+    """Remove what the last run wrote for spec ``path`` as ``name`` that this run will not write; the names removed.
+
+    Only files graspcli wrote for this very spec go (:func:`~graspcli.report.resume.remove_stale`: the
+    run record ``NAME.run.json`` must name this spec path; the files it lists, and ``NAME.report.json``,
+    ``NAME.report.csv`` and the other names of ``OUTPUT_SUFFIXES``), never one this run writes
+    (``writes``: replaced whole, as every file is) nor one of the spec's ``inputs``. Done before this run
+    writes anything, so that a kill between two writes never leaves an earlier file beside a newer one;
+    until this run's record replaces it, the earlier record then lists a file that is gone, and
+    ``--resume`` runs the spec again.
+    """
+    try:
+        previous = run_record(out, name)  # what the last run wrote for this spec
+        if previous is None:
+            return []
+        return remove_stale(path, name, out, previous, keep=frozenset(writes), inputs=inputs)
+    except Exception:  # cleaning up is a courtesy: it never changes the spec's outcome
+        return []
 
 
 def _write(path: Path, text: str) -> None:

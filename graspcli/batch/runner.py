@@ -23,13 +23,13 @@ from graspcli.batch.executors import Window
 from graspcli.batch.lock import output_lock
 from graspcli.batch.units import Shard, WorkUnit, batch_digest, chunk_ranges, plan
 from graspcli.errors import Problem
-from graspcli.pipeline import (EXIT_FAILED, EXIT_OK, SpecOptions, SpecOutcome, error_text, forget_peeks, load_core,
-                               process_chunk, process_spec, process_specs, reuse)
+from graspcli.pipeline import (EXIT_FAILED, EXIT_OK, OutputFolder, SpecOptions, SpecOutcome, error_text, forget_peeks,
+                               load_core, process_chunk, process_spec, process_specs, reuse)
 from graspcli.report import dumps_json, write_atomic
 from graspcli.report.atomic import FSYNC, MODE
 from graspcli.report.csvfmt import columns, write_csv
-from graspcli.report.resume import earlier_names, forget_records, remove_stale
-from graspcli.report.tables import TableStreams
+from graspcli.report.resume import earlier_names, forget_records, recorded_inputs, remove_stale, run_record
+from graspcli.report.tables import SUMMARY, TableStreams, table_file
 from graspcli.tol import WORKER_RETRIES
 
 COMMANDS = ("analyze", "optimize", "validate", "kinematics")
@@ -255,7 +255,8 @@ def _lost(u: WorkUnit, error: BaseException, tries: int) -> SpecOutcome:
                     "killed, e.g. by the out-of-memory killer").line(),))
 
 
-def _schedule(tasks: list, chunks: dict[int, dict], options: RunOptions, finish, ex) -> None:
+def _schedule(tasks: list, chunks: dict[int, dict], options: RunOptions, finish, ex,
+              spec_options: SpecOptions | None = None) -> None:
     """Run the tasks under the sliding window; ``finish(position, outcome)`` as units end.
 
     Chunks are judged independently, so the report is the one of an unsplit
@@ -271,7 +272,8 @@ def _schedule(tasks: list, chunks: dict[int, dict], options: RunOptions, finish,
     win = Window(len(positions), ex.in_flight, options.window)
     handles: dict = {}
     group = max(1, getattr(ex, "units_per_task", 1))
-    spec_options = options.spec  # what each task needs; the scheduling options stay here
+    if spec_options is None:
+        spec_options = options.spec  # what each task needs; the scheduling options stay here
     try:
         while queue or handles:
             while queue and win.may_start(rank_of[queue[0][0]]):
@@ -399,11 +401,15 @@ def _run_batch(paths: list[str], options: RunOptions, on_outcome, client, serial
         outcomes: list[SpecOutcome | None] = [None] * len(mine)
         # outputs an earlier run wrote for these spec paths under names no spec of this batch has now
         renamed = earlier_names(out, {u.name for u in units if u.name is not None}) if writes else {}
+        spec_options = options.spec
         if writes:
-            target = out / (f"summary.{shard.tag}.csv" if shard else "summary.csv")
+            target = out / table_file(SUMMARY, shard.tag if shard else None)  # summary[.shard-I-of-N].csv
             _remove_leftovers(target)
             stream = _SummaryStream(target)
             tables = TableStreams(out, shard.tag if shard else None, parquet="parquet" in options.formats)
+            # the folder (made now) and the run tables there, which this run replaces or removes as it ends: no
+            # spec may read one, nor write over an input of its own (graspcli.pipeline.input_clashes)
+            spec_options = replace(spec_options, folder=OutputFolder.of(out, shard.tag if shard else None))
         emitted = 0
 
         def finish(u: WorkUnit, o: SpecOutcome) -> None:
@@ -434,11 +440,17 @@ def _run_batch(paths: list[str], options: RunOptions, on_outcome, client, serial
             scheduled = True
             in_process = serial_stop is not None and isinstance(ex, executors.SerialExecutor)
             with serial_stop if in_process else nullcontext():
-                _schedule(tasks, chunks, options, lambda pos, o: finish(mine[pos], o), ex)
-        if stream is not None:
+                _schedule(tasks, chunks, options, lambda pos, o: finish(mine[pos], o), ex, spec_options)
+        read = sorted({t for o in outcomes if o is not None for t in o.inputs_in_tables})
+        if stream is not None and read:  # a spec reads one of the run's tables: none is replaced or removed
+            stream.error = (f"{out / read[0]}: not written, nor any other table of this run: it is an input of a "
+                            "spec of this run (see its line); write to another folder (-o DIR)")
+            stream.abandon()
+            tables.abandon()
+        elif stream is not None:
             stream.close()
             if stream.error is None:
-                tables.close()
+                tables.close(stream.path)  # and, with --format parquet, summary.csv's twin summary.parquet
             else:
                 tables.discard()
     except BaseException:
@@ -478,8 +490,9 @@ def _without_earlier_names(o: SpecOutcome, earlier: list[tuple[str, dict]], out:
     so nothing of this run can be removed, whatever order its specs finish in.
     """
     lines = list(o.lines)
+    inputs = recorded_inputs(run_record(out, o.name)) if o.name is not None else []  # what the spec read now
     for name, rec in earlier:
-        removed = remove_stale(o.path, name, out, rec)
+        removed = remove_stale(o.path, name, out, rec, inputs=inputs)
         if removed:
             lines.append(Problem(o.path, "name", f"removed the outputs of its earlier name {name!r}: "
                                  + ", ".join(removed)).line())

@@ -22,13 +22,15 @@ from typing import Any
 from graspcli import __version__
 from graspcli.errors import SpecError
 from graspcli.report.csvfmt import write_csv
-from graspcli.report.tables import TABLES_KEY, run_rows
+from graspcli.report.tables import SUMMARY, TABLES_KEY, run_rows, table_file, tables
 from graspcli.spec.yamlio import read_spec_bytes
 from graspcli.tol import MAX_RECORD_BYTES
 
 #: Suffixes (after ``NAME``) of the files a run writes for one spec, for run
-#: records older than the ``outputs`` list.
-OUTPUT_SUFFIXES = (".report.json", ".report.csv", ".profile.yaml", ".workspace.csv", ".run.json")
+#: records older than the ``outputs`` list (and a file of these names that a run
+#: killed between writing a record and removing what it replaced left unlisted).
+OUTPUT_SUFFIXES = (".report.json", ".report.csv", ".profile.yaml", ".workspace.csv", ".workspace.parquet",
+                   ".run.json")
 
 
 def inputs_key(command: str, seed: int | None, formats: tuple[str, ...], spec_sha: str,
@@ -198,18 +200,45 @@ def forget_records() -> None:
     _recorded.clear()
 
 
+def recorded_inputs(rec: dict[str, Any] | None) -> list[str]:
+    """The files a run record says its run read for the spec: the spec path, then its ``files``."""
+    if not isinstance(rec, dict):
+        return []
+    found = [rec["spec"]] if isinstance(rec.get("spec"), str) else []
+    files = rec.get("files")
+    for f in files if isinstance(files, list) else []:
+        if isinstance(f, dict) and isinstance(f.get("path"), str):
+            found.append(f["path"])
+    return found
+
+
+def _identity(path: str | Path) -> tuple[int, int] | None:
+    """``(st_dev, st_ino)`` of the file at ``path``, symlinks followed (None: none there, or no inode numbers)."""
+    try:
+        st = os.stat(path)
+    except (OSError, ValueError):
+        return None
+    return (st.st_dev, st.st_ino) if st.st_ino else None
+
+
 def remove_stale(path: str, name: str, out_dir: Path, rec: dict[str, Any] | None = None,
-                 keep: frozenset[str] = frozenset()) -> list[str]:
+                 keep: frozenset[str] = frozenset(), inputs: tuple[str, ...] | list[str] = ()) -> list[str]:
     """Remove what a previous run wrote for this spec (but ``keep``); return the file names removed.
 
     Used when a spec fails validation: its last report would otherwise stay
     beside the new run's results and be read (rendered, snapshot-tested) as
-    current; and after a run, for the files the previous run wrote that this
-    one did not (a workspace table of a spec that now fails). Only files
+    current; and before a spec's outputs are written, for the files the
+    previous run wrote that this one does not (the report of the other
+    ``--format``, a workspace table of a spec that now fails). Only files
     graspcli wrote for this very spec go: the run record ``NAME.run.json``
     (``rec``, read now when not given) must name this spec path, and only the
     files it lists and ``NAME`` with one of :data:`OUTPUT_SUFFIXES` are
-    removed, the run record last.
+    removed, the run record last. A file that is one of the spec's inputs is
+    never removed, whatever its name (a posture table ``NAME.synergies.csv``
+    an earlier version overwrote, a spec file ``NAME.profile.yaml``): the
+    spec file ``path``, the files the record says its run read and
+    ``inputs``, compared by identity (device and inode, symlinks followed),
+    worked out only once there is a file to remove.
     """
     if rec is None:
         rec = run_record(out_dir, name)
@@ -220,6 +249,7 @@ def remove_stale(path: str, name: str, out_dir: Path, rec: dict[str, Any] | None
     listed += [name + s for s in OUTPUT_SUFFIXES if name + s not in listed]
     own = f"{name}.run.json"
     removed = []
+    spared: set[tuple[int, int]] | None = None
     for base in [b for b in listed if b != own] + [own]:
         if not (isinstance(base, str) and base.startswith(name + ".") and os.sep not in base and "/" not in base):
             continue
@@ -228,8 +258,31 @@ def remove_stale(path: str, name: str, out_dir: Path, rec: dict[str, Any] | None
         f = out_dir / base
         try:
             if f.is_symlink() or f.is_file():
+                if spared is None:
+                    spared = {i for i in map(_identity, [path, *recorded_inputs(rec), *inputs]) if i is not None}
+                if _identity(f) in spared:
+                    continue
                 f.unlink()
                 removed.append(base)
         except OSError:
             pass
     return removed
+
+
+def run_table_ids(out_dir: Path, tag: str | None = None) -> tuple[tuple[int, int, str], ...]:
+    """``(st_dev, st_ino, name)`` of each run table in ``out_dir`` now: what a run into it replaces or removes.
+
+    ``summary.csv`` and its twin ``summary.parquet``, and each table of
+    :func:`~graspcli.report.tables.tables` as CSV and Parquet (with a shard
+    ``tag``, ``summary.shard-I-of-N.csv``, ...). A run reads them once, as it
+    starts; a spec that reads one of them is invalid
+    (:func:`graspcli.pipeline.input_clashes`).
+    """
+    found = []
+    for table in (SUMMARY, *tables()):
+        for ext in ("csv", "parquet"):
+            name = table_file(table, tag, ext)
+            ident = _identity(os.path.join(out_dir, name))
+            if ident is not None:
+                found.append((*ident, name))
+    return tuple(found)

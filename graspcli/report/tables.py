@@ -731,6 +731,15 @@ def column_dtypes() -> dict[str, str]:
     return {name: e["dtype"] for name, e in data_dictionary().items()}
 
 
+#: The file stem of the run's index, ``summary.csv`` (table ``summary`` of the data dictionary).
+SUMMARY = "summary"
+
+
+def summary_dtypes() -> dict[str, str]:
+    """The dtype of each column of ``summary.csv``: the data dictionary's table ``summary``, in its order."""
+    return {c.name: c.dtype for c in _legacy_summary_columns()}
+
+
 def parse_table(text: str) -> tuple[tuple[str, ...], list[dict[str, Any]]]:
     """(columns, typed rows) of a run table's CSV text (column types from :func:`data_dictionary`)."""
     return parquet_io.parse_csv(text, column_dtypes())
@@ -772,9 +781,11 @@ class TableStreams:
     Each table's rows go to a temporary file beside it; :meth:`close` drops
     the optional columns left empty, puts every table with rows into place
     and, with ``parquet``, writes its Parquet twin (a run without legged
-    specs writes no ``feet.csv``). :meth:`abandon` removes the temporaries (an
-    interrupted run; ``--resume`` rebuilds the tables). An OSError stops the
-    tables, never the batch: ``error`` then holds the one line to print.
+    specs writes no ``feet.csv``), ``summary.csv``'s own twin
+    ``summary.parquet`` first (the batch writes ``summary.csv`` itself).
+    :meth:`abandon` removes the temporaries (an interrupted run;
+    ``--resume`` rebuilds the tables). An OSError stops the tables, never the
+    batch: ``error`` then holds the one line to print.
     """
 
     def __init__(self, out: Path, tag: str | None = None, parquet: bool = False) -> None:
@@ -808,13 +819,15 @@ class TableStreams:
         reports that say otherwise.
         """
         self.abandon()
+        names = [table_file(SUMMARY, self.tag, "parquet")]  # summary.csv's twin (summary.csv is the batch's)
         for table in tables():
-            for name in (table_file(table, self.tag), table_file(table, self.tag, "parquet")):
-                if name not in self.written:
-                    try:
-                        _remove(self.out / name)
-                    except OSError:  # what cannot be removed stays; the error line says the tables were not made
-                        pass
+            names += [table_file(table, self.tag), table_file(table, self.tag, "parquet")]
+        for name in names:
+            if name not in self.written:
+                try:
+                    _remove(self.out / name)
+                except OSError:  # what cannot be removed stays; the error line says the tables were not made
+                    pass
 
     def _open(self, table: str):
         fh = self._fh.get(table)
@@ -840,14 +853,28 @@ class TableStreams:
             for r in trs:
                 self._filled[table].update(k for k, v in r.items() if v is not None)
 
-    def close(self) -> None:
+    def close(self, summary: Path | None = None) -> None:
         """Put every table that has rows in place (CSV, and Parquet when asked).
 
-        This run's folder is locked for it, so what an earlier run left under
-        the same names would pass for this run's: a table without rows
-        this time, and a Parquet twin not asked for, are removed.
+        ``summary``: this run's ``summary.csv`` (``summary.shard-I-of-N.csv``),
+        already in place; with ``parquet`` its twin ``summary.parquet``
+        (``summary.shard-I-of-N.parquet``) is written from its text, typed by
+        :func:`summary_dtypes`. This run's folder is locked for it, so what an
+        earlier run left under the same names would pass for this run's: a
+        table without rows this time, and a Parquet twin not asked for (or,
+        without ``summary``, the summary's), are removed.
         """
         if self.error is not None:
+            return
+        index = self.out / table_file(SUMMARY, self.tag, "parquet")
+        try:
+            if self.parquet and summary is not None:
+                parquet_io.write_parquet(index, Path(summary).read_text(encoding="utf-8"), summary_dtypes())
+                self.written.append(index.name)
+            else:
+                _remove(index)
+        except OSError as exc:
+            self._fail(index.name, exc)
             return
         for table, spec in tables().items():
             name = table_file(table, self.tag)
@@ -890,19 +917,23 @@ class TableStreams:
         self.files.clear()
 
 
-def write_tables(out: Path, rows: Iterable[Mapping], tag: str | None = None, parquet: bool = False) -> list[str]:
+def write_tables(out: Path, rows: Iterable[Mapping], tag: str | None = None, parquet: bool = False,
+                 summary: Path | None = None) -> list[str]:
     """Write every run table of ``rows`` (summary rows of :func:`run_rows`) at once; the file names written.
+
+    ``summary``: the ``summary.csv`` of ``rows``, in place (its Parquet twin too with ``parquet``:
+    :meth:`TableStreams.close`).
 
     Raises OSError when a table cannot be written.
     """
     streams = TableStreams(out, tag, parquet)
     streams.write(rows)
-    streams.close()
+    streams.close(summary)
     if streams.error:
         raise OSError(streams.error)
     return streams.written
 
 
-__all__ = ["TABLES", "TABLES_KEY", "tables", "Column", "TableSpec", "TableStreams", "data_dictionary", "dumps_table",
-           "column_dtypes", "kept_columns", "parse_table", "record_tables", "run_rows", "side_rows", "table_file",
-           "table_rows", "write_tables"]
+__all__ = ["SUMMARY", "TABLES", "TABLES_KEY", "tables", "Column", "TableSpec", "TableStreams", "data_dictionary",
+           "dumps_table", "column_dtypes", "kept_columns", "parse_table", "record_tables", "run_rows", "side_rows",
+           "summary_dtypes", "table_file", "table_rows", "write_tables"]

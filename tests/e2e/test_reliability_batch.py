@@ -752,7 +752,8 @@ def test_outputs_a_run_no_longer_writes_are_removed(tmp_path):
     assert run_batch([p], RunOptions(out_dir=out, formats=("csv",))).exit_code == 0
     assert not (out / "g000.workspace.csv").exists()
     assert (out / "g000.notes.csv").exists()
-    assert (out / "g000.report.json").exists() and (out / "g000.report.csv").exists()  # either format's report stays
+    # the JSON report of the --format json run goes too: it would pass for this --format csv run's
+    assert not (out / "g000.report.json").exists() and (out / "g000.report.csv").exists()
 
 
 def test_outcomes_hold_no_rows_once_they_are_in_the_summary(tmp_path):
