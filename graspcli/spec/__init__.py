@@ -75,6 +75,8 @@ def load_spec(path: str | Path) -> Any:
     """
     p = str(path)
     raw, sha = load_yaml_digest(path)
+    if "fingers" in raw and "system" not in raw:  # no spec has fingers: at the top, every hand file does
+        raise SpecError(Problem(p, "", "this is a hand file (it has fingers:), not a spec; name it from a spec's hand:"))
     if raw.get("name") is None:  # the report name is the file's stem: it passes a name:'s checks, before any work
         from graspcli.spec.schema import stem_problem
 

@@ -577,7 +577,8 @@ def build_cable(model: CableModel, path: str, raw: dict[str, Any], sha: str) -> 
         ok = _check_dim(c.anchor, d, path, f"{where}.anchor", problems)
         ok = _check_dim(c.attachment, d, path, f"{where}.attachment", problems) and ok
         t_lo = c.min_tension if c.min_tension is not None else (defaults.min_tension or 0.0)
-        t_hi = c.max_tension if c.max_tension is not None else defaults.max_tension
+        # an explicit null is no upper bound (as a report writes it), not the default: only a key left out takes that
+        t_hi = c.max_tension if c.max_tension is not None or "max_tension" in c.model_fields_set else defaults.max_tension
         if t_hi is not None and t_lo > t_hi:
             problems.append(Problem(path, f"{where}.min_tension", f"expected at most max_tension ({t_hi:g} N), got {t_lo:g} N"))
         if t_hi is None:

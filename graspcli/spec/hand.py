@@ -34,7 +34,7 @@ from graspcli.spec.records import HandGraspSpec
 from graspcli.spec.schema import (Integer, ModelName, Mu, Name, NonNegative, Number, Positive, Strict, String, Vector,
                                   Vector3, choice, problems_from)
 from graspcli.spec.schema import SchemaRef, built
-from graspcli.spec.yamlio import file_problem, load_yaml_digest
+from graspcli.spec.yamlio import file_problem, load_yaml_digest, parse_yaml, read_spec_bytes
 from graspcli.tol import COUPLING_TOL, ZERO_NORMAL
 from graspcli.typed import frozen
 
@@ -385,6 +385,31 @@ def load_hand(path: str | Path, digests: dict[str, str] | None = None) -> tuple[
     return build_hand(model, p, digests)
 
 
+#: Top-level keys of a spec (grasp, legged, cable, kinematics) that a hand file never has.
+_SPEC_KEYS = ("system", "contacts", "sampling", "object", "feet", "cables", "platform", "body", "task", "forces")
+
+
+def wrong_hand_file(hp: Path) -> str | None:
+    """Why the file a spec's ``hand:`` names is not a hand file at all (a URDF, a spec), or None.
+
+    Asked only once the file has failed to load as a hand file, so that the line blames the spec
+    that named it, not the file for not being what it never meant to be.
+    """
+    try:
+        data = read_spec_bytes(hp)
+    except (OSError, SpecError):
+        return None
+    if hp.suffix.lower() in (".urdf", ".xacro") or data[:512].lstrip(b"\xef\xbb\xbf \t\r\n").startswith(b"<"):
+        return f"{hp} is a URDF; name a hand file (which may point at it with urdf:)"
+    try:
+        raw = parse_yaml(data.decode("utf-8-sig"), str(hp))
+    except (SpecError, UnicodeDecodeError):
+        return None
+    if isinstance(raw, dict) and "fingers" not in raw and any(k in raw for k in _SPEC_KEYS):
+        return f"{hp} is a spec, not a hand file (a hand file has fingers:)"
+    return None
+
+
 def contact_finger(hand: Hand, name: str, index: int, used: dict[str, int], path: str,
                    problems: list[Problem]) -> Finger | None:
     """The finger ``contacts[index].finger`` names, or None after a problem.
@@ -428,7 +453,8 @@ def hand_for_grasp(model: Any, base: Path, path: str,
     try:
         hand, names = load_hand(hp, digests)
     except SpecError as exc:
-        problems.extend(exc.with_path(str(hp)).problems)
+        wrong = wrong_hand_file(hp)
+        problems.extend([Problem(path, "hand", wrong)] if wrong else exc.with_path(str(hp)).problems)
         return None, []
     files = [(str(base / model.hand), digests[str(hp)]), *((f, digests[f]) for f in names)]
     n0 = len(problems)

@@ -28,8 +28,10 @@ from graspcli.typed import FloatArray, frozen
 
 def _limit_pair(v: Any) -> tuple[float, float]:
     """[lo, hi] with null for an unlimited side → (lo, hi) with ±inf."""
+    if v is None:  # a side may be null, the pair may not: the schema's [lo, hi] is a pair of numbers or nulls
+        raise ValueError("expected a [lo, hi] pair, got null; write [null, null] for a joint without limits")
     if not isinstance(v, (list, tuple)) or len(v) not in LIMIT_PAIR.lengths:
-        raise ValueError(f"expected a [lo, hi] pair (null for no limit), got {_fmt(v)}")
+        raise ValueError(f"expected a [lo, hi] pair (null for an unlimited side), got {_fmt(v)}")
     out = []
     for x, inf in zip(v, (-math.inf, math.inf)):
         if x is None:

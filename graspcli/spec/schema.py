@@ -411,7 +411,9 @@ def _nonzero_vector(v: Any) -> tuple[float, ...]:
 def _name(v: Any) -> str:
     if not isinstance(v, str) or not v.strip():
         raise ValueError(f"expected a non-empty name, got {_fmt(v)}")
-    if any(c in v for c in "/\\") or v in (".", ".."):  # NUL, a control character, is refused below as one
+    if v in (".", ".."):  # the output files would be hidden ones (..report.json), named for no grasp
+        raise ValueError(f"expected a name usable as a file name (not '.' or '..', which name folders), got {_fmt(v)}")
+    if any(c in v for c in "/\\"):  # NUL, a control character, is refused below as one
         raise ValueError(f"expected a name usable as a file name (no '/', '\\\\'), got {_fmt(v)}")
     check_name_length(v)
     if any(unicodedata.category(c) in ("Cc", "Cf", "Zl", "Zp") for c in v):
@@ -478,7 +480,7 @@ def _limit_pairs(v: Any) -> tuple[tuple[float, float], ...]:
     out = []
     for pair in v:
         if not isinstance(pair, (list, tuple)) or len(pair) not in LIMIT_PAIR.lengths:
-            raise ValueError(f"expected [lo, hi] pairs (null for no limit), got {_fmt(pair)}")
+            raise ValueError(f"expected [lo, hi] pairs (null for an unlimited side), got {_fmt(pair)}")
         lo = -math.inf if pair[0] is None else _number(pair[0], LIMIT.high)
         hi = math.inf if pair[1] is None else _number(pair[1], LIMIT.high)
         if lo > hi:
@@ -685,11 +687,92 @@ def _model_at(root: type[BaseModel], loc: tuple[Any, ...]) -> type[BaseModel] | 
     return model
 
 
+#: The location segments pydantic adds for the branch of a union that failed ('function-before[_positive(),
+#: float]', 'dict[...]'): they are its internals, not keys of the spec.
+_BRANCH_TAG = re.compile(r"(function-(before|after|wrap|plain)|dict|list|tuple|set|frozenset|nullable|default|"
+                         r"json-or-python|lax-or-strict|chain|constrained-[a-z]+|is-instance|model|dataclass|"
+                         r"typed-dict|tagged-union|union|literal|definition-ref)\[.*\]", re.S)
+#: What a union branch built on one of our checks accepts, said in the plural (for "a mapping of A to B").
+_PLURALS = {"_string": "names", "_name": "names", "_positive": "positive numbers", "_number": "numbers",
+            "_nonnegative": "non-negative numbers", "_integer": "integers", "_positive_int": "positive integers"}
+
+
+def _branch_split(loc: tuple[Any, ...]) -> tuple[int, str] | None:
+    """The index and tag of the first union-branch segment of ``loc``, or None."""
+    for i, part in enumerate(loc):
+        if isinstance(part, str) and _BRANCH_TAG.fullmatch(part):
+            return i, part
+    return None
+
+
+def _mapping_words(tag: str) -> str:
+    """'dict[function-before[_string(), str],function-before[_positive(), float]]' → 'a mapping of names to
+    positive numbers' (just 'a mapping' where a side is not one of our checks)."""
+    inner = tag[len("dict["):-1]
+    depth, cut = 0, -1
+    for i, c in enumerate(inner):
+        depth += (c == "[") - (c == "]")
+        if c == "," and depth == 0:
+            cut = i
+            break
+    if cut < 0:
+        return "a mapping"
+    sides = []
+    for side in (inner[:cut], inner[cut + 1:]):
+        m = re.match(r"function-\w+\[(\w+)\(\)", side.strip())
+        sides.append(_PLURALS.get(m.group(1)) if m else None)
+    return f"a mapping of {sides[0]} to {sides[1]}" if all(sides) else "a mapping"
+
+
+def _merge_unions(problems: list[tuple[tuple[Any, ...], str, str, Any, str, tuple[Any, ...] | None]]) -> list[tuple[tuple[Any, ...], str]]:
+    """Union errors said once, at the key: ``(loc, kind, msg, input, tag, site)`` → ``(loc, msg)``.
+
+    Where some branch of a union failed inside the value (a key of the mapping it is), only those
+    errors are kept: the value has that branch's shape. Where every branch failed on the value itself,
+    one line names what each accepts: "expected a positive number or a mapping of names to positive
+    numbers, got -3".
+    """
+    sites: dict[tuple[Any, ...], list[int]] = {}
+    for i, (loc, _k, _m, _v, _t, site) in enumerate(problems):
+        if site is not None:
+            sites.setdefault(site, []).append(i)
+    drop: set[int] = set()
+    merged: dict[int, str] = {}
+    for site, idx in sites.items():
+        deep = [i for i in idx if len(problems[i][0]) > len(site)]
+        if deep:
+            deep_tags = {problems[i][4] for i in deep}
+            drop.update(i for i in idx if problems[i][4] not in deep_tags)
+            continue
+        wants, got = [], None
+        for i in idx:
+            _loc, kind, msg, value, tag, _s = problems[i]
+            if kind == "dict_type" and tag.startswith("dict["):
+                want = _mapping_words(tag)
+            else:
+                head, sep, tail = msg.partition(", got ")
+                want = head[len("expected "):] if head.startswith("expected ") else head
+                if sep and got is None:
+                    got = tail
+            if want not in wants:
+                wants.append(want)
+        merged[idx[0]] = f"expected {' or '.join(wants)}, got {got if got is not None else _fmt(problems[idx[0]][3])}"
+        drop.update(idx[1:])
+    return [(loc, merged.get(i, msg)) for i, (loc, _k, msg, _v, _t, _s) in enumerate(problems) if i not in drop]
+
+
 def problems_from(exc: ValidationError, root: type[BaseModel], path: str, prefix: tuple[Any, ...] = ()) -> list[Problem]:
-    """One Problem per pydantic error, in the order pydantic found them."""
-    out: list[Problem] = []
+    """One Problem per pydantic error, in the order pydantic found them.
+
+    The segments pydantic adds for the branches of a union are left out of the field path, and a
+    value refused by every branch gets one line naming the forms accepted (:func:`_merge_unions`).
+    """
+    raw: list[tuple[tuple[Any, ...], str, str, Any, str, tuple[Any, ...] | None]] = []
     for err in exc.errors(include_url=False):
         loc = tuple(err.get("loc", ()))
+        split = _branch_split(loc)
+        site, tag = (loc[:split[0]], split[1]) if split else (None, "")
+        loc = tuple(p for p in loc if not (isinstance(p, str) and _BRANCH_TAG.fullmatch(p)))
         kind = err.get("type", "")
         if kind == "extra_forbidden" and loc:
             key = loc[-1]
@@ -702,7 +785,7 @@ def problems_from(exc: ValidationError, root: type[BaseModel], path: str, prefix
                 msg += f"; did you mean {near[0]!r}?"
             elif allowed:
                 msg += f"; expected one of {', '.join(allowed)}"
-            out.append(Problem(path, field_path(prefix + loc), msg))
+            raw.append((loc, kind, msg, err.get("input"), tag, site))
             continue
         if kind == "missing":
             msg = "required key is missing"
@@ -722,5 +805,5 @@ def problems_from(exc: ValidationError, root: type[BaseModel], path: str, prefix
             msg = f"expected a string, got {_fmt(err.get('input'))}"
         else:
             msg = shorten(str(err.get("msg", kind)))
-        out.append(Problem(path, field_path(prefix + loc), msg))
-    return out
+        raw.append((loc, kind, msg, err.get("input"), tag, site))
+    return [Problem(path, field_path(prefix + loc), msg) for loc, msg in _merge_unions(raw)]
