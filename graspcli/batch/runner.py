@@ -249,6 +249,8 @@ def _tasks(todo: list[tuple[int, WorkUnit]], options: RunOptions) -> tuple[list,
 
 
 def _lost(u: WorkUnit, error: BaseException, tries: int) -> SpecOutcome:
+    if isinstance(error, executors.NoWorkers):  # never run: there was no worker to lose
+        return SpecOutcome(u.path, u.name, "failed", (Problem(u.path, "", f"failed: {error}").line(),))
     times = "once" if tries == 0 else f"{tries + 1} times"
     return SpecOutcome(u.path, u.name, "failed", (Problem(
         u.path, "", f"failed: its worker was lost {times} ({error_text(error)}); a worker is lost when it is "

@@ -151,8 +151,9 @@ def test_no_workers_timeout_fails_the_specs_not_run_and_keeps_the_others(tmp_pat
             report = next(f for f in o.files if f.endswith(".report.json"))
             assert json.loads(Path(report).read_text())["status"] == "ok"
         else:
-            assert len(o.lines) == 1 and "NoWorkers: not run: the Dask scheduler tcp://127.0.0.1:" in o.lines[0]
+            assert len(o.lines) == 1 and ": failed: not run: the Dask scheduler tcp://127.0.0.1:" in o.lines[0]
             assert "no-workers-timeout (1 s)" in o.lines[0]
+            assert "worker was lost" not in o.lines[0] and "out-of-memory" not in o.lines[0]  # none ran it
     # one timeout, not one per retried spec: the specs after it fail at once, unsent
     assert seconds < 10
 
@@ -170,5 +171,5 @@ def test_the_command_line_with_a_no_workers_timeout_ends_with_one_line_per_spec(
     assert r.returncode == 1, r.stderr
     assert "Traceback" not in r.stderr
     lines = r.stderr.splitlines()
-    assert sum("NoWorkers: not run" in line for line in lines) == 3, r.stderr
+    assert sum(": failed: not run: the Dask scheduler" in line for line in lines) == 3, r.stderr
     assert lines[-1].startswith("graspcli analyze: 3 specs: 0 ok, 0 invalid, 3 failed")
