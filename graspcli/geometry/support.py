@@ -14,12 +14,13 @@ bounds. Whether the robot can actually stand is the force program's verdict.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 
 from graspcli.contact.frames import contact_frame, planar_contact_frame, unit
-from graspcli.tol import COLLINEAR_RTOL
+from graspcli.tol import COLLINEAR_RTOL, ZERO_NORMAL
 from graspcli.typed import ArrayLike, FloatArray, frozen
 
 
@@ -51,6 +52,17 @@ class SupportPolygon:
     @property
     def has_interior(self) -> bool:
         return len(self.vertices) >= (3 if self.basis.shape[1] == 2 else 2)
+
+
+def has_gravity(gravity: ArrayLike) -> bool:
+    """Whether ``gravity`` gives a direction (the rule of :func:`ground_basis`): not zero to ZERO_NORMAL, finite.
+
+    A stance without one has no support polygon and no static stability margin; the analysis and
+    its picture both ask this, so they never disagree on a tiny gravity.
+    """
+    x = np.asarray(gravity, dtype=float).ravel()
+    n = math.sqrt(x.dot(x))
+    return math.isfinite(n) and n > ZERO_NORMAL
 
 
 def ground_basis(gravity: ArrayLike) -> FloatArray:

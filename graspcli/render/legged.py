@@ -28,13 +28,12 @@ interval on the ground line instead.
 """
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
 
 from graspcli.render import draw
-from graspcli.geometry.support import ground_basis, support_polygon
+from graspcli.geometry.support import ground_basis, has_gravity, support_polygon
 from graspcli.render import geometry as geo
 from graspcli.render.figure import figure, png_bytes
 from graspcli.render.grasp import forces_text
@@ -126,13 +125,6 @@ class Stance:
         if not self.has_gravity:
             return None
         return support_polygon(self.positions, self.com, self.gravity).margin
-
-
-def has_gravity(gravity: FloatArray) -> bool:
-    """Whether ``gravity`` gives a direction: not a zero vector (the contract's rule for normals, ``ZERO_NORMAL``)."""
-    g = np.asarray(gravity, dtype=float)
-    n = float(np.linalg.norm(g))
-    return math.isfinite(n) and n > ZERO_NORMAL
 
 
 def ground_normal(normals: FloatArray) -> FloatArray:

@@ -24,7 +24,7 @@ from graspcli.forces.patches import surface_forces
 from graspcli.forces.program import ForceProgram, with_friction_margin
 from graspcli.forces.pyramid import pyramid_system
 from graspcli.forces.solution import ForceSolution
-from graspcli.geometry.support import support_polygon
+from graspcli.geometry.support import has_gravity, support_polygon
 from graspcli.spec.legged import Leg, LeggedSpec
 from graspcli.systems.contacts import contact_record, external_wrench, solve_by_method
 from graspcli.systems.result import SystemResult
@@ -150,7 +150,7 @@ def _result(spec: LeggedSpec, system: WrenchSystem, sol: ForceSolution, fc, comm
         "forces": stance_forces(spec, system, sol),
         "warnings": list(spec.warnings),
     }
-    if np.any(spec.gravity):
+    if has_gravity(spec.gravity):  # a direction for the support polygon (the picture's rule too)
         points = system.contacts  # the feet, or a patch foot's corners
         sp = support_polygon([f.position for f in points], spec.center_of_mass, spec.gravity)
         report["stability_margin"] = sp.margin

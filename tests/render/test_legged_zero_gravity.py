@@ -97,3 +97,16 @@ def test_a_stance_with_gravity_is_unchanged():
     assert st.has_gravity and sorted(st.hull.tolist()) == [0, 1, 2, 3]
     assert math.isclose(st.margin(), 0.14, rel_tol=1e-12)
     np.testing.assert_array_equal(st.up, [0.0, 0.0, 1.0])
+
+
+def test_a_gravity_too_small_for_a_direction_is_no_gravity_in_the_analysis_and_the_picture_alike(tmp_path):
+    """|g| = 1e-13 m/s² (below ZERO_NORMAL): the analysis failed on it ("expected a non-zero vector", its test
+    was np.any) while the picture took it as no gravity; both now ask geometry.support.has_gravity."""
+    spec = tmp_path / "tinyg.yaml"
+    spec.write_text(STANCE.format(name="tinyg", wrench="").replace("gravity: [0, 0, 0]", "gravity: [0, 0, -1.0e-13]"))
+    out = tmp_path / "out"
+    assert run_batch([str(spec)], RunOptions(command="analyze", out_dir=out)).exit_code == 0
+    report = json.loads((out / "tinyg.report.json").read_text())
+    assert report["stability_margin"] is None
+    assert "no gravity: the static stability margin is undefined" in report["warnings"]
+    assert render_report(out / "tinyg.report.json").state == "ok"
