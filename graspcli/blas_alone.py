@@ -34,12 +34,26 @@ MODULE = "scipy.linalg.cython_blas"
 
 
 
+_installed = False
+
+
 def install() -> None:
-    """Run :func:`load` when this process first imports numba (now, if it has): the command line's entry point."""
+    """Run :func:`load` when this process first imports numba (now, if it has): the command line's entry point.
+
+    The ahead-of-time kernels (:mod:`graspcli.kernel_cache`) call :func:`load`
+    themselves when this was called (:func:`installed`), as they import no numba.
+    """
+    global _installed
+    _installed = True
     if "numba" in sys.modules:
         load()
     elif not any(isinstance(finder, _BeforeNumba) for finder in sys.meta_path):
         sys.meta_path.insert(0, _BeforeNumba())
+
+
+def installed() -> bool:
+    """:func:`install` ran in this process."""
+    return _installed
 
 
 class _BeforeNumba:
@@ -80,4 +94,4 @@ def load() -> bool:
     return True
 
 
-__all__ = ["MODULE", "install", "load"]
+__all__ = ["MODULE", "install", "installed", "load"]

@@ -7,7 +7,6 @@ Tasks are plain top-level functions of picklable arguments.
 """
 from __future__ import annotations
 
-import asyncio
 import os
 import signal
 import sys
@@ -420,6 +419,8 @@ class DaskExecutor:
         return fut
 
     def wait(self) -> list:
+        import asyncio  # dask's timeout (an alias of TimeoutError from Python 3.11); dask imports it anyway
+
         from distributed import wait
 
         if self._unsent:

@@ -10,13 +10,14 @@ time for the first-compile notice's estimate (:mod:`graspcli.batch.kernels`).
 """
 from __future__ import annotations
 
-import sys
 import tempfile
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
+from graspcli import kernel_cache
+from graspcli.batch.aot import BuildResult, build, covered
 from graspcli.batch.kernels import record_seconds
 
 
@@ -41,6 +42,7 @@ class WarmResult:
     kernels: tuple[Kernel, ...]
     seconds: float
     problems: tuple[str, ...] = ()
+    aot: BuildResult | None = None  # the ahead-of-time module's build, when asked for
 
     @property
     def compiled(self) -> tuple[Kernel, ...]:
@@ -86,25 +88,19 @@ def _spec_texts() -> dict[str, str]:
 
 
 def _kernels() -> tuple[Kernel, ...]:
-    """Every numba function of the loaded graspcli modules, with its cache hits and misses."""
-    if "numba" not in sys.modules:
-        return ()
-    from numba.core.registry import CPUDispatcher
-
+    """Every kernel of the loaded graspcli modules that numba made a dispatcher of, with its cache hits and misses."""
     found: dict[str, Kernel] = {}
-    for modname, module in list(sys.modules.items()):
-        if not (modname == "graspcli" or modname.startswith("graspcli.")) or module is None:
+    for k in kernel_cache.kernels():
+        if k._dispatcher is None:
             continue
-        for attr, obj in list(vars(module).items()):
-            if isinstance(obj, CPUDispatcher) and getattr(obj, "__module__", None) == modname:
-                stats = obj.stats
-                key = f"{modname}.{attr}"
-                found[key] = Kernel(modname, attr, sum(stats.cache_misses.values()), sum(stats.cache_hits.values()))
+        stats = k._dispatcher.stats
+        found[k.qualname] = Kernel(k.py_func.__module__, k.__name__, sum(stats.cache_misses.values()),
+                                   sum(stats.cache_hits.values()))
     return tuple(found[k] for k in sorted(found))
 
 
 def warm(on_spec: Callable[[str], None] | None = None, *, only: Callable[[str], bool] | None = None,
-         command: str = "analyze") -> WarmResult:
+         command: str = "analyze", aot: bool = False) -> WarmResult:
     """Compile (or load from the disk cache) every kernel the pipeline runs; idempotent.
 
     Runs the workload of :func:`_spec_texts` through
@@ -116,12 +112,18 @@ def warm(on_spec: Callable[[str], None] | None = None, *, only: Callable[[str], 
     another process can compile one family of kernels while this one
     compiles the rest (numba's cache files are replaced atomically, so two
     processes that compile the same kernel only repeat work).
+
+    The workload runs through numba (:class:`graspcli.kernel_cache.jit_only`),
+    which notes each kernel's argument types; ``aot`` then builds the
+    ahead-of-time module with those exports (:func:`graspcli.batch.aot.build`)
+    unless this tree, Python, numpy and CPU have one that holds them all.
     """
     from graspcli.pipeline import SpecOptions, process_spec
 
     t0 = time.perf_counter()
     problems = []
-    with tempfile.TemporaryDirectory(prefix="graspcli-warmup-") as d:
+    with (kernel_cache.jit_only(), kernel_cache.recording() as recorded,
+          tempfile.TemporaryDirectory(prefix="graspcli-warmup-") as d):
         root = Path(d)
         options = SpecOptions(command=command, out_dir=root / "out")
         for name, text in _spec_texts().items():
@@ -135,10 +137,13 @@ def warm(on_spec: Callable[[str], None] | None = None, *, only: Callable[[str], 
             if outcome.state != "ok":
                 problems.extend(outcome.lines or (f"{name}: {outcome.state}",))
     seconds = time.perf_counter() - t0
-    result = WarmResult(_kernels(), seconds, tuple(problems))
-    if result.compiled:
+    kernels = _kernels()
+    if any(k.compiled for k in kernels):
         record_seconds(seconds)
-    return result
+    built = None
+    if aot:
+        built = BuildResult(0, 0.0, skipped=True) if covered(recorded) else build(recorded)
+    return WarmResult(kernels, seconds, tuple(problems), built)
 
 
 __all__ = ["Kernel", "WarmResult", "warm"]

@@ -75,9 +75,11 @@ def test_analyze_of_a_primitive_grasp_loads_no_mesh_picture_or_sampling_librarie
 
 
 def test_analyze_of_a_primitive_grasp_loads_scipys_blas_but_not_scipy_linalg(tmp_path):
-    # numba's BLAS check imports scipy.linalg.cython_blas, which would run scipy.linalg's whole package
+    # numba's BLAS check, and the ahead-of-time module's first BLAS call, import scipy.linalg.cython_blas, which
+    # would run scipy.linalg's whole package
     mods = _modules(["analyze", "-q", str(CUBE), "-o", str(tmp_path / "out")], tmp_path)
-    assert "numba" in mods and "scipy.linalg.cython_blas" in mods  # the kernels ran, on SciPy's BLAS
+    ran = "numba" in mods or any(m.startswith("graspcli_kernels_") for m in mods)  # numba, or ahead-of-time code
+    assert ran and "scipy.linalg.cython_blas" in mods  # the kernels ran, on SciPy's BLAS
     assert _loaded(mods, ("scipy.linalg", "scipy.linalg._basic", "numpy.f2py", "scipy._lib.array_api_compat")) == []
 
 
