@@ -10,9 +10,12 @@ Python, a kernel runs
   own options, the host CPU, so the machine code is numba's JIT's). Loading it
   costs a millisecond and imports neither numba nor LLVM, which is most of a
   small run's start-up otherwise;
-- else numba's dispatcher, made for every kernel at once on the first such
-  call (numba resolves a kernel's callees through its module's globals when it
-  compiles it, so each kernel module's names are rebound to the dispatchers).
+- else numba's dispatcher, made for a module's kernels on the first such call.
+  numba resolves a kernel's callees through its function's globals when it
+  compiles it, and wants dispatchers there, so the dispatchers compile a copy
+  of the function over a copy of its module's globals in which kernels are
+  dispatchers; the module's own names stay kernels, so that Python callers
+  keep the ahead-of-time exports (:func:`_make_dispatchers`).
 
 numba stamps a cached kernel with a hash of the one file that defines it.
 A kernel also bakes in, at compile time, the global constants it reads (the
@@ -348,6 +351,7 @@ def aot_manifest(key: str | None = None) -> Path:
 
 
 def aot_module_path(key: str | None = None) -> Path:
+    """The extension module file of the ahead-of-time module for ``key`` (default: this process's)."""
     return aot_dir() / (aot_name(key) + importlib.machinery.EXTENSION_SUFFIXES[0])
 
 

@@ -71,10 +71,11 @@ def test_python_users_keep_scipys_own_import(tmp_path):
 import json, sys
 import graspcli
 report = graspcli.analyze(sys.argv[1])
-print(json.dumps({"numba": "numba" in sys.modules, "linalg": "scipy.linalg" in sys.modules,
+kernels = "numba" in sys.modules or any(m.startswith("graspcli_kernels_") for m in sys.modules)  # JIT or ahead
+print(json.dumps({"kernels": kernels, "linalg": "scipy.linalg" in sys.modules,
                   "epsilon": "epsilon_l1" in json.dumps(dict(report))}))
 """, str(CUBE), cwd=tmp_path)
-    assert got == {"numba": True, "linalg": True, "epsilon": True}
+    assert got == {"kernels": True, "linalg": True, "epsilon": True}
 
 
 def test_the_command_lines_report_is_the_same_as_with_scipys_import(tmp_path):

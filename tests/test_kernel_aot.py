@@ -121,6 +121,14 @@ def test_an_ahead_of_time_module_runs_the_jits_machine_code_bit_for_bit(tmp_path
     assert off["numba_before"] is True and off["h"] == built["h"]
 
 
+def test_a_build_without_a_c_compiler_says_why_in_one_line_and_leaves_nothing(tmp_path):
+    code = _BUILD.replace('"h": h.tolist(), "s": s,\n                  "rest": rest.tolist()', '"files": sorted(os.listdir("."))')
+    code = "import os\n" + code
+    built = json.loads(_run(code, tmp_path, CC=str(tmp_path / "no-such-cc")).stdout)
+    assert built["exports"] == 0 and built["problem"] and "\n" not in built["problem"]
+    assert not [f for f in built["files"] if f.startswith(("graspcli_kernels_", ".graspcli-aot-"))]
+
+
 def test_a_module_built_for_other_sources_or_a_torn_manifest_is_not_loaded(tmp_path, monkeypatch):
     monkeypatch.setenv("NUMBA_CACHE_DIR", str(tmp_path))
     monkeypatch.delenv(kernel_cache.AOT_ENV, raising=False)

@@ -147,7 +147,8 @@ def build(recorded: dict[str, dict[str, tuple]]) -> BuildResult:
             os.replace(staged, kernel_cache.aot_manifest(key))
         _remove_superseded(key)
     except Exception as exc:  # noqa: BLE001 - no C compiler, a full disk, a numba without pycc: numba's JIT runs
-        return BuildResult(0, time.perf_counter() - t0, f"{type(exc).__name__}: {exc}")
+        first = next((line.strip() for line in str(exc).splitlines() if line.strip()), "")
+        return BuildResult(0, time.perf_counter() - t0, f"{type(exc).__name__}: {first}".rstrip(": "))
     kernel_cache.reset_aot()
     return BuildResult(len(entries), time.perf_counter() - t0)
 
