@@ -12,24 +12,34 @@ forces as one stack.
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import TYPE_CHECKING
 
 from graspcli.spec.records import GraspSpec
 from graspcli.systems.contacts import GraspJob, analyze_jobs, report_head, wrench_system
-from graspcli.systems.hand_grasp import HandGrasp, attach_hand, place_hand
 from graspcli.systems.result import SystemResult
+
+if TYPE_CHECKING:
+    from graspcli.systems.hand_grasp import HandGrasp
 
 
 def _job(spec: GraspSpec, seed: int | None) -> tuple[GraspJob, HandGrasp | None]:
     system = wrench_system(spec, spec.contacts)
-    hand = place_hand(spec.hand_grasp, system) if spec.hand_grasp is not None else None
+    if spec.hand_grasp is None:
+        return GraspJob(spec, system, None, seed), None
+    from graspcli.systems.hand_grasp import place_hand  # the hands' kinematics load for a hand grasp only
+
+    hand = place_hand(spec.hand_grasp, system)
     return GraspJob(spec, system, hand.force_limits() if hand else None, seed), hand
 
 
 def _result(spec: GraspSpec, entry: dict, hand: HandGrasp | None, command: str) -> SystemResult:
     report = report_head(spec, command)
     report["grasps"] = [entry]
-    profile = attach_hand(report, entry, hand, command) if hand is not None else None
-    return SystemResult(report, profile=profile)
+    if hand is None:
+        return SystemResult(report, profile=None)
+    from graspcli.systems.hand_grasp import attach_hand
+
+    return SystemResult(report, profile=attach_hand(report, entry, hand, command))
 
 
 def run(spec: GraspSpec, *, command: str = "analyze", seed: int | None = None) -> SystemResult:
