@@ -5,7 +5,6 @@ import fcntl
 import json
 import os
 import pickle
-import subprocess
 import sys
 import time
 from pathlib import Path
@@ -161,33 +160,10 @@ def pytest_configure(config):
     from graspcli.batch.warmup import warm
 
     t0 = time.perf_counter()
-    # two cores: a second process compiles the LMI methods' kernels (their forces alone, no closure or
-    # metrics, so it does not compile what this process does first) while this one compiles the rest;
-    # the final pass over the whole workload then loads the LMI kernels from the cache
-    lmi = subprocess.Popen([sys.executable, "-c", _LMI_WARM], cwd=ROOT, env={**os.environ, "PYTHONPATH": str(ROOT)},
-                           stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    try:
-        first = warm(only=lambda name: not _lmi_spec(name))
-    finally:
-        lmi.wait()
-    result = warm()
-    here = {k.qualname for k in first.compiled} | {k.qualname for k in result.compiled}
-    print(f"\ncompiled {len(here)} kernels here and the LMI ones in a second process, ahead of the tests, "
-          f"in {time.perf_counter() - t0:.0f} s", file=sys.stderr)
-
-
-#: The stacked force methods whose kernels are the LMI ones (graspcli.forces.lmi).
-_LMI_METHODS = ("newton", "interior_point", "dikin", "gradient_flow")
-
-
-def _lmi_spec(name: str) -> bool:
-    """A warm-up spec (``warm-METHOD-OBJECTIVE-MODEL``) of an LMI method."""
-    parts = name.split("-")
-    return len(parts) > 1 and parts[1] in _LMI_METHODS
-
-
-_LMI_WARM = ("from graspcli.batch.warmup import warm; "
-             f"warm(only=lambda name: name.split('-')[1:2] in {[[m] for m in _LMI_METHODS]!r}, command='optimize')")
+    # two cores: a second process compiles the LMI methods' kernels while this one compiles the rest
+    result = warm(processes=2)
+    print(f"\ncompiled {len(result.compiled)} kernels here and the LMI ones in a second process, ahead of the "
+          f"tests, in {time.perf_counter() - t0:.0f} s", file=sys.stderr)
 
 
 @pytest.fixture

@@ -10,6 +10,9 @@ time for the first-compile notice's estimate (:mod:`graspcli.batch.kernels`).
 """
 from __future__ import annotations
 
+import os
+import subprocess
+import sys
 import tempfile
 import time
 from collections.abc import Callable
@@ -43,6 +46,7 @@ class WarmResult:
     seconds: float
     problems: tuple[str, ...] = ()
     aot: BuildResult | None = None  # the ahead-of-time module's build, when asked for
+    shared: bool = False  # a second process compiled the LMI methods' kernels (``kernels`` counts this one's)
 
     @property
     def compiled(self) -> tuple[Kernel, ...]:
@@ -99,8 +103,29 @@ def _kernels() -> tuple[Kernel, ...]:
     return tuple(found[k] for k in sorted(found))
 
 
+#: The stacked force methods whose kernels are the LMI ones (graspcli.forces.lmi): a second process's share.
+LMI_METHODS = ("newton", "interior_point", "dikin", "gradient_flow")
+
+
+def lmi_spec(name: str) -> bool:
+    """A workload spec (``warm-METHOD-OBJECTIVE-MODEL``) of an LMI method."""
+    parts = name.split("-")
+    return len(parts) > 1 and parts[1] in LMI_METHODS
+
+
+def _second_process() -> subprocess.Popen:
+    """A process that compiles the LMI methods' kernels (their forces alone: no closure or metrics, which this
+    process compiles) into the shared disk cache."""
+    code = ("from graspcli.batch.warmup import lmi_spec, warm; "
+            "warm(only=lambda name: lmi_spec(name), command='optimize')")
+    package_parent = str(Path(__file__).resolve().parents[2])
+    path = os.pathsep.join(p for p in (package_parent, os.environ.get("PYTHONPATH", "")) if p)
+    return subprocess.Popen([sys.executable, "-c", code], env={**os.environ, "PYTHONPATH": path},
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+
+
 def warm(on_spec: Callable[[str], None] | None = None, *, only: Callable[[str], bool] | None = None,
-         command: str = "analyze", aot: bool = False) -> WarmResult:
+         command: str = "analyze", aot: bool = False, processes: int = 1) -> WarmResult:
     """Compile (or load from the disk cache) every kernel the pipeline runs; idempotent.
 
     Runs the workload of :func:`_spec_texts` through
@@ -108,22 +133,45 @@ def warm(on_spec: Callable[[str], None] | None = None, *, only: Callable[[str], 
     discarded) and records the time on this machine for the notice's
     estimate when anything was compiled. ``on_spec(name)`` is called before
     each spec. ``only(name)`` keeps part of the workload, and ``command``
-    (``optimize``: forces alone) runs it without closure and metrics, so that
-    another process can compile one family of kernels while this one
-    compiles the rest (numba's cache files are replaced atomically, so two
-    processes that compile the same kernel only repeat work).
+    (``optimize``: forces alone) runs it without closure and metrics.
+
+    ``processes=2`` compiles on two cores: a second process compiles the LMI
+    methods' kernels while this one compiles the rest, then this one runs the
+    whole workload, loading the second's kernels from the cache (numba's cache
+    files are replaced atomically, so two processes that compile the same
+    kernel only repeat work). ``kernels`` then counts what this process compiled.
 
     The workload runs through numba (:class:`graspcli.kernel_cache.jit_only`),
     which notes each kernel's argument types; ``aot`` then builds the
     ahead-of-time module with those exports (:func:`graspcli.batch.aot.build`)
     unless this tree, Python, numpy and CPU have one that holds them all.
     """
+    t0 = time.perf_counter()
+    problems: list[str] = []
+    shared = processes > 1 and only is None
+    with kernel_cache.jit_only(), kernel_cache.recording() as recorded:
+        if shared:
+            second = _second_process()
+            try:
+                _run_workload(on_spec, lambda name: not lmi_spec(name), command, problems)
+            finally:
+                second.wait()
+            problems.clear()  # the whole workload runs again below
+        _run_workload(on_spec, only, command, problems)
+    seconds = time.perf_counter() - t0
+    kernels = _kernels()
+    if any(k.compiled for k in kernels):
+        record_seconds(seconds)
+    built = None
+    if aot:
+        built = BuildResult(0, 0.0, skipped=True) if covered(recorded) else build(recorded)
+    return WarmResult(kernels, seconds, tuple(problems), built, shared)
+
+
+def _run_workload(on_spec, only, command: str, problems: list[str]) -> None:
     from graspcli.pipeline import SpecOptions, process_spec
 
-    t0 = time.perf_counter()
-    problems = []
-    with (kernel_cache.jit_only(), kernel_cache.recording() as recorded,
-          tempfile.TemporaryDirectory(prefix="graspcli-warmup-") as d):
+    with tempfile.TemporaryDirectory(prefix="graspcli-warmup-") as d:
         root = Path(d)
         options = SpecOptions(command=command, out_dir=root / "out")
         for name, text in _spec_texts().items():
@@ -136,14 +184,6 @@ def warm(on_spec: Callable[[str], None] | None = None, *, only: Callable[[str], 
             outcome = process_spec(str(path), options)
             if outcome.state != "ok":
                 problems.extend(outcome.lines or (f"{name}: {outcome.state}",))
-    seconds = time.perf_counter() - t0
-    kernels = _kernels()
-    if any(k.compiled for k in kernels):
-        record_seconds(seconds)
-    built = None
-    if aot:
-        built = BuildResult(0, 0.0, skipped=True) if covered(recorded) else build(recorded)
-    return WarmResult(kernels, seconds, tuple(problems), built)
 
 
-__all__ = ["Kernel", "WarmResult", "warm"]
+__all__ = ["LMI_METHODS", "Kernel", "WarmResult", "lmi_spec", "warm"]

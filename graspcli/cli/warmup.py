@@ -1,11 +1,20 @@
 """``graspcli warmup``: compile the solver kernels ahead, so that no later run stalls on them."""
 from __future__ import annotations
 
+import os
 import sys
 
 import typer
 
 from graspcli.cli.options import Quiet
+
+
+def _cores() -> int:
+    """The cores this process may run on."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except (AttributeError, OSError):
+        return os.cpu_count() or 1
 
 
 def warmup(quiet: Quiet = False,
@@ -23,7 +32,7 @@ def warmup(quiet: Quiet = False,
             print(line, file=sys.stderr, flush=True)
 
     say("graspcli warmup: compiling the solver kernels (or loading them from their cache)...")
-    result = warm(aot=True)
+    result = warm(aot=True, processes=min(2, _cores()))
     for line in result.problems:  # a workload spec that did not run: its kernels may still compile on first use
         print(f"graspcli warmup: {line}", file=sys.stderr, flush=True)
     if verbose and not quiet:
@@ -33,7 +42,8 @@ def warmup(quiet: Quiet = False,
             say(f"  {k.qualname}: {what}")
     compiled, reached = len(result.compiled), len(result.kernels)
     if compiled:
-        say(f"graspcli warmup: compiled {compiled} of {reached} kernels in {result.seconds:.1f} s; "
+        where = " here, and the LMI methods' in a second process," if result.shared else ""
+        say(f"graspcli warmup: compiled {compiled} of {reached} kernels{where} in {result.seconds:.1f} s; "
             "they are cached on disk for every later run")
     else:
         say(f"graspcli warmup: all {reached} kernels were already compiled (loaded from the cache in "
