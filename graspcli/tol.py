@@ -892,3 +892,21 @@ EPSILON_BOUND_RTOL = 1e-9
 #: iterations; the 5 others ran until the KKT matrix could not be factored,
 #: and the driver's Farkas check took them too.)
 SOCP_RAY_RTOL = 1e-8
+
+
+# -- hands and synergies: ties and limits ------------------------------------
+# graspcli.hands.properties
+#: Singular values within this relative distance of the largest count as tied with it (a subspace of equally
+#: unfollowable twists, whose representative is then the canonical one, not the one rounding gives).
+TWIST_TIE_RTOL = 1e-9
+# graspcli.kinematics.synergies
+#: A posture set varies when its largest centred singular value exceeds this
+#: fraction of the set's Frobenius norm. Centring identical postures leaves
+#: rounding of ~1e-16 of their size (variance ~1e-32 rad²); joint angles are
+#: measured or written to at most ~9 digits, so a spread below 1e-9 of the
+#: postures' size is no motion of the hand.
+POSTURE_VARIATION_RTOL = 1e-9
+#: A posture is outside a joint limit when it passes it by more than this
+#: [rad or m]: posture files written to nine decimals put a posture at a limit
+#: within 1e-9 of it, which is at the limit, not past it.
+POSTURE_LIMIT_SLACK = 1e-9

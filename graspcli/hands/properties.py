@@ -25,7 +25,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from graspcli.tol import RANK_RTOL, SUBSPACE_RTOL, chop
+from graspcli.tol import RANK_RTOL, SUBSPACE_RTOL, TWIST_TIE_RTOL, chop
 from graspcli.typed import FloatArray
 from graspcli.wrench.system import WrenchSystem
 
@@ -43,9 +43,6 @@ def _svd_split(A: FloatArray, rtol: float = RANK_RTOL) -> tuple[int, FloatArray,
 #: magnitude (a symmetric grasp's) are decided by their order, not by rounding, and entries stay of order 1/fraction.
 PIVOT_FRACTION = 0.1
 
-#: Singular values within this relative distance of the largest count as tied with it (a subspace of equally
-#: unfollowable twists, whose representative is then the canonical one, not the one rounding gives).
-TIE_RTOL = 1e-9
 
 
 def canonical_basis(B: FloatArray) -> FloatArray:
@@ -219,7 +216,7 @@ def grasp_properties(system: WrenchSystem, hand_jacobian: FloatArray,
     manip = resid <= SUBSPACE_RTOL
     twist, frac = None, 0.0
     if not manip:
-        tied = int(np.sum(e_s >= (1.0 - TIE_RTOL) * e_s[0]))  # the most unfollowable twists: a subspace when tied
+        tied = int(np.sum(e_s >= (1.0 - TWIST_TIE_RTOL) * e_s[0]))  # the most unfollowable twists: a subspace when tied
         v_hat = e_vt[0] if tied == 1 else canonical_basis(e_vt[:tied].T)[:, 0]
         twist = canonical_direction(rs * v_hat)
         gv = Gs.T @ (twist / rs)

@@ -33,19 +33,8 @@ import numpy as np
 
 from graspcli.hands.chain import JointType
 from graspcli.hands.model import Hand
+from graspcli.tol import POSTURE_LIMIT_SLACK, POSTURE_VARIATION_RTOL
 from graspcli.typed import ArrayLike, FloatArray, frozen
-
-#: A posture set varies when its largest centred singular value exceeds this
-#: fraction of the set's Frobenius norm. Centring identical postures leaves
-#: rounding of ~1e-16 of their size (variance ~1e-32 rad²); joint angles are
-#: measured or written to at most ~9 digits, so a spread below 1e-9 of the
-#: postures' size is no motion of the hand.
-POSTURE_VARIATION_RTOL = 1e-9
-
-#: A posture is outside a joint limit when it passes it by more than this
-#: [rad or m]: posture files written to nine decimals put a posture at a limit
-#: within 1e-9 of it, which is at the limit, not past it.
-POSTURE_LIMIT_SLACK = 1e-9
 
 #: Postures named in full by :func:`limit_violations`' message (the rest are counted).
 LIMIT_VIOLATIONS_SHOWN = 3
