@@ -23,8 +23,10 @@ before it reads a spec. The numba row is the floor plus the least a process
 pays to run one cached numba kernel (:data:`NUMBA_KERNEL`: numba's import,
 its typing and lowering registries, which import ``scipy.linalg`` for their
 BLAS check, and one cache load): what ``analyze`` pays before its own work,
-since its closure runs on compiled kernels. Each is printed so that the
-graspcli rows can be read against it.
+since its closure runs on compiled kernels, unless ``graspcli warmup`` has
+built the kernels' ahead-of-time module, which loads without numba (the last
+row runs ``analyze`` through numba all the same, ``GRASPCLI_AOT=0``). Each is
+printed so that the graspcli rows can be read against it.
 """
 from __future__ import annotations
 
@@ -32,6 +34,7 @@ import argparse
 import compileall
 import os
 import statistics
+import subprocess
 import sys
 import tempfile
 from pathlib import Path
@@ -69,10 +72,18 @@ def add_one(x):
 NUMBA_ROW = "import sys; sys.path.insert(0, '.'); import numpy, yaml, pydantic, kernel_floor; kernel_floor.add_one(1.0)"
 
 
-def cpu_seconds(args: list[str], cwd: Path, root: Path = ROOT) -> float:
+def cpu_seconds(args: list[str], cwd: Path, root: Path = ROOT, env: dict | None = None) -> float:
     """CPU time [s] (user + system) of one child process ``python ARGS`` running the graspcli of ``root``."""
     return child_cpu([sys.executable, *args], cwd=cwd, check=False, capture_output=True,
-                     env={**os.environ, "PYTHONPATH": str(root)})[0]
+                     env={**os.environ, "PYTHONPATH": str(root), **(env or {})})[0]
+
+
+def has_aot(root: Path) -> bool:
+    """The tree ``root`` has its kernels' ahead-of-time module for this Python and CPU (graspcli warmup)."""
+    code = "from graspcli import kernel_cache as k; print(k.aot_manifest().is_file())"
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          env={**os.environ, "PYTHONPATH": str(root)})
+    return done.stdout.strip() == "True"
 
 
 def main() -> None:
@@ -90,7 +101,8 @@ def main() -> None:
         (tmp / "kernel_floor.py").write_text(NUMBA_KERNEL)
         cube = ROOT / "specs" / "cube-four-point.yaml"
         soft = ROOT / "specs" / "mls-soft-box.yaml"
-        rows: list[tuple[str, list[str], float | None]] = [
+        jit = {"GRASPCLI_AOT": "0"}
+        rows: list[tuple[str, list[str], float | None] | tuple[str, list[str], float | None, dict]] = [
             ('python -c "import numpy, yaml, pydantic" (floor)', FLOOR, None),
             ("python -c pass", ["-c", "pass"], None),
             ("typer command validating a pydantic model (framework)", ["-c", FRAMEWORK, "validate", "-q", str(cube)], None),
@@ -100,22 +112,24 @@ def main() -> None:
             ("graspcli optimize cube-four-point", ["-m", "graspcli", "optimize", "-q", str(cube), "-o", str(tmp / "o")], None),
             ("graspcli analyze cube-four-point", ["-m", "graspcli", "analyze", "-q", str(cube), "-o", str(tmp / "a")], 2.5),
             ("graspcli analyze mls-soft-box", ["-m", "graspcli", "analyze", "-q", str(soft), "-o", str(tmp / "b")], 2.5),
+            ("graspcli analyze cube-four-point, GRASPCLI_AOT=0",
+             ["-m", "graspcli", "analyze", "-q", str(cube), "-o", str(tmp / "c")], None, jit),
         ]
         times = {root: [[] for _ in rows] for root in roots}
         for root in roots:  # one untimed pass: the file cache, the kernels' cache, the output folders
-            for _, args, _ in rows:
-                cpu_seconds(args, tmp, root)
+            for _, args, _, *env in rows:
+                cpu_seconds(args, tmp, root, *env)
         for _ in range(a.repeat):  # round-robin over rows and trees: load drifts hit every cell alike
-            for i, (_, args, _) in enumerate(rows):
+            for i, (_, args, _, *env) in enumerate(rows):
                 for root in roots:
-                    times[root][i].append(cpu_seconds(args, tmp, root))
+                    times[root][i].append(cpu_seconds(args, tmp, root, *env))
     med = {root: [statistics.median(t) for t in times[root]] for root in roots}
     floor = statistics.median(times[roots[-1]][0] + (times[roots[0]][0] if len(roots) > 1 else []))
     head = f"{'cold start (CPU time, median of ' + str(a.repeat) + ')':56s}"
     if len(roots) > 1:
         head += f" {'before s':>9s} {'× floor':>8s}"
     print(f"{head} {'s':>7s} {'× floor':>8s} {'goal':>6s}")
-    for i, (what, _, goal) in enumerate(rows):
+    for i, (what, _, goal, *_) in enumerate(rows):
         line = f"{what:56s}"
         if len(roots) > 1:
             b = med[roots[0]][i]
@@ -124,6 +138,9 @@ def main() -> None:
         print(f"{line} {t:7.3f} {t / floor:8.2f} {('≤ ' + format(goal, '.1f')) if goal else '':>6s}")
     if len(roots) > 1:
         print(f"(before: {roots[0]}; the floor is the median of both trees' floor rows)")
+    for root in roots:
+        state = "built" if has_aot(root) else "not built (graspcli warmup builds it): the kernels load through numba"
+        print(f"kernels' ahead-of-time module of {root}: {state}")
 
 
 if __name__ == "__main__":
