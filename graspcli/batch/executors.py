@@ -371,9 +371,12 @@ class DaskExecutor:
                                    f"{type(exc).__name__}: {exc}".rstrip(": ")) from None
             else:
                 # CRITICAL: a task's own errors come back through its future; what
-                # the cluster logs at shutdown (heartbeats to a closed scheduler) is noise
+                # the cluster logs at shutdown (heartbeats to a closed scheduler) is noise.
+                # The scheduler serves HTTP even without a dashboard, on 8787 unless told: a second run at
+                # once found it taken and warned on stderr. A free port, on this host only (":0" binds to all).
                 self._own_cluster = LocalCluster(n_workers=jobs, threads_per_worker=1, processes=True,
-                                                 host="127.0.0.1", dashboard_address=None, silence_logs=50)
+                                                 host="127.0.0.1", dashboard_address="127.0.0.1:0",
+                                                 silence_logs=50)
                 client = self._own_client = Client(self._own_cluster)
         self.client = client
         present = len(client.scheduler_info().get("workers", {}))

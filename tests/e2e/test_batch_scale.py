@@ -300,3 +300,25 @@ def test_an_invalid_chunked_spec_is_one_invalid_outcome(tmp_path):
     assert [o.state for o in res.outcomes] == ["invalid", "ok"]
     assert res.outcomes[0].lines == (f"{bad}: object.mass: expected a positive number, got -0.5",)
     assert not (tmp_path / "out" / "box-antipodal.report.json").exists()
+
+
+def test_a_quiet_dask_run_says_nothing_when_another_cluster_holds_the_http_port(batch, tmp_path):
+    """Two runs at once: the scheduler's HTTP server took 8787 by default and warned on stderr when it was taken."""
+    import socket
+
+    paths, ref, _ = batch
+    holder = socket.socket()
+    try:
+        holder.bind(("127.0.0.1", 8787))
+        holder.listen()
+    except OSError:  # another process holds it already: the same condition
+        pass
+    try:
+        r = cli("analyze", *paths[:3], "-o", tmp_path, "--engine", "dask", "-j", "1", "-q")
+    finally:
+        holder.close()
+    assert r.returncode == 0, r.stderr
+    assert r.stderr == ""
+    for name, data in outputs(tmp_path).items():
+        if name.endswith(".report.json"):
+            assert data == outputs(ref)[name]
