@@ -5,8 +5,8 @@ becomes a :class:`Kernel`, which numba is not imported for. Called from
 Python, a kernel runs
 
 - the ahead-of-time module's export for its argument types, when ``graspcli
-  warmup`` has built that module for this tree, this Python, this numpy and
-  this CPU (:mod:`graspcli.batch.aot`: numba's own compiler, the kernel's
+  warmup`` has built that module for this tree, this Python, numpy and numba,
+  and this CPU (:mod:`graspcli.batch.aot`: numba's own compiler, the kernel's
   own options, the host CPU, so the machine code is numba's JIT's). Loading it
   costs a millisecond and imports neither numba nor LLVM, which is most of a
   small run's start-up otherwise;
@@ -322,14 +322,25 @@ def cpu_tag() -> str:
     return hashlib.sha256(_cpu().encode()).hexdigest()[:12]
 
 
+def _numba_release() -> bytes:
+    """numba's version file, read without importing numba (a numba upgrade builds another module)."""
+    try:
+        spec = importlib.util.find_spec("numba")
+        folders = list(spec.submodule_search_locations or ()) if spec is not None else []
+        return Path(folders[0], "_version.py").read_bytes() if folders else b"<no numba>"
+    except (OSError, ImportError, ValueError):
+        return b"<no numba version>"
+
+
 def aot_key() -> str:
-    """The ahead-of-time module this process may load: kernel sources, builder, Python, numpy and CPU (hex)."""
+    """The ahead-of-time module this process may load: kernel sources, builder, Python, numpy, numba, CPU (hex)."""
     digest = hashlib.sha256()
     digest.update(family_stamp().encode())
     try:
         digest.update((_PACKAGE / AOT_BUILDER).read_bytes())
     except OSError:
         digest.update(b"<no builder>")
+    digest.update(_numba_release())
     digest.update(f"|{sys.version}|{sys.implementation.cache_tag}|{np.__version__}|{_cpu()}".encode())
     return digest.hexdigest()[:20]
 

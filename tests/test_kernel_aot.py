@@ -145,13 +145,16 @@ def test_a_module_built_for_other_sources_or_a_torn_manifest_is_not_loaded(tmp_p
         kernel_cache.reset_aot()
 
 
-def test_the_key_follows_the_kernel_sources_and_the_builder(tmp_path, monkeypatch):
+def test_the_key_follows_the_kernel_sources_the_builder_and_numba(tmp_path, monkeypatch):
     key = kernel_cache.aot_key()
     monkeypatch.setattr(kernel_cache, "_stamp", "another family")
     assert kernel_cache.aot_key() != key
     monkeypatch.setattr(kernel_cache, "_stamp", None)
     monkeypatch.setattr(kernel_cache, "AOT_BUILDER", "no/such/builder.py")
-    assert kernel_cache.aot_key() != key
+    builder = kernel_cache.aot_key()
+    assert builder != key
+    monkeypatch.setattr(kernel_cache, "_numba_release", lambda: b"version_json = '{\"version\": \"9.9\"}'")
+    assert kernel_cache.aot_key() != builder
 
 
 _CLI = """
