@@ -45,6 +45,17 @@ class Problem:
         return hash(self.line())
 
 
+def in_named_file(problems: list[Problem], spec_path: str, what: str) -> list[Problem]:
+    """The problems of a file a spec names (a hand file, a posture table), each line also naming the spec.
+
+    A line stays located in the file it is about; the spec at its end tells a
+    batch whose specs share a broken file which of them it stopped
+    (``h.yaml: fingers[0].tip: required key is missing (the hand file of a.yaml)``).
+    """
+    tail = f" ({what} of {shown_path(spec_path)})"
+    return [Problem(p.path, p.field, p.message + tail) for p in problems]
+
+
 class SpecError(GraspcliError):
     """Invalid input: a spec, hand file or a file they name.
 

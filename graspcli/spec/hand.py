@@ -23,7 +23,7 @@ import numpy as np
 from pydantic import StrictBool, ValidationError
 
 from graspcli.contact.models import ContactModel
-from graspcli.errors import Problem, SpecError
+from graspcli.errors import Problem, SpecError, in_named_file
 from graspcli.hands.bodies import CollisionBody
 from graspcli.hands.chain import Chain, Joint, JointType
 from graspcli.hands.model import Coupling, Finger, Hand
@@ -454,7 +454,8 @@ def hand_for_grasp(model: Any, base: Path, path: str,
         hand, names = load_hand(hp, digests)
     except SpecError as exc:
         wrong = wrong_hand_file(hp)
-        problems.extend([Problem(path, "hand", wrong)] if wrong else exc.with_path(str(hp)).problems)
+        problems.extend([Problem(path, "hand", wrong)] if wrong else
+                        in_named_file(exc.with_path(str(hp)).problems, path, "the hand file"))
         return None, []
     files = [(str(base / model.hand), digests[str(hp)]), *((f, digests[f]) for f in names)]
     n0 = len(problems)

@@ -28,7 +28,7 @@ import numpy as np
 from pydantic import BeforeValidator, Field, StrictBool, ValidationError
 
 from graspcli.contact.models import ContactModel
-from graspcli.errors import Problem, SpecError
+from graspcli.errors import Problem, SpecError, in_named_file
 from graspcli.geometry.surface import (CylinderChart, EllipsoidChart, ParametricSurface, PlaneChart, SphereChart,
                                        TorusChart, body_chart, box_face_chart, right_handed)
 from graspcli.kinematics.integrate import INTERPOLATIONS, METHODS, Profile, step_counts
@@ -419,7 +419,8 @@ def _hand(model: KinematicsModel, base: Path, path: str, problems: list[Problem]
         hand, hfiles = load_hand(hp, digests)
     except SpecError as exc:
         wrong = wrong_hand_file(hp)
-        problems.extend([Problem(path, "hand", wrong)] if wrong else exc.with_path(str(hp)).problems)
+        problems.extend([Problem(path, "hand", wrong)] if wrong else
+                        in_named_file(exc.with_path(str(hp)).problems, path, "the hand file"))
         return None, None
     if hand.couplings:  # the kinematics take every joint as free: a mimic joint would move on its own
         problems.append(Problem(path, "hand", f"hand {hand.name!r} has coupled (mimic) joints "
@@ -649,7 +650,7 @@ def _synergies(model: KinematicsModel, hand, hand_path, base: Path, path: str, p
         data = read_posture_bytes(pp)  # parsed and hashed from these bytes: the run records what was read
         names, postures = parse_postures(data, pp, hand.joint_names)
     except SpecError as exc:
-        problems.extend(exc.problems)
+        problems.extend(in_named_file(exc.with_path(str(pp)).problems, path, "the posture file"))
         return None
     files.append((str(pp), hashlib.sha256(data).hexdigest()))
     N, n = postures.shape

@@ -150,3 +150,41 @@ def test_validate_checks_the_shipped_hand_specs():
     assert len(specs) >= 4 and all((HANDS / yaml.safe_load(open(s))["hand"].split("/")[-1]).exists() for s in specs)
     r = runner.invoke(app, ["validate", *specs, "-q"])
     assert r.exit_code == 0, r.output
+
+
+def test_specs_sharing_a_broken_hand_file_are_each_named_on_its_line(tmp_path):
+    """A batch of specs naming one broken hand file printed the same line once per spec, naming none of them."""
+    (tmp_path / "h.yaml").write_text(yaml.safe_dump(POE_HAND) + "  bogus: [1, 2\n")
+    specs = []
+    for name in ("a", "b"):
+        spec = yaml.safe_load((SPECS / "parallel-jaw-box.yaml").read_text())
+        spec.update(name=name, hand="h.yaml")
+        (tmp_path / f"{name}.yaml").write_text(yaml.safe_dump(spec))
+        specs.append(str(tmp_path / f"{name}.yaml"))
+    r = runner.invoke(app, ["validate", *specs])
+    assert r.exit_code == 2, r.output
+    lines = [ln for ln in r.output.splitlines() if ln.strip()][:-1]
+    assert len(lines) == 2
+    for line, spec in zip(lines, specs):
+        assert line.startswith(f"{tmp_path / 'h.yaml'}: ") and line.endswith(f" (the hand file of {spec})"), line
+
+
+def test_specs_sharing_a_broken_posture_file_are_each_named_on_its_line(tmp_path):
+    import shutil
+
+    root = SPECS.parent
+    shutil.copytree(root / "hands", tmp_path / "hands")
+    csv = tmp_path / "hands" / "anthropomorphic-postures.csv"
+    csv.write_text(csv.read_text().splitlines()[0] + "\n")  # a header, no postures
+    (tmp_path / "k").mkdir()
+    specs = []
+    for name in ("a", "b"):
+        text = (root / "specs" / "kinematics" / "anthropomorphic-synergies.yaml").read_text()
+        (tmp_path / "k" / f"{name}.yaml").write_text(text.replace("../../hands/", "../hands/"))
+        specs.append(str(tmp_path / "k" / f"{name}.yaml"))
+    r = runner.invoke(app, ["validate", *specs])
+    assert r.exit_code == 2, r.output
+    lines = [ln for ln in r.output.splitlines() if ln.strip()][:-1]
+    assert len(lines) == 2
+    for line, spec in zip(lines, specs):
+        assert line == f"{csv}: expected at least two postures, got 0 (the posture file of {spec})", line

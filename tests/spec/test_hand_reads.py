@@ -157,7 +157,8 @@ def test_a_hand_mesh_two_links_read_that_changed_between_the_reads_is_refused(tm
         load_spec(spec)
     (problem,) = exc.value.problems
     assert problem.line() == (f"{hands / 'mimic-jaw.yaml'}: fingers[1].bodies: link 'rightfinger' collision[0] in "
-                              f"{hands / 'mimic-jaw.urdf'}: mesh file {pad} changed while it was read; run again")
+                              f"{hands / 'mimic-jaw.urdf'}: mesh file {pad} changed while it was read; run again"
+                              f" (the hand file of {spec})")
 
 
 def test_a_hand_mesh_two_links_read_is_read_for_each_and_recorded_once(tmp_path, monkeypatch):

@@ -234,7 +234,8 @@ def test_the_repro_specs_are_each_one_clear_line(tmp_path):
         "two_parents": "link 'leftfinger' is the child of two joints, 'finger_joint1' and 'cyc'; a URDF's joints must form a tree",
     }
     for name, message in expected.items():
-        want = f"{tmp_path / f'h_{name}.yaml'}: urdf: URDF {tmp_path / f'{name}.urdf'}: {message}"
+        want = (f"{tmp_path / f'h_{name}.yaml'}: urdf: URDF {tmp_path / f'{name}.urdf'}: {message}"
+                f" (the hand file of {tmp_path / f's_{name}.yaml'})")
         assert want in lines, (want, lines)
     assert lines[-1] == "graspcli validate: 5 specs: 0 ok, 5 invalid, 0 failed"
 

@@ -95,7 +95,9 @@ def test_a_hand_file_refuses_them_too(tmp_path):
     hand.write_text(hand.read_text().replace("radius: 0.012", "radius: 012", 1))
     with pytest.raises(SpecError) as err:
         load_spec(tmp_path / "specs" / "three-finger-cylinder.yaml")
-    assert [pr.line() for pr in err.value.problems] == [f"{hand}: fingers[0].radius: '012' {OCTAL.format(10)}"]
+    spec = tmp_path / "specs" / "three-finger-cylinder.yaml"
+    assert [pr.line() for pr in err.value.problems] == [f"{hand}: fingers[0].radius: '012' {OCTAL.format(10)} "
+                                                        f"(the hand file of {spec})"]
 
 
 def test_a_peek_refuses_them_as_the_load_does(tmp_path):
