@@ -19,6 +19,7 @@ from typing import Any
 
 import numpy as np
 
+from graspcli import REPORT_FORMAT
 from graspcli.errors import Problem, SpecError
 from graspcli.geometry.primitives import from_description
 from graspcli.render.geometry import drawable_mesh
@@ -53,7 +54,10 @@ def read_report(path: Path) -> dict:
         raise SpecError(Problem(where, "", f"not a graspcli report (invalid JSON: {exc})")) from exc
     fmt = data.get("format") if isinstance(data, dict) else None
     if not (isinstance(fmt, str) and fmt.startswith("graspcli-report/")):
-        raise SpecError(Problem(where, "format", f"not a graspcli report (expected format 'graspcli-report/1', got {fmt!r})"))
+        raise SpecError(Problem(where, "format", f"not a graspcli report (expected format {REPORT_FORMAT!r}, got {fmt!r})"))
+    if fmt != REPORT_FORMAT:  # another version's keys may mean other things: drawing it would guess
+        raise SpecError(Problem(where, "format", f"a report of another format version ({fmt!r}); this graspcli draws "
+                                f"{REPORT_FORMAT!r}: render it with the graspcli that wrote it"))
     return data
 
 

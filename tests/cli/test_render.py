@@ -72,6 +72,19 @@ def test_render_command_exit_status_and_problems(tmp_path):
     assert (out / "index.html").is_file()
 
 
+def test_render_refuses_a_report_of_another_format_version(tmp_path):
+    """A future report version was drawn as if it were this one's, without a word."""
+    out = tmp_path / "out"
+    assert run(["analyze", "specs/antipodal-point.yaml", "-o", out, "-q"]).exit_code == 0
+    report = json.loads((out / "antipodal-point.report.json").read_text())
+    report["format"] = "graspcli-report/2"
+    (tmp_path / "future.report.json").write_text(json.dumps(report))
+    r = run(["render", tmp_path / "future.report.json"])
+    assert r.exit_code == 2
+    assert f"{tmp_path / 'future.report.json'}: format: a report of another format version ('graspcli-report/2')" in r.output
+    assert not list(tmp_path.glob("future*.png"))
+
+
 @pytest.mark.skipif(sys.platform == "win32", reason="runs are not locked where fcntl is missing")
 def test_render_into_a_folder_a_run_is_writing_into_is_refused(tmp_path):
     # render -o copied its reports over those of the run writing there
