@@ -37,3 +37,17 @@ def test_a_mesh_that_is_not_a_file_says_what_it_is(tmp_path, which):
     doc = {"object": {"mesh": target}, "contacts": [{"position": [0, 0, 0.05], "normal": [0, 0, -1]}]}
     with pytest.raises(SpecError, match=f"object.mesh: mesh file {__import__('re').escape(words)}: "):
         graspcli.load_spec(doc)
+
+
+def test_a_symlinked_spec_resolves_its_paths_in_the_links_folder(tmp_path):
+    """As the docs say: the folder of the path given, not the link's target (a shell's view of the link)."""
+    (tmp_path / "real").mkdir()
+    (tmp_path / "links").mkdir()
+    doc = yaml.safe_load((SPECS / "mls-scara-box.yaml").read_text())
+    doc["hand"] = "scara.yaml"
+    (tmp_path / "real" / "s.yaml").write_text(yaml.safe_dump(doc))
+    (tmp_path / "real" / "scara.yaml").write_text((SPECS.parent / "hands" / "mls-scara.yaml").read_text())
+    os.symlink("../real/s.yaml", tmp_path / "links" / "s.yaml")
+    assert graspcli.load_spec(tmp_path / "real" / "s.yaml") is not None  # beside its target the hand is found
+    with pytest.raises(SpecError, match=f"hand: hand file not found: {__import__('re').escape(str(tmp_path / 'links' / 'scara.yaml'))}"):
+        graspcli.load_spec(tmp_path / "links" / "s.yaml")
