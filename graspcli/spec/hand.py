@@ -410,6 +410,18 @@ def wrong_hand_file(hp: Path) -> str | None:
     return None
 
 
+def hand_file_problems(exc: SpecError, hp: Path, path: str) -> list[Problem]:
+    """The lines of a hand file ``hp`` that failed to load for the spec ``path`` that names it.
+
+    One line on the spec when the file is no hand file at all (:func:`wrong_hand_file`), else the
+    file's own problems, each ending with the spec (:func:`graspcli.errors.in_named_file`).
+    """
+    wrong = wrong_hand_file(hp)
+    if wrong:
+        return [Problem(path, "hand", wrong)]
+    return in_named_file(exc.with_path(str(hp)).problems, path, "the hand file")
+
+
 def contact_finger(hand: Hand, name: str, index: int, used: dict[str, int], path: str,
                    problems: list[Problem]) -> Finger | None:
     """The finger ``contacts[index].finger`` names, or None after a problem.
@@ -453,9 +465,7 @@ def hand_for_grasp(model: Any, base: Path, path: str,
     try:
         hand, names = load_hand(hp, digests)
     except SpecError as exc:
-        wrong = wrong_hand_file(hp)
-        problems.extend([Problem(path, "hand", wrong)] if wrong else
-                        in_named_file(exc.with_path(str(hp)).problems, path, "the hand file"))
+        problems.extend(hand_file_problems(exc, hp, path))
         return None, []
     files = [(str(base / model.hand), digests[str(hp)]), *((f, digests[f]) for f in names)]
     n0 = len(problems)

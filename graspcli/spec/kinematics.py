@@ -34,8 +34,8 @@ from graspcli.geometry.surface import (CylinderChart, EllipsoidChart, Parametric
 from graspcli.kinematics.integrate import INTERPOLATIONS, METHODS, Profile, step_counts
 from graspcli.kinematics.montana import SurfacePair, contact_rates
 from graspcli.spec.grasp import ObjectModel, _body, torque_length_problem
-from graspcli.spec.hand import (JointValues, PoseModel, contact_finger, finger_fallbacks, load_hand, pose_matrix,
-                                 wrong_hand_file)
+from graspcli.spec.hand import (JointValues, PoseModel, contact_finger, finger_fallbacks, hand_file_problems,
+                                 load_hand, pose_matrix)
 from graspcli.spec.meshes import read_file_bytes
 from graspcli.spec.records import SpecSource
 from graspcli.spec.yamlio import file_problem
@@ -418,9 +418,7 @@ def _hand(model: KinematicsModel, base: Path, path: str, problems: list[Problem]
     try:
         hand, hfiles = load_hand(hp, digests)
     except SpecError as exc:
-        wrong = wrong_hand_file(hp)
-        problems.extend([Problem(path, "hand", wrong)] if wrong else
-                        in_named_file(exc.with_path(str(hp)).problems, path, "the hand file"))
+        problems.extend(hand_file_problems(exc, hp, path))
         return None, None
     if hand.couplings:  # the kinematics take every joint as free: a mimic joint would move on its own
         problems.append(Problem(path, "hand", f"hand {hand.name!r} has coupled (mimic) joints "
