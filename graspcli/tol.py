@@ -603,6 +603,14 @@ NEWTON_MIN_STEP = 1e-12
 #: The ascent over the task ellipsoid stops halving its step below this
 #: [-]: the sphere is then resolved far beyond the value's rounding.
 ASCENT_MIN_STEP = 1e-10
+#: Singular values of the scaled grasp map within this fraction of the
+#: largest are one repeated value (a symmetric grasp's: equal to ~1e-15); the
+#: ascent's starts project onto the whole eigenspace, not onto a basis of it.
+ASCENT_EIGENSPACE_RTOL = 1e-6
+#: An ascent start shorter than this fraction of the longest (a projection
+#: that symmetry makes zero, ~1e-16) is dropped, and two whose |cos| is within
+#: this of 1 are one start (±v are both tried).
+ASCENT_DIRECTION_RTOL = 1e-9
 # graspcli.quality.minkowski
 #: Vertices within this fraction of the polytope's scale (at least 1) of a
 #: facet's plane lie on it; the same tolerance decides a face's affine

@@ -13,7 +13,8 @@ import numpy as np
 from graspcli.contact.cones import lmi_barrier_weights
 from graspcli.typed import FloatArray
 from graspcli.wrench.system import WrenchSystem
-from graspcli.tol import ASCENT_MIN_STEP, ASCENT_RTOL, NEWTON_DECREMENT_TOL, NEWTON_MIN_STEP, RANK_RTOL
+from graspcli.tol import (ASCENT_DIRECTION_RTOL, ASCENT_EIGENSPACE_RTOL, ASCENT_MIN_STEP, ASCENT_RTOL,
+                          NEWTON_DECREMENT_TOL, NEWTON_MIN_STEP, RANK_RTOL)
 
 
 #: Newton iterations allowed on one analytic-centre problem: self-concordant
@@ -202,6 +203,85 @@ def _sqrt_inv(A: FloatArray) -> FloatArray:
     return (V / np.sqrt(lam)) @ V.T
 
 
+def _geometric_wrenches(system: WrenchSystem) -> FloatArray:
+    """(n, p) wrenches made of the grasp's geometry alone, torques λ-scaled: each moves with a rigid motion.
+
+    The wrench of each contact's unit normal force, their sum along the
+    cone axes, and a unit force and a unit torque along each normal (planar:
+    the one torque).
+    """
+    Gs = system.torque_scaled_grasp_map
+    p = system.p
+    forces = p // 2 + (1 if system.planar else 0)  # the force rows come first
+    rows = [Gs[:, system.normal_indices].T, (Gs @ system.axis)[None, :]]
+    normals = np.array([c.normal for c in system.contacts], dtype=float)
+    normals /= np.linalg.norm(normals, axis=1)[:, None]
+    force = np.zeros((system.k, p))
+    force[:, :forces] = normals
+    rows.append(force)
+    torque = np.zeros((1 if system.planar else system.k, p))
+    if system.planar:
+        torque[0, -1] = 1.0
+    else:
+        torque[:, forces:] = normals
+    rows.append(torque)
+    return np.vstack(rows)
+
+
+def _projector_rows(basis: FloatArray, vectors: FloatArray) -> FloatArray:
+    """Each row of ``vectors`` projected onto the span of ``basis``'s orthonormal columns."""
+    return (vectors @ basis) @ basis.T
+
+
+def ascent_directions(system: WrenchSystem) -> FloatArray:
+    """(n, p) unit wrench directions, λ-scaled, the ascent of :func:`analytic_center_lb` starts from (and their negatives).
+
+    The geometric wrenches of :func:`_geometric_wrenches`, and their
+    projections onto each eigenspace of Gs Gsᵀ (a repeated singular value's
+    whole eigenspace) and onto each contact's wrench space (the span of its
+    columns of Gs). A rigid motion of the grasp moves every one of them with
+    it, so the best local maximum, and g, are the same in any frame. A basis
+    would not move with it: singular vectors are arbitrary within a repeated
+    singular value (a symmetric grasp's), and the tangent rule's t1, t2
+    follow the world axes, so a rotated cube started elsewhere and ended at
+    another local maximum (15.19 against 14.74). Directions that are one up
+    to sign are kept once, in order. When they do not span the wrench space,
+    a basis of the rest is added: no wrench made of the geometry reaches a
+    subspace that a continuous symmetry of the grasp turns into itself (the
+    forces and torques across an antipodal pair's axis), and there no
+    choice is the grasp's own.
+    """
+    Gs = system.torque_scaled_grasp_map
+    p = system.p
+    base = _geometric_wrenches(system)
+    U, sv, _ = np.linalg.svd(Gs)
+    sv = np.concatenate((sv, np.zeros(p - sv.size)))
+    parts = [base]
+    i = 0
+    while i < p:  # singular values come sorted: a repeated one is a run
+        j = i + 1
+        while j < p and sv[i] - sv[j] <= ASCENT_EIGENSPACE_RTOL * max(sv[0], 1e-300):
+            j += 1
+        parts.append(_projector_rows(U[:, i:j], base))
+        i = j
+    o = system.offsets
+    for c in range(system.k):
+        Q, R = np.linalg.qr(Gs[:, o[c] : o[c + 1]])
+        d = np.abs(np.diag(R))
+        parts.append(_projector_rows(Q[:, d > RANK_RTOL * max(float(d.max(initial=0.0)), 1e-300)], base))
+    cand = np.vstack(parts)
+    norms = np.linalg.norm(cand, axis=1)
+    cand = cand[norms > ASCENT_DIRECTION_RTOL * norms.max()]
+    cand /= np.linalg.norm(cand, axis=1)[:, None]
+    same = np.abs(cand @ cand.T) >= 1.0 - ASCENT_DIRECTION_RTOL
+    cand = cand[[i for i in range(len(cand)) if not same[i, :i].any()]]
+    _, s, Vt = np.linalg.svd(cand)
+    reached = int(np.sum(s > RANK_RTOL * s[0]))
+    if reached < p:  # a continuous symmetry (an antipodal pair's turn about its axis) holds the rest still
+        cand = np.vstack((cand, Vt[reached:]))
+    return cand
+
+
 def analytic_center_lb(
     system: WrenchSystem,
     internal_force: FloatArray | None,
@@ -218,9 +298,10 @@ def analytic_center_lb(
     an ellipsoid: not a convex program, and in general not solvable to a
     certificate. The value returned is the best local maximum found by
     projected gradient ascent (∂φ/∂F is the multiplier of S G x = F) from
-    the ±axes of A and seeded random directions on the ellipsoid: an
-    attained F, hence a lower bound on g, the worst-case task wrench's
-    analytic-centre cost. ``None`` when the grasp is not force closure
+    the grasp's own directions (:func:`ascent_directions`, mapped onto the
+    ellipsoid; the same in any frame, so g is invariant under a rigid
+    motion of the whole grasp): an attained F, hence a lower bound on g,
+    the worst-case task wrench's analytic-centre cost. ``None`` when the grasp is not force closure
     (some F cannot be resisted at all: g = +∞).
     """
     if internal_force is None:
@@ -228,9 +309,7 @@ def analytic_center_lb(
     p = system.p
     A = np.eye(p) if task_matrix is None else np.asarray(task_matrix, dtype=float)
     T = _sqrt_inv(A)  # F = T v with ‖v‖ = 1 sweeps FᵀAF = 1
-    Gs = system.torque_scaled_grasp_map
-    U = np.linalg.svd(Gs)[0]
-    cand = np.vstack((U.T, Gs.T, (Gs @ system.axis)[None, :]))
+    cand = ascent_directions(system)
     if ASCENT_RANDOM_STARTS:
         cand = np.vstack((cand, np.random.default_rng(seed).normal(size=(ASCENT_RANDOM_STARTS, p))))
     cand = cand @ np.linalg.inv(T).T  # directions F ↦ v = T⁻¹F

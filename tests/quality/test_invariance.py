@@ -28,12 +28,38 @@ def test_rigid_motion_invariance(case):
         if n == "epsilon_l1_exact":  # a certified bracket: equal to within its width
             ea, eb = ca.evidence()[n], cb.evidence()[n]
             tol = max(ea["upper"] - ea["lower"], eb["upper"] - eb["lower"]) + 1e-9
-        elif n == "analytic_center_lb":
-            # the best local maximum of a non-convex ascent, from starts that include singular vectors, which a
-            # symmetric grasp (the cube's) leaves free within its eigenspaces: a rotated grasp, or another
-            # machine's rounding, can start elsewhere and end at another local maximum (15.19 against 14.74)
-            tol = 5e-2 if case == "cube" else 1e-6
         assert b[n] == pytest.approx(a[n], rel=tol, abs=tol), n
+
+
+def test_analytic_center_lb_of_a_symmetric_grasp_is_the_same_in_any_frame():
+    # The best local maximum of a non-convex ascent: its starts were singular vectors, which the cube's
+    # symmetry leaves free within its repeated singular values, and G's columns, whose tangents follow the
+    # world axes; a rotated cube started elsewhere and ended at another maximum (15.19 against 14.74).
+    from graspcli.closure.force_closure import force_closure
+    from graspcli.quality.algebraic import analytic_center_lb
+
+    rng = np.random.default_rng(17)
+    s = cube4()
+    g = analytic_center_lb(s, force_closure(s).internal_force)
+    for _ in range(6):
+        moved = s.moved(random_rotation(rng), rng.normal(size=3))
+        assert analytic_center_lb(moved, force_closure(moved).internal_force) == pytest.approx(g, rel=1e-9)
+
+
+def test_ascent_starts_move_with_the_grasp():
+    from graspcli.quality.algebraic import ascent_directions
+
+    rng = np.random.default_rng(4)
+    for s in (cube4(), random_closed(rng, 4, "point"), random_closed(rng, 3, "soft")):
+        R = random_rotation(rng)
+        a, b = ascent_directions(s), ascent_directions(s.moved(R, rng.normal(size=3)))
+        assert a.shape == b.shape
+        assert np.allclose(b, a @ np.kron(np.eye(2), R).T, atol=1e-9)  # forces and torques both turn by R
+        assert np.linalg.matrix_rank(a) == s.p  # they span the wrench space
+    # an antipodal soft pair turns freely about its axis: its own wrenches reach only the axis' force and
+    # torque, and a basis of the rest is added to span the wrench space
+    a = ascent_directions(soft_box())
+    assert np.linalg.matrix_rank(a) == 6
 
 
 def test_planar_rotation_invariance():
