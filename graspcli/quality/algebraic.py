@@ -274,10 +274,10 @@ def ascent_directions(system: WrenchSystem) -> FloatArray:
     cand = cand[norms > ASCENT_DIRECTION_RTOL * norms.max()]
     cand /= np.linalg.norm(cand, axis=1)[:, None]
     same = np.abs(cand @ cand.T) >= 1.0 - ASCENT_DIRECTION_RTOL
-    cand = cand[[i for i in range(len(cand)) if not same[i, :i].any()]]
-    _, s, Vt = np.linalg.svd(cand)
-    reached = int(np.sum(s > RANK_RTOL * s[0]))
-    if reached < p:  # a continuous symmetry (an antipodal pair's turn about its axis) holds the rest still
+    cand = cand[[r for r in range(len(cand)) if not same[r, :r].any()]]
+    _, spread, Vt = np.linalg.svd(cand)
+    reached = int(np.sum(spread > RANK_RTOL * spread[0]))
+    if reached < p:  # the rest is a subspace a continuous symmetry turns into itself (an antipodal pair's axis)
         cand = np.vstack((cand, Vt[reached:]))
     return cand
 
