@@ -30,10 +30,16 @@ from graspcli.typed import FloatArray
 from graspcli.wrench.system import WrenchSystem
 
 
-def _svd_split(A: FloatArray, rtol: float = RANK_RTOL) -> tuple[int, FloatArray, FloatArray, FloatArray]:
-    """(rank, σ, range basis, null-space basis) of A by SVD with a relative cut."""
+def _svd_split(A: FloatArray, rtol: float = RANK_RTOL,
+               scale: float | None = None) -> tuple[int, FloatArray, FloatArray, FloatArray]:
+    """(rank, σ, range basis, null-space basis) of A by SVD, cut at ``rtol`` times ``scale`` (A's own σmax by default).
+
+    ``scale``: the size A's singular values are rounding next to, when A is a product whose factors have
+    known norms; a product that is zero but for rounding then has rank 0, where a cut relative to its own
+    σmax would call its noise a direction.
+    """
     U, s, Vt = np.linalg.svd(A, full_matrices=True)
-    smax = s[0] if s.size and s[0] > 0 else 0.0
+    smax = (s[0] if s.size and s[0] > 0 else 0.0) if scale is None else scale
     r = int(np.sum(s > rtol * smax)) if smax > 0 else 0
     return r, s, U[:, :r], Vt[r:].T
 
@@ -241,7 +247,10 @@ def grasp_properties(system: WrenchSystem, hand_jacobian: FloatArray,
     # structural forces: F̂ = Ĝ y with y ∈ R(Ĝᵀ) ∩ N(Ĵᵀ)
     _, _, QG, _ = _svd_split(Gs.T)  # R(Ĝᵀ) ⊂ R^m
     K = JsD.T @ QG
-    _, _, _, c_null = _svd_split(K) if K.size else (0, None, None, np.eye(QG.shape[1]))
+    # QG is orthonormal, so K's singular values are on Ĵ's scale: a hand that moves only internal forces (a
+    # jaw's squeeze, Ĵ ⊂ N(Ĝ)) has K = 0 but for rounding, and every wrench is structural; cut on K's own
+    # σmax, its rounding was one direction, another on each BLAS (a 5-dimensional subspace, not 6)
+    _, _, _, c_null = _svd_split(K, scale=norm_J) if K.size else (0, None, None, np.eye(QG.shape[1]))
     F_hat = Gs @ (QG @ c_null)
     S = canonical_basis(F_hat / rs[:, None]) if F_hat.shape[1] else np.zeros((system.p, 0))
     if S.shape[1]:

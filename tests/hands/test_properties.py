@@ -13,6 +13,7 @@ from graspcli.systems.hand_grasp import place_hand
 from graspcli.systems.contacts import wrench_system
 
 from hand_helpers import SPECS, fd_point_motion
+from quality_cases import random_rotation
 
 B, R_HALF, L1, L2 = 0.12, 0.03, 0.05, 0.04  # MLS symbols b, r, l1, l2 for hands/mls-scara.yaml
 
@@ -160,3 +161,19 @@ def test_an_unfollowable_twist_of_a_tied_subspace_is_its_canonical_one():
         v = canonical_direction(canonical_basis(plane @ M)[:, 0])
         assert np.allclose(v, [0, 0, 0, 1, 0, 0], atol=1e-12)
     assert np.allclose(canonical_direction(np.array([-0.6, 0.8 + 1e-16, 0.0])), [0.6, -0.8, 0.0])  # not the largest's sign
+
+
+def test_a_hand_that_only_squeezes_holds_every_wrench_structurally(scara):
+    # A jaw whose one joint moves the two fingertips along the squeeze (J_h ⊂ N(G)): its torque makes only
+    # internal force, so every object wrench F is held by G⁺F with no joint torque, and the structural
+    # forces are all of R⁶. Ĵᵀ times the basis of R(Ĝᵀ) is zero but for rounding; its rank was cut on its
+    # own rounding-sized σmax, which made a 5-dimensional subspace of that noise (another on each BLAS).
+    _, system, _, _ = scara
+    squeeze = np.array([[0, 0, 1.0, 0, 0, 0, 1.0, 0]]).T
+    rng = np.random.default_rng(0)
+    for i in range(4):
+        moved = system if i == 0 else system.moved(random_rotation(rng), rng.normal(size=3) * 0.1)
+        assert np.abs(squeeze.T @ np.linalg.pinv(moved.grasp_map) @ rng.normal(size=(6, 5))).max() < 1e-12
+        props = grasp_properties(moved, squeeze)
+        assert props.structural_forces.shape == (6, 6)
+        assert np.allclose(props.structural_forces, np.eye(6))
