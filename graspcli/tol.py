@@ -577,6 +577,11 @@ COUPLING_TOL = 1e-5
 #: across the approach, so its offset column is orthogonal to the residual):
 #: it is written as 0, six decades below PLACEMENT_TOL.
 PALM_OFFSET_TOL = 1e-10
+#: Clearances of two bodies (or of one body at two poses of the check) this
+#: close [m] are a tie: a symmetric jaw's open fingertips are at one distance
+#: but for the rounding of their poses (~1e-18 m), which another BLAS rounds
+#: the other way. The first in the check's order is reported.
+CLEARANCE_TIE_TOL = 1e-12
 
 
 # -- core (redesign) ----------------------------------------------------------

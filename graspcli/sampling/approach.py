@@ -50,7 +50,7 @@ from graspcli.hands.bodies import CollisionBody, hand_bodies
 from graspcli.hands.gripper import Gripper
 from graspcli.hands.placement import Placement, place, place_coupled
 from graspcli.geometry.se3 import inverse
-from graspcli.tol import FINGER_CLEARANCE_RTOL, PALM_OFFSET_TOL
+from graspcli.tol import CLEARANCE_TIE_TOL, FINGER_CLEARANCE_RTOL, PALM_OFFSET_TOL
 from graspcli.typed import FloatArray, frozen
 
 FREE, UNREACHED, BLOCKED = "free", "unreached", "blocked"
@@ -342,7 +342,7 @@ class ApproachChecker:
                 obj.setTransform(fcl.Transform(h[:3, :3], h[:3, 3]))
                 dist = float(fcl.distance(obj, self._object, fcl.DistanceRequest(), fcl.DistanceResult()))
                 dist -= self._shrink.get(name, 0.0)
-                if dist < best[0]:
+                if dist < best[0] - CLEARANCE_TIE_TOL:  # a tie keeps the first, not the one rounding favours
                     best = (dist, name, fingers, off)
         palm = palms[k]
         return GraspPose(

@@ -283,3 +283,40 @@ def test_sampled_grasps_rejected_by_urdf_boxes_that_spheres_alone_pass(tmp_path)
         contacts = make_contacts(setups[0].cands.points[i], setups[0].cands.normals[i], setups[0].contact)
         hits = ap.colliding(contacts, 0)
         assert hits and all(bodies[b].source == "urdf" for b, _, _ in hits if b in bodies)
+
+
+def test_a_tie_in_clearance_names_the_first_body_whatever_the_rounding(monkeypatch):
+    # The open fingertips of a symmetric jaw are at one distance from the mug but for the rounding of
+    # their poses (~1e-18 m); the smaller won, so another BLAS named the other fingertip. A rounding-sized
+    # change of every distance must leave the named body as it is.
+    spec = load_spec(str(SAMPLING / "mug-mimic-jaw.yaml"))
+    spec = replace(spec, sampling=replace(spec.sampling, candidates=60))
+    setup = _Setup(spec, spec.sampling.seed)
+    poses = []
+    for i in np.flatnonzero(setup.checker.collision_free(setup.cands.points, setup.cands.tip_normals)):
+        contacts = make_contacts(setup.cands.points[i], setup.cands.normals[i], setup.contact)
+        result = setup.approach.check(contacts)
+        if result.status == FREE:
+            poses.append((contacts, result.angle_index))
+    exact = fcl.distance
+    seen: list[float] = []
+    nudge = [0.0]
+
+    def distance(*args):  # with nudge on, every other distance a rounding step (1e-15 relative) longer
+        d = exact(*args)
+        seen.append(d)
+        return d * (1.0 + nudge[0] * (len(seen) % 2))
+
+    monkeypatch.setattr(fcl, "distance", distance)
+    plain, ties = [], 0
+    for c, k in poses:
+        seen.clear()
+        plain.append(setup.approach.pose(c, k))
+        d = sorted(seen)
+        ties += d[1] - d[0] <= 1e-15
+    assert len(poses) >= 5 and ties >= 2  # the case holds ties
+    nudge[0] = 1e-15
+    for (c, k), a in zip(poses, plain):
+        b = setup.approach.pose(c, k)
+        assert (b.clearance_body, b.clearance_at, b.clearance_offset) == (a.clearance_body, a.clearance_at, a.clearance_offset)
+        assert b.clearance == pytest.approx(a.clearance, rel=1e-12)
