@@ -6,7 +6,9 @@ The conventions (also in docs/development.md, "Examples that are tested"):
   scratch copy of the repository's ``specs/``, ``hands/``, ``meshes/`` and ``tests/data/``, with
   ``graspcli`` running this tree's package. The lines after a command, up to the next ``$ ``, are
   its output (stdout and stderr together), compared line by line; a line ``...`` stands for any
-  number of lines. A command shown without output has its output unchecked. Every command must
+  number of lines. Two lines that differ match when they differ only in numbers with a decimal
+  point, which agree as a snapshot's floats do (:func:`snapshot_compare.close`): a solver's last
+  digits are another machine's (another BLAS kernel rounds the problem data otherwise). A command shown without output has its output unchecked. Every command must
   exit 0, unless the next command is ``$ echo $?`` and the line after it gives the status.
 - The console blocks of one page run in order in one scratch folder, so a later block may use the
   files an earlier one wrote. A block preceded by ``<!-- docs-test: slow -->`` runs only with
@@ -36,6 +38,7 @@ import pytest
 import yaml
 
 from conftest import ROOT
+from snapshot_compare import close
 
 PAGES = sorted([ROOT / "README.md", *(ROOT / "docs").rglob("*.md")])
 #: Folders of the repository copied into each scratch folder: what the examples read.
@@ -119,14 +122,28 @@ def commands(block: Block) -> list[Command]:
     return out
 
 
+#: A number with a decimal point (not a part of a version such as 0.1.0, a word or a path).
+DECIMAL = re.compile(r"(?<![\w.])-?\d+\.\d+(?:[eE][+-]?\d+)?(?![\w.])")
+
+
+def same_line(shown: str, actual: str) -> bool:
+    """Equal, or equal but for numbers with a decimal point that agree as a snapshot's floats do."""
+    if shown == actual:
+        return True
+    if DECIMAL.split(shown) != DECIMAL.split(actual):
+        return False
+    a, b = DECIMAL.findall(shown), DECIMAL.findall(actual)
+    return len(a) == len(b) and all(close(float(x), float(y)) for x, y in zip(a, b))
+
+
 def matches(shown: tuple[str, ...], actual: list[str]) -> bool:
-    """Whether ``actual`` lines are ``shown`` lines, a ``...`` line standing for any run of lines."""
+    """Whether ``actual`` lines are ``shown`` lines (:func:`same_line`), a ``...`` line standing for any run of lines."""
     def at(i: int, j: int) -> bool:
         if i == len(shown):
             return j == len(actual)
         if shown[i] == "...":
             return any(at(i + 1, k) for k in range(j, len(actual) + 1))
-        return j < len(actual) and actual[j] == shown[i] and at(i + 1, j + 1)
+        return j < len(actual) and same_line(shown[i], actual[j]) and at(i + 1, j + 1)
 
     return at(0, 0)
 
@@ -281,3 +298,13 @@ def test_blocks_read_titles_and_the_slow_mark(tmp_path: Path) -> None:
     a, b = blocks(page)
     assert (a.lang, a.title, a.text, a.slow, a.line) == ("yaml", "specs/a.yaml", "name: a", False, 3)
     assert (b.lang, b.title, b.slow) == ("console", None, True)
+
+
+def test_a_shown_line_allows_another_machines_last_digits_and_nothing_else():
+    # the bracket of docs/concepts/quality.md under OpenBLAS's Sandybridge kernel against the one shown
+    assert same_line("0.267949192425 {'lower': 0.267949191735}", "0.267949192425 {'lower': 0.267949192364}")
+    assert not same_line("x 1.5 s", "x 1.6 s")
+    assert not same_line("3 specs", "4 specs")  # counts are exact
+    assert not same_line("graspcli 0.1.0", "graspcli 0.1.1")  # a version is no number
+    assert not same_line("specs/a1.5.yaml", "specs/a1.6.yaml")
+    assert not same_line("value 0.5 [N]", "value 0.5 [m]")
